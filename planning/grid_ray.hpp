@@ -1,0 +1,109 @@
+// Exact grid traversal (Amanatides-Woo): every cell of a grid that a straight segment between two
+// map-frame points passes through, in order from the first point to the second. Header-only,
+// allocation-free; used for line of sight, wall counts and path smoothing.
+#pragma once
+
+#include <cmath>
+#include <cstdint>
+#include <cstdlib>
+#include <limits>
+#include <type_traits>
+#include <utility>
+
+#include "common/vec2.hpp"
+#include "planning/occupancy_grid.hpp"
+
+namespace commap::planning {
+
+// Which cells are visited, precisely:
+// - the first cell is the one containing `a` (floor of its grid coordinates), the last the one
+//   containing `b`; each step moves to a 4-neighbour, so the visited cells form a 4-connected
+//   set and a segment can never slip between two cells that touch only at a corner;
+// - when the segment passes exactly through a cell corner, both side cells are visited (the one
+//   across the vertical grid line first, then the one across the horizontal line), then the
+//   diagonal cell: a "supercover" at exact corners, so a diagonal wall of cells blocks sight;
+// - a segment lying exactly on a grid line visits the cells on its right/upper side (the same
+//   floor convention as OccupancyGrid::cell_of).
+// Cells may lie outside the grid's bounds (the caller decides what that means; OccupancyGrid::at
+// reads them as occupied). The number of visited cells is exactly
+// 1 + |col(b) - col(a)| + |row(b) - row(a)| plus one per exact corner, whatever rounding does
+// near ties (counters, not floating-point crossings, end the walk).
+//
+// `visit(CellIndex)` returns bool (false stops the traversal) or void. Returns false if the
+// visitor stopped it or the points are not usable (NaN, infinite, or beyond +-2^30 cells; nothing
+// is visited then), true when every cell was visited.
+template <class Visit>
+bool traverse_segment(Vec2 origin, double resolution, Vec2 a, Vec2 b, Visit&& visit) {
+  constexpr double kLimit = 1073741824.0;  // 2^30 cells: keeps every index within int
+  const double ax = (a.x - origin.x) / resolution, ay = (a.y - origin.y) / resolution;
+  const double bx = (b.x - origin.x) / resolution, by = (b.y - origin.y) / resolution;
+  // Written so that NaN fails the test too.
+  if (!(std::fabs(ax) < kLimit && std::fabs(ay) < kLimit && std::fabs(bx) < kLimit &&
+        std::fabs(by) < kLimit)) {
+    return false;
+  }
+  auto call = [&visit](CellIndex c) -> bool {
+    if constexpr (std::is_void_v<std::invoke_result_t<Visit&, CellIndex>>) {
+      visit(c);
+      return true;
+    } else {
+      return static_cast<bool>(visit(c));
+    }
+  };
+
+  CellIndex c{static_cast<int>(std::floor(ax)), static_cast<int>(std::floor(ay))};
+  const CellIndex end{static_cast<int>(std::floor(bx)), static_cast<int>(std::floor(by))};
+  const int step_x = end.col > c.col ? 1 : -1;
+  const int step_y = end.row > c.row ? 1 : -1;
+  int left_x = std::abs(end.col - c.col);  // steps still to take along each axis
+  int left_y = std::abs(end.row - c.row);
+
+  constexpr double kInf = std::numeric_limits<double>::infinity();
+  const double dx = bx - ax, dy = by - ay;
+  // Parameter t in [0, 1] along the segment at which the next vertical (x) or horizontal (y)
+  // grid line is crossed, and how much t grows from one line to the next.
+  double t_max_x = kInf, t_delta_x = kInf, t_max_y = kInf, t_delta_y = kInf;
+  if (left_x > 0) {
+    t_delta_x = 1.0 / std::fabs(dx);
+    t_max_x = (step_x > 0 ? (std::floor(ax) + 1.0 - ax) : (ax - std::floor(ax))) * t_delta_x;
+  }
+  if (left_y > 0) {
+    t_delta_y = 1.0 / std::fabs(dy);
+    t_max_y = (step_y > 0 ? (std::floor(ay) + 1.0 - ay) : (ay - std::floor(ay))) * t_delta_y;
+  }
+
+  if (!call(c)) return false;
+  while (left_x > 0 || left_y > 0) {
+    // The step counters, not the floating-point crossings, decide when an axis is done: rounding
+    // can never make the traversal overshoot the end cell or loop.
+    if (left_x > 0 && left_y > 0 && t_max_x == t_max_y) {
+      // Exactly through a corner: both side cells, then the diagonal one.
+      if (!call(CellIndex{c.col + step_x, c.row})) return false;
+      if (!call(CellIndex{c.col, c.row + step_y})) return false;
+      c.col += step_x;
+      c.row += step_y;
+      --left_x;
+      --left_y;
+      t_max_x += t_delta_x;
+      t_max_y += t_delta_y;
+    } else if (left_y == 0 || (left_x > 0 && t_max_x < t_max_y)) {
+      c.col += step_x;
+      --left_x;
+      t_max_x += t_delta_x;
+    } else {
+      c.row += step_y;
+      --left_y;
+      t_max_y += t_delta_y;
+    }
+    if (!call(c)) return false;
+  }
+  return true;
+}
+
+// The same on a grid's frame.
+template <class Visit>
+bool traverse_segment(const OccupancyGrid& grid, Vec2 a, Vec2 b, Visit&& visit) {
+  return traverse_segment(grid.origin(), grid.resolution(), a, b, std::forward<Visit>(visit));
+}
+
+}  // namespace commap::planning
