@@ -1,0 +1,3 @@
+image: tiny.pgm
+resolution: [0.5
+origin: [1.0, -2.0, 0.0]
