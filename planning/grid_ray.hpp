@@ -29,7 +29,9 @@ namespace commap::planning {
 // 1 + |col(b) - col(a)| + |row(b) - row(a)| plus one per exact corner, whatever rounding does
 // near ties (counters, not floating-point crossings, end the walk).
 //
-// `visit(CellIndex)` returns bool (false stops the traversal) or void. Returns false if the
+// `visit(CellIndex)` or `visit(CellIndex, bool corner_side)` returns bool (false stops the
+// traversal) or void; corner_side is true for the two side cells of an exact corner (the segment
+// touches them in a single point: they matter for sight, not for the length of a wall run). Returns false if the
 // visitor stopped it or the points are not usable (NaN, infinite, or beyond +-2^30 cells; nothing
 // is visited then), true when every cell was visited.
 template <class Visit>
@@ -42,12 +44,24 @@ bool traverse_segment(Vec2 origin, double resolution, Vec2 a, Vec2 b, Visit&& vi
         std::fabs(by) < kLimit)) {
     return false;
   }
-  auto call = [&visit](CellIndex c) -> bool {
-    if constexpr (std::is_void_v<std::invoke_result_t<Visit&, CellIndex>>) {
-      visit(c);
-      return true;
+  // `side` marks the two side cells of an exact corner: the segment only touches them at a point.
+  auto call = [&visit](CellIndex c, bool side) -> bool {
+    if constexpr (std::is_invocable_v<Visit&, CellIndex, bool>) {
+      using R = std::invoke_result_t<Visit&, CellIndex, bool>;
+      if constexpr (std::is_void_v<R>) {
+        visit(c, side);
+        return true;
+      } else {
+        return static_cast<bool>(visit(c, side));
+      }
     } else {
-      return static_cast<bool>(visit(c));
+      using R = std::invoke_result_t<Visit&, CellIndex>;
+      if constexpr (std::is_void_v<R>) {
+        visit(c);
+        return true;
+      } else {
+        return static_cast<bool>(visit(c));
+      }
     }
   };
 
@@ -72,14 +86,14 @@ bool traverse_segment(Vec2 origin, double resolution, Vec2 a, Vec2 b, Visit&& vi
     t_max_y = (step_y > 0 ? (std::floor(ay) + 1.0 - ay) : (ay - std::floor(ay))) * t_delta_y;
   }
 
-  if (!call(c)) return false;
+  if (!call(c, false)) return false;
   while (left_x > 0 || left_y > 0) {
     // The step counters, not the floating-point crossings, decide when an axis is done: rounding
     // can never make the traversal overshoot the end cell or loop.
     if (left_x > 0 && left_y > 0 && t_max_x == t_max_y) {
       // Exactly through a corner: both side cells, then the diagonal one.
-      if (!call(CellIndex{c.col + step_x, c.row})) return false;
-      if (!call(CellIndex{c.col, c.row + step_y})) return false;
+      if (!call(CellIndex{c.col + step_x, c.row}, true)) return false;
+      if (!call(CellIndex{c.col, c.row + step_y}, true)) return false;
       c.col += step_x;
       c.row += step_y;
       --left_x;
@@ -95,7 +109,7 @@ bool traverse_segment(Vec2 origin, double resolution, Vec2 a, Vec2 b, Visit&& vi
       --left_y;
       t_max_y += t_delta_y;
     }
-    if (!call(c)) return false;
+    if (!call(c, false)) return false;
   }
   return true;
 }

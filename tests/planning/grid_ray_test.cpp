@@ -8,6 +8,7 @@
 #include <limits>
 #include <random>
 #include <set>
+#include <string>
 #include <utility>
 #include <vector>
 
@@ -60,6 +61,14 @@ TEST(GridRay, ExactDiagonalVisitsBothSideCellsAtEveryCorner) {
             (Cells{{0, 0}, {1, 0}, {0, 1}, {1, 1}, {2, 1}, {1, 2}, {2, 2}}));
   // Going down-left: the x-side cell first, then the y-side cell, then the diagonal.
   EXPECT_EQ(walk({0, 0}, 1.0, {1.5, 1.5}, {0.5, 0.5}), (Cells{{1, 1}, {0, 1}, {1, 0}, {0, 0}}));
+}
+
+TEST(GridRay, CornerSideCellsAreMarked) {
+  std::string got;
+  traverse_segment(Vec2{0, 0}, 1.0, {0.5, 0.5}, {1.5, 1.5}, [&](CellIndex c, bool side) {
+    got += std::to_string(c.col) + "," + std::to_string(c.row) + (side ? "s " : " ");
+  });
+  EXPECT_EQ(got, "0,0 1,0s 0,1s 1,1 ");
 }
 
 TEST(GridRay, ShallowSlopeByHand) {
