@@ -1,0 +1,196 @@
+// Tests of the distance field: exact equality with a textbook Dijkstra (std::priority_queue) on
+// random grids, hand-made layouts with known answers, unreachable cells, no allocation.
+#include <gtest/gtest.h>
+
+#include <cmath>
+#include <filesystem>
+#include <queue>
+#include <random>
+#include <vector>
+
+#include "planning/distance_field.hpp"
+#include "planning/map_loader.hpp"
+#include "tests/support/heap_tripwire.hpp"
+
+namespace commap::planning {
+namespace {
+
+constexpr std::uint32_t kS = DistanceField::kStraightCost, kD = DistanceField::kDiagonalCost;
+
+// The same graph written the plain way: 8 neighbours in the free space, a diagonal only when both
+// cells beside it are free, costs 70 and 99.
+std::vector<std::uint64_t> textbook_dijkstra(const FreeSpace& fs, CellIndex src) {
+  const std::uint64_t inf = std::numeric_limits<std::uint64_t>::max();
+  std::vector<std::uint64_t> dist(static_cast<std::size_t>(fs.width()) * static_cast<std::size_t>(fs.height()), inf);
+  using Item = std::pair<std::uint64_t, std::size_t>;
+  std::priority_queue<Item, std::vector<Item>, std::greater<>> pq;
+  dist[fs.index(src)] = 0;
+  pq.push({0, fs.index(src)});
+  while (!pq.empty()) {
+    auto [d, i] = pq.top();
+    pq.pop();
+    if (d != dist[i]) continue;
+    const int c = static_cast<int>(i % static_cast<std::size_t>(fs.width())), r = static_cast<int>(i / static_cast<std::size_t>(fs.width()));
+    for (int dr = -1; dr <= 1; ++dr) {
+      for (int dc = -1; dc <= 1; ++dc) {
+        if (dr == 0 && dc == 0) continue;
+        const CellIndex n{c + dc, r + dr};
+        if (!fs.is_free(n)) continue;
+        if (dr != 0 && dc != 0 && (!fs.is_free(CellIndex{c + dc, r}) || !fs.is_free(CellIndex{c, r + dr}))) continue;
+        const std::uint64_t nd = d + (dr != 0 && dc != 0 ? kD : kS);
+        if (nd < dist[fs.index(n)]) {
+          dist[fs.index(n)] = nd;
+          pq.push({nd, fs.index(n)});
+        }
+      }
+    }
+  }
+  return dist;
+}
+
+TEST(DistanceField, EqualsTextbookDijkstraOnRandomGrids) {
+  std::mt19937 rng(3);
+  for (int trial = 0; trial < 30; ++trial) {
+    const int w = 10 + static_cast<int>(rng() % 70), h = 10 + static_cast<int>(rng() % 50);
+    OccupancyGrid g(w, h, 0.1, {0, 0}, Cell::kFree);
+    const unsigned density = 5 + rng() % 35;
+    for (int r = 0; r < h; ++r)
+      for (int c = 0; c < w; ++c)
+        if (rng() % 100 < density) g.set({c, r}, Cell::kOccupied);
+    // Radius 0 keeps the random obstacles' narrow gaps (many corner cases); a real radius once in a while.
+    FreeSpace fs(g, trial % 5 == 0 ? 0.18 : 0.0);
+    DistanceField field(fs);
+    std::mt19937_64 pick(trial);
+    for (int s = 0; s < 3; ++s) {
+      const auto p = fs.sample(pick);
+      if (!p) break;
+      const CellIndex src = fs.cell_of(*p);
+      ASSERT_TRUE(field.compute(src));
+      const auto want = textbook_dijkstra(fs, src);
+      std::size_t reached = 0;
+      for (int r = 0; r < h; ++r) {
+        for (int c = 0; c < w; ++c) {
+          const std::uint64_t wv = want[fs.index({c, r})];
+          if (wv == std::numeric_limits<std::uint64_t>::max()) {
+            ASSERT_EQ(field.cost({c, r}), DistanceField::kUnreached) << c << "," << r;
+            ASSERT_TRUE(std::isinf(field.distance(CellIndex{c, r})));
+          } else {
+            ++reached;
+            ASSERT_EQ(field.cost({c, r}), wv) << "trial " << trial << " cell " << c << "," << r;
+            // Reachable exactly when in the source's component.
+            ASSERT_EQ(fs.component(CellIndex{c, r}), fs.component(src));
+          }
+        }
+      }
+      EXPECT_EQ(field.reached_cells(), reached);
+      EXPECT_EQ(reached, fs.component_cells(fs.component(src)));
+    }
+  }
+}
+
+TEST(DistanceField, StraightCorridor) {
+  // One row of free cells (radius 0): the distance from the end is k cells exactly.
+  OccupancyGrid g(50, 3, 0.1, {0, 0}, Cell::kOccupied);
+  for (int c = 0; c < 50; ++c) g.set({c, 1}, Cell::kFree);
+  FreeSpace fs(g, 0.0);
+  DistanceField field(fs);
+  ASSERT_TRUE(field.compute(CellIndex{0, 1}));
+  for (int c = 0; c < 50; ++c) {
+    EXPECT_EQ(field.cost({c, 1}), kS * static_cast<std::uint32_t>(c));
+    EXPECT_NEAR(field.distance(CellIndex{c, 1}), 0.1 * c, 1e-12);
+  }
+  EXPECT_TRUE(std::isinf(field.distance(CellIndex{5, 0})));  // a wall
+  EXPECT_TRUE(std::isinf(field.distance(CellIndex{-1, 1})));  // off the map
+}
+
+TEST(DistanceField, OpenRoomGivesOctileDistances) {
+  FreeSpace fs(OccupancyGrid(40, 30, 0.05, {0, 0}, Cell::kFree), 0.0);
+  DistanceField field(fs);
+  ASSERT_TRUE(field.compute(CellIndex{7, 4}));
+  for (int r = 0; r < 30; ++r) {
+    for (int c = 0; c < 40; ++c) {
+      const std::uint32_t dx = static_cast<std::uint32_t>(std::abs(c - 7)), dy = static_cast<std::uint32_t>(std::abs(r - 4));
+      ASSERT_EQ(field.cost({c, r}), kD * std::min(dx, dy) + kS * (std::max(dx, dy) - std::min(dx, dy)));
+    }
+  }
+  // A diagonal distance in metres is 99/70 / sqrt 2 - 1 = 5.102e-5 (relative) longer than Euclid's.
+  const double euclid = 20 * std::sqrt(2.0) * 0.05;
+  EXPECT_GT(field.distance(CellIndex{27, 24}), euclid);
+  EXPECT_LT(field.distance(CellIndex{27, 24}), euclid * (1 + 5.11e-5));
+}
+
+TEST(DistanceField, AroundAWall) {
+  // 21 x 21 room, wall on column 10 from row 0 to 17, gap at rows 18..20. From (5,5) to (15,5):
+  // octile to (9,18) = 4 diagonals + 9 straights = 1026, then (10,18), (11,18) = +140 (the wall's
+  // end cannot be cut diagonally), then octile (11,18)-(15,5) = 1026: 2192 in all.
+  OccupancyGrid g(21, 21, 0.1, {0, 0}, Cell::kFree);
+  for (int r = 0; r <= 17; ++r) g.set({10, r}, Cell::kOccupied);
+  FreeSpace fs(g, 0.0);
+  DistanceField field(fs);
+  ASSERT_TRUE(field.compute(Vec2{0.55, 0.55}));
+  EXPECT_EQ(field.cost({15, 5}), 2192u);
+  EXPECT_NEAR(field.distance(Vec2{1.55, 0.55}), 2192 * 0.1 / 70, 1e-12);
+  EXPECT_EQ(field.cost({10, 18}), 1096u);
+  EXPECT_EQ(field.cost({10, 17}), DistanceField::kUnreached);
+}
+
+TEST(DistanceField, UnreachableAndInvalidSources) {
+  OccupancyGrid g(30, 10, 0.1, {0, 0}, Cell::kFree);
+  for (int r = 0; r < 10; ++r) g.set({15, r}, Cell::kOccupied);
+  FreeSpace fs(g, 0.0);
+  DistanceField field(fs);
+  Path path;
+  EXPECT_EQ(field.path_to_source({0.5, 0.5}, path), PathStatus::kNoField);
+  ASSERT_TRUE(field.compute(CellIndex{2, 2}));
+  EXPECT_TRUE(std::isinf(field.distance(CellIndex{20, 2})));
+  EXPECT_EQ(field.cost({20, 2}), DistanceField::kUnreached);
+  EXPECT_EQ(field.path_to_source({2.05, 0.25}, path), PathStatus::kUnreachable);
+  EXPECT_EQ(field.path_to_source({1.55, 0.25}, path), PathStatus::kStartNotFree);  // the wall
+  EXPECT_EQ(field.reached_cells(), 15u * 10u);
+  // A source in the wall or off the map: no field at all.
+  EXPECT_FALSE(field.compute(CellIndex{15, 3}));
+  EXPECT_FALSE(field.valid());
+  EXPECT_TRUE(std::isinf(field.distance(CellIndex{2, 2})));
+  EXPECT_FALSE(field.compute(Vec2{-1.0, 0.5}));
+  EXPECT_EQ(field.path_to_source({0.5, 0.5}, path), PathStatus::kNoField);
+}
+
+TEST(DistanceField, ComputeAndPathsNeverAllocate) {
+  OccupancyGrid g(120, 80, 0.1, {0, 0}, Cell::kFree);
+  for (int r = 0; r < 60; ++r) g.set({40, r}, Cell::kOccupied);
+  for (int r = 20; r < 80; ++r) g.set({80, r}, Cell::kOccupied);
+  FreeSpace fs(g);
+  DistanceField field(fs);
+  Path path;
+  std::mt19937_64 rng(2);
+  commap::test::HeapTripwire wire(commap::test::HeapTripwire::Mode::kFail);
+  for (int i = 0; i < 5; ++i) {
+    ASSERT_TRUE(field.compute(*fs.sample(rng, 0)));
+    for (int k = 0; k < 20; ++k) {
+      ASSERT_EQ(field.path_to_source(*fs.sample(rng, 0), path), PathStatus::kOk);
+      ASSERT_EQ(field.path_from_source(*fs.sample(rng, 0), path), PathStatus::kOk);
+    }
+  }
+  EXPECT_EQ(wire.violations(), 0u);
+}
+
+TEST(DistanceField, RealMapFieldCoversTheSourcesComponent) {
+  if (!std::filesystem::exists("../shared/maps/willow-full.yaml")) GTEST_SKIP() << "../shared/maps is absent: real-map test skipped";
+  auto m = load_map("../shared/maps/willow-full.yaml");
+  ASSERT_TRUE(m.ok()) << m.error().message;
+  FreeSpace fs(m.value().grid);
+  DistanceField field(fs);
+  std::mt19937_64 rng(4);
+  const Vec2 src = *fs.sample(rng, 0);
+  ASSERT_TRUE(field.compute(src));
+  EXPECT_EQ(field.reached_cells(), fs.component_cells(0));
+  const auto want = textbook_dijkstra(fs, fs.cell_of(src));
+  for (int r = 0; r < fs.height(); ++r)
+    for (int c = 0; c < fs.width(); ++c)
+      if (want[fs.index({c, r})] != std::numeric_limits<std::uint64_t>::max()) {
+        ASSERT_EQ(field.cost({c, r}), want[fs.index({c, r})]);
+      }
+}
+
+}  // namespace
+}  // namespace commap::planning
