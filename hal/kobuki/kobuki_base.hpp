@@ -58,6 +58,7 @@ class KobukiBase final : public MotorBase {
   const FinderCounters& finder_counters() const { return finder_.counters(); }
   const KobukiCounters& counters() const { return counters_; }
   const Feedback& last_feedback() const { return feedback_; }
+  std::uint64_t rejected_odometry_steps() const { return odometry_.rejected_steps(); }
 
  private:
   void on_connect(Nanos now);

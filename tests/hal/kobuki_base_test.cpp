@@ -1,0 +1,271 @@
+// The Kobuki base driver against the emulator over the in-memory pipe, in virtual time:
+// firmware check, setpoint rhythm, watchdog, odometry, battery and safety flags, unplug,
+// a base that is off at start, injected faults, and no allocation in the loop.
+#include <gtest/gtest.h>
+
+#include <cmath>
+#include <cstdio>
+#include <cstring>
+#include <numbers>
+
+#include "hal/fake/kobuki_emulator.hpp"
+#include "hal/fake/kobuki_emulator_pipe.hpp"
+#include "hal/kobuki/kobuki_base.hpp"
+#include "tests/support/heap_tripwire.hpp"
+
+namespace commap::hal::kobuki {
+namespace {
+
+constexpr Nanos kMs = kNanosPerMilli;
+
+struct Rig {
+  explicit Rig(const fake::KobukiEmulatorConfig& c = {}) : emu(c), pipe(emu), base(pipe) {}
+  // Steps emulator and driver together; refresh > 0 re-sends (v, w) every `refresh`.
+  void run(Nanos duration, double v = 0, double w = 0, Nanos refresh = 0, Nanos step = 10 * kMs) {
+    const Nanos end = t + duration;
+    Nanos next_refresh = t;
+    while (t < end) {
+      if (refresh > 0 && t >= next_refresh) { base.set_velocity(v, w, t); next_refresh += refresh; }
+      emu.step(step);
+      t += step;
+      base.poll(t);
+    }
+  }
+  fake::KobukiEmulator emu;
+  fake::KobukiEmulatorPipe pipe;
+  KobukiBase base;
+  Nanos t = 0;
+};
+
+TEST(KobukiBase, ChecksFirmwareAndReadsVersions) {
+  Rig r;
+  r.run(100 * kMs);
+  const BaseState& s = r.base.state();
+  EXPECT_TRUE(s.connected);
+  EXPECT_TRUE(s.streaming);
+  EXPECT_EQ(s.firmware, FirmwareCheck::kOk);
+  EXPECT_EQ(s.firmware_major, 1);
+  EXPECT_EQ(s.firmware_minor, 2);
+  EXPECT_EQ(s.hardware_patch, 4);
+  ASSERT_TRUE(s.have_udid);
+  EXPECT_EQ(s.udid[0], 0x1A2B3C4Du);
+  EXPECT_STREQ(s.status, "");
+  EXPECT_EQ(r.emu.counters().request_extras, 1u);
+  EXPECT_EQ(r.emu.gpo(), kGpoDefault);
+}
+
+TEST(KobukiBase, RefusesToDriveOnUnsupportedFirmware) {
+  fake::KobukiEmulatorConfig c;
+  c.firmware_major = 2;
+  c.firmware_minor = 0;
+  Rig r(c);
+  r.run(500 * kMs, 0.3, 0.0, 100 * kMs);
+  EXPECT_EQ(r.base.state().firmware, FirmwareCheck::kUnsupported);
+  EXPECT_NE(std::strstr(r.base.state().status, "firmware 2.0.0 unsupported (major must be 1)"), nullptr)
+      << r.base.state().status;
+  EXPECT_GT(r.emu.counters().base_controls, 10u);
+  EXPECT_EQ(r.emu.base_control().speed_mm_s, 0);
+  EXPECT_NEAR(r.emu.true_pose().x, 0.0, 1e-12);
+}
+
+TEST(KobukiBase, ResendsTheSetpointOncePerFeedbackFrame) {
+  Rig r;
+  r.run(2000 * kMs, 0.2, 0.0, 100 * kMs);
+  const std::uint64_t frames = r.base.state().feedback_frames;
+  EXPECT_NEAR(static_cast<double>(frames), 100.0, 1.0);  // 50 Hz for 2 s
+  EXPECT_EQ(r.emu.counters().base_controls, frames);
+  EXPECT_EQ(r.base.state().commands_sent, frames);
+  EXPECT_EQ(r.emu.base_control().speed_mm_s, 200);
+  EXPECT_EQ(r.emu.base_control().radius_mm, 0);
+}
+
+TEST(KobukiBase, WatchdogStopsTheBaseAfterHalfASecond) {
+  Rig r;
+  r.run(100 * kMs);
+  r.base.set_velocity(0.2, 0.0, r.t);
+  const Nanos set_at = r.t;
+  r.run(490 * kMs);
+  EXPECT_EQ(r.emu.base_control().speed_mm_s, 200);
+  EXPECT_FALSE(r.base.state().watchdog_stopped);
+  r.run(30 * kMs);
+  EXPECT_EQ(r.emu.base_control().speed_mm_s, 0);
+  EXPECT_TRUE(r.base.state().watchdog_stopped);
+  EXPECT_EQ(r.base.state().watchdog_stops, 1u);
+  EXPECT_EQ(r.base.effective_setpoint(set_at + 500 * kMs).speed_mm_s, 200);
+  EXPECT_EQ(r.base.effective_setpoint(set_at + 500 * kMs + 1).speed_mm_s, 0);
+  // A fresh setpoint drives again.
+  r.base.set_velocity(0.1, 0.0, r.t);
+  r.run(50 * kMs);
+  EXPECT_EQ(r.emu.base_control().speed_mm_s, 100);
+  EXPECT_FALSE(r.base.state().watchdog_stopped);
+}
+
+TEST(KobukiBase, WatchdogSendsZeroEvenWhenFeedbackStops) {
+  Rig r;
+  r.run(100 * kMs);
+  r.base.set_velocity(0.2, 0.0, r.t);
+  r.run(100 * kMs);
+  ASSERT_EQ(r.emu.base_control().speed_mm_s, 200);
+  r.emu.faults().burst_frames = 1'000'000;  // the base's frames stop reaching us
+  r.run(450 * kMs);
+  EXPECT_EQ(r.emu.base_control().speed_mm_s, 0);
+  EXPECT_EQ(r.base.state().watchdog_stops, 1u);
+  EXPECT_FALSE(r.base.state().streaming);
+  EXPECT_NE(std::strstr(r.base.state().status, "no feedback from the base for"), nullptr);
+}
+
+TEST(KobukiBase, OdometryFollowsTheTruePoseAcrossEncoderWrap) {
+  fake::KobukiEmulatorConfig c;
+  c.start_left_ticks = 65000;
+  c.start_right_ticks = 65400;
+  c.start_heading_rad = 2.9;  // the gyro heading wraps at +-180 deg during the drive
+  Rig r(c);
+  r.run(100 * kMs);
+  r.run(4000 * kMs, 0.2, 0.5, 100 * kMs);
+  r.run(1000 * kMs, 0.3, -1.0, 100 * kMs);
+  r.run(1000 * kMs, -0.1, 0.0, 100 * kMs);
+  const auto& truth = r.emu.true_pose();
+  const auto& est = r.base.state().pose;
+  EXPECT_GT(std::hypot(truth.x, truth.y), 0.5);
+  EXPECT_NEAR(est.x, truth.x, 0.01);
+  EXPECT_NEAR(est.y, truth.y, 0.01);
+  EXPECT_NEAR(estimation::wrap_angle(est.theta - truth.theta), 0.0, 0.002);  // gyro: 0.01 deg steps
+  EXPECT_EQ(r.base.counters().malformed_subpayloads, 0u);
+}
+
+TEST(KobukiBase, ResetOdometryRestartsFromTheGivenPose) {
+  Rig r;
+  r.run(1000 * kMs, 0.2, 0.3, 100 * kMs);
+  r.base.reset_odometry({1.0, -1.0, 0.5});
+  const auto before = r.emu.true_pose();
+  r.run(1000 * kMs, 0.2, 0.0, 100 * kMs);
+  const auto after = r.emu.true_pose();
+  const double dtheta = estimation::wrap_angle(after.theta - before.theta);
+  EXPECT_NEAR(estimation::wrap_angle(r.base.state().pose.theta - (0.5 + dtheta)), 0.0, 0.002);
+  EXPECT_NEAR(std::hypot(r.base.state().pose.x - 1.0, r.base.state().pose.y + 1.0),
+              std::hypot(after.x - before.x, after.y - before.y), 0.01);
+}
+
+TEST(KobukiBase, BatteryAndSafetyFlags) {
+  Rig r;
+  r.emu.set_battery(165, 22);
+  r.emu.set_bumper(0x02);
+  r.emu.set_cliff(0x04);
+  r.emu.set_wheel_drop(0x01);
+  r.run(100 * kMs);
+  const BaseState& s = r.base.state();
+  EXPECT_DOUBLE_EQ(s.battery_v, 16.5);
+  EXPECT_EQ(s.charging, ChargingState::kAdapterCharging);
+  EXPECT_EQ(s.battery_level, BatteryLevel::kNormal);
+  EXPECT_EQ(s.bumper, 0x02);
+  EXPECT_EQ(s.cliff, 0x04);
+  EXPECT_EQ(s.wheel_drop, 0x01);
+  r.emu.set_battery(139, 0);
+  r.run(40 * kMs);
+  EXPECT_EQ(s.battery_level, BatteryLevel::kLow);
+  EXPECT_EQ(s.charging, ChargingState::kDischarging);
+  r.emu.set_battery(131, 6);
+  r.run(40 * kMs);
+  EXPECT_EQ(s.battery_level, BatteryLevel::kDangerous);
+  EXPECT_EQ(s.charging, ChargingState::kDockingCharging);
+  EXPECT_STREQ(s.status, "battery dangerously low: 13.1 V");
+  EXPECT_EQ(charging_state(2), ChargingState::kDockingCharged);
+  EXPECT_EQ(charging_state(18), ChargingState::kAdapterCharged);
+  EXPECT_EQ(charging_state(7), ChargingState::kUnknown);
+  EXPECT_EQ(battery_level(14.0, 14.0, 13.2), BatteryLevel::kLow);
+  EXPECT_EQ(battery_level(13.2, 14.0, 13.2), BatteryLevel::kDangerous);
+  EXPECT_EQ(battery_level(0.0, 14.0, 13.2), BatteryLevel::kUnknown);
+}
+
+TEST(KobukiBase, SurvivesUnplugAndReplug) {
+  Rig r;
+  r.run(1000 * kMs, 0.2, 0.0, 100 * kMs);
+  r.pipe.unplug();
+  r.run(500 * kMs, 0.2, 0.0, 100 * kMs);
+  EXPECT_FALSE(r.base.state().connected);
+  EXPECT_STREQ(r.base.state().status, "serial port down: emulator pipe: unplugged");
+  // While unplugged the base keeps its last command until its own watchdog... ours cannot reach
+  // it; what matters is that the driver comes back.
+  r.emu.set_powered(false);  // the cable pull cut the power too
+  r.emu.set_powered(true);
+  const auto truth_at_replug = r.emu.true_pose();
+  const auto est_at_replug = r.base.state().pose;
+  r.pipe.replug();
+  r.run(1000 * kMs, 0.2, 0.0, 100 * kMs);
+  const BaseState& s = r.base.state();
+  EXPECT_TRUE(s.connected);
+  EXPECT_TRUE(s.streaming);
+  EXPECT_EQ(s.firmware, FirmwareCheck::kOk);
+  EXPECT_EQ(r.pipe.status().reconnects, 1u);
+  EXPECT_EQ(r.base.counters().link_losses, 1u);
+  EXPECT_EQ(r.base.counters().version_requests, 2u);
+  // Odometry re-based: it continues from where it was, with the motion since the replug.
+  const double moved_truth = r.emu.true_pose().x - truth_at_replug.x;
+  EXPECT_NEAR(s.pose.x - est_at_replug.x, moved_truth, 0.01);
+  EXPECT_STREQ(s.status, "");
+}
+
+TEST(KobukiBase, BaseOffAtStart) {
+  Rig r;
+  r.emu.set_powered(false);
+  r.run(1500 * kMs, 0.2, 0.0, 100 * kMs);
+  EXPECT_TRUE(r.base.state().connected);
+  EXPECT_FALSE(r.base.state().streaming);
+  EXPECT_EQ(r.base.state().firmware, FirmwareCheck::kPending);
+  EXPECT_STREQ(r.base.state().status, "no feedback from the base yet (is it switched on?)");
+  EXPECT_GE(r.base.counters().version_requests, 2u);  // asked again every second
+  r.emu.set_powered(true);
+  r.run(1500 * kMs, 0.2, 0.0, 100 * kMs);
+  EXPECT_TRUE(r.base.state().streaming);
+  EXPECT_EQ(r.base.state().firmware, FirmwareCheck::kOk);
+  EXPECT_GT(r.emu.true_pose().x, 0.1);
+  EXPECT_NEAR(r.base.state().pose.x, r.emu.true_pose().x, 0.01);
+}
+
+TEST(KobukiBase, KeepsGoingThroughInjectedFaults) {
+  fake::KobukiEmulatorConfig c;
+  c.seed = 99;
+  c.faults.bit_flip_per_byte = 0.002;
+  c.faults.drop_per_byte = 0.001;
+  c.faults.garbage_per_frame = 0.05;
+  c.faults.false_header_per_frame = 0.05;
+  c.faults.burst_frames = 3;
+  c.faults.split_max_chunk = 40;
+  Rig r(c);
+  r.run(10000 * kMs, 0.25, 0.4, 100 * kMs);
+  r.run(500 * kMs, 0.0, 0.0, 100 * kMs);  // stop, so the held-back bursts have all arrived
+  const auto& f = r.base.finder_counters();
+  EXPECT_GT(f.checksum_errors, 20u);
+  EXPECT_GT(f.skipped_bytes, 500u);
+  EXPECT_GT(r.base.state().feedback_frames, 350u);
+  std::printf("faults: %llu frames decoded of %llu sent, pose error %.4f m, %.4f rad, %llu odometry steps rejected\n",
+              static_cast<unsigned long long>(r.base.state().feedback_frames),
+              static_cast<unsigned long long>(r.emu.counters().frames_sent),
+              std::hypot(r.base.state().pose.x - r.emu.true_pose().x, r.base.state().pose.y - r.emu.true_pose().y),
+              std::abs(estimation::wrap_angle(r.base.state().pose.theta - r.emu.true_pose().theta)),
+              static_cast<unsigned long long>(r.base.rejected_odometry_steps()));
+  EXPECT_EQ(r.base.state().firmware, FirmwareCheck::kOk);
+  // Lost frames lose no motion (the counters are absolute); corrupted ones that passed the
+  // checksum are rejected by the odometry's plausibility checks or undone by the next frame.
+  EXPECT_NEAR(r.base.state().pose.x, r.emu.true_pose().x, 0.01);
+  EXPECT_NEAR(r.base.state().pose.y, r.emu.true_pose().y, 0.01);
+  EXPECT_NEAR(estimation::wrap_angle(r.base.state().pose.theta - r.emu.true_pose().theta), 0.0, 0.005);
+}
+
+TEST(KobukiBase, LoopDoesNotAllocate) {
+  Rig r;
+  r.run(200 * kMs, 0.2, 0.1, 100 * kMs);
+  r.emu.faults().bit_flip_per_byte = 0.01;
+  r.emu.faults().garbage_per_frame = 0.1;
+  test::HeapTripwire wire(test::HeapTripwire::Mode::kFail);
+  r.run(2000 * kMs, 0.2, 0.1, 100 * kMs);
+  r.pipe.unplug();
+  r.run(600 * kMs, 0.2, 0.1, 100 * kMs);
+  r.pipe.replug();
+  r.run(600 * kMs, 0.2, 0.1, 100 * kMs);
+  EXPECT_EQ(wire.violations(), 0u);
+  EXPECT_TRUE(r.base.state().streaming);
+}
+
+}  // namespace
+}  // namespace commap::hal::kobuki
