@@ -1,0 +1,80 @@
+// CommMap predictions: tiles of simd::kTile pairs, one kernel tile and one triangular product
+// each, so a batch costs M^2 / 2 multiply-adds per variance and no allocation.
+#include <algorithm>
+#include <cmath>
+
+#include "estimation/comm_map.hpp"
+#include "estimation/simd_kernels.hpp"
+
+namespace commap::estimation {
+
+// Mean and latent variance of `count` <= kTile pairs. With reversed_second_half the tile holds
+// count pairs (a, b) in its first half and their reverses (b, a) in its second half
+// (count <= kTile / 2), for the PM utility.
+void CommMap::predict_tile(const LocationPair* pairs, int count, bool reversed_second_half, double* mean,
+                           double* var) const {
+  constexpr int T = simd::kTile;
+  alignas(64) double x[4][T];
+  alignas(64) double k[kMaxInducing * T];
+  double prior[T];
+  const double is = 1.0 / hyper_.lengthscale[0], id = 1.0 / hyper_.lengthscale[1];
+  const int half = T / 2;
+  for (int t = 0; t < T; ++t) {
+    int src = t;
+    bool rev = false;
+    if (reversed_second_half) { src = t < half ? t : t - half; rev = t >= half; }
+    if (src >= count) src = 0;  // padding; results discarded
+    const LocationPair& q = pairs[src];
+    const Vec2 a = rev ? q.dst : q.src, b = rev ? q.src : q.dst;
+    x[0][t] = a.x * is; x[1][t] = a.y * is; x[2][t] = b.x * id; x[3][t] = b.y * id;
+    LocationPair qq{a, b, q.walls};
+    prior[t] = prior_mean(qq);
+  }
+  const double* xs[4] = {x[0], x[1], x[2], x[3]};
+  const auto& kern = simd::kernels();
+  kern.kernel_tile(zs_p_.data(), m_, m_, xs, k);
+  double sq[T], dot[T];
+  kern.tri_sqnorm_dot(s_.data(), m_, alpha_p_.data(), k, m_, sq, dot);
+  for (int t = 0; t < T; ++t) {
+    mean[t] = prior[t] + dot[t];
+    var[t] = std::max(hyper_.signal_var - sq[t], 0.0);
+  }
+}
+
+Prediction CommMap::predict(const LocationPair& x) const {
+  double mean[simd::kTile], var[simd::kTile];
+  predict_tile(&x, 1, false, mean, var);
+  return {mean[0], var[0]};
+}
+
+void CommMap::predict(std::span<const LocationPair> pairs, std::span<double> mean, std::span<double> latent_var) const {
+  constexpr int T = simd::kTile;
+  double mt[T], vt[T];
+  const std::size_t n = std::min({pairs.size(), mean.size(), latent_var.size()});
+  for (std::size_t i = 0; i < n; i += T) {
+    const int cnt = static_cast<int>(std::min<std::size_t>(T, n - i));
+    predict_tile(pairs.data() + i, cnt, false, mt, vt);
+    for (int t = 0; t < cnt; ++t) { mean[i + static_cast<std::size_t>(t)] = mt[t]; latent_var[i + static_cast<std::size_t>(t)] = vt[t]; }
+  }
+}
+
+void CommMap::pm_utility(std::span<const LocationPair> pairs, std::span<double> utility) const {
+  constexpr int H = simd::kTile / 2;
+  double mt[simd::kTile], vt[simd::kTile];
+  const std::size_t n = std::min(pairs.size(), utility.size());
+  for (std::size_t i = 0; i < n; i += H) {
+    const int cnt = static_cast<int>(std::min<std::size_t>(H, n - i));
+    predict_tile(pairs.data() + i, cnt, true, mt, vt);
+    for (int t = 0; t < cnt; ++t) utility[i + static_cast<std::size_t>(t)] = vt[t] + vt[t + H];
+  }
+}
+
+double CommMap::link_probability(const LocationPair& x, double threshold_dbm, bool with_noise) const {
+  const Prediction p = predict(x);
+  const double v = p.latent_var + (with_noise ? hyper_.noise_var : 0.0);
+  if (v <= 0.0) return p.mean_dbm >= threshold_dbm ? 1.0 : 0.0;
+  const double z = (p.mean_dbm - threshold_dbm) / std::sqrt(v);
+  return 0.5 * std::erfc(-z / std::sqrt(2.0));
+}
+
+}  // namespace commap::estimation

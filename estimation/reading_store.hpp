@@ -1,0 +1,88 @@
+// The readings a robot keeps for refits and relays: a fixed-capacity store (kCapacity readings)
+// with a fixed-size hash set of (robot, seq) ids, so a reading that arrives twice (relayed by
+// two teammates, or in two merged maps) is never counted twice.
+//
+// Full policy: when the store holds kCapacity readings a new reading is refused (add returns
+// kFull and full_refusals() counts it); readings already stored are never replaced, so every
+// map built from the store is the map of exactly the readings it reports. 32768 readings is six
+// times what 6 robots collect in the seed paper's 30-minute mission.
+#pragma once
+
+#include <cstddef>
+#include <cstdint>
+#include <span>
+
+#include "common/fixed_vector.hpp"
+#include "estimation/types.hpp"
+
+namespace commap::estimation {
+
+// Open-addressing set of 64-bit keys, capacity fixed at compile time (a power of two, kept at
+// most half full by the store's capacity).
+template <std::size_t N>
+class FixedKeySet {
+  static_assert((N & (N - 1)) == 0, "capacity must be a power of two");
+
+ public:
+  // False if the key was already present (or the set is full, which the store prevents).
+  bool insert(std::uint64_t key) {
+    const std::uint64_t stored = key + 1;  // 0 marks an empty slot
+    std::size_t i = hash(key) & (N - 1);
+    for (std::size_t probe = 0; probe < N; ++probe, i = (i + 1) & (N - 1)) {
+      if (slots_[i] == stored) return false;
+      if (slots_[i] == 0) { slots_[i] = stored; ++size_; return true; }
+    }
+    return false;
+  }
+  bool contains(std::uint64_t key) const {
+    const std::uint64_t stored = key + 1;
+    std::size_t i = hash(key) & (N - 1);
+    for (std::size_t probe = 0; probe < N; ++probe, i = (i + 1) & (N - 1)) {
+      if (slots_[i] == stored) return true;
+      if (slots_[i] == 0) return false;
+    }
+    return false;
+  }
+  void clear() { for (auto& s : slots_) s = 0; size_ = 0; }
+  std::size_t size() const { return size_; }
+
+ private:
+  static std::size_t hash(std::uint64_t x) {  // splitmix64 finaliser
+    x ^= x >> 30; x *= 0xbf58476d1ce4e5b9ULL; x ^= x >> 27; x *= 0x94d049bb133111ebULL; x ^= x >> 31;
+    return static_cast<std::size_t>(x);
+  }
+  std::uint64_t slots_[N] = {};
+  std::size_t size_ = 0;
+};
+
+class ReadingStore {
+ public:
+  static constexpr std::size_t kCapacity = 32768;
+  enum class AddResult { kAdded, kDuplicate, kFull, kInvalid };
+
+  // kInvalid: a coordinate or the rssi is not finite.
+  AddResult add(const Reading& r);
+  bool contains(std::uint16_t robot, std::uint32_t seq) const { return ids_.contains(reading_key(robot, seq)); }
+  void clear();
+
+  std::size_t size() const { return readings_.size(); }
+  bool empty() const { return readings_.empty(); }
+  const Reading& operator[](std::size_t i) const { return readings_[i]; }
+  std::span<const Reading> readings() const { return readings_.span(); }
+
+  std::uint64_t full_refusals() const { return full_refusals_; }
+  std::uint64_t duplicates() const { return duplicates_; }
+  std::uint64_t invalid() const { return invalid_; }
+
+ private:
+  FixedVector<Reading, kCapacity> readings_;
+  FixedKeySet<2 * kCapacity> ids_;
+  std::uint64_t full_refusals_ = 0;
+  std::uint64_t duplicates_ = 0;
+  std::uint64_t invalid_ = 0;
+};
+
+bool is_valid(const Reading& r);
+bool is_valid(const LocationPair& p);
+
+}  // namespace commap::estimation

@@ -1,0 +1,178 @@
+// Vector-extension bodies of the GP's inner loops, instantiated for the baseline ISA and for
+// AVX2+FMA (see simd_kernels.hpp for why this is not Eigen).
+#include "estimation/simd_kernels.hpp"
+
+#include <cstdint>
+#include <cstring>
+
+// The vector helpers below are always inlined, so GCC's note that 32-byte vector arguments have
+// a different ABI without AVX does not apply.
+#pragma GCC diagnostic ignored "-Wpsabi"
+
+namespace commap::estimation::simd {
+namespace {
+
+typedef double v4d __attribute__((vector_size(32)));
+typedef std::int64_t v4l __attribute__((vector_size(32)));
+
+#define COMMAP_INLINE inline __attribute__((always_inline))
+
+COMMAP_INLINE v4d load4(const double* p) { v4d v; std::memcpy(&v, p, sizeof v); return v; }
+COMMAP_INLINE void store4(double* p, const v4d& v) { std::memcpy(p, &v, sizeof v); }
+COMMAP_INLINE v4d splat(double x) { return v4d{x, x, x, x}; }
+
+// exp(x) for x in [-700, 0]: x = n ln2 + r with |r| <= ln2 / 2, exp(r) by its degree-12 Taylor
+// polynomial (Horner), 2^n built in the exponent bits. The rounding uses the 1.5 * 2^52 trick
+// so no float-to-int vector conversion is needed (AVX2 has none for 64-bit integers).
+COMMAP_INLINE v4d exp4(const v4d& x_in) {
+  v4d x = x_in;
+  const v4d lo = splat(-700.0);
+  x = x < lo ? lo : x;
+  const double kShift = 6755399441055744.0;  // 1.5 * 2^52
+  v4d t = x * splat(1.4426950408889634) + splat(kShift);
+  v4d n = t - splat(kShift);
+  v4d r = x - n * splat(0.6931471803691238);   // ln2 high part
+  r = r - n * splat(1.9082149292705877e-10);   // ln2 low part
+  v4d p = splat(1.0 / 479001600.0);
+  p = p * r + splat(1.0 / 39916800.0);
+  p = p * r + splat(1.0 / 3628800.0);
+  p = p * r + splat(1.0 / 362880.0);
+  p = p * r + splat(1.0 / 40320.0);
+  p = p * r + splat(1.0 / 5040.0);
+  p = p * r + splat(1.0 / 720.0);
+  p = p * r + splat(1.0 / 120.0);
+  p = p * r + splat(1.0 / 24.0);
+  p = p * r + splat(1.0 / 6.0);
+  p = p * r + splat(0.5);
+  p = p * r + splat(1.0);
+  p = p * r + splat(1.0);
+  v4l tb;
+  std::memcpy(&tb, &t, sizeof tb);
+  v4l shift_bits;
+  const v4d shift = splat(kShift);
+  std::memcpy(&shift_bits, &shift, sizeof shift_bits);
+  v4l e = (tb - shift_bits + 1023) << 52;
+  v4d scale;
+  std::memcpy(&scale, &e, sizeof scale);
+  return p * scale;
+}
+
+COMMAP_INLINE void exp_body(const double* x, std::size_t n, double* out) {
+  std::size_t i = 0;
+  for (; i + 4 <= n; i += 4) store4(out + i, exp4(load4(x + i)));
+  if (i < n) {
+    double buf[4] = {0, 0, 0, 0};
+    for (std::size_t k = i; k < n; ++k) buf[k - i] = x[k];
+    v4d v = exp4(load4(buf));
+    for (std::size_t k = i; k < n; ++k) out[k] = v[k - i];
+  }
+}
+
+COMMAP_INLINE void kernel_colmajor_body(const double* z, int ldz, int m, const double* const x[4],
+                                        int nb, double* out, int ld) {
+  const double* z0 = z;
+  const double* z1 = z + ldz;
+  const double* z2 = z + 2 * ldz;
+  const double* z3 = z + 3 * ldz;
+  for (int b = 0; b < nb; ++b) {
+    const v4d x0 = splat(x[0][b]), x1 = splat(x[1][b]), x2 = splat(x[2][b]), x3 = splat(x[3][b]);
+    double* o = out + static_cast<std::ptrdiff_t>(b) * ld;
+    int j = 0;
+    for (; j + 4 <= m; j += 4) {
+      v4d d0 = load4(z0 + j) - x0, d1 = load4(z1 + j) - x1, d2 = load4(z2 + j) - x2, d3 = load4(z3 + j) - x3;
+      v4d s = d0 * d0 + d1 * d1 + d2 * d2 + d3 * d3;
+      store4(o + j, exp4(splat(-0.5) * s));
+    }
+    for (; j < m; ++j) {
+      double d0 = z0[j] - x[0][b], d1 = z1[j] - x[1][b], d2 = z2[j] - x[2][b], d3 = z3[j] - x[3][b];
+      v4d s = splat(-0.5 * (d0 * d0 + d1 * d1 + d2 * d2 + d3 * d3));
+      o[j] = exp4(s)[0];
+    }
+  }
+}
+
+COMMAP_INLINE void kernel_tile_body(const double* z, int ldz, int m, const double* const x[4], double* out) {
+  v4d xs[4][kTile / 4];
+  for (int c = 0; c < 4; ++c)
+    for (int q = 0; q < kTile / 4; ++q) xs[c][q] = load4(x[c] + 4 * q);
+  for (int j = 0; j < m; ++j) {
+    const v4d a0 = splat(z[j]), a1 = splat(z[j + ldz]), a2 = splat(z[j + 2 * ldz]), a3 = splat(z[j + 3 * ldz]);
+    for (int q = 0; q < kTile / 4; ++q) {
+      v4d d0 = a0 - xs[0][q], d1 = a1 - xs[1][q], d2 = a2 - xs[2][q], d3 = a3 - xs[3][q];
+      v4d s = d0 * d0 + d1 * d1 + d2 * d2 + d3 * d3;
+      store4(out + j * kTile + 4 * q, exp4(splat(-0.5) * s));
+    }
+  }
+}
+
+COMMAP_INLINE void tri_sqnorm_dot_body(const double* s, int lds, const double* a, const double* k, int m,
+                                       double* sq, double* dot) {
+  static_assert(kTile == 16, "the accumulators below hold one tile of 16 pairs");
+  v4d acc0{}, acc1{}, acc2{}, acc3{};
+  v4d dt0{}, dt1{}, dt2{}, dt3{};
+  for (int i = 0; i < m; ++i) {
+    const double* srow = s + static_cast<std::ptrdiff_t>(i) * lds;
+    v4d c0{}, c1{}, c2{}, c3{};
+    for (int j = i; j < m; ++j) {
+      const v4d u = splat(srow[j]);
+      const double* kj = k + j * kTile;
+      c0 += u * load4(kj);
+      c1 += u * load4(kj + 4);
+      c2 += u * load4(kj + 8);
+      c3 += u * load4(kj + 12);
+    }
+    acc0 += c0 * c0; acc1 += c1 * c1; acc2 += c2 * c2; acc3 += c3 * c3;
+    const v4d ai = splat(a[i]);
+    const double* ki = k + i * kTile;
+    dt0 += ai * load4(ki); dt1 += ai * load4(ki + 4); dt2 += ai * load4(ki + 8); dt3 += ai * load4(ki + 12);
+  }
+  store4(sq, acc0); store4(sq + 4, acc1); store4(sq + 8, acc2); store4(sq + 12, acc3);
+  store4(dot, dt0); store4(dot + 4, dt1); store4(dot + 8, dt2); store4(dot + 12, dt3);
+}
+
+// ---- baseline ISA ----
+void exp_base(const double* x, std::size_t n, double* out) { exp_body(x, n, out); }
+void kcol_base(const double* z, int ldz, int m, const double* const x[4], int nb, double* out, int ld) {
+  kernel_colmajor_body(z, ldz, m, x, nb, out, ld);
+}
+void ktile_base(const double* z, int ldz, int m, const double* const x[4], double* out) {
+  kernel_tile_body(z, ldz, m, x, out);
+}
+void tri_base(const double* s, int lds, const double* a, const double* k, int m, double* sq, double* dot) {
+  tri_sqnorm_dot_body(s, lds, a, k, m, sq, dot);
+}
+
+// ---- AVX2 + FMA ----
+#define COMMAP_AVX2 __attribute__((target("avx2,fma")))
+COMMAP_AVX2 void exp_avx2(const double* x, std::size_t n, double* out) { exp_body(x, n, out); }
+COMMAP_AVX2 void kcol_avx2(const double* z, int ldz, int m, const double* const x[4], int nb, double* out, int ld) {
+  kernel_colmajor_body(z, ldz, m, x, nb, out, ld);
+}
+COMMAP_AVX2 void ktile_avx2(const double* z, int ldz, int m, const double* const x[4], double* out) {
+  kernel_tile_body(z, ldz, m, x, out);
+}
+COMMAP_AVX2 void tri_avx2(const double* s, int lds, const double* a, const double* k, int m, double* sq, double* dot) {
+  tri_sqnorm_dot_body(s, lds, a, k, m, sq, dot);
+}
+
+const Kernels kBaseline{kcol_base, ktile_base, tri_base, exp_base, "baseline"};
+const Kernels kAvx2{kcol_avx2, ktile_avx2, tri_avx2, exp_avx2, "avx2+fma"};
+
+bool cpu_has_avx2_fma() {
+  __builtin_cpu_init();
+  return __builtin_cpu_supports("avx2") && __builtin_cpu_supports("fma");
+}
+
+}  // namespace
+
+const Kernels& baseline_kernels() { return kBaseline; }
+const Kernels* avx2_kernels() {
+  static const bool has = cpu_has_avx2_fma();
+  return has ? &kAvx2 : nullptr;
+}
+const Kernels& kernels() {
+  static const Kernels* chosen = avx2_kernels() != nullptr ? avx2_kernels() : &kBaseline;
+  return *chosen;
+}
+
+}  // namespace commap::estimation::simd

@@ -1,0 +1,66 @@
+// The communication map's data: a location pair (source, receiver, and the walls between them
+// as counted by the caller in the known map), a reading on it, and the model's settings.
+#pragma once
+
+#include <cstdint>
+
+#include "common/vec2.hpp"
+
+namespace commap::estimation {
+
+// x = (p_src, p_dst). `walls` is the number of walls the segment crosses in the known map; only
+// the map-aware mean uses it. estimation/ never looks at a map itself: the caller (firmware,
+// tools) counts walls with planning/ and passes them in.
+struct LocationPair {
+  Vec2 src;
+  Vec2 dst;
+  std::uint16_t walls = 0;
+};
+
+// One received-signal reading, identified across the team by (robot, seq).
+struct Reading {
+  LocationPair pair;
+  double rssi_dbm = 0.0;
+  std::uint16_t robot = 0;
+  std::uint32_t seq = 0;
+};
+
+inline std::uint64_t reading_key(std::uint16_t robot, std::uint32_t seq) {
+  return (static_cast<std::uint64_t>(robot) << 32) | seq;
+}
+
+// Prior mean m(x), linear in its parameters beta:
+//   constant:  beta0
+//   pathloss:  beta0 - 10 beta1 log10(max(d, d0))
+//   map:       beta0 - 10 beta1 log10(max(d, d0)) - beta2 min(walls, wall_cap)
+enum class MeanKind : std::uint8_t { kConstant = 0, kPathLoss = 1, kMapAware = 2 };
+// Isotropic: one lengthscale over the 4-D pair. Ard: one for the source coordinates and one
+// for the destination coordinates.
+enum class KernelKind : std::uint8_t { kIsotropic = 0, kArd = 1 };
+
+inline int mean_feature_count(MeanKind k) {
+  return k == MeanKind::kConstant ? 1 : (k == MeanKind::kPathLoss ? 2 : 3);
+}
+const char* to_string(MeanKind k);
+const char* to_string(KernelKind k);
+
+struct ModelConfig {
+  MeanKind mean = MeanKind::kMapAware;
+  KernelKind kernel = KernelKind::kIsotropic;
+  int inducing = 128;           // M, 1..kMaxInducing
+  double d0 = 1.0;              // path-loss reference distance, metres
+  int wall_cap = 5;             // walls beyond this add no attenuation (RADAR model's C)
+  double jitter = 1e-6;         // added to the diagonal of the unit-variance K_uu
+  double lengthscale_min = 0.5; // search range of the lengthscales, metres
+  double lengthscale_max = 200.0;
+  double noise_var_min = 1e-3;  // dB^2, keeps the bound finite on noiseless data
+};
+
+struct Hyperparameters {
+  double lengthscale[2] = {10.0, 10.0};  // [source, destination]; equal when isotropic
+  double signal_var = 25.0;              // s2, dB^2
+  double noise_var = 4.0;                // sn2, dB^2
+  double beta[3] = {-60.0, 2.0, 3.0};    // mean parameters (unused entries ignored)
+};
+
+}  // namespace commap::estimation

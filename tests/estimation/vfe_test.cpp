@@ -1,0 +1,181 @@
+// The sparse map's mathematics against the exact GP: the VFE bound is below the exact log
+// likelihood and equal to it when the inducing pairs are the data; sparse predictions converge
+// to exact ones as M grows; incremental adds equal a rebuild; the PM utility is the sum of the
+// two directions' variances.
+#include "estimation/eigen_config.hpp"
+
+#include <gtest/gtest.h>
+
+#include <cmath>
+#include <memory>
+
+#include "estimation/comm_map.hpp"
+#include "estimation/exact_gp.hpp"
+#include "tests/estimation/synthetic.hpp"
+
+namespace commap::estimation {
+namespace {
+
+Hyperparameters test_hyper() {
+  Hyperparameters h;
+  h.lengthscale[0] = h.lengthscale[1] = 9.0;
+  h.signal_var = 12.0;
+  h.noise_var = 1.3;
+  h.beta[0] = -41.0;
+  h.beta[1] = 2.2;
+  h.beta[2] = 3.0;
+  return h;
+}
+
+std::vector<LocationPair> pairs_of(const std::vector<Reading>& d, std::size_t m) {
+  std::vector<LocationPair> z;
+  for (std::size_t i = 0; i < m && i < d.size(); ++i) z.push_back(d[i].pair);
+  return z;
+}
+
+std::unique_ptr<CommMap> map_with(const std::vector<Reading>& data, MeanKind mean, int m) {
+  ModelConfig cfg;
+  cfg.mean = mean;
+  cfg.inducing = m;
+  auto map = CommMap::create(cfg);
+  for (const auto& r : data) EXPECT_EQ(map->add(r), ReadingStore::AddResult::kAdded);
+  return map;
+}
+
+TEST(Vfe, BoundEqualsExactLikelihoodWhenInducingPairsAreTheData) {
+  test::SyntheticWorld w;
+  const auto data = w.readings(90, 11);
+  for (MeanKind mean : {MeanKind::kConstant, MeanKind::kPathLoss, MeanKind::kMapAware}) {
+    auto map = map_with(data, mean, 90);
+    const Hyperparameters h = test_hyper();
+    ASSERT_TRUE(map->set_model(pairs_of(data, 90), h));
+    const double exact = ExactGp::log_marginal(data, map->config(), h);
+    EXPECT_NEAR(map->bound(), exact, 1e-4 * std::abs(exact)) << to_string(mean);
+  }
+}
+
+TEST(Vfe, BoundIsBelowExactLikelihoodAndTightensWithMoreInducingPairs) {
+  test::SyntheticWorld w;
+  const auto data = w.readings(150, 12);
+  auto map = map_with(data, MeanKind::kPathLoss, 150);
+  const Hyperparameters h = test_hyper();
+  const double exact = ExactGp::log_marginal(data, map->config(), h);
+  double previous = -INFINITY;
+  for (std::size_t m : {5u, 15u, 40u, 100u}) {
+    ASSERT_TRUE(map->set_model(pairs_of(data, m), h));
+    EXPECT_LT(map->bound(), exact) << "M=" << m;
+    EXPECT_GT(map->bound(), previous) << "M=" << m;  // nested inducing sets: the bound can only rise
+    previous = map->bound();
+  }
+}
+
+TEST(Vfe, SparsePredictionsConvergeToExactOnesAsMGrows) {
+  test::SyntheticWorld w;
+  const auto data = w.readings(120, 13);
+  std::mt19937_64 rng(5);
+  std::vector<LocationPair> q;
+  for (int i = 0; i < 50; ++i) q.push_back(w.random_pair(rng));
+  auto map = map_with(data, MeanKind::kMapAware, 120);
+  const Hyperparameters h = test_hyper();
+  std::vector<double> em(q.size()), ev(q.size()), sm(q.size()), sv(q.size());
+  ExactGp::predict(data, map->config(), h, q, em, ev);
+  double previous = INFINITY;
+  for (std::size_t m : {10u, 30u, 60u, 120u}) {
+    ASSERT_TRUE(map->set_model(pairs_of(data, m), h));
+    map->predict(q, sm, sv);
+    double err = 0.0;
+    for (std::size_t i = 0; i < q.size(); ++i) err = std::max({err, std::abs(sm[i] - em[i]), std::abs(sv[i] - ev[i])});
+    EXPECT_LT(err, previous) << "M=" << m;
+    previous = err;
+  }
+  EXPECT_LT(previous, 1e-3);  // M = n: the sparse posterior is the exact one (up to jitter)
+}
+
+TEST(Vfe, IncrementalAddsEqualARebuildFromTheStore) {
+  test::SyntheticWorld w;
+  const auto data = w.readings(200, 14);
+  const Hyperparameters h = test_hyper();
+  std::vector<Reading> first(data.begin(), data.begin() + 120);
+  auto inc = map_with(first, MeanKind::kMapAware, 40);
+  ASSERT_TRUE(inc->set_model(pairs_of(data, 40), h));
+  for (std::size_t i = 120; i < data.size(); ++i) ASSERT_EQ(inc->add(data[i]), ReadingStore::AddResult::kAdded);
+  EXPECT_EQ(inc->pending_readings(), 80u);
+  ASSERT_TRUE(inc->refresh());
+  EXPECT_EQ(inc->pending_readings(), 0u);
+  auto all = map_with(data, MeanKind::kMapAware, 40);
+  ASSERT_TRUE(all->set_model(pairs_of(data, 40), h));
+  EXPECT_NEAR(inc->bound(), all->bound(), 1e-9 * std::abs(all->bound()));
+  std::mt19937_64 rng(6);
+  for (int i = 0; i < 20; ++i) {
+    const LocationPair q = w.random_pair(rng);
+    const Prediction a = inc->predict(q), b = all->predict(q);
+    EXPECT_NEAR(a.mean_dbm, b.mean_dbm, 1e-8);
+    EXPECT_NEAR(a.latent_var, b.latent_var, 1e-8);
+  }
+}
+
+// The triangular-factor variance path against the textbook formula on the same sparse model.
+TEST(Vfe, VarianceFactorMatchesTheReferenceFormula) {
+  test::SyntheticWorld w;
+  const auto data = w.readings(300, 15);
+  auto map = map_with(data, MeanKind::kConstant, 30);
+  const Hyperparameters h = test_hyper();
+  const auto z = pairs_of(data, 30);
+  ASSERT_TRUE(map->set_model(z, h));
+  const int m = 30;
+  Eigen::MatrixXd kuu(m, m), kuf(m, static_cast<int>(data.size()));
+  for (int i = 0; i < m; ++i) {
+    for (int j = 0; j < m; ++j) kuu(i, j) = kernel_value(h, z[i], z[j]);
+    kuu(i, i) += 1e-6 * h.signal_var;
+    for (std::size_t f = 0; f < data.size(); ++f) kuf(i, static_cast<int>(f)) = kernel_value(h, z[i], data[f].pair);
+  }
+  // VFE predictive: var = k** - k' Kuu^-1 k + k' (Kuu + Kuf Kfu / sn2)^-1 k.
+  const Eigen::MatrixXd sigma = kuu + kuf * kuf.transpose() / h.noise_var;
+  std::mt19937_64 rng(7);
+  for (int t = 0; t < 20; ++t) {
+    const LocationPair q = w.random_pair(rng);
+    Eigen::VectorXd ks(m);
+    for (int i = 0; i < m; ++i) ks(i) = kernel_value(h, z[i], q);
+    const double ref = h.signal_var - ks.dot(kuu.ldlt().solve(ks)) + ks.dot(sigma.ldlt().solve(ks));
+    EXPECT_NEAR(map->predict(q).latent_var, ref, 1e-6 * h.signal_var);
+  }
+}
+
+TEST(Vfe, PmUtilityIsTheSumOfBothDirectionsVariances) {
+  test::SyntheticWorld w;
+  const auto data = w.readings(400, 16);
+  auto map = map_with(data, MeanKind::kMapAware, 64);
+  ASSERT_TRUE(map->set_model(pairs_of(data, 64), test_hyper()));
+  std::mt19937_64 rng(8);
+  std::vector<LocationPair> c;
+  for (int i = 0; i < 37; ++i) c.push_back(w.random_pair(rng));
+  std::vector<double> u(c.size());
+  map->pm_utility(c, u);
+  for (std::size_t i = 0; i < c.size(); ++i) {
+    const LocationPair rev{c[i].dst, c[i].src, c[i].walls};
+    EXPECT_NEAR(u[i], map->predict(c[i]).latent_var + map->predict(rev).latent_var, 1e-10);
+  }
+  // Batch predictions equal single ones, including a partial last tile.
+  std::vector<double> mean(c.size()), var(c.size());
+  map->predict(c, mean, var);
+  for (std::size_t i = 0; i < c.size(); ++i) {
+    EXPECT_DOUBLE_EQ(mean[i], map->predict(c[i]).mean_dbm);
+    EXPECT_DOUBLE_EQ(var[i], map->predict(c[i]).latent_var);
+  }
+}
+
+TEST(Vfe, LinkProbabilityFollowsTheGaussianTail) {
+  test::SyntheticWorld w;
+  const auto data = w.readings(300, 17);
+  auto map = map_with(data, MeanKind::kMapAware, 40);
+  ASSERT_TRUE(map->set_model(pairs_of(data, 40), test_hyper()));
+  const LocationPair q = data[3].pair;
+  const Prediction p = map->predict(q);
+  EXPECT_NEAR(map->link_probability(q, p.mean_dbm), 0.5, 1e-12);
+  const double sd = std::sqrt(p.latent_var + map->hyper().noise_var);
+  EXPECT_NEAR(map->link_probability(q, p.mean_dbm - sd, true), 0.841344746, 1e-6);
+  EXPECT_LT(map->link_probability(q, p.mean_dbm + 10.0 * sd), 1e-6);
+}
+
+}  // namespace
+}  // namespace commap::estimation
