@@ -1,0 +1,79 @@
+// After construction, add, fit, refresh, predict, pm_utility, link_probability and merge never
+// allocate: proven with the heap tripwire (operator new) and with Eigen's own malloc check.
+#define EIGEN_RUNTIME_NO_MALLOC  // before Eigen (estimation/eigen_config.hpp defines it too)
+#include "estimation/eigen_config.hpp"
+
+#include <gtest/gtest.h>
+
+#include <memory>
+
+#include "estimation/comm_map.hpp"
+#include "tests/estimation/synthetic.hpp"
+#include "tests/support/heap_tripwire.hpp"
+
+namespace commap::estimation {
+namespace {
+
+struct EigenMallocForbidden {
+  EigenMallocForbidden() { Eigen::internal::set_is_malloc_allowed(false); }
+  ~EigenMallocForbidden() { Eigen::internal::set_is_malloc_allowed(true); }
+};
+
+void run_loop_work(CommMap& map, CommMap& other, const std::vector<Reading>& data,
+                   const std::vector<LocationPair>& queries, std::vector<double>& mean,
+                   std::vector<double>& var, std::vector<double>& util) {
+  for (std::size_t i = 0; i < 1500; ++i) (void)map.add(data[i]);
+  ASSERT_TRUE(map.fit(EvaluationBudget(6)).fitted);  // first fit: k-means++ seeding
+  for (std::size_t i = 1500; i < 2500; ++i) (void)map.add(data[i]);
+  ASSERT_TRUE(map.refresh());
+  map.predict(queries, mean, var);
+  map.pm_utility(queries, util);
+  (void)map.link_probability(queries[0], -80.0, true);
+  (void)map.predict(queries[1]);
+  (void)map.merge(other);
+  ASSERT_TRUE(map.fit(EvaluationBudget(4)).fitted);  // refit: warm-started k-means
+  map.pm_utility(queries, util);
+}
+
+// The check below would prove nothing if Eigen's malloc check were compiled out (NDEBUG).
+TEST(NoAllocationDeathTest, EigenMallocCheckIsLive) {
+  GTEST_FLAG_SET(death_test_style, "threadsafe");
+  EXPECT_DEATH(
+      {
+        Eigen::internal::set_is_malloc_allowed(false);
+        Eigen::MatrixXd m(64, 64);
+        m.setZero();
+      },
+      "heap allocation is forbidden");
+}
+
+TEST(NoAllocation, LoopOperationsNeverTouchTheHeap) {
+  // Eigen asserts (not throws) on a forbidden malloc; check the assertion is live in this build.
+  ASSERT_TRUE(Eigen::internal::is_malloc_allowed());
+  test::SyntheticWorld w;
+  const auto data = w.readings(2500, 41);
+  const auto extra = w.readings(300, 42, 9);
+  std::mt19937_64 rng(43);
+  std::vector<LocationPair> queries;
+  for (int i = 0; i < 1000; ++i) queries.push_back(w.random_pair(rng));
+  std::vector<double> mean(queries.size()), var(queries.size()), util(queries.size());
+  for (KernelKind kernel : {KernelKind::kIsotropic, KernelKind::kArd}) {
+    ModelConfig cfg;
+    cfg.inducing = 128;
+    cfg.kernel = kernel;
+    auto map = CommMap::create(cfg);
+    auto other = CommMap::create(cfg);
+    for (const auto& r : extra) (void)other->add(r);
+    {
+      commap::test::HeapTripwire wire(commap::test::HeapTripwire::Mode::kFail);
+      EigenMallocForbidden no_eigen_malloc;
+      run_loop_work(*map, *other, data, queries, mean, var, util);
+      EXPECT_EQ(wire.violations(), 0u);
+    }
+    EXPECT_EQ(map->store().size(), 2800u);
+    EXPECT_GT(util[0], 0.0);
+  }
+}
+
+}  // namespace
+}  // namespace commap::estimation
