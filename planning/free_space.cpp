@@ -48,11 +48,8 @@ FreeSpace::FreeSpace(const OccupancyGrid& grid, double robot_radius)
 }
 
 CellIndex FreeSpace::cell_of(Vec2 p) const {
-  const double x = std::floor((p.x - origin_.x) / resolution_);
-  const double y = std::floor((p.y - origin_.y) / resolution_);
-  // Far-away or NaN points map to a cell outside the grid instead of overflowing int.
-  if (!(x >= -1.0 && x <= width_ && y >= -1.0 && y <= height_)) return {-1, -1};
-  return {static_cast<int>(x), static_cast<int>(y)};
+  return {grid_coordinate(std::floor((p.x - origin_.x) / resolution_)),
+          grid_coordinate(std::floor((p.y - origin_.y) / resolution_))};
 }
 
 void FreeSpace::compute_clearance(const OccupancyGrid& grid) {

@@ -30,7 +30,7 @@ class FreeSpace {
   std::size_t index(CellIndex c) const {
     return static_cast<std::size_t>(c.row) * static_cast<std::size_t>(width_) + static_cast<std::size_t>(c.col);
   }
-  CellIndex cell_of(Vec2 p) const;
+  CellIndex cell_of(Vec2 p) const;  // as OccupancyGrid::cell_of
   Vec2 centre_of(CellIndex c) const {
     return {origin_.x + (c.col + 0.5) * resolution_, origin_.y + (c.row + 0.5) * resolution_};
   }
@@ -78,9 +78,12 @@ class FreeSpace {
     std::uniform_int_distribution<std::size_t> pick(begin, end - 1);
     std::uniform_real_distribution<double> inside(0.0, 1.0);
     const std::uint32_t i = free_cells_[pick(rng)];
-    const double col = static_cast<double>(i % static_cast<std::uint32_t>(width_)) + inside(rng);
-    const double row = static_cast<double>(i / static_cast<std::uint32_t>(width_)) + inside(rng);
-    return Vec2{origin_.x + col * resolution_, origin_.y + row * resolution_};
+    const CellIndex cell{static_cast<int>(i % static_cast<std::uint32_t>(width_)),
+                         static_cast<int>(i / static_cast<std::uint32_t>(width_))};
+    const Vec2 p{origin_.x + (cell.col + inside(rng)) * resolution_, origin_.y + (cell.row + inside(rng)) * resolution_};
+    // Rounding can put a draw from the far end of [0, 1) on the next cell's edge (about once in
+    // 2^50 draws); the cell's centre keeps the promise that the point is in the free space.
+    return cell_of(p) == cell ? p : centre_of(cell);
   }
 
  private:

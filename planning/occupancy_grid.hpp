@@ -19,6 +19,14 @@ struct CellIndex {
   friend constexpr bool operator==(CellIndex, CellIndex) = default;
 };
 
+// A floored grid coordinate as an int: values beyond +-2^30 cells (and NaN, which goes to the
+// negative limit) saturate, so a point far off the map gives a cell outside it, never an overflow.
+inline int grid_coordinate(double floored) {
+  constexpr double kLimit = 1073741824.0;
+  if (floored >= -kLimit && floored <= kLimit) return static_cast<int>(floored);
+  return floored > 0 ? static_cast<int>(kLimit) : -static_cast<int>(kLimit);
+}
+
 class OccupancyGrid {
  public:
   OccupancyGrid() = default;
@@ -46,8 +54,8 @@ class OccupancyGrid {
 
   // The cell that contains a map-frame point (may be out of bounds).
   CellIndex cell_of(Vec2 p) const {
-    return {static_cast<int>(std::floor((p.x - origin_.x) / resolution_)),
-            static_cast<int>(std::floor((p.y - origin_.y) / resolution_))};
+    return {grid_coordinate(std::floor((p.x - origin_.x) / resolution_)),
+            grid_coordinate(std::floor((p.y - origin_.y) / resolution_))};
   }
   // The centre of a cell in the map frame.
   Vec2 centre_of(CellIndex c) const {

@@ -75,6 +75,20 @@ OccupancyGrid two_rooms(int door_cells) {
   return g;
 }
 
+TEST(FreeSpace, FarAndNanPointsAreOutsideTheMap) {
+  const OccupancyGrid g = room(10, 10);
+  const FreeSpace fs(g);
+  for (const Vec2 p : {Vec2{1e300, 0.5}, Vec2{-1e300, 0.5}, Vec2{0.5, std::nan("")}, Vec2{0.5, 1e12}}) {
+    EXPECT_FALSE(g.in_bounds(g.cell_of(p)));
+    EXPECT_EQ(g.at(g.cell_of(p)), Cell::kOccupied);
+    EXPECT_FALSE(fs.is_free(p));
+    EXPECT_EQ(fs.component(p), -1);
+  }
+  EXPECT_EQ(g.cell_of({1e300, 0.0}).col, 1 << 30);
+  EXPECT_EQ(g.cell_of({std::nan(""), 0.0}).col, -(1 << 30));
+  EXPECT_EQ(g.cell_of({0.95, 0.05}), (CellIndex{9, 0}));
+}
+
 TEST(FreeSpace, ComponentsSplitAtDoorsTooNarrowForTheRobot) {
   // The robot (0.36 m wide) needs the door cell 3 cells from each jamb: 5 free cells suffice.
   FreeSpace narrow(two_rooms(4));
