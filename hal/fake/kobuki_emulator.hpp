@@ -99,7 +99,7 @@ class KobukiEmulator {
 
   bool powered_ = true;
   Nanos now_ = 0;
-  Nanos next_feedback_ = 0;
+  Nanos next_feedback_ = kFeedbackPeriod;  // the first frame 20 ms after power-up
   estimation::Pose2 pose_;
   double left_ticks_ = 0.0, right_ticks_ = 0.0;
   double left_speed_ = 0.0, right_speed_ = 0.0;  // m/s

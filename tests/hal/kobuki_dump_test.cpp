@@ -1,0 +1,132 @@
+// kobuki-dump: the JSON formatting of every sub-payload, and one run of the binary on a stream
+// file written by the emulator (with garbage between frames).
+#include <gtest/gtest.h>
+
+#include <unistd.h>
+
+#include <cstdio>
+#include <cstring>
+#include <fstream>
+#include <string>
+#include <vector>
+
+#include "hal/fake/kobuki_emulator.hpp"
+#include "hal/kobuki/feedback_json.hpp"
+#include "tests/support/heap_tripwire.hpp"
+
+namespace commap::hal::kobuki {
+namespace {
+
+std::string json(std::uint8_t id, const Feedback& fb) {
+  char buf[512];
+  const std::size_t n = format_feedback_json(id, fb, 3, buf);
+  return std::string(buf, n);
+}
+
+TEST(KobukiDump, FormatsEverySubPayload) {
+  Feedback fb;
+  fb.basic = {65535, 1, 2, 4, 1234, 65000, -5, 7, 1, 22, 165, 2};
+  EXPECT_EQ(json(1, fb),
+            "{\"id\":1,\"frame\":3,\"timestamp_ms\":65535,\"bumper\":1,\"wheel_drop\":2,\"cliff\":4,"
+            "\"left_encoder\":1234,\"right_encoder\":65000,\"left_pwm\":-5,\"right_pwm\":7,\"buttons\":1,"
+            "\"charger\":22,\"battery\":165,\"overcurrent\":2}");
+  fb.dock_ir = {1, 2, 32};
+  EXPECT_EQ(json(3, fb), "{\"id\":3,\"frame\":3,\"right\":1,\"central\":2,\"left\":32}");
+  fb.inertial.heading = -17999;
+  fb.inertial.heading_rate = 250;
+  EXPECT_EQ(json(4, fb), "{\"id\":4,\"frame\":3,\"heading\":-17999,\"heading_rate\":250}");
+  fb.cliff = {10, 4095, 30};
+  EXPECT_EQ(json(5, fb), "{\"id\":5,\"frame\":3,\"right\":10,\"centre\":4095,\"left\":30}");
+  fb.current = {12, 34};
+  EXPECT_EQ(json(6, fb), "{\"id\":6,\"frame\":3,\"left\":12,\"right\":34}");
+  fb.hardware.raw = version_raw(1, 0, 4);
+  fb.hardware.major = 1;
+  fb.hardware.patch = 4;
+  EXPECT_EQ(json(10, fb), "{\"id\":10,\"frame\":3,\"version\":65540,\"major\":1,\"minor\":0,\"patch\":4,\"slen\":4}");
+  fb.firmware.raw = version_raw(1, 2, 0);
+  fb.firmware.major = 1;
+  fb.firmware.minor = 2;
+  EXPECT_EQ(json(11, fb), "{\"id\":11,\"frame\":3,\"version\":66048,\"major\":1,\"minor\":2,\"patch\":0,\"slen\":4}");
+  fb.gyro.frame_id = 9;
+  fb.gyro.count = 6;
+  fb.gyro.samples = 2;
+  fb.gyro.sample[0] = {1, -2, 3};
+  fb.gyro.sample[1] = {-4, 5, -6};
+  EXPECT_EQ(json(13, fb),
+            "{\"id\":13,\"frame\":3,\"frame_id\":9,\"count\":6,\"samples\":[{\"x\":1,\"y\":-2,\"z\":3},"
+            "{\"x\":-4,\"y\":5,\"z\":-6}]}");
+  fb.gpi.digital = 15;
+  fb.gpi.analog = {1, 2, 3, 4095};
+  EXPECT_EQ(json(16, fb), "{\"id\":16,\"frame\":3,\"digital_in\":15,\"analog_in\":[1,2,3,4095]}");
+  fb.udid = {1, 2, 4294967295u};
+  EXPECT_EQ(json(19, fb), "{\"id\":19,\"frame\":3,\"udid0\":1,\"udid1\":2,\"udid2\":4294967295}");
+  fb.controller = {0, 100000, 100, 2000};
+  EXPECT_EQ(json(21, fb), "{\"id\":21,\"frame\":3,\"type\":0,\"p\":100000,\"i\":100,\"d\":2000}");
+  EXPECT_EQ(json(2, fb), "");
+  char tiny[20];
+  EXPECT_EQ(format_feedback_json(1, fb, 3, tiny), 0u);  // too small: nothing, not a cut line
+}
+
+TEST(KobukiDump, FormattingDoesNotAllocate) {
+  Feedback fb;
+  char buf[512];
+  FinderCounters f;
+  DumpCounters d;
+  test::HeapTripwire wire(test::HeapTripwire::Mode::kFail);
+  for (std::uint8_t id : {1, 3, 4, 5, 6, 10, 11, 13, 16, 19, 21}) EXPECT_GT(format_feedback_json(id, fb, 0, buf), 0u);
+  EXPECT_GT(format_summary_json(f, d, buf), 0u);
+  EXPECT_EQ(wire.violations(), 0u);
+}
+
+std::string dump_binary() {
+  char exe[4096];
+  const ssize_t n = ::readlink("/proc/self/exe", exe, sizeof exe - 1);
+  if (n <= 0) return {};
+  std::string p(exe, static_cast<std::size_t>(n));
+  p = p.substr(0, p.rfind('/'));          // $(BUILD)/tests
+  return p.substr(0, p.rfind('/')) + "/kobuki-dump";  // $(BUILD)/kobuki-dump
+}
+
+TEST(KobukiDump, RunsOnAStreamFile) {
+  const std::string bin = dump_binary();
+  if (::access(bin.c_str(), X_OK) != 0) GTEST_SKIP() << bin << " is not built (make builds it before the tests)";
+  fake::KobukiEmulatorConfig c;
+  c.faults.garbage_per_frame = 0.2;
+  fake::KobukiEmulator emu(c);
+  emu.receive(encode(RequestExtra{kExtraFirmwareVersion}).span());
+  emu.step(1000 * kNanosPerMilli);  // 50 frames
+  std::vector<std::uint8_t> bytes(20000);
+  bytes.resize(emu.take_output(bytes));
+  const std::string path = ::testing::TempDir() + "kobuki-dump-" + std::to_string(::getpid()) + ".bin";
+  std::ofstream(path, std::ios::binary).write(reinterpret_cast<const char*>(bytes.data()),
+                                              static_cast<std::streamsize>(bytes.size()));
+  std::FILE* p = ::popen((bin + " " + path).c_str(), "r");
+  ASSERT_NE(p, nullptr);
+  std::vector<std::string> lines;
+  char line[2048];
+  while (std::fgets(line, sizeof line, p) != nullptr) lines.emplace_back(line);
+  EXPECT_EQ(::pclose(p), 0);
+  std::remove(path.c_str());
+  ASSERT_FALSE(lines.empty());
+  int basic = 0, firmware = 0, gyro = 0;
+  for (const std::string& l : lines) {
+    basic += l.rfind("{\"id\":1,", 0) == 0;
+    firmware += l.rfind("{\"id\":11,", 0) == 0;
+    gyro += l.rfind("{\"id\":13,", 0) == 0;
+  }
+  EXPECT_EQ(basic, 50);
+  EXPECT_EQ(gyro, 50);
+  EXPECT_EQ(firmware, 1);
+  EXPECT_NE(lines[0].find("\"timestamp_ms\":20,"), std::string::npos) << lines[0];
+  const std::string& summary = lines.back();
+  EXPECT_EQ(summary.rfind("{\"summary\":true,", 0), 0u) << summary;
+  EXPECT_NE(summary.find("\"frames\":50,"), std::string::npos) << summary;
+  EXPECT_NE(summary.find("\"bytes\":" + std::to_string(bytes.size()) + ","), std::string::npos) << summary;
+  EXPECT_NE(summary.find("\"skipped_bytes\":" + std::to_string(emu.counters().garbage_bytes) + ","),
+            std::string::npos)
+      << summary;
+  EXPECT_EQ(lines.size(), 50u * 7u + 1u + 1u);
+}
+
+}  // namespace
+}  // namespace commap::hal::kobuki

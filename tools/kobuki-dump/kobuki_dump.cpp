@@ -1,0 +1,142 @@
+// kobuki-dump: decodes a Kobuki byte stream (a file, stdin, or a live base through the termios
+// driver) and prints one JSON object per line per decoded sub-payload, then a summary line.
+#include <CLI/CLI.hpp>
+
+#include <cerrno>
+#include <csignal>
+#include <cstdio>
+#include <cstring>
+#include <ctime>
+#include <string>
+
+#include "hal/kobuki/commands.hpp"
+#include "hal/kobuki/feedback.hpp"
+#include "hal/kobuki/feedback_json.hpp"
+#include "hal/kobuki/frame_finder.hpp"
+#include "hal/linux/monotonic_clock.hpp"
+#include "hal/linux/termios_serial.hpp"
+
+namespace {
+
+using namespace commap::hal;
+using namespace commap::hal::kobuki;
+
+volatile std::sig_atomic_t g_stop = 0;
+void on_signal(int) { g_stop = 1; }
+
+struct Dumper {
+  FrameFinder finder;
+  Feedback fb;
+  DumpCounters counts;
+  char line[1024];
+
+  void on_payload(std::span<const std::uint8_t> payload) {
+    const std::uint64_t frame = finder.counters().frames_ok;
+    SubPayloadReader r(payload);
+    SubPayload s;
+    while (r.next(s)) {
+      fb.present = 0;
+      switch (decode_feedback(s, fb)) {
+        case DecodeStatus::kOk: {
+          ++counts.subpayloads;
+          const std::size_t n = format_feedback_json(s.id, fb, frame, line);
+          if (n > 0) std::printf("%.*s\n", static_cast<int>(n), line);
+          break;
+        }
+        case DecodeStatus::kMalformed: ++counts.malformed_subpayloads; break;
+        case DecodeStatus::kUnknown: ++counts.unknown_subpayloads; break;
+      }
+    }
+  }
+  void push(std::span<const std::uint8_t> bytes) {
+    finder.push(bytes, [&](std::span<const std::uint8_t> p) { on_payload(p); });
+  }
+  void finish() {
+    finder.finish([&](std::span<const std::uint8_t> p) { on_payload(p); });
+    const std::size_t n = format_summary_json(finder.counters(), counts, line);
+    std::printf("%.*s\n", static_cast<int>(n), line);
+    std::fflush(stdout);
+  }
+};
+
+int dump_file(const std::string& path) {
+  std::FILE* f = path == "-" ? stdin : std::fopen(path.c_str(), "rb");
+  if (f == nullptr) {
+    std::fprintf(stderr, "kobuki-dump: %s: cannot open: %s\n", path.c_str(), std::strerror(errno));
+    return 2;
+  }
+  Dumper d;
+  std::uint8_t buf[4096];
+  std::size_t n;
+  while ((n = std::fread(buf, 1, sizeof buf, f)) > 0) d.push(std::span<const std::uint8_t>(buf, n));
+  const bool failed = std::ferror(f) != 0;
+  if (f != stdin) std::fclose(f);
+  d.finish();
+  if (failed) {
+    std::fprintf(stderr, "kobuki-dump: %s: read error\n", path.c_str());
+    return 2;
+  }
+  return 0;
+}
+
+int dump_device(const std::string& path, double seconds, bool request_versions) {
+  std::signal(SIGINT, on_signal);
+  std::signal(SIGTERM, on_signal);
+  MonotonicClock clock;
+  TermiosSerial serial(path.c_str());
+  Dumper d;
+  const Nanos start = clock.now();
+  const Nanos end = seconds > 0 ? start + static_cast<Nanos>(seconds * 1e9) : 0;
+  bool was_connected = false;
+  bool reported_failure = false;  // one message per outage, not one per retry
+  std::uint8_t buf[512];
+  while (g_stop == 0 && (end == 0 || clock.now() < end)) {
+    const Nanos now = clock.now();
+    serial.maintain(now);
+    const bool connected = serial.status().connected;
+    if (connected != was_connected) {
+      reported_failure = false;
+      if (connected) {
+        std::fprintf(stderr, "kobuki-dump: %s: connected\n", path.c_str());
+        if (request_versions) {
+          const FrameBuffer req = encode(RequestExtra{kExtraHardwareVersion | kExtraFirmwareVersion | kExtraUdid});
+          (void)serial.write_all(req.span());
+        }
+      }
+      was_connected = connected;
+    }
+    if (!connected && !reported_failure && serial.status().last_error[0] != '\0') {
+      std::fprintf(stderr, "kobuki-dump: %s (retrying)\n", serial.status().last_error);
+      reported_failure = true;
+    }
+    std::size_t n;
+    while ((n = serial.read_some(buf)) > 0) d.push(std::span<const std::uint8_t>(buf, n));
+    std::fflush(stdout);
+    clock.sleep_until(now + 5 * kNanosPerMilli);
+  }
+  d.finish();
+  std::fprintf(stderr, "kobuki-dump: %llu opens, %llu reconnects, %llu errors\n",
+               static_cast<unsigned long long>(serial.status().opens),
+               static_cast<unsigned long long>(serial.status().reconnects),
+               static_cast<unsigned long long>(serial.status().errors));
+  return 0;
+}
+
+}  // namespace
+
+int main(int argc, char** argv) {
+  CLI::App app{"kobuki-dump: decode a Kobuki byte stream into JSON lines (one per sub-payload, then a summary)"};
+  std::string input = "-";
+  std::string device;
+  double seconds = 0;
+  bool request_versions = false;
+  app.add_option("input", input, "stream file to decode, or - for stdin")->capture_default_str();
+  app.add_option("--device", device, "read a live base instead (e.g. /dev/kobuki), until Ctrl-C or --seconds");
+  app.add_option("--seconds", seconds, "with --device: stop after this many seconds (0: until Ctrl-C)")
+      ->check(CLI::NonNegativeNumber);
+  app.add_flag("--request-versions", request_versions,
+               "with --device: send Request Extra (hardware, firmware, UDID) on each connect");
+  CLI11_PARSE(app, argc, argv);
+  if (!device.empty()) return dump_device(device, seconds, request_versions);
+  return dump_file(input);
+}
