@@ -1,0 +1,49 @@
+// The external pose source fed from a UDP socket: each pose() call first drains (a bounded
+// number of) waiting datagrams into the ExternalPoseSource, then answers from it.
+#pragma once
+
+#include <array>
+#include <memory>
+#include <string>
+
+#include "hal/clock.hpp"
+#include "hal/pose/external_pose_source.hpp"
+
+namespace commap::hal {
+
+struct UdpPoseConfig {
+  ExternalPoseConfig pose;
+  std::string bind_address = "127.0.0.1";  // the localiser usually runs on the robot's laptop
+  std::uint16_t port = 47710;              // 0: any free port (tests)
+};
+
+class UdpPoseSource final : public PoseSource {
+ public:
+  static std::unique_ptr<UdpPoseSource> open(const UdpPoseConfig& config, const Clock& clock,
+                                             std::string& error);
+  ~UdpPoseSource() override;
+  UdpPoseSource(const UdpPoseSource&) = delete;
+  UdpPoseSource& operator=(const UdpPoseSource&) = delete;
+
+  std::optional<PoseEstimate> pose(Nanos now) override;
+  const ExternalPoseCounters& counters() const { return source_.counters(); }
+  std::uint64_t oversize() const { return oversize_; }
+  std::uint64_t socket_errors() const { return socket_errors_; }
+  std::uint16_t bound_port() const { return bound_port_; }
+
+  static constexpr int kMaxReadsPerPoll = 32;
+
+ private:
+  UdpPoseSource(int fd, const UdpPoseConfig& c, const Clock& clock)
+      : fd_(fd), clock_(clock), source_(c.pose) {}
+
+  int fd_;
+  const Clock& clock_;
+  ExternalPoseSource source_;
+  std::uint16_t bound_port_ = 0;
+  std::uint64_t oversize_ = 0;
+  std::uint64_t socket_errors_ = 0;
+  std::array<std::uint8_t, kPoseDatagramBytes + 1> buf_{};
+};
+
+}  // namespace commap::hal

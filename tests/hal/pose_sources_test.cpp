@@ -1,0 +1,190 @@
+// The pose sources: the external localiser's datagrams (pure and over real loopback UDP) and
+// dead reckoning over odometry samples.
+#include <arpa/inet.h>
+#include <gtest/gtest.h>
+#include <sys/socket.h>
+#include <unistd.h>
+
+#include <array>
+#include <cmath>
+#include <numbers>
+
+#include "hal/fake/virtual_clock.hpp"
+#include "hal/linux/monotonic_clock.hpp"
+#include "hal/pose/external_pose_source.hpp"
+#include "hal/pose/odometry_pose_source.hpp"
+#include "hal/pose/udp_pose_source.hpp"
+#include "tests/support/heap_tripwire.hpp"
+
+namespace commap::hal {
+namespace {
+
+std::array<std::uint8_t, kPoseDatagramBytes> datagram(int robot, Nanos stamp, double x) {
+  PoseDatagram p;
+  p.robot_id = robot;
+  p.stamp_ns = stamp;
+  p.x = x;
+  p.y = 2.0;
+  p.yaw = 0.5;
+  p.covariance = {0.01, 0, 0, 0.01, 0, 0.002};
+  std::array<std::uint8_t, kPoseDatagramBytes> b{};
+  EXPECT_EQ(encode_pose_datagram(p, b), PoseDatagramError::kNone);
+  return b;
+}
+
+TEST(PoseExternal, ServesTheNewestPoseForThisRobotWhileFresh) {
+  ExternalPoseSource src(ExternalPoseConfig{3, 500 * kNanosPerMilli, true});
+  EXPECT_FALSE(src.pose(0).has_value());
+  EXPECT_EQ(src.on_datagram(datagram(3, 1000, 1.0), 1100), PoseDatagramError::kNone);
+  auto p = src.pose(2000);
+  ASSERT_TRUE(p.has_value());
+  EXPECT_EQ(p->x, 1.0);
+  EXPECT_EQ(p->stamp, 1000);
+  EXPECT_EQ(p->covariance[5], 0.002);
+  src.on_datagram(datagram(4, 3000, 9.0), 3000);  // another robot's
+  src.on_datagram(datagram(3, 900, 7.0), 3000);   // older than what we hold
+  src.on_datagram(datagram(3, 5000, 2.0), 5000);
+  p = src.pose(5000);
+  ASSERT_TRUE(p.has_value());
+  EXPECT_EQ(p->x, 2.0);
+  EXPECT_FALSE(src.pose(5000 + 500 * kNanosPerMilli + 1).has_value());  // stale
+  auto bad = datagram(3, 6000, 3.0);
+  bad[40] ^= 0x10;
+  EXPECT_EQ(src.on_datagram(bad, 6000), PoseDatagramError::kBadChecksum);
+  EXPECT_EQ(src.on_datagram(std::span<const std::uint8_t>(bad).first(10), 6000),
+            PoseDatagramError::kWrongSize);
+  const auto& c = src.counters();
+  EXPECT_EQ(c.accepted, 2u);
+  EXPECT_EQ(c.other_robot, 1u);
+  EXPECT_EQ(c.out_of_order, 1u);
+  EXPECT_EQ(c.bad_checksum, 1u);
+  EXPECT_EQ(c.malformed, 1u);
+}
+
+TEST(PoseExternal, ReceiveTimeIsUsedWhenTheLocaliserClockIsNotOurs) {
+  ExternalPoseSource src(ExternalPoseConfig{1, kNanosPerSecond, false});
+  src.on_datagram(datagram(1, 123456789, 1.0), 5000);
+  const auto p = src.pose(5000);
+  ASSERT_TRUE(p.has_value());
+  EXPECT_EQ(p->stamp, 5000);
+}
+
+TEST(PoseExternal, OverRealLoopbackUdp) {
+  MonotonicClock clock;
+  UdpPoseConfig c;
+  c.pose = ExternalPoseConfig{2, kNanosPerSecond, true};
+  c.port = 0;
+  std::string error;
+  auto src = UdpPoseSource::open(c, clock, error);
+  ASSERT_NE(src, nullptr) << error;
+  const int fd = ::socket(AF_INET, SOCK_DGRAM, 0);
+  ASSERT_GE(fd, 0);
+  sockaddr_in to{};
+  to.sin_family = AF_INET;
+  to.sin_port = htons(src->bound_port());
+  ::inet_pton(AF_INET, "127.0.0.1", &to.sin_addr);
+  const Nanos now = clock.now();
+  const auto d = datagram(2, now, 4.5);
+  std::array<std::uint8_t, 200> big{};
+  ASSERT_EQ(::sendto(fd, big.data(), big.size(), 0, reinterpret_cast<sockaddr*>(&to), sizeof to), 200);
+  ASSERT_EQ(::sendto(fd, d.data(), d.size(), 0, reinterpret_cast<sockaddr*>(&to), sizeof to),
+            static_cast<ssize_t>(d.size()));
+  std::optional<PoseEstimate> p;
+  for (int i = 0; i < 2000 && !p; ++i) {
+    p = src->pose(clock.now());
+    if (!p) ::usleep(500);
+  }
+  ASSERT_TRUE(p.has_value());
+  EXPECT_EQ(p->x, 4.5);
+  EXPECT_EQ(src->oversize(), 1u);
+  ::close(fd);
+  // Polling an empty socket does not allocate.
+  test::HeapTripwire wire(test::HeapTripwire::Mode::kFail);
+  (void)src->pose(clock.now());
+  EXPECT_EQ(wire.violations(), 0u);
+}
+
+TEST(PoseOdometry, PlacesOdometryInTheMapFromTheStartPose) {
+  PoseEstimate start;
+  start.x = 10.0;
+  start.y = 5.0;
+  start.yaw = std::numbers::pi / 2;  // the base starts facing map +y
+  OdometryPoseSource src(DeadReckoningConfig{}, start);
+  EXPECT_FALSE(src.pose(0).has_value());  // no odometry yet
+  // Odometry starts wherever the base's counters were, e.g. (1, 1) facing odometry +x.
+  src.update({1.0, 1.0, 0.0, 1000});
+  auto p = src.pose(1000);
+  ASSERT_TRUE(p.has_value());
+  EXPECT_NEAR(p->x, 10.0, 1e-12);
+  EXPECT_NEAR(p->y, 5.0, 1e-12);
+  // Two metres forward in odometry is two metres along map +y.
+  src.update({3.0, 1.0, 0.0, 2000});
+  p = src.pose(2000);
+  EXPECT_NEAR(p->x, 10.0, 1e-12);
+  EXPECT_NEAR(p->y, 7.0, 1e-12);
+  EXPECT_NEAR(p->yaw, std::numbers::pi / 2, 1e-12);
+  // Turn left 90 degrees and go 1 m: map -x.
+  src.update({3.0, 1.0, std::numbers::pi / 2, 3000});
+  src.update({3.0, 2.0, std::numbers::pi / 2, 4000});
+  p = src.pose(4000);
+  EXPECT_NEAR(p->x, 9.0, 1e-12);
+  EXPECT_NEAR(p->y, 7.0, 1e-12);
+  EXPECT_NEAR(std::abs(p->yaw), std::numbers::pi, 1e-12);
+  EXPECT_EQ(p->stamp, 4000);
+}
+
+TEST(PoseOdometry, CovarianceGrowsWithTravelAndTurning) {
+  DeadReckoningConfig cfg;
+  cfg.var_xy_per_metre = 0.01;
+  cfg.var_yaw_per_radian = 0.1;
+  cfg.var_yaw_per_metre = 0.001;
+  PoseEstimate start;
+  start.covariance = {0.5, 0, 0, 0.5, 0, 0.2};
+  OdometryPoseSource src(cfg, start);
+  src.update({0, 0, 0, 0});
+  src.update({3, 4, 0, 1});  // 5 m
+  auto p = src.pose(1);
+  EXPECT_NEAR(p->covariance[0], 0.5 + 0.05, 1e-12);
+  EXPECT_NEAR(p->covariance[3], 0.5 + 0.05, 1e-12);
+  EXPECT_NEAR(p->covariance[5], 0.2 + 0.005, 1e-12);
+  src.update({3, 4, -1.0, 2});  // turn 1 rad on the spot
+  p = src.pose(2);
+  EXPECT_NEAR(p->covariance[5], 0.2 + 0.005 + 0.1, 1e-12);
+  EXPECT_NEAR(p->covariance[0], 0.55, 1e-12);
+}
+
+TEST(PoseOdometry, StaleOutOfOrderAndResetWork) {
+  DeadReckoningConfig cfg;
+  cfg.max_age = 100;
+  OdometryPoseSource src(cfg, PoseEstimate{});
+  src.update({0, 0, 0, 1000});
+  EXPECT_TRUE(src.pose(1100).has_value());
+  EXPECT_FALSE(src.pose(1101).has_value());  // the base went quiet
+  src.update({5, 0, 0, 900});                // older: ignored
+  EXPECT_EQ(src.out_of_order(), 1u);
+  src.update({1, 0, 0, 1200});
+  // A localiser says we are at (20, 20) facing -y; odometry continues from there.
+  PoseEstimate fix;
+  fix.x = 20;
+  fix.y = 20;
+  fix.yaw = -std::numbers::pi / 2;
+  src.reset(fix);
+  src.update({2, 0, 0, 1300});
+  const auto p = src.pose(1300);
+  ASSERT_TRUE(p.has_value());
+  EXPECT_NEAR(p->x, 20.0, 1e-12);
+  EXPECT_NEAR(p->y, 19.0, 1e-12);
+}
+
+TEST(PoseOdometry, UpdateAndPoseDoNotAllocate) {
+  OdometryPoseSource src(DeadReckoningConfig{}, PoseEstimate{});
+  test::HeapTripwire wire(test::HeapTripwire::Mode::kFail);
+  for (int i = 0; i < 1000; ++i) {
+    src.update({0.01 * i, 0.0, 0.001 * i, i * 20 * kNanosPerMilli});
+    (void)src.pose(i * 20 * kNanosPerMilli);
+  }
+  EXPECT_EQ(wire.violations(), 0u);
+}
+
+}  // namespace
+}  // namespace commap::hal
