@@ -155,6 +155,18 @@ TEST(DistanceField, UnreachableAndInvalidSources) {
   EXPECT_EQ(field.path_to_source({0.5, 0.5}, path), PathStatus::kNoField);
 }
 
+TEST(DistanceField, EmptyAndAllWallGridsHaveNoField) {
+  FreeSpace empty{OccupancyGrid()};
+  DistanceField a(empty);
+  EXPECT_FALSE(a.compute(CellIndex{0, 0}));
+  OccupancyGrid walls(7, 5, 0.1, {0, 0}, Cell::kOccupied);
+  FreeSpace none(walls);
+  DistanceField b(none);
+  EXPECT_FALSE(b.compute(Vec2{0.35, 0.25}));
+  Path p;
+  EXPECT_EQ(b.path_to_source({0.35, 0.25}, p), PathStatus::kNoField);
+}
+
 TEST(DistanceField, ComputeAndPathsNeverAllocate) {
   OccupancyGrid g(120, 80, 0.1, {0, 0}, Cell::kFree);
   for (int r = 0; r < 60; ++r) g.set({40, r}, Cell::kOccupied);
