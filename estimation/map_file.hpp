@@ -1,0 +1,41 @@
+// The .cmap map file: a versioned little-endian binary holding the model settings, the
+// hyperparameters, the inducing pairs, the sufficient statistics, the posterior and optionally
+// the readings, with a CRC-32 over the payload. Layout in README.md ("Map file").
+// Not hot code: encoding and decoding allocate (strings, byte buffers).
+#pragma once
+
+#include <cstdint>
+#include <span>
+#include <string>
+#include <vector>
+
+#include "estimation/comm_map.hpp"
+
+namespace commap::estimation {
+
+// What the tools record next to the model.
+struct MapMeta {
+  double fit_time_ms = 0.0;      // wall time of the last fit, measured by the caller
+  std::string env;               // the environment the map was fitted on (name or map.yaml)
+  bool has_bounds = false;       // the environment's extent, for input checks
+  double bounds[4] = {0, 0, 0, 0};  // xmin, ymin, xmax, ymax (metres)
+};
+
+inline constexpr std::uint32_t kMapFileVersion = 1;
+inline constexpr std::size_t kMapFileHeaderSize = 32;
+
+std::uint32_t crc32(std::span<const std::uint8_t> bytes);
+
+class MapFileCodec {
+ public:
+  static std::vector<std::uint8_t> encode(const CommMap& map, const MapMeta& meta, bool with_readings);
+  // Replaces `map`'s whole state with the file's. Returns "" on success, else what is wrong
+  // (with the byte offset); `map` is then left empty.
+  static std::string decode(std::span<const std::uint8_t> bytes, CommMap& map, MapMeta& meta);
+};
+
+// File wrappers. Return "" on success, else a message naming the path.
+std::string save_map_file(const std::string& path, const CommMap& map, const MapMeta& meta, bool with_readings);
+std::string load_map_file(const std::string& path, CommMap& map, MapMeta& meta);
+
+}  // namespace commap::estimation

@@ -1,0 +1,41 @@
+// Parser of the map tools' CSV files (not hot code; it allocates):
+//  - readings: a header naming x_src, y_src, x_dst, y_dst, rssi_dbm (any order; optional robot
+//    and seq columns give the reading's id; other named columns are ignored), then one reading
+//    per line;
+//  - pairs: the first four columns are x_src, y_src, x_dst, y_dst (a header line is optional);
+//    further columns (such as a measured rssi_dbm) are ignored, so a readings file can be scored.
+// Every bad row is an error with its line number (wrong field count, a field that is not a
+// number, NaN or infinite values); nothing is dropped silently. Empty lines are skipped.
+#pragma once
+
+#include <cstddef>
+#include <cstdint>
+#include <string>
+#include <string_view>
+#include <vector>
+
+#include "estimation/types.hpp"
+
+namespace commap::estimation {
+
+enum class CsvKind { kReadings, kPairs };
+
+struct CsvRow {
+  LocationPair pair;        // walls = 0: the caller counts them in its map
+  double rssi_dbm = 0.0;    // readings only
+  bool has_id = false;      // robot and seq columns present
+  std::uint16_t robot = 0;
+  std::uint32_t seq = 0;
+  std::size_t line = 0;     // 1-based line number in the file
+};
+
+struct CsvParse {
+  std::vector<CsvRow> rows;
+  std::vector<std::string> errors;  // the first max_messages, "line N: ..."
+  std::size_t error_count = 0;      // all of them
+  bool ok() const { return error_count == 0; }
+};
+
+CsvParse parse_csv(std::string_view text, CsvKind kind, std::size_t max_messages = 20);
+
+}  // namespace commap::estimation

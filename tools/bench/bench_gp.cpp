@@ -1,0 +1,140 @@
+// Google Benchmark of the communication map's loop operations at the sizes (M = 128):
+// fit of 5400 and 20000 readings (target <= 1 s and <= 5 s), the PM utility of 10000 candidate
+// pairs (20000 variances, target <= 20 ms), one add (target <= 20 us). Run pinned to one core:
+//   taskset -c 0 build/bench/bench_gp
+#include "estimation/eigen_config.hpp"
+
+#include <benchmark/benchmark.h>
+
+#include <cmath>
+#include <memory>
+#include <random>
+#include <vector>
+
+#include "estimation/comm_map.hpp"
+#include "estimation/simd_kernels.hpp"
+
+namespace {
+
+using namespace commap;
+using namespace commap::estimation;
+
+// Readings shaped like a mission in an 80 m x 30 m building: pairs within 50 m, a path-loss
+// signal with walls every 10 m and a smooth perturbation, 1 dB noise.
+std::vector<Reading> mission_readings(std::size_t n, std::uint64_t seed) {
+  std::mt19937_64 rng(seed);
+  std::uniform_real_distribution<double> ux(0.0, 80.0), uy(0.0, 30.0);
+  std::normal_distribution<double> noise(0.0, 1.0);
+  std::vector<Reading> out;
+  while (out.size() < n) {
+    Reading r;
+    r.pair = {{ux(rng), uy(rng)}, {ux(rng), uy(rng)}, 0};
+    const double d = distance(r.pair.src, r.pair.dst);
+    if (d > 50.0) continue;
+    r.pair.walls = static_cast<std::uint16_t>(std::abs(std::floor(r.pair.src.x / 10.0) - std::floor(r.pair.dst.x / 10.0)));
+    r.rssi_dbm = -38.0 - 23.0 * std::log10(std::max(d, 1.0)) - 3.37 * std::min<int>(r.pair.walls, 5) +
+                 3.0 * std::sin(r.pair.src.x / 7.0) * std::cos(r.pair.dst.y / 5.0) + noise(rng);
+    r.robot = static_cast<std::uint16_t>(out.size() % 6);
+    r.seq = static_cast<std::uint32_t>(out.size());
+    out.push_back(r);
+  }
+  return out;
+}
+
+std::unique_ptr<CommMap> loaded_map(std::size_t n, MeanKind mean = MeanKind::kMapAware) {
+  ModelConfig cfg;
+  cfg.inducing = 128;
+  cfg.mean = mean;
+  auto map = CommMap::create(cfg);
+  for (const auto& r : mission_readings(n, 1)) (void)map->add(r);
+  return map;
+}
+
+// A fit from scratch (k-means++ seeding, default starting lengthscale) with a generous
+// evaluation budget: the figure is the time to convergence.
+void BM_FitFromScratch(benchmark::State& state) {
+  const auto n = static_cast<std::size_t>(state.range(0));
+  std::uint32_t evals = 0;
+  for (auto _ : state) {
+    state.PauseTiming();
+    auto map = loaded_map(n);
+    state.ResumeTiming();
+    const FitReport rep = map->fit(EvaluationBudget(100));
+    evals = rep.evaluations;
+    benchmark::DoNotOptimize(rep.bound);
+  }
+  state.counters["evaluations"] = evals;
+  state.SetLabel(simd::kernels().isa);
+}
+BENCHMARK(BM_FitFromScratch)->Arg(5400)->Arg(20000)->Unit(benchmark::kMillisecond)->Iterations(3);
+
+// A refit after more readings arrived, warm-started from the previous fit (the mission case).
+void BM_FitWarm(benchmark::State& state) {
+  const auto n = static_cast<std::size_t>(state.range(0));
+  auto map = loaded_map(n);
+  (void)map->fit(EvaluationBudget(100));
+  std::uint32_t evals = 0;
+  for (auto _ : state) {
+    const FitReport rep = map->fit(EvaluationBudget(100));
+    evals = rep.evaluations;
+    benchmark::DoNotOptimize(rep.bound);
+  }
+  state.counters["evaluations"] = evals;
+}
+BENCHMARK(BM_FitWarm)->Arg(5400)->Arg(20000)->Unit(benchmark::kMillisecond)->Iterations(3);
+
+// One bound evaluation (a data pass plus the O(M^3) factorisation): the fit's unit of work.
+void BM_FitOneEvaluation(benchmark::State& state) {
+  const auto n = static_cast<std::size_t>(state.range(0));
+  auto map = loaded_map(n);
+  (void)map->fit(EvaluationBudget(100));
+  for (auto _ : state) benchmark::DoNotOptimize(map->fit(EvaluationBudget(1)).bound);
+}
+BENCHMARK(BM_FitOneEvaluation)->Arg(5400)->Arg(20000)->Unit(benchmark::kMillisecond);
+
+void BM_PmUtility10000Pairs(benchmark::State& state) {
+  auto map = loaded_map(5400);
+  (void)map->fit(EvaluationBudget(100));
+  std::mt19937_64 rng(2);
+  std::uniform_real_distribution<double> ux(0.0, 80.0), uy(0.0, 30.0);
+  std::vector<LocationPair> cand(10000);
+  for (auto& c : cand) c = {{ux(rng), uy(rng)}, {ux(rng), uy(rng)}, 1};
+  std::vector<double> util(cand.size());
+  for (auto _ : state) {
+    map->pm_utility(cand, util);
+    benchmark::DoNotOptimize(util.data());
+  }
+  state.SetLabel(simd::kernels().isa);
+}
+BENCHMARK(BM_PmUtility10000Pairs)->Unit(benchmark::kMillisecond);
+
+void BM_AddOneReading(benchmark::State& state) {
+  auto map = loaded_map(5400);
+  (void)map->fit(EvaluationBudget(100));
+  const auto extra = mission_readings(20000, 3);
+  std::size_t i = 0;
+  for (auto _ : state) {
+    Reading r = extra[i % extra.size()];
+    r.robot = 7;
+    r.seq = static_cast<std::uint32_t>(i++);
+    if (map->store().size() >= ReadingStore::kCapacity - 1) {
+      state.PauseTiming();
+      map = loaded_map(5400);
+      (void)map->fit(EvaluationBudget(100));
+      state.ResumeTiming();
+    }
+    benchmark::DoNotOptimize(map->add(r));
+  }
+}
+BENCHMARK(BM_AddOneReading)->Unit(benchmark::kMicrosecond);
+
+void BM_RefreshPosterior(benchmark::State& state) {
+  auto map = loaded_map(5400);
+  (void)map->fit(EvaluationBudget(100));
+  for (auto _ : state) benchmark::DoNotOptimize(map->refresh());
+}
+BENCHMARK(BM_RefreshPosterior)->Unit(benchmark::kMillisecond);
+
+}  // namespace
+
+BENCHMARK_MAIN();
