@@ -1,0 +1,102 @@
+// commap-map fit: readings CSV -> fitted .cmap (k-means inducing pairs, bounded hyperparameter
+// search under --budget-ms on the wall clock).
+#include <chrono>
+#include <cmath>
+#include <map>
+
+#include "tools/commap-map/map_tool.hpp"
+
+namespace commap::map_tool {
+
+namespace {
+struct Stopwatch {
+  std::chrono::steady_clock::time_point start = std::chrono::steady_clock::now();
+  static double elapsed(const void* self) {
+    return std::chrono::duration<double>(std::chrono::steady_clock::now() - static_cast<const Stopwatch*>(self)->start).count();
+  }
+};
+}  // namespace
+
+int run_fit(const std::string& data, const std::string& mean_name, const std::string& kernel, const std::string& env_name,
+            int inducing, int budget_ms, bool no_readings, const std::string& out) {
+  using namespace estimation;
+  ModelConfig cfg;  // cfg.mean is the library's default (see estimation/README.md)
+  if (!mean_name.empty()) {
+    const auto m = parse_mean(mean_name);
+    if (!m) { std::fprintf(stderr, "commap-map: --mean: expected constant, pathloss or map, got '%s'\n", mean_name.c_str()); return 2; }
+    cfg.mean = *m;
+  }
+  if (cfg.mean == MeanKind::kMapAware && env_name.empty()) {
+    if (!mean_name.empty()) { std::fprintf(stderr, "commap-map: --mean map needs --env (the walls come from the map)\n"); return 2; }
+    std::fprintf(stderr, "commap-map: note: no --env, so the default map-aware mean falls back to the path-loss mean\n");
+    cfg.mean = MeanKind::kPathLoss;
+  }
+  cfg.kernel = kernel == "ard" ? KernelKind::kArd : KernelKind::kIsotropic;
+  cfg.inducing = inducing;
+  std::optional<Env> env;
+  if (!env_name.empty()) {
+    env = load_env(env_name);
+    if (!env) return 1;
+  }
+  auto csv = read_csv(data, CsvKind::kReadings);
+  if (!csv) return 1;
+  if (csv->rows.empty()) { std::fprintf(stderr, "commap-map: %s: no readings\n", data.c_str()); return 1; }
+  if (csv->rows.size() > ReadingStore::kCapacity) {
+    std::fprintf(stderr, "commap-map: %s: %zu readings, more than the map's capacity of %zu\n", data.c_str(), csv->rows.size(),
+                 ReadingStore::kCapacity);
+    return 1;
+  }
+  if (env) {
+    if (!check_bounds(data, csv->rows, env->bounds)) return 1;
+    count_walls(*env, csv->rows);
+  }
+  auto map = CommMap::create(cfg);
+  std::map<std::uint64_t, std::size_t> first_line;  // only to name the earlier line of a repeated id
+  std::size_t repeats = 0;
+  for (std::size_t i = 0; i < csv->rows.size(); ++i) {
+    const CsvRow& row = csv->rows[i];
+    Reading r;
+    r.pair = row.pair;
+    r.rssi_dbm = row.rssi_dbm;
+    r.robot = row.has_id ? row.robot : 0;
+    r.seq = row.has_id ? row.seq : static_cast<std::uint32_t>(i);
+    const auto res = map->add(r);
+    if (res == ReadingStore::AddResult::kDuplicate) {
+      if (++repeats <= 20)
+        std::fprintf(stderr, "commap-map: %s: line %zu: reading (robot %u, seq %u) repeats line %zu\n", data.c_str(), row.line,
+                     r.robot, r.seq, first_line[reading_key(r.robot, r.seq)]);
+    } else if (res != ReadingStore::AddResult::kAdded) {
+      std::fprintf(stderr, "commap-map: %s: line %zu: reading refused\n", data.c_str(), row.line);
+      return 1;
+    } else {
+      first_line[reading_key(r.robot, r.seq)] = row.line;
+    }
+  }
+  if (repeats > 0) { std::fprintf(stderr, "commap-map: %s: %zu repeated reading ids; nothing was used\n", data.c_str(), repeats); return 1; }
+  Stopwatch sw;
+  const DeadlineBudget budget(&Stopwatch::elapsed, &sw, budget_ms / 1000.0);
+  const FitReport rep = map->fit(budget);
+  const double ms = Stopwatch::elapsed(&sw) * 1000.0;
+  if (!rep.fitted) { std::fprintf(stderr, "commap-map: fit failed (numeric failures: %u)\n", map->numeric_failures()); return 1; }
+  MapMeta meta;
+  meta.fit_time_ms = ms;
+  if (env) {
+    meta.env = env_name;
+    meta.has_bounds = true;
+    for (int k = 0; k < 4; ++k) meta.bounds[k] = env->bounds[k];
+  }
+  if (const std::string err = save_map_file(out, *map, meta, !no_readings); !err.empty()) {
+    std::fprintf(stderr, "commap-map: %s\n", err.c_str());
+    return 1;
+  }
+  const auto& h = map->hyper();
+  std::printf("fitted %zu readings, %d inducing pairs, %s mean, %s kernel, in %.0f ms (%u evaluations, budget %d ms)\n",
+              rep.readings, rep.inducing, to_string(cfg.mean), to_string(cfg.kernel), ms, rep.evaluations, budget_ms);
+  std::printf("lengthscale %.2f/%.2f m, signal sd %.2f dB, noise sd %.2f dB, mean beta %.2f %.3f %.3f, bound %.1f\n",
+              h.lengthscale[0], h.lengthscale[1], std::sqrt(h.signal_var), std::sqrt(h.noise_var), h.beta[0], h.beta[1], h.beta[2],
+              rep.bound);
+  std::printf("wrote %s\n", out.c_str());
+  return 0;
+}
+
+}  // namespace commap::map_tool

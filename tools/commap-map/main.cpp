@@ -1,0 +1,54 @@
+// commap-map: fit a communication map from readings, predict with it, render it, describe it.
+#include <CLI/CLI.hpp>
+
+#include "tools/commap-map/map_tool.hpp"
+
+int main(int argc, char** argv) {
+  CLI::App app{"commap-map: the communication map (sparse GP over location pairs) -- fit, predict, render, info.\n"
+               "CSV files: header x_src,y_src,x_dst,y_dst,rssi_dbm (metres, map frame; dBm at the receiver)."};
+  app.require_subcommand(1);
+
+  std::string data, mean, kernel = "isotropic", env, out;
+  int inducing = 128, budget_ms = 5000;
+  bool no_readings = false;
+  auto* fit = app.add_subcommand("fit", "fit a map (.cmap) to readings");
+  fit->add_option("--data", data, "readings CSV")->required();
+  fit->add_option("--mean", mean, "prior mean: constant, pathloss or map (default map; pathloss without --env)")
+      ->check(CLI::IsMember({"constant", "pathloss", "map"}));
+  fit->add_option("--kernel", kernel, "isotropic or ard (separate source/destination lengthscales)")
+      ->check(CLI::IsMember({"isotropic", "ard"}))->capture_default_str();
+  fit->add_option("--env", env, "environment (office, cluttered, willow, grass or map .yaml): walls and bounds");
+  fit->add_option("--inducing", inducing, "inducing pairs M")->check(CLI::Range(1, 256))->capture_default_str();
+  fit->add_option("--budget-ms", budget_ms, "time budget of the hyperparameter search")->check(CLI::Range(1, 3600000))->capture_default_str();
+  fit->add_flag("--no-readings", no_readings, "do not store the readings in the file");
+  fit->add_option("-o,--out", out, ".cmap file to write")->required();
+
+  std::string cmap, pairs, penv;
+  bool with_noise = false;
+  auto* predict = app.add_subcommand("predict", "mean_dbm,std_db for each pair of a CSV, in order, on stdout");
+  predict->add_option("map", cmap, ".cmap file")->required();
+  predict->add_option("--pairs", pairs, "CSV whose first four columns are x_src,y_src,x_dst,y_dst")->required();
+  predict->add_option("--env", penv, "environment for wall counts (default: the one the map was fitted on)");
+  predict->add_flag("--with-noise", with_noise, "std of a new reading (adds the noise) instead of the signal's");
+
+  std::string rmap, renv, source, rout;
+  int scale = 0;
+  auto* render = app.add_subcommand("render", "PNG heat maps of predicted mean and std from one source");
+  render->add_option("map", rmap, ".cmap file")->required();
+  render->add_option("--env", renv, "environment to draw on")->required();
+  render->add_option("--source", source, "x,y of the source in metres")->required();
+  render->add_option("--scale", scale, "pixels per cell (default: about 1000 pixels wide)")->check(CLI::Range(0, 16));
+  render->add_option("-o,--out", rout, "PNG file to write")->required();
+
+  std::string imap;
+  auto* info = app.add_subcommand("info", "parameters, counts and fit time of a .cmap");
+  info->add_option("map", imap, ".cmap file")->required();
+
+  CLI11_PARSE(app, argc, argv);
+  using namespace commap::map_tool;
+  if (fit->parsed()) return run_fit(data, mean, kernel, env, inducing, budget_ms, no_readings, out);
+  if (predict->parsed()) return run_predict(cmap, pairs, penv, with_noise);
+  if (render->parsed()) return run_render(rmap, renv, source, scale, rout);
+  if (info->parsed()) return run_info(imap);
+  return 2;
+}

@@ -1,0 +1,97 @@
+// commap-map render: heat maps of the predicted mean and standard deviation from one source to
+// every free cell (the seed paper's Figs. 5 and 7), stacked in one PNG, drawn with planning's
+// renderer.
+#include <algorithm>
+#include <cmath>
+
+#include "planning/render.hpp"
+#include "planning/wall_count.hpp"
+#include "tools/commap-map/map_tool.hpp"
+
+namespace commap::map_tool {
+
+namespace {
+std::optional<Vec2> parse_xy(const std::string& s) {
+  const auto c = s.find(',');
+  if (c == std::string::npos) return std::nullopt;
+  char* e1 = nullptr;
+  char* e2 = nullptr;
+  const std::string a = s.substr(0, c), b = s.substr(c + 1);
+  const double x = std::strtod(a.c_str(), &e1), y = std::strtod(b.c_str(), &e2);
+  if (a.empty() || b.empty() || *e1 != '\0' || *e2 != '\0' || !std::isfinite(x) || !std::isfinite(y)) return std::nullopt;
+  return Vec2{x, y};
+}
+}  // namespace
+
+int run_render(const std::string& cmap, const std::string& env_name, const std::string& source, int scale,
+               const std::string& out) {
+  using namespace estimation;
+  MapMeta meta;
+  auto map = load_cmap(cmap, meta);
+  if (!map) return 1;
+  if (!map->ready()) { std::fprintf(stderr, "commap-map: %s: the map holds no posterior (never fitted)\n", cmap.c_str()); return 1; }
+  const auto src = parse_xy(source);
+  if (!src) { std::fprintf(stderr, "commap-map: --source: expected x,y in metres, got '%s'\n", source.c_str()); return 2; }
+  auto env = load_env(env_name);
+  if (!env) return 1;
+  const auto& g = env->map.grid;
+  if (src->x < env->bounds[0] || src->x > env->bounds[2] || src->y < env->bounds[1] || src->y > env->bounds[3]) {
+    std::fprintf(stderr, "commap-map: --source (%g, %g) is outside the map [%g, %g] x [%g, %g]\n", src->x, src->y,
+                 env->bounds[0], env->bounds[2], env->bounds[1], env->bounds[3]);
+    return 2;
+  }
+  if (scale <= 0) scale = std::clamp(1000 / std::max(1, std::max(g.width(), g.height())), 1, 8);
+  std::vector<LocationPair> q;
+  std::vector<std::size_t> cell;
+  for (int row = 0; row < g.height(); ++row)
+    for (int col = 0; col < g.width(); ++col) {
+      if (!g.is_free({col, row})) continue;
+      const Vec2 c = g.centre_of({col, row});
+      q.push_back({*src, c, static_cast<std::uint16_t>(std::min(planning::grid_wall_count(g, *src, c), 65535))});
+      cell.push_back(g.index({col, row}));
+    }
+  std::vector<double> mean(q.size()), var(q.size());
+  map->predict(q, mean, var);
+  std::vector<float> mv(g.cells().size(), NAN), sv(g.cells().size(), NAN);
+  double hi_mean = -93.0, hi_std = 0.0;
+  for (std::size_t i = 0; i < q.size(); ++i) {
+    mv[cell[i]] = static_cast<float>(mean[i]);
+    sv[cell[i]] = static_cast<float>(std::sqrt(var[i]));
+    hi_mean = std::max(hi_mean, mean[i]);
+    hi_std = std::max(hi_std, std::sqrt(var[i]));
+  }
+  planning::HeatStyle ms;
+  ms.lo = -93.0;
+  ms.hi = std::max(ms.lo + 10.0, std::ceil(hi_mean / 10.0) * 10.0);
+  ms.scale = scale;
+  ms.below_label = "BELOW -93";
+  char title[200];
+  std::snprintf(title, sizeof title, "PREDICTED MEAN FROM (%.1f, %.1f)", src->x, src->y);
+  ms.title = title;
+  planning::HeatStyle ss;
+  ss.lo = 0.0;
+  ss.hi = std::max(1.0, std::ceil(hi_std));
+  ss.tick_step = ss.hi > 10.0 ? 2.0 : 1.0;
+  ss.unit = "dB";
+  ss.scale = scale;
+  ss.below_label = "";
+  std::snprintf(title, sizeof title, "PREDICTIVE STD FROM (%.1f, %.1f)", src->x, src->y);
+  ss.title = title;
+  planning::Image a = planning::render_heat_map(g, mv, ms);
+  planning::Image b = planning::render_heat_map(g, sv, ss);
+  const planning::Pixel px = planning::pixel_of(g, *src, scale);
+  const planning::Pixel oa = planning::heat_map_offset(ms), ob = planning::heat_map_offset(ss);
+  planning::draw_marker(a, px.x + oa.x, px.y + oa.y, 6);
+  planning::draw_marker(b, px.x + ob.x, px.y + ob.y, 6);
+  planning::Image img(std::max(a.width(), b.width()), a.height() + b.height());
+  for (int y = 0; y < a.height(); ++y) for (int x = 0; x < a.width(); ++x) img.set(x, y, a.at(x, y));
+  for (int y = 0; y < b.height(); ++y) for (int x = 0; x < b.width(); ++x) img.set(x, a.height() + y, b.at(x, y));
+  if (auto s = planning::write_png(img, out); !s.ok()) {
+    std::fprintf(stderr, "commap-map: %s\n", s.error().message.c_str());
+    return 1;
+  }
+  std::printf("wrote %s (%d x %d pixels, %zu cells)\n", out.c_str(), img.width(), img.height(), q.size());
+  return 0;
+}
+
+}  // namespace commap::map_tool
