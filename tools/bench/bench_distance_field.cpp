@@ -3,7 +3,7 @@
 // map). The office-like grid is made here: rooms off two corridors, 0.2 m walls, 1 m doors.
 #include <benchmark/benchmark.h>
 
-#include <filesystem>
+#include <memory>
 #include <random>
 #include <vector>
 
@@ -69,11 +69,16 @@ World& office() {
   return w;
 }
 
+std::unique_ptr<World> real_map(const char* yaml) {
+  auto m = load_map(yaml);
+  return m.ok() ? std::make_unique<World>(m.value().grid) : nullptr;
+}
 World* willow() {
-  static std::unique_ptr<World> w = [] {
-    auto m = load_map("../shared/maps/willow-full.yaml");
-    return m.ok() ? std::make_unique<World>(m.value().grid) : nullptr;
-  }();
+  static std::unique_ptr<World> w = real_map("../shared/maps/willow-full.yaml");
+  return w.get();
+}
+World* grass() {
+  static std::unique_ptr<World> w = real_map("../shared/maps/grass.yaml");
   return w.get();
 }
 
@@ -100,6 +105,17 @@ void BM_FieldWillow584x526(benchmark::State& state) {
   run_fields(state, *w);
 }
 BENCHMARK(BM_FieldWillow584x526)->Unit(benchmark::kMillisecond);
+
+// Larger than the budget's map: 480k cells, 271k of them free space.
+void BM_FieldGrass800x600(benchmark::State& state) {
+  World* w = grass();
+  if (w == nullptr) {
+    state.SkipWithError("../shared/maps/grass.yaml is absent");
+    return;
+  }
+  run_fields(state, *w);
+}
+BENCHMARK(BM_FieldGrass800x600)->Unit(benchmark::kMillisecond);
 
 // Descending the field from a far point and string pulling the path.
 void BM_PathOffice800x300(benchmark::State& state) {
