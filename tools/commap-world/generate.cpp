@@ -1,0 +1,26 @@
+// commap-world generate: writes a generated environment in ROS map_server format (how the files
+// in planning/envs/ were made).
+#include <cstdio>
+
+#include "planning/environments.hpp"
+#include "planning/map_loader.hpp"
+#include "tools/commap-world/world.hpp"
+
+namespace commap::world {
+
+int run_generate(const std::string& env, const std::string& out) {
+  planning::OccupancyGrid g;
+  if (!planning::generate_environment(env, g)) {
+    std::fprintf(stderr, "commap-world: generate: '%s' is not a generated environment (office, cluttered)\n",
+                 env.c_str());
+    return 2;
+  }
+  if (auto s = planning::save_map(g, out); !s.ok()) {
+    std::fprintf(stderr, "commap-world: %s\n", s.error().message.c_str());
+    return 1;
+  }
+  std::printf("wrote %s and its .pgm (%d x %d cells at %g m)\n", out.c_str(), g.width(), g.height(), g.resolution());
+  return 0;
+}
+
+}  // namespace commap::world

@@ -1,0 +1,66 @@
+// commap-world: look at an environment and the simulated signal in it (info, render), draw
+// simulated readings (sample), and regenerate the shipped environments (generate).
+#include <CLI/CLI.hpp>
+
+#include "planning/environments.hpp"
+#include "planning/signal_params.hpp"
+#include "tools/commap-world/world.hpp"
+
+int main(int argc, char** argv) {
+  using commap::world::Common;
+  CLI::App app{
+      "commap-world: the world model of commap -- environments, geometry and the simulated WiFi signal.\n"
+      "Environments: office, cluttered (shipped in planning/envs), willow, grass (../shared/maps), or a "
+      "ROS map .yaml.\nSignal model: S(d) = P_d0 - 10 P_l log10(d/d0) - W_f min(C, N_w), paper defaults; change "
+      "with --signal-file FILE ([signal] table) or --signal key=value (keys: " +
+      std::string(commap::planning::kSignalKeys) + ")."};
+  app.require_subcommand(1);
+  Common c;
+  auto add_common = [&c](CLI::App* sub) {
+    sub->add_option("--env", c.env, "environment name or map .yaml")->capture_default_str();
+    sub->add_option("--signal-file", c.signal_file, "TOML file with a [signal] table")->check(CLI::ExistingFile);
+    sub->add_option("--signal", c.signal_settings, "signal parameter key=value (repeatable), e.g. preset=20m");
+    sub->add_option("--seed", c.seed, "random seed")->capture_default_str();
+  };
+
+  int pairs = 2000;
+  auto* info = app.add_subcommand("info", "size, resolution, free area, components and wall statistics");
+  add_common(info);
+  info->add_option("--pairs", pairs, "random free pairs for the wall statistics")
+      ->check(CLI::Range(1, 10000000))
+      ->capture_default_str();
+
+  std::string source, out;
+  int tx_robot = -1, scale = 0;
+  auto* render = app.add_subcommand("render", "draw the map; with --source, the mean signal from it to every free cell");
+  add_common(render);
+  render->add_option("--source", source, "x,y of the transmitter in metres (map frame)");
+  render->add_option("--tx-robot", tx_robot, "robot id whose transmit offset applies (default none)")
+      ->check(CLI::Range(-1, commap::planning::kMaxSignalRobots - 1));
+  render->add_option("--scale", scale, "pixels per cell (default: fit about 1000 pixels)")->check(CLI::Range(0, 16));
+  render->add_option("-o,--out", out, "PNG file to write")->required();
+
+  int readings = 1000, robots = 1;
+  std::string sample_out;
+  auto* sample = app.add_subcommand("sample", "simulated noisy readings between random free pairs within R_c, as CSV");
+  add_common(sample);
+  sample->add_option("--pairs", readings, "readings to write (pairs below the cutoff give none and are skipped)")
+      ->check(CLI::Range(1, 100000000))
+      ->capture_default_str();
+  sample->add_option("--robots", robots, "robots whose transmit offsets are drawn from (robot ids 0..K-1)")
+      ->check(CLI::Range(1, commap::planning::kMaxSignalRobots))
+      ->capture_default_str();
+  sample->add_option("-o,--out", sample_out, "CSV file to write")->required();
+
+  std::string gen_env, gen_out;
+  auto* generate = app.add_subcommand("generate", "write a generated environment (office, cluttered) as ROS map files");
+  generate->add_option("--env", gen_env, "office or cluttered")->required();
+  generate->add_option("-o,--out", gen_out, "YAML file to write (the .pgm goes next to it)")->required();
+
+  CLI11_PARSE(app, argc, argv);
+  if (info->parsed()) return commap::world::run_info(c, pairs);
+  if (render->parsed()) return commap::world::run_render(c, source, tx_robot, scale, out);
+  if (sample->parsed()) return commap::world::run_sample(c, readings, robots, sample_out);
+  if (generate->parsed()) return commap::world::run_generate(gen_env, gen_out);
+  return 2;
+}

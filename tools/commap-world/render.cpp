@@ -1,0 +1,77 @@
+// commap-world render: the map, and with --source the mean simulated signal from that source to
+// every free cell as a heat map with a colour scale.
+#include <algorithm>
+#include <cctype>
+#include <cmath>
+#include <cstdio>
+#include <vector>
+
+#include "planning/free_space.hpp"
+#include "planning/render.hpp"
+#include "planning/signal_model.hpp"
+#include "tools/commap-world/world.hpp"
+
+namespace commap::world {
+
+int run_render(const Common& c, const std::string& source, int tx_robot, int scale, const std::string& out) {
+  auto w = load_world(c);
+  if (!w) return 1;
+  const planning::OccupancyGrid& g = w->map.grid;
+  if (scale <= 0) scale = std::clamp(1000 / std::max(1, std::max(g.width(), g.height())), 1, 8);
+  planning::Image img(1, 1);
+  if (source.empty()) {
+    img = planning::render_map(g, scale);
+  } else {
+    const auto src = parse_point(source);
+    if (!src) {
+      std::fprintf(stderr, "commap-world: --source: expected x,y in metres (map frame), got '%s'\n", source.c_str());
+      return 2;
+    }
+    const planning::FreeSpace fs(g);
+    if (!fs.is_free(*src)) {
+      const planning::Cell cell = g.at(g.cell_of(*src));
+      const char* why = !g.in_bounds(g.cell_of(*src))        ? "outside the map"
+                        : cell == planning::Cell::kOccupied ? "in an occupied cell"
+                        : cell == planning::Cell::kUnknown  ? "in an unknown cell"
+                                                            : "closer than the robot's radius to an obstacle";
+      std::fprintf(stderr,
+                   "commap-world: warning: source (%g, %g) is not in the free space (%s); drawing the signal "
+                   "anyway\n",
+                   src->x, src->y, why);
+    }
+    const planning::SignalWorld sw(g, w->params);
+    std::vector<float> values(g.cells().size(), NAN);
+    double best = w->params.cutoff_dbm;
+    for (int row = 0; row < g.height(); ++row)
+      for (int col = 0; col < g.width(); ++col) {
+        if (!g.is_free({col, row})) continue;
+        const double v = sw.mean_dbm(*src, g.centre_of({col, row}), tx_robot);
+        values[g.index({col, row})] = static_cast<float>(v);
+        best = std::max(best, v);
+      }
+    planning::HeatStyle style;
+    style.lo = w->params.cutoff_dbm;
+    style.hi = std::min(w->params.max_dbm, std::ceil(best / 10.0) * 10.0);
+    if (style.hi <= style.lo) style.hi = style.lo + 10.0;
+    style.scale = scale;
+    // The font has capitals only (and d, m for units): the name is written in capitals.
+    std::string name = w->name;
+    for (char& ch : name) ch = static_cast<char>(std::toupper(static_cast<unsigned char>(ch)));
+    char title[300];
+    std::snprintf(title, sizeof title, "%s: MEAN SIGNAL FROM (%.1f, %.1f)  P_L %g  W_F %g dB", name.c_str(),
+                  src->x, src->y, w->params.path_loss, w->params.wall_factor_db);
+    style.title = title;
+    img = planning::render_heat_map(g, values, style);
+    const planning::Pixel px = planning::pixel_of(g, *src, scale);
+    const planning::Pixel at = planning::heat_map_offset(style);
+    planning::draw_marker(img, px.x + at.x, px.y + at.y, 6);
+  }
+  if (auto s = planning::write_png(img, out); !s.ok()) {
+    std::fprintf(stderr, "commap-world: %s\n", s.error().message.c_str());
+    return 1;
+  }
+  std::printf("wrote %s (%d x %d pixels)\n", out.c_str(), img.width(), img.height());
+  return 0;
+}
+
+}  // namespace commap::world

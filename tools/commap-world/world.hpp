@@ -1,0 +1,48 @@
+// commap-world: the pieces its subcommands share (the loaded environment, the signal parameters,
+// pair sampling). See tools/README.md for the commands.
+#pragma once
+
+#include <cstdint>
+#include <optional>
+#include <random>
+#include <string>
+#include <vector>
+
+#include "common/vec2.hpp"
+#include "planning/free_space.hpp"
+#include "planning/map_loader.hpp"
+#include "planning/signal_model.hpp"
+
+namespace commap::world {
+
+struct Common {
+  std::string env = "office";
+  std::string signal_file;                // --signal-file
+  std::vector<std::string> signal_settings;  // --signal key=value, in order
+  std::uint64_t seed = 1;
+};
+
+struct World {
+  std::string name;  // as given to --env
+  std::string yaml;  // the file it resolved to
+  planning::LoadedMap map;
+  planning::SignalParams params;
+};
+
+// Loads the environment and the signal parameters; prints the error and returns nullopt on bad
+// input.
+std::optional<World> load_world(const Common& c);
+
+// A pair of free locations at most `range` apart, both in the largest free component; nullopt if
+// none was found in a bounded number of draws.
+std::optional<std::pair<Vec2, Vec2>> sample_pair(const planning::FreeSpace& fs, double range, std::mt19937_64& rng);
+
+// "x,y" in metres.
+std::optional<Vec2> parse_point(const std::string& text);
+
+int run_info(const Common& c, int pairs);
+int run_render(const Common& c, const std::string& source, int tx_robot, int scale, const std::string& out);
+int run_sample(const Common& c, int readings, int robots, const std::string& out);
+int run_generate(const std::string& env, const std::string& out);
+
+}  // namespace commap::world
