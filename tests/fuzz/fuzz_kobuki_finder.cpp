@@ -3,6 +3,7 @@
 // stream. Checks: every frame found is well formed, every byte is accounted for, the frames do
 // not depend on the chunking (the whole stream fed at once finds the same ones), and decoding
 // and JSON formatting of whatever was found stay within their buffers.
+#include <algorithm>
 #include <cstddef>
 #include <cstdint>
 #include <cstdlib>

@@ -16,6 +16,7 @@
 #include "hal/fake/kobuki_emulator_pty.hpp"
 #include "hal/kobuki/kobuki_base.hpp"
 #include "hal/linux/termios_serial.hpp"
+#include "tests/support/heap_tripwire.hpp"
 
 namespace commap::hal {
 namespace {
@@ -40,7 +41,12 @@ struct PtyRig {
       t += 10 * kMs;
       pty.pump();
       ::usleep(300);  // the pty hands bytes to the other side asynchronously
-      base.poll(t);
+      {
+        // Only the driver's poll is loop code; the emulator and the test may allocate.
+        test::HeapTripwire wire(test::HeapTripwire::Mode::kCount);
+        base.poll(t);
+        poll_allocations += wire.violations();
+      }
       pty.pump();
     }
   }
@@ -50,6 +56,7 @@ struct PtyRig {
   TermiosSerial serial;
   kobuki::KobukiBase base;
   Nanos t = 0;
+  std::uint64_t poll_allocations = 0;
 };
 
 TEST(SerialPty, OpensRaw115200AndDrivesTheEmulator) {
@@ -86,13 +93,13 @@ TEST(SerialPty, OpensRaw115200AndDrivesTheEmulator) {
   EXPECT_EQ(r.serial.status().errors, 0u);
   EXPECT_GT(r.emu.counters().base_controls, 150u);
   EXPECT_EQ(r.emu.counters().malformed_commands, 0u);
+  EXPECT_EQ(r.poll_allocations, 0u);
 }
 
 TEST(SerialPty, SurvivesUnplugAndReplug) {
   PtyRig r("replug");
   r.run(1000 * kMs, 0.2, 0.0);
   ASSERT_TRUE(r.base.state().streaming);
-  const std::string first_slave = r.pty.slave_path();
   r.pty.unplug();
   r.run(1000 * kMs, 0.2, 0.0);
   EXPECT_FALSE(r.serial.status().connected);
@@ -113,7 +120,8 @@ TEST(SerialPty, SurvivesUnplugAndReplug) {
   EXPECT_EQ(r.serial.status().reconnects, 1u);
   EXPECT_STREQ(s.status, "");
   EXPECT_GT(r.emu.base_control().speed_mm_s, 0);
-  (void)first_slave;
+  // Reading, writing, losing the device and reopening it never touched the heap.
+  EXPECT_EQ(r.poll_allocations, 0u);
 }
 
 TEST(SerialPty, BaseAbsentThenOffThenOn) {
