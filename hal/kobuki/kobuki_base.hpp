@@ -11,6 +11,7 @@
 #include "hal/kobuki/feedback.hpp"
 #include "hal/kobuki/frame_finder.hpp"
 #include "hal/motor_base.hpp"
+#include "hal/pose/odometry_sample.hpp"
 #include "hal/serial_port.hpp"
 
 namespace commap::hal::kobuki {
@@ -59,6 +60,11 @@ class KobukiBase final : public MotorBase {
   const KobukiCounters& counters() const { return counters_; }
   const Feedback& last_feedback() const { return feedback_; }
   std::uint64_t rejected_odometry_steps() const { return odometry_.rejected_steps(); }
+  // The odometry as the dead-reckoning pose source takes it (hal/pose/odometry_pose_source.hpp):
+  // the pose at the last feedback frame, stamped with the time that frame was polled.
+  OdometrySample odometry_sample() const {
+    return {state_.pose.x, state_.pose.y, state_.pose.theta, state_.last_feedback};
+  }
 
  private:
   void on_connect(Nanos now);

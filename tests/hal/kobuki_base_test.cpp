@@ -131,6 +131,11 @@ TEST(KobukiBase, OdometryFollowsTheTruePoseAcrossEncoderWrap) {
   EXPECT_NEAR(est.y, truth.y, 0.01);
   EXPECT_NEAR(estimation::wrap_angle(est.theta - truth.theta), 0.0, 0.002);  // gyro: 0.01 deg steps
   EXPECT_EQ(r.base.counters().malformed_subpayloads, 0u);
+  const OdometrySample sample = r.base.odometry_sample();
+  EXPECT_EQ(sample.x, est.x);
+  EXPECT_EQ(sample.yaw, est.theta);
+  EXPECT_EQ(sample.stamp, r.base.state().last_feedback);
+  EXPECT_GT(sample.stamp, r.t - 30 * kMs);
 }
 
 TEST(KobukiBase, ResetOdometryRestartsFromTheGivenPose) {
