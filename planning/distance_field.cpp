@@ -3,42 +3,63 @@
 #include "planning/distance_field.hpp"
 
 #include <algorithm>
+#include <bit>
 #include <stdexcept>
 #include <string>
 
 namespace commap::planning {
 
-DistanceField::DistanceField(const FreeSpace& free_space)
-    : free_space_(free_space), pw_(free_space.width() + 2), ph_(free_space.height() + 2),
-      metres_per_cost_(free_space.resolution() / kStraightCost) {
+DistanceField::DistanceField(const FreeSpace& free_space, Connectivity connectivity)
+    : free_space_(free_space), connectivity_(connectivity),
+      costs_(connectivity == Connectivity::k16 ? kCosts16 : kCosts8),
+      pw_(free_space.width() + 2 * kPad), ph_(free_space.height() + 2 * kPad),
+      metres_per_cost_(free_space.resolution() / costs_.straight) {
+  const std::uint32_t max_step = std::max(costs_.diagonal, costs_.knight);
   // A path visits each free cell at most once, so this bounds every cost below kUnreached.
-  if (free_space.free_cells() >= kUnreached / kDiagonalCost) {
+  if (free_space.free_cells() >= kUnreached / max_step) {
     throw std::invalid_argument("DistanceField: free space of " + std::to_string(free_space.free_cells()) +
                                 " cells is too large for 32-bit travel costs");
   }
+  // The moves: 4 straight, 4 diagonal, then 8 knight's moves. Each lists the cells between its
+  // two centres that the segment passes through (the cells a grid traversal visits), which must
+  // be free too: none for a straight step, the two side cells for a diagonal (no corner
+  // cutting), two for a knight's move ((2, 1) passes (1, 0) and (1, 1)).
+  struct Move { int dc, dr; int via[2][2]; int n_via; std::uint32_t cost; };
+  const std::uint32_t s = costs_.straight, d = costs_.diagonal, k = costs_.knight;
+  const Move all[16] = {
+      {1, 0, {}, 0, s}, {-1, 0, {}, 0, s}, {0, 1, {}, 0, s}, {0, -1, {}, 0, s},
+      {1, 1, {{1, 0}, {0, 1}}, 2, d}, {-1, 1, {{-1, 0}, {0, 1}}, 2, d},
+      {1, -1, {{1, 0}, {0, -1}}, 2, d}, {-1, -1, {{-1, 0}, {0, -1}}, 2, d},
+      {2, 1, {{1, 0}, {1, 1}}, 2, k}, {2, -1, {{1, 0}, {1, -1}}, 2, k},
+      {-2, 1, {{-1, 0}, {-1, 1}}, 2, k}, {-2, -1, {{-1, 0}, {-1, -1}}, 2, k},
+      {1, 2, {{0, 1}, {1, 1}}, 2, k}, {-1, 2, {{0, 1}, {-1, 1}}, 2, k},
+      {1, -2, {{0, -1}, {1, -1}}, 2, k}, {-1, -2, {{0, -1}, {-1, -1}}, 2, k},
+  };
+  const int n_moves = connectivity == Connectivity::k16 ? 16 : 8;
+  for (int m = 0; m < 16; ++m) {
+    offset_[static_cast<std::size_t>(m)] = all[m].dr * pw_ + all[m].dc;
+    step_[static_cast<std::size_t>(m)] = all[m].cost;
+  }
   const std::size_t n = static_cast<std::size_t>(pw_) * static_cast<std::size_t>(ph_);
-  const std::int32_t w = pw_;
-  offset_ = {1, -1, w, -w, w + 1, w - 1, -w + 1, -w - 1};
-  const int dc[8] = {1, -1, 0, 0, 1, -1, 1, -1}, dr[8] = {0, 0, 1, -1, 1, 1, -1, -1};
   moves_.assign(n, 0);
   for (int r = 0; r < free_space.height(); ++r) {
     for (int c = 0; c < free_space.width(); ++c) {
       if (!free_space.is_free(CellIndex{c, r})) continue;
-      std::uint8_t m = 0;
-      for (int k = 0; k < 8; ++k) {
-        const bool ok = free_space.is_free(CellIndex{c + dc[k], r + dr[k]}) &&
-                        (k < 4 || (free_space.is_free(CellIndex{c + dc[k], r}) && free_space.is_free(CellIndex{c, r + dr[k]})));
-        if (ok) m = static_cast<std::uint8_t>(m | (1u << k));
+      std::uint16_t bits = 0;
+      for (int m = 0; m < n_moves; ++m) {
+        bool ok = free_space.is_free(CellIndex{c + all[m].dc, r + all[m].dr});
+        for (int v = 0; v < all[m].n_via && ok; ++v) ok = free_space.is_free(CellIndex{c + all[m].via[v][0], r + all[m].via[v][1]});
+        if (ok) bits = static_cast<std::uint16_t>(bits | (1u << m));
       }
-      moves_[padded({c, r})] = m;
+      moves_[padded({c, r})] = bits;
     }
   }
   cost_.assign(n, kUnreached);
   // Left uninitialised on purpose: pages of the pool that are never used are never touched.
-  pool_size_ = 8 * free_space.free_cells() + 1;
+  pool_size_ = static_cast<std::size_t>(n_moves) * free_space.free_cells() + 1;
   pool_.reset(new Entry[pool_size_]);
   head_.fill(-1);
-  raw_.resize(free_space.free_cells() + 2);
+  raw_.resize(free_space.free_cells() + 2);  // the cells of a path, and its two exact ends
 }
 
 bool DistanceField::compute(Vec2 source) {
@@ -58,8 +79,9 @@ bool DistanceField::compute(CellIndex source) {
   source_ = free_space_.centre_of(source);
   source_cell_ = static_cast<std::int32_t>(padded(source));
 
-  const std::uint8_t* moves = moves_.data();
+  const std::uint16_t* moves = moves_.data();
   const std::int32_t* off = offset_.data();
+  const std::uint32_t* step = step_.data();
   std::uint32_t* cost = cost_.data();
 
   Entry* pool = pool_.get();
@@ -85,7 +107,8 @@ bool DistanceField::compute(CellIndex source) {
   push(source_cell_, 0);
   std::uint32_t current = 0;
   while (queued > 0) {
-    // Every queued key lies in [current, current + kDiagonalCost], so a bucket never mixes laps.
+    // Every queued key lies in [current, current + the largest move cost], and the ring is longer
+    // than that, so a bucket never mixes laps.
     std::int32_t e;
     while ((e = head_[current % kBuckets]) < 0) ++current;
     const std::int32_t b = pool[e].cell;
@@ -95,16 +118,10 @@ bool DistanceField::compute(CellIndex source) {
     --queued;
     if (cost[b] != current) continue;  // stale: the cell was reached more cheaply since
     ++reached_;
-    const unsigned m = moves[b];
-    const std::uint32_t straight = current + kStraightCost, diagonal = current + kDiagonalCost;
-    if (m & 0x01u) relax(b + off[0], straight);
-    if (m & 0x02u) relax(b + off[1], straight);
-    if (m & 0x04u) relax(b + off[2], straight);
-    if (m & 0x08u) relax(b + off[3], straight);
-    if (m & 0x10u) relax(b + off[4], diagonal);
-    if (m & 0x20u) relax(b + off[5], diagonal);
-    if (m & 0x40u) relax(b + off[6], diagonal);
-    if (m & 0x80u) relax(b + off[7], diagonal);
+    for (unsigned m = moves[b]; m != 0; m &= m - 1) {
+      const int k = std::countr_zero(m);
+      relax(b + off[k], current + step[k]);
+    }
   }
   return true;
 }
@@ -118,29 +135,33 @@ PathStatus DistanceField::path_to_source(Vec2 from, Path& out) {
   if (cost_[static_cast<std::size_t>(cell)] == kUnreached) return PathStatus::kUnreachable;
 
   const std::int32_t w = pw_;
-  auto centre = [&](std::int32_t p) { return free_space_.centre_of({p % w - 1, p / w - 1}); };
+  auto centre = [&](std::int32_t p) { return free_space_.centre_of({p % w - kPad, p / w - kPad}); };
   // Each step goes to a neighbour the field says lies on a shortest path (cost + move == own
   // cost), preferring the one nearest the source; costs fall strictly, so this ends at the source
-  // after at most one step per free cell.
+  // after at most one step per free cell. The points are the exact end points and every cell's
+  // centre in between, its own cell's centre included: the segment between the centres of a move
+  // passes only cells the move requires free, and a point sees its own cell's centre, so each
+  // point sees the next (a knight's move from a cell's corner would not), as string pulling needs.
   std::size_t n = 0;
   raw_[n++] = from;
+  raw_[n++] = centre(cell);
   while (cost_[static_cast<std::size_t>(cell)] != 0) {
     const std::uint32_t here = cost_[static_cast<std::size_t>(cell)];
     std::int32_t best = -1;
     std::uint32_t best_cost = kUnreached;
-    const unsigned m = moves_[static_cast<std::size_t>(cell)];  // moves are symmetric
-    for (unsigned k = 0; k < 8; ++k) {
-      if (!(m & (1u << k))) continue;
-      const std::int32_t nb = cell + offset_[k];
+    // Moves are symmetric: a move allowed from here is allowed back.
+    for (unsigned m = moves_[static_cast<std::size_t>(cell)]; m != 0; m &= m - 1) {
+      const int k = std::countr_zero(m);
+      const std::int32_t nb = cell + offset_[static_cast<std::size_t>(k)];
       const std::uint32_t c = cost_[static_cast<std::size_t>(nb)];
-      if (c != kUnreached && c + (k < 4 ? kStraightCost : kDiagonalCost) == here && c < best_cost) {
+      if (c != kUnreached && c + step_[static_cast<std::size_t>(k)] == here && c < best_cost) {
         best = nb;
         best_cost = c;
       }
     }
     if (best < 0) return PathStatus::kUnreachable;  // cannot happen for a field computed here
     cell = best;
-    if (cost_[static_cast<std::size_t>(cell)] != 0) raw_[n++] = centre(cell);
+    raw_[n++] = centre(cell);
   }
   raw_[n++] = source_;
   if (!smooth_path(free_space_, std::span<const Vec2>(raw_.data(), n), out)) return PathStatus::kTooManyWaypoints;

@@ -1,7 +1,11 @@
-// Travel distances over the free space: a field of shortest 8-connected path lengths (diagonals
-// cost sqrt 2, no corner cutting: the moves FreeSpace's components use) from one source to every
-// cell, and the shortest path from any cell back to the source, smoothed for driving. All buffers
-// are allocated at construction for one free space; compute() and the path queries never allocate.
+// Travel distances over the free space: a field of shortest grid-path lengths from one source to
+// every cell, and the shortest path from any cell back to the source, smoothed for driving. Moves
+// go to the 8 neighbours (diagonals cost sqrt 2, no corner cutting) and, by default, also to the
+// 8 knight's-move cells (cost sqrt 5), which brings distances within 2.8 % of the Euclidean
+// length in the open instead of 8.2 %. A move is allowed when every cell the straight segment
+// between the two centres passes through is in the free space, so the reachable cells are exactly
+// FreeSpace's components. All buffers are allocated at construction for one free space;
+// compute() and the path queries never allocate.
 #pragma once
 
 #include <array>
@@ -15,17 +19,29 @@
 
 namespace commap::planning {
 
+enum class Connectivity { k8, k16 };
+
 class DistanceField {
  public:
-  // Integer move costs: 99 / 70 = 1.414286 is sqrt 2 within 5.1e-5 (relative), so distances are
-  // exact sums (no floating-point drift) and Dijkstra can use a bucket queue.
-  static constexpr std::uint32_t kStraightCost = 70;
-  static constexpr std::uint32_t kDiagonalCost = 99;
+  // Integer move costs, so distances are exact sums (no floating-point drift) and Dijkstra can
+  // use a bucket queue. 8-connected: 99 / 70 is sqrt 2 within 5.1e-5 (relative). 16-connected:
+  // 198 / 140 and 313 / 140 are sqrt 2 and sqrt 5 within 1.6e-4.
+  struct MoveCosts {
+    std::uint32_t straight;
+    std::uint32_t diagonal;
+    std::uint32_t knight;  // (2, 1) moves; unused when 8-connected
+  };
+  static constexpr MoveCosts kCosts8{70, 99, 0};
+  static constexpr MoveCosts kCosts16{140, 198, 313};
   static constexpr std::uint32_t kUnreached = std::numeric_limits<std::uint32_t>::max();
 
   // Keeps a reference: `free_space` must outlive the field. Throws std::invalid_argument for a
-  // free space of more than 43 million cells (costs would not fit 32 bits).
-  explicit DistanceField(const FreeSpace& free_space);
+  // free space so large that costs could overflow 32 bits (13 million free cells at 16-connected,
+  // 43 million at 8-connected).
+  explicit DistanceField(const FreeSpace& free_space, Connectivity connectivity = Connectivity::k16);
+
+  Connectivity connectivity() const { return connectivity_; }
+  const MoveCosts& costs() const { return costs_; }
 
   // Dijkstra from the source over the free space (Dial's bucket queue: O(cells)). False, and an
   // empty field, when the source is not in the free space. The Vec2 form keeps the exact point as
@@ -57,9 +73,10 @@ class DistanceField {
   const FreeSpace& free_space() const { return free_space_; }
 
  private:
-  static constexpr std::uint32_t kBuckets = 128;  // > kDiagonalCost: one lap holds every queued cost
+  static constexpr std::uint32_t kBuckets = 512;  // > every move cost: one lap holds every queued cost
+  static constexpr int kPad = 2;                  // knight moves reach two cells away
   std::size_t padded(CellIndex c) const {
-    return static_cast<std::size_t>(c.row + 1) * static_cast<std::size_t>(pw_) + static_cast<std::size_t>(c.col + 1);
+    return static_cast<std::size_t>(c.row + kPad) * static_cast<std::size_t>(pw_) + static_cast<std::size_t>(c.col + kPad);
   }
   struct Entry {
     std::int32_t cell;
@@ -67,16 +84,19 @@ class DistanceField {
   };
 
   const FreeSpace& free_space_;
-  int pw_ = 0;  // the buffers are padded by one blocked cell on each side: no bounds checks
+  Connectivity connectivity_;
+  MoveCosts costs_;
+  int pw_ = 0;  // the buffers are padded by two blocked cells on each side: no bounds checks
   int ph_ = 0;
   double metres_per_cost_ = 0.0;
-  // Per padded cell, bit k set when the move to neighbour offset_[k] is allowed (both cells free
-  // and, for a diagonal, the two cells beside it): the search then reads one byte per cell.
-  std::vector<std::uint8_t> moves_;
-  std::array<std::int32_t, 8> offset_{};  // 4 straight neighbours, then 4 diagonal ones
+  // Per padded cell, bit k set when move k (to offset_[k], costing step_[k]) is allowed: the
+  // search then reads two bytes per cell instead of testing up to four cells per move.
+  std::vector<std::uint16_t> moves_;
+  std::array<std::int32_t, 16> offset_{};
+  std::array<std::uint32_t, 16> step_{};
   std::vector<std::uint32_t> cost_;      // per padded cell
   // Bucket queue with lazy deletion: a cell whose cost drops is queued again and its older
-  // entry skipped when popped. A cell is queued at most once per neighbour (8 times), which
+  // entry skipped when popped. A cell is queued at most once per neighbour (16 times), which
   // bounds the pool; popped entries are reused, so only a frontier's worth of it is touched.
   std::unique_ptr<Entry[]> pool_;
   std::size_t pool_size_ = 0;

@@ -9,17 +9,37 @@
 #include <vector>
 
 #include "planning/distance_field.hpp"
+#include "planning/grid_ray.hpp"
 #include "planning/map_loader.hpp"
 #include "tests/support/heap_tripwire.hpp"
 
 namespace commap::planning {
 namespace {
 
-constexpr std::uint32_t kS = DistanceField::kStraightCost, kD = DistanceField::kDiagonalCost;
+constexpr std::uint32_t kS = DistanceField::kCosts8.straight, kD = DistanceField::kCosts8.diagonal;
 
-// The same graph written the plain way: 8 neighbours in the free space, a diagonal only when both
-// cells beside it are free, costs 70 and 99.
-std::vector<std::uint64_t> textbook_dijkstra(const FreeSpace& fs, CellIndex src) {
+// The same graph written the plain way, from its definition: a move to another cell within the
+// neighbourhood is allowed when every cell the segment between the two centres passes through
+// (grid_ray's exact traversal) is in the free space; it costs its length in the field's units.
+std::vector<std::uint64_t> textbook_dijkstra(const FreeSpace& fs, CellIndex src, Connectivity conn) {
+  const DistanceField::MoveCosts costs = conn == Connectivity::k16 ? DistanceField::kCosts16 : DistanceField::kCosts8;
+  struct Move { int dc, dr; std::uint64_t cost; };
+  std::vector<Move> moves;
+  for (int dr = -2; dr <= 2; ++dr) {
+    for (int dc = -2; dc <= 2; ++dc) {
+      const int a = std::abs(dc), b = std::abs(dr);
+      if (a + b == 1) moves.push_back({dc, dr, costs.straight});
+      else if (a == 1 && b == 1) moves.push_back({dc, dr, costs.diagonal});
+      else if (conn == Connectivity::k16 && a + b == 3) moves.push_back({dc, dr, costs.knight});
+    }
+  }
+  // In cell units (origin 0, 1 cell per unit), where centres are exact binary fractions and a
+  // diagonal passes exactly through the corner (visiting both side cells).
+  auto allowed = [&](CellIndex from, const Move& m) {
+    return traverse_segment(Vec2{0.0, 0.0}, 1.0, Vec2{from.col + 0.5, from.row + 0.5},
+                            Vec2{from.col + m.dc + 0.5, from.row + m.dr + 0.5},
+                            [&](CellIndex c) { return fs.is_free(c); });
+  };
   const std::uint64_t inf = std::numeric_limits<std::uint64_t>::max();
   std::vector<std::uint64_t> dist(static_cast<std::size_t>(fs.width()) * static_cast<std::size_t>(fs.height()), inf);
   using Item = std::pair<std::uint64_t, std::size_t>;
@@ -30,18 +50,13 @@ std::vector<std::uint64_t> textbook_dijkstra(const FreeSpace& fs, CellIndex src)
     auto [d, i] = pq.top();
     pq.pop();
     if (d != dist[i]) continue;
-    const int c = static_cast<int>(i % static_cast<std::size_t>(fs.width())), r = static_cast<int>(i / static_cast<std::size_t>(fs.width()));
-    for (int dr = -1; dr <= 1; ++dr) {
-      for (int dc = -1; dc <= 1; ++dc) {
-        if (dr == 0 && dc == 0) continue;
-        const CellIndex n{c + dc, r + dr};
-        if (!fs.is_free(n)) continue;
-        if (dr != 0 && dc != 0 && (!fs.is_free(CellIndex{c + dc, r}) || !fs.is_free(CellIndex{c, r + dr}))) continue;
-        const std::uint64_t nd = d + (dr != 0 && dc != 0 ? kD : kS);
-        if (nd < dist[fs.index(n)]) {
-          dist[fs.index(n)] = nd;
-          pq.push({nd, fs.index(n)});
-        }
+    const CellIndex here{static_cast<int>(i % static_cast<std::size_t>(fs.width())), static_cast<int>(i / static_cast<std::size_t>(fs.width()))};
+    for (const Move& m : moves) {
+      if (!allowed(here, m)) continue;
+      const std::size_t n = fs.index({here.col + m.dc, here.row + m.dr});
+      if (d + m.cost < dist[n]) {
+        dist[n] = d + m.cost;
+        pq.push({dist[n], n});
       }
     }
   }
@@ -59,14 +74,15 @@ TEST(DistanceField, EqualsTextbookDijkstraOnRandomGrids) {
         if (rng() % 100 < density) g.set({c, r}, Cell::kOccupied);
     // Radius 0 keeps the random obstacles' narrow gaps (many corner cases); a real radius once in a while.
     FreeSpace fs(g, trial % 5 == 0 ? 0.18 : 0.0);
-    DistanceField field(fs);
+    const Connectivity conn = trial % 2 == 0 ? Connectivity::k16 : Connectivity::k8;
+    DistanceField field(fs, conn);
     std::mt19937_64 pick(trial);
     for (int s = 0; s < 3; ++s) {
       const auto p = fs.sample(pick);
       if (!p) break;
       const CellIndex src = fs.cell_of(*p);
       ASSERT_TRUE(field.compute(src));
-      const auto want = textbook_dijkstra(fs, src);
+      const auto want = textbook_dijkstra(fs, src, conn);
       std::size_t reached = 0;
       for (int r = 0; r < h; ++r) {
         for (int c = 0; c < w; ++c) {
@@ -93,7 +109,7 @@ TEST(DistanceField, StraightCorridor) {
   OccupancyGrid g(50, 3, 0.1, {0, 0}, Cell::kOccupied);
   for (int c = 0; c < 50; ++c) g.set({c, 1}, Cell::kFree);
   FreeSpace fs(g, 0.0);
-  DistanceField field(fs);
+  DistanceField field(fs, Connectivity::k8);
   ASSERT_TRUE(field.compute(CellIndex{0, 1}));
   for (int c = 0; c < 50; ++c) {
     EXPECT_EQ(field.cost({c, 1}), kS * static_cast<std::uint32_t>(c));
@@ -105,7 +121,7 @@ TEST(DistanceField, StraightCorridor) {
 
 TEST(DistanceField, OpenRoomGivesOctileDistances) {
   FreeSpace fs(OccupancyGrid(40, 30, 0.05, {0, 0}, Cell::kFree), 0.0);
-  DistanceField field(fs);
+  DistanceField field(fs, Connectivity::k8);
   ASSERT_TRUE(field.compute(CellIndex{7, 4}));
   for (int r = 0; r < 30; ++r) {
     for (int c = 0; c < 40; ++c) {
@@ -119,6 +135,52 @@ TEST(DistanceField, OpenRoomGivesOctileDistances) {
   EXPECT_LT(field.distance(CellIndex{27, 24}), euclid * (1 + 5.11e-5));
 }
 
+TEST(DistanceField, SixteenConnectedIsNearEuclideanInTheOpen) {
+  FreeSpace fs(OccupancyGrid(61, 61, 0.1, {0, 0}, Cell::kFree), 0.0);
+  DistanceField field(fs);  // 16-connected by default
+  ASSERT_EQ(field.connectivity(), Connectivity::k16);
+  ASSERT_TRUE(field.compute(CellIndex{30, 30}));
+  // By hand: a knight's move; two; knight + straight; diagonal + straight... the cheapest mix.
+  EXPECT_EQ(field.cost({32, 31}), 313u);
+  EXPECT_EQ(field.cost({34, 32}), 626u);
+  EXPECT_EQ(field.cost({33, 31}), 313u + 140u);
+  EXPECT_EQ(field.cost({31, 31}), 198u);
+  EXPECT_EQ(field.cost({35, 30}), 700u);
+  EXPECT_NEAR(field.distance(CellIndex{40, 30}), 1.0, 1e-12);
+  // Everywhere within 2.76 % of the Euclidean distance (the worst direction lies between the
+  // straight and the knight's move, 13.3 degrees off both: 1 / cos 13.3 deg - 1 = 2.75 %), and
+  // never shorter (up to the 1.6e-4 of the integer costs).
+  double worst = 0.0;
+  for (int r = 0; r < 61; ++r) {
+    for (int c = 0; c < 61; ++c) {
+      if (c == 30 && r == 30) continue;
+      const double euclid = 0.1 * std::hypot(c - 30, r - 30);
+      const double ratio = field.distance(CellIndex{c, r}) / euclid;
+      ASSERT_GT(ratio, 1.0 - 1.6e-4) << c << "," << r;
+      worst = std::max(worst, ratio - 1.0);
+    }
+  }
+  EXPECT_LT(worst, 0.0276);
+  EXPECT_GT(worst, 0.02);  // and 8-connected is much worse:
+  DistanceField eight(fs, Connectivity::k8);
+  ASSERT_TRUE(eight.compute(CellIndex{30, 30}));
+  EXPECT_GT(eight.distance(CellIndex{60, 42}) / (0.1 * std::hypot(30, 12)), 1.07);
+}
+
+TEST(DistanceField, KnightMovesDoNotJumpWalls) {
+  // A wall one cell thick between two halves, with a one-cell gap (radius 0): a knight's move
+  // across the wall is never taken.
+  OccupancyGrid g(9, 9, 0.1, {0, 0}, Cell::kFree);
+  for (int r = 0; r < 8; ++r) g.set({4, r}, Cell::kOccupied);
+  FreeSpace fs(g, 0.0);
+  DistanceField field(fs);
+  ASSERT_TRUE(field.compute(CellIndex{3, 0}));
+  // (3,0) -> (5,1) would be a knight's move through the wall; the way round is via (4,8).
+  const auto want = textbook_dijkstra(fs, {3, 0}, Connectivity::k16);
+  EXPECT_EQ(field.cost({5, 1}), want[fs.index({5, 1})]);
+  EXPECT_GT(field.cost({5, 1}), 16u * 140u);
+}
+
 TEST(DistanceField, AroundAWall) {
   // 21 x 21 room, wall on column 10 from row 0 to 17, gap at rows 18..20. From (5,5) to (15,5):
   // octile to (9,18) = 4 diagonals + 9 straights = 1026, then (10,18), (11,18) = +140 (the wall's
@@ -126,7 +188,7 @@ TEST(DistanceField, AroundAWall) {
   OccupancyGrid g(21, 21, 0.1, {0, 0}, Cell::kFree);
   for (int r = 0; r <= 17; ++r) g.set({10, r}, Cell::kOccupied);
   FreeSpace fs(g, 0.0);
-  DistanceField field(fs);
+  DistanceField field(fs, Connectivity::k8);
   ASSERT_TRUE(field.compute(Vec2{0.55, 0.55}));
   EXPECT_EQ(field.cost({15, 5}), 2192u);
   EXPECT_NEAR(field.distance(Vec2{1.55, 0.55}), 2192 * 0.1 / 70, 1e-12);
@@ -196,7 +258,7 @@ TEST(DistanceField, RealMapFieldCoversTheSourcesComponent) {
   const Vec2 src = *fs.sample(rng, 0);
   ASSERT_TRUE(field.compute(src));
   EXPECT_EQ(field.reached_cells(), fs.component_cells(0));
-  const auto want = textbook_dijkstra(fs, fs.cell_of(src));
+  const auto want = textbook_dijkstra(fs, fs.cell_of(src), Connectivity::k16);
   for (int r = 0; r < fs.height(); ++r)
     for (int c = 0; c < fs.width(); ++c)
       if (want[fs.index({c, r})] != std::numeric_limits<std::uint64_t>::max()) {

@@ -50,9 +50,14 @@ TEST(Path, GoesAroundAWallThroughTheGap) {
   Path p;
   ASSERT_EQ(field.path_to_source(from, p), PathStatus::kOk);
   const double len = check_path(fs, p, from, src);
-  // Two waypoints beside the wall's end, clear of it by the robot's radius.
-  EXPECT_EQ(p.waypoints.size(), 4u);
-  for (std::size_t i = 1; i + 1 < p.waypoints.size(); ++i) EXPECT_GT(p.waypoints[i].y, 4.5 + 0.18);
+  // A few waypoints round the wall's end, above it and in the free space (its clearance).
+  EXPECT_GE(p.waypoints.size(), 4u);
+  EXPECT_LE(p.waypoints.size(), 5u);
+  for (std::size_t i = 1; i + 1 < p.waypoints.size(); ++i) {
+    EXPECT_GT(p.waypoints[i].y, 4.5);
+    EXPECT_TRUE(fs.is_free(p.waypoints[i]));
+    EXPECT_GE(fs.clearance(fs.cell_of(p.waypoints[i])), 0.18);
+  }
   // Not longer than the grid path (up to the exact end points within their cells).
   EXPECT_LE(len, field.distance(from) + 0.1 * std::sqrt(2.0));
   // Close to the true shortest way round the inflated wall end (two legs via (4, 4.5 + ~0.25)).
@@ -118,6 +123,38 @@ TEST(Path, TooManyTurnsIsReportedNotTruncatedSilently) {
   EXPECT_GT(p.waypoints.overflows(), 0u);
   EXPECT_EQ(field.path_to_source(fs.centre_of({1, 41}), p), PathStatus::kOk);  // 20 switchbacks fit
   EXPECT_STREQ(to_string(PathStatus::kTooManyWaypoints), "path needs too many waypoints");
+}
+
+TEST(Path, EveryLegSeesTheNextOnClutteredGrids) {
+  // Narrow random gaps (radius 0) and end points at cell corners and edges, where a knight's move
+  // from the exact point would cross other cells than from the cell's centre.
+  std::mt19937 rng(21);
+  for (int trial = 0; trial < 20; ++trial) {
+    OccupancyGrid g(40, 30, 0.1, {0, 0}, Cell::kFree);
+    for (int r = 0; r < 30; ++r)
+      for (int c = 0; c < 40; ++c)
+        if (rng() % 100 < 25) g.set({c, r}, Cell::kOccupied);
+    FreeSpace fs(g, 0.0);
+    for (Connectivity conn : {Connectivity::k16, Connectivity::k8}) {
+      DistanceField field(fs, conn);
+      std::mt19937_64 pick(trial);
+      const auto src = fs.sample(pick, 0);
+      ASSERT_TRUE(src.has_value());
+      ASSERT_TRUE(field.compute(*src));
+      Path p;
+      for (int k = 0; k < 30; ++k) {
+        const CellIndex c = fs.cell_of(*fs.sample(pick, 0));
+        const Vec2 corners[] = {{c.col * 0.1, c.row * 0.1}, {c.col * 0.1 + 0.0999, c.row * 0.1 + 0.0999},
+                                {c.col * 0.1, c.row * 0.1 + 0.0999}, {c.col * 0.1 + 0.05, c.row * 0.1}};
+        for (const Vec2 from : corners) {
+          if (fs.cell_of(from) != c) continue;  // rounding put it in the next cell
+          ASSERT_EQ(field.path_to_source(from, p), PathStatus::kOk);
+          check_path(fs, p, from, *src);
+          EXPECT_LE(p.length_m(), field.distance(from) + 0.1 * std::sqrt(2.0) + 1e-9);
+        }
+      }
+    }
+  }
 }
 
 TEST(Path, RealMapPathsAreDrivableAndShort) {

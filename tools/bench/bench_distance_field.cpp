@@ -54,13 +54,15 @@ OccupancyGrid office_grid() {
 }
 
 struct World {
-  explicit World(const OccupancyGrid& g) : grid(g), free_space(grid), field(free_space) {
+  explicit World(const OccupancyGrid& g)
+      : grid(g), free_space(grid), field(free_space), field8(free_space, Connectivity::k8) {
     std::mt19937_64 rng(42);
     for (int i = 0; i < 64; ++i) points.push_back(*free_space.sample(rng, 0));
   }
   OccupancyGrid grid;
   FreeSpace free_space;
-  DistanceField field;
+  DistanceField field;   // 16-connected, the default
+  DistanceField field8;  // 8-connected
   std::vector<Vec2> points;
 };
 
@@ -82,19 +84,23 @@ World* grass() {
   return w.get();
 }
 
-void run_fields(benchmark::State& state, World& w) {
+void run_fields(benchmark::State& state, World& w, DistanceField& field) {
   std::size_t i = 0;
   for (auto _ : state) {
-    const bool ok = w.field.compute(w.points[i++ % w.points.size()]);
+    const bool ok = field.compute(w.points[i++ % w.points.size()]);
     benchmark::DoNotOptimize(ok);
   }
   state.counters["cells"] = static_cast<double>(w.grid.width()) * w.grid.height();
   state.counters["free_cells"] = static_cast<double>(w.free_space.free_cells());
-  state.counters["reached"] = static_cast<double>(w.field.reached_cells());
+  state.counters["reached"] = static_cast<double>(field.reached_cells());
 }
+void run_fields(benchmark::State& state, World& w) { run_fields(state, w, w.field); }
 
 void BM_FieldOffice800x300(benchmark::State& state) { run_fields(state, office()); }
 BENCHMARK(BM_FieldOffice800x300)->Unit(benchmark::kMillisecond);
+
+void BM_Field8Office800x300(benchmark::State& state) { run_fields(state, office(), office().field8); }
+BENCHMARK(BM_Field8Office800x300)->Unit(benchmark::kMillisecond);
 
 void BM_FieldWillow584x526(benchmark::State& state) {
   World* w = willow();
