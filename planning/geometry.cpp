@@ -153,7 +153,39 @@ struct Geometry::Impl {
     return false;
   }
 
-  // Runs the tree over the segment in chunks; the callbacks fill `intervals` (or set `hit`).
+  using Node = fcl::detail::NodeBase<fcl::AABBd>;
+
+  // Does the segment qa + t qd, t in [0, 1], meet the node's box (grown by a nanometre: FCL
+  // computes leaf boxes as centre +- half side, which may round inwards)?
+  bool segment_meets(const fcl::AABBd& box) const {
+    double t0 = 0.0, t1 = 1.0;
+    const double p[2] = {qa.x, qa.y}, d[2] = {qd.x, qd.y};
+    for (int k = 0; k < 2; ++k) {
+      const double lo = box.min_[k] - 1e-9, hi = box.max_[k] + 1e-9;
+      if (d[k] == 0.0) {
+        if (p[k] < lo || p[k] > hi) return false;
+        continue;
+      }
+      double ta = (lo - p[k]) / d[k], tb = (hi - p[k]) / d[k];
+      if (ta > tb) std::swap(ta, tb);
+      t0 = std::max(t0, ta);
+      t1 = std::min(t1, tb);
+      if (t0 > t1) return false;
+    }
+    return true;
+  }
+
+  // Returns true to stop (first hit found when only that is asked).
+  bool ray_recurse(const Node* node) const {
+    if (!segment_meets(node->bv)) return false;
+    if (node->isLeaf()) {
+      Object* o = static_cast<Object*>(node->data);
+      return on_segment_candidate(o, o, const_cast<Impl*>(this));
+    }
+    return ray_recurse(node->children[0]) || ray_recurse(node->children[1]);
+  }
+
+  // Runs the tree over the segment; the callbacks fill `intervals` (or set `hit`).
   void walk(Vec2 a, Vec2 b, bool first_only) const {
     qa = a;
     qd = b - a;
@@ -163,6 +195,10 @@ struct Geometry::Impl {
     if (++stamp == 0) {  // wrapped: forget every old stamp
       std::fill(seen.begin(), seen.end(), 0u);
       stamp = 1;
+    }
+    if (options.segments == GeometryOptions::Segments::kRayThroughTree) {
+      if (const Node* root = tree.getTree().getRoot()) ray_recurse(root);
+      return;
     }
     const double length = norm(qd);
     const int chunks = std::max(1, static_cast<int>(std::ceil(length / options.chunk_length_m)));

@@ -24,8 +24,17 @@ struct Rect {
 std::vector<Rect> merge_occupied_cells(const OccupancyGrid& grid);
 
 struct GeometryOptions {
-  // Long segments are fed to the AABB tree in pieces of at most this length: the tree culls by
-  // axis-aligned boxes, and a diagonal segment's box would take in most of the map.
+  enum class Segments {
+    // Walk FCL's AABB tree with the segment itself (slab test at every node): visits only the
+    // nodes the segment passes through. The default, and the fast one.
+    kRayThroughTree,
+    // FCL's broadphase query (DynamicAABBTreeCollisionManager::collide) with the axis-aligned
+    // box of each piece of the segment, candidates then clipped exactly. Kept for comparison
+    // (tools/bench/bench_geometry.cpp): a diagonal segment's box takes in much of the map.
+    kBroadphaseChunks,
+  };
+  Segments segments = Segments::kRayThroughTree;
+  // For kBroadphaseChunks: pieces of at most this length.
   double chunk_length_m = 2.0;
 };
 

@@ -112,8 +112,14 @@ TEST(Geometry, AgreesWithTheGridOnRandomMaps) {
   std::mt19937_64 rng(11);
   for (std::uint64_t seed = 1; seed <= 6; ++seed) {
     const OccupancyGrid g = testmaps::random_map(seed, 80, 60, 0.1, {-2.0, 1.5});
-    // Short chunks on some maps, long on others: the answer must not depend on them.
-    const Geometry geo(g, GeometryOptions{seed % 2 == 0 ? 0.3 : 5.0});
+    // The ray through the tree on some maps, the broadphase with short or long pieces on others:
+    // the answer must not depend on the method.
+    GeometryOptions options;
+    if (seed % 3 != 0) {
+      options.segments = GeometryOptions::Segments::kBroadphaseChunks;
+      options.chunk_length_m = seed % 3 == 1 ? 0.3 : 5.0;
+    }
+    const Geometry geo(g, options);
     std::uniform_real_distribution<double> ux(-2.0, 6.0), uy(1.5, 7.5);
     for (int k = 0; k < 300; ++k) {
       const Vec2 a{ux(rng), uy(rng)}, b{ux(rng), uy(rng)};
@@ -139,13 +145,16 @@ TEST(Geometry, AgreesWithTheGridOnRandomMaps) {
 TEST(Geometry, QueriesDoNotAllocate) {
   const OccupancyGrid g = testmaps::random_map(5);
   const Geometry geo(g);
+  GeometryOptions chunked;
+  chunked.segments = GeometryOptions::Segments::kBroadphaseChunks;
+  const Geometry geo2(g, chunked);
   int walls = 0, sight = 0, free = 0;
   double c = 0;
   commap::test::HeapTripwire wire(commap::test::HeapTripwire::Mode::kFail);
   for (int k = 0; k < 200; ++k) {
     const Vec2 a{0.05 + 0.03 * k, 0.2}, b{7.9 - 0.02 * k, 5.8};
-    walls += geo.wall_count(a, b);
-    sight += geo.line_of_sight(a, b);
+    walls += geo.wall_count(a, b) + geo2.wall_count(a, b);
+    sight += geo.line_of_sight(a, b) + geo2.line_of_sight(a, b);
     c += geo.clearance(a);
     free += geo.footprint_free(b);
   }
