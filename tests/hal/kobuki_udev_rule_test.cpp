@@ -6,7 +6,6 @@
 
 #include <fstream>
 #include <map>
-#include <regex>
 #include <sstream>
 #include <string>
 #include <vector>
@@ -39,13 +38,28 @@ TEST(KobukiUdevRule, MatchesTheKobukiAndSetsNameModeAndLatency) {
   }
   ASSERT_EQ(rules.size(), 1u);
   // Every token is KEY or KEY{attr}, an operator, and a double-quoted value, comma separated.
-  const std::regex token(R"re(\s*([A-Z]+(\{[A-Za-z_/]+\})?)(==|!=|\+=|:=|=)"([^"]*)"\s*(,|$))re");
+  // (A hand parser: std::regex trips GCC 12's maybe-uninitialized warning under -O1 ASan.)
   std::map<std::string, std::pair<std::string, std::string>> keys;  // key -> (op, value)
   std::string rest = rules[0];
-  std::smatch m;
-  while (!rest.empty() && std::regex_search(rest, m, token, std::regex_constants::match_continuous)) {
-    keys[m[1]] = {m[3], m[4]};
-    rest = m.suffix();
+  auto is_key = [](char c) { return (c >= 'A' && c <= 'Z') || (c >= 'a' && c <= 'z') || c == '_' || c == '/' || c == '{' || c == '}'; };
+  while (!rest.empty()) {
+    std::size_t i = rest.find_first_not_of(' ');
+    if (i == std::string::npos) { rest.clear(); break; }
+    std::size_t k = i;
+    while (k < rest.size() && is_key(rest[k])) ++k;
+    const std::string key = rest.substr(i, k - i);
+    std::size_t q = rest.find('"', k);
+    if (key.empty() || q == std::string::npos) break;
+    const std::string op = rest.substr(k, q - k);
+    if (op != "==" && op != "!=" && op != "=" && op != "+=" && op != ":=") break;
+    const std::size_t q2 = rest.find('"', q + 1);
+    if (q2 == std::string::npos) break;
+    keys[key] = {op, rest.substr(q + 1, q2 - q - 1)};
+    rest = rest.substr(q2 + 1);
+    const std::size_t comma = rest.find_first_not_of(' ');
+    if (comma == std::string::npos) { rest.clear(); break; }
+    if (rest[comma] != ',') break;
+    rest = rest.substr(comma + 1);
   }
   EXPECT_TRUE(rest.empty()) << "unparsed: " << rest;
   using P = std::pair<std::string, std::string>;
