@@ -5,7 +5,7 @@
 // length in the open instead of 8.2 %. A move is allowed when every cell the straight segment
 // between the two centres passes through is in the free space, so the reachable cells are exactly
 // FreeSpace's components. All buffers are allocated at construction for one free space;
-// compute() and the path queries never allocate.
+// compute() and the path queries never allocate. One field per thread (paths use its scratch).
 #pragma once
 
 #include <array>

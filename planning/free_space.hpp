@@ -65,7 +65,8 @@ class FreeSpace {
 
   // A location drawn uniformly over the free area (a uniformly chosen free cell, then a uniform
   // point inside it), from the whole free space or only from `component` (>= 0). nullopt when
-  // there is no free cell to draw from. Allocation-free; the caller owns and seeds the generator.
+  // there is no free cell to draw from. Allocation-free; the caller owns and seeds the generator
+  // (the same seed gives the same locations with the same standard library).
   template <class Rng>
   std::optional<Vec2> sample(Rng& rng, int component_id = -1) const {
     std::size_t begin = 0, end = free_cells_.size();
