@@ -47,8 +47,10 @@ constexpr std::array<std::string_view, 5> kNames{"x_src", "y_src", "x_dst", "y_d
 
 CsvParse parse_csv(std::string_view text, CsvKind kind, std::size_t max_messages) {
   CsvParse out;
+  std::size_t last_bad_line = 0;
   auto error = [&](std::size_t line, const std::string& what) {
     ++out.error_count;
+    if (line != last_bad_line) { ++out.bad_rows; last_bad_line = line; }
     if (out.errors.size() < max_messages) out.errors.push_back("line " + std::to_string(line) + ": " + what);
   };
   // Column of each needed value; -1 = absent.

@@ -32,7 +32,8 @@ struct CsvRow {
 struct CsvParse {
   std::vector<CsvRow> rows;
   std::vector<std::string> errors;  // the first max_messages, "line N: ..."
-  std::size_t error_count = 0;      // all of them
+  std::size_t error_count = 0;      // all of them (a row can have several)
+  std::size_t bad_rows = 0;         // lines with at least one error (the header counts)
   bool ok() const { return error_count == 0; }
 };
 

@@ -34,7 +34,11 @@ TEST(ReadingsCsv, EveryBadRowIsReportedWithItsLine) {
       "1,2,3,4,1e999\n",
       CsvKind::kReadings);
   EXPECT_EQ(p.error_count, 5u);
+  EXPECT_EQ(p.bad_rows, 5u);
   EXPECT_EQ(p.rows.size(), 1u);
+  const auto two = parse_csv("x_src,y_src,x_dst,y_dst,rssi_dbm\n1,,x,4,-50\n", CsvKind::kReadings);
+  EXPECT_EQ(two.error_count, 2u);  // both bad fields of the row are named
+  EXPECT_EQ(two.bad_rows, 1u);
   ASSERT_EQ(p.errors.size(), 5u);
   EXPECT_EQ(p.errors[0], "line 3: expected 5 fields, got 4");
   EXPECT_EQ(p.errors[1], "line 4: x_dst (field 3) 'x' is not a number");

@@ -40,7 +40,7 @@ std::optional<estimation::CsvParse> read_csv(const std::string& path, estimation
     for (const auto& e : p.errors) std::fprintf(stderr, "commap-map: %s: %s\n", path.c_str(), e.c_str());
     if (p.error_count > p.errors.size())
       std::fprintf(stderr, "commap-map: %s: ... and %zu more errors\n", path.c_str(), p.error_count - p.errors.size());
-    std::fprintf(stderr, "commap-map: %s: %zu bad rows; nothing was used\n", path.c_str(), p.error_count);
+    std::fprintf(stderr, "commap-map: %s: %zu bad rows; nothing was used\n", path.c_str(), p.bad_rows);
     return std::nullopt;
   }
   return p;

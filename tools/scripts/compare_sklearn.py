@@ -1,0 +1,91 @@
+#!/usr/bin/python3
+"""commap's sparse GP against scikit-learn's exact GaussianProcessRegressor, side by side.
+
+On the same simulated readings (commap-world sample, office, 6 robots' transmit offsets) of
+1000 and 2000 readings, both fit a constant-mean GP with a 4-D isotropic RBF kernel (the seed
+authors' model): scikit-learn with ConstantKernel * RBF + WhiteKernel on the readings minus their
+mean (n_restarts_optimizer=0: one L-BFGS-B run from the same start, or exact fits of 2000 points
+would take many minutes), commap-map with --mean constant and M = 128 and 256 inducing pairs. Both are
+scored on the same 10000 held-out pairs drawn with the simulator's noise off: RMSE of the mean
+against the noise-free signal, and the mean predictive standard deviation of the signal.
+Fit time is the time of hyperparameter search plus posterior, as each library reports it
+(scikit-learn: GaussianProcessRegressor.fit; commap: the fit inside commap-map fit). Both run
+on one thread (BLAS threads set to 1 before numpy loads), ideally pinned: taskset -c 0.
+
+This is a benchmark, not a test. Needs Debian's python3-sklearn (make compare installs it).
+Usage: taskset -c 0 /usr/bin/python3 tools/scripts/compare_sklearn.py [--build build]
+       [--sizes 1000,2000] [--out DIR]
+"""
+import argparse
+import os
+import statistics
+import sys
+import time
+
+for v in ("OPENBLAS_NUM_THREADS", "OMP_NUM_THREADS", "MKL_NUM_THREADS"):
+    os.environ.setdefault(v, "1")
+
+sys.path.insert(0, os.path.dirname(os.path.abspath(__file__)))
+import gp_data  # noqa: E402
+
+
+def sklearn_fit_predict(train, test):
+    import numpy as np
+    from sklearn.gaussian_process import GaussianProcessRegressor
+    from sklearn.gaussian_process.kernels import RBF, ConstantKernel, WhiteKernel
+    x = np.array([r[:4] for r in train])
+    y = np.array([r[4] for r in train])
+    mu = y.mean()
+    kernel = ConstantKernel(25.0, (1e-3, 1e4)) * RBF(10.0, (0.5, 200.0)) + WhiteKernel(4.0, (1e-3, 1e3))
+    gp = GaussianProcessRegressor(kernel=kernel, n_restarts_optimizer=0, normalize_y=False)
+    t0 = time.perf_counter()
+    gp.fit(x, y - mu)
+    fit_s = time.perf_counter() - t0
+    xt = np.array([r[:4] for r in test])
+    # Latent std: predict's std includes the WhiteKernel noise, so remove it.
+    mean, std = gp.predict(xt, return_std=True)
+    noise = gp.kernel_.k2.noise_level
+    latent = np.sqrt(np.maximum(std ** 2 - noise, 0.0))
+    return fit_s, list(mean + mu), list(latent), str(gp.kernel_)
+
+
+def main():
+    ap = argparse.ArgumentParser(description=__doc__, formatter_class=argparse.RawDescriptionHelpFormatter)
+    ap.add_argument("--build", default="build")
+    ap.add_argument("--env", default="office")
+    ap.add_argument("--sizes", default="1000,2000")
+    ap.add_argument("--test", type=int, default=10000)
+    ap.add_argument("--inducing", default="128,256", help="commap's M values to compare")
+    ap.add_argument("--out", default="out/compare_sklearn")
+    a = ap.parse_args()
+    os.makedirs(a.out, exist_ok=True)
+    test_csv = os.path.join(a.out, "test.csv")
+    test = gp_data.sample(a.build, a.env, a.test, 1000, test_csv, ["noise_sigma_db=0"])
+    truth = [r[4] for r in test]
+    rows = []
+    for n in [int(s) for s in a.sizes.split(",")]:
+        train_csv = os.path.join(a.out, "train_%d.csv" % n)
+        train = gp_data.sample(a.build, a.env, n, 1, train_csv)
+        commap = []
+        for m in [int(v) for v in a.inducing.split(",")]:
+            c_fit, c_mu, c_sd = gp_data.fit_and_predict(a.build, train_csv, test_csv,
+                                                         os.path.join(a.out, "m%d_%d.cmap" % (n, m)), "constant", a.env, m, 60000)
+            print("n=%d: commap M=%d fit %.3f s, RMSE %.3f dB" % (n, m, c_fit, gp_data.rmse(c_mu, truth)), flush=True)
+            commap.append((m, c_fit, gp_data.rmse(c_mu, truth), statistics.fmean(c_sd)))
+        print("n=%d: scikit-learn fitting (one L-BFGS-B run, exact GP)..." % n, flush=True)
+        s_fit, s_mu, s_sd, s_kernel = sklearn_fit_predict(train, test)
+        print("n=%d: scikit-learn fit %.1f s, kernel %s" % (n, s_fit, s_kernel), flush=True)
+        for m, c_fit, c_rmse, c_std in commap:
+            rows.append((n, m, s_fit, c_fit, gp_data.rmse(s_mu, truth), c_rmse, statistics.fmean(s_sd), c_std))
+    print()
+    print("constant mean, 4-D isotropic RBF; RMSE and std on %d held-out noise-free pairs (%s)" % (a.test, a.env))
+    print("| readings | commap M | sklearn fit (s) | commap fit (s) | speed-up | sklearn RMSE (dB) | commap RMSE (dB) "
+          "| RMSE difference | sklearn mean std (dB) | commap mean std (dB) |")
+    print("|---|---|---|---|---|---|---|---|---|---|")
+    for n, m, sf, cf, sr, cr, ss, cs in rows:
+        print("| %d | %d | %.2f | %.3f | %.0fx | %.3f | %.3f | %+.1f %% | %.3f | %.3f |" %
+              (n, m, sf, cf, sf / cf, sr, cr, 100.0 * (cr - sr) / sr, ss, cs))
+
+
+if __name__ == "__main__":
+    main()
