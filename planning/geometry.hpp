@@ -64,7 +64,8 @@ class Geometry {
   // A disc of `radius` at p meets no obstacle (touching at exactly `radius` is allowed).
   bool footprint_free(Vec2 p, double radius = kFootprintRadius) const;
 
-  // Not thread-safe: the query objects are reused. Use one Geometry per thread.
+  // Not thread-safe: the query objects are reused. Use one Geometry per thread. A moved-from
+  // Geometry may only be destroyed or assigned to.
  private:
   struct Impl;
   std::unique_ptr<Impl> impl_;
