@@ -1,0 +1,151 @@
+// End-to-end tests of build/commap-world (tools/commap-world): each subcommand run as a user runs
+// it, its output and files checked, and bad arguments giving clear errors and non-zero exits.
+// `make test` builds the tools before the tests; the binary is found next to the tests' folder.
+#include <gtest/gtest.h>
+
+#include <sys/wait.h>
+#include <unistd.h>
+
+#include <array>
+#include <cmath>
+#include <cstdio>
+#include <filesystem>
+#include <fstream>
+#include <sstream>
+#include <string>
+
+#include "planning/map_image.hpp"
+
+namespace {
+
+namespace fs = std::filesystem;
+
+fs::path tool() {
+  std::error_code ec;
+  const fs::path exe = fs::read_symlink("/proc/self/exe", ec);
+  return exe.parent_path() / ".." / "commap-world";
+}
+
+struct Outcome {
+  int status = -1;
+  std::string out;  // stdout and stderr
+};
+
+Outcome run(const std::string& args) {
+  Outcome r;
+  const std::string cmd = tool().string() + " " + args + " 2>&1";
+  FILE* p = ::popen(cmd.c_str(), "r");
+  if (p == nullptr) return r;
+  std::array<char, 4096> buf;
+  std::size_t n;
+  while ((n = std::fread(buf.data(), 1, buf.size(), p)) > 0) r.out.append(buf.data(), n);
+  const int st = ::pclose(p);
+  r.status = WIFEXITED(st) ? WEXITSTATUS(st) : -1;
+  return r;
+}
+
+class CommapWorld : public ::testing::Test {
+ protected:
+  void SetUp() override {
+    if (!fs::exists(tool())) GTEST_SKIP() << tool() << " is not built (make builds it before the tests)";
+    dir_ = fs::temp_directory_path() / ("commap-world-test-" + std::to_string(::getpid()));
+    fs::create_directories(dir_);
+  }
+  void TearDown() override {
+    std::error_code ec;
+    fs::remove_all(dir_, ec);
+  }
+  std::string path(const std::string& name) const { return (dir_ / name).string(); }
+  fs::path dir_;
+};
+
+TEST_F(CommapWorld, InfoPrintsSizeAreaComponentsAndWalls) {
+  const Outcome r = run("info --env office --pairs 200");
+  ASSERT_EQ(r.status, 0) << r.out;
+  EXPECT_NE(r.out.find("800 x 300 cells, 80.0 m x 30.0 m, resolution 0.100 m"), std::string::npos) << r.out;
+  EXPECT_NE(r.out.find("after inflation by 0.18 m"), std::string::npos);
+  EXPECT_NE(r.out.find("1 connected free component "), std::string::npos) << r.out;
+  EXPECT_NE(r.out.find("200 random free pairs within R_c = 50 m"), std::string::npos) << r.out;
+  EXPECT_NE(r.out.find("10+ walls"), std::string::npos);
+}
+
+TEST_F(CommapWorld, RenderWritesPngsAndWarnsAboutABadSource) {
+  Outcome r = run("render --env cluttered -o " + path("c.png"));
+  ASSERT_EQ(r.status, 0) << r.out;
+  r = run("render --env office --source 40,10.5 -o " + path("s.png"));
+  ASSERT_EQ(r.status, 0) << r.out;
+  EXPECT_EQ(r.out.find("warning"), std::string::npos) << r.out;
+  for (const char* name : {"c.png", "s.png"}) {
+    std::ifstream in(path(name), std::ios::binary);
+    const std::string bytes((std::istreambuf_iterator<char>(in)), std::istreambuf_iterator<char>());
+    auto img = commap::planning::decode_png(
+        std::span(reinterpret_cast<const std::uint8_t*>(bytes.data()), bytes.size()), name);
+    ASSERT_TRUE(img.ok()) << img.error().message;
+    EXPECT_GE(img.value().width, 800);
+    EXPECT_GE(img.value().height, 300);
+  }
+  r = run("render --env office --source 0.05,0.05 -o " + path("w.png"));
+  EXPECT_EQ(r.status, 0) << r.out;
+  EXPECT_NE(r.out.find("warning: source (0.05, 0.05) is not in the free space (in an occupied cell)"),
+            std::string::npos)
+      << r.out;
+}
+
+TEST_F(CommapWorld, SampleWritesReadingsAboveTheCutoff) {
+  const Outcome r = run("sample --env office --pairs 300 --seed 4 --robots 3 --signal tx_offset_sigma_db=2 -o " +
+                    path("r.csv"));
+  ASSERT_EQ(r.status, 0) << r.out;
+  std::ifstream in(path("r.csv"));
+  std::string line;
+  ASSERT_TRUE(std::getline(in, line));
+  EXPECT_EQ(line, "x_src,y_src,x_dst,y_dst,rssi_dbm");
+  int rows = 0;
+  while (std::getline(in, line)) {
+    double xs, ys, xd, yd, rssi;
+    char c1, c2, c3, c4;
+    std::istringstream s(line);
+    ASSERT_TRUE(s >> xs >> c1 >> ys >> c2 >> xd >> c3 >> yd >> c4 >> rssi) << line;
+    EXPECT_GE(rssi, -93.0);
+    EXPECT_LE(rssi, -10.0);
+    EXPECT_LE(std::hypot(xs - xd, ys - yd), 50.0 + 1e-3);
+    EXPECT_TRUE(xs >= 0 && xs <= 80 && ys >= 0 && ys <= 30) << line;
+    ++rows;
+  }
+  EXPECT_EQ(rows, 300);
+  // The same seed gives the same file.
+  ASSERT_EQ(run("sample --env office --pairs 300 --seed 4 --robots 3 --signal tx_offset_sigma_db=2 -o " +
+                path("r2.csv")).status, 0);
+  std::ifstream a(path("r.csv")), b(path("r2.csv"));
+  EXPECT_EQ(std::string(std::istreambuf_iterator<char>(a), {}), std::string(std::istreambuf_iterator<char>(b), {}));
+}
+
+TEST_F(CommapWorld, BadArgumentsAreClearErrors) {
+  Outcome r = run("info --env ofice");
+  EXPECT_NE(r.status, 0);
+  EXPECT_NE(r.out.find("unknown environment 'ofice'"), std::string::npos) << r.out;
+  r = run("render --env office --source 40 -o " + path("x.png"));
+  EXPECT_NE(r.status, 0);
+  EXPECT_NE(r.out.find("--source: expected x,y"), std::string::npos) << r.out;
+  r = run("info --signal path_loss=-2");
+  EXPECT_NE(r.status, 0);
+  EXPECT_NE(r.out.find("signal.path_loss"), std::string::npos) << r.out;
+  std::ofstream(path("bad.toml")) << "[signal]\nwall_factor = 3\n";
+  r = run("info --signal-file " + path("bad.toml"));
+  EXPECT_NE(r.status, 0);
+  EXPECT_NE(r.out.find("bad.toml:2:"), std::string::npos) << r.out;
+  EXPECT_NE(r.out.find("signal.wall_factor: unknown key"), std::string::npos) << r.out;
+  r = run("render --env office");
+  EXPECT_NE(r.status, 0);
+  EXPECT_NE(r.out.find("--out is required"), std::string::npos) << r.out;
+  r = run("render --env office -o " + path("no/such/dir/x.png"));
+  EXPECT_NE(r.status, 0);
+  EXPECT_NE(r.out.find("cannot write"), std::string::npos) << r.out;
+  r = run("");
+  EXPECT_NE(r.status, 0);
+  r = run("--help");
+  EXPECT_EQ(r.status, 0);
+  EXPECT_NE(r.out.find("render"), std::string::npos);
+  EXPECT_NE(r.out.find("sample"), std::string::npos);
+}
+
+}  // namespace
