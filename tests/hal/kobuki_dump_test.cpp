@@ -7,10 +7,14 @@
 #include <cstdio>
 #include <cstring>
 #include <fstream>
+#include <atomic>
+#include <chrono>
 #include <string>
+#include <thread>
 #include <vector>
 
 #include "hal/fake/kobuki_emulator.hpp"
+#include "hal/fake/kobuki_emulator_pty.hpp"
 #include "hal/kobuki/feedback_json.hpp"
 #include "tests/support/heap_tripwire.hpp"
 
@@ -126,6 +130,44 @@ TEST(KobukiDump, RunsOnAStreamFile) {
             std::string::npos)
       << summary;
   EXPECT_EQ(lines.size(), 50u * 7u + 1u + 1u);
+}
+
+// --device reads a live base: here the emulator behind a real pty, pumped in real time by a
+// thread while the binary runs for a second.
+TEST(KobukiDump, ReadsALiveDevice) {
+  const std::string bin = dump_binary();
+  if (::access(bin.c_str(), X_OK) != 0) GTEST_SKIP() << bin << " is not built (make builds it before the tests)";
+  const std::string link = ::testing::TempDir() + "kobuki-dump-live-" + std::to_string(::getpid());
+  fake::KobukiEmulator emu;
+  fake::KobukiEmulatorPty pty(emu, link.c_str());
+  ASSERT_STREQ(pty.error(), "");
+  std::atomic<bool> stop{false};
+  std::thread pump([&] {
+    while (!stop) {
+      emu.step(10 * kNanosPerMilli);
+      pty.pump();
+      std::this_thread::sleep_for(std::chrono::milliseconds(10));
+    }
+  });
+  std::FILE* p = ::popen((bin + " --device " + link + " --seconds 1 --request-versions 2>/dev/null").c_str(), "r");
+  ASSERT_NE(p, nullptr);
+  std::vector<std::string> lines;
+  char line[2048];
+  while (std::fgets(line, sizeof line, p) != nullptr) lines.emplace_back(line);
+  const int rc = ::pclose(p);
+  stop = true;
+  pump.join();
+  EXPECT_EQ(rc, 0);
+  ASSERT_FALSE(lines.empty());
+  int basic = 0, firmware = 0;
+  for (const std::string& l : lines) {
+    basic += l.rfind("{\"id\":1,", 0) == 0;
+    firmware += l.rfind("{\"id\":11,", 0) == 0;
+  }
+  EXPECT_GT(basic, 10);       // about 50 in a second, fewer on a loaded machine
+  EXPECT_EQ(firmware, 1);     // --request-versions was answered
+  EXPECT_EQ(emu.counters().request_extras, 1u);
+  EXPECT_EQ(lines.back().rfind("{\"summary\":true,", 0), 0u) << lines.back();
 }
 
 }  // namespace
