@@ -118,9 +118,9 @@ bool DistanceField::compute(CellIndex source) {
     --queued;
     if (cost[b] != current) continue;  // stale: the cell was reached more cheaply since
     ++reached_;
-    for (unsigned m = moves[b]; m != 0; m &= m - 1) {
-      const int k = std::countr_zero(m);
-      relax(b + off[k], current + step[k]);
+    const unsigned m = moves[b];
+    for (int k = 0; k < 16; ++k) {
+      if (m & (1u << k)) relax(b + off[k], current + step[k]);
     }
   }
   return true;
