@@ -316,6 +316,23 @@ TEST(MapLoader, BadImagesAreClearErrors) {
   EXPECT_NE(m.error().message.find("directory"), std::string::npos) << m.error().message;
 }
 
+TEST(MapLoader, PixelLimitIsCheckedBeforeDecoding) {
+  const std::uint8_t gray[] = {255, 0, 205, 170};
+  const auto png = make_png(4, 1, PNG_FORMAT_GRAY, gray);
+  const std::string pgm = "P5 4 1 255\n\x01\x02\x03\x04";
+  ImageLimits small;
+  small.max_pixels = 3;
+  for (const auto& r : {decode_png(png, "a.png", small), decode_image(std::vector<std::uint8_t>(pgm.begin(), pgm.end()), "a.pgm", small)}) {
+    ASSERT_FALSE(r.ok());
+    EXPECT_NE(r.error().message.find("limit"), std::string::npos) << r.error().message;
+  }
+  small.max_pixels = 4;
+  EXPECT_TRUE(decode_png(png, "a.png", small).ok());
+  auto bad = decode_png(std::vector<std::uint8_t>(png.begin(), png.begin() + 7), "short.png");
+  ASSERT_FALSE(bad.ok());
+  EXPECT_NE(bad.error().message.find("short.png: PNG: not a PNG"), std::string::npos) << bad.error().message;
+}
+
 TEST(MapLoader, SavedMapsLoadBackUnchanged) {
   TempDir dir;
   std::mt19937 rng(7);
