@@ -56,6 +56,8 @@ def main():
     ap.add_argument("--sizes", default="1000,2000")
     ap.add_argument("--test", type=int, default=10000)
     ap.add_argument("--inducing", default="128,256", help="commap's M values to compare")
+    ap.add_argument("--with-map-mean", type=int, default=1,
+                    help="also fit commap's default map-aware mean at M=128 (for context; 0 to skip)")
     ap.add_argument("--out", default="out/compare_sklearn")
     a = ap.parse_args()
     os.makedirs(a.out, exist_ok=True)
@@ -67,23 +69,28 @@ def main():
         train_csv = os.path.join(a.out, "train_%d.csv" % n)
         train = gp_data.sample(a.build, a.env, n, 1, train_csv)
         commap = []
-        for m in [int(v) for v in a.inducing.split(",")]:
+        runs = [("constant", int(v)) for v in a.inducing.split(",")]
+        if a.with_map_mean:
+            runs.append(("map", 128))
+        for mean, m in runs:
             c_fit, c_mu, c_sd = gp_data.fit_and_predict(a.build, train_csv, test_csv,
-                                                         os.path.join(a.out, "m%d_%d.cmap" % (n, m)), "constant", a.env, m, 60000)
-            print("n=%d: commap M=%d fit %.3f s, RMSE %.3f dB" % (n, m, c_fit, gp_data.rmse(c_mu, truth)), flush=True)
-            commap.append((m, c_fit, gp_data.rmse(c_mu, truth), statistics.fmean(c_sd)))
+                                                         os.path.join(a.out, "m%d_%d_%s.cmap" % (n, m, mean)), mean, a.env, m,
+                                                         60000)
+            print("n=%d: commap %s mean M=%d fit %.3f s, RMSE %.3f dB" % (n, mean, m, c_fit, gp_data.rmse(c_mu, truth)),
+                  flush=True)
+            commap.append(("%d (%s mean)" % (m, mean), c_fit, gp_data.rmse(c_mu, truth), statistics.fmean(c_sd)))
         print("n=%d: scikit-learn fitting (one L-BFGS-B run, exact GP)..." % n, flush=True)
         s_fit, s_mu, s_sd, s_kernel = sklearn_fit_predict(train, test)
         print("n=%d: scikit-learn fit %.1f s, kernel %s" % (n, s_fit, s_kernel), flush=True)
         for m, c_fit, c_rmse, c_std in commap:
             rows.append((n, m, s_fit, c_fit, gp_data.rmse(s_mu, truth), c_rmse, statistics.fmean(s_sd), c_std))
     print()
-    print("constant mean, 4-D isotropic RBF; RMSE and std on %d held-out noise-free pairs (%s)" % (a.test, a.env))
+    print("scikit-learn: constant mean, 4-D isotropic RBF; RMSE and std on %d held-out noise-free pairs (%s)" % (a.test, a.env))
     print("| readings | commap M | sklearn fit (s) | commap fit (s) | speed-up | sklearn RMSE (dB) | commap RMSE (dB) "
           "| RMSE difference | sklearn mean std (dB) | commap mean std (dB) |")
     print("|---|---|---|---|---|---|---|---|---|---|")
     for n, m, sf, cf, sr, cr, ss, cs in rows:
-        print("| %d | %d | %.2f | %.3f | %.0fx | %.3f | %.3f | %+.1f %% | %.3f | %.3f |" %
+        print("| %d | %s | %.2f | %.3f | %.0fx | %.3f | %.3f | %+.1f %% | %.3f | %.3f |" %
               (n, m, sf, cf, sf / cf, sr, cr, 100.0 * (cr - sr) / sr, ss, cs))
 
 
