@@ -1,0 +1,135 @@
+// commap-map end to end: fit, predict, info and render on a small simulated data set, and the
+// errors for bad CSV rows and damaged map files. Runs the built tool next to this test binary
+// (<build>/commap-map); skipped with a message when it has not been built.
+#include <gtest/gtest.h>
+
+#include <unistd.h>
+
+#include <array>
+#include <cmath>
+#include <cstdio>
+#include <fstream>
+#include <random>
+#include <sstream>
+#include <string>
+
+namespace {
+
+std::string tool() {
+  std::array<char, 4096> buf{};
+  const ssize_t n = readlink("/proc/self/exe", buf.data(), buf.size() - 1);
+  if (n <= 0) return "";
+  std::string exe(buf.data(), static_cast<std::size_t>(n));
+  const auto tests_dir = exe.rfind("/tests/");
+  return tests_dir == std::string::npos ? "" : exe.substr(0, tests_dir) + "/commap-map";
+}
+
+struct ToolRun {
+  int status = 0;
+  std::string out;
+};
+ToolRun run(const std::string& cmd) {
+  ToolRun r;
+  FILE* p = popen((cmd + " 2>&1").c_str(), "r");
+  if (p == nullptr) return {-1, ""};
+  std::array<char, 4096> buf{};
+  std::size_t got = 0;
+  while ((got = std::fread(buf.data(), 1, buf.size(), p)) > 0) r.out.append(buf.data(), got);
+  const int st = pclose(p);
+  r.status = WIFEXITED(st) ? WEXITSTATUS(st) : -1;
+  return r;
+}
+
+std::string temp(const std::string& name) { return ::testing::TempDir() + "commap_map_cli_" + name; }
+
+void write(const std::string& path, const std::string& text) { std::ofstream(path) << text; }
+
+// Readings in the office environment's 80 m x 30 m extent with a path-loss signal.
+std::string readings_csv(int n) {
+  std::mt19937_64 rng(5);
+  std::uniform_real_distribution<double> ux(1.0, 79.0), uy(1.0, 29.0);
+  std::normal_distribution<double> g(0.0, 1.0);
+  std::ostringstream s;
+  s << "x_src,y_src,x_dst,y_dst,rssi_dbm\n";
+  for (int i = 0; i < n; ++i) {
+    const double a = ux(rng), b = uy(rng), c = ux(rng), d = uy(rng);
+    const double dist = std::max(std::hypot(a - c, b - d), 1.0);
+    s << a << "," << b << "," << c << "," << d << "," << -38.0 - 23.0 * std::log10(dist) + g(rng) << "\n";
+  }
+  return s.str();
+}
+
+class CommapMapCli : public ::testing::Test {
+ protected:
+  void SetUp() override {
+    bin_ = tool();
+    if (bin_.empty() || access(bin_.c_str(), X_OK) != 0) GTEST_SKIP() << "commap-map not built next to this test (" << bin_ << ")";
+  }
+  std::string bin_;
+};
+
+TEST_F(CommapMapCli, FitPredictInfoRoundTrip) {
+  const std::string data = temp("r.csv"), cmap = temp("m.cmap");
+  write(data, readings_csv(400));
+  const ToolRun fit = run(bin_ + " fit --data " + data + " --mean pathloss --inducing 32 --budget-ms 3000 -o " + cmap);
+  ASSERT_EQ(fit.status, 0) << fit.out;
+  EXPECT_NE(fit.out.find("fitted 400 readings, 32 inducing pairs, pathloss mean"), std::string::npos) << fit.out;
+  const ToolRun pred = run(bin_ + " predict " + cmap + " --pairs " + data);
+  ASSERT_EQ(pred.status, 0) << pred.out;
+  std::istringstream lines(pred.out);
+  std::string line;
+  std::getline(lines, line);
+  EXPECT_EQ(line, "mean_dbm,std_db");
+  int rows = 0;
+  while (std::getline(lines, line)) {
+    double m = 0, s = 0;
+    ASSERT_EQ(std::sscanf(line.c_str(), "%lf,%lf", &m, &s), 2) << line;
+    EXPECT_LT(m, -20.0);
+    EXPECT_GE(s, 0.0);
+    ++rows;
+  }
+  EXPECT_EQ(rows, 400);
+  const ToolRun info = run(bin_ + " info " + cmap);
+  ASSERT_EQ(info.status, 0) << info.out;
+  EXPECT_NE(info.out.find("readings        400 stored in the file"), std::string::npos) << info.out;
+  EXPECT_NE(info.out.find("mean            pathloss"), std::string::npos) << info.out;
+  // Without --env the default (map-aware) mean falls back, and says so.
+  const ToolRun dflt = run(bin_ + " fit --data " + data + " --inducing 16 -o " + cmap);
+  ASSERT_EQ(dflt.status, 0) << dflt.out;
+  EXPECT_NE(dflt.out.find("falls back to the path-loss mean"), std::string::npos) << dflt.out;
+  EXPECT_EQ(run(bin_ + " fit --data " + data + " --mean map -o " + cmap).status, 2);
+}
+
+TEST_F(CommapMapCli, BadRowsAreRejectedWithTheirLines) {
+  const std::string data = temp("bad.csv"), cmap = temp("bad.cmap");
+  write(data, "x_src,y_src,x_dst,y_dst,rssi_dbm\n1,2,3,4,-50\n1,2,3\n1,2,x,4,-50\n1,2,3,4,nan\n");
+  const ToolRun r = run(bin_ + " fit --data " + data + " -o " + cmap);
+  EXPECT_EQ(r.status, 1);
+  EXPECT_NE(r.out.find("line 3: expected 5 fields, got 3"), std::string::npos) << r.out;
+  EXPECT_NE(r.out.find("line 4: x_dst (field 3) 'x' is not a number"), std::string::npos) << r.out;
+  EXPECT_NE(r.out.find("line 5: rssi_dbm (field 5) 'nan' is not finite"), std::string::npos) << r.out;
+  EXPECT_NE(r.out.find("3 bad rows; nothing was used"), std::string::npos) << r.out;
+  write(data, "x_src,y_src,x_dst,y_dst,rssi_dbm,robot,seq\n1,2,3,4,-50,1,7\n1,2,3,5,-51,1,7\n");
+  const ToolRun dup = run(bin_ + " fit --data " + data + " -o " + cmap);
+  EXPECT_EQ(dup.status, 1);
+  EXPECT_NE(dup.out.find("line 3: reading (robot 1, seq 7) repeats line 2"), std::string::npos) << dup.out;
+}
+
+TEST_F(CommapMapCli, DamagedMapFilesAreClearErrors) {
+  const std::string data = temp("r2.csv"), cmap = temp("m2.cmap"), cut = temp("cut.cmap");
+  write(data, readings_csv(100));
+  ASSERT_EQ(run(bin_ + " fit --data " + data + " --mean constant --inducing 8 -o " + cmap).status, 0);
+  std::ifstream in(cmap, std::ios::binary);
+  std::string bytes((std::istreambuf_iterator<char>(in)), std::istreambuf_iterator<char>());
+  write(cut, bytes.substr(0, bytes.size() / 2));
+  const ToolRun t = run(bin_ + " info " + cut);
+  EXPECT_EQ(t.status, 1);
+  EXPECT_NE(t.out.find("truncated"), std::string::npos) << t.out;
+  bytes[bytes.size() / 2] = static_cast<char>(bytes[bytes.size() / 2] ^ 0x10);
+  write(cut, bytes);
+  const ToolRun c = run(bin_ + " predict " + cut + " --pairs " + data);
+  EXPECT_EQ(c.status, 1);
+  EXPECT_NE(c.out.find("checksum mismatch"), std::string::npos) << c.out;
+}
+
+}  // namespace
