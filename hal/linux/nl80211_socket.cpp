@@ -115,7 +115,7 @@ std::unique_ptr<Nl80211Reader> open_nl80211_reader(const std::string& iface, con
   out->reader = std::make_unique<nl::StationReader>(out->socket, clock, peers, cfg);
   out->reader->set_observer(observer);
   // One dump now, so that a wired or virtual interface is refused at start, not at every poll.
-  std::array<nl::StationInfo, 1> probe{};
+  std::array<nl::StationInfo, kMaxPeers> probe{};
   if (!out->reader->poll_stations(probe)) {
     const nl::ReaderError e = out->reader->last_error();
     const int err = out->reader->last_errno();
