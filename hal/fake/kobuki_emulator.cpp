@@ -15,7 +15,7 @@ KobukiEmulator::KobukiEmulator(const KobukiEmulatorConfig& config)
     : config_(config), rng_(config.seed), battery_(config.battery_decivolts), charger_(config.charger) {
   left_ticks_ = config.start_left_ticks;
   right_ticks_ = config.start_right_ticks;
-  pose_.theta = 0.0;
+  gyro_offset_ = config.start_heading_rad;
 }
 
 void KobukiEmulator::set_powered(bool on) {
@@ -25,7 +25,14 @@ void KobukiEmulator::set_powered(bool on) {
     left_speed_ = right_speed_ = 0.0;
     clear_output();
   }
-  if (!powered_ && on) next_feedback_ = now_ + kFeedbackPeriod;
+  if (!powered_ && on) {
+    next_feedback_ = now_ + kFeedbackPeriod;
+    boot_time_ = now_;
+    left_ticks_ = config_.start_left_ticks;
+    right_ticks_ = config_.start_right_ticks;
+    gyro_offset_ = -pose_.theta;
+    gyro_frame_id_ = 0;
+  }
   powered_ = on;
 }
 
@@ -105,11 +112,11 @@ std::uint16_t wrap_ticks(double ticks) {
 
 void KobukiEmulator::emit_feedback() {
   const double w = (right_speed_ - left_speed_) / kTrackWidthM;
-  const double heading_deg = estimation::wrap_angle(pose_.theta + config_.start_heading_rad) * 180.0 / std::numbers::pi;
+  const double heading_deg = estimation::wrap_angle(pose_.theta + gyro_offset_) * 180.0 / std::numbers::pi;
   const double rate_deg = w * 180.0 / std::numbers::pi;
   Feedback fb;
   BasicSensorData& b = fb.basic;
-  b.timestamp_ms = static_cast<std::uint16_t>((now_ / kNanosPerMilli) & 0xFFFF);
+  b.timestamp_ms = static_cast<std::uint16_t>(((now_ - boot_time_) / kNanosPerMilli) & 0xFFFF);
   b.bumper = bumper_;
   b.wheel_drop = wheel_drop_;
   b.cliff = cliff_;

@@ -65,6 +65,8 @@ class KobukiEmulator {
   std::size_t take_output(std::span<std::uint8_t> out);
   void clear_output() { out_.clear(); held_frames_ = 0; }
 
+  // Off: no stream, no motion, commands ignored. On again: the firmware boots, so its timestamp,
+  // encoders (to the configured start values) and gyro heading (to 0) restart.
   void set_powered(bool on);
   bool powered() const { return powered_; }
   KobukiFaults& faults() { return config_.faults; }
@@ -102,6 +104,8 @@ class KobukiEmulator {
   Nanos next_feedback_ = kFeedbackPeriod;  // the first frame 20 ms after power-up
   estimation::Pose2 pose_;
   double left_ticks_ = 0.0, right_ticks_ = 0.0;
+  Nanos boot_time_ = 0;       // the firmware's timestamp counts from here
+  double gyro_offset_ = 0.0;  // gyro heading = true heading + this
   double left_speed_ = 0.0, right_speed_ = 0.0;  // m/s
   kobuki::BaseControl command_;
   std::uint16_t gpo_ = 0;

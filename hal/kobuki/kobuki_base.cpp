@@ -76,6 +76,10 @@ void KobukiBase::on_connect(Nanos now) {
   version_answered_ = false;
   state_.firmware = FirmwareCheck::kPending;
   send(encode(GeneralPurposeOutput{config_.gpo}));
+  request_versions(now);
+}
+
+void KobukiBase::request_versions(Nanos now) {
   send(encode(RequestExtra{kExtraHardwareVersion | kExtraFirmwareVersion | kExtraUdid}));
   ++counters_.version_requests;
   last_version_request_ = now;
@@ -107,6 +111,12 @@ void KobukiBase::on_payload(std::span<const std::uint8_t> payload, Nanos now) {
   }
   if (!fb.has(kFbBasicSensorData)) return;
 
+  if (state_.feedback_frames > 0 && now - state_.last_feedback > config_.resync_gap) {
+    ++counters_.resyncs;
+    odometry_.rebase();
+    version_answered_ = false;
+    request_versions(now);
+  }
   const BasicSensorData& b = fb.basic;
   estimation::OdometryReading r;
   r.left_ticks = b.left_encoder;
@@ -154,9 +164,7 @@ void KobukiBase::poll(Nanos now) {
     }
     if (!version_answered_ && port_.status().connected &&
         now - last_version_request_ >= config_.version_retry) {
-      send(encode(RequestExtra{kExtraHardwareVersion | kExtraFirmwareVersion | kExtraUdid}));
-      ++counters_.version_requests;
-      last_version_request_ = now;
+      request_versions(now);
     }
   }
 

@@ -20,6 +20,10 @@ struct KobukiBaseConfig {
   Nanos watchdog = 500 * kNanosPerMilli;         // a setpoint older than this is replaced by zero
   Nanos stream_timeout = 200 * kNanosPerMilli;   // no feedback for this long: not streaming
   Nanos version_retry = 1000 * kNanosPerMilli;   // Request Extra again until answered
+  // Feedback resuming after a silence this long may come from a rebooted base (switched off and
+  // on with the USB link up): its counters restarted, so odometry is re-based and the version
+  // asked again. Shorter silences keep the counters, which carry the motion across the gap.
+  Nanos resync_gap = 1000 * kNanosPerMilli;
   std::uint16_t gpo = kGpoDefault;               // the General Purpose Output register, sent at start
   bool use_gyro = true;                          // heading from the gyro (the vendor's default)
   estimation::OdometryConfig odometry;
@@ -35,6 +39,7 @@ struct KobukiCounters {
   std::uint64_t write_failures = 0;
   std::uint64_t version_requests = 0;
   std::uint64_t link_losses = 0;
+  std::uint64_t resyncs = 0;  // feedback resumed after resync_gap
 };
 
 // The battery level for a voltage (kUnknown when v is not positive).
@@ -68,6 +73,7 @@ class KobukiBase final : public MotorBase {
 
  private:
   void on_connect(Nanos now);
+  void request_versions(Nanos now);
   void on_payload(std::span<const std::uint8_t> payload, Nanos now);
   void send_setpoint(Nanos now);
   void update_status(Nanos now);

@@ -210,6 +210,34 @@ TEST(KobukiBase, SurvivesUnplugAndReplug) {
   EXPECT_STREQ(s.status, "");
 }
 
+// The base is switched off and on while the USB link stays up: its timestamp, encoders and
+// gyro restart, and the driver must not read that as motion.
+TEST(KobukiBase, BasePowerCycledWithTheLinkUp) {
+  Rig r;
+  r.run(1000 * kMs, 0.2, 0.3, 100 * kMs);
+  r.emu.set_powered(false);
+  r.run(2000 * kMs, 0.0, 0.0, 100 * kMs);
+  EXPECT_FALSE(r.base.state().streaming);
+  const auto truth_off = r.emu.true_pose();
+  const auto est_off = r.base.state().pose;
+  r.emu.set_powered(true);
+  r.run(1500 * kMs, 0.2, 0.0, 100 * kMs);
+  r.run(300 * kMs, 0.0, 0.0, 100 * kMs);
+  const auto truth = r.emu.true_pose();
+  const auto& est = r.base.state().pose;
+  EXPECT_EQ(r.base.counters().resyncs, 1u);
+  EXPECT_EQ(r.base.counters().version_requests, 2u);
+  EXPECT_EQ(r.base.counters().link_losses, 0u);
+  EXPECT_EQ(r.base.state().firmware, FirmwareCheck::kOk);
+  // The motion after the reboot is added to the pose from before it, in the same direction.
+  const double moved = std::hypot(truth.x - truth_off.x, truth.y - truth_off.y);
+  EXPECT_GT(moved, 0.2);
+  EXPECT_NEAR(std::hypot(est.x - est_off.x, est.y - est_off.y), moved, 0.01);
+  EXPECT_NEAR(estimation::wrap_angle(est.theta - est_off.theta), estimation::wrap_angle(truth.theta - truth_off.theta), 0.005);
+  EXPECT_NEAR(est.x, truth.x, 0.02);
+  EXPECT_NEAR(est.y, truth.y, 0.02);
+}
+
 TEST(KobukiBase, BaseOffAtStart) {
   Rig r;
   r.emu.set_powered(false);
