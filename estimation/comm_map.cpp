@@ -281,7 +281,8 @@ bool CommMap::refresh() {
 }
 
 bool CommMap::set_model(std::span<const LocationPair> inducing, const Hyperparameters& h) {
-  m_ = static_cast<int>(std::min<std::size_t>(inducing.size(), kMaxInducing));
+  if (inducing.empty() || inducing.size() > static_cast<std::size_t>(kMaxInducing)) return false;
+  m_ = static_cast<int>(inducing.size());
   z_.resize(4, m_);
   for (int j = 0; j < m_; ++j) {
     const auto& q = inducing[static_cast<std::size_t>(j)];

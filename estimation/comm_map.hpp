@@ -2,10 +2,10 @@
 // inducing pairs, fixed memory, bounded anytime fitting and batched prediction. See README.md
 // for the model and ../shared/reference/sparse-gp.md for the formulas.
 //
-// A CommMap is large (about 12 MB: the reading store and M x M matrices for M up to 256, all
+// A CommMap is large (9.3 MB: the reading store and M x M matrices for M up to 256, all
 // inline). Create it once, at initialisation, with CommMap::create(); afterwards add, fit,
 // refresh, predict and pm_utility never allocate. Its Eigen products keep their blocking
-// buffers on the stack (up to about 2 MB), so call it from a thread with a normal-sized stack.
+// buffers on the stack: give the calling thread at least 2 MiB of stack (tested).
 #pragma once
 
 #include <cstddef>
@@ -63,7 +63,7 @@ class CommMap {
   // Readings added since the posterior was built.
   std::size_t pending_readings() const { return store_.size() - posterior_readings_; }
 
-  // ---- prediction (require ready()) ----
+  // ---- prediction (without a posterior, i.e. !ready(), they return the prior) ----
   Prediction predict(const LocationPair& x) const;
   // mean.size() and latent_var.size() must equal pairs.size().
   void predict(std::span<const LocationPair> pairs, std::span<double> mean, std::span<double> latent_var) const;
@@ -88,7 +88,8 @@ class CommMap {
 
   // ---- fixed choices, for tests and the map file ----
   // Uses exactly these inducing pairs and these hyperparameters (no search), rebuilds the sums
-  // from the store and the posterior. Returns false on a factorisation failure.
+  // from the store and the posterior. Returns false on a factorisation failure or if there are
+  // no, or more than kMaxInducing, inducing pairs.
   bool set_model(std::span<const LocationPair> inducing, const Hyperparameters& h);
   // The bound at h with the current inducing pairs (rebuilds the sums for h's lengthscales).
   double bound_at(const Hyperparameters& h);

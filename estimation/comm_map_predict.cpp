@@ -30,6 +30,10 @@ void CommMap::predict_tile(const LocationPair* pairs, int count, bool reversed_s
     LocationPair qq{a, b, q.walls};
     prior[t] = prior_mean(qq);
   }
+  if (!posterior_ready_) {  // no posterior (never fitted, or a failed fit): the prior
+    for (int t = 0; t < T; ++t) { mean[t] = prior[t]; var[t] = hyper_.signal_var; }
+    return;
+  }
   const double* xs[4] = {x[0], x[1], x[2], x[3]};
   const auto& kern = simd::kernels();
   kern.kernel_tile(zs_p_.data(), m_, m_, xs, k);

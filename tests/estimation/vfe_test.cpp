@@ -164,6 +164,18 @@ TEST(Vfe, PmUtilityIsTheSumOfBothDirectionsVariances) {
   }
 }
 
+TEST(Vfe, WithoutAPosteriorPredictionsAreThePrior) {
+  ModelConfig cfg;
+  cfg.mean = MeanKind::kPathLoss;
+  auto map = CommMap::create(cfg);
+  const LocationPair q{{0, 0}, {10, 0}, 0};
+  EXPECT_FALSE(map->ready());
+  const Prediction p = map->predict(q);
+  EXPECT_DOUBLE_EQ(p.mean_dbm, map->prior_mean(q));
+  EXPECT_DOUBLE_EQ(p.latent_var, map->hyper().signal_var);
+  EXPECT_FALSE(map->set_model({}, Hyperparameters{}));
+}
+
 TEST(Vfe, LinkProbabilityFollowsTheGaussianTail) {
   test::SyntheticWorld w;
   const auto data = w.readings(300, 17);
