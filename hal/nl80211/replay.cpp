@@ -38,8 +38,10 @@ ReplayResult replay_capture(std::span<const std::uint8_t> file, StationSink& sin
   ReplayResult res;
   CaptureReader reader(file);
   StationDumpParser parser;
-  // A station message is at least 36 bytes, so this holds every station one record can carry.
-  std::vector<StationInfo> out(kMaxCaptureRecord / 32);
+  // A station message is at least 32 bytes (16 header, 4 genl header, 12 MAC attribute), so
+  // chunk.size() / 32 + 1 entries hold every station one record can carry. Grown per record
+  // rather than sized for the largest record up front: most captures have small records.
+  std::vector<StationInfo> out;
   std::span<const std::uint8_t> chunk;
   std::size_t offset = 0;
   bool in_reply = false;
@@ -81,6 +83,7 @@ ReplayResult replay_capture(std::span<const std::uint8_t> file, StationSink& sin
       parser.begin(parser.family(), std::nullopt);
       in_reply = true;
     }
+    if (out.size() < chunk.size() / 32 + 1) out.resize(chunk.size() / 32 + 1);
     std::size_t n = 0;
     const FeedResult f = parser.feed(chunk, out, n);
     for (std::size_t i = 0; i < n; ++i) sink.on_station(out[i]);

@@ -3,6 +3,10 @@
 // them with COMMAP_WRITE_TEST_DATA=1 after changing the canned replies on purpose).
 #include <gtest/gtest.h>
 
+#include <linux/netlink.h>
+#include <linux/nl80211.h>
+
+#include <algorithm>
 #include <cerrno>
 #include <cstdio>
 #include <cstdlib>
@@ -178,6 +182,30 @@ TEST(Nl80211Capture, GarbageInAReplayIsAnErrorAtItsFileOffset) {
                          " bytes remain)")
       << "(the attributes of the first station message start 20 bytes in)";
   EXPECT_TRUE(sink.text.empty());
+}
+
+TEST(Nl80211Capture, ReplayKeepsEveryStationOfALargeRecord) {
+  // 300 minimal station messages (MAC only: 32 bytes each) in one recv() record.
+  std::vector<std::uint8_t> buf(16384);
+  NetlinkWriter w(buf);
+  for (int i = 0; i < 300; ++i) {
+    w.begin_message(kFamily, NLM_F_MULTI, 2);
+    w.genl_header(NL80211_CMD_NEW_STATION);
+    const MacAddress mac{2, 0, 0, 0, static_cast<std::uint8_t>(i >> 8), static_cast<std::uint8_t>(i)};
+    w.put_bytes(NL80211_ATTR_MAC, mac.data(), mac.size());
+    w.end_message();
+  }
+  fake::write_done(w, 2);
+  ASSERT_TRUE(w.ok());
+  ASSERT_EQ(w.size(), 300u * 32 + 20);
+  std::string f = capture_header();
+  append_capture_record(f, w.bytes());
+  LineSink sink;
+  const ReplayResult r = replay_capture(as_bytes(f), sink);
+  ASSERT_TRUE(r.ok) << r.error;
+  EXPECT_EQ(r.counters.stations, 300u);
+  EXPECT_EQ(r.counters.overflow, 0u);
+  EXPECT_EQ(std::count(sink.text.begin(), sink.text.end(), '\n'), 300);
 }
 
 TEST(Nl80211Capture, CommittedCapturesMatchTheCannedReplies) {
