@@ -5,7 +5,7 @@
 // A CommMap is large (9.3 MB: the reading store and M x M matrices for M up to 256, all
 // inline). Create it once, at initialisation, with CommMap::create(); afterwards add, fit,
 // refresh, predict and pm_utility never allocate. Its Eigen products keep their blocking
-// buffers on the stack: give the calling thread at least 2 MiB of stack (tested).
+// buffers on the stack: give the calling thread at least 4 MiB of stack (tested).
 #pragma once
 
 #include <cstddef>
