@@ -12,7 +12,10 @@ namespace commap::estimation {
 inline void mean_features(const ModelConfig& cfg, const LocationPair& x, double* h) {
   h[0] = 1.0;
   if (cfg.mean == MeanKind::kConstant) return;
-  const double d = std::max(distance(x.src, x.dst), cfg.d0);
+  // sqrt rather than std::hypot (distance()): this runs for every predicted pair, and hypot's
+  // overflow care costs more than the rest of the mean.
+  const double dx = x.src.x - x.dst.x, dy = x.src.y - x.dst.y;
+  const double d = std::max(std::sqrt(dx * dx + dy * dy), cfg.d0);
   h[1] = -10.0 * std::log10(d);
   if (cfg.mean == MeanKind::kMapAware) h[2] = -static_cast<double>(std::min<int>(x.walls, cfg.wall_cap));
 }

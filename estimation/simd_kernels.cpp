@@ -105,25 +105,41 @@ COMMAP_INLINE void kernel_tile_body(const double* z, int ldz, int m, const doubl
   }
 }
 
+// Two rows of s at a time, so each load of k feeds eight multiply-adds (the loop is otherwise
+// bound by loads, not arithmetic).
 COMMAP_INLINE void tri_sqnorm_dot_body(const double* s, int lds, const double* a, const double* k, int m,
                                        double* sq, double* dot) {
   static_assert(kTile == 16, "the accumulators below hold one tile of 16 pairs");
   v4d acc0{}, acc1{}, acc2{}, acc3{};
   v4d dt0{}, dt1{}, dt2{}, dt3{};
-  for (int i = 0; i < m; ++i) {
-    const double* srow = s + static_cast<std::ptrdiff_t>(i) * lds;
-    v4d c0{}, c1{}, c2{}, c3{};
-    for (int j = i; j < m; ++j) {
-      const v4d u = splat(srow[j]);
+  int i = 0;
+  for (; i + 1 < m; i += 2) {
+    const double* s0 = s + static_cast<std::ptrdiff_t>(i) * lds;
+    const double* s1 = s0 + lds;
+    const double* ki = k + i * kTile;
+    const v4d d = splat(s0[i]);
+    v4d c0 = d * load4(ki), c1 = d * load4(ki + 4), c2 = d * load4(ki + 8), c3 = d * load4(ki + 12);
+    v4d e0{}, e1{}, e2{}, e3{};
+    for (int j = i + 1; j < m; ++j) {
+      const v4d u = splat(s0[j]), w = splat(s1[j]);
       const double* kj = k + j * kTile;
-      c0 += u * load4(kj);
-      c1 += u * load4(kj + 4);
-      c2 += u * load4(kj + 8);
-      c3 += u * load4(kj + 12);
+      const v4d k0 = load4(kj), k1 = load4(kj + 4), k2 = load4(kj + 8), k3 = load4(kj + 12);
+      c0 += u * k0; c1 += u * k1; c2 += u * k2; c3 += u * k3;
+      e0 += w * k0; e1 += w * k1; e2 += w * k2; e3 += w * k3;
     }
+    acc0 += c0 * c0 + e0 * e0; acc1 += c1 * c1 + e1 * e1;
+    acc2 += c2 * c2 + e2 * e2; acc3 += c3 * c3 + e3 * e3;
+    const v4d a0 = splat(a[i]), a1 = splat(a[i + 1]);
+    const double* ki1 = ki + kTile;
+    dt0 += a0 * load4(ki) + a1 * load4(ki1); dt1 += a0 * load4(ki + 4) + a1 * load4(ki1 + 4);
+    dt2 += a0 * load4(ki + 8) + a1 * load4(ki1 + 8); dt3 += a0 * load4(ki + 12) + a1 * load4(ki1 + 12);
+  }
+  if (i < m) {  // odd m: the last row has only its diagonal
+    const double* ki = k + i * kTile;
+    const v4d d = splat(s[static_cast<std::ptrdiff_t>(i) * lds + i]);
+    const v4d c0 = d * load4(ki), c1 = d * load4(ki + 4), c2 = d * load4(ki + 8), c3 = d * load4(ki + 12);
     acc0 += c0 * c0; acc1 += c1 * c1; acc2 += c2 * c2; acc3 += c3 * c3;
     const v4d ai = splat(a[i]);
-    const double* ki = k + i * kTile;
     dt0 += ai * load4(ki); dt1 += ai * load4(ki + 4); dt2 += ai * load4(ki + 8); dt3 += ai * load4(ki + 12);
   }
   store4(sq, acc0); store4(sq + 4, acc1); store4(sq + 8, acc2); store4(sq + 12, acc3);
