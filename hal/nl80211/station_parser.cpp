@@ -5,6 +5,8 @@
 #include <linux/netlink.h>
 #include <linux/nl80211.h>
 
+#include <cerrno>
+
 #include "hal/nl80211/attribute_reader.hpp"
 
 namespace commap::hal::nl {
@@ -12,6 +14,13 @@ namespace {
 
 ProblemReport report_of(Problem p, std::size_t offset, std::size_t claimed, std::size_t available) {
   return ProblemReport{p, offset, claimed, available};
+}
+
+// The positive errno of an NLMSG_ERROR / NLMSG_DONE value. Linux errnos are 1..4095; anything
+// else (INT32_MIN, whose negation overflows, or a positive value) is reported as EPROTO.
+int positive_errno(std::int32_t e) {
+  const std::int64_t v = -static_cast<std::int64_t>(e);
+  return (v >= 1 && v <= 4095) ? static_cast<int>(v) : EPROTO;
 }
 
 FeedResult malformed(const ProblemReport& r) {
@@ -228,7 +237,7 @@ FeedResult StationDumpParser::feed(std::span<const std::uint8_t> chunk, std::spa
         } else {
           ++counters_.error_replies;
           f.state = DumpState::kKernelError;
-          f.error = err < 0 ? -err : err;
+          f.error = positive_errno(err);
         }
         return f;
       }
@@ -238,7 +247,7 @@ FeedResult StationDumpParser::feed(std::span<const std::uint8_t> chunk, std::spa
         if (body.size() >= 4 && load<std::int32_t>(body.data()) < 0) {
           ++counters_.error_replies;
           f.state = DumpState::kKernelError;
-          f.error = -load<std::int32_t>(body.data());
+          f.error = positive_errno(load<std::int32_t>(body.data()));
           return f;
         }
         ++counters_.dumps_done;
@@ -323,7 +332,7 @@ FamilyReply parse_family_reply(std::span<const std::uint8_t> chunk,
       const std::int32_t err = load<std::int32_t>(body.data());
       if (err == 0) continue;  // an ack; the answer itself is elsewhere
       fr.status = FamilyReply::Status::kKernelError;
-      fr.error = err < 0 ? -err : err;
+      fr.error = positive_errno(err);
       return fr;
     }
     if (type != GENL_ID_CTRL) continue;

@@ -8,6 +8,7 @@
 
 #include <array>
 #include <cerrno>
+#include <cstdint>
 #include <vector>
 
 #include "hal/fake/canned_netlink.hpp"
@@ -313,6 +314,24 @@ TEST(Nl80211Dump, ErrorReplyCarriesTheErrno) {
   store<std::uint32_t>(shortmsg.data(), 18);
   EXPECT_EQ(p.feed(std::span<const std::uint8_t>(shortmsg).first(18), r.out, r.n).report.problem,
             Problem::kTruncatedPayload);
+}
+
+TEST(Nl80211Dump, NonsenseErrnoValuesAreEprotoNotOverflow) {
+  // Found by fuzz_netlink_station: -INT32_MIN overflows.
+  for (std::int32_t v : {std::int32_t{INT32_MIN}, std::int32_t{5}, std::int32_t{-5000}}) {
+    std::array<std::uint8_t, 128> buf{};
+    NetlinkWriter w(buf);
+    w.begin_message(NLMSG_ERROR, 0, 1);
+    w.put_raw(&v, 4);
+    w.end_message();
+    StationDumpParser p;
+    p.begin(kFamily, 1);
+    Parsed r;
+    const FeedResult f = p.feed(w.bytes(), r.out, r.n);
+    EXPECT_EQ(f.state, DumpState::kKernelError);
+    EXPECT_EQ(f.error, EPROTO) << v;
+    EXPECT_EQ(parse_family_reply(w.bytes(), 1).error, EPROTO) << v;
+  }
 }
 
 TEST(Nl80211Dump, StaleSequenceNumbersAndOtherFamiliesAreSkipped) {
