@@ -187,6 +187,25 @@ TEST(SignalParamsFile, InputsTheTomlParserDoesNotSurvive) {
   expect_error("[signal]\n# \xef\xbb\x9f\n", "bad.toml:2:3", "byte 0xef not allowed");
   expect_error("[signal]\nx = [}\n", "bad.toml:2:6", "'}' not allowed");
   expect_error("[signal]\npath_loss = 2\x01\n", "byte 0x01");
+  // Malformed values inside arrays trip toml++'s value scanner (fuzz_signal_params found it).
+  expect_error("pah= [0, 1h=[--D-x= 0,, 11,1.=", "bad.toml:1:10", "not valid TOML");
+  expect_error("[signal]\ntx_offsets_db = [1, --2]\n", "bad.toml:2:21", "not valid TOML");
+  expect_error("[signal]\ntx_offsets_db = [1,\n2]\n", "bad.toml:2", "on one line");
+  expect_error("[signal]\npath_loss = 2.\n", "bad.toml:2:13", "not valid TOML");
+  expect_error("[signal]\npreset = \"a\\tb\"\n", "bad.toml:2:10", "not valid TOML");
+  expect_error("[\rsiW]#\n", "bad.toml:1:2", "byte 0x0d");  // a CR that ends no line
+}
+
+// What parameter files need still parses: comments, dotted headers, signs, exponents, '_'.
+TEST(SignalParamsFile, TheAcceptedSubsetCoversParameterFiles) {
+  const auto r = parse_signal_params(
+      "# a comment\n[signal] # trailing\n  p_d0_dbm = -4_0.0e0  # dBm\nd0_m=+1\n"
+      "tx_offsets_db = [ 1.5, -2e0, ]\r\npreset = '20m'\n\n[other.table]\nflag = true\n",
+      "ok.toml");
+  ASSERT_TRUE(r.ok()) << r.error().message;
+  EXPECT_EQ(r.value().p_d0_dbm, -40.0);
+  EXPECT_EQ(r.value().tx_offset_db[0], 1.5);
+  EXPECT_EQ(r.value().tx_offset_db[1], -2.0);
 }
 
 TEST(SignalParamsFile, MissingFile) {
