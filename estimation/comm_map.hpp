@@ -107,6 +107,16 @@ class CommMap {
   bool build_posterior();
   void choose_inducing();
   double evaluate(const double log_len[2], Hyperparameters& out);
+ public:
+  using MatM4 = Eigen::Matrix<double, Eigen::Dynamic, 4, Eigen::ColMajor, kMaxInducing, 4>;
+  // dF/d(inducing pairs in scaled coordinates, M x 4) at h (s2, sn2, beta at their inner optimum
+  // for the current sums) and dF/dlog lengthscale (source, destination; pairs fixed in metres);
+  // needs a current factorisation. Public for the gradient test.
+  void inducing_gradient(const Hyperparameters& h, MatM4& grad, double dlog_len[2]);
+  // The scaled inducing pairs (M x 4: each pair divided by its lengthscale).
+  const MatM4& scaled_inducing() const { return zs_; }
+ private:
+  void optimise_inducing(const Budget& budget, std::uint32_t& evals, Hyperparameters& best_h, double& best_f);
   void predict_tile(const LocationPair* pairs, int count, bool reversed_second_half, double* mean, double* var) const;
 
   ModelConfig config_;
@@ -150,6 +160,8 @@ class CommMap {
   Eigen::LDLT<MatMM> ldlt_w_;
   double kpts_[4][ReadingStore::kCapacity] = {};  // k-means: scaled readings
   double kdist_[ReadingStore::kCapacity] = {};    // k-means++: distance to nearest centre
+  MatMB gk_;                  // inducing-pair gradient: dF/dK_uf of a block
+  MatM4 grad_, grad4_, adam_m_, adam_v_, best_zs_;
   MatMM best_psi2_;
   VecM best_kuf_y_;
   MatMP best_kuf_h_;

@@ -202,6 +202,15 @@ FitReport CommMap::fit(const Budget& budget) {
       (void)fd;
     }
   }
+  // Then move the inducing pairs themselves up the bound, from the best lengthscales.
+  if (config_.inducing_steps > 0 && !stopped) {
+    hyper_ = best_h;
+    scale_inducing();
+    psi2_ = best_psi2_;
+    kuf_y_ = best_kuf_y_;
+    kuf_h_ = best_kuf_h_;
+    if (factorize()) optimise_inducing(budget, evals, best_h, best_f);
+  }
   // Restore the best step's sums and rebuild its factorisation and the posterior.
   hyper_ = best_h;
   scale_inducing();

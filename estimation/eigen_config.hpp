@@ -40,6 +40,7 @@ using MatMP = Eigen::Matrix<double, Eigen::Dynamic, Eigen::Dynamic, Eigen::ColMa
 using MatPP = Eigen::Matrix<double, Eigen::Dynamic, Eigen::Dynamic, Eigen::ColMajor, kMaxMeanFeatures, kMaxMeanFeatures>;
 using VecP = Eigen::Matrix<double, Eigen::Dynamic, 1, Eigen::ColMajor, kMaxMeanFeatures, 1>;
 using VecB = Eigen::Matrix<double, Eigen::Dynamic, 1, Eigen::ColMajor, kBlock, 1>;
+using RowVecB = Eigen::Matrix<double, 1, Eigen::Dynamic, Eigen::RowMajor, 1, kBlock>;
 using MatPB = Eigen::Matrix<double, Eigen::Dynamic, Eigen::Dynamic, Eigen::ColMajor, kMaxMeanFeatures, kBlock>;
 // Inducing pairs, one column each: (x_src, y_src, x_dst, y_dst).
 using MatZ = Eigen::Matrix<double, kInputDim, Eigen::Dynamic, Eigen::ColMajor, kInputDim, kMaxInducing>;

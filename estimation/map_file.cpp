@@ -1,6 +1,7 @@
 // .cmap encoding and decoding (see map_file.hpp and README.md for the layout). Every length
 // read from a file is checked against the bytes that remain before it is used.
 #include "estimation/map_file.hpp"
+#include "common/crc32.hpp"
 
 #include <algorithm>
 #include <array>
@@ -16,17 +17,6 @@ namespace {
 constexpr std::uint8_t kMagic[8] = {'C', 'M', 'A', 'P', 0x1a, '\n', 0x00, 0x01};
 constexpr std::uint32_t kFlagReadings = 1;
 constexpr std::size_t kMaxEnvBytes = 4096;
-
-constexpr std::array<std::uint32_t, 256> make_crc_table() {
-  std::array<std::uint32_t, 256> t{};
-  for (std::uint32_t i = 0; i < 256; ++i) {
-    std::uint32_t c = i;
-    for (int k = 0; k < 8; ++k) c = (c & 1U) != 0 ? 0xEDB88320U ^ (c >> 1) : c >> 1;
-    t[i] = c;
-  }
-  return t;
-}
-constexpr auto kCrcTable = make_crc_table();
 
 class Writer {
  public:
@@ -79,11 +69,7 @@ class Reader {
 
 }  // namespace
 
-std::uint32_t crc32(std::span<const std::uint8_t> bytes) {
-  std::uint32_t c = 0xFFFFFFFFU;
-  for (std::uint8_t b : bytes) c = kCrcTable[(c ^ b) & 0xFFU] ^ (c >> 8);
-  return c ^ 0xFFFFFFFFU;
-}
+std::uint32_t crc32(std::span<const std::uint8_t> bytes) { return commap::crc32(bytes); }
 
 std::vector<std::uint8_t> MapFileCodec::encode(const CommMap& map, const MapMeta& meta, bool with_readings) {
   Writer w;

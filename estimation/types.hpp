@@ -54,6 +54,9 @@ struct ModelConfig {
   double lengthscale_min = 0.5; // search range of the lengthscales, metres
   double lengthscale_max = 200.0;
   double noise_var_min = 1e-3;  // dB^2, keeps the bound finite on noiseless data
+  // Fitting only (not stored in map files): Adam steps on the inducing pairs against the bound
+  // after k-means and the lengthscale search; each costs two data passes of the budget.
+  int inducing_steps = 20;
 };
 
 struct Hyperparameters {

@@ -18,7 +18,7 @@ struct Stopwatch {
 }  // namespace
 
 int run_fit(const std::string& data, const std::string& mean_name, const std::string& kernel, const std::string& env_name,
-            int inducing, int budget_ms, bool no_readings, const std::string& out) {
+            int inducing, int inducing_steps, int budget_ms, bool no_readings, const std::string& out) {
   using namespace estimation;
   ModelConfig cfg;  // cfg.mean is the library's default (see estimation/README.md)
   if (!mean_name.empty()) {
@@ -33,6 +33,7 @@ int run_fit(const std::string& data, const std::string& mean_name, const std::st
   }
   cfg.kernel = kernel == "ard" ? KernelKind::kArd : KernelKind::kIsotropic;
   cfg.inducing = inducing;
+  cfg.inducing_steps = inducing_steps;
   std::optional<Env> env;
   if (!env_name.empty()) {
     env = load_env(env_name);

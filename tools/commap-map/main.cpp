@@ -9,7 +9,7 @@ int main(int argc, char** argv) {
   app.require_subcommand(1);
 
   std::string data, mean, kernel = "isotropic", env, out;
-  int inducing = 128, budget_ms = 5000;
+  int inducing = 128, inducing_steps = commap::estimation::ModelConfig{}.inducing_steps, budget_ms = 5000;
   bool no_readings = false;
   auto* fit = app.add_subcommand("fit", "fit a map (.cmap) to readings");
   fit->add_option("--data", data, "readings CSV")->required();
@@ -19,6 +19,8 @@ int main(int argc, char** argv) {
       ->check(CLI::IsMember({"isotropic", "ard"}))->capture_default_str();
   fit->add_option("--env", env, "environment (office, cluttered, willow, grass or map .yaml): walls and bounds");
   fit->add_option("--inducing", inducing, "inducing pairs M")->check(CLI::Range(1, 256))->capture_default_str();
+  fit->add_option("--inducing-steps", inducing_steps, "Adam steps on the inducing pairs against the bound (0: k-means only)")
+      ->check(CLI::Range(0, 10000))->capture_default_str();
   fit->add_option("--budget-ms", budget_ms, "time budget of the hyperparameter search")->check(CLI::Range(1, 3600000))->capture_default_str();
   fit->add_flag("--no-readings", no_readings, "do not store the readings in the file");
   fit->add_option("-o,--out", out, ".cmap file to write")->required();
@@ -46,7 +48,7 @@ int main(int argc, char** argv) {
 
   CLI11_PARSE(app, argc, argv);
   using namespace commap::map_tool;
-  if (fit->parsed()) return run_fit(data, mean, kernel, env, inducing, budget_ms, no_readings, out);
+  if (fit->parsed()) return run_fit(data, mean, kernel, env, inducing, inducing_steps, budget_ms, no_readings, out);
   if (predict->parsed()) return run_predict(cmap, pairs, penv, with_noise);
   if (render->parsed()) return run_render(rmap, renv, source, scale, rout);
   if (info->parsed()) return run_info(imap);

@@ -41,7 +41,7 @@ std::unique_ptr<estimation::CommMap> load_cmap(const std::string& path, estimati
 std::optional<estimation::MeanKind> parse_mean(const std::string& s);
 
 int run_fit(const std::string& data, const std::string& mean, const std::string& kernel, const std::string& env,
-            int inducing, int budget_ms, bool no_readings, const std::string& out);
+            int inducing, int inducing_steps, int budget_ms, bool no_readings, const std::string& out);
 int run_predict(const std::string& cmap, const std::string& pairs, const std::string& env, bool with_noise);
 int run_render(const std::string& cmap, const std::string& env, const std::string& source, int scale,
                const std::string& out);

@@ -17,6 +17,8 @@ Usage: taskset -c 0 /usr/bin/python3 tools/scripts/compare_sklearn.py [--build b
        [--sizes 1000,2000] [--out DIR]
 """
 import argparse
+import hashlib
+import json
 import os
 import statistics
 import sys
@@ -49,6 +51,24 @@ def sklearn_fit_predict(train, test):
     return fit_s, list(mean + mu), list(latent), str(gp.kernel_)
 
 
+def sklearn_cached(out, n, train, test, reuse):
+    """sklearn_fit_predict, cached in out/sklearn_<n>.json keyed by a hash of the data (the
+    exact fit of 2000 readings takes minutes; --reuse-sklearn 1 skips it when the data match)."""
+    key = hashlib.sha256(repr((train, test)).encode()).hexdigest()
+    path = os.path.join(out, "sklearn_%d.json" % n)
+    if reuse and os.path.exists(path):
+        with open(path) as f:
+            c = json.load(f)
+        if c.get("key") == key:
+            print("n=%d: scikit-learn results reused from %s (fit measured then)" % (n, path), flush=True)
+            return c["fit_s"], c["mean"], c["latent"], c["kernel"]
+    print("n=%d: scikit-learn fitting (one L-BFGS-B run, exact GP)..." % n, flush=True)
+    r = sklearn_fit_predict(train, test)
+    with open(path, "w") as f:
+        json.dump({"key": key, "fit_s": r[0], "mean": r[1], "latent": r[2], "kernel": r[3]}, f)
+    return r
+
+
 def main():
     ap = argparse.ArgumentParser(description=__doc__, formatter_class=argparse.RawDescriptionHelpFormatter)
     ap.add_argument("--build", default="build")
@@ -59,6 +79,9 @@ def main():
     ap.add_argument("--with-map-mean", type=int, default=1,
                     help="also fit commap's default map-aware mean at M=128 (for context; 0 to skip)")
     ap.add_argument("--out", default="out/compare_sklearn")
+    ap.add_argument("--reuse-sklearn", type=int, default=0,
+                    help="1: reuse scikit-learn's cached fit and predictions for identical data")
+    ap.add_argument("--budget-ms", type=int, default=60000, help="commap-map fit --budget-ms")
     a = ap.parse_args()
     os.makedirs(a.out, exist_ok=True)
     test_csv = os.path.join(a.out, "test.csv")
@@ -75,12 +98,11 @@ def main():
         for mean, m in runs:
             c_fit, c_mu, c_sd = gp_data.fit_and_predict(a.build, train_csv, test_csv,
                                                          os.path.join(a.out, "m%d_%d_%s.cmap" % (n, m, mean)), mean, a.env, m,
-                                                         60000)
+                                                         a.budget_ms)
             print("n=%d: commap %s mean M=%d fit %.3f s, RMSE %.3f dB" % (n, mean, m, c_fit, gp_data.rmse(c_mu, truth)),
                   flush=True)
             commap.append(("%d (%s mean)" % (m, mean), c_fit, gp_data.rmse(c_mu, truth), statistics.fmean(c_sd)))
-        print("n=%d: scikit-learn fitting (one L-BFGS-B run, exact GP)..." % n, flush=True)
-        s_fit, s_mu, s_sd, s_kernel = sklearn_fit_predict(train, test)
+        s_fit, s_mu, s_sd, s_kernel = sklearn_cached(a.out, n, train, test, a.reuse_sklearn)
         print("n=%d: scikit-learn fit %.1f s, kernel %s" % (n, s_fit, s_kernel), flush=True)
         for m, c_fit, c_rmse, c_std in commap:
             rows.append((n, m, s_fit, c_fit, gp_data.rmse(s_mu, truth), c_rmse, statistics.fmean(s_sd), c_std))
