@@ -1,5 +1,6 @@
 // Pose datagram encode/decode: fixed layout, checksum, value checks.
 #include "hal/pose/pose_datagram.hpp"
+#include "common/crc32.hpp"
 
 #include <bit>
 #include <cmath>
@@ -7,17 +8,6 @@
 
 namespace commap::hal {
 namespace {
-
-constexpr std::array<std::uint32_t, 256> make_crc_table() {
-  std::array<std::uint32_t, 256> t{};
-  for (std::uint32_t i = 0; i < 256; ++i) {
-    std::uint32_t c = i;
-    for (int k = 0; k < 8; ++k) c = (c & 1u) ? 0xEDB88320u ^ (c >> 1) : c >> 1;
-    t[i] = c;
-  }
-  return t;
-}
-constexpr std::array<std::uint32_t, 256> kCrcTable = make_crc_table();
 
 void put_u64(std::uint8_t* p, std::uint64_t v) {
   for (int i = 0; i < 8; ++i) p[i] = static_cast<std::uint8_t>(v >> (8 * i));
@@ -66,11 +56,7 @@ const char* describe(PoseDatagramError e) {
   return "unknown error";
 }
 
-std::uint32_t crc32(std::span<const std::uint8_t> bytes) {
-  std::uint32_t c = 0xFFFFFFFFu;
-  for (std::uint8_t b : bytes) c = kCrcTable[(c ^ b) & 0xffu] ^ (c >> 8);
-  return c ^ 0xFFFFFFFFu;
-}
+std::uint32_t crc32(std::span<const std::uint8_t> bytes) { return commap::crc32(bytes); }
 
 PoseDatagramError encode_pose_datagram(const PoseDatagram& p,
                                        std::span<std::uint8_t, kPoseDatagramBytes> out) {
