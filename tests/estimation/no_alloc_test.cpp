@@ -33,6 +33,11 @@ void run_loop_work(CommMap& map, CommMap& other, const std::vector<Reading>& dat
   (void)map.merge(other);
   ASSERT_TRUE(map.fit(EvaluationBudget(4)).fitted);  // refit: warm-started k-means
   map.pm_utility(queries, util);
+  // A fit with room for the inducing-pair steps after the lengthscale search (their gradient
+  // and bound passes: 2 x inducing_steps evaluations).
+  const FitReport rep = map.fit(EvaluationBudget(400));
+  ASSERT_TRUE(rep.fitted);
+  EXPECT_GE(rep.evaluations, 2u * static_cast<std::uint32_t>(map.config().inducing_steps));
 }
 
 // The check below would prove nothing if Eigen's malloc check were compiled out (NDEBUG).
