@@ -19,19 +19,28 @@ Hyperparameters effective(const ModelConfig& cfg, Hyperparameters h) {
   if (cfg.kernel == KernelKind::kIsotropic) h.lengthscale[1] = h.lengthscale[0];
   return h;
 }
-}  // namespace
-
-double ExactGp::log_marginal(std::span<const Reading> data, const ModelConfig& cfg, const Hyperparameters& h0) {
-  const Hyperparameters h = effective(cfg, h0);
+// The noisy covariance K_ff + sn2 I (lower triangle; LLT reads only that) and the residuals
+// r = y - m(X) that both the likelihood and the prediction start from.
+void noisy_system(std::span<const Reading> data, const ModelConfig& cfg, const Hyperparameters& h,
+                  Eigen::MatrixXd& k, Eigen::VectorXd& r) {
   const Eigen::Index n = static_cast<Eigen::Index>(data.size());
-  Eigen::MatrixXd k(n, n);
-  Eigen::VectorXd r(n);
+  k.resize(n, n);
+  r.resize(n);
   for (Eigen::Index i = 0; i < n; ++i) {
     const auto& di = data[static_cast<std::size_t>(i)];
     r(i) = di.rssi_dbm - mean_value(cfg, h, di.pair);
     for (Eigen::Index j = 0; j <= i; ++j) k(i, j) = kernel_value(h, di.pair, data[static_cast<std::size_t>(j)].pair);
     k(i, i) += h.noise_var;
   }
+}
+}  // namespace
+
+double ExactGp::log_marginal(std::span<const Reading> data, const ModelConfig& cfg, const Hyperparameters& h0) {
+  const Hyperparameters h = effective(cfg, h0);
+  const Eigen::Index n = static_cast<Eigen::Index>(data.size());
+  Eigen::MatrixXd k;
+  Eigen::VectorXd r;
+  noisy_system(data, cfg, h, k, r);
   Eigen::LLT<Eigen::MatrixXd> llt(k);
   if (llt.info() != Eigen::Success) return -INFINITY;
   const Eigen::VectorXd a = llt.matrixL().solve(r);
@@ -43,14 +52,9 @@ void ExactGp::predict(std::span<const Reading> data, const ModelConfig& cfg, con
                       std::span<const LocationPair> query, std::span<double> mean, std::span<double> latent_var) {
   const Hyperparameters h = effective(cfg, h0);
   const Eigen::Index n = static_cast<Eigen::Index>(data.size());
-  Eigen::MatrixXd k(n, n);
-  Eigen::VectorXd r(n);
-  for (Eigen::Index i = 0; i < n; ++i) {
-    const auto& di = data[static_cast<std::size_t>(i)];
-    r(i) = di.rssi_dbm - mean_value(cfg, h, di.pair);
-    for (Eigen::Index j = 0; j <= i; ++j) k(i, j) = kernel_value(h, di.pair, data[static_cast<std::size_t>(j)].pair);
-    k(i, i) += h.noise_var;
-  }
+  Eigen::MatrixXd k;
+  Eigen::VectorXd r;
+  noisy_system(data, cfg, h, k, r);
   Eigen::LLT<Eigen::MatrixXd> llt(k);
   const Eigen::VectorXd alpha = llt.solve(r);
   Eigen::VectorXd ks(n);
