@@ -118,8 +118,9 @@ void CommMap::rebuild_sums() {
 }
 
 // K_uu (unit variance, with jitter), its Cholesky factor L0, P = L0^-1 Psi2 L0^-T and P's
-// eigen-decomposition, which makes the bound an O(M) function of the variances (see
-// inner_bound). O(M^3). False if K_uu is not positive definite.
+// Householder tridiagonalisation P = Q T Q', which makes the bound an O(M) function of the
+// variances (see inner_bound). O(M^3), about a sixth of an eigen-decomposition's cost. False if
+// K_uu is not positive definite.
 bool CommMap::factorize() {
   const double* zc[4] = {zs_.col(0).data(), zs_.col(1).data(), zs_.col(2).data(), zs_.col(3).data()};
   work_a_.resize(m_, m_);
@@ -131,50 +132,89 @@ bool CommMap::factorize() {
   llt_uu_.matrixL().solveInPlace(p_);
   p_.transposeInPlace();
   llt_uu_.matrixL().solveInPlace(p_);
-  eig_.compute(p_);
-  if (eig_.info() != Eigen::Success) { ++numeric_failures_; return false; }
-  lambda_ = eig_.eigenvalues().cwiseMax(0.0);
-  trace_p_ = lambda_.sum();
+  trace_p_ = p_.trace();
+  if (!p_.allFinite()) { ++numeric_failures_; return false; }
+  tri_.compute(p_);
+  const auto& packed = tri_.packedMatrix();
+  t_diag_ = packed.diagonal();
+  t_sub_.resize(m_);
+  t_sub_.setZero();
+  for (int i = 0; i + 1 < m_; ++i) t_sub_(i) = packed(i + 1, i);
   b_y_ = kuf_y_;
   llt_uu_.matrixL().solveInPlace(b_y_);
-  b_y_ = eig_.eigenvectors().transpose() * b_y_;
   g_ = kuf_h_;
   llt_uu_.matrixL().solveInPlace(g_);
-  g_ = eig_.eigenvectors().transpose() * g_;
+  // Q' v = H_{M-2} ... H_0 v, H_i = I - h_i u_i u_i', u_i = (0 .. 0, 1, packed(i+2.., i)) with
+  // the 1 at row i + 1 (Eigen's layout of the Householder vectors).
+  const auto& hc = tri_.householderCoefficients();
+  const int p = features();
+  for (int i = 0; i + 1 < m_; ++i) {
+    const int len = m_ - i - 2;
+    const auto ess = packed.col(i).segment(i + 2, len);
+    const double hi = hc(i);
+    auto reflect = [&](auto&& v) {
+      const double s = hi * (v(i + 1) + ess.dot(v.segment(i + 2, len)));
+      v(i + 1) -= s;
+      v.segment(i + 2, len) -= s * ess;
+    };
+    reflect(b_y_);
+    for (int u = 0; u < p; ++u) reflect(g_.col(u));
+  }
   return true;
 }
 
 // The bound at gamma = s2 / sn2 with the mean parameters and the noise variance at their
-// optimum for that gamma (both closed form on the sums; derivation in README.md):
-//   d_i = 1 + gamma lambda_i, w_i = gamma / d_i
-//   beta = (H'H - G' W G)^-1 (H'y - G' W b_y)
-//   Q = r'r - sum w_i (b_y - G beta)_i^2,  sn2 = Q / n
-//   F = -n/2 log 2pi - 1/2 sum log d_i - n/2 log sn2 - Q / (2 sn2) - gamma (n - tr P) / 2
+// optimum for that gamma (both closed form on the sums; derivation in README.md). With
+// A = I + gamma T = L_A D_A L_A' (tridiagonal, O(M)) and C = [b_y, G] (in Q's basis):
+//   X = gamma C' A^-1 C;  X_yy, X_Gy, X_GG its blocks
+//   beta = (H'H - X_GG)^-1 (H'y - X_Gy)
+//   Q = r'r - (X_yy - 2 beta' X_Gy + beta' X_GG beta),  sn2 = Q / n
+//   F = -n/2 log 2pi - 1/2 log|A| - n/2 log sn2 - Q / (2 sn2) - gamma (n - tr P) / 2
+// A has P's eigenvalues 1 + gamma lambda_i > 0 in exact arithmetic; a pivot <= 0 (rounding
+// on a nearly singular P at huge gamma) makes this gamma infeasible (-inf).
 double CommMap::inner_bound(double log_gamma, double& sn2, VecP& beta) const {
   const int p = features();
   const double gamma = std::exp(log_gamma);
+  // One forward pass: A's LDL' pivots, L_A^-1 C and X.
   double logdet = 0.0;
+  double x[1 + kMaxMeanFeatures][1 + kMaxMeanFeatures] = {};
+  double prev_pivot = 1.0;
+  double w[1 + kMaxMeanFeatures] = {};  // row i - 1 of L_A^-1 C
+  // X = gamma (L_A^-1 C)' D_A^-1 (L_A^-1 C), accumulated row by row.
+  for (int i = 0; i < m_; ++i) {
+    double pivot = 1.0 + gamma * t_diag_(i);
+    double l = 0.0;
+    if (i > 0) {
+      l = gamma * t_sub_(i - 1) / prev_pivot;
+      pivot -= l * gamma * t_sub_(i - 1);
+    }
+    if (!(pivot > 0.0)) return -INFINITY;
+    logdet += std::log(pivot);
+    double c[1 + kMaxMeanFeatures];
+    c[0] = b_y_(i);
+    for (int u = 0; u < p; ++u) c[1 + u] = g_(i, u);
+    for (int u = 0; u <= p; ++u) { c[u] -= l * w[u]; w[u] = c[u]; }
+    const double inv = gamma / pivot;
+    for (int u = 0; u <= p; ++u)
+      for (int v = 0; v <= p; ++v) x[u][v] += inv * c[u] * c[v];
+    prev_pivot = pivot;
+  }
   MatPP a = hth_;
   VecP rv = hty_;
-  for (int i = 0; i < m_; ++i) {
-    const double d = 1.0 + gamma * lambda_(i);
-    logdet += std::log(d);
-    const double w = gamma / d;
-    for (int u = 0; u < p; ++u) {
-      rv(u) -= w * g_(i, u) * b_y_(i);
-      for (int v = 0; v < p; ++v) a(u, v) -= w * g_(i, u) * g_(i, v);
-    }
+  for (int u = 0; u < p; ++u) {
+    rv(u) -= x[1 + u][0];
+    for (int v = 0; v < p; ++v) a(u, v) -= x[1 + u][1 + v];
   }
   // A tiny ridge keeps beta defined when a feature does not vary in the data (no walls seen).
   for (int u = 0; u < p; ++u) a(u, u) += 1e-9 * (1.0 + std::abs(hth_(u, u)));
   beta = a.ldlt().solve(rv);
   double q = yty_ - 2.0 * beta.dot(hty_) + beta.dot(hth_ * beta);
-  for (int i = 0; i < m_; ++i) {
-    const double w = gamma / (1.0 + gamma * lambda_(i));
-    double bi = b_y_(i);
-    for (int u = 0; u < p; ++u) bi -= g_(i, u) * beta(u);
-    q -= w * bi * bi;
+  double xq = x[0][0];
+  for (int u = 0; u < p; ++u) {
+    xq -= 2.0 * beta(u) * x[1 + u][0];
+    for (int v = 0; v < p; ++v) xq += beta(u) * x[1 + u][1 + v] * beta(v);
   }
+  q -= xq;
   const double n = static_cast<double>(n_);
   sn2 = std::max(q / n, config_.noise_var_min);
   return -0.5 * n * std::log(2.0 * std::numbers::pi) - 0.5 * logdet - 0.5 * n * std::log(sn2) -

@@ -136,10 +136,12 @@ class CommMap {
   // Factorisation at the current lengthscales.
   Eigen::LLT<MatMM> llt_uu_;
   MatMM p_;                   // L0^-1 Psi2 L0^-T
-  Eigen::SelfAdjointEigenSolver<MatMM> eig_;
-  VecM lambda_;               // eigenvalues of P, clipped at 0
-  VecM b_y_;                  // V' L0^-1 kuf_y
-  MatMP g_;                   // V' L0^-1 kuf_h
+  // P = Q T Q' (Householder tridiagonalisation): the bound at any gamma is then O(M) through
+  // a tridiagonal factorisation of I + gamma T, with no eigen-decomposition (see inner_bound).
+  Eigen::Tridiagonalization<MatMM> tri_;
+  VecM t_diag_, t_sub_;       // T's diagonal and subdiagonal (t_sub_(i) = T(i + 1, i))
+  VecM b_y_;                  // Q' L0^-1 kuf_y
+  MatMP g_;                   // Q' L0^-1 kuf_h
   double trace_p_ = 0.0;
   // Posterior.
   bool posterior_ready_ = false;
@@ -155,7 +157,7 @@ class CommMap {
   MatPB hb_;
   VecB yb_;
   double xb_[4][kBlock] = {};
-  MatMM work_a_, work_b_, work_c_;
+  MatMM work_a_, work_b_, work_c_, work_d_;
   Eigen::LLT<MatMM> llt_b_;
   Eigen::LDLT<MatMM> ldlt_w_;
   double kpts_[4][ReadingStore::kCapacity] = {};  // k-means: scaled readings

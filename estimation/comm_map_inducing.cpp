@@ -12,43 +12,59 @@ namespace commap::estimation {
 // The bound in unit-variance form (see README.md), with s2, sn2 and beta held fixed:
 //   F = 1/2 log|K0| - 1/2 log|S| + gamma/(2 sn2) c0' S^-1 c0 + gamma/2 tr(K0^-1 P0) + const,
 //   S = K0 + gamma P0, P0 = sum k_i k_i', c0 = sum k_i r_i, r_i = y_i - h_i' beta.
-// With K0 = L L', L^-1 P0 L^-T = V diag(lambda) V', T = L^-T V, d = 1 + gamma lambda,
-// a = S^-1 c0 = T diag(1/d) (b_y - G beta):
-//   dF/dK0 = T diag(-gamma^2 lambda^2 / (2 d)) T' - gamma/(2 sn2) a a'
-//   dF/dP0 = T diag( gamma^2 lambda   / (2 d)) T' - gamma^2/(2 sn2) a a'
+// With a = S^-1 c0:
+//   dF/dK0 = 1/2 K0^-1 - 1/2 S^-1 - gamma/2 K0^-1 P0 K0^-1 - gamma/(2 sn2) a a'
+//   dF/dP0 = gamma/2 (K0^-1 - S^-1) - gamma^2/(2 sn2) a a'
 //   dF/dk_i = 2 dF/dP0 k_i + gamma/sn2 a r_i
-// and dk(z, x)/dz = k (x - z) in scaled coordinates. Because s2, sn2 and beta are at their
-// optimum for these sums, this partial gradient is also the gradient of the optimised bound.
-// Needs factorize() at the current pairs; writes dF/dzs (M x 4) into `grad` and dF/dlog l
-// (source, destination; pairs fixed in metres, so dk/dlog l = k |xs - zs|^2 per group) into
-// `dlog_len`.
+// where, with K0 = L L' and B = I + gamma L^-1 P0 L^-T = L_B L_B', S^-1 = T2' T2 with
+// T2 = L_B^-1 L^-1, and K0^-1 P0 K0^-1 = L^-T P L^-1. dk(z, x)/dz = k (x - z) in scaled
+// coordinates. Because s2, sn2 and beta are at their optimum for these sums, this partial
+// gradient is also the gradient of the optimised bound. Needs factorize() at the current pairs;
+// writes dF/dzs (M x 4) into `grad` and dF/dlog l (source, destination; pairs fixed in metres,
+// so dk/dlog l = k |xs - zs|^2 per group) into `dlog_len`. O(M^3) plus one pass over the data.
 void CommMap::inducing_gradient(const Hyperparameters& h, MatM4& grad, double dlog_len[2]) {
   const int p = features();
   const double sn2 = h.noise_var, gamma = h.signal_var / h.noise_var;
   VecP beta(p);
   for (int u = 0; u < p; ++u) beta(u) = h.beta[u];
-  // T = L^-T V.
-  auto& t = work_a_;
-  t = eig_.eigenvectors();
-  llt_uu_.matrixU().solveInPlace(t);
-  VecM dinv(m_), a(m_), ck(m_), cp(m_);
-  for (int i = 0; i < m_; ++i) {
-    const double lam = lambda_(i), d = 1.0 + gamma * lam;
-    dinv(i) = 1.0 / d;
-    ck(i) = -gamma * gamma * lam * lam / (2.0 * d);
-    cp(i) = gamma * gamma * lam / (2.0 * d);
-  }
-  a.noalias() = t * (dinv.cwiseProduct(b_y_ - g_ * beta));
   auto& dk = work_b_;
   auto& dp = work_c_;
-  dk.noalias() = t * ck.asDiagonal() * t.transpose();
+  // L_B at this gamma.
+  dk = gamma * p_;
+  dk.diagonal().array() += 1.0;
+  llt_b_.compute(dk);
+  if (llt_b_.info() != Eigen::Success) {
+    ++numeric_failures_;
+    grad.setConstant(m_, 4, NAN);
+    dlog_len[0] = dlog_len[1] = NAN;
+    return;
+  }
+  // a = L^-T B^-1 L^-1 c0.
+  VecM a = kuf_y_ - kuf_h_ * beta;
+  llt_uu_.matrixL().solveInPlace(a);
+  llt_b_.solveInPlace(a);
+  llt_uu_.matrixU().solveInPlace(a);
+  // T1 = L^-1 (work_a_), T2 = L_B^-1 T1 (work_d_).
+  auto& t1 = work_a_;
+  auto& t2 = work_d_;
+  t1.setIdentity(m_, m_);
+  llt_uu_.matrixL().solveInPlace(t1);
+  t2 = t1;
+  llt_b_.matrixL().solveInPlace(t2);
+  // dp = gamma/2 (T1'T1 - T2'T2) - gamma^2/(2 sn2) a a'.
+  dp.noalias() = t1.transpose() * t1;
+  dp.noalias() -= t2.transpose() * t2;
+  // dk = 1/2 (K0^-1 - S^-1) - gamma/2 T1' P T1 - gamma/(2 sn2) a a'.
+  t2.noalias() = p_ * t1;
+  dk.noalias() = 0.5 * dp;
+  dk.noalias() -= (0.5 * gamma) * (t1.transpose() * t2);
   dk.noalias() -= (gamma / (2.0 * sn2)) * a * a.transpose();
-  dp.noalias() = t * cp.asDiagonal() * t.transpose();
+  dp *= 0.5 * gamma;
   dp.noalias() -= (gamma * gamma / (2.0 * sn2)) * a * a.transpose();
   grad.setZero(m_, 4);
   // K0 term: F depends on K0_jl for both (j, l) and (l, j).
   const double* zc[4] = {zs_.col(0).data(), zs_.col(1).data(), zs_.col(2).data(), zs_.col(3).data()};
-  auto& k0 = work_a_;  // T is no longer needed
+  auto& k0 = work_a_;  // T1 is no longer needed
   k0.resize(m_, m_);
   simd::kernels().kernel_colmajor(zs_.data(), m_, m_, zc, m_, k0.data(), m_);
   k0.array() *= dk.array();
