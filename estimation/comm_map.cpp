@@ -19,11 +19,24 @@ const char* to_string(MeanKind k) {
   }
   return "?";
 }
-const char* to_string(KernelKind k) { return k == KernelKind::kArd ? "ard" : "isotropic"; }
+const char* to_string(KernelKind k) {
+  switch (k) {
+    case KernelKind::kIsotropic: return "isotropic";
+    case KernelKind::kArd: return "ard";
+    case KernelKind::kReciprocal: return "reciprocal";
+  }
+  return "?";
+}
 
 CommMap::CommMap(const ModelConfig& config) : config_(config) {
   config_.inducing = std::clamp(config_.inducing, 1, kMaxInducing);
-  if (config_.kernel == KernelKind::kIsotropic) hyper_.lengthscale[1] = hyper_.lengthscale[0];
+  if (shared_lengthscale(config_.kernel)) hyper_.lengthscale[1] = hyper_.lengthscale[0];
+  // Touch every page of this object now, at initialisation: most of its 9 MB are work matrices
+  // that nothing writes before the first fit, and the kernel would otherwise map them page by
+  // page (about 1500 page faults) inside that fit, in the loop. Each byte is rewritten with its
+  // own value (unsigned char may hold an indeterminate value), so no state changes.
+  volatile unsigned char* bytes = reinterpret_cast<volatile unsigned char*>(this);
+  for (std::size_t i = 0; i < sizeof(CommMap); i += 4096) bytes[i] = bytes[i];
 }
 
 void CommMap::mean_features(const LocationPair& x, double* h) const { estimation::mean_features(config_, x, h); }
@@ -56,13 +69,24 @@ std::size_t CommMap::merge(std::span<const Reading> readings) {
 }
 std::size_t CommMap::merge(const CommMap& other) { return merge(other.store_.readings()); }
 
+void CommMap::kernel_uf(const double* const x[4], int nb) {
+  const auto& kern = simd::kernels();
+  kb_.resize(m_, nb);
+  kern.kernel_colmajor(zs_.data(), m_, m_, x, nb, kb_.data(), m_);
+  if (!reciprocal()) return;
+  // swap(x) = (x_dst, x_src): the same arrays in the other order (one lengthscale for both).
+  const double* xr[4] = {x[2], x[3], x[0], x[1]};
+  kb2_.resize(m_, nb);
+  kern.kernel_colmajor(zs_.data(), m_, m_, xr, nb, kb2_.data(), m_);
+  kb_ = 0.5 * (kb_ + kb2_);
+}
+
 // One reading: k_u by the vectorised kernel, then rank-one updates of the sums, O(M^2).
 void CommMap::add_to_sums(const Reading& r) {
   const double is = 1.0 / hyper_.lengthscale[0], id = 1.0 / hyper_.lengthscale[1];
   const double x0 = r.pair.src.x * is, x1 = r.pair.src.y * is, x2 = r.pair.dst.x * id, x3 = r.pair.dst.y * id;
   const double* xs[4] = {&x0, &x1, &x2, &x3};
-  kb_.resize(m_, 1);
-  simd::kernels().kernel_colmajor(zs_.data(), m_, m_, xs, 1, kb_.data(), m_);
+  kernel_uf(xs, 1);
   const int p = features();
   double h[kMaxMeanFeatures];
   mean_features(r.pair, h);
@@ -75,6 +99,7 @@ void CommMap::add_to_sums(const Reading& r) {
     for (int b = 0; b < p; ++b) hth_(a, b) += h[a] * h[b];
   }
   yty_ += r.rssi_dbm * r.rssi_dbm;
+  kdiag_sum_ += kernel_diag(x0, x1, x2, x3);
   ++n_;
 }
 
@@ -88,6 +113,7 @@ void CommMap::rebuild_sums() {
   hth_.setZero(p, p);
   hty_.setZero(p);
   yty_ = 0.0;
+  kdiag_sum_ = 0.0;
   n_ = 0;
   const double is = 1.0 / hyper_.lengthscale[0], id = 1.0 / hyper_.lengthscale[1];
   const auto data = store_.readings();
@@ -101,12 +127,12 @@ void CommMap::rebuild_sums() {
       xb_[0][b] = r.pair.src.x * is; xb_[1][b] = r.pair.src.y * is;
       xb_[2][b] = r.pair.dst.x * id; xb_[3][b] = r.pair.dst.y * id;
       yb_(b) = r.rssi_dbm;
+      kdiag_sum_ += kernel_diag(xb_[0][b], xb_[1][b], xb_[2][b], xb_[3][b]);
       double h[kMaxMeanFeatures];
       mean_features(r.pair, h);
       for (int a = 0; a < p; ++a) hb_(a, b) = h[a];
     }
-    kb_.resize(m_, nb);
-    simd::kernels().kernel_colmajor(zs_.data(), m_, m_, xs, nb, kb_.data(), m_);
+    kernel_uf(xs, nb);
     psi2_.selfadjointView<Eigen::Lower>().rankUpdate(kb_);
     kuf_y_.noalias() += kb_ * yb_;
     kuf_h_.noalias() += kb_ * hb_.transpose();
@@ -125,6 +151,12 @@ bool CommMap::factorize() {
   const double* zc[4] = {zs_.col(0).data(), zs_.col(1).data(), zs_.col(2).data(), zs_.col(3).data()};
   work_a_.resize(m_, m_);
   simd::kernels().kernel_colmajor(zs_.data(), m_, m_, zc, m_, work_a_.data(), m_);
+  if (reciprocal()) {
+    const double* zr[4] = {zc[2], zc[3], zc[0], zc[1]};
+    work_d_.resize(m_, m_);
+    simd::kernels().kernel_colmajor(zs_.data(), m_, m_, zr, m_, work_d_.data(), m_);
+    work_a_ = 0.5 * (work_a_ + work_d_);
+  }
   work_a_.diagonal().array() += config_.jitter;
   llt_uu_.compute(work_a_);
   if (llt_uu_.info() != Eigen::Success) { ++numeric_failures_; return false; }
@@ -169,7 +201,7 @@ bool CommMap::factorize() {
 //   X = gamma C' A^-1 C;  X_yy, X_Gy, X_GG its blocks
 //   beta = (H'H - X_GG)^-1 (H'y - X_Gy)
 //   Q = r'r - (X_yy - 2 beta' X_Gy + beta' X_GG beta),  sn2 = Q / n
-//   F = -n/2 log 2pi - 1/2 log|A| - n/2 log sn2 - Q / (2 sn2) - gamma (n - tr P) / 2
+//   F = -n/2 log 2pi - 1/2 log|A| - n/2 log sn2 - Q / (2 sn2) - gamma (sum k0_ii - tr P) / 2
 // A has P's eigenvalues 1 + gamma lambda_i > 0 in exact arithmetic; a pivot <= 0 (rounding
 // on a nearly singular P at huge gamma) makes this gamma infeasible (-inf).
 double CommMap::inner_bound(double log_gamma, double& sn2, VecP& beta) const {
@@ -218,7 +250,7 @@ double CommMap::inner_bound(double log_gamma, double& sn2, VecP& beta) const {
   const double n = static_cast<double>(n_);
   sn2 = std::max(q / n, config_.noise_var_min);
   return -0.5 * n * std::log(2.0 * std::numbers::pi) - 0.5 * logdet - 0.5 * n * std::log(sn2) -
-         q / (2.0 * sn2) - 0.5 * gamma * (n - trace_p_);
+         q / (2.0 * sn2) - 0.5 * gamma * (kdiag_sum_ - trace_p_);
 }
 
 // Maximises inner_bound over log gamma: a grid over gamma in [1e-4, 1e6], then golden-section
@@ -275,7 +307,7 @@ bool CommMap::build_posterior() {
   double logdet_b = 0.0;
   for (int i = 0; i < m_; ++i) logdet_b += std::log(llt_b_.matrixLLT()(i, i));
   bound_ = -0.5 * n * std::log(2.0 * std::numbers::pi) - logdet_b - 0.5 * n * std::log(sn2) - rr / (2.0 * sn2) +
-           0.5 * c.squaredNorm() - n * s2 / (2.0 * sn2) + 0.5 * gamma * p_.trace();
+           0.5 * c.squaredNorm() - kdiag_sum_ * s2 / (2.0 * sn2) + 0.5 * gamma * p_.trace();
   alpha_ = c;
   llt_b_.matrixU().solveInPlace(alpha_);
   llt_uu_.matrixU().solveInPlace(alpha_);
@@ -329,7 +361,7 @@ bool CommMap::set_model(std::span<const LocationPair> inducing, const Hyperparam
     z_(0, j) = q.src.x; z_(1, j) = q.src.y; z_(2, j) = q.dst.x; z_(3, j) = q.dst.y;
   }
   hyper_ = h;
-  if (config_.kernel == KernelKind::kIsotropic) hyper_.lengthscale[1] = hyper_.lengthscale[0];
+  if (shared_lengthscale(config_.kernel)) hyper_.lengthscale[1] = hyper_.lengthscale[0];
   scale_inducing();
   rebuild_sums();
   return refresh();
@@ -337,7 +369,7 @@ bool CommMap::set_model(std::span<const LocationPair> inducing, const Hyperparam
 
 double CommMap::bound_at(const Hyperparameters& h) {
   hyper_ = h;
-  if (config_.kernel == KernelKind::kIsotropic) hyper_.lengthscale[1] = hyper_.lengthscale[0];
+  if (shared_lengthscale(config_.kernel)) hyper_.lengthscale[1] = hyper_.lengthscale[0];
   scale_inducing();
   rebuild_sums();
   if (!refresh()) return -INFINITY;

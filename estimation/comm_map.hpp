@@ -99,6 +99,16 @@ class CommMap {
   int features() const { return mean_feature_count(config_.mean); }
   void mean_features(const LocationPair& x, double* h) const;
   void scale_inducing();
+  bool reciprocal() const { return config_.kernel == KernelKind::kReciprocal; }
+  // kb_ (M x nb) = the configured kernel between the scaled inducing pairs and nb scaled inputs
+  // x (4 coordinate arrays). The reciprocal kernel also leaves k(z, swap(x)) in kb2_.
+  void kernel_uf(const double* const x[4], int nb);
+  // k0(x, x) at scaled coordinates (1 unless reciprocal).
+  double kernel_diag(double x0, double x1, double x2, double x3) const {
+    if (!reciprocal()) return 1.0;
+    const double d0 = x0 - x2, d1 = x1 - x3;
+    return 0.5 * (1.0 + std::exp(-(d0 * d0 + d1 * d1)));  // |x - swap x|^2 / 2 = d0^2 + d1^2
+  }
   void rebuild_sums();
   void add_to_sums(const Reading& r);
   bool factorize();
@@ -133,6 +143,9 @@ class CommMap {
   VecP hty_;                  // sum h y
   double yty_ = 0.0;
   std::size_t n_ = 0;         // readings in the sums
+  // sum k0(x_i, x_i): n, except for the reciprocal kernel, whose prior variance
+  // (1 + k(x, swap x)) / 2 falls from 1 (source at the destination) to 1/2 (far apart).
+  double kdiag_sum_ = 0.0;
   // Factorisation at the current lengthscales.
   Eigen::LLT<MatMM> llt_uu_;
   MatMM p_;                   // L0^-1 Psi2 L0^-T
@@ -153,7 +166,7 @@ class CommMap {
   Eigen::Matrix<double, Eigen::Dynamic, 4, Eigen::ColMajor, kMaxInducing, 4> zs_p_;  // zs_ in pivot order
   int perm_[kMaxInducing] = {};
   // Work space (members, so nothing large lives on the stack).
-  MatMB kb_;
+  MatMB kb_, kb2_;
   MatPB hb_;
   VecB yb_;
   double xb_[4][kBlock] = {};
@@ -162,11 +175,13 @@ class CommMap {
   Eigen::LDLT<MatMM> ldlt_w_;
   double kpts_[4][ReadingStore::kCapacity] = {};  // k-means: scaled readings
   double kdist_[ReadingStore::kCapacity] = {};    // k-means++: distance to nearest centre
-  MatMB gk_;                  // inducing-pair gradient: dF/dK_uf of a block
-  MatM4 grad_, grad4_, adam_m_, adam_v_, best_zs_;
+  MatMB gk_, gk2_;            // inducing-pair gradient: dF/dK_uf of a block (two halves)
+  double xbs_[4][kBlock] = {};  // a block's scaled inputs, reversed (reciprocal kernel)
+  MatM4 grad_, grad4_, adam_m_, adam_v_, best_zs_, zsw_;
   MatMM best_psi2_;
   VecM best_kuf_y_;
   MatMP best_kuf_h_;
+  double best_kdiag_sum_ = 0.0;
   // Counters.
   std::uint32_t total_evaluations_ = 0;
   std::uint32_t fits_ = 0;

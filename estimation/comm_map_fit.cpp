@@ -28,7 +28,10 @@ constexpr int kKMeansIterations = 8;
 
 // k-means in the kernel's scaled coordinates. Warm start: the previous inducing pairs when
 // their number is unchanged, else k-means++ seeding. Empty clusters are re-seeded at the
-// reading farthest from its centre. O(n M) per iteration, kKMeansIterations iterations.
+// reading farthest from its centre. O(n M) per iteration, kKMeansIterations iterations. For the
+// reciprocal kernel (a, b) and (b, a) are the same point: distances are the smaller of the two
+// orientations', and a reading joins its centre in the orientation that is nearer, so no two
+// centres end up as one pair and its reverse.
 void CommMap::choose_inducing() {
   const auto data = store_.readings();
   const int n = static_cast<int>(data.size());
@@ -39,10 +42,16 @@ void CommMap::choose_inducing() {
     kpts_[0][i] = r.pair.src.x * is; kpts_[1][i] = r.pair.src.y * is;
     kpts_[2][i] = r.pair.dst.x * id; kpts_[3][i] = r.pair.dst.y * id;
   }
-  auto d2 = [&](int i, const double* c) {
+  const bool rec = reciprocal();
+  auto d2_plain = [&](int i, const double* c) {
     const double e0 = kpts_[0][i] - c[0], e1 = kpts_[1][i] - c[1], e2 = kpts_[2][i] - c[2], e3 = kpts_[3][i] - c[3];
     return e0 * e0 + e1 * e1 + e2 * e2 + e3 * e3;
   };
+  auto d2_reversed = [&](int i, const double* c) {
+    const double e0 = kpts_[2][i] - c[0], e1 = kpts_[3][i] - c[1], e2 = kpts_[0][i] - c[2], e3 = kpts_[1][i] - c[3];
+    return e0 * e0 + e1 * e1 + e2 * e2 + e3 * e3;
+  };
+  auto d2 = [&](int i, const double* c) { return rec ? std::min(d2_plain(i, c), d2_reversed(i, c)) : d2_plain(i, c); };
   auto& centres = work_a_;  // 4 x M, column j = centre j
   centres.resize(4, target);
   auto set_centre = [&](int j, int i) { for (int c = 0; c < 4; ++c) centres(c, j) = kpts_[c][i]; };
@@ -81,11 +90,16 @@ void CommMap::choose_inducing() {
     for (int i = 0; i < n; ++i) {
       double best = INFINITY;
       int arg = 0;
+      bool flip = false;
       for (int q = 0; q < target; ++q) {
-        const double d = d2(i, centres.col(q).data());
-        if (d < best) { best = d; arg = q; }
+        const double d = d2_plain(i, centres.col(q).data());
+        if (d < best) { best = d; arg = q; flip = false; }
+        if (rec) {
+          const double dr = d2_reversed(i, centres.col(q).data());
+          if (dr < best) { best = dr; arg = q; flip = true; }
+        }
       }
-      for (int c = 0; c < 4; ++c) sums(c, arg) += kpts_[c][i];
+      for (int c = 0; c < 4; ++c) sums(c, arg) += kpts_[flip ? (c + 2) % 4 : c][i];
       sums(4, arg) += 1.0;
       if (best > far_d) { far_d = best; far_i = i; }
     }
@@ -124,7 +138,7 @@ FitReport CommMap::fit(const Budget& budget) {
   FitReport rep;
   if (store_.empty()) return rep;
   ++fits_;
-  if (config_.kernel == KernelKind::kIsotropic) hyper_.lengthscale[1] = hyper_.lengthscale[0];
+  if (shared_lengthscale(config_.kernel)) hyper_.lengthscale[1] = hyper_.lengthscale[0];
   choose_inducing();
   const double lmin = std::log(config_.lengthscale_min), lmax = std::log(config_.lengthscale_max);
   double x[2] = {std::clamp(std::log(hyper_.lengthscale[0]), lmin, lmax),
@@ -134,7 +148,7 @@ FitReport CommMap::fit(const Budget& budget) {
   double best_f = evaluate(x, h);
   ++evals;
   best_h = h;
-  auto keep_sums = [&] { best_psi2_ = psi2_; best_kuf_y_ = kuf_y_; best_kuf_h_ = kuf_h_; };
+  auto keep_sums = [&] { best_psi2_ = psi2_; best_kuf_y_ = kuf_y_; best_kuf_h_ = kuf_h_; best_kdiag_sum_ = kdiag_sum_; };
   keep_sums();
   double best_x[2] = {x[0], x[1]};
   bool stopped = false;
@@ -150,7 +164,7 @@ FitReport CommMap::fit(const Budget& budget) {
   };
   const int axes = config_.kernel == KernelKind::kArd ? 2 : 1;
   const int rounds = axes == 2 ? 2 : 1;
-  const double tol = std::log(1.02);
+  const double tol = std::log(1.10);
   for (int round = 0; round < rounds && !stopped; ++round) {
     for (int axis = 0; axis < axes && !stopped; ++axis) {
       // Bracket: step from the current best by a factor of 2 in the improving direction.
@@ -209,6 +223,7 @@ FitReport CommMap::fit(const Budget& budget) {
     psi2_ = best_psi2_;
     kuf_y_ = best_kuf_y_;
     kuf_h_ = best_kuf_h_;
+    kdiag_sum_ = best_kdiag_sum_;
     if (factorize()) optimise_inducing(budget, evals, best_h, best_f);
   }
   // Restore the best step's sums and rebuild its factorisation and the posterior.
@@ -217,6 +232,7 @@ FitReport CommMap::fit(const Budget& budget) {
   psi2_ = best_psi2_;
   kuf_y_ = best_kuf_y_;
   kuf_h_ = best_kuf_h_;
+  kdiag_sum_ = best_kdiag_sum_;
   const bool ok = factorize() && build_posterior();
   rep.fitted = ok;
   rep.evaluations = evals;

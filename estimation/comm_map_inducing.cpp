@@ -10,7 +10,8 @@
 namespace commap::estimation {
 
 // The bound in unit-variance form (see README.md), with s2, sn2 and beta held fixed:
-//   F = 1/2 log|K0| - 1/2 log|S| + gamma/(2 sn2) c0' S^-1 c0 + gamma/2 tr(K0^-1 P0) + const,
+//   F = 1/2 log|K0| - 1/2 log|S| + gamma/(2 sn2) c0' S^-1 c0 + gamma/2 tr(K0^-1 P0)
+//       - gamma/2 sum k0(x_i, x_i) + const (that sum is n, except for the reciprocal kernel),
 //   S = K0 + gamma P0, P0 = sum k_i k_i', c0 = sum k_i r_i, r_i = y_i - h_i' beta.
 // With a = S^-1 c0:
 //   dF/dK0 = 1/2 K0^-1 - 1/2 S^-1 - gamma/2 K0^-1 P0 K0^-1 - gamma/(2 sn2) a a'
@@ -62,26 +63,71 @@ void CommMap::inducing_gradient(const Hyperparameters& h, MatM4& grad, double dl
   dp *= 0.5 * gamma;
   dp.noalias() -= (gamma * gamma / (2.0 * sn2)) * a * a.transpose();
   grad.setZero(m_, 4);
-  // K0 term: F depends on K0_jl for both (j, l) and (l, j).
-  const double* zc[4] = {zs_.col(0).data(), zs_.col(1).data(), zs_.col(2).data(), zs_.col(3).data()};
-  auto& k0 = work_a_;  // T1 is no longer needed
-  k0.resize(m_, m_);
-  simd::kernels().kernel_colmajor(zs_.data(), m_, m_, zc, m_, k0.data(), m_);
-  k0.array() *= dk.array();
-  const VecM k0_rows = k0.rowwise().sum();
-  grad4_.noalias() = k0 * zs_;
-  grad.noalias() += 2.0 * grad4_;
-  grad.noalias() -= 2.0 * (k0_rows.asDiagonal() * zs_);
-  // sum_jl E0_jl |zs_j - zs_l|^2 per group = 2 sum_j rows_j |zs_j|^2 - 2 sum (E0 zs) o zs.
   dlog_len[0] = dlog_len[1] = 0.0;
+  const bool rec = reciprocal();
+  // K0 term. K0 = K1 (K1_jl = k(z_j, z_l)), or for the reciprocal kernel (K1 + K2) / 2 with
+  // K2_jl = k(z_j, swap z_l), also symmetric. F depends on K0_jl for both (j, l) and (l, j)
+  // (and the diagonal of K2 on z_j through both sides), which gives, with E1 = dk o K1 and
+  // E2 = dk o K2:
+  //   plain:       dF/dz_j = 2 sum_l E1_jl (z_l - z_j)
+  //   reciprocal:  dF/dz_j = sum_l E1_jl (z_l - z_j) + E2_jl (swap z_l - z_j)
+  // and dF/dlog l = s sum_jl E1_jl |z_j - z_l|^2 (+ 1/2 sum_jl E2_jl |z_j - swap z_l|^2), s = 1 or
+  // 1/2, per coordinate; with E1 symmetric, sum_jl E1_jl (z_jc - z_lc)^2 = 2 rows1 . z_c^2 -
+  // 2 (E1 z)_c . z_c.
+  const double* zc[4] = {zs_.col(0).data(), zs_.col(1).data(), zs_.col(2).data(), zs_.col(3).data()};
+  auto& e1 = work_a_;  // T1 is no longer needed
+  e1.resize(m_, m_);
+  simd::kernels().kernel_colmajor(zs_.data(), m_, m_, zc, m_, e1.data(), m_);
+  e1.array() *= dk.array();
+  const VecM rows1 = e1.rowwise().sum();
+  grad4_.noalias() = e1 * zs_;
+  const double s1 = rec ? 1.0 : 2.0;
+  grad.noalias() += s1 * grad4_;
+  grad.noalias() -= s1 * (rows1.asDiagonal() * zs_);
   for (int c = 0; c < 4; ++c) {
-    const double v = 2.0 * k0_rows.dot(zs_.col(c).cwiseAbs2()) - 2.0 * grad4_.col(c).dot(zs_.col(c));
-    dlog_len[c < 2 ? 0 : 1] += v;
+    const double v = 2.0 * rows1.dot(zs_.col(c).cwiseAbs2()) - 2.0 * grad4_.col(c).dot(zs_.col(c));
+    dlog_len[c < 2 ? 0 : 1] += 0.5 * s1 * v;
   }
-  // Data term, block by block.
+  if (rec) {
+    zsw_.resize(m_, 4);
+    zsw_.col(0) = zs_.col(2); zsw_.col(1) = zs_.col(3); zsw_.col(2) = zs_.col(0); zsw_.col(3) = zs_.col(1);
+    const double* zr[4] = {zc[2], zc[3], zc[0], zc[1]};
+    auto& e2 = work_d_;  // T2 is no longer needed
+    e2.resize(m_, m_);
+    simd::kernels().kernel_colmajor(zs_.data(), m_, m_, zr, m_, e2.data(), m_);
+    e2.array() *= dk.array();
+    const VecM rows2 = e2.rowwise().sum();
+    grad4_.noalias() = e2 * zsw_;
+    grad.noalias() += grad4_;
+    grad.noalias() -= rows2.asDiagonal() * zs_;
+    // sum_jl E2_jl (z_jc - zsw_lc)^2 = rows2 . z_c^2 + rows2 . zsw_c^2 - 2 (E2 zsw)_c . z_c.
+    for (int c = 0; c < 4; ++c) {
+      const double v = rows2.dot(zs_.col(c).cwiseAbs2()) + rows2.dot(zsw_.col(c).cwiseAbs2()) -
+                       2.0 * grad4_.col(c).dot(zs_.col(c));
+      dlog_len[c < 2 ? 0 : 1] += 0.5 * v;
+    }
+  }
+  // Data term, block by block. With G = dF/dK_uf (M x nb) and E = G o K (for the reciprocal
+  // kernel E1 = G o K1 / 2 on the inputs and E2 = G o K2 / 2 on the reversed inputs):
+  //   dF/dz_j += sum_i E_ji (x_i - z_j),  dF/dlog l += sum_ji E_ji |x_i - z_j|^2 per group.
+  using XMap = Eigen::Map<const Eigen::Matrix<double, 4, Eigen::Dynamic, Eigen::RowMajor, 4, kBlock>, 0,
+                          Eigen::OuterStride<kBlock>>;
+  auto accumulate = [&](const MatMB& e, const XMap& xm) {
+    grad4_.noalias() = e * xm.transpose();
+    const VecM rows = e.rowwise().sum();
+    grad.noalias() += grad4_;
+    grad.noalias() -= rows.asDiagonal() * zs_;
+    const RowVecB cols = e.colwise().sum();
+    for (int c = 0; c < 4; ++c) {
+      const double v = cols.dot(xm.row(c).cwiseAbs2()) - 2.0 * grad4_.col(c).dot(zs_.col(c)) +
+                       rows.dot(zs_.col(c).cwiseAbs2());
+      dlog_len[c < 2 ? 0 : 1] += v;
+    }
+  };
   const double is = 1.0 / h.lengthscale[0], id = 1.0 / h.lengthscale[1];
   const auto data = store_.readings();
   const double* xs[4] = {xb_[0], xb_[1], xb_[2], xb_[3]};
+  const double* xr[4] = {xb_[2], xb_[3], xb_[0], xb_[1]};
   for (std::size_t start = 0; start < data.size(); start += kBlock) {
     const int nb = static_cast<int>(std::min<std::size_t>(kBlock, data.size() - start));
     yb_.resize(nb);
@@ -97,23 +143,36 @@ void CommMap::inducing_gradient(const Hyperparameters& h, MatM4& grad, double dl
     }
     kb_.resize(m_, nb);
     simd::kernels().kernel_colmajor(zs_.data(), m_, m_, xs, nb, kb_.data(), m_);
-    gk_.noalias() = 2.0 * (dp.selfadjointView<Eigen::Lower>() * kb_);
-    gk_.noalias() += (gamma / sn2) * a * yb_.transpose();
-    gk_.array() *= kb_.array();
-    const Eigen::Map<const Eigen::Matrix<double, 4, Eigen::Dynamic, Eigen::RowMajor, 4, kBlock>, 0,
-                     Eigen::OuterStride<kBlock>>
-        xm(xb_[0], 4, nb);
-    grad4_.noalias() = gk_ * xm.transpose();
-    const VecM rows = gk_.rowwise().sum();
-    grad.noalias() += grad4_;
-    grad.noalias() -= rows.asDiagonal() * zs_;
-    // sum_ji E_ji |xs_i - zs_j|^2 per group.
-    const RowVecB cols = gk_.colwise().sum();
-    for (int c = 0; c < 4; ++c) {
-      const double v = cols.dot(xm.row(c).cwiseAbs2()) - 2.0 * grad4_.col(c).dot(zs_.col(c)) +
-                       rows.dot(zs_.col(c).cwiseAbs2());
-      dlog_len[c < 2 ? 0 : 1] += v;
+    if (rec) {
+      kb2_.resize(m_, nb);
+      simd::kernels().kernel_colmajor(zs_.data(), m_, m_, xr, nb, kb2_.data(), m_);
+      gk2_ = 0.5 * (kb_ + kb2_);  // the reciprocal kernel's K_uf
     }
+    gk_.noalias() = 2.0 * (dp.selfadjointView<Eigen::Lower>() * (rec ? gk2_ : kb_));
+    gk_.noalias() += (gamma / sn2) * a * yb_.transpose();
+    if (!rec) {
+      gk_.array() *= kb_.array();
+      accumulate(gk_, XMap(xb_[0], 4, nb));
+      continue;
+    }
+    // The bound's -gamma/2 sum k0(x_i, x_i) term: with the reciprocal kernel it depends on the
+    // lengthscale, d/dlog l of (1 + e_i) / 2 being e_i |x_i - swap x_i|^2 / 2,
+    // e_i = exp(-|x_i - swap x_i|^2 / 2) (half of it to each coordinate group).
+    double diag_term = 0.0;
+    for (int b = 0; b < nb; ++b) {
+      const double d0 = xb_[0][b] - xb_[2][b], d1 = xb_[1][b] - xb_[3][b];
+      const double dist2 = 2.0 * (d0 * d0 + d1 * d1);
+      diag_term += 0.5 * std::exp(-0.5 * dist2) * dist2;
+    }
+    dlog_len[0] -= 0.25 * gamma * diag_term;
+    dlog_len[1] -= 0.25 * gamma * diag_term;
+    gk2_.array() = 0.5 * gk_.array() * kb2_.array();
+    gk_.array() *= 0.5 * kb_.array();
+    accumulate(gk_, XMap(xb_[0], 4, nb));
+    for (int b = 0; b < nb; ++b) {
+      xbs_[0][b] = xb_[2][b]; xbs_[1][b] = xb_[3][b]; xbs_[2][b] = xb_[0][b]; xbs_[3][b] = xb_[1][b];
+    }
+    accumulate(gk2_, XMap(xbs_[0], 4, nb));
   }
 }
 
@@ -171,7 +230,7 @@ void CommMap::optimise_inducing(const Budget& budget, std::uint32_t& evals, Hype
       best_f = f;
       best_h = h;
       best_zs_ = zs_;
-      best_psi2_ = psi2_; best_kuf_y_ = kuf_y_; best_kuf_h_ = kuf_h_;
+      best_psi2_ = psi2_; best_kuf_y_ = kuf_y_; best_kuf_h_ = kuf_h_; best_kdiag_sum_ = kdiag_sum_;
     }
   }
   // Back to the best pairs, in metres.

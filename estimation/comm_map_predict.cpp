@@ -16,7 +16,7 @@ void CommMap::predict_tile(const LocationPair* pairs, int count, bool reversed_s
   constexpr int T = simd::kTile;
   alignas(64) double x[4][T];
   alignas(64) double k[kMaxInducing * T];
-  double prior[T];
+  double prior[T], prior_var[T];
   const double is = 1.0 / hyper_.lengthscale[0], id = 1.0 / hyper_.lengthscale[1];
   const int half = T / 2;
   for (int t = 0; t < T; ++t) {
@@ -29,19 +29,26 @@ void CommMap::predict_tile(const LocationPair* pairs, int count, bool reversed_s
     x[0][t] = a.x * is; x[1][t] = a.y * is; x[2][t] = b.x * id; x[3][t] = b.y * id;
     LocationPair qq{a, b, q.walls};
     prior[t] = prior_mean(qq);
+    prior_var[t] = hyper_.signal_var * kernel_diag(x[0][t], x[1][t], x[2][t], x[3][t]);
   }
   if (!posterior_ready_) {  // no posterior (never fitted, or a failed fit): the prior
-    for (int t = 0; t < T; ++t) { mean[t] = prior[t]; var[t] = hyper_.signal_var; }
+    for (int t = 0; t < T; ++t) { mean[t] = prior[t]; var[t] = prior_var[t]; }
     return;
   }
   const double* xs[4] = {x[0], x[1], x[2], x[3]};
   const auto& kern = simd::kernels();
   kern.kernel_tile(zs_p_.data(), m_, m_, xs, k);
+  if (reciprocal()) {
+    alignas(64) double kr[kMaxInducing * T];
+    const double* xr[4] = {x[2], x[3], x[0], x[1]};
+    kern.kernel_tile(zs_p_.data(), m_, m_, xr, kr);
+    for (int i = 0; i < m_ * T; ++i) k[i] = 0.5 * (k[i] + kr[i]);
+  }
   double sq[T], dot[T];
   kern.tri_sqnorm_dot(s_.data(), m_, alpha_p_.data(), k, m_, sq, dot);
   for (int t = 0; t < T; ++t) {
     mean[t] = prior[t] + dot[t];
-    var[t] = std::max(hyper_.signal_var - sq[t], 0.0);
+    var[t] = std::max(prior_var[t] - sq[t], 0.0);
   }
 }
 
@@ -66,6 +73,17 @@ void CommMap::pm_utility(std::span<const LocationPair> pairs, std::span<double> 
   constexpr int H = simd::kTile / 2;
   double mt[simd::kTile], vt[simd::kTile];
   const std::size_t n = std::min(pairs.size(), utility.size());
+  if (reciprocal() && posterior_ready_) {
+    // Both directions have the same posterior under the reciprocal kernel (its mean too, since
+    // the mean features depend only on distance and walls): one variance per pair, doubled.
+    constexpr int T = simd::kTile;
+    for (std::size_t i = 0; i < n; i += T) {
+      const int cnt = static_cast<int>(std::min<std::size_t>(T, n - i));
+      predict_tile(pairs.data() + i, cnt, false, mt, vt);
+      for (int t = 0; t < cnt; ++t) utility[i + static_cast<std::size_t>(t)] = 2.0 * vt[t];
+    }
+    return;
+  }
   for (std::size_t i = 0; i < n; i += H) {
     const int cnt = static_cast<int>(std::min<std::size_t>(H, n - i));
     predict_tile(pairs.data() + i, cnt, true, mt, vt);

@@ -14,9 +14,15 @@ double kernel_value(const Hyperparameters& h, const LocationPair& a, const Locat
   return h.signal_var * std::exp(-0.5 * (dot(ds, ds) / (ls * ls) + dot(dd, dd) / (ld * ld)));
 }
 
+double kernel_value(const ModelConfig& cfg, const Hyperparameters& h, const LocationPair& a, const LocationPair& b) {
+  if (cfg.kernel != KernelKind::kReciprocal) return kernel_value(h, a, b);
+  const LocationPair rb{b.dst, b.src, b.walls};
+  return 0.5 * (kernel_value(h, a, b) + kernel_value(h, a, rb));
+}
+
 namespace {
 Hyperparameters effective(const ModelConfig& cfg, Hyperparameters h) {
-  if (cfg.kernel == KernelKind::kIsotropic) h.lengthscale[1] = h.lengthscale[0];
+  if (shared_lengthscale(cfg.kernel)) h.lengthscale[1] = h.lengthscale[0];
   return h;
 }
 // The noisy covariance K_ff + sn2 I (lower triangle; LLT reads only that) and the residuals
@@ -29,7 +35,7 @@ void noisy_system(std::span<const Reading> data, const ModelConfig& cfg, const H
   for (Eigen::Index i = 0; i < n; ++i) {
     const auto& di = data[static_cast<std::size_t>(i)];
     r(i) = di.rssi_dbm - mean_value(cfg, h, di.pair);
-    for (Eigen::Index j = 0; j <= i; ++j) k(i, j) = kernel_value(h, di.pair, data[static_cast<std::size_t>(j)].pair);
+    for (Eigen::Index j = 0; j <= i; ++j) k(i, j) = kernel_value(cfg, h, di.pair, data[static_cast<std::size_t>(j)].pair);
     k(i, i) += h.noise_var;
   }
 }
@@ -59,10 +65,10 @@ void ExactGp::predict(std::span<const Reading> data, const ModelConfig& cfg, con
   const Eigen::VectorXd alpha = llt.solve(r);
   Eigen::VectorXd ks(n);
   for (std::size_t q = 0; q < query.size(); ++q) {
-    for (Eigen::Index i = 0; i < n; ++i) ks(i) = kernel_value(h, query[q], data[static_cast<std::size_t>(i)].pair);
+    for (Eigen::Index i = 0; i < n; ++i) ks(i) = kernel_value(cfg, h, query[q], data[static_cast<std::size_t>(i)].pair);
     mean[q] = mean_value(cfg, h, query[q]) + ks.dot(alpha);
     const Eigen::VectorXd v = llt.matrixL().solve(ks);
-    latent_var[q] = h.signal_var - v.squaredNorm();
+    latent_var[q] = kernel_value(cfg, h, query[q], query[q]) - v.squaredNorm();
   }
 }
 

@@ -12,6 +12,9 @@ namespace commap::estimation {
 
 // k(x, x') = s2 exp(-|dsrc|^2 / (2 ls^2) - |ddst|^2 / (2 ld^2)).
 double kernel_value(const Hyperparameters& h, const LocationPair& a, const LocationPair& b);
+// The configured kernel: as above, or for KernelKind::kReciprocal its average over b and b's
+// reverse (b.dst, b.src).
+double kernel_value(const ModelConfig& cfg, const Hyperparameters& h, const LocationPair& a, const LocationPair& b);
 
 struct ExactGp {
   // log p(y | X, theta) with the mean m(x) = h(x)' beta subtracted; -inf if K + sn2 I is not

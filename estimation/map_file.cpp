@@ -102,6 +102,9 @@ std::vector<std::uint8_t> MapFileCodec::encode(const CommMap& map, const MapMeta
   for (int i = 0; i < m; ++i) for (int a = 0; a < p; ++a) w.f64(map.kuf_h_(i, a));
   for (int a = 0; a < p; ++a) for (int b = 0; b < p; ++b) w.f64(map.hth_(a, b));
   for (int a = 0; a < p; ++a) w.f64(map.hty_(a));
+  // Only the reciprocal kernel (kind 2, newer than the format) has a prior variance that is
+  // not 1; its files carry the sum, files of kinds 0 and 1 are unchanged.
+  if (map.reciprocal()) w.f64(map.kdiag_sum_);
   const bool ready = map.posterior_ready_;
   w.put<std::uint8_t>(ready ? 1 : 0);
   if (ready) {
@@ -133,6 +136,7 @@ std::string MapFileCodec::decode(std::span<const std::uint8_t> bytes, CommMap& m
     map.store_.clear();
     map.m_ = 0;
     map.n_ = 0;
+    map.kdiag_sum_ = 0.0;
     map.posterior_ready_ = false;
     map.posterior_readings_ = 0;
     return why;
@@ -161,7 +165,7 @@ std::string MapFileCodec::decode(std::span<const std::uint8_t> bytes, CommMap& m
       !r.finite(c.noise_var_min, "noise_var_min"))
     return reset(r.error);
   if (mean > 2) return reset("mean kind " + std::to_string(mean) + " is not 0..2");
-  if (kernel > 1) return reset("kernel kind " + std::to_string(kernel) + " is not 0..1");
+  if (kernel > 2) return reset("kernel kind " + std::to_string(kernel) + " is not 0..2");
   if (inducing < 1 || inducing > kMaxInducing) return reset("configured inducing count " + std::to_string(inducing) + " is not 1..256");
   c.mean = static_cast<MeanKind>(mean);
   c.kernel = static_cast<KernelKind>(kernel);
@@ -211,6 +215,12 @@ std::string MapFileCodec::decode(std::span<const std::uint8_t> bytes, CommMap& m
   for (int a = 0; a < p; ++a) for (int b = 0; b < p; ++b) if (!r.finite(map.hth_(a, b), "H'H")) return reset(r.error);
   map.hty_.resize(p);
   for (int a = 0; a < p; ++a) if (!r.finite(map.hty_(a), "H'y")) return reset(r.error);
+  double kdiag = static_cast<double>(n);
+  if (c.kernel == KernelKind::kReciprocal) {
+    if (!r.finite(kdiag, "prior variance sum")) return reset(r.error);
+    if (kdiag < 0.5 * static_cast<double>(n) - 1e-6 || kdiag > static_cast<double>(n) + 1e-6)
+      return reset("prior variance sum " + std::to_string(kdiag) + " is outside [n/2, n] for " + std::to_string(n) + " readings");
+  }
   std::uint8_t ready = 0;
   if (!r.get(ready, "posterior flag")) return reset(r.error);
   if (ready > 1) return reset("posterior flag " + std::to_string(ready) + " is not 0 or 1");
@@ -246,6 +256,7 @@ std::string MapFileCodec::decode(std::span<const std::uint8_t> bytes, CommMap& m
   }
   if (r.remaining() != 0) return reset(std::to_string(r.remaining()) + " unexpected bytes after the readings");
   map.n_ = static_cast<std::size_t>(n);
+  map.kdiag_sum_ = kdiag;
   map.m_ = mi;
   map.fits_ = fits;
   map.total_evaluations_ = evals;

@@ -35,8 +35,13 @@ inline std::uint64_t reading_key(std::uint16_t robot, std::uint32_t seq) {
 //   map:       beta0 - 10 beta1 log10(max(d, d0)) - beta2 min(walls, wall_cap)
 enum class MeanKind : std::uint8_t { kConstant = 0, kPathLoss = 1, kMapAware = 2 };
 // Isotropic: one lengthscale over the 4-D pair. Ard: one for the source coordinates and one
-// for the destination coordinates.
-enum class KernelKind : std::uint8_t { kIsotropic = 0, kArd = 1 };
+// for the destination coordinates. Reciprocal: the isotropic kernel averaged over both
+// directions, k_r(x, x') = (k(x, x') + k(x, swap(x'))) / 2 with swap(a, b) = (b, a), so
+// f(a, b) = f(b, a) a priori (radio links are reciprocal; per-robot transmit-power offsets do
+// not depend on place and go to the noise). Every reading then informs both directions.
+enum class KernelKind : std::uint8_t { kIsotropic = 0, kArd = 1, kReciprocal = 2 };
+// Kernels with one lengthscale for source and destination (all but Ard).
+inline bool shared_lengthscale(KernelKind k) { return k != KernelKind::kArd; }
 
 inline int mean_feature_count(MeanKind k) {
   return k == MeanKind::kConstant ? 1 : (k == MeanKind::kPathLoss ? 2 : 3);
@@ -46,7 +51,9 @@ const char* to_string(KernelKind k);
 
 struct ModelConfig {
   MeanKind mean = MeanKind::kMapAware;
-  KernelKind kernel = KernelKind::kIsotropic;
+  // Reciprocal by default: on the office comparison it matches the exact isotropic GP where the
+  // isotropic sparse map at the same M is 9-14 % worse (estimation/README.md, "Kernels").
+  KernelKind kernel = KernelKind::kReciprocal;
   int inducing = 128;           // M, 1..kMaxInducing
   double d0 = 1.0;              // path-loss reference distance, metres
   int wall_cap = 5;             // walls beyond this add no attenuation (RADAR model's C)
@@ -56,7 +63,7 @@ struct ModelConfig {
   double noise_var_min = 1e-3;  // dB^2, keeps the bound finite on noiseless data
   // Fitting only (not stored in map files): Adam steps on the inducing pairs against the bound
   // after k-means and the lengthscale search; each costs two data passes of the budget.
-  int inducing_steps = 20;
+  int inducing_steps = 8;
 };
 
 struct Hyperparameters {

@@ -15,8 +15,11 @@
 namespace commap::estimation {
 namespace {
 
-// A draw from a known GP (constant mean -60, lengthscale 12, s2 9, sn2 1) at n random pairs.
-std::vector<Reading> gp_sample(std::size_t n, std::uint64_t seed) {
+// A draw from a known GP (constant mean -60, lengthscale 12, s2 9, sn2 1, the given kernel) at n
+// random pairs.
+std::vector<Reading> gp_sample(std::size_t n, std::uint64_t seed, KernelKind kernel = KernelKind::kIsotropic) {
+  ModelConfig kc;
+  kc.kernel = kernel;
   test::SyntheticWorld w;
   std::mt19937_64 rng(seed);
   std::normal_distribution<double> g(0.0, 1.0);
@@ -27,7 +30,7 @@ std::vector<Reading> gp_sample(std::size_t n, std::uint64_t seed) {
   for (std::size_t i = 0; i < n; ++i) { data[i].pair = w.random_pair(rng); data[i].seq = static_cast<std::uint32_t>(i); }
   Eigen::MatrixXd k(static_cast<int>(n), static_cast<int>(n));
   for (std::size_t i = 0; i < n; ++i)
-    for (std::size_t j = 0; j < n; ++j) k(static_cast<int>(i), static_cast<int>(j)) = kernel_value(h, data[i].pair, data[j].pair);
+    for (std::size_t j = 0; j < n; ++j) k(static_cast<int>(i), static_cast<int>(j)) = kernel_value(kc, h, data[i].pair, data[j].pair);
   k.diagonal().array() += 1e-8;
   const Eigen::MatrixXd l = k.llt().matrixL();
   Eigen::VectorXd e(static_cast<int>(n));
@@ -47,19 +50,22 @@ std::unique_ptr<CommMap> fitted(const std::vector<Reading>& data, ModelConfig cf
 }
 
 TEST(Fit, RecoversTheHyperparametersOfAKnownGp) {
-  const auto data = gp_sample(800, 21);
-  ModelConfig cfg;
-  cfg.mean = MeanKind::kConstant;
-  cfg.inducing = 128;
-  auto map = fitted(data, cfg, 40);
-  const auto& h = map->hyper();
-  EXPECT_GT(h.lengthscale[0], 8.0);
-  EXPECT_LT(h.lengthscale[0], 18.0);
-  EXPECT_GT(h.signal_var, 9.0 / 2.5);
-  EXPECT_LT(h.signal_var, 9.0 * 2.5);
-  EXPECT_GT(h.noise_var, 0.7);
-  EXPECT_LT(h.noise_var, 1.4);
-  EXPECT_NEAR(h.beta[0], -60.0, 2.5);
+  for (KernelKind kernel : {KernelKind::kIsotropic, KernelKind::kReciprocal}) {
+    const auto data = gp_sample(800, 21, kernel);
+    ModelConfig cfg;
+    cfg.kernel = kernel;
+    cfg.mean = MeanKind::kConstant;
+    cfg.inducing = 128;
+    auto map = fitted(data, cfg, 40);
+    const auto& h = map->hyper();
+    EXPECT_GT(h.lengthscale[0], 8.0) << to_string(kernel);
+    EXPECT_LT(h.lengthscale[0], 18.0) << to_string(kernel);
+    EXPECT_GT(h.signal_var, 9.0 / 2.5) << to_string(kernel);
+    EXPECT_LT(h.signal_var, 9.0 * 2.5) << to_string(kernel);
+    EXPECT_GT(h.noise_var, 0.7) << to_string(kernel);
+    EXPECT_LT(h.noise_var, 1.4) << to_string(kernel);
+    EXPECT_NEAR(h.beta[0], -60.0, 2.5) << to_string(kernel);
+  }
 }
 
 TEST(Fit, RecoversPathLossAndWallAttenuation) {

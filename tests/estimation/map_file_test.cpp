@@ -13,11 +13,11 @@
 namespace commap::estimation {
 namespace {
 
-std::unique_ptr<CommMap> fitted_map(bool ard = false) {
+std::unique_ptr<CommMap> fitted_map(KernelKind kernel = KernelKind::kIsotropic) {
   test::SyntheticWorld w;
   ModelConfig cfg;
   cfg.inducing = 40;
-  cfg.kernel = ard ? KernelKind::kArd : KernelKind::kIsotropic;
+  cfg.kernel = kernel;
   auto map = CommMap::create(cfg);
   for (const auto& r : w.readings(400, 51)) (void)map->add(r);
   EXPECT_TRUE(map->fit(EvaluationBudget(10)).fitted);
@@ -25,8 +25,8 @@ std::unique_ptr<CommMap> fitted_map(bool ard = false) {
 }
 
 TEST(MapFile, RoundTripKeepsPredictionsReadingsAndMetadata) {
-  for (bool ard : {false, true}) {
-    auto map = fitted_map(ard);
+  for (KernelKind kernel : {KernelKind::kIsotropic, KernelKind::kArd, KernelKind::kReciprocal}) {
+    auto map = fitted_map(kernel);
     MapMeta meta;
     meta.fit_time_ms = 12.5;
     meta.env = "office";

@@ -62,7 +62,7 @@ TEST(NoAllocation, LoopOperationsNeverTouchTheHeap) {
   std::vector<LocationPair> queries;
   for (int i = 0; i < 1000; ++i) queries.push_back(w.random_pair(rng));
   std::vector<double> mean(queries.size()), var(queries.size()), util(queries.size());
-  for (KernelKind kernel : {KernelKind::kIsotropic, KernelKind::kArd}) {
+  for (KernelKind kernel : {KernelKind::kIsotropic, KernelKind::kArd, KernelKind::kReciprocal}) {
     ModelConfig cfg;
     cfg.inducing = 128;
     cfg.kernel = kernel;
@@ -75,7 +75,7 @@ TEST(NoAllocation, LoopOperationsNeverTouchTheHeap) {
       run_loop_work(*map, *other, data, queries, mean, var, util);
       EXPECT_EQ(wire.violations(), 0u);
     }
-    EXPECT_EQ(map->store().size(), 2800u);
+    EXPECT_EQ(map->store().size(), 2800u) << to_string(kernel);
     EXPECT_GT(util[0], 0.0);
   }
 }

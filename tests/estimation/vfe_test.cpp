@@ -33,8 +33,10 @@ std::vector<LocationPair> pairs_of(const std::vector<Reading>& d, std::size_t m)
   return z;
 }
 
+// The seed's isotropic kernel (tests/estimation/reciprocal_kernel_test.cpp has the reciprocal one).
 std::unique_ptr<CommMap> map_with(const std::vector<Reading>& data, MeanKind mean, int m) {
   ModelConfig cfg;
+  cfg.kernel = KernelKind::kIsotropic;
   cfg.mean = mean;
   cfg.inducing = m;
   auto map = CommMap::create(cfg);
@@ -165,15 +167,26 @@ TEST(Vfe, PmUtilityIsTheSumOfBothDirectionsVariances) {
 }
 
 TEST(Vfe, WithoutAPosteriorPredictionsAreThePrior) {
+  for (KernelKind kernel : {KernelKind::kIsotropic, KernelKind::kReciprocal}) {
+    ModelConfig cfg;
+    cfg.kernel = kernel;
+    cfg.mean = MeanKind::kPathLoss;
+    auto map = CommMap::create(cfg);
+    const LocationPair q{{0, 0}, {10, 0}, 0};
+    EXPECT_FALSE(map->ready());
+    const Prediction p = map->predict(q);
+    EXPECT_DOUBLE_EQ(p.mean_dbm, map->prior_mean(q));
+    EXPECT_NEAR(p.latent_var, kernel_value(cfg, map->hyper(), q, q), 1e-12) << to_string(kernel);
+    EXPECT_FALSE(map->set_model({}, Hyperparameters{}));
+  }
+  // The reciprocal kernel's prior variance: s2 (1 + exp(-|a - b|^2 / l^2)) / 2.
   ModelConfig cfg;
-  cfg.mean = MeanKind::kPathLoss;
+  cfg.kernel = KernelKind::kReciprocal;
   auto map = CommMap::create(cfg);
+  const auto& h = map->hyper();
   const LocationPair q{{0, 0}, {10, 0}, 0};
-  EXPECT_FALSE(map->ready());
-  const Prediction p = map->predict(q);
-  EXPECT_DOUBLE_EQ(p.mean_dbm, map->prior_mean(q));
-  EXPECT_DOUBLE_EQ(p.latent_var, map->hyper().signal_var);
-  EXPECT_FALSE(map->set_model({}, Hyperparameters{}));
+  EXPECT_NEAR(map->predict(q).latent_var,
+              h.signal_var * 0.5 * (1.0 + std::exp(-100.0 / (h.lengthscale[0] * h.lengthscale[0]))), 1e-12);
 }
 
 TEST(Vfe, LinkProbabilityFollowsTheGaussianTail) {

@@ -31,7 +31,7 @@ int run_fit(const std::string& data, const std::string& mean_name, const std::st
     std::fprintf(stderr, "commap-map: note: no --env, so the default map-aware mean falls back to the path-loss mean\n");
     cfg.mean = MeanKind::kPathLoss;
   }
-  cfg.kernel = kernel == "ard" ? KernelKind::kArd : KernelKind::kIsotropic;
+  cfg.kernel = kernel == "ard" ? KernelKind::kArd : (kernel == "reciprocal" ? KernelKind::kReciprocal : KernelKind::kIsotropic);
   cfg.inducing = inducing;
   cfg.inducing_steps = inducing_steps;
   std::optional<Env> env;

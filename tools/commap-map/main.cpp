@@ -8,15 +8,16 @@ int main(int argc, char** argv) {
                "CSV files: header x_src,y_src,x_dst,y_dst,rssi_dbm (metres, map frame; dBm at the receiver)."};
   app.require_subcommand(1);
 
-  std::string data, mean, kernel = "isotropic", env, out;
+  std::string data, mean, kernel = "reciprocal", env, out;
   int inducing = 128, inducing_steps = commap::estimation::ModelConfig{}.inducing_steps, budget_ms = 5000;
   bool no_readings = false;
   auto* fit = app.add_subcommand("fit", "fit a map (.cmap) to readings");
   fit->add_option("--data", data, "readings CSV")->required();
   fit->add_option("--mean", mean, "prior mean: constant, pathloss or map (default map; pathloss without --env)")
       ->check(CLI::IsMember({"constant", "pathloss", "map"}));
-  fit->add_option("--kernel", kernel, "isotropic or ard (separate source/destination lengthscales)")
-      ->check(CLI::IsMember({"isotropic", "ard"}))->capture_default_str();
+  fit->add_option("--kernel", kernel,
+                  "isotropic, ard (separate source/destination lengthscales) or reciprocal (isotropic, and f(a, b) = f(b, a))")
+      ->check(CLI::IsMember({"isotropic", "ard", "reciprocal"}))->capture_default_str();
   fit->add_option("--env", env, "environment (office, cluttered, willow, grass or map .yaml): walls and bounds");
   fit->add_option("--inducing", inducing, "inducing pairs M")->check(CLI::Range(1, 256))->capture_default_str();
   fit->add_option("--inducing-steps", inducing_steps, "Adam steps on the inducing pairs against the bound (0: k-means only)")

@@ -1,0 +1,230 @@
+// The reciprocal kernel (the isotropic RBF averaged over a pair and its reverse): the sparse map
+// against the exact GP with the same kernel, symmetry of its predictions and PM utility, its
+// inducing-pair gradient against finite differences, and its gain on reciprocal data.
+#include "estimation/eigen_config.hpp"
+
+#include <gtest/gtest.h>
+
+#include <cmath>
+#include <memory>
+#include <vector>
+
+#include "estimation/comm_map.hpp"
+#include "estimation/exact_gp.hpp"
+#include "tests/estimation/synthetic.hpp"
+
+namespace commap::estimation {
+namespace {
+
+LocationPair reversed(const LocationPair& q) { return {q.dst, q.src, q.walls}; }
+
+Hyperparameters test_hyper() {
+  Hyperparameters h;
+  h.lengthscale[0] = h.lengthscale[1] = 9.0;
+  h.signal_var = 12.0;
+  h.noise_var = 1.3;
+  h.beta[0] = -41.0;
+  h.beta[1] = 2.2;
+  h.beta[2] = 3.0;
+  return h;
+}
+
+ModelConfig reciprocal_config(MeanKind mean, int m) {
+  ModelConfig cfg;
+  cfg.kernel = KernelKind::kReciprocal;
+  cfg.mean = mean;
+  cfg.inducing = m;
+  return cfg;
+}
+
+std::unique_ptr<CommMap> map_with(const std::vector<Reading>& data, const ModelConfig& cfg) {
+  auto map = CommMap::create(cfg);
+  for (const auto& r : data) EXPECT_EQ(map->add(r), ReadingStore::AddResult::kAdded);
+  return map;
+}
+
+std::vector<LocationPair> pairs_of(const std::vector<Reading>& d, std::size_t m) {
+  std::vector<LocationPair> z;
+  for (std::size_t i = 0; i < m && i < d.size(); ++i) z.push_back(d[i].pair);
+  return z;
+}
+
+// Readings of a reciprocal signal: the synthetic world's truth averaged over both directions.
+std::vector<Reading> reciprocal_readings(const test::SyntheticWorld& w, std::size_t n, std::uint64_t seed) {
+  auto data = w.readings(n, seed);
+  std::mt19937_64 rng(seed + 1000);
+  std::normal_distribution<double> noise(0.0, w.noise_sd);
+  for (auto& r : data) r.rssi_dbm = 0.5 * (w.truth(r.pair) + w.truth(reversed(r.pair))) + noise(rng);
+  return data;
+}
+
+TEST(ReciprocalKernel, KernelValueIsTheAverageOverBothDirections) {
+  const Hyperparameters h = test_hyper();
+  ModelConfig cfg;
+  cfg.kernel = KernelKind::kReciprocal;
+  const LocationPair a{{1, 2}, {14, 3}, 0}, b{{12, 4}, {2, 1}, 0};
+  const double k = kernel_value(cfg, h, a, b);
+  EXPECT_NEAR(k, 0.5 * (kernel_value(h, a, b) + kernel_value(h, a, reversed(b))), 1e-15);
+  EXPECT_NEAR(k, kernel_value(cfg, h, a, reversed(b)), 1e-12);
+  EXPECT_NEAR(k, kernel_value(cfg, h, reversed(a), b), 1e-12);
+  EXPECT_GT(k, kernel_value(h, a, b));  // b is close to a reversed, far from a
+}
+
+TEST(ReciprocalKernel, BoundEqualsExactLikelihoodWhenInducingPairsAreTheDataAndIsBelowItOtherwise) {
+  test::SyntheticWorld w;
+  const auto data = w.readings(90, 21);
+  for (MeanKind mean : {MeanKind::kConstant, MeanKind::kMapAware}) {
+    auto map = map_with(data, reciprocal_config(mean, 90));
+    const Hyperparameters h = test_hyper();
+    const double exact = ExactGp::log_marginal(data, map->config(), h);
+    ASSERT_TRUE(map->set_model(pairs_of(data, 90), h));
+    EXPECT_NEAR(map->bound(), exact, 1e-4 * std::abs(exact)) << to_string(mean);
+    double previous = -INFINITY;
+    for (std::size_t m : {5u, 20u, 50u}) {
+      ASSERT_TRUE(map->set_model(pairs_of(data, m), h));
+      EXPECT_LT(map->bound(), exact) << "M=" << m;
+      EXPECT_GT(map->bound(), previous) << "M=" << m;
+      previous = map->bound();
+    }
+  }
+}
+
+TEST(ReciprocalKernel, SparsePredictionsConvergeToTheExactReciprocalGp) {
+  test::SyntheticWorld w;
+  const auto data = w.readings(120, 22);
+  std::mt19937_64 rng(23);
+  std::vector<LocationPair> q;
+  for (int i = 0; i < 50; ++i) q.push_back(w.random_pair(rng));
+  auto map = map_with(data, reciprocal_config(MeanKind::kMapAware, 120));
+  const Hyperparameters h = test_hyper();
+  std::vector<double> em(q.size()), ev(q.size()), sm(q.size()), sv(q.size());
+  ExactGp::predict(data, map->config(), h, q, em, ev);
+  double previous = INFINITY;
+  for (std::size_t m : {10u, 30u, 60u, 120u}) {
+    ASSERT_TRUE(map->set_model(pairs_of(data, m), h));
+    map->predict(q, sm, sv);
+    double err = 0.0;
+    for (std::size_t i = 0; i < q.size(); ++i) err = std::max({err, std::abs(sm[i] - em[i]), std::abs(sv[i] - ev[i])});
+    EXPECT_LT(err, previous) << "M=" << m;
+    previous = err;
+  }
+  EXPECT_LT(previous, 1e-3);
+}
+
+TEST(ReciprocalKernel, PredictionsAndPmUtilityAreTheSameInBothDirections) {
+  test::SyntheticWorld w;
+  const auto data = w.readings(400, 24);
+  auto map = map_with(data, reciprocal_config(MeanKind::kMapAware, 64));
+  ASSERT_TRUE(map->set_model(pairs_of(data, 64), test_hyper()));
+  std::mt19937_64 rng(25);
+  std::vector<LocationPair> c;
+  for (int i = 0; i < 37; ++i) c.push_back(w.random_pair(rng));
+  std::vector<double> u(c.size()), mean(c.size()), var(c.size());
+  map->pm_utility(c, u);
+  map->predict(c, mean, var);
+  for (std::size_t i = 0; i < c.size(); ++i) {
+    const Prediction a = map->predict(c[i]), b = map->predict(reversed(c[i]));
+    EXPECT_NEAR(a.mean_dbm, b.mean_dbm, 1e-9);
+    EXPECT_NEAR(a.latent_var, b.latent_var, 1e-9);
+    EXPECT_NEAR(u[i], a.latent_var + b.latent_var, 1e-9);
+    EXPECT_DOUBLE_EQ(mean[i], a.mean_dbm);
+    EXPECT_DOUBLE_EQ(var[i], a.latent_var);
+  }
+}
+
+TEST(ReciprocalKernel, InducingGradientMatchesFiniteDifferencesOfTheBound) {
+  test::SyntheticWorld w;
+  const auto data = w.readings(300, 26);
+  auto map = map_with(data, reciprocal_config(MeanKind::kMapAware, 24));
+  std::vector<LocationPair> z;
+  for (int j = 0; j < 24; ++j) z.push_back(data[static_cast<std::size_t>(j * 11)].pair);
+  for (auto& q : z) { q.src.x += 0.7; q.dst.y -= 0.4; }
+  // One pair near the reverse of another and one near its own reverse (src close to dst), where
+  // K2's diagonal and off-diagonal terms matter most.
+  z[3] = {{z[7].dst.x + 1.0, z[7].dst.y}, {z[7].src.x, z[7].src.y - 1.5}, 0};
+  z[5].dst = {z[5].src.x + 2.0, z[5].src.y + 1.0};
+  Hyperparameters h = test_hyper();
+  h.lengthscale[0] = h.lengthscale[1] = 10.0;
+  ASSERT_TRUE(map->set_model(z, h));
+  CommMap::MatM4 grad;
+  double gl[2];
+  map->inducing_gradient(h, grad, gl);
+  const double eps = 1e-4;
+  auto bound_with = [&](int j, int c, double dz) {
+    auto zz = z;
+    auto& q = zz[static_cast<std::size_t>(j)];
+    double* v[4] = {&q.src.x, &q.src.y, &q.dst.x, &q.dst.y};
+    *v[c] += dz;
+    EXPECT_TRUE(map->set_model(zz, h));
+    return map->bound();
+  };
+  double max_abs = 0.0;
+  for (int j = 0; j < 24; ++j)
+    for (int c = 0; c < 4; ++c) max_abs = std::max(max_abs, std::abs(grad(j, c)));
+  ASSERT_GT(max_abs, 1e-3);
+  for (int j : {0, 3, 5, 7, 23}) {
+    for (int c = 0; c < 4; ++c) {
+      const double fd = (bound_with(j, c, eps) - bound_with(j, c, -eps)) / (2.0 * eps);
+      EXPECT_NEAR(grad(j, c) / h.lengthscale[0], fd, 1e-4 * max_abs + 1e-3 * std::abs(fd)) << j << " " << c;
+    }
+  }
+  // One shared lengthscale: its derivative is the sum of the two groups'.
+  Hyperparameters hp = h, hm = h;
+  hp.lengthscale[0] = hp.lengthscale[1] = h.lengthscale[0] * std::exp(eps);
+  hm.lengthscale[0] = hm.lengthscale[1] = h.lengthscale[0] * std::exp(-eps);
+  const double fd = (map->bound_at(hp) - map->bound_at(hm)) / (2.0 * eps);
+  EXPECT_NEAR(gl[0] + gl[1], fd, 1e-4 * std::abs(fd) + 1e-3);
+}
+
+TEST(ReciprocalKernel, FitOnReciprocalDataBeatsTheIsotropicKernelAtTheSameM) {
+  test::SyntheticWorld w;
+  const auto data = reciprocal_readings(w, 1500, 27);
+  std::mt19937_64 rng(28);
+  std::vector<LocationPair> q;
+  for (int i = 0; i < 400; ++i) q.push_back(w.random_pair(rng));
+  auto rmse_of = [&](KernelKind kernel) {
+    ModelConfig cfg;
+    cfg.kernel = kernel;
+    cfg.mean = MeanKind::kMapAware;
+    cfg.inducing = 48;
+    auto map = map_with(data, cfg);
+    EXPECT_TRUE(map->fit(EvaluationBudget(200)).fitted);
+    double se = 0.0;
+    for (const auto& p : q) {
+      const double t = 0.5 * (w.truth(p) + w.truth(reversed(p)));
+      se += std::pow(map->predict(p).mean_dbm - t, 2);
+    }
+    return std::sqrt(se / static_cast<double>(q.size()));
+  };
+  const double iso = rmse_of(KernelKind::kIsotropic), rec = rmse_of(KernelKind::kReciprocal);
+  EXPECT_LT(rec, 0.9 * iso) << "isotropic " << iso << " dB, reciprocal " << rec << " dB";
+}
+
+TEST(ReciprocalKernel, KMeansNeverPlacesTwoInducingPairsAsOnePairAndItsReverse) {
+  test::SyntheticWorld w;
+  auto data = w.readings(800, 29);
+  // Every reading twice, once in each direction: a plain k-means would pair up centres.
+  const std::size_t n = data.size();
+  for (std::size_t i = 0; i < n; ++i) {
+    Reading r = data[i];
+    r.pair = reversed(r.pair);
+    r.seq += 100000;
+    data.push_back(r);
+  }
+  ModelConfig cfg = reciprocal_config(MeanKind::kConstant, 40);
+  cfg.inducing_steps = 0;
+  auto map = map_with(data, cfg);
+  ASSERT_TRUE(map->fit(EvaluationBudget(3)).fitted);
+  double nearest = INFINITY;
+  for (int j = 0; j < map->inducing_count(); ++j) {
+    for (int l = 0; l < map->inducing_count(); ++l) {
+      if (j == l) continue;
+      const LocationPair a = map->inducing_pair(j), b = reversed(map->inducing_pair(l));
+      nearest = std::min(nearest, std::hypot(distance(a.src, b.src), distance(a.dst, b.dst)));
+    }
+  }
+  EXPECT_GT(nearest, 1.0) << "two inducing pairs are (nearly) each other's reverse";
+}
+
+}  // namespace
+}  // namespace commap::estimation
