@@ -100,6 +100,23 @@ TEST_F(CommapMapCli, FitPredictInfoRoundTrip) {
   EXPECT_EQ(run(bin_ + " fit --data " + data + " --mean map -o " + cmap).status, 2);
 }
 
+TEST_F(CommapMapCli, KernelOptionDefaultsToReciprocalAndRejectsUnknownKernels) {
+  const std::string data = temp("k.csv"), cmap = temp("k.cmap");
+  write(data, readings_csv(300));
+  for (const std::string kernel : {"", "reciprocal", "isotropic", "ard"}) {
+    const ToolRun fit = run(bin_ + " fit --data " + data + " --mean pathloss --inducing 24 " +
+                            (kernel.empty() ? "" : "--kernel " + kernel + " ") + "-o " + cmap);
+    ASSERT_EQ(fit.status, 0) << fit.out;
+    const std::string expect = kernel.empty() ? "reciprocal" : kernel;
+    EXPECT_NE(fit.out.find("pathloss mean, " + expect + " kernel"), std::string::npos) << fit.out;
+    const ToolRun info = run(bin_ + " info " + cmap);
+    EXPECT_NE(info.out.find("kernel          " + expect + " RBF"), std::string::npos) << info.out;
+  }
+  const ToolRun bad = run(bin_ + " fit --data " + data + " --kernel matern -o " + cmap);
+  EXPECT_NE(bad.status, 0);
+  EXPECT_NE(bad.out.find("--kernel"), std::string::npos) << bad.out;
+}
+
 TEST_F(CommapMapCli, BadRowsAreRejectedWithTheirLines) {
   const std::string data = temp("bad.csv"), cmap = temp("bad.cmap");
   write(data, "x_src,y_src,x_dst,y_dst,rssi_dbm\n1,2,3,4,-50\n1,2,3\n1,2,x,4,-50\n1,2,3,4,nan\n");

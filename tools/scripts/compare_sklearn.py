@@ -2,15 +2,17 @@
 """commap's sparse GP against scikit-learn's exact GaussianProcessRegressor, side by side.
 
 On the same simulated readings (commap-world sample, office, 6 robots' transmit offsets) of
-1000 and 2000 readings, both fit a constant-mean GP with a 4-D isotropic RBF kernel (the seed
-authors' model): scikit-learn with ConstantKernel * RBF + WhiteKernel on the readings minus their
-mean (n_restarts_optimizer=0: one L-BFGS-B run from the same start, or exact fits of 2000 points
-would take many minutes), commap-map with --mean constant and M = 128 and 256 inducing pairs. Both are
+1000 and 2000 readings, both fit a constant-mean GP: scikit-learn the exact GP with the seed
+authors' 4-D isotropic RBF kernel (ConstantKernel * RBF + WhiteKernel on the readings minus their
+mean; n_restarts_optimizer=0: one L-BFGS-B run from the same start, or exact fits of 2000 points
+would take many minutes), commap-map the sparse map with --mean constant and its default
+(reciprocal) kernel at M = 128, and for context the isotropic kernel at M = 128 and 256. All are
 scored on the same 10000 held-out pairs drawn with the simulator's noise off: RMSE of the mean
 against the noise-free signal, and the mean predictive standard deviation of the signal.
 Fit time is the time of hyperparameter search plus posterior, as each library reports it
-(scikit-learn: GaussianProcessRegressor.fit; commap: the fit inside commap-map fit). Both run
-on one thread (BLAS threads set to 1 before numpy loads), ideally pinned: taskset -c 0.
+(scikit-learn: GaussianProcessRegressor.fit, once; commap: the fit inside commap-map fit, the
+median of --repeats identical fits). Both run on one thread (BLAS threads set to 1 before numpy
+loads), ideally pinned: taskset -c 0.
 
 This is a benchmark, not a test. Needs Debian's python3-sklearn (make compare installs it).
 Usage: taskset -c 0 /usr/bin/python3 tools/scripts/compare_sklearn.py [--build build]
@@ -75,7 +77,9 @@ def main():
     ap.add_argument("--env", default="office")
     ap.add_argument("--sizes", default="1000,2000")
     ap.add_argument("--test", type=int, default=10000)
-    ap.add_argument("--inducing", default="128,256", help="commap's M values to compare")
+    ap.add_argument("--runs", default="reciprocal:128,isotropic:128,isotropic:256",
+                    help="commap's kernel:M pairs to compare (constant mean)")
+    ap.add_argument("--repeats", type=int, default=5, help="commap fits per run; the median time is reported")
     ap.add_argument("--with-map-mean", type=int, default=1,
                     help="also fit commap's default map-aware mean at M=128 (for context; 0 to skip)")
     ap.add_argument("--out", default="out/compare_sklearn")
@@ -92,23 +96,25 @@ def main():
         train_csv = os.path.join(a.out, "train_%d.csv" % n)
         train = gp_data.sample(a.build, a.env, n, 1, train_csv)
         commap = []
-        runs = [("constant", int(v)) for v in a.inducing.split(",")]
+        runs = [("constant", k, int(v)) for k, v in (s.split(":") for s in a.runs.split(","))]
         if a.with_map_mean:
-            runs.append(("map", 128))
-        for mean, m in runs:
+            runs.append(("map", "reciprocal", 128))
+        for mean, kernel, m in runs:
             c_fit, c_mu, c_sd = gp_data.fit_and_predict(a.build, train_csv, test_csv,
-                                                         os.path.join(a.out, "m%d_%d_%s.cmap" % (n, m, mean)), mean, a.env, m,
-                                                         a.budget_ms)
-            print("n=%d: commap %s mean M=%d fit %.3f s, RMSE %.3f dB" % (n, mean, m, c_fit, gp_data.rmse(c_mu, truth)),
-                  flush=True)
-            commap.append(("%d (%s mean)" % (m, mean), c_fit, gp_data.rmse(c_mu, truth), statistics.fmean(c_sd)))
+                                                         os.path.join(a.out, "m%d_%d_%s_%s.cmap" % (n, m, kernel, mean)),
+                                                         mean, a.env, m, a.budget_ms, kernel, a.repeats)
+            print("n=%d: commap %s mean, %s kernel, M=%d: fit %.3f s (median of %d), RMSE %.3f dB" %
+                  (n, mean, kernel, m, c_fit, a.repeats, gp_data.rmse(c_mu, truth)), flush=True)
+            commap.append(("%d (%s, %s mean)" % (m, kernel, mean), c_fit, gp_data.rmse(c_mu, truth),
+                           statistics.fmean(c_sd)))
         s_fit, s_mu, s_sd, s_kernel = sklearn_cached(a.out, n, train, test, a.reuse_sklearn)
         print("n=%d: scikit-learn fit %.1f s, kernel %s" % (n, s_fit, s_kernel), flush=True)
         for m, c_fit, c_rmse, c_std in commap:
             rows.append((n, m, s_fit, c_fit, gp_data.rmse(s_mu, truth), c_rmse, statistics.fmean(s_sd), c_std))
     print()
-    print("scikit-learn: constant mean, 4-D isotropic RBF; RMSE and std on %d held-out noise-free pairs (%s)" % (a.test, a.env))
-    print("| readings | commap M | sklearn fit (s) | commap fit (s) | speed-up | sklearn RMSE (dB) | commap RMSE (dB) "
+    print("scikit-learn: exact GP, constant mean, 4-D isotropic RBF; RMSE and std on %d held-out noise-free pairs (%s)" %
+          (a.test, a.env))
+    print("| readings | commap M (kernel, mean) | sklearn fit (s) | commap fit (s) | speed-up | sklearn RMSE (dB) | commap RMSE (dB) "
           "| RMSE difference | sklearn mean std (dB) | commap mean std (dB) |")
     print("|---|---|---|---|---|---|---|---|---|---|")
     for n, m, sf, cf, sr, cr, ss, cs in rows:

@@ -41,14 +41,22 @@ def write_csv(path, rows):
             f.write("%.3f,%.3f,%.3f,%.3f,%.2f\n" % r)
 
 
-def fit_and_predict(build, train_csv, test_csv, cmap, mean, env, inducing=128, budget_ms=10000):
-    """commap-map fit then predict; returns (fit seconds as reported by the tool, means, stds)."""
+def fit_and_predict(build, train_csv, test_csv, cmap, mean, env, inducing=128, budget_ms=10000, kernel=None,
+                    repeats=1):
+    """commap-map fit then predict; returns (fit seconds as reported by the tool, the median of
+    `repeats` identical fits, means, stds). kernel None: the tool's default."""
     cmd = [os.path.join(build, "commap-map"), "fit", "--data", train_csv, "--mean", mean,
            "--inducing", str(inducing), "--budget-ms", str(budget_ms), "-o", cmap]
+    if kernel:
+        cmd += ["--kernel", kernel]
     if env:
         cmd += ["--env", env]
-    out, _ = run(cmd)
-    fit_ms = float(out.split(" in ")[1].split(" ms")[0])
+    times = []
+    for _ in range(max(1, repeats)):
+        out, _ = run(cmd)
+        times.append(float(out.split(" in ")[1].split(" ms")[0]))
+    times.sort()
+    fit_ms = times[len(times) // 2]
     pred, _ = run([os.path.join(build, "commap-map"), "predict", cmap, "--pairs", test_csv] +
                   (["--env", env] if env else []))
     lines = pred.strip().split("\n")[1:]
