@@ -1,6 +1,8 @@
 // Google Benchmark of the communication map's loop operations at the sizes (M = 128):
 // fit of 5400 and 20000 readings (target <= 1 s and <= 5 s), the PM utility of 10000 candidate
-// pairs (20000 variances, target <= 20 ms), one add (target <= 20 us). Run pinned to one core:
+// pairs (20000 variances, target <= 20 ms), one add (target <= 20 us). Each for the default
+// reciprocal kernel (kernel:2) and, side by side, the seed's isotropic one (kernel:0). Run
+// pinned to one core:
 //   taskset -c 0 build/bench/bench_gp
 #include "estimation/eigen_config.hpp"
 
@@ -41,10 +43,12 @@ std::vector<Reading> mission_readings(std::size_t n, std::uint64_t seed) {
   return out;
 }
 
-std::unique_ptr<CommMap> loaded_map(std::size_t n, MeanKind mean = MeanKind::kMapAware) {
+// kernel: the benchmark's "kernel" argument (a KernelKind value).
+std::unique_ptr<CommMap> loaded_map(std::size_t n, std::int64_t kernel) {
   ModelConfig cfg;
   cfg.inducing = 128;
-  cfg.mean = mean;
+  cfg.mean = MeanKind::kMapAware;
+  cfg.kernel = static_cast<KernelKind>(kernel);
   auto map = CommMap::create(cfg);
   for (const auto& r : mission_readings(n, 1)) (void)map->add(r);
   return map;
@@ -57,7 +61,7 @@ void BM_FitFromScratch(benchmark::State& state) {
   std::uint32_t evals = 0;
   for (auto _ : state) {
     state.PauseTiming();
-    auto map = loaded_map(n);
+    auto map = loaded_map(n, state.range(1));
     state.ResumeTiming();
     const FitReport rep = map->fit(EvaluationBudget(100));
     evals = rep.evaluations;
@@ -66,12 +70,12 @@ void BM_FitFromScratch(benchmark::State& state) {
   state.counters["evaluations"] = evals;
   state.SetLabel(simd::kernels().isa);
 }
-BENCHMARK(BM_FitFromScratch)->Arg(5400)->Arg(20000)->Unit(benchmark::kMillisecond)->Iterations(3);
+BENCHMARK(BM_FitFromScratch)->ArgsProduct({{5400, 20000}, {2, 0}})->ArgNames({"n", "kernel"})->Unit(benchmark::kMillisecond)->Iterations(3);
 
 // A refit after more readings arrived, warm-started from the previous fit (the mission case).
 void BM_FitWarm(benchmark::State& state) {
   const auto n = static_cast<std::size_t>(state.range(0));
-  auto map = loaded_map(n);
+  auto map = loaded_map(n, state.range(1));
   (void)map->fit(EvaluationBudget(100));
   std::uint32_t evals = 0;
   for (auto _ : state) {
@@ -81,19 +85,19 @@ void BM_FitWarm(benchmark::State& state) {
   }
   state.counters["evaluations"] = evals;
 }
-BENCHMARK(BM_FitWarm)->Arg(5400)->Arg(20000)->Unit(benchmark::kMillisecond)->Iterations(3);
+BENCHMARK(BM_FitWarm)->ArgsProduct({{5400, 20000}, {2, 0}})->ArgNames({"n", "kernel"})->Unit(benchmark::kMillisecond)->Iterations(3);
 
 // One bound evaluation (a data pass plus the O(M^3) factorisation): the fit's unit of work.
 void BM_FitOneEvaluation(benchmark::State& state) {
   const auto n = static_cast<std::size_t>(state.range(0));
-  auto map = loaded_map(n);
+  auto map = loaded_map(n, state.range(1));
   (void)map->fit(EvaluationBudget(100));
   for (auto _ : state) benchmark::DoNotOptimize(map->fit(EvaluationBudget(1)).bound);
 }
-BENCHMARK(BM_FitOneEvaluation)->Arg(5400)->Arg(20000)->Unit(benchmark::kMillisecond);
+BENCHMARK(BM_FitOneEvaluation)->ArgsProduct({{5400, 20000}, {2, 0}})->ArgNames({"n", "kernel"})->Unit(benchmark::kMillisecond);
 
 void BM_PmUtility10000Pairs(benchmark::State& state) {
-  auto map = loaded_map(5400);
+  auto map = loaded_map(5400, state.range(0));
   (void)map->fit(EvaluationBudget(100));
   std::mt19937_64 rng(2);
   std::uniform_real_distribution<double> ux(0.0, 80.0), uy(0.0, 30.0);
@@ -106,10 +110,10 @@ void BM_PmUtility10000Pairs(benchmark::State& state) {
   }
   state.SetLabel(simd::kernels().isa);
 }
-BENCHMARK(BM_PmUtility10000Pairs)->Unit(benchmark::kMillisecond);
+BENCHMARK(BM_PmUtility10000Pairs)->Arg(2)->Arg(0)->ArgName("kernel")->Unit(benchmark::kMillisecond);
 
 void BM_AddOneReading(benchmark::State& state) {
-  auto map = loaded_map(5400);
+  auto map = loaded_map(5400, state.range(0));
   (void)map->fit(EvaluationBudget(100));
   const auto extra = mission_readings(20000, 3);
   std::size_t i = 0;
@@ -119,21 +123,21 @@ void BM_AddOneReading(benchmark::State& state) {
     r.seq = static_cast<std::uint32_t>(i++);
     if (map->store().size() >= ReadingStore::kCapacity - 1) {
       state.PauseTiming();
-      map = loaded_map(5400);
+      map = loaded_map(5400, state.range(0));
       (void)map->fit(EvaluationBudget(100));
       state.ResumeTiming();
     }
     benchmark::DoNotOptimize(map->add(r));
   }
 }
-BENCHMARK(BM_AddOneReading)->Unit(benchmark::kMicrosecond);
+BENCHMARK(BM_AddOneReading)->Arg(2)->Arg(0)->ArgName("kernel")->Unit(benchmark::kMicrosecond);
 
 void BM_RefreshPosterior(benchmark::State& state) {
-  auto map = loaded_map(5400);
+  auto map = loaded_map(5400, state.range(0));
   (void)map->fit(EvaluationBudget(100));
   for (auto _ : state) benchmark::DoNotOptimize(map->refresh());
 }
-BENCHMARK(BM_RefreshPosterior)->Unit(benchmark::kMillisecond);
+BENCHMARK(BM_RefreshPosterior)->Arg(2)->Arg(0)->ArgName("kernel")->Unit(benchmark::kMillisecond);
 
 }  // namespace
 
