@@ -202,8 +202,12 @@ bool CommMap::factorize() {
 //   beta = (H'H - X_GG)^-1 (H'y - X_Gy)
 //   Q = r'r - (X_yy - 2 beta' X_Gy + beta' X_GG beta),  sn2 = Q / n
 //   F = -n/2 log 2pi - 1/2 log|A| - n/2 log sn2 - Q / (2 sn2) - gamma (sum k0_ii - tr P) / 2
-// A has P's eigenvalues 1 + gamma lambda_i > 0 in exact arithmetic; a pivot <= 0 (rounding
-// on a nearly singular P at huge gamma) makes this gamma infeasible (-inf).
+// Rounding guards (both return -inf, so the searches avoid such parameters): A's eigenvalues
+// are 1 + gamma lambda_i >= 1 in exact arithmetic, so every LDL' pivot is >= 1, and one below
+// 1/2 means P has lost its positive semi-definiteness to a nearly singular K_uu (lengthscales
+// far beyond the data's extent). Q is a residual sum of squares, >= 0; a clearly negative one
+// is cancellation (the mean parameters then run off to about 1e9, as the kernel absorbs the
+// constant), and taking it would make the bound look huge.
 double CommMap::inner_bound(double log_gamma, double& sn2, VecP& beta) const {
   const int p = features();
   const double gamma = std::exp(log_gamma);
@@ -220,7 +224,7 @@ double CommMap::inner_bound(double log_gamma, double& sn2, VecP& beta) const {
       l = gamma * t_sub_(i - 1) / prev_pivot;
       pivot -= l * gamma * t_sub_(i - 1);
     }
-    if (!(pivot > 0.0)) return -INFINITY;
+    if (!(pivot >= 0.5)) return -INFINITY;
     logdet += std::log(pivot);
     double c[1 + kMaxMeanFeatures];
     c[0] = b_y_(i);
@@ -247,6 +251,8 @@ double CommMap::inner_bound(double log_gamma, double& sn2, VecP& beta) const {
     for (int v = 0; v < p; ++v) xq += beta(u) * x[1 + u][1 + v] * beta(v);
   }
   q -= xq;
+  if (!(q >= -1e-9 * std::max(yty_, 1.0))) return -INFINITY;
+  q = std::max(q, 0.0);
   const double n = static_cast<double>(n_);
   sn2 = std::max(q / n, config_.noise_var_min);
   return -0.5 * n * std::log(2.0 * std::numbers::pi) - 0.5 * logdet - 0.5 * n * std::log(sn2) -

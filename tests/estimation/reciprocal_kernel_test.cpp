@@ -228,3 +228,48 @@ TEST(ReciprocalKernel, KMeansNeverPlacesTwoInducingPairsAsOnePairAndItsReverse) 
 
 }  // namespace
 }  // namespace commap::estimation
+
+namespace commap::estimation {
+namespace {
+
+// A search started at a lengthscale far beyond the data's extent, where K_uu is numerically
+// singular and the kernel absorbs the constant mean: rounding there once gave a "bound" of
+// +1e16 with a constant of 1e9 dBm (office, 5400 readings, reciprocal kernel). A fit started
+// there must end at a model as good as the one a fit from the usual start finds.
+TEST(ReciprocalKernel, FitStartedAtAHugeLengthscaleStaysSane) {
+  test::SyntheticWorld w;
+  const auto data = w.readings(3000, 30);
+  std::mt19937_64 rng(31);
+  std::vector<LocationPair> q;
+  for (int i = 0; i < 300; ++i) q.push_back(w.random_pair(rng));
+  for (KernelKind kernel : {KernelKind::kReciprocal, KernelKind::kIsotropic}) {
+    ModelConfig cfg;
+    cfg.kernel = kernel;
+    cfg.mean = MeanKind::kConstant;
+    cfg.inducing = 64;
+    auto usual = map_with(data, cfg);
+    ASSERT_TRUE(usual->fit(EvaluationBudget(200)).fitted);
+    auto far = map_with(data, cfg);
+    Hyperparameters h = test_hyper();
+    h.lengthscale[0] = h.lengthscale[1] = 190.0;
+    h.beta[0] = -60.0;
+    ASSERT_TRUE(far->set_model(pairs_of(data, 64), h));
+    ASSERT_TRUE(far->fit(EvaluationBudget(200)).fitted);
+    auto rmse = [&](const CommMap& m) {
+      double se = 0.0;
+      for (const auto& p : q) se += std::pow(m.predict(p).mean_dbm - w.truth(p), 2);
+      return std::sqrt(se / static_cast<double>(q.size()));
+    };
+    const Hyperparameters& a = usual->hyper();
+    const Hyperparameters& b = far->hyper();
+    EXPECT_NEAR(b.beta[0], a.beta[0], 5.0) << to_string(kernel);
+    EXPECT_NEAR(std::sqrt(b.noise_var), std::sqrt(a.noise_var), 0.2 * std::sqrt(a.noise_var)) << to_string(kernel);
+    ASSERT_TRUE(std::isfinite(far->bound()));
+    EXPECT_GT(far->bound(), usual->bound() - 0.01 * std::abs(usual->bound())) << to_string(kernel);
+    EXPECT_LT(far->bound(), usual->bound() + 0.01 * std::abs(usual->bound())) << to_string(kernel);
+    EXPECT_LT(rmse(*far), 1.2 * rmse(*usual) + 0.1) << to_string(kernel);
+  }
+}
+
+}  // namespace
+}  // namespace commap::estimation
