@@ -8,6 +8,8 @@
 
 #include <benchmark/benchmark.h>
 
+#include <algorithm>
+#include <chrono>
 #include <cmath>
 #include <memory>
 #include <random>
@@ -71,6 +73,36 @@ void BM_FitFromScratch(benchmark::State& state) {
   state.SetLabel(simd::kernels().isa);
 }
 BENCHMARK(BM_FitFromScratch)->ArgsProduct({{5400, 20000}, {2, 0}})->ArgNames({"n", "kernel"})->Unit(benchmark::kMillisecond)->Iterations(3);
+
+// A fit from scratch under a wall-clock DeadlineBudget of budget_ms (the loop's case), on the
+// steady clock: the figure to read is max_ms, the longest fit, against budget_ms. The deadline
+// predicts each next pass from the average so far, so a fit may overrun by about one pass
+// (about 100 ms at 20000 readings, a gradient pass being dearer than the average).
+double seconds_since(const void* ctx) {
+  const auto* t0 = static_cast<const std::chrono::steady_clock::time_point*>(ctx);
+  return std::chrono::duration<double>(std::chrono::steady_clock::now() - *t0).count();
+}
+void BM_FitWithDeadline(benchmark::State& state) {
+  const auto n = static_cast<std::size_t>(state.range(0));
+  const double budget_s = static_cast<double>(state.range(1)) / 1000.0;
+  double max_s = 0.0;
+  std::uint32_t evals = 0;
+  for (auto _ : state) {
+    state.PauseTiming();
+    auto map = loaded_map(n, 2);
+    state.ResumeTiming();
+    const auto t0 = std::chrono::steady_clock::now();
+    const FitReport rep = map->fit(DeadlineBudget(seconds_since, &t0, budget_s));
+    max_s = std::max(max_s, seconds_since(&t0));
+    evals = rep.evaluations;
+    benchmark::DoNotOptimize(rep.bound);
+  }
+  state.counters["budget_ms"] = budget_s * 1000.0;
+  state.counters["max_ms"] = max_s * 1000.0;
+  state.counters["evaluations"] = evals;
+}
+BENCHMARK(BM_FitWithDeadline)->ArgsProduct({{5400, 20000}, {100, 250, 500}})->ArgNames({"n", "budget_ms"})
+    ->Unit(benchmark::kMillisecond)->Iterations(5);
 
 // A refit after more readings arrived, warm-started from the previous fit (the mission case).
 void BM_FitWarm(benchmark::State& state) {
