@@ -2,12 +2,13 @@
 // inducing pairs, fixed memory, bounded anytime fitting and batched prediction. See README.md
 // for the model and ../shared/reference/sparse-gp.md for the formulas.
 //
-// A CommMap is large (9.3 MB: the reading store and M x M matrices for M up to 256, all
+// A CommMap is large (11.1 MB: the reading store and M x M matrices for M up to 256, all
 // inline). Create it once, at initialisation, with CommMap::create(); afterwards add, fit,
 // refresh, predict and pm_utility never allocate. Its Eigen products keep their blocking
 // buffers on the stack: give the calling thread at least 4 MiB of stack (tested).
 #pragma once
 
+#include <cmath>
 #include <cstddef>
 #include <cstdint>
 #include <memory>
