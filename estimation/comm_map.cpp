@@ -91,15 +91,15 @@ void CommMap::add_to_sums(const Reading& r) {
   double h[kMaxMeanFeatures];
   mean_features(r.pair, h);
   auto k = kb_.col(0);
-  psi2_.selfadjointView<Eigen::Lower>().rankUpdate(k);
-  kuf_y_.noalias() += r.rssi_dbm * k;
+  ks_.psi2.selfadjointView<Eigen::Lower>().rankUpdate(k);
+  ks_.kuf_y.noalias() += r.rssi_dbm * k;
   for (int a = 0; a < p; ++a) {
-    kuf_h_.col(a).noalias() += h[a] * k;
+    ks_.kuf_h.col(a).noalias() += h[a] * k;
     hty_(a) += h[a] * r.rssi_dbm;
     for (int b = 0; b < p; ++b) hth_(a, b) += h[a] * h[b];
   }
   yty_ += r.rssi_dbm * r.rssi_dbm;
-  kdiag_sum_ += kernel_diag(x0, x1, x2, x3);
+  ks_.kdiag += kernel_diag(x0, x1, x2, x3);
   ++n_;
 }
 
@@ -107,13 +107,13 @@ void CommMap::add_to_sums(const Reading& r) {
 // readings, one kernel block and one symmetric rank-kBlock update (SYRK) each.
 void CommMap::rebuild_sums() {
   const int p = features();
-  psi2_.setZero(m_, m_);
-  kuf_y_.setZero(m_);
-  kuf_h_.setZero(m_, p);
+  ks_.psi2.setZero(m_, m_);
+  ks_.kuf_y.setZero(m_);
+  ks_.kuf_h.setZero(m_, p);
   hth_.setZero(p, p);
   hty_.setZero(p);
   yty_ = 0.0;
-  kdiag_sum_ = 0.0;
+  ks_.kdiag = 0.0;
   n_ = 0;
   const double is = 1.0 / hyper_.lengthscale[0], id = 1.0 / hyper_.lengthscale[1];
   const auto data = store_.readings();
@@ -127,15 +127,15 @@ void CommMap::rebuild_sums() {
       xb_[0][b] = r.pair.src.x * is; xb_[1][b] = r.pair.src.y * is;
       xb_[2][b] = r.pair.dst.x * id; xb_[3][b] = r.pair.dst.y * id;
       yb_(b) = r.rssi_dbm;
-      kdiag_sum_ += kernel_diag(xb_[0][b], xb_[1][b], xb_[2][b], xb_[3][b]);
+      ks_.kdiag += kernel_diag(xb_[0][b], xb_[1][b], xb_[2][b], xb_[3][b]);
       double h[kMaxMeanFeatures];
       mean_features(r.pair, h);
       for (int a = 0; a < p; ++a) hb_(a, b) = h[a];
     }
     kernel_uf(xs, nb);
-    psi2_.selfadjointView<Eigen::Lower>().rankUpdate(kb_);
-    kuf_y_.noalias() += kb_ * yb_;
-    kuf_h_.noalias() += kb_ * hb_.transpose();
+    ks_.psi2.selfadjointView<Eigen::Lower>().rankUpdate(kb_);
+    ks_.kuf_y.noalias() += kb_ * yb_;
+    ks_.kuf_h.noalias() += kb_ * hb_.transpose();
     hth_.noalias() += hb_ * hb_.transpose();
     hty_.noalias() += hb_ * yb_;
     yty_ += yb_.squaredNorm();
@@ -160,7 +160,7 @@ bool CommMap::factorize() {
   work_a_.diagonal().array() += config_.jitter;
   llt_uu_.compute(work_a_);
   if (llt_uu_.info() != Eigen::Success) { ++numeric_failures_; return false; }
-  p_ = psi2_.selfadjointView<Eigen::Lower>();
+  p_ = ks_.psi2.selfadjointView<Eigen::Lower>();
   llt_uu_.matrixL().solveInPlace(p_);
   p_.transposeInPlace();
   llt_uu_.matrixL().solveInPlace(p_);
@@ -172,9 +172,9 @@ bool CommMap::factorize() {
   t_sub_.resize(m_);
   t_sub_.setZero();
   for (int i = 0; i + 1 < m_; ++i) t_sub_(i) = packed(i + 1, i);
-  b_y_ = kuf_y_;
+  b_y_ = ks_.kuf_y;
   llt_uu_.matrixL().solveInPlace(b_y_);
-  g_ = kuf_h_;
+  g_ = ks_.kuf_h;
   llt_uu_.matrixL().solveInPlace(g_);
   // Q' v = H_{M-2} ... H_0 v, H_i = I - h_i u_i u_i', u_i = (0 .. 0, 1, packed(i+2.., i)) with
   // the 1 at row i + 1 (Eigen's layout of the Householder vectors).
@@ -256,7 +256,7 @@ double CommMap::inner_bound(double log_gamma, double& sn2, VecP& beta) const {
   const double n = static_cast<double>(n_);
   sn2 = std::max(q / n, config_.noise_var_min);
   return -0.5 * n * std::log(2.0 * std::numbers::pi) - 0.5 * logdet - 0.5 * n * std::log(sn2) -
-         q / (2.0 * sn2) - 0.5 * gamma * (kdiag_sum_ - trace_p_);
+         q / (2.0 * sn2) - 0.5 * gamma * (ks_.kdiag - trace_p_);
 }
 
 // Maximises inner_bound over log gamma: a grid over gamma in [1e-4, 1e6], then golden-section
@@ -303,7 +303,7 @@ bool CommMap::build_posterior() {
   if (llt_b_.info() != Eigen::Success) { ++numeric_failures_; return false; }
   VecP beta(p);
   for (int u = 0; u < p; ++u) beta(u) = hyper_.beta[u];
-  VecM c = kuf_y_ - kuf_h_ * beta;
+  VecM c = ks_.kuf_y - ks_.kuf_h * beta;
   llt_uu_.matrixL().solveInPlace(c);
   c *= std::sqrt(gamma / sn2);
   llt_b_.matrixL().solveInPlace(c);
@@ -313,7 +313,7 @@ bool CommMap::build_posterior() {
   double logdet_b = 0.0;
   for (int i = 0; i < m_; ++i) logdet_b += std::log(llt_b_.matrixLLT()(i, i));
   bound_ = -0.5 * n * std::log(2.0 * std::numbers::pi) - logdet_b - 0.5 * n * std::log(sn2) - rr / (2.0 * sn2) +
-           0.5 * c.squaredNorm() - kdiag_sum_ * s2 / (2.0 * sn2) + 0.5 * gamma * p_.trace();
+           0.5 * c.squaredNorm() - ks_.kdiag * s2 / (2.0 * sn2) + 0.5 * gamma * p_.trace();
   alpha_ = c;
   llt_b_.matrixU().solveInPlace(alpha_);
   llt_uu_.matrixU().solveInPlace(alpha_);

@@ -136,17 +136,22 @@ class CommMap {
   int m_ = 0;                 // inducing pairs in use
   MatZ z_;                    // 4 x M, metres
   Eigen::Matrix<double, Eigen::Dynamic, 4, Eigen::ColMajor, kMaxInducing, 4> zs_;  // M x 4, scaled
-  // Sufficient statistics for the unit-variance kernel k0 (see sparse-gp.md).
-  MatMM psi2_;                // sum k_u k_u' (lower triangle)
-  VecM kuf_y_;                // sum k_u y
-  MatMP kuf_h_;               // sum k_u h'
+  // Sufficient statistics for the unit-variance kernel k0 (see sparse-gp.md). Those that depend
+  // on the lengthscales and inducing pairs are kept together, so a fit saves and restores its
+  // best state in one assignment.
+  struct KernelSums {
+    MatMM psi2;               // sum k_u k_u' (lower triangle)
+    VecM kuf_y;               // sum k_u y
+    MatMP kuf_h;              // sum k_u h'
+    // sum k0(x_i, x_i): n, except for the reciprocal kernel, whose prior variance
+    // (1 + k(x, swap x)) / 2 falls from 1 (source at the destination) to 1/2 (far apart).
+    double kdiag = 0.0;
+  };
+  KernelSums ks_;
   MatPP hth_;                 // sum h h'
   VecP hty_;                  // sum h y
   double yty_ = 0.0;
   std::size_t n_ = 0;         // readings in the sums
-  // sum k0(x_i, x_i): n, except for the reciprocal kernel, whose prior variance
-  // (1 + k(x, swap x)) / 2 falls from 1 (source at the destination) to 1/2 (far apart).
-  double kdiag_sum_ = 0.0;
   // Factorisation at the current lengthscales.
   Eigen::LLT<MatMM> llt_uu_;
   MatMM p_;                   // L0^-1 Psi2 L0^-T
@@ -179,10 +184,7 @@ class CommMap {
   MatMB gk_, gk2_;            // inducing-pair gradient: dF/dK_uf of a block (two halves)
   double xbs_[4][kBlock] = {};  // a block's scaled inputs, reversed (reciprocal kernel)
   MatM4 grad_, grad4_, adam_m_, adam_v_, best_zs_, zsw_;
-  MatMM best_psi2_;
-  VecM best_kuf_y_;
-  MatMP best_kuf_h_;
-  double best_kdiag_sum_ = 0.0;
+  KernelSums best_ks_;        // the sums of the best state a fit has seen
   // Counters.
   std::uint32_t total_evaluations_ = 0;
   std::uint32_t fits_ = 0;

@@ -148,8 +148,7 @@ FitReport CommMap::fit(const Budget& budget) {
   double best_f = evaluate(x, h);
   ++evals;
   best_h = h;
-  auto keep_sums = [&] { best_psi2_ = psi2_; best_kuf_y_ = kuf_y_; best_kuf_h_ = kuf_h_; best_kdiag_sum_ = kdiag_sum_; };
-  keep_sums();
+  best_ks_ = ks_;
   double best_x[2] = {x[0], x[1]};
   bool stopped = false;
   // f at coordinate `axis` = t (other coordinate at its best); respects the budget.
@@ -159,7 +158,7 @@ FitReport CommMap::fit(const Budget& budget) {
     y[axis] = std::clamp(t, lmin, lmax);
     f = evaluate(y, h);
     ++evals;
-    if (f > best_f) { best_f = f; best_h = h; best_x[0] = y[0]; best_x[1] = y[1]; keep_sums(); }
+    if (f > best_f) { best_f = f; best_h = h; best_x[0] = y[0]; best_x[1] = y[1]; best_ks_ = ks_; }
     return true;
   };
   const int axes = config_.kernel == KernelKind::kArd ? 2 : 1;
@@ -216,23 +215,19 @@ FitReport CommMap::fit(const Budget& budget) {
       (void)fd;
     }
   }
-  // Then move the inducing pairs themselves up the bound, from the best lengthscales.
-  if (config_.inducing_steps > 0 && !stopped) {
+  // The best state seen so far: its hyperparameters, scaled pairs and sums.
+  auto restore_best = [&] {
     hyper_ = best_h;
     scale_inducing();
-    psi2_ = best_psi2_;
-    kuf_y_ = best_kuf_y_;
-    kuf_h_ = best_kuf_h_;
-    kdiag_sum_ = best_kdiag_sum_;
+    ks_ = best_ks_;
+  };
+  // Then move the inducing pairs themselves up the bound, from the best lengthscales.
+  if (config_.inducing_steps > 0 && !stopped) {
+    restore_best();
     if (factorize()) optimise_inducing(budget, evals, best_h, best_f);
   }
-  // Restore the best step's sums and rebuild its factorisation and the posterior.
-  hyper_ = best_h;
-  scale_inducing();
-  psi2_ = best_psi2_;
-  kuf_y_ = best_kuf_y_;
-  kuf_h_ = best_kuf_h_;
-  kdiag_sum_ = best_kdiag_sum_;
+  // Restore the best step's state and rebuild its factorisation and the posterior.
+  restore_best();
   const bool ok = factorize() && build_posterior();
   rep.fitted = ok;
   rep.evaluations = evals;

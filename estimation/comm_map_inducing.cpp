@@ -41,7 +41,7 @@ void CommMap::inducing_gradient(const Hyperparameters& h, MatM4& grad, double dl
     return;
   }
   // a = L^-T B^-1 L^-1 c0.
-  VecM a = kuf_y_ - kuf_h_ * beta;
+  VecM a = ks_.kuf_y - ks_.kuf_h * beta;
   llt_uu_.matrixL().solveInPlace(a);
   llt_b_.solveInPlace(a);
   llt_uu_.matrixU().solveInPlace(a);
@@ -179,7 +179,7 @@ void CommMap::inducing_gradient(const Hyperparameters& h, MatM4& grad, double dl
 // Adam ascent on the scaled inducing pairs and the log-lengthscale(s), from the fit's best state
 // (factorisation current, `best_h` its inner optimum, `best_f` its bound). Each step is a
 // gradient pass and a bound evaluation (two data passes, both charged to the budget); the best
-// state seen is kept, its sums left in best_psi2_ etc. and its pairs in z_.
+// state seen is kept, its sums left in best_ks_ and its pairs in z_.
 void CommMap::optimise_inducing(const Budget& budget, std::uint32_t& evals, Hyperparameters& best_h,
                                 double& best_f) {
   const int steps = config_.inducing_steps;
@@ -230,7 +230,7 @@ void CommMap::optimise_inducing(const Budget& budget, std::uint32_t& evals, Hype
       best_f = f;
       best_h = h;
       best_zs_ = zs_;
-      best_psi2_ = psi2_; best_kuf_y_ = kuf_y_; best_kuf_h_ = kuf_h_; best_kdiag_sum_ = kdiag_sum_;
+      best_ks_ = ks_;
     }
   }
   // Back to the best pairs, in metres.

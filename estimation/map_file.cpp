@@ -97,14 +97,14 @@ std::vector<std::uint8_t> MapFileCodec::encode(const CommMap& map, const MapMeta
   for (int j = 0; j < m; ++j) for (int k = 0; k < 4; ++k) w.f64(map.z_(k, j));
   w.put<std::uint64_t>(map.n_);
   w.f64(map.yty_);
-  for (int i = 0; i < m; ++i) for (int j = 0; j <= i; ++j) w.f64(map.psi2_(i, j));
-  for (int i = 0; i < m; ++i) w.f64(map.kuf_y_(i));
-  for (int i = 0; i < m; ++i) for (int a = 0; a < p; ++a) w.f64(map.kuf_h_(i, a));
+  for (int i = 0; i < m; ++i) for (int j = 0; j <= i; ++j) w.f64(map.ks_.psi2(i, j));
+  for (int i = 0; i < m; ++i) w.f64(map.ks_.kuf_y(i));
+  for (int i = 0; i < m; ++i) for (int a = 0; a < p; ++a) w.f64(map.ks_.kuf_h(i, a));
   for (int a = 0; a < p; ++a) for (int b = 0; b < p; ++b) w.f64(map.hth_(a, b));
   for (int a = 0; a < p; ++a) w.f64(map.hty_(a));
   // Only the reciprocal kernel (kind 2, newer than the format) has a prior variance that is
   // not 1; its files carry the sum, files of kinds 0 and 1 are unchanged.
-  if (map.reciprocal()) w.f64(map.kdiag_sum_);
+  if (map.reciprocal()) w.f64(map.ks_.kdiag);
   const bool ready = map.posterior_ready_;
   w.put<std::uint8_t>(ready ? 1 : 0);
   if (ready) {
@@ -136,7 +136,7 @@ std::string MapFileCodec::decode(std::span<const std::uint8_t> bytes, CommMap& m
     map.store_.clear();
     map.m_ = 0;
     map.n_ = 0;
-    map.kdiag_sum_ = 0.0;
+    map.ks_.kdiag = 0.0;
     map.posterior_ready_ = false;
     map.posterior_readings_ = 0;
     return why;
@@ -205,12 +205,12 @@ std::string MapFileCodec::decode(std::span<const std::uint8_t> bytes, CommMap& m
   for (int j = 0; j < mi; ++j) for (int k = 0; k < 4; ++k) if (!r.finite(map.z_(k, j), "inducing pair")) return reset(r.error);
   std::uint64_t n = 0;
   if (!r.get(n, "reading count") || !r.finite(map.yty_, "y'y")) return reset(r.error);
-  map.psi2_.setZero(mi, mi);
-  for (int i = 0; i < mi; ++i) for (int j = 0; j <= i; ++j) if (!r.finite(map.psi2_(i, j), "Psi2")) return reset(r.error);
-  map.kuf_y_.resize(mi);
-  for (int i = 0; i < mi; ++i) if (!r.finite(map.kuf_y_(i), "Kuf y")) return reset(r.error);
-  map.kuf_h_.resize(mi, p);
-  for (int i = 0; i < mi; ++i) for (int a = 0; a < p; ++a) if (!r.finite(map.kuf_h_(i, a), "Kuf H")) return reset(r.error);
+  map.ks_.psi2.setZero(mi, mi);
+  for (int i = 0; i < mi; ++i) for (int j = 0; j <= i; ++j) if (!r.finite(map.ks_.psi2(i, j), "Psi2")) return reset(r.error);
+  map.ks_.kuf_y.resize(mi);
+  for (int i = 0; i < mi; ++i) if (!r.finite(map.ks_.kuf_y(i), "Kuf y")) return reset(r.error);
+  map.ks_.kuf_h.resize(mi, p);
+  for (int i = 0; i < mi; ++i) for (int a = 0; a < p; ++a) if (!r.finite(map.ks_.kuf_h(i, a), "Kuf H")) return reset(r.error);
   map.hth_.resize(p, p);
   for (int a = 0; a < p; ++a) for (int b = 0; b < p; ++b) if (!r.finite(map.hth_(a, b), "H'H")) return reset(r.error);
   map.hty_.resize(p);
@@ -256,7 +256,7 @@ std::string MapFileCodec::decode(std::span<const std::uint8_t> bytes, CommMap& m
   }
   if (r.remaining() != 0) return reset(std::to_string(r.remaining()) + " unexpected bytes after the readings");
   map.n_ = static_cast<std::size_t>(n);
-  map.kdiag_sum_ = kdiag;
+  map.ks_.kdiag = kdiag;
   map.m_ = mi;
   map.fits_ = fits;
   map.total_evaluations_ = evals;
