@@ -293,14 +293,28 @@ double CommMap::inner_optimum(Hyperparameters& h) const {
 //   var(x)  = s2 - s2 k0' W0 k0,  W0 = T1'T1 - T2'T2, T1 = L0^-1, T2 = L_B^-1 L0^-1
 // W = s2 W0 is factored once (pivoted LDL') into an upper-triangular S, so a variance is one
 // triangular product |S P k0|^2 (M^2 / 2 multiply-adds).
-bool CommMap::build_posterior() {
-  posterior_ready_ = false;
-  const int p = features();
-  const double s2 = hyper_.signal_var, sn2 = hyper_.noise_var, gamma = s2 / sn2;
+bool CommMap::factor_b(double gamma) {
   work_b_ = gamma * p_;
   work_b_.diagonal().array() += 1.0;
   llt_b_.compute(work_b_);
   if (llt_b_.info() != Eigen::Success) { ++numeric_failures_; return false; }
+  return true;
+}
+
+void CommMap::k0_inverse_minus_s_inverse(MatMM& t1, MatMM& t2, MatMM& out) const {
+  t1.setIdentity(m_, m_);
+  llt_uu_.matrixL().solveInPlace(t1);
+  t2 = t1;
+  llt_b_.matrixL().solveInPlace(t2);
+  out.noalias() = t1.transpose() * t1;
+  out.noalias() -= t2.transpose() * t2;
+}
+
+bool CommMap::build_posterior() {
+  posterior_ready_ = false;
+  const int p = features();
+  const double s2 = hyper_.signal_var, sn2 = hyper_.noise_var, gamma = s2 / sn2;
+  if (!factor_b(gamma)) return false;
   VecP beta(p);
   for (int u = 0; u < p; ++u) beta(u) = hyper_.beta[u];
   VecM c = ks_.kuf_y - ks_.kuf_h * beta;
@@ -318,13 +332,8 @@ bool CommMap::build_posterior() {
   llt_b_.matrixU().solveInPlace(alpha_);
   llt_uu_.matrixU().solveInPlace(alpha_);
   alpha_ *= std::sqrt(s2);
-  // T1 = L0^-1, T2 = L_B^-1 T1, W = s2 (T1'T1 - T2'T2).
-  work_a_.setIdentity(m_, m_);
-  llt_uu_.matrixL().solveInPlace(work_a_);
-  work_b_ = work_a_;
-  llt_b_.matrixL().solveInPlace(work_b_);
-  work_c_.noalias() = work_a_.transpose() * work_a_;
-  work_c_.noalias() -= work_b_.transpose() * work_b_;
+  // W = s2 (T1'T1 - T2'T2).
+  k0_inverse_minus_s_inverse(work_a_, work_b_, work_c_);
   work_c_ *= s2;
   ldlt_w_.compute(work_c_);
   if (ldlt_w_.info() != Eigen::Success) { ++numeric_failures_; return false; }

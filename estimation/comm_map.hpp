@@ -115,6 +115,12 @@ class CommMap {
   bool factorize();
   double inner_optimum(Hyperparameters& h) const;
   double inner_bound(double log_gamma, double& sn2, VecP& beta) const;
+  // B = I + gamma P = L_B L_B' into llt_b_ (work_b_ is scratch); false, counted, if B is not
+  // positive definite.
+  bool factor_b(double gamma);
+  // out = K0^-1 - S^-1 = T1'T1 - T2'T2 with T1 = L0^-1 and T2 = L_B^-1 T1 (left in t1, t2): the
+  // posterior's variance factor and part of the bound's gradient. Needs factor_b.
+  void k0_inverse_minus_s_inverse(MatMM& t1, MatMM& t2, MatMM& out) const;
   bool build_posterior();
   void choose_inducing();
   double evaluate(const double log_len[2], Hyperparameters& out);

@@ -31,11 +31,7 @@ void CommMap::inducing_gradient(const Hyperparameters& h, MatM4& grad, double dl
   auto& dk = work_b_;
   auto& dp = work_c_;
   // L_B at this gamma.
-  dk = gamma * p_;
-  dk.diagonal().array() += 1.0;
-  llt_b_.compute(dk);
-  if (llt_b_.info() != Eigen::Success) {
-    ++numeric_failures_;
+  if (!factor_b(gamma)) {
     grad.setConstant(m_, 4, NAN);
     dlog_len[0] = dlog_len[1] = NAN;
     return;
@@ -45,16 +41,10 @@ void CommMap::inducing_gradient(const Hyperparameters& h, MatM4& grad, double dl
   llt_uu_.matrixL().solveInPlace(a);
   llt_b_.solveInPlace(a);
   llt_uu_.matrixU().solveInPlace(a);
-  // T1 = L^-1 (work_a_), T2 = L_B^-1 T1 (work_d_).
+  // dp = gamma/2 (T1'T1 - T2'T2) - gamma^2/(2 sn2) a a', T1 = L^-1 (work_a_), T2 = L_B^-1 T1.
   auto& t1 = work_a_;
   auto& t2 = work_d_;
-  t1.setIdentity(m_, m_);
-  llt_uu_.matrixL().solveInPlace(t1);
-  t2 = t1;
-  llt_b_.matrixL().solveInPlace(t2);
-  // dp = gamma/2 (T1'T1 - T2'T2) - gamma^2/(2 sn2) a a'.
-  dp.noalias() = t1.transpose() * t1;
-  dp.noalias() -= t2.transpose() * t2;
+  k0_inverse_minus_s_inverse(t1, t2, dp);
   // dk = 1/2 (K0^-1 - S^-1) - gamma/2 T1' P T1 - gamma/(2 sn2) a a'.
   t2.noalias() = p_ * t1;
   dk.noalias() = 0.5 * dp;
