@@ -55,65 +55,50 @@ void CommMap::inducing_gradient(const Hyperparameters& h, MatM4& grad, double dl
   grad.setZero(m_, 4);
   dlog_len[0] = dlog_len[1] = 0.0;
   const bool rec = reciprocal();
+  // Every term below has one form: weights E (M x k) on k inputs w (4 x k, scaled), with
+  //   dF/dz_j   += wg sum_i E_ji (w_i - z_j)
+  //   dF/dlog l += wl sum_ji E_ji |w_i - z_j|^2 (per coordinate group)
+  //              = wl (cols . w_c^2 - 2 (E w')_c . z_c + rows . z_c^2) per coordinate c.
+  auto accumulate = [&](const auto& e, const auto& w, double wg, double wl) {
+    grad4_.noalias() = e * w.transpose();
+    const VecM rows = e.rowwise().sum();
+    const auto cols = e.colwise().sum().eval();
+    grad.noalias() += wg * grad4_;
+    grad.noalias() -= wg * (rows.asDiagonal() * zs_);
+    for (int c = 0; c < 4; ++c) {
+      const double v = cols.dot(w.row(c).cwiseAbs2()) - 2.0 * grad4_.col(c).dot(zs_.col(c)) +
+                       rows.dot(zs_.col(c).cwiseAbs2());
+      dlog_len[c < 2 ? 0 : 1] += wl * v;
+    }
+  };
   // K0 term. K0 = K1 (K1_jl = k(z_j, z_l)), or for the reciprocal kernel (K1 + K2) / 2 with
   // K2_jl = k(z_j, swap z_l), also symmetric. F depends on K0_jl for both (j, l) and (l, j)
-  // (and the diagonal of K2 on z_j through both sides), which gives, with E1 = dk o K1 and
-  // E2 = dk o K2:
-  //   plain:       dF/dz_j = 2 sum_l E1_jl (z_l - z_j)
-  //   reciprocal:  dF/dz_j = sum_l E1_jl (z_l - z_j) + E2_jl (swap z_l - z_j)
-  // and dF/dlog l = s sum_jl E1_jl |z_j - z_l|^2 (+ 1/2 sum_jl E2_jl |z_j - swap z_l|^2), s = 1 or
-  // 1/2, per coordinate; with E1 symmetric, sum_jl E1_jl (z_jc - z_lc)^2 = 2 rows1 . z_c^2 -
-  // 2 (E1 z)_c . z_c.
+  // (and the diagonal of K2 on z_j through both sides), so with E1 = dk o K1 and E2 = dk o K2
+  // the terms are E1 on the pairs with (wg, wl) = (2, 1) for the plain kernel, and E1 on the
+  // pairs and E2 on the reversed pairs with (1, 1/2) each for the reciprocal one.
   const double* zc[4] = {zs_.col(0).data(), zs_.col(1).data(), zs_.col(2).data(), zs_.col(3).data()};
   auto& e1 = work_a_;  // T1 is no longer needed
   e1.resize(m_, m_);
   simd::kernels().kernel_colmajor(zs_.data(), m_, m_, zc, m_, e1.data(), m_);
   e1.array() *= dk.array();
-  const VecM rows1 = e1.rowwise().sum();
-  grad4_.noalias() = e1 * zs_;
-  const double s1 = rec ? 1.0 : 2.0;
-  grad.noalias() += s1 * grad4_;
-  grad.noalias() -= s1 * (rows1.asDiagonal() * zs_);
-  for (int c = 0; c < 4; ++c) {
-    const double v = 2.0 * rows1.dot(zs_.col(c).cwiseAbs2()) - 2.0 * grad4_.col(c).dot(zs_.col(c));
-    dlog_len[c < 2 ? 0 : 1] += 0.5 * s1 * v;
-  }
+  accumulate(e1, zs_.transpose(), rec ? 1.0 : 2.0, rec ? 0.5 : 1.0);
   if (rec) {
-    zsw_.resize(m_, 4);
-    zsw_.col(0) = zs_.col(2); zsw_.col(1) = zs_.col(3); zsw_.col(2) = zs_.col(0); zsw_.col(3) = zs_.col(1);
     const double* zr[4] = {zc[2], zc[3], zc[0], zc[1]};
     auto& e2 = work_d_;  // T2 is no longer needed
     e2.resize(m_, m_);
     simd::kernels().kernel_colmajor(zs_.data(), m_, m_, zr, m_, e2.data(), m_);
     e2.array() *= dk.array();
-    const VecM rows2 = e2.rowwise().sum();
-    grad4_.noalias() = e2 * zsw_;
-    grad.noalias() += grad4_;
-    grad.noalias() -= rows2.asDiagonal() * zs_;
-    // sum_jl E2_jl (z_jc - zsw_lc)^2 = rows2 . z_c^2 + rows2 . zsw_c^2 - 2 (E2 zsw)_c . z_c.
-    for (int c = 0; c < 4; ++c) {
-      const double v = rows2.dot(zs_.col(c).cwiseAbs2()) + rows2.dot(zsw_.col(c).cwiseAbs2()) -
-                       2.0 * grad4_.col(c).dot(zs_.col(c));
-      dlog_len[c < 2 ? 0 : 1] += 0.5 * v;
-    }
+    // The reversed pairs as a plain copy: an Eigen indexed view would lose the fixed maximum
+    // size in the product and allocate.
+    zsw_.resize(m_, 4);
+    zsw_.col(0) = zs_.col(2); zsw_.col(1) = zs_.col(3); zsw_.col(2) = zs_.col(0); zsw_.col(3) = zs_.col(1);
+    accumulate(e2, zsw_.transpose(), 1.0, 0.5);
   }
-  // Data term, block by block. With G = dF/dK_uf (M x nb) and E = G o K (for the reciprocal
-  // kernel E1 = G o K1 / 2 on the inputs and E2 = G o K2 / 2 on the reversed inputs):
-  //   dF/dz_j += sum_i E_ji (x_i - z_j),  dF/dlog l += sum_ji E_ji |x_i - z_j|^2 per group.
+  // Data term, block by block: G = dF/dK_uf (M x nb) and E = G o K on the inputs, with (1, 1);
+  // for the reciprocal kernel E1 = G o K1 / 2 on the inputs and E2 = G o K2 / 2 on the reversed
+  // inputs.
   using XMap = Eigen::Map<const Eigen::Matrix<double, 4, Eigen::Dynamic, Eigen::RowMajor, 4, kBlock>, 0,
                           Eigen::OuterStride<kBlock>>;
-  auto accumulate = [&](const MatMB& e, const XMap& xm) {
-    grad4_.noalias() = e * xm.transpose();
-    const VecM rows = e.rowwise().sum();
-    grad.noalias() += grad4_;
-    grad.noalias() -= rows.asDiagonal() * zs_;
-    const RowVecB cols = e.colwise().sum();
-    for (int c = 0; c < 4; ++c) {
-      const double v = cols.dot(xm.row(c).cwiseAbs2()) - 2.0 * grad4_.col(c).dot(zs_.col(c)) +
-                       rows.dot(zs_.col(c).cwiseAbs2());
-      dlog_len[c < 2 ? 0 : 1] += v;
-    }
-  };
   const double is = 1.0 / h.lengthscale[0], id = 1.0 / h.lengthscale[1];
   const auto data = store_.readings();
   const double* xs[4] = {xb_[0], xb_[1], xb_[2], xb_[3]};
@@ -140,9 +125,10 @@ void CommMap::inducing_gradient(const Hyperparameters& h, MatM4& grad, double dl
     }
     gk_.noalias() = 2.0 * (dp.selfadjointView<Eigen::Lower>() * (rec ? gk2_ : kb_));
     gk_.noalias() += (gamma / sn2) * a * yb_.transpose();
+    const XMap xm(xb_[0], 4, nb);
     if (!rec) {
       gk_.array() *= kb_.array();
-      accumulate(gk_, XMap(xb_[0], 4, nb));
+      accumulate(gk_, xm, 1.0, 1.0);
       continue;
     }
     // The bound's -gamma/2 sum k0(x_i, x_i) term: with the reciprocal kernel it depends on the
@@ -158,11 +144,11 @@ void CommMap::inducing_gradient(const Hyperparameters& h, MatM4& grad, double dl
     dlog_len[1] -= 0.25 * gamma * diag_term;
     gk2_.array() = 0.5 * gk_.array() * kb2_.array();
     gk_.array() *= 0.5 * kb_.array();
-    accumulate(gk_, XMap(xb_[0], 4, nb));
+    accumulate(gk_, xm, 1.0, 1.0);
     for (int b = 0; b < nb; ++b) {
       xbs_[0][b] = xb_[2][b]; xbs_[1][b] = xb_[3][b]; xbs_[2][b] = xb_[0][b]; xbs_[3][b] = xb_[1][b];
     }
-    accumulate(gk2_, XMap(xbs_[0], 4, nb));
+    accumulate(gk2_, XMap(xbs_[0], 4, nb), 1.0, 1.0);
   }
 }
 
