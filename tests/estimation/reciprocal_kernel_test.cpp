@@ -1,6 +1,7 @@
-// The reciprocal kernel (the isotropic RBF averaged over a pair and its reverse): the sparse map
-// against the exact GP with the same kernel, symmetry of its predictions and PM utility, its
-// inducing-pair gradient against finite differences, and its gain on reciprocal data.
+// The reciprocal kernel (the isotropic RBF averaged over a pair and its reverse): symmetry of its
+// predictions and PM utility, its gain on reciprocal data, its k-means and a search started far
+// out. The sparse map against the exact GP with this kernel is in tests/estimation/vfe_test.cpp
+// and its gradient in tests/estimation/inducing_gradient_test.cpp, beside the other kernels'.
 #include "estimation/eigen_config.hpp"
 
 #include <gtest/gtest.h>
@@ -70,47 +71,6 @@ TEST(ReciprocalKernel, KernelValueIsTheAverageOverBothDirections) {
   EXPECT_GT(k, kernel_value(h, a, b));  // b is close to a reversed, far from a
 }
 
-TEST(ReciprocalKernel, BoundEqualsExactLikelihoodWhenInducingPairsAreTheDataAndIsBelowItOtherwise) {
-  test::SyntheticWorld w;
-  const auto data = w.readings(90, 21);
-  for (MeanKind mean : {MeanKind::kConstant, MeanKind::kMapAware}) {
-    auto map = map_with(data, reciprocal_config(mean, 90));
-    const Hyperparameters h = test_hyper();
-    const double exact = ExactGp::log_marginal(data, map->config(), h);
-    ASSERT_TRUE(map->set_model(pairs_of(data, 90), h));
-    EXPECT_NEAR(map->bound(), exact, 1e-4 * std::abs(exact)) << to_string(mean);
-    double previous = -INFINITY;
-    for (std::size_t m : {5u, 20u, 50u}) {
-      ASSERT_TRUE(map->set_model(pairs_of(data, m), h));
-      EXPECT_LT(map->bound(), exact) << "M=" << m;
-      EXPECT_GT(map->bound(), previous) << "M=" << m;
-      previous = map->bound();
-    }
-  }
-}
-
-TEST(ReciprocalKernel, SparsePredictionsConvergeToTheExactReciprocalGp) {
-  test::SyntheticWorld w;
-  const auto data = w.readings(120, 22);
-  std::mt19937_64 rng(23);
-  std::vector<LocationPair> q;
-  for (int i = 0; i < 50; ++i) q.push_back(w.random_pair(rng));
-  auto map = map_with(data, reciprocal_config(MeanKind::kMapAware, 120));
-  const Hyperparameters h = test_hyper();
-  std::vector<double> em(q.size()), ev(q.size()), sm(q.size()), sv(q.size());
-  ExactGp::predict(data, map->config(), h, q, em, ev);
-  double previous = INFINITY;
-  for (std::size_t m : {10u, 30u, 60u, 120u}) {
-    ASSERT_TRUE(map->set_model(pairs_of(data, m), h));
-    map->predict(q, sm, sv);
-    double err = 0.0;
-    for (std::size_t i = 0; i < q.size(); ++i) err = std::max({err, std::abs(sm[i] - em[i]), std::abs(sv[i] - ev[i])});
-    EXPECT_LT(err, previous) << "M=" << m;
-    previous = err;
-  }
-  EXPECT_LT(previous, 1e-3);
-}
-
 TEST(ReciprocalKernel, PredictionsAndPmUtilityAreTheSameInBothDirections) {
   test::SyntheticWorld w;
   const auto data = w.readings(400, 24);
@@ -130,50 +90,6 @@ TEST(ReciprocalKernel, PredictionsAndPmUtilityAreTheSameInBothDirections) {
     EXPECT_DOUBLE_EQ(mean[i], a.mean_dbm);
     EXPECT_DOUBLE_EQ(var[i], a.latent_var);
   }
-}
-
-TEST(ReciprocalKernel, InducingGradientMatchesFiniteDifferencesOfTheBound) {
-  test::SyntheticWorld w;
-  const auto data = w.readings(300, 26);
-  auto map = map_with(data, reciprocal_config(MeanKind::kMapAware, 24));
-  std::vector<LocationPair> z;
-  for (int j = 0; j < 24; ++j) z.push_back(data[static_cast<std::size_t>(j * 11)].pair);
-  for (auto& q : z) { q.src.x += 0.7; q.dst.y -= 0.4; }
-  // One pair near the reverse of another and one near its own reverse (src close to dst), where
-  // K2's diagonal and off-diagonal terms matter most.
-  z[3] = {{z[7].dst.x + 1.0, z[7].dst.y}, {z[7].src.x, z[7].src.y - 1.5}, 0};
-  z[5].dst = {z[5].src.x + 2.0, z[5].src.y + 1.0};
-  Hyperparameters h = test_hyper();
-  h.lengthscale[0] = h.lengthscale[1] = 10.0;
-  ASSERT_TRUE(map->set_model(z, h));
-  CommMap::MatM4 grad;
-  double gl[2];
-  map->inducing_gradient(h, grad, gl);
-  const double eps = 1e-4;
-  auto bound_with = [&](int j, int c, double dz) {
-    auto zz = z;
-    auto& q = zz[static_cast<std::size_t>(j)];
-    double* v[4] = {&q.src.x, &q.src.y, &q.dst.x, &q.dst.y};
-    *v[c] += dz;
-    EXPECT_TRUE(map->set_model(zz, h));
-    return map->bound();
-  };
-  double max_abs = 0.0;
-  for (int j = 0; j < 24; ++j)
-    for (int c = 0; c < 4; ++c) max_abs = std::max(max_abs, std::abs(grad(j, c)));
-  ASSERT_GT(max_abs, 1e-3);
-  for (int j : {0, 3, 5, 7, 23}) {
-    for (int c = 0; c < 4; ++c) {
-      const double fd = (bound_with(j, c, eps) - bound_with(j, c, -eps)) / (2.0 * eps);
-      EXPECT_NEAR(grad(j, c) / h.lengthscale[0], fd, 1e-4 * max_abs + 1e-3 * std::abs(fd)) << j << " " << c;
-    }
-  }
-  // One shared lengthscale: its derivative is the sum of the two groups'.
-  Hyperparameters hp = h, hm = h;
-  hp.lengthscale[0] = hp.lengthscale[1] = h.lengthscale[0] * std::exp(eps);
-  hm.lengthscale[0] = hm.lengthscale[1] = h.lengthscale[0] * std::exp(-eps);
-  const double fd = (map->bound_at(hp) - map->bound_at(hm)) / (2.0 * eps);
-  EXPECT_NEAR(gl[0] + gl[1], fd, 1e-4 * std::abs(fd) + 1e-3);
 }
 
 TEST(ReciprocalKernel, FitOnReciprocalDataBeatsTheIsotropicKernelAtTheSameM) {

@@ -33,10 +33,11 @@ std::vector<LocationPair> pairs_of(const std::vector<Reading>& d, std::size_t m)
   return z;
 }
 
-// The seed's isotropic kernel (tests/estimation/reciprocal_kernel_test.cpp has the reciprocal one).
-std::unique_ptr<CommMap> map_with(const std::vector<Reading>& data, MeanKind mean, int m) {
+// The seed's isotropic kernel unless told otherwise.
+std::unique_ptr<CommMap> map_with(const std::vector<Reading>& data, MeanKind mean, int m,
+                                  KernelKind kernel = KernelKind::kIsotropic) {
   ModelConfig cfg;
-  cfg.kernel = KernelKind::kIsotropic;
+  cfg.kernel = kernel;
   cfg.mean = mean;
   cfg.inducing = m;
   auto map = CommMap::create(cfg);
@@ -44,30 +45,38 @@ std::unique_ptr<CommMap> map_with(const std::vector<Reading>& data, MeanKind mea
   return map;
 }
 
+// Each of these against the exact GP with the same kernel: the seed's isotropic one and the
+// reciprocal one (which tests/estimation/reciprocal_kernel_test.cpp covers otherwise).
+constexpr KernelKind kKernels[] = {KernelKind::kIsotropic, KernelKind::kReciprocal};
+
 TEST(Vfe, BoundEqualsExactLikelihoodWhenInducingPairsAreTheData) {
   test::SyntheticWorld w;
   const auto data = w.readings(90, 11);
-  for (MeanKind mean : {MeanKind::kConstant, MeanKind::kPathLoss, MeanKind::kMapAware}) {
-    auto map = map_with(data, mean, 90);
-    const Hyperparameters h = test_hyper();
-    ASSERT_TRUE(map->set_model(pairs_of(data, 90), h));
-    const double exact = ExactGp::log_marginal(data, map->config(), h);
-    EXPECT_NEAR(map->bound(), exact, 1e-4 * std::abs(exact)) << to_string(mean);
+  for (KernelKind kernel : kKernels) {
+    for (MeanKind mean : {MeanKind::kConstant, MeanKind::kPathLoss, MeanKind::kMapAware}) {
+      auto map = map_with(data, mean, 90, kernel);
+      const Hyperparameters h = test_hyper();
+      ASSERT_TRUE(map->set_model(pairs_of(data, 90), h));
+      const double exact = ExactGp::log_marginal(data, map->config(), h);
+      EXPECT_NEAR(map->bound(), exact, 1e-4 * std::abs(exact)) << to_string(kernel) << " " << to_string(mean);
+    }
   }
 }
 
 TEST(Vfe, BoundIsBelowExactLikelihoodAndTightensWithMoreInducingPairs) {
   test::SyntheticWorld w;
   const auto data = w.readings(150, 12);
-  auto map = map_with(data, MeanKind::kPathLoss, 150);
-  const Hyperparameters h = test_hyper();
-  const double exact = ExactGp::log_marginal(data, map->config(), h);
-  double previous = -INFINITY;
-  for (std::size_t m : {5u, 15u, 40u, 100u}) {
-    ASSERT_TRUE(map->set_model(pairs_of(data, m), h));
-    EXPECT_LT(map->bound(), exact) << "M=" << m;
-    EXPECT_GT(map->bound(), previous) << "M=" << m;  // nested inducing sets: the bound can only rise
-    previous = map->bound();
+  for (KernelKind kernel : kKernels) {
+    auto map = map_with(data, MeanKind::kPathLoss, 150, kernel);
+    const Hyperparameters h = test_hyper();
+    const double exact = ExactGp::log_marginal(data, map->config(), h);
+    double previous = -INFINITY;
+    for (std::size_t m : {5u, 15u, 40u, 100u}) {
+      ASSERT_TRUE(map->set_model(pairs_of(data, m), h));
+      EXPECT_LT(map->bound(), exact) << to_string(kernel) << " M=" << m;
+      EXPECT_GT(map->bound(), previous) << to_string(kernel) << " M=" << m;  // nested inducing sets: the bound can only rise
+      previous = map->bound();
+    }
   }
 }
 
@@ -77,20 +86,22 @@ TEST(Vfe, SparsePredictionsConvergeToExactOnesAsMGrows) {
   std::mt19937_64 rng(5);
   std::vector<LocationPair> q;
   for (int i = 0; i < 50; ++i) q.push_back(w.random_pair(rng));
-  auto map = map_with(data, MeanKind::kMapAware, 120);
-  const Hyperparameters h = test_hyper();
-  std::vector<double> em(q.size()), ev(q.size()), sm(q.size()), sv(q.size());
-  ExactGp::predict(data, map->config(), h, q, em, ev);
-  double previous = INFINITY;
-  for (std::size_t m : {10u, 30u, 60u, 120u}) {
-    ASSERT_TRUE(map->set_model(pairs_of(data, m), h));
-    map->predict(q, sm, sv);
-    double err = 0.0;
-    for (std::size_t i = 0; i < q.size(); ++i) err = std::max({err, std::abs(sm[i] - em[i]), std::abs(sv[i] - ev[i])});
-    EXPECT_LT(err, previous) << "M=" << m;
-    previous = err;
+  for (KernelKind kernel : kKernels) {
+    auto map = map_with(data, MeanKind::kMapAware, 120, kernel);
+    const Hyperparameters h = test_hyper();
+    std::vector<double> em(q.size()), ev(q.size()), sm(q.size()), sv(q.size());
+    ExactGp::predict(data, map->config(), h, q, em, ev);
+    double previous = INFINITY;
+    for (std::size_t m : {10u, 30u, 60u, 120u}) {
+      ASSERT_TRUE(map->set_model(pairs_of(data, m), h));
+      map->predict(q, sm, sv);
+      double err = 0.0;
+      for (std::size_t i = 0; i < q.size(); ++i) err = std::max({err, std::abs(sm[i] - em[i]), std::abs(sv[i] - ev[i])});
+      EXPECT_LT(err, previous) << to_string(kernel) << " M=" << m;
+      previous = err;
+    }
+    EXPECT_LT(previous, 1e-3) << to_string(kernel);  // M = n: the sparse posterior is the exact one (up to jitter)
   }
-  EXPECT_LT(previous, 1e-3);  // M = n: the sparse posterior is the exact one (up to jitter)
 }
 
 TEST(Vfe, IncrementalAddsEqualARebuildFromTheStore) {
