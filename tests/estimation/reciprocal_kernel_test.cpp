@@ -17,18 +17,10 @@
 namespace commap::estimation {
 namespace {
 
-LocationPair reversed(const LocationPair& q) { return {q.dst, q.src, q.walls}; }
+using test::pairs_of;
+using test::test_hyper;
 
-Hyperparameters test_hyper() {
-  Hyperparameters h;
-  h.lengthscale[0] = h.lengthscale[1] = 9.0;
-  h.signal_var = 12.0;
-  h.noise_var = 1.3;
-  h.beta[0] = -41.0;
-  h.beta[1] = 2.2;
-  h.beta[2] = 3.0;
-  return h;
-}
+LocationPair reversed(const LocationPair& q) { return {q.dst, q.src, q.walls}; }
 
 ModelConfig reciprocal_config(MeanKind mean, int m) {
   ModelConfig cfg;
@@ -42,12 +34,6 @@ std::unique_ptr<CommMap> map_with(const std::vector<Reading>& data, const ModelC
   auto map = CommMap::create(cfg);
   for (const auto& r : data) EXPECT_EQ(map->add(r), ReadingStore::AddResult::kAdded);
   return map;
-}
-
-std::vector<LocationPair> pairs_of(const std::vector<Reading>& d, std::size_t m) {
-  std::vector<LocationPair> z;
-  for (std::size_t i = 0; i < m && i < d.size(); ++i) z.push_back(d[i].pair);
-  return z;
 }
 
 // Readings of a reciprocal signal: the synthetic world's truth averaged over both directions.

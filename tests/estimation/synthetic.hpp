@@ -1,5 +1,6 @@
 // Synthetic readings for the estimation tests: random pairs in a 40 m x 20 m box, a path-loss
-// signal with wall attenuation and a smooth spatial perturbation, plus Gaussian noise.
+// signal with wall attenuation and a smooth spatial perturbation, plus Gaussian noise; and the
+// fixed hyperparameters and nested inducing sets the sparse-map tests share.
 #pragma once
 
 #include <cmath>
@@ -48,5 +49,24 @@ struct SyntheticWorld {
     return out;
   }
 };
+
+// Hyperparameters near what fits of SyntheticWorld readings find, for tests that fix them.
+inline Hyperparameters test_hyper() {
+  Hyperparameters h;
+  h.lengthscale[0] = h.lengthscale[1] = 9.0;
+  h.signal_var = 12.0;
+  h.noise_var = 1.3;
+  h.beta[0] = -41.0;
+  h.beta[1] = 2.2;
+  h.beta[2] = 3.0;
+  return h;
+}
+
+// The first m readings' pairs, as inducing pairs (nested as m grows).
+inline std::vector<LocationPair> pairs_of(const std::vector<Reading>& d, std::size_t m) {
+  std::vector<LocationPair> z;
+  for (std::size_t i = 0; i < m && i < d.size(); ++i) z.push_back(d[i].pair);
+  return z;
+}
 
 }  // namespace commap::estimation::test

@@ -16,22 +16,8 @@
 namespace commap::estimation {
 namespace {
 
-Hyperparameters test_hyper() {
-  Hyperparameters h;
-  h.lengthscale[0] = h.lengthscale[1] = 9.0;
-  h.signal_var = 12.0;
-  h.noise_var = 1.3;
-  h.beta[0] = -41.0;
-  h.beta[1] = 2.2;
-  h.beta[2] = 3.0;
-  return h;
-}
-
-std::vector<LocationPair> pairs_of(const std::vector<Reading>& d, std::size_t m) {
-  std::vector<LocationPair> z;
-  for (std::size_t i = 0; i < m && i < d.size(); ++i) z.push_back(d[i].pair);
-  return z;
-}
+using test::pairs_of;
+using test::test_hyper;
 
 // The seed's isotropic kernel unless told otherwise.
 std::unique_ptr<CommMap> map_with(const std::vector<Reading>& data, MeanKind mean, int m,
