@@ -67,21 +67,21 @@ TEST_SUPPORT := $(wildcard tests/support/*.cpp)
 
 define tool_rule
 $(BUILD)/$(1): $$(call objs,$$(wildcard tools/$(1)/*.cpp)) $(LAYER_LIBS)
-	$(CXX) $(LDFLAGS) -o $$@ $$(call objs,$$(wildcard tools/$(1)/*.cpp)) $(LAYER_LIBS) $(PKG_LIBS)
+	$(CXX) $(LDFLAGS) -o $$@ $$(call objs,$$(wildcard tools/$(1)/*.cpp)) $(LAYER_LIBS) $$(PKG_LIBS)
 endef
 $(foreach t,$(TOOLS),$(eval $(call tool_rule,$(t))))
 
 define test_rule
 $(BUILD)/tests/test_$(1): $$(call objs,$$(wildcard tests/$(1)/*.cpp) $(TEST_SUPPORT)) $(LAYER_LIBS)
 	@mkdir -p $$(@D)
-	$(CXX) $(LDFLAGS) -o $$@ $$(call objs,$$(wildcard tests/$(1)/*.cpp) $(TEST_SUPPORT)) $(LAYER_LIBS) $(PKG_LIBS) -lgtest_main -lgtest
+	$(CXX) $(LDFLAGS) -o $$@ $$(call objs,$$(wildcard tests/$(1)/*.cpp) $(TEST_SUPPORT)) $(LAYER_LIBS) $$(PKG_LIBS) -lgtest_main -lgtest
 endef
 $(foreach t,$(TEST_MODULES),$(eval $(call test_rule,$(t))))
 
 define bench_rule
 $(BUILD)/bench/$(1): $$(call objs,tools/bench/$(1).cpp) $(LAYER_LIBS)
 	@mkdir -p $$(@D)
-	$(CXX) $(LDFLAGS) -o $$@ $$(call objs,tools/bench/$(1).cpp) $(LAYER_LIBS) $(PKG_LIBS) -lbenchmark
+	$(CXX) $(LDFLAGS) -o $$@ $$(call objs,tools/bench/$(1).cpp) $(LAYER_LIBS) $$(PKG_LIBS) -lbenchmark
 endef
 $(foreach b,$(BENCHES),$(eval $(call bench_rule,$(b))))
 

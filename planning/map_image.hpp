@@ -10,7 +10,7 @@
 #include <string_view>
 #include <vector>
 
-#include "planning/result.hpp"
+#include "common/result.hpp"
 
 namespace commap::planning {
 

@@ -9,7 +9,7 @@
 #include "common/vec2.hpp"
 #include "planning/map_image.hpp"
 #include "planning/occupancy_grid.hpp"
-#include "planning/result.hpp"
+#include "common/result.hpp"
 
 namespace commap::planning {
 

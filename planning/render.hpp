@@ -10,7 +10,7 @@
 
 #include "common/vec2.hpp"
 #include "planning/occupancy_grid.hpp"
-#include "planning/result.hpp"
+#include "common/result.hpp"
 
 namespace commap::planning {
 

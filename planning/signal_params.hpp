@@ -6,7 +6,7 @@
 #include <string>
 #include <string_view>
 
-#include "planning/result.hpp"
+#include "common/result.hpp"
 #include "planning/signal_model.hpp"
 
 namespace commap::planning {

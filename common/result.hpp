@@ -1,13 +1,13 @@
-// A value or an error message, for the planning library's APIs that read outside input (map
-// files, images): bad input comes back as an Error naming the input and what is wrong, never as
-// an exception or a crash.
+// A value or an error message: the one error convention of every layer's APIs that read outside
+// input (map files, images, readings, sockets). Bad input comes back as an Error naming the
+// input and what is wrong, never as an exception or a crash.
 #pragma once
 
 #include <string>
 #include <utility>
 #include <variant>
 
-namespace commap::planning {
+namespace commap {
 
 struct Error {
   std::string message;  // e.g. "maps/office.yaml: field 'resolution': must be > 0, got -1"
@@ -36,4 +36,4 @@ class [[nodiscard]] Result {
 struct Done {};
 using Status = Result<Done>;
 
-}  // namespace commap::planning
+}  // namespace commap
