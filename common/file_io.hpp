@@ -1,0 +1,163 @@
+// Files read with a size bound and written through a temporary file and a rename: the one way
+// every layer and tool touches the file system. A reader never takes more than it was allowed
+// (a directory, /dev/zero or a 1 GB sparse file is an error naming the file, not an
+// allocation), and a writer never leaves a truncated file where the old one was (a full disk or
+// a crash leaves the old file whole). Used at start-up and by tools, never by the control loop.
+#pragma once
+
+#include <fcntl.h>
+#include <sys/stat.h>
+#include <unistd.h>
+
+#include <cerrno>
+#include <cstdint>
+#include <cstdio>
+#include <cstring>
+#include <span>
+#include <string>
+#include <string_view>
+#include <vector>
+
+#include "common/result.hpp"
+
+namespace commap {
+
+inline std::string errno_text(int e) { return std::strerror(e); }
+
+// Reads all of `path` (or standard input for "-"), refusing directories and anything larger
+// than max_bytes. Regular files are checked by size before anything is read, so a huge or
+// sparse file fails at once; other files (pipes, devices) are read up to max_bytes + 1.
+inline Result<std::vector<std::uint8_t>> read_file(const std::string& path, std::size_t max_bytes) {
+  const bool is_stdin = path == "-";
+  const int fd = is_stdin ? STDIN_FILENO : ::open(path.c_str(), O_RDONLY | O_CLOEXEC | O_NOCTTY);
+  if (fd < 0) return Error{path + ": cannot open: " + errno_text(errno)};
+  struct Closer {
+    int fd;
+    bool owned;
+    ~Closer() { if (owned) ::close(fd); }
+  } closer{fd, !is_stdin};
+  struct stat st {};
+  if (::fstat(fd, &st) != 0) return Error{path + ": cannot stat: " + errno_text(errno)};
+  if (S_ISDIR(st.st_mode)) return Error{path + ": is a directory, not a file"};
+  if (S_ISREG(st.st_mode) && static_cast<std::uint64_t>(st.st_size) > max_bytes)
+    return Error{path + ": " + std::to_string(st.st_size) + " bytes, larger than the limit of " +
+                 std::to_string(max_bytes) + " bytes"};
+  std::vector<std::uint8_t> bytes;
+  if (S_ISREG(st.st_mode)) bytes.reserve(static_cast<std::size_t>(st.st_size));
+  std::uint8_t buf[65536];
+  for (;;) {
+    const ssize_t got = ::read(fd, buf, sizeof buf);
+    if (got < 0) {
+      if (errno == EINTR) continue;
+      return Error{path + ": read failed: " + errno_text(errno)};
+    }
+    if (got == 0) break;
+    if (bytes.size() + static_cast<std::size_t>(got) > max_bytes)
+      return Error{path + ": larger than the limit of " + std::to_string(max_bytes) + " bytes"};
+    bytes.insert(bytes.end(), buf, buf + got);
+  }
+  return bytes;
+}
+
+// True when a and b name the same existing file (same device and inode), however spelt.
+inline bool same_file(const std::string& a, const std::string& b) {
+  struct stat sa {}, sb {};
+  if (::stat(a.c_str(), &sa) != 0 || ::stat(b.c_str(), &sb) != 0) return false;
+  return sa.st_dev == sb.st_dev && sa.st_ino == sb.st_ino;
+}
+
+// A file written under a temporary name in the target's folder and renamed over the target by
+// commit(): readers see the old file or the whole new one, never a part. Without commit() (an
+// error, an exception) the temporary file is removed and the target is untouched. "-" writes
+// to standard output directly.
+class AtomicFile {
+ public:
+  AtomicFile() = default;
+  AtomicFile(const AtomicFile&) = delete;
+  AtomicFile& operator=(const AtomicFile&) = delete;
+  ~AtomicFile() { abandon(); }
+
+  Status open(const std::string& path) {
+    abandon();
+    path_ = path;
+    if (path == "-") {
+      file_ = stdout;
+      return Done{};
+    }
+    struct stat st {};
+    if (::stat(path.c_str(), &st) == 0 && S_ISDIR(st.st_mode)) return Error{path + ": is a directory"};
+    tmp_ = path + ".tmp.XXXXXX";
+    const int fd = ::mkstemp(tmp_.data());
+    if (fd < 0) {
+      const int e = errno;
+      tmp_.clear();
+      return Error{path + ": cannot create a file there: " + errno_text(e)};
+    }
+    // mkstemp makes the file 0600; an output should get the usual umask-governed mode.
+    const mode_t mask = ::umask(0);
+    ::umask(mask);
+    ::fchmod(fd, 0666 & ~mask);
+    file_ = ::fdopen(fd, "wb");
+    if (file_ == nullptr) {
+      ::close(fd);
+      ::unlink(tmp_.c_str());
+      tmp_.clear();
+      return Error{path + ": cannot open for writing"};
+    }
+    return Done{};
+  }
+  std::FILE* stream() const { return file_; }
+  bool write(std::span<const std::uint8_t> bytes) {
+    return file_ != nullptr && std::fwrite(bytes.data(), 1, bytes.size(), file_) == bytes.size();
+  }
+  bool write(std::string_view text) {
+    return file_ != nullptr && std::fwrite(text.data(), 1, text.size(), file_) == text.size();
+  }
+  // Flushes, syncs and renames over the target. Any write error since open() (a full disk
+  // included) makes this fail, and the target stays as it was.
+  Status commit() {
+    if (file_ == nullptr) return Error{path_ + ": not open"};
+    if (file_ == stdout) {
+      file_ = nullptr;
+      if (std::fflush(stdout) != 0 || std::ferror(stdout)) return Error{"standard output: write failed"};
+      return Done{};
+    }
+    const bool write_ok = std::fflush(file_) == 0 && !std::ferror(file_) && ::fsync(::fileno(file_)) == 0;
+    const int e = errno;
+    const bool close_ok = std::fclose(file_) == 0;
+    file_ = nullptr;
+    if (!write_ok || !close_ok) {
+      ::unlink(tmp_.c_str());
+      tmp_.clear();
+      return Error{path_ + ": write failed (" + errno_text(e ? e : EIO) + "); the file was left as it was"};
+    }
+    if (::rename(tmp_.c_str(), path_.c_str()) != 0) {
+      const int re = errno;
+      ::unlink(tmp_.c_str());
+      tmp_.clear();
+      return Error{path_ + ": cannot replace: " + errno_text(re)};
+    }
+    tmp_.clear();
+    return Done{};
+  }
+
+ private:
+  void abandon() {
+    if (file_ != nullptr && file_ != stdout) std::fclose(file_);
+    file_ = nullptr;
+    if (!tmp_.empty()) ::unlink(tmp_.c_str());
+    tmp_.clear();
+  }
+  std::string path_, tmp_;
+  std::FILE* file_ = nullptr;
+};
+
+// The whole of `bytes` into `path`, atomically.
+inline Status write_file_atomic(const std::string& path, std::span<const std::uint8_t> bytes) {
+  AtomicFile f;
+  if (Status s = f.open(path); !s) return s;
+  if (!f.write(bytes)) return Error{path + ": write failed; the file was left as it was"};
+  return f.commit();
+}
+
+}  // namespace commap

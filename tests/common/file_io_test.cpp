@@ -1,0 +1,133 @@
+// Tests of common/file_io.hpp: bounded reads refuse directories, endless devices and huge files
+// at once; atomic writes leave the old file whole when a write fails (a full disk) or is not
+// committed.
+#include "common/file_io.hpp"
+
+#include <gtest/gtest.h>
+#include <signal.h>
+#include <sys/resource.h>
+#include <sys/wait.h>
+
+#include <cstdlib>
+#include <fstream>
+#include <sstream>
+#include <string>
+
+namespace commap {
+namespace {
+
+struct TempDir {
+  std::string path;
+  TempDir() {
+    char t[] = "/tmp/commap-fileio-XXXXXX";
+    path = ::mkdtemp(t);
+  }
+  ~TempDir() { std::system(("rm -rf '" + path + "'").c_str()); }
+};
+
+std::string slurp(const std::string& p) {
+  std::ifstream f(p, std::ios::binary);
+  std::stringstream s;
+  s << f.rdbuf();
+  return s.str();
+}
+
+TEST(ReadFile, ReadsAWholeFile) {
+  TempDir d;
+  std::ofstream(d.path + "/a") << "hello";
+  auto r = read_file(d.path + "/a", 100);
+  ASSERT_TRUE(r.ok()) << r.error().message;
+  EXPECT_EQ(std::string(r.value().begin(), r.value().end()), "hello");
+}
+
+TEST(ReadFile, RefusesADirectoryByName) {
+  TempDir d;
+  auto r = read_file(d.path, 100);
+  ASSERT_FALSE(r.ok());
+  EXPECT_NE(r.error().message.find("is a directory"), std::string::npos) << r.error().message;
+  EXPECT_NE(r.error().message.find(d.path), std::string::npos);
+}
+
+TEST(ReadFile, StopsAtTheLimitOnAnEndlessDevice) {
+  auto r = read_file("/dev/zero", 1 << 20);
+  ASSERT_FALSE(r.ok());
+  EXPECT_NE(r.error().message.find("larger than the limit"), std::string::npos) << r.error().message;
+}
+
+TEST(ReadFile, RefusesAHugeSparseFileBeforeReadingIt) {
+  TempDir d;
+  const std::string p = d.path + "/sparse";
+  ASSERT_EQ(::truncate((std::ofstream(p), p.c_str()), 1LL << 30), 0);
+  auto r = read_file(p, 1 << 20);
+  ASSERT_FALSE(r.ok());
+  EXPECT_NE(r.error().message.find("1073741824 bytes"), std::string::npos) << r.error().message;
+}
+
+TEST(ReadFile, NamesAMissingFile) {
+  auto r = read_file("/no/such/file", 10);
+  ASSERT_FALSE(r.ok());
+  EXPECT_NE(r.error().message.find("/no/such/file: cannot open"), std::string::npos);
+}
+
+TEST(AtomicFile, ReplacesOnCommitAndLeavesNoTemporary) {
+  TempDir d;
+  const std::string p = d.path + "/out";
+  std::ofstream(p) << "old";
+  ASSERT_TRUE(write_file_atomic(p, std::span<const std::uint8_t>(reinterpret_cast<const std::uint8_t*>("new"), 3)).ok());
+  EXPECT_EQ(slurp(p), "new");
+  EXPECT_EQ(std::system(("test $(ls '" + d.path + "' | wc -l) -eq 1").c_str()), 0);
+}
+
+TEST(AtomicFile, WithoutCommitTheOldFileStays) {
+  TempDir d;
+  const std::string p = d.path + "/out";
+  std::ofstream(p) << "old";
+  {
+    AtomicFile f;
+    ASSERT_TRUE(f.open(p).ok());
+    ASSERT_TRUE(f.write(std::string_view("partial")));
+  }
+  EXPECT_EQ(slurp(p), "old");
+  EXPECT_EQ(std::system(("test $(ls '" + d.path + "' | wc -l) -eq 1").c_str()), 0);
+}
+
+// A full disk, made with RLIMIT_FSIZE in a child (writes beyond it fail with EFBIG).
+TEST(AtomicFile, AFullDiskLeavesTheOldFileWhole) {
+  TempDir d;
+  const std::string p = d.path + "/out";
+  std::ofstream(p) << "old contents";
+  const pid_t pid = ::fork();
+  ASSERT_GE(pid, 0);
+  if (pid == 0) {
+    ::signal(SIGXFSZ, SIG_IGN);
+    rlimit lim{4096, 4096};
+    ::setrlimit(RLIMIT_FSIZE, &lim);
+    std::vector<std::uint8_t> big(1 << 20, 'x');
+    const Status s = write_file_atomic(p, big);
+    std::_Exit(!s.ok() && s.error().message.find("write failed") != std::string::npos ? 0 : 1);
+  }
+  int status = 0;
+  ::waitpid(pid, &status, 0);
+  ASSERT_TRUE(WIFEXITED(status));
+  EXPECT_EQ(WEXITSTATUS(status), 0) << "the write did not report the failure";
+  EXPECT_EQ(slurp(p), "old contents");
+  EXPECT_EQ(std::system(("test $(ls '" + d.path + "' | wc -l) -eq 1").c_str()), 0);
+}
+
+TEST(AtomicFile, RefusesADirectoryAsTarget) {
+  TempDir d;
+  AtomicFile f;
+  auto s = f.open(d.path);
+  ASSERT_FALSE(s.ok());
+  EXPECT_NE(s.error().message.find("is a directory"), std::string::npos);
+}
+
+TEST(SameFile, SeesThroughSpelling) {
+  TempDir d;
+  std::ofstream(d.path + "/a") << "x";
+  EXPECT_TRUE(same_file(d.path + "/a", d.path + "/./a"));
+  EXPECT_FALSE(same_file(d.path + "/a", d.path + "/b"));
+}
+
+}  // namespace
+}  // namespace commap
