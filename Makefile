@@ -46,6 +46,10 @@ LAYERS   := firmware hal estimation planning
 objs      = $(patsubst %.cpp,$(BUILD)/obj/%.o,$(1))
 $(foreach l,$(LAYERS),$(eval SRCS_$(l) := $(filter-out %/main.cpp,$(shell find $(l) -name '*.cpp' 2>/dev/null | sort))))
 LAYER_LIBS := $(foreach l,$(LAYERS),$(if $(SRCS_$(l)),$(BUILD)/libcommap_$(l).a))
+# What only the tools share (drawing, CSV, JSON, command-line conventions): tools/lib/, linked
+# before the layers into every program, test and fuzz target.
+SRCS_tools := $(sort $(wildcard tools/lib/*.cpp))
+TOOL_LIB   := $(if $(SRCS_tools),$(BUILD)/libcommap_tools.a)
 
 define layer_lib
 $(BUILD)/libcommap_$(1).a: $$(call objs,$$(SRCS_$(1)))
@@ -53,35 +57,36 @@ $(BUILD)/libcommap_$(1).a: $$(call objs,$$(SRCS_$(1)))
 	ar rcs $$@ $$^
 endef
 $(foreach l,$(LAYERS),$(if $(SRCS_$(l)),$(eval $(call layer_lib,$(l)))))
+$(if $(SRCS_tools),$(eval $(call layer_lib,tools)))
 
 $(BUILD)/obj/%.o: %.cpp | $(BUILD)/.deps
 	@mkdir -p $(@D)
 	$(CXX) $(CPPFLAGS) $(CXXFLAGS) $(PKG_CFLAGS) -c $< -o $@
 
 # ---- programs, tests, benchmarks -------------------------------------------------------------
-TOOLS   := $(filter-out bench scripts,$(notdir $(patsubst %/,%,$(dir $(wildcard tools/*/*.cpp)))))
+TOOLS   := $(filter-out bench scripts lib,$(notdir $(patsubst %/,%,$(dir $(wildcard tools/*/*.cpp)))))
 TOOLS   := $(sort $(TOOLS))
 TEST_MODULES := $(sort $(filter-out support fuzz,$(notdir $(patsubst %/,%,$(dir $(wildcard tests/*/*.cpp))))))
 BENCHES := $(basename $(notdir $(wildcard tools/bench/bench_*.cpp)))
 TEST_SUPPORT := $(wildcard tests/support/*.cpp)
 
 define tool_rule
-$(BUILD)/$(1): $$(call objs,$$(wildcard tools/$(1)/*.cpp)) $(LAYER_LIBS)
-	$(CXX) $(LDFLAGS) -o $$@ $$(call objs,$$(wildcard tools/$(1)/*.cpp)) $(LAYER_LIBS) $$(PKG_LIBS)
+$(BUILD)/$(1): $$(call objs,$$(wildcard tools/$(1)/*.cpp)) $(TOOL_LIB) $(LAYER_LIBS)
+	$(CXX) $(LDFLAGS) -o $$@ $$(call objs,$$(wildcard tools/$(1)/*.cpp)) $(TOOL_LIB) $(LAYER_LIBS) $$(PKG_LIBS)
 endef
 $(foreach t,$(TOOLS),$(eval $(call tool_rule,$(t))))
 
 define test_rule
-$(BUILD)/tests/test_$(1): $$(call objs,$$(wildcard tests/$(1)/*.cpp) $(TEST_SUPPORT)) $(LAYER_LIBS)
+$(BUILD)/tests/test_$(1): $$(call objs,$$(wildcard tests/$(1)/*.cpp) $(TEST_SUPPORT)) $(TOOL_LIB) $(LAYER_LIBS)
 	@mkdir -p $$(@D)
-	$(CXX) $(LDFLAGS) -o $$@ $$(call objs,$$(wildcard tests/$(1)/*.cpp) $(TEST_SUPPORT)) $(LAYER_LIBS) $$(PKG_LIBS) -lgtest_main -lgtest
+	$(CXX) $(LDFLAGS) -o $$@ $$(call objs,$$(wildcard tests/$(1)/*.cpp) $(TEST_SUPPORT)) $(TOOL_LIB) $(LAYER_LIBS) $$(PKG_LIBS) -lgtest_main -lgtest
 endef
 $(foreach t,$(TEST_MODULES),$(eval $(call test_rule,$(t))))
 
 define bench_rule
 $(BUILD)/bench/$(1): $$(call objs,tools/bench/$(1).cpp) $(LAYER_LIBS)
 	@mkdir -p $$(@D)
-	$(CXX) $(LDFLAGS) -o $$@ $$(call objs,tools/bench/$(1).cpp) $(LAYER_LIBS) $$(PKG_LIBS) -lbenchmark
+	$(CXX) $(LDFLAGS) -o $$@ $$(call objs,tools/bench/$(1).cpp) $(TOOL_LIB) $(LAYER_LIBS) $$(PKG_LIBS) -lbenchmark
 endef
 $(foreach b,$(BENCHES),$(eval $(call bench_rule,$(b))))
 

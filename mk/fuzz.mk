@@ -18,7 +18,7 @@ FUZZ_ALL     := $(basename $(notdir $(wildcard tests/fuzz/fuzz_*.cpp)))
 FUZZ_TARGETS ?= $(FUZZ_ALL)
 FUZZ_BINS     = $(addprefix $(FUZZ_BUILD)/,$(FUZZ_TARGETS))
 fuzz_objs     = $(patsubst %.cpp,$(FUZZ_BUILD)/obj/%.o,$(1))
-FUZZ_LIBS    := $(foreach l,$(LAYERS),$(if $(SRCS_$(l)),$(FUZZ_BUILD)/libcommap_$(l).a))
+FUZZ_LIBS    := $(foreach l,tools $(LAYERS),$(if $(SRCS_$(l)),$(FUZZ_BUILD)/libcommap_$(l).a))
 
 .PHONY: fuzz fuzz-smoke fuzz-build
 
@@ -32,7 +32,7 @@ $(FUZZ_BUILD)/libcommap_$(1).a: $$(call fuzz_objs,$$(SRCS_$(1)))
 	@rm -f $$@
 	ar rcs $$@ $$^
 endef
-$(foreach l,$(LAYERS),$(if $(SRCS_$(l)),$(eval $(call fuzz_layer_lib,$(l)))))
+$(foreach l,tools $(LAYERS),$(if $(SRCS_$(l)),$(eval $(call fuzz_layer_lib,$(l)))))
 
 $(FUZZ_BUILD)/fuzz_%: $(FUZZ_BUILD)/obj/tests/fuzz/fuzz_%.o $(FUZZ_LIBS)
 	$(FUZZ_CXX) $(FUZZ_SAN) -fsanitize=fuzzer -pthread -o $@ $< $(FUZZ_LIBS) $(PKG_LIBS)
