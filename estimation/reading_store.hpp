@@ -13,6 +13,7 @@
 #include <span>
 
 #include "common/fixed_vector.hpp"
+#include "common/rng.hpp"
 #include "estimation/types.hpp"
 
 namespace commap::estimation {
@@ -47,10 +48,7 @@ class FixedKeySet {
   std::size_t size() const { return size_; }
 
  private:
-  static std::size_t hash(std::uint64_t x) {  // splitmix64 finaliser
-    x ^= x >> 30; x *= 0xbf58476d1ce4e5b9ULL; x ^= x >> 27; x *= 0x94d049bb133111ebULL; x ^= x >> 31;
-    return static_cast<std::size_t>(x);
-  }
+  static std::size_t hash(std::uint64_t x) { return static_cast<std::size_t>(splitmix64_mix(x)); }
   std::uint64_t slots_[N] = {};
   std::size_t size_ = 0;
 };

@@ -1,7 +1,6 @@
-// The environments shipped with commap, made by the project: "office" (rooms off corridors) and
-// "cluttered" (many small obstacles in the open), 80 m x 30 m at 0.1 m, from deterministic
-// generators whose output is committed in planning/envs/ (ROS map_server format); and `--env`
-// name resolution (office, cluttered, willow, grass, or any path ending in .yaml).
+// `--env` name resolution: the environments shipped in planning/envs/ (ROS map_server format;
+// made by the generators of hal/fake/env_generators.hpp), the real maps of ../shared/maps, or
+// any path ending in .yaml.
 #pragma once
 
 #include <string>
@@ -14,17 +13,8 @@
 
 namespace commap::planning {
 
-// The generators: same grid on every run, every machine and standard library (they use their own
-// integer random generator and only exactly rounded arithmetic).
-OccupancyGrid generate_office();
-OccupancyGrid generate_cluttered();
-
 // The names --env accepts besides paths.
 inline constexpr const char* kEnvironmentNames = "office, cluttered, willow, grass";
-// "office" and "cluttered" (the generated ones); nullptr-free list.
-const std::vector<std::string>& generated_environment_names();
-// The generator of a generated environment; false if `name` is not one.
-bool generate_environment(std::string_view name, OccupancyGrid& out);
 
 // Where planning/envs is: $COMMAP_ENV_DIR, then <directory of this executable>/../planning/envs,
 // then ./planning/envs (the first that holds office.yaml). The error lists where it looked.

@@ -21,13 +21,7 @@ RadioMedium::RadioMedium(int robots, const LinkModel& links, const Clock& clock,
   queue_full_.assign(static_cast<std::size_t>(robots_), 0);
 }
 
-double RadioMedium::uniform() {
-  std::uint64_t z = (rng_ += 0x9e3779b97f4a7c15ULL);
-  z = (z ^ (z >> 30)) * 0xbf58476d1ce4e5b9ULL;
-  z = (z ^ (z >> 27)) * 0x94d049bb133111ebULL;
-  z ^= z >> 31;
-  return static_cast<double>(z >> 11) * 0x1.0p-53;
-}
+double RadioMedium::uniform() { return rng_.uniform(); }
 
 SendResult RadioMedium::FakeRadio::send(std::span<const std::uint8_t> payload) {
   return medium_->transmit(*this, payload);

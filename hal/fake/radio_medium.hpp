@@ -12,8 +12,9 @@
 #include <optional>
 #include <vector>
 
+#include "common/rng.hpp"
 #include "hal/clock.hpp"
-#include "hal/link_model.hpp"
+#include "hal/fake/link_model.hpp"
 #include "hal/radio.hpp"
 
 namespace commap::hal::fake {
@@ -95,7 +96,7 @@ class RadioMedium {
   const Clock& clock_;
   MediumConfig config_;
   std::size_t capacity_;
-  std::uint64_t rng_;
+  SplitMix64 rng_;
   std::uint64_t order_ = 0;
   MediumCounters counters_;
   std::vector<FakeRadio> radios_;

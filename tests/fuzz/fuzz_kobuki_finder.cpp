@@ -11,7 +11,7 @@
 
 #include "hal/kobuki/commands.hpp"
 #include "hal/kobuki/feedback.hpp"
-#include "hal/kobuki/feedback_json.hpp"
+#include "tools/lib/feedback_json.hpp"
 #include "hal/kobuki/frame_finder.hpp"
 
 using namespace commap::hal::kobuki;

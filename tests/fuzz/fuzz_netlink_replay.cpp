@@ -8,7 +8,7 @@
 #include <string>
 
 #include "hal/nl80211/replay.hpp"
-#include "hal/nl80211/station_json.hpp"
+#include "tools/lib/station_json.hpp"
 
 using namespace commap::hal::nl;
 

@@ -6,14 +6,14 @@
 #include <cstdlib>
 #include <string_view>
 
-#include "estimation/readings_csv.hpp"
+#include "tools/lib/readings_csv.hpp"
 
 extern "C" int LLVMFuzzerTestOneInput(const std::uint8_t* data, std::size_t size) {
   const std::string_view text(reinterpret_cast<const char*>(data), size);
   std::size_t lines = 1;
   for (char c : text) lines += c == '\n' ? 1 : 0;
-  for (auto kind : {commap::estimation::CsvKind::kReadings, commap::estimation::CsvKind::kPairs}) {
-    const auto p = commap::estimation::parse_csv(text, kind, 5);
+  for (auto kind : {commap::tools::CsvKind::kReadings, commap::tools::CsvKind::kPairs}) {
+    const auto p = commap::tools::parse_csv(text, kind, 5);
     if (p.rows.size() + p.bad_rows > lines || p.bad_rows > p.error_count) std::abort();
     if (p.errors.size() > 5 || p.errors.size() > p.error_count) std::abort();
     for (const auto& r : p.rows) {

@@ -19,10 +19,12 @@
 #include "hal/nl80211/capture_file.hpp"
 #include "hal/nl80211/netlink_writer.hpp"
 #include "hal/nl80211/replay.hpp"
-#include "hal/nl80211/station_json.hpp"
+#include "tools/lib/station_json.hpp"
 
 namespace commap::hal::nl {
 namespace {
+
+using tools::format_station_json;
 
 constexpr std::uint16_t kFamily = 0x1d;
 

@@ -11,6 +11,7 @@
 #include <random>
 #include <sstream>
 
+#include "hal/fake/env_generators.hpp"
 #include "planning/environments.hpp"
 #include "planning/free_space.hpp"
 #include "planning/geometry.hpp"
@@ -18,6 +19,8 @@
 
 namespace commap::planning {
 namespace {
+
+using namespace commap::hal::fake;
 
 std::string slurp(const std::string& path) {
   std::ifstream in(path, std::ios::binary);

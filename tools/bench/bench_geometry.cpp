@@ -7,6 +7,7 @@
 #include <utility>
 #include <vector>
 
+#include "hal/fake/env_generators.hpp"
 #include "planning/environments.hpp"
 #include "planning/free_space.hpp"
 #include "planning/geometry.hpp"
@@ -16,6 +17,8 @@ namespace {
 
 using commap::Vec2;
 using namespace commap::planning;
+using commap::hal::fake::generate_cluttered;
+using commap::hal::fake::generate_office;
 
 struct Scene {
   explicit Scene(OccupancyGrid g) : grid(std::move(g)) {

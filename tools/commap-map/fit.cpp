@@ -20,6 +20,7 @@ struct Stopwatch {
 int run_fit(const std::string& data, const std::string& mean_name, const std::string& kernel, const std::string& env_name,
             int inducing, int inducing_steps, int budget_ms, bool no_readings, const std::string& out) {
   using namespace estimation;
+  using namespace commap::tools;
   ModelConfig cfg;  // cfg.mean is the library's default (see estimation/README.md)
   if (!mean_name.empty()) {
     const auto m = parse_mean(mean_name);

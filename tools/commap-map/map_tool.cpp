@@ -27,7 +27,7 @@ std::optional<Env> load_env(const std::string& name_or_path) {
   return e;
 }
 
-std::optional<estimation::CsvParse> read_csv(const std::string& path, estimation::CsvKind kind) {
+std::optional<tools::CsvParse> read_csv(const std::string& path, tools::CsvKind kind) {
   std::ifstream f(path, std::ios::binary);
   if (!f) {
     std::fprintf(stderr, "commap-map: %s: cannot open\n", path.c_str());
@@ -35,7 +35,7 @@ std::optional<estimation::CsvParse> read_csv(const std::string& path, estimation
   }
   std::ostringstream ss;
   ss << f.rdbuf();
-  auto p = estimation::parse_csv(ss.str(), kind);
+  auto p = tools::parse_csv(ss.str(), kind);
   if (!p.ok()) {
     for (const auto& e : p.errors) std::fprintf(stderr, "commap-map: %s: %s\n", path.c_str(), e.c_str());
     if (p.error_count > p.errors.size())
@@ -46,7 +46,7 @@ std::optional<estimation::CsvParse> read_csv(const std::string& path, estimation
   return p;
 }
 
-bool check_bounds(const std::string& path, const std::vector<estimation::CsvRow>& rows, const double b[4]) {
+bool check_bounds(const std::string& path, const std::vector<tools::CsvRow>& rows, const double b[4]) {
   std::size_t bad = 0;
   auto inside = [&](Vec2 p) { return p.x >= b[0] && p.x <= b[2] && p.y >= b[1] && p.y <= b[3]; };
   for (const auto& r : rows) {
@@ -62,7 +62,7 @@ bool check_bounds(const std::string& path, const std::vector<estimation::CsvRow>
   return bad == 0;
 }
 
-void count_walls(const Env& env, std::vector<estimation::CsvRow>& rows) {
+void count_walls(const Env& env, std::vector<tools::CsvRow>& rows) {
   for (auto& r : rows)
     r.pair.walls = static_cast<std::uint16_t>(std::min(planning::grid_wall_count(env.map.grid, r.pair.src, r.pair.dst), 65535));
 }

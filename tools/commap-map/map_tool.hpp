@@ -10,7 +10,7 @@
 
 #include "estimation/comm_map.hpp"
 #include "estimation/map_file.hpp"
-#include "estimation/readings_csv.hpp"
+#include "tools/lib/readings_csv.hpp"
 #include "planning/map_loader.hpp"
 
 namespace commap::map_tool {
@@ -26,14 +26,14 @@ std::optional<Env> load_env(const std::string& name_or_path);
 
 // Reads and parses a CSV file. Prints every error (at most 20, with the total) naming the file
 // and returns nullopt if there was any.
-std::optional<estimation::CsvParse> read_csv(const std::string& path, estimation::CsvKind kind);
+std::optional<tools::CsvParse> read_csv(const std::string& path, tools::CsvKind kind);
 
 // Rejects rows with a position outside [xmin, xmax] x [ymin, ymax] (printing each with its
 // line); true if all are inside.
-bool check_bounds(const std::string& path, const std::vector<estimation::CsvRow>& rows, const double bounds[4]);
+bool check_bounds(const std::string& path, const std::vector<tools::CsvRow>& rows, const double bounds[4]);
 
 // Sets walls on every row from the environment's grid.
-void count_walls(const Env& env, std::vector<estimation::CsvRow>& rows);
+void count_walls(const Env& env, std::vector<tools::CsvRow>& rows);
 
 // Loads a .cmap into a freshly created map; prints the error and returns nullptr on failure.
 std::unique_ptr<estimation::CommMap> load_cmap(const std::string& path, estimation::MapMeta& meta);

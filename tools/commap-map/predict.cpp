@@ -7,6 +7,7 @@ namespace commap::map_tool {
 
 int run_predict(const std::string& cmap, const std::string& pairs, const std::string& env_name, bool with_noise) {
   using namespace estimation;
+  using namespace commap::tools;
   MapMeta meta;
   auto map = load_cmap(cmap, meta);
   if (!map) return 1;

@@ -4,7 +4,7 @@
 #include <algorithm>
 #include <cmath>
 
-#include "planning/render.hpp"
+#include "tools/lib/render.hpp"
 #include "planning/wall_count.hpp"
 #include "tools/commap-map/map_tool.hpp"
 
@@ -26,6 +26,7 @@ std::optional<Vec2> parse_xy(const std::string& s) {
 int run_render(const std::string& cmap, const std::string& env_name, const std::string& source, int scale,
                const std::string& out) {
   using namespace estimation;
+  using namespace commap::tools;
   MapMeta meta;
   auto map = load_cmap(cmap, meta);
   if (!map) return 1;
@@ -60,7 +61,7 @@ int run_render(const std::string& cmap, const std::string& env_name, const std::
     hi_mean = std::max(hi_mean, mean[i]);
     hi_std = std::max(hi_std, std::sqrt(var[i]));
   }
-  planning::HeatStyle ms;
+  tools::HeatStyle ms;
   ms.lo = -93.0;
   ms.hi = std::max(ms.lo + 10.0, std::ceil(hi_mean / 10.0) * 10.0);
   ms.scale = scale;
@@ -68,7 +69,7 @@ int run_render(const std::string& cmap, const std::string& env_name, const std::
   char title[200];
   std::snprintf(title, sizeof title, "PREDICTED MEAN FROM (%.1f, %.1f)", src->x, src->y);
   ms.title = title;
-  planning::HeatStyle ss;
+  tools::HeatStyle ss;
   ss.lo = 0.0;
   ss.hi = std::max(1.0, std::ceil(hi_std));
   ss.tick_step = ss.hi > 10.0 ? 2.0 : 1.0;
@@ -77,16 +78,16 @@ int run_render(const std::string& cmap, const std::string& env_name, const std::
   ss.below_label = "";
   std::snprintf(title, sizeof title, "PREDICTIVE STD FROM (%.1f, %.1f)", src->x, src->y);
   ss.title = title;
-  planning::Image a = planning::render_heat_map(g, mv, ms);
-  planning::Image b = planning::render_heat_map(g, sv, ss);
-  const planning::Pixel px = planning::pixel_of(g, *src, scale);
-  const planning::Pixel oa = planning::heat_map_offset(ms), ob = planning::heat_map_offset(ss);
-  planning::draw_marker(a, px.x + oa.x, px.y + oa.y, 6);
-  planning::draw_marker(b, px.x + ob.x, px.y + ob.y, 6);
-  planning::Image img(std::max(a.width(), b.width()), a.height() + b.height());
+  tools::Image a = tools::render_heat_map(g, mv, ms);
+  tools::Image b = tools::render_heat_map(g, sv, ss);
+  const tools::Pixel px = tools::pixel_of(g, *src, scale);
+  const tools::Pixel oa = tools::heat_map_offset(ms), ob = tools::heat_map_offset(ss);
+  tools::draw_marker(a, px.x + oa.x, px.y + oa.y, 6);
+  tools::draw_marker(b, px.x + ob.x, px.y + ob.y, 6);
+  tools::Image img(std::max(a.width(), b.width()), a.height() + b.height());
   for (int y = 0; y < a.height(); ++y) for (int x = 0; x < a.width(); ++x) img.set(x, y, a.at(x, y));
   for (int y = 0; y < b.height(); ++y) for (int x = 0; x < b.width(); ++x) img.set(x, a.height() + y, b.at(x, y));
-  if (auto s = planning::write_png(img, out); !s.ok()) {
+  if (auto s = tools::write_png(img, out); !s.ok()) {
     std::fprintf(stderr, "commap-map: %s\n", s.error().message.c_str());
     return 1;
   }

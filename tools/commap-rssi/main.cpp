@@ -16,7 +16,7 @@
 #include "hal/nl80211/capture_file.hpp"
 #include "hal/nl80211/peer_table.hpp"
 #include "hal/nl80211/replay.hpp"
-#include "hal/nl80211/station_json.hpp"
+#include "tools/lib/station_json.hpp"
 
 namespace {
 
@@ -25,7 +25,7 @@ namespace nl = commap::hal::nl;
 
 void print_station(const nl::StationInfo& s, const PeerTable& peers) {
   char line[256];
-  if (nl::format_station_json(s, &peers, line) > 0) std::printf("%s\n", line);
+  if (commap::tools::format_station_json(s, &peers, line) > 0) std::printf("%s\n", line);
 }
 
 class PrintSink final : public nl::StationSink {

@@ -2,6 +2,7 @@
 // in planning/envs/ were made).
 #include <cstdio>
 
+#include "hal/fake/env_generators.hpp"
 #include "planning/environments.hpp"
 #include "planning/map_loader.hpp"
 #include "tools/commap-world/world.hpp"
@@ -10,7 +11,7 @@ namespace commap::world {
 
 int run_generate(const std::string& env, const std::string& out) {
   planning::OccupancyGrid g;
-  if (!planning::generate_environment(env, g)) {
+  if (!hal::fake::generate_environment(env, g)) {
     std::fprintf(stderr, "commap-world: generate: '%s' is not a generated environment (office, cluttered)\n",
                  env.c_str());
     return 2;

@@ -25,7 +25,7 @@ int run_info(const Common& c, int pairs) {
   const double cell_area = g.resolution() * g.resolution();
   const planning::FreeSpace fs(g);
   const planning::Geometry geo(g);
-  const planning::SignalParams& p = w->params;
+  const hal::fake::SignalParams& p = w->params;
 
   std::printf("environment  %s (%s)\n", w->name.c_str(), w->yaml.c_str());
   std::printf("size         %d x %d cells, %.1f m x %.1f m, resolution %.3f m, origin (%.2f, %.2f)\n", g.width(),
@@ -57,7 +57,7 @@ int run_info(const Common& c, int pairs) {
     sum_d += distance(a, b);
     max_walls = std::max(max_walls, s.walls);
     sight += s.line_of_sight;
-    linked += planning::link_exists(p, distance(a, b), s.walls, -1, -1);
+    linked += hal::fake::link_exists(p, distance(a, b), s.walls, -1, -1);
     ++hist[static_cast<std::size_t>(std::min(s.walls, 10))];
   }
   if (drawn == 0) {

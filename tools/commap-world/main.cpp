@@ -3,7 +3,7 @@
 #include <CLI/CLI.hpp>
 
 #include "planning/environments.hpp"
-#include "planning/signal_params.hpp"
+#include "hal/fake/signal_params.hpp"
 #include "tools/commap-world/world.hpp"
 
 int main(int argc, char** argv) {
@@ -13,7 +13,7 @@ int main(int argc, char** argv) {
       "Environments: office, cluttered (shipped in planning/envs), willow, grass (../shared/maps), or a "
       "ROS map .yaml.\nSignal model: S(d) = P_d0 - 10 P_l log10(d/d0) - W_f min(C, N_w), paper defaults; change "
       "with --signal-file FILE ([signal] table) or --signal key=value (keys: " +
-      std::string(commap::planning::kSignalKeys) + ")."};
+      std::string(commap::hal::fake::kSignalKeys) + ")."};
   app.require_subcommand(1);
   Common c;
   auto add_common = [&c](CLI::App* sub) {
@@ -36,7 +36,7 @@ int main(int argc, char** argv) {
   add_common(render);
   render->add_option("--source", source, "x,y of the transmitter in metres (map frame)");
   render->add_option("--tx-robot", tx_robot, "robot id whose transmit offset applies (default none)")
-      ->check(CLI::Range(-1, commap::planning::kMaxSignalRobots - 1));
+      ->check(CLI::Range(-1, commap::hal::fake::kMaxSignalRobots - 1));
   render->add_option("--scale", scale, "pixels per cell (default: fit about 1000 pixels)")->check(CLI::Range(0, 16));
   render->add_option("-o,--out", out, "PNG file to write")->required();
 
@@ -48,7 +48,7 @@ int main(int argc, char** argv) {
       ->check(CLI::Range(1, 100000000))
       ->capture_default_str();
   sample->add_option("--robots", robots, "robots whose transmit offsets are drawn from (robot ids 0..K-1)")
-      ->check(CLI::Range(1, commap::planning::kMaxSignalRobots))
+      ->check(CLI::Range(1, commap::hal::fake::kMaxSignalRobots))
       ->capture_default_str();
   sample->add_option("-o,--out", sample_out, "CSV file to write")->required();
 

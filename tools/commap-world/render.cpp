@@ -7,8 +7,8 @@
 #include <vector>
 
 #include "planning/free_space.hpp"
-#include "planning/render.hpp"
-#include "planning/signal_model.hpp"
+#include "tools/lib/render.hpp"
+#include "hal/fake/signal_model.hpp"
 #include "tools/commap-world/world.hpp"
 
 namespace commap::world {
@@ -18,9 +18,9 @@ int run_render(const Common& c, const std::string& source, int tx_robot, int sca
   if (!w) return 1;
   const planning::OccupancyGrid& g = w->map.grid;
   if (scale <= 0) scale = std::clamp(1000 / std::max(1, std::max(g.width(), g.height())), 1, 8);
-  planning::Image img(1, 1);
+  tools::Image img(1, 1);
   if (source.empty()) {
-    img = planning::render_map(g, scale);
+    img = tools::render_map(g, scale);
   } else {
     const auto src = parse_point(source);
     if (!src) {
@@ -39,7 +39,7 @@ int run_render(const Common& c, const std::string& source, int tx_robot, int sca
                    "anyway\n",
                    src->x, src->y, why);
     }
-    const planning::SignalWorld sw(g, w->params);
+    const hal::fake::SignalWorld sw(g, w->params);
     std::vector<float> values(g.cells().size(), NAN);
     double best = w->params.cutoff_dbm;
     for (int row = 0; row < g.height(); ++row)
@@ -49,7 +49,7 @@ int run_render(const Common& c, const std::string& source, int tx_robot, int sca
         values[g.index({col, row})] = static_cast<float>(v);
         best = std::max(best, v);
       }
-    planning::HeatStyle style;
+    tools::HeatStyle style;
     style.lo = w->params.cutoff_dbm;
     style.hi = std::min(w->params.max_dbm, std::ceil(best / 10.0) * 10.0);
     if (style.hi <= style.lo) style.hi = style.lo + 10.0;
@@ -61,12 +61,12 @@ int run_render(const Common& c, const std::string& source, int tx_robot, int sca
     std::snprintf(title, sizeof title, "%s: MEAN SIGNAL FROM (%.1f, %.1f)  P_L %g  W_F %g dB", name.c_str(),
                   src->x, src->y, w->params.path_loss, w->params.wall_factor_db);
     style.title = title;
-    img = planning::render_heat_map(g, values, style);
-    const planning::Pixel px = planning::pixel_of(g, *src, scale);
-    const planning::Pixel at = planning::heat_map_offset(style);
-    planning::draw_marker(img, px.x + at.x, px.y + at.y, 6);
+    img = tools::render_heat_map(g, values, style);
+    const tools::Pixel px = tools::pixel_of(g, *src, scale);
+    const tools::Pixel at = tools::heat_map_offset(style);
+    tools::draw_marker(img, px.x + at.x, px.y + at.y, 6);
   }
-  if (auto s = planning::write_png(img, out); !s.ok()) {
+  if (auto s = tools::write_png(img, out); !s.ok()) {
     std::fprintf(stderr, "commap-world: %s\n", s.error().message.c_str());
     return 1;
   }

@@ -7,7 +7,7 @@
 #include <random>
 
 #include "planning/free_space.hpp"
-#include "planning/signal_model.hpp"
+#include "hal/fake/signal_model.hpp"
 #include "tools/commap-world/world.hpp"
 
 namespace commap::world {
@@ -17,7 +17,7 @@ int run_sample(const Common& c, int readings, int robots, const std::string& out
   if (!w) return 1;
   const planning::OccupancyGrid& g = w->map.grid;
   const planning::FreeSpace fs(g);
-  const planning::SignalWorld sw(g, w->params);
+  const hal::fake::SignalWorld sw(g, w->params);
   std::unique_ptr<std::FILE, int (*)(std::FILE*)> f(std::fopen(out.c_str(), "w"), &std::fclose);
   if (!f) {
     std::fprintf(stderr, "commap-world: -o %s: cannot write: %s\n", out.c_str(), std::strerror(errno));
@@ -25,7 +25,7 @@ int run_sample(const Common& c, int readings, int robots, const std::string& out
   }
   std::fprintf(f.get(), "x_src,y_src,x_dst,y_dst,rssi_dbm\n");
   std::mt19937_64 rng(c.seed);
-  planning::NormalSource noise(c.seed ^ 0x5eed5eed5eedULL);
+  hal::fake::NormalSource noise(c.seed ^ 0x5eed5eed5eedULL);
   std::uniform_int_distribution<int> pick(0, robots - 1);
   long drawn = 0, silent = 0, written = 0;
   const long max_draws = 100L * readings + 1000;

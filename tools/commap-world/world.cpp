@@ -7,7 +7,7 @@
 #include <cstdlib>
 
 #include "planning/environments.hpp"
-#include "planning/signal_params.hpp"
+#include "hal/fake/signal_params.hpp"
 
 namespace commap::world {
 
@@ -26,9 +26,9 @@ std::optional<World> load_world(const Common& c) {
     return std::nullopt;
   }
   w.map = std::move(map.value());
-  planning::SignalParams p = planning::paper_signal_params();
+  hal::fake::SignalParams p = hal::fake::paper_signal_params();
   if (!c.signal_file.empty()) {
-    auto r = planning::load_signal_params(c.signal_file, p);
+    auto r = hal::fake::load_signal_params(c.signal_file, p);
     if (!r.ok()) {
       std::fprintf(stderr, "commap-world: %s\n", r.error().message.c_str());
       return std::nullopt;
@@ -36,7 +36,7 @@ std::optional<World> load_world(const Common& c) {
     p = r.value();
   }
   for (const std::string& s : c.signal_settings) {
-    auto r = planning::apply_signal_setting(s, p);
+    auto r = hal::fake::apply_signal_setting(s, p);
     if (!r.ok()) {
       std::fprintf(stderr, "commap-world: %s\n", r.error().message.c_str());
       return std::nullopt;

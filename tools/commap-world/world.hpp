@@ -11,7 +11,7 @@
 #include "common/vec2.hpp"
 #include "planning/free_space.hpp"
 #include "planning/map_loader.hpp"
-#include "planning/signal_model.hpp"
+#include "hal/fake/signal_model.hpp"
 
 namespace commap::world {
 
@@ -26,7 +26,7 @@ struct World {
   std::string name;  // as given to --env
   std::string yaml;  // the file it resolved to
   planning::LoadedMap map;
-  planning::SignalParams params;
+  hal::fake::SignalParams params;
 };
 
 // Loads the environment and the signal parameters; prints the error and returns nullopt on bad

@@ -11,7 +11,7 @@
 
 #include "hal/kobuki/commands.hpp"
 #include "hal/kobuki/feedback.hpp"
-#include "hal/kobuki/feedback_json.hpp"
+#include "tools/lib/feedback_json.hpp"
 #include "hal/kobuki/frame_finder.hpp"
 #include "hal/linux/monotonic_clock.hpp"
 #include "hal/linux/termios_serial.hpp"
@@ -20,6 +20,7 @@ namespace {
 
 using namespace commap::hal;
 using namespace commap::hal::kobuki;
+using namespace commap::tools;
 
 volatile std::sig_atomic_t g_stop = 0;
 void on_signal(int) { g_stop = 1; }

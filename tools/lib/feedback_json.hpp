@@ -10,7 +10,10 @@
 #include "hal/kobuki/feedback.hpp"
 #include "hal/kobuki/frame_finder.hpp"
 
-namespace commap::hal::kobuki {
+namespace commap::tools {
+
+using hal::kobuki::Feedback;
+using hal::kobuki::FinderCounters;
 
 // Formats sub-payload `id` of fb (which must be present in fb) as a JSON object without a
 // newline; frame is the frame's sequence number in the stream. Returns the length, or 0 when
@@ -23,4 +26,4 @@ struct DumpCounters {
 // The summary line: {"summary":true, bytes, frames, checksum_errors, ...}.
 std::size_t format_summary_json(const FinderCounters& f, const DumpCounters& d, std::span<char> out);
 
-}  // namespace commap::hal::kobuki
+}  // namespace commap::tools

@@ -1,5 +1,5 @@
 // Map pictures, heat maps with a labelled colour scale, and PNG output (see render.hpp).
-#include "planning/render.hpp"
+#include "tools/lib/render.hpp"
 
 #include <png.h>
 
@@ -11,7 +11,9 @@
 #include <cstring>
 #include <memory>
 
-namespace commap::planning {
+namespace commap::tools {
+
+using namespace commap::planning;
 namespace {
 
 // 5x7 glyphs, one byte per row, bit 4 is the leftmost pixel.
@@ -361,4 +363,4 @@ Status write_png(const Image& img, const std::string& path) {
   return Done{};
 }
 
-}  // namespace commap::planning
+}  // namespace commap::tools

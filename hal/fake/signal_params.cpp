@@ -1,6 +1,6 @@
 // Parsing of signal-model parameters with toml++ (see signal_params.hpp). Kept apart from the
 // model so that nothing in a hot path includes the parser.
-#include "planning/signal_params.hpp"
+#include "hal/fake/signal_params.hpp"
 
 #include <cmath>
 #include <cstdio>
@@ -9,7 +9,7 @@
 
 #include <toml++/toml.h>
 
-namespace commap::planning {
+namespace commap::hal::fake {
 namespace {
 
 struct Ctx {
@@ -326,4 +326,4 @@ Result<SignalParams> apply_signal_setting(std::string_view setting, const Signal
   return parse_document(key + " = " + value + "\n", Ctx{name, false}, base, true);
 }
 
-}  // namespace commap::planning
+}  // namespace commap::hal::fake

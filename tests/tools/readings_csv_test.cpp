@@ -1,10 +1,12 @@
 // The readings and pairs CSV parser: accepted forms and every rejected row with its line.
 #include <gtest/gtest.h>
 
-#include "estimation/readings_csv.hpp"
+#include "tools/lib/readings_csv.hpp"
 
-namespace commap::estimation {
+namespace commap::tools {
 namespace {
+
+using namespace commap::estimation;
 
 TEST(ReadingsCsv, ParsesReadingsWithAndWithoutIds) {
   const auto p = parse_csv("x_src,y_src,x_dst,y_dst,rssi_dbm\n1,2,3,4,-50.5\r\n\n5, 6 ,7,8,-60\n", CsvKind::kReadings);
@@ -80,4 +82,4 @@ TEST(ReadingsCsv, MessagesAreCappedButAllErrorsCounted) {
 }
 
 }  // namespace
-}  // namespace commap::estimation
+}  // namespace commap::tools

@@ -5,13 +5,15 @@
 #include <cmath>
 #include <string>
 
-#include "planning/signal_model.hpp"
-#include "planning/signal_params.hpp"
+#include "hal/fake/signal_model.hpp"
+#include "hal/fake/signal_params.hpp"
 #include "tests/planning/geometry_test_maps.hpp"
 #include "tests/support/heap_tripwire.hpp"
 
-namespace commap::planning {
+namespace commap::hal::fake {
 namespace {
+
+using namespace commap::planning;
 
 TEST(SignalModel, PaperValuesByHand) {
   const SignalParams p = paper_signal_params();
@@ -240,4 +242,4 @@ TEST(SignalSetting, KeyEqualsValue) {
 }
 
 }  // namespace
-}  // namespace commap::planning
+}  // namespace commap::hal::fake

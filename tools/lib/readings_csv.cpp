@@ -1,5 +1,5 @@
 // CSV parsing for readings and query pairs (see readings_csv.hpp for the accepted forms).
-#include "estimation/readings_csv.hpp"
+#include "tools/lib/readings_csv.hpp"
 
 #include <array>
 #include <charconv>
@@ -7,7 +7,9 @@
 #include <limits>
 #include <optional>
 
-namespace commap::estimation {
+namespace commap::tools {
+
+using namespace commap::estimation;
 namespace {
 
 std::string_view trim(std::string_view s) {
@@ -135,4 +137,4 @@ CsvParse parse_csv(std::string_view text, CsvKind kind, std::size_t max_messages
   return out;
 }
 
-}  // namespace commap::estimation
+}  // namespace commap::tools

@@ -1,10 +1,12 @@
 // JSON lines for kobuki-dump (see feedback_json.hpp).
-#include "hal/kobuki/feedback_json.hpp"
+#include "tools/lib/feedback_json.hpp"
 
 #include <cstdarg>
 #include <cstdio>
 
-namespace commap::hal::kobuki {
+namespace commap::tools {
+
+using namespace commap::hal::kobuki;
 namespace {
 
 // Appends printf-style text; `ok` turns false once the buffer is exhausted.
@@ -101,4 +103,4 @@ std::size_t format_summary_json(const FinderCounters& f, const DumpCounters& d, 
   return w.done();
 }
 
-}  // namespace commap::hal::kobuki
+}  // namespace commap::tools

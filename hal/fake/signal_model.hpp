@@ -9,11 +9,12 @@
 #include <optional>
 #include <string_view>
 
+#include "common/rng.hpp"
 #include "common/vec2.hpp"
 #include "planning/occupancy_grid.hpp"
 #include "planning/wall_count.hpp"
 
-namespace commap::planning {
+namespace commap::hal::fake {
 
 // Robots a parameter set can give a transmit offset to (robot ids 0..kMaxSignalRobots-1).
 inline constexpr int kMaxSignalRobots = 32;
@@ -68,13 +69,11 @@ std::optional<double> noisy_reading(const SignalParams& p, double mean_dbm, doub
 // runs are identical with every standard library (std::normal_distribution is not specified).
 class NormalSource {
  public:
-  explicit NormalSource(std::uint64_t seed) : state_(seed) {}
+  explicit NormalSource(std::uint64_t seed) : rng_(seed) {}
   double next();
-  std::uint64_t next_u64();  // splitmix64
-  double next_uniform();     // in (0, 1)
 
  private:
-  std::uint64_t state_;
+  SplitMix64 rng_;
   double spare_ = 0.0;
   bool has_spare_ = false;
 };
@@ -86,9 +85,9 @@ void draw_tx_offsets(SignalParams& p, double sigma_db, std::uint64_t seed);
 // Holds a reference to the grid, which must outlive it.
 class SignalWorld {
  public:
-  SignalWorld(const OccupancyGrid& grid, const SignalParams& params) : grid_(&grid), params_(params) {}
+  SignalWorld(const planning::OccupancyGrid& grid, const SignalParams& params) : grid_(&grid), params_(params) {}
   const SignalParams& params() const { return params_; }
-  const OccupancyGrid& grid() const { return *grid_; }
+  const planning::OccupancyGrid& grid() const { return *grid_; }
 
   int walls(Vec2 a, Vec2 b) const { return grid_wall_count(*grid_, a, b); }
   // Mean signal (dBm) that a receiver at rx gets from robot tx_robot (-1: none) at tx.
@@ -104,8 +103,8 @@ class SignalWorld {
   }
 
  private:
-  const OccupancyGrid* grid_;
+  const planning::OccupancyGrid* grid_;
   SignalParams params_;
 };
 
-}  // namespace commap::planning
+}  // namespace commap::hal::fake

@@ -15,11 +15,13 @@
 
 #include "hal/fake/kobuki_emulator.hpp"
 #include "hal/fake/kobuki_emulator_pty.hpp"
-#include "hal/kobuki/feedback_json.hpp"
+#include "tools/lib/feedback_json.hpp"
 #include "tests/support/heap_tripwire.hpp"
 
 namespace commap::hal::kobuki {
 namespace {
+
+using namespace commap::tools;
 
 std::string json(std::uint8_t id, const Feedback& fb) {
   char buf[512];

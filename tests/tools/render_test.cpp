@@ -6,10 +6,12 @@
 #include <filesystem>
 
 #include "planning/map_image.hpp"
-#include "planning/render.hpp"
+#include "tools/lib/render.hpp"
 
-namespace commap::planning {
+namespace commap::tools {
 namespace {
+
+using namespace commap::planning;
 
 OccupancyGrid small_map() {
   OccupancyGrid g(6, 4, 0.5, {-1.0, 2.0}, Cell::kFree);
@@ -136,4 +138,4 @@ TEST(Png, WriteErrorsNameTheFile) {
 }
 
 }  // namespace
-}  // namespace commap::planning
+}  // namespace commap::tools

@@ -7,9 +7,9 @@
 #include <string_view>
 
 #include "common/result.hpp"
-#include "planning/signal_model.hpp"
+#include "hal/fake/signal_model.hpp"
 
-namespace commap::planning {
+namespace commap::hal::fake {
 
 // The keys, as documented in planning/README.md.
 inline constexpr const char* kSignalKeys =
@@ -29,4 +29,4 @@ Result<SignalParams> load_signal_params(const std::string& path, const SignalPar
 // One "key=value" setting (value in TOML syntax: 4.1, "20m", [0, 2.5]) over `base`.
 Result<SignalParams> apply_signal_setting(std::string_view setting, const SignalParams& base);
 
-}  // namespace commap::planning
+}  // namespace commap::hal::fake

@@ -16,7 +16,9 @@
 
 #include "estimation/types.hpp"
 
-namespace commap::estimation {
+namespace commap::tools {
+
+using estimation::LocationPair;
 
 enum class CsvKind { kReadings, kPairs };
 
@@ -39,4 +41,4 @@ struct CsvParse {
 
 CsvParse parse_csv(std::string_view text, CsvKind kind, std::size_t max_messages = 20);
 
-}  // namespace commap::estimation
+}  // namespace commap::tools

@@ -1,10 +1,13 @@
 // JSON line formatting of a station into a caller buffer (std::to_chars: no locale, no heap).
-#include "hal/nl80211/station_json.hpp"
+#include "tools/lib/station_json.hpp"
 
 #include <charconv>
 #include <cstring>
 
-namespace commap::hal::nl {
+namespace commap::tools {
+
+using namespace commap::hal;
+using namespace commap::hal::nl;
 namespace {
 class Appender {
  public:
@@ -73,4 +76,4 @@ std::size_t format_station_json(const StationInfo& s, const PeerTable* peers, st
   return a.finish();
 }
 
-}  // namespace commap::hal::nl
+}  // namespace commap::tools

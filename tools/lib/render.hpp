@@ -12,7 +12,9 @@
 #include "planning/occupancy_grid.hpp"
 #include "common/result.hpp"
 
-namespace commap::planning {
+namespace commap::tools {
+
+using planning::OccupancyGrid;
 
 struct Rgb {
   std::uint8_t r = 0, g = 0, b = 0;
@@ -80,4 +82,4 @@ void draw_marker(Image& img, int x, int y, int radius);
 Result<std::vector<std::uint8_t>> encode_png(const Image& img);
 Status write_png(const Image& img, const std::string& path);
 
-}  // namespace commap::planning
+}  // namespace commap::tools

@@ -1,10 +1,10 @@
 // The RADAR wall-attenuation model with noise, cutoff and transmit offsets (see signal_model.hpp).
-#include "planning/signal_model.hpp"
+#include "hal/fake/signal_model.hpp"
 
 #include <algorithm>
 #include <numbers>
 
-namespace commap::planning {
+namespace commap::hal::fake {
 
 SignalParams paper_signal_params() { return SignalParams{}; }
 
@@ -39,25 +39,13 @@ std::optional<double> noisy_reading(const SignalParams& p, double mean_dbm, doub
   return std::min(v, p.max_dbm);
 }
 
-std::uint64_t NormalSource::next_u64() {
-  std::uint64_t z = (state_ += 0x9e3779b97f4a7c15ULL);
-  z = (z ^ (z >> 30)) * 0xbf58476d1ce4e5b9ULL;
-  z = (z ^ (z >> 27)) * 0x94d049bb133111ebULL;
-  return z ^ (z >> 31);
-}
-
-double NormalSource::next_uniform() {
-  // 53 random bits, shifted by half a step so that 0 and 1 never come out (log(0) below).
-  return (static_cast<double>(next_u64() >> 11) + 0.5) * 0x1.0p-53;
-}
-
 double NormalSource::next() {
   if (has_spare_) {
     has_spare_ = false;
     return spare_;
   }
-  const double r = std::sqrt(-2.0 * std::log(next_uniform()));
-  const double theta = 2.0 * std::numbers::pi * next_uniform();
+  const double r = std::sqrt(-2.0 * std::log(rng_.uniform_open()));
+  const double theta = 2.0 * std::numbers::pi * rng_.uniform_open();
   spare_ = r * std::sin(theta);
   has_spare_ = true;
   return r * std::cos(theta);
@@ -68,4 +56,4 @@ void draw_tx_offsets(SignalParams& p, double sigma_db, std::uint64_t seed) {
   for (double& o : p.tx_offset_db) o = sigma_db * n.next();
 }
 
-}  // namespace commap::planning
+}  // namespace commap::hal::fake

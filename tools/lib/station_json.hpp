@@ -11,9 +11,12 @@
 #include "hal/nl80211/peer_table.hpp"
 #include "hal/nl80211/station_info.hpp"
 
-namespace commap::hal::nl {
+namespace commap::tools {
+
+using hal::PeerTable;
+using hal::nl::StationInfo;
 
 // Writes the line (no newline) and a NUL into out; returns its length (0 if out is too small).
 std::size_t format_station_json(const StationInfo& s, const PeerTable* peers, std::span<char> out);
 
-}  // namespace commap::hal::nl
+}  // namespace commap::tools

@@ -1,0 +1,32 @@
+// The project's one seeded random generator: splitmix64, specified bit for bit (unlike the
+// standard distributions), so that the environments, the simulated signal and radio, and the
+// GP's k-means++ seeding give the same numbers on every machine and standard library.
+#pragma once
+
+#include <cstdint>
+
+namespace commap {
+
+// splitmix64's output function: a strong 64-bit mix, also usable as a hash finaliser.
+constexpr std::uint64_t splitmix64_mix(std::uint64_t z) {
+  z = (z ^ (z >> 30)) * 0xbf58476d1ce4e5b9ULL;
+  z = (z ^ (z >> 27)) * 0x94d049bb133111ebULL;
+  return z ^ (z >> 31);
+}
+
+class SplitMix64 {
+ public:
+  constexpr explicit SplitMix64(std::uint64_t seed = 0) : state_(seed) {}
+  constexpr std::uint64_t next() { return splitmix64_mix(state_ += 0x9e3779b97f4a7c15ULL); }
+  // Uniform in [0, 1): the top 53 bits.
+  constexpr double uniform() { return static_cast<double>(next() >> 11) * 0x1.0p-53; }
+  // Uniform in (0, 1): the top 53 bits shifted by half a step, so 0 and 1 never come out (for
+  // log() in Box-Muller).
+  constexpr double uniform_open() { return (static_cast<double>(next() >> 11) + 0.5) * 0x1.0p-53; }
+  constexpr std::uint64_t state() const { return state_; }
+
+ private:
+  std::uint64_t state_;
+};
+
+}  // namespace commap
