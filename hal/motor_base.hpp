@@ -1,11 +1,13 @@
-// The motor base interface: a velocity setpoint in, odometry and the base's safety and battery
-// state out. The Kobuki driver (hal/kobuki/kobuki_base.hpp) implements it over a SerialPort;
+// The motor base interface: a velocity setpoint in, raw encoder and gyro samples and the base's
+// safety and battery state out (it does not estimate pose: estimation/pose/ does). The Kobuki driver (hal/kobuki/kobuki_base.hpp) implements it over a SerialPort;
 // the simulator can implement it directly. Time is passed in, so virtual time works.
 #pragma once
 
+#include <cstddef>
 #include <cstdint>
+#include <span>
 
-#include "estimation/pose/odometry.hpp"
+#include "common/odometry_reading.hpp"
 #include "hal/clock.hpp"
 
 namespace commap::hal {
@@ -35,8 +37,9 @@ struct BaseState {
   std::uint32_t udid[3] = {};
   bool have_udid = false;
 
-  estimation::Pose2 pose;      // odometry frame: where the base was at start or at the last reset
-  double v_m_s = 0.0, w_rad_s = 0.0;
+  OdometryReading odometry;    // the newest raw sample (take_odometry() hands over all of them)
+  std::uint64_t odometry_samples = 0;  // samples published since start
+  std::uint64_t odometry_dropped = 0;  // samples overwritten before take_odometry() took them
   double gyro_rate_rad_s = 0.0;
 
   double battery_v = 0.0;
@@ -60,7 +63,11 @@ class MotorBase {
   virtual void set_velocity(double v, double w, Nanos now) = 0;
   // Reads what the base sent, updates the state and sends what is due. Bounded, non-blocking.
   virtual void poll(Nanos now) = 0;
-  virtual void reset_odometry(const estimation::Pose2& pose = {}) = 0;
+  // Moves the raw odometry samples published since the last call into `out`, oldest first, and
+  // returns how many. Samples beyond the base's queue are dropped oldest first and counted in
+  // BaseState::odometry_dropped; the encoders are absolute, so the next sample still carries
+  // the whole motion.
+  virtual std::size_t take_odometry(std::span<OdometryReading> out) = 0;
   virtual const BaseState& state() const = 0;
 };
 

@@ -2,22 +2,14 @@
 #include "estimation/pose/odometry.hpp"
 
 #include <cmath>
-#include <numbers>
 
 namespace commap::estimation {
 
-double wrap_angle(double a) {
-  if (!std::isfinite(a)) return 0.0;
-  a = std::remainder(a, 2.0 * std::numbers::pi);
-  if (a <= -std::numbers::pi) a += 2.0 * std::numbers::pi;
-  return a;
-}
-
 void Odometry::reset(const Pose2& pose) {
-  pose_ = {pose.x, pose.y, wrap_angle(pose.theta)};
+  pose_ = {pose.x, pose.y, wrap_angle(pose.yaw)};
   v_ = w_ = 0.0;
   if (have_reference_ && last_.has_gyro) {
-    heading_offset_ = last_.gyro_heading_rad - pose_.theta;
+    heading_offset_ = last_.gyro_heading_rad - pose_.yaw;
     rebase_heading_ = false;
   } else {
     rebase_heading_ = true;
@@ -25,13 +17,14 @@ void Odometry::reset(const Pose2& pose) {
 }
 
 bool Odometry::update(const OdometryReading& r) {
+  if (r.rebase) have_reference_ = false;  // the base's counters restarted: not a step
   if (!have_reference_) {
     last_ = r;
     have_reference_ = true;
     rebase_heading_ = true;
   }
   if (r.has_gyro && rebase_heading_) {
-    heading_offset_ = r.gyro_heading_rad - pose_.theta;
+    heading_offset_ = r.gyro_heading_rad - pose_.yaw;
     rebase_heading_ = false;
     last_.gyro_heading_rad = r.gyro_heading_rad;
     last_.has_gyro = true;
@@ -43,7 +36,7 @@ bool Odometry::update(const OdometryReading& r) {
   const double max_step = config_.max_wheel_speed_m_s * span + config_.step_slack_m;
   double dtheta = (dr - dl) / config_.track_width_m;
   if (r.has_gyro && !rebase_heading_) {
-    dtheta = wrap_angle((r.gyro_heading_rad - heading_offset_) - pose_.theta);
+    dtheta = wrap_angle((r.gyro_heading_rad - heading_offset_) - pose_.yaw);
   }
   const double max_turn = config_.max_turn_rate_rad_s * span + config_.step_slack_rad;
   if (std::abs(dl) > max_step || std::abs(dr) > max_step || std::abs(dtheta) > max_turn ||
@@ -60,10 +53,10 @@ bool Odometry::update(const OdometryReading& r) {
   }
   consecutive_rejections_ = 0;
   const double ds = 0.5 * (dl + dr);
-  const double mid = pose_.theta + 0.5 * dtheta;
+  const double mid = pose_.yaw + 0.5 * dtheta;
   pose_.x += ds * std::cos(mid);
   pose_.y += ds * std::sin(mid);
-  pose_.theta = wrap_angle(pose_.theta + dtheta);
+  pose_.yaw = wrap_angle(pose_.yaw + dtheta);
   if (dt > 0.0) {
     v_ = ds / dt;
     w_ = dtheta / dt;

@@ -4,13 +4,10 @@
 
 #include <cstdint>
 
-namespace commap::estimation {
+#include "common/odometry_reading.hpp"
+#include "common/pose.hpp"
 
-struct Pose2 {
-  double x = 0.0;      // m
-  double y = 0.0;      // m
-  double theta = 0.0;  // rad, in (-pi, pi]
-};
+namespace commap::estimation {
 
 struct OdometryConfig {
   double metres_per_tick = 0.000085292090497737556558;  // Kobuki: 2578.33 ticks per revolution
@@ -26,31 +23,14 @@ struct OdometryConfig {
   int rebase_after_rejections = 5;
 };
 
-// One reading of the base: wrapping encoders and firmware timestamp, and when available the
-// gyro heading in radians as the base reports it (absolute since its power-up).
-struct OdometryReading {
-  std::uint16_t left_ticks = 0;
-  std::uint16_t right_ticks = 0;
-  std::uint16_t timestamp_ms = 0;
-  bool has_gyro = false;
-  double gyro_heading_rad = 0.0;
-};
-
-// The signed difference of two wrapping 16-bit counters (survives wrap-around).
-inline std::int32_t wrapping_delta(std::uint16_t current, std::uint16_t previous) {
-  return static_cast<std::int16_t>(static_cast<std::uint16_t>(current - previous));
-}
-// Wraps an angle into (-pi, pi].
-double wrap_angle(double a);
-
 class Odometry {
  public:
   explicit Odometry(const OdometryConfig& config = {}) : config_(config) {}
 
-  // Integrates one reading. The first reading (and the first after rebase()) only takes the
-  // reference counters. Returns false when the step was rejected as implausible.
+  // Integrates one reading. The first reading (and the first after rebase(), or one flagged
+  // `rebase`) only takes the reference counters. Returns false when the step was rejected as implausible.
   bool update(const OdometryReading& r);
-  // Sets the pose (and the gyro offset, so the gyro heading reads pose.theta from now on).
+  // Sets the pose (and the gyro offset, so the gyro heading reads pose.yaw from now on).
   void reset(const Pose2& pose = {});
   // Forgets the reference counters (after a reconnect or a base power cycle) but keeps the pose:
   // the next reading re-bases encoders and the gyro offset.
@@ -69,7 +49,7 @@ class Odometry {
   bool have_reference_ = false;
   bool rebase_heading_ = true;
   OdometryReading last_;
-  double heading_offset_ = 0.0;  // gyro heading that corresponds to pose theta = 0
+  double heading_offset_ = 0.0;  // gyro heading that corresponds to pose yaw = 0
   double v_ = 0.0, w_ = 0.0;
   std::uint64_t steps_ = 0, rejected_ = 0, forced_rebases_ = 0;
   int consecutive_rejections_ = 0;

@@ -30,7 +30,7 @@ void KobukiEmulator::set_powered(bool on) {
     boot_time_ = now_;
     left_ticks_ = config_.start_left_ticks;
     right_ticks_ = config_.start_right_ticks;
-    gyro_offset_ = -pose_.theta;
+    gyro_offset_ = -pose_.yaw;
     gyro_frame_id_ = 0;
   }
   powered_ = on;
@@ -78,14 +78,14 @@ void KobukiEmulator::advance(Nanos dt) {
   const double w = (right_speed_ - left_speed_) / kTrackWidthM;
   // Exact integration of a constant-velocity arc.
   if (std::abs(w) < 1e-12) {
-    pose_.x += v * t * std::cos(pose_.theta);
-    pose_.y += v * t * std::sin(pose_.theta);
+    pose_.x += v * t * std::cos(pose_.yaw);
+    pose_.y += v * t * std::sin(pose_.yaw);
   } else {
-    const double th1 = pose_.theta + w * t;
-    pose_.x += v / w * (std::sin(th1) - std::sin(pose_.theta));
-    pose_.y -= v / w * (std::cos(th1) - std::cos(pose_.theta));
+    const double th1 = pose_.yaw + w * t;
+    pose_.x += v / w * (std::sin(th1) - std::sin(pose_.yaw));
+    pose_.y -= v / w * (std::cos(th1) - std::cos(pose_.yaw));
   }
-  pose_.theta = estimation::wrap_angle(pose_.theta + w * t);
+  pose_.yaw = wrap_angle(pose_.yaw + w * t);
   left_ticks_ += left_speed_ * t / kMetresPerTick;
   right_ticks_ += right_speed_ * t / kMetresPerTick;
 }
@@ -112,7 +112,7 @@ std::uint16_t wrap_ticks(double ticks) {
 
 void KobukiEmulator::emit_feedback() {
   const double w = (right_speed_ - left_speed_) / kTrackWidthM;
-  const double heading_deg = estimation::wrap_angle(pose_.theta + gyro_offset_) * 180.0 / std::numbers::pi;
+  const double heading_deg = wrap_angle(pose_.yaw + gyro_offset_) * 180.0 / std::numbers::pi;
   const double rate_deg = w * 180.0 / std::numbers::pi;
   Feedback fb;
   BasicSensorData& b = fb.basic;

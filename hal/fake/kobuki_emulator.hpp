@@ -12,7 +12,7 @@
 #include <span>
 
 #include "common/ring_buffer.hpp"
-#include "estimation/pose/odometry.hpp"
+#include "common/pose.hpp"
 #include "hal/clock.hpp"
 #include "hal/kobuki/commands.hpp"
 #include "hal/kobuki/feedback.hpp"
@@ -75,7 +75,7 @@ class KobukiEmulator {
   void set_wheel_drop(std::uint8_t v) { wheel_drop_ = v; }
   void set_battery(std::uint8_t decivolts, std::uint8_t charger) { battery_ = decivolts; charger_ = charger; }
 
-  const estimation::Pose2& true_pose() const { return pose_; }
+  const Pose2& true_pose() const { return pose_; }
   const kobuki::BaseControl& base_control() const { return command_; }
   double left_speed_m_s() const { return left_speed_; }
   double right_speed_m_s() const { return right_speed_; }
@@ -102,7 +102,7 @@ class KobukiEmulator {
   bool powered_ = true;
   Nanos now_ = 0;
   Nanos next_feedback_ = kFeedbackPeriod;  // the first frame 20 ms after power-up
-  estimation::Pose2 pose_;
+  Pose2 pose_;
   double left_ticks_ = 0.0, right_ticks_ = 0.0;
   Nanos boot_time_ = 0;       // the firmware's timestamp counts from here
   double gyro_offset_ = 0.0;  // gyro heading = true heading + this

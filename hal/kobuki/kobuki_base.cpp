@@ -37,7 +37,7 @@ ChargingState charging_state(std::uint8_t charger) {
 }
 
 KobukiBase::KobukiBase(SerialPort& port, const KobukiBaseConfig& config)
-    : port_(port), config_(config), odometry_(config.odometry) {}
+    : port_(port), config_(config) {}
 
 void KobukiBase::set_velocity(double v, double w, Nanos now) {
   setpoint_ = base_control_from_velocity(v, w);
@@ -63,16 +63,17 @@ void KobukiBase::send_setpoint(Nanos now) {
   if (send(encode(effective_setpoint(now)))) ++state_.commands_sent;
 }
 
-void KobukiBase::reset_odometry(const estimation::Pose2& pose) {
-  odometry_.reset(pose);
-  state_.pose = odometry_.pose();
+std::size_t KobukiBase::take_odometry(std::span<OdometryReading> out) {
+  std::size_t n = 0;
+  while (n < out.size() && !odometry_.empty()) out[n++] = *odometry_.pop();
+  return n;
 }
 
 void KobukiBase::on_connect(Nanos now) {
   // Bytes from before the loss belong to another stream; the base may have been power cycled,
   // so the encoders and the gyro are re-based and the version asked again.
   finder_.reset();
-  odometry_.rebase();
+  rebase_next_ = true;
   version_answered_ = false;
   state_.firmware = FirmwareCheck::kPending;
   send(encode(GeneralPurposeOutput{config_.gpo}));
@@ -113,12 +114,12 @@ void KobukiBase::on_payload(std::span<const std::uint8_t> payload, Nanos now) {
 
   if (state_.feedback_frames > 0 && now - state_.last_feedback > config_.resync_gap) {
     ++counters_.resyncs;
-    odometry_.rebase();
+    rebase_next_ = true;
     version_answered_ = false;
     request_versions(now);
   }
   const BasicSensorData& b = fb.basic;
-  estimation::OdometryReading r;
+  OdometryReading r;
   r.left_ticks = b.left_encoder;
   r.right_ticks = b.right_encoder;
   r.timestamp_ms = b.timestamp_ms;
@@ -126,10 +127,13 @@ void KobukiBase::on_payload(std::span<const std::uint8_t> payload, Nanos now) {
     r.has_gyro = true;
     r.gyro_heading_rad = fb.inertial.heading * kCentiDegToRad;
   }
-  odometry_.update(r);
-  state_.pose = odometry_.pose();
-  state_.v_m_s = odometry_.linear_velocity();
-  state_.w_rad_s = odometry_.angular_velocity();
+  r.rebase = rebase_next_;
+  r.stamp = now;
+  rebase_next_ = false;
+  state_.odometry = r;
+  ++state_.odometry_samples;
+  if (odometry_.full()) ++state_.odometry_dropped;
+  (void)odometry_.push(r);  // drops the oldest when full (counted above)
   if (fb.has(kFbInertialSensor)) state_.gyro_rate_rad_s = fb.inertial.heading_rate * kCentiDegToRad;
 
   state_.battery_v = b.battery / 10.0;

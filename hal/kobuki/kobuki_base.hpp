@@ -1,17 +1,16 @@
 // The Kobuki base driver: a MotorBase over any SerialPort. It finds and decodes feedback frames,
-// keeps odometry (estimation/pose), battery and safety state, checks the firmware version, and
+// publishes raw encoder and gyro samples, keeps battery and safety state, checks the firmware version, and
 // resends the Base Control setpoint once per feedback frame, zeroed by a 0.5 s watchdog.
 #pragma once
 
 #include <cstdint>
 
-#include "estimation/pose/odometry.hpp"
+#include "common/ring_buffer.hpp"
 #include "hal/clock.hpp"
 #include "hal/kobuki/commands.hpp"
 #include "hal/kobuki/feedback.hpp"
 #include "hal/kobuki/frame_finder.hpp"
 #include "hal/motor_base.hpp"
-#include "hal/pose/odometry_sample.hpp"
 #include "hal/serial_port.hpp"
 
 namespace commap::hal::kobuki {
@@ -26,7 +25,6 @@ struct KobukiBaseConfig {
   Nanos resync_gap = 1000 * kNanosPerMilli;
   std::uint16_t gpo = kGpoDefault;               // the General Purpose Output register, sent at start
   bool use_gyro = true;                          // heading from the gyro (the vendor's default)
-  estimation::OdometryConfig odometry;
   // Battery thresholds (the vendor's: full 16.5 V, low 14.0 V, dangerous 13.2 V).
   double battery_low_v = 14.0;
   double battery_dangerous_v = 13.2;
@@ -53,7 +51,7 @@ class KobukiBase final : public MotorBase {
 
   void set_velocity(double v, double w, Nanos now) override;
   void poll(Nanos now) override;
-  void reset_odometry(const estimation::Pose2& pose = {}) override;
+  std::size_t take_odometry(std::span<OdometryReading> out) override;
   const BaseState& state() const override { return state_; }
 
   // Sends any other command frame now (sound, gains...). False when the port refused it.
@@ -64,12 +62,8 @@ class KobukiBase final : public MotorBase {
   const FinderCounters& finder_counters() const { return finder_.counters(); }
   const KobukiCounters& counters() const { return counters_; }
   const Feedback& last_feedback() const { return feedback_; }
-  std::uint64_t rejected_odometry_steps() const { return odometry_.rejected_steps(); }
-  // The odometry as the dead-reckoning pose source takes it (hal/pose/odometry_pose_source.hpp):
-  // the pose at the last feedback frame, stamped with the time that frame was polled.
-  OdometrySample odometry_sample() const {
-    return {state_.pose.x, state_.pose.y, state_.pose.theta, state_.last_feedback};
-  }
+  // Samples queued between take_odometry() calls (a second of feedback at 50 Hz).
+  static constexpr std::size_t kOdometryQueue = 64;
 
  private:
   void on_connect(Nanos now);
@@ -82,7 +76,8 @@ class KobukiBase final : public MotorBase {
   KobukiBaseConfig config_;
   FrameFinder finder_;
   Feedback feedback_;
-  estimation::Odometry odometry_;
+  RingBuffer<OdometryReading, kOdometryQueue, WhenFull::kDropOldest> odometry_;
+  bool rebase_next_ = true;  // the next sample starts a new reference (connect, resync)
   BaseState state_;
   KobukiCounters counters_;
 

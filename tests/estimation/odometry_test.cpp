@@ -59,8 +59,8 @@ TEST(Odometry, EncoderHeadingTurnsInPlace) {
     t = static_cast<std::uint16_t>(t + 20);
     ASSERT_TRUE(odo.update({l, r, t, false, 0.0}));
   }
-  EXPECT_NEAR(odo.pose().theta, 2 * 42 * 50 * kTick / 0.230, 1e-9);
-  EXPECT_NEAR(odo.pose().theta, std::numbers::pi / 2, 0.02);
+  EXPECT_NEAR(odo.pose().yaw, 2 * 42 * 50 * kTick / 0.230, 1e-9);
+  EXPECT_NEAR(odo.pose().yaw, std::numbers::pi / 2, 0.02);
   EXPECT_NEAR(odo.pose().x, 0.0, 1e-9);
 }
 
@@ -69,7 +69,7 @@ TEST(Odometry, GyroHeadingUsesOffsetAndDrivesAnArc) {
   const double offset = 2.5;  // the gyro's heading at power-up is arbitrary
   std::uint16_t l = 0, r = 0, t = 0;
   odo.update({l, r, t, true, offset});
-  EXPECT_NEAR(odo.pose().theta, 0.0, 1e-12);
+  EXPECT_NEAR(odo.pose().yaw, 0.0, 1e-12);
   // Straight 100 ticks per step while the gyro says we turn 0.01 rad per step.
   for (int i = 1; i <= 100; ++i) {
     l = static_cast<std::uint16_t>(l + 100);
@@ -77,7 +77,7 @@ TEST(Odometry, GyroHeadingUsesOffsetAndDrivesAnArc) {
     t = static_cast<std::uint16_t>(t + 20);
     ASSERT_TRUE(odo.update({l, r, t, true, wrap_angle(offset + 0.01 * i)}));
   }
-  EXPECT_NEAR(odo.pose().theta, 1.0, 1e-9);
+  EXPECT_NEAR(odo.pose().yaw, 1.0, 1e-9);
   // The path is a circle arc of length 0.853 m and radius 0.853 m (mid-point integration).
   const double len = 10000 * kTick;
   EXPECT_NEAR(odo.pose().x, len * std::sin(1.0) / 1.0, 1e-4);
@@ -88,14 +88,14 @@ TEST(Odometry, ResetTakesANewHeadingOffset) {
   Odometry odo;
   odo.update({0, 0, 0, true, 1.0});
   ASSERT_TRUE(odo.update({0, 0, 200, true, 1.2}));
-  EXPECT_NEAR(odo.pose().theta, 0.2, 1e-12);
+  EXPECT_NEAR(odo.pose().yaw, 0.2, 1e-12);
   odo.reset();
-  EXPECT_EQ(odo.pose().theta, 0.0);
+  EXPECT_EQ(odo.pose().yaw, 0.0);
   ASSERT_TRUE(odo.update({0, 0, 400, true, 1.25}));
-  EXPECT_NEAR(odo.pose().theta, 0.05, 1e-12);  // relative to the heading at reset, not at start
+  EXPECT_NEAR(odo.pose().yaw, 0.05, 1e-12);  // relative to the heading at reset, not at start
   odo.reset({1.0, 2.0, 3.0});
   ASSERT_TRUE(odo.update({0, 0, 600, true, 1.25}));
-  EXPECT_NEAR(odo.pose().theta, 3.0, 1e-12);
+  EXPECT_NEAR(odo.pose().yaw, 3.0, 1e-12);
   EXPECT_EQ(odo.pose().x, 1.0);
 }
 
@@ -108,7 +108,7 @@ TEST(Odometry, CorruptedEncoderIsRejectedAndHealed) {
   EXPECT_EQ(odo.rejected_steps(), 1u);
   ASSERT_TRUE(odo.update({1300, 1300, 60, false, 0.0}));
   EXPECT_NEAR(odo.pose().x, 300 * kTick, 1e-12);  // the next good reading carries the whole way
-  EXPECT_NEAR(odo.pose().theta, 0.0, 1e-12);
+  EXPECT_NEAR(odo.pose().yaw, 0.0, 1e-12);
 }
 
 TEST(Odometry, CorruptedGyroIsRejected) {
@@ -116,7 +116,7 @@ TEST(Odometry, CorruptedGyroIsRejected) {
   odo.update({0, 0, 0, true, 0.0});
   EXPECT_FALSE(odo.update({0, 0, 20, true, 1.5}));  // 75 rad/s
   ASSERT_TRUE(odo.update({0, 0, 40, true, 0.01}));
-  EXPECT_NEAR(odo.pose().theta, 0.01, 1e-12);
+  EXPECT_NEAR(odo.pose().yaw, 0.01, 1e-12);
 }
 
 TEST(Odometry, CorruptedReferenceIsReplacedAfterRepeatedRejections) {
@@ -140,10 +140,10 @@ TEST(Odometry, RebaseKeepsThePoseAcrossAPowerCycle) {
   // The base restarted: counters and gyro start from new values.
   odo.update({30000, 30000, 5, true, -1.0});
   EXPECT_EQ(odo.pose().x, x);
-  EXPECT_NEAR(odo.pose().theta, 0.0, 1e-12);
+  EXPECT_NEAR(odo.pose().yaw, 0.0, 1e-12);
   ASSERT_TRUE(odo.update({30100, 30100, 25, true, -0.99}));
   EXPECT_NEAR(odo.pose().x, x + 100 * kTick, 1e-6);
-  EXPECT_NEAR(odo.pose().theta, 0.01, 1e-12);
+  EXPECT_NEAR(odo.pose().yaw, 0.01, 1e-12);
 }
 
 }  // namespace

@@ -10,6 +10,7 @@
 
 #include "hal/fake/kobuki_emulator.hpp"
 #include "hal/fake/kobuki_emulator_pipe.hpp"
+#include "estimation/pose/dead_reckoning.hpp"
 #include "hal/kobuki/kobuki_base.hpp"
 #include "tests/support/heap_tripwire.hpp"
 
@@ -29,11 +30,24 @@ struct Rig {
       emu.step(step);
       t += step;
       base.poll(t);
+      track();
     }
   }
+  // The base publishes raw samples; the robot's estimator (estimation/pose) integrates them.
+  void track() {
+    OdometryReading buf[KobukiBase::kOdometryQueue];
+    const std::size_t n = base.take_odometry(buf);
+    for (std::size_t i = 0; i < n; ++i) {
+      odo.update(buf[i]);
+      dr.update(buf[i]);
+    }
+  }
+  const Pose2& pose() const { return odo.pose(); }
   fake::KobukiEmulator emu;
   fake::KobukiEmulatorPipe pipe;
   KobukiBase base;
+  estimation::Odometry odo;
+  estimation::DeadReckoning dr{estimation::DeadReckoningConfig{}, PoseEstimate{}};
   Nanos t = 0;
 };
 
@@ -125,29 +139,34 @@ TEST(KobukiBase, OdometryFollowsTheTruePoseAcrossEncoderWrap) {
   r.run(1000 * kMs, 0.3, -1.0, 100 * kMs);
   r.run(1000 * kMs, -0.1, 0.0, 100 * kMs);
   const auto& truth = r.emu.true_pose();
-  const auto& est = r.base.state().pose;
+  const auto& est = r.pose();
   EXPECT_GT(std::hypot(truth.x, truth.y), 0.5);
   EXPECT_NEAR(est.x, truth.x, 0.01);
   EXPECT_NEAR(est.y, truth.y, 0.01);
-  EXPECT_NEAR(estimation::wrap_angle(est.theta - truth.theta), 0.0, 0.002);  // gyro: 0.01 deg steps
+  EXPECT_NEAR(wrap_angle(est.yaw - truth.yaw), 0.0, 0.002);  // gyro: 0.01 deg steps
   EXPECT_EQ(r.base.counters().malformed_subpayloads, 0u);
-  const OdometrySample sample = r.base.odometry_sample();
-  EXPECT_EQ(sample.x, est.x);
-  EXPECT_EQ(sample.yaw, est.theta);
+  // The newest raw sample is stamped with the poll that read it, and dead reckoning over the
+  // same samples from the origin gives the same pose.
+  const OdometryReading& sample = r.base.state().odometry;
+  const auto dr = r.dr.pose(r.t);
+  ASSERT_TRUE(dr.has_value());
+  EXPECT_EQ(dr->x, est.x);
+  EXPECT_EQ(dr->yaw, est.yaw);
   EXPECT_EQ(sample.stamp, r.base.state().last_feedback);
   EXPECT_GT(sample.stamp, r.t - 30 * kMs);
+  EXPECT_EQ(r.base.state().odometry_dropped, 0u);
 }
 
 TEST(KobukiBase, ResetOdometryRestartsFromTheGivenPose) {
   Rig r;
   r.run(1000 * kMs, 0.2, 0.3, 100 * kMs);
-  r.base.reset_odometry({1.0, -1.0, 0.5});
+  r.odo.reset({1.0, -1.0, 0.5});
   const auto before = r.emu.true_pose();
   r.run(1000 * kMs, 0.2, 0.0, 100 * kMs);
   const auto after = r.emu.true_pose();
-  const double dtheta = estimation::wrap_angle(after.theta - before.theta);
-  EXPECT_NEAR(estimation::wrap_angle(r.base.state().pose.theta - (0.5 + dtheta)), 0.0, 0.002);
-  EXPECT_NEAR(std::hypot(r.base.state().pose.x - 1.0, r.base.state().pose.y + 1.0),
+  const double dtheta = wrap_angle(after.yaw - before.yaw);
+  EXPECT_NEAR(wrap_angle(r.pose().yaw - (0.5 + dtheta)), 0.0, 0.002);
+  EXPECT_NEAR(std::hypot(r.pose().x - 1.0, r.pose().y + 1.0),
               std::hypot(after.x - before.x, after.y - before.y), 0.01);
 }
 
@@ -194,7 +213,7 @@ TEST(KobukiBase, SurvivesUnplugAndReplug) {
   r.emu.set_powered(false);  // the cable pull cut the power too
   r.emu.set_powered(true);
   const auto truth_at_replug = r.emu.true_pose();
-  const auto est_at_replug = r.base.state().pose;
+  const auto est_at_replug = r.pose();
   r.pipe.replug();
   r.run(1000 * kMs, 0.2, 0.0, 100 * kMs);
   const BaseState& s = r.base.state();
@@ -206,7 +225,7 @@ TEST(KobukiBase, SurvivesUnplugAndReplug) {
   EXPECT_EQ(r.base.counters().version_requests, 2u);
   // Odometry re-based: it continues from where it was, with the motion since the replug.
   const double moved_truth = r.emu.true_pose().x - truth_at_replug.x;
-  EXPECT_NEAR(s.pose.x - est_at_replug.x, moved_truth, 0.01);
+  EXPECT_NEAR(r.pose().x - est_at_replug.x, moved_truth, 0.01);
   EXPECT_STREQ(s.status, "");
 }
 
@@ -219,12 +238,12 @@ TEST(KobukiBase, BasePowerCycledWithTheLinkUp) {
   r.run(2000 * kMs, 0.0, 0.0, 100 * kMs);
   EXPECT_FALSE(r.base.state().streaming);
   const auto truth_off = r.emu.true_pose();
-  const auto est_off = r.base.state().pose;
+  const auto est_off = r.pose();
   r.emu.set_powered(true);
   r.run(1500 * kMs, 0.2, 0.0, 100 * kMs);
   r.run(300 * kMs, 0.0, 0.0, 100 * kMs);
   const auto truth = r.emu.true_pose();
-  const auto& est = r.base.state().pose;
+  const auto& est = r.pose();
   EXPECT_EQ(r.base.counters().resyncs, 1u);
   EXPECT_EQ(r.base.counters().version_requests, 2u);
   EXPECT_EQ(r.base.counters().link_losses, 0u);
@@ -233,7 +252,7 @@ TEST(KobukiBase, BasePowerCycledWithTheLinkUp) {
   const double moved = std::hypot(truth.x - truth_off.x, truth.y - truth_off.y);
   EXPECT_GT(moved, 0.2);
   EXPECT_NEAR(std::hypot(est.x - est_off.x, est.y - est_off.y), moved, 0.01);
-  EXPECT_NEAR(estimation::wrap_angle(est.theta - est_off.theta), estimation::wrap_angle(truth.theta - truth_off.theta), 0.005);
+  EXPECT_NEAR(wrap_angle(est.yaw - est_off.yaw), wrap_angle(truth.yaw - truth_off.yaw), 0.005);
   EXPECT_NEAR(est.x, truth.x, 0.02);
   EXPECT_NEAR(est.y, truth.y, 0.02);
 }
@@ -252,7 +271,7 @@ TEST(KobukiBase, BaseOffAtStart) {
   EXPECT_TRUE(r.base.state().streaming);
   EXPECT_EQ(r.base.state().firmware, FirmwareCheck::kOk);
   EXPECT_GT(r.emu.true_pose().x, 0.1);
-  EXPECT_NEAR(r.base.state().pose.x, r.emu.true_pose().x, 0.01);
+  EXPECT_NEAR(r.pose().x, r.emu.true_pose().x, 0.01);
 }
 
 TEST(KobukiBase, KeepsGoingThroughInjectedFaults) {
@@ -274,15 +293,15 @@ TEST(KobukiBase, KeepsGoingThroughInjectedFaults) {
   std::printf("faults: %llu frames decoded of %llu sent, pose error %.4f m, %.4f rad, %llu odometry steps rejected\n",
               static_cast<unsigned long long>(r.base.state().feedback_frames),
               static_cast<unsigned long long>(r.emu.counters().frames_sent),
-              std::hypot(r.base.state().pose.x - r.emu.true_pose().x, r.base.state().pose.y - r.emu.true_pose().y),
-              std::abs(estimation::wrap_angle(r.base.state().pose.theta - r.emu.true_pose().theta)),
-              static_cast<unsigned long long>(r.base.rejected_odometry_steps()));
+              std::hypot(r.pose().x - r.emu.true_pose().x, r.pose().y - r.emu.true_pose().y),
+              std::abs(wrap_angle(r.pose().yaw - r.emu.true_pose().yaw)),
+              static_cast<unsigned long long>(r.odo.rejected_steps()));
   EXPECT_EQ(r.base.state().firmware, FirmwareCheck::kOk);
   // Lost frames lose no motion (the counters are absolute); corrupted ones that passed the
   // checksum are rejected by the odometry's plausibility checks or undone by the next frame.
-  EXPECT_NEAR(r.base.state().pose.x, r.emu.true_pose().x, 0.01);
-  EXPECT_NEAR(r.base.state().pose.y, r.emu.true_pose().y, 0.01);
-  EXPECT_NEAR(estimation::wrap_angle(r.base.state().pose.theta - r.emu.true_pose().theta), 0.0, 0.005);
+  EXPECT_NEAR(r.pose().x, r.emu.true_pose().x, 0.01);
+  EXPECT_NEAR(r.pose().y, r.emu.true_pose().y, 0.01);
+  EXPECT_NEAR(wrap_angle(r.pose().yaw - r.emu.true_pose().yaw), 0.0, 0.005);
 }
 
 TEST(KobukiBase, LoopDoesNotAllocate) {

@@ -82,7 +82,7 @@ TEST(KobukiEmulator, GyroFollowsATurnInPlace) {
   emu.step(1000 * kMs);
   const auto frames = drain(emu, f);
   ASSERT_EQ(frames.size(), 50u);
-  EXPECT_NEAR(emu.true_pose().theta, 1.0, 1e-9);
+  EXPECT_NEAR(emu.true_pose().yaw, 1.0, 1e-9);
   EXPECT_NEAR(emu.true_pose().x, 0.0, 1e-12);
   const Feedback& last = frames.back();
   EXPECT_EQ(last.inertial.heading, std::lround(1.5 * 18000 / std::numbers::pi));  // + power-up offset

@@ -12,7 +12,6 @@
 #include "hal/fake/virtual_clock.hpp"
 #include "hal/linux/monotonic_clock.hpp"
 #include "hal/pose/external_pose_source.hpp"
-#include "hal/pose/odometry_pose_source.hpp"
 #include "hal/pose/udp_pose_source.hpp"
 #include "tests/support/heap_tripwire.hpp"
 
@@ -101,88 +100,6 @@ TEST(PoseExternal, OverRealLoopbackUdp) {
   // Polling an empty socket does not allocate.
   test::HeapTripwire wire(test::HeapTripwire::Mode::kFail);
   (void)src->pose(clock.now());
-  EXPECT_EQ(wire.violations(), 0u);
-}
-
-TEST(PoseOdometry, PlacesOdometryInTheMapFromTheStartPose) {
-  PoseEstimate start;
-  start.x = 10.0;
-  start.y = 5.0;
-  start.yaw = std::numbers::pi / 2;  // the base starts facing map +y
-  OdometryPoseSource src(DeadReckoningConfig{}, start);
-  EXPECT_FALSE(src.pose(0).has_value());  // no odometry yet
-  // Odometry starts wherever the base's counters were, e.g. (1, 1) facing odometry +x.
-  src.update({1.0, 1.0, 0.0, 1000});
-  auto p = src.pose(1000);
-  ASSERT_TRUE(p.has_value());
-  EXPECT_NEAR(p->x, 10.0, 1e-12);
-  EXPECT_NEAR(p->y, 5.0, 1e-12);
-  // Two metres forward in odometry is two metres along map +y.
-  src.update({3.0, 1.0, 0.0, 2000});
-  p = src.pose(2000);
-  EXPECT_NEAR(p->x, 10.0, 1e-12);
-  EXPECT_NEAR(p->y, 7.0, 1e-12);
-  EXPECT_NEAR(p->yaw, std::numbers::pi / 2, 1e-12);
-  // Turn left 90 degrees and go 1 m: map -x.
-  src.update({3.0, 1.0, std::numbers::pi / 2, 3000});
-  src.update({3.0, 2.0, std::numbers::pi / 2, 4000});
-  p = src.pose(4000);
-  EXPECT_NEAR(p->x, 9.0, 1e-12);
-  EXPECT_NEAR(p->y, 7.0, 1e-12);
-  EXPECT_NEAR(std::abs(p->yaw), std::numbers::pi, 1e-12);
-  EXPECT_EQ(p->stamp, 4000);
-}
-
-TEST(PoseOdometry, CovarianceGrowsWithTravelAndTurning) {
-  DeadReckoningConfig cfg;
-  cfg.var_xy_per_metre = 0.01;
-  cfg.var_yaw_per_radian = 0.1;
-  cfg.var_yaw_per_metre = 0.001;
-  PoseEstimate start;
-  start.covariance = {0.5, 0, 0, 0.5, 0, 0.2};
-  OdometryPoseSource src(cfg, start);
-  src.update({0, 0, 0, 0});
-  src.update({3, 4, 0, 1});  // 5 m
-  auto p = src.pose(1);
-  EXPECT_NEAR(p->covariance[0], 0.5 + 0.05, 1e-12);
-  EXPECT_NEAR(p->covariance[3], 0.5 + 0.05, 1e-12);
-  EXPECT_NEAR(p->covariance[5], 0.2 + 0.005, 1e-12);
-  src.update({3, 4, -1.0, 2});  // turn 1 rad on the spot
-  p = src.pose(2);
-  EXPECT_NEAR(p->covariance[5], 0.2 + 0.005 + 0.1, 1e-12);
-  EXPECT_NEAR(p->covariance[0], 0.55, 1e-12);
-}
-
-TEST(PoseOdometry, StaleOutOfOrderAndResetWork) {
-  DeadReckoningConfig cfg;
-  cfg.max_age = 100;
-  OdometryPoseSource src(cfg, PoseEstimate{});
-  src.update({0, 0, 0, 1000});
-  EXPECT_TRUE(src.pose(1100).has_value());
-  EXPECT_FALSE(src.pose(1101).has_value());  // the base went quiet
-  src.update({5, 0, 0, 900});                // older: ignored
-  EXPECT_EQ(src.out_of_order(), 1u);
-  src.update({1, 0, 0, 1200});
-  // A localiser says we are at (20, 20) facing -y; odometry continues from there.
-  PoseEstimate fix;
-  fix.x = 20;
-  fix.y = 20;
-  fix.yaw = -std::numbers::pi / 2;
-  src.reset(fix);
-  src.update({2, 0, 0, 1300});
-  const auto p = src.pose(1300);
-  ASSERT_TRUE(p.has_value());
-  EXPECT_NEAR(p->x, 20.0, 1e-12);
-  EXPECT_NEAR(p->y, 19.0, 1e-12);
-}
-
-TEST(PoseOdometry, UpdateAndPoseDoNotAllocate) {
-  OdometryPoseSource src(DeadReckoningConfig{}, PoseEstimate{});
-  test::HeapTripwire wire(test::HeapTripwire::Mode::kFail);
-  for (int i = 0; i < 1000; ++i) {
-    src.update({0.01 * i, 0.0, 0.001 * i, i * 20 * kNanosPerMilli});
-    (void)src.pose(i * 20 * kNanosPerMilli);
-  }
   EXPECT_EQ(wire.violations(), 0u);
 }
 

@@ -14,6 +14,7 @@
 
 #include "hal/fake/kobuki_emulator.hpp"
 #include "hal/fake/kobuki_emulator_pty.hpp"
+#include "estimation/pose/odometry.hpp"
 #include "hal/kobuki/kobuki_base.hpp"
 #include "hal/linux/termios_serial.hpp"
 #include "tests/support/heap_tripwire.hpp"
@@ -45,6 +46,10 @@ struct PtyRig {
         // Only the driver's poll is loop code; the emulator and the test may allocate.
         test::HeapTripwire wire(test::HeapTripwire::Mode::kCount);
         base.poll(t);
+        // The base publishes raw samples; the robot's estimator integrates them (also loop code).
+        OdometryReading buf[kobuki::KobukiBase::kOdometryQueue];
+        const std::size_t n = base.take_odometry(buf);
+        for (std::size_t i = 0; i < n; ++i) odo.update(buf[i]);
         poll_allocations += wire.violations();
       }
       pty.pump();
@@ -55,6 +60,7 @@ struct PtyRig {
   fake::KobukiEmulatorPty pty;
   TermiosSerial serial;
   kobuki::KobukiBase base;
+  estimation::Odometry odo;
   Nanos t = 0;
   std::uint64_t poll_allocations = 0;
 };
@@ -86,9 +92,9 @@ TEST(SerialPty, OpensRaw115200AndDrivesTheEmulator) {
   EXPECT_EQ(s.firmware, FirmwareCheck::kOk);
   EXPECT_GT(s.feedback_frames, 150u);
   EXPECT_GT(std::hypot(r.emu.true_pose().x, r.emu.true_pose().y), 0.4);
-  EXPECT_NEAR(s.pose.x, r.emu.true_pose().x, 0.01);
-  EXPECT_NEAR(s.pose.y, r.emu.true_pose().y, 0.01);
-  EXPECT_NEAR(estimation::wrap_angle(s.pose.theta - r.emu.true_pose().theta), 0.0, 0.005);
+  EXPECT_NEAR(r.odo.pose().x, r.emu.true_pose().x, 0.01);
+  EXPECT_NEAR(r.odo.pose().y, r.emu.true_pose().y, 0.01);
+  EXPECT_NEAR(wrap_angle(r.odo.pose().yaw - r.emu.true_pose().yaw), 0.0, 0.005);
   EXPECT_EQ(r.serial.status().opens, 1u);
   EXPECT_EQ(r.serial.status().errors, 0u);
   EXPECT_GT(r.emu.counters().base_controls, 150u);
@@ -143,7 +149,7 @@ TEST(SerialPty, BaseAbsentThenOffThenOn) {
   EXPECT_EQ(r.base.state().firmware, FirmwareCheck::kOk);
   EXPECT_GT(r.emu.true_pose().x, 0.1);
   r.run(300 * kMs, 0.0, 0.0);
-  EXPECT_NEAR(r.base.state().pose.x, r.emu.true_pose().x, 0.01);
+  EXPECT_NEAR(r.odo.pose().x, r.emu.true_pose().x, 0.01);
 }
 
 TEST(SerialPty, DeviceThatIsNotASerialPort) {
