@@ -3,6 +3,8 @@
 
 #include <cstring>
 
+#include "common/le_bytes.hpp"
+
 namespace commap::hal {
 
 const char* describe(FrameError e) {
@@ -27,10 +29,8 @@ std::size_t encode_radio_frame(int sender_id, std::span<const std::uint8_t> payl
   out[1] = 'R';
   out[2] = kRadioVersion;
   out[3] = 0;
-  out[4] = static_cast<std::uint8_t>(sender_id & 0xff);
-  out[5] = static_cast<std::uint8_t>(sender_id >> 8);
-  out[6] = static_cast<std::uint8_t>(payload.size() & 0xff);
-  out[7] = static_cast<std::uint8_t>(payload.size() >> 8);
+  le::put_u16(out.data() + 4, static_cast<std::uint16_t>(sender_id));
+  le::put_u16(out.data() + 6, static_cast<std::uint16_t>(payload.size()));
   if (!payload.empty()) std::memcpy(out.data() + kRadioHeaderBytes, payload.data(), payload.size());
   return kRadioHeaderBytes + payload.size();
 }
@@ -53,7 +53,7 @@ DecodedFrame decode_radio_frame(std::span<const std::uint8_t> d) {
     f.error = FrameError::kBadReserved;
     return f;
   }
-  const std::size_t len = static_cast<std::size_t>(d[6]) | static_cast<std::size_t>(d[7]) << 8;
+  const std::size_t len = le::get_u16(d.data() + 6);
   if (len > kMaxRadioPayload) {
     f.error = FrameError::kTooLarge;
     return f;
@@ -62,7 +62,7 @@ DecodedFrame decode_radio_frame(std::span<const std::uint8_t> d) {
     f.error = FrameError::kLengthMismatch;
     return f;
   }
-  f.sender_id = static_cast<int>(d[4]) | static_cast<int>(d[5]) << 8;
+  f.sender_id = le::get_u16(d.data() + 4);
   f.payload = d.subspan(kRadioHeaderBytes, len);
   return f;
 }

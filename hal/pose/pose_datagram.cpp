@@ -1,24 +1,24 @@
 // Pose datagram encode/decode: fixed layout, checksum, value checks.
 #include "hal/pose/pose_datagram.hpp"
-#include "common/crc32.hpp"
 
-#include <bit>
 #include <cmath>
 #include <numbers>
+
+#include "common/crc32.hpp"
+#include "common/le_bytes.hpp"
+#include "common/pose.hpp"
 
 namespace commap::hal {
 namespace {
 
-void put_u64(std::uint8_t* p, std::uint64_t v) {
-  for (int i = 0; i < 8; ++i) p[i] = static_cast<std::uint8_t>(v >> (8 * i));
-}
-std::uint64_t get_u64(const std::uint8_t* p) {
-  std::uint64_t v = 0;
-  for (int i = 0; i < 8; ++i) v |= static_cast<std::uint64_t>(p[i]) << (8 * i);
-  return v;
-}
-void put_f64(std::uint8_t* p, double v) { put_u64(p, std::bit_cast<std::uint64_t>(v)); }
-double get_f64(const std::uint8_t* p) { return std::bit_cast<double>(get_u64(p)); }
+using le::get_f64;
+using le::get_u16;
+using le::get_u32;
+using le::get_u64;
+using le::put_f64;
+using le::put_u16;
+using le::put_u32;
+using le::put_u64;
 
 PoseDatagramError check_values(const PoseDatagram& p) {
   if (!std::isfinite(p.x) || !std::isfinite(p.y) || !std::isfinite(p.yaw))
@@ -32,11 +32,6 @@ PoseDatagramError check_values(const PoseDatagram& p) {
   if (c[1] * c[1] > vx * vy || c[2] * c[2] > vx * vt || c[4] * c[4] > vy * vt)
     return PoseDatagramError::kBadCovariance;
   return PoseDatagramError::kNone;
-}
-
-double normalise_angle(double a) {
-  a = std::remainder(a, 2.0 * std::numbers::pi);  // [-pi, pi]
-  return a <= -std::numbers::pi ? a + 2.0 * std::numbers::pi : a;
 }
 
 }  // namespace
@@ -56,7 +51,6 @@ const char* describe(PoseDatagramError e) {
   return "unknown error";
 }
 
-std::uint32_t crc32(std::span<const std::uint8_t> bytes) { return commap::crc32(bytes); }
 
 PoseDatagramError encode_pose_datagram(const PoseDatagram& p,
                                        std::span<std::uint8_t, kPoseDatagramBytes> out) {
@@ -69,15 +63,14 @@ PoseDatagramError encode_pose_datagram(const PoseDatagram& p,
   b[3] = 'O';
   b[4] = kPoseDatagramVersion;
   b[5] = 0;
-  b[6] = static_cast<std::uint8_t>(p.robot_id & 0xff);
-  b[7] = static_cast<std::uint8_t>(p.robot_id >> 8);
+  put_u16(b + 6, static_cast<std::uint16_t>(p.robot_id));
   put_u64(b + 8, static_cast<std::uint64_t>(p.stamp_ns));
   put_f64(b + 16, p.x);
   put_f64(b + 24, p.y);
   put_f64(b + 32, p.yaw);
   for (std::size_t i = 0; i < 6; ++i) put_f64(b + 40 + 8 * i, p.covariance[i]);
   const std::uint32_t crc = crc32({b, 88});
-  for (int i = 0; i < 4; ++i) b[88 + i] = static_cast<std::uint8_t>(crc >> (8 * i));
+  put_u32(b + 88, crc);
   return PoseDatagramError::kNone;
 }
 
@@ -100,21 +93,19 @@ DecodedPose decode_pose_datagram(std::span<const std::uint8_t> bytes) {
     d.error = PoseDatagramError::kBadFlags;
     return d;
   }
-  std::uint32_t crc = 0;
-  for (int i = 0; i < 4; ++i) crc |= static_cast<std::uint32_t>(b[88 + i]) << (8 * i);
-  if (crc != crc32({b, 88})) {
+  if (get_u32(b + 88) != crc32({b, 88})) {
     d.error = PoseDatagramError::kBadChecksum;
     return d;
   }
   PoseDatagram& p = d.pose;
-  p.robot_id = static_cast<int>(b[6]) | static_cast<int>(b[7]) << 8;
+  p.robot_id = get_u16(b + 6);
   p.stamp_ns = static_cast<std::int64_t>(get_u64(b + 8));
   p.x = get_f64(b + 16);
   p.y = get_f64(b + 24);
   p.yaw = get_f64(b + 32);
   for (std::size_t i = 0; i < 6; ++i) p.covariance[i] = get_f64(b + 40 + 8 * i);
   d.error = check_values(p);
-  if (d.error == PoseDatagramError::kNone) p.yaw = normalise_angle(p.yaw);
+  if (d.error == PoseDatagramError::kNone) p.yaw = wrap_angle(p.yaw);
   return d;
 }
 

@@ -46,8 +46,6 @@ enum class PoseDatagramError {
 };
 const char* describe(PoseDatagramError e);
 
-// IEEE CRC-32 (as zlib's crc32()).
-std::uint32_t crc32(std::span<const std::uint8_t> bytes);
 
 // Writes the 92 bytes; returns the error (kNone on success) and writes nothing on error.
 PoseDatagramError encode_pose_datagram(const PoseDatagram& p,

@@ -10,6 +10,7 @@
 #include <numbers>
 #include <string_view>
 
+#include "common/crc32.hpp"
 #include "hal/pose/pose_datagram.hpp"
 
 namespace commap::hal {
