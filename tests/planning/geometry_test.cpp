@@ -148,20 +148,43 @@ TEST(Geometry, QueriesDoNotAllocate) {
   GeometryOptions chunked;
   chunked.segments = GeometryOptions::Segments::kBroadphaseChunks;
   const Geometry geo2(g, chunked);
-  int walls = 0, sight = 0, free = 0;
-  double c = 0;
-  commap::test::HeapTripwire wire(commap::test::HeapTripwire::Mode::kFail);
-  for (int k = 0; k < 200; ++k) {
-    const Vec2 a{0.05 + 0.03 * k, 0.2}, b{7.9 - 0.02 * k, 5.8};
-    walls += geo.wall_count(a, b) + geo2.wall_count(a, b);
-    sight += geo.line_of_sight(a, b) + geo2.line_of_sight(a, b);
-    c += geo.clearance(a);
-    free += geo.footprint_free(b);
+  struct Sums {
+    int walls = 0, sight = 0, free = 0;
+    double c = 0;
+  };
+  auto run = [&] {
+    Sums s;
+    for (int k = 0; k < 200; ++k) {
+      const Vec2 a{0.05 + 0.03 * k, 0.2}, b{7.9 - 0.02 * k, 5.8};
+      s.walls += geo.wall_count(a, b) + geo2.wall_count(a, b);
+      s.sight += geo.line_of_sight(a, b) + geo2.line_of_sight(a, b);
+      // Short segments too: the long diagonals above all cross a wall on this map.
+      const Vec2 near = a + Vec2{0.05, 0.02};
+      s.sight += geo.line_of_sight(a, near) + geo2.line_of_sight(a, near);
+      s.c += geo.clearance(a);
+      s.free += geo.footprint_free(b);
+    }
+    return s;
+  };
+  // The same queries outside the tripwire give the reference: under it they must agree (the
+  // answers, not only the absence of allocation, are checked).
+  const Sums ref = run();
+  Sums got;
+  {
+    commap::test::HeapTripwire wire(commap::test::HeapTripwire::Mode::kFail);
+    got = run();
+    EXPECT_EQ(wire.violations(), 0u);
   }
-  EXPECT_EQ(wire.violations(), 0u);
-  EXPECT_GT(walls, 0);
-  EXPECT_GT(c, 0.0);
-  EXPECT_GE(sight + free, 0);
+  EXPECT_GT(got.walls, 0);
+  EXPECT_GT(got.c, 0.0);
+  EXPECT_EQ(got.walls, ref.walls);
+  EXPECT_EQ(got.sight, ref.sight);
+  EXPECT_EQ(got.free, ref.free);
+  EXPECT_EQ(got.c, ref.c);
+  // Both kinds of answer occur on this map, so the sums say something.
+  EXPECT_GT(got.sight, 0);
+  EXPECT_LT(got.sight, 800);
+  EXPECT_GT(got.free, 0);
 }
 
 }  // namespace
