@@ -20,51 +20,42 @@ std::string sys_error(const std::string& what) { return what + ": " + std::strer
 
 }  // namespace
 
-std::unique_ptr<UdpRadio> UdpRadio::open(const UdpRadioConfig& c, const Clock& clock,
-                                         std::string& error) {
+Result<std::unique_ptr<UdpRadio>> UdpRadio::open(const UdpRadioConfig& c, const Clock& clock) {
   if (c.self_id < 0 || c.self_id > 0xffff) {
-    error = "radio: robot id " + std::to_string(c.self_id) + " does not fit the 16-bit header field";
-    return nullptr;
+    return Error{"radio: robot id " + std::to_string(c.self_id) + " does not fit the 16-bit header field"};
   }
   in_addr bind_addr{};
   in_addr dest_addr{};
   if (!parse_ipv4(c.bind_address, bind_addr)) {
-    error = "radio: bind address '" + c.bind_address + "' is not a numeric IPv4 address";
-    return nullptr;
+    return Error{"radio: bind address '" + c.bind_address + "' is not a numeric IPv4 address"};
   }
   if (!parse_ipv4(c.destination, dest_addr)) {
-    error = "radio: destination '" + c.destination + "' is not a numeric IPv4 address";
-    return nullptr;
+    return Error{"radio: destination '" + c.destination + "' is not a numeric IPv4 address"};
   }
   const int fd = ::socket(AF_INET, SOCK_DGRAM | SOCK_NONBLOCK | SOCK_CLOEXEC, 0);
   if (fd < 0) {
-    error = sys_error("radio: socket");
-    return nullptr;
+    return Error{sys_error("radio: socket")};
   }
   std::unique_ptr<UdpRadio> r(new UdpRadio(fd, c.self_id, clock));
   const int one = 1;
   // Every robot process on a machine (the simulator's tests, or a restart) shares the port.
   if (::setsockopt(fd, SOL_SOCKET, SO_REUSEADDR, &one, sizeof one) != 0) {
-    error = sys_error("radio: SO_REUSEADDR");
-    return nullptr;
+    return Error{sys_error("radio: SO_REUSEADDR")};
   }
   if (::setsockopt(fd, SOL_SOCKET, SO_BROADCAST, &one, sizeof one) != 0) {
-    error = sys_error("radio: SO_BROADCAST");
-    return nullptr;
+    return Error{sys_error("radio: SO_BROADCAST")};
   }
   (void)::setsockopt(fd, SOL_SOCKET, SO_RCVBUF, &c.receive_buffer_bytes, sizeof c.receive_buffer_bytes);
   if (!c.device.empty() &&
       ::setsockopt(fd, SOL_SOCKET, SO_BINDTODEVICE, c.device.c_str(),
                    static_cast<socklen_t>(c.device.size())) != 0) {
-    error = sys_error("radio: SO_BINDTODEVICE " + c.device);
-    return nullptr;
+    return Error{sys_error("radio: SO_BINDTODEVICE " + c.device)};
   }
   if (is_multicast(dest_addr)) {
     in_addr ifaddr{};
     if (!parse_ipv4(c.multicast_interface, ifaddr)) {
-      error = "radio: multicast destination " + c.destination +
-              " needs multicast_interface, the local IPv4 address of the interface";
-      return nullptr;
+      return Error{"radio: multicast destination " + c.destination +
+              " needs multicast_interface, the local IPv4 address of the interface"};
     }
     ip_mreq mreq{};
     mreq.imr_multiaddr = dest_addr;
@@ -75,9 +66,8 @@ std::unique_ptr<UdpRadio> UdpRadio::open(const UdpRadioConfig& c, const Clock& c
         ::setsockopt(fd, IPPROTO_IP, IP_MULTICAST_IF, &ifaddr, sizeof ifaddr) != 0 ||
         ::setsockopt(fd, IPPROTO_IP, IP_MULTICAST_TTL, &ttl, sizeof ttl) != 0 ||
         ::setsockopt(fd, IPPROTO_IP, IP_MULTICAST_LOOP, &loop, sizeof loop) != 0) {
-      error = sys_error("radio: joining multicast group " + c.destination + " on " +
-                        c.multicast_interface);
-      return nullptr;
+      return Error{sys_error("radio: joining multicast group " + c.destination + " on " +
+                        c.multicast_interface)};
     }
   }
   sockaddr_in local{};
@@ -85,8 +75,7 @@ std::unique_ptr<UdpRadio> UdpRadio::open(const UdpRadioConfig& c, const Clock& c
   local.sin_addr = bind_addr;
   local.sin_port = htons(c.port);
   if (::bind(fd, reinterpret_cast<const sockaddr*>(&local), sizeof local) != 0) {
-    error = sys_error("radio: bind " + c.bind_address + ":" + std::to_string(c.port));
-    return nullptr;
+    return Error{sys_error("radio: bind " + c.bind_address + ":" + std::to_string(c.port))};
   }
   socklen_t len = sizeof local;
   if (::getsockname(fd, reinterpret_cast<sockaddr*>(&local), &len) == 0)

@@ -10,6 +10,7 @@
 #include <memory>
 #include <string>
 
+#include "common/result.hpp"
 #include "hal/clock.hpp"
 #include "hal/radio.hpp"
 #include "hal/radio_frame.hpp"
@@ -35,9 +36,8 @@ struct UdpRadioConfig {
 
 class UdpRadio final : public Radio {
  public:
-  // Opens and configures the socket; nullptr and a message naming the setting on failure.
-  static std::unique_ptr<UdpRadio> open(const UdpRadioConfig& config, const Clock& clock,
-                                        std::string& error);
+  // Opens and configures the socket, or an Error naming the setting that failed.
+  static Result<std::unique_ptr<UdpRadio>> open(const UdpRadioConfig& config, const Clock& clock);
   ~UdpRadio() override;
   UdpRadio(const UdpRadio&) = delete;
   UdpRadio& operator=(const UdpRadio&) = delete;

@@ -11,25 +11,21 @@
 
 namespace commap::hal {
 
-std::unique_ptr<UdpPoseSource> UdpPoseSource::open(const UdpPoseConfig& c, const Clock& clock,
-                                                   std::string& error) {
+Result<std::unique_ptr<UdpPoseSource>> UdpPoseSource::open(const UdpPoseConfig& c, const Clock& clock) {
   sockaddr_in local{};
   local.sin_family = AF_INET;
   local.sin_port = htons(c.port);
   if (::inet_pton(AF_INET, c.bind_address.c_str(), &local.sin_addr) != 1) {
-    error = "pose: bind address '" + c.bind_address + "' is not a numeric IPv4 address";
-    return nullptr;
+    return Error{"pose: bind address '" + c.bind_address + "' is not a numeric IPv4 address"};
   }
   const int fd = ::socket(AF_INET, SOCK_DGRAM | SOCK_NONBLOCK | SOCK_CLOEXEC, 0);
   if (fd < 0) {
-    error = std::string("pose: socket: ") + std::strerror(errno);
-    return nullptr;
+    return Error{std::string("pose: socket: ") + std::strerror(errno)};
   }
   std::unique_ptr<UdpPoseSource> s(new UdpPoseSource(fd, c, clock));
   if (::bind(fd, reinterpret_cast<const sockaddr*>(&local), sizeof local) != 0) {
-    error = "pose: bind " + c.bind_address + ":" + std::to_string(c.port) + ": " +
-            std::strerror(errno);
-    return nullptr;
+    return Error{"pose: bind " + c.bind_address + ":" + std::to_string(c.port) + ": " +
+            std::strerror(errno)};
   }
   socklen_t len = sizeof local;
   if (::getsockname(fd, reinterpret_cast<sockaddr*>(&local), &len) == 0)

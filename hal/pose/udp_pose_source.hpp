@@ -6,6 +6,7 @@
 #include <memory>
 #include <string>
 
+#include "common/result.hpp"
 #include "hal/clock.hpp"
 #include "hal/pose/external_pose_source.hpp"
 
@@ -19,8 +20,8 @@ struct UdpPoseConfig {
 
 class UdpPoseSource final : public PoseSource {
  public:
-  static std::unique_ptr<UdpPoseSource> open(const UdpPoseConfig& config, const Clock& clock,
-                                             std::string& error);
+  // Opens the socket, or an Error naming the setting that failed.
+  static Result<std::unique_ptr<UdpPoseSource>> open(const UdpPoseConfig& config, const Clock& clock);
   ~UdpPoseSource() override;
   UdpPoseSource(const UdpPoseSource&) = delete;
   UdpPoseSource& operator=(const UdpPoseSource&) = delete;

@@ -73,9 +73,10 @@ TEST(PoseExternal, OverRealLoopbackUdp) {
   UdpPoseConfig c;
   c.pose = ExternalPoseConfig{2, kNanosPerSecond, true};
   c.port = 0;
-  std::string error;
-  auto src = UdpPoseSource::open(c, clock, error);
-  ASSERT_NE(src, nullptr) << error;
+  auto opened = UdpPoseSource::open(c, clock);
+  ASSERT_TRUE(opened.ok()) << opened.error().message;
+  auto src = std::move(opened).value();
+  ASSERT_NE(src, nullptr);
   const int fd = ::socket(AF_INET, SOCK_DGRAM, 0);
   ASSERT_GE(fd, 0);
   sockaddr_in to{};

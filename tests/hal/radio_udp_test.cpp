@@ -28,10 +28,9 @@ std::unique_ptr<UdpRadio> multicast_radio(int id, const Clock& clock) {
   c.destination = test_group();
   c.destination_port = test_port();
   c.multicast_interface = "127.0.0.1";
-  std::string error;
-  auto r = UdpRadio::open(c, clock, error);
-  EXPECT_NE(r, nullptr) << error;
-  return r;
+  auto r = UdpRadio::open(c, clock);
+  EXPECT_TRUE(r.ok()) << r.error().message;
+  return r.ok() ? std::move(r).value() : nullptr;
 }
 
 std::unique_ptr<UdpRadio> unicast_radio(int id, const Clock& clock) {
@@ -41,10 +40,9 @@ std::unique_ptr<UdpRadio> unicast_radio(int id, const Clock& clock) {
   c.port = 0;
   c.destination = "127.0.0.1";
   c.destination_port = 9;  // set to the peer's port once it is known
-  std::string error;
-  auto r = UdpRadio::open(c, clock, error);
-  EXPECT_NE(r, nullptr) << error;
-  return r;
+  auto r = UdpRadio::open(c, clock);
+  EXPECT_TRUE(r.ok()) << r.error().message;
+  return r.ok() ? std::move(r).value() : nullptr;
 }
 
 // Loopback delivery is immediate in practice, but give the kernel a moment without spinning
@@ -175,18 +173,20 @@ TEST(RadioUdp, SendAndReceiveDoNotAllocate) {
 
 TEST(RadioUdp, BadConfigurationIsAClearError) {
   MonotonicClock clock;
-  std::string error;
   UdpRadioConfig c;
   c.destination = "team.local";
-  EXPECT_EQ(UdpRadio::open(c, clock, error), nullptr);
-  EXPECT_EQ(error, "radio: destination 'team.local' is not a numeric IPv4 address");
+  auto r = UdpRadio::open(c, clock);
+  ASSERT_FALSE(r.ok());
+  EXPECT_EQ(r.error().message, "radio: destination 'team.local' is not a numeric IPv4 address");
   c.destination = "239.1.2.3";
-  EXPECT_EQ(UdpRadio::open(c, clock, error), nullptr);
-  EXPECT_NE(error.find("needs multicast_interface"), std::string::npos) << error;
+  r = UdpRadio::open(c, clock);
+  ASSERT_FALSE(r.ok());
+  EXPECT_NE(r.error().message.find("needs multicast_interface"), std::string::npos) << r.error().message;
   c = UdpRadioConfig{};
   c.self_id = 70000;
-  EXPECT_EQ(UdpRadio::open(c, clock, error), nullptr);
-  EXPECT_NE(error.find("16-bit"), std::string::npos) << error;
+  r = UdpRadio::open(c, clock);
+  ASSERT_FALSE(r.ok());
+  EXPECT_NE(r.error().message.find("16-bit"), std::string::npos) << r.error().message;
 }
 
 }  // namespace
