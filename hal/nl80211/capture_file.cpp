@@ -3,16 +3,11 @@
 
 #include <cstring>
 
+#include "common/le_bytes.hpp"
+
 namespace commap::hal::nl {
-namespace {
-void put_le32(std::uint8_t* p, std::uint32_t v) {
-  for (int i = 0; i < 4; ++i) p[i] = static_cast<std::uint8_t>(v >> (8 * i));
-}
-std::uint32_t get_le32(const std::uint8_t* p) {
-  return static_cast<std::uint32_t>(p[0]) | static_cast<std::uint32_t>(p[1]) << 8 |
-         static_cast<std::uint32_t>(p[2]) << 16 | static_cast<std::uint32_t>(p[3]) << 24;
-}
-}  // namespace
+using le::get_u32;
+using le::put_u32;
 
 CaptureWriter::CaptureWriter(std::FILE* f) : f_(f) {
   ok_ = std::fwrite(kCaptureMagic, 1, sizeof kCaptureMagic, f_) == sizeof kCaptureMagic;
@@ -21,7 +16,7 @@ CaptureWriter::CaptureWriter(std::FILE* f) : f_(f) {
 void CaptureWriter::on_chunk(std::span<const std::uint8_t> chunk) {
   if (chunk.empty() || chunk.size() > kMaxCaptureRecord) return;
   std::uint8_t len[4];
-  put_le32(len, static_cast<std::uint32_t>(chunk.size()));
+  put_u32(len, static_cast<std::uint32_t>(chunk.size()));
   ok_ = ok_ && std::fwrite(len, 1, 4, f_) == 4 &&
         std::fwrite(chunk.data(), 1, chunk.size(), f_) == chunk.size() && std::fflush(f_) == 0;
   ++records_;
@@ -31,7 +26,7 @@ std::string capture_header() { return std::string(kCaptureMagic, sizeof kCapture
 
 void append_capture_record(std::string& out, std::span<const std::uint8_t> chunk) {
   std::uint8_t len[4];
-  put_le32(len, static_cast<std::uint32_t>(chunk.size()));
+  put_u32(len, static_cast<std::uint32_t>(chunk.size()));
   out.append(reinterpret_cast<const char*>(len), 4);
   out.append(reinterpret_cast<const char*>(chunk.data()), chunk.size());
 }
@@ -55,7 +50,7 @@ CaptureReader::Status CaptureReader::next(std::span<const std::uint8_t>& chunk,
              std::to_string(remaining) + " of 4 bytes)";
     return Status::kError;
   }
-  const std::uint32_t len = get_le32(file_.data() + pos_);
+  const std::uint32_t len = get_u32(file_.data() + pos_);
   if (len == 0 || len > kMaxCaptureRecord) {
     error_ = "offset " + std::to_string(pos_) + ": record length " + std::to_string(len) +
              " out of range (1.." + std::to_string(kMaxCaptureRecord) + ")";
