@@ -1,0 +1,90 @@
+// The task table's loop (see scheduler.hpp).
+#include "firmware/loop/scheduler.hpp"
+
+#include <algorithm>
+#include <cmath>
+#include <cstdio>
+#include <cstdlib>
+
+namespace commap::firmware {
+
+Scheduler::Scheduler(std::span<const TaskSpec> tasks, const SchedulerConfig& config, hal::Clock& clock,
+                     void* context)
+    : tasks_(tasks.first(std::min(tasks.size(), kMaxTasks))),
+      config_(config),
+      clock_(clock),
+      context_(context),
+      period_(hal::kNanosPerSecond / std::max(1, config.loop_hz)) {
+  // A table too long for the fixed arrays, or a rate the loop cannot keep, is a programming
+  // error in the constant table: refuse to start rather than run something else.
+  if (tasks.size() > kMaxTasks) std::abort();
+  for (std::size_t i = 0; i < tasks_.size(); ++i) {
+    const int rate = tasks_[i].rate_hz;
+    if (rate <= 0 || rate > config_.loop_hz || tasks_[i].run == nullptr) std::abort();
+    every_[i] = std::max(1, static_cast<int>(std::lround(static_cast<double>(config_.loop_hz) / rate)));
+  }
+}
+
+void Scheduler::run_due() {
+  const hal::Nanos start = clock_.now();
+  if (!started_) {
+    started_ = true;
+    next_tick_ = start;
+    for (std::size_t i = 0; i < tasks_.size(); ++i) due_[i] = start;
+  }
+  // The loop is late when it starts a period after the one it was due in.
+  if (start - next_tick_ >= period_) {
+    ++late_periods_;
+    if (++consecutive_late_ >= config_.watchdog_periods) watchdog_ = true;
+  } else {
+    consecutive_late_ = 0;
+  }
+  for (std::size_t i = 0; i < tasks_.size(); ++i) {
+    const hal::Nanos now = clock_.now();
+    if (now < due_[i]) continue;
+    if (now - due_[i] >= period_) stats_[i].slip();
+    const TaskSpec& t = tasks_[i];
+    t.run(context_);
+    const hal::Nanos elapsed = clock_.now() - now;
+    stats_[i].record(elapsed, elapsed > t.budget_us * 1000);
+    // Next due: one interval after this one was due, but never in the past (no catch-up bursts).
+    const hal::Nanos interval = every_[i] * period_;
+    due_[i] = std::max(due_[i] + interval, now + interval - period_ / 2);
+  }
+  const hal::Nanos end = clock_.now();
+  loop_.record(end - start, end - start > period_);
+  ++ticks_;
+  next_tick_ = std::max(next_tick_ + period_, start);
+}
+
+void Scheduler::tick() {
+  run_due();
+  clock_.sleep_until(next_tick_);
+}
+
+std::size_t Scheduler::report(std::span<char> out) const {
+  if (out.empty()) return 0;
+  std::size_t n = 0;
+  // snprintf into the rest of out; n stops at out.size() - 1 when it is full.
+  auto advance = [&](int w) {
+    if (w > 0) n = std::min(out.size() - 1, n + static_cast<std::size_t>(w));
+  };
+  auto rest = [&] { return out.size() - n; };
+  auto us = [](std::int64_t ns) { return static_cast<double>(ns) / 1000.0; };
+  advance(std::snprintf(out.data() + n, rest(), "%-14s %6s %10s %10s %10s %10s %10s %9s %6s\n", "task", "rate", "budget_us", "p50_us", "p99_us",
+      "max_us", "mean_us", "overruns", "slips"));
+  for (std::size_t i = 0; i < tasks_.size(); ++i) {
+    const TaskStats& s = stats_[i];
+    advance(std::snprintf(out.data() + n, rest(), "%-14s %6d %10lld %10.1f %10.1f %10.1f %10.1f %9llu %6llu\n", tasks_[i].name, tasks_[i].rate_hz,
+        static_cast<long long>(tasks_[i].budget_us), us(s.quantile_ns(0.5)), us(s.quantile_ns(0.99)), us(s.max_ns()),
+        s.mean_ns() / 1000.0, static_cast<unsigned long long>(s.overruns()), static_cast<unsigned long long>(s.slips())));
+  }
+  advance(std::snprintf(out.data() + n, rest(), "%-14s %6d %10lld %10.1f %10.1f %10.1f %10.1f %9llu %6llu\n", "loop", config_.loop_hz,
+      static_cast<long long>(period_ / 1000), us(loop_.quantile_ns(0.5)), us(loop_.quantile_ns(0.99)),
+      us(loop_.max_ns()), loop_.mean_ns() / 1000.0, static_cast<unsigned long long>(loop_.overruns()),
+      static_cast<unsigned long long>(late_periods_)));
+  out[n] = '\0';
+  return n;
+}
+
+}  // namespace commap::firmware

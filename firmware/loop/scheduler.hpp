@@ -1,0 +1,74 @@
+// The control loop's task table, in the manner of ArduPilot's AP_Scheduler: a constant table of
+// {name, function, rate, budget}; one tick per loop period runs every task that is due, times
+// it, and keeps per-task statistics (TaskStats) and loop statistics in fixed memory. A loop
+// that misses its deadline for several periods in a row trips the watchdog, which the safety
+// task reads to stop the base.
+#pragma once
+
+#include <array>
+#include <cstddef>
+#include <cstdint>
+#include <span>
+
+#include "firmware/loop/task_stats.hpp"
+#include "hal/clock.hpp"
+
+namespace commap::firmware {
+
+struct TaskSpec {
+  const char* name;
+  void (*run)(void* context);
+  int rate_hz;                 // how often it runs; at most the loop's rate
+  std::int64_t budget_us;      // a run longer than this is an overrun
+};
+
+struct SchedulerConfig {
+  int loop_hz = 50;            // the Kobuki's feedback rate
+  int watchdog_periods = 5;    // this many late periods in a row trip the watchdog
+};
+
+class Scheduler {
+ public:
+  static constexpr std::size_t kMaxTasks = 24;
+
+  // `tasks` must outlive the scheduler (it is the constant table); rates must divide the loop
+  // rate's period evenly enough (a task runs every round(loop_hz / rate_hz) ticks).
+  Scheduler(std::span<const TaskSpec> tasks, const SchedulerConfig& config, hal::Clock& clock, void* context);
+
+  // One loop period: runs the due tasks in table order, then sleeps until the next period.
+  void tick();
+  // Runs the due tasks without sleeping (for a simulator that owns the clock).
+  void run_due();
+
+  std::size_t task_count() const { return tasks_.size(); }
+  const TaskSpec& task(std::size_t i) const { return tasks_[i]; }
+  const TaskStats& stats(std::size_t i) const { return stats_[i]; }
+  const TaskStats& loop_stats() const { return loop_; }
+  std::uint64_t ticks() const { return ticks_; }
+  std::uint64_t late_periods() const { return late_periods_; }
+  bool watchdog_tripped() const { return watchdog_; }
+  void reset_watchdog() { watchdog_ = false; consecutive_late_ = 0; }
+  hal::Nanos period() const { return period_; }
+
+  // The timing report: one line per task with rate, budget, p50, p99, max, overruns and slips,
+  // then the loop. Writes at most out.size() - 1 characters and a NUL; returns the length.
+  std::size_t report(std::span<char> out) const;
+
+ private:
+  std::span<const TaskSpec> tasks_;
+  SchedulerConfig config_;
+  hal::Clock& clock_;
+  void* context_;
+  hal::Nanos period_;
+  std::array<int, kMaxTasks> every_{};       // run every N ticks
+  std::array<hal::Nanos, kMaxTasks> due_{};  // when each task is next due
+  std::array<TaskStats, kMaxTasks> stats_{};
+  TaskStats loop_;
+  hal::Nanos next_tick_ = 0;
+  bool started_ = false;
+  std::uint64_t ticks_ = 0, late_periods_ = 0;
+  int consecutive_late_ = 0;
+  bool watchdog_ = false;
+};
+
+}  // namespace commap::firmware
