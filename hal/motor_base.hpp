@@ -1,6 +1,7 @@
 // The motor base interface: a velocity setpoint in, raw encoder and gyro samples and the base's
-// safety and battery state out (it does not estimate pose: estimation/pose/ does). The Kobuki driver (hal/kobuki/kobuki_base.hpp) implements it over a SerialPort;
-// the simulator can implement it directly. Time is passed in, so virtual time works.
+// safety and battery state out (it does not estimate pose: estimation/pose/ does). The Kobuki
+// driver (hal/kobuki/kobuki_base.hpp) implements it over a SerialPort; the simulator can
+// implement it directly. Time is passed in, so virtual time works.
 #pragma once
 
 #include <cstddef>

@@ -130,10 +130,16 @@ void KobukiBase::on_payload(std::span<const std::uint8_t> payload, Nanos now) {
   r.rebase = rebase_next_;
   r.stamp = now;
   rebase_next_ = false;
+  if (odometry_.full()) {
+    // Nobody took the samples for a second: drop the oldest, but never its rebase flag, or the
+    // estimator would take a counter restart for a step.
+    ++state_.odometry_dropped;
+    const OdometryReading dropped = *odometry_.pop();
+    if (dropped.rebase) odometry_[0].rebase = true;
+  }
   state_.odometry = r;
   ++state_.odometry_samples;
-  if (odometry_.full()) ++state_.odometry_dropped;
-  (void)odometry_.push(r);  // drops the oldest when full (counted above)
+  (void)odometry_.push(r);  // there is room: the oldest was dropped above when full
   if (fb.has(kFbInertialSensor)) state_.gyro_rate_rad_s = fb.inertial.heading_rate * kCentiDegToRad;
 
   state_.battery_v = b.battery / 10.0;

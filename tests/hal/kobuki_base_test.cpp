@@ -157,6 +157,30 @@ TEST(KobukiBase, OdometryFollowsTheTruePoseAcrossEncoderWrap) {
   EXPECT_EQ(r.base.state().odometry_dropped, 0u);
 }
 
+TEST(KobukiBase, AFullSampleQueueDropsTheOldestButKeepsItsRebase) {
+  fake::KobukiEmulator emu;
+  fake::KobukiEmulatorPipe pipe(emu);
+  KobukiBase base(pipe);
+  Nanos t = 0;
+  for (int i = 0; i < 150; ++i) {  // 3 s of feedback at 50 Hz, nobody taking the samples
+    emu.step(20 * kMs);
+    t += 20 * kMs;
+    base.poll(t);
+  }
+  const std::uint64_t published = base.state().odometry_samples;
+  ASSERT_GT(published, KobukiBase::kOdometryQueue + 50);
+  EXPECT_EQ(base.state().odometry_dropped, published - KobukiBase::kOdometryQueue);
+  OdometryReading buf[2 * KobukiBase::kOdometryQueue];
+  const std::size_t n = base.take_odometry(buf);
+  ASSERT_EQ(n, KobukiBase::kOdometryQueue);
+  // The first sample after connecting was flagged rebase and dropped: the flag moved on.
+  EXPECT_TRUE(buf[0].rebase);
+  for (std::size_t i = 1; i < n; ++i) EXPECT_FALSE(buf[i].rebase) << i;
+  for (std::size_t i = 1; i < n; ++i) EXPECT_GT(buf[i].stamp, buf[i - 1].stamp) << i;
+  EXPECT_EQ(buf[n - 1].stamp, base.state().odometry.stamp);
+  EXPECT_EQ(base.take_odometry(buf), 0u);  // taken means gone
+}
+
 TEST(KobukiBase, ResetOdometryRestartsFromTheGivenPose) {
   Rig r;
   r.run(1000 * kMs, 0.2, 0.3, 100 * kMs);
