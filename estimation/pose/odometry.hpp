@@ -28,7 +28,8 @@ class Odometry {
   explicit Odometry(const OdometryConfig& config = {}) : config_(config) {}
 
   // Integrates one reading. The first reading (and the first after rebase(), or one flagged
-  // `rebase`) only takes the reference counters. Returns false when the step was rejected as implausible.
+  // `rebase`) only takes the reference counters. Returns false when the step was rejected as
+  // implausible.
   bool update(const OdometryReading& r);
   // Sets the pose (and the gyro offset, so the gyro heading reads pose.yaw from now on).
   void reset(const Pose2& pose = {});
