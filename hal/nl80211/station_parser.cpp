@@ -201,7 +201,7 @@ FeedResult StationDumpParser::feed(std::span<const std::uint8_t> chunk, std::spa
     const std::uint32_t seq = load<std::uint32_t>(p + 8);
     if (len < kNlMsgHdrLen) {
       ++counters_.bad_lengths;
-      return malformed(report_of(Problem::kBadMessageLength, pos, len, kNlMsgHdrLen));
+      return malformed(report_of(Problem::kBadMessageLength, pos, len, remaining));
     }
     if (len > remaining) {
       ++counters_.truncated;
@@ -312,7 +312,7 @@ FamilyReply parse_family_reply(std::span<const std::uint8_t> chunk,
     const std::uint16_t type = load<std::uint16_t>(p + 4);
     const std::uint32_t mseq = load<std::uint32_t>(p + 8);
     if (len < kNlMsgHdrLen) {
-      fr.report = report_of(Problem::kBadMessageLength, pos, len, kNlMsgHdrLen);
+      fr.report = report_of(Problem::kBadMessageLength, pos, len, remaining);
       return fr;
     }
     if (len > remaining) {

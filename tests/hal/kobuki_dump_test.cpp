@@ -1,7 +1,10 @@
-// kobuki-dump: the JSON formatting of every sub-payload, and one run of the binary on a stream
-// file written by the emulator (with garbage between frames).
+// kobuki-dump: the JSON formatting of every sub-payload, one run of the binary on a stream
+// file written by the emulator (with garbage between frames), one on the emulator's pty, and
+// its exit codes for bad arguments (2) and unreadable inputs or devices (1).
 #include <gtest/gtest.h>
 
+#include <sys/stat.h>
+#include <sys/wait.h>
 #include <unistd.h>
 
 #include <cstdio>
@@ -168,6 +171,63 @@ TEST(KobukiDump, ReadsALiveDevice) {
   EXPECT_EQ(firmware, 1);     // --request-versions was answered
   EXPECT_EQ(emu.counters().request_extras, 1u);
   EXPECT_EQ(lines.back().rfind("{\"summary\":true,", 0), 0u) << lines.back();
+}
+
+struct DumpRun {
+  int status = -1;
+  std::string out;  // stdout and stderr together
+};
+
+// Runs kobuki-dump under timeout(1), so a regression that hangs fails instead of stalling.
+DumpRun run_dump(const std::string& args) {
+  DumpRun r;
+  std::FILE* p = ::popen(("timeout 20 " + dump_binary() + " " + args + " 2>&1 </dev/null").c_str(), "r");
+  if (p == nullptr) return r;
+  char buf[4096];
+  for (std::size_t k; (k = std::fread(buf, 1, sizeof buf, p)) > 0;) r.out.append(buf, k);
+  const int st = ::pclose(p);
+  r.status = WIFEXITED(st) ? WEXITSTATUS(st) : -1;
+  return r;
+}
+
+// --seconds must be a finite number of seconds in 0..1e9: NaN ran forever, 9.3e9 overflowed
+// the nanosecond deadline and ended at once with status 0. Both are usage errors now.
+TEST(KobukiDump, RefusesSecondsThatAreNotAFiniteDuration) {
+  if (::access(dump_binary().c_str(), X_OK) != 0) GTEST_SKIP() << "kobuki-dump is not built";
+  for (const char* bad : {"nan", "inf", "-inf", "-1", "9.3e9", "1e400", "0x10", "", "1s"}) {
+    const DumpRun r = run_dump(std::string("--device /dev/nonexistent --seconds '") + bad + "'");
+    EXPECT_EQ(r.status, 2) << bad << ": " << r.out;
+    EXPECT_NE(r.out.find("--seconds"), std::string::npos) << bad << ": " << r.out;
+  }
+  EXPECT_EQ(run_dump("--no-such-option").status, 2);
+}
+
+// A device that cannot be opened at start is exit 1 with the reason, not a silent wait.
+TEST(KobukiDump, MissingDeviceIsAnError) {
+  if (::access(dump_binary().c_str(), X_OK) != 0) GTEST_SKIP() << "kobuki-dump is not built";
+  DumpRun r = run_dump("--device /dev/nonexistent --seconds 5");
+  EXPECT_EQ(r.status, 1) << r.out;
+  EXPECT_NE(r.out.find("kobuki-dump: /dev/nonexistent"), std::string::npos) << r.out;
+  EXPECT_NE(r.out.find("No such file or directory"), std::string::npos) << r.out;
+  r = run_dump("--device /dev/nonexistent");  // without --seconds it used to retry forever
+  EXPECT_EQ(r.status, 1) << r.out;
+  r = run_dump("--device /dev/null --seconds 1");  // exists, but is not a serial port
+  EXPECT_EQ(r.status, 1) << r.out;
+  EXPECT_NE(r.out.find("not a serial port"), std::string::npos) << r.out;
+}
+
+// An input file that cannot be read is exit 1 (bad input) naming it.
+TEST(KobukiDump, UnreadableInputIsAnError) {
+  if (::access(dump_binary().c_str(), X_OK) != 0) GTEST_SKIP() << "kobuki-dump is not built";
+  DumpRun r = run_dump("/nonexistent/stream.bin");
+  EXPECT_EQ(r.status, 1);
+  EXPECT_NE(r.out.find("kobuki-dump: /nonexistent/stream.bin: cannot open"), std::string::npos) << r.out;
+  const std::string dir = ::testing::TempDir() + "kobuki-dump-dir-" + std::to_string(::getpid());
+  ASSERT_EQ(::mkdir(dir.c_str(), 0755), 0);
+  r = run_dump(dir);
+  EXPECT_EQ(r.status, 1);
+  EXPECT_NE(r.out.find(dir + ": read error: Is a directory"), std::string::npos) << r.out;
+  ::rmdir(dir.c_str());
 }
 
 }  // namespace

@@ -249,7 +249,12 @@ TEST(Nl80211Dump, OversizeAndUndersizeLengthsAreBounded) {
   // nlmsg_len under the header.
   auto small = msg;
   store<std::uint32_t>(small.data(), 8);
-  EXPECT_EQ(p.feed(small, r.out, r.n).report.problem, Problem::kBadMessageLength);
+  {
+    const FeedResult fs = p.feed(small, r.out, r.n);
+    EXPECT_EQ(fs.report.problem, Problem::kBadMessageLength);
+    EXPECT_EQ(fs.report.claimed, 8u);
+    EXPECT_EQ(fs.report.available, small.size());  // the bytes that remain, not the header size
+  }
   // The first attribute (IFINDEX at offset 20) claims more than the message holds.
   auto attr = msg;
   store<std::uint16_t>(attr.data() + 20, 0xfff0);

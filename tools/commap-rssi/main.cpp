@@ -1,15 +1,20 @@
 // commap-rssi: each WiFi peer's signal as nl80211 reports it, one JSON object per line, live
 // from an interface or replayed from a capture of the kernel's raw replies.
-#include <CLI/CLI.hpp>
+#include <fcntl.h>
+#include <sys/stat.h>
+#include <unistd.h>
 
+#include <algorithm>
 #include <array>
 #include <cerrno>
+#include <csignal>
 #include <cstdio>
 #include <cstring>
-#include <fstream>
-#include <iterator>
+#include <memory>
 #include <string>
 #include <vector>
+
+#include "common/file_io.hpp"
 
 #include "hal/linux/monotonic_clock.hpp"
 #include "hal/linux/nl80211_socket.hpp"
@@ -17,11 +22,17 @@
 #include "hal/nl80211/peer_table.hpp"
 #include "hal/nl80211/replay.hpp"
 #include "hal/nl80211/station_json.hpp"
+#include "tools/lib/cli.hpp"
 
 namespace {
 
 using commap::hal::PeerTable;
+using commap::tools::kExitBadInput;
+using commap::tools::kExitOk;
+using commap::tools::kExitUsage;
 namespace nl = commap::hal::nl;
+
+constexpr unsigned kMaxRobotId = 65535;
 
 void print_station(const nl::StationInfo& s, const PeerTable& peers) {
   char line[256];
@@ -41,20 +52,59 @@ class PrintSink final : public nl::StationSink {
   const PeerTable& peers_;
 };
 
-int replay(const std::string& path, const PeerTable& peers) {
-  std::ifstream in(path, std::ios::binary);
-  if (!in) {
-    std::fprintf(stderr, "commap-rssi: cannot open %s: %s\n", path.c_str(), std::strerror(errno));
-    return 2;
+// A replay reads the whole capture into memory; 256 MiB is days of 1 Hz polls of a full peer
+// table, and anything larger (or endless, like /dev/zero) is refused before it is read.
+constexpr std::size_t kMaxReplayBytes = std::size_t{256} << 20;
+
+// Checks that `path` starts with the capture magic before the file is read whole, so a large
+// file of anything else is refused after 8 bytes. Standard input ("-") cannot be peeked at;
+// its magic is checked after the bounded read, by the replay itself.
+commap::Status check_capture_magic(const std::string& path) {
+  if (path == "-") return commap::Done{};
+  const int fd = ::open(path.c_str(), O_RDONLY | O_CLOEXEC | O_NOCTTY);
+  if (fd < 0) return commap::Error{path + ": cannot open: " + commap::errno_text(errno)};
+  struct stat st {};
+  const bool is_dir = ::fstat(fd, &st) == 0 && S_ISDIR(st.st_mode);
+  char head[sizeof nl::kCaptureMagic] = {};
+  std::size_t got = 0;
+  int read_errno = 0;
+  while (!is_dir && got < sizeof head) {
+    const ssize_t k = ::read(fd, head + got, sizeof head - got);
+    if (k < 0 && errno == EINTR) continue;
+    if (k < 0) read_errno = errno;
+    if (k <= 0) break;
+    got += static_cast<std::size_t>(k);
   }
-  const std::vector<std::uint8_t> bytes((std::istreambuf_iterator<char>(in)),
-                                        std::istreambuf_iterator<char>());
+  ::close(fd);
+  if (is_dir) return commap::Error{path + ": is a directory, not a file"};
+  if (read_errno != 0) return commap::Error{path + ": read failed: " + commap::errno_text(read_errno)};
+  if (got < sizeof head || std::memcmp(head, nl::kCaptureMagic, sizeof head) != 0)
+    return commap::Error{path + ": offset 0: not a commap-rssi capture (the file must start with \"CMNLCAP1\")"};
+  return commap::Done{};
+}
+
+// Standard output failed (a full disk, a closed pipe): the lines are an output like any other.
+bool stdout_failed() { return std::fflush(stdout) != 0 || std::ferror(stdout) != 0; }
+
+int replay(const std::string& path, const PeerTable& peers) {
+  if (commap::Status s = check_capture_magic(path); !s) {
+    std::fprintf(stderr, "commap-rssi: %s\n", s.error().message.c_str());
+    return kExitBadInput;
+  }
+  const auto bytes = commap::read_file(path, kMaxReplayBytes);
+  if (!bytes) {
+    std::fprintf(stderr, "commap-rssi: %s\n", bytes.error().message.c_str());
+    return kExitBadInput;
+  }
   PrintSink sink(peers);
-  const nl::ReplayResult r = nl::replay_capture(bytes, sink);
-  std::fflush(stdout);
+  const nl::ReplayResult r = nl::replay_capture(bytes.value(), sink);
+  if (stdout_failed()) {
+    std::fprintf(stderr, "commap-rssi: standard output: write failed\n");
+    return kExitBadInput;
+  }
   if (!r.ok) {
     std::fprintf(stderr, "commap-rssi: %s: %s\n", path.c_str(), r.error.c_str());
-    return 2;
+    return kExitBadInput;
   }
   std::fprintf(stderr,
                "commap-rssi: replayed %llu chunks, %llu replies, %llu stations, %llu kernel "
@@ -63,35 +113,50 @@ int replay(const std::string& path, const PeerTable& peers) {
                static_cast<unsigned long long>(r.counters.stations),
                static_cast<unsigned long long>(r.kernel_errors),
                static_cast<unsigned long long>(r.counters.unknown_attributes));
-  return 0;
+  return kExitOk;
 }
 
+volatile std::sig_atomic_t g_stop = 0;
+void on_signal(int) { g_stop = 1; }
+
+// Sleeps until `deadline` in slices, so Ctrl-C ends even a long poll period promptly (the
+// clock's own sleep resumes after a signal).
+void sleep_until_or_stopped(commap::hal::MonotonicClock& clock, commap::hal::Nanos deadline) {
+  constexpr commap::hal::Nanos kSlice = 50 * commap::hal::kNanosPerMilli;
+  for (commap::hal::Nanos now = clock.now(); g_stop == 0 && now < deadline; now = clock.now())
+    clock.sleep_until(std::min(deadline, now + kSlice));
+}
+
+// The capture is written to a temporary file next to FILE and renamed over it only at a clean
+// end (--count reached, Ctrl-C, SIGTERM) with at least one record: a missing interface or a
+// failed write never cuts an existing capture short.
 int live(const std::string& iface, const PeerTable& peers, int period_ms, long count,
          const std::string& capture_path) {
-  std::FILE* cap = nullptr;
+  commap::AtomicFile cap;
   std::unique_ptr<nl::CaptureWriter> writer;
   if (!capture_path.empty()) {
-    cap = std::fopen(capture_path.c_str(), "wb");
-    if (!cap) {
-      std::fprintf(stderr, "commap-rssi: cannot write %s: %s\n", capture_path.c_str(),
-                   std::strerror(errno));
-      return 2;
+    if (commap::Status s = cap.open(capture_path); !s) {
+      std::fprintf(stderr, "commap-rssi: %s\n", s.error().message.c_str());
+      return kExitBadInput;
     }
-    writer = std::make_unique<nl::CaptureWriter>(cap);
+    writer = std::make_unique<nl::CaptureWriter>(cap.stream());
   }
   commap::hal::MonotonicClock clock;
   std::string error;
   auto r = commap::hal::open_nl80211_reader(iface, clock, peers, error, writer.get());
   if (!r) {
     std::fprintf(stderr, "commap-rssi: %s\n", error.c_str());
-    if (cap) std::fclose(cap);
-    return 1;
+    return kExitBadInput;
   }
+  std::signal(SIGINT, on_signal);
+  std::signal(SIGTERM, on_signal);
+  std::signal(SIGPIPE, SIG_IGN);  // a closed stdout becomes a write error, and the capture is kept
   std::array<nl::StationInfo, commap::hal::kMaxPeers> stations{};
   const commap::hal::Nanos period = static_cast<commap::hal::Nanos>(period_ms) *
                                     commap::hal::kNanosPerMilli;
   commap::hal::Nanos next = clock.now();
-  for (long k = 0; count == 0 || k < count; ++k) {
+  bool output_failed = false;
+  for (long k = 0; g_stop == 0 && (count == 0 || k < count); ++k) {
     const auto n = r->reader->poll_stations(stations);
     if (n) {
       for (std::size_t i = 0; i < *n; ++i) print_station(stations[i], peers);
@@ -99,17 +164,26 @@ int live(const std::string& iface, const PeerTable& peers, int period_ms, long c
       std::fprintf(stderr, "commap-rssi: poll failed: %s (%s)\n",
                    nl::describe(r->reader->last_error()), std::strerror(r->reader->last_errno()));
     }
-    std::fflush(stdout);
+    if (stdout_failed()) {
+      std::fprintf(stderr, "commap-rssi: standard output: write failed\n");
+      output_failed = true;
+      break;
+    }
     if (writer && !writer->ok()) {
-      std::fprintf(stderr, "commap-rssi: writing %s failed\n", capture_path.c_str());
-      std::fclose(cap);
-      return 2;
+      std::fprintf(stderr, "commap-rssi: %s: write failed; the file was left as it was\n",
+                   capture_path.c_str());
+      return kExitBadInput;
     }
     next += period;
-    if (count == 0 || k + 1 < count) clock.sleep_until(next);
+    if (count == 0 || k + 1 < count) sleep_until_or_stopped(clock, next);
   }
-  if (cap) std::fclose(cap);
-  return 0;
+  if (writer && writer->records() > 0) {
+    if (commap::Status s = cap.commit(); !s) {
+      std::fprintf(stderr, "commap-rssi: %s\n", s.error().message.c_str());
+      return kExitBadInput;
+    }
+  }
+  return output_failed ? kExitBadInput : kExitOk;
 }
 
 }  // namespace
@@ -128,40 +202,36 @@ int main(int argc, char** argv) {
   app.add_option("--period-ms", period_ms, "poll period in milliseconds")->check(CLI::Range(1, 3600000));
   app.add_option("--count", count, "number of polls (0: until interrupted)")->check(CLI::NonNegativeNumber);
   app.add_option("--peer", peer_args, "MAC=ROBOT_ID, adds \"robot_id\" to that peer's lines");
-  CLI11_PARSE(app, argc, argv);
+  int exit_code = kExitOk;
+  if (!commap::tools::parse_cli(app, argc, argv, &exit_code)) return exit_code;
 
   PeerTable peers;
   for (const std::string& p : peer_args) {
     const auto eq = p.find('=');
     const auto mac = eq == std::string::npos ? std::nullopt
                                              : commap::hal::parse_mac(std::string_view(p).substr(0, eq));
-    int id = -1;
-    bool id_ok = false;
-    if (mac && eq + 1 < p.size()) {
-      try {
-        std::size_t used = 0;
-        id = std::stoi(p.substr(eq + 1), &used);
-        id_ok = used == p.size() - eq - 1 && id >= 0;
-      } catch (const std::exception&) {
-      }
-    }
-    if (!mac || !id_ok || !peers.add(*mac, id)) {
-      std::fprintf(stderr, "commap-rssi: bad --peer '%s' (want aa:bb:cc:dd:ee:ff=ID, ID >= 0, each MAC once)\n",
-                   p.c_str());
-      return 2;
+    // Robot ids are u16 on the radio (hal/radio_frame.hpp), so 0..65535.
+    const auto id = eq == std::string::npos ? std::nullopt : commap::tools::parse_u64(p.substr(eq + 1));
+    const bool id_ok = id && *id <= kMaxRobotId;
+    if (!mac || !id_ok || !peers.add(*mac, static_cast<int>(*id))) {
+      std::fprintf(stderr,
+                   "commap-rssi: bad --peer '%s': want aa:bb:cc:dd:ee:ff=ID with ID a decimal "
+                   "robot id 0..%u, each MAC once, at most %zu peers\n",
+                   p.c_str(), kMaxRobotId, commap::hal::kMaxPeers);
+      return kExitUsage;
     }
   }
   if (!replay_path.empty()) {
     if (!iface.empty() || !capture_path.empty()) {
       std::fprintf(stderr, "commap-rssi: --replay takes no IFACE and no --capture\n");
-      return 2;
+      return kExitUsage;
     }
     return replay(replay_path, peers);
   }
   if (iface.empty()) {
     std::fprintf(stderr, "commap-rssi: give an interface (IFACE) or --replay FILE\n%s",
                  app.help().c_str());
-    return 2;
+    return kExitUsage;
   }
   return live(iface, peers, period_ms, count, capture_path);
 }

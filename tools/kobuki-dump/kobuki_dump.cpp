@@ -15,11 +15,18 @@
 #include "hal/kobuki/frame_finder.hpp"
 #include "hal/linux/monotonic_clock.hpp"
 #include "hal/linux/termios_serial.hpp"
+#include "tools/lib/cli.hpp"
 
 namespace {
 
 using namespace commap::hal;
 using namespace commap::hal::kobuki;
+using commap::tools::kExitBadInput;
+using commap::tools::kExitOk;
+
+// --seconds is converted to nanoseconds on the monotonic clock (int64): a billion seconds
+// (about 31 years) keeps that far from overflow and is longer than any run.
+constexpr double kMaxSeconds = 1e9;
 
 volatile std::sig_atomic_t g_stop = 0;
 void on_signal(int) { g_stop = 1; }
@@ -51,32 +58,40 @@ struct Dumper {
   void push(std::span<const std::uint8_t> bytes) {
     finder.push(bytes, [&](std::span<const std::uint8_t> p) { on_payload(p); });
   }
-  void finish() {
+  // False when standard output failed (a full disk, a closed pipe): the dump is incomplete.
+  bool finish() {
     finder.finish([&](std::span<const std::uint8_t> p) { on_payload(p); });
     const std::size_t n = format_summary_json(finder.counters(), counts, line);
     std::printf("%.*s\n", static_cast<int>(n), line);
-    std::fflush(stdout);
+    return std::fflush(stdout) == 0 && std::ferror(stdout) == 0;
   }
 };
+
+bool report_output(bool ok) {
+  if (!ok) std::fprintf(stderr, "kobuki-dump: standard output: write failed\n");
+  return ok;
+}
 
 int dump_file(const std::string& path) {
   std::FILE* f = path == "-" ? stdin : std::fopen(path.c_str(), "rb");
   if (f == nullptr) {
     std::fprintf(stderr, "kobuki-dump: %s: cannot open: %s\n", path.c_str(), std::strerror(errno));
-    return 2;
+    return kExitBadInput;
   }
   Dumper d;
   std::uint8_t buf[4096];
   std::size_t n;
   while ((n = std::fread(buf, 1, sizeof buf, f)) > 0) d.push(std::span<const std::uint8_t>(buf, n));
   const bool failed = std::ferror(f) != 0;
+  const int read_errno = errno;
   if (f != stdin) std::fclose(f);
-  d.finish();
+  const bool output_ok = report_output(d.finish());
   if (failed) {
-    std::fprintf(stderr, "kobuki-dump: %s: read error\n", path.c_str());
-    return 2;
+    // A directory opens but cannot be read (EISDIR): say which.
+    std::fprintf(stderr, "kobuki-dump: %s: read error: %s\n", path.c_str(), std::strerror(read_errno));
+    return kExitBadInput;
   }
-  return 0;
+  return output_ok ? kExitOk : kExitBadInput;
 }
 
 int dump_device(const std::string& path, double seconds, bool request_versions) {
@@ -87,6 +102,13 @@ int dump_device(const std::string& path, double seconds, bool request_versions) 
   Dumper d;
   const Nanos start = clock.now();
   const Nanos end = seconds > 0 ? start + static_cast<Nanos>(seconds * 1e9) : 0;
+  // A device that cannot be opened at start (a wrong path, not a tty) is an error, not a
+  // wait: reconnecting is for a base that goes away during the run.
+  serial.maintain(start);
+  if (!serial.status().connected) {
+    std::fprintf(stderr, "kobuki-dump: %s\n", serial.status().last_error);
+    return kExitBadInput;
+  }
   bool was_connected = false;
   bool reported_failure = false;  // one message per outage, not one per retry
   std::uint8_t buf[512];
@@ -114,12 +136,12 @@ int dump_device(const std::string& path, double seconds, bool request_versions) 
     std::fflush(stdout);
     clock.sleep_until(now + 5 * kNanosPerMilli);
   }
-  d.finish();
+  const bool output_ok = report_output(d.finish());
   std::fprintf(stderr, "kobuki-dump: %llu opens, %llu reconnects, %llu errors\n",
                static_cast<unsigned long long>(serial.status().opens),
                static_cast<unsigned long long>(serial.status().reconnects),
                static_cast<unsigned long long>(serial.status().errors));
-  return 0;
+  return output_ok ? kExitOk : kExitBadInput;
 }
 
 }  // namespace
@@ -133,10 +155,12 @@ int main(int argc, char** argv) {
   app.add_option("input", input, "stream file to decode, or - for stdin")->capture_default_str();
   app.add_option("--device", device, "read a live base instead (e.g. /dev/kobuki), until Ctrl-C or --seconds");
   app.add_option("--seconds", seconds, "with --device: stop after this many seconds (0: until Ctrl-C)")
-      ->check(CLI::NonNegativeNumber);
+      ->check(commap::tools::finite_decimal())
+      ->check(CLI::Range(0.0, kMaxSeconds));
   app.add_flag("--request-versions", request_versions,
                "with --device: send Request Extra (hardware, firmware, UDID) on each connect");
-  CLI11_PARSE(app, argc, argv);
+  int exit_code = kExitOk;
+  if (!commap::tools::parse_cli(app, argc, argv, &exit_code)) return exit_code;
   if (!device.empty()) return dump_device(device, seconds, request_versions);
   return dump_file(input);
 }
