@@ -8,22 +8,34 @@
 namespace commap::hal::kobuki {
 namespace {
 
-Version version_of(const std::uint8_t* b, std::size_t n) {
+Version version_of(std::uint8_t id, const std::uint8_t* b, std::size_t n) {
   Version v;
   v.slen = static_cast<std::uint8_t>(n);
   if (n == 4) {
     v.raw = get_u32(b);
-    v.patch = static_cast<std::uint8_t>(v.raw & 0xFF);
-    v.minor = static_cast<std::uint8_t>((v.raw >> 8) & 0xFF);
-    v.major = static_cast<std::uint8_t>((v.raw >> 16) & 0xFF);
   } else {
-    // The first firmwares sent a 2-byte decimal version (104 = 1.0.4, the only one the vendor
-    // maps); read it as decimal digits.
+    // The first firmwares sent a 2-byte code that is not a version number. kobuki_core 1.4.0
+    // (packets/firmware.hpp, hardware.hpp) maps exactly these, and nothing else: firmware 123 =
+    // 1.0.0, 10100 or 110 = 1.1.0, 10101 or 111 = 1.1.1; hardware 104 = 1.0.4. For any other
+    // code the vendor leaves its version unset; here it is unknown (0.0.0, known = false).
     v.raw = get_u16(b);
-    v.major = static_cast<std::uint8_t>((v.raw / 100) % 256);
-    v.minor = static_cast<std::uint8_t>((v.raw / 10) % 10);
-    v.patch = static_cast<std::uint8_t>(v.raw % 10);
+    std::uint32_t mapped = 0;
+    if (id == kFbFirmwareVersion) {
+      if (v.raw == 123) mapped = version_raw(1, 0, 0);
+      else if (v.raw == 10100 || v.raw == 110) mapped = version_raw(1, 1, 0);
+      else if (v.raw == 10101 || v.raw == 111) mapped = version_raw(1, 1, 1);
+    } else if (v.raw == 104) {
+      mapped = version_raw(1, 0, 4);
+    }
+    v.known = mapped != 0;
+    v.patch = static_cast<std::uint8_t>(mapped & 0xFF);
+    v.minor = static_cast<std::uint8_t>((mapped >> 8) & 0xFF);
+    v.major = static_cast<std::uint8_t>((mapped >> 16) & 0xFF);
+    return v;
   }
+  v.patch = static_cast<std::uint8_t>(v.raw & 0xFF);
+  v.minor = static_cast<std::uint8_t>((v.raw >> 8) & 0xFF);
+  v.major = static_cast<std::uint8_t>((v.raw >> 16) & 0xFF);
   return v;
 }
 
@@ -71,13 +83,14 @@ DecodeStatus decode_feedback(const SubPayload& s, Feedback& out) {
     case kFbHardwareVersion:
     case kFbFirmwareVersion:
       if (n != 4 && n != 2) return DecodeStatus::kMalformed;
-      (s.id == kFbHardwareVersion ? out.hardware : out.firmware) = version_of(b, n);
+      (s.id == kFbHardwareVersion ? out.hardware : out.firmware) = version_of(s.id, b, n);
       break;
     case kFbRawGyro: {
-      // 2 + 6N bytes, count == 3N, N bounded by the firmware's own buffer.
+      // 2 + 6N bytes, count == 3N, 1 <= N <= the firmware's own buffer. kobuki_core refuses a
+      // block shorter than 4 bytes (ThreeAxisGyro's minimum length), so an empty one too.
       if (n < 2 || (n - 2) % 6 != 0) return DecodeStatus::kMalformed;
       const std::size_t samples = (n - 2) / 6;
-      if (b[1] != 3 * samples || samples > kMaxGyroSamples) return DecodeStatus::kMalformed;
+      if (samples == 0 || b[1] != 3 * samples || samples > kMaxGyroSamples) return DecodeStatus::kMalformed;
       RawGyro& g = out.gyro;
       g.frame_id = b[0];
       g.count = b[1];

@@ -59,6 +59,8 @@ struct Version {
   std::uint32_t raw = 0;  // patch | minor << 8 | major << 16 (or the old 2-byte value)
   std::uint8_t slen = 4;
   std::uint8_t major = 0, minor = 0, patch = 0;
+  // False for an old 2-byte code the vendor does not map (then major.minor.patch is 0.0.0).
+  bool known = true;
 };
 // The firmware's gyro buffer holds 8 samples (ST_GYRO_MAX_DATA_SIZE = 3 * 8 in the vendor code).
 inline constexpr std::size_t kMaxGyroSamples = 8;

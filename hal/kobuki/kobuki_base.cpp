@@ -96,7 +96,8 @@ void KobukiBase::on_payload(std::span<const std::uint8_t> payload, Nanos now) {
     state_.firmware_major = fb.firmware.major;
     state_.firmware_minor = fb.firmware.minor;
     state_.firmware_patch = fb.firmware.patch;
-    state_.firmware = fb.firmware.major == 1 ? FirmwareCheck::kOk : FirmwareCheck::kUnsupported;
+    // An old 2-byte code the vendor does not map is no version at all: never driven.
+    state_.firmware = fb.firmware.known && fb.firmware.major == 1 ? FirmwareCheck::kOk : FirmwareCheck::kUnsupported;
   }
   if (fb.has(kFbHardwareVersion)) {
     state_.hardware_major = fb.hardware.major;
@@ -193,6 +194,8 @@ void KobukiBase::update_status(Nanos now) {
       std::snprintf(s, n, "no feedback from the base for %lld ms",
                     static_cast<long long>((now - state_.last_feedback) / kNanosPerMilli));
     }
+  } else if (state_.firmware == FirmwareCheck::kUnsupported && !feedback_.firmware.known) {
+    std::snprintf(s, n, "firmware version code %u (old 2-byte form) unknown: not driving", feedback_.firmware.raw);
   } else if (state_.firmware == FirmwareCheck::kUnsupported) {
     std::snprintf(s, n, "firmware %u.%u.%u unsupported (major must be 1): not driving",
                   state_.firmware_major, state_.firmware_minor, state_.firmware_patch);

@@ -3,10 +3,12 @@
 // a base that is off at start, injected faults, and no allocation in the loop.
 #include <gtest/gtest.h>
 
+#include <algorithm>
 #include <cmath>
 #include <cstdio>
 #include <cstring>
 #include <numbers>
+#include <vector>
 
 #include "hal/fake/kobuki_emulator.hpp"
 #include "hal/fake/kobuki_emulator_pipe.hpp"
@@ -52,6 +54,67 @@ TEST(KobukiBase, ChecksFirmwareAndReadsVersions) {
   EXPECT_STREQ(s.status, "");
   EXPECT_EQ(r.emu.counters().request_extras, 1u);
   EXPECT_EQ(r.emu.gpo(), kGpoDefault);
+}
+
+// A SerialPort that delivers hand-made bytes: for feedback the emulator does not send (the
+// old 2-byte firmware version).
+class ScriptedPort final : public SerialPort {
+ public:
+  void maintain(Nanos) override { status_.connected = true; }
+  std::size_t read_some(std::span<std::uint8_t> buf) override {
+    const std::size_t n = std::min(buf.size(), pending_.size() - pos_);
+    std::copy_n(pending_.begin() + static_cast<std::ptrdiff_t>(pos_), n, buf.begin());
+    pos_ += n;
+    return n;
+  }
+  bool write_all(std::span<const std::uint8_t>) override { return true; }
+  const SerialStatus& status() const override { return status_; }
+  void feed(std::span<const std::uint8_t> bytes) { pending_.insert(pending_.end(), bytes.begin(), bytes.end()); }
+
+ private:
+  SerialStatus status_;
+  std::vector<std::uint8_t> pending_;
+  std::size_t pos_ = 0;
+};
+
+// One feedback frame with basic sensor data and a firmware version in the old 2-byte form.
+FrameBuffer frame_with_old_firmware(std::uint16_t code, std::uint16_t timestamp_ms) {
+  PayloadBuilder pb;
+  Feedback fb;
+  fb.basic.timestamp_ms = timestamp_ms;
+  fb.firmware.slen = 2;
+  fb.firmware.raw = code;
+  EXPECT_TRUE(pb.append(kFbBasicSensorData, fb));
+  EXPECT_TRUE(pb.append(kFbFirmwareVersion, fb));
+  return pb.frame();
+}
+
+// The first firmwares' codes 10100 and 10101 are 1.1.0 and 1.1.1 (kobuki_core 1.4.0): driven,
+// not refused as "101.0.0 unsupported". A code the vendor does not map is refused and named.
+TEST(KobukiBase, AcceptsTheOldTwoByteFirmwareCodesAsTheVendorDoes) {
+  const struct { std::uint16_t code; std::uint8_t minor, patch; } cases[] = {{10100, 1, 0}, {10101, 1, 1}, {123, 0, 0}};
+  for (const auto& c : cases) {
+    ScriptedPort port;
+    KobukiBase base(port);
+    Nanos t = 0;
+    for (std::uint16_t k = 1; k <= 3; ++k) {
+      port.feed(frame_with_old_firmware(c.code, static_cast<std::uint16_t>(20 * k)).span());
+      t += 20 * kMs;
+      base.poll(t);
+    }
+    const BaseState& s = base.state();
+    EXPECT_EQ(s.firmware, FirmwareCheck::kOk) << c.code << ": " << s.status;
+    EXPECT_EQ(s.firmware_major, 1) << c.code;
+    EXPECT_EQ(s.firmware_minor, c.minor) << c.code;
+    EXPECT_EQ(s.firmware_patch, c.patch) << c.code;
+    EXPECT_STREQ(s.status, "") << c.code;
+  }
+  ScriptedPort port;
+  KobukiBase base(port);
+  port.feed(frame_with_old_firmware(456, 20).span());
+  base.poll(20 * kMs);
+  EXPECT_EQ(base.state().firmware, FirmwareCheck::kUnsupported);
+  EXPECT_STREQ(base.state().status, "firmware version code 456 (old 2-byte form) unknown: not driving");
 }
 
 TEST(KobukiBase, RefusesToDriveOnUnsupportedFirmware) {

@@ -100,6 +100,46 @@ TEST(KobukiFeedback, OldTwoByteVersion) {
   EXPECT_EQ(fb.hardware.major, 1);
   EXPECT_EQ(fb.hardware.minor, 0);
   EXPECT_EQ(fb.hardware.patch, 4);
+  EXPECT_TRUE(fb.hardware.known);
+}
+
+// The old 2-byte firmware codes map exactly as kobuki_core 1.4.0 maps them (they are not
+// decimal digits: 10100 read as digits was 101.0.0, refused as unsupported).
+TEST(KobukiFeedback, OldTwoByteFirmwareCodesFollowTheVendor) {
+  const struct { std::uint16_t code; std::uint8_t major, minor, patch; } mapped[] = {
+      {123, 1, 0, 0}, {10100, 1, 1, 0}, {110, 1, 1, 0}, {10101, 1, 1, 1}, {111, 1, 1, 1}};
+  for (const auto& m : mapped) {
+    const std::uint8_t body[2] = {static_cast<std::uint8_t>(m.code & 0xFF), static_cast<std::uint8_t>(m.code >> 8)};
+    Feedback fb;
+    ASSERT_EQ(decode_feedback({kFbFirmwareVersion, {body, 2}}, fb), DecodeStatus::kOk) << m.code;
+    EXPECT_TRUE(fb.firmware.known) << m.code;
+    EXPECT_EQ(fb.firmware.major, m.major) << m.code;
+    EXPECT_EQ(fb.firmware.minor, m.minor) << m.code;
+    EXPECT_EQ(fb.firmware.patch, m.patch) << m.code;
+    EXPECT_EQ(fb.firmware.raw, m.code);
+    EXPECT_EQ(fb.firmware.slen, 2);
+  }
+  // Codes the vendor does not map (104 is a hardware code; 10102 never existed): unknown.
+  for (const std::uint16_t code : {std::uint16_t{104}, std::uint16_t{10102}, std::uint16_t{0}, std::uint16_t{65535}}) {
+    const std::uint8_t body[2] = {static_cast<std::uint8_t>(code & 0xFF), static_cast<std::uint8_t>(code >> 8)};
+    Feedback fb;
+    ASSERT_EQ(decode_feedback({kFbFirmwareVersion, {body, 2}}, fb), DecodeStatus::kOk) << code;
+    EXPECT_FALSE(fb.firmware.known) << code;
+    EXPECT_EQ(fb.firmware.major, 0) << code;
+    EXPECT_EQ(fb.firmware.raw, code);
+  }
+  // The hardware version maps only 104; firmware codes mean nothing there.
+  const std::uint8_t hw[2] = {0x74, 0x27};  // 10100
+  Feedback fb;
+  ASSERT_EQ(decode_feedback({kFbHardwareVersion, {hw, 2}}, fb), DecodeStatus::kOk);
+  EXPECT_FALSE(fb.hardware.known);
+  // The 4-byte layout is always known.
+  const std::uint8_t four[4] = {4, 1, 1, 0};
+  ASSERT_EQ(decode_feedback({kFbFirmwareVersion, {four, 4}}, fb), DecodeStatus::kOk);
+  EXPECT_TRUE(fb.firmware.known);
+  EXPECT_EQ(fb.firmware.major, 1);
+  EXPECT_EQ(fb.firmware.minor, 1);
+  EXPECT_EQ(fb.firmware.patch, 4);
 }
 
 TEST(KobukiFeedback, GyroCountBoundedBySlenAndCapacity) {
@@ -118,9 +158,26 @@ TEST(KobukiFeedback, GyroCountBoundedBySlenAndCapacity) {
   EXPECT_EQ(with(2 + 6 * 3, 6), DecodeStatus::kMalformed);   // count says 2 samples, SLEN 3
   EXPECT_EQ(with(2 + 6 * 2 + 1, 6), DecodeStatus::kMalformed);  // SLEN not 2 + 6N
   EXPECT_EQ(with(1, 0), DecodeStatus::kMalformed);
-  EXPECT_EQ(with(2, 0), DecodeStatus::kOk);  // an empty block is well formed
-  EXPECT_EQ(fb.gyro.samples, 0);
+  // An empty block (no samples) is refused, as kobuki_core refuses it, and leaves the last
+  // good block in place.
+  EXPECT_EQ(with(2, 0), DecodeStatus::kMalformed);
+  EXPECT_EQ(fb.gyro.samples, 8);
   EXPECT_EQ(with(2, 255), DecodeStatus::kMalformed);  // the garbage count of the vendor's bug
+}
+
+// In a frame, the empty gyro block is counted as malformed and not reported as present.
+TEST(KobukiFeedback, EmptyGyroBlockIsCountedAsMalformed) {
+  PayloadBuilder pb;
+  Feedback good;
+  ASSERT_TRUE(pb.append(kFbBasicSensorData, good));
+  const std::uint8_t empty[2] = {5, 0};
+  ASSERT_TRUE(pb.append_raw(kFbRawGyro, {empty, 2}));
+  Feedback fb;
+  const PayloadCounts c = decode_payload(pb.span(), fb);
+  EXPECT_EQ(c.ok, 1u);
+  EXPECT_EQ(c.malformed, 1u);
+  EXPECT_TRUE(fb.has(kFbBasicSensorData));
+  EXPECT_FALSE(fb.has(kFbRawGyro));
 }
 
 TEST(KobukiFeedback, EveryKnownIdChecksItsLength) {
