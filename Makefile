@@ -16,7 +16,7 @@ WARN     := -Wall -Wextra -Wpedantic -Wshadow -Wnon-virtual-dtor -Wcast-align -W
 # Eigen, FCL and friends are included as system headers so their warnings stay theirs. The
 # flags are read when a recipe runs (not when the Makefile is parsed): the packages may only
 # have been installed by the deps step of this same run.
-PKGS     := eigen3 fcl ccd libpng yaml-cpp libmnl zlib
+PKGS     := eigen3 fcl ccd libpng yaml-cpp zlib
 PKG_CFLAGS = $(filter-out -std=%,$(shell pkg-config --cflags $(PKGS) 2>/dev/null | sed 's/-I/-isystem /g'))
 PKG_LIBS   = $(shell pkg-config --libs $(PKGS) 2>/dev/null)
 CPPFLAGS := -I. -MMD -MP
@@ -33,7 +33,7 @@ endif
 
 # ---- Debian packages the build needs; installed with apt-get when missing -------------------
 DEB_PACKAGES := g++ clang make pkg-config libeigen3-dev libfcl-dev libccd-dev libgtest-dev \
-                libbenchmark-dev libpng-dev libyaml-cpp-dev libmnl-dev libcli11-dev \
+                libbenchmark-dev libpng-dev libyaml-cpp-dev libcli11-dev \
                 libtomlplusplus-dev libclang-rt-14-dev zlib1g-dev util-linux
 deps: $(BUILD)/.deps
 $(BUILD)/.deps: mk/deps.sh
