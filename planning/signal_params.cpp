@@ -1,13 +1,14 @@
-// Parsing of signal-model parameters with toml++ (see signal_params.hpp). Kept apart from the
-// model so that nothing in a hot path includes the parser.
+// Parsing of signal-model parameters with toml++ through common/toml.hpp (see
+// signal_params.hpp). Kept apart from the model so that nothing in a hot path includes the parser.
 #include "planning/signal_params.hpp"
 
 #include <cmath>
-#include <cstdio>
-#include <fstream>
+#include <cstdint>
 #include <sstream>
+#include <vector>
 
-#include <toml++/toml.h>
+#include "common/file_io.hpp"
+#include "common/toml.hpp"
 
 namespace commap::planning {
 namespace {
@@ -121,171 +122,12 @@ Result<SignalParams> apply_table(const toml::table& t, const Ctx& ctx, SignalPar
   return p;
 }
 
-// toml++ 3.3 (Debian 12) does not survive every input: the fuzz target found table headers
-// such as "[(" (an assertion, fixed upstream in marzer/tomlplusplus#301), characters such as
-// U+FEDF (a TOML_UNREACHABLE in its Unicode tables), "x = [}" and malformed numbers inside
-// arrays ("a= [0, 1h=[--D") that trip other assertions. Refusing the inputs found so far one by
-// one would leave the next one to crash us, so toml++ only ever sees the small subset of TOML
-// that signal parameter files need, checked here line by line:
-//   blank lines and # comments; table headers [name] or [a.b]; key = value [# comment], where a
-//   value is a decimal number, inf or nan (with sign), true/false, a "string" or 'string' of
-//   plain characters (no escapes), or a one-line array of such values. Braces are refused anywhere.
-// Anything else is refused with its line and column before toml++ is called.
-class SubsetChecker {
- public:
-  SubsetChecker(std::string_view line, std::size_t line_no, const Ctx& ctx)
-      : s_(line), line_no_(line_no), ctx_(ctx) {
-    // A CR belongs to a CRLF line end; anywhere else toml++ does not take it as space.
-    if (!s_.empty() && s_.back() == '\r') s_.remove_suffix(1);
-  }
-
-  std::optional<Error> check() {
-    for (std::size_t k = 0; k < s_.size(); ++k) {
-      const auto b = static_cast<unsigned char>(s_[k]);
-      if (b >= 0x80 || (b < 0x20 && b != '\t') || b == 0x7f) {
-        char hex[8];
-        std::snprintf(hex, sizeof hex, "0x%02x", b);
-        return fail(k, std::string("byte ") + hex + " not allowed: signal parameter files are plain ASCII text");
-      }
-      if (b == '{' || b == '}') {
-        return fail(k, std::string("'") + static_cast<char>(b) + "' not allowed: signal parameter files use no inline tables");
-      }
-    }
-    skip_space();
-    if (at_end_or_comment()) return std::nullopt;
-    if (s_[i_] == '[') {
-      ++i_;
-      skip_space();
-      if (!key()) return fail(i_, "a table header must start with a key: [name] or [name.name]");
-      skip_space();
-      while (i_ < s_.size() && s_[i_] == '.') {
-        ++i_;
-        skip_space();
-        if (!key()) return fail(i_, "a table header must be [name] or [name.name]");
-        skip_space();
-      }
-      if (i_ >= s_.size() || s_[i_] != ']') return fail(i_, "a table header must end with ']'");
-      ++i_;
-      skip_space();
-      if (!at_end_or_comment()) return fail(i_, "nothing may follow a table header but a comment");
-      return std::nullopt;
-    }
-    if (!key()) return fail(i_, "expected key = value (keys are letters, digits, '_' and '-')");
-    skip_space();
-    if (i_ >= s_.size() || s_[i_] != '=') return fail(i_, "expected '=' after the key");
-    ++i_;
-    skip_space();
-    if (i_ < s_.size() && s_[i_] == '[') {
-      ++i_;
-      skip_space();
-      while (i_ < s_.size() && s_[i_] != ']') {
-        if (!(number() || word("true") || word("false") || string())) {
-          return fail(i_, "not valid TOML for a parameter file: an array holds numbers, on one line");
-        }
-        skip_space();
-        if (i_ < s_.size() && s_[i_] == ',') { ++i_; skip_space(); continue; }
-        if (i_ >= s_.size() || s_[i_] != ']') return fail(i_, "expected ',' or ']' in the array");
-      }
-      if (i_ >= s_.size()) return fail(i_, "not valid TOML for a parameter file: an array must be written on one line");
-      ++i_;
-    } else if (!(number() || word("true") || word("false") || string())) {
-      return fail(i_, "not valid TOML for a parameter file: expected a number, true, false, a quoted string or an array");
-    }
-    skip_space();
-    if (!at_end_or_comment()) return fail(i_, "nothing may follow a value but a comment");
-    return std::nullopt;
-  }
-
- private:
-  void skip_space() { while (i_ < s_.size() && (s_[i_] == ' ' || s_[i_] == '\t')) ++i_; }
-  bool at_end_or_comment() const { return i_ >= s_.size() || s_[i_] == '#'; }
-  static bool key_char(char c) {
-    return (c >= 'A' && c <= 'Z') || (c >= 'a' && c <= 'z') || (c >= '0' && c <= '9') || c == '_' || c == '-';
-  }
-  static bool digit(char c) { return c >= '0' && c <= '9'; }
-  bool key() {
-    const std::size_t start = i_;
-    while (i_ < s_.size() && key_char(s_[i_])) ++i_;
-    return i_ > start;
-  }
-  bool word(std::string_view w) {
-    if (s_.substr(i_, w.size()) != w) return false;
-    const std::size_t after = i_ + w.size();
-    if (after < s_.size() && key_char(s_[after])) return false;
-    i_ = after;
-    return true;
-  }
-  // digits with single '_' between digits, as TOML allows
-  bool digits() {
-    if (i_ >= s_.size() || !digit(s_[i_])) return false;
-    while (i_ < s_.size() && (digit(s_[i_]) || (s_[i_] == '_' && i_ + 1 < s_.size() && digit(s_[i_ + 1])))) ++i_;
-    return true;
-  }
-  bool number() {
-    const std::size_t start = i_;
-    if (i_ < s_.size() && (s_[i_] == '+' || s_[i_] == '-')) ++i_;
-    if (word("inf") || word("nan")) return true;
-    if (!digits()) { i_ = start; return false; }
-    if (i_ < s_.size() && s_[i_] == '.') {
-      ++i_;
-      if (!digits()) { i_ = start; return false; }
-    }
-    if (i_ < s_.size() && (s_[i_] == 'e' || s_[i_] == 'E')) {
-      ++i_;
-      if (i_ < s_.size() && (s_[i_] == '+' || s_[i_] == '-')) ++i_;
-      if (!digits()) { i_ = start; return false; }
-    }
-    if (i_ < s_.size() && (key_char(s_[i_]) || s_[i_] == '.')) { i_ = start; return false; }
-    return true;
-  }
-  bool string() {
-    if (i_ >= s_.size() || (s_[i_] != '"' && s_[i_] != '\'')) return false;
-    const char q = s_[i_];
-    std::size_t k = i_ + 1;
-    while (k < s_.size() && s_[k] != q) {
-      if (s_[k] == '\\' || s_[k] == '"' || s_[k] == '\'') return false;
-      ++k;
-    }
-    if (k >= s_.size()) return false;
-    i_ = k + 1;
-    return true;
-  }
-  std::optional<Error> fail(std::size_t col, std::string_view what) const {
-    std::string out(ctx_.source);
-    if (ctx_.with_position) out += ":" + std::to_string(line_no_) + ":" + std::to_string(col + 1);
-    return Error{out + ": " + std::string(what)};
-  }
-
-  std::string_view s_;
-  std::size_t line_no_;
-  const Ctx& ctx_;
-  std::size_t i_ = 0;
-};
-
-std::optional<Error> refused_by_subset_check(std::string_view text, const Ctx& ctx) {
-  std::size_t line = 1;
-  for (std::size_t i = 0; i <= text.size(); ++line) {
-    std::size_t end = text.find('\n', i);
-    if (end == std::string_view::npos) end = text.size();
-    if (auto e = SubsetChecker(text.substr(i, end - i), line, ctx).check()) return e;
-    i = end + 1;
-  }
-  return std::nullopt;
-}
-
 Result<SignalParams> parse_document(std::string_view text, const Ctx& ctx, const SignalParams& base,
                                     bool whole_is_signal) {
-  if (auto e = refused_by_subset_check(text, ctx)) return *e;
-  toml::table doc;
-  try {
-    doc = toml::parse(text, ctx.source);
-  } catch (const toml::parse_error& err) {
-    std::ostringstream out;
-    out << ctx.source;
-    if (ctx.with_position) out << ':' << err.source().begin.line << ':' << err.source().begin.column;
-    out << ": not valid TOML: " << err.description();
-    return Error{out.str()};
-  }
+  // toml++ behind common/toml.hpp: inputs that trip toml++ 3.3's own checks are errors there.
+  auto parsed = parse_toml(text, ctx.source, ctx.with_position);
+  if (!parsed) return parsed.error();
+  const toml::table& doc = parsed.value();
   if (whole_is_signal) return apply_table(doc, ctx, base);
   const toml::node* sig = doc.get("signal");
   if (sig == nullptr) return Error{std::string(ctx.source) + ": no [signal] table"};
@@ -301,12 +143,11 @@ Result<SignalParams> parse_signal_params(std::string_view toml_text, std::string
 }
 
 Result<SignalParams> load_signal_params(const std::string& path, const SignalParams& base) {
-  std::ifstream in(path, std::ios::binary);
-  if (!in) return Error{path + ": cannot open signal parameter file"};
-  std::ostringstream text;
-  text << in.rdbuf();
-  if (in.bad()) return Error{path + ": read error"};
-  return parse_signal_params(text.str(), path, base);
+  // A parameter file is a few hundred bytes; 1 MiB refuses a wrong file (or /dev/zero) at once.
+  const auto bytes = read_file(path, std::size_t{1} << 20);
+  if (!bytes) return Error{bytes.error().message + " (signal parameter file)"};
+  const std::vector<std::uint8_t>& b = bytes.value();
+  return parse_signal_params(std::string_view(reinterpret_cast<const char*>(b.data()), b.size()), path, base);
 }
 
 Result<SignalParams> apply_signal_setting(std::string_view setting, const SignalParams& base) {

@@ -180,20 +180,36 @@ TEST(SignalParamsFile, BadFilesNameTheKey) {
   expect_error("signal = 3\n", "must be a table");
 }
 
-// Inputs that crash toml++ 3.3 itself (found by tests/fuzz/fuzz_signal_params.cpp) are errors.
+// Inputs that crash toml++ 3.3 itself (found by tests/fuzz/fuzz_signal_params.cpp) are errors
+// with the position where toml++ gave up (common/toml.hpp turns its internal checks into errors
+// and refuses all but plain ASCII).
 TEST(SignalParamsFile, InputsTheTomlParserDoesNotSurvive) {
-  expect_error("[signal]\n[(\n", "bad.toml:2", "table header must start with a key");
-  expect_error("[signal]\n[[=\n", "bad.toml:2", "table header");
+  expect_error("[signal]\n[(\n", "bad.toml:2:2", "not valid TOML");
+  expect_error("[signal]\n[[=\n", "bad.toml:2:3", "not valid TOML");
   expect_error("[signal]\n# \xef\xbb\x9f\n", "bad.toml:2:3", "byte 0xef not allowed");
-  expect_error("[signal]\nx = [}\n", "bad.toml:2:6", "'}' not allowed");
+  expect_error("[signal]\nx = [}\n", "bad.toml:2:6", "not valid TOML");
   expect_error("[signal]\npath_loss = 2\x01\n", "byte 0x01");
   // Malformed values inside arrays trip toml++'s value scanner (fuzz_signal_params found it).
-  expect_error("pah= [0, 1h=[--D-x= 0,, 11,1.=", "bad.toml:1:10", "not valid TOML");
-  expect_error("[signal]\ntx_offsets_db = [1, --2]\n", "bad.toml:2:21", "not valid TOML");
-  expect_error("[signal]\ntx_offsets_db = [1,\n2]\n", "bad.toml:2", "on one line");
-  expect_error("[signal]\npath_loss = 2.\n", "bad.toml:2:13", "not valid TOML");
-  expect_error("[signal]\npreset = \"a\\tb\"\n", "bad.toml:2:10", "not valid TOML");
+  expect_error("pah= [0, 1h=[--D-x= 0,, 11,1.=", "bad.toml:1:22", "not valid TOML");
+  expect_error("[signal]\ntx_offsets_db = [1, --2]\n", "bad.toml:2:22", "not valid TOML");
+  expect_error("[signal]\npath_loss = 2.\n", "bad.toml:2:15", "not valid TOML");
   expect_error("[\rsiW]#\n", "bad.toml:1:2", "byte 0x0d");  // a CR that ends no line
+  // The position of an internal check is found however far into the file it trips.
+  expect_error("[signal]\npath_loss = 2\n\n# fine so far\n[(\n", "bad.toml:5:2", "not valid TOML");
+  // The same guard for a command-line setting (no position: it is not a file).
+  const auto r = apply_signal_setting("x=[}", SignalParams{});
+  ASSERT_FALSE(r.ok());
+  EXPECT_EQ(r.error().message.rfind("--signal x=[}: not valid TOML", 0), 0u) << r.error().message;
+}
+
+// toml++ reads all of TOML, so what a hand-written subset refused before is read as TOML says:
+// an array over several lines, escapes in strings (then checked like any value).
+TEST(SignalParamsFile, FullTomlIsRead) {
+  const auto r = parse_signal_params("[signal]\ntx_offsets_db = [1,\n2]\n", "ok.toml");
+  ASSERT_TRUE(r.ok()) << r.error().message;
+  EXPECT_EQ(r.value().tx_offset_db[0], 1.0);
+  EXPECT_EQ(r.value().tx_offset_db[1], 2.0);
+  expect_error("[signal]\npreset = \"a\\tb\"\n", "bad.toml:2:10", "signal.preset: must be one of");
 }
 
 // What parameter files need still parses: comments, dotted headers, signs, exponents, '_'.
