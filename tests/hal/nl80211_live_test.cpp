@@ -226,6 +226,8 @@ TEST(CommapRssiTool, FailedCaptureKeepsTheExistingFile) {
   const ToolRun r2 = run_tool("lo --count 1 --capture " + dir + "/no/such/folder.nlcap");
   EXPECT_EQ(r2.status, 1);
   EXPECT_NE(r2.err.find("cannot create a file there"), std::string::npos) << r2.err;
+  // Standard output carries the JSON lines: a capture there is bad usage.
+  EXPECT_EQ(run_tool("lo --count 1 --capture -").status, 2);
   ::unlink(path.c_str());
   ::rmdir(dir.c_str());
 }

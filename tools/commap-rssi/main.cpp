@@ -233,5 +233,9 @@ int main(int argc, char** argv) {
                  app.help().c_str());
     return kExitUsage;
   }
+  if (capture_path == "-") {  // standard output carries the JSON lines
+    std::fprintf(stderr, "commap-rssi: --capture needs a file name, not '-'\n");
+    return kExitUsage;
+  }
   return live(iface, peers, period_ms, count, capture_path);
 }
