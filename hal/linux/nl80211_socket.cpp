@@ -76,20 +76,14 @@ nl::RecvResult NetlinkSocket::recv(std::span<std::uint8_t> buf, Nanos timeout) {
   return r;
 }
 
-std::unique_ptr<Nl80211Reader> open_nl80211_reader(const std::string& iface, const Clock& clock,
-                                                   const PeerTable& peers, std::string& error,
-                                                   nl::ChunkObserver* observer) {
+Result<std::unique_ptr<Nl80211Reader>> open_nl80211_reader(const std::string& iface, const Clock& clock,
+                                                           const PeerTable& peers, nl::ChunkObserver* observer) {
   const unsigned ifindex = ::if_nametoindex(iface.c_str());
-  if (ifindex == 0) {
-    error = "no such interface: " + iface;
-    return nullptr;
-  }
+  if (ifindex == 0) return Error{"no such interface: " + iface};
   auto out = std::make_unique<Nl80211Reader>();
   out->ifindex = ifindex;
-  if (const int err = out->socket.open(); err != 0) {
-    error = std::string("cannot open a generic netlink socket: ") + std::strerror(err);
-    return nullptr;
-  }
+  if (const int err = out->socket.open(); err != 0)
+    return Error{std::string("cannot open a generic netlink socket: ") + std::strerror(err)};
   std::array<std::uint8_t, 8192> buf{};
   const Nanos budget = 1000 * kNanosPerMilli;
   const nl::FamilyReply fr = nl::resolve_nl80211_family(out->socket, clock, budget, buf, observer);
@@ -97,16 +91,11 @@ std::unique_ptr<Nl80211Reader> open_nl80211_reader(const std::string& iface, con
     case nl::FamilyReply::Status::kFound: break;
     case nl::FamilyReply::Status::kKernelError:
       if (fr.error == ENOENT)
-        error = "nl80211 not available: this kernel has no nl80211 family (no wireless driver "
-                "loaded)";
-      else
-        error = std::string("nl80211 not available: family lookup failed: ") +
-                std::strerror(fr.error);
-      return nullptr;
+        return Error{"nl80211 not available: this kernel has no nl80211 family (no wireless driver loaded)"};
+      return Error{std::string("nl80211 not available: family lookup failed: ") + std::strerror(fr.error)};
     default:
-      error = std::string("nl80211 not available: bad family lookup reply (") +
-              (fr.error != 0 ? std::strerror(fr.error) : nl::describe(fr.report.problem)) + ")";
-      return nullptr;
+      return Error{std::string("nl80211 not available: bad family lookup reply (") +
+                   (fr.error != 0 ? std::strerror(fr.error) : nl::describe(fr.report.problem)) + ")"};
   }
   out->family = fr.family_id;
   nl::StationReaderConfig cfg;
@@ -120,11 +109,9 @@ std::unique_ptr<Nl80211Reader> open_nl80211_reader(const std::string& iface, con
     const nl::ReaderError e = out->reader->last_error();
     const int err = out->reader->last_errno();
     if (e == nl::ReaderError::kKernel && (err == ENODEV || err == EOPNOTSUPP || err == EINVAL))
-      error = iface + " is not a wireless interface (nl80211: " + std::strerror(err) + ")";
-    else
-      error = "nl80211 station dump on " + iface + " failed: " + nl::describe(e) +
-              (err != 0 ? std::string(" (") + std::strerror(err) + ")" : std::string());
-    return nullptr;
+      return Error{iface + " is not a wireless interface (nl80211: " + std::strerror(err) + ")"};
+    return Error{"nl80211 station dump on " + iface + " failed: " + nl::describe(e) +
+                 (err != 0 ? std::string(" (") + std::strerror(err) + ")" : std::string())};
   }
   return out;
 }

@@ -7,6 +7,7 @@
 #include <memory>
 #include <string>
 
+#include "common/result.hpp"
 #include "hal/clock.hpp"
 #include "hal/nl80211/netlink_transport.hpp"
 #include "hal/nl80211/peer_table.hpp"
@@ -39,11 +40,11 @@ struct Nl80211Reader {
 };
 
 // Opens the reader for interface `iface`, checks that the interface exists, resolves nl80211
-// and makes one station dump to prove the interface is wireless. On failure returns nullptr
-// and a message in `error` naming the interface and what is wrong. The observer (may be
-// nullptr) sees the family reply as well as every later chunk.
-std::unique_ptr<Nl80211Reader> open_nl80211_reader(const std::string& iface, const Clock& clock,
-                                                   const PeerTable& peers, std::string& error,
-                                                   nl::ChunkObserver* observer = nullptr);
+// and makes one station dump to prove the interface is wireless; or an Error naming the
+// interface and what is wrong. The observer (may be nullptr) sees the family reply as well as
+// every later chunk.
+Result<std::unique_ptr<Nl80211Reader>> open_nl80211_reader(const std::string& iface, const Clock& clock,
+                                                           const PeerTable& peers,
+                                                           nl::ChunkObserver* observer = nullptr);
 
 }  // namespace commap::hal

@@ -28,19 +28,19 @@ bool is_clear_refusal_of_lo(const std::string& e) {
 TEST(Nl80211Live, MissingInterfaceFailsClearly) {
   MonotonicClock clock;
   PeerTable peers;
-  std::string error;
-  EXPECT_EQ(open_nl80211_reader("commapnone0", clock, peers, error), nullptr);
-  EXPECT_EQ(error, "no such interface: commapnone0");
+  auto r = open_nl80211_reader("commapnone0", clock, peers);
+  ASSERT_FALSE(r.ok());
+  EXPECT_EQ(r.error().message, "no such interface: commapnone0");
 }
 
 TEST(Nl80211Live, WiredInterfaceFailsClearly) {
   MonotonicClock clock;
   PeerTable peers;
-  std::string error;
   // lo exists everywhere and is never wireless: either the kernel has no nl80211 at all, or
   // the station dump on lo is refused.
-  EXPECT_EQ(open_nl80211_reader("lo", clock, peers, error), nullptr);
-  EXPECT_TRUE(is_clear_refusal_of_lo(error)) << error;
+  auto r = open_nl80211_reader("lo", clock, peers);
+  ASSERT_FALSE(r.ok());
+  EXPECT_TRUE(is_clear_refusal_of_lo(r.error().message)) << r.error().message;
 }
 
 }  // namespace

@@ -142,12 +142,12 @@ int live(const std::string& iface, const PeerTable& peers, int period_ms, long c
     writer = std::make_unique<nl::CaptureWriter>(cap.stream());
   }
   commap::hal::MonotonicClock clock;
-  std::string error;
-  auto r = commap::hal::open_nl80211_reader(iface, clock, peers, error, writer.get());
-  if (!r) {
-    std::fprintf(stderr, "commap-rssi: %s\n", error.c_str());
+  auto opened = commap::hal::open_nl80211_reader(iface, clock, peers, writer.get());
+  if (!opened.ok()) {
+    std::fprintf(stderr, "commap-rssi: %s\n", opened.error().message.c_str());
     return kExitBadInput;
   }
+  auto r = std::move(opened).value();
   std::signal(SIGINT, on_signal);
   std::signal(SIGTERM, on_signal);
   std::signal(SIGPIPE, SIG_IGN);  // a closed stdout becomes a write error, and the capture is kept
