@@ -33,7 +33,7 @@ endif
 
 # ---- Debian packages the build needs; installed with apt-get when missing -------------------
 DEB_PACKAGES := g++ clang make pkg-config libeigen3-dev libfcl-dev libccd-dev libgtest-dev \
-                libbenchmark-dev libpng-dev libyaml-cpp-dev-dev libcli11-dev \
+                libbenchmark-dev libpng-dev libyaml-cpp-dev libcli11-dev \
                 libtomlplusplus-dev libclang-rt-14-dev zlib1g-dev libsodium-dev util-linux
 deps: $(BUILD)/.deps
 $(BUILD)/.deps: mk/deps.sh
