@@ -36,7 +36,8 @@ DEB_PACKAGES := g++ clang make pkg-config libeigen3-dev libfcl-dev libccd-dev li
                 libbenchmark-dev libpng-dev libyaml-cpp-dev libcli11-dev \
                 libtomlplusplus-dev libclang-rt-14-dev zlib1g-dev libsodium-dev util-linux
 deps: $(BUILD)/.deps
-$(BUILD)/.deps: mk/deps.sh
+# Re-checked when the package list (this Makefile) changes; installed packages are skipped at once.
+$(BUILD)/.deps: mk/deps.sh Makefile
 	@mkdir -p $(BUILD)
 	@sh mk/deps.sh $(DEB_PACKAGES)
 	@touch $@
