@@ -4,13 +4,17 @@
 
 #include <yaml-cpp/yaml.h>
 
-#include <cerrno>
+#include <set>
+
+#include "common/file_io.hpp"
+#include "common/physical_limits.hpp"
+
 #include <charconv>
 #include <cmath>
 #include <cstdio>
-#include <cstring>
 #include <filesystem>
 #include <memory>
+#include <numbers>
 
 namespace commap::planning {
 namespace {
@@ -43,20 +47,11 @@ Result<double> number_field(const YAML::Node& root, std::string_view file, const
   return v;
 }
 
-Result<std::vector<std::uint8_t>> read_file(const std::string& path, std::uint64_t max_bytes) {
-  std::error_code ec;
-  if (std::filesystem::is_directory(path, ec)) return Error{"'" + path + "' is a directory"};
-  std::unique_ptr<std::FILE, int (*)(std::FILE*)> f(std::fopen(path.c_str(), "rb"), &std::fclose);
-  if (!f) return Error{"cannot open '" + path + "': " + std::strerror(errno)};
-  std::vector<std::uint8_t> bytes;
-  std::uint8_t buf[1 << 16];
-  std::size_t n = 0;
-  while ((n = std::fread(buf, 1, sizeof buf, f.get())) > 0) {
-    if (bytes.size() + n > max_bytes) return Error{"'" + path + "' is larger than " + std::to_string(max_bytes) + " bytes"};
-    bytes.insert(bytes.end(), buf, buf + n);
-  }
-  if (std::ferror(f.get())) return Error{"cannot read '" + path + "': " + std::strerror(errno)};
-  return bytes;
+// A size in metres for messages, without an exponent ("100000 m").
+std::string metres(double v) {
+  char buf[64];
+  auto r = std::to_chars(buf, buf + sizeof buf, v, std::chars_format::fixed);
+  return std::string(buf, r.ptr) + " m";
 }
 
 }  // namespace
@@ -75,6 +70,16 @@ Result<MapInfo> parse_map_yaml(std::string_view yaml_text, std::string_view yaml
   if (!root.IsMap()) return Error{file + ": expected a YAML mapping with the map_server fields (image, resolution, ...)"};
 
   try {
+    // yaml-cpp keeps every pair of a mapping but answers root["image"] with the first: a second
+    // `image:` or `resolution:` would be ignored without a word, so it is refused.
+    std::set<std::string> seen;
+    for (auto it = root.begin(); it != root.end(); ++it) {
+      const std::string key = it->first.IsScalar() ? it->first.Scalar() : std::string();
+      if (!seen.insert(key).second) {
+        return Error{file + ": field '" + key + "' appears twice at line " + std::to_string(it->first.Mark().line + 1) +
+                     " (which one is meant?)"};
+      }
+    }
     MapInfo info;
     const YAML::Node image = root["image"];
     if (!image.IsDefined() || image.IsNull()) return field_error(file, "image", "missing");
@@ -86,6 +91,10 @@ Result<MapInfo> parse_map_yaml(std::string_view yaml_text, std::string_view yaml
     auto res = number_field(root, file, "resolution");
     if (!res) return res.error();
     if (res.value() <= 0.0) return field_error(file, "resolution", "must be > 0 (metres per pixel), got " + fmt(res.value()));
+    if (res.value() < kMinResolutionM || res.value() > kMaxResolutionM) {
+      return field_error(file, "resolution", "must be " + fmt(kMinResolutionM) + " to " + fmt(kMaxResolutionM) +
+                                                 " metres per pixel (a building's map), got " + fmt(res.value()));
+    }
     info.resolution = res.value();
 
     const YAML::Node origin = root["origin"];
@@ -98,6 +107,15 @@ Result<MapInfo> parse_map_yaml(std::string_view yaml_text, std::string_view yaml
       if (!origin[i].IsScalar() || !YAML::convert<double>::decode(origin[i], o[i]) || !std::isfinite(o[i])) {
         return field_error(file, "origin", "element " + std::to_string(i) + " is not a finite number: " + shown(origin[i]));
       }
+    }
+    for (std::size_t i = 0; i < 2; ++i) {
+      if (!coord_in_range(o[i])) {
+        return field_error(file, "origin", "element " + std::to_string(i) + " must be within +-" + metres(kMaxCoordM) +
+                                               " (a building), got " + fmt(o[i]));
+      }
+    }
+    if (std::abs(o[2]) > 2.0 * std::numbers::pi + 1e-9) {
+      return field_error(file, "origin", "element 2 (yaw) must be an angle within +-2 pi radians, got " + fmt(o[2]));
     }
     info.origin = {o[0], o[1]};
     info.origin_yaw = o[2];
@@ -144,14 +162,21 @@ OccupancyGrid grid_from_image(const RasterImage& img, const MapInfo& info) {
   OccupancyGrid grid(img.width, img.height, info.resolution, info.origin, Cell::kUnknown);
   const bool alpha = img.has_alpha();
   // map_server averages the alpha channel in with the colours in trinary mode (a quirk it keeps
-  // for compatibility); in scale and raw modes only the colour channels count.
-  const int avg_channels = (info.mode == MapMode::kTrinary || !alpha) ? img.channels : img.channels - 1;
+  // for compatibility); in scale and raw modes only the colour channels count. Both map_servers
+  // see a grey pixel as three equal colours (ROS 1 converts grey+alpha to RGBA, ROS 2 reads red,
+  // green and blue), so grey+alpha averages as (3 g + a) / 4, not (g + a) / 2.
+  const bool grey = img.channels <= 2;
+  const int colours = grey ? 1 : 3;
+  const bool with_alpha = alpha && info.mode == MapMode::kTrinary;
+  const double weight = grey ? 3.0 : 1.0;  // each colour sample stands for this many channels
+  const double count = 3.0 + (with_alpha ? 1.0 : 0.0);
   const double to_255 = 255.0 / img.maxval;
   for (int j = 0; j < img.height; ++j) {
     for (int i = 0; i < img.width; ++i) {
       double sum = 0.0;
-      for (int k = 0; k < avg_channels; ++k) sum += img.sample(i, j, k);
-      double v = sum / avg_channels * to_255;
+      for (int k = 0; k < colours; ++k) sum += weight * img.sample(i, j, k);
+      if (with_alpha) sum += img.sample(i, j, img.channels - 1);
+      double v = sum / count * to_255;
       if (info.negate) v = 255.0 - v;
       Cell c = Cell::kUnknown;
       if (info.mode == MapMode::kRaw) {
@@ -175,15 +200,23 @@ OccupancyGrid grid_from_image(const RasterImage& img, const MapInfo& info) {
 }
 
 Result<LoadedMap> load_map(const std::string& yaml_path, ImageLimits limits) {
-  auto text = read_file(yaml_path, 1 << 20);
+  auto text = read_file(yaml_path, kMaxMapYamlBytes);
   if (!text) return Error{"map YAML: " + text.error().message};
   const std::string_view sv(reinterpret_cast<const char*>(text.value().data()), text.value().size());
   auto info = parse_map_yaml(sv, yaml_path);
   if (!info) return info.error();
-  auto bytes = read_file(info.value().image_path, std::uint64_t{1} << 30);
+  auto bytes = read_file(info.value().image_path, kMaxMapImageBytes);
   if (!bytes) return field_error(yaml_path, "image", bytes.error().message);
   auto img = decode_image(bytes.value(), info.value().image_path, limits);
   if (!img) return field_error(yaml_path, "image", img.error().message);
+  // The map's far corner must be within a building's bounds too (the origin alone does not say).
+  const MapInfo& mi = info.value();
+  const double far_x = mi.origin.x + img.value().width * mi.resolution, far_y = mi.origin.y + img.value().height * mi.resolution;
+  if (!coord_in_range(far_x) || !coord_in_range(far_y)) {
+    return Error{yaml_path + ": the map reaches (" + fmt(far_x) + ", " + fmt(far_y) + ") m: " + std::to_string(img.value().width) +
+                 " x " + std::to_string(img.value().height) + " pixels at " + fmt(mi.resolution) +
+                 " m from the origin, beyond +-" + metres(kMaxCoordM) + " (a building)"};
+  }
   LoadedMap map;
   map.grid = grid_from_image(img.value(), info.value());
   map.info = std::move(info.value());
@@ -214,17 +247,14 @@ std::string map_yaml_text(const OccupancyGrid& grid, std::string_view image_name
 Status save_map(const OccupancyGrid& grid, const std::string& yaml_path) {
   const std::filesystem::path yp(yaml_path);
   const std::filesystem::path image = yp.parent_path() / (yp.stem().string() + ".pgm");
-  auto write = [](const std::filesystem::path& p, const void* data, std::size_t n) -> Status {
-    std::unique_ptr<std::FILE, int (*)(std::FILE*)> f(std::fopen(p.c_str(), "wb"), &std::fclose);
-    if (!f) return Error{"cannot write '" + p.string() + "': " + std::strerror(errno)};
-    if (std::fwrite(data, 1, n, f.get()) != n) return Error{"cannot write '" + p.string() + "': " + std::strerror(errno)};
-    if (std::fclose(f.release()) != 0) return Error{"cannot write '" + p.string() + "': " + std::strerror(errno)};
-    return Done{};
-  };
+  // Each file through a temporary and a rename (common/file_io.hpp): a full disk leaves the old
+  // files whole. The image goes first, so the YAML never names an image that is not there.
   const auto pgm = encode_pgm(grid);
-  if (auto s = write(image, pgm.data(), pgm.size()); !s) return s;
+  if (auto s = write_file_atomic(image.string(), pgm); !s) return Error{"cannot write: " + s.error().message};
   const std::string yaml = map_yaml_text(grid, image.filename().string());
-  return write(yp, yaml.data(), yaml.size());
+  if (auto s = write_file_atomic(yp.string(), {reinterpret_cast<const std::uint8_t*>(yaml.data()), yaml.size()}); !s)
+    return Error{"cannot write: " + s.error().message};
+  return Done{};
 }
 
 }  // namespace commap::planning

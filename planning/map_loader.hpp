@@ -34,18 +34,28 @@ struct LoadedMap {
 };
 
 // Parses the YAML text; `yaml_path` names it in errors and is the base of a relative image path.
+// Refuses a field given twice, a resolution outside 1 mm..10 m and an origin beyond +-1e5 m.
 Result<MapInfo> parse_map_yaml(std::string_view yaml_text, std::string_view yaml_path);
 
-// Classifies every pixel as map_server does: average the channels (in trinary mode the alpha
-// channel is averaged in too, as map_server does; in scale mode it is not, and a fully
-// transparent pixel is unknown), invert if negate, occ = (255 - value) / 255; occ >
+// Classifies every pixel as map_server does: average the channels (a grey sample counts as
+// three equal colours; in trinary mode the alpha channel is averaged in too, as map_server does,
+// so grey+alpha gives (3 g + a) / 4; in scale and raw modes alpha does not count at all, so a
+// fully transparent white pixel is free: map_server only uses alpha to keep pixels between the
+// thresholds unknown, which this grid does anyway), invert if negate, occ = (255 - value) / 255; occ >
 // occupied_thresh is occupied, occ < free_thresh is free, anything between is unknown. In raw
 // mode the averaged value v (0..255) is a ROS occupancy value: 0..100 percent thresholded the
 // same way, anything above 100 (255 is ROS's -1) unknown. Image row j becomes map row
 // height - 1 - j.
 OccupancyGrid grid_from_image(const RasterImage& image, const MapInfo& info);
 
-// Reads the YAML and its image.
+// The largest files load_map reads: a YAML of 1 MB, an image of 256 MB (an 8-bit plain PGM of
+// the 2^26 pixels ImageLimits allows); /dev/zero or a directory is an error naming the file, not an allocation.
+inline constexpr std::size_t kMaxMapYamlBytes = std::size_t{1} << 20;
+inline constexpr std::size_t kMaxMapImageBytes = std::size_t{256} << 20;
+
+// Reads the YAML and its image. Besides the fields, the map is bounded to what a building can
+// be: resolution 1 mm to 10 m per pixel, the origin and the far corner within +-1e5 m
+// (common/physical_limits.hpp), and no field given twice.
 Result<LoadedMap> load_map(const std::string& yaml_path, ImageLimits limits = {});
 
 // Writes `yaml_path` and, next to it, an image of the same stem with extension .pgm (P5, 8 bit:

@@ -151,14 +151,15 @@ TEST(MapLoader, PngColourTypesAverageTheChannels) {
   const std::uint8_t palette[] = {255, 255, 255, 0, 0, 0, 205, 205, 205, 255, 0, 255};
   const std::uint8_t indices[] = {0, 1, 2, 3};
   // Trinary mode averages alpha in (map_server does), so with opaque alpha = 255 the averages
-  // shift: GA black (0+255)/2 -> occ 0.5 unknown, gray (205+255)/2 and (170+255)/2 free; RGBA
-  // black (0+0+0+255)/4 -> occ 0.75 occupied, gray 205 -> 217.5 free, the colour 191.25 unknown.
+  // shift. Both map_servers count a grey sample as three colours, so GA averages as (3g + a)/4,
+  // the same as RGBA: black (0+0+0+255)/4 -> occ 0.75 occupied, gray 205 -> 217.5 free, 170 (or
+  // the colour) -> 191.25 unknown.
   struct Case { const char* name; std::vector<std::uint8_t> png; std::string want; std::string mode; };
   const Case cases[] = {
       {"gray", make_png(4, 1, PNG_FORMAT_GRAY, gray), ".#??\n", ""},
       {"rgb", make_png(4, 1, PNG_FORMAT_RGB, rgb), ".#??\n", ""},
       {"palette", make_png(4, 1, PNG_FORMAT_RGB_COLORMAP, indices, palette, 4), ".#??\n", ""},
-      {"gray+alpha trinary", make_png(4, 1, PNG_FORMAT_GA, ga), ".?..\n", ""},
+      {"gray+alpha trinary", make_png(4, 1, PNG_FORMAT_GA, ga), ".#.?\n", ""},
       {"rgba trinary", make_png(4, 1, PNG_FORMAT_RGBA, rgba), ".#.?\n", ""},
       {"gray+alpha scale", make_png(4, 1, PNG_FORMAT_GA, ga), ".#??\n", "mode: scale\n"},
       {"rgba scale", make_png(4, 1, PNG_FORMAT_RGBA, rgba), ".#??\n", "mode: scale\n"},
@@ -277,6 +278,58 @@ TEST(MapLoader, MoreBadYamlFieldsAreNamed) {
   EXPECT_EQ(abs.value().image_path, "/maps/a.png");
 }
 
+// A key given twice: yaml-cpp answers with the first, so it must be an error, not a silent choice.
+TEST(MapLoader, DuplicateKeysAreRefused) {
+  const std::string base = "image: a.pgm\nresolution: 0.1\norigin: [0, 0, 0]\nnegate: 0\noccupied_thresh: 0.65\nfree_thresh: 0.196\n";
+  for (const char* extra : {"resolution: 0.05\n", "image: b.pgm\n", "negate: 1\n"}) {
+    auto info = parse_map_yaml(base + extra, "dir/m.yaml");
+    ASSERT_FALSE(info.ok()) << extra;
+    const std::string key = std::string(extra).substr(0, std::string(extra).find(':'));
+    EXPECT_NE(info.error().message.find("dir/m.yaml: field '" + key + "' appears twice at line 7"), std::string::npos)
+        << info.error().message;
+  }
+}
+
+// What a building can be: a resolution of 1e-9 or 1e9 m, an origin of 1e300 m or a map whose far
+// corner is beyond 1e5 m gave "0.0 m x 0.0 m" or 8e11 m maps.
+TEST(MapLoader, ResolutionOriginAndExtentAreBoundedToABuilding) {
+  const std::string base = "image: a.pgm\nnegate: 0\noccupied_thresh: 0.65\nfree_thresh: 0.196\n";
+  struct Case { std::string yaml; std::string want; };
+  const Case cases[] = {
+      {base + "resolution: 1e-9\norigin: [0, 0, 0]\n", "field 'resolution': must be 0.001 to 10 metres per pixel"},
+      {base + "resolution: 1e9\norigin: [0, 0, 0]\n", "field 'resolution': must be 0.001 to 10 metres per pixel"},
+      {base + "resolution: 0.1\norigin: [1e300, 0, 0]\n", "field 'origin': element 0 must be within +-100000 m"},
+      {base + "resolution: 0.1\norigin: [0, -2e5, 0]\n", "field 'origin': element 1 must be within +-100000 m"},
+      {base + "resolution: 0.1\norigin: [0, 0, 1e300]\n", "field 'origin': element 2 (yaw)"},
+  };
+  for (const Case& c : cases) {
+    auto info = parse_map_yaml(c.yaml, "dir/m.yaml");
+    ASSERT_FALSE(info.ok()) << c.yaml;
+    EXPECT_NE(info.error().message.find("dir/m.yaml: " + c.want), std::string::npos) << info.error().message;
+  }
+  for (const char* good : {"resolution: 0.001\norigin: [-99999, 99999, -3.14159]\n", "resolution: 10\norigin: [0, 0, 6.28]\n"}) {
+    auto info = parse_map_yaml(base + good, "dir/m.yaml");
+    EXPECT_TRUE(info.ok()) << good << ": " << info.error().message;
+  }
+  // The origin is inside, but 2 x 1 pixels of 10 m from 99990 m reach beyond 1e5 m.
+  TempDir dir;
+  dir.file("a.pgm", std::string("P2 2 1 255 255 0\n"));
+  auto far = load_map(dir.file("m.yaml", base + "resolution: 10\norigin: [99990, 0, 0]\n"));
+  ASSERT_FALSE(far.ok());
+  EXPECT_NE(far.error().message.find("the map reaches (100010, 10) m"), std::string::npos) << far.error().message;
+}
+
+// Directories and endless devices as the YAML or the image: an error naming the file, at once.
+TEST(MapLoader, DirectoriesAndEndlessDevicesAreRefused) {
+  TempDir dir;
+  auto d = load_map(dir.path(""));
+  ASSERT_FALSE(d.ok());
+  EXPECT_NE(d.error().message.find("is a directory"), std::string::npos) << d.error().message;
+  auto z = load_map(dir.file("z.yaml", yaml_for("/dev/zero")));
+  ASSERT_FALSE(z.ok());
+  EXPECT_NE(z.error().message.find("field 'image': /dev/zero: larger than the limit"), std::string::npos) << z.error().message;
+}
+
 TEST(MapLoader, BadImagesAreClearErrors) {
   TempDir dir;
   const std::uint8_t gray[] = {255, 0, 205, 170};
@@ -372,6 +425,41 @@ TEST(MapLoader, RealMapsLoad) {
       EXPECT_GT(count[2], 1000u) << "willow has unknown (205) cells";
     }
   }
+}
+
+// A fully opaque grey+alpha PNG copy of willow-full, read as both ROS map_servers read it: the
+// mean of r, g, b, a = (3g + 255) / 4. With (g + a) / 2 every wall was lost (occ at most 0.5);
+// now each pixel is what the vendors make of it, and the darkest walls (g < 34) stay walls.
+TEST(MapLoader, OpaqueGreyAlphaCopyOfWillowIsReadAsMapServerReadsIt) {
+  const std::string maps = "../shared/maps/";
+  if (!fs::exists(maps + "willow-full.yaml")) GTEST_SKIP() << "../shared/maps is absent: real-map test skipped";
+  std::ifstream in(maps + "willow-full.pgm", std::ios::binary);
+  const std::vector<std::uint8_t> pgm((std::istreambuf_iterator<char>(in)), std::istreambuf_iterator<char>());
+  auto img = decode_image(pgm, "willow-full.pgm");
+  ASSERT_TRUE(img.ok()) << img.error().message;
+  ASSERT_EQ(img.value().channels, 1);
+  ASSERT_EQ(img.value().maxval, 255);
+  const int w = img.value().width, h = img.value().height;
+  std::vector<std::uint8_t> ga;
+  for (std::uint16_t g : img.value().samples) {
+    ga.push_back(static_cast<std::uint8_t>(g));
+    ga.push_back(255);
+  }
+  TempDir dir;
+  auto copy = load_image(dir, make_png(w, h, PNG_FORMAT_GA, ga.data()));  // willow's thresholds 0.65, 0.196
+  ASSERT_TRUE(copy.ok()) << copy.error().message;
+  const OccupancyGrid& grid = copy.value().grid;
+  std::size_t walls = 0, wrong = 0;
+  for (int j = 0; j < h; ++j)
+    for (int i = 0; i < w; ++i) {
+      const double g = img.value().sample(i, j, 0);
+      const double occ = (255.0 - (3.0 * g + 255.0) / 4.0) / 255.0;
+      const Cell want = occ > 0.65 ? Cell::kOccupied : occ < 0.196 ? Cell::kFree : Cell::kUnknown;
+      walls += want == Cell::kOccupied;
+      wrong += grid.at({i, h - 1 - j}) != want;
+    }
+  EXPECT_EQ(wrong, 0u) << wrong << " cells differ from map_server's reading";
+  EXPECT_GT(walls, 2000u) << "the darkest walls must stay walls";
 }
 
 }  // namespace
