@@ -1,6 +1,8 @@
 // Map pictures, heat maps with a labelled colour scale, and PNG output (see render.hpp).
 #include "planning/render.hpp"
 
+#include "common/file_io.hpp"
+
 #include <png.h>
 
 #include <algorithm>
@@ -353,12 +355,8 @@ Result<std::vector<std::uint8_t>> encode_png(const Image& img) {
 Status write_png(const Image& img, const std::string& path) {
   auto bytes = encode_png(img);
   if (!bytes.ok()) return Error{path + ": " + bytes.error().message};
-  std::unique_ptr<std::FILE, int (*)(std::FILE*)> f(std::fopen(path.c_str(), "wb"), &std::fclose);
-  if (!f) return Error{path + ": cannot write: " + std::strerror(errno)};
-  const auto& v = bytes.value();
-  if (std::fwrite(v.data(), 1, v.size(), f.get()) != v.size()) return Error{path + ": cannot write: " + std::strerror(errno)};
-  if (std::fclose(f.release()) != 0) return Error{path + ": cannot write: " + std::strerror(errno)};
-  return Done{};
+  // Through a temporary file and a rename: a full disk leaves the old picture, not half a PNG.
+  return write_file_atomic(path, bytes.value());
 }
 
 }  // namespace commap::planning

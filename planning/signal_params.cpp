@@ -2,6 +2,8 @@
 // model so that nothing in a hot path includes the parser.
 #include "planning/signal_params.hpp"
 
+#include "common/file_io.hpp"
+
 #include <cmath>
 #include <cstdio>
 #include <fstream>
@@ -301,12 +303,11 @@ Result<SignalParams> parse_signal_params(std::string_view toml_text, std::string
 }
 
 Result<SignalParams> load_signal_params(const std::string& path, const SignalParams& base) {
-  std::ifstream in(path, std::ios::binary);
-  if (!in) return Error{path + ": cannot open signal parameter file"};
-  std::ostringstream text;
-  text << in.rdbuf();
-  if (in.bad()) return Error{path + ": read error"};
-  return parse_signal_params(text.str(), path, base);
+  // A parameter file is a few lines; 1 MB bounds a directory, /dev/zero or a wrong file.
+  auto bytes = read_file(path, std::size_t{1} << 20);
+  if (!bytes) return Error{bytes.error().message + " (signal parameter file)"};
+  const std::string_view text(reinterpret_cast<const char*>(bytes.value().data()), bytes.value().size());
+  return parse_signal_params(text, path, base);
 }
 
 Result<SignalParams> apply_signal_setting(std::string_view setting, const SignalParams& base) {
