@@ -1,15 +1,17 @@
 // .cmap encoding and decoding (see map_file.hpp and README.md for the layout). Every length
-// read from a file is checked against the bytes that remain before it is used.
+// read from a file is checked against the bytes that remain before it is used, and every value
+// against the range a fitted map can physically have (a CRC-correct file is not a sane one).
 #include "estimation/map_file.hpp"
 #include "common/crc32.hpp"
+#include "common/file_io.hpp"
+#include "common/physical_limits.hpp"
 
 #include <algorithm>
 #include <array>
 #include <bit>
 #include <cmath>
+#include <cstdio>
 #include <cstring>
-#include <fstream>
-#include <iterator>
 
 namespace commap::estimation {
 namespace {
@@ -17,6 +19,54 @@ namespace {
 constexpr std::uint8_t kMagic[8] = {'C', 'M', 'A', 'P', 0x1a, '\n', 0x00, 0x01};
 constexpr std::uint32_t kFlagReadings = 1;
 constexpr std::size_t kMaxEnvBytes = 4096;
+// The largest file a valid map can be: 256 inducing pairs' statistics and posterior (~2 MB)
+// plus a full store of 32768 readings (1.5 MB), with room to spare.
+constexpr std::size_t kMaxMapFileBytes = std::size_t{16} << 20;
+
+// The ranges a loaded map's values must lie in (see validate_fields and decode). Wide enough
+// for any fit to readings within the physical limits, narrow enough that predictions stay
+// finite: a lengthscale of 5e-324 or a beta of 1e308 is a damaged file, not a map.
+constexpr double kMinLengthscale = 1e-3, kMaxLengthscale = 1e5;  // metres
+constexpr double kMinVariance = 1e-12, kMaxVariance = 1e5;       // dB^2 (sd up to 316 dB)
+constexpr double kMaxBeta[3] = {300.0, 100.0, 300.0};            // |dBm at d0|, |exponent|, |dB per wall|
+constexpr double kMaxFitTimeMs = 1e10;                           // about 116 days
+constexpr double kMaxPosterior = 1e15;                           // alpha and the posterior factor
+
+std::string num(double v) {
+  char b[32];
+  std::snprintf(b, sizeof b, "%g", v);
+  return b;
+}
+std::string outside(const char* what, double v, double lo, double hi) {
+  return std::string(what) + " " + num(v) + " is outside [" + num(lo) + ", " + num(hi) + "]";
+}
+
+// The settings and parameters a map file stores, checked the same way on save and on load, so
+// save_map_file never writes a file load_map_file refuses. "" when all are in range.
+std::string validate_fields(const ModelConfig& c, const Hyperparameters& h, const MapMeta& meta) {
+  auto in = [](double v, double lo, double hi) { return v >= lo && v <= hi; };  // false for NaN
+  if (!in(c.d0, 1e-3, 100.0)) return outside("d0 (m)", c.d0, 1e-3, 100.0);
+  if (c.wall_cap < 0 || c.wall_cap > 1000) return "wall cap " + std::to_string(c.wall_cap) + " is outside [0, 1000]";
+  if (!in(c.jitter, 0.0, 1.0)) return outside("jitter", c.jitter, 0.0, 1.0);
+  if (!in(c.lengthscale_min, kMinLengthscale, kMaxLengthscale)) return outside("lengthscale_min (m)", c.lengthscale_min, kMinLengthscale, kMaxLengthscale);
+  if (!in(c.lengthscale_max, c.lengthscale_min, kMaxLengthscale)) return outside("lengthscale_max (m)", c.lengthscale_max, c.lengthscale_min, kMaxLengthscale);
+  if (!in(c.noise_var_min, kMinVariance, kMaxVariance)) return outside("noise_var_min (dB^2)", c.noise_var_min, kMinVariance, kMaxVariance);
+  for (double l : h.lengthscale)
+    if (!in(l, kMinLengthscale, kMaxLengthscale)) return outside("lengthscale (m)", l, kMinLengthscale, kMaxLengthscale);
+  if (!in(h.signal_var, kMinVariance, kMaxVariance)) return outside("signal variance (dB^2)", h.signal_var, kMinVariance, kMaxVariance);
+  if (!in(h.noise_var, kMinVariance, kMaxVariance)) return outside("noise variance (dB^2)", h.noise_var, kMinVariance, kMaxVariance);
+  for (int k = 0; k < 3; ++k)
+    if (!in(h.beta[k], -kMaxBeta[k], kMaxBeta[k])) return outside("mean parameter beta", h.beta[k], -kMaxBeta[k], kMaxBeta[k]);
+  if (!in(meta.fit_time_ms, 0.0, kMaxFitTimeMs)) return outside("fit time (ms)", meta.fit_time_ms, 0.0, kMaxFitTimeMs);
+  for (double b : meta.bounds)
+    if (!coord_in_range(b)) return outside("bounds (m)", b, -kMaxCoordM, kMaxCoordM);
+  if (meta.has_bounds && !(meta.bounds[0] < meta.bounds[2] && meta.bounds[1] < meta.bounds[3]))
+    return "bounds [" + num(meta.bounds[0]) + ", " + num(meta.bounds[2]) + "] x [" + num(meta.bounds[1]) + ", " +
+           num(meta.bounds[3]) + "] are empty";
+  for (char ch : meta.env)
+    if (static_cast<unsigned char>(ch) < 0x20 || ch == 0x7f) return "environment name holds a control character";
+  return "";
+}
 
 class Writer {
  public:
@@ -48,6 +98,15 @@ class Reader {
   bool finite(double& v, const char* what) {
     if (!get(v, what)) return false;
     if (!std::isfinite(v)) return fail(std::string(what) + " is not finite");
+    return true;
+  }
+  // A finite value within [lo, hi].
+  bool ranged(double& v, const char* what, double lo, double hi) {
+    if (!finite(v, what)) return false;
+    if (!(v >= lo && v <= hi)) {
+      pos_ -= sizeof(double);  // name the value's own offset
+      return fail(outside(what, v, lo, hi));
+    }
     return true;
   }
   bool need(std::size_t bytes, const char* what) {
@@ -182,8 +241,8 @@ std::string MapFileCodec::decode(std::span<const std::uint8_t> bytes, CommMap& m
   std::uint32_t fits = 0, evals = 0, failures = 0;
   double bound = 0;
   std::uint16_t env_len = 0;
-  if (!r.get(mt.fit_time_ms, "fit time") || !r.get(fits, "fit count") || !r.get(evals, "evaluation count") ||
-      !r.get(failures, "failure count") || !r.get(bound, "bound") || !r.get(env_len, "environment length"))
+  if (!r.finite(mt.fit_time_ms, "fit time") || !r.get(fits, "fit count") || !r.get(evals, "evaluation count") ||
+      !r.get(failures, "failure count") || !r.finite(bound, "bound") || !r.get(env_len, "environment length"))
     return reset(r.error);
   if (env_len > kMaxEnvBytes) return reset("environment name of " + std::to_string(env_len) + " bytes is too long");
   if (!r.need(env_len, "environment name")) return reset(r.error);
@@ -191,30 +250,51 @@ std::string MapFileCodec::decode(std::span<const std::uint8_t> bytes, CommMap& m
   for (std::uint16_t i = 0; i < env_len; ++i) { std::uint8_t ch = 0; (void)r.get(ch, "environment name"); mt.env[i] = static_cast<char>(ch); }
   std::uint8_t has_bounds = 0;
   if (!r.get(has_bounds, "bounds flag")) return reset(r.error);
+  if (has_bounds > 1) return reset("bounds flag " + std::to_string(has_bounds) + " is not 0 or 1");
   mt.has_bounds = has_bounds != 0;
   for (double& b : mt.bounds) if (!r.finite(b, "bounds")) return reset(r.error);
+  if (const std::string bad = validate_fields(c, h, mt); !bad.empty()) return reset(bad);
   std::uint32_t m = 0;
   if (!r.get(m, "inducing pair count")) return reset(r.error);
   if (m > kMaxInducing) return reset("inducing pair count " + std::to_string(m) + " exceeds 256");
+  if (m > inducing) return reset("inducing pair count " + std::to_string(m) + " exceeds the configured " + std::to_string(inducing));
   const int mi = static_cast<int>(m), p = mean_feature_count(c.mean);
   map.config_ = c;
   map.hyper_ = h;
   map.store_.clear();
   map.m_ = 0;
   map.z_.resize(4, mi);
-  for (int j = 0; j < mi; ++j) for (int k = 0; k < 4; ++k) if (!r.finite(map.z_(k, j), "inducing pair")) return reset(r.error);
+  for (int j = 0; j < mi; ++j)
+    for (int k = 0; k < 4; ++k)
+      if (!r.ranged(map.z_(k, j), "inducing pair coordinate (m)", -kMaxCoordM, kMaxCoordM)) return reset(r.error);
   std::uint64_t n = 0;
-  if (!r.get(n, "reading count") || !r.finite(map.yty_, "y'y")) return reset(r.error);
+  if (!r.get(n, "reading count")) return reset(r.error);
+  if (n > ReadingStore::kCapacity) return reset("reading count " + std::to_string(n) + " exceeds the store capacity 32768");
+  // The sums' sizes follow from n: unit-variance kernel values are in [0, 1], readings within
+  // the physical range, and a mean feature is at most a wall cap or 10 |log10| of a distance.
+  const double nd = static_cast<double>(n), slack = 1.0 + 1e-9;
+  const double max_y = std::max(-kMinRssiDbm, kMaxRssiDbm);
+  const double max_h = std::max({1.0, static_cast<double>(c.wall_cap), 10.0 * std::log10(4.0 * kMaxCoordM),
+                                 10.0 * std::abs(std::log10(c.d0))});
+  if (!r.ranged(map.yty_, "y'y", 0.0, nd * max_y * max_y * slack)) return reset(r.error);
   map.ks_.psi2.setZero(mi, mi);
-  for (int i = 0; i < mi; ++i) for (int j = 0; j <= i; ++j) if (!r.finite(map.ks_.psi2(i, j), "Psi2")) return reset(r.error);
+  for (int i = 0; i < mi; ++i)
+    for (int j = 0; j <= i; ++j)
+      if (!r.ranged(map.ks_.psi2(i, j), "Psi2", -nd * slack - 1e-9, nd * slack + 1e-9)) return reset(r.error);
   map.ks_.kuf_y.resize(mi);
-  for (int i = 0; i < mi; ++i) if (!r.finite(map.ks_.kuf_y(i), "Kuf y")) return reset(r.error);
+  for (int i = 0; i < mi; ++i)
+    if (!r.ranged(map.ks_.kuf_y(i), "Kuf y", -nd * max_y * slack - 1e-9, nd * max_y * slack + 1e-9)) return reset(r.error);
   map.ks_.kuf_h.resize(mi, p);
-  for (int i = 0; i < mi; ++i) for (int a = 0; a < p; ++a) if (!r.finite(map.ks_.kuf_h(i, a), "Kuf H")) return reset(r.error);
+  for (int i = 0; i < mi; ++i)
+    for (int a = 0; a < p; ++a)
+      if (!r.ranged(map.ks_.kuf_h(i, a), "Kuf H", -nd * max_h * slack - 1e-9, nd * max_h * slack + 1e-9)) return reset(r.error);
   map.hth_.resize(p, p);
-  for (int a = 0; a < p; ++a) for (int b = 0; b < p; ++b) if (!r.finite(map.hth_(a, b), "H'H")) return reset(r.error);
+  for (int a = 0; a < p; ++a)
+    for (int b = 0; b < p; ++b)
+      if (!r.ranged(map.hth_(a, b), "H'H", -nd * max_h * max_h * slack - 1e-9, nd * max_h * max_h * slack + 1e-9)) return reset(r.error);
   map.hty_.resize(p);
-  for (int a = 0; a < p; ++a) if (!r.finite(map.hty_(a), "H'y")) return reset(r.error);
+  for (int a = 0; a < p; ++a)
+    if (!r.ranged(map.hty_(a), "H'y", -nd * max_h * max_y * slack - 1e-9, nd * max_h * max_y * slack + 1e-9)) return reset(r.error);
   double kdiag = static_cast<double>(n);
   if (c.kernel == KernelKind::kReciprocal) {
     if (!r.finite(kdiag, "prior variance sum")) return reset(r.error);
@@ -227,9 +307,12 @@ std::string MapFileCodec::decode(std::span<const std::uint8_t> bytes, CommMap& m
   if (ready == 1) {
     if (mi == 0) return reset("a posterior needs inducing pairs");
     map.alpha_.resize(mi);
-    for (int i = 0; i < mi; ++i) if (!r.finite(map.alpha_(i), "posterior alpha")) return reset(r.error);
+    for (int i = 0; i < mi; ++i)
+      if (!r.ranged(map.alpha_(i), "posterior alpha", -kMaxPosterior, kMaxPosterior)) return reset(r.error);
     map.s_.setZero(mi, mi);
-    for (int i = 0; i < mi; ++i) for (int j = i; j < mi; ++j) if (!r.finite(map.s_(i, j), "posterior factor")) return reset(r.error);
+    for (int i = 0; i < mi; ++i)
+      for (int j = i; j < mi; ++j)
+        if (!r.ranged(map.s_(i, j), "posterior factor", -kMaxPosterior, kMaxPosterior)) return reset(r.error);
     bool seen[kMaxInducing] = {};
     for (int i = 0; i < mi; ++i) {
       std::uint16_t v = 0;
@@ -250,6 +333,11 @@ std::string MapFileCodec::decode(std::span<const std::uint8_t> bytes, CommMap& m
     (void)r.get(rd.pair.dst.x, "reading"); (void)r.get(rd.pair.dst.y, "reading");
     (void)r.get(rd.rssi_dbm, "reading"); (void)r.get(rd.pair.walls, "reading");
     (void)r.get(rd.robot, "reading"); (void)r.get(rd.seq, "reading");
+    const double xy[4] = {rd.pair.src.x, rd.pair.src.y, rd.pair.dst.x, rd.pair.dst.y};
+    for (double v : xy)
+      if (!coord_in_range(v)) return reset("stored reading " + std::to_string(i) + ": " + outside("coordinate (m)", v, -kMaxCoordM, kMaxCoordM));
+    if (!rssi_in_range(rd.rssi_dbm))
+      return reset("stored reading " + std::to_string(i) + ": " + outside("signal (dBm)", rd.rssi_dbm, kMinRssiDbm, kMaxRssiDbm));
     const auto res = map.store_.add(rd);
     if (res != ReadingStore::AddResult::kAdded)
       return reset("stored reading " + std::to_string(i) + (res == ReadingStore::AddResult::kDuplicate ? " repeats an id" : " is not finite"));
@@ -279,21 +367,26 @@ std::string MapFileCodec::decode(std::span<const std::uint8_t> bytes, CommMap& m
 }
 
 std::string save_map_file(const std::string& path, const CommMap& map, const MapMeta& meta, bool with_readings) {
+  // A fit gone wrong (a beta of -inf) is refused here rather than written as a file no reader
+  // accepts.
+  if (const std::string bad = validate_fields(map.config(), map.hyper(), meta); !bad.empty())
+    return path + ": not written: the map's " + bad;
   const auto bytes = MapFileCodec::encode(map, meta, with_readings);
-  std::ofstream f(path, std::ios::binary | std::ios::trunc);
-  if (!f) return path + ": cannot open for writing";
-  f.write(reinterpret_cast<const char*>(bytes.data()), static_cast<std::streamsize>(bytes.size()));
-  f.close();
-  if (!f) return path + ": write failed";
+  AtomicFile f;
+  if (Status s = f.open(path); !s) return path + ": cannot open for writing (" + s.error().message + ")";
+  if (!f.write(bytes)) return path + ": write failed; the file was left as it was";
+  if (Status s = f.commit(); !s) return s.error().message;
   return "";
 }
 
 std::string load_map_file(const std::string& path, CommMap& map, MapMeta& meta) {
-  std::ifstream f(path, std::ios::binary);
-  if (!f) return path + ": cannot open";
-  std::vector<std::uint8_t> bytes((std::istreambuf_iterator<char>(f)), std::istreambuf_iterator<char>());
-  if (f.bad()) return path + ": read failed";
-  const std::string err = MapFileCodec::decode(bytes, map, meta);
+  auto bytes = read_file(path, kMaxMapFileBytes);
+  if (!bytes) {
+    // The map is left empty, as after a failed decode.
+    (void)MapFileCodec::decode({}, map, meta);
+    return bytes.error().message;
+  }
+  const std::string err = MapFileCodec::decode(bytes.value(), map, meta);
   return err.empty() ? "" : path + ": " + err;
 }
 

@@ -1,9 +1,12 @@
 // CSV parsing for readings and query pairs (see readings_csv.hpp for the accepted forms).
 #include "estimation/readings_csv.hpp"
 
+#include "common/physical_limits.hpp"
+
 #include <array>
 #include <charconv>
 #include <cmath>
+#include <cstdio>
 #include <limits>
 #include <optional>
 
@@ -35,6 +38,12 @@ Num parse_double(std::string_view s, double& v) {
   return std::isfinite(v) ? Num::kOk : Num::kNotFinite;
 }
 
+// A header name as spreadsheets write it: "x_src" (quoted, RFC 4180) means x_src.
+std::string_view unquoted(std::string_view s) {
+  if (s.size() >= 2 && s.front() == '"' && s.back() == '"') return trim(s.substr(1, s.size() - 2));
+  return s;
+}
+
 std::string shown(std::string_view s) {
   std::string out(s.substr(0, 40));
   for (char& c : out) if (static_cast<unsigned char>(c) < 0x20 || static_cast<unsigned char>(c) > 0x7e) c = '?';
@@ -59,6 +68,9 @@ CsvParse parse_csv(std::string_view text, CsvKind kind, std::size_t max_messages
   std::size_t fields = 0;  // expected per row; 0 = not yet known
   bool header_done = false;
   std::size_t line_no = 0, pos = 0;
+  // A UTF-8 byte order mark (what spreadsheet programs put before "x_src") is not part of the
+  // first name.
+  if (text.substr(0, 3) == "\xEF\xBB\xBF") pos = 3;
   while (pos <= text.size()) {
     std::size_t end = text.find('\n', pos);
     if (end == std::string_view::npos) end = text.size();
@@ -67,11 +79,12 @@ CsvParse parse_csv(std::string_view text, CsvKind kind, std::size_t max_messages
     ++line_no;
     const std::string_view line = trim(raw);
     if (line.empty()) { if (end == text.size()) break; continue; }
-    const auto f = split(line);
+    auto f = split(line);
     if (!header_done) {
       header_done = true;
       double probe = 0.0;
       const bool numeric = parse_double(f[0], probe) != Num::kNotNumber;
+      if (!numeric) for (auto& name : f) name = unquoted(name);
       if (kind == CsvKind::kReadings) {
         if (numeric) { error(line_no, "expected the header x_src,y_src,x_dst,y_dst,rssi_dbm, got a data row"); return out; }
         for (int& c : col) c = -1;
@@ -112,6 +125,18 @@ CsvParse parse_csv(std::string_view text, CsvKind kind, std::size_t max_messages
       const Num r = parse_double(f[c], v[k]);
       if (r == Num::kNotNumber) { error(line_no, std::string(kNames[static_cast<std::size_t>(k)]) + " (field " + std::to_string(c + 1) + ") " + shown(f[c]) + " is not a number"); good = false; }
       if (r == Num::kNotFinite) { error(line_no, std::string(kNames[static_cast<std::size_t>(k)]) + " (field " + std::to_string(c + 1) + ") " + shown(f[c]) + " is not finite"); good = false; }
+    }
+    // What a building and a radio can be (common/physical_limits.hpp): a reading of +20 dBm or
+    // a position 1e308 m away is a broken file, and would break the fit.
+    for (int k = 0; k < needed && good; ++k) {
+      const auto c = static_cast<std::size_t>(col[k]);
+      const bool is_rssi = k == 4;
+      if (is_rssi ? rssi_in_range(v[k]) : coord_in_range(v[k])) continue;
+      char lim[96];
+      if (is_rssi) std::snprintf(lim, sizeof lim, "outside the physical range %g..%g dBm", kMinRssiDbm, kMaxRssiDbm);
+      else std::snprintf(lim, sizeof lim, "outside +-%g m (not a position in a building)", kMaxCoordM);
+      error(line_no, std::string(kNames[static_cast<std::size_t>(k)]) + " (field " + std::to_string(c + 1) + ") " + shown(f[c]) + " is " + lim);
+      good = false;
     }
     CsvRow row;
     if (robot_col >= 0) {

@@ -5,7 +5,10 @@
 //  - pairs: the first four columns are x_src, y_src, x_dst, y_dst (a header line is optional);
 //    further columns (such as a measured rssi_dbm) are ignored, so a readings file can be scored.
 // Every bad row is an error with its line number (wrong field count, a field that is not a
-// number, NaN or infinite values); nothing is dropped silently. Empty lines are skipped.
+// number, NaN or infinite values, a position beyond +-1e5 m or a signal outside -120..0 dBm,
+// common/physical_limits.hpp); nothing is dropped silently. Empty lines are skipped. A UTF-8
+// byte order mark and double quotes around header names (as spreadsheets write them) are
+// accepted.
 #pragma once
 
 #include <cstddef>

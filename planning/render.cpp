@@ -356,7 +356,8 @@ Status write_png(const Image& img, const std::string& path) {
   auto bytes = encode_png(img);
   if (!bytes.ok()) return Error{path + ": " + bytes.error().message};
   // Through a temporary file and a rename: a full disk leaves the old picture, not half a PNG.
-  return write_file_atomic(path, bytes.value());
+  if (Status s = write_file_atomic(path, bytes.value()); !s) return Error{"cannot write: " + s.error().message};
+  return Done{};
 }
 
 }  // namespace commap::planning

@@ -5,6 +5,7 @@
 #include <map>
 
 #include "tools/commap-map/map_tool.hpp"
+#include "tools/lib/cli.hpp"
 
 namespace commap::map_tool {
 
@@ -36,9 +37,11 @@ int run_fit(const std::string& data, const std::string& mean_name, const std::st
   cfg.inducing_steps = inducing_steps;
   std::optional<Env> env;
   if (!env_name.empty()) {
-    env = load_env(env_name);
-    if (!env) return 1;
+    int rc = 0;
+    env = load_env(env_name, &rc);
+    if (!env) return rc;
   }
+  if (output_is_an_input(out, {data}, env ? &*env : nullptr)) return tools::kExitBadInput;
   auto csv = read_csv(data, CsvKind::kReadings);
   if (!csv) return 1;
   if (csv->rows.empty()) { std::fprintf(stderr, "commap-map: %s: no readings\n", data.c_str()); return 1; }

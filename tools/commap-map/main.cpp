@@ -2,6 +2,7 @@
 #include <CLI/CLI.hpp>
 
 #include "tools/commap-map/map_tool.hpp"
+#include "tools/lib/cli.hpp"
 
 int main(int argc, char** argv) {
   CLI::App app{"commap-map: the communication map (sparse GP over location pairs) -- fit, predict, render, info.\n"
@@ -47,11 +48,12 @@ int main(int argc, char** argv) {
   auto* info = app.add_subcommand("info", "parameters, counts and fit time of a .cmap");
   info->add_option("map", imap, ".cmap file")->required();
 
-  CLI11_PARSE(app, argc, argv);
+  int code = commap::tools::kExitOk;
+  if (!commap::tools::parse_cli(app, argc, argv, &code)) return code;  // bad options: 2, as tools/README.md says
   using namespace commap::map_tool;
   if (fit->parsed()) return run_fit(data, mean, kernel, env, inducing, inducing_steps, budget_ms, no_readings, out);
   if (predict->parsed()) return run_predict(cmap, pairs, penv, with_noise);
   if (render->parsed()) return run_render(rmap, renv, source, scale, rout);
   if (info->parsed()) return run_info(imap);
-  return 2;
+  return commap::tools::kExitUsage;
 }

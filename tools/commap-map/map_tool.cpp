@@ -1,23 +1,35 @@
 // commap-map shared pieces: environments, CSV files, bounds and wall counts, map files.
 #include "tools/commap-map/map_tool.hpp"
 
-#include <fstream>
-#include <iterator>
-#include <sstream>
+#include <algorithm>
+#include <cmath>
+#include <string_view>
 
+#include "common/file_io.hpp"
 #include "planning/environments.hpp"
 #include "planning/wall_count.hpp"
+#include "tools/lib/cli.hpp"
 
 namespace commap::map_tool {
 
-std::optional<Env> load_env(const std::string& name_or_path) {
-  auto m = planning::load_environment(name_or_path);
+std::optional<Env> load_env(const std::string& name_or_path, int* exit_code) {
+  *exit_code = tools::kExitBadInput;
+  auto yaml = planning::resolve_environment(name_or_path);
+  if (!yaml.ok()) {
+    // Not a name and not a .yaml: bad usage. A known name whose file is missing: bad input.
+    const bool known = name_or_path == "office" || name_or_path == "cluttered" || name_or_path == "willow" || name_or_path == "grass";
+    if (!known) *exit_code = tools::kExitUsage;
+    std::fprintf(stderr, "commap-map: --env %s: %s\n", name_or_path.c_str(), yaml.error().message.c_str());
+    return std::nullopt;
+  }
+  auto m = planning::load_map(yaml.value());
   if (!m.ok()) {
     std::fprintf(stderr, "commap-map: --env %s: %s\n", name_or_path.c_str(), m.error().message.c_str());
     return std::nullopt;
   }
   Env e;
   e.name = name_or_path;
+  e.yaml = yaml.value();
   e.map = std::move(m).value();
   const auto& g = e.map.grid;
   e.bounds[0] = g.origin().x;
@@ -28,14 +40,13 @@ std::optional<Env> load_env(const std::string& name_or_path) {
 }
 
 std::optional<estimation::CsvParse> read_csv(const std::string& path, estimation::CsvKind kind) {
-  std::ifstream f(path, std::ios::binary);
-  if (!f) {
-    std::fprintf(stderr, "commap-map: %s: cannot open\n", path.c_str());
+  auto bytes = read_file(path, kMaxCsvBytes);
+  if (!bytes) {
+    std::fprintf(stderr, "commap-map: %s\n", bytes.error().message.c_str());
     return std::nullopt;
   }
-  std::ostringstream ss;
-  ss << f.rdbuf();
-  auto p = estimation::parse_csv(ss.str(), kind);
+  const std::string_view text(reinterpret_cast<const char*>(bytes.value().data()), bytes.value().size());
+  auto p = estimation::parse_csv(text, kind);
   if (!p.ok()) {
     for (const auto& e : p.errors) std::fprintf(stderr, "commap-map: %s: %s\n", path.c_str(), e.c_str());
     if (p.error_count > p.errors.size())
@@ -75,6 +86,62 @@ std::unique_ptr<estimation::CommMap> load_cmap(const std::string& path, estimati
     return nullptr;
   }
   return map;
+}
+
+bool output_is_an_input(const std::string& out, std::initializer_list<std::string> inputs, const Env* env) {
+  auto in = tools::overwritten_input(out, inputs);
+  if (!in && env != nullptr) in = tools::overwritten_input(out, {env->yaml, env->map.info.image_path});
+  if (!in) return false;
+  std::fprintf(stderr, "commap-map: -o %s: is the input file %s; refusing to overwrite it\n", out.c_str(), in->c_str());
+  return true;
+}
+
+void warn_if_other_env(const std::string& cmap, const estimation::MapMeta& meta, const Env& env) {
+  if (meta.env.empty()) return;
+  auto fitted = planning::resolve_environment(meta.env);
+  bool same = fitted.ok() && same_file(fitted.value(), env.yaml);
+  if (same && meta.has_bounds)
+    for (int k = 0; k < 4; ++k) same = same && std::abs(meta.bounds[k] - env.bounds[k]) <= 1e-6;
+  if (!same)
+    std::fprintf(stderr,
+                 "commap-map: warning: %s was fitted on environment '%s' [%g, %g] x [%g, %g] m, used here with '%s' "
+                 "[%g, %g] x [%g, %g] m; its walls and extent may not match\n",
+                 cmap.c_str(), meta.env.c_str(), meta.bounds[0], meta.bounds[2], meta.bounds[1], meta.bounds[3],
+                 env.name.c_str(), env.bounds[0], env.bounds[2], env.bounds[1], env.bounds[3]);
+}
+
+void warn_far_pairs(const std::string& what, const estimation::CommMap& map, const estimation::MapMeta& meta,
+                    std::span<const estimation::LocationPair> pairs) {
+  if (map.inducing_count() == 0 || pairs.empty()) return;
+  // The region the map knows: the box of its inducing pairs' ends (k-means centres of the
+  // readings) joined with its recorded bounds, widened by two lengthscales, beyond which the
+  // kernel is below e^-2 and a prediction is the prior mean with the prior's std.
+  double box[4] = {INFINITY, INFINITY, -INFINITY, -INFINITY};
+  auto grow = [&box](Vec2 p) {
+    box[0] = std::min(box[0], p.x); box[1] = std::min(box[1], p.y);
+    box[2] = std::max(box[2], p.x); box[3] = std::max(box[3], p.y);
+  };
+  for (int j = 0; j < map.inducing_count(); ++j) {
+    grow(map.inducing_pair(j).src);
+    grow(map.inducing_pair(j).dst);
+  }
+  if (meta.has_bounds) {
+    grow({meta.bounds[0], meta.bounds[1]});
+    grow({meta.bounds[2], meta.bounds[3]});
+  }
+  const double margin = 2.0 * std::max(map.hyper().lengthscale[0], map.hyper().lengthscale[1]);
+  auto far = [&](Vec2 p) {
+    return p.x < box[0] - margin || p.x > box[2] + margin || p.y < box[1] - margin || p.y > box[3] + margin;
+  };
+  std::size_t count = 0, first = 0;
+  for (std::size_t i = 0; i < pairs.size(); ++i)
+    if (far(pairs[i].src) || far(pairs[i].dst)) { if (count++ == 0) first = i; }
+  if (count > 0)
+    std::fprintf(stderr,
+                 "commap-map: warning: %s: %zu of %zu pairs (the first is pair %zu) lie more than %.1f m (two "
+                 "lengthscales) outside the region the map was fitted on, [%g, %g] x [%g, %g] m: their predictions "
+                 "are the prior mean\n",
+                 what.c_str(), count, pairs.size(), first + 1, margin, box[0], box[2], box[1], box[3]);
 }
 
 std::optional<estimation::MeanKind> parse_mean(const std::string& s) {

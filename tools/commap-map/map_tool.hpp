@@ -3,8 +3,10 @@
 #pragma once
 
 #include <cstdio>
+#include <initializer_list>
 #include <memory>
 #include <optional>
+#include <span>
 #include <string>
 #include <vector>
 
@@ -17,12 +19,29 @@ namespace commap::map_tool {
 
 struct Env {
   std::string name;              // as given
+  std::string yaml;              // the file it resolved to
   planning::LoadedMap map;
   double bounds[4] = {0, 0, 0, 0};  // xmin, ymin, xmax, ymax
 };
 
-// Loads an environment (name or .yaml); prints the error and returns nullopt on failure.
-std::optional<Env> load_env(const std::string& name_or_path);
+// Loads an environment (name or .yaml); prints the error and returns nullopt on failure, with
+// the exit status in *exit_code (kExitUsage for an unknown name, kExitBadInput for a bad file).
+std::optional<Env> load_env(const std::string& name_or_path, int* exit_code);
+
+// Refuses (printing why, true) an -o that is one of `inputs`, or the YAML or image of `env`.
+bool output_is_an_input(const std::string& out, std::initializer_list<std::string> inputs, const Env* env);
+
+// Warnings on stderr, the work goes on: `env` is not the environment the map was fitted on
+// (another file, or other bounds).
+void warn_if_other_env(const std::string& cmap, const estimation::MapMeta& meta, const Env& env);
+// ... pairs lie far (more than two lengthscales) outside the region of the map's inducing pairs
+// and of its recorded bounds, where a prediction is only the prior mean.
+void warn_far_pairs(const std::string& what, const estimation::CommMap& map, const estimation::MapMeta& meta,
+                    std::span<const estimation::LocationPair> pairs);
+
+// The largest CSV file read: a million rows of readings or pairs (a full reading store is
+// 32768 rows); /dev/zero or a huge file is refused at this size instead of exhausting memory.
+inline constexpr std::size_t kMaxCsvBytes = std::size_t{64} << 20;
 
 // Reads and parses a CSV file. Prints every error (at most 20, with the total) naming the file
 // and returns nullopt if there was any.

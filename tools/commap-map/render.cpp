@@ -7,21 +7,9 @@
 #include "planning/render.hpp"
 #include "planning/wall_count.hpp"
 #include "tools/commap-map/map_tool.hpp"
+#include "tools/lib/cli.hpp"
 
 namespace commap::map_tool {
-
-namespace {
-std::optional<Vec2> parse_xy(const std::string& s) {
-  const auto c = s.find(',');
-  if (c == std::string::npos) return std::nullopt;
-  char* e1 = nullptr;
-  char* e2 = nullptr;
-  const std::string a = s.substr(0, c), b = s.substr(c + 1);
-  const double x = std::strtod(a.c_str(), &e1), y = std::strtod(b.c_str(), &e2);
-  if (a.empty() || b.empty() || *e1 != '\0' || *e2 != '\0' || !std::isfinite(x) || !std::isfinite(y)) return std::nullopt;
-  return Vec2{x, y};
-}
-}  // namespace
 
 int run_render(const std::string& cmap, const std::string& env_name, const std::string& source, int scale,
                const std::string& out) {
@@ -30,10 +18,13 @@ int run_render(const std::string& cmap, const std::string& env_name, const std::
   auto map = load_cmap(cmap, meta);
   if (!map) return 1;
   if (!map->ready()) { std::fprintf(stderr, "commap-map: %s: the map holds no posterior (never fitted)\n", cmap.c_str()); return 1; }
-  const auto src = parse_xy(source);
-  if (!src) { std::fprintf(stderr, "commap-map: --source: expected x,y in metres, got '%s'\n", source.c_str()); return 2; }
-  auto env = load_env(env_name);
-  if (!env) return 1;
+  const auto src = tools::parse_point(source);
+  if (!src) { std::fprintf(stderr, "commap-map: --source: expected x,y in metres (decimal), got '%s'\n", source.c_str()); return 2; }
+  int rc = 0;
+  auto env = load_env(env_name, &rc);
+  if (!env) return rc;
+  if (output_is_an_input(out, {cmap}, &*env)) return tools::kExitBadInput;
+  warn_if_other_env(cmap, meta, *env);
   const auto& g = env->map.grid;
   if (src->x < env->bounds[0] || src->x > env->bounds[2] || src->y < env->bounds[1] || src->y > env->bounds[3]) {
     std::fprintf(stderr, "commap-map: --source (%g, %g) is outside the map [%g, %g] x [%g, %g]\n", src->x, src->y,

@@ -5,6 +5,7 @@
 #include "planning/environments.hpp"
 #include "planning/map_loader.hpp"
 #include "tools/commap-world/world.hpp"
+#include "tools/lib/cli.hpp"
 
 namespace commap::world {
 
@@ -13,11 +14,11 @@ int run_generate(const std::string& env, const std::string& out) {
   if (!planning::generate_environment(env, g)) {
     std::fprintf(stderr, "commap-world: generate: '%s' is not a generated environment (office, cluttered)\n",
                  env.c_str());
-    return 2;
+    return tools::kExitUsage;
   }
-  if (auto s = planning::save_map(g, out); !s.ok()) {
+  if (auto s = planning::save_map(g, out); !s.ok()) {  // atomic: a failed write leaves the old files
     std::fprintf(stderr, "commap-world: %s\n", s.error().message.c_str());
-    return 1;
+    return tools::kExitBadInput;
   }
   std::printf("wrote %s and its .pgm (%d x %d cells at %g m)\n", out.c_str(), g.width(), g.height(), g.resolution());
   return 0;

@@ -12,8 +12,9 @@
 namespace commap::world {
 
 int run_info(const Common& c, int pairs) {
-  auto w = load_world(c);
-  if (!w) return 1;
+  int rc = 0;
+  auto w = load_world(c, &rc);
+  if (!w) return rc;
   const planning::OccupancyGrid& g = w->map.grid;
   std::size_t n_free = 0, n_occ = 0, n_unknown = 0;
   for (planning::Cell cell : g.cells()) {

@@ -5,6 +5,7 @@
 #include "planning/environments.hpp"
 #include "planning/signal_params.hpp"
 #include "tools/commap-world/world.hpp"
+#include "tools/lib/cli.hpp"
 
 int main(int argc, char** argv) {
   using commap::world::Common;
@@ -20,7 +21,10 @@ int main(int argc, char** argv) {
     sub->add_option("--env", c.env, "environment name or map .yaml")->capture_default_str();
     sub->add_option("--signal-file", c.signal_file, "TOML file with a [signal] table")->check(CLI::ExistingFile);
     sub->add_option("--signal", c.signal_settings, "signal parameter key=value (repeatable), e.g. preset=20m");
-    sub->add_option("--seed", c.seed, "random seed")->capture_default_str();
+    // Checked as text first: CLI11 alone turns -1 or 99999999999999999999999 into 2^64 - 1.
+    sub->add_option("--seed", c.seed, "random seed (unsigned decimal, below 2^64)")
+        ->check(commap::tools::u64_decimal())
+        ->capture_default_str();
   };
 
   int pairs = 2000;
@@ -57,10 +61,11 @@ int main(int argc, char** argv) {
   generate->add_option("--env", gen_env, "office or cluttered")->required();
   generate->add_option("-o,--out", gen_out, "YAML file to write (the .pgm goes next to it)")->required();
 
-  CLI11_PARSE(app, argc, argv);
+  int code = commap::tools::kExitOk;
+  if (!commap::tools::parse_cli(app, argc, argv, &code)) return code;
   if (info->parsed()) return commap::world::run_info(c, pairs);
   if (render->parsed()) return commap::world::run_render(c, source, tx_robot, scale, out);
   if (sample->parsed()) return commap::world::run_sample(c, readings, robots, sample_out);
   if (generate->parsed()) return commap::world::run_generate(gen_env, gen_out);
-  return 2;
+  return commap::tools::kExitUsage;
 }

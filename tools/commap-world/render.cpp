@@ -10,27 +10,41 @@
 #include "planning/render.hpp"
 #include "planning/signal_model.hpp"
 #include "tools/commap-world/world.hpp"
+#include "tools/lib/cli.hpp"
 
 namespace commap::world {
 
 int run_render(const Common& c, const std::string& source, int tx_robot, int scale, const std::string& out) {
-  auto w = load_world(c);
-  if (!w) return 1;
+  int rc = 0;
+  auto w = load_world(c, &rc);
+  if (!w) return rc;
+  if (output_is_an_input(*w, c, out)) return tools::kExitBadInput;
   const planning::OccupancyGrid& g = w->map.grid;
   if (scale <= 0) scale = std::clamp(1000 / std::max(1, std::max(g.width(), g.height())), 1, 8);
   planning::Image img(1, 1);
   if (source.empty()) {
     img = planning::render_map(g, scale);
   } else {
-    const auto src = parse_point(source);
+    const auto src = tools::parse_point(source);
     if (!src) {
-      std::fprintf(stderr, "commap-world: --source: expected x,y in metres (map frame), got '%s'\n", source.c_str());
-      return 2;
+      std::fprintf(stderr, "commap-world: --source: expected x,y in metres (map frame, decimal), got '%s'\n",
+                   source.c_str());
+      return tools::kExitUsage;
+    }
+    // Outside the map there is nothing to draw, and the wall count of every cell would walk the
+    // whole way from the source (minutes for a source at 1e5 m): refused.
+    const double x0 = g.origin().x, y0 = g.origin().y, x1 = x0 + g.width_m(), y1 = y0 + g.height_m();
+    if (!(src->x >= x0 && src->x <= x1 && src->y >= y0 && src->y <= y1)) {
+      std::fprintf(stderr, "commap-world: --source (%g, %g) is outside the map [%g, %g] x [%g, %g] m\n", src->x, src->y,
+                   x0, x1, y0, y1);
+      return tools::kExitUsage;
     }
     const planning::FreeSpace fs(g);
     if (!fs.is_free(*src)) {
-      const planning::Cell cell = g.at(g.cell_of(*src));
-      const char* why = !g.in_bounds(g.cell_of(*src))        ? "outside the map"
+      // in_bounds can still fail on the map's far edge (x == x1 is the next cell).
+      const bool inside = g.in_bounds(g.cell_of(*src));
+      const planning::Cell cell = inside ? g.at(g.cell_of(*src)) : planning::Cell::kUnknown;
+      const char* why = !inside                             ? "on the map's edge"
                         : cell == planning::Cell::kOccupied ? "in an occupied cell"
                         : cell == planning::Cell::kUnknown  ? "in an unknown cell"
                                                             : "closer than the robot's radius to an obstacle";
@@ -68,7 +82,7 @@ int run_render(const Common& c, const std::string& source, int tx_robot, int sca
   }
   if (auto s = planning::write_png(img, out); !s.ok()) {
     std::fprintf(stderr, "commap-world: %s\n", s.error().message.c_str());
-    return 1;
+    return tools::kExitBadInput;
   }
   std::printf("wrote %s (%d x %d pixels)\n", out.c_str(), img.width(), img.height());
   return 0;

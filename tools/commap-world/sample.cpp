@@ -1,29 +1,32 @@
 // commap-world sample: simulated readings between random free pairs within R_c, as CSV for the
 // communication-map tools (x_src,y_src,x_dst,y_dst,rssi_dbm).
-#include <cerrno>
 #include <cstdio>
-#include <cstring>
-#include <memory>
 #include <random>
 
+#include "common/file_io.hpp"
 #include "planning/free_space.hpp"
 #include "planning/signal_model.hpp"
 #include "tools/commap-world/world.hpp"
+#include "tools/lib/cli.hpp"
 
 namespace commap::world {
 
 int run_sample(const Common& c, int readings, int robots, const std::string& out) {
-  auto w = load_world(c);
-  if (!w) return 1;
+  int rc = 0;
+  auto w = load_world(c, &rc);
+  if (!w) return rc;
+  if (output_is_an_input(*w, c, out)) return tools::kExitBadInput;
   const planning::OccupancyGrid& g = w->map.grid;
   const planning::FreeSpace fs(g);
   const planning::SignalWorld sw(g, w->params);
-  std::unique_ptr<std::FILE, int (*)(std::FILE*)> f(std::fopen(out.c_str(), "w"), &std::fclose);
-  if (!f) {
-    std::fprintf(stderr, "commap-world: -o %s: cannot write: %s\n", out.c_str(), std::strerror(errno));
-    return 1;
+  // Written under a temporary name and renamed only when complete: a failed run (too few pairs,
+  // a full disk) leaves no file, or the old one, never a header-only or truncated CSV.
+  AtomicFile f;
+  if (Status s = f.open(out); !s) {
+    std::fprintf(stderr, "commap-world: -o %s: cannot write: %s\n", out.c_str(), s.error().message.c_str());
+    return tools::kExitBadInput;
   }
-  std::fprintf(f.get(), "x_src,y_src,x_dst,y_dst,rssi_dbm\n");
+  std::fprintf(f.stream(), "x_src,y_src,x_dst,y_dst,rssi_dbm\n");
   std::mt19937_64 rng(c.seed);
   planning::NormalSource noise(c.seed ^ 0x5eed5eed5eedULL);
   std::uniform_int_distribution<int> pick(0, robots - 1);
@@ -40,22 +43,24 @@ int run_sample(const Common& c, int readings, int robots, const std::string& out
       ++silent;
       continue;
     }
-    std::fprintf(f.get(), "%.3f,%.3f,%.3f,%.3f,%.2f\n", pr->first.x, pr->first.y, pr->second.x, pr->second.y, *r);
+    std::fprintf(f.stream(), "%.3f,%.3f,%.3f,%.3f,%.2f\n", pr->first.x, pr->first.y, pr->second.x, pr->second.y, *r);
     ++written;
   }
-  if (std::fclose(f.release()) != 0) {
-    std::fprintf(stderr, "commap-world: -o %s: write failed: %s\n", out.c_str(), std::strerror(errno));
-    return 1;
+  if (written < readings) {
+    std::fprintf(stderr,
+                 "commap-world: only %ld of %d readings (%ld pairs drawn, %ld below the %g dBm cutoff): too few free "
+                 "pairs hear each other; nothing was written\n",
+                 written, readings, drawn, silent, w->params.cutoff_dbm);
+    return tools::kExitBadInput;
+  }
+  if (Status s = f.commit(); !s) {
+    std::fprintf(stderr, "commap-world: -o %s\n", s.error().message.c_str());
+    return tools::kExitBadInput;
   }
   std::printf("wrote %s: %ld readings from %ld pairs drawn within %g m (%ld below the %g dBm cutoff), seed %llu\n",
               out.c_str(), written, drawn, w->params.range_m, silent, w->params.cutoff_dbm,
               static_cast<unsigned long long>(c.seed));
-  if (written < readings) {
-    std::fprintf(stderr, "commap-world: only %ld of %d readings: too few free pairs hear each other\n", written,
-                 readings);
-    return 1;
-  }
-  return 0;
+  return tools::kExitOk;
 }
 
 }  // namespace commap::world

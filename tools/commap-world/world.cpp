@@ -1,21 +1,24 @@
 // commap-world: loading an environment with its signal parameters, and pair sampling.
 #include "tools/commap-world/world.hpp"
 
-#include <cerrno>
-#include <cmath>
 #include <cstdio>
-#include <cstdlib>
 
 #include "planning/environments.hpp"
 #include "planning/signal_params.hpp"
+#include "tools/lib/cli.hpp"
 
 namespace commap::world {
 
-std::optional<World> load_world(const Common& c) {
+std::optional<World> load_world(const Common& c, int* exit_code) {
   World w;
   w.name = c.env;
+  *exit_code = tools::kExitBadInput;
   auto yaml = planning::resolve_environment(c.env);
   if (!yaml.ok()) {
+    // A name that is neither a known environment nor a .yaml is bad usage; a known one whose
+    // file is missing (willow without ../shared/maps) is a missing input.
+    const bool known = c.env == "willow" || c.env == "grass" || c.env == "office" || c.env == "cluttered";
+    if (!known) *exit_code = tools::kExitUsage;
     std::fprintf(stderr, "commap-world: --env: %s\n", yaml.error().message.c_str());
     return std::nullopt;
   }
@@ -39,6 +42,7 @@ std::optional<World> load_world(const Common& c) {
     auto r = planning::apply_signal_setting(s, p);
     if (!r.ok()) {
       std::fprintf(stderr, "commap-world: %s\n", r.error().message.c_str());
+      *exit_code = tools::kExitUsage;  // a bad --signal value is a bad argument
       return std::nullopt;
     }
     p = r.value();
@@ -58,21 +62,11 @@ std::optional<std::pair<Vec2, Vec2>> sample_pair(const planning::FreeSpace& fs, 
   return std::nullopt;
 }
 
-std::optional<Vec2> parse_point(const std::string& text) {
-  const std::size_t comma = text.find(',');
-  if (comma == std::string::npos) return std::nullopt;
-  const std::string xs = text.substr(0, comma), ys = text.substr(comma + 1);
-  auto num = [](const std::string& s) -> std::optional<double> {
-    if (s.empty()) return std::nullopt;
-    char* end = nullptr;
-    errno = 0;
-    const double v = std::strtod(s.c_str(), &end);
-    if (errno != 0 || end != s.c_str() + s.size() || !std::isfinite(v)) return std::nullopt;
-    return v;
-  };
-  const auto x = num(xs), y = num(ys);
-  if (!x || !y) return std::nullopt;
-  return Vec2{*x, *y};
+bool output_is_an_input(const World& w, const Common& c, const std::string& out) {
+  const auto in = tools::overwritten_input(out, {w.yaml, w.map.info.image_path, c.signal_file});
+  if (!in) return false;
+  std::fprintf(stderr, "commap-world: -o %s: is the input file %s; refusing to overwrite it\n", out.c_str(), in->c_str());
+  return true;
 }
 
 }  // namespace commap::world

@@ -30,15 +30,17 @@ struct World {
 };
 
 // Loads the environment and the signal parameters; prints the error and returns nullopt on bad
-// input.
-std::optional<World> load_world(const Common& c);
+// input, with the exit status in *exit_code: kExitUsage for a bad argument (an unknown
+// environment name, a bad --signal key=value), kExitBadInput for a bad or missing file.
+std::optional<World> load_world(const Common& c, int* exit_code);
+
+// Refuses (printing why, true) an output that is one of the world's input files: the map YAML,
+// its image or the signal file.
+bool output_is_an_input(const World& w, const Common& c, const std::string& out);
 
 // A pair of free locations at most `range` apart, both in the largest free component; nullopt if
 // none was found in a bounded number of draws.
 std::optional<std::pair<Vec2, Vec2>> sample_pair(const planning::FreeSpace& fs, double range, std::mt19937_64& rng);
-
-// "x,y" in metres.
-std::optional<Vec2> parse_point(const std::string& text);
 
 int run_info(const Common& c, int pairs);
 int run_render(const Common& c, const std::string& source, int tx_robot, int scale, const std::string& out);

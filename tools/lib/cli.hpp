@@ -9,9 +9,11 @@
 #include <cmath>
 #include <cstdint>
 #include <cstdlib>
+#include <initializer_list>
 #include <optional>
 #include <string>
 
+#include "common/file_io.hpp"
 #include "common/vec2.hpp"
 
 namespace commap::tools {
@@ -64,6 +66,15 @@ inline std::optional<Vec2> parse_point(const std::string& s) {
   const auto x = parse_decimal(s.substr(0, comma)), y = parse_decimal(s.substr(comma + 1));
   if (!x || !y) return std::nullopt;
   return Vec2{*x, *y};
+}
+
+// The first of `inputs` that `output` would overwrite (the same file, however spelt: a hard
+// link, a symlink, ./f.csv), or nullopt. Programs refuse such an -o before reading anything.
+inline std::optional<std::string> overwritten_input(const std::string& output, std::initializer_list<std::string> inputs) {
+  if (output == "-") return std::nullopt;
+  for (const std::string& in : inputs)
+    if (!in.empty() && same_file(output, in)) return in;
+  return std::nullopt;
 }
 
 // A CLI11 validator for parse_u64 (for --seed and the like).
