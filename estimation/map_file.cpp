@@ -97,14 +97,17 @@ class Reader {
   }
   bool finite(double& v, const char* what) {
     if (!get(v, what)) return false;
-    if (!std::isfinite(v)) return fail(std::string(what) + " is not finite");
+    if (!std::isfinite(v)) {
+      pos_ -= sizeof(double);  // name the value's own offset
+      return fail(std::string(what) + " is not finite");
+    }
     return true;
   }
   // A finite value within [lo, hi].
   bool ranged(double& v, const char* what, double lo, double hi) {
     if (!finite(v, what)) return false;
     if (!(v >= lo && v <= hi)) {
-      pos_ -= sizeof(double);  // name the value's own offset
+      pos_ -= sizeof(double);
       return fail(outside(what, v, lo, hi));
     }
     return true;

@@ -79,5 +79,52 @@ TEST(ReadingsCsv, MessagesAreCappedButAllErrorsCounted) {
   EXPECT_EQ(p.errors.size(), 10u);
 }
 
+// What a building and a radio can be: a signal of 1e308, +20 or -1000 dBm, or a position of
+// 1e308 m, is refused with its line (such rows made the fit print beta -inf and bound -nan).
+TEST(ReadingsCsv, ValuesOutsideThePhysicalRangeAreRefusedWithTheirLines) {
+  const auto p = parse_csv(
+      "x_src,y_src,x_dst,y_dst,rssi_dbm\n"
+      "1,2,3,4,0\n"
+      "1,2,3,4,-120\n"
+      "1,2,3,4,1e308\n"
+      "1,2,3,4,20\n"
+      "1,2,3,4,-1000\n"
+      "1e308,2,3,4,-50\n"
+      "-100000,2,3,100000,-50\n"
+      "1,2,3,-100000.5,-50\n",
+      CsvKind::kReadings);
+  EXPECT_EQ(p.rows.size(), 3u);  // 0 dBm, -120 dBm and the +-1e5 m corners are readings
+  ASSERT_EQ(p.errors.size(), 5u);
+  EXPECT_EQ(p.errors[0], "line 4: rssi_dbm (field 5) '1e308' is outside the physical range -120..0 dBm");
+  EXPECT_EQ(p.errors[1], "line 5: rssi_dbm (field 5) '20' is outside the physical range -120..0 dBm");
+  EXPECT_EQ(p.errors[2], "line 6: rssi_dbm (field 5) '-1000' is outside the physical range -120..0 dBm");
+  EXPECT_EQ(p.errors[3], "line 7: x_src (field 1) '1e308' is outside +-100000 m (not a position in a building)");
+  EXPECT_EQ(p.errors[4], "line 9: y_dst (field 4) '-100000.5' is outside +-100000 m (not a position in a building)");
+  // Pairs files carry positions only; the same bound applies.
+  const auto q = parse_csv("5e5,0,1,1\n1,1,2,2\n", CsvKind::kPairs);
+  ASSERT_EQ(q.errors.size(), 1u);
+  EXPECT_EQ(q.errors[0], "line 1: x_src (field 1) '5e5' is outside +-100000 m (not a position in a building)");
+  EXPECT_EQ(q.rows.size(), 1u);
+}
+
+// Spreadsheet exports: a UTF-8 byte order mark before the header, names in double quotes.
+TEST(ReadingsCsv, ByteOrderMarkAndQuotedHeaderNamesAreAccepted) {
+  const auto p = parse_csv("\xEF\xBB\xBF\"x_src\",\"y_src\",\"x_dst\",\"y_dst\",\"rssi_dbm\"\r\n1,2,3,4,-50\r\n", CsvKind::kReadings);
+  ASSERT_TRUE(p.ok()) << p.errors.at(0);  // was "header has no column x_src"
+  ASSERT_EQ(p.rows.size(), 1u);
+  EXPECT_EQ(p.rows[0].line, 2u);
+  EXPECT_DOUBLE_EQ(p.rows[0].rssi_dbm, -50.0);
+  const auto q = parse_csv("\xEF\xBB\xBFx_src,y_src,x_dst,y_dst\n1,2,3,4\n", CsvKind::kPairs);
+  ASSERT_TRUE(q.ok()) << q.errors.at(0);
+  EXPECT_EQ(q.rows.size(), 1u);
+  const auto r = parse_csv("\xEF\xBB\xBF" "1,2,3,4\n", CsvKind::kPairs);  // headerless, BOM before the data
+  ASSERT_TRUE(r.ok()) << r.errors.at(0);
+  EXPECT_EQ(r.rows.size(), 1u);
+  // A BOM anywhere else, or a half-quoted name, is still named in the error.
+  const auto bad = parse_csv("\"x_src,y_src,x_dst,y_dst,rssi_dbm\n", CsvKind::kReadings);
+  ASSERT_FALSE(bad.ok());
+  EXPECT_EQ(bad.errors.at(0), "line 1: header has no column x_src");
+}
+
 }  // namespace
 }  // namespace commap::estimation
