@@ -11,6 +11,7 @@
 #include "planning/map_loader.hpp"
 
 using namespace commap::planning;
+using commap::Result;  // common/result.hpp (it left planning:: for common/)
 
 namespace {
 
