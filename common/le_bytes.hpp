@@ -4,7 +4,9 @@
 #pragma once
 
 #include <bit>
+#include <cstddef>
 #include <cstdint>
+#include <type_traits>
 
 namespace commap::le {
 
@@ -33,5 +35,29 @@ inline void put_u64(std::uint8_t* p, std::uint64_t v) {
   for (int i = 0; i < 8; ++i) p[i] = static_cast<std::uint8_t>((v >> (8 * i)) & 0xFF);
 }
 inline void put_f64(std::uint8_t* p, double v) { put_u64(p, std::bit_cast<std::uint64_t>(v)); }
+
+// Any 1-, 2-, 4- or 8-byte trivially copyable value (integers, float, double), for codecs
+// that write fields by type.
+template <std::size_t N> struct UnsignedOfSize;
+template <> struct UnsignedOfSize<1> { using type = std::uint8_t; };
+template <> struct UnsignedOfSize<2> { using type = std::uint16_t; };
+template <> struct UnsignedOfSize<4> { using type = std::uint32_t; };
+template <> struct UnsignedOfSize<8> { using type = std::uint64_t; };
+
+template <typename T>
+  requires std::is_trivially_copyable_v<T>
+inline void put(std::uint8_t* p, T v) {
+  using U = typename UnsignedOfSize<sizeof(T)>::type;
+  const U u = std::bit_cast<U>(v);
+  for (std::size_t i = 0; i < sizeof(T); ++i) p[i] = static_cast<std::uint8_t>(u >> (8 * i));
+}
+template <typename T>
+  requires std::is_trivially_copyable_v<T>
+inline T get(const std::uint8_t* p) {
+  using U = typename UnsignedOfSize<sizeof(T)>::type;
+  U u = 0;
+  for (std::size_t i = 0; i < sizeof(T); ++i) u = static_cast<U>(u | static_cast<U>(static_cast<U>(p[i]) << (8 * i)));
+  return std::bit_cast<T>(u);
+}
 
 }  // namespace commap::le

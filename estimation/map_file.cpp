@@ -3,6 +3,7 @@
 // against the range a fitted map can physically have (a CRC-correct file is not a sane one).
 #include "estimation/map_file.hpp"
 #include "common/crc32.hpp"
+#include "common/le_bytes.hpp"
 #include "common/file_io.hpp"
 #include "common/physical_limits.hpp"
 
@@ -73,10 +74,8 @@ class Writer {
   std::vector<std::uint8_t> out;
   template <typename T>
   void put(T v) {
-    static_assert(std::is_trivially_copyable_v<T>);
     std::uint8_t b[sizeof(T)];
-    std::memcpy(b, &v, sizeof(T));
-    if constexpr (std::endian::native == std::endian::big) std::reverse(b, b + sizeof(T));
+    le::put(b, v);
     out.insert(out.end(), b, b + sizeof(T));
   }
   void f64(double v) { put(v); }
@@ -88,10 +87,7 @@ class Reader {
   template <typename T>
   bool get(T& v, const char* what) {
     if (b_.size() - pos_ < sizeof(T)) return fail(std::string("truncated while reading ") + what);
-    std::uint8_t tmp[sizeof(T)];
-    std::memcpy(tmp, b_.data() + pos_, sizeof(T));
-    if constexpr (std::endian::native == std::endian::big) std::reverse(tmp, tmp + sizeof(T));
-    std::memcpy(&v, tmp, sizeof(T));
+    v = le::get<T>(b_.data() + pos_);
     pos_ += sizeof(T);
     return true;
   }
@@ -130,8 +126,6 @@ class Reader {
 };
 
 }  // namespace
-
-std::uint32_t crc32(std::span<const std::uint8_t> bytes) { return commap::crc32(bytes); }
 
 std::vector<std::uint8_t> MapFileCodec::encode(const CommMap& map, const MapMeta& meta, bool with_readings) {
   Writer w;

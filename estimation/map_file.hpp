@@ -24,8 +24,6 @@ struct MapMeta {
 inline constexpr std::uint32_t kMapFileVersion = 1;
 inline constexpr std::size_t kMapFileHeaderSize = 32;
 
-std::uint32_t crc32(std::span<const std::uint8_t> bytes);
-
 class MapFileCodec {
  public:
   static std::vector<std::uint8_t> encode(const CommMap& map, const MapMeta& meta, bool with_readings);

@@ -10,6 +10,7 @@
 #include <limits>
 #include <memory>
 
+#include "common/crc32.hpp"
 #include "estimation/map_file.hpp"
 #include "tests/estimation/synthetic.hpp"
 

@@ -7,6 +7,7 @@
 #include <cstdio>
 #include <memory>
 
+#include "common/crc32.hpp"
 #include "estimation/map_file.hpp"
 #include "tests/estimation/synthetic.hpp"
 

@@ -8,6 +8,7 @@
 #include <memory>
 #include <vector>
 
+#include "common/crc32.hpp"
 #include "estimation/map_file.hpp"
 
 using commap::estimation::CommMap;
@@ -20,7 +21,7 @@ extern "C" int LLVMFuzzerTestOneInput(const std::uint8_t* data, std::size_t size
   std::vector<std::uint8_t> bytes(data, data + size);
   if (size > commap::estimation::kMapFileHeaderSize && (data[size - 1] & 1U) != 0) {
     const std::span<const std::uint8_t> body(bytes.data() + 32, bytes.size() - 32);
-    const std::uint32_t crc = commap::estimation::crc32(body);
+    const std::uint32_t crc = commap::crc32(body);
     const std::uint64_t payload = body.size();
     for (int i = 0; i < 8; ++i) bytes[16 + static_cast<std::size_t>(i)] = static_cast<std::uint8_t>(payload >> (8 * i));
     for (int i = 0; i < 4; ++i) bytes[24 + static_cast<std::size_t>(i)] = static_cast<std::uint8_t>(crc >> (8 * i));
