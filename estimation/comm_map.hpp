@@ -1,6 +1,7 @@
 // The communication map: a sparse variational GP (Titsias VFE) over location pairs with M
-// inducing pairs, fixed memory, bounded anytime fitting and batched prediction. See README.md
-// for the model and ../shared/reference/sparse-gp.md for the formulas.
+// inducing pairs, fixed memory, bounded anytime fitting and batched prediction. It composes the
+// kernel (pair_kernel.hpp), the VFE model (vfe.hpp), k-means (pair_kmeans.hpp) and the
+// optimisers (line_search.hpp, adam.hpp). See README.md for the model.
 //
 // A CommMap is large (11.1 MB: the reading store and M x M matrices for M up to 256, all
 // inline). Create it once, at initialisation, with CommMap::create(); afterwards add, fit,
@@ -15,9 +16,13 @@
 #include <span>
 
 #include "estimation/eigen_config.hpp"
+#include "estimation/adam.hpp"
 #include "estimation/budget.hpp"
+#include "estimation/pair_kernel.hpp"
+#include "estimation/pair_kmeans.hpp"
 #include "estimation/reading_store.hpp"
 #include "estimation/types.hpp"
+#include "estimation/vfe.hpp"
 
 namespace commap::estimation {
 
@@ -96,36 +101,26 @@ class CommMap {
   double bound_at(const Hyperparameters& h);
 
  private:
-  friend class MapFileCodec;
+  friend class MapFileCodec;  // estimation/map_file.cpp reads and writes the state below
   int features() const { return mean_feature_count(config_.mean); }
-  void mean_features(const LocationPair& x, double* h) const;
-  void scale_inducing();
   bool reciprocal() const { return config_.kernel == KernelKind::kReciprocal; }
-  // kb_ (M x nb) = the configured kernel between the scaled inducing pairs and nb scaled inputs
-  // x (4 coordinate arrays). The reciprocal kernel also leaves k(z, swap(x)) in kb2_.
-  void kernel_uf(const double* const x[4], int nb);
-  // k0(x, x) at scaled coordinates (1 unless reciprocal).
-  double kernel_diag(double x0, double x1, double x2, double x3) const {
-    if (!reciprocal()) return 1.0;
-    const double d0 = x0 - x2, d1 = x1 - x3;
-    return 0.5 * (1.0 + std::exp(-(d0 * d0 + d1 * d1)));  // |x - swap x|^2 / 2 = d0^2 + d1^2
+  PairKernel kernel() const { return PairKernel(config_.kernel, hyper_.lengthscale); }
+  // Kernels with one lengthscale keep the destination's equal to the source's.
+  void share_lengthscale(Hyperparameters& h) const {
+    if (shared_lengthscale(config_.kernel)) h.lengthscale[1] = h.lengthscale[0];
   }
-  void rebuild_sums();
-  void add_to_sums(const Reading& r);
+  void scale_inducing() { kernel().scale(z_, zs_); }
+  void rebuild_sums() { vfe_.rebuild(store_.readings(), config_, kernel(), zs_, ks_, ts_); }
+  // The factorisation at the current pairs and lengthscales; false (counted) on failure.
   bool factorize();
-  double inner_optimum(Hyperparameters& h) const;
-  double inner_bound(double log_gamma, double& sn2, VecP& beta) const;
-  // B = I + gamma P = L_B L_B' into llt_b_ (work_b_ is scratch); false, counted, if B is not
-  // positive definite.
-  bool factor_b(double gamma);
-  // out = K0^-1 - S^-1 = T1'T1 - T2'T2 with T1 = L0^-1 and T2 = L_B^-1 T1 (left in t1, t2): the
-  // posterior's variance factor and part of the bound's gradient. Needs factor_b.
-  void k0_inverse_minus_s_inverse(MatMM& t1, MatMM& t2, MatMM& out) const;
   bool build_posterior();
-  void choose_inducing();
+  // One step of the outer search at these log-lengthscales: one data pass, the factorisation
+  // and the closed-form inner optimum, into `out`. The bound, or -inf on failure.
   double evaluate(const double log_len[2], Hyperparameters& out);
+  void search_lengthscales(const Budget& budget, std::uint32_t& evals, Hyperparameters& best_h, double& best_f,
+                           bool& stopped);
  public:
-  using MatM4 = Eigen::Matrix<double, Eigen::Dynamic, 4, Eigen::ColMajor, kMaxInducing, 4>;
+  using MatM4 = estimation::MatM4;
   // dF/d(inducing pairs in scaled coordinates, M x 4) at h (s2, sn2, beta at their inner optimum
   // for the current sums) and dF/dlog lengthscale (source, destination; pairs fixed in metres);
   // needs a current factorisation. Public for the gradient test.
@@ -136,61 +131,37 @@ class CommMap {
   void optimise_inducing(const Budget& budget, std::uint32_t& evals, Hyperparameters& best_h, double& best_f);
   void predict_tile(const LocationPair* pairs, int count, bool reversed_second_half, double* mean, double* var) const;
 
+  // ---- the map: what a map file holds ----
   ModelConfig config_;
   Hyperparameters hyper_;
   ReadingStore store_;
   int m_ = 0;                 // inducing pairs in use
   MatZ z_;                    // 4 x M, metres
-  Eigen::Matrix<double, Eigen::Dynamic, 4, Eigen::ColMajor, kMaxInducing, 4> zs_;  // M x 4, scaled
-  // Sufficient statistics for the unit-variance kernel k0 (see sparse-gp.md). Those that depend
-  // on the lengthscales and inducing pairs are kept together, so a fit saves and restores its
-  // best state in one assignment.
-  struct KernelSums {
-    MatMM psi2;               // sum k_u k_u' (lower triangle)
-    VecM kuf_y;               // sum k_u y
-    MatMP kuf_h;              // sum k_u h'
-    // sum k0(x_i, x_i): n, except for the reciprocal kernel, whose prior variance
-    // (1 + k(x, swap x)) / 2 falls from 1 (source at the destination) to 1/2 (far apart).
-    double kdiag = 0.0;
-  };
-  KernelSums ks_;
-  MatPP hth_;                 // sum h h'
-  VecP hty_;                  // sum h y
-  double yty_ = 0.0;
-  std::size_t n_ = 0;         // readings in the sums
-  // Factorisation at the current lengthscales.
-  Eigen::LLT<MatMM> llt_uu_;
-  MatMM p_;                   // L0^-1 Psi2 L0^-T
-  // P = Q T Q' (Householder tridiagonalisation): the bound at any gamma is then O(M) through
-  // a tridiagonal factorisation of I + gamma T, with no eigen-decomposition (see inner_bound).
-  Eigen::Tridiagonalization<MatMM> tri_;
-  VecM t_diag_, t_sub_;       // T's diagonal and subdiagonal (t_sub_(i) = T(i + 1, i))
-  VecM b_y_;                  // Q' L0^-1 kuf_y
-  MatMP g_;                   // Q' L0^-1 kuf_h
-  double trace_p_ = 0.0;
-  // Posterior.
+  MatM4 zs_;                  // M x 4, scaled by the lengthscales
+  KernelSums ks_;             // the sums (vfe.hpp)
+  TargetSums ts_;
+  // The names map_file.cpp uses for ts_'s fields (kept while that file is edited elsewhere).
+  MatPP& hth_ = ts_.hth;
+  VecP& hty_ = ts_.hty;
+  double& yty_ = ts_.yty;
+  std::size_t& n_ = ts_.n;    // readings in the sums
+  // The posterior, as predictions read it.
   bool posterior_ready_ = false;
   std::size_t posterior_readings_ = 0;
   double bound_ = 0.0;
-  VecM alpha_;                // mean residual = k0' alpha
-  Eigen::Matrix<double, Eigen::Dynamic, Eigen::Dynamic, Eigen::RowMajor, kMaxInducing, kMaxInducing> s_;  // upper; var = s2 - |S P k0|^2
+  VecM alpha_;                // mean(x) = m(x) + k0(x)' alpha
+  MatUpper s_;                // R: var(x) = s2 k0(x, x) - |R P k0(x)|^2 (vfe.hpp)
+  int perm_[kMaxInducing] = {};  // P, the pivot order
   VecM alpha_p_;              // alpha in pivot order
-  Eigen::Matrix<double, Eigen::Dynamic, 4, Eigen::ColMajor, kMaxInducing, 4> zs_p_;  // zs_ in pivot order
-  int perm_[kMaxInducing] = {};
-  // Work space (members, so nothing large lives on the stack).
-  MatMB kb_, kb2_;
-  MatPB hb_;
-  VecB yb_;
-  double xb_[4][kBlock] = {};
-  MatMM work_a_, work_b_, work_c_, work_d_;
-  Eigen::LLT<MatMM> llt_b_;
-  Eigen::LDLT<MatMM> ldlt_w_;
-  double kpts_[4][ReadingStore::kCapacity] = {};  // k-means: scaled readings
-  double kdist_[ReadingStore::kCapacity] = {};    // k-means++: distance to nearest centre
-  MatMB gk_, gk2_;            // inducing-pair gradient: dF/dK_uf of a block (two halves)
-  double xbs_[4][kBlock] = {};  // a block's scaled inputs, reversed (reciprocal kernel)
-  MatM4 grad_, grad4_, adam_m_, adam_v_, best_zs_, zsw_;
+  MatM4 zs_p_;                // zs_ in pivot order
+  // ---- the parts that compute it ----
+  Vfe vfe_;                   // the factorisation at the current lengthscales, and its work space
+  PairKMeans kmeans_;
+  // ---- the fit's state ----
   KernelSums best_ks_;        // the sums of the best state a fit has seen
+  MatM4 best_zs_, grad_;
+  Adam<MatM4> adam_pairs_;
+  Adam<Eigen::Vector2d> adam_log_len_;
   // Counters.
   std::uint32_t total_evaluations_ = 0;
   std::uint32_t fits_ = 0;

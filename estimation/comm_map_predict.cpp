@@ -14,10 +14,11 @@ namespace commap::estimation {
 void CommMap::predict_tile(const LocationPair* pairs, int count, bool reversed_second_half, double* mean,
                            double* var) const {
   constexpr int T = simd::kTile;
-  alignas(64) double x[4][T];
+  alignas(64) double x[kInputDim][T];
   alignas(64) double k[kMaxInducing * T];
+  alignas(64) double k_scratch[kMaxInducing * T];
   double prior[T], prior_var[T];
-  const double is = 1.0 / hyper_.lengthscale[0], id = 1.0 / hyper_.lengthscale[1];
+  const PairKernel kern = kernel();
   const int half = T / 2;
   for (int t = 0; t < T; ++t) {
     int src = t;
@@ -25,27 +26,20 @@ void CommMap::predict_tile(const LocationPair* pairs, int count, bool reversed_s
     if (reversed_second_half) { src = t < half ? t : t - half; rev = t >= half; }
     if (src >= count) src = 0;  // padding; results discarded
     const LocationPair& q = pairs[src];
-    const Vec2 a = rev ? q.dst : q.src, b = rev ? q.src : q.dst;
-    x[0][t] = a.x * is; x[1][t] = a.y * is; x[2][t] = b.x * id; x[3][t] = b.y * id;
-    LocationPair qq{a, b, q.walls};
+    const LocationPair qq = rev ? LocationPair{q.dst, q.src, q.walls} : q;
+    double xt[kInputDim];
+    kern.scale(qq, xt);
+    for (int c = 0; c < kInputDim; ++c) x[c][t] = xt[c];
     prior[t] = prior_mean(qq);
-    prior_var[t] = hyper_.signal_var * kernel_diag(x[0][t], x[1][t], x[2][t], x[3][t]);
+    prior_var[t] = hyper_.signal_var * kern.diag(xt);
   }
   if (!posterior_ready_) {  // no posterior (never fitted, or a failed fit): the prior
     for (int t = 0; t < T; ++t) { mean[t] = prior[t]; var[t] = prior_var[t]; }
     return;
   }
-  const double* xs[4] = {x[0], x[1], x[2], x[3]};
-  const auto& kern = simd::kernels();
-  kern.kernel_tile(zs_p_.data(), m_, m_, xs, k);
-  if (reciprocal()) {
-    alignas(64) double kr[kMaxInducing * T];
-    const double* xr[4] = {x[2], x[3], x[0], x[1]};
-    kern.kernel_tile(zs_p_.data(), m_, m_, xr, kr);
-    for (int i = 0; i < m_ * T; ++i) k[i] = 0.5 * (k[i] + kr[i]);
-  }
+  kern.tile(zs_p_, {x[0], x[1], x[2], x[3]}, k, k_scratch);
   double sq[T], dot[T];
-  kern.tri_sqnorm_dot(s_.data(), m_, alpha_p_.data(), k, m_, sq, dot);
+  simd::kernels().tri_sqnorm_dot(s_.data(), m_, alpha_p_.data(), k, m_, sq, dot);
   for (int t = 0; t < T; ++t) {
     mean[t] = prior[t] + dot[t];
     var[t] = std::max(prior_var[t] - sq[t], 0.0);

@@ -41,7 +41,7 @@ enum class MeanKind : std::uint8_t { kConstant = 0, kPathLoss = 1, kMapAware = 2
 // not depend on place and go to the noise). Every reading then informs both directions.
 enum class KernelKind : std::uint8_t { kIsotropic = 0, kArd = 1, kReciprocal = 2 };
 // Kernels with one lengthscale for source and destination (all but Ard).
-inline bool shared_lengthscale(KernelKind k) { return k != KernelKind::kArd; }
+constexpr bool shared_lengthscale(KernelKind k) { return k != KernelKind::kArd; }
 
 inline int mean_feature_count(MeanKind k) {
   return k == MeanKind::kConstant ? 1 : (k == MeanKind::kPathLoss ? 2 : 3);
