@@ -49,6 +49,11 @@ inline int mean_feature_count(MeanKind k) {
 const char* to_string(MeanKind k);
 const char* to_string(KernelKind k);
 
+// 1e-6 of the unit prior variance: keeps K_uu positive definite when two inducing pairs nearly
+// coincide (k-means can put centres within centimetres), and moves the bound by about that
+// relative amount, far below what the fit resolves.
+inline constexpr double kDefaultJitter = 1e-6;
+
 struct ModelConfig {
   MeanKind mean = MeanKind::kMapAware;
   // Reciprocal by default: on the office comparison it matches the exact isotropic GP where the
@@ -57,7 +62,7 @@ struct ModelConfig {
   int inducing = 128;           // M, 1..kMaxInducing
   double d0 = 1.0;              // path-loss reference distance, metres
   int wall_cap = 5;             // walls beyond this add no attenuation (RADAR model's C)
-  double jitter = 1e-6;         // added to the diagonal of the unit-variance K_uu
+  double jitter = kDefaultJitter;  // added to the diagonal of the unit-variance K_uu
   double lengthscale_min = 0.5; // search range of the lengthscales, metres
   double lengthscale_max = 200.0;
   double noise_var_min = 1e-3;  // dB^2, keeps the bound finite on noiseless data
@@ -66,11 +71,22 @@ struct ModelConfig {
   int inducing_steps = 8;
 };
 
+// The starting point of the first fit and the prior before it. Only the lengthscale matters to
+// a fit (it starts the outer search; s2, sn2 and beta are solved in closed form at every step);
+// the rest is the prior a map predicts with before its first fit.
+//  - 10 m: room scale, where indoor shadowing decorrelates; the search's first steps double it.
+//  - s2 = 25 dB^2 (5 dB): typical indoor shadowing; sn2 = 4 dB^2 (2 dB): typical RSSI noise.
+//  - beta: -60 dBm at d0, exponent 2 (free space), 3 dB a wall (RADAR's order of magnitude).
+inline constexpr double kInitialLengthscale = 10.0;
+inline constexpr double kInitialSignalVar = 25.0;
+inline constexpr double kInitialNoiseVar = 4.0;
+inline constexpr double kInitialBeta[3] = {-60.0, 2.0, 3.0};
+
 struct Hyperparameters {
-  double lengthscale[2] = {10.0, 10.0};  // [source, destination]; equal when isotropic
-  double signal_var = 25.0;              // s2, dB^2
-  double noise_var = 4.0;                // sn2, dB^2
-  double beta[3] = {-60.0, 2.0, 3.0};    // mean parameters (unused entries ignored)
+  double lengthscale[2] = {kInitialLengthscale, kInitialLengthscale};  // [source, destination]
+  double signal_var = kInitialSignalVar;  // s2, dB^2
+  double noise_var = kInitialNoiseVar;    // sn2, dB^2
+  double beta[3] = {kInitialBeta[0], kInitialBeta[1], kInitialBeta[2]};  // mean parameters (unused entries ignored)
 };
 
 }  // namespace commap::estimation

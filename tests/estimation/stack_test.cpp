@@ -1,12 +1,14 @@
-// The documented stack need of the map (estimation/README.md, "Fixed memory"): fit, refresh
-// and the PM utility at the largest size (M = 256) run in a thread with a 4 MiB stack (g++
-// needs 2 MiB, clang++ 3 MiB; sanitizers enlarge frames, so their builds get 16 MiB).
+// The documented stack need of the map (estimation/README.md, "Fixed memory"): a full default
+// fit (lengthscale search and the inducing-pair steps with their gradient passes), refresh and
+// the PM utility at the largest size (M = 256) run in a thread with a 4 MiB stack (g++ needs
+// 2 MiB, clang++ 3 MiB; sanitizers enlarge frames, so their builds get 16 MiB).
 #include "estimation/eigen_config.hpp"
 
 #include <gtest/gtest.h>
 #include <pthread.h>
 
 #include <cstddef>
+#include <cstdint>
 #include <memory>
 
 #include "estimation/comm_map.hpp"
@@ -30,12 +32,19 @@ constexpr std::size_t kStack = 4u << 20;
 struct Job {
   CommMap* map = nullptr;
   bool fitted = false;
+  std::uint32_t evaluations = 0;
   double utility = 0.0;
 };
 
+// A budget the fit never reaches, so it runs to the end: the search converges and every
+// inducing-pair step runs.
+constexpr std::uint32_t kUnbounded = 1000;
+
 void* run_job(void* p) {
   auto* job = static_cast<Job*>(p);
-  job->fitted = job->map->fit(EvaluationBudget(3)).fitted && job->map->refresh();
+  const FitReport rep = job->map->fit(EvaluationBudget(kUnbounded));
+  job->evaluations = rep.evaluations;
+  job->fitted = rep.fitted && job->map->refresh();
   const LocationPair q{{5, 5}, {30, 12}, 1};
   job->map->pm_utility({&q, 1}, {&job->utility, 1});
   return nullptr;
@@ -58,6 +67,17 @@ TEST(Stack, LargestMapRunsInAFourMebibyteStack) {
   EXPECT_TRUE(job.fitted);
   EXPECT_GT(job.utility, 0.0);
   EXPECT_EQ(map->inducing_count(), kMaxInducing);
+  EXPECT_LT(job.evaluations, kUnbounded);
+  // The inducing-pair steps ran, all of them: the same fit without them (on this thread) takes
+  // exactly two passes (gradient and bound) a step fewer.
+  ASSERT_GT(cfg.inducing_steps, 0);
+  ModelConfig no_steps = cfg;
+  no_steps.inducing_steps = 0;
+  auto search_only = CommMap::create(no_steps);
+  for (const auto& r : w.readings(1500, 61)) (void)search_only->add(r);
+  const FitReport rep = search_only->fit(EvaluationBudget(kUnbounded));
+  ASSERT_TRUE(rep.fitted);
+  EXPECT_EQ(job.evaluations, rep.evaluations + 2u * static_cast<std::uint32_t>(cfg.inducing_steps));
 }
 
 }  // namespace

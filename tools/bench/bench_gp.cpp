@@ -119,14 +119,17 @@ void BM_FitWarm(benchmark::State& state) {
 }
 BENCHMARK(BM_FitWarm)->ArgsProduct({{5400, 20000}, {2, 0}})->ArgNames({"n", "kernel"})->Unit(benchmark::kMillisecond)->Iterations(3);
 
-// One bound evaluation (a data pass plus the O(M^3) factorisation): the fit's unit of work.
-void BM_FitOneEvaluation(benchmark::State& state) {
+// A fit capped at one evaluation, from a fitted map: what the loop pays at least for a refit.
+// Not one evaluation alone: it is warm-started k-means (8 Lloyd iterations, O(n M)), one
+// evaluation (a data pass, the O(M^3) factorisation and the closed-form inner search), then the
+// factorisation again and the posterior (O(M^3)) of the returned state.
+void BM_FitCappedAtOneEvaluation(benchmark::State& state) {
   const auto n = static_cast<std::size_t>(state.range(0));
   auto map = loaded_map(n, state.range(1));
   (void)map->fit(EvaluationBudget(100));
   for (auto _ : state) benchmark::DoNotOptimize(map->fit(EvaluationBudget(1)).bound);
 }
-BENCHMARK(BM_FitOneEvaluation)->ArgsProduct({{5400, 20000}, {2, 0}})->ArgNames({"n", "kernel"})->Unit(benchmark::kMillisecond);
+BENCHMARK(BM_FitCappedAtOneEvaluation)->ArgsProduct({{5400, 20000}, {2, 0}})->ArgNames({"n", "kernel"})->Unit(benchmark::kMillisecond);
 
 void BM_PmUtility10000Pairs(benchmark::State& state) {
   auto map = loaded_map(5400, state.range(0));
