@@ -4,7 +4,6 @@
 
 #include <algorithm>
 #include <cmath>
-#include <numbers>
 
 #include "estimation/mean_function.hpp"
 
@@ -30,7 +29,7 @@ const char* to_string(KernelKind k) {
 CommMap::CommMap(const ModelConfig& config) : config_(config) {
   config_.inducing = std::clamp(config_.inducing, 1, kMaxInducing);
   share_lengthscale(hyper_);
-  // Touch every page of this object now, at initialisation: most of its 11 MB are work matrices
+  // Touch every page of this object now, at initialisation: most of its 14.6 MB are work matrices
   // that nothing writes before the first fit, and the kernel would otherwise map them page by
   // page (about 1500 page faults) inside that fit, in the loop. Each byte is rewritten with its
   // own value (unsigned char may hold an indeterminate value), so no state changes.
@@ -108,7 +107,9 @@ double CommMap::bound_at(const Hyperparameters& h) {
 }
 
 void CommMap::inducing_gradient(const Hyperparameters& h, MatM4& grad, double dlog_len[2]) {
-  if (!vfe_.gradient(h, store_.readings(), config_, PairKernel(config_.kernel, h.lengthscale), zs_, ks_, grad,
+  Hyperparameters hs = h;
+  share_lengthscale(hs);
+  if (!vfe_.gradient(hs, store_.readings(), config_, PairKernel(config_.kernel, hs.lengthscale), zs_, ks_, grad,
                      dlog_len))
     ++numeric_failures_;
 }

@@ -3,7 +3,7 @@
 // kernel (pair_kernel.hpp), the VFE model (vfe.hpp), k-means (pair_kmeans.hpp) and the
 // optimisers (line_search.hpp, adam.hpp). See README.md for the model.
 //
-// A CommMap is large (11.1 MB: the reading store and M x M matrices for M up to 256, all
+// A CommMap is large (14.6 MB: the reading store and M x M matrices for M up to 256, all
 // inline). Create it once, at initialisation, with CommMap::create(); afterwards add, fit,
 // refresh, predict and pm_utility never allocate. Its Eigen products keep their blocking
 // buffers on the stack: give the calling thread at least 4 MiB of stack (tested).
@@ -109,7 +109,12 @@ class CommMap {
   void share_lengthscale(Hyperparameters& h) const {
     if (shared_lengthscale(config_.kernel)) h.lengthscale[1] = h.lengthscale[0];
   }
-  void scale_inducing() { kernel().scale(z_, zs_); }
+  // Also the map file's entry after decoding: a file's kernel with one lengthscale gets one
+  // (only a damaged file could hold two; PairKernel would refuse them).
+  void scale_inducing() {
+    share_lengthscale(hyper_);
+    kernel().scale(z_, zs_);
+  }
   void rebuild_sums() { vfe_.rebuild(store_.readings(), config_, kernel(), zs_, ks_, ts_); }
   // The factorisation at the current pairs and lengthscales; false (counted) on failure.
   bool factorize();

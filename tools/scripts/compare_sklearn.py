@@ -50,7 +50,9 @@ def sklearn_fit_predict(train, test):
     mean, std = gp.predict(xt, return_std=True)
     noise = gp.kernel_.k2.noise_level
     latent = np.sqrt(np.maximum(std ** 2 - noise, 0.0))
-    return fit_s, list(mean + mu), list(latent), str(gp.kernel_)
+    # (s2, lengthscale, noise) in full precision, for compare_numpy.py (str() keeps 3 digits).
+    theta = [float(v) for v in np.exp(gp.kernel_.theta)]
+    return fit_s, list(mean + mu), list(latent), str(gp.kernel_), theta
 
 
 def sklearn_cached(out, n, train, test, reuse):
@@ -67,8 +69,8 @@ def sklearn_cached(out, n, train, test, reuse):
     print("n=%d: scikit-learn fitting (one L-BFGS-B run, exact GP)..." % n, flush=True)
     r = sklearn_fit_predict(train, test)
     with open(path, "w") as f:
-        json.dump({"key": key, "fit_s": r[0], "mean": r[1], "latent": r[2], "kernel": r[3]}, f)
-    return r
+        json.dump({"key": key, "fit_s": r[0], "mean": r[1], "latent": r[2], "kernel": r[3], "theta": r[4]}, f)
+    return r[:4]
 
 
 def main():
