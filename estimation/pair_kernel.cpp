@@ -35,7 +35,9 @@ void add_rbf_term(const E& e, const W& w, double wg, double wl, const MatM4& zs,
 }  // namespace
 
 PairKernel::PairKernel(KernelKind kind, double lengthscale_src, double lengthscale_dst) : kind_(kind) {
-  if (shared_lengthscale(kind) && lengthscale_src != lengthscale_dst) {
+  // (A NaN copied into both groups is one lengthscale too: garbage, but not this error.)
+  const bool one = lengthscale_src == lengthscale_dst || (std::isnan(lengthscale_src) && std::isnan(lengthscale_dst));
+  if (shared_lengthscale(kind) && !one) {
     std::fprintf(stderr, "PairKernel: kernel %s has one shared lengthscale, got %g and %g\n", to_string(kind),
                  lengthscale_src, lengthscale_dst);
     std::abort();
