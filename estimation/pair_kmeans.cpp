@@ -22,13 +22,14 @@ struct SplitMix {
 
 }  // namespace
 
-double PairKMeans::squared_distance(int i, const double* centre, bool swap) const {
-  double d2 = 0.0;
-  for (int c = 0; c < kInputDim; ++c) {
-    const double e = pts_[swap ? swap_coord(c) : c][i] - centre[c];
-    d2 += e * e;
-  }
-  return d2;
+// The swap as compile-time indices: this is the O(n M) inner loop of every iteration.
+template <bool kSwap>
+double PairKMeans::squared_distance(int i, const double* centre) const {
+  constexpr int c0 = kSwap ? swap_coord(0) : 0, c1 = kSwap ? swap_coord(1) : 1;
+  constexpr int c2 = kSwap ? swap_coord(2) : 2, c3 = kSwap ? swap_coord(3) : 3;
+  const double e0 = pts_[c0][i] - centre[0], e1 = pts_[c1][i] - centre[1];
+  const double e2 = pts_[c2][i] - centre[2], e3 = pts_[c3][i] - centre[3];
+  return e0 * e0 + e1 * e1 + e2 * e2 + e3 * e3;
 }
 
 void PairKMeans::run(std::span<const Reading> data, const PairKernel& kernel, int target, int current, MatZ& z) {
@@ -41,7 +42,7 @@ void PairKMeans::run(std::span<const Reading> data, const PairKernel& kernel, in
   }
   const bool rec = kernel.reciprocal();
   auto d2 = [&](int i, const double* c) {
-    return rec ? std::min(squared_distance(i, c, false), squared_distance(i, c, true)) : squared_distance(i, c, false);
+    return rec ? std::min(squared_distance<false>(i, c), squared_distance<true>(i, c)) : squared_distance<false>(i, c);
   };
   const double inv[kInputDim] = {kernel.inverse_lengthscale(0), kernel.inverse_lengthscale(0),
                                  kernel.inverse_lengthscale(1), kernel.inverse_lengthscale(1)};
@@ -81,10 +82,10 @@ void PairKMeans::run(std::span<const Reading> data, const PairKernel& kernel, in
       int arg = 0;
       bool flip = false;
       for (int q = 0; q < target; ++q) {
-        const double d = squared_distance(i, centres_.col(q).data(), false);
+        const double d = squared_distance<false>(i, centres_.col(q).data());
         if (d < best) { best = d; arg = q; flip = false; }
         if (rec) {
-          const double dr = squared_distance(i, centres_.col(q).data(), true);
+          const double dr = squared_distance<true>(i, centres_.col(q).data());
           if (dr < best) { best = dr; arg = q; flip = true; }
         }
       }

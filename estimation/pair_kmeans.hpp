@@ -26,7 +26,8 @@ class PairKMeans {
   void run(std::span<const Reading> data, const PairKernel& kernel, int target, int current, MatZ& z);
 
  private:
-  double squared_distance(int i, const double* centre, bool swap) const;
+  template <bool kSwap>
+  double squared_distance(int i, const double* centre) const;
   double pts_[kInputDim][ReadingStore::kCapacity] = {};  // the scaled readings
   double nearest_[ReadingStore::kCapacity] = {};         // k-means++: distance to the nearest centre
   MatZ centres_;                                         // scaled, one column each
