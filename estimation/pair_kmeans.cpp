@@ -5,22 +5,9 @@
 #include <cmath>
 #include <cstdint>
 
+#include "common/rng.hpp"
+
 namespace commap::estimation {
-namespace {
-
-// Deterministic generator for k-means++ seeding (the fit must be reproducible).
-struct SplitMix {
-  std::uint64_t s;
-  std::uint64_t next() {
-    std::uint64_t z = (s += 0x9e3779b97f4a7c15ULL);
-    z = (z ^ (z >> 30)) * 0xbf58476d1ce4e5b9ULL;
-    z = (z ^ (z >> 27)) * 0x94d049bb133111ebULL;
-    return z ^ (z >> 31);
-  }
-  double uniform() { return static_cast<double>(next() >> 11) * (1.0 / 9007199254740992.0); }
-};
-
-}  // namespace
 
 // The swap as compile-time indices: this is the O(n M) inner loop of every iteration.
 template <bool kSwap>
@@ -54,7 +41,8 @@ void PairKMeans::run(std::span<const Reading> data, const PairKernel& kernel, in
   } else {
     // k-means++: each next centre drawn with probability proportional to the squared distance
     // to the nearest centre so far.
-    SplitMix rng{0x5eedULL + static_cast<std::uint64_t>(n)};
+    // The project's splitmix64 (common/rng.hpp): the fit must be reproducible everywhere.
+    SplitMix64 rng{0x5eedULL + static_cast<std::uint64_t>(n)};
     set_centre(0, static_cast<int>(rng.next() % static_cast<std::uint64_t>(n)));
     for (int i = 0; i < n; ++i) nearest_[i] = d2(i, centres_.col(0).data());
     for (int j = 1; j < target; ++j) {

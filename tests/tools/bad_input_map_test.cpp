@@ -13,6 +13,8 @@
 #include <string>
 #include <vector>
 
+#include "common/crc32.hpp"
+
 #include "estimation/map_file.hpp"
 #include "tests/tools/run_tool.hpp"
 
@@ -150,7 +152,7 @@ TEST_F(BadInputMap, ASpreadsheetHeaderWithBomAndQuotesIsRead) {
 std::string patched(std::string bytes, std::size_t payload_offset, double v) {
   std::memcpy(bytes.data() + 32 + payload_offset, &v, sizeof v);  // little-endian hosts only, as the format
   const std::span<const std::uint8_t> body(reinterpret_cast<const std::uint8_t*>(bytes.data()) + 32, bytes.size() - 32);
-  const std::uint32_t crc = commap::estimation::crc32(body);
+  const std::uint32_t crc = commap::crc32(body);
   for (int i = 0; i < 4; ++i) bytes[24 + static_cast<std::size_t>(i)] = static_cast<char>((crc >> (8 * i)) & 0xff);
   return bytes;
 }
