@@ -144,12 +144,7 @@ class CommMap {
   MatZ z_;                    // 4 x M, metres
   MatM4 zs_;                  // M x 4, scaled by the lengthscales
   KernelSums ks_;             // the sums (vfe.hpp)
-  TargetSums ts_;
-  // The names map_file.cpp uses for ts_'s fields (kept while that file is edited elsewhere).
-  MatPP& hth_ = ts_.hth;
-  VecP& hty_ = ts_.hty;
-  double& yty_ = ts_.yty;
-  std::size_t& n_ = ts_.n;    // readings in the sums
+  TargetSums ts_;             // n, y'y, H'H, H'y (vfe.hpp)
   // The posterior, as predictions read it.
   bool posterior_ready_ = false;
   std::size_t posterior_readings_ = 0;

@@ -102,7 +102,7 @@ FitReport CommMap::fit(const Budget& budget) {
   rep.evaluations = evals;
   rep.bound = bound_;
   rep.inducing = m_;
-  rep.readings = n_;
+  rep.readings = ts_.n;
   return rep;
 }
 

@@ -151,13 +151,13 @@ std::vector<std::uint8_t> MapFileCodec::encode(const CommMap& map, const MapMeta
   const int m = map.m_, p = map.features();
   w.put<std::uint32_t>(static_cast<std::uint32_t>(m));
   for (int j = 0; j < m; ++j) for (int k = 0; k < 4; ++k) w.f64(map.z_(k, j));
-  w.put<std::uint64_t>(map.n_);
-  w.f64(map.yty_);
+  w.put<std::uint64_t>(map.ts_.n);
+  w.f64(map.ts_.yty);
   for (int i = 0; i < m; ++i) for (int j = 0; j <= i; ++j) w.f64(map.ks_.psi2(i, j));
   for (int i = 0; i < m; ++i) w.f64(map.ks_.kuf_y(i));
   for (int i = 0; i < m; ++i) for (int a = 0; a < p; ++a) w.f64(map.ks_.kuf_h(i, a));
-  for (int a = 0; a < p; ++a) for (int b = 0; b < p; ++b) w.f64(map.hth_(a, b));
-  for (int a = 0; a < p; ++a) w.f64(map.hty_(a));
+  for (int a = 0; a < p; ++a) for (int b = 0; b < p; ++b) w.f64(map.ts_.hth(a, b));
+  for (int a = 0; a < p; ++a) w.f64(map.ts_.hty(a));
   // Only the reciprocal kernel (kind 2, newer than the format) has a prior variance that is
   // not 1; its files carry the sum, files of kinds 0 and 1 are unchanged.
   if (map.reciprocal()) w.f64(map.ks_.kdiag);
@@ -191,7 +191,7 @@ std::string MapFileCodec::decode(std::span<const std::uint8_t> bytes, CommMap& m
   auto reset = [&](const std::string& why) {
     map.store_.clear();
     map.m_ = 0;
-    map.n_ = 0;
+    map.ts_.n = 0;
     map.ks_.kdiag = 0.0;
     map.posterior_ready_ = false;
     map.posterior_readings_ = 0;
@@ -273,7 +273,7 @@ std::string MapFileCodec::decode(std::span<const std::uint8_t> bytes, CommMap& m
   const double max_y = std::max(-kMinRssiDbm, kMaxRssiDbm);
   const double max_h = std::max({1.0, static_cast<double>(c.wall_cap), 10.0 * std::log10(4.0 * kMaxCoordM),
                                  10.0 * std::abs(std::log10(c.d0))});
-  if (!r.ranged(map.yty_, "y'y", 0.0, nd * max_y * max_y * slack)) return reset(r.error);
+  if (!r.ranged(map.ts_.yty, "y'y", 0.0, nd * max_y * max_y * slack)) return reset(r.error);
   map.ks_.psi2.setZero(mi, mi);
   for (int i = 0; i < mi; ++i)
     for (int j = 0; j <= i; ++j)
@@ -285,13 +285,13 @@ std::string MapFileCodec::decode(std::span<const std::uint8_t> bytes, CommMap& m
   for (int i = 0; i < mi; ++i)
     for (int a = 0; a < p; ++a)
       if (!r.ranged(map.ks_.kuf_h(i, a), "Kuf H", -nd * max_h * slack - 1e-9, nd * max_h * slack + 1e-9)) return reset(r.error);
-  map.hth_.resize(p, p);
+  map.ts_.hth.resize(p, p);
   for (int a = 0; a < p; ++a)
     for (int b = 0; b < p; ++b)
-      if (!r.ranged(map.hth_(a, b), "H'H", -nd * max_h * max_h * slack - 1e-9, nd * max_h * max_h * slack + 1e-9)) return reset(r.error);
-  map.hty_.resize(p);
+      if (!r.ranged(map.ts_.hth(a, b), "H'H", -nd * max_h * max_h * slack - 1e-9, nd * max_h * max_h * slack + 1e-9)) return reset(r.error);
+  map.ts_.hty.resize(p);
   for (int a = 0; a < p; ++a)
-    if (!r.ranged(map.hty_(a), "H'y", -nd * max_h * max_y * slack - 1e-9, nd * max_h * max_y * slack + 1e-9)) return reset(r.error);
+    if (!r.ranged(map.ts_.hty(a), "H'y", -nd * max_h * max_y * slack - 1e-9, nd * max_h * max_y * slack + 1e-9)) return reset(r.error);
   double kdiag = static_cast<double>(n);
   if (c.kernel == KernelKind::kReciprocal) {
     if (!r.finite(kdiag, "prior variance sum")) return reset(r.error);
@@ -340,7 +340,7 @@ std::string MapFileCodec::decode(std::span<const std::uint8_t> bytes, CommMap& m
       return reset("stored reading " + std::to_string(i) + (res == ReadingStore::AddResult::kDuplicate ? " repeats an id" : " is not finite"));
   }
   if (r.remaining() != 0) return reset(std::to_string(r.remaining()) + " unexpected bytes after the readings");
-  map.n_ = static_cast<std::size_t>(n);
+  map.ts_.n = static_cast<std::size_t>(n);
   map.ks_.kdiag = kdiag;
   map.m_ = mi;
   map.fits_ = fits;
