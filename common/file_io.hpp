@@ -12,6 +12,7 @@
 #include <cerrno>
 #include <cstdint>
 #include <cstdio>
+#include <cstdlib>
 #include <cstring>
 #include <span>
 #include <string>
@@ -29,8 +30,11 @@ inline std::string errno_text(int e) { return std::strerror(e); }
 // sparse file fails at once; other files (pipes, devices) are read up to max_bytes + 1.
 inline Result<std::vector<std::uint8_t>> read_file(const std::string& path, std::size_t max_bytes) {
   const bool is_stdin = path == "-";
-  const int fd = is_stdin ? STDIN_FILENO : ::open(path.c_str(), O_RDONLY | O_CLOEXEC | O_NOCTTY);
+  // O_NONBLOCK: opening a FIFO that has no writer would block for ever; it is cleared again at
+  // once, so a pipe with a writer is read normally and one without reads as empty.
+  const int fd = is_stdin ? STDIN_FILENO : ::open(path.c_str(), O_RDONLY | O_CLOEXEC | O_NOCTTY | O_NONBLOCK);
   if (fd < 0) return Error{path + ": cannot open: " + errno_text(errno)};
+  if (!is_stdin) ::fcntl(fd, F_SETFL, ::fcntl(fd, F_GETFL) & ~O_NONBLOCK);
   struct Closer {
     int fd;
     bool owned;
@@ -69,7 +73,9 @@ inline bool same_file(const std::string& a, const std::string& b) {
 // A file written under a temporary name in the target's folder and renamed over the target by
 // commit(): readers see the old file or the whole new one, never a part. Without commit() (an
 // error, an exception) the temporary file is removed and the target is untouched. "-" writes
-// to standard output directly.
+// to standard output directly, and so does an existing device or FIFO (/dev/null, /dev/full):
+// they are written in place, never replaced. A symbolic link is followed (its file is
+// replaced; the link stays).
 class AtomicFile {
  public:
   AtomicFile() = default;
@@ -80,13 +86,36 @@ class AtomicFile {
   Status open(const std::string& path) {
     abandon();
     path_ = path;
+    target_ = path;
+    in_place_ = false;
     if (path == "-") {
       file_ = stdout;
       return Done{};
     }
     struct stat st {};
-    if (::stat(path.c_str(), &st) == 0 && S_ISDIR(st.st_mode)) return Error{path + ": is a directory"};
-    tmp_ = path + ".tmp.XXXXXX";
+    if (::stat(path.c_str(), &st) == 0) {
+      if (S_ISDIR(st.st_mode)) return Error{path + ": is a directory"};
+      if (!S_ISREG(st.st_mode)) {
+        // A device or a FIFO (/dev/null, /dev/full, a pipe): written in place, never replaced
+        // by a regular file; a write error still fails commit().
+        const int fd = ::open(path.c_str(), O_WRONLY | O_CLOEXEC | O_NOCTTY | O_NONBLOCK);
+        if (fd < 0) return Error{path + ": cannot open for writing: " + errno_text(errno)};
+        ::fcntl(fd, F_SETFL, ::fcntl(fd, F_GETFL) & ~O_NONBLOCK);
+        file_ = ::fdopen(fd, "wb");
+        if (file_ == nullptr) {
+          ::close(fd);
+          return Error{path + ": cannot open for writing"};
+        }
+        in_place_ = true;
+        return Done{};
+      }
+      // A symbolic link is followed: the file it names is replaced, the link stays.
+      if (char* real = ::realpath(path.c_str(), nullptr)) {
+        target_ = real;
+        std::free(real);
+      }
+    }
+    tmp_ = target_ + ".tmp.XXXXXX";
     const int fd = ::mkstemp(tmp_.data());
     if (fd < 0) {
       const int e = errno;
@@ -122,6 +151,14 @@ class AtomicFile {
       if (std::fflush(stdout) != 0 || std::ferror(stdout)) return Error{"standard output: write failed"};
       return Done{};
     }
+    if (in_place_) {
+      const bool ok = std::fflush(file_) == 0 && !std::ferror(file_);
+      const int e = errno;
+      const bool closed = std::fclose(file_) == 0;
+      file_ = nullptr;
+      if (!ok || !closed) return Error{path_ + ": write failed (" + errno_text(e ? e : EIO) + ")"};
+      return Done{};
+    }
     const bool write_ok = std::fflush(file_) == 0 && !std::ferror(file_) && ::fsync(::fileno(file_)) == 0;
     const int e = errno;
     const bool close_ok = std::fclose(file_) == 0;
@@ -131,7 +168,7 @@ class AtomicFile {
       tmp_.clear();
       return Error{path_ + ": write failed (" + errno_text(e ? e : EIO) + "); the file was left as it was"};
     }
-    if (::rename(tmp_.c_str(), path_.c_str()) != 0) {
+    if (::rename(tmp_.c_str(), target_.c_str()) != 0) {
       const int re = errno;
       ::unlink(tmp_.c_str());
       tmp_.clear();
@@ -148,8 +185,9 @@ class AtomicFile {
     if (!tmp_.empty()) ::unlink(tmp_.c_str());
     tmp_.clear();
   }
-  std::string path_, tmp_;
+  std::string path_, target_, tmp_;  // target_: path_ with a symbolic link resolved
   std::FILE* file_ = nullptr;
+  bool in_place_ = false;  // a device or FIFO, written directly
 };
 
 // The whole of `bytes` into `path`, atomically.

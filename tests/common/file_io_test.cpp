@@ -122,6 +122,43 @@ TEST(AtomicFile, RefusesADirectoryAsTarget) {
   EXPECT_NE(s.error().message.find("is a directory"), std::string::npos);
 }
 
+TEST(ReadFile, AFifoWithoutAWriterDoesNotHang) {
+  TempDir d;
+  const std::string p = d.path + "/fifo";
+  ASSERT_EQ(::mkfifo(p.c_str(), 0600), 0);
+  auto r = read_file(p, 100);  // would block for ever in open() without O_NONBLOCK
+  ASSERT_TRUE(r.ok()) << r.error().message;
+  EXPECT_TRUE(r.value().empty());
+}
+
+TEST(AtomicFile, DevicesAreWrittenInPlaceAndAFullOneFails) {
+  struct stat before {}, after {};
+  ASSERT_EQ(::stat("/dev/null", &before), 0);
+  ASSERT_TRUE(S_ISCHR(before.st_mode));
+  const std::vector<std::uint8_t> bytes(100000, 'x');
+  EXPECT_TRUE(write_file_atomic("/dev/null", bytes).ok());
+  ASSERT_EQ(::stat("/dev/null", &after), 0);
+  EXPECT_TRUE(S_ISCHR(after.st_mode)) << "/dev/null was replaced";
+  EXPECT_EQ(after.st_rdev, before.st_rdev);
+  const Status s = write_file_atomic("/dev/full", bytes);
+  ASSERT_FALSE(s.ok());
+  EXPECT_NE(s.error().message.find("/dev/full: write failed"), std::string::npos) << s.error().message;
+  ASSERT_EQ(::stat("/dev/full", &after), 0);
+  EXPECT_TRUE(S_ISCHR(after.st_mode)) << "/dev/full was replaced";
+}
+
+TEST(AtomicFile, ASymlinkIsFollowedAndStays) {
+  TempDir d;
+  std::ofstream(d.path + "/target") << "old";
+  ASSERT_EQ(::symlink("target", (d.path + "/link").c_str()), 0);
+  ASSERT_TRUE(write_file_atomic(d.path + "/link", std::span<const std::uint8_t>(reinterpret_cast<const std::uint8_t*>("new"), 3)).ok());
+  struct stat st {};
+  ASSERT_EQ(::lstat((d.path + "/link").c_str(), &st), 0);
+  EXPECT_TRUE(S_ISLNK(st.st_mode));
+  EXPECT_EQ(slurp(d.path + "/target"), "new");
+  EXPECT_EQ(std::system(("test $(ls '" + d.path + "' | wc -l) -eq 2").c_str()), 0);
+}
+
 TEST(SameFile, SeesThroughSpelling) {
   TempDir d;
   std::ofstream(d.path + "/a") << "x";

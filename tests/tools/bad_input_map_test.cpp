@@ -3,6 +3,7 @@
 // with impossible fields, bad options. Each must end as a clear error with exit status 1 (bad
 // input, failed write) or 2 (bad usage), or as a correct result with a warning.
 #include <gtest/gtest.h>
+#include <sys/stat.h>
 
 #include <cmath>
 #include <cstring>
@@ -223,6 +224,23 @@ TEST_F(BadInputMap, AnotherEnvironmentOrFarPairsGiveAWarningAndAResult) {
   r = map_tool("predict " + dir_("free.cmap") + " --pairs " + dir_("r.csv"));
   EXPECT_EQ(r.status, 0) << r.out;
   EXPECT_EQ(r.out.find("warning"), std::string::npos) << r.out;
+}
+
+// Found by the careless-user review: -o /dev/full replaced the device and reported success; a
+// failed stdout write (info, fit's summary) exited 0.
+TEST_F(BadInputMap, DevicesAsOutputAndAFailedStdoutAreWriteFailures) {
+  fit("m.cmap");
+  ToolRun r = map_tool("fit --data " + dir_("r.csv") + " --env office --inducing 16 --budget-ms 300 -o /dev/full");
+  EXPECT_EQ(r.status, 1) << r.out;
+  EXPECT_NE(r.out.find("/dev/full: write failed"), std::string::npos) << r.out;
+  struct stat st {};
+  ASSERT_EQ(::stat("/dev/full", &st), 0);
+  EXPECT_TRUE(S_ISCHR(st.st_mode)) << "/dev/full was replaced by a file";
+  r = map_tool("info " + dir_("m.cmap"), "exec 2>&1 1>/dev/full;");
+  EXPECT_EQ(r.status, 1) << r.out;
+  EXPECT_NE(r.out.find("commap-map: standard output: write failed"), std::string::npos) << r.out;
+  r = map_tool("info " + dir_("m.cmap"));
+  EXPECT_EQ(r.status, 0) << r.out;
 }
 
 }  // namespace

@@ -3,6 +3,7 @@
 // disk, impossible or doubled YAML fields, and the exit codes (1 bad input or failed write, 2
 // bad usage).
 #include <gtest/gtest.h>
+#include <sys/stat.h>
 
 #include <chrono>
 #include <filesystem>
@@ -160,6 +161,53 @@ TEST_F(BadInputWorld, MapsBeyondABuildingAndDoubledFieldsAreRefused) {
   const ToolRun r = world("info --env " + dir_("d.yaml"));
   EXPECT_EQ(r.status, 1) << r.out;
   EXPECT_NE(r.out.find("is a directory"), std::string::npos) << r.out;
+}
+
+// Found by the careless-user review: a device as -o was replaced by a regular file, a -o not
+// ending in .yaml made generate overwrite its own raster with YAML, a huge --scale aborted
+// with bad_alloc, a failed stdout write exited 0, and a bad --signal-file was CLI11's usage
+// error instead of bad input.
+TEST_F(BadInputWorld, DevicesAsOutputAreWrittenNotReplaced) {
+  ToolRun r = world("render --env office -o /dev/full");
+  EXPECT_EQ(r.status, 1) << r.out;
+  EXPECT_NE(r.out.find("/dev/full: write failed"), std::string::npos) << r.out;
+  r = world("sample --env office --pairs 10 -o /dev/null");
+  EXPECT_EQ(r.status, 0) << r.out;
+  struct stat st {};
+  ASSERT_EQ(::stat("/dev/full", &st), 0);
+  EXPECT_TRUE(S_ISCHR(st.st_mode));
+  ASSERT_EQ(::stat("/dev/null", &st), 0);
+  EXPECT_TRUE(S_ISCHR(st.st_mode));
+}
+
+TEST_F(BadInputWorld, GenerateWritesOnlyToAYamlName) {
+  spit(dir_("office.pgm"), "keep");
+  const ToolRun r = world("generate --env cluttered -o " + dir_("office.pgm"));
+  EXPECT_EQ(r.status, 2) << r.out;
+  EXPECT_NE(r.out.find("must end in .yaml"), std::string::npos) << r.out;
+  EXPECT_EQ(slurp(dir_("office.pgm")), "keep");
+}
+
+TEST_F(BadInputWorld, APictureTooLargeIsRefusedBeforeAllocating) {
+  // 2000 x 2000 cells at 16 pixels each: a 32000 x 32000 picture, over the 64 Mpixel bound.
+  spit(dir_("big.pgm"), "P5 2000 2000 255\n" + std::string(2000 * 2000, '\xfe'));
+  spit(dir_("big.yaml"), "image: big.pgm\nresolution: 0.05\norigin: [0, 0, 0]\n" + kYamlTail);
+  const ToolRun r = world("render --env " + dir_("big.yaml") + " --scale 16 -o " + dir_("x.png"), "ulimit -v 2000000;");
+  EXPECT_EQ(r.status, 2) << r.out;
+  EXPECT_NE(r.out.find("use a smaller scale"), std::string::npos) << r.out;
+  EXPECT_FALSE(std::filesystem::exists(dir_("x.png")));
+}
+
+TEST_F(BadInputWorld, AFailedStdoutWriteAndABadSignalFileAreBadInput) {
+  ToolRun r = world("info --env office", "exec 2>&1 1>/dev/full;");
+  EXPECT_EQ(r.status, 1) << r.out;
+  EXPECT_NE(r.out.find("standard output: write failed"), std::string::npos) << r.out;
+  r = world("info --env office --signal-file " + dir_(""));
+  EXPECT_EQ(r.status, 1) << r.out;
+  EXPECT_NE(r.out.find("is a directory"), std::string::npos) << r.out;
+  r = world("info --env office --signal-file " + dir_("missing.toml"));
+  EXPECT_EQ(r.status, 1) << r.out;
+  EXPECT_NE(r.out.find("missing.toml: cannot open"), std::string::npos) << r.out;
 }
 
 }  // namespace

@@ -12,6 +12,7 @@
 #include <chrono>
 #include <climits>
 #include <cstdio>
+#include <cstdlib>
 #include <fstream>
 #include <iterator>
 #include <string>
@@ -210,6 +211,18 @@ TEST(CommapRssiTool, FailedCaptureKeepsTheExistingFile) {
   EXPECT_EQ(run_tool("lo --count 1 --capture -").status, 2);
   ::unlink(path.c_str());
   ::rmdir(dir.c_str());
+}
+
+// A FIFO nobody writes to: refused at once as an empty non-capture (the open used to block
+// for ever). The test itself would hang without the fix, so it runs under timeout.
+TEST(CommapRssiTool, AFifoWithoutAWriterDoesNotHang) {
+  const std::string fifo = "/tmp/commap-rssi-fifo-" + std::to_string(::getpid());
+  ASSERT_EQ(::mkfifo(fifo.c_str(), 0600), 0);
+  const std::string cmd = "timeout 20 " + tool_path() + " --replay " + fifo + " >/dev/null 2>&1";
+  const int st = std::system(cmd.c_str());
+  ::unlink(fifo.c_str());
+  ASSERT_TRUE(WIFEXITED(st));
+  EXPECT_EQ(WEXITSTATUS(st), 1);  // 124 would be the timeout
 }
 
 }  // namespace

@@ -232,5 +232,15 @@ TEST(KobukiDump, UnreadableInputIsAnError) {
   ::rmdir(dir.c_str());
 }
 
+// A FIFO nobody writes to reads as an empty stream (the open used to block for ever).
+TEST(KobukiDump, AFifoWithoutAWriterDoesNotHang) {
+  const std::string fifo = "/tmp/kobuki-dump-fifo-" + std::to_string(::getpid());
+  ASSERT_EQ(::mkfifo(fifo.c_str(), 0600), 0);
+  const DumpRun r = run_dump(fifo);
+  ::unlink(fifo.c_str());
+  EXPECT_EQ(r.status, 0) << r.out;
+  EXPECT_NE(r.out.find("\"bytes\":0"), std::string::npos) << r.out;
+}
+
 }  // namespace
 }  // namespace commap::hal::kobuki

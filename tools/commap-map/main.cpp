@@ -51,9 +51,9 @@ int main(int argc, char** argv) {
   int code = commap::tools::kExitOk;
   if (!commap::tools::parse_cli(app, argc, argv, &code)) return code;  // bad options: 2, as tools/README.md says
   using namespace commap::map_tool;
-  if (fit->parsed()) return run_fit(data, mean, kernel, env, inducing, inducing_steps, budget_ms, no_readings, out);
-  if (predict->parsed()) return run_predict(cmap, pairs, penv, with_noise);
-  if (render->parsed()) return run_render(rmap, renv, source, scale, rout);
-  if (info->parsed()) return run_info(imap);
+  if (fit->parsed()) return commap::tools::finish_stdout("commap-map", run_fit(data, mean, kernel, env, inducing, inducing_steps, budget_ms, no_readings, out));
+  if (predict->parsed()) return commap::tools::finish_stdout("commap-map", run_predict(cmap, pairs, penv, with_noise));
+  if (render->parsed()) return commap::tools::finish_stdout("commap-map", run_render(rmap, renv, source, scale, rout));
+  if (info->parsed()) return commap::tools::finish_stdout("commap-map", run_info(imap));
   return commap::tools::kExitUsage;
 }

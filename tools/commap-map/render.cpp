@@ -33,6 +33,11 @@ int run_render(const std::string& cmap, const std::string& env_name, const std::
     return 2;
   }
   if (scale <= 0) scale = std::clamp(1000 / std::max(1, std::max(g.width(), g.height())), 1, 8);
+  if (tools::render_pixels(g, scale, 2) > tools::kMaxRenderPixels) {  // mean above std
+    std::fprintf(stderr, "commap-map: --scale %d: two %d x %d maps are more than %lld pixels; use a smaller scale\n",
+                 scale, g.width() * scale, g.height() * scale, static_cast<long long>(tools::kMaxRenderPixels));
+    return 2;
+  }
   std::vector<LocationPair> q;
   std::vector<std::size_t> cell;
   for (int row = 0; row < g.height(); ++row)

@@ -61,8 +61,10 @@ constexpr std::size_t kMaxReplayBytes = std::size_t{256} << 20;
 // its magic is checked after the bounded read, by the replay itself.
 commap::Status check_capture_magic(const std::string& path) {
   if (path == "-") return commap::Done{};
-  const int fd = ::open(path.c_str(), O_RDONLY | O_CLOEXEC | O_NOCTTY);
+  // O_NONBLOCK so that a FIFO without a writer cannot block the open; cleared at once.
+  const int fd = ::open(path.c_str(), O_RDONLY | O_CLOEXEC | O_NOCTTY | O_NONBLOCK);
   if (fd < 0) return commap::Error{path + ": cannot open: " + commap::errno_text(errno)};
+  ::fcntl(fd, F_SETFL, ::fcntl(fd, F_GETFL) & ~O_NONBLOCK);
   struct stat st {};
   const bool is_dir = ::fstat(fd, &st) == 0 && S_ISDIR(st.st_mode);
   char head[sizeof nl::kCaptureMagic] = {};

@@ -17,6 +17,13 @@ int run_generate(const std::string& env, const std::string& out) {
                  env.c_str());
     return tools::kExitUsage;
   }
+  // The YAML names its raster (the same name ending in .pgm): anything but a .yaml name could
+  // be that raster itself, and the YAML would overwrite it.
+  if (out.size() <= 5 || out.compare(out.size() - 5, 5, ".yaml") != 0) {
+    std::fprintf(stderr, "commap-world: generate: -o %s: must end in .yaml (the map YAML; its .pgm is written beside it)\n",
+                 out.c_str());
+    return tools::kExitUsage;
+  }
   if (auto s = planning::save_map(g, out); !s.ok()) {  // atomic: a failed write leaves the old files
     std::fprintf(stderr, "commap-world: %s\n", s.error().message.c_str());
     return tools::kExitBadInput;

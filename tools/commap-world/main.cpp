@@ -19,7 +19,8 @@ int main(int argc, char** argv) {
   Common c;
   auto add_common = [&c](CLI::App* sub) {
     sub->add_option("--env", c.env, "environment name or map .yaml")->capture_default_str();
-    sub->add_option("--signal-file", c.signal_file, "TOML file with a [signal] table")->check(CLI::ExistingFile);
+    // Checked when read, so that a bad file is bad input (exit 1) named by the loader.
+    sub->add_option("--signal-file", c.signal_file, "TOML file with a [signal] table");
     sub->add_option("--signal", c.signal_settings, "signal parameter key=value (repeatable), e.g. preset=20m");
     // Checked as text first: CLI11 alone turns -1 or 99999999999999999999999 into 2^64 - 1.
     sub->add_option("--seed", c.seed, "random seed (unsigned decimal, below 2^64)")
@@ -63,9 +64,9 @@ int main(int argc, char** argv) {
 
   int code = commap::tools::kExitOk;
   if (!commap::tools::parse_cli(app, argc, argv, &code)) return code;
-  if (info->parsed()) return commap::world::run_info(c, pairs);
-  if (render->parsed()) return commap::world::run_render(c, source, tx_robot, scale, out);
-  if (sample->parsed()) return commap::world::run_sample(c, readings, robots, sample_out);
-  if (generate->parsed()) return commap::world::run_generate(gen_env, gen_out);
+  if (info->parsed()) return commap::tools::finish_stdout("commap-world", commap::world::run_info(c, pairs));
+  if (render->parsed()) return commap::tools::finish_stdout("commap-world", commap::world::run_render(c, source, tx_robot, scale, out));
+  if (sample->parsed()) return commap::tools::finish_stdout("commap-world", commap::world::run_sample(c, readings, robots, sample_out));
+  if (generate->parsed()) return commap::tools::finish_stdout("commap-world", commap::world::run_generate(gen_env, gen_out));
   return commap::tools::kExitUsage;
 }

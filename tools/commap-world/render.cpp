@@ -21,6 +21,11 @@ int run_render(const Common& c, const std::string& source, int tx_robot, int sca
   if (output_is_an_input(*w, c, out)) return tools::kExitBadInput;
   const planning::OccupancyGrid& g = w->map.grid;
   if (scale <= 0) scale = std::clamp(1000 / std::max(1, std::max(g.width(), g.height())), 1, 8);
+  if (tools::render_pixels(g, scale) > tools::kMaxRenderPixels) {
+    std::fprintf(stderr, "commap-world: --scale %d: a %d x %d picture is more than %lld pixels; use a smaller scale\n",
+                 scale, g.width() * scale, g.height() * scale, static_cast<long long>(tools::kMaxRenderPixels));
+    return tools::kExitUsage;
+  }
   tools::Image img(1, 1);
   if (source.empty()) {
     img = tools::render_map(g, scale);

@@ -1,6 +1,8 @@
 // kobuki-dump: decodes a Kobuki byte stream (a file, stdin, or a live base through the termios
 // driver) and prints one JSON object per line per decoded sub-payload, then a summary line.
 #include <CLI/CLI.hpp>
+#include <fcntl.h>
+#include <unistd.h>
 
 #include <cerrno>
 #include <csignal>
@@ -72,7 +74,15 @@ bool report_output(bool ok) {
 }
 
 int dump_file(const std::string& path) {
-  std::FILE* f = path == "-" ? stdin : std::fopen(path.c_str(), "rb");
+  // O_NONBLOCK so that a FIFO without a writer cannot block the open (it then reads as empty);
+  // cleared at once, so a stream with a writer is read as it comes.
+  std::FILE* f = stdin;
+  if (path != "-") {
+    const int fd = ::open(path.c_str(), O_RDONLY | O_CLOEXEC | O_NOCTTY | O_NONBLOCK);
+    if (fd >= 0) ::fcntl(fd, F_SETFL, ::fcntl(fd, F_GETFL) & ~O_NONBLOCK);
+    f = fd >= 0 ? ::fdopen(fd, "rb") : nullptr;
+    if (f == nullptr && fd >= 0) ::close(fd);
+  }
   if (f == nullptr) {
     std::fprintf(stderr, "kobuki-dump: %s: cannot open: %s\n", path.c_str(), std::strerror(errno));
     return kExitBadInput;

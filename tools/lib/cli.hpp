@@ -8,6 +8,7 @@
 #include <cerrno>
 #include <cmath>
 #include <cstdint>
+#include <cstdio>
 #include <cstdlib>
 #include <initializer_list>
 #include <optional>
@@ -37,6 +38,16 @@ inline bool parse_cli(CLI::App& app, int argc, char** argv, int* exit_code) {
     *exit_code = kExitUsage;
     return false;
   }
+}
+
+// A program's exit code once standard output is flushed: a failed write there (a full disk, a
+// closed pipe, /dev/full) is a failed write, exit 1, named, unless the program already failed.
+inline int finish_stdout(const char* program, int code) {
+  if (std::fflush(stdout) != 0 || std::ferror(stdout)) {
+    std::fprintf(stderr, "%s: standard output: write failed\n", program);
+    return code == kExitOk ? kExitBadInput : code;
+  }
+  return code;
 }
 
 // A decimal number with nothing after it, finite (no hex floats, inf or nan).

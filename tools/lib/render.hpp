@@ -16,6 +16,14 @@ namespace commap::tools {
 
 using planning::OccupancyGrid;
 
+// The largest picture the tools draw (64 Mpixel, 192 MB of RGB): a larger --scale on a large
+// map is refused before anything is allocated.
+inline constexpr std::int64_t kMaxRenderPixels = std::int64_t{1} << 26;
+// Pixels of `stacked` maps of the grid at `scale` pixels per cell, one above the other.
+inline std::int64_t render_pixels(const OccupancyGrid& grid, int scale, int stacked = 1) {
+  return static_cast<std::int64_t>(grid.width()) * scale * static_cast<std::int64_t>(grid.height()) * scale * stacked;
+}
+
 struct Rgb {
   std::uint8_t r = 0, g = 0, b = 0;
   friend constexpr bool operator==(Rgb, Rgb) = default;
