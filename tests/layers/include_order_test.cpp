@@ -7,7 +7,6 @@
 
 #include <filesystem>
 #include <fstream>
-#include <regex>
 #include <string>
 #include <vector>
 
@@ -42,6 +41,19 @@ std::string violation(const std::string& file, const std::string& target) {
   return ok ? std::string() : from + "/ may not include " + to + "/";
 }
 
+// The path of a `#include "path"` line, or empty for any other line (std::regex is avoided: gcc
+// warns inside it under the sanitizers).
+std::string quoted_include(const std::string& line) {
+  std::size_t i = line.find_first_not_of(" \t");
+  if (i == std::string::npos || line[i] != '#') return {};
+  i = line.find_first_not_of(" \t", i + 1);
+  if (i == std::string::npos || line.compare(i, 7, "include") != 0) return {};
+  i = line.find_first_not_of(" \t", i + 7);
+  if (i == std::string::npos || line[i] != '"') return {};
+  const std::size_t end = line.find('"', i + 1);
+  return end == std::string::npos ? std::string() : line.substr(i + 1, end - i - 1);
+}
+
 // The project root: where the Makefile and common/ are, from the working directory up.
 fs::path project_root() {
   for (fs::path p = fs::current_path(); !p.empty(); p = p.parent_path()) {
@@ -65,12 +77,15 @@ TEST(IncludeOrder, RulesSayWhatDesignSays) {
   EXPECT_NE(violation("firmware/loop.cpp", "tools/lib/render.hpp"), "");
   EXPECT_EQ(violation("tools/commap-map/fit.cpp", "firmware/x.hpp"), "");
   EXPECT_NE(violation("tools/commap-map/fit.cpp", "tests/support/heap_tripwire.hpp"), "");
+  EXPECT_EQ(quoted_include("#include \"common/pose.hpp\""), "common/pose.hpp");
+  EXPECT_EQ(quoted_include("  #  include \"a/b.hpp\"  // why"), "a/b.hpp");
+  EXPECT_EQ(quoted_include("#include <vector>"), "");
+  EXPECT_EQ(quoted_include("// #include \"x.hpp\""), "");
 }
 
 TEST(IncludeOrder, EveryProjectIncludeGoesDownward) {
   const fs::path root = project_root();
   ASSERT_FALSE(root.empty()) << "run from inside the project (make test does)";
-  const std::regex include_re(R"(^\s*#\s*include\s*"([^"]+)\")");
   std::vector<std::string> problems;
   int files = 0, includes = 0;
   for (const char* top : {"common", "planning", "estimation", "hal", "firmware", "tools", "tests"}) {
@@ -86,9 +101,8 @@ TEST(IncludeOrder, EveryProjectIncludeGoesDownward) {
       int n = 0;
       while (std::getline(in, line)) {
         ++n;
-        std::smatch m;
-        if (!std::regex_search(line, m, include_re)) continue;
-        const std::string target = m[1];
+        const std::string target = quoted_include(line);
+        if (target.empty()) continue;
         ++includes;
         // Every quoted include is a project path from the root (the build uses -I. only).
         if (!fs::exists(root / target)) {
