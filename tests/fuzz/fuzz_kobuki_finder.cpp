@@ -15,6 +15,7 @@
 #include "hal/kobuki/frame_finder.hpp"
 
 using namespace commap::hal::kobuki;
+using commap::tools::format_feedback_json;
 
 namespace {
 

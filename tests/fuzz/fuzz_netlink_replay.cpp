@@ -11,6 +11,7 @@
 #include "tools/lib/station_json.hpp"
 
 using namespace commap::hal::nl;
+using commap::tools::format_station_json;
 
 namespace {
 class CheckingSink final : public StationSink {
