@@ -35,7 +35,8 @@ done
 echo "fresh-check: none of the -dev packages is installed; cloning $(git rev-parse --short HEAD) (committed work only)"
 git clone -q "$(pwd)" "$scratch/commap" || exit 1
 start=$(date +%s)
-(cd "$scratch/commap" && make $target) > "$scratch/make.log" 2>&1; rc=$?
+# As a user runs it: not under this make's jobserver (it would fall back to -j1).
+(cd "$scratch/commap" && env -u MAKEFLAGS -u MFLAGS -u MAKELEVEL make $target) > "$scratch/make.log" 2>&1; rc=$?
 secs=$(( $(date +%s) - start ))
 mkdir -p build; cp "$scratch/make.log" build/fresh-check.log
 tail -n 5 "$scratch/make.log"
