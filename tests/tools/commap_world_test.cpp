@@ -15,34 +15,16 @@
 #include <string>
 
 #include "planning/map_image.hpp"
+#include "tests/tools/run_tool.hpp"
 
 namespace {
 
 namespace fs = std::filesystem;
 
-fs::path tool() {
-  std::error_code ec;
-  const fs::path exe = fs::read_symlink("/proc/self/exe", ec);
-  return exe.parent_path() / ".." / "commap-world";
-}
+fs::path tool() { return commap::test::tool_path("commap-world"); }
 
-struct Outcome {
-  int status = -1;
-  std::string out;  // stdout and stderr
-};
-
-Outcome run(const std::string& args) {
-  Outcome r;
-  const std::string cmd = tool().string() + " " + args + " 2>&1";
-  FILE* p = ::popen(cmd.c_str(), "r");
-  if (p == nullptr) return r;
-  std::array<char, 4096> buf;
-  std::size_t n;
-  while ((n = std::fread(buf.data(), 1, buf.size(), p)) > 0) r.out.append(buf.data(), n);
-  const int st = ::pclose(p);
-  r.status = WIFEXITED(st) ? WEXITSTATUS(st) : -1;
-  return r;
-}
+using Outcome = commap::test::ToolRun;
+Outcome run(const std::string& args) { return commap::test::run_tool("commap-world", args); }
 
 class CommapWorld : public ::testing::Test {
  protected:
