@@ -1,0 +1,77 @@
+// What a robot's mission is told before it starts: who it is, its team (ids, MACs, roles,
+// pairs), the strategy, and the limits. The robot's config file (firmware/config/) and the
+// simulator (tools/commap-sim) both fill this in; the seed's parameters are the defaults.
+#pragma once
+
+#include <cstddef>
+#include <cstdint>
+#include <optional>
+
+#include "common/fixed_vector.hpp"
+#include "common/pose.hpp"
+#include "estimation/types.hpp"
+#include "hal/rssi_source.hpp"
+
+namespace commap::firmware {
+
+// Robots in one team. The seed runs 2, 4 and 6; the wire's sender ids go to 63.
+inline constexpr std::size_t kMaxTeam = 8;
+
+enum class Strategy : std::uint8_t { kPm, kRand };
+// PM pairs a leader with one follower; RAND robots are solo. Only leaders hold and fit a GP.
+enum class Role : std::uint8_t { kLeader, kFollower, kSolo };
+
+const char* to_string(Strategy s);
+const char* to_string(Role r);
+
+struct Member {
+  int id = 0;                 // 0..63, the radio and wire sender id
+  hal::MacAddress mac{};      // its WiFi MAC: the RSSI source names peers by MAC
+  Role role = Role::kSolo;
+  int partner = -1;           // PM: the follower of a leader, the leader of a follower
+};
+
+struct Team {
+  FixedVector<Member, kMaxTeam> members;
+  const Member* find(int id) const {
+    for (const Member& m : members) if (m.id == id) return &m;
+    return nullptr;
+  }
+  int find_mac(const hal::MacAddress& mac) const {
+    for (const Member& m : members) if (m.mac == mac) return m.id;
+    return hal::kUnknownRobot;
+  }
+};
+
+// The seed's parameters by team size and strategy (../shared/reference/simulation.md).
+// Polling period: 2 robots 3 s (PM) / 3.5 s (RAND); 4 robots 5 / 10 s; 6 robots 10 / 18 s.
+double seed_poll_period_s(std::size_t team_size, Strategy s);
+// d_min: 25, 20, 15 m for 2, 4, 6 robots.
+double seed_d_min_m(std::size_t team_size);
+
+struct MissionLimits {
+  double minutes = 30.0;          // mission length; then the final merge
+  double cruise_m_s = 0.45;       // a TurtleBot 2's cruise speed (the seed authors' 0.45 m/s)
+  double max_turn_rad_s = 1.2;
+  double poll_period_s = 0.0;     // 0: the seed's table for this team size and strategy
+  double range_m = 50.0;          // R_c
+  double d_min_m = 0.0;           // 0: the seed's table
+  int candidates = 10000;         // n_s^PM
+  double deadline_tolerance = 0.04;  // 4 % over the longer estimated arrival
+  double fit_budget_s = 0.25;     // a leader's GP refit at replanning
+  double plan_budget_s = 0.25;    // the PM planner after the fit
+  double leader_silence_s = 15.0; // a follower that hears nothing from its leader for this long goes to its backup
+  double arrive_radius_m = 0.4;   // a target is reached within this distance
+};
+
+struct MissionConfig {
+  int self = 0;
+  Team team;
+  Strategy strategy = Strategy::kPm;
+  MissionLimits limits;
+  std::uint64_t seed = 1;         // RAND's destinations, PM's candidates
+  Pose2 start;                    // where the robot starts, in the map frame
+  estimation::ModelConfig model;  // the leaders' GP
+};
+
+}  // namespace commap::firmware

@@ -1,0 +1,136 @@
+// One robot's firmware: the mission (PM leader or follower, RAND) over the HAL, run by a
+// constant task table at 50 Hz (firmware/loop/). The real binary (firmware/main.cpp) runs one
+// Node on the real HAL; the simulator (tools/commap-sim) runs N of them over simulated boards
+// in lockstep virtual time. Everything is sized in create(); after it the loop never allocates.
+//
+// Planning work (a leader's GP refit and PM plan, any robot's path to a new destination) is a
+// job the loop posts and a worker runs: the real binary's worker thread, or the simulator, which
+// runs it at once and charges its cost to virtual time (job_done(ready_at)). The loop keeps its
+// rate meanwhile; the robot stands still, and a planning leader's pair discards the readings it
+// takes (as in the seed).
+#pragma once
+
+#include <cstddef>
+#include <cstdint>
+#include <cstdio>
+#include <memory>
+#include <span>
+
+#include "common/pose.hpp"
+#include "common/result.hpp"
+#include "estimation/types.hpp"
+#include "firmware/loop/scheduler.hpp"
+#include "firmware/mission/config.hpp"
+#include "firmware/wire/auth.hpp"
+#include "hal/clock.hpp"
+#include "hal/motor_base.hpp"
+#include "hal/pose_source.hpp"
+#include "hal/radio.hpp"
+#include "hal/rssi_source.hpp"
+#include "planning/free_space.hpp"
+#include "planning/occupancy_grid.hpp"
+#include "planning/path.hpp"
+#include "planning/travel_table.hpp"
+
+namespace commap::estimation { class CommMap; }
+
+namespace commap::firmware {
+
+// The HAL one robot runs on. All must outlive the Node.
+struct Board {
+  hal::Clock* clock = nullptr;
+  hal::MotorBase* base = nullptr;
+  hal::RssiSource* rssi = nullptr;
+  hal::Radio* radio = nullptr;
+  hal::PoseSource* pose = nullptr;  // an external localiser; null: dead reckoning from the base
+};
+
+// The map the planners use, read-only (the simulator's robots share one).
+struct World {
+  const planning::OccupancyGrid* grid = nullptr;
+  const planning::FreeSpace* free_space = nullptr;
+  const planning::TravelTable* travel = nullptr;
+};
+
+// The mission state machine's states (also sent in state messages, for telemetry).
+enum class Mode : std::uint8_t {
+  kConnect = 0,   // PM (1): waiting to hear the teammate
+  kPlanning,      // PM (2): the leader's job runs; standing still
+  kDirective,     // PM (2-3): leader sent targets and deadline, waiting for the ack
+  kWaiting,       // follower: waiting for a directive
+  kDriving,       // PM (4) / RAND: driving to the target, polling and relaying
+  kArrived,       // PM (5): at the target, waiting to be connected before the deadline
+  kBackup,        // PM (6): driving to or waiting at the backup until reconnected
+  kStopped,       // safety stop (bumper, cliff, wheel drop, watchdog) or killed
+  kFinished,      // the mission time is over: final merge
+};
+const char* to_string(Mode m);
+
+struct NodeCounters {
+  std::uint64_t polls_sent = 0, replies_sent = 0;
+  std::uint64_t readings_taken = 0;          // own readings stored
+  std::uint64_t readings_discarded = 0;      // taken while the pair was planning (the seed discards them)
+  std::uint64_t readings_relayed_in = 0;     // new readings from teammates
+  std::uint64_t readings_duplicate = 0;      // relayed readings already held
+  std::uint64_t readings_full = 0;           // refused: the log is full
+  std::uint64_t plans = 0, replans_connected = 0, backups_taken = 0, deadlines_missed = 0;
+  std::uint64_t directives_sent = 0, directives_acked = 0;
+  std::uint64_t leader_silences = 0;         // follower gave up on its leader
+  std::uint64_t safety_stops = 0;
+  std::uint64_t jobs = 0;
+  std::uint64_t datagrams_rejected = 0;      // wire::decode refused (see wire_counters)
+  std::uint64_t send_failures = 0;
+};
+
+// What one job did, for the simulator's cost model and the fit_s metric.
+struct JobReport {
+  bool fitted = false;
+  std::size_t readings = 0;        // in the GP at the fit
+  int inducing = 0;
+  std::uint32_t evaluations = 0;   // GP data passes
+  int candidates_scored = 0;       // PM utilities computed
+  int paths = 0;                   // distance fields computed
+  double wall_s = 0.0;             // measured, for reports only (never fed back into the mission)
+};
+
+class Node {
+ public:
+  // Checks the config against the team and the world; sizes every buffer for the mission.
+  static Result<std::unique_ptr<Node>> create(const MissionConfig& config, const Board& board,
+                                              const World& world, const wire::TeamKey& key);
+  ~Node();
+  Node(const Node&) = delete;
+  Node& operator=(const Node&) = delete;
+
+  // ---- the loop ----
+  void run_due();   // one loop period's due tasks, no sleep (simulator)
+  void tick();      // run_due, then sleep until the next period (real binary)
+  // Stops the base and the mission for good (the simulator's --kill; SIGTERM on a robot).
+  void halt();
+
+  // ---- the worker ----
+  bool job_waiting() const;
+  JobReport run_job();                // runs the posted job on the calling thread
+  void job_done(hal::Nanos ready_at); // its results reach the loop at or after ready_at
+
+  // ---- inspection ----
+  int id() const;
+  Role role() const;
+  Mode mode() const;
+  Pose2 pose() const;                                 // the estimate the mission drives on
+  const planning::Path& path() const;                 // the current path (empty when standing)
+  std::span<const estimation::Reading> readings() const;  // every reading this robot holds
+  double distance_m() const;                          // travelled, from odometry
+  const NodeCounters& counters() const;
+  const Scheduler& scheduler() const;
+  const estimation::CommMap* map() const;             // leaders' GP; null for others
+  // The timing report and counters, as text (SIGUSR1 and exit on a robot, --timing-report).
+  void write_report(std::FILE* out) const;
+
+ private:
+  struct Impl;
+  explicit Node(std::unique_ptr<Impl> impl);
+  std::unique_ptr<Impl> impl_;
+};
+
+}  // namespace commap::firmware
