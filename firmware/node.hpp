@@ -22,6 +22,7 @@
 #include "firmware/loop/scheduler.hpp"
 #include "firmware/mission/config.hpp"
 #include "firmware/wire/auth.hpp"
+#include "firmware/wire/messages.hpp"
 #include "hal/clock.hpp"
 #include "hal/motor_base.hpp"
 #include "hal/pose_source.hpp"
@@ -43,6 +44,9 @@ struct Board {
   hal::RssiSource* rssi = nullptr;
   hal::Radio* radio = nullptr;
   hal::PoseSource* pose = nullptr;  // an external localiser; null: dead reckoning from the base
+  // Times the tasks (null: the clock). The simulator schedules in virtual time and times in real
+  // time, so its timing report shows what the tasks cost.
+  const hal::Clock* timer = nullptr;
 };
 
 // The map the planners use, read-only (the simulator's robots share one).
@@ -122,13 +126,17 @@ class Node {
   std::span<const estimation::Reading> readings() const;  // every reading this robot holds
   double distance_m() const;                          // travelled, from odometry
   const NodeCounters& counters() const;
+  const wire::WireCounters& wire_counters() const;
   const Scheduler& scheduler() const;
   const estimation::CommMap* map() const;             // leaders' GP; null for others
   // The timing report and counters, as text (SIGUSR1 and exit on a robot, --timing-report).
   void write_report(std::FILE* out) const;
 
- private:
+  // The state behind it (firmware/node_impl.hpp): named here so the firmware's own files can
+  // reach it; nothing outside firmware/ includes that header.
   struct Impl;
+
+ private:
   explicit Node(std::unique_ptr<Impl> impl);
   std::unique_ptr<Impl> impl_;
 };

@@ -27,6 +27,7 @@ Scheduler::Scheduler(std::span<const TaskSpec> tasks, const SchedulerConfig& con
 
 void Scheduler::run_due() {
   const hal::Nanos start = clock_.now();
+  const hal::Nanos timer_loop_start = timer_->now();
   if (!started_) {
     started_ = true;
     next_tick_ = start;
@@ -44,15 +45,16 @@ void Scheduler::run_due() {
     if (now < due_[i]) continue;
     if (now - due_[i] >= period_) stats_[i].slip();
     const TaskSpec& t = tasks_[i];
+    const hal::Nanos timer_start = timer_->now();
     t.run(context_);
-    const hal::Nanos elapsed = clock_.now() - now;
+    const hal::Nanos elapsed = timer_->now() - timer_start;
     stats_[i].record(elapsed, elapsed > t.budget_us * 1000);
     // Next due: one interval after this one was due, but never in the past (no catch-up bursts).
     const hal::Nanos interval = every_[i] * period_;
     due_[i] = std::max(due_[i] + interval, now + interval - period_ / 2);
   }
-  const hal::Nanos end = clock_.now();
-  loop_.record(end - start, end - start > period_);
+  const hal::Nanos loop_time = timer_->now() - timer_loop_start;
+  loop_.record(loop_time, loop_time > period_);
   ++ticks_;
   next_tick_ = std::max(next_tick_ + period_, start);
 }

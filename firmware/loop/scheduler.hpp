@@ -48,6 +48,9 @@ class Scheduler {
   std::uint64_t late_periods() const { return late_periods_; }
   bool watchdog_tripped() const { return watchdog_; }
   void reset_watchdog() { watchdog_ = false; consecutive_late_ = 0; }
+  // Times the task runs with another clock than the one that schedules them: the simulator
+  // schedules in virtual time, which stands still while a task runs, and times in real time.
+  void set_timer(const hal::Clock* timer) { timer_ = timer != nullptr ? timer : &clock_; }
   hal::Nanos period() const { return period_; }
 
   // The timing report: one line per task with rate, budget, p50, p99, max, overruns and slips,
@@ -58,6 +61,7 @@ class Scheduler {
   std::span<const TaskSpec> tasks_;
   SchedulerConfig config_;
   hal::Clock& clock_;
+  const hal::Clock* timer_ = &clock_;
   void* context_;
   hal::Nanos period_;
   std::array<int, kMaxTasks> every_{};       // run every N ticks

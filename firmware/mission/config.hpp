@@ -9,6 +9,7 @@
 
 #include "common/fixed_vector.hpp"
 #include "common/pose.hpp"
+#include "common/result.hpp"
 #include "estimation/types.hpp"
 #include "hal/rssi_source.hpp"
 
@@ -72,6 +73,16 @@ struct MissionConfig {
   std::uint64_t seed = 1;         // RAND's destinations, PM's candidates
   Pose2 start;                    // where the robot starts, in the map frame
   estimation::ModelConfig model;  // the leaders' GP
+  // Budgets: on a robot the fit and the planner stop at their time limits (fit_budget_s,
+  // plan_budget_s, measured with the board's clock). The simulator, whose results must not
+  // depend on the machine, bounds them by work instead: at most fit_evaluations data passes and
+  // every candidate scored.
+  bool wall_clock_budgets = true;
+  std::uint32_t fit_evaluations = 12;
 };
+
+// Checks a config against itself (ids, roles, partners, limits): nullopt when sound, else what
+// is wrong.
+std::optional<Error> check(const MissionConfig& config);
 
 }  // namespace commap::firmware

@@ -1,0 +1,80 @@
+// The seed's parameter tables and the config's self-check (see config.hpp).
+#include "firmware/mission/config.hpp"
+
+#include <cmath>
+#include <string>
+
+namespace commap::firmware {
+
+const char* to_string(Strategy s) { return s == Strategy::kPm ? "pm" : "rand"; }
+
+const char* to_string(Role r) {
+  switch (r) {
+    case Role::kLeader: return "leader";
+    case Role::kFollower: return "follower";
+    case Role::kSolo: return "solo";
+  }
+  return "?";
+}
+
+double seed_poll_period_s(std::size_t team_size, Strategy s) {
+  const bool pm = s == Strategy::kPm;
+  if (team_size <= 2) return pm ? 3.0 : 3.5;
+  if (team_size <= 4) return pm ? 5.0 : 10.0;
+  return pm ? 10.0 : 18.0;
+}
+
+double seed_d_min_m(std::size_t team_size) {
+  if (team_size <= 2) return 25.0;
+  if (team_size <= 4) return 20.0;
+  return 15.0;
+}
+
+namespace {
+bool positive(double v) { return std::isfinite(v) && v > 0.0; }
+Error err(const std::string& what) { return Error{what}; }
+}  // namespace
+
+std::optional<Error> check(const MissionConfig& c) {
+  if (c.team.members.empty()) return err("the team has no members");
+  for (std::size_t i = 0; i < c.team.members.size(); ++i) {
+    const Member& m = c.team.members[i];
+    if (m.id < 0 || m.id > 63) return err("robot id " + std::to_string(m.id) + " is outside 0..63");
+    for (std::size_t j = 0; j < i; ++j) {
+      if (c.team.members[j].id == m.id) return err("robot id " + std::to_string(m.id) + " is in the team twice");
+      if (c.team.members[j].mac == m.mac) return err("robots " + std::to_string(c.team.members[j].id) + " and " +
+                                                     std::to_string(m.id) + " have the same MAC");
+    }
+  }
+  for (const Member& m : c.team.members) {
+    if (c.strategy == Strategy::kRand && m.role != Role::kSolo)
+      return err("robot " + std::to_string(m.id) + ": RAND robots are solo, not " + to_string(m.role));
+    if (c.strategy == Strategy::kPm) {
+      if (m.role == Role::kSolo) return err("robot " + std::to_string(m.id) + ": PM robots are leaders or followers");
+      const Member* p = c.team.find(m.partner);
+      if (p == nullptr) return err("robot " + std::to_string(m.id) + ": partner " + std::to_string(m.partner) + " is not in the team");
+      if (p->role == m.role || p->partner != m.id)
+        return err("robot " + std::to_string(m.id) + " and its partner " + std::to_string(p->id) +
+                   " are not a leader and a follower that name each other");
+    }
+  }
+  if (c.team.find(c.self) == nullptr) return err("this robot's id " + std::to_string(c.self) + " is not in the team");
+  const MissionLimits& l = c.limits;
+  if (!positive(l.minutes) || l.minutes > 24 * 60) return err("minutes must be in (0, 1440]");
+  if (!positive(l.cruise_m_s) || l.cruise_m_s > 0.7) return err("cruise speed must be in (0, 0.7] m/s (a Kobuki's top speed)");
+  if (!positive(l.max_turn_rad_s) || l.max_turn_rad_s > 3.2) return err("turn rate must be in (0, 3.2] rad/s");
+  if (!std::isfinite(l.poll_period_s) || l.poll_period_s < 0 || l.poll_period_s > 600) return err("poll period must be in [0, 600] s (0: the seed's)");
+  if (!positive(l.range_m) || l.range_m > 1000) return err("range must be in (0, 1000] m");
+  if (!std::isfinite(l.d_min_m) || l.d_min_m < 0 || l.d_min_m > 1000) return err("d_min must be in [0, 1000] m (0: the seed's)");
+  if (l.candidates < 1 || l.candidates > 10000) return err("candidates must be in 1..10000");
+  if (!std::isfinite(l.deadline_tolerance) || l.deadline_tolerance < 0 || l.deadline_tolerance > 10) return err("deadline tolerance must be in [0, 10]");
+  if (!positive(l.fit_budget_s) || l.fit_budget_s > 60) return err("fit budget must be in (0, 60] s");
+  if (!positive(l.plan_budget_s) || l.plan_budget_s > 60) return err("plan budget must be in (0, 60] s");
+  if (!positive(l.leader_silence_s) || l.leader_silence_s > 3600) return err("leader silence must be in (0, 3600] s");
+  if (!positive(l.arrive_radius_m) || l.arrive_radius_m > 10) return err("arrive radius must be in (0, 10] m");
+  if (!std::isfinite(c.start.x) || !std::isfinite(c.start.y) || !std::isfinite(c.start.yaw)) return err("start pose is not finite");
+  if (c.fit_evaluations < 1) return err("fit evaluations must be at least 1");
+  return std::nullopt;
+}
+
+}  // namespace commap::firmware

@@ -1,0 +1,256 @@
+// A robot's firmware: creation, the constant task table, the HAL and safety tasks, inspection
+// and the report. The radio, the mission and the jobs are in node_comms.cpp, node_mission.cpp
+// and node_jobs.cpp (node_impl.hpp holds the state they share).
+#include "firmware/node.hpp"
+
+#include <algorithm>
+#include <cinttypes>
+#include <cmath>
+#include <string>
+
+#include "firmware/node_impl.hpp"
+
+namespace commap::firmware {
+
+namespace {
+
+Node::Impl& self_of(void* ctx) { return *static_cast<Node::Impl*>(ctx); }
+
+// The task table, in the order they run each period. Budgets are per run on a laptop core; the
+// timing report shows how they are kept.
+//   hal      read the base (feedback, odometry) and the pose
+//   safety   bumper, cliff, wheel drop, the loop's watchdog: stop at once
+//   radio    every datagram waiting: authenticate, decode, act (replies become readings)
+//   comms    polls, state broadcast, relay of readings teammates lack
+//   mission  the PM / RAND state machine; posts planning jobs to the worker
+//   follow   path following: the velocity setpoint
+constexpr TaskSpec kTasks[] = {
+    {"hal", [](void* c) { self_of(c).task_hal(); }, 50, 400},
+    {"safety", [](void* c) { self_of(c).task_safety(); }, 50, 50},
+    {"radio", [](void* c) { self_of(c).task_radio(); }, 50, 1500},
+    {"comms", [](void* c) { self_of(c).task_comms(); }, 10, 1500},
+    {"mission", [](void* c) { self_of(c).task_mission(); }, 10, 300},
+    {"follow", [](void* c) { self_of(c).task_follow(); }, 50, 100},
+};
+
+estimation::DeadReckoningConfig dead_reckoning_config() { return {}; }
+
+}  // namespace
+
+const char* to_string(Mode m) {
+  switch (m) {
+    case Mode::kConnect: return "connect";
+    case Mode::kPlanning: return "planning";
+    case Mode::kDirective: return "directive";
+    case Mode::kWaiting: return "waiting";
+    case Mode::kDriving: return "driving";
+    case Mode::kArrived: return "arrived";
+    case Mode::kBackup: return "backup";
+    case Mode::kStopped: return "stopped";
+    case Mode::kFinished: return "finished";
+  }
+  return "?";
+}
+
+Node::Impl::Impl(const MissionConfig& c, const Board& b, const World& w, const wire::TeamKey& k,
+                 std::span<const int> takers)
+    : config(c),
+      board(b),
+      world(w),
+      key(k),
+      log(takers),
+      dead_reckoning(dead_reckoning_config(), PoseEstimate{c.start, {}, 0}),
+      rng(c.seed * 0x9e3779b97f4a7c15ULL + static_cast<std::uint64_t>(c.self) + 1) {
+  FollowerConfig fc;
+  fc.cruise_m_s = c.limits.cruise_m_s;
+  fc.max_turn_rad_s = c.limits.max_turn_rad_s;
+  fc.arrive_radius_m = c.limits.arrive_radius_m;
+  follower = PathFollower(fc);
+  pose = c.start;
+  last_travel_pose = c.start;
+}
+
+Result<std::unique_ptr<Node>> Node::create(const MissionConfig& config, const Board& board, const World& world,
+                                           const wire::TeamKey& key) {
+  if (auto e = check(config)) return *e;
+  if (board.clock == nullptr || board.base == nullptr || board.rssi == nullptr || board.radio == nullptr)
+    return Error{"the board lacks a clock, base, RSSI source or radio"};
+  if (world.grid == nullptr || world.free_space == nullptr || world.travel == nullptr)
+    return Error{"the world lacks its grid, free space or travel table"};
+  if (board.radio->self_id() != config.self)
+    return Error{"the radio sends as robot " + std::to_string(board.radio->self_id()) + ", the config says " +
+                 std::to_string(config.self)};
+  FixedVector<int, kMaxTeam> ids;
+  for (const Member& m : config.team.members) (void)ids.push_back(m.id);
+  auto impl = std::make_unique<Impl>(config, board, world, key, ids.span());
+  Impl& s = *impl;
+  s.self = config.team.find(config.self);
+  s.partner = s.self->partner;
+  for (const Member& m : config.team.members) {
+    Peer& p = s.peers[static_cast<std::size_t>(m.id)];
+    p.known = true;
+    p.mac = m.mac;
+    p.role = m.role;
+  }
+  const std::size_t n = config.team.members.size();
+  s.poll_period_s = config.limits.poll_period_s > 0 ? config.limits.poll_period_s : seed_poll_period_s(n, config.strategy);
+  s.d_min_m = config.limits.d_min_m > 0 ? config.limits.d_min_m : seed_d_min_m(n);
+  s.field = std::make_unique<planning::DistanceField>(*world.free_space);
+  if (s.self->role == Role::kLeader) {
+    s.map = estimation::CommMap::create(config.model);
+    s.planner = std::make_unique<planning::PmPlanner>(*world.grid, *world.free_space, *world.travel);
+  }
+  s.mode = s.self->role == Role::kFollower ? Mode::kWaiting : (s.self->role == Role::kLeader ? Mode::kConnect : Mode::kDriving);
+  s.scheduler = std::make_unique<Scheduler>(std::span<const TaskSpec>(kTasks), SchedulerConfig{}, *board.clock, &s);
+  if (board.timer != nullptr) s.scheduler->set_timer(board.timer);
+  return std::unique_ptr<Node>(new Node(std::move(impl)));
+}
+
+Node::Node(std::unique_ptr<Impl> impl) : impl_(std::move(impl)) {}
+Node::~Node() = default;
+
+void Node::Impl::begin() {
+  Impl& s = *this;
+  if (!s.started) {
+    s.started = true;
+    s.mission_start = s.now();
+    s.mission_end = s.mission_start + seconds(s.config.limits.minutes * 60.0);
+    s.mode_since = s.mission_start;
+    // Robots that start together do not all poll at once: spread the first polls over a period.
+    s.next_poll = s.mission_start + seconds(s.poll_period_s * (0.2 + 0.6 * s.rng.uniform()));
+    s.next_state = s.mission_start;
+    s.next_relay = s.mission_start + seconds(0.5 + 0.5 * s.rng.uniform());
+    s.last_follow = s.mission_start;
+  }
+}
+
+void Node::run_due() {
+  impl_->begin();
+  impl_->scheduler->run_due();
+}
+
+void Node::tick() {
+  impl_->begin();
+  impl_->scheduler->tick();
+}
+
+void Node::halt() {
+  Impl& s = *impl_;
+  s.halted = true;
+  s.follower.clear();
+  s.board.base->set_velocity(0.0, 0.0, s.now());
+  s.set_mode(Mode::kStopped);
+}
+
+bool Node::job_waiting() const { return impl_->job.state.load(std::memory_order_acquire) == static_cast<int>(JobState::kPosted); }
+
+JobReport Node::run_job() {
+  Impl& s = *impl_;
+  int expected = static_cast<int>(JobState::kPosted);
+  if (!s.job.state.compare_exchange_strong(expected, static_cast<int>(JobState::kRunning), std::memory_order_acq_rel))
+    return {};
+  const JobReport r = s.run_job();
+  s.job.report = r;
+  s.job.state.store(static_cast<int>(JobState::kDone), std::memory_order_release);
+  return r;
+}
+
+void Node::job_done(hal::Nanos ready_at) {
+  Impl& s = *impl_;
+  if (s.job.state.load(std::memory_order_acquire) != static_cast<int>(JobState::kDone)) return;
+  s.job.ready_at.store(ready_at, std::memory_order_relaxed);
+  s.job.state.store(static_cast<int>(JobState::kReady), std::memory_order_release);
+}
+
+int Node::id() const { return impl_->config.self; }
+Role Node::role() const { return impl_->self->role; }
+Mode Node::mode() const { return impl_->mode; }
+Pose2 Node::pose() const { return impl_->pose; }
+const planning::Path& Node::path() const { return impl_->follower.path(); }
+std::span<const estimation::Reading> Node::readings() const { return impl_->log.readings(); }
+double Node::distance_m() const { return impl_->travelled_m; }
+const NodeCounters& Node::counters() const { return impl_->counters; }
+const wire::WireCounters& Node::wire_counters() const { return impl_->wire_counters; }
+const Scheduler& Node::scheduler() const { return *impl_->scheduler; }
+const estimation::CommMap* Node::map() const { return impl_->map.get(); }
+
+void Node::write_report(std::FILE* out) const {
+  const Impl& s = *impl_;
+  char buf[4096];
+  s.scheduler->report(buf);
+  std::fprintf(out, "robot %d (%s, %s): mode %s, %zu readings, %.1f m travelled\n", s.config.self,
+               to_string(s.self->role), to_string(s.config.strategy), to_string(s.mode), s.log.size(), s.travelled_m);
+  std::fputs(buf, out);
+  const NodeCounters& c = s.counters;
+  std::fprintf(out,
+               "counters: polls %" PRIu64 ", replies %" PRIu64 ", readings taken %" PRIu64 ", discarded while planning %" PRIu64
+               ", relayed in %" PRIu64 ", duplicates %" PRIu64 ", log full %" PRIu64 "\n"
+               "          plans %" PRIu64 ", replans connected %" PRIu64 ", backups %" PRIu64 ", deadlines missed %" PRIu64
+               ", directives %" PRIu64 " (acked %" PRIu64 "), leader silences %" PRIu64 ", safety stops %" PRIu64 ", jobs %" PRIu64
+               ", send failures %" PRIu64 "\n",
+               c.polls_sent, c.replies_sent, c.readings_taken, c.readings_discarded, c.readings_relayed_in, c.readings_duplicate,
+               c.readings_full, c.plans, c.replans_connected, c.backups_taken, c.deadlines_missed, c.directives_sent,
+               c.directives_acked, c.leader_silences, c.safety_stops, c.jobs, c.send_failures);
+  std::fprintf(out, "wire: accepted %" PRIu64, s.wire_counters.accepted);
+  for (std::size_t i = 1; i < s.wire_counters.rejected.size(); ++i)
+    if (s.wire_counters.rejected[i] != 0)
+      std::fprintf(out, ", %s %" PRIu64, wire::describe(static_cast<wire::Rejection>(i)), s.wire_counters.rejected[i]);
+  std::fputc('\n', out);
+  const hal::BaseState& b = s.board.base->state();
+  if (b.status[0] != '\0') std::fprintf(out, "base: %s\n", b.status);
+}
+
+// ---- the HAL and safety tasks ----
+
+void Node::Impl::task_hal() {
+  const hal::Nanos t = now();
+  board.base->poll(t);
+  const std::size_t n = board.base->take_odometry(odometry_buf);
+  for (std::size_t i = 0; i < n; ++i) (void)dead_reckoning.update(odometry_buf[i]);
+  std::optional<PoseEstimate> p;
+  if (board.pose != nullptr) p = board.pose->pose(t);
+  if (!p) p = dead_reckoning.pose(t);
+  if (p) {
+    pose = static_cast<const Pose2&>(*p);
+    have_pose = true;
+    const double step = std::hypot(pose.x - last_travel_pose.x, pose.y - last_travel_pose.y);
+    // The travelled distance counts motion, not the jitter of an external localiser.
+    if (step >= 0.05) {
+      travelled_m += step;
+      last_travel_pose = pose;
+    }
+  }
+}
+
+void Node::Impl::task_safety() {
+  const hal::BaseState& b = board.base->state();
+  const bool hazard = b.bumper != 0 || b.cliff != 0 || b.wheel_drop != 0;
+  bool stop = hazard || halted;
+  if (scheduler->watchdog_tripped()) {
+    stop = true;
+    // Clear the watchdog after a second of punctual periods.
+    if (scheduler->loop_stats().runs() > 0 && ++watchdog_clear_ticks >= 50) {
+      scheduler->reset_watchdog();
+      watchdog_clear_ticks = 0;
+    }
+  } else {
+    watchdog_clear_ticks = 0;
+  }
+  if (stop && !safety_stop && !halted) ++counters.safety_stops;
+  safety_stop = stop;
+  if (stop) board.base->set_velocity(0.0, 0.0, now());
+}
+
+void Node::Impl::task_follow() {
+  const hal::Nanos t = now();
+  const double dt = static_cast<double>(t - last_follow) / 1e9;
+  last_follow = t;
+  if (safety_stop || halted || !have_pose) {
+    board.base->set_velocity(0.0, 0.0, t);
+    return;
+  }
+  command = follower.update(pose, dt);
+  board.base->set_velocity(command.v, command.w, t);
+}
+
+}  // namespace commap::firmware

@@ -1,0 +1,253 @@
+// The node's radio: every datagram authenticated and decoded, polls and their replies (a reply
+// heard is a reading), the state broadcast with both paths of the pair, and the relay of the
+// readings a teammate lacks according to its summary (see firmware/README.md, "Relay").
+#include <algorithm>
+#include <cmath>
+
+#include "firmware/node_impl.hpp"
+#include "planning/wall_count.hpp"
+
+namespace commap::firmware {
+
+namespace {
+constexpr hal::Nanos kConnectedWithin = 2500 * hal::kNanosPerMilli;  // state messages come at 1 Hz
+constexpr hal::Nanos kReplyWithin = 2 * kSecond;        // a reply to an older poll is not a reading
+constexpr hal::Nanos kSignalFresh = 1 * kSecond;        // the RSSI must be of this reply
+constexpr std::size_t kMaxDatagramsPerTick = 64;
+constexpr int kRelayDatagrams = 4, kFinalRelayDatagrams = 12;
+
+wire::Path to_wire(const planning::Path& p, std::size_t from, Vec2 start) {
+  // At most kMaxPathPoints: the start, then waypoints from `from`, thinned evenly.
+  wire::Path w;
+  w.points[w.count++] = start;
+  const std::size_t n = p.waypoints.size() > from ? p.waypoints.size() - from : 0;
+  const std::size_t room = wire::kMaxPathPoints - 1;
+  for (std::size_t k = 0; k < std::min(n, room); ++k) {
+    const std::size_t i = n <= room ? from + k : from + (k * (n - 1)) / (room - 1);
+    w.points[w.count++] = p.waypoints[i];
+  }
+  return w;
+}
+}  // namespace
+
+bool Node::Impl::send(const wire::Body& body) {
+  wire::Message m;
+  m.sender = static_cast<std::uint16_t>(config.self);
+  m.seq = tx_seq++;
+  m.body = body;
+  std::array<std::uint8_t, wire::kMaxDatagram> buf;
+  const std::size_t n = wire::encode(m, key, buf);
+  if (n == 0 || board.radio->send(std::span<const std::uint8_t>(buf.data(), n)) != hal::SendResult::kSent) {
+    ++counters.send_failures;
+    return false;
+  }
+  return true;
+}
+
+bool Node::Impl::connected(int peer, hal::Nanos t) const {
+  if (peer < 0 || peer >= ReadingLog::kMaxTakers) return false;
+  const Peer& p = peers[static_cast<std::size_t>(peer)];
+  return p.last_heard >= 0 && t - p.last_heard <= kConnectedWithin;
+}
+
+bool Node::Impl::discarding() const {
+  // The seed discards what a leader and its follower measure while the leader plans.
+  if (self->role == Role::kLeader) return mode == Mode::kPlanning;
+  if (self->role == Role::kFollower && partner >= 0) {
+    const Peer& l = peers[static_cast<std::size_t>(partner)];
+    return l.last_state >= 0 && l.state.mode == static_cast<std::uint8_t>(Mode::kPlanning);
+  }
+  return false;
+}
+
+void Node::Impl::task_radio() {
+  hal::ReceivedDatagram d;
+  for (std::size_t i = 0; i < kMaxDatagramsPerTick && board.radio->receive(d); ++i) {
+    wire::Message m;
+    if (wire::decode(d.payload(), key, replay, wire_counters, m, d.sender_id) != wire::Rejection::kNone) {
+      ++counters.datagrams_rejected;
+      continue;
+    }
+    if (halted) continue;
+    on_message(m, d);
+  }
+}
+
+void Node::Impl::on_message(const wire::Message& m, const hal::ReceivedDatagram& d) {
+  const hal::Nanos t = now();
+  if (m.sender >= ReadingLog::kMaxTakers || !peers[m.sender].known) return;  // not of this team
+  Peer& p = peers[m.sender];
+  p.last_heard = t;
+  if (self->role == Role::kFollower && m.sender == partner) last_leader = t;
+  (void)d;
+  switch (m.type()) {
+    case wire::MsgType::kState:
+      p.state = std::get<wire::StateMsg>(m.body);
+      p.last_state = t;
+      break;
+    case wire::MsgType::kPoll: {
+      const auto& poll = std::get<wire::PollMsg>(m.body);
+      if (poll.target != wire::kToAll && poll.target != config.self) break;
+      wire::ReplyMsg r;
+      r.poll_id = poll.poll_id;
+      r.to = m.sender;
+      r.pose = pose;
+      if (send(r)) ++counters.replies_sent;
+      break;
+    }
+    case wire::MsgType::kReply: on_reply(m, std::get<wire::ReplyMsg>(m.body), t); break;
+    case wire::MsgType::kReadings: on_readings(m, std::get<wire::ReadingsMsg>(m.body)); break;
+    case wire::MsgType::kDirective: {
+      const auto& dir = std::get<wire::DirectiveMsg>(m.body);
+      if (self->role == Role::kFollower && m.sender == partner && dir.follower == config.self) on_directive(dir, t);
+      break;
+    }
+    case wire::MsgType::kAck:
+      if (self->role == Role::kLeader && m.sender == partner) on_ack(std::get<wire::AckMsg>(m.body));
+      break;
+  }
+}
+
+void Node::Impl::on_reply(const wire::Message& m, const wire::ReplyMsg& r, hal::Nanos t) {
+  if (r.to != config.self || r.poll_id != pending_poll.id || t - pending_poll.sent > kReplyWithin) return;
+  const std::optional<hal::RssiReading> s = board.rssi->query(peers[m.sender].mac);
+  if (!s || s->age > kSignalFresh || !std::isfinite(s->signal_dbm)) return;
+  if (pending_poll.discard || discarding()) {
+    ++counters.readings_discarded;
+    return;
+  }
+  estimation::Reading reading;
+  reading.pair.src = {r.pose.x, r.pose.y};
+  reading.pair.dst = {pose.x, pose.y};
+  const int walls = planning::grid_wall_count(*world.grid, reading.pair.src, reading.pair.dst);
+  reading.pair.walls = static_cast<std::uint16_t>(std::clamp(walls, 0, 255));
+  reading.rssi_dbm = s->signal_dbm;
+  reading.robot = static_cast<std::uint16_t>(config.self);
+  reading.seq = next_reading_seq;
+  switch (log.add(reading)) {
+    case ReadingLog::AddResult::kAdded:
+      ++next_reading_seq;
+      ++counters.readings_taken;
+      break;
+    case ReadingLog::AddResult::kFull: ++counters.readings_full; break;
+    default: break;
+  }
+}
+
+void Node::Impl::on_readings(const wire::Message& m, const wire::ReadingsMsg& r) {
+  Peer& p = peers[m.sender];
+  // Its summary is what it holds now: relay sends it what lies above.
+  p.summary_known = true;
+  for (std::size_t i = 0; i < r.summary_count; ++i) {
+    const wire::SummaryEntry& e = r.summary[i];
+    if (e.robot < ReadingLog::kMaxTakers) p.holds_below[e.robot] = e.held_below;
+  }
+  if (r.to != wire::kToAll && r.to != config.self) return;
+  for (std::size_t i = 0; i < r.count; ++i) {
+    const wire::WireReading& w = r.readings[i];
+    estimation::Reading reading;
+    reading.pair.src = w.src;
+    reading.pair.dst = w.dst;
+    reading.pair.walls = w.walls;
+    reading.rssi_dbm = w.rssi_dbm;
+    reading.robot = w.robot;
+    reading.seq = w.seq;
+    switch (log.add(reading)) {
+      case ReadingLog::AddResult::kAdded: ++counters.readings_relayed_in; break;
+      case ReadingLog::AddResult::kDuplicate: ++counters.readings_duplicate; break;
+      case ReadingLog::AddResult::kFull: ++counters.readings_full; break;
+      default: break;
+    }
+  }
+}
+
+void Node::Impl::send_state() {
+  wire::StateMsg s;
+  s.pose = pose;
+  s.mode = static_cast<std::uint8_t>(mode);
+  s.teammate = partner >= 0 ? static_cast<std::uint16_t>(partner) : wire::kToAll;
+  s.own = follower.active() ? to_wire(follower.path(), 1, {pose.x, pose.y}) : to_wire({}, 0, {pose.x, pose.y});
+  if (partner >= 0) {
+    const Peer& p = peers[static_cast<std::size_t>(partner)];
+    if (p.last_state >= 0) s.teammate_path = p.state.own;
+  }
+  (void)send(s);
+}
+
+void Node::Impl::send_poll(hal::Nanos t) {
+  wire::PollMsg p;
+  p.poll_id = ++poll_id;
+  p.target = wire::kToAll;
+  pending_poll = {poll_id, t, discarding()};
+  if (send(p)) ++counters.polls_sent;
+}
+
+void Node::Impl::relay(hal::Nanos t, bool final_merge) {
+  wire::ReadingsMsg msg;
+  msg.final_merge = final_merge;
+  std::array<int, kMaxTeam> takers{};
+  const std::size_t nt = log.takers(takers);
+  for (std::size_t i = 0; i < nt && msg.summary_count < wire::kMaxSummaryPeers; ++i)
+    msg.summary[msg.summary_count++] = {static_cast<std::uint16_t>(takers[i]), log.held_below(takers[i])};
+  // For each teammate in range whose summary we know, the readings it lacks, a few datagrams a round.
+  int budget = final_merge ? kFinalRelayDatagrams : kRelayDatagrams;
+  bool sent_any = false;
+  for (const Member& m : config.team.members) {
+    if (budget <= 0) break;
+    if (m.id == config.self || !connected(m.id, t)) continue;
+    Peer& p = peers[static_cast<std::size_t>(m.id)];
+    if (!p.summary_known) continue;
+    for (std::size_t i = 0; i < nt && budget > 0; ++i) {
+      const int r = takers[i];
+      std::uint32_t& below = p.holds_below[static_cast<std::size_t>(r)];
+      while (budget > 0) {
+        const std::size_t n = log.readings_of(r, below, relay_buf);
+        if (n == 0) break;
+        msg.count = 0;
+        for (std::size_t k = 0; k < n; ++k) {
+          const estimation::Reading& x = relay_buf[k];
+          msg.readings[msg.count++] = {x.robot, x.seq, x.pair.src, x.pair.dst, static_cast<float>(x.rssi_dbm),
+                                       static_cast<std::uint8_t>(std::min<int>(x.pair.walls, 255))};
+        }
+        msg.to = wire::kToAll;  // whoever else lacks them takes them too
+        if (!send(msg)) return;
+        sent_any = true;
+        --budget;
+        // Assume it arrives, at every teammate in range that lacked the same readings (it is a
+        // broadcast); their next summaries correct us where it did not.
+        const std::uint32_t from = relay_buf[0].seq, next = relay_buf[n - 1].seq + 1;
+        for (const Member& q : config.team.members) {
+          if (q.id == config.self || q.id == m.id || !connected(q.id, t)) continue;
+          std::uint32_t& qb = peers[static_cast<std::size_t>(q.id)].holds_below[static_cast<std::size_t>(r)];
+          if (qb >= from && qb < next) qb = next;
+        }
+        below = next;
+        if (n < relay_buf.size()) break;
+      }
+    }
+  }
+  if (!sent_any) {
+    msg.count = 0;
+    (void)send(msg);
+  }
+}
+
+void Node::Impl::task_comms() {
+  if (halted) return;
+  const hal::Nanos t = now();
+  if (t >= next_state) {
+    send_state();
+    next_state = t + kSecond;
+  }
+  if (mode != Mode::kFinished && t >= next_poll) {
+    send_poll(t);
+    next_poll += seconds(poll_period_s);
+    if (next_poll <= t) next_poll = t + seconds(poll_period_s);
+  }
+  if (t >= next_relay) {
+    relay(t, mode == Mode::kFinished);
+    next_relay = t + kSecond;
+  }
+}
+
+}  // namespace commap::firmware

@@ -1,0 +1,173 @@
+// The inside of a Node (firmware/node.hpp), shared by the files that implement its parts:
+// node.cpp (creation, the task table, inspection, the report), node_comms.cpp (radio: polls,
+// replies, state, relay, directives), node_mission.cpp (the PM and RAND state machines, safety,
+// path following) and node_jobs.cpp (the planning jobs the worker runs). Private to firmware/.
+#pragma once
+
+#include <array>
+#include <atomic>
+#include <cstdint>
+#include <memory>
+#include <optional>
+
+#include "common/fixed_vector.hpp"
+#include "common/rng.hpp"
+#include "estimation/comm_map.hpp"
+#include "estimation/pose/dead_reckoning.hpp"
+#include "firmware/drive/path_follower.hpp"
+#include "firmware/loop/scheduler.hpp"
+#include "firmware/node.hpp"
+#include "firmware/readings/reading_log.hpp"
+#include "firmware/wire/messages.hpp"
+#include "planning/distance_field.hpp"
+#include "planning/pm_planner.hpp"
+
+namespace commap::firmware {
+
+inline constexpr hal::Nanos kSecond = hal::kNanosPerSecond;
+inline hal::Nanos seconds(double s) { return static_cast<hal::Nanos>(s * 1e9); }
+
+// What the node knows of a teammate, from its datagrams.
+struct Peer {
+  bool known = false;           // in the team
+  hal::MacAddress mac{};
+  Role role = Role::kSolo;
+  hal::Nanos last_heard = -1;   // any authenticated datagram
+  hal::Nanos last_state = -1;   // its last state message
+  wire::StateMsg state;         // the last one
+  bool summary_known = false;
+  std::array<std::uint32_t, ReadingLog::kMaxTakers> holds_below{};  // its summary (and what we sent since)
+};
+
+// The job the loop posts and the worker runs. The loop writes the inputs and reads the outputs
+// only while the worker does not hold it (state kIdle / kReady); the state is the handover.
+enum class JobKind : std::uint8_t { kNone, kPlanPair, kPath };
+enum class JobState : int { kIdle, kPosted, kRunning, kDone, kReady };
+
+struct Job {
+  std::atomic<int> state{static_cast<int>(JobState::kIdle)};
+  std::atomic<hal::Nanos> ready_at{0};
+  JobKind kind = JobKind::kNone;
+  std::uint32_t id = 0;
+  // inputs
+  Vec2 from{}, to{};                          // kPath: from the robot to `to`
+  Vec2 leader{}, follower{};                  // kPlanPair: current positions
+  std::size_t readings = 0;                   // kPlanPair: log entries to fit on
+  FixedVector<planning::JointWaypoint, 128> joint;  // of the other pairs
+  // outputs
+  bool ok = false;
+  planning::Path path;                        // kPath and, for kPlanPair, the leader's path
+  planning::PmPlan plan;
+  JobReport report;
+};
+
+struct Node::Impl {
+  Impl(const MissionConfig& c, const Board& b, const World& w, const wire::TeamKey& k, std::span<const int> takers);
+
+  // ---- set up once ----
+  MissionConfig config;
+  Board board;
+  World world;
+  wire::TeamKey key;
+  const Member* self = nullptr;
+  int partner = -1;
+  double poll_period_s = 3.0;
+  double d_min_m = 20.0;
+  hal::Nanos mission_start = 0;
+  hal::Nanos mission_end = 0;
+  bool started = false;
+  std::unique_ptr<Scheduler> scheduler;
+
+  // ---- state ----
+  Mode mode = Mode::kConnect;
+  bool halted = false;
+  NodeCounters counters;
+  wire::WireCounters wire_counters;
+  wire::ReplayWindow replay;
+  std::uint64_t tx_seq = 1;
+  std::array<Peer, ReadingLog::kMaxTakers> peers;
+  ReadingLog log;
+  std::uint32_t next_reading_seq = 0;
+  std::uint32_t poll_id = 0;
+  hal::Nanos next_poll = 0, next_state = 0, next_relay = 0;
+  struct PendingPoll { std::uint32_t id = 0; hal::Nanos sent = 0; bool discard = false; };
+  PendingPoll pending_poll;
+
+  // pose
+  estimation::DeadReckoning dead_reckoning;
+  std::array<OdometryReading, 64> odometry_buf{};
+  Pose2 pose{};
+  bool have_pose = false;
+  double travelled_m = 0.0;
+  Pose2 last_travel_pose{};
+
+  // driving
+  PathFollower follower;
+  hal::Nanos last_follow = 0;
+  Command command;
+  bool safety_stop = false;
+  int watchdog_clear_ticks = 0;
+
+  // mission
+  std::uint32_t plan_id = 0;
+  Vec2 target{}, backup{};
+  hal::Nanos deadline = 0;
+  hal::Nanos directive_sent = 0, directive_first = 0;
+  wire::DirectiveMsg directive;  // the leader's current one (resent until acked)
+  bool directive_acked = false;
+  bool driving_to_backup = false;
+  hal::Nanos mode_since = 0;
+  hal::Nanos last_leader = -1;   // follower: last datagram from the leader
+  SplitMix64 rng;
+
+  // the GP (leaders) and the job
+  std::unique_ptr<estimation::CommMap> map;
+  std::unique_ptr<planning::PmPlanner> planner;
+  std::unique_ptr<planning::DistanceField> field;
+  Job job;
+  std::array<estimation::LocationPair, planning::PmPlanner::kBatch> utility_pairs{};
+  std::array<estimation::Reading, wire::kMaxBatchReadings> relay_buf{};
+
+  void begin();  // the mission's time zero, at the first period
+  // ---- tasks (node.cpp's table) ----
+  void task_hal();
+  void task_safety();
+  void task_radio();
+  void task_comms();
+  void task_mission();
+  void task_follow();
+
+  // ---- comms (node_comms.cpp) ----
+  bool send(const wire::Body& body);
+  void on_message(const wire::Message& m, const hal::ReceivedDatagram& d);
+  void on_reply(const wire::Message& m, const wire::ReplyMsg& r, hal::Nanos now);
+  void on_readings(const wire::Message& m, const wire::ReadingsMsg& r);
+  void send_state();
+  void send_poll(hal::Nanos now);
+  void relay(hal::Nanos now, bool final_merge);
+  bool connected(int peer, hal::Nanos now) const;
+  bool discarding() const;
+
+  // ---- mission (node_mission.cpp) ----
+  void set_mode(Mode m);
+  void mission_leader(hal::Nanos now);
+  void mission_follower(hal::Nanos now);
+  void mission_solo(hal::Nanos now);
+  void on_directive(const wire::DirectiveMsg& d, hal::Nanos now);
+  void on_ack(const wire::AckMsg& a);
+  bool post_path(Vec2 to);
+  bool post_plan(hal::Nanos now);
+  // The job's results when they have reached the loop (then the job is free again).
+  bool job_ready(hal::Nanos now);
+  void stand_still();
+  hal::Nanos arrival_deadline(double travel_m, hal::Nanos now) const;
+
+  // ---- jobs (node_jobs.cpp) ----
+  JobReport run_job();
+  bool compute_path(Vec2 from, Vec2 to, planning::Path& out);
+
+  hal::Nanos now() const { return board.clock->now(); }
+  double mission_s(hal::Nanos t) const { return static_cast<double>(t - mission_start) / 1e9; }
+};
+
+}  // namespace commap::firmware

@@ -1,0 +1,276 @@
+// The mission state machines: PM's leader and follower, steps (1) to (6) of the seed (000,
+// section III A), and RAND. They run at 10 Hz, post planning work to the worker and take its
+// results when they have reached the loop.
+#include <algorithm>
+#include <cmath>
+
+#include "firmware/node_impl.hpp"
+
+namespace commap::firmware {
+
+namespace {
+constexpr hal::Nanos kDirectiveResend = 1 * kSecond;
+constexpr hal::Nanos kDirectiveGiveUp = 10 * kSecond;
+constexpr hal::Nanos kRetryPlan = 2 * kSecond;
+// Turning on the spot and the speed ramp at the start of a path, which the travel estimate at
+// cruise speed leaves out.
+constexpr double kStartSlack_s = 5.0;
+}  // namespace
+
+void Node::Impl::set_mode(Mode m) {
+  if (m == mode) return;
+  mode = m;
+  mode_since = now();
+}
+
+void Node::Impl::stand_still() { follower.clear(); }
+
+hal::Nanos Node::Impl::arrival_deadline(double travel_m, hal::Nanos t) const {
+  // Step (3): the longer estimated arrival time, plus the tolerance (4 % in the seed).
+  const double s = travel_m / config.limits.cruise_m_s * (1.0 + config.limits.deadline_tolerance) + kStartSlack_s;
+  return t + seconds(std::min(s, 3600.0));
+}
+
+bool Node::Impl::post_path(Vec2 to) {
+  if (job.state.load(std::memory_order_acquire) != static_cast<int>(JobState::kIdle)) return false;
+  job.kind = JobKind::kPath;
+  job.id = ++plan_id;
+  job.from = {pose.x, pose.y};
+  job.to = to;
+  job.ok = false;
+  ++counters.jobs;
+  job.state.store(static_cast<int>(JobState::kPosted), std::memory_order_release);
+  return true;
+}
+
+bool Node::Impl::post_plan(hal::Nanos t) {
+  if (job.state.load(std::memory_order_acquire) != static_cast<int>(JobState::kIdle)) return false;
+  const Peer& f = peers[static_cast<std::size_t>(partner)];
+  job.kind = JobKind::kPlanPair;
+  job.id = ++plan_id;
+  job.leader = {pose.x, pose.y};
+  job.follower = {f.state.pose.x, f.state.pose.y};
+  job.readings = log.size();
+  job.ok = false;
+  // Algorithm 1, line 1: the joint waypoints of the other pairs, from their leaders' broadcast
+  // paths (their own and their follower's), walked at constant speed.
+  job.joint.clear();
+  for (const Member& m : config.team.members) {
+    if (m.role != Role::kLeader || m.id == config.self) continue;
+    const Peer& p = peers[static_cast<std::size_t>(m.id)];
+    if (p.last_state < 0) continue;
+    std::array<planning::JointWaypoint, 32> buf{};
+    const std::size_t n = planning::extrapolate_joint(
+        std::span<const Vec2>(p.state.own.points.data(), p.state.own.count),
+        std::span<const Vec2>(p.state.teammate_path.points.data(), p.state.teammate_path.count), 5.0, buf);
+    for (std::size_t i = 0; i < n; ++i) (void)job.joint.push_back(buf[i]);
+  }
+  (void)t;
+  ++counters.jobs;
+  job.state.store(static_cast<int>(JobState::kPosted), std::memory_order_release);
+  return true;
+}
+
+bool Node::Impl::job_ready(hal::Nanos t) {
+  if (job.state.load(std::memory_order_acquire) != static_cast<int>(JobState::kReady)) return false;
+  if (t < job.ready_at.load(std::memory_order_relaxed)) return false;
+  job.state.store(static_cast<int>(JobState::kIdle), std::memory_order_release);
+  return true;
+}
+
+void Node::Impl::on_directive(const wire::DirectiveMsg& d, hal::Nanos t) {
+  wire::AckMsg a;
+  a.plan_id = d.plan_id;
+  a.leader = static_cast<std::uint16_t>(partner);
+  (void)send(a);
+  if (d.plan_id == directive.plan_id && directive.plan_id != 0) return;  // a resend: acked again
+  directive = d;
+  target = d.target;
+  backup = d.backup;
+  deadline = mission_start + d.deadline_ms * hal::kNanosPerMilli;
+  driving_to_backup = false;
+  stand_still();
+  set_mode(Mode::kDriving);
+  (void)t;
+}
+
+void Node::Impl::on_ack(const wire::AckMsg& a) {
+  if (mode == Mode::kDirective && a.plan_id == directive.plan_id && !directive_acked) {
+    directive_acked = true;
+    ++counters.directives_acked;
+  }
+}
+
+void Node::Impl::task_mission() {
+  if (halted) return;
+  const hal::Nanos t = now();
+  if (mode != Mode::kFinished && t >= mission_end) {
+    set_mode(Mode::kFinished);
+    stand_still();
+  }
+  if (mode == Mode::kFinished) return;
+  switch (self->role) {
+    case Role::kLeader: mission_leader(t); break;
+    case Role::kFollower: mission_follower(t); break;
+    case Role::kSolo: mission_solo(t); break;
+  }
+}
+
+// Takes a finished path job for the current destination and starts driving it.
+namespace {
+bool same_place(Vec2 a, Vec2 b) { return distance(a, b) < 1e-6; }
+}  // namespace
+
+void Node::Impl::mission_leader(hal::Nanos t) {
+  const bool ready = job_ready(t);
+  switch (mode) {
+    case Mode::kConnect:  // (1): connected to the follower, whose position we know
+      stand_still();
+      if (connected(partner, t) && peers[static_cast<std::size_t>(partner)].last_state >= 0 &&
+          t - mode_since >= 0 && post_plan(t))
+        set_mode(Mode::kPlanning);
+      break;
+    case Mode::kPlanning:  // (2): Algorithm 1 runs on the worker
+      if (!ready || job.kind != JobKind::kPlanPair) break;
+      if (!job.ok || !job.plan.found) {
+        set_mode(Mode::kConnect);
+        mode_since = t + kRetryPlan;
+        break;
+      }
+      ++counters.plans;
+      target = job.plan.leader_target;
+      backup = job.plan.leader_backup;
+      // (3): the deadline both must meet.
+      deadline = arrival_deadline(std::max(job.plan.leader_travel_m, job.plan.follower_travel_m), t);
+      directive.plan_id = job.id;
+      directive.follower = static_cast<std::uint16_t>(partner);
+      directive.target = job.plan.follower_target;
+      directive.backup = job.plan.follower_backup;
+      directive.deadline_ms = (deadline - mission_start) / hal::kNanosPerMilli;
+      directive_acked = false;
+      if (send(directive)) ++counters.directives_sent;
+      directive_sent = directive_first = t;
+      set_mode(Mode::kDirective);
+      break;
+    case Mode::kDirective:
+      if (directive_acked) {
+        follower.start(job.path);  // the leader's path came with the plan
+        driving_to_backup = false;
+        set_mode(Mode::kDriving);
+      } else if (t - directive_first > kDirectiveGiveUp) {
+        set_mode(Mode::kConnect);
+      } else if (t - directive_sent >= kDirectiveResend) {
+        if (send(directive)) ++counters.directives_sent;
+        directive_sent = t;
+      }
+      break;
+    case Mode::kDriving:  // (4)
+      if (t > deadline) {
+        ++counters.deadlines_missed;
+        set_mode(Mode::kBackup);
+        ++counters.backups_taken;
+        driving_to_backup = false;
+        stand_still();
+      } else if (!follower.active()) {
+        set_mode(Mode::kArrived);
+      }
+      break;
+    case Mode::kArrived: {  // (5): both there and connected before the deadline: replan
+      const Peer& f = peers[static_cast<std::size_t>(partner)];
+      if (connected(partner, t) && f.last_state >= 0 && f.state.mode == static_cast<std::uint8_t>(Mode::kArrived)) {
+        ++counters.replans_connected;
+        set_mode(Mode::kConnect);
+      } else if (t > deadline) {
+        ++counters.deadlines_missed;
+        ++counters.backups_taken;
+        set_mode(Mode::kBackup);
+        driving_to_backup = false;
+      }
+      break;
+    }
+    case Mode::kBackup:  // (6): to the backup until reconnected
+      if (connected(partner, t) && peers[static_cast<std::size_t>(partner)].last_state >= 0) {
+        stand_still();
+        set_mode(Mode::kConnect);
+        break;
+      }
+      if (ready && job.kind == JobKind::kPath && same_place(job.to, backup) && job.ok) follower.start(job.path);
+      if (!driving_to_backup && post_path(backup)) driving_to_backup = true;
+      break;
+    default: break;
+  }
+}
+
+void Node::Impl::mission_follower(hal::Nanos t) {
+  const bool ready = job_ready(t);
+  const bool leader_silent = last_leader >= 0 ? t - last_leader > seconds(config.limits.leader_silence_s)
+                                              : t - mission_start > seconds(config.limits.leader_silence_s);
+  switch (mode) {
+    case Mode::kWaiting:
+      stand_still();
+      break;
+    case Mode::kDriving:  // (4), to the target of the current directive
+      if (ready && job.kind == JobKind::kPath && same_place(job.to, target)) {
+        if (job.ok) follower.start(job.path);
+        else set_mode(Mode::kArrived);  // unreachable: wait there for the next directive
+        break;
+      }
+      if (job.state.load() == static_cast<int>(JobState::kIdle) && !follower.active() && !ready) {
+        // The path is not asked for yet (just directed), or it was driven to the end.
+        if (distance(Vec2{pose.x, pose.y}, target) <= config.limits.arrive_radius_m || follower.path().waypoints.size() > 0) {
+          set_mode(Mode::kArrived);
+        } else {
+          (void)post_path(target);
+        }
+      }
+      if (t > deadline) {
+        ++counters.deadlines_missed;
+        ++counters.backups_taken;
+        set_mode(Mode::kBackup);
+        driving_to_backup = false;
+        stand_still();
+      } else if (leader_silent) {
+        ++counters.leader_silences;
+        ++counters.backups_taken;
+        set_mode(Mode::kBackup);
+        driving_to_backup = false;
+        stand_still();
+      }
+      break;
+    case Mode::kArrived:
+      stand_still();
+      if (t > deadline || leader_silent) {
+        if (leader_silent) ++counters.leader_silences;
+        else ++counters.deadlines_missed;
+        ++counters.backups_taken;
+        set_mode(Mode::kBackup);
+        driving_to_backup = false;
+      }
+      break;
+    case Mode::kBackup:  // (6): a new directive (on_directive) ends it
+      if (ready && job.kind == JobKind::kPath && same_place(job.to, backup) && job.ok) follower.start(job.path);
+      if (!driving_to_backup && directive.plan_id != 0 && post_path(backup)) driving_to_backup = true;
+      break;
+    default: break;
+  }
+}
+
+void Node::Impl::mission_solo(hal::Nanos t) {
+  const bool ready = job_ready(t);
+  if (mode != Mode::kDriving) set_mode(Mode::kDriving);
+  if (ready && job.kind == JobKind::kPath && same_place(job.to, target)) {
+    if (job.ok) follower.start(job.path);
+    return;
+  }
+  const bool idle = job.state.load(std::memory_order_acquire) == static_cast<int>(JobState::kIdle);
+  if (idle && !follower.active()) {
+    // RAND: the next independent random destination.
+    Vec2 next;
+    if (planning::random_destination(*world.free_space, {pose.x, pose.y}, rng, next)) {
+      target = next;
+      if (post_path(target)) ++counters.plans;
+    }
+  }
+}
+
+}  // namespace commap::firmware

@@ -1,0 +1,62 @@
+// Every reading a robot holds, its own and those relayed to it, each once by its (robot, seq)
+// id; and what relay needs: for each taker, the sequence below which every reading is held (the
+// summary a robot sends), and the readings of a taker from a given sequence on (what a peer with
+// that summary lacks). Fixed memory; add and lookups never allocate.
+#pragma once
+
+#include <array>
+#include <cstddef>
+#include <cstdint>
+#include <memory>
+#include <span>
+
+#include "estimation/reading_store.hpp"
+#include "estimation/types.hpp"
+#include "firmware/mission/config.hpp"
+
+namespace commap::firmware {
+
+class ReadingLog {
+ public:
+  static constexpr std::size_t kCapacity = estimation::ReadingStore::kCapacity;
+  // Takers are robot ids 0..63 (the wire's range).
+  static constexpr int kMaxTakers = 64;
+
+  // The robots whose readings it keeps (the team; at most kMaxTeam): their indices are sized
+  // here, once.
+  explicit ReadingLog(std::span<const int> takers);
+  using AddResult = estimation::ReadingStore::AddResult;
+  // kInvalid also for a taker outside the team.
+  AddResult add(const estimation::Reading& r);
+
+  std::size_t size() const { return store_.size(); }
+  std::span<const estimation::Reading> readings() const { return store_.readings(); }
+  bool contains(std::uint16_t robot, std::uint32_t seq) const { return store_.contains(robot, seq); }
+  // Every reading of `robot` with seq below this is held.
+  std::uint32_t held_below(int robot) const {
+    return robot >= 0 && robot < kMaxTakers ? held_below_[static_cast<std::size_t>(robot)] : 0;
+  }
+  // Readings of `robot` held, in sequence order.
+  std::size_t count_of(int robot) const;
+  // Writes into out the readings of `robot` with seq >= from, in sequence order, starting at the
+  // first such; returns how many.
+  std::size_t readings_of(int robot, std::uint32_t from, std::span<estimation::Reading> out) const;
+  // Takers of which at least one reading is held, ascending.
+  std::size_t takers(std::span<int> out) const;
+
+  const estimation::ReadingStore& store() const { return store_; }
+
+ private:
+  estimation::ReadingStore store_;
+  // Per taker, indices into store_ in sequence order (a reading arriving out of order is
+  // inserted: relays deliver mostly in order, so the shift is short).
+  struct Index {
+    std::unique_ptr<std::uint32_t[]> at;  // kCapacity entries, allocated at construction
+    std::size_t n = 0;
+  };
+  std::array<Index, kMaxTeam> index_;
+  std::array<int, kMaxTakers> slot_of_;  // taker id -> index_ slot, -1 not in the team
+  std::array<std::uint32_t, kMaxTakers> held_below_{};
+};
+
+}  // namespace commap::firmware
