@@ -141,6 +141,26 @@ void FreeSpace::label_components() {
   }
 }
 
+std::optional<Vec2> FreeSpace::sample(SplitMix64& rng, int component_id) const {
+  std::size_t begin = 0, end = free_cells_.size();
+  if (component_id >= 0) {
+    if (component_id >= component_count()) return std::nullopt;
+    begin = component_start_[static_cast<std::size_t>(component_id)];
+    end = component_start_[static_cast<std::size_t>(component_id) + 1];
+  }
+  if (begin == end) return std::nullopt;
+  // A uniform index from the top 53 bits (exact in a double); the bias is below 2^-26 for any
+  // free space that fits in memory, and the clamp guards the rounding of the product.
+  const std::size_t n = end - begin;
+  const std::size_t k = std::min(n - 1, static_cast<std::size_t>(rng.uniform() * static_cast<double>(n)));
+  const std::uint32_t i = free_cells_[begin + k];
+  const CellIndex cell{static_cast<int>(i % static_cast<std::uint32_t>(width_)),
+                       static_cast<int>(i / static_cast<std::uint32_t>(width_))};
+  const double u = rng.uniform(), v = rng.uniform();
+  const Vec2 p{origin_.x + (cell.col + u) * resolution_, origin_.y + (cell.row + v) * resolution_};
+  return cell_of(p) == cell ? p : centre_of(cell);
+}
+
 bool FreeSpace::line_of_sight(Vec2 a, Vec2 b) const {
   return traverse_segment(origin_, resolution_, a, b, [this](CellIndex c) { return is_free(c); });
 }

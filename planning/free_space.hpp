@@ -10,6 +10,7 @@
 #include <random>
 #include <vector>
 
+#include "common/rng.hpp"
 #include "common/vec2.hpp"
 #include "planning/occupancy_grid.hpp"
 
@@ -86,6 +87,12 @@ class FreeSpace {
     // 2^50 draws); the cell's centre keeps the promise that the point is in the free space.
     return cell_of(p) == cell ? p : centre_of(cell);
   }
+
+  // The same draw with the project's SplitMix64, whose numbers are specified bit for bit: the same
+  // seed gives the same locations on every platform and standard library (the std distributions
+  // of the template above are not specified across libraries). Prefer it wherever a run must
+  // replay byte for byte (the simulator, the planners).
+  std::optional<Vec2> sample(SplitMix64& rng, int component_id = -1) const;
 
  private:
   void compute_clearance(const OccupancyGrid& grid);
