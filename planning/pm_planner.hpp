@@ -6,6 +6,15 @@
 // assignment of its two targets; backups with a guaranteed link (within R_c / 3, or R_c / 2 with
 // line of sight). Fixed memory after construction, bounded: it stops sampling when told to and
 // returns the best pair found.
+//
+// "Closer than d_min to another pair's joint waypoints", precisely: a candidate (a, b) is close
+// to a joint waypoint (l, f) when, in the better of the two matchings, both ends are within d_min
+// travel distance (TravelTable): (d(a, l) < d_min and d(b, f) < d_min) or (d(a, f) < d_min and
+// d(b, l) < d_min). A candidate close to any joint waypoint is pruned (never scored).
+//
+// Determinism: every random number comes from the caller's SplitMix64 through arithmetic only
+// (no std distributions, no trigonometry), so the same seed and inputs give the same plan, bit
+// for bit, on every platform.
 #pragma once
 
 #include <cstddef>
@@ -36,6 +45,9 @@ struct JointWaypoint {
 
 // Positions along two paths walked at the same constant speed, every step_m of travel, until
 // both ended (the shorter one waits at its end). Returns how many were written to out.
+// The first entry is both paths' first points, the last both paths' ends. When out cannot hold
+// them all, the step is widened so that they fit (the ends are always there). 0 when either
+// path is empty, step_m is not a positive finite number, out is empty, or a point is not finite.
 std::size_t extrapolate_joint(std::span<const Vec2> leader_path, std::span<const Vec2> follower_path,
                               double step_m, std::span<JointWaypoint> out);
 
@@ -62,12 +74,23 @@ struct PmPlan {
   int sampled = 0;      // candidate pairs drawn
   int pruned = 0;       // of them, too close to another pair's joint waypoints
   int scored = 0;       // utilities computed
+  int failed_draws = 0; // draws that found no second place within range (not counted in sampled)
 };
+
+// Told about every candidate drawn, pruned or not (tests and diagnostics; nullptr by default).
+using CandidateObserver = void (*)(void* context, const PairCandidate& candidate, bool pruned);
 
 class PmPlanner {
  public:
   static constexpr std::size_t kMaxCandidates = 10000;
   static constexpr std::size_t kBatch = 500;  // candidates scored per utility call
+  // Joint waypoints resolved to travel-table places once per plan; more are still honoured,
+  // resolved at each check (slower).
+  static constexpr std::size_t kMaxJoint = 4096;
+  static constexpr int kDrawTries = 64;  // tries for the second place of a candidate
+  // Backups: places drawn around each target and along the segment between them.
+  static constexpr std::size_t kBackupRandom = 128;
+  static constexpr std::size_t kBackupSegment = 64;
 
   PmPlanner(const OccupancyGrid& grid, const FreeSpace& free_space, const TravelTable& travel);
 
@@ -78,19 +101,49 @@ class PmPlanner {
   // The pair of places closest to the two targets (the larger of the two moves smallest) whose
   // link is guaranteed: within range / 3, or range / 2 with line of sight. The targets
   // themselves when they already are.
+  // How: the candidates are both targets, up to kBackupSegment free places evenly along the
+  // segment between them, and kBackupRandom free places drawn in the discs around each target
+  // reaching the segment's middle (all in the targets' component); of every ordered pair
+  // (leader's place, follower's place) with a guaranteed link, the one whose larger travel
+  // distance (TravelTable) from its target is smallest (the first found on ties). The pair
+  // (leader target, leader target) always qualifies, so there is always an answer. Line of sight
+  // is the radio's: grid_line_of_sight on the occupancy grid. Not thread-safe (uses the
+  // planner's buffers).
   void backups(Vec2 leader_target, Vec2 follower_target, double range_m, SplitMix64& rng,
                Vec2& leader_backup, Vec2& follower_backup) const;
+
+  // The guarantee backups() gives: |a - b| <= range / 3, or <= range / 2 with line of sight.
+  bool link_guaranteed(Vec2 a, Vec2 b, double range_m) const;
+
+  void set_observer(CandidateObserver observer, void* context) {
+    observer_ = observer;
+    observer_ctx_ = context;
+  }
 
  private:
   const OccupancyGrid& grid_;
   const FreeSpace& free_;
   const TravelTable& travel_;
+  bool close_to_joint(const TravelTable::Place& a, const TravelTable::Place& b, std::span<const JointWaypoint> joint,
+                      double d_min) const;
+
   std::vector<PairCandidate> batch_;  // kBatch, sized at construction
   std::vector<double> utility_;
+  std::vector<TravelTable::Place> joint_places_;  // 2 per joint waypoint (leader, follower)
+  // backups()'s candidates and their travel distances from each target (logically const).
+  mutable std::vector<Vec2> backup_points_;
+  mutable std::vector<double> backup_from_leader_, backup_from_follower_;
+  CandidateObserver observer_ = nullptr;
+  void* observer_ctx_ = nullptr;
 };
 
-// RAND: a random free destination in the component of `from` (another one when from is not
-// free). false when the free space is empty.
+// The free cell nearest p (its centre) within max_m, p itself when it is free; false when there is
+// none. Positions measured slightly inside an inflated wall still get a component and distances.
+bool nearest_free(const FreeSpace& free_space, Vec2 p, double max_m, Vec2& out);
+
+// RAND: a random free destination in the component of `from` (of the nearest free place within
+// 0.5 m when from is not free; anywhere in the free space when there is none). false when the
+// free space is empty. Uniform over the component's area, deterministic for a seed.
 bool random_destination(const FreeSpace& free_space, Vec2 from, SplitMix64& rng, Vec2& out);
 
 }  // namespace commap::planning
