@@ -89,7 +89,7 @@ class PmPlanner {
   static constexpr std::size_t kMaxJoint = 4096;
   static constexpr int kDrawTries = 64;  // tries for the second place of a candidate
   // Backups: places drawn around each target and along the segment between them.
-  static constexpr std::size_t kBackupRandom = 128;
+  static constexpr std::size_t kBackupRandom = 384;
   static constexpr std::size_t kBackupSegment = 64;
 
   PmPlanner(const OccupancyGrid& grid, const FreeSpace& free_space, const TravelTable& travel);

@@ -5,6 +5,7 @@
 
 #include <algorithm>
 #include <cmath>
+#include <cstdio>
 #include <limits>
 #include <memory>
 #include <vector>
@@ -312,6 +313,44 @@ TEST(PmPlanner, BackupsAcrossAWallGoThroughTheDoor) {
   const double cost = std::max(w.travel->distance(tl, bl), w.travel->distance(tf, bf));
   // No worse than meeting at either target.
   EXPECT_LE(cost, w.travel->distance(tl, tf));
+}
+
+// backups() against the exhaustive answer over a 0.5 m lattice of free places: never more than
+// half a metre worse (it samples; measured: within 0.21 m), on targets through the wall, around the closed room and
+// in the open.
+TEST(PmPlanner, BackupsAreNearTheExhaustiveBestPair) {
+  World& w = small();
+  std::vector<Vec2> lattice;
+  for (double y = 0.25; y < 20.0; y += 0.5)
+    for (double x = 0.25; x < 30.0; x += 0.5)
+      if (w.free_space.component(Vec2{x, y}) == 0) lattice.push_back({x, y});
+  const double range = 12.0;
+  const Vec2 cases[][2] = {{{5.0, 3.0}, {25.0, 3.0}}, {{3.0, 15.0}, {14.0, 3.0}}, {{17.0, 17.0}, {29.0, 2.0}},
+                           {{2.0, 2.0}, {28.0, 18.0}}};
+  SplitMix64 rng(12);
+  for (const auto& c : cases) {
+    const Vec2 tl = c[0], tf = c[1];
+    std::vector<double> dl, df;
+    for (const Vec2 p : lattice) {
+      dl.push_back(w.travel->distance(tl, p));
+      df.push_back(w.travel->distance(tf, p));
+    }
+    double best = std::numeric_limits<double>::infinity();
+    for (std::size_t i = 0; i < lattice.size(); ++i) {
+      if (dl[i] >= best) continue;
+      for (std::size_t j = 0; j < lattice.size(); ++j) {
+        const double cost = std::max(dl[i], df[j]);
+        if (cost < best && w.planner->link_guaranteed(lattice[i], lattice[j], range)) best = cost;
+      }
+    }
+    Vec2 bl, bf;
+    w.planner->backups(tl, tf, range, rng, bl, bf);
+    ASSERT_TRUE(w.planner->link_guaranteed(bl, bf, range));
+    const double cost = std::max(w.travel->distance(tl, bl), w.travel->distance(tf, bf));
+    EXPECT_LE(cost, best + 0.5) << tl.x << "," << tl.y << " -> " << tf.x << "," << tf.y;
+    std::printf("backups %.1f,%.1f / %.1f,%.1f: larger move %.2f m, exhaustive over the lattice %.2f m\n", tl.x, tl.y,
+                tf.x, tf.y, cost, best);
+  }
 }
 
 int g_stop_calls = 0;
