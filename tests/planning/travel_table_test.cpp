@@ -132,7 +132,7 @@ TEST(TravelTable, SymmetricAndAllocationFree) {
 // The table against the fine 16-connected distance field, on random pairs of the robots'
 // component. The field measures between cell centres, so its own answer for exact points is
 // within a cell's diagonal either way; the bound below is what the table promises the planner:
-// within 1.5 m + 5 % for 95 % of pairs, within 3 m + 5 % for all of them (the README lists the
+// within 1.5 m + 5 % for 95 % of pairs, within 2.5 m + 5 % for all of them (the README lists the
 // measured quantiles).
 void check_against_field(const char* env_name, std::uint64_t seed) {
   auto env = load_environment(env_name);
@@ -158,7 +158,7 @@ void check_against_field(const char* env_name, std::uint64_t seed) {
       ++total;
       if (std::abs(e) <= 1.5 + 0.05 * fine) ++within_95;
       worst = std::max(worst, std::abs(e) - 0.05 * fine);
-      ASSERT_LE(std::abs(e), 3.0 + 0.05 * fine) << env_name << ": " << a.x << "," << a.y << " -> " << b.x << "," << b.y
+      ASSERT_LE(std::abs(e), 2.5 + 0.05 * fine) << env_name << ": " << a.x << "," << a.y << " -> " << b.x << "," << b.y
                                                << " table " << coarse << " field " << fine;
     }
   }
@@ -169,9 +169,9 @@ void check_against_field(const char* env_name, std::uint64_t seed) {
   for (const double e : err) mean += e;
   mean /= static_cast<double>(err.size());
   std::printf("%s: %zu nodes, %zu table bytes; table - field over %d pairs: mean %+.3f m, |err| median %.3f, "
-              "95%% %.3f, max %.3f m; max(|err| - 5%% of field) %.3f m\n",
+              "95%% %.3f, max %.3f m; max(|err| - 5%% of field) %.3f m; within 1.5 m + 5%%: %.1f%%\n",
               env_name, t.cells(), t.bytes(), total, mean, abs_err[abs_err.size() / 2],
-              abs_err[abs_err.size() * 95 / 100], abs_err.back(), worst);
+              abs_err[abs_err.size() * 95 / 100], abs_err.back(), worst, 100.0 * within_95 / total);
   EXPECT_GE(within_95, total * 95 / 100) << env_name;
 }
 
