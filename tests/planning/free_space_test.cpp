@@ -7,6 +7,7 @@
 #include <random>
 #include <vector>
 
+#include "common/rng.hpp"
 #include "planning/free_space.hpp"
 #include "planning/map_loader.hpp"
 #include "tests/support/heap_tripwire.hpp"
@@ -175,6 +176,48 @@ TEST(FreeSpace, SamplesUniformlyOverTheFreeAreaWithoutAllocating) {
   EXPECT_FALSE(fs.sample(rng, fs.component_count()).has_value());
   OccupancyGrid walls(10, 10, 0.1, {0, 0}, Cell::kOccupied);
   EXPECT_FALSE(FreeSpace(walls).sample(rng).has_value());
+}
+
+// The SplitMix64 overload: uniform over cells and components as the template, allocation-free,
+// and pinned: these numbers are the same on every platform (the simulator replays byte for byte).
+TEST(FreeSpace, SplitMix64SampleIsUniformAndPinned) {
+  FreeSpace fs(two_rooms(4));
+  const int left = fs.component(CellIndex{10, 15});
+  const double p_left = double(fs.component_cells(left)) / double(fs.free_cells());
+  SplitMix64 rng(5);
+  constexpr int kDraws = 100000;
+  int in_left = 0;
+  std::vector<int> hits(60 * 30, 0);
+  {
+    commap::test::HeapTripwire wire(commap::test::HeapTripwire::Mode::kFail);
+    for (int i = 0; i < kDraws; ++i) {
+      const auto p = fs.sample(rng);
+      ASSERT_TRUE(p.has_value());
+      ASSERT_TRUE(fs.is_free(*p));
+      ++hits[fs.index(fs.cell_of(*p))];
+      if (fs.component(*p) == left) ++in_left;
+      const auto q = fs.sample(rng, left);
+      ASSERT_TRUE(q.has_value());
+      ASSERT_EQ(fs.component(*q), left);
+    }
+    EXPECT_EQ(wire.violations(), 0u);
+  }
+  EXPECT_NEAR(in_left, kDraws * p_left, 5 * std::sqrt(kDraws * p_left * (1 - p_left)));
+  const double expect = double(kDraws) / double(fs.free_cells());
+  for (int r = 0; r < 30; ++r)
+    for (int c = 0; c < 60; ++c)
+      if (fs.is_free(CellIndex{c, r})) {
+        ASSERT_NEAR(hits[fs.index({c, r})], expect, 6 * std::sqrt(expect)) << c << "," << r;
+      }
+  EXPECT_FALSE(fs.sample(rng, fs.component_count()).has_value());
+  OccupancyGrid walls(10, 10, 0.1, {0, 0}, Cell::kOccupied);
+  EXPECT_FALSE(FreeSpace(walls).sample(rng).has_value());
+  SplitMix64 pinned(9);
+  const Vec2 first = *fs.sample(pinned), second = *fs.sample(pinned, left);
+  EXPECT_EQ(first.x, 3.7750694892958281);
+  EXPECT_EQ(first.y, 1.1265322440599184);
+  EXPECT_EQ(second.x, 1.2262553421823528);
+  EXPECT_EQ(second.y, 2.2114608087926677);
 }
 
 TEST(FreeSpace, LineOfSightStaysInTheFreeSpace) {
