@@ -84,7 +84,7 @@ Result<std::unique_ptr<Node>> Node::create(const MissionConfig& config, const Bo
   for (const Member& m : config.team.members) (void)ids.push_back(m.id);
   auto impl = std::make_unique<Impl>(config, board, world, key, ids.span());
   Impl& s = *impl;
-  s.self = config.team.find(config.self);
+  s.self = s.config.team.find(config.self);
   s.partner = s.self->partner;
   for (const Member& m : config.team.members) {
     Peer& p = s.peers[static_cast<std::size_t>(m.id)];
