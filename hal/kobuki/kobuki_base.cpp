@@ -37,7 +37,7 @@ ChargingState charging_state(std::uint8_t charger) {
 }
 
 KobukiBase::KobukiBase(SerialPort& port, const KobukiBaseConfig& config)
-    : port_(port), config_(config) {}
+    : port_(port), config_(config), check_(config.check) {}
 
 void KobukiBase::set_velocity(double v, double w, Nanos now) {
   setpoint_ = base_control_from_velocity(v, w);
@@ -73,6 +73,7 @@ void KobukiBase::on_connect(Nanos now) {
   // Bytes from before the loss belong to another stream; the base may have been power cycled,
   // so the encoders and the gyro are re-based and the version asked again.
   finder_.reset();
+  check_.reset();
   rebase_next_ = true;
   version_answered_ = false;
   state_.firmware = FirmwareCheck::kPending;
@@ -84,6 +85,31 @@ void KobukiBase::request_versions(Nanos now) {
   send(encode(RequestExtra{kExtraHardwareVersion | kExtraFirmwareVersion | kExtraUdid}));
   ++counters_.version_requests;
   last_version_request_ = now;
+}
+
+void KobukiBase::publish_odometry(const Feedback& fb, Nanos now) {
+  const BasicSensorData& b = fb.basic;
+  OdometryReading r;
+  r.left_ticks = b.left_encoder;
+  r.right_ticks = b.right_encoder;
+  r.timestamp_ms = b.timestamp_ms;
+  if (config_.use_gyro && fb.has(kFbInertialSensor)) {
+    r.has_gyro = true;
+    r.gyro_heading_rad = fb.inertial.heading * kCentiDegToRad;
+  }
+  r.rebase = rebase_next_;
+  r.stamp = now;
+  rebase_next_ = false;
+  if (odometry_.full()) {
+    // Nobody took the samples for a second: drop the oldest, but never its rebase flag, or the
+    // estimator would take a counter restart for a step.
+    ++state_.odometry_dropped;
+    const OdometryReading dropped = *odometry_.pop();
+    if (dropped.rebase) odometry_[0].rebase = true;
+  }
+  state_.odometry = r;
+  ++state_.odometry_samples;
+  (void)odometry_.push(r);  // there is room: the oldest was dropped above when full
 }
 
 void KobukiBase::on_payload(std::span<const std::uint8_t> payload, Nanos now) {
@@ -115,32 +141,19 @@ void KobukiBase::on_payload(std::span<const std::uint8_t> payload, Nanos now) {
 
   if (state_.feedback_frames > 0 && now - state_.last_feedback > config_.resync_gap) {
     ++counters_.resyncs;
+    check_.reset();
     rebase_next_ = true;
     version_answered_ = false;
     request_versions(now);
   }
+  // A frame that passed the checksum but not the plausibility check is as if it never came:
+  // no sample, no state, no setpoint (the watchdog in poll() still runs). One held after a gap
+  // until the next frame agrees with it is used for everything but its odometry sample.
+  const FeedbackVerdict verdict = check_.check(fb, now);
+  if (verdict == FeedbackVerdict::kRefuse) return;
+  if (verdict == FeedbackVerdict::kAcceptRebase) rebase_next_ = true;
   const BasicSensorData& b = fb.basic;
-  OdometryReading r;
-  r.left_ticks = b.left_encoder;
-  r.right_ticks = b.right_encoder;
-  r.timestamp_ms = b.timestamp_ms;
-  if (config_.use_gyro && fb.has(kFbInertialSensor)) {
-    r.has_gyro = true;
-    r.gyro_heading_rad = fb.inertial.heading * kCentiDegToRad;
-  }
-  r.rebase = rebase_next_;
-  r.stamp = now;
-  rebase_next_ = false;
-  if (odometry_.full()) {
-    // Nobody took the samples for a second: drop the oldest, but never its rebase flag, or the
-    // estimator would take a counter restart for a step.
-    ++state_.odometry_dropped;
-    const OdometryReading dropped = *odometry_.pop();
-    if (dropped.rebase) odometry_[0].rebase = true;
-  }
-  state_.odometry = r;
-  ++state_.odometry_samples;
-  (void)odometry_.push(r);  // there is room: the oldest was dropped above when full
+  if (verdict != FeedbackVerdict::kHold) publish_odometry(fb, now);
   if (fb.has(kFbInertialSensor)) state_.gyro_rate_rad_s = fb.inertial.heading_rate * kCentiDegToRad;
 
   state_.battery_v = b.battery / 10.0;
@@ -214,6 +227,12 @@ void KobukiBase::update_status(Nanos now) {
   } else if (state_.battery_level == BatteryLevel::kDangerous) {
     std::snprintf(s, n, "battery dangerously low: %d.%d V",
                   static_cast<int>(state_.battery_v), static_cast<int>(std::lround(state_.battery_v * 10)) % 10);
+  } else if (const FeedbackCheckCounters& c = check_.counters(); c.refused() > 0) {
+    std::snprintf(s, n, "%llu feedback frames refused as implausible (timestamp %llu, encoder %llu, gyro %llu, "
+                  "heading range %llu, battery %llu)",
+                  static_cast<unsigned long long>(c.refused()), static_cast<unsigned long long>(c.timestamp),
+                  static_cast<unsigned long long>(c.encoder), static_cast<unsigned long long>(c.gyro),
+                  static_cast<unsigned long long>(c.heading_range), static_cast<unsigned long long>(c.battery));
   } else {
     s[0] = '\0';
   }

@@ -1,5 +1,6 @@
 // The Kobuki base driver: a MotorBase over any SerialPort. It finds and decodes feedback frames,
-// publishes raw encoder and gyro samples, keeps battery and safety state, checks the firmware version, and
+// checks each frame's plausibility (a corrupted frame can pass the 8-bit checksum), publishes
+// raw encoder and gyro samples, keeps battery and safety state, checks the firmware version, and
 // resends the Base Control setpoint once per feedback frame, zeroed by a 0.5 s watchdog.
 #pragma once
 
@@ -9,6 +10,7 @@
 #include "hal/clock.hpp"
 #include "hal/kobuki/commands.hpp"
 #include "hal/kobuki/feedback.hpp"
+#include "hal/kobuki/feedback_check.hpp"
 #include "hal/kobuki/frame_finder.hpp"
 #include "hal/motor_base.hpp"
 #include "hal/serial_port.hpp"
@@ -28,6 +30,8 @@ struct KobukiBaseConfig {
   // Battery thresholds (the vendor's: full 16.5 V, low 14.0 V, dangerous 13.2 V).
   double battery_low_v = 14.0;
   double battery_dangerous_v = 13.2;
+  // Plausibility of each frame with Basic Sensor Data before it is used (feedback_check.hpp).
+  FeedbackCheckConfig check;
 };
 
 struct KobukiCounters {
@@ -61,6 +65,8 @@ class KobukiBase final : public MotorBase {
 
   const FinderCounters& finder_counters() const { return finder_.counters(); }
   const KobukiCounters& counters() const { return counters_; }
+  // Frames that passed the checksum but were refused as implausible, per reason.
+  const FeedbackCheckCounters& check_counters() const { return check_.counters(); }
   const Feedback& last_feedback() const { return feedback_; }
   // Samples queued between take_odometry() calls (a second of feedback at 50 Hz).
   static constexpr std::size_t kOdometryQueue = 64;
@@ -69,12 +75,14 @@ class KobukiBase final : public MotorBase {
   void on_connect(Nanos now);
   void request_versions(Nanos now);
   void on_payload(std::span<const std::uint8_t> payload, Nanos now);
+  void publish_odometry(const Feedback& fb, Nanos now);
   void send_setpoint(Nanos now);
   void update_status(Nanos now);
 
   SerialPort& port_;
   KobukiBaseConfig config_;
   FrameFinder finder_;
+  FeedbackCheck check_;
   Feedback feedback_;
   RingBuffer<OdometryReading, kOdometryQueue, WhenFull::kDropOldest> odometry_;
   bool rebase_next_ = true;  // the next sample starts a new reference (connect, resync)
