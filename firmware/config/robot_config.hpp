@@ -1,0 +1,75 @@
+// The robot binary's config file (TOML, /etc/commap/robot.toml): the mission (who this robot is,
+// its team, strategy, limits, seed, start pose) and where its hardware and files are (serial
+// device, WiFi interface or a stand-in RSSI source, UDP radio, map, team key, output folder,
+// optional external pose source). Parsing only: nothing is opened here. Every error names the
+// file, the key and what is wrong; unknown keys are errors. Every key is in robot_config_help()
+// and firmware/README.md ("Robot config"); firmware/config/example-robot.toml uses them all.
+#pragma once
+
+#include <cstdint>
+#include <optional>
+#include <string>
+#include <string_view>
+
+#include "common/result.hpp"
+#include "firmware/mission/config.hpp"
+
+namespace commap::firmware {
+
+// Where the per-peer signal comes from.
+enum class RssiKind : std::uint8_t {
+  kNl80211,  // the WiFi card, through nl80211 station dumps on `interface` (the real robot)
+  kReplay,   // a commap-rssi capture replayed (hal/nl80211/replay.hpp): tests on one machine
+  kModel,    // the signal model of the seed (hal/fake/signal_model.hpp) over the map, from the
+             // poses teammates send in their messages: tests on one machine, no WiFi card
+};
+
+struct RssiConfig {
+  RssiKind kind = RssiKind::kNl80211;
+  std::string interface = "wlan0";  // kNl80211
+  std::string replay_path;          // kReplay: the capture file (resolved)
+  std::string signal = "paper";     // kModel: a preset of hal/fake/signal_params.hpp
+};
+
+struct RadioConfig {
+  std::uint16_t port = 47700;                  // local UDP port
+  std::string bind_address = "0.0.0.0";        // numeric IPv4
+  std::string destination = "255.255.255.255";  // broadcast, multicast group or unicast (IPv4)
+  std::uint16_t destination_port = 47700;      // defaults to port
+  std::string multicast_interface;             // local IPv4 of the interface (multicast only)
+  std::string device;                          // SO_BINDTODEVICE, e.g. wlan0 (optional)
+};
+
+struct PoseSourceConfig {
+  std::string bind_address = "127.0.0.1";
+  std::uint16_t port = 47710;
+  std::int64_t max_age_ms = 500;
+  bool stamp_is_our_clock = true;
+};
+
+struct RobotConfig {
+  std::string path;              // the config file, as given
+  MissionConfig mission;
+  std::string serial = "/dev/kobuki";  // the Kobuki's device node (resolved)
+  RssiConfig rssi;
+  RadioConfig radio;
+  // A ROS map YAML (resolved) or a shipped name (office, cluttered, willow, grass), for
+  // planning::load_environment.
+  std::string map;
+  std::string team_key;          // TeamKey::from_file (resolved)
+  std::string output = "/var/lib/commap";  // the final map and reports go here (resolved)
+  std::optional<PoseSourceConfig> pose;    // none: dead reckoning from the base
+};
+
+// The largest config file read (a real one is a few KiB).
+inline constexpr std::size_t kMaxRobotConfigBytes = 256 * 1024;
+
+// Parses config text; `path` names it in errors and relative paths resolve against its folder.
+Result<RobotConfig> parse_robot_config(std::string_view text, const std::string& path);
+// Reads (bounded) and parses a config file.
+Result<RobotConfig> load_robot_config(const std::string& path);
+
+// The --help text: usage and every key with its default.
+const char* robot_config_help();
+
+}  // namespace commap::firmware
