@@ -17,6 +17,7 @@
 #include "hal/fake/virtual_clock.hpp"
 #include "hal/kobuki/kobuki_base.hpp"
 #include "hal/linux/monotonic_clock.hpp"
+#include "hal/linux/thread_cpu_clock.hpp"
 #include "planning/free_space.hpp"
 #include "planning/map_loader.hpp"
 #include "planning/travel_table.hpp"
@@ -80,7 +81,7 @@ class Team {
   hal::fake::SignalWorld signal_;
   mutable hal::fake::NormalSource noise_;
   hal::VirtualClock clock_;
-  hal::MonotonicClock timer_;
+  hal::ThreadCpuClock timer_;  // times the tasks (their cost, not preemption)
   Links links_{this};
   std::unique_ptr<hal::fake::RadioMedium> medium_;
   std::vector<std::unique_ptr<Robot>> robots_;

@@ -42,3 +42,24 @@ TEST(MonotonicClock, DoesNotAllocate) {
 
 }  // namespace
 }  // namespace commap::hal
+
+#include "hal/linux/thread_cpu_clock.hpp"
+
+namespace commap::hal {
+namespace {
+
+TEST(ThreadCpuClock, CountsComputingNotSleeping) {
+  ThreadCpuClock cpu;
+  MonotonicClock wall;
+  const Nanos c0 = cpu.now();
+  wall.sleep_until(wall.now() + 50 * kNanosPerMilli);
+  const Nanos slept = cpu.now() - c0;
+  EXPECT_LT(slept, 10 * kNanosPerMilli);  // asleep, the thread used (almost) no CPU
+  volatile double x = 0;
+  const Nanos c1 = cpu.now();
+  for (int i = 0; i < 20'000'000; ++i) x = x + 1e-9 * i;
+  EXPECT_GT(cpu.now() - c1, 1 * kNanosPerMilli);  // computing, it did
+}
+
+}  // namespace
+}  // namespace commap::hal
