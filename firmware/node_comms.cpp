@@ -2,6 +2,7 @@
 // heard is a reading), the state broadcast with both paths of the pair, and the relay of the
 // readings a teammate lacks according to its summary (see firmware/README.md, "Relay").
 #include <algorithm>
+#include <climits>
 #include <cmath>
 
 #include "firmware/node_impl.hpp"
@@ -15,6 +16,8 @@ constexpr hal::Nanos kReplyWithin = 2 * kSecond;        // a reply to an older p
 constexpr hal::Nanos kSignalFresh = 1 * kSecond;        // the RSSI must be of this reply
 constexpr std::size_t kMaxDatagramsPerTick = 64;
 constexpr int kRelayDatagrams = 4, kFinalRelayDatagrams = 12;
+constexpr hal::Nanos kRelayMargin = 100 * hal::kNanosPerMilli;
+constexpr hal::Nanos kSummaryLag = 1500 * hal::kNanosPerMilli;  // summaries come every second
 
 wire::Path to_wire(const planning::Path& p, std::size_t from, Vec2 start) {
   // At most kMaxPathPoints: the start, then waypoints from `from`, thinned evenly.
@@ -124,7 +127,7 @@ void Node::Impl::on_reply(const wire::Message& m, const wire::ReplyMsg& r, hal::
   reading.rssi_dbm = s->signal_dbm;
   reading.robot = static_cast<std::uint16_t>(config.self);
   reading.seq = next_reading_seq;
-  switch (log.add(reading)) {
+  switch (log.add(reading, t)) {
     case ReadingLog::AddResult::kAdded:
       ++next_reading_seq;
       ++counters.readings_taken;
@@ -140,8 +143,13 @@ void Node::Impl::on_readings(const wire::Message& m, const wire::ReadingsMsg& r)
   p.summary_known = true;
   for (std::size_t i = 0; i < r.summary_count; ++i) {
     const wire::SummaryEntry& e = r.summary[i];
-    if (e.robot < ReadingLog::kMaxTakers) p.holds_below[e.robot] = e.held_below;
+    if (e.robot >= ReadingLog::kMaxTakers) continue;
+    // A summary made before our last batch reached it does not show that batch; keep assuming
+    // it arrived until a summary made well after it says otherwise.
+    const bool recent = p.sent_at[e.robot] > 0 && now() - p.sent_at[e.robot] < kSummaryLag;
+    p.holds_below[e.robot] = recent ? std::max(e.held_below, p.sent_below[e.robot]) : e.held_below;
   }
+  p.summary_at = now();
   if (r.to != wire::kToAll && r.to != config.self) return;
   for (std::size_t i = 0; i < r.count; ++i) {
     const wire::WireReading& w = r.readings[i];
@@ -152,7 +160,7 @@ void Node::Impl::on_readings(const wire::Message& m, const wire::ReadingsMsg& r)
     reading.rssi_dbm = w.rssi_dbm;
     reading.robot = w.robot;
     reading.seq = w.seq;
-    switch (log.add(reading)) {
+    switch (log.add(reading, now())) {
       case ReadingLog::AddResult::kAdded: ++counters.readings_relayed_in; break;
       case ReadingLog::AddResult::kDuplicate: ++counters.readings_duplicate; break;
       case ReadingLog::AddResult::kFull: ++counters.readings_full; break;
@@ -199,9 +207,15 @@ void Node::Impl::relay(hal::Nanos t, bool final_merge) {
     if (!p.summary_known) continue;
     for (std::size_t i = 0; i < nt && budget > 0; ++i) {
       const int r = takers[i];
+      // Everyone in range of a teammate that lacks readings would send them. The taker sends its
+      // own at once; the others send only readings they held well before the teammate's summary
+      // was made (so that it had the chance to hear them where they did, and still lacks them):
+      // a summary is up to a second old, and would otherwise make every robot in range resend
+      // what the teammate got in the meantime.
+      const hal::Nanos before = r == config.self ? INT64_MAX : p.summary_at - kRelayMargin;
       std::uint32_t& below = p.holds_below[static_cast<std::size_t>(r)];
       while (budget > 0) {
-        const std::size_t n = log.readings_of(r, below, relay_buf);
+        const std::size_t n = log.readings_of(r, below, relay_buf, before);
         if (n == 0) break;
         msg.count = 0;
         for (std::size_t k = 0; k < n; ++k) {
@@ -218,10 +232,17 @@ void Node::Impl::relay(hal::Nanos t, bool final_merge) {
         const std::uint32_t from = relay_buf[0].seq, next = relay_buf[n - 1].seq + 1;
         for (const Member& q : config.team.members) {
           if (q.id == config.self || q.id == m.id || !connected(q.id, t)) continue;
-          std::uint32_t& qb = peers[static_cast<std::size_t>(q.id)].holds_below[static_cast<std::size_t>(r)];
-          if (qb >= from && qb < next) qb = next;
+          Peer& pq = peers[static_cast<std::size_t>(q.id)];
+          std::uint32_t& qb = pq.holds_below[static_cast<std::size_t>(r)];
+          if (qb >= from && qb < next) {
+            qb = next;
+            pq.sent_below[static_cast<std::size_t>(r)] = next;
+            pq.sent_at[static_cast<std::size_t>(r)] = t;
+          }
         }
         below = next;
+        p.sent_below[static_cast<std::size_t>(r)] = next;
+        p.sent_at[static_cast<std::size_t>(r)] = t;
         if (n < relay_buf.size()) break;
       }
     }

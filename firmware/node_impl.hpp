@@ -37,6 +37,10 @@ struct Peer {
   wire::StateMsg state;         // the last one
   bool summary_known = false;
   std::array<std::uint32_t, ReadingLog::kMaxTakers> holds_below{};  // its summary (and what we sent since)
+  hal::Nanos summary_at = -1;  // when its last summary came
+  // What we last broadcast it of each taker: a summary older than that send does not know it.
+  std::array<std::uint32_t, ReadingLog::kMaxTakers> sent_below{};
+  std::array<hal::Nanos, ReadingLog::kMaxTakers> sent_at{};
 };
 
 // The job the loop posts and the worker runs. The loop writes the inputs and reads the outputs

@@ -5,7 +5,7 @@
 
 namespace commap::firmware {
 
-ReadingLog::ReadingLog(std::span<const int> takers) {
+ReadingLog::ReadingLog(std::span<const int> takers) : arrived_(std::make_unique<std::int64_t[]>(kCapacity)) {
   slot_of_.fill(-1);
   std::size_t slot = 0;
   for (int id : takers) {
@@ -16,13 +16,14 @@ ReadingLog::ReadingLog(std::span<const int> takers) {
   }
 }
 
-ReadingLog::AddResult ReadingLog::add(const estimation::Reading& r) {
+ReadingLog::AddResult ReadingLog::add(const estimation::Reading& r, std::int64_t arrived) {
   const int slot = r.robot < kMaxTakers ? slot_of_[r.robot] : -1;
   if (slot < 0) return AddResult::kInvalid;
   const AddResult res = store_.add(r);
   if (res != AddResult::kAdded) return res;
   Index& ix = index_[static_cast<std::size_t>(slot)];
   const std::uint32_t pos = static_cast<std::uint32_t>(store_.size() - 1);
+  arrived_[pos] = arrived;
   // Insert in sequence order (usually at the end).
   std::size_t k = ix.n;
   while (k > 0 && store_[ix.at[k - 1]].seq > r.seq) {
@@ -41,7 +42,8 @@ std::size_t ReadingLog::count_of(int robot) const {
   return index_[static_cast<std::size_t>(slot_of_[static_cast<std::size_t>(robot)])].n;
 }
 
-std::size_t ReadingLog::readings_of(int robot, std::uint32_t from, std::span<estimation::Reading> out) const {
+std::size_t ReadingLog::readings_of(int robot, std::uint32_t from, std::span<estimation::Reading> out,
+                                    std::int64_t arrived_before) const {
   if (robot < 0 || robot >= kMaxTakers || slot_of_[static_cast<std::size_t>(robot)] < 0) return 0;
   const Index& ix = index_[static_cast<std::size_t>(slot_of_[static_cast<std::size_t>(robot)])];
   const std::uint32_t* begin = ix.at.get();
@@ -49,7 +51,7 @@ std::size_t ReadingLog::readings_of(int robot, std::uint32_t from, std::span<est
   const std::uint32_t* it =
       std::lower_bound(begin, end, from, [this](std::uint32_t i, std::uint32_t seq) { return store_[i].seq < seq; });
   std::size_t n = 0;
-  for (; it != end && n < out.size(); ++it) out[n++] = store_[*it];
+  for (; it != end && n < out.size() && arrived_[*it] < arrived_before; ++it) out[n++] = store_[*it];
   return n;
 }
 

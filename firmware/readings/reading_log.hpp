@@ -6,6 +6,7 @@
 
 #include <array>
 #include <cstddef>
+#include <climits>
 #include <cstdint>
 #include <memory>
 #include <span>
@@ -26,8 +27,9 @@ class ReadingLog {
   // here, once.
   explicit ReadingLog(std::span<const int> takers);
   using AddResult = estimation::ReadingStore::AddResult;
-  // kInvalid also for a taker outside the team.
-  AddResult add(const estimation::Reading& r);
+  // kInvalid also for a taker outside the team. `arrived` is when it reached this robot
+  // (any monotonic unit; relay compares it with when a teammate's summary came).
+  AddResult add(const estimation::Reading& r, std::int64_t arrived = 0);
 
   std::size_t size() const { return store_.size(); }
   std::span<const estimation::Reading> readings() const { return store_.readings(); }
@@ -39,8 +41,10 @@ class ReadingLog {
   // Readings of `robot` held, in sequence order.
   std::size_t count_of(int robot) const;
   // Writes into out the readings of `robot` with seq >= from, in sequence order, starting at the
-  // first such; returns how many.
-  std::size_t readings_of(int robot, std::uint32_t from, std::span<estimation::Reading> out) const;
+  // first such, and stopping before the first that arrived at or after `arrived_before`;
+  // returns how many.
+  std::size_t readings_of(int robot, std::uint32_t from, std::span<estimation::Reading> out,
+                          std::int64_t arrived_before = INT64_MAX) const;
   // Takers of which at least one reading is held, ascending.
   std::size_t takers(std::span<int> out) const;
 
@@ -57,6 +61,7 @@ class ReadingLog {
   std::array<Index, kMaxTeam> index_;
   std::array<int, kMaxTakers> slot_of_;  // taker id -> index_ slot, -1 not in the team
   std::array<std::uint32_t, kMaxTakers> held_below_{};
+  std::unique_ptr<std::int64_t[]> arrived_;  // per store_ entry
 };
 
 }  // namespace commap::firmware

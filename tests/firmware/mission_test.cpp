@@ -177,6 +177,10 @@ TEST(Mission, NoAllocationAfterInitialisation) {
   EXPECT_EQ(violations, 0u);
   EXPECT_GE(team.node(0).counters().plans, 1u);
   EXPECT_GT(team.node(0).readings().size(), 20u);
+  // Relay convergence in a team of four, through whoever is in range: every robot ends with the
+  // same readings, each once.
+  for (int i = 1; i < 4; ++i) EXPECT_EQ(keys(team.node(i)), keys(team.node(0))) << "robot " << i;
+  for (int i = 0; i < 4; ++i) EXPECT_EQ(keys(team.node(i)).size(), team.node(i).readings().size());
 }
 
 }  // namespace
