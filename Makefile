@@ -66,7 +66,7 @@ $(BUILD)/obj/%.o: %.cpp | $(BUILD)/.deps
 
 # ---- programs, tests, benchmarks -------------------------------------------------------------
 TOOLS   := $(filter-out bench scripts lib,$(notdir $(patsubst %/,%,$(dir $(wildcard tools/*/*.cpp)))))
-TOOLS   := $(sort $(TOOLS))
+TOOLS   := $(sort $(filter-out $(if $(wildcard firmware/node.cpp),,commap-sim),$(TOOLS)))  # commap-sim links once firmware/node.cpp exists (mk/sim.mk)
 TEST_MODULES := $(sort $(filter-out support fuzz,$(notdir $(patsubst %/,%,$(dir $(wildcard tests/*/*.cpp))))))
 BENCHES := $(basename $(notdir $(wildcard tools/bench/bench_*.cpp)))
 TEST_SUPPORT := $(wildcard tests/support/*.cpp)
@@ -80,7 +80,7 @@ $(foreach t,$(TOOLS),$(eval $(call tool_rule,$(t))))
 define test_rule
 $(BUILD)/tests/test_$(1): $$(call objs,$$(wildcard tests/$(1)/*.cpp) $(TEST_SUPPORT)) $(TOOL_LIB) $(LAYER_LIBS)
 	@mkdir -p $$(@D)
-	$(CXX) $(LDFLAGS) -o $$@ $$(call objs,$$(wildcard tests/$(1)/*.cpp) $(TEST_SUPPORT)) $(TOOL_LIB) $(LAYER_LIBS) $$(PKG_LIBS) -lgtest_main -lgtest
+	$(CXX) $(LDFLAGS) -o $$@ $$(call objs,$$(wildcard tests/$(1)/*.cpp) $(TEST_SUPPORT)) $$(TEST_LIBS_$(1)) $(TOOL_LIB) $(LAYER_LIBS) $$(PKG_LIBS) -lgtest_main -lgtest
 endef
 $(foreach t,$(TEST_MODULES),$(eval $(call test_rule,$(t))))
 

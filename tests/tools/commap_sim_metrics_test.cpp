@@ -1,0 +1,131 @@
+// commap-sim's metrics (tools/commap-sim/metrics.hpp) and cost model: the scores on known
+// numbers, the merged map of synthetic team readings (union by (robot, seq), refit, scores that
+// improve with data) without allocating after construction, and the modelled costs.
+#include <gtest/gtest.h>
+
+#include <cmath>
+#include <vector>
+
+#include "planning/environments.hpp"
+#include "tests/support/heap_tripwire.hpp"
+#include "tools/commap-sim/cost_model.hpp"
+#include "tools/commap-sim/metrics.hpp"
+
+namespace {
+
+using namespace commap;
+using namespace commap::sim;
+
+TEST(SimMetrics, ScoreIsTheRmseAndTheMeanLatentStd) {
+  std::vector<TestPair> t(4);
+  for (int i = 0; i < 4; ++i) t[static_cast<std::size_t>(i)].truth_dbm = -60.0;
+  const std::vector<double> mean = {-60.0, -62.0, -58.0, -60.0}, var = {1.0, 4.0, 9.0, 16.0};
+  const Evaluation e = score(mean, var, t);
+  EXPECT_DOUBLE_EQ(e.rmse_db, std::sqrt(8.0 / 4.0));
+  EXPECT_DOUBLE_EQ(e.mean_std_db, (1.0 + 2.0 + 3.0 + 4.0) / 4.0);
+  EXPECT_EQ(score(mean, var, {}).rmse_db, 0.0);
+}
+
+// Readings of the world's signal between random free pairs, as `robots` robots would hold them.
+std::vector<estimation::Reading> synthetic(const SimWorld& w, int n, int robots, std::uint64_t seed) {
+  std::vector<estimation::Reading> out;
+  std::mt19937_64 rng(seed);
+  hal::fake::NormalSource noise(seed);
+  std::uint32_t seq[8] = {};
+  while (static_cast<int>(out.size()) < n) {
+    const auto a = w.free_space().sample(rng, 0), b = w.free_space().sample(rng, 0);
+    if (distance(*a, *b) > w.range_m()) continue;
+    const int robot = static_cast<int>(out.size()) % robots;
+    const auto r = w.signal().reading(*a, *b, robot, noise);
+    if (!r) continue;
+    estimation::Reading rd;
+    rd.pair = {*a, *b, w.walls(*a, *b)};
+    rd.rssi_dbm = *r;
+    rd.robot = static_cast<std::uint16_t>(robot);
+    rd.seq = seq[robot]++;
+    out.push_back(rd);
+  }
+  return out;
+}
+
+std::unique_ptr<SimWorld> office(int pairs) {
+  WorldSettings s;
+  s.test_pairs = pairs;
+  std::string error;
+  auto w = SimWorld::create(planning::load_environment("office").value(), hal::fake::paper_signal_params(), s, &error);
+  EXPECT_TRUE(w) << error;
+  return w;
+}
+
+TEST(SimMetrics, TeamMapMergesByRobotAndSeqAndImprovesWithReadings) {
+  const auto w = office(2000);
+  ASSERT_TRUE(w);
+  estimation::ModelConfig mc;
+  mc.inducing = 64;
+  TeamMap team(mc, w->test_pairs(), 30, 10);
+  const Evaluation prior = team.evaluate();
+  const auto all = synthetic(*w, 1500, 4, 3);
+  // Robot 0 holds the first 600, robot 1 the last 1200: they share 300.
+  const std::span<const estimation::Reading> a(all.data(), 600), b(all.data() + 300, 1200);
+  EXPECT_EQ(team.merge(a), 600u);
+  RefitOutcome f = team.refit();
+  ASSERT_TRUE(f.report.fitted);
+  EXPECT_LE(f.report.evaluations, 30u);  // the cold first fit: more than a warm refit may take
+  EXPECT_GT(f.report.evaluations, 10u);
+  const Evaluation few = team.evaluate();
+  EXPECT_EQ(team.merge(b), 900u);        // the 300 shared ones are not counted twice
+  EXPECT_EQ(team.readings(), 1500u);
+  f = team.refit();
+  EXPECT_LE(f.report.evaluations, 10u);  // warm refits, bounded
+  EXPECT_EQ(f.report.readings, 1500u);
+  EXPECT_DOUBLE_EQ(f.modelled_s, fit_cost_s(CostModel{}, f.report.evaluations, 1500, 64));
+  EXPECT_GT(f.wall_s, 0.0);
+  const Evaluation more = team.evaluate();
+  EXPECT_LT(few.rmse_db, prior.rmse_db);
+  EXPECT_LT(more.rmse_db, few.rmse_db * 1.02);
+  EXPECT_LT(more.mean_std_db, few.mean_std_db);
+  EXPECT_LT(more.rmse_db, 4.0);  // the office signal (1 dB noise), learnt from 1500 readings
+  EXPECT_EQ(team.fits(), 2u);
+}
+
+TEST(SimMetrics, MergeRefitAndEvaluateNeverAllocate) {
+  const auto w = office(1000);
+  ASSERT_TRUE(w);
+  estimation::ModelConfig mc;
+  mc.inducing = 32;
+  TeamMap team(mc, w->test_pairs(), 10, 4);
+  const auto all = synthetic(*w, 900, 2, 5);
+  commap::test::HeapTripwire trip;
+  for (int k = 0; k < 3; ++k) {
+    (void)team.merge(std::span<const estimation::Reading>(all.data(), static_cast<std::size_t>(300 * (k + 1))));
+    (void)team.refit();
+    (void)team.evaluate();
+  }
+  EXPECT_EQ(trip.violations(), 0u);
+  EXPECT_EQ(team.readings(), 900u);
+}
+
+TEST(SimCostModel, JobCostIsTheSumOfItsParts) {
+  const CostModel m;
+  firmware::JobReport r;
+  EXPECT_DOUBLE_EQ(job_cost_s(m, r), m.job_s);
+  r.paths = 2;
+  EXPECT_DOUBLE_EQ(job_cost_s(m, r), m.job_s + 2 * m.path_s);
+  r.fitted = true;
+  r.readings = 1000;
+  r.inducing = 128;
+  r.evaluations = 20;
+  r.candidates_scored = 10000;
+  const double fit = m.fit_s * 20 * 1000 * 128.0 * 128.0;
+  EXPECT_NEAR(job_cost_s(m, r), m.job_s + 2 * m.path_s + fit + m.score_s * 10000 * 128, 1e-12);
+  // About what a 20-evaluation fit of 1000 readings took on the calibration machine (0.16 s).
+  EXPECT_GT(fit, 0.08);
+  EXPECT_LT(fit, 0.3);
+  EXPECT_EQ(job_cost(m, r), static_cast<hal::Nanos>(std::ceil(job_cost_s(m, r) * 1e9)));
+  // The wall time of a job never enters its cost.
+  firmware::JobReport slow = r;
+  slow.wall_s = 100.0;
+  EXPECT_EQ(job_cost(m, slow), job_cost(m, r));
+}
+
+}  // namespace

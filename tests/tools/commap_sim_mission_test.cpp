@@ -1,0 +1,148 @@
+// commap-sim's missions: whole short missions through the lockstep loop
+// (tools/commap-sim/simulation.hpp) over real firmware::Node instances, and through the
+// program. These need a linked Node: mk/sim.mk compiles the in-process tests in
+// (COMMAP_SIM_HAVE_NODE) once firmware/node.cpp exists, and the program tests skip until
+// build/commap-sim is built.
+#include <gtest/gtest.h>
+
+#include <filesystem>
+#include <sstream>
+#include <string>
+#include <vector>
+
+#include "tests/tools/run_tool.hpp"
+
+#ifdef COMMAP_SIM_HAVE_NODE
+#include "planning/environments.hpp"
+#include "tests/support/heap_tripwire.hpp"
+#include "tools/commap-sim/simulation.hpp"
+#endif
+
+namespace {
+
+#ifdef COMMAP_SIM_HAVE_NODE
+
+using namespace commap;
+using namespace commap::sim;
+
+std::unique_ptr<SimWorld> world(const SimOptions& o, int pairs = 2000) {
+  WorldSettings ws;
+  ws.env = o.env;
+  ws.robots = o.robots;
+  ws.seed = o.seed;
+  ws.test_pairs = pairs;
+  int rc = 0;
+  auto w = SimWorld::load(ws, &rc);
+  EXPECT_TRUE(w) << rc;
+  return w;
+}
+
+TEST(SimMission, AWholeShortMissionNeverAllocatesAfterInitialisation) {
+  SimOptions o;
+  o.robots = 4;
+  o.minutes = 2.0;
+  o.quiet = true;
+  o.loss = 0.1;
+  o.kills = {{3, 1.0}};
+  const auto w = world(o);
+  ASSERT_TRUE(w);
+  std::string error;
+  auto sim = Simulation::create(o, *w, &error);
+  ASSERT_TRUE(sim) << error;
+  {
+    commap::test::HeapTripwire trip;
+    sim->run(nullptr);
+    sim->finish();
+    EXPECT_EQ(trip.violations(), 0u);
+  }
+  EXPECT_GE(sim->rows().size(), 4u);  // 30, 60, 90, 120 s and the final row
+  EXPECT_GT(sim->team_map().readings(), 0u);
+}
+
+TEST(SimMission, SurvivorsFinishAndNoReadingThatReachedASurvivorIsLost) {
+  SimOptions o;
+  o.robots = 4;
+  o.minutes = 4.0;
+  o.quiet = true;
+  o.loss = 0.3;
+  o.kills = {{1, 1.5}};
+  const auto w = world(o);
+  ASSERT_TRUE(w);
+  std::string error;
+  auto sim = Simulation::create(o, *w, &error);
+  ASSERT_TRUE(sim) << error;
+  sim->run(nullptr);
+  sim->finish();
+  const auto& store = sim->team_map().map().store();
+  std::size_t survivor_readings = 0;
+  for (int i = 0; i < sim->robots(); ++i) {
+    if (sim->killed(i)) {
+      EXPECT_EQ(sim->node(i).mode(), firmware::Mode::kStopped) << i;
+      continue;
+    }
+    EXPECT_EQ(sim->node(i).mode(), firmware::Mode::kFinished) << "robot " << i;
+    for (const estimation::Reading& r : sim->node(i).readings()) {
+      ASSERT_TRUE(store.contains(r.robot, r.seq)) << "robot " << i << " holds (" << r.robot << ", " << r.seq
+                                                  << ") which the final map lacks";
+      ++survivor_readings;
+    }
+  }
+  EXPECT_TRUE(sim->killed(1));
+  EXPECT_GT(survivor_readings, 0u);
+  EXPECT_GT(sim->fleet().medium().counters().lost, 0u);
+}
+
+#else
+
+TEST(SimMission, InProcessMissionsNeedALinkedNode) {
+  GTEST_SKIP() << "firmware/node.cpp does not exist yet: the in-process mission tests (heap tripwire over a whole "
+                  "mission; survivors of --kill and --loss keep every reading) are compiled in by mk/sim.mk once it "
+                  "does";
+}
+
+#endif
+
+// ---- the program ----
+
+class SimRun : public ::testing::Test {
+ protected:
+  void SetUp() override {
+    if (!std::filesystem::exists(commap::test::tool_path("commap-sim")))
+      GTEST_SKIP() << commap::test::tool_path("commap-sim")
+                   << " is not built: it links once firmware/node.cpp exists (mk/sim.mk)";
+  }
+};
+
+TEST_F(SimRun, TheSameSeedGivesTheSameMetricsCsvByteForByte) {
+  commap::test::ScratchDir dir("sim-det");
+  const std::string common = "--robots 2 --minutes 2 --seed 5 --loss 0.1 --quiet --out ";
+  auto a = commap::test::run_tool("commap-sim", common + dir("a"));
+  ASSERT_EQ(a.status, 0) << a.out;
+  auto b = commap::test::run_tool("commap-sim", common + dir("b"));
+  ASSERT_EQ(b.status, 0) << b.out;
+  const std::string ca = commap::test::slurp(dir("a/metrics.csv")), cb = commap::test::slurp(dir("b/metrics.csv"));
+  EXPECT_EQ(ca.substr(0, ca.find('\n')), "t_s,rmse_db,mean_std_db,readings,distance_m,fit_s");
+  EXPECT_GE(std::count(ca.begin(), ca.end(), '\n'), 5);
+  EXPECT_EQ(ca, cb);
+  // Another seed, another mission.
+  auto c = commap::test::run_tool("commap-sim", "--robots 2 --minutes 2 --seed 6 --loss 0.1 --quiet --out " + dir("c"));
+  ASSERT_EQ(c.status, 0) << c.out;
+  EXPECT_NE(commap::test::slurp(dir("c/metrics.csv")), ca);
+  for (const char* f : {"summary.json", "map.cmap", "metrics.png", "map.png"})
+    EXPECT_TRUE(std::filesystem::exists(dir(std::string("a/") + f))) << f;
+}
+
+TEST_F(SimRun, KillAndLossRunToTheEndAndTheSummarySaysWho) {
+  commap::test::ScratchDir dir("sim-kill");
+  auto r = commap::test::run_tool("commap-sim", "--robots 4 --minutes 3 --loss 0.3 --kill 2@1 --timing-report --out " +
+                                                    dir("o"));
+  ASSERT_EQ(r.status, 0) << r.out;
+  EXPECT_NE(r.out.find("== robot 3"), std::string::npos) << r.out;  // --timing-report
+  EXPECT_NE(r.out.find("metrics.png"), std::string::npos) << r.out;
+  const std::string j = commap::test::slurp(dir("o/summary.json"));
+  EXPECT_NE(j.find("\"killed\": true"), std::string::npos) << j;
+  EXPECT_NE(j.find("\"mode\": \"finished\""), std::string::npos) << j;
+  EXPECT_NE(j.find("\"speedup\""), std::string::npos) << j;
+}
+
+}  // namespace

@@ -1,0 +1,135 @@
+// commap-sim's world (tools/commap-sim/sim_world.hpp): where the team starts, the test pairs of
+// the metrics and their truth, --signal arguments, and bad environments.
+#include <gtest/gtest.h>
+
+#include <cmath>
+#include <set>
+
+#include "planning/environments.hpp"
+#include "planning/wall_count.hpp"
+#include "tools/commap-sim/sim_world.hpp"
+#include "tools/lib/cli.hpp"
+
+namespace {
+
+using namespace commap;
+using namespace commap::sim;
+
+std::unique_ptr<SimWorld> office(int robots = 4, int pairs = 2000, std::uint64_t seed = 1) {
+  auto map = planning::load_environment("office");
+  EXPECT_TRUE(map.ok());
+  WorldSettings s;
+  s.robots = robots;
+  s.test_pairs = pairs;
+  s.seed = seed;
+  std::string error;
+  auto w = SimWorld::create(std::move(map.value()), hal::fake::paper_signal_params(), s, &error);
+  EXPECT_TRUE(w) << error;
+  return w;
+}
+
+TEST(SimWorld, RobotsStartTogetherInTheLowerLeftOneMetreApartInOneComponent) {
+  const auto w = office(6);
+  ASSERT_TRUE(w);
+  const auto& st = w->starts();
+  ASSERT_EQ(st.size(), 6u);
+  const auto& fs = w->free_space();
+  const auto b = w->bounds();
+  for (std::size_t i = 0; i < st.size(); ++i) {
+    EXPECT_TRUE(fs.is_free(Vec2{st[i].x, st[i].y})) << i;
+    EXPECT_EQ(fs.component(Vec2{st[i].x, st[i].y}), w->team_component());
+    // In the lower-left quarter of the map.
+    EXPECT_LT(st[i].x, (b[0] + b[2]) / 2);
+    EXPECT_LT(st[i].y, (b[1] + b[3]) / 2);
+    for (std::size_t j = 0; j < i; ++j)
+      EXPECT_GE(std::hypot(st[i].x - st[j].x, st[i].y - st[j].y), 1.0 - 1e-9) << i << " " << j;
+  }
+  // Together: the whole team within a few metres.
+  for (std::size_t i = 1; i < st.size(); ++i) EXPECT_LT(std::hypot(st[i].x - st[0].x, st[i].y - st[0].y), 5.0);
+  EXPECT_EQ(w->team_component(), 0);  // the largest component
+}
+
+TEST(SimWorld, TooSmallAComponentForTheTeamIsRefused) {
+  // A 2 m x 2 m room: room for few robots 1 m apart once inflated by the footprint.
+  planning::LoadedMap m;
+  m.grid = planning::OccupancyGrid(20, 20, 0.1, {0, 0}, planning::Cell::kFree);
+  WorldSettings s;
+  s.robots = 8;
+  s.test_pairs = 10;
+  std::string error;
+  EXPECT_FALSE(SimWorld::create(std::move(m), hal::fake::paper_signal_params(), s, &error));
+  EXPECT_NE(error.find("room for only"), std::string::npos) << error;
+}
+
+TEST(SimWorld, TestPairsAreFreeWithinRangeWithTheirWallsAndNoiselessTruth) {
+  const auto w = office(4, 10000);
+  ASSERT_TRUE(w);
+  const auto& tp = w->test_pairs();
+  ASSERT_EQ(tp.size(), 10000u);
+  const auto& fs = w->free_space();
+  double longest = 0.0;
+  std::size_t with_walls = 0;
+  for (const TestPair& t : tp) {
+    const double d = distance(t.pair.src, t.pair.dst);
+    longest = std::max(longest, d);
+    ASSERT_LE(d, w->range_m());
+    ASSERT_EQ(fs.component(t.pair.src), w->team_component());
+    ASSERT_EQ(fs.component(t.pair.dst), w->team_component());
+    ASSERT_EQ(t.pair.walls, planning::grid_wall_count(w->grid(), t.pair.src, t.pair.dst));
+    ASSERT_DOUBLE_EQ(t.truth_dbm, hal::fake::mean_signal_dbm(w->params(), d, t.pair.walls));
+    with_walls += t.pair.walls > 0;
+  }
+  EXPECT_GT(longest, 0.8 * w->range_m());  // the pairs span the range
+  EXPECT_GT(with_walls, 1000u);            // and the office's walls
+}
+
+TEST(SimWorld, TestPairsAreDeterministicFromTheSeed) {
+  const auto a = office(2, 500, 7), b = office(2, 500, 7), c = office(2, 500, 8);
+  ASSERT_TRUE(a && b && c);
+  std::size_t same_as_c = 0;
+  for (std::size_t i = 0; i < 500; ++i) {
+    EXPECT_EQ(a->test_pairs()[i].pair.src.x, b->test_pairs()[i].pair.src.x);
+    EXPECT_EQ(a->test_pairs()[i].pair.dst.y, b->test_pairs()[i].pair.dst.y);
+    same_as_c += a->test_pairs()[i].pair.src.x == c->test_pairs()[i].pair.src.x;
+  }
+  EXPECT_LT(same_as_c, 5u);
+}
+
+TEST(SimWorld, SignalArgumentsArePresetNamesOrSettings) {
+  const auto base = hal::fake::paper_signal_params();
+  auto r = apply_signal_argument("20m", base);
+  ASSERT_TRUE(r.ok()) << r.error().message;
+  EXPECT_DOUBLE_EQ(r.value().range_m, 20.0);
+  EXPECT_DOUBLE_EQ(r.value().path_loss, hal::fake::range20_signal_params().path_loss);
+  r = apply_signal_argument("noise_sigma_db=2.5", base);
+  ASSERT_TRUE(r.ok());
+  EXPECT_DOUBLE_EQ(r.value().noise_sigma_db, 2.5);
+  EXPECT_FALSE(apply_signal_argument("10km", base).ok());
+  EXPECT_FALSE(apply_signal_argument("path_loss=fast", base).ok());
+}
+
+TEST(SimWorld, UnknownEnvironmentIsBadUsageAndAMissingYamlIsBadInput) {
+  WorldSettings s;
+  s.env = "atlantis";
+  int code = 0;
+  EXPECT_FALSE(SimWorld::load(s, &code));
+  EXPECT_EQ(code, tools::kExitUsage);
+  s.env = "/nonexistent/map.yaml";
+  EXPECT_FALSE(SimWorld::load(s, &code));
+  EXPECT_EQ(code, tools::kExitBadInput);
+  s.env = "office";
+  s.signal_settings = {"path_loss=-"};
+  EXPECT_FALSE(SimWorld::load(s, &code));
+  EXPECT_EQ(code, tools::kExitUsage);
+}
+
+TEST(SimWorld, StreamSeedsDifferPerStreamAndRobot) {
+  std::set<std::uint64_t> seen;
+  for (auto s : {Stream::kTestPairs, Stream::kLinkNoise, Stream::kMedium, Stream::kPoseNoise, Stream::kMission,
+                 Stream::kEmulator})
+    for (int r = 0; r < 8; ++r) seen.insert(stream_seed(1, s, r));
+  EXPECT_EQ(seen.size(), 48u);
+  EXPECT_NE(stream_seed(1, Stream::kMedium), stream_seed(2, Stream::kMedium));
+}
+
+}  // namespace

@@ -1,0 +1,71 @@
+// commap-sim's metrics: the team's merged map (an estimation::CommMap owned by the simulator,
+// the union of every robot's readings by (robot, seq)), refitted with a fixed evaluation budget
+// and scored on the world's test pairs against the noiseless model, and the rows of
+// metrics.csv. Sized at construction; merge, refit and evaluate never allocate.
+#pragma once
+
+#include <cstddef>
+#include <cstdint>
+#include <memory>
+#include <span>
+#include <vector>
+
+#include "estimation/comm_map.hpp"
+#include "tools/commap-sim/cost_model.hpp"
+#include "tools/commap-sim/sim_world.hpp"
+
+namespace commap::sim {
+
+struct Evaluation {
+  double rmse_db = 0.0;      // sqrt(mean (predicted mean - truth)^2) over the test pairs
+  double mean_std_db = 0.0;  // mean over the test pairs of the latent predictive std sqrt(var f)
+};
+
+struct RefitOutcome {
+  estimation::FitReport report;
+  double modelled_s = 0.0;  // the cost model's seconds for it (metrics.csv's fit_s)
+  double wall_s = 0.0;      // measured (summary.json only)
+};
+
+struct MetricsRow {
+  double t_s = 0.0;
+  double rmse_db = 0.0;
+  double mean_std_db = 0.0;
+  std::size_t readings = 0;
+  double distance_m = 0.0;  // the team's mean per robot
+  double fit_s = 0.0;       // modelled cost of the last refit
+};
+
+class TeamMap {
+ public:
+  // `tests` must outlive the map. The first fit gets first_evaluations (a cold start), every
+  // later one evaluations (warm-started from the previous).
+  TeamMap(const estimation::ModelConfig& config, std::span<const TestPair> tests, std::uint32_t first_evaluations,
+          std::uint32_t evaluations, const CostModel& cost = {});
+
+  // Adds the readings not already held; returns how many were new.
+  std::size_t merge(std::span<const estimation::Reading> readings) { return map_->merge(readings); }
+  RefitOutcome refit();
+  // Scores the current posterior (the prior before the first fit).
+  Evaluation evaluate();
+
+  const estimation::CommMap& map() const { return *map_; }
+  std::size_t readings() const { return map_->store().size(); }
+  std::uint32_t fits() const { return fits_; }
+  double total_wall_s() const { return total_wall_s_; }
+
+ private:
+  std::unique_ptr<estimation::CommMap> map_;
+  std::span<const TestPair> tests_;
+  std::vector<estimation::LocationPair> pairs_;
+  std::vector<double> mean_, var_;
+  std::uint32_t first_evaluations_, evaluations_;
+  CostModel cost_;
+  std::uint32_t fits_ = 0;
+  double total_wall_s_ = 0.0;
+};
+
+// Scores predictions against truth (equal lengths, not empty).
+Evaluation score(std::span<const double> mean, std::span<const double> latent_var, std::span<const TestPair> tests);
+
+}  // namespace commap::sim

@@ -1,0 +1,151 @@
+// commap-sim's command line (CLI11, the conventions of tools/lib/cli.hpp).
+#include "tools/commap-sim/options.hpp"
+
+#include <cmath>
+#include <cstdio>
+#include <filesystem>
+#include <system_error>
+
+#include "hal/fake/signal_params.hpp"
+#include "planning/environments.hpp"
+#include "tools/lib/cli.hpp"
+
+namespace commap::sim {
+
+const char* strategy_name(firmware::Strategy s) { return s == firmware::Strategy::kRand ? "rand" : "pm"; }
+
+const char* role_name(firmware::Role r) {
+  switch (r) {
+    case firmware::Role::kLeader: return "leader";
+    case firmware::Role::kFollower: return "follower";
+    case firmware::Role::kSolo: return "solo";
+  }
+  return "?";
+}
+
+std::optional<Kill> parse_kill(const std::string& text) {
+  const auto at = text.find('@');
+  if (at == std::string::npos || at == 0) return std::nullopt;
+  const auto id = tools::parse_u64(text.substr(0, at));
+  const auto minute = tools::parse_decimal(text.substr(at + 1));
+  if (!id || !minute || *id > 63) return std::nullopt;
+  return Kill{static_cast<int>(*id), *minute};
+}
+
+std::string check_options(const SimOptions& o) {
+  char buf[256];
+  if (o.robots < 1 || o.robots > static_cast<int>(firmware::kMaxTeam)) {
+    std::snprintf(buf, sizeof buf, "--robots: %d is outside 1..%zu", o.robots, firmware::kMaxTeam);
+    return buf;
+  }
+  if (o.strategy == firmware::Strategy::kPm && o.robots % 2 != 0) {
+    std::snprintf(buf, sizeof buf, "--robots: PM pairs a leader with a follower, so it needs an even team; got %d",
+                  o.robots);
+    return buf;
+  }
+  if (!(o.minutes > 0.0) || o.minutes > kMaxMinutes) {
+    std::snprintf(buf, sizeof buf, "--minutes: %g is outside (0, %g]", o.minutes, kMaxMinutes);
+    return buf;
+  }
+  if (!(o.loss >= 0.0 && o.loss <= 1.0)) {
+    std::snprintf(buf, sizeof buf, "--loss: %g is not a fraction in [0, 1]", o.loss);
+    return buf;
+  }
+  if (!(o.pose_noise_m >= 0.0 && o.pose_noise_m <= 10.0)) {
+    std::snprintf(buf, sizeof buf, "--pose-noise: %g m is outside [0, 10]", o.pose_noise_m);
+    return buf;
+  }
+  for (std::size_t i = 0; i < o.kills.size(); ++i) {
+    const Kill& k = o.kills[i];
+    if (k.robot < 0 || k.robot >= o.robots) {
+      std::snprintf(buf, sizeof buf, "--kill %d@%g: there is no robot %d in a team of %d (ids 0..%d)", k.robot,
+                    k.minute, k.robot, o.robots, o.robots - 1);
+      return buf;
+    }
+    if (!(k.minute >= 0.0) || k.minute > o.minutes) {
+      std::snprintf(buf, sizeof buf, "--kill %d@%g: minute %g is outside the %g-minute mission", k.robot, k.minute,
+                    k.minute, o.minutes);
+      return buf;
+    }
+    for (std::size_t j = 0; j < i; ++j)
+      if (o.kills[j].robot == k.robot) {
+        std::snprintf(buf, sizeof buf, "--kill: robot %d is killed twice", k.robot);
+        return buf;
+      }
+  }
+  return "";
+}
+
+std::optional<int> parse_options(int argc, char** argv, SimOptions* out) {
+  SimOptions& o = *out;
+  CLI::App app{
+      "commap-sim: N commap firmware instances in one process, each on a simulated board (Kobuki emulator, "
+      "fake RSSI, a shared radio medium), in lockstep virtual time; writes metrics.csv, summary.json, "
+      "map.cmap, metrics.png and map.png into --out.\nEnvironments: " +
+      std::string(planning::kEnvironmentNames) + " or a ROS map .yaml. Signal: --signal PRESET (" +
+      hal::fake::kSignalPresetNames + ") or --signal key=value (keys: " + hal::fake::kSignalKeys + ")."};
+  std::string strategy = "pm", loss = "0", minutes = "30", pose_noise = "0";
+  std::vector<std::string> kills;
+  app.add_option("--env", o.env, "environment name or map .yaml")->capture_default_str();
+  app.add_option("--robots", o.robots, "robots in the team (PM: an even number)")
+      ->check(CLI::Range(1, static_cast<int>(firmware::kMaxTeam)))
+      ->capture_default_str();
+  app.add_option("--strategy", strategy, "pm (Pairwise Mapping) or rand")
+      ->check(CLI::IsMember({"pm", "rand"}))
+      ->capture_default_str();
+  // Numbers are taken as text and checked with the strict parsers (no nan, inf or hex).
+  app.add_option("--minutes", minutes, "mission length in minutes")
+      ->check(tools::finite_decimal())
+      ->capture_default_str();
+  app.add_option("--seed", o.seed, "random seed (unsigned decimal, below 2^64)")
+      ->check(tools::u64_decimal())
+      ->capture_default_str();
+  app.add_option("--signal", o.signal_settings, "signal preset name or key=value (repeatable), e.g. 20m");
+  app.add_option("--signal-file", o.signal_file, "TOML file with a [signal] table");
+  app.add_option("--loss", loss, "fraction of datagrams lost, 0 to 1")->check(tools::finite_decimal());
+  app.add_option("--kill", kills, "stop robot ID at minute MIN (ID@MIN, repeatable)")
+      ->check(CLI::Validator(
+          [](std::string& v) -> std::string {
+            return parse_kill(v) ? std::string() : "must be ID@MIN (a robot id and finite minutes), got '" + v + "'";
+          },
+          "ID@MIN"));
+  app.add_option("--pose-noise", pose_noise,
+                 "metres: robots get an external pose (the true pose plus this Gaussian noise) instead of dead "
+                 "reckoning")
+      ->check(tools::finite_decimal());
+  app.add_option("--out", o.out_dir, "folder of the outputs")->capture_default_str();
+  app.add_option("--fit-evaluations", o.fit_evaluations, "evaluations of each refit of the team's merged map")
+      ->check(CLI::Range(1, 1000))
+      ->capture_default_str();
+  app.add_flag("--timing-report", o.timing_report, "print every node's timing report at the end");
+  app.add_flag("--quiet", o.quiet, "no progress lines");
+  int code = tools::kExitOk;
+  if (!tools::parse_cli(app, argc, argv, &code)) return code;
+  o.strategy = strategy == "rand" ? firmware::Strategy::kRand : firmware::Strategy::kPm;
+  o.minutes = *tools::parse_decimal(minutes);
+  o.loss = *tools::parse_decimal(loss);
+  o.pose_noise_m = *tools::parse_decimal(pose_noise);
+  o.kills.clear();
+  for (const std::string& k : kills) o.kills.push_back(*parse_kill(k));
+  if (const std::string e = check_options(o); !e.empty()) {
+    std::fprintf(stderr, "commap-sim: %s\n", e.c_str());
+    return tools::kExitUsage;
+  }
+  return std::nullopt;
+}
+
+std::string prepare_out_dir(const std::string& dir) {
+  namespace fs = std::filesystem;
+  std::error_code ec;
+  if (dir.empty()) return "--out: empty folder name";
+  const auto st = fs::status(dir, ec);
+  if (fs::exists(st)) {
+    if (!fs::is_directory(st)) return "--out " + dir + ": exists and is not a folder";
+    return "";
+  }
+  fs::create_directories(dir, ec);
+  if (ec) return "--out " + dir + ": cannot create the folder: " + ec.message();
+  return "";
+}
+
+}  // namespace commap::sim

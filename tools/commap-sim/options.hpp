@@ -1,0 +1,59 @@
+// commap-sim's settings and its command line: every flag, its default, and the checks that
+// need more than one flag (a --kill names a robot of the team, within the mission). Parsing is
+// separate from running so the tests can check every refusal without the linked program.
+#pragma once
+
+#include <cstdint>
+#include <optional>
+#include <string>
+#include <vector>
+
+#include "firmware/mission/config.hpp"
+
+namespace commap::sim {
+
+struct Kill {
+  int robot = 0;
+  double minute = 0.0;
+};
+
+struct SimOptions {
+  std::string env = "office";
+  int robots = 4;
+  firmware::Strategy strategy = firmware::Strategy::kPm;
+  double minutes = 30.0;
+  std::uint64_t seed = 1;
+  std::string signal_file;                   // --signal-file: a TOML [signal] table
+  std::vector<std::string> signal_settings;  // --signal: a preset name or key=value, in order
+  double loss = 0.0;                         // fraction of datagrams lost, per receiver
+  std::vector<Kill> kills;                   // --kill ID@MIN
+  double pose_noise_m = 0.0;                 // > 0: an external pose source with this sigma
+  std::string out_dir = "out/sim";
+  bool timing_report = false;
+  bool quiet = false;
+  int fit_evaluations = 12;                  // the merged map's refit budget (evaluations)
+  int first_fit_evaluations = 40;            // its first, cold fit
+};
+
+// "pm" / "rand" and "leader" / "follower" / "solo", as the flags and summary.json spell them.
+const char* strategy_name(firmware::Strategy s);
+const char* role_name(firmware::Role r);
+
+// Longest mission the simulator sizes itself for (its buffers are sized from --minutes).
+inline constexpr double kMaxMinutes = 600.0;
+
+// "ID@MIN" with ID a decimal robot id and MIN finite minutes; nullopt when malformed.
+std::optional<Kill> parse_kill(const std::string& text);
+
+// Parses argv into *out. Returns nullopt when the program should go on, else the exit code
+// (0 after --help; 2 for bad usage, with the message printed on stderr).
+std::optional<int> parse_options(int argc, char** argv, SimOptions* out);
+
+// The checks between flags (parse_options runs them too): "" or what is wrong, naming the flag.
+std::string check_options(const SimOptions& o);
+
+// --out must be a folder or not exist yet: "" or what is wrong (exit 1: an output that
+// cannot be written). Creates the folder.
+std::string prepare_out_dir(const std::string& dir);
+
+}  // namespace commap::sim

@@ -1,0 +1,167 @@
+// commap-sim's world: loading, start poses and test pairs.
+#include "tools/commap-sim/sim_world.hpp"
+
+#include <algorithm>
+#include <cmath>
+#include <cstdio>
+#include <random>
+
+#include "common/rng.hpp"
+#include "hal/fake/signal_params.hpp"
+#include "planning/environments.hpp"
+#include "planning/wall_count.hpp"
+#include "tools/lib/cli.hpp"
+
+namespace commap::sim {
+
+std::uint64_t stream_seed(std::uint64_t seed, Stream s, int robot) {
+  // Each stream mixes the seed with its tag and robot, so streams never share a sequence.
+  return splitmix64_mix(seed ^ splitmix64_mix(static_cast<std::uint64_t>(s) * 0x100 + static_cast<std::uint64_t>(robot)));
+}
+
+Result<hal::fake::SignalParams> apply_signal_argument(const std::string& arg, const hal::fake::SignalParams& base) {
+  if (arg.find('=') == std::string::npos) return hal::fake::apply_signal_setting("preset=\"" + arg + "\"", base);
+  return hal::fake::apply_signal_setting(arg, base);
+}
+
+std::uint16_t SimWorld::walls(Vec2 a, Vec2 b) const {
+  return static_cast<std::uint16_t>(std::clamp(planning::grid_wall_count(map_.grid, a, b), 0, 65535));
+}
+
+std::array<double, 4> SimWorld::bounds() const {
+  const auto& g = map_.grid;
+  return {g.origin().x, g.origin().y, g.origin().x + g.width_m(), g.origin().y + g.height_m()};
+}
+
+std::vector<Pose2> start_poses(const planning::FreeSpace& fs, int robots, double spacing_m, int* component) {
+  std::vector<Pose2> out;
+  *component = -1;
+  if (fs.component_count() == 0 || robots <= 0) return out;
+  // The anchor: the largest component's cell nearest the lower-left corner (smallest x + y).
+  const int comp = 0;
+  planning::CellIndex anchor{-1, -1};
+  int best = -1;
+  for (int row = 0; row < fs.height(); ++row)
+    for (int col = 0; col < fs.width(); ++col)
+      if (fs.component(planning::CellIndex{col, row}) == comp && (best < 0 || col + row < best)) {
+        best = col + row;
+        anchor = {col, row};
+      }
+  *component = comp;
+  const Vec2 a = fs.centre_of(anchor);
+  struct Candidate {
+    double d;
+    int i, j;
+  };
+  std::vector<Candidate> lattice;
+  const int span = 4 * robots + 8;
+  for (int j = 0; j < span; ++j)
+    for (int i = 0; i < span; ++i) lattice.push_back({std::hypot(i, j), i, j});
+  std::sort(lattice.begin(), lattice.end(), [](const Candidate& x, const Candidate& y) {
+    if (x.d != y.d) return x.d < y.d;
+    if (x.j != y.j) return x.j < y.j;
+    return x.i < y.i;
+  });
+  for (const Candidate& c : lattice) {
+    const Vec2 p{a.x + c.i * spacing_m, a.y + c.j * spacing_m};
+    if (fs.component(p) != comp) continue;
+    out.push_back(Pose2{p.x, p.y, 0.0});
+    if (static_cast<int>(out.size()) == robots) break;
+  }
+  return out;
+}
+
+std::vector<TestPair> draw_test_pairs(const hal::fake::SignalWorld& sw, const planning::FreeSpace& fs,
+                                      int component, int count, std::uint64_t seed) {
+  std::vector<TestPair> out;
+  out.reserve(static_cast<std::size_t>(std::max(count, 0)));
+  std::mt19937_64 rng(seed);
+  const double range = sw.params().range_m;
+  const long max_draws = 1000L * count + 1000;
+  for (long draws = 0; static_cast<int>(out.size()) < count && draws < max_draws; ++draws) {
+    const auto a = fs.sample(rng, component), b = fs.sample(rng, component);
+    if (!a || !b) break;
+    if (distance(*a, *b) > range) continue;
+    TestPair t;
+    t.pair = {*a, *b, static_cast<std::uint16_t>(std::clamp(sw.walls(*a, *b), 0, 65535))};
+    t.truth_dbm = sw.mean_dbm(*a, *b, -1);
+    out.push_back(t);
+  }
+  return out;
+}
+
+std::string SimWorld::build(const WorldSettings& s) {
+  free_space_ = std::make_unique<planning::FreeSpace>(map_.grid);
+  starts_ = start_poses(*free_space_, s.robots, s.start_spacing_m, &component_);
+  if (static_cast<int>(starts_.size()) < s.robots) {
+    char buf[200];
+    std::snprintf(buf, sizeof buf, "the largest free component has room for only %zu of the %d robots %g m apart",
+                  starts_.size(), s.robots, s.start_spacing_m);
+    return buf;
+  }
+  test_pairs_ = draw_test_pairs(*signal_, *free_space_, component_, s.test_pairs, stream_seed(s.seed, Stream::kTestPairs));
+  if (static_cast<int>(test_pairs_.size()) < s.test_pairs) {
+    char buf[200];
+    std::snprintf(buf, sizeof buf, "only %zu of %d test pairs within R_c = %g m found in the free space",
+                  test_pairs_.size(), s.test_pairs, range_m());
+    return buf;
+  }
+  return "";
+}
+
+std::unique_ptr<SimWorld> SimWorld::create(planning::LoadedMap map, const hal::fake::SignalParams& params,
+                                           const WorldSettings& s, std::string* error) {
+  std::unique_ptr<SimWorld> w(new SimWorld());
+  w->name_ = s.env;
+  w->map_ = std::move(map);
+  w->signal_ = std::make_unique<hal::fake::SignalWorld>(w->map_.grid, params);
+  *error = w->build(s);
+  if (!error->empty()) return nullptr;
+  return w;
+}
+
+std::unique_ptr<SimWorld> SimWorld::load(const WorldSettings& s, int* exit_code) {
+  *exit_code = tools::kExitBadInput;
+  auto yaml = planning::resolve_environment(s.env);
+  if (!yaml.ok()) {
+    // As commap-world: an unknown name is bad usage; a known one whose file is missing is a
+    // missing input.
+    const bool known = s.env == "willow" || s.env == "grass" || s.env == "office" || s.env == "cluttered";
+    if (!known) *exit_code = tools::kExitUsage;
+    std::fprintf(stderr, "commap-sim: --env: %s\n", yaml.error().message.c_str());
+    return nullptr;
+  }
+  auto map = planning::load_map(yaml.value());
+  if (!map.ok()) {
+    std::fprintf(stderr, "commap-sim: --env: %s\n", map.error().message.c_str());
+    return nullptr;
+  }
+  hal::fake::SignalParams p = hal::fake::paper_signal_params();
+  if (!s.signal_file.empty()) {
+    auto r = hal::fake::load_signal_params(s.signal_file, p);
+    if (!r.ok()) {
+      std::fprintf(stderr, "commap-sim: --signal-file: %s\n", r.error().message.c_str());
+      return nullptr;
+    }
+    p = r.value();
+  }
+  for (const std::string& a : s.signal_settings) {
+    auto r = apply_signal_argument(a, p);
+    if (!r.ok()) {
+      std::fprintf(stderr, "commap-sim: --signal %s: %s\n", a.c_str(), r.error().message.c_str());
+      *exit_code = tools::kExitUsage;
+      return nullptr;
+    }
+    p = r.value();
+  }
+  std::string error;
+  auto w = create(std::move(map.value()), p, s, &error);
+  if (!w) {
+    std::fprintf(stderr, "commap-sim: --env %s: %s\n", s.env.c_str(), error.c_str());
+    return nullptr;
+  }
+  w->yaml_ = yaml.value();
+  return w;
+}
+
+}  // namespace commap::sim

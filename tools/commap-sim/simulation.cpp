@@ -1,0 +1,311 @@
+// commap-sim's lockstep loop over firmware::Node, and the program's run.
+#include "tools/commap-sim/simulation.hpp"
+
+#include <unistd.h>
+
+#include <algorithm>
+#include <array>
+#include <chrono>
+#include <cmath>
+
+#include "common/rng.hpp"
+#include "estimation/map_file.hpp"
+#include "hal/fake/fake_rssi.hpp"
+#include "tools/lib/cli.hpp"
+
+namespace commap::sim {
+
+namespace {
+
+double wall_now_s() {
+  return std::chrono::duration<double>(std::chrono::steady_clock::now().time_since_epoch()).count();
+}
+
+hal::Nanos seconds(double s) { return static_cast<hal::Nanos>(std::llround(s * 1e9)); }
+
+}  // namespace
+
+firmware::MissionConfig mission_config(const SimOptions& o, const SimWorld& w, int robot) {
+  firmware::MissionConfig c;
+  c.self = robot;
+  c.strategy = o.strategy;
+  for (int i = 0; i < o.robots; ++i) {
+    firmware::Member m;
+    m.id = i;
+    m.mac = hal::fake::sim_mac(i);
+    if (o.strategy == firmware::Strategy::kPm) {
+      m.role = i % 2 == 0 ? firmware::Role::kLeader : firmware::Role::kFollower;
+      m.partner = i % 2 == 0 ? i + 1 : i - 1;
+    } else {
+      m.role = firmware::Role::kSolo;
+      m.partner = -1;
+    }
+    (void)c.team.members.push_back(m);  // robots <= kMaxTeam (check_options)
+  }
+  c.limits.minutes = o.minutes;
+  c.limits.range_m = w.range_m();
+  c.seed = stream_seed(o.seed, Stream::kMission, robot);
+  c.start = w.starts()[static_cast<std::size_t>(robot)];
+  return c;
+}
+
+firmware::wire::TeamKey team_key(std::uint64_t seed) {
+  std::array<std::uint8_t, firmware::wire::kKeyBytes> k{};
+  SplitMix64 g(splitmix64_mix(seed ^ 0x7ea3c0de7ea3c0deULL));
+  for (std::size_t i = 0; i < k.size(); i += 8) {
+    const std::uint64_t v = g.next();
+    for (std::size_t b = 0; b < 8 && i + b < k.size(); ++b) k[i + b] = static_cast<std::uint8_t>(v >> (8 * b));
+  }
+  return firmware::wire::TeamKey(k);
+}
+
+Simulation::Simulation(const SimOptions& o, const SimWorld& world) : options_(o), world_(world) {}
+Simulation::~Simulation() = default;
+
+std::unique_ptr<Simulation> Simulation::create(const SimOptions& o, const SimWorld& world, std::string* error) {
+  std::unique_ptr<Simulation> s(new Simulation(o, world));
+  auto travel = planning::TravelTable::build(world.free_space());
+  if (!travel.ok()) {
+    *error = "travel table: " + travel.error().message;
+    return nullptr;
+  }
+  s->travel_ = std::move(travel.value());
+  FleetSettings fs;
+  fs.starts = world.starts();
+  fs.pose_noise_m = o.pose_noise_m;
+  fs.loss = o.loss;
+  fs.seed = o.seed;
+  s->fleet_ = std::make_unique<SimFleet>(world.signal(), fs);
+  const firmware::World fw{&world.grid(), &world.free_space(), s->travel_.get()};
+  const firmware::wire::TeamKey key = team_key(o.seed);
+  for (int i = 0; i < o.robots; ++i) {
+    SimBoard& b = s->fleet_->board(i);
+    const firmware::Board board{&s->fleet_->clock(), &b.base(), &s->fleet_->rssi(i), &s->fleet_->radio(i),
+                                b.pose_source()};
+    auto node = firmware::Node::create(mission_config(o, world, i), board, fw, key);
+    if (!node.ok()) {
+      *error = "robot " + std::to_string(i) + ": " + node.error().message;
+      return nullptr;
+    }
+    s->nodes_.push_back(std::move(node.value()));
+  }
+  const auto n = static_cast<std::size_t>(o.robots);
+  s->killed_.assign(n, false);
+  s->kill_at_.assign(n, -1);
+  for (const Kill& k : o.kills) s->kill_at_[static_cast<std::size_t>(k.robot)] = seconds(k.minute * 60.0);
+  s->robot_jobs_.assign(n, 0);
+  s->robot_job_modelled_s_.assign(n, 0.0);
+  s->robot_job_wall_s_.assign(n, 0.0);
+  s->team_ = std::make_unique<TeamMap>(estimation::ModelConfig{}, world.test_pairs(),
+                                       static_cast<std::uint32_t>(o.first_fit_evaluations),
+                                       static_cast<std::uint32_t>(o.fit_evaluations), s->cost_);
+  s->end_ = seconds(o.minutes * 60.0) + kFinalMergeGrace;
+  // Sized for the whole mission: a row per 30 s (and the final one), a point per robot per second.
+  s->rows_.reserve(static_cast<std::size_t>(s->end_ / kSamplePeriod) + 2);
+  s->trajectories_.resize(n);
+  for (int i = 0; i < o.robots; ++i) {
+    auto& t = s->trajectories_[static_cast<std::size_t>(i)];
+    t.reserve(static_cast<std::size_t>(s->end_ / kTrajectoryPeriod) + 2);
+    const Pose2 p = s->fleet_->board(i).true_pose();
+    t.push_back({p.x, p.y});
+  }
+  s->tty_ = ::isatty(STDOUT_FILENO) == 1;
+  s->wall_start_ = wall_now_s();
+  return s;
+}
+
+double Simulation::mean_distance() const {
+  double d = 0.0;
+  for (const auto& n : nodes_) d += n->distance_m();
+  return nodes_.empty() ? 0.0 : d / static_cast<double>(nodes_.size());
+}
+
+void Simulation::sample() {
+  // The union of the team's readings by (robot, seq): a killed robot's readings merged before
+  // it stopped stay; what it held afterwards is lost with it.
+  for (std::size_t i = 0; i < nodes_.size(); ++i)
+    if (!killed_[i]) team_->merge(nodes_[i]->readings());
+  const RefitOutcome f = team_->refit();
+  if (f.report.fitted) {
+    last_fit_s_ = f.modelled_s;
+    last_fit_wall_s_ = f.wall_s;
+  }
+  last_eval_ = team_->evaluate();
+  MetricsRow r;
+  r.t_s = static_cast<double>(now()) / 1e9;
+  r.rmse_db = last_eval_.rmse_db;
+  r.mean_std_db = last_eval_.mean_std_db;
+  r.readings = team_->readings();
+  r.distance_m = mean_distance();
+  r.fit_s = last_fit_s_;
+  if (rows_.size() < rows_.capacity()) rows_.push_back(r);
+}
+
+bool Simulation::step() {
+  if (now() >= end_) return false;
+  fleet_->step(kStep);
+  const hal::Nanos t = now();
+  const auto n = nodes_.size();
+  for (std::size_t i = 0; i < n; ++i)
+    if (!killed_[i] && kill_at_[i] >= 0 && t >= kill_at_[i]) {
+      nodes_[i]->halt();
+      killed_[i] = true;
+    }
+  for (std::size_t i = 0; i < n; ++i)
+    if (!killed_[i]) nodes_[i]->run_due();
+  for (std::size_t i = 0; i < n; ++i) {
+    if (killed_[i] || !nodes_[i]->job_waiting()) continue;
+    const firmware::JobReport r = nodes_[i]->run_job();
+    const hal::Nanos cost = job_cost(cost_, r);
+    nodes_[i]->job_done(t + cost);
+    ++jobs_;
+    ++robot_jobs_[i];
+    robot_job_modelled_s_[i] += static_cast<double>(cost) / 1e9;
+    robot_job_wall_s_[i] += r.wall_s;
+  }
+  if (t >= next_point_) {
+    for (std::size_t i = 0; i < n; ++i) {
+      auto& tr = trajectories_[i];
+      const Pose2 p = fleet_->board(static_cast<int>(i)).true_pose();
+      if (tr.size() < tr.capacity()) tr.push_back({p.x, p.y});
+    }
+    next_point_ += kTrajectoryPeriod;
+  }
+  if (t >= next_sample_) {
+    sample();
+    next_sample_ += kSamplePeriod;
+  }
+  ++steps_;
+  return now() < end_;
+}
+
+void Simulation::print_progress(std::FILE* out, bool final_line) {
+  const double sim_s = static_cast<double>(now()) / 1e9;
+  const double wall = wall_now_s() - wall_start_;
+  char line[200];
+  std::snprintf(line, sizeof line, "t %6.1f min  readings %6zu  RMSE %6.2f dB  mean std %5.2f dB  x%.1f real time",
+                sim_s / 60.0, team_->readings(), last_eval_.rmse_db, last_eval_.mean_std_db,
+                wall > 0.0 ? sim_s / wall : 0.0);
+  if (tty_) std::fprintf(out, "\r%s%s", line, final_line ? "\n" : "");
+  else std::fprintf(out, "%s\n", line);
+  std::fflush(out);
+}
+
+void Simulation::run(std::FILE* progress) {
+  // On a terminal the line is redrawn every 5 simulated seconds, otherwise one line a minute.
+  const hal::Nanos every = tty_ ? 5 * hal::kNanosPerSecond : 60 * hal::kNanosPerSecond;
+  next_progress_ = every;
+  while (step()) {
+    if (progress != nullptr && now() >= next_progress_) {
+      print_progress(progress, false);
+      next_progress_ += every;
+    }
+  }
+  if (progress != nullptr) print_progress(progress, tty_);
+}
+
+void Simulation::finish() {
+  // The final row, unless a sample fell on the last step already.
+  if (rows_.empty() || rows_.back().t_s * 1e9 < static_cast<double>(now()) - 1.0) sample();
+}
+
+RunSummary Simulation::summary() const {
+  RunSummary s;
+  s.options = options_;
+  s.env_yaml = world_.yaml();
+  s.mission_s = static_cast<double>(now()) / 1e9;
+  s.final_eval = last_eval_;
+  s.final_readings = team_->readings();
+  s.mean_distance_m = mean_distance();
+  s.team_fits = team_->fits();
+  s.team_fit_wall_s = team_->total_wall_s();
+  s.last_fit_wall_s = last_fit_wall_s_;
+  s.jobs = jobs_;
+  s.steps = steps_;
+  s.medium = fleet_->medium().counters();
+  for (std::size_t i = 0; i < nodes_.size(); ++i) {
+    const firmware::Node& nd = *nodes_[i];
+    RobotSummary r;
+    r.id = nd.id();
+    r.role = role_name(nd.role());
+    r.mode = firmware::to_string(nd.mode());
+    r.distance_m = nd.distance_m();
+    r.readings = nd.readings().size();
+    r.killed = killed_[i];
+    for (const Kill& k : options_.kills)
+      if (k.robot == static_cast<int>(i)) r.killed_at_min = k.minute;
+    r.counters = nd.counters();
+    r.jobs = robot_jobs_[i];
+    r.jobs_modelled_s = robot_job_modelled_s_[i];
+    r.jobs_wall_s = robot_job_wall_s_[i];
+    s.robots.push_back(r);
+  }
+  return s;
+}
+
+int run_simulation(const SimOptions& o) {
+  const double wall0 = wall_now_s();
+  if (const std::string e = prepare_out_dir(o.out_dir); !e.empty()) {
+    std::fprintf(stderr, "commap-sim: %s\n", e.c_str());
+    return tools::kExitBadInput;
+  }
+  WorldSettings ws;
+  ws.env = o.env;
+  ws.signal_file = o.signal_file;
+  ws.signal_settings = o.signal_settings;
+  ws.robots = o.robots;
+  ws.seed = o.seed;
+  int rc = 0;
+  const auto world = SimWorld::load(ws, &rc);
+  if (!world) return rc;
+  std::string error;
+  auto sim = Simulation::create(o, *world, &error);
+  if (!sim) {
+    std::fprintf(stderr, "commap-sim: %s\n", error.c_str());
+    return tools::kExitBadInput;
+  }
+  if (!o.quiet) {
+    std::printf("commap-sim: %d robots, %s, %s, %g minutes, seed %llu -> %s\n", o.robots,
+                strategy_name(o.strategy), o.env.c_str(), o.minutes, static_cast<unsigned long long>(o.seed),
+                o.out_dir.c_str());
+    std::fflush(stdout);
+  }
+  sim->run(o.quiet ? nullptr : stdout);
+  sim->finish();
+  const std::string dir = o.out_dir + "/";
+  RunSummary summary = sim->summary();
+  estimation::MapMeta meta;
+  meta.fit_time_ms = sim->last_fit_wall_s() * 1e3;
+  meta.env = o.env;
+  meta.has_bounds = true;
+  const auto b = world->bounds();
+  std::copy(b.begin(), b.end(), meta.bounds);
+  std::string err = write_text(dir + "metrics.csv", format_metrics_csv(sim->rows()));
+  if (err.empty()) err = estimation::save_map_file(dir + "map.cmap", sim->team_map().map(), meta, true);
+  if (err.empty()) err = write_metrics_png(dir + "metrics.png", sim->rows());
+  if (err.empty()) {
+    const Pose2& s0 = world->starts().front();
+    err = write_map_png(dir + "map.png", *world, sim->team_map().map(), {s0.x, s0.y}, sim->trajectories());
+  }
+  summary.wall_s = wall_now_s() - wall0;
+  if (err.empty()) err = write_text(dir + "summary.json", format_summary_json(summary));
+  if (!err.empty()) {
+    std::fprintf(stderr, "commap-sim: %s\n", err.c_str());
+    return tools::kExitBadInput;
+  }
+  if (o.timing_report)
+    for (int i = 0; i < sim->robots(); ++i) {
+      std::printf("== robot %d\n", i);
+      std::fflush(stdout);
+      sim->node(i).write_report(stdout);
+    }
+  if (!o.quiet)
+    std::printf("commap-sim: %.0f s simulated in %.1f s (x%.1f); final RMSE %.2f dB, mean std %.2f dB, %zu readings\n"
+                "  wrote %smetrics.csv, %ssummary.json, %smap.cmap; pictures: %smetrics.png, %smap.png\n",
+                summary.mission_s, summary.wall_s, summary.wall_s > 0 ? summary.mission_s / summary.wall_s : 0.0,
+                summary.final_eval.rmse_db, summary.final_eval.mean_std_db, summary.final_readings, dir.c_str(),
+                dir.c_str(), dir.c_str(), dir.c_str(), dir.c_str());
+  return tools::kExitOk;
+}
+
+}  // namespace commap::sim
