@@ -1,3 +1,7 @@
+# Note (commap-sim): the simulator (tools/commap-sim, mk/sim.mk) becomes the main job once it
+# links, i.e. once firmware/node.cpp exists: `make run-sim` runs it then (4 robots, PM, office,
+# 30 minutes into out/sim). `make run` is to switch to it (keeping the cheap world pictures)
+# when it has run for real; until then it stays as below.
 # `make run`: the main job until the simulator exists. Builds commap-world and commap-map and
 # writes to out/ pictures of the shipped environments, the simulated signal from a default
 # source in each, their statistics (out/world-info.txt), and the communication map fitted to

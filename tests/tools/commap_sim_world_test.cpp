@@ -38,6 +38,7 @@ TEST(SimWorld, RobotsStartTogetherInTheLowerLeftOneMetreApartInOneComponent) {
   for (std::size_t i = 0; i < st.size(); ++i) {
     EXPECT_TRUE(fs.is_free(Vec2{st[i].x, st[i].y})) << i;
     EXPECT_EQ(fs.component(Vec2{st[i].x, st[i].y}), w->team_component());
+    EXPECT_GE(fs.clearance(fs.cell_of(Vec2{st[i].x, st[i].y})), planning::FreeSpace::kTurtlebot2Radius + 0.3) << i;
     // In the lower-left quarter of the map.
     EXPECT_LT(st[i].x, (b[0] + b[2]) / 2);
     EXPECT_LT(st[i].y, (b[1] + b[3]) / 2);

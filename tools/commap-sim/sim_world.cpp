@@ -33,6 +33,11 @@ std::array<double, 4> SimWorld::bounds() const {
   return {g.origin().x, g.origin().y, g.origin().x + g.width_m(), g.origin().y + g.height_m()};
 }
 
+namespace {
+// Room to turn on the spot at the start: the footprint's radius and 0.3 m more to any obstacle.
+constexpr double kStartClearance = planning::FreeSpace::kTurtlebot2Radius + 0.3;
+}  // namespace
+
 std::vector<Pose2> start_poses(const planning::FreeSpace& fs, int robots, double spacing_m, int* component) {
   std::vector<Pose2> out;
   *component = -1;
@@ -43,7 +48,8 @@ std::vector<Pose2> start_poses(const planning::FreeSpace& fs, int robots, double
   int best = -1;
   for (int row = 0; row < fs.height(); ++row)
     for (int col = 0; col < fs.width(); ++col)
-      if (fs.component(planning::CellIndex{col, row}) == comp && (best < 0 || col + row < best)) {
+      if (fs.component(planning::CellIndex{col, row}) == comp && fs.clearance({col, row}) >= kStartClearance &&
+          (best < 0 || col + row < best)) {
         best = col + row;
         anchor = {col, row};
       }
@@ -64,7 +70,7 @@ std::vector<Pose2> start_poses(const planning::FreeSpace& fs, int robots, double
   });
   for (const Candidate& c : lattice) {
     const Vec2 p{a.x + c.i * spacing_m, a.y + c.j * spacing_m};
-    if (fs.component(p) != comp) continue;
+    if (fs.component(p) != comp || fs.clearance(fs.cell_of(p)) < kStartClearance) continue;
     out.push_back(Pose2{p.x, p.y, 0.0});
     if (static_cast<int>(out.size()) == robots) break;
   }

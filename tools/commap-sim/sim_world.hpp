@@ -80,7 +80,7 @@ class SimWorld {
 
 // The robots' start poses: `robots` points of a `spacing` lattice anchored at the free cell of
 // the largest component nearest the map's lower-left corner, taken nearest first, all in that
-// component and in the free space. Fewer than `robots` when the component is too small.
+// component with 0.3 m of clearance beyond the footprint (room to turn on the spot). Fewer than `robots` when the component is too small.
 std::vector<Pose2> start_poses(const planning::FreeSpace& fs, int robots, double spacing_m, int* component);
 
 // `count` pairs of free locations of component `component`, at most `range_m` apart, each with
