@@ -88,6 +88,13 @@ TEST(SimMission, SurvivorsFinishAndNoReadingThatReachedASurvivorIsLost) {
     }
   }
   EXPECT_TRUE(sim->killed(1));
+  // The killed robot stands still from its kill (1.5 min; a trajectory point a second) on.
+  const auto& tr = sim->trajectories()[1];
+  ASSERT_GT(tr.size(), 200u);
+  for (std::size_t k = 92; k < tr.size(); ++k) {
+    EXPECT_EQ(tr[k].x, tr[91].x) << k;
+    EXPECT_EQ(tr[k].y, tr[91].y) << k;
+  }
   EXPECT_GT(survivor_readings, 0u);
   EXPECT_GT(sim->fleet().medium().counters().lost, 0u);
 }

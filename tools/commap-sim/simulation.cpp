@@ -148,7 +148,11 @@ bool Simulation::step() {
   const auto n = nodes_.size();
   for (std::size_t i = 0; i < n; ++i)
     if (!killed_[i] && kill_at_[i] >= 0 && t >= kill_at_[i]) {
+      // The robot is switched off: its node stops for good and runs no more, and its base is
+      // powered down (the emulator has no command watchdog of its own, and nobody polls the
+      // driver any more to send the zero setpoint).
       nodes_[i]->halt();
+      fleet_->board(static_cast<int>(i)).emulator().set_powered(false);
       killed_[i] = true;
     }
   for (std::size_t i = 0; i < n; ++i)
@@ -245,10 +249,6 @@ RunSummary Simulation::summary() const {
 
 int run_simulation(const SimOptions& o) {
   const double wall0 = wall_now_s();
-  if (const std::string e = prepare_out_dir(o.out_dir); !e.empty()) {
-    std::fprintf(stderr, "commap-sim: %s\n", e.c_str());
-    return tools::kExitBadInput;
-  }
   WorldSettings ws;
   ws.env = o.env;
   ws.signal_file = o.signal_file;
@@ -258,6 +258,11 @@ int run_simulation(const SimOptions& o) {
   int rc = 0;
   const auto world = SimWorld::load(ws, &rc);
   if (!world) return rc;
+  // After the world: a bad --env leaves no folder behind.
+  if (const std::string e = prepare_out_dir(o.out_dir); !e.empty()) {
+    std::fprintf(stderr, "commap-sim: %s\n", e.c_str());
+    return tools::kExitBadInput;
+  }
   std::string error;
   auto sim = Simulation::create(o, *world, &error);
   if (!sim) {
