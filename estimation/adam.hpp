@@ -18,6 +18,10 @@ class Adam {
     v_.setZero(rows, cols);
     beta1_t_ = beta2_t_ = 1.0;
   }
+  // Whether steps of this shape have been taken since the last reset (their moments can go on).
+  bool started(Eigen::Index rows, Eigen::Index cols) const {
+    return beta1_t_ < 1.0 && m_.rows() == rows && m_.cols() == cols;
+  }
   // The step to add to the parameters for gradient g, at `rate` (the largest move per step in
   // each coordinate, about).
   template <class G>

@@ -84,6 +84,7 @@ bool CommMap::refresh() {
 
 bool CommMap::set_model(std::span<const LocationPair> inducing, const Hyperparameters& h) {
   if (inducing.empty() || inducing.size() > static_cast<std::size_t>(kMaxInducing)) return false;
+  warm_state_ = false;  // a state no fit chose: the next fit is full
   m_ = static_cast<int>(inducing.size());
   z_.resize(kInputDim, m_);
   for (int j = 0; j < m_; ++j) {
@@ -98,6 +99,7 @@ bool CommMap::set_model(std::span<const LocationPair> inducing, const Hyperparam
 }
 
 double CommMap::bound_at(const Hyperparameters& h) {
+  warm_state_ = false;
   hyper_ = h;
   share_lengthscale(hyper_);
   scale_inducing();

@@ -31,8 +31,34 @@ struct Prediction {
   double latent_var = 0.0;  // variance of f(x); add noise_var for a new noisy reading
 };
 
+// Which path a fit takes (README.md, "Warm refits").
+//  - kFull: k-means over all readings (warm-started from the previous pairs), the lengthscale
+//    search from the previous optimum, then ModelConfig::inducing_steps Adam steps on the pairs
+//    and lengthscales: the fit as it always was.
+//  - kWarm: keeps the inducing pairs and starts from the previous optimum, whose sums add() has
+//    kept current: the first evaluation is the closed-form inner optimum on those sums (no data
+//    pass), then FitOptions::warm_steps Adam steps continuing the previous fit's Adam state (a
+//    gradient pass and a bound pass each). Falls back to kFull when there is no previous fitted
+//    state to continue (never fitted, M changed, set_model/bound_at since, a failed factorisation).
+//  - kAuto (what fit(budget) does): kWarm when it can, some readings arrived since the last fit,
+//    and the readings since the last full fit are at most warm_growth times the readings that fit
+//    saw; otherwise kFull. A refit without new readings is full: there is nothing new to follow,
+//    so the caller asks for more optimisation.
+enum class FitMode : std::uint8_t { kAuto = 0, kFull = 1, kWarm = 2 };
+struct FitOptions {
+  FitMode mode = FitMode::kAuto;
+  // kAuto: a full fit once the store has grown by more than this fraction since the last full
+  // fit, so k-means and the lengthscale search follow the data as it grows (with 100 readings a
+  // replanning, every 13 refits at 5400 readings).
+  double warm_growth = 0.25;
+  // Adam steps of a warm fit (each a gradient pass and a bound pass); at most
+  // ModelConfig::inducing_steps (0 there: a warm fit only re-solves s2, sn2 and beta).
+  int warm_steps = 1;
+};
+
 struct FitReport {
   bool fitted = false;             // false only when there are no readings
+  bool warm = false;               // the fit took the warm path (FitMode)
   std::uint32_t evaluations = 0;   // bound evaluations (data passes) done
   double bound = 0.0;              // the VFE bound at the returned parameters
   int inducing = 0;                // M used
@@ -61,7 +87,11 @@ class CommMap {
   // line search on the log-lengthscale(s), each step one pass over the readings, with signal
   // variance, noise variance and mean parameters solved on the fixed sums at every step. Asks
   // `budget` before each pass and returns the best parameters found. Then builds the posterior.
+  // fit(budget) is fit(budget, FitOptions{}): the path chosen by FitMode::kAuto.
   FitReport fit(const Budget& budget);
+  FitReport fit(const Budget& budget, const FitOptions& options);
+  // Whether fit(budget, options) would now take the warm path.
+  bool fits_warm(const FitOptions& options = FitOptions{}) const;
   // Rebuilds the posterior from the current sums with the current hyperparameters (O(M^3)), so
   // readings added since the last fit or refresh enter predictions. False if never fitted.
   bool refresh();
@@ -133,7 +163,13 @@ class CommMap {
   // The scaled inducing pairs (M x 4: each pair divided by its lengthscale).
   const MatM4& scaled_inducing() const { return zs_; }
  private:
-  void optimise_inducing(const Budget& budget, std::uint32_t& evals, Hyperparameters& best_h, double& best_f);
+  // `steps` Adam steps; `resume`: continue the Adam state of the previous fit (warm path).
+  void optimise_inducing(const Budget& budget, std::uint32_t& evals, Hyperparameters& best_h, double& best_f,
+                         int steps, bool resume);
+  bool warm_possible() const;
+  FitReport full_fit(const Budget& budget, FitReport rep);
+  FitReport warm_fit(const Budget& budget, const FitOptions& options, FitReport rep);
+  FitReport finish_fit(const Hyperparameters& best_h, std::uint32_t evals, FitReport rep);
   void predict_tile(const LocationPair* pairs, int count, bool reversed_second_half, double* mean, double* var) const;
 
   // ---- the map: what a map file holds ----
@@ -162,6 +198,11 @@ class CommMap {
   MatM4 best_zs_, grad_;
   Adam<MatM4> adam_pairs_;
   Adam<Eigen::Vector2d> adam_log_len_;
+  // What the warm path continues: a fitted state whose sums add() keeps current (cleared by
+  // set_model and bound_at, which leave a state no fit chose), and the store's size at the last
+  // fit and at the last full fit (FitMode::kAuto's rule).
+  bool warm_state_ = false;
+  std::size_t readings_at_fit_ = 0, readings_at_full_fit_ = 0;
   // Counters.
   std::uint32_t total_evaluations_ = 0;
   std::uint32_t fits_ = 0;

@@ -72,11 +72,37 @@ void CommMap::search_lengthscales(const Budget& budget, std::uint32_t& evals, Hy
   }
 }
 
-FitReport CommMap::fit(const Budget& budget) {
+FitReport CommMap::fit(const Budget& budget) { return fit(budget, FitOptions{}); }
+
+// The previous fit's state can be continued: it exists, it has the M a fit would choose now,
+// and nothing but add() has changed it since (so its sums are those of every stored reading at
+// its pairs and lengthscales).
+bool CommMap::warm_possible() const {
+  if (!warm_state_ || m_ == 0) return false;
+  // k-means places min(M, n) pairs: a map that had fewer readings than M gets its M now.
+  return static_cast<std::size_t>(m_) == std::min(static_cast<std::size_t>(config_.inducing), store_.size());
+}
+
+bool CommMap::fits_warm(const FitOptions& options) const {
+  if (store_.empty() || !warm_possible()) return false;
+  if (options.mode == FitMode::kWarm) return true;
+  if (options.mode == FitMode::kFull) return false;
+  const std::size_t n = store_.size();
+  if (n <= readings_at_fit_) return false;  // nothing new since the last fit
+  const double grown = static_cast<double>(n - readings_at_full_fit_);
+  return grown <= options.warm_growth * static_cast<double>(readings_at_full_fit_);
+}
+
+FitReport CommMap::fit(const Budget& budget, const FitOptions& options) {
   FitReport rep;
   if (store_.empty()) return rep;
   ++fits_;
   share_lengthscale(hyper_);
+  if (fits_warm(options)) return warm_fit(budget, options, rep);
+  return full_fit(budget, rep);
+}
+
+FitReport CommMap::full_fit(const Budget& budget, FitReport rep) {
   kmeans_.run(store_.readings(), kernel(), config_.inducing, m_, z_);
   m_ = static_cast<int>(z_.cols());
   std::uint32_t evals = 0;
@@ -84,20 +110,44 @@ FitReport CommMap::fit(const Budget& budget) {
   double best_f = -INFINITY;
   bool stopped = false;
   search_lengthscales(budget, evals, best_h, best_f, stopped);
-  // The best state seen so far: its hyperparameters, scaled pairs and sums.
-  auto restore_best = [&] {
+  // Then move the inducing pairs themselves up the bound, from the best lengthscales.
+  if (config_.inducing_steps > 0 && !stopped) {
     hyper_ = best_h;
     scale_inducing();
     ks_ = best_ks_;
-  };
-  // Then move the inducing pairs themselves up the bound, from the best lengthscales.
-  if (config_.inducing_steps > 0 && !stopped) {
-    restore_best();
-    if (factorize()) optimise_inducing(budget, evals, best_h, best_f);
+    if (factorize()) optimise_inducing(budget, evals, best_h, best_f, config_.inducing_steps, false);
   }
-  // Restore the best step's state and rebuild its factorisation and the posterior.
-  restore_best();
+  readings_at_full_fit_ = store_.size();
+  return finish_fit(best_h, evals, rep);
+}
+
+// The previous optimum on its current sums (add() put the new readings in), then a few Adam
+// steps that continue the previous fit's.
+FitReport CommMap::warm_fit(const Budget& budget, const FitOptions& options, FitReport rep) {
+  if (!factorize()) {
+    warm_state_ = false;
+    return full_fit(budget, rep);
+  }
+  Hyperparameters best_h = hyper_;
+  double best_f = vfe_.optimum(ts_, ks_.kdiag, config_.noise_var_min, best_h);
+  std::uint32_t evals = 1;
+  ++total_evaluations_;
+  best_ks_ = ks_;
+  const int steps = std::min(std::max(options.warm_steps, 0), config_.inducing_steps);
+  if (steps > 0 && std::isfinite(best_f)) optimise_inducing(budget, evals, best_h, best_f, steps, true);
+  rep.warm = true;
+  return finish_fit(best_h, evals, rep);
+}
+
+// Restores the best state seen (its hyperparameters, scaled pairs and sums) and builds its
+// factorisation and the posterior.
+FitReport CommMap::finish_fit(const Hyperparameters& best_h, std::uint32_t evals, FitReport rep) {
+  hyper_ = best_h;
+  scale_inducing();
+  ks_ = best_ks_;
   const bool ok = factorize() && build_posterior();
+  warm_state_ = ok;
+  readings_at_fit_ = store_.size();
   rep.fitted = ok;
   rep.evaluations = evals;
   rep.bound = bound_;
@@ -109,15 +159,18 @@ FitReport CommMap::fit(const Budget& budget) {
 // Adam ascent on the scaled inducing pairs and the log-lengthscale(s), from the fit's best state
 // (factorisation current, `best_h` its inner optimum, `best_f` its bound). Each step is a
 // gradient pass and a bound evaluation (two data passes, both charged to the budget); the best
-// state seen is kept, its sums left in best_ks_ and its pairs in z_.
+// state seen is kept, its sums left in best_ks_ and its pairs in z_. `resume` continues the
+// moments of the previous fit's steps (a warm fit continues one ascent on a slowly growing
+// data set) instead of starting afresh, whose first step moves every coordinate by the full rate.
 void CommMap::optimise_inducing(const Budget& budget, std::uint32_t& evals, Hyperparameters& best_h,
-                                double& best_f) {
-  const int steps = config_.inducing_steps;
+                                double& best_f, int steps, bool resume) {
   if (steps <= 0 || m_ < 2) return;
   const bool ard = config_.kernel == KernelKind::kArd;
   const double lmin = std::log(config_.lengthscale_min), lmax = std::log(config_.lengthscale_max);
-  adam_pairs_.reset(m_, kInputDim);
-  adam_log_len_.reset(2, 1);
+  if (!resume || !adam_pairs_.started(m_, kInputDim)) {
+    adam_pairs_.reset(m_, kInputDim);
+    adam_log_len_.reset(2, 1);
+  }
   best_zs_ = zs_;
   Hyperparameters h = best_h;
   for (int step = 0; step < steps; ++step) {

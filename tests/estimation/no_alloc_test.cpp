@@ -80,5 +80,42 @@ TEST(NoAllocation, LoopOperationsNeverTouchTheHeap) {
   }
 }
 
+// The warm path (README.md, "Warm refits"): readings added to a fitted map, then refits by the
+// default rule (warm), forced warm with more steps than the default, and a warm refit falling
+// back to a full one once the store has grown past the rule's fraction.
+TEST(NoAllocation, WarmRefitsNeverTouchTheHeap) {
+  ASSERT_TRUE(Eigen::internal::is_malloc_allowed());
+  test::SyntheticWorld w;
+  const auto data = w.readings(2200, 44);
+  for (KernelKind kernel : {KernelKind::kIsotropic, KernelKind::kArd, KernelKind::kReciprocal}) {
+    ModelConfig cfg;
+    cfg.inducing = 128;
+    cfg.kernel = kernel;
+    auto map = CommMap::create(cfg);
+    for (std::size_t i = 0; i < 1500; ++i) (void)map->add(data[i]);
+    ASSERT_TRUE(map->fit(EvaluationBudget(8)).fitted);
+    FitOptions more;
+    more.mode = FitMode::kWarm;
+    more.warm_steps = 3;
+    FitReport auto_warm, forced, grown;
+    {
+      commap::test::HeapTripwire wire(commap::test::HeapTripwire::Mode::kFail);
+      EigenMallocForbidden no_eigen_malloc;
+      for (std::size_t i = 1500; i < 1600; ++i) (void)map->add(data[i]);
+      auto_warm = map->fit(EvaluationBudget(100));
+      forced = map->fit(EvaluationBudget(100), more);
+      for (std::size_t i = 1600; i < data.size(); ++i) (void)map->add(data[i]);
+      grown = map->fit(EvaluationBudget(100));
+      EXPECT_EQ(wire.violations(), 0u) << to_string(kernel);
+    }
+    EXPECT_TRUE(auto_warm.warm && auto_warm.fitted) << to_string(kernel);
+    EXPECT_EQ(auto_warm.evaluations, 3u) << to_string(kernel);
+    EXPECT_TRUE(forced.warm && forced.fitted) << to_string(kernel);
+    EXPECT_EQ(forced.evaluations, 7u) << to_string(kernel);
+    EXPECT_FALSE(grown.warm) << to_string(kernel);
+    EXPECT_TRUE(grown.fitted) << to_string(kernel);
+  }
+}
+
 }  // namespace
 }  // namespace commap::estimation

@@ -1,5 +1,6 @@
 // Google Benchmark of the communication map's loop operations at the sizes (M = 128):
-// fit of 5400 and 20000 readings (target <= 1 s and <= 5 s), the PM utility of 10000 candidate
+// fit of 5400 and 20000 readings (target <= 1 s and <= 5 s), the warm refit after 100 new readings
+// (target <= 60 ms at 5400), the PM utility of 10000 candidate
 // pairs (20000 variances, target <= 20 ms), one add (target <= 20 us). Each for the default
 // reciprocal kernel (kernel:2) and, side by side, the seed's isotropic one (kernel:0). Run
 // pinned to one core:
@@ -104,7 +105,9 @@ void BM_FitWithDeadline(benchmark::State& state) {
 BENCHMARK(BM_FitWithDeadline)->ArgsProduct({{5400, 20000}, {100, 250, 500}})->ArgNames({"n", "budget_ms"})
     ->Unit(benchmark::kMillisecond)->Iterations(5);
 
-// A refit after more readings arrived, warm-started from the previous fit (the mission case).
+// A refit of a fitted map with no new readings: FitMode::kAuto then takes the full path (k-means
+// warm-started from the previous pairs, the lengthscale search from the previous optimum, the
+// inducing-pair steps), the refit every fit was before the warm path.
 void BM_FitWarm(benchmark::State& state) {
   const auto n = static_cast<std::size_t>(state.range(0));
   auto map = loaded_map(n, state.range(1));
@@ -118,6 +121,36 @@ void BM_FitWarm(benchmark::State& state) {
   state.counters["evaluations"] = evals;
 }
 BENCHMARK(BM_FitWarm)->ArgsProduct({{5400, 20000}, {2, 0}})->ArgNames({"n", "kernel"})->Unit(benchmark::kMillisecond)->Iterations(3);
+
+// The loop's refit (the firmware's replanning, the simulator's merged map): a map of n - 100
+// readings fitted, 100 more readings added, then fit(budget) as the loop calls it. FitMode::kAuto
+// takes the warm path (README.md, "Warm refits"): the previous optimum re-solved on the sums that
+// add() kept current, then one Adam step (a gradient pass and a bound pass). Target <= 60 ms at
+// 5400 readings. Each iteration starts from a freshly fitted map (set-up untimed).
+void BM_RefitWarmAfter100(benchmark::State& state) {
+  const auto n = static_cast<std::size_t>(state.range(0));
+  const auto extra = mission_readings(100, 5);
+  std::uint32_t evals = 0;
+  bool warm = false;
+  for (auto _ : state) {
+    state.PauseTiming();
+    auto map = loaded_map(n - extra.size(), state.range(1));
+    (void)map->fit(EvaluationBudget(100));
+    for (Reading r : extra) {
+      r.robot = 7;  // ids unlike the map's own
+      (void)map->add(r);
+    }
+    state.ResumeTiming();
+    const FitReport rep = map->fit(EvaluationBudget(100));
+    evals = rep.evaluations;
+    warm = rep.warm;
+    benchmark::DoNotOptimize(rep.bound);
+  }
+  state.counters["evaluations"] = evals;
+  state.counters["warm"] = warm ? 1.0 : 0.0;
+}
+BENCHMARK(BM_RefitWarmAfter100)->ArgsProduct({{5400, 20000}, {2, 0}})->ArgNames({"n", "kernel"})
+    ->Unit(benchmark::kMillisecond)->Iterations(3);
 
 // A fit capped at one evaluation, from a fitted map: what the loop pays at least for a refit.
 // Not one evaluation alone: it is warm-started k-means (8 Lloyd iterations, O(n M)), one

@@ -1,0 +1,193 @@
+// The warm refit (CommMap::fit with FitMode::kWarm / kAuto, comm_map_fit.cpp): which path the
+// rule picks, that the sums add() keeps current are those a rebuild gives (so the warm start
+// needs no data pass), the budget, and that warm refits keep the quality of a cold fit of the
+// same readings (bound and held-out RMSE against the noise-free truth).
+#include "estimation/eigen_config.hpp"
+
+#include <gtest/gtest.h>
+
+#include <cmath>
+#include <memory>
+#include <random>
+#include <vector>
+
+#include "estimation/comm_map.hpp"
+#include "tests/estimation/synthetic.hpp"
+
+namespace commap::estimation {
+namespace {
+
+std::unique_ptr<CommMap> with_readings(const ModelConfig& cfg, const std::vector<Reading>& data, std::size_t count) {
+  auto map = CommMap::create(cfg);
+  for (std::size_t i = 0; i < count; ++i) EXPECT_EQ(map->add(data[i]), ReadingStore::AddResult::kAdded);
+  return map;
+}
+
+// RMSE of the predicted mean against the noise-free signal on held-out pairs.
+double held_out_rmse(const CommMap& map, const test::SyntheticWorld& w, std::uint64_t seed) {
+  std::mt19937_64 rng(seed);
+  double sum = 0.0;
+  const int count = 2000;
+  for (int i = 0; i < count; ++i) {
+    const LocationPair q = w.random_pair(rng);
+    const double e = map.predict(q).mean_dbm - w.truth(q);
+    sum += e * e;
+  }
+  return std::sqrt(sum / count);
+}
+
+TEST(WarmFit, AutoRuleFollowsNewReadingsAndTheGrowthSinceTheLastFullFit) {
+  test::SyntheticWorld w;
+  const auto data = w.readings(1400, 51);
+  ModelConfig cfg;
+  cfg.inducing = 32;
+  auto map = with_readings(cfg, data, 1000);
+  EXPECT_FALSE(map->fits_warm());  // never fitted
+  EXPECT_FALSE(map->fits_warm(FitOptions{FitMode::kWarm}));
+  const FitReport first = map->fit(EvaluationBudget(1), FitOptions{FitMode::kWarm});  // falls back to full
+  EXPECT_TRUE(first.fitted);
+  EXPECT_FALSE(first.warm);
+  EXPECT_FALSE(map->fits_warm());  // no reading since
+  EXPECT_TRUE(map->fits_warm(FitOptions{FitMode::kWarm}));
+  for (std::size_t i = 1000; i < 1100; ++i) (void)map->add(data[i]);
+  EXPECT_TRUE(map->fits_warm());
+  EXPECT_FALSE(map->fits_warm(FitOptions{FitMode::kFull}));
+  const FitReport second = map->fit(EvaluationBudget(20));
+  EXPECT_TRUE(second.warm);
+  EXPECT_EQ(second.readings, 1100u);
+  // 250 readings since the full fit of 1000 is the default growth of 0.25: still warm; one more
+  // reading and the next fit is full.
+  for (std::size_t i = 1100; i < 1250; ++i) (void)map->add(data[i]);
+  EXPECT_TRUE(map->fits_warm());
+  (void)map->add(data[1250]);
+  EXPECT_FALSE(map->fits_warm());
+  FitOptions lenient;
+  lenient.warm_growth = 0.5;
+  EXPECT_TRUE(map->fits_warm(lenient));
+  const FitReport third = map->fit(EvaluationBudget(20));
+  EXPECT_FALSE(third.warm);
+  // After the full fit of 1251 the growth counts from there.
+  for (std::size_t i = 1251; i < 1400; ++i) (void)map->add(data[i]);
+  EXPECT_TRUE(map->fits_warm());
+  // set_model leaves a state no fit chose: the next fit is full.
+  std::vector<LocationPair> z;
+  for (int j = 0; j < map->inducing_count(); ++j) z.push_back(map->inducing_pair(j));
+  ASSERT_TRUE(map->set_model(z, map->hyper()));
+  EXPECT_FALSE(map->fits_warm(FitOptions{FitMode::kWarm}));
+}
+
+TEST(WarmFit, WarmStartOnTheSumsAddKeptEqualsARebuildFromTheReadings) {
+  test::SyntheticWorld w;
+  const auto data = w.readings(1600, 52);
+  for (KernelKind kernel : {KernelKind::kIsotropic, KernelKind::kArd, KernelKind::kReciprocal}) {
+    ModelConfig cfg;
+    cfg.inducing = 64;
+    cfg.kernel = kernel;
+    auto map = with_readings(cfg, data, 1500);
+    ASSERT_TRUE(map->fit(EvaluationBudget(30)).fitted);
+    const Hyperparameters before = map->hyper();
+    for (std::size_t i = 1500; i < data.size(); ++i) (void)map->add(data[i]);
+    // One evaluation: the previous optimum re-solved (s2, sn2, beta) on the sums add() updated.
+    const FitReport rep = map->fit(EvaluationBudget(1));
+    ASSERT_TRUE(rep.warm) << to_string(kernel);
+    EXPECT_EQ(rep.evaluations, 1u);
+    EXPECT_EQ(rep.readings, 1600u);
+    EXPECT_DOUBLE_EQ(map->hyper().lengthscale[0], before.lengthscale[0]);
+    EXPECT_DOUBLE_EQ(map->hyper().lengthscale[1], before.lengthscale[1]);
+    EXPECT_NE(map->hyper().noise_var, before.noise_var);  // re-solved for the new readings
+    // bound_at rebuilds every sum from the 1600 stored readings at the same pairs.
+    const double rebuilt = map->bound_at(map->hyper());
+    EXPECT_NEAR(rep.bound, rebuilt, 1e-9 * std::abs(rebuilt)) << to_string(kernel);
+  }
+}
+
+TEST(WarmFit, StepsOnlyRaiseTheBoundAndRespectTheBudget) {
+  test::SyntheticWorld w;
+  const auto data = w.readings(1300, 53);
+  ModelConfig cfg;
+  cfg.inducing = 48;
+  FitReport rep[4];
+  const std::uint32_t budgets[4] = {1, 2, 3, 100};
+  for (int b = 0; b < 4; ++b) {
+    auto map = with_readings(cfg, data, 1200);
+    ASSERT_TRUE(map->fit(EvaluationBudget(30)).fitted);
+    for (std::size_t i = 1200; i < data.size(); ++i) (void)map->add(data[i]);
+    FitOptions opt;
+    opt.warm_steps = 3;
+    rep[b] = map->fit(EvaluationBudget(budgets[b]), opt);
+    ASSERT_TRUE(rep[b].warm);
+    ASSERT_TRUE(rep[b].fitted);
+  }
+  EXPECT_EQ(rep[0].evaluations, 1u);
+  EXPECT_EQ(rep[1].evaluations, 2u);  // the gradient pass; its moved pairs are dropped unevaluated
+  EXPECT_EQ(rep[2].evaluations, 3u);
+  EXPECT_EQ(rep[3].evaluations, 7u);  // the warm start and three steps of two passes
+  EXPECT_NEAR(rep[1].bound, rep[0].bound, 1e-9 * std::abs(rep[0].bound));
+  EXPECT_GE(rep[2].bound, rep[0].bound);
+  EXPECT_GE(rep[3].bound, rep[2].bound);
+}
+
+// The case: a map of 5300 readings fitted, 100 more, then the warm refit, against a cold
+// fit (from scratch) of the same 5400 readings.
+TEST(WarmFit, RefitAfterAHundredReadingsMatchesAColdFitOfTheSameReadings) {
+  test::SyntheticWorld w;
+  const auto data = w.readings(5400, 54);
+  ModelConfig cfg;
+  cfg.inducing = 128;
+  auto warm = with_readings(cfg, data, 5300);
+  ASSERT_TRUE(warm->fit(EvaluationBudget(100)).fitted);
+  for (std::size_t i = 5300; i < data.size(); ++i) (void)warm->add(data[i]);
+  const FitReport rw = warm->fit(EvaluationBudget(100));
+  ASSERT_TRUE(rw.warm);
+  EXPECT_EQ(rw.evaluations, 3u);  // the warm start (no data pass) and one Adam step
+  auto cold = with_readings(cfg, data, data.size());
+  const FitReport rc = cold->fit(EvaluationBudget(100));
+  ASSERT_FALSE(rc.warm);
+  EXPECT_GT(rc.evaluations, 20u);
+  EXPECT_GT(rw.bound, rc.bound - 1e-3 * std::abs(rc.bound));
+  const double e_warm = held_out_rmse(*warm, w, 55), e_cold = held_out_rmse(*cold, w, 55);
+  EXPECT_LT(e_warm, 1.03 * e_cold);
+}
+
+// Refits every 100 readings by the default rule (warm while the store grows by at most a
+// quarter since the last full fit) while the robots explore: the explored part of the box grows
+// with the readings, so pairs placed early miss the new ground until a full fit moves them.
+TEST(WarmFit, ARunOfDefaultRefitsStaysCloseToColdFits) {
+  test::SyntheticWorld w;
+  std::mt19937_64 rng(56);
+  std::normal_distribution<double> noise(0.0, w.noise_sd);
+  std::uniform_real_distribution<double> u(0.0, 1.0);
+  const std::size_t total = 3000;
+  std::vector<Reading> data;
+  for (std::size_t i = 0; i < total; ++i) {
+    const double reach = w.width * (0.4 + 0.6 * static_cast<double>(i) / total);
+    Reading r;
+    r.pair = {{reach * u(rng), w.height * u(rng)}, {reach * u(rng), w.height * u(rng)}, 0};
+    r.pair.walls = test::SyntheticWorld::walls(r.pair.src, r.pair.dst);
+    r.rssi_dbm = w.truth(r.pair) + noise(rng);
+    r.robot = 1;
+    r.seq = static_cast<std::uint32_t>(i);
+    data.push_back(r);
+  }
+  ModelConfig cfg;
+  cfg.inducing = 96;
+  auto map = with_readings(cfg, data, 1000);
+  ASSERT_TRUE(map->fit(EvaluationBudget(100)).fitted);
+  int warm_fits = 0, full_fits = 0;
+  for (std::size_t n = 1100; n <= total; n += 100) {
+    for (std::size_t i = n - 100; i < n; ++i) (void)map->add(data[i]);
+    const FitReport rep = map->fit(EvaluationBudget(100));
+    ASSERT_TRUE(rep.fitted);
+    (rep.warm ? warm_fits : full_fits) += 1;
+  }
+  EXPECT_GE(warm_fits, 3 * full_fits);
+  EXPECT_GE(full_fits, 2);
+  auto cold = with_readings(cfg, data, total);
+  const FitReport rc = cold->fit(EvaluationBudget(100));
+  ASSERT_TRUE(rc.fitted);
+  EXPECT_GT(map->bound(), rc.bound - 2e-3 * std::abs(rc.bound));
+  EXPECT_LT(held_out_rmse(*map, w, 57), 1.05 * held_out_rmse(*cold, w, 57));
+}
+
+}  // namespace
+}  // namespace commap::estimation
