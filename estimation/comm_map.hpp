@@ -43,7 +43,9 @@ struct Prediction {
 //  - kAuto (what fit(budget) does): kWarm when it can, some readings arrived since the last fit,
 //    and the readings since the last full fit are at most warm_growth times the readings that fit
 //    saw; otherwise kFull. A refit without new readings is full: there is nothing new to follow,
-//    so the caller asks for more optimisation.
+//    so the caller asks for more optimisation. kAuto's full fit also keeps the previous state
+//    (re-solved on the current sums, no data pass) if the full fit ends below it, as one cut
+//    short by a tight budget can (FitReport::kept_previous).
 enum class FitMode : std::uint8_t { kAuto = 0, kFull = 1, kWarm = 2 };
 struct FitOptions {
   FitMode mode = FitMode::kAuto;
@@ -59,6 +61,7 @@ struct FitOptions {
 struct FitReport {
   bool fitted = false;             // false only when there are no readings
   bool warm = false;               // the fit took the warm path (FitMode)
+  bool kept_previous = false;      // kAuto's full fit ended below the previous state, which it kept
   std::uint32_t evaluations = 0;   // bound evaluations (data passes) done
   double bound = 0.0;              // the VFE bound at the returned parameters
   int inducing = 0;                // M used
@@ -82,11 +85,13 @@ class CommMap {
   std::size_t merge(std::span<const Reading> readings);
 
   // ---- fitting ----
-  // Chooses inducing pairs (k-means over the readings, warm-started from the previous ones),
-  // then maximises the bound over the hyperparameters, warm-started from the previous fit: a
-  // line search on the log-lengthscale(s), each step one pass over the readings, with signal
-  // variance, noise variance and mean parameters solved on the fixed sums at every step. Asks
-  // `budget` before each pass and returns the best parameters found. Then builds the posterior.
+  // Full path: chooses inducing pairs (k-means over the readings, warm-started from the previous
+  // ones), then maximises the bound over the hyperparameters, warm-started from the previous fit:
+  // a line search on the log-lengthscale(s), each step one pass over the readings, with signal
+  // variance, noise variance and mean parameters solved on the fixed sums at every step, then
+  // Adam steps on the pairs. Warm path (FitMode): keeps the pairs and continues from the
+  // previous optimum. Asks `budget` before each pass and returns the best parameters found.
+  // Then builds the posterior.
   // fit(budget) is fit(budget, FitOptions{}): the path chosen by FitMode::kAuto.
   FitReport fit(const Budget& budget);
   FitReport fit(const Budget& budget, const FitOptions& options);
@@ -203,6 +208,15 @@ class CommMap {
   // fit and at the last full fit (FitMode::kAuto's rule).
   bool warm_state_ = false;
   std::size_t readings_at_fit_ = 0, readings_at_full_fit_ = 0;
+  // kAuto's full fit: the previous state, re-solved, as a candidate (its pairs, sums, optimum
+  // and Adam state).
+  bool keep_previous_ = false;
+  double prev_f_ = 0.0;
+  Hyperparameters prev_h_;
+  MatZ prev_z_;
+  KernelSums prev_ks_;
+  Adam<MatM4> prev_adam_pairs_;
+  Adam<Eigen::Vector2d> prev_adam_log_len_;
   // Counters.
   std::uint32_t total_evaluations_ = 0;
   std::uint32_t fits_ = 0;

@@ -1,7 +1,9 @@
-// CommMap's bounded, anytime fit: inducing pairs by k-means, a line search on the
+// CommMap's bounded, anytime fit. Full: inducing pairs by k-means, a line search on the
 // log-lengthscale(s) with the variances and mean parameters in closed form at every step, then
-// Adam steps on the pairs and lengthscales up the bound's gradient. Asks the Budget before each
-// data pass and keeps the best state seen.
+// Adam steps on the pairs and lengthscales up the bound's gradient. Warm (a refit after a few
+// new readings): the previous optimum on the sums add() kept current, then a few Adam steps
+// that continue the previous fit's. Asks the Budget before each data pass and keeps the best
+// state seen.
 #include <algorithm>
 #include <cmath>
 #include <cstdint>
@@ -99,6 +101,21 @@ FitReport CommMap::fit(const Budget& budget, const FitOptions& options) {
   ++fits_;
   share_lengthscale(hyper_);
   if (fits_warm(options)) return warm_fit(budget, options, rep);
+  // kAuto's full fit keeps the previous state as a candidate: its optimum on the current sums
+  // costs no data pass, and a full fit cut short by its budget (0.25 s at replanning) may end
+  // below it.
+  keep_previous_ = false;
+  if (options.mode == FitMode::kAuto && warm_possible() && factorize()) {
+    prev_h_ = hyper_;
+    prev_f_ = vfe_.optimum(ts_, ks_.kdiag, config_.noise_var_min, prev_h_);
+    if (std::isfinite(prev_f_)) {
+      keep_previous_ = true;
+      prev_z_ = z_;
+      prev_ks_ = ks_;
+      prev_adam_pairs_ = adam_pairs_;
+      prev_adam_log_len_ = adam_log_len_;
+    }
+  }
   return full_fit(budget, rep);
 }
 
@@ -117,6 +134,17 @@ FitReport CommMap::full_fit(const Budget& budget, FitReport rep) {
     ks_ = best_ks_;
     if (factorize()) optimise_inducing(budget, evals, best_h, best_f, config_.inducing_steps, false);
   }
+  if (keep_previous_ && static_cast<int>(prev_z_.cols()) == m_ && prev_f_ > best_f) {
+    z_ = prev_z_;
+    best_h = prev_h_;
+    best_ks_ = prev_ks_;
+    adam_pairs_ = prev_adam_pairs_;
+    adam_log_len_ = prev_adam_log_len_;
+    rep.kept_previous = true;
+  }
+  keep_previous_ = false;
+  // Counted from here even when the previous state won: the next full fit comes after as much
+  // growth again, not at every refit.
   readings_at_full_fit_ = store_.size();
   return finish_fit(best_h, evals, rep);
 }

@@ -127,6 +127,38 @@ TEST(WarmFit, StepsOnlyRaiseTheBoundAndRespectTheBudget) {
   EXPECT_GE(rep[3].bound, rep[2].bound);
 }
 
+// kAuto's full fit (the store grew past the rule's fraction) keeps the previous state, re-solved,
+// when the full fit ends below it: here one cut short at its first pass by the budget.
+TEST(WarmFit, AutoFullFitCutShortKeepsThePreviousStateIfItIsBetter) {
+  test::SyntheticWorld w;
+  const auto data = w.readings(1300, 58);
+  ModelConfig cfg;
+  cfg.inducing = 64;
+  std::unique_ptr<CommMap> maps[3];
+  for (auto& map : maps) {
+    map = with_readings(cfg, data, 1000);
+    ASSERT_TRUE(map->fit(EvaluationBudget(100)).fitted);
+    for (std::size_t i = 1000; i < data.size(); ++i) (void)map->add(data[i]);
+    ASSERT_FALSE(map->fits_warm());
+  }
+  const FitReport previous = maps[0]->fit(EvaluationBudget(1), FitOptions{FitMode::kWarm});
+  const FitReport full = maps[1]->fit(EvaluationBudget(1), FitOptions{FitMode::kFull});
+  const FitReport automatic = maps[2]->fit(EvaluationBudget(1));
+  ASSERT_TRUE(previous.warm);
+  ASSERT_FALSE(full.warm || full.kept_previous || automatic.warm);
+  ASSERT_LT(full.bound, previous.bound);  // the case this test is about
+  EXPECT_TRUE(automatic.kept_previous);
+  EXPECT_NEAR(automatic.bound, previous.bound, 1e-9 * std::abs(previous.bound));
+  EXPECT_DOUBLE_EQ(maps[2]->hyper().lengthscale[0], maps[0]->hyper().lengthscale[0]);
+  // The growth counts from this fit: the next refits are warm again.
+  EXPECT_TRUE(maps[2]->fits_warm(FitOptions{FitMode::kWarm}));
+  EXPECT_FALSE(maps[2]->fits_warm());  // no reading since
+  Reading extra = data[0];
+  extra.robot = 2;
+  (void)maps[2]->add(extra);
+  EXPECT_TRUE(maps[2]->fits_warm());
+}
+
 // The case: a map of 5300 readings fitted, 100 more, then the warm refit, against a cold
 // fit (from scratch) of the same 5400 readings.
 TEST(WarmFit, RefitAfterAHundredReadingsMatchesAColdFitOfTheSameReadings) {

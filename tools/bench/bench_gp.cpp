@@ -25,20 +25,28 @@ using namespace commap;
 using namespace commap::estimation;
 
 // Readings shaped like a mission in an 80 m x 30 m building: pairs within 50 m, a path-loss
-// signal with walls every 10 m and a smooth perturbation, 1 dB noise.
-std::vector<Reading> mission_readings(std::size_t n, std::uint64_t seed) {
+// signal with walls every 10 m and a smooth perturbation, 1 dB noise. `exploring`: the robots
+// reach further as the mission goes on (reading i of n within x <= 20 + 60 i / n metres).
+std::uint16_t mission_walls(const LocationPair& p) {
+  return static_cast<std::uint16_t>(std::abs(std::floor(p.src.x / 10.0) - std::floor(p.dst.x / 10.0)));
+}
+double mission_signal(const LocationPair& p) {
+  const double d = distance(p.src, p.dst);
+  return -38.0 - 23.0 * std::log10(std::max(d, 1.0)) - 3.37 * std::min<int>(p.walls, 5) +
+         3.0 * std::sin(p.src.x / 7.0) * std::cos(p.dst.y / 5.0);
+}
+std::vector<Reading> mission_readings(std::size_t n, std::uint64_t seed, bool exploring = false) {
   std::mt19937_64 rng(seed);
-  std::uniform_real_distribution<double> ux(0.0, 80.0), uy(0.0, 30.0);
+  std::uniform_real_distribution<double> u01(0.0, 1.0);
   std::normal_distribution<double> noise(0.0, 1.0);
   std::vector<Reading> out;
   while (out.size() < n) {
+    const double reach = exploring ? 20.0 + 60.0 * static_cast<double>(out.size()) / static_cast<double>(n) : 80.0;
     Reading r;
-    r.pair = {{ux(rng), uy(rng)}, {ux(rng), uy(rng)}, 0};
-    const double d = distance(r.pair.src, r.pair.dst);
-    if (d > 50.0) continue;
-    r.pair.walls = static_cast<std::uint16_t>(std::abs(std::floor(r.pair.src.x / 10.0) - std::floor(r.pair.dst.x / 10.0)));
-    r.rssi_dbm = -38.0 - 23.0 * std::log10(std::max(d, 1.0)) - 3.37 * std::min<int>(r.pair.walls, 5) +
-                 3.0 * std::sin(r.pair.src.x / 7.0) * std::cos(r.pair.dst.y / 5.0) + noise(rng);
+    r.pair = {{reach * u01(rng), 30.0 * u01(rng)}, {reach * u01(rng), 30.0 * u01(rng)}, 0};
+    if (distance(r.pair.src, r.pair.dst) > 50.0) continue;
+    r.pair.walls = mission_walls(r.pair);
+    r.rssi_dbm = mission_signal(r.pair) + noise(rng);
     r.robot = static_cast<std::uint16_t>(out.size() % 6);
     r.seq = static_cast<std::uint32_t>(out.size());
     out.push_back(r);
@@ -151,6 +159,68 @@ void BM_RefitWarmAfter100(benchmark::State& state) {
 }
 BENCHMARK(BM_RefitWarmAfter100)->ArgsProduct({{5400, 20000}, {2, 0}})->ArgNames({"n", "kernel"})
     ->Unit(benchmark::kMillisecond)->Iterations(3);
+
+// A mission's refits: 500 readings fitted, then a refit after every 100 more up to 5400 (49
+// refits), the robots exploring (mission_readings(..., true)); reciprocal kernel. growth_pct is
+// FitOptions::warm_growth in percent: 25 is the default rule, 0 makes every refit full (the
+// behaviour before the warm path), 100000 every refit warm. Counters: the refits' mean and
+// longest time (steady clock), how many were warm, and at the end, against a fit from scratch of
+// the same 5400 readings (untimed): the bound's difference (nats, positive = the refitted map
+// is higher) and the ratio of the RMSEs on 3000 held-out noise-free pairs.
+double held_out_rmse(const CommMap& map, const std::vector<Reading>& held) {
+  double sum = 0.0;
+  for (const Reading& r : held) {
+    const double e = map.predict(r.pair).mean_dbm - mission_signal(r.pair);
+    sum += e * e;
+  }
+  return std::sqrt(sum / static_cast<double>(held.size()));
+}
+void BM_MissionRefits(benchmark::State& state) {
+  FitOptions options;
+  options.warm_growth = static_cast<double>(state.range(0)) / 100.0;
+  const auto data = mission_readings(5400, 1, true);
+  const auto held = mission_readings(3000, 99);
+  ModelConfig cfg;
+  cfg.inducing = 128;
+  double mean_ms = 0.0, max_ms = 0.0, bound_gap = 0.0, rmse_ratio = 0.0;
+  int warm = 0, refits = 0;
+  for (auto _ : state) {
+    state.PauseTiming();
+    auto map = CommMap::create(cfg);
+    for (std::size_t i = 0; i < 500; ++i) (void)map->add(data[i]);
+    (void)map->fit(EvaluationBudget(100));
+    state.ResumeTiming();
+    double total_s = 0.0;
+    warm = refits = 0;
+    max_ms = 0.0;
+    for (std::size_t n = 600; n <= data.size(); n += 100) {
+      for (std::size_t i = n - 100; i < n; ++i) (void)map->add(data[i]);
+      const auto t0 = std::chrono::steady_clock::now();
+      const FitReport rep = map->fit(EvaluationBudget(100), options);
+      const double s = seconds_since(&t0);
+      total_s += s;
+      max_ms = std::max(max_ms, s * 1000.0);
+      warm += rep.warm ? 1 : 0;
+      ++refits;
+    }
+    state.PauseTiming();
+    mean_ms = total_s * 1000.0 / refits;
+    auto cold = CommMap::create(cfg);
+    for (const Reading& r : data) (void)cold->add(r);
+    const FitReport rc = cold->fit(EvaluationBudget(100));
+    bound_gap = map->bound() - rc.bound;
+    rmse_ratio = held_out_rmse(*map, held) / held_out_rmse(*cold, held);
+    state.ResumeTiming();
+  }
+  state.counters["refits"] = refits;
+  state.counters["warm"] = warm;
+  state.counters["mean_ms"] = mean_ms;
+  state.counters["max_ms"] = max_ms;
+  state.counters["bound_gap"] = bound_gap;
+  state.counters["rmse_ratio"] = rmse_ratio;
+}
+BENCHMARK(BM_MissionRefits)->Arg(25)->Arg(0)->Arg(100000)->ArgName("growth_pct")->Unit(benchmark::kMillisecond)
+    ->Iterations(1);
 
 // A fit capped at one evaluation, from a fitted map: what the loop pays at least for a refit.
 // Not one evaluation alone: it is warm-started k-means (8 Lloyd iterations, O(n M)), one
