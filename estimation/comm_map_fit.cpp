@@ -152,17 +152,17 @@ FitReport CommMap::full_fit(const Budget& budget, FitReport rep) {
 // The previous optimum on its current sums (add() put the new readings in), then a few Adam
 // steps that continue the previous fit's.
 FitReport CommMap::warm_fit(const Budget& budget, const FitOptions& options, FitReport rep) {
-  if (!factorize()) {
+  Hyperparameters best_h = hyper_;
+  double best_f = factorize() ? vfe_.optimum(ts_, ks_.kdiag, config_.noise_var_min, best_h) : -INFINITY;
+  ++total_evaluations_;
+  if (!std::isfinite(best_f)) {  // the kept state no longer factors: start over
     warm_state_ = false;
     return full_fit(budget, rep);
   }
-  Hyperparameters best_h = hyper_;
-  double best_f = vfe_.optimum(ts_, ks_.kdiag, config_.noise_var_min, best_h);
   std::uint32_t evals = 1;
-  ++total_evaluations_;
   best_ks_ = ks_;
   const int steps = std::min(std::max(options.warm_steps, 0), config_.inducing_steps);
-  if (steps > 0 && std::isfinite(best_f)) optimise_inducing(budget, evals, best_h, best_f, steps, true);
+  if (steps > 0) optimise_inducing(budget, evals, best_h, best_f, steps, true);
   rep.warm = true;
   return finish_fit(best_h, evals, rep);
 }
