@@ -12,6 +12,7 @@
 #include <algorithm>
 #include <chrono>
 #include <cmath>
+#include <ctime>
 #include <memory>
 #include <random>
 #include <vector>
@@ -87,6 +88,11 @@ BENCHMARK(BM_FitFromScratch)->ArgsProduct({{5400, 20000}, {2, 0}})->ArgNames({"n
 // steady clock: the figure to read is max_ms, the longest fit, against budget_ms. The deadline
 // predicts each next pass from the average so far, so a fit may overrun by about one pass
 // (about 100 ms at 20000 readings, a gradient pass being dearer than the average).
+double thread_cpu_seconds() {
+  timespec t{};
+  clock_gettime(CLOCK_THREAD_CPUTIME_ID, &t);
+  return static_cast<double>(t.tv_sec) + 1e-9 * static_cast<double>(t.tv_nsec);
+}
 double seconds_since(const void* ctx) {
   const auto* t0 = static_cast<const std::chrono::steady_clock::time_point*>(ctx);
   return std::chrono::duration<double>(std::chrono::steady_clock::now() - *t0).count();
@@ -164,7 +170,9 @@ BENCHMARK(BM_RefitWarmAfter100)->ArgsProduct({{5400, 20000}, {2, 0}})->ArgNames(
 // refits), the robots exploring (mission_readings(..., true)); reciprocal kernel. growth_pct is
 // FitOptions::warm_growth in percent: 25 is the default rule, 0 makes every refit full (the
 // behaviour before the warm path), 100000 every refit warm. Counters: the refits' mean and
-// longest time (steady clock), how many were warm, and at the end, against a fit from scratch of
+// longest time on the steady clock and in this thread's CPU time (the machine the figures were
+// taken on is shared, so the wall clock there also counts other programs on the core), how
+// many were warm, and at the end, against a fit from scratch of
 // the same 5400 readings (untimed): the bound's difference (nats, positive = the refitted map
 // is higher) and the ratio of the RMSEs on 3000 held-out noise-free pairs.
 double held_out_rmse(const CommMap& map, const std::vector<Reading>& held) {
@@ -182,7 +190,7 @@ void BM_MissionRefits(benchmark::State& state) {
   const auto held = mission_readings(3000, 99);
   ModelConfig cfg;
   cfg.inducing = 128;
-  double mean_ms = 0.0, max_ms = 0.0, bound_gap = 0.0, rmse_ratio = 0.0;
+  double mean_ms = 0.0, max_ms = 0.0, mean_cpu_ms = 0.0, max_cpu_ms = 0.0, bound_gap = 0.0, rmse_ratio = 0.0;
   int warm = 0, refits = 0;
   for (auto _ : state) {
     state.PauseTiming();
@@ -190,21 +198,25 @@ void BM_MissionRefits(benchmark::State& state) {
     for (std::size_t i = 0; i < 500; ++i) (void)map->add(data[i]);
     (void)map->fit(EvaluationBudget(100));
     state.ResumeTiming();
-    double total_s = 0.0;
+    double total_s = 0.0, total_cpu_s = 0.0;
     warm = refits = 0;
-    max_ms = 0.0;
+    max_ms = max_cpu_ms = 0.0;
     for (std::size_t n = 600; n <= data.size(); n += 100) {
       for (std::size_t i = n - 100; i < n; ++i) (void)map->add(data[i]);
       const auto t0 = std::chrono::steady_clock::now();
+      const double c0 = thread_cpu_seconds();
       const FitReport rep = map->fit(EvaluationBudget(100), options);
-      const double s = seconds_since(&t0);
+      const double s = seconds_since(&t0), c = thread_cpu_seconds() - c0;
       total_s += s;
+      total_cpu_s += c;
       max_ms = std::max(max_ms, s * 1000.0);
+      max_cpu_ms = std::max(max_cpu_ms, c * 1000.0);
       warm += rep.warm ? 1 : 0;
       ++refits;
     }
     state.PauseTiming();
     mean_ms = total_s * 1000.0 / refits;
+    mean_cpu_ms = total_cpu_s * 1000.0 / refits;
     auto cold = CommMap::create(cfg);
     for (const Reading& r : data) (void)cold->add(r);
     const FitReport rc = cold->fit(EvaluationBudget(100));
@@ -216,6 +228,8 @@ void BM_MissionRefits(benchmark::State& state) {
   state.counters["warm"] = warm;
   state.counters["mean_ms"] = mean_ms;
   state.counters["max_ms"] = max_ms;
+  state.counters["mean_cpu_ms"] = mean_cpu_ms;
+  state.counters["max_cpu_ms"] = max_cpu_ms;
   state.counters["bound_gap"] = bound_gap;
   state.counters["rmse_ratio"] = rmse_ratio;
 }
