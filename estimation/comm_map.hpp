@@ -95,6 +95,11 @@ class CommMap {
   // fit(budget) is fit(budget, FitOptions{}): the path chosen by FitMode::kAuto.
   FitReport fit(const Budget& budget);
   FitReport fit(const Budget& budget, const FitOptions& options);
+  FitReport fit(const Budget& budget, FitMode mode) {
+    FitOptions options;
+    options.mode = mode;
+    return fit(budget, options);
+  }
   // Whether fit(budget, options) would now take the warm path.
   bool fits_warm(const FitOptions& options = FitOptions{}) const;
   // Rebuilds the posterior from the current sums with the current hyperparameters (O(M^3)), so

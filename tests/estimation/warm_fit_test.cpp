@@ -141,8 +141,8 @@ TEST(WarmFit, AutoFullFitCutShortKeepsThePreviousStateIfItIsBetter) {
     for (std::size_t i = 1000; i < data.size(); ++i) (void)map->add(data[i]);
     ASSERT_FALSE(map->fits_warm());
   }
-  const FitReport previous = maps[0]->fit(EvaluationBudget(1), FitOptions{FitMode::kWarm});
-  const FitReport full = maps[1]->fit(EvaluationBudget(1), FitOptions{FitMode::kFull});
+  const FitReport previous = maps[0]->fit(EvaluationBudget(1), FitMode::kWarm);
+  const FitReport full = maps[1]->fit(EvaluationBudget(1), FitMode::kFull);
   const FitReport automatic = maps[2]->fit(EvaluationBudget(1));
   ASSERT_TRUE(previous.warm);
   ASSERT_FALSE(full.warm || full.kept_previous || automatic.warm);
