@@ -13,6 +13,7 @@
 #include <string>
 #include <vector>
 
+#include "common/rng.hpp"
 #include "firmware/config/robot_config.hpp"
 
 namespace commap::firmware {
@@ -362,6 +363,38 @@ TEST(RobotConfig, FilesThatAreNoConfig) {
   ASSERT_TRUE(ok.ok()) << ok.error().message;
   EXPECT_EQ(ok.value().team_key, d.path + "/team.key");
   EXPECT_EQ(ok.value().path, file);
+}
+
+// The example mangled 3000 ways (bytes replaced by TOML's punctuation, spans cut, lines doubled):
+// each parses or gives an error naming the file, never a crash or an empty message.
+TEST(RobotConfig, MangledExamplesGiveErrorsNotCrashes) {
+  const std::string example = slurp(tree_path("firmware/config/example-robot.toml"));
+  ASSERT_FALSE(example.empty());
+  SplitMix64 rng(42);
+  const std::string alphabet = "[]{}=\"',.#\n 0123456789-+eEnaif:_xyzlmor";
+  int errors = 0;
+  for (int i = 0; i < 3000; ++i) {
+    std::string t = example;
+    const int edits = 1 + static_cast<int>(rng.next() % 3);
+    for (int k = 0; k < edits && !t.empty(); ++k) {
+      const std::size_t at = rng.next() % t.size();
+      switch (rng.next() % 3) {
+        case 0: t[at] = alphabet[rng.next() % alphabet.size()]; break;
+        case 1: t.erase(at, 1 + rng.next() % 40); break;
+        default: {
+          const std::size_t start = t.rfind('\n', at) == std::string::npos ? 0 : t.rfind('\n', at) + 1;
+          const std::size_t end = t.find('\n', at);
+          t.insert(start, t.substr(start, end == std::string::npos ? std::string::npos : end - start + 1));
+        }
+      }
+    }
+    const auto r = parse_robot_config(t, "robot.toml");
+    if (r.ok()) continue;
+    ++errors;
+    ASSERT_EQ(r.error().message.rfind("robot.toml", 0), 0u) << r.error().message << "\n" << t;
+    ASSERT_GT(r.error().message.size(), 14u) << t;
+  }
+  EXPECT_GT(errors, 1500);  // most manglings break something; the rest are still valid configs
 }
 
 TEST(RobotConfig, HelpNamesUsage) {
