@@ -9,6 +9,7 @@
 #include <sys/stat.h>
 
 #include <atomic>
+#include <cerrno>
 #include <chrono>
 #include <cstdio>
 #include <cstring>
@@ -193,6 +194,7 @@ int main(int argc, char** argv) {
   const std::string report_path = config.output + "/report-" + std::to_string(self) + ".txt";
   while (!g_stop.load() && node.mode() != firmware::Mode::kFinished) {
     node.tick();
+    // On request only: writing the file allocates and costs this period's slack (a late tick).
     if (g_report.exchange(false)) write_report(node, report_path);
   }
   // Halted for good: a few more periods so that the zero setpoint and the last messages go out.

@@ -2,7 +2,11 @@
 // flips of the same bit in different bytes cancel, so on a stream with 1 % of bytes corrupted
 // about 1.6 % of the frames pass it corrupted. A frame whose timestamp, encoders or gyro
 // heading moved more since the last accepted frame than the base can, or whose fields are out
-// of range, is refused and counted. Pure: feedback and the host's clock in, a verdict out.
+// of range, is refused and counted. After lost frames the bounds are wide, so a frame that
+// follows a gap is held (not published as a sample) until a frame right after it agrees. Every
+// step let through is within the estimator's own bounds (estimation/pose/odometry.hpp), so a
+// corrupted value that fits is undone by the next step. Pure: feedback and the host's clock in,
+// a verdict out; fixed size, never allocates.
 #pragma once
 
 #include <cstdint>

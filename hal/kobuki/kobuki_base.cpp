@@ -152,6 +152,13 @@ void KobukiBase::on_payload(std::span<const std::uint8_t> payload, Nanos now) {
   const FeedbackVerdict verdict = check_.check(fb, now);
   if (verdict == FeedbackVerdict::kRefuse) return;
   if (verdict == FeedbackVerdict::kAcceptRebase) rebase_next_ = true;
+  if (check_.counters().chain_rebases != chain_rebases_seen_) {
+    // The base restarted its counters without a silence long enough for a resync (switched off
+    // and on quickly): as after a resync, its version is asked again.
+    chain_rebases_seen_ = check_.counters().chain_rebases;
+    version_answered_ = false;
+    request_versions(now);
+  }
   const BasicSensorData& b = fb.basic;
   if (verdict != FeedbackVerdict::kHold) publish_odometry(fb, now);
   if (fb.has(kFbInertialSensor)) state_.gyro_rate_rad_s = fb.inertial.heading_rate * kCentiDegToRad;

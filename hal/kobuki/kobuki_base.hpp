@@ -83,6 +83,7 @@ class KobukiBase final : public MotorBase {
   KobukiBaseConfig config_;
   FrameFinder finder_;
   FeedbackCheck check_;
+  std::uint64_t chain_rebases_seen_ = 0;
   Feedback feedback_;
   RingBuffer<OdometryReading, kOdometryQueue, WhenFull::kDropOldest> odometry_;
   bool rebase_next_ = true;  // the next sample starts a new reference (connect, resync)

@@ -300,6 +300,45 @@ TEST(KobukiFeedbackCheck, BurstsAndSplitReadsAreNotRefused) {
   EXPECT_EQ(base.check_counters().chain_rebases, 0u);
 }
 
+// The base switched off and on within the resync gap, with the link up: its timestamp and
+// counters restart. The frames after it do not follow the reference by their clock but do
+// follow each other: after three the driver takes a new reference, asks the version again,
+// and the odometry goes on from where it was, with no step for the restart.
+TEST(KobukiFeedbackCheck, ABriefPowerCycleIsANewReferenceNotAStep) {
+  fake::KobukiEmulatorConfig c;
+  c.start_left_ticks = 30000;
+  StreamRig r(c);
+  r.run(200);  // 4 s of the drive pattern
+  const auto requests = r.base.counters().version_requests;
+  const Pose2 truth_before = r.emu.true_pose();
+  const Pose2 est_before = r.odo.pose();
+  r.emu.set_powered(false);
+  for (int i = 0; i < 30; ++i) {  // 300 ms off
+    r.emu.step(10 * kMs);
+    r.t += 10 * kMs;
+    r.base.poll(r.t);
+    r.take();
+  }
+  r.emu.set_powered(true);
+  const std::uint64_t sent_before = r.emu.counters().frames_sent;
+  r.run(sent_before + 300);
+  EXPECT_EQ(r.base.counters().resyncs, 0u);
+  EXPECT_EQ(r.base.check_counters().chain_rebases, 1u);
+  EXPECT_EQ(r.base.check_counters().timestamp, 2u);  // the two frames before the third
+  EXPECT_EQ(r.base.counters().version_requests, requests + 1);
+  EXPECT_EQ(r.base.state().firmware, FirmwareCheck::kOk);
+  EXPECT_EQ(r.rebases, 2u);
+  EXPECT_EQ(r.odo.rejected_steps(), 0u);
+  const Pose2 truth = r.emu.true_pose();
+  const Pose2& est = r.odo.pose();
+  EXPECT_GT(std::hypot(truth.x - truth_before.x, truth.y - truth_before.y), 0.5);
+  EXPECT_NEAR(std::hypot(est.x - est_before.x, est.y - est_before.y),
+              std::hypot(truth.x - truth_before.x, truth.y - truth_before.y), 0.02);
+  EXPECT_NEAR(est.x, truth.x, 0.02);
+  EXPECT_NEAR(est.y, truth.y, 0.02);
+  EXPECT_NEAR(wrap_angle(est.yaw - truth.yaw), 0.0, 0.01);
+}
+
 fake::KobukiEmulatorConfig corrupted_stream() {
   fake::KobukiEmulatorConfig c;
   c.seed = 2024;
