@@ -6,7 +6,9 @@
 namespace commap::firmware {
 
 const char* robot_config_help() {
-  return R"(usage: commap --config FILE     run this robot's mission
+  return R"(usage: commap --config FILE [--team-key FILE]
+                                run this robot's mission (--team-key overrides robot.team_key;
+                                the systemd unit passes the key as a credential)
        commap --help            this text
 
 The config file is TOML. Unknown keys are errors. Relative paths are relative to the config
