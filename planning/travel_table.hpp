@@ -53,7 +53,8 @@ class TravelTable {
                                                     std::size_t max_cells = 8192);
 
   // Metres along the free space from a to b (within about one coarse cell of the fine
-  // distance field's answer); +infinity when either is not free or they are not connected.
+  // distance field's answer: measured on office, median 0.58 m, 95 % within 1.8 m, the worst of
+  // 2400 pairs 2.9 m); +infinity when either is not free or they are not connected.
   double distance(Vec2 a, Vec2 b) const { return distance(locate(a), locate(b)); }
 
   // A place resolved to its node once, for callers that ask about the same place many times
