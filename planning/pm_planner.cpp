@@ -97,8 +97,10 @@ bool nearest_free(const FreeSpace& fs, Vec2 p, double max_m, Vec2& out) {
     out = p;
     return true;
   }
+  if (!std::isfinite(max_m) || max_m <= 0.0) return false;
   const CellIndex c = fs.cell_of(p);
-  const int reach = static_cast<int>(std::ceil(max_m / fs.resolution()));
+  // Bounded work whatever the caller asks: at most 64 cells each way.
+  const int reach = static_cast<int>(std::min(64.0, std::ceil(max_m / fs.resolution())));
   double best = kInf;
   for (int dr = -reach; dr <= reach; ++dr) {
     for (int dc = -reach; dc <= reach; ++dc) {

@@ -139,6 +139,7 @@ class PmPlanner {
 
 // The free cell nearest p (its centre) within max_m, p itself when it is free; false when there is
 // none. Positions measured slightly inside an inflated wall still get a component and distances.
+// Searches at most 64 cells each way (a larger max_m is cut to that).
 bool nearest_free(const FreeSpace& free_space, Vec2 p, double max_m, Vec2& out);
 
 // RAND: a random free destination in the component of `from` (of the nearest free place within

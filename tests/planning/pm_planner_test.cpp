@@ -460,6 +460,21 @@ TEST(PmPlanner, RobotsJustInsideAnInflatedWallStillPlan) {
   EXPECT_TRUE(std::isfinite(p.leader_travel_m));
 }
 
+TEST(NearestFree, SnapsOnlyWithinTheDistanceAsked) {
+  World& w = small();
+  Vec2 out;
+  ASSERT_TRUE(nearest_free(w.free_space, {5.0, 5.0}, 0.5, out));
+  EXPECT_EQ(out, (Vec2{5.0, 5.0}));  // free: itself
+  const Vec2 in_wall{0.15, 3.0};
+  ASSERT_TRUE(nearest_free(w.free_space, in_wall, 0.5, out));
+  EXPECT_TRUE(w.free_space.is_free(out));
+  EXPECT_LE(TravelTable::straight(out, in_wall), 0.5);
+  EXPECT_FALSE(nearest_free(w.free_space, in_wall, 0.05, out));
+  EXPECT_FALSE(nearest_free(w.free_space, {std::nan(""), 3.0}, 0.5, out));
+  EXPECT_FALSE(nearest_free(w.free_space, in_wall, std::numeric_limits<double>::infinity(), out));
+  EXPECT_FALSE(nearest_free(w.free_space, {-50.0, 3.0}, 1e9, out));  // searched 64 cells each way only
+}
+
 TEST(RandomDestination, StaysInTheComponentOfFrom) {
   World& w = small();
   SplitMix64 rng(3);
