@@ -5,7 +5,7 @@
 #include "tools/lib/cli.hpp"
 
 int main(int argc, char** argv) {
-  CLI::App app{"commap-map: the communication map (sparse GP over location pairs) -- fit, predict, render, info.\n"
+  CLI::App app{"commap-map: the communication map (sparse GP over location pairs) -- fit, predict, score, render, info.\n"
                "CSV files: header x_src,y_src,x_dst,y_dst,rssi_dbm (metres, map frame; dBm at the receiver)."};
   app.require_subcommand(1);
 
@@ -44,6 +44,20 @@ int main(int argc, char** argv) {
   render->add_option("--scale", scale, "pixels per cell (default: about 1000 pixels wide)")->check(CLI::Range(0, 16));
   render->add_option("-o,--out", rout, "PNG file to write")->required();
 
+  std::string smap, sdata, senv;
+  double threshold = -93.0;
+  bool all_pairs = false;
+  auto* score = app.add_subcommand("score", "calibration against a CSV with a truth_dbm column: RMSE, std, coverage, MLPD, Brier");
+  score->add_option("map", smap, ".cmap file")->required();
+  score->add_option("--data", sdata, "CSV: x_src,y_src,x_dst,y_dst first, a truth_dbm column (commap-world sample --truth-pairs)")
+      ->required();
+  score->add_option("--env", senv, "environment for wall counts (default: the one the map was fitted on)");
+  score->add_option("--threshold", threshold, "link threshold (dBm): a link is the signal at or above it both ways")
+      ->check(commap::tools::finite_decimal())
+      ->check(CLI::Range(-200.0, 50.0))
+      ->capture_default_str();
+  score->add_flag("--all-pairs", all_pairs, "RMSE, std, coverage and MLPD over all pairs, not only those with a link");
+
   std::string imap;
   auto* info = app.add_subcommand("info", "parameters, counts and fit time of a .cmap");
   info->add_option("map", imap, ".cmap file")->required();
@@ -54,6 +68,7 @@ int main(int argc, char** argv) {
   if (fit->parsed()) return commap::tools::finish_stdout("commap-map", run_fit(data, mean, kernel, env, inducing, inducing_steps, budget_ms, no_readings, out));
   if (predict->parsed()) return commap::tools::finish_stdout("commap-map", run_predict(cmap, pairs, penv, with_noise));
   if (render->parsed()) return commap::tools::finish_stdout("commap-map", run_render(rmap, renv, source, scale, rout));
+  if (score->parsed()) return commap::tools::finish_stdout("commap-map", run_score(smap, sdata, senv, threshold, all_pairs));
   if (info->parsed()) return commap::tools::finish_stdout("commap-map", run_info(imap));
   return commap::tools::kExitUsage;
 }

@@ -65,5 +65,9 @@ int run_predict(const std::string& cmap, const std::string& pairs, const std::st
 int run_render(const std::string& cmap, const std::string& env, const std::string& source, int scale,
                const std::string& out);
 int run_info(const std::string& cmap);
+// Calibration against the truth_dbm column of `data`: RMSE, mean latent std, cover68/95 and MLPD
+// (over the pairs whose truth is >= threshold, or all with all_pairs) and the Brier score of
+// P(signal >= threshold both ways) over all pairs.
+int run_score(const std::string& cmap, const std::string& data, const std::string& env, double threshold, bool all_pairs);
 
 }  // namespace commap::map_tool

@@ -3,6 +3,7 @@
 #include <CLI/CLI.hpp>
 
 #include "planning/environments.hpp"
+#include "hal/fake/realistic_signal.hpp"
 #include "hal/fake/signal_params.hpp"
 #include "tools/commap-world/world.hpp"
 #include "tools/lib/cli.hpp"
@@ -14,14 +15,16 @@ int main(int argc, char** argv) {
       "Environments: office, cluttered (shipped in planning/envs), willow, grass (../shared/maps), or a "
       "ROS map .yaml.\nSignal model: S(d) = P_d0 - 10 P_l log10(d/d0) - W_f min(C, N_w), paper defaults; change "
       "with --signal-file FILE ([signal] table) or --signal key=value (keys: " +
-      std::string(commap::hal::fake::kSignalKeys) + ")."};
+      std::string(commap::hal::fake::kSignalKeys) +
+      ").\nThe realistic test signal (per-piece wall losses, correlated shadowing, 2 dB noise): --signal realistic, refined "
+      "by --signal key=value after it (keys: " + std::string(commap::hal::fake::kRealisticKeys) + ")."};
   app.require_subcommand(1);
   Common c;
   auto add_common = [&c](CLI::App* sub) {
     sub->add_option("--env", c.env, "environment name or map .yaml")->capture_default_str();
     // Checked when read, so that a bad file is bad input (exit 1) named by the loader.
     sub->add_option("--signal-file", c.signal_file, "TOML file with a [signal] table");
-    sub->add_option("--signal", c.signal_settings, "signal parameter key=value (repeatable), e.g. preset=20m");
+    sub->add_option("--signal", c.signal_settings, "signal parameter key=value or a preset name (repeatable), e.g. preset=20m, realistic");
     // Checked as text first: CLI11 alone turns -1 or 99999999999999999999999 into 2^64 - 1.
     sub->add_option("--seed", c.seed, "random seed (unsigned decimal, below 2^64)")
         ->check(commap::tools::u64_decimal())
@@ -55,6 +58,12 @@ int main(int argc, char** argv) {
   sample->add_option("--robots", robots, "robots whose transmit offsets are drawn from (robot ids 0..K-1)")
       ->check(CLI::Range(1, commap::hal::fake::kMaxSignalRobots))
       ->capture_default_str();
+  bool sample_truth = false, truth_pairs = false;
+  sample->add_flag("--truth", sample_truth, "add a column truth_dbm: the noiseless mean each reading scatters around");
+  sample->add_flag("--truth-pairs", truth_pairs,
+                   "write test pairs instead of readings: every pair drawn (also below the cutoff) with its truth_dbm, "
+                   "for commap-map score")
+      ->excludes("--truth");
   sample->add_option("-o,--out", sample_out, "CSV file to write")->required();
 
   std::string gen_env, gen_out;
@@ -66,7 +75,8 @@ int main(int argc, char** argv) {
   if (!commap::tools::parse_cli(app, argc, argv, &code)) return code;
   if (info->parsed()) return commap::tools::finish_stdout("commap-world", commap::world::run_info(c, pairs));
   if (render->parsed()) return commap::tools::finish_stdout("commap-world", commap::world::run_render(c, source, tx_robot, scale, out));
-  if (sample->parsed()) return commap::tools::finish_stdout("commap-world", commap::world::run_sample(c, readings, robots, sample_out));
+  if (sample->parsed()) return commap::tools::finish_stdout("commap-world", commap::world::run_sample(c, readings, robots,
+      truth_pairs ? commap::world::SampleTruth::kPairsOnly : (sample_truth ? commap::world::SampleTruth::kColumn : commap::world::SampleTruth::kNone), sample_out));
   if (generate->parsed()) return commap::tools::finish_stdout("commap-world", commap::world::run_generate(gen_env, gen_out));
   return commap::tools::kExitUsage;
 }

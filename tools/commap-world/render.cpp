@@ -58,13 +58,13 @@ int run_render(const Common& c, const std::string& source, int tx_robot, int sca
                    "anyway\n",
                    src->x, src->y, why);
     }
-    const hal::fake::SignalWorld sw(g, w->params);
+    const auto sw = make_signal(*w);
     std::vector<float> values(g.cells().size(), NAN);
     double best = w->params.cutoff_dbm;
     for (int row = 0; row < g.height(); ++row)
       for (int col = 0; col < g.width(); ++col) {
         if (!g.is_free({col, row})) continue;
-        const double v = sw.mean_dbm(*src, g.centre_of({col, row}), tx_robot);
+        const double v = sw->mean_dbm(*src, g.centre_of({col, row}), tx_robot);
         values[g.index({col, row})] = static_cast<float>(v);
         best = std::max(best, v);
       }
@@ -77,8 +77,13 @@ int run_render(const Common& c, const std::string& source, int tx_robot, int sca
     std::string name = w->name;
     for (char& ch : name) ch = static_cast<char>(std::toupper(static_cast<unsigned char>(ch)));
     char title[300];
-    std::snprintf(title, sizeof title, "%s: MEAN SIGNAL FROM (%.1f, %.1f)  P_L %g  W_F %g dB", name.c_str(),
-                  src->x, src->y, w->params.path_loss, w->params.wall_factor_db);
+    if (w->realistic) {
+      std::snprintf(title, sizeof title, "%s: REALISTIC MEAN SIGNAL FROM (%.1f, %.1f)  P_L %g  SHADOWING %g dB", name.c_str(),
+                    src->x, src->y, w->params.path_loss, w->realistic->shadow_sd_db);
+    } else {
+      std::snprintf(title, sizeof title, "%s: MEAN SIGNAL FROM (%.1f, %.1f)  P_L %g  W_F %g dB", name.c_str(), src->x, src->y,
+                    w->params.path_loss, w->params.wall_factor_db);
+    }
     style.title = title;
     img = tools::render_heat_map(g, values, style);
     const tools::Pixel px = tools::pixel_of(g, *src, scale);

@@ -1,5 +1,7 @@
 // commap-world sample: simulated readings between random free pairs within R_c, as CSV for the
-// communication-map tools (x_src,y_src,x_dst,y_dst,rssi_dbm).
+// communication-map tools (x_src,y_src,x_dst,y_dst,rssi_dbm); with --truth also the noiseless
+// true mean (truth_dbm), with --truth-pairs a held-out test set (every pair drawn, with its
+// truth_dbm and no reading) for commap-map score.
 #include <cstdio>
 #include <random>
 
@@ -11,14 +13,14 @@
 
 namespace commap::world {
 
-int run_sample(const Common& c, int readings, int robots, const std::string& out) {
+int run_sample(const Common& c, int readings, int robots, SampleTruth truth, const std::string& out) {
   int rc = 0;
   auto w = load_world(c, &rc);
   if (!w) return rc;
   if (output_is_an_input(*w, c, out)) return tools::kExitBadInput;
   const planning::OccupancyGrid& g = w->map.grid;
   const planning::FreeSpace fs(g);
-  const hal::fake::SignalWorld sw(g, w->params);
+  const auto sw = make_signal(*w);
   // Written under a temporary name and renamed only when complete: a failed run (too few pairs,
   // a full disk) leaves no file, or the old one, never a header-only or truncated CSV.
   AtomicFile f;
@@ -26,7 +28,9 @@ int run_sample(const Common& c, int readings, int robots, const std::string& out
     std::fprintf(stderr, "commap-world: -o %s: cannot write: %s\n", out.c_str(), s.error().message.c_str());
     return tools::kExitBadInput;
   }
-  std::fprintf(f.stream(), "x_src,y_src,x_dst,y_dst,rssi_dbm\n");
+  if (truth == SampleTruth::kPairsOnly) std::fprintf(f.stream(), "x_src,y_src,x_dst,y_dst,truth_dbm\n");
+  else if (truth == SampleTruth::kColumn) std::fprintf(f.stream(), "x_src,y_src,x_dst,y_dst,rssi_dbm,truth_dbm\n");
+  else std::fprintf(f.stream(), "x_src,y_src,x_dst,y_dst,rssi_dbm\n");
   std::mt19937_64 rng(c.seed);
   hal::fake::NormalSource noise(c.seed ^ 0x5eed5eed5eedULL);
   std::uniform_int_distribution<int> pick(0, robots - 1);
@@ -38,12 +42,24 @@ int run_sample(const Common& c, int readings, int robots, const std::string& out
     ++drawn;
     // The transmitting robot (its offset applies); the receiver is another one when there are.
     const int tx = pick(rng);
-    const auto r = sw.reading(pr->first, pr->second, tx, noise);
+    const double mean = sw->mean_dbm(pr->first, pr->second, tx);
+    if (truth == SampleTruth::kPairsOnly) {
+      // A test pair: no reading (so none is below the cutoff), the truth whatever it is.
+      if (mean < w->params.cutoff_dbm) ++silent;
+      std::fprintf(f.stream(), "%.3f,%.3f,%.3f,%.3f,%.3f\n", pr->first.x, pr->first.y, pr->second.x, pr->second.y, mean);
+      ++written;
+      continue;
+    }
+    const auto r = hal::fake::noisy_reading(w->params, mean, noise.next());
     if (!r) {
       ++silent;
       continue;
     }
-    std::fprintf(f.stream(), "%.3f,%.3f,%.3f,%.3f,%.2f\n", pr->first.x, pr->first.y, pr->second.x, pr->second.y, *r);
+    if (truth == SampleTruth::kColumn) {
+      std::fprintf(f.stream(), "%.3f,%.3f,%.3f,%.3f,%.2f,%.3f\n", pr->first.x, pr->first.y, pr->second.x, pr->second.y, *r, mean);
+    } else {
+      std::fprintf(f.stream(), "%.3f,%.3f,%.3f,%.3f,%.2f\n", pr->first.x, pr->first.y, pr->second.x, pr->second.y, *r);
+    }
     ++written;
   }
   if (written < readings) {
@@ -57,9 +73,16 @@ int run_sample(const Common& c, int readings, int robots, const std::string& out
     std::fprintf(stderr, "commap-world: -o %s\n", s.error().message.c_str());
     return tools::kExitBadInput;
   }
-  std::printf("wrote %s: %ld readings from %ld pairs drawn within %g m (%ld below the %g dBm cutoff), seed %llu\n",
-              out.c_str(), written, drawn, w->params.range_m, silent, w->params.cutoff_dbm,
-              static_cast<unsigned long long>(c.seed));
+  const char* model = w->realistic ? "realistic signal" : "seed's signal model";
+  if (truth == SampleTruth::kPairsOnly) {
+    std::printf("wrote %s: %ld test pairs with their true mean, drawn within %g m (%ld below the %g dBm cutoff), %s, seed %llu\n",
+                out.c_str(), written, w->params.range_m, silent, w->params.cutoff_dbm, model,
+                static_cast<unsigned long long>(c.seed));
+  } else {
+    std::printf("wrote %s: %ld readings from %ld pairs drawn within %g m (%ld below the %g dBm cutoff), %s, seed %llu\n",
+                out.c_str(), written, drawn, w->params.range_m, silent, w->params.cutoff_dbm, model,
+                static_cast<unsigned long long>(c.seed));
+  }
   return tools::kExitOk;
 }
 

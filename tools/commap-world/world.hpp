@@ -3,6 +3,7 @@
 #pragma once
 
 #include <cstdint>
+#include <memory>
 #include <optional>
 #include <random>
 #include <string>
@@ -11,7 +12,9 @@
 #include "common/vec2.hpp"
 #include "planning/free_space.hpp"
 #include "planning/map_loader.hpp"
+#include "hal/fake/realistic_signal.hpp"
 #include "hal/fake/signal_model.hpp"
+#include "hal/fake/true_signal.hpp"
 
 namespace commap::world {
 
@@ -27,7 +30,13 @@ struct World {
   std::string yaml;  // the file it resolved to
   planning::LoadedMap map;
   hal::fake::SignalParams params;
+  // Set by --signal realistic (or preset=realistic): the realistic model, whose base is `params`.
+  std::optional<hal::fake::RealisticParams> realistic;
 };
+
+// The world's true signal: the seed's model, or the realistic one when chosen. The seed's model
+// holds a reference to w.map.grid (w must outlive it); the realistic one copies the grid.
+std::unique_ptr<hal::fake::TrueSignal> make_signal(const World& w);
 
 // Loads the environment and the signal parameters; prints the error and returns nullopt on bad
 // input, with the exit status in *exit_code: kExitUsage for a bad argument (an unknown
@@ -44,7 +53,10 @@ std::optional<std::pair<Vec2, Vec2>> sample_pair(const planning::FreeSpace& fs, 
 
 int run_info(const Common& c, int pairs);
 int run_render(const Common& c, const std::string& source, int tx_robot, int scale, const std::string& out);
-int run_sample(const Common& c, int readings, int robots, const std::string& out);
+// What sample writes besides the readings: nothing, a truth_dbm column (the noiseless mean the
+// reading scattered around), or only test pairs with their truth (no readings, none skipped).
+enum class SampleTruth { kNone, kColumn, kPairsOnly };
+int run_sample(const Common& c, int readings, int robots, SampleTruth truth, const std::string& out);
 int run_generate(const std::string& env, const std::string& out);
 
 }  // namespace commap::world

@@ -66,7 +66,7 @@ CsvParse parse_csv(std::string_view text, CsvKind kind, std::size_t max_messages
   };
   // Column of each needed value; -1 = absent.
   int col[5] = {0, 1, 2, 3, -1};
-  int robot_col = -1, seq_col = -1;
+  int robot_col = -1, seq_col = -1, truth_col = -1;
   std::size_t fields = 0;  // expected per row; 0 = not yet known
   bool header_done = false;
   std::size_t line_no = 0, pos = 0;
@@ -96,6 +96,10 @@ CsvParse parse_csv(std::string_view text, CsvKind kind, std::size_t max_messages
             if (col[k] >= 0) { error(line_no, "column " + std::string(kNames[k]) + " appears twice"); return out; }
             col[k] = static_cast<int>(i);
           }
+          if (f[i] == "truth_dbm") {
+            if (truth_col >= 0) { error(line_no, "column truth_dbm appears twice"); return out; }
+            truth_col = static_cast<int>(i);
+          }
           if (f[i] == "robot") robot_col = static_cast<int>(i);
           if (f[i] == "seq") seq_col = static_cast<int>(i);
         }
@@ -110,6 +114,11 @@ CsvParse parse_csv(std::string_view text, CsvKind kind, std::size_t max_messages
         if (f.size() < 4) { error(line_no, "expected at least 4 columns x_src,y_src,x_dst,y_dst, got " + std::to_string(f.size())); return out; }
         for (std::size_t k = 0; k < 4; ++k)
           if (f[k] != kNames[k]) { error(line_no, "header column " + std::to_string(k + 1) + " is " + shown(f[k]) + ", expected " + std::string(kNames[k])); return out; }
+        for (std::size_t i = 4; i < f.size(); ++i) {
+          if (f[i] != "truth_dbm") continue;
+          if (truth_col >= 0) { error(line_no, "column truth_dbm appears twice"); return out; }
+          truth_col = static_cast<int>(i);
+        }
         fields = f.size();
         continue;
       }
@@ -141,6 +150,20 @@ CsvParse parse_csv(std::string_view text, CsvKind kind, std::size_t max_messages
       good = false;
     }
     CsvRow row;
+    if (truth_col >= 0) {
+      const auto c = static_cast<std::size_t>(truth_col);
+      const Num r = parse_double(f[c], row.truth_dbm);
+      if (r != Num::kOk) {
+        error(line_no, "truth_dbm (field " + std::to_string(c + 1) + ") " + shown(f[c]) + (r == Num::kNotNumber ? " is not a number" : " is not finite"));
+        good = false;
+      } else if (!(row.truth_dbm >= kMinTruthDbm && row.truth_dbm <= kMaxTruthDbm)) {
+        char lim[64];
+        std::snprintf(lim, sizeof lim, " is outside %g..%g dBm", kMinTruthDbm, kMaxTruthDbm);
+        error(line_no, "truth_dbm (field " + std::to_string(c + 1) + ") " + shown(f[c]) + lim);
+        good = false;
+      }
+      row.has_truth = true;
+    }
     if (robot_col >= 0) {
       unsigned long robot = 0, seq = 0;
       const auto rs = f[static_cast<std::size_t>(robot_col)], ss = f[static_cast<std::size_t>(seq_col)];

@@ -3,7 +3,11 @@
 //    and seq columns give the reading's id; other named columns are ignored), then one reading
 //    per line;
 //  - pairs: the first four columns are x_src, y_src, x_dst, y_dst (a header line is optional);
-//    further columns (such as a measured rssi_dbm) are ignored, so a readings file can be scored.
+//    further columns (such as a measured rssi_dbm) are ignored, so a readings file can be scored;
+//  - either kind: an optional column truth_dbm (named in the header) is read too: the noiseless
+//    true mean of a simulated pair (commap-world sample --truth, --truth-pairs), for scoring. It
+//    is a model's value, not a reading, so it may lie below what a radio decodes: it must be
+//    within -300..50 dBm.
 // Every bad row is an error with its line number (wrong field count, a field that is not a
 // number, NaN or infinite values, a position beyond +-1e5 m or a signal outside -120..0 dBm,
 // common/physical_limits.hpp); nothing is dropped silently. Empty lines are skipped. A UTF-8
@@ -25,9 +29,14 @@ using estimation::LocationPair;
 
 enum class CsvKind { kReadings, kPairs };
 
+inline constexpr double kMinTruthDbm = -300.0;
+inline constexpr double kMaxTruthDbm = 50.0;
+
 struct CsvRow {
   LocationPair pair;        // walls = 0: the caller counts them in its map
   double rssi_dbm = 0.0;    // readings only
+  bool has_truth = false;   // a truth_dbm column is present
+  double truth_dbm = 0.0;
   bool has_id = false;      // robot and seq columns present
   std::uint16_t robot = 0;
   std::uint32_t seq = 0;
