@@ -128,5 +128,29 @@ TEST(ReadingsCsv, ByteOrderMarkAndQuotedHeaderNamesAreAccepted) {
   EXPECT_EQ(bad.errors.at(0), "line 1: header has no column x_src");
 }
 
+TEST(ReadingsCsv, AnOptionalTruthColumnIsReadInEitherKind) {
+  const auto r = parse_csv("x_src,y_src,x_dst,y_dst,rssi_dbm,truth_dbm\n1,2,3,4,-50,-51.5\n", CsvKind::kReadings);
+  ASSERT_TRUE(r.ok());
+  EXPECT_TRUE(r.rows[0].has_truth);
+  EXPECT_DOUBLE_EQ(r.rows[0].truth_dbm, -51.5);
+  EXPECT_DOUBLE_EQ(r.rows[0].rssi_dbm, -50.0);
+  // Test pairs: the truth may be far below anything a radio reads.
+  const auto p = parse_csv("x_src,y_src,x_dst,y_dst,truth_dbm\n1,2,3,4,-150\n", CsvKind::kPairs);
+  ASSERT_TRUE(p.ok());
+  EXPECT_TRUE(p.rows[0].has_truth);
+  EXPECT_DOUBLE_EQ(p.rows[0].truth_dbm, -150.0);
+  // Without the column (or without a header) there is no truth.
+  EXPECT_FALSE(parse_csv("1,2,3,4,-60\n", CsvKind::kPairs).rows.at(0).has_truth);
+  EXPECT_FALSE(parse_csv("x_src,y_src,x_dst,y_dst,rssi_dbm\n1,2,3,4,-60\n", CsvKind::kReadings).rows.at(0).has_truth);
+  // Bad values are errors with their lines.
+  const auto bad = parse_csv("x_src,y_src,x_dst,y_dst,truth_dbm\n1,2,3,4,x\n1,2,3,4,-400\n1,2,3,4,inf\n", CsvKind::kPairs);
+  ASSERT_EQ(bad.errors.size(), 3u);
+  EXPECT_EQ(bad.errors[0], "line 2: truth_dbm (field 5) 'x' is not a number");
+  EXPECT_EQ(bad.errors[1], "line 3: truth_dbm (field 5) '-400' is outside -300..50 dBm");
+  EXPECT_EQ(bad.errors[2], "line 4: truth_dbm (field 5) 'inf' is not finite");
+  const auto twice = parse_csv("x_src,y_src,x_dst,y_dst,truth_dbm,truth_dbm\n", CsvKind::kPairs);
+  EXPECT_EQ(twice.errors.at(0), "line 1: column truth_dbm appears twice");
+}
+
 }  // namespace
 }  // namespace commap::tools

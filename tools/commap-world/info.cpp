@@ -44,6 +44,16 @@ int run_info(const Common& c, int pairs) {
               p.p_d0_dbm, p.d0_m, p.path_loss, p.wall_factor_db, p.max_walls, p.cutoff_dbm, p.max_dbm,
               p.noise_sigma_db, p.range_m);
 
+  const auto truth = make_signal(*w);
+  if (w->realistic) {
+    const auto& r = *w->realistic;
+    const auto& rs = static_cast<const hal::fake::RealisticSignal&>(*truth);
+    std::printf("realistic    %d wall pieces, loss lognormal median %g dB log sd %g; shadowing sd %g dB over %g m "
+                "(%d features); %zu missing obstacles of %g m; seed %llu\n",
+                rs.component_count(), r.wall_loss_median_db, r.wall_loss_log_sd, r.shadow_sd_db, r.shadow_length_m,
+                r.shadow_features, rs.missing_centres().size(), r.missing_radius_m, static_cast<unsigned long long>(r.seed));
+  }
+
   std::mt19937_64 rng(c.seed);
   std::array<int, 11> hist{};  // 0..9 walls, 10 or more
   int drawn = 0, max_walls = 0, sight = 0, linked = 0;
@@ -58,7 +68,7 @@ int run_info(const Common& c, int pairs) {
     sum_d += distance(a, b);
     max_walls = std::max(max_walls, s.walls);
     sight += s.line_of_sight;
-    linked += hal::fake::link_exists(p, distance(a, b), s.walls, -1, -1);
+    linked += truth->link(a, b);  // the chosen model's (the walls above are the map's count)
     ++hist[static_cast<std::size_t>(std::min(s.walls, 10))];
   }
   if (drawn == 0) {
