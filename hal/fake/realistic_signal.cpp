@@ -214,4 +214,16 @@ double RealisticSignal::mean_dbm(Vec2 tx, Vec2 rx, int tx_robot) const {
   return path_loss_dbm(tx, rx) - wall_loss_db(tx, rx) + shadowing_db(tx, rx) + params_.base.tx_offset(tx_robot);
 }
 
+bool is_true_signal_preset(std::string_view name) { return name == "realistic" || signal_params_preset(name).has_value(); }
+
+std::unique_ptr<TrueSignal> make_true_signal(std::string_view name, const planning::OccupancyGrid& grid, std::uint64_t seed) {
+  if (name == "realistic") {
+    RealisticParams p;
+    p.seed = seed;
+    return std::make_unique<RealisticSignal>(grid, p);
+  }
+  if (const auto p = signal_params_preset(name)) return std::make_unique<SeedSignal>(grid, *p);
+  return nullptr;
+}
+
 }  // namespace commap::hal::fake

@@ -13,6 +13,7 @@
 #pragma once
 
 #include <cstdint>
+#include <memory>
 #include <string_view>
 #include <vector>
 
@@ -106,5 +107,15 @@ class RealisticSignal final : public TrueSignal {
   std::vector<Vec2> missing_;
   double feature_scale_ = 0.0;  // sqrt(2 / F)
 };
+
+// Choosing a true signal by preset name, for a configuration that names one (as the seed's
+// signal_params_preset does for SignalParams): "paper" (= "50m"), "20m" or "realistic".
+inline constexpr const char* kTrueSignalPresetNames = "paper (= 50m), 20m, realistic";
+bool is_true_signal_preset(std::string_view name);
+// The seed's model with that preset's parameters, or the realistic signal with its defaults and
+// `seed`; nullptr for another name. The seed's model keeps a reference to `grid` (it must
+// outlive the result), the realistic one a copy.
+std::unique_ptr<TrueSignal> make_true_signal(std::string_view name, const planning::OccupancyGrid& grid,
+                                             std::uint64_t seed = 1);
 
 }  // namespace commap::hal::fake

@@ -301,6 +301,23 @@ TEST(SeedSignal, SameNumbersAsSignalWorld) {
   }
 }
 
+TEST(TrueSignalPresets, ByName) {
+  const OccupancyGrid office = generate_office();
+  EXPECT_TRUE(is_true_signal_preset("realistic"));
+  EXPECT_TRUE(is_true_signal_preset("paper"));
+  EXPECT_TRUE(is_true_signal_preset("20m"));
+  EXPECT_FALSE(is_true_signal_preset("Realistic"));
+  EXPECT_EQ(make_true_signal("nope", office), nullptr);
+  const auto seed = make_true_signal("20m", office);
+  ASSERT_NE(seed, nullptr);
+  EXPECT_EQ(seed->mean_dbm({3, 4}, {12, 6}), SignalWorld(office, *signal_params_preset("20m")).mean_dbm({3, 4}, {12, 6}));
+  const auto r1 = make_true_signal("realistic", office, 1), r2 = make_true_signal("realistic", office, 2);
+  ASSERT_NE(r1, nullptr);
+  EXPECT_EQ(r1->params().noise_sigma_db, 2.0);
+  EXPECT_EQ(r1->mean_dbm({3, 4}, {12, 6}), RealisticSignal(office, RealisticParams{}).mean_dbm({3, 4}, {12, 6}));
+  EXPECT_NE(r1->mean_dbm({3, 4}, {12, 6}), r2->mean_dbm({3, 4}, {12, 6}));
+}
+
 TEST(RealisticSettings, KeysValuesAndErrors) {
   RealisticParams p;
   bool known = false;
