@@ -61,7 +61,7 @@ Status apply_realistic_setting(std::string_view key, std::string_view value, std
     if (!integer(1, 4096)) return fail("must be an integer from 1 to 4096");
     p.shadow_features = static_cast<int>(v);
   } else if (key == "missing_obstacles") {
-    if (!integer(0, 10000)) return fail("must be an integer from 0 to 10000");
+    if (!integer(0, 1000)) return fail("must be an integer from 0 to 1000");
     p.missing_obstacles = static_cast<int>(v);
   } else if (key == "missing_radius_m") {
     if (!in(0, 10, true)) return fail("must be a number > 0 and <= 10 (metres)");
@@ -87,7 +87,7 @@ RealisticSignal::RealisticSignal(const planning::OccupancyGrid& map, const Reali
     const planning::FreeSpace fs(map, 0.0);
     SplitMix64 rng(stream_seed(params_.seed, kObstacleStream));
     const double r = params_.missing_radius_m;
-    const long max_draws = 1000L * params_.missing_obstacles;
+    const long max_draws = 200L * params_.missing_obstacles;
     for (long k = 0; k < max_draws && static_cast<int>(missing_.size()) < params_.missing_obstacles; ++k) {
       const Vec2 c{truth_.origin().x + rng.uniform() * truth_.width_m(), truth_.origin().y + rng.uniform() * truth_.height_m()};
       const CellIndex cell = truth_.cell_of(c);
