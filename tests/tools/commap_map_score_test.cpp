@@ -104,6 +104,10 @@ TEST_F(Score, TruthColumnLeavesTheReadingsAsTheyWere) {
   EXPECT_LT(sd, 2.1);
   // The fit ignores the extra column.
   EXPECT_EQ(run_tool("commap-map", "fit --data " + d("t.csv") + " --env office --budget-ms 500 -o " + d("t.cmap")).status, 0);
+  // And score takes a readings file with a truth column (the readings' column is ignored).
+  const ToolRun s = run_tool("commap-map", "score " + d("m.cmap") + " --data " + d("t.csv"));
+  EXPECT_EQ(s.status, 0) << s.out;
+  EXPECT_NE(s.out.find("pairs " + std::to_string(with.size()) + ", "), std::string::npos) << s.out;
 }
 
 TEST_F(Score, MetricsAreThoseOfPredictsOutput) {
