@@ -62,7 +62,7 @@ struct FitReport {
   bool fitted = false;             // false only when there are no readings
   bool warm = false;               // the fit took the warm path (FitMode)
   bool kept_previous = false;      // kAuto's full fit ended below the previous state, which it kept
-  std::uint32_t evaluations = 0;   // bound evaluations (data passes) done
+  std::uint32_t evaluations = 0;   // bound evaluations (data passes; a warm fit's first needs none) done
   double bound = 0.0;              // the VFE bound at the returned parameters
   int inducing = 0;                // M used
   std::size_t readings = 0;        // n
