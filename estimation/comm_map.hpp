@@ -119,6 +119,9 @@ class CommMap {
   // reading noise (the chance that a reading there would exceed the threshold).
   double link_probability(const LocationPair& x, double threshold_dbm, bool with_noise = false) const;
   double prior_mean(const LocationPair& x) const;
+  // The prior variance of f(x) (dB^2). Not the same everywhere under the reciprocal kernel:
+  // f(a, a) is its own reverse, so its prior variance is twice that of a pair far apart.
+  double prior_latent_var(const LocationPair& x) const;
 
   // ---- inspection ----
   const ModelConfig& config() const { return config_; }

@@ -21,7 +21,7 @@ COMMAP_INLINE v4d load4(const double* p) { v4d v; std::memcpy(&v, p, sizeof v); 
 COMMAP_INLINE void store4(double* p, const v4d& v) { std::memcpy(p, &v, sizeof v); }
 COMMAP_INLINE v4d splat(double x) { return v4d{x, x, x, x}; }
 
-// exp(x) for x in [-700, 0]: x = n ln2 + r with |r| <= ln2 / 2, exp(r) by its degree-12 Taylor
+// exp(x) for x in [-600, 0], 0 below: x = n ln2 + r with |r| <= ln2 / 2, exp(r) by its degree-12 Taylor
 // polynomial (Horner), 2^n built in the exponent bits. The rounding uses the 1.5 * 2^52 trick
 // so no float-to-int vector conversion is needed (AVX2 has none for 64-bit integers).
 COMMAP_INLINE v4d exp4(const v4d& x_in) {
@@ -54,7 +54,11 @@ COMMAP_INLINE v4d exp4(const v4d& x_in) {
   v4l e = (tb - shift_bits + 1023) << 52;
   v4d scale;
   std::memcpy(&scale, &e, sizeof scale);
-  return p * scale;
+  // Below e^-600 (1e-261) the value is 0: kernel values that small change nothing, and the
+  // products of the triangular solves would otherwise fall into subnormals, which cost a
+  // hundred times more (a map with a short lengthscale predicted far from its data 50x slower).
+  const v4d zero = splat(0.0);
+  return x_in < splat(-600.0) ? zero : p * scale;
 }
 
 COMMAP_INLINE void exp_body(const double* x, std::size_t n, double* out) {

@@ -23,7 +23,7 @@ struct Kernels {
   // row-major with leading dimension lds: sq[t] = |s k_t|^2 and dot[t] = a . k_t.
   void (*tri_sqnorm_dot)(const double* s, int lds, const double* a, const double* k, int m,
                          double* sq, double* dot);
-  // Vectorised exp for x <= 0 (x below -700 gives exp(-700)); relative error below 1e-14.
+  // Vectorised exp for x <= 0, exactly 0 below -600 (no subnormals); relative error below 1e-14.
   void (*exp_nonpositive)(const double* x, std::size_t n, double* out);
   const char* isa;  // "avx2+fma" or "baseline"
 };

@@ -26,13 +26,16 @@ TEST(SimdKernels, ExpIsAccurateOverTheKernelRange) {
     k->exp_nonpositive(x.data(), x.size(), out.data());
     for (std::size_t i = 0; i < x.size(); ++i) {
       const double ref = std::exp(x[i]);
-      ASSERT_NEAR(out[i], ref, 2e-14 * ref) << k->isa << " x=" << x[i];
+      // Below e^-600 it is exactly 0 (no subnormal products downstream).
+      if (x[i] < -600.0) ASSERT_EQ(out[i], 0.0) << k->isa << " x=" << x[i];
+      else ASSERT_NEAR(out[i], ref, 2e-14 * ref) << k->isa << " x=" << x[i];
     }
   }
-  double below = -1e4, r = 0.0;
-  baseline_kernels().exp_nonpositive(&below, 1, &r);
-  EXPECT_GE(r, 0.0);
-  EXPECT_LT(r, 1e-300);
+  for (const Kernels* k : all_kernels()) {
+    double below[4] = {-1e4, -600.5, -650.0, -1e300}, r[4] = {1, 1, 1, 1};
+    k->exp_nonpositive(below, 4, r);
+    for (double v : r) EXPECT_EQ(v, 0.0) << k->isa;
+  }
 }
 
 TEST(SimdKernels, KernelLayoutsAndTriangularProductMatchDirectFormulas) {

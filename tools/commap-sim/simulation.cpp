@@ -81,7 +81,7 @@ std::unique_ptr<Simulation> Simulation::create(const SimOptions& o, const SimWor
   for (int i = 0; i < o.robots; ++i) {
     SimBoard& b = s->fleet_->board(i);
     const firmware::Board board{&s->fleet_->clock(), &b.base(), &s->fleet_->rssi(i), &s->fleet_->radio(i),
-                                b.pose_source()};
+                                b.pose_source(), &s->task_timer_};
     auto node = firmware::Node::create(mission_config(o, world, i), board, fw, key);
     if (!node.ok()) {
       *error = "robot " + std::to_string(i) + ": " + node.error().message;

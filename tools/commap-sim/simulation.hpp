@@ -8,6 +8,8 @@
 // needs a linked Node (with main.cpp).
 #pragma once
 
+#include "hal/linux/thread_cpu_clock.hpp"
+
 #include <cstdint>
 #include <cstdio>
 #include <memory>
@@ -78,6 +80,9 @@ class Simulation {
   CostModel cost_;
   std::unique_ptr<planning::TravelTable> travel_;
   std::unique_ptr<SimFleet> fleet_;
+  // Times the nodes' tasks by the CPU they use (virtual time stands still while they run, and
+  // the wall clock would count the moments the machine ran something else).
+  hal::ThreadCpuClock task_timer_;
   std::vector<std::unique_ptr<firmware::Node>> nodes_;
   std::vector<bool> killed_;
   std::vector<hal::Nanos> kill_at_;  // -1: never
