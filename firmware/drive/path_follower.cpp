@@ -1,4 +1,4 @@
-// Carrot following along a waypoint path (see path_follower.hpp).
+// Following a waypoint path (see path_follower.hpp).
 #include "firmware/drive/path_follower.hpp"
 
 #include <algorithm>
@@ -44,9 +44,9 @@ Command PathFollower::update(const Pose2& pose, double dt_s) {
     c.arrived = true;
     return c;
   }
-  // Move past waypoints already within the look-ahead, then aim at the first one beyond it.
+  // Move past waypoints reached, then aim at the next one.
   if (next_ >= w.size()) next_ = w.size() - 1;
-  while (next_ + 1 < w.size() && distance(p, w[next_]) < config_.lookahead_m) ++next_;
+  while (next_ + 1 < w.size() && distance(p, w[next_]) < config_.waypoint_radius_m) ++next_;
   const Vec2 carrot = w[next_];
   const double bearing = std::atan2(carrot.y - p.y, carrot.x - p.x);
   const double err = wrap_angle(bearing - pose.yaw);

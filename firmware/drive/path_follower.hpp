@@ -1,5 +1,5 @@
-// Drives a differential base along a path of waypoints: carrot following with a look-ahead,
-// turning in place when the carrot is far off the heading, slowing down into the goal. Pure
+// Drives a differential base along a path of waypoints: it heads for each waypoint in turn,
+// turning in place when it is far off the heading, and slows down into the goal. Pure
 // (pose in, velocity out); never allocates.
 #pragma once
 
@@ -13,9 +13,12 @@ namespace commap::firmware {
 struct FollowerConfig {
   double cruise_m_s = 0.45;
   double max_turn_rad_s = 1.2;
-  double lookahead_m = 0.6;
+  // A waypoint counts as passed within this distance. Paths are string-pulled on the free space
+  // inflated by the robot's radius, so they run a radius from the walls at corners: passing a
+  // corner waypoint farther off would cut the corner into the wall.
+  double waypoint_radius_m = 0.15;
   double arrive_radius_m = 0.4;
-  double turn_in_place_rad = 0.9;  // heading error beyond which the base only turns
+  double turn_in_place_rad = 0.5;  // heading error beyond which the base only turns
   double heading_gain = 2.0;       // rad/s per rad of heading error
   double accel_m_s2 = 0.5;         // speed may rise this fast (the Kobuki's comfortable ramp)
 };

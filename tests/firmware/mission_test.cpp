@@ -185,3 +185,33 @@ TEST(Mission, NoAllocationAfterInitialisation) {
 
 }  // namespace
 }  // namespace commap::firmware
+
+namespace commap::firmware {
+namespace {
+
+TEST(Mission, RobotsStayOutOfTheWalls) {
+  // The emulator simulates no contact: a path follower that cut corners would drive through
+  // walls unnoticed. Paths keep a robot radius from the walls; following them must too.
+  for (const char* env : {"office", "cluttered"}) {
+    testing::TeamOptions o;
+    o.env = env;
+    o.robots = 4;
+    o.minutes = 3.0;
+    testing::Team team(o);
+    int inside = 0, samples = 0;
+    for (int k = 0; k < 3 * 60 * 50; ++k) {
+      team.step();
+      if (k % 10 != 0) continue;
+      for (int i = 0; i < team.size(); ++i) {
+        const Pose2 p = team.true_pose(i);
+        ++samples;
+        if (team.grid().is_occupied(team.grid().cell_of({p.x, p.y}))) ++inside;
+      }
+    }
+    EXPECT_EQ(inside, 0) << env << ": " << inside << " of " << samples << " samples inside a wall";
+    EXPECT_GT(team.node(0).distance_m(), 20.0) << env;
+  }
+}
+
+}  // namespace
+}  // namespace commap::firmware
