@@ -152,3 +152,35 @@ TEST(SimBoard, FleetStepsDrivesAndTalksWithoutAllocating) {
 }
 
 }  // namespace
+
+namespace {
+
+// What robot 1 hears from robot 0 over `steps` loop periods of one datagram each.
+std::vector<double> heard(const commap::hal::fake::SignalWorld& sw, std::uint64_t seed, double loss, int steps) {
+  FleetSettings s;
+  s.starts = {Pose2{3.0, 3.0, 0.0}, Pose2{9.0, 3.0, 0.0}};
+  s.loss = loss;
+  s.seed = seed;
+  SimFleet f(sw, s);
+  std::vector<double> out;
+  for (int i = 0; i < steps; ++i) {
+    const std::uint8_t payload[2] = {1, 2};
+    (void)f.radio(0).send(payload);
+    f.step(kStep);
+    hal::ReceivedDatagram d;
+    while (f.radio(1).receive(d)) out.push_back(d.signal_dbm.value_or(0.0));
+  }
+  return out;
+}
+
+TEST(SimBoard, TheFleetIsDeterministicFromTheSeedAndLosesTheAskedFraction) {
+  Office o;
+  const auto a = heard(o.sw, 11, 0.3, 2000), b = heard(o.sw, 11, 0.3, 2000), c = heard(o.sw, 12, 0.3, 2000);
+  EXPECT_EQ(a, b);
+  EXPECT_NE(a, c);
+  // 30 % lost: about 1400 of 2000 arrive (binomial sd about 20).
+  EXPECT_GT(a.size(), 1300u);
+  EXPECT_LT(a.size(), 1500u);
+}
+
+}  // namespace
