@@ -10,6 +10,7 @@
 #include <string>
 #include <vector>
 
+#include "estimation/map_file.hpp"
 #include "tests/tools/run_tool.hpp"
 
 #ifdef COMMAP_SIM_HAVE_NODE
@@ -57,6 +58,8 @@ TEST(SimMission, AWholeShortMissionNeverAllocatesAfterInitialisation) {
   }
   EXPECT_GE(sim->rows().size(), 4u);  // 30, 60, 90, 120 s and the final row
   EXPECT_GT(sim->team_map().readings(), 0u);
+  // The firmware plans in the free space: its robots stay there (dead reckoning over 2 minutes).
+  for (int i = 0; i < sim->robots(); ++i) EXPECT_LT(sim->off_free_space_s(i), 1.0) << "robot " << i;
 }
 
 TEST(SimMission, SurvivorsFinishAndNoReadingThatReachedASurvivorIsLost) {
@@ -137,6 +140,18 @@ TEST_F(SimRun, TheSameSeedGivesTheSameMetricsCsvByteForByte) {
   EXPECT_NE(commap::test::slurp(dir("c/metrics.csv")), ca);
   for (const char* f : {"summary.json", "map.cmap", "metrics.png", "map.png"})
     EXPECT_TRUE(std::filesystem::exists(dir(std::string("a/") + f))) << f;
+  // map.cmap is the merged map of the last row, with its readings.
+  commap::estimation::MapMeta meta;
+  auto map = commap::estimation::CommMap::create(commap::estimation::ModelConfig{});
+  ASSERT_EQ(commap::estimation::load_map_file(dir("a/map.cmap"), *map, meta), "");
+  const std::string last = ca.substr(ca.rfind('\n', ca.size() - 2) + 1);
+  std::stringstream row(last);
+  std::string field;
+  for (int k = 0; k < 4; ++k) std::getline(row, field, ',');
+  EXPECT_EQ(std::to_string(map->store().size()), field) << last;
+  EXPECT_GT(map->store().size(), 0u);
+  EXPECT_TRUE(map->ready());
+  EXPECT_EQ(meta.env, "office");
 }
 
 TEST_F(SimRun, KillAndLossRunToTheEndAndTheSummarySaysWho) {

@@ -62,11 +62,12 @@ TEST(SimOutputs, SummaryJsonHoldsSettingsFinalMetricsRobotsAndWallTime) {
   r.killed = true;
   r.killed_at_min = 2.5;
   r.counters.polls_sent = 44;
+  r.off_free_space_s = 1.25;
   s.robots = {r};
   const std::string j = format_summary_json(s);
   for (const char* want : {"\"settings\": {", "\"env\": \"office \\\"copy\\\"\"", "\"kill\": [{\"robot\": 1, \"minute\": 2.5}]",
                            "\"signal\": [\"20m\"]", "\"rmse_db\": 3.2500", "\"readings\": 321", "\"role\": \"follower\"",
-                           "\"killed\": true", "\"killed_at_min\": 2.5", "\"polls_sent\": 44", "\"lost\": 9",
+                           "\"killed\": true", "\"killed_at_min\": 2.5", "\"off_free_space_s\": 1.25", "\"polls_sent\": 44", "\"lost\": 9",
                            "\"planning_jobs\": 7", "\"wall_s\": 13.000", "\"speedup\": 10.00"})
     EXPECT_NE(j.find(want), std::string::npos) << want << "\n" << j;
   // Balanced braces and brackets, one object.

@@ -157,6 +157,7 @@ std::string format_summary_json(const RunSummary& s) {
     o.raw("jobs", num(r.jobs));
     o.raw("jobs_modelled_s", num(r.jobs_modelled_s, 4));
     o.raw("jobs_wall_s", num(r.jobs_wall_s, 4));
+    o.raw("off_free_space_s", num(r.off_free_space_s, 2));
     o.raw("counters", counters_json(r.counters, 6));
     o.close();
     robots += (i ? ",\n    " : "\n    ") + one;

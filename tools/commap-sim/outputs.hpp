@@ -32,6 +32,9 @@ struct RobotSummary {
   std::uint64_t jobs = 0;
   double jobs_modelled_s = 0.0;      // virtual time charged for its jobs
   double jobs_wall_s = 0.0;          // what they took on this machine
+  // Time its true pose spent outside the free space (the footprint on an obstacle: the emulator
+  // does not simulate contact, so this says how often a mission drove into walls).
+  double off_free_space_s = 0.0;
 };
 
 struct RunSummary {

@@ -96,6 +96,7 @@ std::unique_ptr<Simulation> Simulation::create(const SimOptions& o, const SimWor
   s->robot_jobs_.assign(n, 0);
   s->robot_job_modelled_s_.assign(n, 0.0);
   s->robot_job_wall_s_.assign(n, 0.0);
+  s->off_free_steps_.assign(n, 0);
   s->team_ = std::make_unique<TeamMap>(estimation::ModelConfig{}, world.test_pairs(),
                                        static_cast<std::uint32_t>(o.first_fit_evaluations),
                                        static_cast<std::uint32_t>(o.fit_evaluations), s->cost_);
@@ -112,6 +113,10 @@ std::unique_ptr<Simulation> Simulation::create(const SimOptions& o, const SimWor
   s->tty_ = ::isatty(STDOUT_FILENO) == 1;
   s->wall_start_ = wall_now_s();
   return s;
+}
+
+double Simulation::off_free_space_s(int i) const {
+  return static_cast<double>(off_free_steps_[static_cast<std::size_t>(i)]) * static_cast<double>(kStep) / 1e9;
 }
 
 double Simulation::mean_distance() const {
@@ -155,6 +160,10 @@ bool Simulation::step() {
       fleet_->board(static_cast<int>(i)).emulator().set_powered(false);
       killed_[i] = true;
     }
+  for (std::size_t i = 0; i < n; ++i) {
+    const Pose2 p = fleet_->board(static_cast<int>(i)).true_pose();
+    if (!world_.free_space().is_free(Vec2{p.x, p.y})) ++off_free_steps_[i];
+  }
   for (std::size_t i = 0; i < n; ++i)
     if (!killed_[i]) nodes_[i]->run_due();
   for (std::size_t i = 0; i < n; ++i) {
@@ -242,6 +251,7 @@ RunSummary Simulation::summary() const {
     r.jobs = robot_jobs_[i];
     r.jobs_modelled_s = robot_job_modelled_s_[i];
     r.jobs_wall_s = robot_job_wall_s_[i];
+    r.off_free_space_s = off_free_space_s(static_cast<int>(i));
     s.robots.push_back(r);
   }
   return s;

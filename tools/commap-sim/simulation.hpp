@@ -61,6 +61,8 @@ class Simulation {
   TeamMap& team_map() { return *team_; }
   const std::vector<MetricsRow>& rows() const { return rows_; }
   const std::vector<std::vector<Vec2>>& trajectories() const { return trajectories_; }
+  // Seconds robot i's true pose has spent outside the free space.
+  double off_free_space_s(int i) const;
   std::uint64_t jobs() const { return jobs_; }
   std::uint64_t steps() const { return steps_; }
   double last_fit_wall_s() const { return last_fit_wall_s_; }
@@ -83,6 +85,7 @@ class Simulation {
   std::vector<hal::Nanos> kill_at_;  // -1: never
   std::vector<std::uint64_t> robot_jobs_;
   std::vector<double> robot_job_modelled_s_, robot_job_wall_s_;
+  std::vector<std::uint64_t> off_free_steps_;  // steps with the true pose outside the free space
   std::unique_ptr<TeamMap> team_;
   std::vector<MetricsRow> rows_;
   std::vector<std::vector<Vec2>> trajectories_;
