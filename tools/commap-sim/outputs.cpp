@@ -126,6 +126,7 @@ std::string format_summary_json(const RunSummary& s) {
                ", \"minute\": " + num(op.kills[i].minute) + "}";
     o.raw("kill", kills + "]");
     o.raw("pose_noise_m", num(op.pose_noise_m));
+    o.raw("out", json_string(op.out_dir));
     o.raw("fit_evaluations", std::to_string(op.fit_evaluations));
     o.raw("first_fit_evaluations", std::to_string(op.first_fit_evaluations));
     o.close();
