@@ -77,6 +77,8 @@ $(BUILD)/$(1): $$(call objs,$$(wildcard tools/$(1)/*.cpp)) $(TOOL_LIB) $(LAYER_L
 endef
 $(foreach t,$(TOOLS),$(eval $(call tool_rule,$(t))))
 
+# TEST_LIBS_<module> (set in mk/*.mk): archives one test binary links besides the layers, e.g.
+# mk/sim.mk's libcommap_sim.a for tests/tools.
 define test_rule
 $(BUILD)/tests/test_$(1): $$(call objs,$$(wildcard tests/$(1)/*.cpp) $(TEST_SUPPORT)) $(TOOL_LIB) $(LAYER_LIBS)
 	@mkdir -p $$(@D)
