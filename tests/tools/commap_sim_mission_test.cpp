@@ -102,6 +102,28 @@ TEST(SimMission, SurvivorsFinishAndNoReadingThatReachedASurvivorIsLost) {
   EXPECT_GT(sim->fleet().medium().counters().lost, 0u);
 }
 
+TEST(SimMission, TheSameOptionsGiveTheSameRowsAndAnotherSeedOthers) {
+  SimOptions o;
+  o.robots = 2;
+  o.minutes = 1.5;
+  o.quiet = true;
+  o.loss = 0.2;
+  auto rows = [](const SimOptions& opt) {
+    const auto w = world(opt, 1000);
+    std::string error;
+    auto sim = Simulation::create(opt, *w, &error);
+    EXPECT_TRUE(sim) << error;
+    if (!sim) return std::string();
+    sim->run(nullptr);
+    sim->finish();
+    return format_metrics_csv(sim->rows());
+  };
+  const std::string a = rows(o), b = rows(o);
+  EXPECT_EQ(a, b);
+  o.seed = 2;
+  EXPECT_NE(rows(o), a);
+}
+
 #else
 
 TEST(SimMission, InProcessMissionsNeedALinkedNode) {
