@@ -5,6 +5,7 @@
 // build/commap-sim is built.
 #include <gtest/gtest.h>
 
+#include <cmath>
 #include <filesystem>
 #include <sstream>
 #include <string>
@@ -58,8 +59,28 @@ TEST(SimMission, AWholeShortMissionNeverAllocatesAfterInitialisation) {
   }
   EXPECT_GE(sim->rows().size(), 4u);  // 30, 60, 90, 120 s and the final row
   EXPECT_GT(sim->team_map().readings(), 0u);
-  // The firmware plans in the free space: its robots stay there (dead reckoning over 2 minutes).
-  for (int i = 0; i < sim->robots(); ++i) EXPECT_LT(sim->off_free_space_s(i), 1.0) << "robot " << i;
+}
+
+TEST(SimMission, RobotsDriveOnlyInTheFreeSpace) {
+  // The firmware plans in the free space (the map inflated by the footprint) and dead reckoning
+  // over the emulator is exact to centimetres in 3 minutes, so the true poses should stay in
+  // it. The emulator simulates no contact: a robot whose path crosses a wall drives through it,
+  // and only this check sees it.
+  SimOptions o;
+  o.robots = 4;
+  o.minutes = 3.0;
+  o.quiet = true;
+  const auto w = world(o);
+  ASSERT_TRUE(w);
+  std::string error;
+  auto sim = Simulation::create(o, *w, &error);
+  ASSERT_TRUE(sim) << error;
+  sim->run(nullptr);
+  for (int i = 0; i < sim->robots(); ++i) {
+    EXPECT_LT(sim->off_free_space_s(i), 1.0) << "robot " << i;
+    const Pose2 t = sim->fleet().board(i).true_pose(), n = sim->node(i).pose();
+    EXPECT_LT(std::hypot(t.x - n.x, t.y - n.y), 0.2) << "robot " << i << ": its estimate left the truth";
+  }
 }
 
 TEST(SimMission, SurvivorsFinishAndNoReadingThatReachedASurvivorIsLost) {
