@@ -39,6 +39,7 @@ TEST(SimCli, DefaultsAreTheIssuesMainJob) {
   EXPECT_EQ(p.options.minutes, 30.0);
   EXPECT_EQ(p.options.out_dir, "out/sim");
   EXPECT_EQ(p.options.loss, 0.0);
+  EXPECT_EQ(p.options.team_mean, estimation::MeanKind::kMapAware);
   EXPECT_TRUE(p.options.kills.empty());
 }
 
@@ -46,7 +47,7 @@ TEST(SimCli, EveryFlagIsRead) {
   const Parsed p = parse({"--env", "cluttered", "--robots", "3", "--strategy", "rand", "--minutes", "2.5", "--seed",
                           "18446744073709551615", "--signal", "20m", "--signal", "noise_sigma_db=2", "--loss", "0.25",
                           "--kill", "2@1.5", "--kill", "0@0", "--pose-noise", "0.1", "--out", "x/y",
-                          "--timing-report", "--quiet", "--fit-evaluations", "5"});
+                          "--timing-report", "--quiet", "--fit-evaluations", "5", "--mean", "constant"});
   ASSERT_FALSE(p.code);
   const SimOptions& o = p.options;
   EXPECT_EQ(o.env, "cluttered");
@@ -64,6 +65,7 @@ TEST(SimCli, EveryFlagIsRead) {
   EXPECT_TRUE(o.timing_report);
   EXPECT_TRUE(o.quiet);
   EXPECT_EQ(o.fit_evaluations, 5);
+  EXPECT_EQ(o.team_mean, estimation::MeanKind::kConstant);
 }
 
 TEST(SimCli, BadValuesAreUsageErrors) {
@@ -72,7 +74,7 @@ TEST(SimCli, BadValuesAreUsageErrors) {
       {"--loss", "1.5"},        {"--loss", "nan"},         {"--loss", "-0.1"},  {"--loss", "inf"},
       {"--kill", "7@3"},        {"--kill", "1@31"},        {"--kill", "1"},     {"--kill", "x@1"},
       {"--kill", "1@2", "--kill", "1@3"},                  {"--minutes", "-1"}, {"--minutes", "0"},
-      {"--minutes", "0x10"},    {"--minutes", "1e9"},      {"--seed", "-1"},    {"--strategy", "greedy"},
+      {"--minutes", "0x10"},    {"--minutes", "1e9"},      {"--seed", "-1"},    {"--strategy", "greedy"}, {"--mean", "zero"},
       {"--pose-noise", "-1"},   {"--unknown"},             {"--robots"}};
   for (const auto& args : bad) {
     const Parsed p = parse(args);

@@ -84,7 +84,7 @@ std::optional<int> parse_options(int argc, char** argv, SimOptions* out) {
       "map.cmap, metrics.png and map.png into --out.\nEnvironments: " +
       std::string(planning::kEnvironmentNames) + " or a ROS map .yaml. Signal: --signal PRESET (" +
       hal::fake::kSignalPresetNames + ") or --signal key=value (keys: " + hal::fake::kSignalKeys + ")."};
-  std::string strategy = "pm", loss = "0", minutes = "30", pose_noise = "0";
+  std::string strategy = "pm", loss = "0", minutes = "30", pose_noise = "0", mean = "map";
   std::vector<std::string> kills;
   app.add_option("--env", o.env, "environment name or map .yaml")->capture_default_str();
   app.add_option("--robots", o.robots, "robots in the team (PM: an even number)")
@@ -117,6 +117,9 @@ std::optional<int> parse_options(int argc, char** argv, SimOptions* out) {
   app.add_option("--fit-evaluations", o.fit_evaluations, "evaluations of each refit of the team's merged map")
       ->check(CLI::Range(1, 1000))
       ->capture_default_str();
+  app.add_option("--mean", mean, "the merged map's prior mean: map (path loss and walls), pathloss or constant")
+      ->check(CLI::IsMember({"map", "pathloss", "constant"}))
+      ->capture_default_str();
   app.add_flag("--timing-report", o.timing_report, "print every node's timing report at the end");
   app.add_flag("--quiet", o.quiet, "no progress lines");
   int code = tools::kExitOk;
@@ -125,6 +128,9 @@ std::optional<int> parse_options(int argc, char** argv, SimOptions* out) {
   o.minutes = *tools::parse_decimal(minutes);
   o.loss = *tools::parse_decimal(loss);
   o.pose_noise_m = *tools::parse_decimal(pose_noise);
+  o.team_mean = mean == "constant"   ? estimation::MeanKind::kConstant
+                : mean == "pathloss" ? estimation::MeanKind::kPathLoss
+                                     : estimation::MeanKind::kMapAware;
   o.kills.clear();
   for (const std::string& k : kills) o.kills.push_back(*parse_kill(k));
   if (const std::string e = check_options(o); !e.empty()) {

@@ -8,6 +8,7 @@
 #include <string>
 #include <vector>
 
+#include "estimation/types.hpp"
 #include "firmware/mission/config.hpp"
 
 namespace commap::sim {
@@ -33,6 +34,9 @@ struct SimOptions {
   bool quiet = false;
   int fit_evaluations = 12;                  // the merged map's refit budget (evaluations)
   int first_fit_evaluations = 40;            // its first, cold fit
+  // The merged map's prior mean. The map-aware mean has the simulated signal's own form, so it
+  // learns the truth from few readings; the constant mean is the seed's.
+  estimation::MeanKind team_mean = estimation::MeanKind::kMapAware;
 };
 
 // "pm" / "rand" and "leader" / "follower" / "solo", as the flags and summary.json spell them.

@@ -97,7 +97,9 @@ std::unique_ptr<Simulation> Simulation::create(const SimOptions& o, const SimWor
   s->robot_job_modelled_s_.assign(n, 0.0);
   s->robot_job_wall_s_.assign(n, 0.0);
   s->off_free_steps_.assign(n, 0);
-  s->team_ = std::make_unique<TeamMap>(estimation::ModelConfig{}, world.test_pairs(),
+  estimation::ModelConfig team_model;
+  team_model.mean = o.team_mean;
+  s->team_ = std::make_unique<TeamMap>(team_model, world.test_pairs(),
                                        static_cast<std::uint32_t>(o.first_fit_evaluations),
                                        static_cast<std::uint32_t>(o.fit_evaluations), s->cost_);
   s->end_ = seconds(o.minutes * 60.0) + kFinalMergeGrace;
