@@ -7,8 +7,8 @@
 #   leaves commap-sim out of TOOLS until then); from that day on simulation.o is linked into
 #   tests/tools too and the in-process mission tests (tests/tools/commap_sim_mission_test.cpp)
 #   are compiled in instead of skipped.
-#   make run-sim   the main job of the simulator (4 robots, PM, office, 30 minutes) into out/sim;
-#                  exists once the program links (see mk/run.mk).
+#   make run-sim   the simulator alone, as make run runs it (4 robots, PM, office, 30 minutes)
+#                  into out/sim; exists once the program links (mk/run.mk).
 
 SIM_NODE_SRCS := tools/commap-sim/main.cpp tools/commap-sim/simulation.cpp
 SIM_LIB_SRCS  := $(filter-out $(SIM_NODE_SRCS),$(sort $(wildcard tools/commap-sim/*.cpp)))
