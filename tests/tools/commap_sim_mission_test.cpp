@@ -5,11 +5,13 @@
 // build/commap-sim is built.
 #include <gtest/gtest.h>
 
+#include <cmath>
 #include <filesystem>
 #include <sstream>
 #include <string>
 #include <vector>
 
+#include "estimation/map_file.hpp"
 #include "tests/tools/run_tool.hpp"
 
 #ifdef COMMAP_SIM_HAVE_NODE
@@ -59,6 +61,28 @@ TEST(SimMission, AWholeShortMissionNeverAllocatesAfterInitialisation) {
   EXPECT_GT(sim->team_map().readings(), 0u);
 }
 
+TEST(SimMission, RobotsDriveOnlyInTheFreeSpace) {
+  // The firmware plans in the free space (the map inflated by the footprint) and dead reckoning
+  // over the emulator is exact to centimetres in 3 minutes, so the true poses should stay in
+  // it. The emulator simulates no contact: a robot whose path crosses a wall drives through it,
+  // and only this check sees it.
+  SimOptions o;
+  o.robots = 4;
+  o.minutes = 3.0;
+  o.quiet = true;
+  const auto w = world(o);
+  ASSERT_TRUE(w);
+  std::string error;
+  auto sim = Simulation::create(o, *w, &error);
+  ASSERT_TRUE(sim) << error;
+  sim->run(nullptr);
+  for (int i = 0; i < sim->robots(); ++i) {
+    EXPECT_LT(sim->off_free_space_s(i), 1.0) << "robot " << i;
+    const Pose2 t = sim->fleet().board(i).true_pose(), n = sim->node(i).pose();
+    EXPECT_LT(std::hypot(t.x - n.x, t.y - n.y), 0.2) << "robot " << i << ": its estimate left the truth";
+  }
+}
+
 TEST(SimMission, SurvivorsFinishAndNoReadingThatReachedASurvivorIsLost) {
   SimOptions o;
   o.robots = 4;
@@ -99,6 +123,28 @@ TEST(SimMission, SurvivorsFinishAndNoReadingThatReachedASurvivorIsLost) {
   EXPECT_GT(sim->fleet().medium().counters().lost, 0u);
 }
 
+TEST(SimMission, TheSameOptionsGiveTheSameRowsAndAnotherSeedOthers) {
+  SimOptions o;
+  o.robots = 2;
+  o.minutes = 1.5;
+  o.quiet = true;
+  o.loss = 0.2;
+  auto rows = [](const SimOptions& opt) {
+    const auto w = world(opt, 1000);
+    std::string error;
+    auto sim = Simulation::create(opt, *w, &error);
+    EXPECT_TRUE(sim) << error;
+    if (!sim) return std::string();
+    sim->run(nullptr);
+    sim->finish();
+    return format_metrics_csv(sim->rows());
+  };
+  const std::string a = rows(o), b = rows(o);
+  EXPECT_EQ(a, b);
+  o.seed = 2;
+  EXPECT_NE(rows(o), a);
+}
+
 #else
 
 TEST(SimMission, InProcessMissionsNeedALinkedNode) {
@@ -137,6 +183,18 @@ TEST_F(SimRun, TheSameSeedGivesTheSameMetricsCsvByteForByte) {
   EXPECT_NE(commap::test::slurp(dir("c/metrics.csv")), ca);
   for (const char* f : {"summary.json", "map.cmap", "metrics.png", "map.png"})
     EXPECT_TRUE(std::filesystem::exists(dir(std::string("a/") + f))) << f;
+  // map.cmap is the merged map of the last row, with its readings.
+  commap::estimation::MapMeta meta;
+  auto map = commap::estimation::CommMap::create(commap::estimation::ModelConfig{});
+  ASSERT_EQ(commap::estimation::load_map_file(dir("a/map.cmap"), *map, meta), "");
+  const std::string last = ca.substr(ca.rfind('\n', ca.size() - 2) + 1);
+  std::stringstream row(last);
+  std::string field;
+  for (int k = 0; k < 4; ++k) std::getline(row, field, ',');
+  EXPECT_EQ(std::to_string(map->store().size()), field) << last;
+  EXPECT_GT(map->store().size(), 0u);
+  EXPECT_TRUE(map->ready());
+  EXPECT_EQ(meta.env, "office");
 }
 
 TEST_F(SimRun, KillAndLossRunToTheEndAndTheSummarySaysWho) {

@@ -126,8 +126,10 @@ std::string format_summary_json(const RunSummary& s) {
                ", \"minute\": " + num(op.kills[i].minute) + "}";
     o.raw("kill", kills + "]");
     o.raw("pose_noise_m", num(op.pose_noise_m));
+    o.raw("out", json_string(op.out_dir));
     o.raw("fit_evaluations", std::to_string(op.fit_evaluations));
     o.raw("first_fit_evaluations", std::to_string(op.first_fit_evaluations));
+    o.raw("team_mean", json_string(estimation::to_string(op.team_mean)));
     o.close();
     top.raw("settings", set);
   }
@@ -157,6 +159,7 @@ std::string format_summary_json(const RunSummary& s) {
     o.raw("jobs", num(r.jobs));
     o.raw("jobs_modelled_s", num(r.jobs_modelled_s, 4));
     o.raw("jobs_wall_s", num(r.jobs_wall_s, 4));
+    o.raw("off_free_space_s", num(r.off_free_space_s, 2));
     o.raw("counters", counters_json(r.counters, 6));
     o.close();
     robots += (i ? ",\n    " : "\n    ") + one;
