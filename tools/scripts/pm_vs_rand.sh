@@ -3,7 +3,8 @@
 # mission, for team sizes, environments and seeds; one line per run, then the means per setting.
 #   tools/scripts/pm_vs_rand.sh [OUT_DIR] [MINUTES] [SEEDS] [ROBOTS] [ENVS]
 # Defaults: out/pm-vs-rand, 30 minutes, seeds "1 2 3", robots "2 4 6", envs "office cluttered".
-# Needs build/commap-sim (make). Prints CSV: env,robots,strategy,seed,rmse_db,mean_std_db,
+# SIM_FLAGS adds flags to every run (e.g. SIM_FLAGS="--mean constant": the seed's constant-mean GP
+# for the merged map). Needs build/commap-sim (make). Prints CSV: env,robots,strategy,seed,rmse_db,mean_std_db,
 # readings,distance_m,wall_s
 set -eu
 out=${1:-out/pm-vs-rand}
@@ -12,13 +13,14 @@ seeds=${3:-"1 2 3"}
 robots=${4:-"2 4 6"}
 envs=${5:-"office cluttered"}
 sim=${SIM:-build/commap-sim}
+SIM_FLAGS=${SIM_FLAGS:-}  # e.g. "--mean constant", the seed's GP
 [ -x "$sim" ] || { echo "pm_vs_rand: $sim is not built (make)" >&2; exit 1; }
 mkdir -p "$out"
 runs="$out/runs.csv"
 echo "env,robots,strategy,seed,rmse_db,mean_std_db,readings,distance_m,wall_s" > "$runs.tmp"
 for env in $envs; do for n in $robots; do for strategy in pm rand; do for seed in $seeds; do
   dir="$out/$env-$n-$strategy-$seed"
-  "$sim" --env "$env" --robots "$n" --strategy "$strategy" --minutes "$minutes" --seed "$seed" \
+  "$sim" --env "$env" --robots "$n" --strategy "$strategy" --minutes "$minutes" --seed "$seed" $SIM_FLAGS \
          --out "$dir" --quiet
   python3 - "$dir/summary.json" "$env" "$n" "$strategy" "$seed" >> "$runs.tmp" <<'PY'
 import json, sys
