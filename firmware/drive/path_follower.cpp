@@ -44,10 +44,26 @@ Command PathFollower::update(const Pose2& pose, double dt_s) {
     c.arrived = true;
     return c;
   }
-  // Move past waypoints reached, then aim at the next one.
+  // Follow the current segment (previous waypoint to the next): aim a short way ahead of the
+  // robot's projection onto it, never beyond its end, so that the robot stays on the segment
+  // and reaches each corner before turning (the path keeps a robot radius from the walls only
+  // along its segments: cutting a corner would graze the wall).
   if (next_ >= w.size()) next_ = w.size() - 1;
-  while (next_ + 1 < w.size() && distance(p, w[next_]) < config_.waypoint_radius_m) ++next_;
-  const Vec2 carrot = w[next_];
+  Vec2 carrot = w[next_];
+  while (next_ >= 1) {
+    const Vec2 a = w[next_ - 1], b = w[next_];
+    const double len = distance(a, b);
+    const Vec2 d = len > 1e-9 ? Vec2{(b.x - a.x) / len, (b.y - a.y) / len} : Vec2{0.0, 0.0};
+    const double along = std::clamp((p.x - a.x) * d.x + (p.y - a.y) * d.y, 0.0, len);
+    const bool passed = len - along < config_.waypoint_radius_m || distance(p, b) < config_.waypoint_radius_m;
+    if (passed && next_ + 1 < w.size()) {
+      ++next_;
+      continue;
+    }
+    const double ahead = std::min(len, along + config_.lookahead_m);
+    carrot = {a.x + d.x * ahead, a.y + d.y * ahead};
+    break;
+  }
   const double bearing = std::atan2(carrot.y - p.y, carrot.x - p.x);
   const double err = wrap_angle(bearing - pose.yaw);
   c.w = std::clamp(config_.heading_gain * err, -config_.max_turn_rad_s, config_.max_turn_rad_s);

@@ -1,5 +1,5 @@
 // Drives a differential base along a path of waypoints: it heads for each waypoint in turn,
-// turning in place when it is far off the heading, and slows down into the goal. Pure
+// steering onto the segment a short way ahead, turning in place when it is far off the heading, and slows down into the goal. Pure
 // (pose in, velocity out); never allocates.
 #pragma once
 
@@ -17,6 +17,7 @@ struct FollowerConfig {
   // inflated by the robot's radius, so they run a radius from the walls at corners: passing a
   // corner waypoint farther off would cut the corner into the wall.
   double waypoint_radius_m = 0.15;
+  double lookahead_m = 0.3;        // the aim point's lead along the current segment
   double arrive_radius_m = 0.4;
   double turn_in_place_rad = 0.5;  // heading error beyond which the base only turns
   double heading_gain = 2.0;       // rad/s per rad of heading error
