@@ -46,6 +46,9 @@ firmware::MissionConfig mission_config(const SimOptions& o, const SimWorld& w, i
   c.limits.range_m = w.range_m();
   c.seed = stream_seed(o.seed, Stream::kMission, robot);
   c.start = w.starts()[static_cast<std::size_t>(robot)];
+  // Budgets by work, never by time: a fit makes at most fit_evaluations data passes and the
+  // planner scores every candidate, so a mission does not depend on the machine.
+  c.wall_clock_budgets = false;
   return c;
 }
 
@@ -80,8 +83,8 @@ std::unique_ptr<Simulation> Simulation::create(const SimOptions& o, const SimWor
   const firmware::wire::TeamKey key = team_key(o.seed);
   for (int i = 0; i < o.robots; ++i) {
     SimBoard& b = s->fleet_->board(i);
-    const firmware::Board board{&s->fleet_->clock(), &b.base(), &s->fleet_->rssi(i), &s->fleet_->radio(i),
-                                b.pose_source()};
+    const firmware::Board board{&s->fleet_->clock(), &b.base(),       &s->fleet_->rssi(i),
+                                &s->fleet_->radio(i), b.pose_source(), &s->timer_};
     auto node = firmware::Node::create(mission_config(o, world, i), board, fw, key);
     if (!node.ok()) {
       *error = "robot " + std::to_string(i) + ": " + node.error().message;

@@ -15,6 +15,7 @@
 #include <vector>
 
 #include "firmware/node.hpp"
+#include "hal/linux/thread_cpu_clock.hpp"
 #include "planning/travel_table.hpp"
 #include "tools/commap-sim/cost_model.hpp"
 #include "tools/commap-sim/metrics.hpp"
@@ -78,6 +79,9 @@ class Simulation {
   SimOptions options_;
   const SimWorld& world_;
   CostModel cost_;
+  // Times the nodes' tasks and jobs in this thread's CPU time (their timing reports, jobs_wall_s):
+  // measured only, never fed back into the missions.
+  hal::ThreadCpuClock timer_;
   std::unique_ptr<planning::TravelTable> travel_;
   std::unique_ptr<SimFleet> fleet_;
   std::vector<std::unique_ptr<firmware::Node>> nodes_;
