@@ -17,7 +17,6 @@
 #include <vector>
 
 #include "firmware/node.hpp"
-#include "hal/linux/thread_cpu_clock.hpp"
 #include "planning/travel_table.hpp"
 #include "tools/commap-sim/cost_model.hpp"
 #include "tools/commap-sim/metrics.hpp"
