@@ -66,7 +66,7 @@ $(BUILD)/obj/%.o: %.cpp | $(BUILD)/.deps
 
 # ---- programs, tests, benchmarks -------------------------------------------------------------
 TOOLS   := $(filter-out bench scripts lib,$(notdir $(patsubst %/,%,$(dir $(wildcard tools/*/*.cpp)))))
-TOOLS   := $(sort $(filter-out $(if $(wildcard firmware/node.cpp),,commap-sim),$(TOOLS)))  # commap-sim links once firmware/node.cpp exists (mk/sim.mk)
+TOOLS   := $(sort $(TOOLS))
 TEST_MODULES := $(sort $(filter-out support fuzz,$(notdir $(patsubst %/,%,$(dir $(wildcard tests/*/*.cpp))))))
 BENCHES := $(basename $(notdir $(wildcard tools/bench/bench_*.cpp)))
 TEST_SUPPORT := $(wildcard tests/support/*.cpp)

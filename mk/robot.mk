@@ -1,10 +1,10 @@
 # The robot binary: $(BUILD)/commap from firmware/main.cpp (the layer libraries leave every
-# */main.cpp out), linked with the layers. It is part of `make` only once firmware/node.cpp
-# exists: until the Node is implemented, main.cpp cannot link, and the build must not fail.
+# */main.cpp out), linked with the layers; built by `make` and by `make test` (the two-process
+# test runs it).
 COMMAP_MAIN := $(wildcard firmware/main.cpp)
-COMMAP_READY := $(and $(COMMAP_MAIN),$(wildcard firmware/node.cpp))
 
 $(BUILD)/commap: $(call objs,firmware/main.cpp) $(LAYER_LIBS)
 	$(CXX) $(LDFLAGS) -o $@ $(call objs,firmware/main.cpp) $(LAYER_LIBS) $(PKG_LIBS)
 
-all: $(if $(COMMAP_READY),$(BUILD)/commap)
+all: $(if $(COMMAP_MAIN),$(BUILD)/commap)
+test: $(if $(COMMAP_MAIN),$(BUILD)/commap)

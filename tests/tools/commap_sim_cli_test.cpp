@@ -1,6 +1,6 @@
 // commap-sim's command line (tools/commap-sim/options.hpp): defaults, the strict number
 // parsers, the checks between flags and --out; the same refusals again through the program
-// itself when it is built (build/commap-sim needs firmware/node.cpp: see mk/sim.mk).
+// itself when it is built.
 #include <gtest/gtest.h>
 
 #include <filesystem>
@@ -124,7 +124,7 @@ class SimProgram : public ::testing::Test {
   void SetUp() override {
     if (!std::filesystem::exists(commap::test::tool_path("commap-sim")))
       GTEST_SKIP() << commap::test::tool_path("commap-sim")
-                   << " is not built: it links once firmware/node.cpp exists (mk/sim.mk)";
+                   << " is not built (make)";
   }
 };
 

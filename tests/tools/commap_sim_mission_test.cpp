@@ -1,8 +1,6 @@
 // commap-sim's missions: whole short missions through the lockstep loop
 // (tools/commap-sim/simulation.hpp) over real firmware::Node instances, and through the
-// program. These need a linked Node: mk/sim.mk compiles the in-process tests in
-// (COMMAP_SIM_HAVE_NODE) once firmware/node.cpp exists, and the program tests skip until
-// build/commap-sim is built.
+// program (skipped when build/commap-sim is not built).
 #include <gtest/gtest.h>
 
 #include <cmath>
@@ -14,15 +12,11 @@
 #include "estimation/map_file.hpp"
 #include "tests/tools/run_tool.hpp"
 
-#ifdef COMMAP_SIM_HAVE_NODE
 #include "planning/environments.hpp"
 #include "tests/support/heap_tripwire.hpp"
 #include "tools/commap-sim/simulation.hpp"
-#endif
 
 namespace {
-
-#ifdef COMMAP_SIM_HAVE_NODE
 
 using namespace commap;
 using namespace commap::sim;
@@ -145,15 +139,6 @@ TEST(SimMission, TheSameOptionsGiveTheSameRowsAndAnotherSeedOthers) {
   EXPECT_NE(rows(o), a);
 }
 
-#else
-
-TEST(SimMission, InProcessMissionsNeedALinkedNode) {
-  GTEST_SKIP() << "firmware/node.cpp does not exist yet: the in-process mission tests (heap tripwire over a whole "
-                  "mission; survivors of --kill and --loss keep every reading) are compiled in by mk/sim.mk once it "
-                  "does";
-}
-
-#endif
 
 // ---- the program ----
 
@@ -162,7 +147,7 @@ class SimRun : public ::testing::Test {
   void SetUp() override {
     if (!std::filesystem::exists(commap::test::tool_path("commap-sim")))
       GTEST_SKIP() << commap::test::tool_path("commap-sim")
-                   << " is not built: it links once firmware/node.cpp exists (mk/sim.mk)";
+                   << " is not built (make)";
   }
 };
 
