@@ -1,23 +1,30 @@
 // The robot binary, `commap --config FILE`: loads the config, opens the real HAL (the Kobuki on
-// its serial port, the UDP radio, the WiFi card's station table, the monotonic clock, an
-// optional external pose source), creates the Node and runs its 50 Hz loop on the main thread
-// and its planning jobs on a worker thread. SIGUSR1 writes the timing report; SIGTERM and SIGINT
-// halt the base and the mission and write the final report (and a leader's map).
-// A first version, written against firmware/node.hpp before Node is implemented; the Makefile
-// builds it only once firmware/node.cpp exists.
+// its serial port, the UDP radio, the WiFi card's station table or a simulated world's signal
+// feed, the monotonic clock, an optional external pose source), creates the Node and runs its
+// 50 Hz loop on the main thread and its planning jobs on a worker thread. SIGUSR1 writes the
+// timing report; SIGTERM and SIGINT halt the base and the mission; a mission that reaches its
+// end keeps relaying for a grace period (the final merge) and then stops by itself. Either way
+// it writes the final report (and a leader's map) and exits 0.
 #include <signal.h>
 #include <sys/stat.h>
 
+#include <algorithm>
+#include <array>
 #include <atomic>
 #include <cerrno>
 #include <chrono>
 #include <cstdio>
+#include <cstdlib>
 #include <cstring>
 #include <memory>
+#include <span>
 #include <string>
+#include <string_view>
 #include <thread>
 
 #include "common/file_io.hpp"
+#include "estimation/budget.hpp"
+#include "estimation/comm_map.hpp"
 #include "estimation/map_file.hpp"
 #include "firmware/config/robot_config.hpp"
 #include "firmware/node.hpp"
@@ -27,6 +34,7 @@
 #include "hal/linux/nl80211_socket.hpp"
 #include "hal/linux/termios_serial.hpp"
 #include "hal/linux/udp_radio.hpp"
+#include "hal/fake/signal_feed.hpp"
 #include "hal/nl80211/peer_table.hpp"
 #include "hal/pose/udp_pose_source.hpp"
 #include "planning/environments.hpp"
@@ -40,6 +48,12 @@ using namespace commap;
 // sysexits.h's EX_USAGE and EX_CONFIG: the unit does not restart on a config error.
 constexpr int kExitUsage = 64;
 constexpr int kExitConfig = 78;
+
+// After the mission time the robots keep relaying (the final merge: every reading reaches the
+// leader) for this long before they stop by themselves; relays go out once a second.
+constexpr hal::Nanos kFinalMergeGrace = 10 * hal::kNanosPerSecond;
+// The final map's fit runs after the loop, off any budget of the mission: a generous bound.
+constexpr std::uint32_t kFinalFitEvaluations = 60;
 
 // Set by the signal handlers, read by the loop: lock-free atomics are async-signal-safe.
 std::atomic<bool> g_stop{false};
@@ -64,17 +78,78 @@ int fail(int code, const std::string& what) {
 }
 
 // The report into the output folder (replaced whole) and onto stderr (the journal).
+void write_report_text(std::string_view text, const std::string& path) {
+  std::fwrite(text.data(), 1, text.size(), stderr);
+  const Status s = write_file_atomic(
+      path, std::span<const std::uint8_t>(reinterpret_cast<const std::uint8_t*>(text.data()), text.size()));
+  if (!s.ok()) std::fprintf(stderr, "commap: report not written: %s\n", s.error().message.c_str());
+}
+
 void write_report(const firmware::Node& node, const std::string& path) {
-  node.write_report(stderr);
-  AtomicFile f;
-  if (const Status s = f.open(path); !s.ok()) {
-    std::fprintf(stderr, "commap: report not written: %s\n", s.error().message.c_str());
+  char* text = nullptr;
+  std::size_t size = 0;
+  std::FILE* mem = ::open_memstream(&text, &size);
+  if (mem == nullptr) {
+    std::fprintf(stderr, "commap: report not written: out of memory\n");
     return;
   }
-  node.write_report(f.stream());
-  if (const Status s = f.commit(); !s.ok()) {
-    std::fprintf(stderr, "commap: report not written: %s\n", s.error().message.c_str());
+  node.write_report(mem);
+  std::fclose(mem);
+  write_report_text(std::string_view(text, size), path);
+  std::free(text);
+}
+
+// The SIGUSR1 report without allocating on the loop: the loop formats it into a fixed buffer
+// (fmemopen over it, unbuffered, so stdio keeps no buffer of its own to allocate) and the worker
+// thread, off the loop, writes the bytes to the journal and the file. A request that comes while
+// the previous report is still being written is folded into it.
+class ReportSnapshot {
+ public:
+  ReportSnapshot() {
+    mem_ = ::fmemopen(buf_.data(), buf_.size(), "w");
+    if (mem_ != nullptr) std::setvbuf(mem_, nullptr, _IONBF, 0);
   }
+  ~ReportSnapshot() {
+    if (mem_ != nullptr) std::fclose(mem_);
+  }
+  ReportSnapshot(const ReportSnapshot&) = delete;
+  ReportSnapshot& operator=(const ReportSnapshot&) = delete;
+  bool ok() const { return mem_ != nullptr; }
+
+  // The loop thread.
+  void take(const firmware::Node& node) {
+    if (ready_.load(std::memory_order_acquire)) return;
+    std::rewind(mem_);
+    node.write_report(mem_);
+    const long n = std::ftell(mem_);
+    size_ = n < 0 ? 0 : std::min(static_cast<std::size_t>(n), buf_.size() - 1);
+    ready_.store(true, std::memory_order_release);
+  }
+  // The worker thread.
+  void flush(const std::string& path) {
+    if (!ready_.load(std::memory_order_acquire)) return;
+    write_report_text(std::string_view(buf_.data(), size_), path);
+    ready_.store(false, std::memory_order_release);
+  }
+
+ private:
+  std::array<char, 32 * 1024> buf_{};  // a report is 2-3 KiB
+  std::FILE* mem_ = nullptr;
+  std::size_t size_ = 0;
+  std::atomic<bool> ready_{false};
+};
+
+// A leader's final map: the GP refitted on every reading the robot holds at the end (its own and
+// its teammates', after the final merge), not only the readings of its last plan.
+std::string write_final_map(const firmware::RobotConfig& config, const firmware::Node& node,
+                            const std::string& path) {
+  auto map = estimation::CommMap::create(config.mission.model);
+  (void)map->merge(node.readings());
+  const estimation::EvaluationBudget budget(kFinalFitEvaluations);
+  (void)map->fit(budget);
+  estimation::MapMeta meta;
+  meta.env = config.map;
+  return estimation::save_map_file(path, *map, meta, true);
 }
 
 struct Args {
@@ -140,6 +215,7 @@ int main(int argc, char** argv) {
     if (!peers.add(m.mac, m.id)) return fail(kExitConfig, "team.members: the peer table is full");
   }
   std::unique_ptr<hal::Nl80211Reader> nl80211;
+  std::unique_ptr<hal::fake::SignalFeedSource> feed;
   hal::RssiSource* rssi = nullptr;
   switch (config.rssi.kind) {
     case firmware::RssiKind::kNl80211: {
@@ -149,12 +225,13 @@ int main(int argc, char** argv) {
       rssi = nl80211->reader.get();
       break;
     }
-    case firmware::RssiKind::kReplay:
-    case firmware::RssiKind::kModel:
-      // The config accepts them; their RssiSource implementations are not in hal/ yet.
-      return fail(kExitConfig, std::string("wifi.rssi: \"") +
-                                   (config.rssi.kind == firmware::RssiKind::kReplay ? "replay" : "model") +
-                                   "\" is not available in this build of the robot binary yet");
+    case firmware::RssiKind::kFeed: {
+      auto f = hal::fake::SignalFeedSource::open(config.rssi.feed_port, clock);
+      if (!f) return fail(1, "wifi.rssi: feed:" + std::to_string(config.rssi.feed_port) + ": " + f.error().message);
+      feed = std::move(f.value());
+      rssi = feed.get();
+      break;
+    }
   }
 
   std::unique_ptr<hal::UdpPoseSource> pose;
@@ -177,10 +254,14 @@ int main(int argc, char** argv) {
   if (!install_handlers()) return fail(1, std::string("cannot install signal handlers: ") + std::strerror(errno));
   std::fprintf(stderr, "commap: robot %d running (%s)\n", self, config.path.c_str());
 
-  // ---- the worker: planning jobs off the loop ----
+  // ---- the worker: planning jobs off the loop, and the SIGUSR1 report's file ----
+  const std::string report_path = config.output + "/report-" + std::to_string(self) + ".txt";
+  ReportSnapshot snapshot;
+  if (!snapshot.ok()) return fail(1, "cannot set up the report buffer");
   std::atomic<bool> worker_stop{false};
   std::thread worker([&] {
     while (!worker_stop.load()) {
+      snapshot.flush(report_path);
       if (node.job_waiting()) {
         (void)node.run_job();
         node.job_done(clock.now());
@@ -188,14 +269,24 @@ int main(int argc, char** argv) {
         std::this_thread::sleep_for(std::chrono::milliseconds(5));
       }
     }
+    snapshot.flush(report_path);
   });
 
-  // ---- the loop ----
-  const std::string report_path = config.output + "/report-" + std::to_string(self) + ".txt";
-  while (!g_stop.load() && node.mode() != firmware::Mode::kFinished) {
+  // ---- the loop: nothing here allocates ----
+  hal::Nanos finished_at = -1;
+  while (!g_stop.load()) {
     node.tick();
-    // On request only: writing the file allocates and costs this period's slack (a late tick).
-    if (g_report.exchange(false)) write_report(node, report_path);
+    if (g_report.exchange(false)) snapshot.take(node);
+    if (node.mode() == firmware::Mode::kFinished) {
+      const hal::Nanos t = clock.now();
+      if (finished_at < 0) {
+        finished_at = t;
+        std::fprintf(stderr, "commap: mission over; final merge for %.0f s\n",
+                     static_cast<double>(kFinalMergeGrace) / static_cast<double>(hal::kNanosPerSecond));
+      } else if (t - finished_at >= kFinalMergeGrace) {
+        break;
+      }
+    }
   }
   // Halted for good: a few more periods so that the zero setpoint and the last messages go out.
   node.halt();
@@ -204,14 +295,14 @@ int main(int argc, char** argv) {
   worker.join();
 
   write_report(node, report_path);
-  if (const estimation::CommMap* map = node.map()) {
-    estimation::MapMeta meta;
-    meta.env = config.map;
+  if (node.map() != nullptr) {
     const std::string path = config.output + "/map-" + std::to_string(self) + ".cmap";
-    if (const std::string err = estimation::save_map_file(path, *map, meta, true); !err.empty()) {
+    if (const std::string err = write_final_map(config, node, path); !err.empty()) {
       return fail(1, "final map not written: " + err);
     }
-    std::fprintf(stderr, "commap: final map in %s\n", path.c_str());
+    std::fprintf(stderr, "commap: final map in %s (%zu readings)\n", path.c_str(), node.readings().size());
   }
+  std::fprintf(stderr, "commap: robot %d stopped (%s)\n", self,
+               g_stop.load() ? "signal" : "mission over");
   return 0;
 }

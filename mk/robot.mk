@@ -8,3 +8,5 @@ $(BUILD)/commap: $(call objs,firmware/main.cpp) $(LAYER_LIBS)
 	$(CXX) $(LDFLAGS) -o $@ $(call objs,firmware/main.cpp) $(LAYER_LIBS) $(PKG_LIBS)
 
 all: $(if $(COMMAP_READY),$(BUILD)/commap)
+# The two-process test (tests/tools/commap_two_process_test.cpp) runs the robot binary itself.
+test: $(if $(COMMAP_READY),$(BUILD)/commap)

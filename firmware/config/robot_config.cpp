@@ -11,7 +11,6 @@
 
 #include "common/file_io.hpp"
 #include "common/toml.hpp"
-#include "hal/fake/signal_params.hpp"
 #include "planning/environments.hpp"
 
 namespace commap::firmware {
@@ -414,29 +413,33 @@ std::optional<Error> parse_wifi(const Ctx& ctx, const toml::table& doc, RssiConf
   if (!wt) return wt.error();
   if (wt.value() == nullptr) return std::nullopt;
   const toml::table& t = *wt.value();
-  if (auto e = check_keys(ctx, t, "wifi", {"rssi", "interface", "signal"})) return e;
+  if (auto e = check_keys(ctx, t, "wifi", {"rssi", "interface"})) return e;
   if (const toml::node* n = t.get("rssi")) {
     const auto v = n->value<std::string>();
-    const std::string_view replay = "replay:";
+    constexpr std::string_view feed = "feed:";
+    constexpr std::string_view need = "must be \"nl80211\" or \"feed:PORT\" (PORT 1..65535)";
     if (n->is_string() && v && *v == "nl80211") {
       w.kind = RssiKind::kNl80211;
-    } else if (n->is_string() && v && *v == "model") {
-      w.kind = RssiKind::kModel;
-    } else if (n->is_string() && v && v->starts_with(replay) && v->size() > replay.size()) {
-      w.kind = RssiKind::kReplay;
-      w.replay_path = resolve(ctx, v->substr(replay.size()));
+    } else if (n->is_string() && v && v->starts_with(feed)) {
+      // Digits only, 1..65535: no sign, no spaces, no trailing text.
+      const std::string_view digits = std::string_view(*v).substr(feed.size());
+      std::uint32_t port = 0;
+      bool ok = !digits.empty() && digits.size() <= 5;
+      for (char ch : digits) {
+        ok = ok && ch >= '0' && ch <= '9';
+        if (ok) port = port * 10 + static_cast<std::uint32_t>(ch - '0');
+      }
+      if (!ok || port < 1 || port > 65535) return bad(ctx, *n, "wifi.rssi", need);
+      w.kind = RssiKind::kFeed;
+      w.feed_port = static_cast<std::uint16_t>(port);
     } else {
-      return bad(ctx, *n, "wifi.rssi", "must be \"nl80211\", \"replay:<capture file>\" or \"model\"");
+      return bad(ctx, *n, "wifi.rssi", need);
     }
   }
-  if (auto e = string(ctx, t, "wifi", "interface", false, w.interface)) return e;
-  if (!is_interface_name(w.interface)) return bad(ctx, *t.get("interface"), "wifi.interface", "not a network interface name");
-  if (const toml::node* n = t.get("signal")) {
-    if (auto e = string(ctx, t, "wifi", "signal", false, w.signal)) return e;
-    if (w.kind != RssiKind::kModel) return bad(ctx, *n, "wifi.signal", "only with wifi.rssi = \"model\"");
-    if (!hal::fake::signal_params_preset(w.signal)) {
-      return bad(ctx, *n, "wifi.signal", std::string("must be one of ") + hal::fake::kSignalPresetNames);
-    }
+  if (const toml::node* n = t.get("interface")) {
+    if (auto e = string(ctx, t, "wifi", "interface", false, w.interface)) return e;
+    if (!is_interface_name(w.interface)) return bad(ctx, *n, "wifi.interface", "not a network interface name");
+    if (w.kind != RssiKind::kNl80211) return bad(ctx, *n, "wifi.interface", "only with wifi.rssi = \"nl80211\"");
   }
   return std::nullopt;
 }

@@ -19,16 +19,14 @@ namespace commap::firmware {
 // Where the per-peer signal comes from.
 enum class RssiKind : std::uint8_t {
   kNl80211,  // the WiFi card, through nl80211 station dumps on `interface` (the real robot)
-  kReplay,   // a commap-rssi capture replayed (hal/nl80211/replay.hpp): tests on one machine
-  kModel,    // the signal model of the seed (hal/fake/signal_model.hpp) over the map, from the
-             // poses teammates send in their messages: tests on one machine, no WiFi card
+  kFeed,     // a simulated world's signal feed on 127.0.0.1:feed_port (hal/fake/signal_feed.hpp):
+             // robots run as processes on one machine (the two-process test), no WiFi card
 };
 
 struct RssiConfig {
   RssiKind kind = RssiKind::kNl80211;
   std::string interface = "wlan0";  // kNl80211
-  std::string replay_path;          // kReplay: the capture file (resolved)
-  std::string signal = "paper";     // kModel: a preset of hal/fake/signal_params.hpp
+  std::uint16_t feed_port = 0;      // kFeed: the local UDP port the world sends the feed to
 };
 
 struct RadioConfig {

@@ -64,11 +64,10 @@ the mission and writes the final report.
 
 [wifi]                        where each peer's signal comes from
   rssi = "nl80211"            "nl80211": the WiFi card's station table (the real robot);
-                              "replay:FILE": a commap-rssi capture replayed (one machine);
-                              "model": the seed's signal model over the map, from the poses
-                              the teammates send (one machine, no WiFi card)
-  interface = "wlan0"         nl80211: the ad-hoc WiFi interface
-  signal = "paper"            model only: "paper" (= 50m) or "20m"
+                              "feed:PORT": a simulated world sends each peer's signal to
+                              127.0.0.1:PORT (hal/fake/signal_feed.hpp; robots run as
+                              processes on one machine, no WiFi card)
+  interface = "wlan0"         nl80211 only: the ad-hoc WiFi interface
 
 [pose]                        optional; present: poses from an external localiser over UDP
                               (hal/pose/pose_datagram.hpp), absent: dead reckoning

@@ -182,19 +182,22 @@ TEST(RobotConfig, DefaultsFillWhatIsLeftOut) {
 
 TEST(RobotConfig, RelativePathsResolveAgainstTheConfigFolder) {
   std::string text = with("map = \"office\"", "map = \"maps/floor.yaml\"\nserial = \"ttyUSB0\"\noutput = \"/srv/out\"");
-  text += "[wifi]\nrssi = \"replay:captures/run.cap\"\n";
   const auto r = parse_robot_config(text, "/etc/commap/robot.toml");
   ASSERT_TRUE(r.ok()) << r.error().message;
   EXPECT_EQ(r.value().map, "/etc/commap/maps/floor.yaml");
   EXPECT_EQ(r.value().team_key, "/etc/commap/team.key");
   EXPECT_EQ(r.value().serial, "/etc/commap/ttyUSB0");
   EXPECT_EQ(r.value().output, "/srv/out");
-  EXPECT_EQ(r.value().rssi.kind, RssiKind::kReplay);
-  EXPECT_EQ(r.value().rssi.replay_path, "/etc/commap/captures/run.cap");
-  const auto m = parse_robot_config(std::string(kMinimal) + "[wifi]\nrssi = \"model\"\nsignal = \"20m\"\n", "robot.toml");
-  ASSERT_TRUE(m.ok()) << m.error().message;
-  EXPECT_EQ(m.value().rssi.kind, RssiKind::kModel);
-  EXPECT_EQ(m.value().rssi.signal, "20m");
+}
+
+TEST(RobotConfig, TheSignalFeedOfASimulatedWorld) {
+  const auto f = parse_robot_config(std::string(kMinimal) + "[wifi]\nrssi = \"feed:47801\"\n", "robot.toml");
+  ASSERT_TRUE(f.ok()) << f.error().message;
+  EXPECT_EQ(f.value().rssi.kind, RssiKind::kFeed);
+  EXPECT_EQ(f.value().rssi.feed_port, 47801);
+  const auto top = parse_robot_config(std::string(kMinimal) + "[wifi]\nrssi = \"feed:65535\"\n", "robot.toml");
+  ASSERT_TRUE(top.ok()) << top.error().message;
+  EXPECT_EQ(top.value().rssi.feed_port, 65535);
 }
 
 TEST(RobotConfig, ASoloTeamWithRand) {
@@ -316,12 +319,17 @@ TEST(RobotConfig, RadioWifiAndPoseSettings) {
   EXPECT_CONFIG_ERROR(base + "[radio]\nprot = 1\n", "radio.prot: unknown key");
   const auto mc = parse_robot_config(base + "[radio]\ndestination = \"239.1.2.3\"\nmulticast_interface = \"10.42.0.1\"\n", "robot.toml");
   EXPECT_TRUE(mc.ok()) << mc.error().message;
-  EXPECT_CONFIG_ERROR(base + "[wifi]\nrssi = \"iw\"\n", "wifi.rssi: must be \"nl80211\", \"replay:<capture file>\" or \"model\", got \"iw\"");
-  EXPECT_CONFIG_ERROR(base + "[wifi]\nrssi = \"replay:\"\n", "wifi.rssi: must be");
+  EXPECT_CONFIG_ERROR(base + "[wifi]\nrssi = \"iw\"\n", "wifi.rssi: must be \"nl80211\" or \"feed:PORT\" (PORT 1..65535), got \"iw\"");
+  // What earlier versions accepted but no build could open is refused, not silently kept.
+  EXPECT_CONFIG_ERROR(base + "[wifi]\nrssi = \"model\"\n", "wifi.rssi: must be \"nl80211\" or \"feed:PORT\"");
+  EXPECT_CONFIG_ERROR(base + "[wifi]\nrssi = \"replay:run.cap\"\n", "wifi.rssi: must be");
+  for (const char* port : {"feed:", "feed:0", "feed:65536", "feed:-1", "feed:+80", "feed: 80", "feed:80x", "feed:0x50", "feed:999999"}) {
+    EXPECT_CONFIG_ERROR(base + "[wifi]\nrssi = \"" + port + "\"\n", "wifi.rssi: must be \"nl80211\" or \"feed:PORT\"");
+  }
+  EXPECT_CONFIG_ERROR(base + "[wifi]\nrssi = \"feed:47801\"\ninterface = \"wlan0\"\n", "wifi.interface: only with wifi.rssi = \"nl80211\"");
   EXPECT_CONFIG_ERROR(base + "[wifi]\ninterface = \"a/b\"\n", "wifi.interface: not a network interface name");
   EXPECT_CONFIG_ERROR(base + "[wifi]\ninterface = \"averyveryverylongname\"\n", "wifi.interface: not a network interface name");
-  EXPECT_CONFIG_ERROR(base + "[wifi]\nsignal = \"paper\"\n", "wifi.signal: only with wifi.rssi = \"model\"");
-  EXPECT_CONFIG_ERROR(base + "[wifi]\nrssi = \"model\"\nsignal = \"5m\"\n", "wifi.signal: must be one of paper (= 50m), 20m");
+  EXPECT_CONFIG_ERROR(base + "[wifi]\nsignal = \"paper\"\n", "wifi.signal: unknown key (known here: rssi, interface)");
   EXPECT_CONFIG_ERROR(base + "[pose]\nport = -1\n", "pose.port: must be an integer from 1 to 65535");
   EXPECT_CONFIG_ERROR(base + "[pose]\nmax_age_ms = 0\n", "pose.max_age_ms: must be an integer from 1 to 10000");
   EXPECT_CONFIG_ERROR(base + "[pose]\nstamp_is_our_clock = 1\n", "pose.stamp_is_our_clock: must be true or false, got 1");
