@@ -5,7 +5,8 @@
 // motion), and sends each robot the seed model's signal from the other. The robots run a short
 // mission and stop by themselves; their reports and the leader's map show authenticated
 // datagrams, readings both ways, a plan, an acked directive and a map with both robots' readings.
-// One forged datagram is sent to the follower mid-run and must be counted as forged.
+// One forged datagram is sent to the follower mid-run and must be counted as forged; SIGUSR1
+// mid-run must give the leader's report file while it runs.
 #include <gtest/gtest.h>
 
 #include <arpa/inet.h>
@@ -53,6 +54,7 @@ constexpr double kMinutes = 0.4;         // the mission; then 10 s of final merg
 constexpr double kTimeoutS = 150.0;      // generous: two cores shared with builds
 constexpr double kFeedPeriodS = 0.05;    // the world's signal feed, 20 Hz
 constexpr double kForgeAtS = 10.0;       // when the forged datagram goes to the follower
+constexpr double kReportAtS = 8.0;       // when the leader is asked for its report (SIGUSR1)
 
 // A free UDP port on loopback (bound and released: the robots bind it a moment later).
 std::uint16_t free_udp_port() {
@@ -227,7 +229,8 @@ TEST(CommapTwoProcess, APmPairCompletesAShortMissionOverLoopback) {
   const auto t0 = Clock::now();
   auto elapsed_s = [&] { return std::chrono::duration<double>(Clock::now() - t0).count(); };
   double stepped_s = 0.0, next_feed_s = 0.0;
-  bool forged_sent = false;
+  bool forged_sent = false, report_asked = false;
+  std::string report_mid_run;  // the leader's report file, as SIGUSR1 left it mid-run
   std::array<int, 2> status{};
   std::array<bool, 2> running{true, true};
   SplitMix64 rng(3);
@@ -273,6 +276,14 @@ TEST(CommapTwoProcess, APmPairCompletesAShortMissionOverLoopback) {
       send_udp(sock, robots[1].radio_port, f);
       forged_sent = true;
     }
+    if (!report_asked && now >= kReportAtS) {
+      ::kill(pid[0], SIGUSR1);
+      report_asked = true;
+    }
+    const std::string report0 = robots[0].output + "/report-0.txt";
+    if (report_asked && running[0] && report_mid_run.empty() && std::filesystem::exists(report0)) {
+      report_mid_run = test::slurp(report0);
+    }
     for (int i = 0; i < 2; ++i) running[i] = running[i] && alive(pid[i], status[i]);
     std::this_thread::sleep_for(std::chrono::milliseconds(3));
   }
@@ -303,6 +314,10 @@ TEST(CommapTwoProcess, APmPairCompletesAShortMissionOverLoopback) {
       EXPECT_EQ(std::count(wire_line.begin(), wire_line.end(), ','), 1) << "other rejections: " << wire_line;
     }
   }
+  // SIGUSR1 gave a report while the mission ran (the final one says "stopped").
+  EXPECT_NE(report_mid_run.find("robot 0 (leader, pm): mode "), std::string::npos) << report_mid_run;
+  EXPECT_EQ(report_mid_run.find("mode stopped"), std::string::npos) << report_mid_run;
+  EXPECT_NE(report_mid_run.find("wire: accepted"), std::string::npos) << report_mid_run;
   // The leader planned and its follower acked a directive.
   EXPECT_GT(counter(report[0], "plans").value_or(0), 0u) << report[0];
   EXPECT_GT(counter(report[0], "acked").value_or(0), 0u) << report[0];
