@@ -146,7 +146,8 @@ std::string write_final_map(const firmware::RobotConfig& config, const firmware:
   auto map = estimation::CommMap::create(config.mission.model);
   (void)map->merge(node.readings());
   const estimation::EvaluationBudget budget(kFinalFitEvaluations);
-  (void)map->fit(budget);
+  // save_map_file needs a fitted map (it must not be handed an unfitted one).
+  if (!map->fit(budget).fitted) return "the fit on " + std::to_string(node.readings().size()) + " readings failed";
   estimation::MapMeta meta;
   meta.env = config.map;
   return estimation::save_map_file(path, *map, meta, true);
@@ -295,7 +296,9 @@ int main(int argc, char** argv) {
   worker.join();
 
   write_report(node, report_path);
-  if (node.map() != nullptr) {
+  if (node.map() != nullptr && node.readings().empty()) {
+    std::fprintf(stderr, "commap: no readings, so no final map\n");
+  } else if (node.map() != nullptr) {
     const std::string path = config.output + "/map-" + std::to_string(self) + ".cmap";
     if (const std::string err = write_final_map(config, node, path); !err.empty()) {
       return fail(1, "final map not written: " + err);

@@ -339,5 +339,66 @@ TEST(CommapTwoProcess, APmPairCompletesAShortMissionOverLoopback) {
   std::printf("two robots: %.1f s wall, %zu readings in the leader's map\n", wall_s, map->store().readings().size());
 }
 
+// SIGTERM stops a robot at once, mid-mission and before it heard its teammate: exit 0, the
+// final report, and no map for a leader without readings (nothing to fit).
+TEST(CommapTwoProcess, SigtermStopsALeaderWithItsReportAndMap) {
+  if (!std::filesystem::exists(test::tool_path("commap"))) {
+    GTEST_SKIP() << "build/commap is not built (make build/commap)";
+  }
+  test::ScratchDir dir("sigterm");
+  hal::fake::KobukiEmulator emu;
+  hal::fake::KobukiEmulatorPty pty(emu, dir("kobuki-0").c_str());
+  if (std::string(pty.error()) != "") GTEST_SKIP() << "cannot open a pty: " << pty.error();
+  test::spit(dir("team.key"), "00112233445566778899aabbccddeeff0123456789abcdef0f1e2d3c4b5a6978\n");
+  RobotSetup r;
+  r.start = {1.5, 1.5};
+  r.radio_port = free_udp_port();
+  r.peer_port = free_udp_port();
+  r.feed_port = free_udp_port();
+  r.serial = dir("kobuki-0");
+  r.output = dir("out-0");
+  r.config = dir("robot-0.toml");
+  test::spit(r.config, config_text(r));
+  const pid_t pid = spawn_commap(r.config, dir("log-0.txt"));
+  ASSERT_GT(pid, 0);
+  using Clock = std::chrono::steady_clock;
+  const auto t0 = Clock::now();
+  auto elapsed_s = [&] { return std::chrono::duration<double>(Clock::now() - t0).count(); };
+  double stepped_s = 0.0, term_at_s = -1.0, stopped_after_s = -1.0;
+  int status = 0;
+  bool running = true;
+  while (running) {
+    const double now = elapsed_s();
+    if (now > 60.0) {
+      ::kill(pid, SIGKILL);
+      ::waitpid(pid, &status, 0);
+      FAIL() << "no exit after SIGTERM; log:\n" << test::slurp(dir("log-0.txt"));
+    }
+    while (stepped_s + 0.010 <= now) {
+      emu.step(10 * hal::kNanosPerMilli);
+      stepped_s += 0.010;
+    }
+    pty.pump();
+    // Once it runs (the log says so), give it two seconds, then SIGTERM.
+    if (term_at_s < 0 && test::slurp(dir("log-0.txt")).find("running") != std::string::npos) term_at_s = now + 2.0;
+    if (term_at_s >= 0 && now >= term_at_s && stopped_after_s < 0) {
+      ::kill(pid, SIGTERM);
+      stopped_after_s = now;
+    }
+    running = alive(pid, status);
+    std::this_thread::sleep_for(std::chrono::milliseconds(3));
+  }
+  const double exit_s = elapsed_s() - stopped_after_s;
+  const std::string log = test::slurp(dir("log-0.txt"));
+  ASSERT_GE(stopped_after_s, 0.0) << "it exited before SIGTERM; log:\n" << log;
+  ASSERT_TRUE(WIFEXITED(status) && WEXITSTATUS(status) == 0) << "status " << status << "; log:\n" << log;
+  EXPECT_LT(exit_s, 5.0) << "SIGTERM took " << exit_s << " s";
+  EXPECT_NE(log.find("stopped (signal)"), std::string::npos) << log;
+  const std::string report = test::slurp(r.output + "/report-0.txt");
+  EXPECT_NE(report.find("robot 0 (leader, pm): mode stopped"), std::string::npos) << report;
+  EXPECT_NE(log.find("no readings, so no final map"), std::string::npos) << log;
+  EXPECT_FALSE(std::filesystem::exists(r.output + "/map-0.cmap"));
+}
+
 }  // namespace
 }  // namespace commap
