@@ -336,7 +336,16 @@ TEST(CommapTwoProcess, APmPairCompletesAShortMissionOverLoopback) {
   std::set<int> takers;
   for (const estimation::Reading& r : map->store().readings()) takers.insert(r.robot);
   EXPECT_EQ(takers, (std::set<int>{0, 1}));
-  std::printf("two robots: %.1f s wall, %zu readings in the leader's map\n", wall_s, map->store().readings().size());
+  std::printf("two robots: %.1f s wall, %zu readings in the leader's map; taken %llu + %llu, relayed in %llu + %llu, "
+              "plans %llu, directives acked %llu, driven %.1f + %.1f m\n",
+              wall_s, map->store().readings().size(),
+              static_cast<unsigned long long>(counter(report[0], "readings taken").value_or(0)),
+              static_cast<unsigned long long>(counter(report[1], "readings taken").value_or(0)),
+              static_cast<unsigned long long>(counter(report[0], "relayed in").value_or(0)),
+              static_cast<unsigned long long>(counter(report[1], "relayed in").value_or(0)),
+              static_cast<unsigned long long>(counter(report[0], "plans").value_or(0)),
+              static_cast<unsigned long long>(counter(report[0], "acked").value_or(0)),
+              std::hypot(emu[0].true_pose().x, emu[0].true_pose().y), std::hypot(emu[1].true_pose().x, emu[1].true_pose().y));
 }
 
 // SIGTERM stops a robot at once, mid-mission and before it heard its teammate: exit 0, the
