@@ -246,14 +246,16 @@ std::optional<Error> parse_limits(const Ctx& ctx, const toml::table& t, MissionL
                                       "plan_budget_s", "leader_silence_s", "arrive_radius_m"})) {
     return e;
   }
-  // Physical ranges: a TurtleBot 2 drives at most 0.7 m/s and turns at most 180 deg/s.
+  // Physical ranges: a TurtleBot 2 drives at most 0.7 m/s and turns at most 180 deg/s. No range
+  // is wider than the mission's own check() (firmware/mission/config.cpp): a config this parser
+  // accepts is one Node::create takes.
   if (auto e = number(ctx, t, p, "minutes", 0, 24 * 60, true, l.minutes)) return e;
   if (auto e = number(ctx, t, p, "cruise_m_s", 0, 0.7, true, l.cruise_m_s)) return e;
   if (auto e = number(ctx, t, p, "max_turn_rad_s", 0, std::numbers::pi, true, l.max_turn_rad_s)) return e;
-  if (auto e = number(ctx, t, p, "poll_period_s", 0, 3600, false, l.poll_period_s)) return e;
+  if (auto e = number(ctx, t, p, "poll_period_s", 0, 600, false, l.poll_period_s)) return e;
   if (auto e = number(ctx, t, p, "range_m", 0, 1000, true, l.range_m)) return e;
   if (auto e = number(ctx, t, p, "d_min_m", 0, 1000, false, l.d_min_m)) return e;
-  if (auto e = integer_as(ctx, t, p, "candidates", 1, 1'000'000, l.candidates)) return e;
+  if (auto e = integer_as(ctx, t, p, "candidates", 1, 10'000, l.candidates)) return e;
   if (auto e = number(ctx, t, p, "deadline_tolerance", 0, 1, false, l.deadline_tolerance)) return e;
   if (auto e = number(ctx, t, p, "fit_budget_s", 0, 60, true, l.fit_budget_s)) return e;
   if (auto e = number(ctx, t, p, "plan_budget_s", 0, 60, true, l.plan_budget_s)) return e;

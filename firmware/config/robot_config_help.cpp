@@ -33,10 +33,10 @@ the mission and writes the final report.
   minutes = 30.0              mission length, then the final merge (0 < m <= 1440)
   cruise_m_s = 0.45           driving speed (0 < v <= 0.7, the base's limit)
   max_turn_rad_s = 1.2        turn rate (0 < w <= pi)
-  poll_period_s = 0.0         0: the seed's table for the team size and strategy
+  poll_period_s = 0.0         0: the seed's table for the team size and strategy (0..600)
   range_m = 50.0              R_c, the indicative communication range (0 < r <= 1000)
   d_min_m = 0.0               0: the seed's table (25, 20, 15 m for 2, 4, 6 robots)
-  candidates = 10000          PM candidate pairs scored per plan (1..1000000)
+  candidates = 10000          PM candidate pairs scored per plan (1..10000)
   deadline_tolerance = 0.04   share over the longer estimated arrival (0..1)
   fit_budget_s = 0.25         a leader's GP refit (0 < s <= 60)
   plan_budget_s = 0.25        the PM planner after the fit (0 < s <= 60)

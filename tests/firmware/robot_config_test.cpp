@@ -263,6 +263,22 @@ TEST(RobotConfig, PairsMustBeMutualAndOfOppositeRoles) {
   EXPECT_CONFIG_ERROR(with("id = 1\nmap", "id = 5\nmap"), "robot.id: 5 is not one of team.members");
 }
 
+// Every limit at the edge of what the parser accepts is one the mission's own check() takes, so
+// a config that parses is one Node::create does not refuse (the fuzz target checks the same).
+TEST(RobotConfig, TheParsersRangesAreWithinTheMissionsCheck) {
+  const std::string lim = std::string(kMinimal) + "[mission.limits]\n";
+  for (const char* edge : {"minutes = 1440", "cruise_m_s = 0.7", "max_turn_rad_s = 3.141592653589793",
+                           "poll_period_s = 600", "poll_period_s = 0", "range_m = 1000", "d_min_m = 1000",
+                           "candidates = 10000", "candidates = 1", "deadline_tolerance = 1",
+                           "fit_budget_s = 60", "plan_budget_s = 60", "leader_silence_s = 3600",
+                           "arrive_radius_m = 10"}) {
+    const auto r = parse_robot_config(lim + edge + "\n", "robot.toml");
+    ASSERT_TRUE(r.ok()) << edge << ": " << r.error().message;
+    const auto e = check(r.value().mission);
+    EXPECT_FALSE(e.has_value()) << edge << ": " << (e ? e->message : "");
+  }
+}
+
 TEST(RobotConfig, NumbersOutOfPhysicalRange) {
   const std::string lim = std::string(kMinimal) + "[mission.limits]\n";
   EXPECT_CONFIG_ERROR(lim + "cruise_m_s = -0.2\n", "mission.limits.cruise_m_s: must be a number > 0 and <= 0.7, got -0.2");
@@ -271,7 +287,9 @@ TEST(RobotConfig, NumbersOutOfPhysicalRange) {
   EXPECT_CONFIG_ERROR(lim + "minutes = inf\n", "mission.limits.minutes: must be a number > 0");
   EXPECT_CONFIG_ERROR(lim + "minutes = \"30\"\n", "mission.limits.minutes: must be a number > 0 and <= 1440, got \"30\"");
   EXPECT_CONFIG_ERROR(lim + "max_turn_rad_s = 0\n", "mission.limits.max_turn_rad_s: must be a number > 0");
-  EXPECT_CONFIG_ERROR(lim + "candidates = 0\n", "mission.limits.candidates: must be an integer from 1 to 1000000, got 0");
+  EXPECT_CONFIG_ERROR(lim + "candidates = 0\n", "mission.limits.candidates: must be an integer from 1 to 10000, got 0");
+  EXPECT_CONFIG_ERROR(lim + "candidates = 10001\n", "mission.limits.candidates: must be an integer from 1 to 10000");
+  EXPECT_CONFIG_ERROR(lim + "poll_period_s = 601\n", "mission.limits.poll_period_s: must be a number >= 0 and <= 600");
   EXPECT_CONFIG_ERROR(lim + "candidates = 2.5\n", "mission.limits.candidates: must be an integer");
   EXPECT_CONFIG_ERROR(lim + "deadline_tolerance = 1.5\n", "mission.limits.deadline_tolerance: must be a number >= 0 and <= 1");
   EXPECT_CONFIG_ERROR(lim + "range_m = -1\n", "mission.limits.range_m");
