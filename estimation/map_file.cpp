@@ -156,8 +156,12 @@ std::vector<std::uint8_t> MapFileCodec::encode(const CommMap& map, const MapMeta
   for (int i = 0; i < m; ++i) for (int j = 0; j <= i; ++j) w.f64(map.ks_.psi2(i, j));
   for (int i = 0; i < m; ++i) w.f64(map.ks_.kuf_y(i));
   for (int i = 0; i < m; ++i) for (int a = 0; a < p; ++a) w.f64(map.ks_.kuf_h(i, a));
-  for (int a = 0; a < p; ++a) for (int b = 0; b < p; ++b) w.f64(map.ts_.hth(a, b));
-  for (int a = 0; a < p; ++a) w.f64(map.ts_.hty(a));
+  // A map that never saw a reading has no target sums yet (sized on the first): zeros.
+  const auto& hth = map.ts_.hth;
+  const auto& hty = map.ts_.hty;
+  for (int a = 0; a < p; ++a)
+    for (int b = 0; b < p; ++b) w.f64(a < hth.rows() && b < hth.cols() ? hth(a, b) : 0.0);
+  for (int a = 0; a < p; ++a) w.f64(a < hty.size() ? hty(a) : 0.0);
   // Only the reciprocal kernel (kind 2, newer than the format) has a prior variance that is
   // not 1; its files carry the sum, files of kinds 0 and 1 are unchanged.
   if (map.reciprocal()) w.f64(map.ks_.kdiag);

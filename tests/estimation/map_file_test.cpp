@@ -65,6 +65,21 @@ TEST(MapFile, RoundTripKeepsPredictionsReadingsAndMetadata) {
   }
 }
 
+TEST(MapFile, AMapThatNeverSawAReadingSavesAndLoads) {
+  // A leader that heard nobody ends with an empty map: saving it must not fail or crash.
+  auto map = CommMap::create(ModelConfig{});
+  const EvaluationBudget budget(10);
+  EXPECT_FALSE(map->fit(budget).fitted);
+  MapMeta meta;
+  const std::vector<std::uint8_t> bytes = MapFileCodec::encode(*map, meta, true);
+  ASSERT_FALSE(bytes.empty());
+  auto back = CommMap::create(ModelConfig{});
+  MapMeta meta_back;
+  EXPECT_EQ(MapFileCodec::decode(bytes, *back, meta_back), "");
+  EXPECT_EQ(back->store().size(), 0u);
+  EXPECT_FALSE(back->ready());
+}
+
 TEST(MapFile, WithoutReadingsStillPredicts) {
   auto map = fitted_map();
   const auto bytes = MapFileCodec::encode(*map, MapMeta{}, false);
