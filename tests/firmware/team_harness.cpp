@@ -6,6 +6,7 @@
 #include <stdexcept>
 
 #include "planning/environments.hpp"
+#include "tests/support/team_starts.hpp"
 
 namespace commap::firmware::testing {
 
@@ -24,27 +25,6 @@ planning::LoadedMap load(const char* env) {
 
 wire::TeamKey test_key() {
   return wire::TeamKey::from_hex("00112233445566778899aabbccddeeff00112233445566778899aabbccddeeff").value();
-}
-
-// Free places 1 m apart nearest the map's lower-left corner, in its largest free component.
-std::vector<Vec2> corner_starts(const planning::FreeSpace& fs, int n) {
-  int best = 0;
-  for (int k = 1; k < fs.component_count(); ++k)
-    if (fs.component_cells(k) > fs.component_cells(best)) best = k;
-  std::vector<Vec2> lattice;
-  const double step = 0.5;
-  for (double y = fs.origin().y + step; y < fs.origin().y + fs.height() * fs.resolution(); y += step)
-    for (double x = fs.origin().x + step; x < fs.origin().x + fs.width() * fs.resolution(); x += step)
-      if (fs.component(Vec2{x, y}) == best && fs.clearance(fs.cell_of({x, y})) >= 0.5) lattice.push_back({x, y});
-  std::stable_sort(lattice.begin(), lattice.end(), [](Vec2 a, Vec2 b) { return a.x + a.y < b.x + b.y; });
-  std::vector<Vec2> out;
-  for (Vec2 p : lattice) {
-    if (static_cast<int>(out.size()) == n) break;
-    bool far = true;
-    for (Vec2 q : out) far = far && distance(p, q) >= 1.0;
-    if (far) out.push_back(p);
-  }
-  return out;
 }
 
 }  // namespace
@@ -75,7 +55,7 @@ Team::Team(const TeamOptions& o)
   mc.loss = o.loss;
   mc.seed = o.seed;
   medium_ = std::make_unique<hal::fake::RadioMedium>(o.robots, links_, clock_, mc);
-  const std::vector<Vec2> starts = corner_starts(*free_, o.robots);
+  const std::vector<Vec2> starts = test::corner_starts(*free_, o.robots);
   if (static_cast<int>(starts.size()) < o.robots) throw std::runtime_error("no room for the team in the corner");
   MissionConfig base;
   base.strategy = o.strategy;

@@ -44,6 +44,7 @@
 #include "hal/fake/true_signal.hpp"
 #include "hal/radio_frame.hpp"
 #include "planning/environments.hpp"
+#include "tests/support/team_starts.hpp"
 #include "planning/free_space.hpp"
 #include "tests/tools/run_tool.hpp"
 
@@ -70,28 +71,6 @@ std::uint16_t free_udp_port() {
   }
   if (fd >= 0) ::close(fd);
   return port;
-}
-
-// Two free points of the office's main free region near its lower-left corner, 1 m apart, with
-// half a metre of clearance (as tests/firmware/team_harness.cpp places a team).
-std::vector<Vec2> corner_starts(const planning::FreeSpace& fs, int n) {
-  int best = 0;
-  for (int k = 1; k < fs.component_count(); ++k)
-    if (fs.component_cells(k) > fs.component_cells(best)) best = k;
-  std::vector<Vec2> lattice;
-  const double step = 0.5;
-  for (double y = fs.origin().y + step; y < fs.origin().y + fs.height() * fs.resolution(); y += step)
-    for (double x = fs.origin().x + step; x < fs.origin().x + fs.width() * fs.resolution(); x += step)
-      if (fs.component(Vec2{x, y}) == best && fs.clearance(fs.cell_of({x, y})) >= 0.5) lattice.push_back({x, y});
-  std::stable_sort(lattice.begin(), lattice.end(), [](Vec2 a, Vec2 b) { return a.x + a.y < b.x + b.y; });
-  std::vector<Vec2> out;
-  for (Vec2 p : lattice) {
-    if (static_cast<int>(out.size()) == n) break;
-    bool far = true;
-    for (Vec2 q : out) far = far && distance(p, q) >= 1.0;
-    if (far) out.push_back(p);
-  }
-  return out;
 }
 
 std::string mac_text(int id) {
@@ -185,7 +164,7 @@ TEST(CommapTwoProcess, APmPairCompletesAShortMissionOverLoopback) {
   auto env = planning::load_environment("office");
   ASSERT_TRUE(env.ok()) << env.error().message;
   const planning::FreeSpace fs(env.value().grid);
-  const std::vector<Vec2> starts = corner_starts(fs, 2);
+  const std::vector<Vec2> starts = commap::test::corner_starts(fs, 2);
   ASSERT_EQ(starts.size(), 2u);
   const hal::fake::SeedSignal signal(env.value().grid, hal::fake::SignalParams{});
   hal::fake::NormalSource noise(11);

@@ -151,4 +151,25 @@ std::optional<estimation::MeanKind> parse_mean(const std::string& s) {
   return std::nullopt;
 }
 
+int load_fitted_map(const std::string& cmap, const std::string& env_name, FittedMap& out) {
+  using namespace estimation;
+  out.map = load_cmap(cmap, out.meta);
+  if (!out.map) return 1;
+  if (!out.map->ready()) {
+    std::fprintf(stderr, "commap-map: %s: the map holds no posterior (never fitted)\n", cmap.c_str());
+    return 1;
+  }
+  const std::string use_env = env_name.empty() ? out.meta.env : env_name;
+  if (!use_env.empty()) {
+    int rc = 0;
+    out.env = load_env(use_env, &rc);
+    if (!out.env) return rc;
+    warn_if_other_env(cmap, out.meta, *out.env);
+  } else if (out.map->config().mean == MeanKind::kMapAware) {
+    std::fprintf(stderr, "commap-map: %s uses the map-aware mean: give --env to count walls\n", cmap.c_str());
+    return 2;
+  }
+  return 0;
+}
+
 }  // namespace commap::map_tool

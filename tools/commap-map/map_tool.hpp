@@ -59,6 +59,17 @@ std::unique_ptr<estimation::CommMap> load_cmap(const std::string& path, estimati
 
 std::optional<estimation::MeanKind> parse_mean(const std::string& s);
 
+// A fitted map and the environment its pairs' walls are counted in (the --env given, else the
+// map's own; none for a mean that counts no walls), as predict and score need them.
+struct FittedMap {
+  estimation::MapMeta meta;
+  std::unique_ptr<estimation::CommMap> map;
+  std::optional<Env> env;
+};
+// Loads both, printing what is wrong; 0, or the exit code (1 bad input, 2 a map-aware map and
+// no environment to count walls in).
+int load_fitted_map(const std::string& cmap, const std::string& env_name, FittedMap& out);
+
 int run_fit(const std::string& data, const std::string& mean, const std::string& kernel, const std::string& env,
             int inducing, int inducing_steps, int budget_ms, bool no_readings, const std::string& out);
 int run_predict(const std::string& cmap, const std::string& pairs, const std::string& env, bool with_noise);

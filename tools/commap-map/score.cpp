@@ -29,21 +29,11 @@ int run_score(const std::string& cmap, const std::string& data, const std::strin
               bool all_pairs) {
   using namespace estimation;
   using namespace commap::tools;
-  MapMeta meta;
-  auto map = load_cmap(cmap, meta);
-  if (!map) return 1;
-  if (!map->ready()) { std::fprintf(stderr, "commap-map: %s: the map holds no posterior (never fitted)\n", cmap.c_str()); return 1; }
-  const std::string use_env = env_name.empty() ? meta.env : env_name;
-  std::optional<Env> env;
-  if (!use_env.empty()) {
-    int rc = 0;
-    env = load_env(use_env, &rc);
-    if (!env) return rc;
-    warn_if_other_env(cmap, meta, *env);
-  } else if (map->config().mean == MeanKind::kMapAware) {
-    std::fprintf(stderr, "commap-map: %s uses the map-aware mean: give --env to count walls\n", cmap.c_str());
-    return 2;
-  }
+  FittedMap fitted;
+  if (const int rc = load_fitted_map(cmap, env_name, fitted); rc != 0) return rc;
+  const MapMeta& meta = fitted.meta;
+  const std::unique_ptr<CommMap>& map = fitted.map;
+  const std::optional<Env>& env = fitted.env;
   auto csv = read_csv(data, CsvKind::kPairs);
   if (!csv) return 1;
   if (csv->rows.empty()) { std::fprintf(stderr, "commap-map: %s: no pairs\n", data.c_str()); return 1; }
