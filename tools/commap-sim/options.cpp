@@ -1,7 +1,11 @@
 // commap-sim's command line (CLI11, the conventions of tools/lib/cli.hpp).
 #include "tools/commap-sim/options.hpp"
 
+#include <unistd.h>
+
+#include <cerrno>
 #include <cmath>
+#include <cstring>
 #include <cstdio>
 #include <filesystem>
 #include <system_error>
@@ -31,6 +35,22 @@ std::optional<Kill> parse_kill(const std::string& text) {
   if (!id || !minute || *id > 63) return std::nullopt;
   return Kill{static_cast<int>(*id), *minute};
 }
+
+namespace {
+
+// An unsigned decimal count in [lo, hi] (no sign, hex, blanks or fraction).
+CLI::Validator count_in(int lo, int hi) {
+  return CLI::Validator(
+      [lo, hi](std::string& v) -> std::string {
+        const auto n = tools::parse_u64(v);
+        if (n && *n >= static_cast<std::uint64_t>(lo) && *n <= static_cast<std::uint64_t>(hi)) return "";
+        return "must be a whole decimal number from " + std::to_string(lo) + " to " + std::to_string(hi) + ", got '" +
+               v + "'";
+      },
+      "INT in [" + std::to_string(lo) + " - " + std::to_string(hi) + "]");
+}
+
+}  // namespace
 
 std::string check_options(const SimOptions& o) {
   char buf[256];
@@ -85,10 +105,12 @@ std::optional<int> parse_options(int argc, char** argv, SimOptions* out) {
       std::string(planning::kEnvironmentNames) + " or a ROS map .yaml. Signal: --signal PRESET (" +
       hal::fake::kSignalPresetNames + ") or --signal key=value (keys: " + hal::fake::kSignalKeys + ")."};
   std::string strategy = "pm", loss = "0", minutes = "30", pose_noise = "0", mean = "map";
+  std::string robots = std::to_string(o.robots), fit_evaluations = std::to_string(o.fit_evaluations);
   std::vector<std::string> kills;
   app.add_option("--env", o.env, "environment name or map .yaml")->capture_default_str();
-  app.add_option("--robots", o.robots, "robots in the team (PM: an even number)")
-      ->check(CLI::Range(1, static_cast<int>(firmware::kMaxTeam)))
+  // Counts are taken as text too: CLI11's own integer parsing takes 0x4 and " 4".
+  app.add_option("--robots", robots, "robots in the team (PM: an even number)")
+      ->check(count_in(1, static_cast<int>(firmware::kMaxTeam)))
       ->capture_default_str();
   app.add_option("--strategy", strategy, "pm (Pairwise Mapping) or rand")
       ->check(CLI::IsMember({"pm", "rand"}))
@@ -114,8 +136,8 @@ std::optional<int> parse_options(int argc, char** argv, SimOptions* out) {
                  "reckoning")
       ->check(tools::finite_decimal());
   app.add_option("--out", o.out_dir, "folder of the outputs")->capture_default_str();
-  app.add_option("--fit-evaluations", o.fit_evaluations, "evaluations of each refit of the team's merged map")
-      ->check(CLI::Range(1, 1000))
+  app.add_option("--fit-evaluations", fit_evaluations, "evaluations of each refit of the team's merged map")
+      ->check(count_in(1, 1000))
       ->capture_default_str();
   app.add_option("--mean", mean, "the merged map's prior mean: map (path loss and walls), pathloss or constant")
       ->check(CLI::IsMember({"map", "pathloss", "constant"}))
@@ -124,6 +146,8 @@ std::optional<int> parse_options(int argc, char** argv, SimOptions* out) {
   app.add_flag("--quiet", o.quiet, "no progress lines");
   int code = tools::kExitOk;
   if (!tools::parse_cli(app, argc, argv, &code)) return code;
+  o.robots = static_cast<int>(*tools::parse_u64(robots));
+  o.fit_evaluations = static_cast<int>(*tools::parse_u64(fit_evaluations));
   o.strategy = strategy == "rand" ? firmware::Strategy::kRand : firmware::Strategy::kPm;
   o.minutes = *tools::parse_decimal(minutes);
   o.loss = *tools::parse_decimal(loss);
@@ -147,11 +171,34 @@ std::string prepare_out_dir(const std::string& dir) {
   const auto st = fs::status(dir, ec);
   if (fs::exists(st)) {
     if (!fs::is_directory(st)) return "--out " + dir + ": exists and is not a folder";
-    return "";
+  } else {
+    fs::create_directories(dir, ec);
+    if (ec) return "--out " + dir + ": cannot create the folder: " + ec.message();
   }
-  fs::create_directories(dir, ec);
-  if (ec) return "--out " + dir + ": cannot create the folder: " + ec.message();
+  // A file of one byte in it, removed at once: permissions, a read-only or a full file system.
+  std::string probe = dir + "/.commap-sim-probe.XXXXXX";
+  const int fd = ::mkstemp(probe.data());
+  if (fd < 0) return "--out " + dir + ": cannot write a file there: " + std::strerror(errno);
+  const bool wrote = ::write(fd, "x", 1) == 1;
+  const int write_errno = errno;
+  ::close(fd);
+  ::unlink(probe.c_str());
+  if (!wrote) return "--out " + dir + ": cannot write a file there: " + std::strerror(write_errno);
   return "";
+}
+
+std::string out_dir_overwrites_input(const std::string& dir, const std::vector<std::string>& inputs) {
+  for (const char* name : kOutputNames) {
+    const std::string out = dir + "/" + name;
+    for (const std::string& in : inputs)
+      if (!in.empty() && same_file(out, in))
+        return "--out " + dir + ": its " + name + " would overwrite the input " + in + "; choose another folder";
+  }
+  return "";
+}
+
+void remove_outputs(const std::string& dir) {
+  for (const char* name : kOutputNames) ::unlink((dir + "/" + name).c_str());
 }
 
 }  // namespace commap::sim

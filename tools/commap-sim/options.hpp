@@ -3,6 +3,7 @@
 // separate from running so the tests can check every refusal without the linked program.
 #pragma once
 
+#include <array>
 #include <cstdint>
 #include <optional>
 #include <string>
@@ -56,8 +57,21 @@ std::optional<int> parse_options(int argc, char** argv, SimOptions* out);
 // The checks between flags (parse_options runs them too): "" or what is wrong, naming the flag.
 std::string check_options(const SimOptions& o);
 
-// --out must be a folder or not exist yet: "" or what is wrong (exit 1: an output that
-// cannot be written). Creates the folder.
+// The files a run writes into --out, summary.json last: its presence says the run finished.
+inline constexpr std::array<const char*, 5> kOutputNames = {"metrics.csv", "map.cmap", "metrics.png", "map.png",
+                                                            "summary.json"};
+
+// --out must be a folder or not exist yet, and writable: "" or what is wrong (exit 1: an
+// output that cannot be written). Creates the folder and tries a file in it, so that a
+// read-only or full folder fails before the mission runs, not after.
 std::string prepare_out_dir(const std::string& dir);
+
+// "" or, when an output in `dir` would be one of `inputs` (the map's YAML or image, the
+// signal file; however spelt), what is wrong, naming both.
+std::string out_dir_overwrites_input(const std::string& dir, const std::vector<std::string>& inputs);
+
+// Removes kOutputNames from `dir` (those that exist): a previous run's outputs before a run,
+// and this run's after a failed or interrupted write, so that no mix of runs or half a set stays.
+void remove_outputs(const std::string& dir);
 
 }  // namespace commap::sim

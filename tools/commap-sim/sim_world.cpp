@@ -154,7 +154,8 @@ std::unique_ptr<SimWorld> SimWorld::load(const WorldSettings& s, int* exit_code)
   for (const std::string& a : s.signal_settings) {
     auto r = apply_signal_argument(a, p);
     if (!r.ok()) {
-      std::fprintf(stderr, "commap-sim: --signal %s: %s\n", a.c_str(), r.error().message.c_str());
+      // The message names the setting already ("--signal key=value: ...").
+      std::fprintf(stderr, "commap-sim: %s\n", r.error().message.c_str());
       *exit_code = tools::kExitUsage;
       return nullptr;
     }

@@ -1,12 +1,14 @@
 // commap-sim's lockstep loop over firmware::Node, and the program's run.
 #include "tools/commap-sim/simulation.hpp"
 
+#include <signal.h>
 #include <unistd.h>
 
 #include <algorithm>
 #include <array>
 #include <chrono>
 #include <cmath>
+#include <csignal>
 
 #include "common/rng.hpp"
 #include "estimation/map_file.hpp"
@@ -16,6 +18,32 @@
 namespace commap::sim {
 
 namespace {
+
+// Set by SIGINT or SIGTERM: the mission stops at the next step and nothing is written.
+volatile std::sig_atomic_t g_stop_signal = 0;
+
+extern "C" void on_stop_signal(int sig) {
+  g_stop_signal = sig;
+  std::signal(sig, SIG_DFL);  // a second Ctrl-C ends the program at once
+}
+
+// Catches SIGINT and SIGTERM unless they are ignored (a background job of a shell), and ignores
+// SIGPIPE so that a closed stdout is a write error (reported at exit), not a silent death
+// before the outputs are written.
+void install_signal_handlers() {
+  for (const int sig : {SIGINT, SIGTERM}) {
+    struct sigaction old {};
+    if (::sigaction(sig, nullptr, &old) == 0 && old.sa_handler == SIG_IGN) continue;
+    struct sigaction sa {};
+    sa.sa_handler = on_stop_signal;
+    sigemptyset(&sa.sa_mask);
+    ::sigaction(sig, &sa, nullptr);
+  }
+  std::signal(SIGPIPE, SIG_IGN);
+}
+
+// The exit status of a program ended by `sig`, as a shell reports it (130 for Ctrl-C).
+int interrupted_exit(int sig) { return 128 + sig; }
 
 double wall_now_s() {
   return std::chrono::duration<double>(std::chrono::steady_clock::now().time_since_epoch()).count();
@@ -209,17 +237,25 @@ void Simulation::print_progress(std::FILE* out, bool final_line) {
   std::fflush(out);
 }
 
-void Simulation::run(std::FILE* progress) {
+bool Simulation::run(std::FILE* progress, const volatile std::sig_atomic_t* stop) {
   // On a terminal the line is redrawn every 5 simulated seconds, otherwise one line a minute.
   const hal::Nanos every = tty_ ? 5 * hal::kNanosPerSecond : 60 * hal::kNanosPerSecond;
   next_progress_ = every;
   while (step()) {
+    if (stop != nullptr && *stop != 0) {
+      if (progress != nullptr && tty_) std::fputc('\n', progress);  // end the redrawn line
+      return false;
+    }
+    // Once the progress stream fails (a closed pipe: `| head -1`) the mission goes on silently;
+    // its outputs are the product, and the failed stream is reported at exit.
+    if (progress != nullptr && std::ferror(progress)) progress = nullptr;
     if (progress != nullptr && now() >= next_progress_) {
       print_progress(progress, false);
       next_progress_ += every;
     }
   }
-  if (progress != nullptr) print_progress(progress, tty_);
+  if (progress != nullptr && !std::ferror(progress)) print_progress(progress, tty_);
+  return true;
 }
 
 void Simulation::finish() {
@@ -273,6 +309,13 @@ int run_simulation(const SimOptions& o) {
   int rc = 0;
   const auto world = SimWorld::load(ws, &rc);
   if (!world) return rc;
+  // Before the folder is made or cleared: --out the map's own folder may hold its image.
+  if (const std::string e =
+          out_dir_overwrites_input(o.out_dir, {world->yaml(), world->map().info.image_path, o.signal_file});
+      !e.empty()) {
+    std::fprintf(stderr, "commap-sim: %s\n", e.c_str());
+    return tools::kExitBadInput;
+  }
   // After the world: a bad --env leaves no folder behind.
   if (const std::string e = prepare_out_dir(o.out_dir); !e.empty()) {
     std::fprintf(stderr, "commap-sim: %s\n", e.c_str());
@@ -284,14 +327,30 @@ int run_simulation(const SimOptions& o) {
     std::fprintf(stderr, "commap-sim: %s\n", error.c_str());
     return tools::kExitBadInput;
   }
+  // A previous run's outputs go now: an interrupted or failed run must not leave them to look
+  // like its own.
+  remove_outputs(o.out_dir);
+  install_signal_handlers();
   if (!o.quiet) {
     std::printf("commap-sim: %d robots, %s, %s, %g minutes, seed %llu -> %s\n", o.robots,
                 strategy_name(o.strategy), o.env.c_str(), o.minutes, static_cast<unsigned long long>(o.seed),
                 o.out_dir.c_str());
     std::fflush(stdout);
   }
-  sim->run(o.quiet ? nullptr : stdout);
+  if (!sim->run(o.quiet ? nullptr : stdout, &g_stop_signal)) {
+    std::fprintf(stderr, "commap-sim: interrupted at %.1f of %g simulated minutes: nothing written to %s\n",
+                 static_cast<double>(sim->now()) / 60e9, o.minutes, o.out_dir.c_str());
+    return interrupted_exit(g_stop_signal);
+  }
   sim->finish();
+  if (sim->team_map().readings() == 0) {
+    // Nothing to fit, so no map to save: say why instead of writing an empty result.
+    std::fprintf(stderr,
+                 "commap-sim: the team took no readings in its %g-minute mission (--minutes too short%s): no map, "
+                 "nothing written to %s\n",
+                 o.minutes, o.loss >= 1.0 ? ", or --loss 1 loses every datagram" : "", o.out_dir.c_str());
+    return tools::kExitBadInput;
+  }
   const std::string dir = o.out_dir + "/";
   RunSummary summary = sim->summary();
   estimation::MapMeta meta;
@@ -300,17 +359,28 @@ int run_simulation(const SimOptions& o) {
   meta.has_bounds = true;
   const auto b = world->bounds();
   std::copy(b.begin(), b.end(), meta.bounds);
+  // Each file is written whole or not at all (AtomicFile), summary.json last; a Ctrl-C is
+  // looked at between files.
+  auto stopped = [] { return g_stop_signal != 0; };
   std::string err = write_text(dir + "metrics.csv", format_metrics_csv(sim->rows()));
-  if (err.empty()) err = estimation::save_map_file(dir + "map.cmap", sim->team_map().map(), meta, true);
-  if (err.empty()) err = write_metrics_png(dir + "metrics.png", sim->rows());
-  if (err.empty()) {
+  if (err.empty() && !stopped())
+    err = estimation::save_map_file(dir + "map.cmap", sim->team_map().map(), meta, true);
+  if (err.empty() && !stopped()) err = write_metrics_png(dir + "metrics.png", sim->rows());
+  if (err.empty() && !stopped()) {
     const Pose2& s0 = world->starts().front();
     err = write_map_png(dir + "map.png", *world, sim->team_map().map(), {s0.x, s0.y}, sim->trajectories());
   }
   summary.wall_s = wall_now_s() - wall0;
-  if (err.empty()) err = write_text(dir + "summary.json", format_summary_json(summary));
+  if (err.empty() && !stopped()) err = write_text(dir + "summary.json", format_summary_json(summary));
+  if (err.empty() && stopped()) {
+    remove_outputs(o.out_dir);
+    std::fprintf(stderr, "commap-sim: interrupted while writing the outputs: nothing left in %s\n",
+                 o.out_dir.c_str());
+    return interrupted_exit(g_stop_signal);
+  }
   if (!err.empty()) {
-    std::fprintf(stderr, "commap-sim: %s\n", err.c_str());
+    remove_outputs(o.out_dir);  // half a set must not look like a result
+    std::fprintf(stderr, "commap-sim: %s (the run's other outputs were removed from %s)\n", err.c_str(), o.out_dir.c_str());
     return tools::kExitBadInput;
   }
   if (o.timing_report)

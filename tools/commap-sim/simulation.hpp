@@ -10,6 +10,7 @@
 
 #include "hal/linux/thread_cpu_clock.hpp"
 
+#include <csignal>
 #include <cstdint>
 #include <cstdio>
 #include <memory>
@@ -50,7 +51,8 @@ class Simulation {
   // One 20 ms step; false once the mission (and its final-merge grace) is over.
   bool step();
   // Runs every step left, printing progress on `progress` (null: none).
-  void run(std::FILE* progress);
+  // Returns false when *stop became non-zero (a Ctrl-C) before the mission's end.
+  bool run(std::FILE* progress, const volatile std::sig_atomic_t* stop = nullptr);
   // The final merge, refit and score (the last metrics row); call once, after run().
   void finish();
 
