@@ -3,6 +3,10 @@
 // itself when it is built.
 #include <gtest/gtest.h>
 
+#include <sys/wait.h>
+
+#include <cstdio>
+#include <cstdlib>
 #include <filesystem>
 #include <string>
 #include <vector>
@@ -117,6 +121,40 @@ TEST(SimCli, OutMustBeAFolder) {
   EXPECT_NE(prepare_out_dir(dir("file/sub")), "");
 }
 
+TEST(SimCli, CountsAreStrictDecimals) {
+  // CLI11's own integer parsing took 0x4 and " 4" as 4.
+  for (const std::vector<std::string>& args : std::vector<std::vector<std::string>>{
+           {"--robots", "0x4"}, {"--robots", " 4"}, {"--robots", "2.5"}, {"--robots", "+4"},
+           {"--fit-evaluations", "0x4"}, {"--fit-evaluations", "0"}, {"--fit-evaluations", "1001"}}) {
+    const Parsed p = parse(args);
+    ASSERT_TRUE(p.code) << args[0] << " '" << args[1] << "'";
+    EXPECT_EQ(*p.code, tools::kExitUsage) << args[0] << " '" << args[1] << "'";
+  }
+  const Parsed p = parse({"--robots", "8", "--fit-evaluations", "1000"});
+  ASSERT_FALSE(p.code);
+  EXPECT_EQ(p.options.robots, 8);
+  EXPECT_EQ(p.options.fit_evaluations, 1000);
+}
+
+TEST(SimCli, AnOutputThatWouldOverwriteAnInputIsNamed) {
+  commap::test::ScratchDir dir("sim-cli");
+  commap::test::spit(dir("map.png"), "image");
+  commap::test::spit(dir("other.png"), "image");
+  const std::string e = out_dir_overwrites_input(dir("."), {dir("m.yaml"), dir("map.png"), ""});
+  EXPECT_NE(e.find("map.png would overwrite the input " + dir("map.png")), std::string::npos) << e;
+  EXPECT_EQ(out_dir_overwrites_input(dir("."), {dir("other.png")}), "");
+  EXPECT_EQ(out_dir_overwrites_input(dir("nonexistent"), {dir("map.png")}), "");
+}
+
+TEST(SimCli, RemoveOutputsTakesOnlyTheOutputs) {
+  commap::test::ScratchDir dir("sim-cli");
+  for (const char* name : kOutputNames) commap::test::spit(dir(name), "old");
+  commap::test::spit(dir("office.yaml"), "keep");
+  remove_outputs(dir("."));
+  EXPECT_EQ(dir.entries(), 1u);
+  EXPECT_EQ(commap::test::slurp(dir("office.yaml")), "keep");
+}
+
 // ---- the program (skipped until it links) ----
 
 class SimProgram : public ::testing::Test {
@@ -147,6 +185,126 @@ TEST_F(SimProgram, OutEqualToAFileExitsOne) {
   EXPECT_EQ(r.status, 1) << r.out;
   EXPECT_NE(r.out.find("is not a folder"), std::string::npos) << r.out;
   EXPECT_EQ(commap::test::slurp(dir("f")), "x");
+}
+
+// The folder holds none of the outputs (and no temporary file: nothing at all).
+void expect_empty_folder(const std::string& dir, const std::string& why) {
+  std::size_t n = 0;
+  for (const auto& e : std::filesystem::directory_iterator(dir)) {
+    ADD_FAILURE() << why << ": left " << e.path();
+    ++n;
+  }
+  EXPECT_EQ(n, 0u) << why;
+}
+
+TEST_F(SimProgram, HexOrBlankCountsExitTwo) {
+  for (const std::string args : {"--robots 0x4", "--robots ' 4'", "--fit-evaluations 0x4"}) {
+    const auto r = commap::test::run_tool("commap-sim", args + " --quiet --minutes 0.5");
+    EXPECT_EQ(r.status, 2) << args << "\n" << r.out;
+    EXPECT_NE(r.out.find("must be a whole decimal number"), std::string::npos) << args << "\n" << r.out;
+  }
+}
+
+TEST_F(SimProgram, AMissionWithNoReadingsExitsOneInsteadOfAborting) {
+  // The merged map was never fitted and saving it tripped an Eigen assertion (abort).
+  commap::test::ScratchDir dir("sim-prog");
+  for (const std::string args :
+       {"--loss 1 --robots 2 --minutes 0.5", "--robots 2 --minutes 1e-9", "--strategy rand --robots 1 --minutes 0.05"}) {
+    const auto r = commap::test::run_tool("commap-sim", args + " --quiet --out " + dir("out"));
+    EXPECT_EQ(r.status, 1) << args << "\n" << r.out;
+    EXPECT_NE(r.out.find("the team took no readings"), std::string::npos) << args << "\n" << r.out;
+    expect_empty_folder(dir("out"), args);
+  }
+}
+
+TEST_F(SimProgram, AnUnwritableOutFailsBeforeTheMission) {
+  // ulimit -f 0: no file in --out can take a byte; the run says so at once (a 600-minute
+  // mission would otherwise run to its end before finding out).
+  commap::test::ScratchDir dir("sim-prog");
+  const auto r = commap::test::run_tool("commap-sim", "--quiet --robots 2 --minutes 600 --out " + dir("out"),
+                                        commap::test::full_disk(0));
+  EXPECT_EQ(r.status, 1) << r.out;
+  EXPECT_NE(r.out.find("--out " + dir("out") + ": cannot write a file there"), std::string::npos) << r.out;
+  expect_empty_folder(dir("out"), "probe");
+}
+
+TEST_F(SimProgram, ADiskFullWhileWritingLeavesNoOutputs) {
+  // 4 blocks (2 KB): metrics.csv fits, map.cmap does not; metrics.csv and a previous run's
+  // summary.json must not stay to look like a result.
+  commap::test::ScratchDir dir("sim-prog");
+  std::filesystem::create_directories(dir("out"));
+  commap::test::spit(dir("out/summary.json"), "{}\n");
+  const auto r = commap::test::run_tool("commap-sim", "--quiet --robots 2 --minutes 0.5 --out " + dir("out"),
+                                        commap::test::full_disk(4));
+  EXPECT_EQ(r.status, 1) << r.out;
+  EXPECT_NE(r.out.find("map.cmap"), std::string::npos) << r.out;
+  EXPECT_NE(r.out.find("outputs were removed"), std::string::npos) << r.out;
+  expect_empty_folder(dir("out"), "full disk");
+}
+
+TEST_F(SimProgram, OutInTheMapsFolderMustNotOverwriteItsImage) {
+  commap::test::ScratchDir dir("sim-prog");
+  const auto world = commap::test::run_tool("commap-sim", "--quiet --robots 2 --minutes 0.5 --out " + dir("w"));
+  ASSERT_EQ(world.status, 0) << world.out;
+  // A map whose image is called map.png, as the simulator's own picture is.
+  std::filesystem::copy_file(dir("w/map.png"), dir("map.png"));
+  commap::test::spit(dir("m.yaml"), "image: map.png\nresolution: 0.05\norigin: [0, 0, 0]\nnegate: 0\n"
+                                     "occupied_thresh: 0.65\nfree_thresh: 0.196\n");
+  const std::string before = commap::test::slurp(dir("map.png"));
+  const auto r = commap::test::run_tool("commap-sim", "--quiet --robots 2 --minutes 0.5 --env " + dir("m.yaml") +
+                                                          " --out " + dir("."));
+  EXPECT_EQ(r.status, 1) << r.out;
+  EXPECT_NE(r.out.find("would overwrite the input"), std::string::npos) << r.out;
+  EXPECT_EQ(commap::test::slurp(dir("map.png")), before);
+}
+
+// Runs the program under `timeout -s SIG SECONDS` and gives its own exit status.
+commap::test::ToolRun run_interrupted(const std::string& sig, const std::string& args) {
+  commap::test::ToolRun r;
+  const std::string cmd = "timeout --preserve-status -s " + sig + " 2 " +
+                          commap::test::tool_path("commap-sim").string() + " " + args + " 2>&1";
+  FILE* p = ::popen(cmd.c_str(), "r");
+  if (p == nullptr) return r;
+  char buf[4096];
+  std::size_t n;
+  while ((n = std::fread(buf, 1, sizeof buf, p)) > 0) r.out.append(buf, n);
+  const int st = ::pclose(p);
+  r.status = WIFEXITED(st) ? WEXITSTATUS(st) : -1;
+  return r;
+}
+
+TEST_F(SimProgram, CtrlCStopsTheMissionAndLeavesNothingThatLooksComplete) {
+  // A 120-minute mission runs for tens of seconds; the signal comes after 2.
+  for (const auto& [sig, code] : {std::pair<std::string, int>{"INT", 130}, {"TERM", 143}}) {
+    commap::test::ScratchDir dir("sim-prog");
+    std::filesystem::create_directories(dir("out"));
+    commap::test::spit(dir("out/summary.json"), "{}\n");  // a previous run's
+    const auto r = run_interrupted(sig, "--quiet --robots 2 --minutes 120 --out " + dir("out"));
+    EXPECT_EQ(r.status, code) << sig << "\n" << r.out;
+    EXPECT_NE(r.out.find("interrupted at"), std::string::npos) << sig << "\n" << r.out;
+    EXPECT_NE(r.out.find("nothing written"), std::string::npos) << sig << "\n" << r.out;
+    expect_empty_folder(dir("out"), sig);
+  }
+}
+
+TEST_F(SimProgram, AClosedStdoutStillWritesTheOutputsAndSaysSo) {
+  // `commap-sim | head -c 1`: SIGPIPE killed the run before it wrote anything.
+  commap::test::ScratchDir dir("sim-prog");
+  const std::string cmd = "{ " + commap::test::tool_path("commap-sim").string() + " --robots 2 --minutes 0.5 --out " +
+                          dir("out") + " 2>" + dir("err") + "; echo $? >" + dir("rc") + "; } | head -c 1 >/dev/null";
+  ASSERT_EQ(std::system(cmd.c_str()), 0) << cmd;
+  EXPECT_EQ(commap::test::slurp(dir("rc")), "1\n");
+  EXPECT_NE(commap::test::slurp(dir("err")).find("standard output: write failed"), std::string::npos)
+      << commap::test::slurp(dir("err"));
+  for (const char* name : kOutputNames)
+    EXPECT_TRUE(std::filesystem::exists(dir("out/") + name)) << name;
+}
+TEST_F(SimProgram, ABadSignalSettingIsNamedOnce) {
+  const auto r = commap::test::run_tool("commap-sim", "--quiet --signal foo=1 --minutes 0.5");
+  EXPECT_EQ(r.status, 2) << r.out;
+  const auto first = r.out.find("--signal foo=1");
+  ASSERT_NE(first, std::string::npos) << r.out;
+  EXPECT_EQ(r.out.find("--signal foo=1", first + 1), std::string::npos) << r.out;
 }
 
 }  // namespace
