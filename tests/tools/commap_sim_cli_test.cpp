@@ -5,6 +5,7 @@
 
 #include <sys/wait.h>
 
+#include <csignal>
 #include <cstdio>
 #include <cstdlib>
 #include <filesystem>
@@ -258,32 +259,60 @@ TEST_F(SimProgram, OutInTheMapsFolderMustNotOverwriteItsImage) {
   EXPECT_EQ(commap::test::slurp(dir("map.png")), before);
 }
 
-// Runs the program under `timeout -s SIG SECONDS` and gives its own exit status.
-commap::test::ToolRun run_interrupted(const std::string& sig, const std::string& args) {
+// Runs the program, sends `sig` once it has printed its first progress line (the mission is
+// running), and gives its exit status and output.
+commap::test::ToolRun run_interrupted(int sig, const std::vector<std::string>& args) {
   commap::test::ToolRun r;
-  const std::string cmd = "timeout --preserve-status -s " + sig + " 2 " +
-                          commap::test::tool_path("commap-sim").string() + " " + args + " 2>&1";
-  FILE* p = ::popen(cmd.c_str(), "r");
-  if (p == nullptr) return r;
+  int fds[2];
+  if (::pipe(fds) != 0) return r;
+  const std::string exe = commap::test::tool_path("commap-sim").string();
+  std::vector<std::string> argv_s = {exe};
+  argv_s.insert(argv_s.end(), args.begin(), args.end());
+  std::vector<char*> argv;
+  for (auto& a : argv_s) argv.push_back(a.data());
+  argv.push_back(nullptr);
+  const pid_t pid = ::fork();
+  if (pid == 0) {
+    // A SIGINT ignored by whoever started the tests (a background job) would stay ignored in
+    // the program, by design; the test wants the default, which the program then catches.
+    std::signal(SIGINT, SIG_DFL);
+    std::signal(SIGTERM, SIG_DFL);
+    ::dup2(fds[1], STDOUT_FILENO);
+    ::dup2(fds[1], STDERR_FILENO);
+    ::close(fds[0]);
+    ::close(fds[1]);
+    ::execv(exe.c_str(), argv.data());
+    ::_exit(127);
+  }
+  ::close(fds[1]);
   char buf[4096];
-  std::size_t n;
-  while ((n = std::fread(buf, 1, sizeof buf, p)) > 0) r.out.append(buf, n);
-  const int st = ::pclose(p);
+  bool sent = false;
+  ssize_t n;
+  while ((n = ::read(fds[0], buf, sizeof buf)) > 0) {
+    r.out.append(buf, static_cast<std::size_t>(n));
+    if (!sent && r.out.find("\nt ") != std::string::npos) {
+      ::kill(pid, sig);
+      sent = true;
+    }
+  }
+  ::close(fds[0]);
+  int st = 0;
+  ::waitpid(pid, &st, 0);
   r.status = WIFEXITED(st) ? WEXITSTATUS(st) : -1;
   return r;
 }
 
 TEST_F(SimProgram, CtrlCStopsTheMissionAndLeavesNothingThatLooksComplete) {
-  // A 120-minute mission runs for tens of seconds; the signal comes after 2.
-  for (const auto& [sig, code] : {std::pair<std::string, int>{"INT", 130}, {"TERM", 143}}) {
+  // A 120-minute mission runs for tens of seconds; the signal comes at its first minute.
+  for (const auto& [sig, code] : {std::pair<int, int>{SIGINT, 130}, {SIGTERM, 143}}) {
     commap::test::ScratchDir dir("sim-prog");
     std::filesystem::create_directories(dir("out"));
     commap::test::spit(dir("out/summary.json"), "{}\n");  // a previous run's
-    const auto r = run_interrupted(sig, "--quiet --robots 2 --minutes 120 --out " + dir("out"));
-    EXPECT_EQ(r.status, code) << sig << "\n" << r.out;
+    const auto r = run_interrupted(sig, {"--robots", "2", "--minutes", "120", "--out", dir("out")});
+    EXPECT_EQ(r.status, code) << sig << "\n" << r.out;  // exited, not killed (that gives -1)
     EXPECT_NE(r.out.find("interrupted at"), std::string::npos) << sig << "\n" << r.out;
     EXPECT_NE(r.out.find("nothing written"), std::string::npos) << sig << "\n" << r.out;
-    expect_empty_folder(dir("out"), sig);
+    expect_empty_folder(dir("out"), std::to_string(sig));
   }
 }
 

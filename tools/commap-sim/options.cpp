@@ -124,7 +124,9 @@ std::optional<int> parse_options(int argc, char** argv, SimOptions* out) {
       ->capture_default_str();
   app.add_option("--signal", o.signal_settings, "signal preset name or key=value (repeatable), e.g. 20m");
   app.add_option("--signal-file", o.signal_file, "TOML file with a [signal] table");
-  app.add_option("--loss", loss, "fraction of datagrams lost, 0 to 1")->check(tools::finite_decimal());
+  app.add_option("--loss", loss, "fraction of datagrams lost, 0 to 1")
+      ->check(tools::finite_decimal())
+      ->capture_default_str();
   app.add_option("--kill", kills, "stop robot ID at minute MIN (ID@MIN, repeatable)")
       ->check(CLI::Validator(
           [](std::string& v) -> std::string {
@@ -134,7 +136,8 @@ std::optional<int> parse_options(int argc, char** argv, SimOptions* out) {
   app.add_option("--pose-noise", pose_noise,
                  "metres: robots get an external pose (the true pose plus this Gaussian noise) instead of dead "
                  "reckoning")
-      ->check(tools::finite_decimal());
+      ->check(tools::finite_decimal())
+      ->capture_default_str();
   app.add_option("--out", o.out_dir, "folder of the outputs")->capture_default_str();
   app.add_option("--fit-evaluations", fit_evaluations, "evaluations of each refit of the team's merged map")
       ->check(count_in(1, 1000))
@@ -144,6 +147,10 @@ std::optional<int> parse_options(int argc, char** argv, SimOptions* out) {
       ->capture_default_str();
   app.add_flag("--timing-report", o.timing_report, "print every node's timing report at the end");
   app.add_flag("--quiet", o.quiet, "no progress lines");
+  app.footer(
+      "Exit status: 0; 1 for bad input or an output that cannot be written; 2 for bad usage; 130 (Ctrl-C) or 143 "
+      "(SIGTERM): stopped, nothing written. --out holds a whole set of outputs (summary.json last) or none. "
+      "See tools/README.md, \"commap-sim\".");
   int code = tools::kExitOk;
   if (!tools::parse_cli(app, argc, argv, &code)) return code;
   o.robots = static_cast<int>(*tools::parse_u64(robots));
