@@ -240,6 +240,10 @@ TEST_F(SimProgram, ADiskFullWhileWritingLeavesNoOutputs) {
   EXPECT_EQ(r.status, 1) << r.out;
   EXPECT_NE(r.out.find("map.cmap"), std::string::npos) << r.out;
   EXPECT_NE(r.out.find("outputs were removed"), std::string::npos) << r.out;
+  // The failing file is named once, not "PATH: cannot write: PATH: ...".
+  const auto first = r.out.find(dir("out"));
+  ASSERT_NE(first, std::string::npos) << r.out;
+  EXPECT_EQ(r.out.find(dir("out/map.cmap"), r.out.find(dir("out/map.cmap")) + 1), std::string::npos) << r.out;
   expect_empty_folder(dir("out"), "full disk");
 }
 

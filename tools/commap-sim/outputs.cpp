@@ -188,10 +188,19 @@ std::string format_summary_json(const RunSummary& s) {
   return out + "\n";
 }
 
+namespace {
+
+// file_io's messages name the file already; say it once.
+std::string write_error(const std::string& path, const std::string& message) {
+  return message.find(path) != std::string::npos ? message : path + ": cannot write: " + message;
+}
+
+}  // namespace
+
 std::string write_text(const std::string& path, const std::string& text) {
   const Status st = write_file_atomic(
       path, std::span<const std::uint8_t>(reinterpret_cast<const std::uint8_t*>(text.data()), text.size()));
-  if (!st) return path + ": cannot write: " + st.error().message;
+  if (!st) return write_error(path, st.error().message);
   return "";
 }
 
@@ -231,7 +240,7 @@ std::string write_png_atomic(const tools::Image& img, const std::string& path) {
   auto bytes = tools::encode_png(img);
   if (!bytes.ok()) return path + ": " + bytes.error().message;
   const Status st = write_file_atomic(path, bytes.value());
-  if (!st) return path + ": cannot write: " + st.error().message;
+  if (!st) return write_error(path, st.error().message);
   return "";
 }
 

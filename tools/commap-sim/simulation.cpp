@@ -346,9 +346,10 @@ int run_simulation(const SimOptions& o) {
   if (sim->team_map().readings() == 0) {
     // Nothing to fit, so no map to save: say why instead of writing an empty result.
     std::fprintf(stderr,
-                 "commap-sim: the team took no readings in its %g-minute mission (--minutes too short%s): no map, "
-                 "nothing written to %s\n",
-                 o.minutes, o.loss >= 1.0 ? ", or --loss 1 loses every datagram" : "", o.out_dir.c_str());
+                 "commap-sim: the team took no readings in its %g-minute mission (too short a --minutes, every robot "
+                 "killed before its first reading, or a --loss that loses every datagram): no map, nothing written "
+                 "to %s\n",
+                 o.minutes, o.out_dir.c_str());
     return tools::kExitBadInput;
   }
   const std::string dir = o.out_dir + "/";
