@@ -332,6 +332,17 @@ TEST_F(SimProgram, AClosedStdoutStillWritesTheOutputsAndSaysSo) {
   for (const char* name : kOutputNames)
     EXPECT_TRUE(std::filesystem::exists(dir("out/") + name)) << name;
 }
+TEST_F(SimProgram, TheProgressLineShowsNoScoreBeforeTheFirstFit) {
+  // Every robot off at once: the team never fits a map, and the progress line said
+  // "RMSE 0.00 dB", a perfect score.
+  commap::test::ScratchDir dir("sim-prog");
+  const auto r = commap::test::run_tool(
+      "commap-sim", "--robots 2 --minutes 0.5 --kill 0@0 --kill 1@0 --out " + dir("out"));
+  EXPECT_EQ(r.status, 1) << r.out;
+  EXPECT_NE(r.out.find("RMSE      - dB  mean std     - dB"), std::string::npos) << r.out;
+  EXPECT_EQ(r.out.find("RMSE   0.00"), std::string::npos) << r.out;
+}
+
 TEST_F(SimProgram, ABadSignalSettingIsNamedOnce) {
   const auto r = commap::test::run_tool("commap-sim", "--quiet --signal foo=1 --minutes 0.5");
   EXPECT_EQ(r.status, 2) << r.out;

@@ -228,10 +228,14 @@ bool Simulation::step() {
 void Simulation::print_progress(std::FILE* out, bool final_line) {
   const double sim_s = static_cast<double>(now()) / 1e9;
   const double wall = wall_now_s() - wall_start_;
-  char line[200];
-  std::snprintf(line, sizeof line, "t %6.1f min  readings %6zu  RMSE %6.2f dB  mean std %5.2f dB  x%.1f real time",
-                sim_s / 60.0, team_->readings(), last_eval_.rmse_db, last_eval_.mean_std_db,
-                wall > 0.0 ? sim_s / wall : 0.0);
+  char line[200], rmse[32] = "     -", sd[32] = "    -";
+  // Before the first fit there is no map to score: a dash, not a perfect-looking 0.00.
+  if (team_->fits() > 0) {
+    std::snprintf(rmse, sizeof rmse, "%6.2f", last_eval_.rmse_db);
+    std::snprintf(sd, sizeof sd, "%5.2f", last_eval_.mean_std_db);
+  }
+  std::snprintf(line, sizeof line, "t %6.1f min  readings %6zu  RMSE %s dB  mean std %s dB  x%.1f real time",
+                sim_s / 60.0, team_->readings(), rmse, sd, wall > 0.0 ? sim_s / wall : 0.0);
   if (tty_) std::fprintf(out, "\r%s%s", line, final_line ? "\n" : "");
   else std::fprintf(out, "%s\n", line);
   std::fflush(out);
