@@ -2,12 +2,13 @@
 // key it uses is documented; defaults; relative paths; and each class of bad input gives an
 // error naming the file, the key and what is wrong, never a crash.
 #include <gtest/gtest.h>
+
+#include <cstring>
 #include <unistd.h>
 
 #include <cmath>
 #include <cstdlib>
 #include <fstream>
-#include <regex>
 #include <set>
 #include <sstream>
 #include <string>
@@ -127,13 +128,23 @@ TEST(RobotConfig, EveryKeyOfTheExampleIsDocumented) {
   ASSERT_NE(readme.find("## Robot config"), std::string::npos);
   const std::string help = robot_config_help();
   std::set<std::string> keys;
-  const std::regex key_re(R"(^([a-z_]+) = )");
-  const std::regex table_re(R"(^\[\[?([a-z_.]+)\]\]?)");
+  // Keys (`name = ...` at the start of a line) and tables (`[a.b]`, `[[a.b]]`). A hand parser:
+  // std::regex trips GCC 12's maybe-uninitialized warning under AddressSanitizer.
+  auto word = [](const std::string& l, std::size_t from, const char* chars) {
+    std::size_t e = from;
+    while (e < l.size() && std::strchr(chars, l[e]) != nullptr && l[e] != '\0') ++e;
+    return l.substr(from, e - from);
+  };
   std::istringstream in(example);
   std::string line;
   while (std::getline(in, line)) {
-    std::smatch m;
-    if (std::regex_search(line, m, key_re) || std::regex_search(line, m, table_re)) keys.insert(m[1]);
+    const std::string key = word(line, 0, "abcdefghijklmnopqrstuvwxyz_");
+    if (!key.empty() && line.compare(key.size(), 3, " = ") == 0) keys.insert(key);
+    if (!line.empty() && line[0] == '[') {
+      const std::size_t from = line.size() > 1 && line[1] == '[' ? 2 : 1;
+      const std::string table = word(line, from, "abcdefghijklmnopqrstuvwxyz_.");
+      if (!table.empty() && from + table.size() < line.size() && line[from + table.size()] == ']') keys.insert(table);
+    }
   }
   keys.insert("x");
   keys.insert("yaw");

@@ -27,7 +27,6 @@
 #include <filesystem>
 #include <memory>
 #include <optional>
-#include <regex>
 #include <set>
 #include <string>
 #include <thread>
@@ -141,11 +140,16 @@ std::vector<std::uint8_t> forged_datagram(SplitMix64& rng) {
   return frame;
 }
 
-// The first number after `label` in the report, or nullopt.
+// The first number after `label ` in the report, or nullopt (a hand parser: std::regex trips
+// GCC 12's maybe-uninitialized warning under AddressSanitizer).
 std::optional<std::uint64_t> counter(const std::string& report, const std::string& label) {
-  std::smatch m;
-  if (!std::regex_search(report, m, std::regex(label + " ([0-9]+)"))) return std::nullopt;
-  return std::stoull(m[1].str());
+  const std::string key = label + " ";
+  for (std::size_t at = report.find(key); at != std::string::npos; at = report.find(key, at + 1)) {
+    std::size_t d = at + key.size(), e = d;
+    while (e < report.size() && report[e] >= '0' && report[e] <= '9') ++e;
+    if (e > d) return std::stoull(report.substr(d, e - d));
+  }
+  return std::nullopt;
 }
 
 bool alive(pid_t pid, int& status) {
@@ -289,7 +293,7 @@ TEST(CommapTwoProcess, APmPairCompletesAShortMissionOverLoopback) {
     if (i == 0) {
       EXPECT_EQ(wire_line.find(','), std::string::npos) << "the leader rejected datagrams: " << wire_line;
     } else {
-      EXPECT_EQ(counter(wire_line, "forged \\(tag does not verify\\)"), std::optional<std::uint64_t>(1)) << wire_line;
+      EXPECT_EQ(counter(wire_line, "forged (tag does not verify)"), std::optional<std::uint64_t>(1)) << wire_line;
       EXPECT_EQ(std::count(wire_line.begin(), wire_line.end(), ','), 1) << "other rejections: " << wire_line;
     }
   }
