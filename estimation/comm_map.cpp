@@ -6,6 +6,7 @@
 #include <cmath>
 
 #include "estimation/mean_function.hpp"
+#include "estimation/simd_kernels.hpp"
 
 namespace commap::estimation {
 
@@ -80,7 +81,24 @@ bool CommMap::build_posterior() {
   }
   posterior_ready_ = true;
   posterior_readings_ = store_.size();
+  build_local();
   return true;
+}
+
+void CommMap::build_local() {
+  local_.clear();
+  if (!config_.local_correction || !posterior_ready_) return;
+  const auto rs = store_.readings();
+  constexpr int T = simd::kTile;
+  LocationPair tile[T];
+  double mean[T], var[T];
+  for (std::size_t i = 0; i < rs.size(); i += T) {
+    const int cnt = static_cast<int>(std::min<std::size_t>(T, rs.size() - i));
+    for (int t = 0; t < cnt; ++t) tile[t] = rs[i + static_cast<std::size_t>(t)].pair;
+    predict_tile(tile, cnt, false, mean, var);
+    for (int t = 0; t < cnt; ++t) residual_[i + static_cast<std::size_t>(t)] = rs[i + static_cast<std::size_t>(t)].rssi_dbm - mean[t];
+  }
+  local_.build(rs, residual_, reciprocal());
 }
 
 bool CommMap::refresh() {

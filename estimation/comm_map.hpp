@@ -18,6 +18,7 @@
 #include "estimation/eigen_config.hpp"
 #include "estimation/adam.hpp"
 #include "estimation/budget.hpp"
+#include "estimation/local_correction.hpp"
 #include "estimation/pair_kernel.hpp"
 #include "estimation/pair_kmeans.hpp"
 #include "estimation/reading_store.hpp"
@@ -134,6 +135,10 @@ class CommMap {
   std::uint32_t fits() const { return fits_; }
   // Factorisation failures (K_uu or B not positive definite even with jitter) seen by fits.
   std::uint32_t numeric_failures() const { return numeric_failures_; }
+  // The local exact correction (local_correction.hpp): built with the posterior when
+  // ModelConfig::local_correction is on; predict() and link_probability() include it,
+  // pm_utility() does not (README.md, "Local correction").
+  const LocalCorrection& local_correction() const { return local_; }
 
   // ---- fixed choices, for tests and the map file ----
   // Uses exactly these inducing pairs and these hyperparameters (no search), rebuilds the sums
@@ -162,6 +167,8 @@ class CommMap {
   // The factorisation at the current pairs and lengthscales; false (counted) on failure.
   bool factorize();
   bool build_posterior();
+  // The local correction on the residuals of the stored readings about the sparse mean.
+  void build_local();
   // One step of the outer search at these log-lengthscales: one data pass, the factorisation
   // and the closed-form inner optimum, into `out`. The bound, or -inf on failure.
   double evaluate(const double log_len[2], Hyperparameters& out);
@@ -203,6 +210,8 @@ class CommMap {
   int perm_[kMaxInducing] = {};  // P, the pivot order
   VecM alpha_p_;              // alpha in pivot order
   MatM4 zs_p_;                // zs_ in pivot order
+  LocalCorrection local_;     // built with the posterior from the stored readings
+  double residual_[ReadingStore::kCapacity] = {};  // build_local's work space
   // ---- the parts that compute it ----
   Vfe vfe_;                   // the factorisation at the current lengthscales, and its work space
   PairKMeans kmeans_;

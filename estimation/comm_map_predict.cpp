@@ -49,6 +49,12 @@ void CommMap::predict_tile(const LocationPair* pairs, int count, bool reversed_s
 Prediction CommMap::predict(const LocationPair& x) const {
   double mean[simd::kTile], var[simd::kTile];
   predict_tile(&x, 1, false, mean, var);
+  if (local_.ready()) {
+    double lm, lv;
+    local_.predict(x, lm, lv);
+    mean[0] += lm;
+    var[0] += lv;
+  }
   return {mean[0], var[0]};
 }
 
@@ -59,7 +65,13 @@ void CommMap::predict(std::span<const LocationPair> pairs, std::span<double> mea
   for (std::size_t i = 0; i < n; i += T) {
     const int cnt = static_cast<int>(std::min<std::size_t>(T, n - i));
     predict_tile(pairs.data() + i, cnt, false, mt, vt);
-    for (int t = 0; t < cnt; ++t) { mean[i + static_cast<std::size_t>(t)] = mt[t]; latent_var[i + static_cast<std::size_t>(t)] = vt[t]; }
+    for (int t = 0; t < cnt; ++t) {
+      const std::size_t j = i + static_cast<std::size_t>(t);
+      double lm = 0.0, lv = 0.0;
+      if (local_.ready()) local_.predict(pairs[j], lm, lv);
+      mean[j] = mt[t] + lm;
+      latent_var[j] = vt[t] + lv;
+    }
   }
 }
 

@@ -358,6 +358,7 @@ std::string MapFileCodec::decode(std::span<const std::uint8_t> bytes, CommMap& m
     }
     map.posterior_ready_ = true;
     map.posterior_readings_ = map.store_.size();
+    map.build_local();
   }
   meta = mt;
   return "";

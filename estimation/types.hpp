@@ -69,6 +69,9 @@ struct ModelConfig {
   // Fitting only (not stored in map files): Adam steps on the inducing pairs against the bound
   // after k-means and the lengthscale search; each costs two data passes of the budget.
   int inducing_steps = 8;
+  // Not stored in map files: the local exact correction on top of the sparse map
+  // (local_correction.hpp), rebuilt from the stored readings with every posterior.
+  bool local_correction = true;
 };
 
 // The starting point of the first fit and the prior before it. Only the lengthscale matters to

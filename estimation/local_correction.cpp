@@ -1,0 +1,250 @@
+// The local exact correction (local_correction.hpp): a grid over the pairs' midpoints, k-nearest
+// search in the pair space and an exact GP solve per query, and the leave-one-out choice of its
+// hyperparameters.
+//
+// A pair x = (a, b) is kept as its midpoint m = (a + b) / 2 and half-difference h = (b - a) / 2:
+// |x - x'|^2 = 2 |m - m'|^2 + 2 |h - h'|^2, and the reversed pair (b, a) is (m, -h). So the
+// distance to the nearer orientation is 2 |m - m'|^2 + 2 min(|h - h'|^2, |h + h'|^2), and pairs
+// within r of a query have midpoints within r / sqrt(2) of its midpoint: a 2-D grid on the
+// midpoints indexes the 4-D symmetric space.
+#include "estimation/local_correction.hpp"
+
+#include <algorithm>
+#include <cmath>
+
+namespace commap::estimation {
+namespace {
+
+// The hyperparameter grid the leave-one-out search tries: lengthscales (m) and noise-to-signal
+// ratios. Lengthscales from 1 m (room furniture) to 10 m (beyond which the sparse map resolves
+// the structure itself); ratios from nearly noiseless to nearly pure noise.
+constexpr double kLengths[] = {1.0, 1.6, 2.5, 4.0, 6.3, 10.0};
+constexpr double kRatios[] = {0.05, 0.2, 0.8, 3.0, 12.0};
+constexpr int kNumLengths = sizeof(kLengths) / sizeof(kLengths[0]);
+constexpr int kNumRatios = sizeof(kRatios) / sizeof(kRatios[0]);
+constexpr int K = LocalCorrection::kNeighbours;
+
+void to_mh(const LocationPair& p, double out[4]) {
+  out[0] = 0.5 * (p.src.x + p.dst.x);
+  out[1] = 0.5 * (p.src.y + p.dst.y);
+  out[2] = 0.5 * (p.dst.x - p.src.x);
+  out[3] = 0.5 * (p.dst.y - p.src.y);
+}
+
+// Squared distances to x' and to its reverse.
+inline void dist2(const double a[4], const double b[4], double& d_same, double& d_swap) {
+  const double dm = (a[0] - b[0]) * (a[0] - b[0]) + (a[1] - b[1]) * (a[1] - b[1]);
+  const double dh = (a[2] - b[2]) * (a[2] - b[2]) + (a[3] - b[3]) * (a[3] - b[3]);
+  const double ds = (a[2] + b[2]) * (a[2] + b[2]) + (a[3] + b[3]) * (a[3] + b[3]);
+  d_same = 2.0 * (dm + dh);
+  d_swap = 2.0 * (dm + ds);
+}
+
+// In-place Cholesky of the n x n matrix a (row-major, leading dimension K); false if not
+// positive definite.
+bool cholesky(double* a, int n) {
+  for (int j = 0; j < n; ++j) {
+    double d = a[j * K + j];
+    for (int p = 0; p < j; ++p) d -= a[j * K + p] * a[j * K + p];
+    if (!(d > 0.0)) return false;
+    d = std::sqrt(d);
+    a[j * K + j] = d;
+    for (int i = j + 1; i < n; ++i) {
+      double s = a[i * K + j];
+      for (int p = 0; p < j; ++p) s -= a[i * K + p] * a[j * K + p];
+      a[i * K + j] = s / d;
+    }
+  }
+  return true;
+}
+// Solves L y = b in place.
+void forward(const double* l, int n, double* b) {
+  for (int i = 0; i < n; ++i) {
+    double s = b[i];
+    for (int p = 0; p < i; ++p) s -= l[i * K + p] * b[p];
+    b[i] = s / l[i * K + i];
+  }
+}
+
+}  // namespace
+
+double LocalCorrection::kern(const double a[4], const double b[4], double inv2l2) const {
+  double d_same, d_swap;
+  dist2(a, b, d_same, d_swap);
+  if (!symmetric_) return std::exp(-d_same * inv2l2);
+  // The reciprocal form normalised to unit variance: (k(x, x') + k(x, swap x')) / 2 over
+  // sqrt of the same at (x, x) and (x', x'), whose swap distance is 8 |h|^2.
+  const double raw = 0.5 * (std::exp(-d_same * inv2l2) + std::exp(-d_swap * inv2l2));
+  const double na = 0.5 * (1.0 + std::exp(-8.0 * (a[2] * a[2] + a[3] * a[3]) * inv2l2));
+  const double nb = 0.5 * (1.0 + std::exp(-8.0 * (b[2] * b[2] + b[3] * b[3]) * inv2l2));
+  return raw / std::sqrt(na * nb);
+}
+
+int LocalCorrection::cell_of(double mx, double my) const {
+  const int cx = std::clamp(static_cast<int>((mx - x0_) / cell_), 0, nx_ - 1);
+  const int cy = std::clamp(static_cast<int>((my - y0_) / cell_), 0, ny_ - 1);
+  return cy * nx_ + cx;
+}
+
+int LocalCorrection::neighbours(const double q[4], double radius, std::size_t exclude, std::uint32_t* idx,
+                                double* d2) const {
+  int count = 0;
+  const double r2 = radius * radius;
+  const int cx = std::clamp(static_cast<int>((q[0] - x0_) / cell_), 0, nx_ - 1);
+  const int cy = std::clamp(static_cast<int>((q[1] - y0_) / cell_), 0, ny_ - 1);
+  // Midpoints within radius / sqrt(2): at most this many rings of cells.
+  const int max_ring = std::min(static_cast<int>(radius / (std::sqrt(2.0) * cell_)) + 1, std::max(nx_, ny_));
+  for (int ring = 0; ring <= max_ring; ++ring) {
+    // Every point of a cell in this ring is at least (ring - 1) cells from the query's midpoint.
+    if (ring >= 2) {
+      const double dm = (ring - 1) * cell_;
+      const double lower = 2.0 * dm * dm;
+      if (lower > r2 || (count == K && lower > d2[K - 1])) break;
+    }
+    for (int y = cy - ring; y <= cy + ring; ++y) {
+      if (y < 0 || y >= ny_) continue;
+      const bool edge_row = (y == cy - ring || y == cy + ring);
+      for (int x = cx - ring; x <= cx + ring; x += (edge_row || ring == 0) ? 1 : 2 * ring) {
+        if (x < 0 || x >= nx_) continue;
+        const int c = y * nx_ + x;
+        for (std::uint32_t i = cell_start_[c]; i < cell_start_[c + 1]; ++i) {
+          if (i == exclude) continue;
+          double ds, dw;
+          dist2(q, pts_[i], ds, dw);
+          const double d = symmetric_ ? std::min(ds, dw) : ds;
+          if (d > r2 || (count == K && d >= d2[K - 1])) continue;
+          int pos = count < K ? count++ : K - 1;
+          while (pos > 0 && d2[pos - 1] > d) { d2[pos] = d2[pos - 1]; idx[pos] = idx[pos - 1]; --pos; }
+          d2[pos] = d;
+          idx[pos] = i;
+        }
+      }
+    }
+  }
+  return count;
+}
+
+bool LocalCorrection::solve(const double q[4], const std::uint32_t* idx, int k, double inv2l2, double rho,
+                            double& mean, double& var) const {
+  mean = 0.0;
+  var = 1.0;
+  if (k == 0) return true;
+  double a[K * K] = {}, ks[K] = {}, r[K] = {};
+  for (int i = 0; i < k; ++i) {
+    for (int j = 0; j < i; ++j) a[i * K + j] = kern(pts_[idx[i]], pts_[idx[j]], inv2l2);
+    a[i * K + i] = 1.0 + rho;
+    ks[i] = kern(q, pts_[idx[i]], inv2l2);
+    r[i] = res_[idx[i]];
+  }
+  if (!cholesky(a, k)) return false;
+  forward(a, k, ks);
+  forward(a, k, r);
+  double m = 0.0, s = 0.0;
+  for (int i = 0; i < k; ++i) { m += ks[i] * r[i]; s += ks[i] * ks[i]; }
+  mean = m;
+  var = std::max(1.0 - s, 0.0);
+  return true;
+}
+
+void LocalCorrection::build(std::span<const Reading> readings, const double* residual, bool symmetric) {
+  ready_ = false;
+  symmetric_ = symmetric;
+  n_ = std::min(readings.size(), ReadingStore::kCapacity);
+  if (n_ < 2) return;
+  // The grid: about 4 readings a cell, at most kMaxCells cells.
+  double lo[2] = {INFINITY, INFINITY}, hi[2] = {-INFINITY, -INFINITY};
+  for (std::size_t i = 0; i < n_; ++i) {
+    double p[4];
+    to_mh(readings[i].pair, p);
+    for (int g = 0; g < 2; ++g) { lo[g] = std::min(lo[g], p[g]); hi[g] = std::max(hi[g], p[g]); }
+  }
+  const double w = std::max(hi[0] - lo[0], 1e-3), h = std::max(hi[1] - lo[1], 1e-3);
+  cell_ = std::max({std::sqrt(w * h * 4.0 / static_cast<double>(n_)), std::sqrt(w * h / (0.9 * kMaxCells)), 0.05});
+  x0_ = lo[0];
+  y0_ = lo[1];
+  nx_ = std::min(static_cast<int>(w / cell_) + 1, kMaxCells);
+  ny_ = std::max(1, std::min(static_cast<int>(h / cell_) + 1, kMaxCells / nx_));
+  // Counting sort by cell: counts, prefix sums, then each reading into its slot.
+  const int cells = nx_ * ny_;
+  for (int c = 0; c <= cells; ++c) cell_start_[c] = 0;
+  for (std::size_t i = 0; i < n_; ++i) {
+    double p[4];
+    to_mh(readings[i].pair, p);
+    order_tmp_[i] = static_cast<std::uint32_t>(cell_of(p[0], p[1]));
+    ++cell_start_[order_tmp_[i] + 1];
+  }
+  for (int c = 0; c < cells; ++c) cell_start_[c + 1] += cell_start_[c];
+  // cell_start_[c] is now the first slot of cell c; fill with a moving cursor kept in
+  // order_tmp_ (each reading's cell is replaced by its slot).
+  for (std::size_t i = 0; i < n_; ++i) {
+    const std::uint32_t c = order_tmp_[i];
+    order_tmp_[i] = cell_start_[c]++;
+  }
+  for (int c = cells; c > 0; --c) cell_start_[c] = cell_start_[c - 1];
+  cell_start_[0] = 0;
+  for (std::size_t i = 0; i < n_; ++i) {
+    const std::uint32_t slot = order_tmp_[i];
+    to_mh(readings[i].pair, pts_[slot]);
+    res_[slot] = residual[i];
+  }
+
+  // Leave-one-out over a subsample: for each grid point (lengthscale, ratio), the predictive
+  // density of each held-out residual from its neighbours with unit signal variance; the signal
+  // variance then has a closed form (the mean of e^2 / u) and the score is the log density at it.
+  const std::size_t s_count = std::min<std::size_t>(n_, kSubsample);
+  double sum_e2u[kNumLengths][kNumRatios] = {}, sum_logu[kNumLengths][kNumRatios] = {};
+  bool failed[kNumLengths][kNumRatios] = {};
+  const double max_radius = kSearchLengthscales * kLengths[kNumLengths - 1];
+  for (std::size_t s = 0; s < s_count; ++s) {
+    const std::size_t i = (s * n_) / s_count;  // spread over the grid's order (over space)
+    std::uint32_t idx[K];
+    double d2[K];
+    const int found = neighbours(pts_[i], max_radius, i, idx, d2);
+    for (int li = 0; li < kNumLengths; ++li) {
+      const double l = kLengths[li], inv2l2 = 0.5 / (l * l);
+      const double r2 = kSearchLengthscales * l * kSearchLengthscales * l;
+      int k = 0;
+      while (k < found && d2[k] <= r2) ++k;
+      for (int ri = 0; ri < kNumRatios; ++ri) {
+        double mu, v;
+        if (!solve(pts_[i], idx, k, inv2l2, kRatios[ri], mu, v)) { failed[li][ri] = true; continue; }
+        const double u = v + kRatios[ri], e = res_[i] - mu;
+        sum_e2u[li][ri] += e * e / u;
+        sum_logu[li][ri] += std::log(u);
+      }
+    }
+  }
+  const double sn = static_cast<double>(s_count);
+  double best = -INFINITY;
+  for (int li = 0; li < kNumLengths; ++li)
+    for (int ri = 0; ri < kNumRatios; ++ri) {
+      if (failed[li][ri] || !(sum_e2u[li][ri] > 0.0)) continue;
+      const double s2 = sum_e2u[li][ri] / sn;
+      const double score = -0.5 * (sn * std::log(s2) + sum_logu[li][ri] + sn);
+      if (score > best) {
+        best = score;
+        hyper_.lengthscale = kLengths[li];
+        hyper_.signal_var = s2;
+        hyper_.noise_var = s2 * kRatios[ri];
+      }
+    }
+  ready_ = std::isfinite(best);
+}
+
+void LocalCorrection::predict(const LocationPair& qp, double& mean, double& var) const {
+  mean = 0.0;
+  var = 0.0;
+  if (!ready_) return;
+  double q[4];
+  to_mh(qp, q);
+  std::uint32_t idx[K];
+  double d2[K];
+  const double l = hyper_.lengthscale;
+  const int k = neighbours(q, kSearchLengthscales * l, ReadingStore::kCapacity, idx, d2);
+  double mu, v;
+  if (!solve(q, idx, k, 0.5 / (l * l), hyper_.noise_var / hyper_.signal_var, mu, v)) { mu = 0.0; v = 1.0; }
+  mean = mu;
+  var = hyper_.signal_var * v;
+}
+
+}  // namespace commap::estimation

@@ -1,0 +1,74 @@
+// The local exact correction on top of the sparse map (README.md, "Local correction"): the
+// residuals of the stored readings about the sparse map's mean, modelled as a second,
+// short-lengthscale GP, predicted exactly from the k nearest readings of each query. The sparse
+// model has too few inducing pairs for metre-scale structure in 4-D and calls it noise; this
+// part learns it where readings are dense and, where they are not, adds its prior variance, so
+// the map's uncertainty says what the map does not know.
+//
+// Fixed memory (all arrays inline, sized for ReadingStore::kCapacity), no allocation, bounded
+// work: a query looks at the readings of a bounded set of grid cells and solves at most
+// kNeighbours x kNeighbours.
+#pragma once
+
+#include <cstddef>
+#include <cstdint>
+#include <span>
+
+#include "estimation/reading_store.hpp"
+#include "estimation/types.hpp"
+
+namespace commap::estimation {
+
+struct LocalHyper {
+  double lengthscale = 3.0;  // metres, in the pair space (both ends)
+  double signal_var = 0.0;   // dB^2, the residual field's prior variance
+  double noise_var = 1.0;    // dB^2, the readings' noise as the residuals see it
+};
+
+class LocalCorrection {
+ public:
+  // Neighbours per prediction (the exact solve is kNeighbours^2 kernel values and a Cholesky).
+  static constexpr int kNeighbours = 24;
+  // Readings whose leave-one-out predictions choose the hyperparameters.
+  static constexpr int kSubsample = 192;
+  // Grid over the pairs' midpoints; at most this many cells.
+  static constexpr int kMaxCells = 16384;
+  // A query's neighbours lie within this many lengthscales (the kernel is below e^-8 beyond).
+  static constexpr double kSearchLengthscales = 4.0;
+
+  // Builds the index over `readings` with their residuals (reading minus the sparse mean) and
+  // chooses the hyperparameters by leave-one-out on a subsample. `symmetric`: the field is
+  // f(a, b) = f(b, a) (the reciprocal kernel's assumption). O(n + kSubsample * grid * k^3).
+  void build(std::span<const Reading> readings, const double* residual, bool symmetric);
+  void clear() { ready_ = false; n_ = 0; }
+  bool ready() const { return ready_; }
+  const LocalHyper& hyper() const { return hyper_; }
+  // The correction's mean and latent variance at q (0 and 0 when not ready).
+  void predict(const LocationPair& q, double& mean, double& var) const;
+
+ private:
+  // Up to kNeighbours readings nearest to (m, h) within `radius` (skipping index `exclude`),
+  // sorted by distance; returns how many.
+  int neighbours(const double q[4], double radius, std::size_t exclude, std::uint32_t* idx, double* d2) const;
+  // Kernel between stored readings / a query and a stored reading (unit variance).
+  double kern(const double a[4], const double b[4], double inv2l2) const;
+  // Exact GP prediction at q from `k` neighbours with unit signal variance and noise ratio rho.
+  // Returns false if the solve fails.
+  bool solve(const double q[4], const std::uint32_t* idx, int k, double inv2l2, double rho, double& mean,
+             double& var) const;
+  int cell_of(double mx, double my) const;
+
+  bool ready_ = false;
+  bool symmetric_ = true;
+  std::size_t n_ = 0;
+  LocalHyper hyper_;
+  // Readings in cell order: (midpoint x, y, half-difference x, y) and residual.
+  double pts_[ReadingStore::kCapacity][4] = {};
+  double res_[ReadingStore::kCapacity] = {};
+  std::uint32_t cell_start_[kMaxCells + 1] = {};
+  std::uint32_t order_tmp_[ReadingStore::kCapacity] = {};
+  double x0_ = 0.0, y0_ = 0.0, cell_ = 1.0;
+  int nx_ = 1, ny_ = 1;
+};
+
+}  // namespace commap::estimation
