@@ -87,18 +87,23 @@ bool CommMap::build_posterior() {
 
 void CommMap::build_local() {
   local_.clear();
+  local_base_var_ = 0.0;
   if (!config_.local_correction || !posterior_ready_) return;
   const auto rs = store_.readings();
   constexpr int T = simd::kTile;
   LocationPair tile[T];
-  double mean[T], var[T];
+  double mean[T], var[T], var_sum = 0.0;
   for (std::size_t i = 0; i < rs.size(); i += T) {
     const int cnt = static_cast<int>(std::min<std::size_t>(T, rs.size() - i));
     for (int t = 0; t < cnt; ++t) tile[t] = rs[i + static_cast<std::size_t>(t)].pair;
     predict_tile(tile, cnt, false, mean, var);
-    for (int t = 0; t < cnt; ++t) residual_[i + static_cast<std::size_t>(t)] = rs[i + static_cast<std::size_t>(t)].rssi_dbm - mean[t];
+    for (int t = 0; t < cnt; ++t) {
+      residual_[i + static_cast<std::size_t>(t)] = rs[i + static_cast<std::size_t>(t)].rssi_dbm - mean[t];
+      var_sum += var[t];
+    }
   }
   local_.build(rs, residual_, reciprocal());
+  if (!rs.empty()) local_base_var_ = var_sum / static_cast<double>(rs.size());
 }
 
 bool CommMap::refresh() {

@@ -9,6 +9,7 @@
 // buffers on the stack: give the calling thread at least 4 MiB of stack (tested).
 #pragma once
 
+#include <algorithm>
 #include <cmath>
 #include <cstddef>
 #include <cstdint>
@@ -212,6 +213,14 @@ class CommMap {
   MatM4 zs_p_;                // zs_ in pivot order
   LocalCorrection local_;     // built with the posterior from the stored readings
   double residual_[ReadingStore::kCapacity] = {};  // build_local's work space
+  // The sparse latent variance averaged over the readings: the local correction's prior already
+  // holds that much of the sparse map's error (it is fitted to the residuals), so a prediction
+  // adds only the sparse variance beyond it (README.md, "Local correction").
+  double local_base_var_ = 0.0;
+  // The latent variance of a prediction: the sparse map's and the correction's, combined.
+  double combined_var(double sparse_var, double local_var) const {
+    return local_var + std::max(sparse_var - local_base_var_, 0.0);
+  }
   // ---- the parts that compute it ----
   Vfe vfe_;                   // the factorisation at the current lengthscales, and its work space
   PairKMeans kmeans_;

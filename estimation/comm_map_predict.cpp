@@ -53,7 +53,7 @@ Prediction CommMap::predict(const LocationPair& x) const {
     double lm, lv;
     local_.predict(x, lm, lv);
     mean[0] += lm;
-    var[0] += lv;
+    var[0] = combined_var(var[0], lv);
   }
   return {mean[0], var[0]};
 }
@@ -68,9 +68,12 @@ void CommMap::predict(std::span<const LocationPair> pairs, std::span<double> mea
     for (int t = 0; t < cnt; ++t) {
       const std::size_t j = i + static_cast<std::size_t>(t);
       double lm = 0.0, lv = 0.0;
-      if (local_.ready()) local_.predict(pairs[j], lm, lv);
+      if (local_.ready()) {
+        local_.predict(pairs[j], lm, lv);
+        vt[t] = combined_var(vt[t], lv);
+      }
       mean[j] = mt[t] + lm;
-      latent_var[j] = vt[t] + lv;
+      latent_var[j] = vt[t];
     }
   }
 }

@@ -124,16 +124,25 @@ int LocalCorrection::neighbours(const double q[4], double radius, std::size_t ex
   return count;
 }
 
-bool LocalCorrection::solve(const double q[4], const std::uint32_t* idx, int k, double inv2l2, double rho,
+void LocalCorrection::fill(const double q[4], const std::uint32_t* idx, int k, double inv2l2, double* a,
+                           double* ks) const {
+  for (int i = 0; i < k; ++i) {
+    for (int j = 0; j < i; ++j) a[i * K + j] = kern(pts_[idx[i]], pts_[idx[j]], inv2l2);
+    a[i * K + i] = 1.0;
+    ks[i] = kern(q, pts_[idx[i]], inv2l2);
+  }
+}
+
+bool LocalCorrection::solve(const double* a_unit, const double* ks_unit, const std::uint32_t* idx, int k, double rho,
                             double& mean, double& var) const {
   mean = 0.0;
   var = 1.0;
   if (k == 0) return true;
   double a[K * K] = {}, ks[K] = {}, r[K] = {};
   for (int i = 0; i < k; ++i) {
-    for (int j = 0; j < i; ++j) a[i * K + j] = kern(pts_[idx[i]], pts_[idx[j]], inv2l2);
+    for (int j = 0; j < i; ++j) a[i * K + j] = a_unit[i * K + j];
     a[i * K + i] = 1.0 + rho;
-    ks[i] = kern(q, pts_[idx[i]], inv2l2);
+    ks[i] = ks_unit[i];
     r[i] = res_[idx[i]];
   }
   if (!cholesky(a, k)) return false;
@@ -205,9 +214,11 @@ void LocalCorrection::build(std::span<const Reading> readings, const double* res
       const double r2 = kSearchLengthscales * l * kSearchLengthscales * l;
       int k = 0;
       while (k < found && d2[k] <= r2) ++k;
+      double a[K * K] = {}, ks[K] = {};
+      fill(pts_[i], idx, k, inv2l2, a, ks);  // once per lengthscale, for every ratio
       for (int ri = 0; ri < kNumRatios; ++ri) {
         double mu, v;
-        if (!solve(pts_[i], idx, k, inv2l2, kRatios[ri], mu, v)) { failed[li][ri] = true; continue; }
+        if (!solve(a, ks, idx, k, kRatios[ri], mu, v)) { failed[li][ri] = true; continue; }
         const double u = v + kRatios[ri], e = res_[i] - mu;
         sum_e2u[li][ri] += e * e / u;
         sum_logu[li][ri] += std::log(u);
@@ -241,8 +252,10 @@ void LocalCorrection::predict(const LocationPair& qp, double& mean, double& var)
   double d2[K];
   const double l = hyper_.lengthscale;
   const int k = neighbours(q, kSearchLengthscales * l, ReadingStore::kCapacity, idx, d2);
+  double a[K * K] = {}, ks[K] = {};
+  fill(q, idx, k, 0.5 / (l * l), a, ks);
   double mu, v;
-  if (!solve(q, idx, k, 0.5 / (l * l), hyper_.noise_var / hyper_.signal_var, mu, v)) { mu = 0.0; v = 1.0; }
+  if (!solve(a, ks, idx, k, hyper_.noise_var / hyper_.signal_var, mu, v)) { mu = 0.0; v = 1.0; }
   mean = mu;
   var = hyper_.signal_var * v;
 }

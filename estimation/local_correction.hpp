@@ -52,9 +52,12 @@ class LocalCorrection {
   int neighbours(const double q[4], double radius, std::size_t exclude, std::uint32_t* idx, double* d2) const;
   // Kernel between stored readings / a query and a stored reading (unit variance).
   double kern(const double a[4], const double b[4], double inv2l2) const;
-  // Exact GP prediction at q from `k` neighbours with unit signal variance and noise ratio rho.
-  // Returns false if the solve fails.
-  bool solve(const double q[4], const std::uint32_t* idx, int k, double inv2l2, double rho, double& mean,
+  // The unit-variance kernel among the k neighbours (lower triangle of a, leading dimension
+  // kNeighbours) and between them and the query (ks).
+  void fill(const double q[4], const std::uint32_t* idx, int k, double inv2l2, double* a, double* ks) const;
+  // Exact GP prediction from those blocks with unit signal variance and noise ratio rho (latent
+  // mean and variance). False if the solve fails.
+  bool solve(const double* a_unit, const double* ks_unit, const std::uint32_t* idx, int k, double rho, double& mean,
              double& var) const;
   int cell_of(double mx, double my) const;
 

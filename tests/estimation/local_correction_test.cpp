@@ -1,0 +1,156 @@
+// The local exact correction (estimation/local_correction.*): calibration on data drawn from the
+// model's own prior (a long-lengthscale field the sparse map resolves plus a short-lengthscale
+// one it cannot, plus reading noise), that it beats the sparse map alone there, that it keeps the
+// reciprocal symmetry, and its leave-one-out choice of lengthscale.
+#include "estimation/eigen_config.hpp"
+
+#include <gtest/gtest.h>
+
+#include <Eigen/Cholesky>
+#include <cmath>
+#include <memory>
+#include <random>
+#include <vector>
+
+#include "estimation/comm_map.hpp"
+
+namespace commap::estimation {
+namespace {
+
+// Unit-variance kernels of the prior: the reciprocal RBF (the sparse map's kernel) and its
+// form normalised to a constant variance (the local correction's).
+double rbf(const LocationPair& a, const LocationPair& b, double l, bool swap) {
+  const Vec2 bs = swap ? b.dst : b.src, bd = swap ? b.src : b.dst;
+  const double d2 = (a.src.x - bs.x) * (a.src.x - bs.x) + (a.src.y - bs.y) * (a.src.y - bs.y) +
+                    (a.dst.x - bd.x) * (a.dst.x - bd.x) + (a.dst.y - bd.y) * (a.dst.y - bd.y);
+  return std::exp(-0.5 * d2 / (l * l));
+}
+double reciprocal(const LocationPair& a, const LocationPair& b, double l) {
+  return 0.5 * (rbf(a, b, l, false) + rbf(a, b, l, true));
+}
+double normalised(const LocationPair& a, const LocationPair& b, double l) {
+  return reciprocal(a, b, l) / std::sqrt(reciprocal(a, a, l) * reciprocal(b, b, l));
+}
+
+// The prior's draw: mean -60 dBm, a 9 dB^2 field over 8 m, a 9 dB^2 field over 2.5 m, noise
+// 1 dB; readings on pairs in a 16 m x 8 m room (dense enough in 4-D for neighbours within the
+// short lengthscale), test pairs in the same room.
+struct PriorDraw {
+  static constexpr double kLong = 8.0, kShort = 2.5, kVar = 9.0, kNoiseSd = 1.0;
+  std::vector<Reading> readings;
+  std::vector<LocationPair> test;
+  std::vector<double> truth;
+  PriorDraw(int n_train, int n_test, std::uint64_t seed) {
+    std::mt19937_64 rng(seed);
+    std::uniform_real_distribution<double> ux(0.0, 16.0), uy(0.0, 8.0);
+    std::normal_distribution<double> g(0.0, 1.0);
+    const int n = n_train + n_test;
+    std::vector<LocationPair> x(static_cast<std::size_t>(n));
+    for (auto& p : x) p = {{ux(rng), uy(rng)}, {ux(rng), uy(rng)}, 0};
+    Eigen::MatrixXd k(n, n);
+    for (int i = 0; i < n; ++i)
+      for (int j = 0; j <= i; ++j) {
+        const auto& a = x[static_cast<std::size_t>(i)];
+        const auto& b = x[static_cast<std::size_t>(j)];
+        k(i, j) = k(j, i) = kVar * reciprocal(a, b, kLong) + kVar * normalised(a, b, kShort) + (i == j ? 1e-8 : 0.0);
+      }
+    Eigen::LLT<Eigen::MatrixXd> llt(k);
+    Eigen::VectorXd z(n);
+    for (int i = 0; i < n; ++i) z(i) = g(rng);
+    const Eigen::VectorXd f = (llt.matrixL() * z).array() - 60.0;
+    for (int i = 0; i < n; ++i) {
+      const auto& p = x[static_cast<std::size_t>(i)];
+      if (i < n_train) {
+        readings.push_back({p, f(i) + kNoiseSd * g(rng), 1, static_cast<std::uint32_t>(i)});
+      } else {
+        test.push_back(p);
+        truth.push_back(f(i));
+      }
+    }
+  }
+};
+
+struct Score {
+  double rmse = 0.0, cover95 = 0.0;
+};
+Score score(const CommMap& map, const PriorDraw& d) {
+  Score s;
+  for (std::size_t i = 0; i < d.test.size(); ++i) {
+    const Prediction p = map.predict(d.test[i]);
+    const double e = p.mean_dbm - d.truth[i];
+    s.rmse += e * e;
+    s.cover95 += std::abs(e) <= 1.96 * std::sqrt(p.latent_var) ? 1.0 : 0.0;
+  }
+  s.rmse = std::sqrt(s.rmse / static_cast<double>(d.test.size()));
+  s.cover95 /= static_cast<double>(d.test.size());
+  return s;
+}
+
+std::unique_ptr<CommMap> fitted(const PriorDraw& d, bool local) {
+  ModelConfig cfg;
+  cfg.mean = MeanKind::kConstant;
+  cfg.inducing = 64;
+  cfg.local_correction = local;
+  auto map = CommMap::create(cfg);
+  for (const Reading& r : d.readings) EXPECT_EQ(map->add(r), ReadingStore::AddResult::kAdded);
+  EXPECT_TRUE(map->fit(EvaluationBudget(60)).fitted);
+  return map;
+}
+
+const PriorDraw& draw() {
+  static const PriorDraw d(1200, 600, 7);
+  return d;
+}
+
+TEST(LocalCorrection, NinetyFivePercentIntervalCoversTheTruthOfThePriorsDraw) {
+  const auto map = fitted(draw(), true);
+  ASSERT_TRUE(map->local_correction().ready());
+  const Score s = score(*map, draw());
+  // 600 test pairs: the binomial sd of a 95 % coverage is 0.9 %; three of them either side.
+  EXPECT_GE(s.cover95, 0.95 - 3 * 0.0089) << "rmse " << s.rmse;
+  EXPECT_LE(s.cover95, 0.95 + 3 * 0.0089) << "rmse " << s.rmse;
+}
+
+// The figure this part exists for: the sparse map alone calls the short field noise, covers far
+// less than 95 % and has a larger error; the correction recovers part of the short field.
+TEST(LocalCorrection, BeatsTheSparseMapAloneInErrorAndCoverage) {
+  const auto sparse = fitted(draw(), false);
+  const auto local = fitted(draw(), true);
+  EXPECT_FALSE(sparse->local_correction().ready());
+  const Score a = score(*sparse, draw()), b = score(*local, draw());
+  EXPECT_LT(b.rmse, 0.95 * a.rmse) << "sparse " << a.rmse << " local " << b.rmse;
+  EXPECT_GT(b.cover95, a.cover95 + 0.1) << "sparse " << a.cover95 << " local " << b.cover95;
+}
+
+TEST(LocalCorrection, LeaveOneOutFindsTheShortLengthscale) {
+  const auto map = fitted(draw(), true);
+  const LocalHyper& h = map->local_correction().hyper();
+  // The grid's neighbours of the true 2.5 m; the signal variance near the short field's 9 dB^2.
+  EXPECT_GE(h.lengthscale, 1.6);
+  EXPECT_LE(h.lengthscale, 4.0);
+  EXPECT_GT(h.signal_var, 9.0 / 3.0);
+  EXPECT_LT(h.signal_var, 9.0 * 3.0);
+}
+
+TEST(LocalCorrection, KeepsTheReciprocalSymmetry) {
+  const auto map = fitted(draw(), true);
+  for (std::size_t i = 0; i < 50; ++i) {
+    const LocationPair q = draw().test[i];
+    const LocationPair r{q.dst, q.src, q.walls};
+    const Prediction a = map->predict(q), b = map->predict(r);
+    EXPECT_NEAR(a.mean_dbm, b.mean_dbm, 1e-9);
+    EXPECT_NEAR(a.latent_var, b.latent_var, 1e-9);
+  }
+}
+
+TEST(LocalCorrection, FarFromEveryReadingAddsItsPriorVariance) {
+  const auto map = fitted(draw(), true);
+  const LocationPair far{{500.0, 500.0}, {520.0, 500.0}, 0};
+  double m = 1.0, v = 0.0;
+  map->local_correction().predict(far, m, v);
+  EXPECT_EQ(m, 0.0);
+  EXPECT_DOUBLE_EQ(v, map->local_correction().hyper().signal_var);
+}
+
+}  // namespace
+}  // namespace commap::estimation
