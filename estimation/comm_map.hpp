@@ -115,7 +115,9 @@ class CommMap {
   Prediction predict(const LocationPair& x) const;
   // mean.size() and latent_var.size() must equal pairs.size().
   void predict(std::span<const LocationPair> pairs, std::span<double> mean, std::span<double> latent_var) const;
-  // The PM utility of each candidate pair (a, b): latent variance of (a, b) plus that of (b, a).
+  // The PM utility of each candidate pair (a, b): latent variance of (a, b) plus that of (b, a),
+  // of the sparse map alone: the local correction is left out to keep 10000 pairs within the
+  // planner's 20 ms (README.md, "Local correction"). predict() includes it.
   void pm_utility(std::span<const LocationPair> pairs, std::span<double> utility) const;
   // P(signal above threshold_dbm) under the predictive distribution; with_noise adds the
   // reading noise (the chance that a reading there would exceed the threshold).

@@ -14,11 +14,12 @@
 namespace commap::estimation {
 namespace {
 
-std::unique_ptr<CommMap> fitted_map(KernelKind kernel = KernelKind::kIsotropic) {
+std::unique_ptr<CommMap> fitted_map(KernelKind kernel = KernelKind::kIsotropic, bool local_correction = true) {
   test::SyntheticWorld w;
   ModelConfig cfg;
   cfg.inducing = 40;
   cfg.kernel = kernel;
+  cfg.local_correction = local_correction;
   auto map = CommMap::create(cfg);
   for (const auto& r : w.readings(400, 51)) (void)map->add(r);
   EXPECT_TRUE(map->fit(EvaluationBudget(10)).fitted);
@@ -65,8 +66,10 @@ TEST(MapFile, RoundTripKeepsPredictionsReadingsAndMetadata) {
   }
 }
 
+// The local correction needs the readings: a file without them predicts with the sparse map
+// alone, as a map without the correction does.
 TEST(MapFile, WithoutReadingsStillPredicts) {
-  auto map = fitted_map();
+  auto map = fitted_map(KernelKind::kIsotropic, false);
   const auto bytes = MapFileCodec::encode(*map, MapMeta{}, false);
   EXPECT_LT(bytes.size(), MapFileCodec::encode(*map, MapMeta{}, true).size());
   auto back = CommMap::create(ModelConfig{});

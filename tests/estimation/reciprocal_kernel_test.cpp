@@ -27,6 +27,9 @@ ModelConfig reciprocal_config(MeanKind mean, int m) {
   cfg.kernel = KernelKind::kReciprocal;
   cfg.mean = mean;
   cfg.inducing = m;
+  // The sparse map's kernel and PM utility (pm_utility has no local correction); the local
+  // correction's symmetry is tested in local_correction_test.cpp.
+  cfg.local_correction = false;
   return cfg;
 }
 

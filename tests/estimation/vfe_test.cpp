@@ -26,6 +26,9 @@ std::unique_ptr<CommMap> map_with(const std::vector<Reading>& data, MeanKind mea
   cfg.kernel = kernel;
   cfg.mean = mean;
   cfg.inducing = m;
+  // These tests check the sparse VFE posterior against its formulas; the local correction on
+  // top of it has its own tests (local_correction_test.cpp).
+  cfg.local_correction = false;
   auto map = CommMap::create(cfg);
   for (const auto& r : data) EXPECT_EQ(map->add(r), ReadingStore::AddResult::kAdded);
   return map;
