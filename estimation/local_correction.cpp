@@ -227,12 +227,17 @@ void LocalCorrection::build(std::span<const Reading> readings, const double* res
   }
   const double sn = static_cast<double>(s_count);
   double best = -INFINITY;
-  for (int li = 0; li < kNumLengths; ++li)
-    for (int ri = 0; ri < kNumRatios; ++ri) {
+  // From the most noise to the least: where no neighbour is near (short lengthscales, sparse
+  // readings) every ratio scores the same, as the data cannot tell noise from signal there; a
+  // grid point that calls more of the residual signal must then win by kTieMargin nats, or the
+  // reading noise would count as signal variance and every interval would widen by it.
+  constexpr double kTieMargin = 1.0;
+  for (int ri = kNumRatios - 1; ri >= 0; --ri)
+    for (int li = 0; li < kNumLengths; ++li) {
       if (failed[li][ri] || !(sum_e2u[li][ri] > 0.0)) continue;
       const double s2 = sum_e2u[li][ri] / sn;
       const double score = -0.5 * (sn * std::log(s2) + sum_logu[li][ri] + sn);
-      if (score > best) {
+      if (score > best + (std::isfinite(best) ? kTieMargin : 0.0)) {
         best = score;
         hyper_.lengthscale = kLengths[li];
         hyper_.signal_var = s2;
