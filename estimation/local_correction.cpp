@@ -19,7 +19,7 @@ namespace {
 // ratios. Lengthscales from 1 m (room furniture) to 10 m (beyond which the sparse map resolves
 // the structure itself); ratios from nearly noiseless to nearly pure noise.
 constexpr double kLengths[] = {1.0, 1.6, 2.5, 4.0, 6.3, 10.0};
-constexpr double kRatios[] = {0.05, 0.2, 0.8, 3.0, 12.0};
+constexpr double kRatios[] = {0.05, 0.2, 0.8, 3.0, 12.0, 40.0};
 constexpr int kNumLengths = sizeof(kLengths) / sizeof(kLengths[0]);
 constexpr int kNumRatios = sizeof(kRatios) / sizeof(kRatios[0]);
 constexpr int K = LocalCorrection::kNeighbours;

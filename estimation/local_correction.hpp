@@ -30,7 +30,7 @@ class LocalCorrection {
   // Neighbours per prediction (the exact solve is kNeighbours^2 kernel values and a Cholesky).
   static constexpr int kNeighbours = 24;
   // Readings whose leave-one-out predictions choose the hyperparameters.
-  static constexpr int kSubsample = 192;
+  static constexpr int kSubsample = 512;
   // Grid over the pairs' midpoints; at most this many cells.
   static constexpr int kMaxCells = 16384;
   // A query's neighbours lie within this many lengthscales (the kernel is below e^-8 beyond).
