@@ -66,7 +66,7 @@ $(BUILD)/obj/%.o: %.cpp | $(BUILD)/.deps
 
 # ---- programs, tests, benchmarks -------------------------------------------------------------
 TOOLS   := $(filter-out bench scripts lib,$(notdir $(patsubst %/,%,$(dir $(wildcard tools/*/*.cpp)))))
-TOOLS   := $(sort $(filter-out $(if $(wildcard firmware/node.cpp),,commap-sim),$(TOOLS)))  # commap-sim links once firmware/node.cpp exists (mk/sim.mk)
+TOOLS   := $(sort $(TOOLS))
 TEST_MODULES := $(sort $(filter-out support fuzz,$(notdir $(patsubst %/,%,$(dir $(wildcard tests/*/*.cpp))))))
 BENCHES := $(basename $(notdir $(wildcard tools/bench/bench_*.cpp)))
 TEST_SUPPORT := $(wildcard tests/support/*.cpp)
@@ -77,6 +77,8 @@ $(BUILD)/$(1): $$(call objs,$$(wildcard tools/$(1)/*.cpp)) $(TOOL_LIB) $(LAYER_L
 endef
 $(foreach t,$(TOOLS),$(eval $(call tool_rule,$(t))))
 
+# TEST_LIBS_<module> (set in mk/*.mk): archives one test binary links besides the layers, e.g.
+# mk/sim.mk's libcommap_sim.a for tests/tools.
 define test_rule
 $(BUILD)/tests/test_$(1): $$(call objs,$$(wildcard tests/$(1)/*.cpp) $(TEST_SUPPORT)) $(TOOL_LIB) $(LAYER_LIBS)
 	@mkdir -p $$(@D)

@@ -126,8 +126,10 @@ std::string format_summary_json(const RunSummary& s) {
                ", \"minute\": " + num(op.kills[i].minute) + "}";
     o.raw("kill", kills + "]");
     o.raw("pose_noise_m", num(op.pose_noise_m));
+    o.raw("out", json_string(op.out_dir));
     o.raw("fit_evaluations", std::to_string(op.fit_evaluations));
     o.raw("first_fit_evaluations", std::to_string(op.first_fit_evaluations));
+    o.raw("team_mean", json_string(estimation::to_string(op.team_mean)));
     o.close();
     top.raw("settings", set);
   }
@@ -157,6 +159,7 @@ std::string format_summary_json(const RunSummary& s) {
     o.raw("jobs", num(r.jobs));
     o.raw("jobs_modelled_s", num(r.jobs_modelled_s, 4));
     o.raw("jobs_wall_s", num(r.jobs_wall_s, 4));
+    o.raw("off_free_space_s", num(r.off_free_space_s, 2));
     o.raw("counters", counters_json(r.counters, 6));
     o.close();
     robots += (i ? ",\n    " : "\n    ") + one;
@@ -185,10 +188,19 @@ std::string format_summary_json(const RunSummary& s) {
   return out + "\n";
 }
 
+namespace {
+
+// file_io's messages name the file already; say it once.
+std::string write_error(const std::string& path, const std::string& message) {
+  return message.find(path) != std::string::npos ? message : path + ": cannot write: " + message;
+}
+
+}  // namespace
+
 std::string write_text(const std::string& path, const std::string& text) {
   const Status st = write_file_atomic(
       path, std::span<const std::uint8_t>(reinterpret_cast<const std::uint8_t*>(text.data()), text.size()));
-  if (!st) return path + ": cannot write: " + st.error().message;
+  if (!st) return write_error(path, st.error().message);
   return "";
 }
 
@@ -228,7 +240,7 @@ std::string write_png_atomic(const tools::Image& img, const std::string& path) {
   auto bytes = tools::encode_png(img);
   if (!bytes.ok()) return path + ": " + bytes.error().message;
   const Status st = write_file_atomic(path, bytes.value());
-  if (!st) return path + ": cannot write: " + st.error().message;
+  if (!st) return write_error(path, st.error().message);
   return "";
 }
 

@@ -10,6 +10,7 @@
 
 #include "hal/linux/thread_cpu_clock.hpp"
 
+#include <csignal>
 #include <cstdint>
 #include <cstdio>
 #include <memory>
@@ -50,7 +51,8 @@ class Simulation {
   // One 20 ms step; false once the mission (and its final-merge grace) is over.
   bool step();
   // Runs every step left, printing progress on `progress` (null: none).
-  void run(std::FILE* progress);
+  // Returns false when *stop became non-zero (a Ctrl-C) before the mission's end.
+  bool run(std::FILE* progress, const volatile std::sig_atomic_t* stop = nullptr);
   // The final merge, refit and score (the last metrics row); call once, after run().
   void finish();
 
@@ -63,6 +65,8 @@ class Simulation {
   TeamMap& team_map() { return *team_; }
   const std::vector<MetricsRow>& rows() const { return rows_; }
   const std::vector<std::vector<Vec2>>& trajectories() const { return trajectories_; }
+  // Seconds robot i's true pose has spent outside the free space.
+  double off_free_space_s(int i) const;
   std::uint64_t jobs() const { return jobs_; }
   std::uint64_t steps() const { return steps_; }
   double last_fit_wall_s() const { return last_fit_wall_s_; }
@@ -78,16 +82,17 @@ class Simulation {
   SimOptions options_;
   const SimWorld& world_;
   CostModel cost_;
+  // Times the nodes' tasks and jobs in this thread's CPU time (their timing reports, jobs_wall_s):
+  // measured only, never fed back into the missions.
+  hal::ThreadCpuClock timer_;
   std::unique_ptr<planning::TravelTable> travel_;
   std::unique_ptr<SimFleet> fleet_;
-  // Times the nodes' tasks by the CPU they use (virtual time stands still while they run, and
-  // the wall clock would count the moments the machine ran something else).
-  hal::ThreadCpuClock task_timer_;
   std::vector<std::unique_ptr<firmware::Node>> nodes_;
   std::vector<bool> killed_;
   std::vector<hal::Nanos> kill_at_;  // -1: never
   std::vector<std::uint64_t> robot_jobs_;
   std::vector<double> robot_job_modelled_s_, robot_job_wall_s_;
+  std::vector<std::uint64_t> off_free_steps_;  // steps with the true pose outside the free space
   std::unique_ptr<TeamMap> team_;
   std::vector<MetricsRow> rows_;
   std::vector<std::vector<Vec2>> trajectories_;
