@@ -6,6 +6,7 @@
 #include <cmath>
 
 #include "estimation/mean_function.hpp"
+#include "estimation/simd_kernels.hpp"
 
 namespace commap::estimation {
 
@@ -29,7 +30,7 @@ const char* to_string(KernelKind k) {
 CommMap::CommMap(const ModelConfig& config) : config_(config) {
   config_.inducing = std::clamp(config_.inducing, 1, kMaxInducing);
   share_lengthscale(hyper_);
-  // Touch every page of this object now, at initialisation: most of its 14.6 MB are work matrices
+  // Touch every page of this object now, at initialisation: most of its 16.9 MB are work matrices
   // that nothing writes before the first fit, and the kernel would otherwise map them page by
   // page (about 1500 page faults) inside that fit, in the loop. Each byte is rewritten with its
   // own value (unsigned char may hold an indeterminate value), so no state changes.
@@ -80,7 +81,29 @@ bool CommMap::build_posterior() {
   }
   posterior_ready_ = true;
   posterior_readings_ = store_.size();
+  build_local();
   return true;
+}
+
+void CommMap::build_local() {
+  local_.clear();
+  local_base_var_ = 0.0;
+  if (!config_.local_correction || !posterior_ready_) return;
+  const auto rs = store_.readings();
+  constexpr int T = simd::kTile;
+  LocationPair tile[T];
+  double mean[T], var[T], var_sum = 0.0;
+  for (std::size_t i = 0; i < rs.size(); i += T) {
+    const int cnt = static_cast<int>(std::min<std::size_t>(T, rs.size() - i));
+    for (int t = 0; t < cnt; ++t) tile[t] = rs[i + static_cast<std::size_t>(t)].pair;
+    predict_tile(tile, cnt, false, mean, var);
+    for (int t = 0; t < cnt; ++t) {
+      residual_[i + static_cast<std::size_t>(t)] = rs[i + static_cast<std::size_t>(t)].rssi_dbm - mean[t];
+      var_sum += var[t];
+    }
+  }
+  local_.build(rs, residual_, reciprocal());
+  if (!rs.empty()) local_base_var_ = var_sum / static_cast<double>(rs.size());
 }
 
 bool CommMap::refresh() {

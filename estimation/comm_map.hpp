@@ -3,12 +3,13 @@
 // kernel (pair_kernel.hpp), the VFE model (vfe.hpp), k-means (pair_kmeans.hpp) and the
 // optimisers (line_search.hpp, adam.hpp). See README.md for the model.
 //
-// A CommMap is large (14.6 MB: the reading store and M x M matrices for M up to 256, all
-// inline). Create it once, at initialisation, with CommMap::create(); afterwards add, fit,
-// refresh, predict and pm_utility never allocate. Its Eigen products keep their blocking
-// buffers on the stack: give the calling thread at least 4 MiB of stack (tested).
+// A CommMap is large (16.9 MB: the reading store, M x M matrices for M up to 256 and the local
+// correction's index, all inline). Create it once, at initialisation, with CommMap::create();
+// afterwards add, fit, refresh, predict and pm_utility never allocate. Its Eigen products keep
+// their blocking buffers on the stack: give the calling thread at least 4 MiB of stack (tested).
 #pragma once
 
+#include <algorithm>
 #include <cmath>
 #include <cstddef>
 #include <cstdint>
@@ -18,6 +19,7 @@
 #include "estimation/eigen_config.hpp"
 #include "estimation/adam.hpp"
 #include "estimation/budget.hpp"
+#include "estimation/local_correction.hpp"
 #include "estimation/pair_kernel.hpp"
 #include "estimation/pair_kmeans.hpp"
 #include "estimation/reading_store.hpp"
@@ -113,7 +115,9 @@ class CommMap {
   Prediction predict(const LocationPair& x) const;
   // mean.size() and latent_var.size() must equal pairs.size().
   void predict(std::span<const LocationPair> pairs, std::span<double> mean, std::span<double> latent_var) const;
-  // The PM utility of each candidate pair (a, b): latent variance of (a, b) plus that of (b, a).
+  // The PM utility of each candidate pair (a, b): latent variance of (a, b) plus that of (b, a),
+  // of the sparse map alone: the local correction is left out to keep 10000 pairs within the
+  // planner's 20 ms (README.md, "Local correction"). predict() includes it.
   void pm_utility(std::span<const LocationPair> pairs, std::span<double> utility) const;
   // P(signal above threshold_dbm) under the predictive distribution; with_noise adds the
   // reading noise (the chance that a reading there would exceed the threshold).
@@ -134,6 +138,10 @@ class CommMap {
   std::uint32_t fits() const { return fits_; }
   // Factorisation failures (K_uu or B not positive definite even with jitter) seen by fits.
   std::uint32_t numeric_failures() const { return numeric_failures_; }
+  // The local exact correction (local_correction.hpp): built with the posterior when
+  // ModelConfig::local_correction is on; predict() and link_probability() include it,
+  // pm_utility() does not (README.md, "Local correction").
+  const LocalCorrection& local_correction() const { return local_; }
 
   // ---- fixed choices, for tests and the map file ----
   // Uses exactly these inducing pairs and these hyperparameters (no search), rebuilds the sums
@@ -162,6 +170,8 @@ class CommMap {
   // The factorisation at the current pairs and lengthscales; false (counted) on failure.
   bool factorize();
   bool build_posterior();
+  // The local correction on the residuals of the stored readings about the sparse mean.
+  void build_local();
   // One step of the outer search at these log-lengthscales: one data pass, the factorisation
   // and the closed-form inner optimum, into `out`. The bound, or -inf on failure.
   double evaluate(const double log_len[2], Hyperparameters& out);
@@ -203,6 +213,16 @@ class CommMap {
   int perm_[kMaxInducing] = {};  // P, the pivot order
   VecM alpha_p_;              // alpha in pivot order
   MatM4 zs_p_;                // zs_ in pivot order
+  LocalCorrection local_;     // built with the posterior from the stored readings
+  double residual_[ReadingStore::kCapacity] = {};  // build_local's work space
+  // The sparse latent variance averaged over the readings: the local correction's prior already
+  // holds that much of the sparse map's error (it is fitted to the residuals), so a prediction
+  // adds only the sparse variance beyond it (README.md, "Local correction").
+  double local_base_var_ = 0.0;
+  // The latent variance of a prediction: the sparse map's and the correction's, combined.
+  double combined_var(double sparse_var, double local_var) const {
+    return local_var + std::max(sparse_var - local_base_var_, 0.0);
+  }
   // ---- the parts that compute it ----
   Vfe vfe_;                   // the factorisation at the current lengthscales, and its work space
   PairKMeans kmeans_;
