@@ -34,7 +34,10 @@ endif
 # ---- Debian packages the build needs; installed with apt-get when missing -------------------
 DEB_PACKAGES := g++ clang make pkg-config libeigen3-dev libfcl-dev libccd-dev libgtest-dev \
                 libbenchmark-dev libpng-dev libyaml-cpp-dev libcli11-dev \
-                libtomlplusplus-dev libclang-rt-14-dev zlib1g-dev libsodium-dev util-linux
+                libtomlplusplus-dev libclang-rt-14-dev zlib1g-dev libsodium-dev util-linux \
+                glpk-utils parallel python3-scipy
+# glpk-utils: the tests solve the seed's MILP with glpsol to check the min-max assignment (no
+# binary links it); parallel runs experiment grids; python3-scipy checks the experiment ANOVA.
 deps: $(BUILD)/.deps
 # Re-checked when the package list (this Makefile) changes; installed packages are skipped at once.
 $(BUILD)/.deps: mk/deps.sh Makefile
