@@ -66,7 +66,7 @@ TEST(SimBoard, NoisyPoseSourceReportsTheTruthPlusDeterministicNoise) {
 
 struct Office {
   planning::LoadedMap map = planning::load_environment("office").value();
-  hal::fake::SignalWorld sw{map.grid, hal::fake::paper_signal_params()};
+  hal::fake::SeedSignal sw{map.grid, hal::fake::paper_signal_params()};
 };
 
 TEST(SimBoard, LinksAreTheSignalBetweenTrueMapPosesAndSilentBeyondTheCutoff) {
@@ -156,7 +156,7 @@ TEST(SimBoard, FleetStepsDrivesAndTalksWithoutAllocating) {
 namespace {
 
 // What robot 1 hears from robot 0 over `steps` loop periods of one datagram each.
-std::vector<double> heard(const commap::hal::fake::SignalWorld& sw, std::uint64_t seed, double loss, int steps) {
+std::vector<double> heard(const commap::hal::fake::TrueSignal& sw, std::uint64_t seed, double loss, int steps) {
   FleetSettings s;
   s.starts = {Pose2{3.0, 3.0, 0.0}, Pose2{9.0, 3.0, 0.0}};
   s.loss = loss;

@@ -351,4 +351,20 @@ TEST_F(SimProgram, ABadSignalSettingIsNamedOnce) {
   EXPECT_EQ(r.out.find("--signal foo=1", first + 1), std::string::npos) << r.out;
 }
 
+TEST_F(SimProgram, TheRealisticSignalRunsAndTheSummaryCarriesCoverageAndBrier) {
+  commap::test::ScratchDir dir("sim-prog");
+  const auto r = commap::test::run_tool(
+      "commap-sim", "--quiet --robots 2 --minutes 1.5 --signal realistic --signal shadow_sd_db=5 --out " + dir("out"));
+  ASSERT_EQ(r.status, 0) << r.out;
+  const std::string csv = commap::test::slurp(dir("out/metrics.csv"));
+  EXPECT_EQ(csv.substr(0, csv.find('\n')), "t_s,rmse_db,mean_std_db,cover95,readings,distance_m,fit_s");
+  const std::string summary = commap::test::slurp(dir("out/summary.json"));
+  for (const char* key : {"\"cover95\": 0.", "\"brier\": 0.", "\"realistic\"", "\"shadow_sd_db=5\""})
+    EXPECT_NE(summary.find(key), std::string::npos) << key << "\n" << summary;
+  // A realistic key without the preset is named, with what to do.
+  const auto bad = commap::test::run_tool("commap-sim", "--quiet --signal shadow_sd_db=5 --minutes 0.5");
+  EXPECT_EQ(bad.status, 2) << bad.out;
+  EXPECT_NE(bad.out.find("give --signal realistic first"), std::string::npos) << bad.out;
+}
+
 }  // namespace

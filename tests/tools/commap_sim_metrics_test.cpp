@@ -23,7 +23,28 @@ TEST(SimMetrics, ScoreIsTheRmseAndTheMeanLatentStd) {
   const Evaluation e = score(mean, var, t);
   EXPECT_DOUBLE_EQ(e.rmse_db, std::sqrt(8.0 / 4.0));
   EXPECT_DOUBLE_EQ(e.mean_std_db, (1.0 + 2.0 + 3.0 + 4.0) / 4.0);
+  // Errors 0, 2, 2, 0 against 1.96 std of 1.96, 3.92, 5.88, 7.84: all four inside; an error of 2
+  // with std 1 is outside.
+  EXPECT_DOUBLE_EQ(e.cover95, 1.0);
+  const std::vector<double> tight = {1.0, 1.0, 1.0, 1.0};
+  EXPECT_DOUBLE_EQ(score(mean, tight, t).cover95, 0.5);
   EXPECT_EQ(score(mean, var, {}).rmse_db, 0.0);
+}
+
+TEST(SimMetrics, LinkBrierScoresTheLinkProbabilityBothWaysAgainstTheTruthsLink) {
+  std::vector<TestPair> t(2);
+  t[0].truth_dbm = -80.0;   // a link (cutoff -93)
+  t[1].truth_dbm = -100.0;  // none
+  // Certain and right: 0. A mean on the threshold with some variance: P = 1/2 one way.
+  const std::vector<double> sure = {-80.0, -100.0}, zero = {0.0, 0.0};
+  EXPECT_DOUBLE_EQ(link_brier(sure, zero, sure, zero, t, -93.0), 0.0);
+  const std::vector<double> edge = {-93.0, -93.0}, unit = {1.0, 1.0};
+  // The same prediction both ways is one event: P = 0.5, Brier (0.25 + 0.25) / 2.
+  EXPECT_NEAR(link_brier(edge, unit, edge, unit, t, -93.0), 0.25, 1e-12);
+  // Different predictions both ways multiply: 0.5 x ~1 for the first pair.
+  const std::vector<double> far_above = {-50.0, -50.0};
+  EXPECT_NEAR(link_brier(edge, unit, far_above, unit, t, -93.0), 0.25, 1e-9);
+  EXPECT_TRUE(std::isnan(link_brier(edge, unit, edge, unit, {}, -93.0)));
 }
 
 // Readings of the world's signal between random free pairs, as `robots` robots would hold them.

@@ -159,7 +159,7 @@ TEST_F(SimRun, TheSameSeedGivesTheSameMetricsCsvByteForByte) {
   auto b = commap::test::run_tool("commap-sim", common + dir("b"));
   ASSERT_EQ(b.status, 0) << b.out;
   const std::string ca = commap::test::slurp(dir("a/metrics.csv")), cb = commap::test::slurp(dir("b/metrics.csv"));
-  EXPECT_EQ(ca.substr(0, ca.find('\n')), "t_s,rmse_db,mean_std_db,readings,distance_m,fit_s");
+  EXPECT_EQ(ca.substr(0, ca.find('\n')), "t_s,rmse_db,mean_std_db,cover95,readings,distance_m,fit_s");
   EXPECT_GE(std::count(ca.begin(), ca.end(), '\n'), 5);
   EXPECT_EQ(ca, cb);
   // Another seed, another mission.
@@ -175,7 +175,7 @@ TEST_F(SimRun, TheSameSeedGivesTheSameMetricsCsvByteForByte) {
   const std::string last = ca.substr(ca.rfind('\n', ca.size() - 2) + 1);
   std::stringstream row(last);
   std::string field;
-  for (int k = 0; k < 4; ++k) std::getline(row, field, ',');
+  for (int k = 0; k < 5; ++k) std::getline(row, field, ',');
   EXPECT_EQ(std::to_string(map->store().size()), field) << last;
   EXPECT_GT(map->store().size(), 0u);
   EXPECT_TRUE(map->ready());

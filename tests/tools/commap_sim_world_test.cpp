@@ -4,6 +4,9 @@
 
 #include <cmath>
 #include <set>
+#include <string>
+#include <tuple>
+#include <vector>
 
 #include "planning/environments.hpp"
 #include "planning/wall_count.hpp"
@@ -97,16 +100,21 @@ TEST(SimWorld, TestPairsAreDeterministicFromTheSeed) {
 }
 
 TEST(SimWorld, SignalArgumentsArePresetNamesOrSettings) {
-  const auto base = hal::fake::paper_signal_params();
-  auto r = apply_signal_argument("20m", base);
-  ASSERT_TRUE(r.ok()) << r.error().message;
-  EXPECT_DOUBLE_EQ(r.value().range_m, 20.0);
-  EXPECT_DOUBLE_EQ(r.value().path_loss, hal::fake::range20_signal_params().path_loss);
-  r = apply_signal_argument("noise_sigma_db=2.5", base);
-  ASSERT_TRUE(r.ok());
-  EXPECT_DOUBLE_EQ(r.value().noise_sigma_db, 2.5);
-  EXPECT_FALSE(apply_signal_argument("10km", base).ok());
-  EXPECT_FALSE(apply_signal_argument("path_loss=fast", base).ok());
+  // commap-sim reads --signal through hal/fake/signal_settings (tests/hal/signal_settings_test).
+  auto apply = [](std::vector<std::string> v) {
+    hal::fake::TrueSignalSettings s;
+    const bool ok = hal::fake::apply_signal_settings(v, s).ok();
+    return std::pair{ok, s};
+  };
+  auto [ok, r] = apply({"20m"});
+  ASSERT_TRUE(ok);
+  EXPECT_DOUBLE_EQ(r.params.range_m, 20.0);
+  EXPECT_DOUBLE_EQ(r.params.path_loss, hal::fake::range20_signal_params().path_loss);
+  std::tie(ok, r) = apply({"noise_sigma_db=2.5"});
+  ASSERT_TRUE(ok);
+  EXPECT_DOUBLE_EQ(r.params.noise_sigma_db, 2.5);
+  EXPECT_FALSE(apply({"10km"}).first);
+  EXPECT_FALSE(apply({"path_loss=fast"}).first);
 }
 
 TEST(SimWorld, UnknownEnvironmentIsBadUsageAndAMissingYamlIsBadInput) {
@@ -133,4 +141,33 @@ TEST(SimWorld, StreamSeedsDifferPerStreamAndRobot) {
   EXPECT_NE(stream_seed(1, Stream::kMedium), stream_seed(2, Stream::kMedium));
 }
 
+}  // namespace
+
+namespace {
+TEST(SimWorld, RealisticSignalGivesTheTestPairsTheirTruthAndTheMapsWallCounts) {
+  auto map = commap::planning::load_environment("office");
+  ASSERT_TRUE(map.ok());
+  WorldSettings s;
+  s.test_pairs = 300;
+  commap::hal::fake::TrueSignalSettings sig;
+  const std::vector<std::string> settings = {"realistic"};
+  ASSERT_TRUE(commap::hal::fake::apply_signal_settings(settings, sig).ok());
+  std::string error;
+  auto w = SimWorld::create(std::move(map.value()), sig, s, &error);
+  ASSERT_TRUE(w) << error;
+  EXPECT_TRUE(w->realistic());
+  const auto* real = dynamic_cast<const commap::hal::fake::RealisticSignal*>(&w->signal());
+  ASSERT_NE(real, nullptr);
+  // The truth is the realistic model's mean, which differs from the seed's wall-count model.
+  auto seed_world = office(4, 300);
+  ASSERT_TRUE(seed_world);
+  double differ = 0.0;
+  for (std::size_t i = 0; i < w->test_pairs().size(); ++i) {
+    const TestPair& t = w->test_pairs()[i];
+    EXPECT_DOUBLE_EQ(t.truth_dbm, real->mean_dbm(t.pair.src, t.pair.dst));
+    EXPECT_EQ(t.pair.walls, w->walls(t.pair.src, t.pair.dst));
+    differ += std::fabs(t.truth_dbm - seed_world->signal().mean_dbm(t.pair.src, t.pair.dst));
+  }
+  EXPECT_GT(differ / static_cast<double>(w->test_pairs().size()), 1.0);
+}
 }  // namespace

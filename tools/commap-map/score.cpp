@@ -6,24 +6,12 @@
 #include <numbers>
 
 #include "tools/commap-map/map_tool.hpp"
+#include "tools/lib/link_score.hpp"
 
 namespace commap::map_tool {
 
-namespace {
-
-// The same Gaussian both ways (the reciprocal kernel gives f(a, b) = f(b, a) exactly, the means
-// are symmetric): then "both ways" is one event, not two.
-bool same_prediction(double m1, double v1, double m2, double v2) {
-  return std::fabs(m1 - m2) <= 1e-9 * (1.0 + std::fabs(m1)) && std::fabs(v1 - v2) <= 1e-9 * (1.0 + v1);
-}
-
-double above(double mean, double var, double threshold) {
-  const double sd = std::sqrt(var);
-  if (!(sd > 0.0)) return mean >= threshold ? 1.0 : 0.0;
-  return 0.5 * std::erfc((threshold - mean) / (sd * std::numbers::sqrt2));
-}
-
-}  // namespace
+using tools::probability_above;
+using tools::same_prediction;
 
 int run_score(const std::string& cmap, const std::string& data, const std::string& env_name, double threshold,
               bool all_pairs) {
@@ -72,7 +60,7 @@ int run_score(const std::string& cmap, const std::string& data, const std::strin
     // a link exists when the truth is at or above the threshold (so both ways).
     const bool link = t >= threshold;
     links += link ? 1 : 0;
-    const double p1 = above(mean[i], var[i], threshold), p2 = above(mean[n + i], var[n + i], threshold);
+    const double p1 = probability_above(mean[i], var[i], threshold), p2 = probability_above(mean[n + i], var[n + i], threshold);
     double p = p1 * p2;  // independence of the two directions: an approximation (they correlate)
     if (same_prediction(mean[i], var[i], mean[n + i], var[n + i])) {
       p = p1;

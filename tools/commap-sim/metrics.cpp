@@ -5,13 +5,19 @@
 #include <chrono>
 #include <cmath>
 
+#include "tools/lib/link_score.hpp"
+
 namespace commap::sim {
 
 TeamMap::TeamMap(const estimation::ModelConfig& config, std::span<const TestPair> tests,
                  std::uint32_t first_evaluations, std::uint32_t evaluations, const CostModel& cost)
     : map_(estimation::CommMap::create(config)), tests_(tests), pairs_(tests.size()), mean_(tests.size()),
-      var_(tests.size()), first_evaluations_(first_evaluations), evaluations_(evaluations), cost_(cost) {
-  for (std::size_t i = 0; i < tests.size(); ++i) pairs_[i] = tests[i].pair;
+      var_(tests.size()), mean_rev_(tests.size()), var_rev_(tests.size()), first_evaluations_(first_evaluations), evaluations_(evaluations), cost_(cost) {
+  reversed_.resize(tests.size());
+  for (std::size_t i = 0; i < tests.size(); ++i) {
+    pairs_[i] = tests[i].pair;
+    reversed_[i] = {tests[i].pair.dst, tests[i].pair.src, tests[i].pair.walls};
+  }
 }
 
 RefitOutcome TeamMap::refit() {
@@ -29,24 +35,47 @@ RefitOutcome TeamMap::refit() {
   return o;
 }
 
-Evaluation TeamMap::evaluate() {
+Evaluation TeamMap::evaluate(double link_threshold_dbm) {
   if (tests_.empty()) return {};
   map_->predict(pairs_, mean_, var_);
-  return score(mean_, var_, tests_);
+  Evaluation e = score(mean_, var_, tests_);
+  if (std::isfinite(link_threshold_dbm)) {
+    map_->predict(reversed_, mean_rev_, var_rev_);
+    e.brier = link_brier(mean_, var_, mean_rev_, var_rev_, tests_, link_threshold_dbm);
+  }
+  return e;
 }
 
 Evaluation score(std::span<const double> mean, std::span<const double> latent_var, std::span<const TestPair> tests) {
   Evaluation e;
   if (tests.empty() || mean.size() != tests.size() || latent_var.size() != tests.size()) return e;
   double se = 0.0, sd = 0.0;
+  std::size_t in95 = 0;
   for (std::size_t i = 0; i < tests.size(); ++i) {
-    const double d = mean[i] - tests[i].truth_dbm;
+    const double d = mean[i] - tests[i].truth_dbm, s = std::sqrt(std::max(latent_var[i], 0.0));
     se += d * d;
-    sd += std::sqrt(std::max(latent_var[i], 0.0));
+    sd += s;
+    in95 += std::fabs(d) <= 1.96 * s ? 1 : 0;
   }
-  e.rmse_db = std::sqrt(se / static_cast<double>(tests.size()));
-  e.mean_std_db = sd / static_cast<double>(tests.size());
+  const double n = static_cast<double>(tests.size());
+  e.rmse_db = std::sqrt(se / n);
+  e.mean_std_db = sd / n;
+  e.cover95 = static_cast<double>(in95) / n;
   return e;
+}
+
+double link_brier(std::span<const double> mean, std::span<const double> var, std::span<const double> mean_rev,
+                  std::span<const double> var_rev, std::span<const TestPair> tests, double threshold_dbm) {
+  const std::size_t n = tests.size();
+  if (n == 0 || mean.size() != n || var.size() != n || mean_rev.size() != n || var_rev.size() != n)
+    return std::numeric_limits<double>::quiet_NaN();
+  double b = 0.0;
+  for (std::size_t i = 0; i < n; ++i) {
+    const double p = tools::link_probability_both_ways(mean[i], var[i], mean_rev[i], var_rev[i], threshold_dbm);
+    const double y = tests[i].truth_dbm >= threshold_dbm ? 1.0 : 0.0;
+    b += (p - y) * (p - y);
+  }
+  return b / static_cast<double>(n);
 }
 
 }  // namespace commap::sim

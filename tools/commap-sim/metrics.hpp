@@ -6,6 +6,7 @@
 
 #include <cstddef>
 #include <cstdint>
+#include <limits>
 #include <memory>
 #include <span>
 #include <vector>
@@ -19,6 +20,10 @@ namespace commap::sim {
 struct Evaluation {
   double rmse_db = 0.0;      // sqrt(mean (predicted mean - truth)^2) over the test pairs
   double mean_std_db = 0.0;  // mean over the test pairs of the latent predictive std sqrt(var f)
+  double cover95 = 0.0;      // share of the test pairs whose truth is within mean +- 1.96 latent std
+  // Brier score of P(link both ways) against the truth's link (truth >= the cutoff), when asked
+  // for (it costs a second prediction of every pair, reversed); NaN otherwise.
+  double brier = std::numeric_limits<double>::quiet_NaN();
 };
 
 struct RefitOutcome {
@@ -31,6 +36,7 @@ struct MetricsRow {
   double t_s = 0.0;
   double rmse_db = 0.0;
   double mean_std_db = 0.0;
+  double cover95 = 0.0;
   std::size_t readings = 0;
   double distance_m = 0.0;  // the team's mean per robot
   double fit_s = 0.0;       // modelled cost of the last refit
@@ -46,8 +52,9 @@ class TeamMap {
   // Adds the readings not already held; returns how many were new.
   std::size_t merge(std::span<const estimation::Reading> readings) { return map_->merge(readings); }
   RefitOutcome refit();
-  // Scores the current posterior (the prior before the first fit).
-  Evaluation evaluate();
+  // Scores the current posterior (the prior before the first fit); with link_threshold_dbm
+  // finite, also the Brier score of the link probability at that threshold.
+  Evaluation evaluate(double link_threshold_dbm = std::numeric_limits<double>::quiet_NaN());
 
   const estimation::CommMap& map() const { return *map_; }
   std::size_t readings() const { return map_->store().size(); }
@@ -57,8 +64,8 @@ class TeamMap {
  private:
   std::unique_ptr<estimation::CommMap> map_;
   std::span<const TestPair> tests_;
-  std::vector<estimation::LocationPair> pairs_;
-  std::vector<double> mean_, var_;
+  std::vector<estimation::LocationPair> pairs_, reversed_;
+  std::vector<double> mean_, var_, mean_rev_, var_rev_;
   std::uint32_t first_evaluations_, evaluations_;
   CostModel cost_;
   std::uint32_t fits_ = 0;
@@ -67,5 +74,9 @@ class TeamMap {
 
 // Scores predictions against truth (equal lengths, not empty).
 Evaluation score(std::span<const double> mean, std::span<const double> latent_var, std::span<const TestPair> tests);
+// The Brier score of P(link both ways) (tools/lib/link_score.hpp, as commap-map score has it)
+// against the truth's link (truth >= threshold); NaN for no tests or unequal lengths.
+double link_brier(std::span<const double> mean, std::span<const double> var, std::span<const double> mean_rev,
+                  std::span<const double> var_rev, std::span<const TestPair> tests, double threshold_dbm);
 
 }  // namespace commap::sim

@@ -10,6 +10,7 @@
 #include <filesystem>
 #include <system_error>
 
+#include "hal/fake/realistic_signal.hpp"
 #include "hal/fake/signal_params.hpp"
 #include "planning/environments.hpp"
 #include "tools/lib/cli.hpp"
@@ -103,7 +104,8 @@ std::optional<int> parse_options(int argc, char** argv, SimOptions* out) {
       "fake RSSI, a shared radio medium), in lockstep virtual time; writes metrics.csv, summary.json, "
       "map.cmap, metrics.png and map.png into --out.\nEnvironments: " +
       std::string(planning::kEnvironmentNames) + " or a ROS map .yaml. Signal: --signal PRESET (" +
-      hal::fake::kSignalPresetNames + ") or --signal key=value (keys: " + hal::fake::kSignalKeys + ")."};
+      hal::fake::kTrueSignalPresetNames + ") or --signal key=value (keys: " + hal::fake::kSignalKeys +
+      "; after --signal realistic also " + hal::fake::kRealisticKeys + ")."};
   std::string strategy = "pm", loss = "0", minutes = "30", pose_noise = "0", mean = "map";
   std::string robots = std::to_string(o.robots), fit_evaluations = std::to_string(o.fit_evaluations);
   std::vector<std::string> kills;

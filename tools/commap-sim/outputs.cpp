@@ -15,7 +15,7 @@ std::string format_metrics_csv(std::span<const MetricsRow> rows) {
   std::string out = std::string(kMetricsHeader) + "\n";
   char line[256];
   for (const MetricsRow& r : rows) {
-    std::snprintf(line, sizeof line, "%.1f,%.4f,%.4f,%zu,%.3f,%.6f\n", r.t_s, r.rmse_db, r.mean_std_db, r.readings,
+    std::snprintf(line, sizeof line, "%.1f,%.4f,%.4f,%.4f,%zu,%.3f,%.6f\n", r.t_s, r.rmse_db, r.mean_std_db, r.cover95, r.readings,
                   r.distance_m, r.fit_s);
     out += line;
   }
@@ -139,6 +139,8 @@ std::string format_summary_json(const RunSummary& s) {
     o.raw("t_s", num(s.mission_s, 1));
     o.raw("rmse_db", num(s.final_eval.rmse_db, 4));
     o.raw("mean_std_db", num(s.final_eval.mean_std_db, 4));
+    o.raw("cover95", num(s.final_eval.cover95, 4));
+    o.raw("brier", std::isfinite(s.final_eval.brier) ? num(s.final_eval.brier, 4) : "null");
     o.raw("readings", num(static_cast<std::uint64_t>(s.final_readings)));
     o.raw("distance_m", num(s.mean_distance_m, 3));
     o.close();

@@ -57,7 +57,7 @@ hal::fake::MediumConfig medium_config(const FleetSettings& s) {
 }
 }  // namespace
 
-SimFleet::SimFleet(const hal::fake::SignalWorld& world, const FleetSettings& s)
+SimFleet::SimFleet(const hal::fake::TrueSignal& world, const FleetSettings& s)
     : links_(world, boards_, stream_seed(s.seed, Stream::kLinkNoise)) {
   for (std::size_t i = 0; i < s.starts.size(); ++i)
     boards_.push_back(std::make_unique<SimBoard>(static_cast<int>(i), s.starts[i], s.pose_noise_m, s.seed));

@@ -17,6 +17,7 @@
 #include "hal/fake/link_model.hpp"
 #include "hal/fake/radio_medium.hpp"
 #include "hal/fake/signal_model.hpp"
+#include "hal/fake/true_signal.hpp"
 #include "hal/fake/virtual_clock.hpp"
 #include "hal/kobuki/kobuki_base.hpp"
 #include "hal/pose_source.hpp"
@@ -73,13 +74,13 @@ class SimBoard {
 // noisy reading of the world's signal (with `from`'s transmit offset) when above the cutoff.
 class SimLinks final : public hal::LinkModel {
  public:
-  SimLinks(const hal::fake::SignalWorld& world, const std::vector<std::unique_ptr<SimBoard>>& boards,
+  SimLinks(const hal::fake::TrueSignal& world, const std::vector<std::unique_ptr<SimBoard>>& boards,
            std::uint64_t seed)
       : world_(world), boards_(boards), noise_(seed) {}
   std::optional<double> signal_dbm(int from, int to) const override;
 
  private:
-  const hal::fake::SignalWorld& world_;
+  const hal::fake::TrueSignal& world_;
   const std::vector<std::unique_ptr<SimBoard>>& boards_;
   mutable hal::fake::NormalSource noise_;  // one stream, drawn in the medium's (deterministic) order
 };
@@ -94,7 +95,7 @@ struct FleetSettings {
 // N boards on one virtual clock, one radio medium and one fake RSSI source each.
 class SimFleet {
  public:
-  SimFleet(const hal::fake::SignalWorld& world, const FleetSettings& s);
+  SimFleet(const hal::fake::TrueSignal& world, const FleetSettings& s);
   SimFleet(const SimFleet&) = delete;
   SimFleet& operator=(const SimFleet&) = delete;
 

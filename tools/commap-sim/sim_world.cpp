@@ -19,11 +19,6 @@ std::uint64_t stream_seed(std::uint64_t seed, Stream s, int robot) {
   return splitmix64_mix(seed ^ splitmix64_mix(static_cast<std::uint64_t>(s) * 0x100 + static_cast<std::uint64_t>(robot)));
 }
 
-Result<hal::fake::SignalParams> apply_signal_argument(const std::string& arg, const hal::fake::SignalParams& base) {
-  if (arg.find('=') == std::string::npos) return hal::fake::apply_signal_setting("preset=\"" + arg + "\"", base);
-  return hal::fake::apply_signal_setting(arg, base);
-}
-
 std::uint16_t SimWorld::walls(Vec2 a, Vec2 b) const {
   return static_cast<std::uint16_t>(std::clamp(planning::grid_wall_count(map_.grid, a, b), 0, 65535));
 }
@@ -77,8 +72,8 @@ std::vector<Pose2> start_poses(const planning::FreeSpace& fs, int robots, double
   return out;
 }
 
-std::vector<TestPair> draw_test_pairs(const hal::fake::SignalWorld& sw, const planning::FreeSpace& fs,
-                                      int component, int count, std::uint64_t seed) {
+std::vector<TestPair> draw_test_pairs(const hal::fake::TrueSignal& sw, const planning::OccupancyGrid& grid,
+                                      const planning::FreeSpace& fs, int component, int count, std::uint64_t seed) {
   std::vector<TestPair> out;
   out.reserve(static_cast<std::size_t>(std::max(count, 0)));
   std::mt19937_64 rng(seed);
@@ -89,7 +84,7 @@ std::vector<TestPair> draw_test_pairs(const hal::fake::SignalWorld& sw, const pl
     if (!a || !b) break;
     if (distance(*a, *b) > range) continue;
     TestPair t;
-    t.pair = {*a, *b, static_cast<std::uint16_t>(std::clamp(sw.walls(*a, *b), 0, 65535))};
+    t.pair = {*a, *b, static_cast<std::uint16_t>(std::clamp(planning::grid_wall_count(grid, *a, *b), 0, 65535))};
     t.truth_dbm = sw.mean_dbm(*a, *b, -1);
     out.push_back(t);
   }
@@ -105,7 +100,7 @@ std::string SimWorld::build(const WorldSettings& s) {
                   starts_.size(), s.robots, s.start_spacing_m);
     return buf;
   }
-  test_pairs_ = draw_test_pairs(*signal_, *free_space_, component_, s.test_pairs, stream_seed(s.seed, Stream::kTestPairs));
+  test_pairs_ = draw_test_pairs(*signal_, map_.grid, *free_space_, component_, s.test_pairs, stream_seed(s.seed, Stream::kTestPairs));
   if (static_cast<int>(test_pairs_.size()) < s.test_pairs) {
     char buf[200];
     std::snprintf(buf, sizeof buf, "only %zu of %d test pairs within R_c = %g m found in the free space",
@@ -115,12 +110,13 @@ std::string SimWorld::build(const WorldSettings& s) {
   return "";
 }
 
-std::unique_ptr<SimWorld> SimWorld::create(planning::LoadedMap map, const hal::fake::SignalParams& params,
+std::unique_ptr<SimWorld> SimWorld::create(planning::LoadedMap map, const hal::fake::TrueSignalSettings& signal,
                                            const WorldSettings& s, std::string* error) {
   std::unique_ptr<SimWorld> w(new SimWorld());
   w->name_ = s.env;
   w->map_ = std::move(map);
-  w->signal_ = std::make_unique<hal::fake::SignalWorld>(w->map_.grid, params);
+  w->signal_ = hal::fake::make_true_signal(w->map_.grid, signal);
+  w->realistic_ = signal.realistic.has_value();
   *error = w->build(s);
   if (!error->empty()) return nullptr;
   return w;
@@ -151,18 +147,16 @@ std::unique_ptr<SimWorld> SimWorld::load(const WorldSettings& s, int* exit_code)
     }
     p = r.value();
   }
-  for (const std::string& a : s.signal_settings) {
-    auto r = apply_signal_argument(a, p);
-    if (!r.ok()) {
-      // The message names the setting already ("--signal key=value: ...").
-      std::fprintf(stderr, "commap-sim: %s\n", r.error().message.c_str());
-      *exit_code = tools::kExitUsage;
-      return nullptr;
-    }
-    p = r.value();
+  hal::fake::TrueSignalSettings signal{p, std::nullopt};
+  const Status st = hal::fake::apply_signal_settings(s.signal_settings, signal);
+  if (!st.ok()) {
+    // The message names the setting already ("--signal key=value: ...").
+    std::fprintf(stderr, "commap-sim: %s\n", st.error().message.c_str());
+    *exit_code = tools::kExitUsage;
+    return nullptr;
   }
   std::string error;
-  auto w = create(std::move(map.value()), p, s, &error);
+  auto w = create(std::move(map.value()), signal, s, &error);
   if (!w) {
     std::fprintf(stderr, "commap-sim: --env %s: %s\n", s.env.c_str(), error.c_str());
     return nullptr;

@@ -14,6 +14,7 @@
 #include "common/result.hpp"
 #include "estimation/types.hpp"
 #include "hal/fake/signal_model.hpp"
+#include "hal/fake/signal_settings.hpp"
 #include "planning/free_space.hpp"
 #include "planning/map_loader.hpp"
 
@@ -42,8 +43,13 @@ class SimWorld {
   // --signal), 1 for a bad or missing file or a map the team does not fit in.
   static std::unique_ptr<SimWorld> load(const WorldSettings& s, int* exit_code);
   // Over a grid already in memory (tests); nullptr and the reason in *error on failure.
-  static std::unique_ptr<SimWorld> create(planning::LoadedMap map, const hal::fake::SignalParams& params,
+  static std::unique_ptr<SimWorld> create(planning::LoadedMap map, const hal::fake::TrueSignalSettings& signal,
                                           const WorldSettings& s, std::string* error);
+  // The seed's model with these parameters.
+  static std::unique_ptr<SimWorld> create(planning::LoadedMap map, const hal::fake::SignalParams& params,
+                                          const WorldSettings& s, std::string* error) {
+    return create(std::move(map), hal::fake::TrueSignalSettings{params, std::nullopt}, s, error);
+  }
   SimWorld(const SimWorld&) = delete;
   SimWorld& operator=(const SimWorld&) = delete;
 
@@ -52,7 +58,9 @@ class SimWorld {
   const planning::LoadedMap& map() const { return map_; }
   const planning::OccupancyGrid& grid() const { return map_.grid; }
   const planning::FreeSpace& free_space() const { return *free_space_; }
-  const hal::fake::SignalWorld& signal() const { return *signal_; }
+  // The true signal: the seed's model (the default) or the realistic test signal.
+  const hal::fake::TrueSignal& signal() const { return *signal_; }
+  bool realistic() const { return realistic_; }
   const hal::fake::SignalParams& params() const { return signal_->params(); }
   double range_m() const { return signal_->params().range_m; }
 
@@ -72,7 +80,8 @@ class SimWorld {
   std::string name_, yaml_;
   planning::LoadedMap map_;
   std::unique_ptr<planning::FreeSpace> free_space_;
-  std::unique_ptr<hal::fake::SignalWorld> signal_;
+  std::unique_ptr<hal::fake::TrueSignal> signal_;
+  bool realistic_ = false;
   std::vector<Pose2> starts_;
   int component_ = -1;
   std::vector<TestPair> test_pairs_;
@@ -86,11 +95,9 @@ std::vector<Pose2> start_poses(const planning::FreeSpace& fs, int robots, double
 // `count` pairs of free locations of component `component`, at most `range_m` apart, each with
 // its wall count and noiseless truth; drawn with their own generator from `seed`. Fewer when
 // the draws run out (a component too small for pairs that far apart never gives up otherwise).
-std::vector<TestPair> draw_test_pairs(const hal::fake::SignalWorld& sw, const planning::FreeSpace& fs,
-                                      int component, int count, std::uint64_t seed);
-
-// A --signal value: a preset name alone ("20m") or key=value.
-Result<hal::fake::SignalParams> apply_signal_argument(const std::string& arg, const hal::fake::SignalParams& base);
+// Wall counts are the map's (the grid the robots are given), as the readings' are.
+std::vector<TestPair> draw_test_pairs(const hal::fake::TrueSignal& signal, const planning::OccupancyGrid& grid,
+                                      const planning::FreeSpace& fs, int component, int count, std::uint64_t seed);
 
 // Seeds of the simulation's independent random streams, derived from the run's seed.
 enum class Stream : std::uint64_t { kTestPairs = 1, kLinkNoise, kMedium, kPoseNoise, kMission, kEmulator };

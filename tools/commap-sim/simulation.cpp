@@ -173,6 +173,7 @@ void Simulation::sample() {
   r.t_s = static_cast<double>(now()) / 1e9;
   r.rmse_db = last_eval_.rmse_db;
   r.mean_std_db = last_eval_.mean_std_db;
+  r.cover95 = last_eval_.cover95;
   r.readings = team_->readings();
   r.distance_m = mean_distance();
   r.fit_s = last_fit_s_;
@@ -265,6 +266,9 @@ bool Simulation::run(std::FILE* progress, const volatile std::sig_atomic_t* stop
 void Simulation::finish() {
   // The final row, unless a sample fell on the last step already.
   if (rows_.empty() || rows_.back().t_s * 1e9 < static_cast<double>(now()) - 1.0) sample();
+  // The final map scored again with the link probability's Brier score (summary.json): the same
+  // posterior, so RMSE, std and coverage are those of the last row.
+  last_eval_ = team_->evaluate(world_.params().cutoff_dbm);
 }
 
 RunSummary Simulation::summary() const {

@@ -5,6 +5,7 @@
 
 #include "planning/environments.hpp"
 #include "hal/fake/signal_params.hpp"
+#include "hal/fake/signal_settings.hpp"
 #include "tools/lib/cli.hpp"
 
 namespace commap::world {
@@ -38,57 +39,16 @@ std::optional<World> load_world(const Common& c, int* exit_code) {
     }
     p = r.value();
   }
-  // The realistic preset is chosen and refined here (its keys are not SignalParams keys); every
-  // other setting goes to the seed's parser. A bare name (--signal realistic, --signal 20m) is
-  // a preset. Settings apply in order, so a later preset replaces an earlier one.
-  std::optional<hal::fake::RealisticParams> realistic;
-  for (const std::string& given : c.signal_settings) {
-    const std::string s = given.find('=') == std::string::npos ? "preset=" + given : given;
-    const std::string key = s.substr(0, s.find('='));
-    std::string value = s.substr(s.find('=') + 1);
-    if (value.size() >= 2 && value.front() == '"' && value.back() == '"') value = value.substr(1, value.size() - 2);
-    if (key == "preset" && value == "realistic") {
-      realistic = hal::fake::RealisticParams{};
-      p = realistic->base;
-      continue;
-    }
-    if (key == "preset") realistic.reset();
-    bool known = false;
-    hal::fake::RealisticParams refined = realistic.value_or(hal::fake::RealisticParams{});
-    const Status st = hal::fake::apply_realistic_setting(key, value, "--signal " + given, refined, &known);
-    if (known) {
-      if (!realistic) {
-        std::fprintf(stderr, "commap-world: --signal %s: %s is a key of the realistic preset: give --signal realistic first\n",
-                     given.c_str(), key.c_str());
-      } else if (!st.ok()) {
-        std::fprintf(stderr, "commap-world: %s\n", st.error().message.c_str());
-      }
-      if (!realistic || !st.ok()) {
-        *exit_code = tools::kExitUsage;  // a bad --signal value is a bad argument
-        return std::nullopt;
-      }
-      realistic = refined;
-      continue;
-    }
-    auto r = hal::fake::apply_signal_setting(s, p);
-    if (!r.ok() && key == "preset") {
-      std::fprintf(stderr, "commap-world: --signal %s: signal.preset: must be one of %s, realistic, got '%s'\n", given.c_str(),
-                   hal::fake::kSignalPresetNames, value.c_str());
-      *exit_code = tools::kExitUsage;
-      return std::nullopt;
-    }
-    if (!r.ok()) {
-      std::fprintf(stderr, "commap-world: %s\n", r.error().message.c_str());
-      *exit_code = tools::kExitUsage;  // a bad --signal value is a bad argument
-      return std::nullopt;
-    }
-    p = r.value();
+  // The realistic preset and its keys, and every seed's key, in order (hal/fake/signal_settings).
+  hal::fake::TrueSignalSettings settings{p, std::nullopt};
+  const Status st = hal::fake::apply_signal_settings(c.signal_settings, settings);
+  if (!st.ok()) {
+    std::fprintf(stderr, "commap-world: %s\n", st.error().message.c_str());
+    *exit_code = tools::kExitUsage;  // a bad --signal value is a bad argument
+    return std::nullopt;
   }
-  w.params = p;
-  if (realistic) {
-    realistic->base = p;
-    w.realistic = realistic;
-  }
+  w.params = settings.params;
+  w.realistic = settings.realistic;
   return w;
 }
 
@@ -104,8 +64,7 @@ std::optional<std::pair<Vec2, Vec2>> sample_pair(const planning::FreeSpace& fs, 
 }
 
 std::unique_ptr<hal::fake::TrueSignal> make_signal(const World& w) {
-  if (w.realistic) return std::make_unique<hal::fake::RealisticSignal>(w.map.grid, *w.realistic);
-  return std::make_unique<hal::fake::SeedSignal>(w.map.grid, w.params);
+  return hal::fake::make_true_signal(w.map.grid, hal::fake::TrueSignalSettings{w.params, w.realistic});
 }
 
 bool output_is_an_input(const World& w, const Common& c, const std::string& out) {
