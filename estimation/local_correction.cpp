@@ -126,10 +126,34 @@ int LocalCorrection::neighbours(const double q[4], double radius, std::size_t ex
 
 void LocalCorrection::fill(const double q[4], const std::uint32_t* idx, int k, double inv2l2, double* a,
                            double* ks) const {
+  if (!symmetric_) {
+    for (int i = 0; i < k; ++i) {
+      for (int j = 0; j < i; ++j) a[i * K + j] = kern(pts_[idx[i]], pts_[idx[j]], inv2l2);
+      a[i * K + i] = 1.0;
+      ks[i] = kern(q, pts_[idx[i]], inv2l2);
+    }
+    return;
+  }
+  // kern() with each point's normaliser computed once instead of once per pair: two
+  // exponentials per entry instead of four and a square root (the block is most of a
+  // prediction's cost).
+  auto norm = [inv2l2](const double* p) {
+    return 1.0 / std::sqrt(0.5 * (1.0 + std::exp(-8.0 * (p[2] * p[2] + p[3] * p[3]) * inv2l2)));
+  };
+  double nrm[K];
+  for (int i = 0; i < k; ++i) nrm[i] = norm(pts_[idx[i]]);
+  const double nq = norm(q);
   for (int i = 0; i < k; ++i) {
-    for (int j = 0; j < i; ++j) a[i * K + j] = kern(pts_[idx[i]], pts_[idx[j]], inv2l2);
+    const double* pi = pts_[idx[i]];
+    for (int j = 0; j < i; ++j) {
+      double d_same, d_swap;
+      dist2(pi, pts_[idx[j]], d_same, d_swap);
+      a[i * K + j] = 0.5 * (std::exp(-d_same * inv2l2) + std::exp(-d_swap * inv2l2)) * nrm[i] * nrm[j];
+    }
     a[i * K + i] = 1.0;
-    ks[i] = kern(q, pts_[idx[i]], inv2l2);
+    double d_same, d_swap;
+    dist2(q, pi, d_same, d_swap);
+    ks[i] = 0.5 * (std::exp(-d_same * inv2l2) + std::exp(-d_swap * inv2l2)) * nrm[i] * nq;
   }
 }
 

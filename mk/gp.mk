@@ -7,11 +7,14 @@
 #                       make compare first): the exact GP with the reciprocal kernel, and the
 #                       sparse isotropic posterior with k-means, greedy and random inducing pairs
 #   make compare-means  which prior mean (constant, path-loss, map-aware) predicts best
+#   make quality        the map on the realistic test signal, every environment side by side
+#                       (map-aware, no map, constant; 1000 and 5400 readings; scikit-learn's
+#                       exact GP on 1000 with QUALITY_ARGS=--sklearn): estimation/README.md
 # Both are benchmarks, not tests; they write their data under out/ and print markdown tables.
 # Debian's own python3 is used (the one python3-sklearn installs into), pinned to core 0.
 GP_PYTHON ?= /usr/bin/python3
 GP_COMPARE_PACKAGES := python3 python3-sklearn
-.PHONY: compare compare-numpy compare-means
+.PHONY: compare compare-numpy compare-means quality
 
 compare: $(BUILD)/.deps $(BUILD)/commap-map $(BUILD)/commap-world
 	@sh mk/deps.sh $(GP_COMPARE_PACKAGES)
@@ -24,3 +27,7 @@ compare-numpy: $(BUILD)/.deps
 compare-means: $(BUILD)/.deps $(BUILD)/commap-map $(BUILD)/commap-world
 	@sh mk/deps.sh python3
 	taskset -c 0 $(GP_PYTHON) tools/scripts/compare_means.py --build $(BUILD) --out out/compare_means
+
+quality: $(BUILD)/.deps $(BUILD)/commap-map $(BUILD)/commap-world
+	@sh mk/deps.sh $(GP_COMPARE_PACKAGES)
+	taskset -c 0 $(GP_PYTHON) tools/scripts/quality_table.py --build $(BUILD) --out out/quality $(QUALITY_ARGS)

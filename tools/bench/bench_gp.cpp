@@ -1,7 +1,8 @@
 // Google Benchmark of the communication map's loop operations at the sizes (M = 128):
 // fit of 5400 and 20000 readings (target <= 1 s and <= 5 s), the warm refit after 100 new readings
 // (target <= 60 ms at 5400), the PM utility of 10000 candidate
-// pairs (20000 variances, target <= 20 ms), one add (target <= 20 us). Each for the default
+// pairs (20000 variances, target <= 20 ms), one add (target <= 20 us), the predictions of 10000
+// pairs with and without the local correction. Each for the default
 // reciprocal kernel (kernel:2) and, side by side, the seed's isotropic one (kernel:0). Run
 // pinned to one core:
 //   taskset -c 0 build/bench/bench_gp
@@ -263,6 +264,30 @@ void BM_PmUtility10000Pairs(benchmark::State& state) {
   state.SetLabel(simd::kernels().isa);
 }
 BENCHMARK(BM_PmUtility10000Pairs)->Arg(2)->Arg(0)->ArgName("kernel")->Unit(benchmark::kMillisecond);
+
+// Predictions (mean and latent variance) of 10000 pairs after a fit of 5400 readings: what
+// commap-sim's metrics and commap-map predict do. local:1 with the local correction (the default),
+// local:0 the sparse map alone.
+void BM_Predict10000Pairs(benchmark::State& state) {
+  ModelConfig cfg;
+  cfg.inducing = 128;
+  cfg.mean = MeanKind::kMapAware;
+  cfg.local_correction = state.range(0) != 0;
+  auto map = CommMap::create(cfg);
+  for (const auto& r : mission_readings(5400, 1)) (void)map->add(r);
+  (void)map->fit(EvaluationBudget(100));
+  std::mt19937_64 rng(2);
+  std::uniform_real_distribution<double> ux(0.0, 80.0), uy(0.0, 30.0);
+  std::vector<LocationPair> q(10000);
+  for (auto& c : q) c = {{ux(rng), uy(rng)}, {ux(rng), uy(rng)}, 1};
+  std::vector<double> mean(q.size()), var(q.size());
+  for (auto _ : state) {
+    map->predict(q, mean, var);
+    benchmark::DoNotOptimize(var.data());
+  }
+  state.counters["lengthscale_m"] = map->local_correction().hyper().lengthscale;
+}
+BENCHMARK(BM_Predict10000Pairs)->Arg(1)->Arg(0)->ArgName("local")->Unit(benchmark::kMillisecond);
 
 void BM_AddOneReading(benchmark::State& state) {
   auto map = loaded_map(5400, state.range(0));

@@ -1,0 +1,168 @@
+#!/usr/bin/python3
+"""Map quality on the realistic test signal, side by side over environments, in one run.
+
+For each environment: readings from the realistic test signal (commap-world sample --signal
+realistic, seed 1) and 10000 test pairs with their noiseless truth (seed 2, --truth-pairs).
+Fits with commap-map fit (pinned to core 0 by the caller: taskset -c 0) and scores with
+commap-map score: RMSE, mean latent std, cover68/95 and MLPD over the test pairs with a link
+(truth >= -93 dBm), the Brier score of P(link both ways) over all of them. The rows:
+  map-aware   --env ENV (the default mean: path loss and walls), with the local correction
+  no map      --mean pathloss, no --env (what a user without a map gets)
+  constant    --mean constant (the seed's prior), with --env only for the bounds
+and, with --sklearn, scikit-learn's exact GP with the seed's constant mean and 4-D RBF on the
+smallest training set (minutes per fit), scored the same way in Python.
+Prints one markdown table. A benchmark, not a test.
+Usage: taskset -c 0 /usr/bin/python3 tools/scripts/quality_table.py [--build build]
+       [--envs office,cluttered,willow,grass] [--sizes 1000,5400] [--sklearn] [--out DIR]
+"""
+import argparse
+import math
+import os
+import subprocess
+import sys
+import time
+
+for v in ("OPENBLAS_NUM_THREADS", "OMP_NUM_THREADS", "MKL_NUM_THREADS"):
+    os.environ.setdefault(v, "1")
+
+sys.path.insert(0, os.path.dirname(os.path.abspath(__file__)))
+import gp_data  # noqa: E402
+
+THRESHOLD = -93.0
+
+
+def score(build, cmap, test_csv):
+    out, _ = gp_data.run([os.path.join(build, "commap-map"), "score", cmap, "--data", test_csv])
+    m = {}
+    for line in out.splitlines():
+        parts = line.split()
+        if len(parts) == 2:
+            try:
+                m[parts[0]] = float(parts[1])
+            except ValueError:
+                pass
+    return m
+
+
+def fit(build, train_csv, cmap, mean, env):
+    cmd = [os.path.join(build, "commap-map"), "fit", "--data", train_csv, "-o", cmap]
+    if mean:
+        cmd += ["--mean", mean]
+    if env:
+        cmd += ["--env", env]
+    out, _ = gp_data.run(cmd)
+    # "fitted N readings ... in X ms"
+    ms = float(out.split(" in ")[1].split(" ms")[0]) if " in " in out else float("nan")
+    return ms
+
+
+def read_truth(path):
+    import csv
+    with open(path) as f:
+        rows = list(csv.DictReader(f))
+    return [(float(r["x_src"]), float(r["y_src"]), float(r["x_dst"]), float(r["y_dst"]), float(r["truth_dbm"]))
+            for r in rows]
+
+
+def above(m, v, t):
+    s = math.sqrt(max(v, 0.0))
+    if s <= 0.0:
+        return 1.0 if m >= t else 0.0
+    return 0.5 * math.erfc((t - m) / (s * math.sqrt(2.0)))
+
+
+def sklearn_scores(train_csv, test_csv):
+    import numpy as np
+    from sklearn.gaussian_process import GaussianProcessRegressor
+    from sklearn.gaussian_process.kernels import RBF, ConstantKernel, WhiteKernel
+    train = gp_data.read_csv(train_csv)
+    test = read_truth(test_csv)
+    x = np.array([r[:4] for r in train])
+    y = np.array([r[4] for r in train])
+    mu = y.mean()
+    kernel = ConstantKernel(25.0, (1e-3, 1e4)) * RBF(10.0, (0.5, 200.0)) + WhiteKernel(4.0, (1e-3, 1e3))
+    gp = GaussianProcessRegressor(kernel=kernel, n_restarts_optimizer=0, normalize_y=False)
+    t0 = time.perf_counter()
+    gp.fit(x, y - mu)
+    fit_ms = 1000.0 * (time.perf_counter() - t0)
+    noise = gp.kernel_.k2.noise_level
+    xt = np.array([r[:4] for r in test])
+    xr = np.array([[r[2], r[3], r[0], r[1]] for r in test])
+    m1, s1 = gp.predict(xt, return_std=True)
+    m2, s2 = gp.predict(xr, return_std=True)
+    v1 = np.maximum(s1 ** 2 - noise, 0.0)
+    v2 = np.maximum(s2 ** 2 - noise, 0.0)
+    m1 = m1 + mu
+    m2 = m2 + mu
+    se = sd = lpd = brier = 0.0
+    used = in68 = in95 = 0
+    for i, r in enumerate(test):
+        t = r[4]
+        link = t >= THRESHOLD
+        p = above(m1[i], v1[i], THRESHOLD) * above(m2[i], v2[i], THRESHOLD)
+        brier += (p - (1.0 if link else 0.0)) ** 2
+        if not link:
+            continue
+        used += 1
+        e = m1[i] - t
+        s = math.sqrt(v1[i])
+        v = max(v1[i], 1e-6)
+        se += e * e
+        sd += s
+        in68 += abs(e) <= s
+        in95 += abs(e) <= 1.96 * s
+        lpd += -0.5 * math.log(2 * math.pi * v) - 0.5 * e * e / v
+    return {"rmse_db": math.sqrt(se / used), "mean_std_db": sd / used, "cover68": in68 / used,
+            "cover95": in95 / used, "mlpd": lpd / used, "brier": brier / len(test), "fit_ms": fit_ms,
+            "noise_sd": math.sqrt(noise)}
+
+
+def main():
+    ap = argparse.ArgumentParser(description=__doc__, formatter_class=argparse.RawDescriptionHelpFormatter)
+    ap.add_argument("--build", default="build")
+    ap.add_argument("--envs", default="office,cluttered,willow,grass")
+    ap.add_argument("--sizes", default="1000,5400")
+    ap.add_argument("--signal", default="realistic")
+    ap.add_argument("--sklearn", action="store_true", help="also scikit-learn's exact GP on the smallest size")
+    ap.add_argument("--out", default="out/quality")
+    a = ap.parse_args()
+    os.makedirs(a.out, exist_ok=True)
+    world = os.path.join(a.build, "commap-world")
+    sizes = [int(s) for s in a.sizes.split(",")]
+    rows = []
+    for env in a.envs.split(","):
+        test = os.path.join(a.out, "%s-test.csv" % env)
+        try:
+            gp_data.run([world, "sample", "--env", env, "--signal", a.signal, "--pairs", "10000", "--seed", "2",
+                         "--truth-pairs", "-o", test])
+        except RuntimeError as e:
+            print("%s: skipped (%s)" % (env, str(e).strip().splitlines()[-1]), file=sys.stderr)
+            continue
+        for n in sizes:
+            train = os.path.join(a.out, "%s-%d.csv" % (env, n))
+            gp_data.run([world, "sample", "--env", env, "--signal", a.signal, "--pairs", str(n), "--seed", "1",
+                         "-o", train])
+            for label, mean, env_arg in (("map-aware", None, env), ("no map (path loss)", "pathloss", None),
+                                         ("constant", "constant", env)):
+                cmap = os.path.join(a.out, "%s-%d-%s.cmap" % (env, n, mean or "map"))
+                ms = fit(a.build, train, cmap, mean, env_arg)
+                m = score(a.build, cmap, test)
+                m["fit_ms"] = ms
+                rows.append((env, n, "commap, " + label, m))
+                print("%s %d %s: RMSE %.3f cover95 %.3f" % (env, n, label, m.get("rmse_db", float("nan")),
+                                                            m.get("cover95", float("nan"))), file=sys.stderr, flush=True)
+            if a.sklearn and n == min(sizes):
+                m = sklearn_scores(train, test)
+                rows.append((env, n, "scikit-learn exact GP, constant mean", m))
+                print("%s %d sklearn: RMSE %.3f cover95 %.3f (%.0f ms)" % (env, n, m["rmse_db"], m["cover95"],
+                                                                         m["fit_ms"]), file=sys.stderr, flush=True)
+    print("| env | readings | model | RMSE (dB) | mean std (dB) | cover68 | cover95 | MLPD | Brier | fit (ms) |")
+    print("|---|---|---|---|---|---|---|---|---|---|")
+    for env, n, label, m in rows:
+        f = lambda k, d=3: ("%." + str(d) + "f") % m[k] if k in m else "-"  # noqa: E731
+        print("| %s | %d | %s | %s | %s | %s | %s | %s | %s | %s |" % (env, n, label, f("rmse_db"), f("mean_std_db"),
+              f("cover68"), f("cover95"), f("mlpd"), f("brier", 4), f("fit_ms", 0)))
+
+
+if __name__ == "__main__":
+    main()
