@@ -23,6 +23,13 @@ int run_info(const std::string& cmap) {
   std::printf("signal sd       %.3f dB\n", std::sqrt(h.signal_var));
   std::printf("noise sd        %.3f dB\n", std::sqrt(h.noise_var));
   std::printf("inducing pairs  %d (configured %d)\n", map->inducing_count(), c.inducing);
+  // The local exact correction (estimation/README.md, "Local correction"), rebuilt from the
+  // file's readings: what its leave-one-out chose.
+  if (const auto& lc = map->local_correction(); lc.ready())
+    std::printf("local corr.     lengthscale %.2f m, signal sd %.3f dB, noise sd %.3f dB\n", lc.hyper().lengthscale,
+                std::sqrt(lc.hyper().signal_var), std::sqrt(lc.hyper().noise_var));
+  else
+    std::printf("local corr.     none (%s)\n", c.local_correction ? "no readings or no posterior" : "turned off");
   std::printf("readings        %zu stored in the file\n", map->store().size());
   std::printf("posterior       %s, bound %.2f\n", map->ready() ? "ready" : "none", map->bound());
   std::printf("fits            %u (%u bound evaluations in all, %u numeric failures)\n", map->fits(), map->total_evaluations(), map->numeric_failures());
