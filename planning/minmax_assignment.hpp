@@ -1,0 +1,99 @@
+// The exact min-max path assignment of Region Mapping (seed 000, Algorithm 2 line 7, the MILP
+// (5)-(12)): k followers at their start places and n_w waypoints; every waypoint goes to exactly
+// one follower, each follower walks its waypoints as an open path from its start (no return),
+// and the longest follower's travel is minimised (the multiple travelling salesman path problem).
+//
+// Method: Held-Karp per follower (the best open path from its start covering each subset of the
+// waypoints, ending anywhere), then a DP over subsets that partitions the waypoints among the
+// followers minimising the max (3^n_w per follower). A greedy insertion start, improved by
+// moving single waypoints, is always computed first, so there is an answer when the budget ends.
+// Fixed memory: every table is allocated by the constructor; solve() never allocates, also not
+// on bad input (the error message is a fixed buffer in the result).
+#pragma once
+
+#include <array>
+#include <cstddef>
+#include <cstdint>
+#include <memory>
+#include <span>
+
+namespace commap::planning {
+
+// Asked now and then during the search; true stops it (the best assignment so far is returned).
+// The same type as pm_planner.hpp's StopFn (a redeclaration of the same alias is legal C++).
+using StopFn = bool (*)(void* context);
+
+struct AssignmentBudget {
+  // Work units (one Held-Karp relaxation or one subset pair of the partition DP each) the exact
+  // search may spend; the greedy start is always done and is not limited. The default is far
+  // above the largest instance (12 waypoints x 5 followers needs about 3.5 million).
+  std::uint64_t max_work = 100'000'000;
+  StopFn stop = nullptr;  // optional, asked about every kStopEvery work units
+  void* stop_ctx = nullptr;
+};
+
+enum class AssignStatus : std::uint8_t {
+  kOk,
+  kNoFollowers,        // followers == 0
+  kTooManyFollowers,   // followers > kMaxFollowers
+  kTooManyWaypoints,   // waypoints > kMaxWaypoints
+  kBadMatrixSize,      // distance.size() != (followers + waypoints)^2
+  kBadDistance,        // an entry is NaN, infinite or negative
+};
+
+struct MinMaxAssignment {
+  static constexpr std::size_t kMaxWaypoints = 12;
+  static constexpr std::size_t kMaxFollowers = 5;
+
+  AssignStatus status = AssignStatus::kOk;
+  // When status != kOk: names the input and what is wrong, e.g. "distance[3][5]: must be finite
+  // and >= 0, got nan". Empty otherwise.
+  std::array<char, 128> error{};
+
+  std::size_t followers = 0, waypoints = 0;
+  // Follower f visits waypoints order[f][0 .. count[f]) in that order; waypoint indices are
+  // 0 .. waypoints - 1 (matrix node followers + i). A follower may get none (count 0, travel 0).
+  std::array<std::array<std::uint8_t, kMaxWaypoints>, kMaxFollowers> order{};
+  std::array<std::uint8_t, kMaxFollowers> count{};
+  std::array<double, kMaxFollowers> travel{};  // d(start, w1) + d(w1, w2) + ...
+  double max_travel = 0.0;                     // the objective: max over followers of travel
+  bool proven_optimal = false;                 // false: the budget ended, the best found is given
+  bool stopped = false;                        // the StopFn said stop (else, if not proven, max_work)
+
+  // Work counters.
+  std::uint64_t work = 0;            // exact-search work units spent (see AssignmentBudget)
+  std::uint64_t greedy_moves = 0;    // improving moves of the greedy start's local search
+  double greedy_max_travel = 0.0;    // the greedy start's objective (an upper bound)
+
+  bool ok() const { return status == AssignStatus::kOk; }
+  std::span<const std::uint8_t> path(std::size_t follower) const {
+    return {order[follower].data(), count[follower]};
+  }
+};
+
+class MinMaxAssigner {
+ public:
+  static constexpr std::size_t kMaxWaypoints = MinMaxAssignment::kMaxWaypoints;
+  static constexpr std::size_t kMaxFollowers = MinMaxAssignment::kMaxFollowers;
+  static constexpr std::uint64_t kStopEvery = 1u << 14;  // work units between StopFn calls
+
+  // Allocates every table (about 1 MB).
+  MinMaxAssigner();
+  ~MinMaxAssigner();
+  MinMaxAssigner(const MinMaxAssigner&) = delete;
+  MinMaxAssigner& operator=(const MinMaxAssigner&) = delete;
+
+  // distance: row-major (followers + waypoints)^2, node order: the followers' starts 0 .. k-1,
+  // then the waypoints k .. k + n_w - 1; distance[i * n + j] is the travel from node i to node j
+  // (need not be symmetric). Every entry must be finite and >= 0 (also the unused ones: a start's
+  // row to another start, the diagonal). waypoints == 0 is valid (every follower stays).
+  // Never allocates, never throws. Ties: the first optimum found, deterministically.
+  MinMaxAssignment solve(std::span<const double> distance, std::size_t followers, std::size_t waypoints,
+                         const AssignmentBudget& budget = {});
+
+ private:
+  struct Tables;
+  std::unique_ptr<Tables> t_;
+};
+
+}  // namespace commap::planning
