@@ -1,5 +1,6 @@
 // The exact min-max path assignment (see minmax_assignment.hpp): greedy insertion start, then
-// Held-Karp per follower and a subset-partition DP, all in tables allocated at construction.
+// Held-Karp per follower, a local search over subsets, and a subset-partition DP, all in tables
+// allocated at construction.
 #include "planning/minmax_assignment.hpp"
 
 #include <algorithm>
@@ -30,14 +31,14 @@ struct MinMaxAssigner::Tables {
   // best[f * kSubsets + S]: follower f's shortest open path covering S; best_last its end.
   std::vector<double> best = std::vector<double>(kF * kSubsets);
   std::vector<std::uint8_t> best_last = std::vector<std::uint8_t>(kF * kSubsets);
-  // Partition DP: g[S], the best max over followers 0..j covering S (two layers, rolled), and
-  // choice[j * kSubsets + S], the subset follower j takes there.
-  std::vector<double> g_prev = std::vector<double>(kSubsets);
-  std::vector<double> g_cur = std::vector<double>(kSubsets);
-  std::vector<std::uint16_t> choice = std::vector<std::uint16_t>(kF * kSubsets);
+  // Partition DP: g[j * kSubsets + S], the best max over followers 0..j covering S.
+  std::vector<double> g = std::vector<double>(kF * kSubsets);
+  std::vector<std::uint8_t> popcount = std::vector<std::uint8_t>(kSubsets);
 };
 
-MinMaxAssigner::MinMaxAssigner() : t_(std::make_unique<Tables>()) {}
+MinMaxAssigner::MinMaxAssigner() : t_(std::make_unique<Tables>()) {
+  for (std::size_t s = 0; s < kSubsets; ++s) t_->popcount[s] = static_cast<std::uint8_t>(std::popcount(s));
+}
 MinMaxAssigner::~MinMaxAssigner() = default;
 
 namespace {
@@ -160,7 +161,7 @@ void greedy(const Instance& in, MinMaxAssignment& r) {
         const Insertion at = best_insertion(in, r, w);
         if (better(at.max, at.sum, mx, sum)) {
           insert_at(in, r, at, w);
-          ++r.greedy_moves;
+          ++r.improving_moves;
           improved = true;
         } else {
           r = saved;
@@ -170,6 +171,94 @@ void greedy(const Instance& in, MinMaxAssignment& r) {
     if (!improved) break;
   }
   finish(in, r);
+}
+
+// What the subset search reads of the Held-Karp tables (see Tables).
+struct HeldKarp {
+  const double* best;            // [f * kSubsets + S]
+  const std::uint8_t* best_last; // [f * kSubsets + S]
+  const std::uint8_t* parent;    // [(f * kSubsets + S) * kW + last]
+};
+
+// Follower f's best path over each subset[f], from the Held-Karp parents, into r.
+void write_paths(const Instance& in, const HeldKarp& hk, const std::array<std::size_t, kF>& subset,
+                 MinMaxAssignment& r) {
+  for (std::size_t f = 0; f < in.k; ++f) {
+    std::size_t sub = subset[f];
+    const std::uint8_t* par = hk.parent + f * kSubsets * kW;
+    const std::size_t len = static_cast<std::size_t>(std::popcount(sub));
+    std::uint8_t last = hk.best_last[f * kSubsets + sub];
+    for (std::size_t i = len; i-- > 0;) {
+      r.order[f][i] = last;
+      const std::uint8_t prev = par[sub * kW + last];
+      sub ^= std::size_t{1} << last;
+      last = prev;
+    }
+    r.count[f] = static_cast<std::uint8_t>(len);
+  }
+  finish(in, r);
+}
+
+// Local search over the followers' subsets with exact costs (best[f][S]): move one waypoint to
+// another follower, or swap two between followers, while that improves (max, sum); the first
+// improving move is taken. spend(units) false ends it (the budget), keeping what it reached.
+template <typename Spend>
+void improve_subsets(const Instance& in, const HeldKarp& hk, MinMaxAssignment& r, Spend& spend) {
+  std::array<std::size_t, kF> subset{};
+  for (std::size_t f = 0; f < in.k; ++f)
+    for (std::uint8_t w : r.path(f)) subset[f] |= std::size_t{1} << w;
+  auto cost = [&](std::size_t f, std::size_t s) { return hk.best[f * kSubsets + s]; };
+  // (max, sum) with followers a and b given subsets sa and sb.
+  auto score = [&](std::size_t a, std::size_t sa, std::size_t b, std::size_t sb, double& mx, double& sum) {
+    mx = 0.0;
+    sum = 0.0;
+    for (std::size_t f = 0; f < in.k; ++f) {
+      const double c = f == a ? cost(a, sa) : f == b ? cost(b, sb) : cost(f, subset[f]);
+      mx = std::max(mx, c);
+      sum += c;
+    }
+  };
+  constexpr int kMaxMoves = 256;
+  for (int moves = 0; moves < kMaxMoves && in.k > 1; ++moves) {
+    double mx = 0.0, sum = 0.0;
+    score(0, subset[0], 0, subset[0], mx, sum);
+    bool improved = false;
+    for (std::size_t a = 0; a < in.k && !improved; ++a) {
+      for (std::size_t b = 0; b < in.k && !improved; ++b) {
+        if (a == b) continue;
+        if (!spend(in.nw)) goto done;
+        for (std::size_t w = 0; w < in.nw && !improved; ++w) {
+          const std::size_t bw = std::size_t{1} << w;
+          if ((subset[a] & bw) == 0) continue;
+          double m2 = 0.0, s2 = 0.0;
+          score(a, subset[a] ^ bw, b, subset[b] | bw, m2, s2);  // move w from a to b
+          if (better(m2, s2, mx, sum)) {
+            subset[a] ^= bw;
+            subset[b] |= bw;
+            improved = true;
+            break;
+          }
+          if (b < a) continue;  // swaps: each pair of followers once
+          if (!spend(in.nw)) goto done;
+          for (std::size_t v = 0; v < in.nw; ++v) {
+            const std::size_t bv = std::size_t{1} << v;
+            if ((subset[b] & bv) == 0) continue;
+            score(a, (subset[a] ^ bw) | bv, b, (subset[b] ^ bv) | bw, m2, s2);
+            if (better(m2, s2, mx, sum)) {
+              subset[a] = (subset[a] ^ bw) | bv;
+              subset[b] = (subset[b] ^ bv) | bw;
+              improved = true;
+              break;
+            }
+          }
+        }
+      }
+    }
+    if (improved) ++r.improving_moves;
+    else break;
+  }
+done:
+  write_paths(in, hk, subset, r);
 }
 
 }  // namespace
@@ -244,8 +333,10 @@ MinMaxAssignment MinMaxAssigner::solve(std::span<const double> distance, std::si
 
   Tables& t = *t_;
   const std::size_t full = (std::size_t{1} << waypoints) - 1;
+  const std::uint8_t* pop = t.popcount.data();
 
-  // Held-Karp per follower.
+  // Held-Karp per follower, relaxing from each subset s (in increasing order, so every
+  // dp[s][last] is final when s is reached) to each waypoint outside it.
   for (std::size_t f = 0; f < followers; ++f) {
     double* dp = t.dp.data();
     std::uint8_t* par = t.parent.data() + f * kSubsets * kW;
@@ -259,12 +350,11 @@ MinMaxAssignment MinMaxAssigner::solve(std::span<const double> distance, std::si
     best[0] = 0.0;
     best_last[0] = kFromStart;
     for (std::size_t s = 1; s <= full; ++s) {
-      const std::size_t size = static_cast<std::size_t>(std::popcount(s));
-      // Every dp[s][last] with last in s is final here (its predecessors are smaller subsets).
+      const std::size_t size = pop[s];
       double b = kInf;
       std::uint8_t bl = kFromStart;
-      for (std::size_t last = 0; last < waypoints; ++last) {
-        if (((s >> last) & 1u) == 0) continue;
+      for (std::size_t bits = s; bits != 0; bits &= bits - 1) {
+        const std::size_t last = static_cast<std::size_t>(std::countr_zero(bits));
         const double v = dp[s * kW + last];
         if (v < b) {
           b = v;
@@ -274,75 +364,75 @@ MinMaxAssignment MinMaxAssigner::solve(std::span<const double> distance, std::si
       best[s] = b;
       best_last[s] = bl;
       if (s == full) continue;
-      if (!spend(size * (waypoints - size))) break;
-      for (std::size_t last = 0; last < waypoints; ++last) {
-        if (((s >> last) & 1u) == 0) continue;
+      if (!spend(size * (waypoints - size))) return r;
+      const std::size_t outside = full & ~s;
+      for (std::size_t bits = s; bits != 0; bits &= bits - 1) {
+        const std::size_t last = static_cast<std::size_t>(std::countr_zero(bits));
         const double v = dp[s * kW + last];
-        for (std::size_t next = 0; next < waypoints; ++next) {
-          if ((s >> next) & 1u) continue;
-          const std::size_t s2 = s | (std::size_t{1} << next);
-          const double c = v + in.between(last, next);
-          if (c < dp[s2 * kW + next]) {
-            dp[s2 * kW + next] = c;
-            par[s2 * kW + next] = static_cast<std::uint8_t>(last);
+        const double* row = in.d + (in.k + last) * in.n + in.k;  // last -> waypoint j
+        for (std::size_t nbits = outside; nbits != 0; nbits &= nbits - 1) {
+          const std::size_t next = static_cast<std::size_t>(std::countr_zero(nbits));
+          const std::size_t at = (s | (std::size_t{1} << next)) * kW + next;
+          const double c = v + row[next];
+          if (c < dp[at]) {
+            dp[at] = c;
+            par[at] = static_cast<std::uint8_t>(last);
           }
         }
       }
     }
-    if (out_of_budget) return r;
   }
 
-  // Partition DP: followers 0..j cover S; layer j from layer j - 1 by giving follower j each
-  // submask T of S. The last follower only needs S = full.
-  std::uint16_t* choice = t.choice.data();
-  double opt = 0.0;
-  if (followers == 1) {
-    opt = t.best[full];
-  } else {
-    std::copy(t.best.data(), t.best.data() + full + 1, t.g_prev.data());
+  // Every follower's best path for every subset is known: improve the incumbent by moving and
+  // swapping waypoints between followers, each subset's cost and order now exact. Bounded by
+  // the budget like the rest (one unit per move evaluated); what it reached stays the answer
+  // if the budget ends later.
+  const HeldKarp hk{t.best.data(), t.best_last.data(), t.parent.data()};
+  improve_subsets(in, hk, r, spend);
+  if (out_of_budget) return r;
+
+  // Partition DP: g[j][s], the best max over followers 0..j covering s; layer j from layer
+  // j - 1 by giving follower j each submask of s. The last follower only needs s = full. Only
+  // the values are kept (a branch-free inner loop); the choices are found again afterwards.
+  double opt = t.best[full];
+  if (followers > 1) {
+    std::copy(t.best.data(), t.best.data() + full + 1, t.g.data());
     for (std::size_t j = 1; j < followers; ++j) {
       const double* best = t.best.data() + j * kSubsets;
+      const double* prev = t.g.data() + (j - 1) * kSubsets;
+      double* cur = t.g.data() + j * kSubsets;
       const bool last_layer = j + 1 == followers;
       for (std::size_t s = last_layer ? full : 0; s <= full; ++s) {
-        if (!spend(std::uint64_t{1} << std::popcount(s))) return r;
-        double b = kInf;
-        std::size_t bt = 0;
-        for (std::size_t sub = s;; sub = (sub - 1) & s) {
-          const double v = std::max(t.g_prev[s ^ sub], best[sub]);
-          if (v < b) {
-            b = v;
-            bt = sub;
-          }
-          if (sub == 0) break;
-        }
-        t.g_cur[s] = b;
-        choice[j * kSubsets + s] = static_cast<std::uint16_t>(bt);
+        if (!spend(std::uint64_t{1} << pop[s])) return r;
+        double b = std::max(prev[s], best[0]);  // follower j takes nothing
+        for (std::size_t sub = s; sub != 0; sub = (sub - 1) & s) b = std::min(b, std::max(prev[s ^ sub], best[sub]));
+        cur[s] = b;
       }
-      if (last_layer) opt = t.g_cur[full];
-      std::swap(t.g_prev, t.g_cur);
+      if (last_layer) opt = cur[full];
     }
   }
 
-  // Rebuild the paths: the subsets from the choices, each path from its Held-Karp parents.
-  r.count = {};
+  // Rebuild: follower j's subset is the first submask (in the DP's order) reaching g[j][rest].
   std::size_t rest = full;
-  for (std::size_t j = followers; j-- > 0;) {
-    std::size_t sub = j == 0 ? rest : choice[j * kSubsets + rest];
-    rest ^= sub;
-    const std::uint8_t* par = t.parent.data() + j * kSubsets * kW;
-    const std::size_t len = static_cast<std::size_t>(std::popcount(sub));
-    std::uint8_t last = t.best_last[j * kSubsets + sub];
-    for (std::size_t i = len; i-- > 0;) {
-      r.order[j][i] = last;
-      const std::uint8_t prev = par[sub * kW + last];
-      sub ^= std::size_t{1} << last;
-      last = prev;
+  std::array<std::size_t, kF> subset{};
+  for (std::size_t j = followers; j-- > 1;) {
+    const double* best = t.best.data() + j * kSubsets;
+    const double* prev = t.g.data() + (j - 1) * kSubsets;
+    const double target = j + 1 == followers ? opt : t.g[j * kSubsets + rest];
+    std::size_t pick = 0;  // the empty subset, tried last by the DP
+    for (std::size_t sub = rest; sub != 0; sub = (sub - 1) & rest) {
+      if (std::max(prev[rest ^ sub], best[sub]) == target) {
+        pick = sub;
+        break;
+      }
     }
-    r.count[j] = static_cast<std::uint8_t>(len);
+    subset[j] = pick;
+    rest ^= pick;
   }
-  finish(in, r);
-  (void)opt;  // equals r.max_travel: the same sums in the same order
-  r.proven_optimal = true;
+  subset[0] = rest;
+  write_paths(in, hk, subset, r);
+  // Proven: the paths' travels are the DP's own sums (same terms, same order), so equal.
+  r.proven_optimal = r.max_travel == opt;
   return r;
 }
 

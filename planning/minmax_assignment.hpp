@@ -3,10 +3,13 @@
 // one follower, each follower walks its waypoints as an open path from its start (no return),
 // and the longest follower's travel is minimised (the multiple travelling salesman path problem).
 //
-// Method: Held-Karp per follower (the best open path from its start covering each subset of the
-// waypoints, ending anywhere), then a DP over subsets that partitions the waypoints among the
-// followers minimising the max (3^n_w per follower). A greedy insertion start, improved by
-// moving single waypoints, is always computed first, so there is an answer when the budget ends.
+// Method: a greedy start first (cheapest insertion for the max, then relocating single
+// waypoints), so there is an answer whenever the budget ends. Then Held-Karp per follower (the
+// best open path from its start covering each subset of the waypoints, ending anywhere); with
+// those exact subset costs a local search moves and swaps waypoints between followers (a better
+// answer should the budget end later); then a DP over subsets partitions the waypoints among
+// the followers minimising the max (3^n_w per follower but the first and last), which proves
+// the optimum.
 // Fixed memory: every table is allocated by the constructor; solve() never allocates, also not
 // on bad input (the error message is a fixed buffer in the result).
 #pragma once
@@ -24,9 +27,11 @@ namespace commap::planning {
 using StopFn = bool (*)(void* context);
 
 struct AssignmentBudget {
-  // Work units (one Held-Karp relaxation or one subset pair of the partition DP each) the exact
-  // search may spend; the greedy start is always done and is not limited. The default is far
-  // above the largest instance (12 waypoints x 5 followers needs about 3.5 million).
+  // Work units the search after the greedy start may spend: one per Held-Karp relaxation
+  // (k * n_w (n_w - 1) 2^(n_w - 2) in all), per move the subset search evaluates, and per
+  // (subset, submask) pair of the partition DP ((k - 2) 3^n_w + 2^n_w). Reserved before it is
+  // done, so work <= max_work always. The greedy start is always done and not counted. The
+  // default is far above the largest instance (12 waypoints x 5 followers: about 2.3 million).
   std::uint64_t max_work = 100'000'000;
   StopFn stop = nullptr;  // optional, asked about every kStopEvery work units
   void* stop_ctx = nullptr;
@@ -61,9 +66,9 @@ struct MinMaxAssignment {
   bool stopped = false;                        // the StopFn said stop (else, if not proven, max_work)
 
   // Work counters.
-  std::uint64_t work = 0;            // exact-search work units spent (see AssignmentBudget)
-  std::uint64_t greedy_moves = 0;    // improving moves of the greedy start's local search
-  double greedy_max_travel = 0.0;    // the greedy start's objective (an upper bound)
+  std::uint64_t work = 0;             // work units spent (see AssignmentBudget)
+  std::uint64_t improving_moves = 0;  // moves taken by the greedy's and the subset local searches
+  double greedy_max_travel = 0.0;     // the greedy start's objective (an upper bound on the optimum)
 
   bool ok() const { return status == AssignStatus::kOk; }
   std::span<const std::uint8_t> path(std::size_t follower) const {
@@ -77,7 +82,7 @@ class MinMaxAssigner {
   static constexpr std::size_t kMaxFollowers = MinMaxAssignment::kMaxFollowers;
   static constexpr std::uint64_t kStopEvery = 1u << 14;  // work units between StopFn calls
 
-  // Allocates every table (about 1 MB).
+  // Allocates every table (about 1 MB: Held-Karp values and parents, per-subset costs, DP layers).
   MinMaxAssigner();
   ~MinMaxAssigner();
   MinMaxAssigner(const MinMaxAssigner&) = delete;

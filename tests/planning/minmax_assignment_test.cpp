@@ -313,12 +313,16 @@ TEST(MinMaxAssignment, BadInputIsRefusedWithAMessage) {
   EXPECT_EQ(r.error[0], '\0');
 }
 
-TEST(MinMaxAssignment, WorkLimitReturnsTheGreedyAssignmentUnproven) {
+TEST(MinMaxAssignment, WorkLimitReturnsTheBestFoundUnproven) {
   SplitMix64 rng(16);
   const Problem p = random_euclidean(3, 10, rng);
   const MinMaxAssignment full = assigner().solve(p.d, 3, 10);
   ASSERT_TRUE(full.proven_optimal);
-  for (std::uint64_t limit : {std::uint64_t{0}, std::uint64_t{10}, full.work / 2, full.work - 1}) {
+  // Held-Karp alone is 3 followers x 10 * 9 * 2^8 relaxations; below that only the greedy
+  // start exists, above it the subset search may have improved on it.
+  const std::uint64_t held_karp = 3 * 10 * 9 * 256;
+  for (std::uint64_t limit : {std::uint64_t{0}, std::uint64_t{10}, held_karp - 1, held_karp + 500, full.work / 2,
+                              full.work - 1}) {
     AssignmentBudget budget;
     budget.max_work = limit;
     const MinMaxAssignment r = assigner().solve(p.d, 3, 10, budget);
@@ -326,7 +330,10 @@ TEST(MinMaxAssignment, WorkLimitReturnsTheGreedyAssignmentUnproven) {
     EXPECT_FALSE(r.proven_optimal) << "limit " << limit;
     EXPECT_FALSE(r.stopped);
     EXPECT_LE(r.work, limit);
-    EXPECT_DOUBLE_EQ(r.max_travel, r.greedy_max_travel);
+    if (limit < held_karp) {
+      EXPECT_DOUBLE_EQ(r.max_travel, r.greedy_max_travel) << "limit " << limit;
+    }
+    EXPECT_LE(r.max_travel, r.greedy_max_travel);
     EXPECT_GE(r.max_travel, full.max_travel);
   }
   AssignmentBudget exact;
@@ -334,6 +341,28 @@ TEST(MinMaxAssignment, WorkLimitReturnsTheGreedyAssignmentUnproven) {
   const MinMaxAssignment r = assigner().solve(p.d, 3, 10, exact);
   EXPECT_TRUE(r.proven_optimal);
   EXPECT_EQ(r.max_travel, full.max_travel);
+  EXPECT_EQ(r.work, full.work);
+}
+
+TEST(MinMaxAssignment, SubsetSearchImprovesOnTheGreedyStartWhenThePartitionIsCutShort) {
+  // With Held-Karp done but not the partition DP, the answer is the greedy start improved by
+  // moves and swaps with exact per-subset costs: never worse, on these instances often better.
+  SplitMix64 rng(20);
+  const std::uint64_t held_karp = 5 * 12 * 11 * 1024;
+  int improved = 0;
+  for (int rep = 0; rep < 10; ++rep) {
+    const Problem p = random_euclidean(5, 12, rng);
+    AssignmentBudget budget;
+    budget.max_work = held_karp + 20000;
+    const MinMaxAssignment r = assigner().solve(p.d, 5, 12, budget);
+    expect_valid(p, r);
+    EXPECT_FALSE(r.proven_optimal);
+    const MinMaxAssignment opt = assigner().solve(p.d, 5, 12);
+    EXPECT_GE(r.max_travel, opt.max_travel);
+    EXPECT_LE(r.max_travel, r.greedy_max_travel);
+    improved += r.max_travel < r.greedy_max_travel ? 1 : 0;
+  }
+  EXPECT_GE(improved, 2);
 }
 
 struct StopAfter {

@@ -1,12 +1,15 @@
 // Benchmarks of the PM planner's parts: building the travel table once per map (office,
 // cluttered), its lookups, and PmPlanner::plan with 10000 candidates and 40 joint waypoints
 // with a cheap utility (the GP's cost excluded; target well under 50 ms on office), backups.
+// RM's min-max path assignment (MinMaxAssigner::solve): 10 waypoints x 3 followers (target:
+// proven optimal in <= 50 ms) and 12 x 5 (the seed's largest), on random Euclidean instances.
 #include <benchmark/benchmark.h>
 
 #include <memory>
 #include <vector>
 
 #include "planning/environments.hpp"
+#include "planning/minmax_assignment.hpp"
 #include "planning/pm_planner.hpp"
 
 namespace {
@@ -154,6 +157,37 @@ void BM_BackupsOffice(benchmark::State& state) {
   }
 }
 BENCHMARK(BM_BackupsOffice)->Unit(benchmark::kMicrosecond);
+
+// Waypoints and starts uniform in a 40 m square (a region and its surroundings), Euclidean
+// distances; a fixed seed per size, so every run solves the same instances.
+void assignment(benchmark::State& state, std::size_t followers, std::size_t waypoints) {
+  const std::size_t n = followers + waypoints;
+  constexpr int kInstances = 8;  // cycled, so one lucky instance does not make the figure
+  std::vector<std::vector<double>> d(kInstances, std::vector<double>(n * n));
+  SplitMix64 rng(1000 + 10 * followers + waypoints);
+  for (auto& m : d) {
+    std::vector<Vec2> p(n);
+    for (Vec2& q : p) q = {40.0 * rng.uniform(), 40.0 * rng.uniform()};
+    for (std::size_t i = 0; i < n; ++i)
+      for (std::size_t j = 0; j < n; ++j) m[i * n + j] = TravelTable::straight(p[i], p[j]);
+  }
+  MinMaxAssigner solver;
+  MinMaxAssignment r;
+  std::size_t i = 0, proven = 0, runs = 0;
+  for (auto _ : state) {
+    r = solver.solve(d[i++ % kInstances], followers, waypoints);
+    benchmark::DoNotOptimize(r.max_travel);
+    proven += r.proven_optimal ? 1 : 0;
+    ++runs;
+  }
+  state.counters["work"] = static_cast<double>(r.work);
+  state.counters["proven"] = static_cast<double>(proven) / static_cast<double>(runs);
+  state.counters["greedy_gap"] = r.greedy_max_travel / r.max_travel - 1.0;
+}
+void BM_MinMaxAssign10x3(benchmark::State& state) { assignment(state, 3, 10); }
+BENCHMARK(BM_MinMaxAssign10x3)->Unit(benchmark::kMillisecond);
+void BM_MinMaxAssign12x5(benchmark::State& state) { assignment(state, 5, 12); }
+BENCHMARK(BM_MinMaxAssign12x5)->Unit(benchmark::kMillisecond);
 
 }  // namespace
 
