@@ -404,9 +404,17 @@ MinMaxAssignment MinMaxAssigner::solve(std::span<const double> distance, std::si
       const bool last_layer = j + 1 == followers;
       for (std::size_t s = last_layer ? full : 0; s <= full; ++s) {
         if (!spend(std::uint64_t{1} << pop[s])) return r;
-        double b = std::max(prev[s], best[0]);  // follower j takes nothing
-        for (std::size_t sub = s; sub != 0; sub = (sub - 1) & s) b = std::min(b, std::max(prev[s ^ sub], best[sub]));
-        cur[s] = b;
+        // Two running minima, alternating: the loop is bound by the latency of min, not by its
+        // work (min is exact, so the order does not change the value).
+        double b0 = std::max(prev[s], best[0]), b1 = b0;  // follower j takes nothing
+        for (std::size_t sub = s; sub != 0;) {
+          b0 = std::min(b0, std::max(prev[s ^ sub], best[sub]));
+          sub = (sub - 1) & s;
+          if (sub == 0) break;
+          b1 = std::min(b1, std::max(prev[s ^ sub], best[sub]));
+          sub = (sub - 1) & s;
+        }
+        cur[s] = std::min(b0, b1);
       }
       if (last_layer) opt = cur[full];
     }

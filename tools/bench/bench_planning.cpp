@@ -174,15 +174,20 @@ void assignment(benchmark::State& state, std::size_t followers, std::size_t wayp
   MinMaxAssigner solver;
   MinMaxAssignment r;
   std::size_t i = 0, proven = 0, runs = 0;
+  double gap = 0.0;
   for (auto _ : state) {
     r = solver.solve(d[i++ % kInstances], followers, waypoints);
-    benchmark::DoNotOptimize(r.max_travel);
+    // The whole result, not r.max_travel: benchmark 1.7's DoNotOptimize on a double lvalue
+    // ("+m,r") can hand back garbage under GCC.
+    benchmark::DoNotOptimize(r);
     proven += r.proven_optimal ? 1 : 0;
+    gap += r.greedy_max_travel / r.max_travel - 1.0;
     ++runs;
   }
   state.counters["work"] = static_cast<double>(r.work);
   state.counters["proven"] = static_cast<double>(proven) / static_cast<double>(runs);
-  state.counters["greedy_gap"] = r.greedy_max_travel / r.max_travel - 1.0;
+  // How far the greedy start (the answer when the budget ends at once) is above the optimum.
+  state.counters["greedy_gap"] = gap / static_cast<double>(runs);
 }
 void BM_MinMaxAssign10x3(benchmark::State& state) { assignment(state, 3, 10); }
 BENCHMARK(BM_MinMaxAssign10x3)->Unit(benchmark::kMillisecond);
