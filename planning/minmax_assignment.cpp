@@ -291,9 +291,13 @@ MinMaxAssignment MinMaxAssigner::solve(std::span<const double> distance, std::si
                   followers, waypoints, n * n);
     return r;
   }
+  // Every path's travel is a sum of distinct entries, so a finite total keeps every sum the
+  // search forms finite (an infinite one would leave Held-Karp without a best end to follow).
+  double total = 0.0;
   for (std::size_t i = 0; i < n; ++i) {
     for (std::size_t j = 0; j < n; ++j) {
       const double v = distance[i * n + j];
+      total += v;
       if (!std::isfinite(v) || v < 0.0) {
         r.status = AssignStatus::kBadDistance;
         std::snprintf(r.error.data(), r.error.size(), "distance[%zu][%zu]: must be finite and >= 0, got %g", i, j,
@@ -301,6 +305,13 @@ MinMaxAssignment MinMaxAssigner::solve(std::span<const double> distance, std::si
         return r;
       }
     }
+  }
+
+  if (!std::isfinite(total)) {
+    r.status = AssignStatus::kBadDistance;
+    std::snprintf(r.error.data(), r.error.size(),
+                  "distance: the entries sum to more than the largest double (path sums would overflow)");
+    return r;
   }
 
   const Instance in{distance.data(), followers, waypoints, n};

@@ -43,7 +43,7 @@ enum class AssignStatus : std::uint8_t {
   kTooManyFollowers,   // followers > kMaxFollowers
   kTooManyWaypoints,   // waypoints > kMaxWaypoints
   kBadMatrixSize,      // distance.size() != (followers + waypoints)^2
-  kBadDistance,        // an entry is NaN, infinite or negative
+  kBadDistance,        // an entry is NaN, infinite or negative, or their sum overflows
 };
 
 struct MinMaxAssignment {
@@ -91,7 +91,8 @@ class MinMaxAssigner {
   // distance: row-major (followers + waypoints)^2, node order: the followers' starts 0 .. k-1,
   // then the waypoints k .. k + n_w - 1; distance[i * n + j] is the travel from node i to node j
   // (need not be symmetric). Every entry must be finite and >= 0 (also the unused ones: a start's
-  // row to another start, the diagonal). waypoints == 0 is valid (every follower stays).
+  // row to another start, the diagonal), and their sum finite (so no path sum overflows).
+  // waypoints == 0 is valid (every follower stays).
   // Never allocates, never throws. Ties: the first optimum found, deterministically.
   MinMaxAssignment solve(std::span<const double> distance, std::size_t followers, std::size_t waypoints,
                          const AssignmentBudget& budget = {});

@@ -307,6 +307,15 @@ TEST(MinMaxAssignment, BadInputIsRefusedWithAMessage) {
   m[1 * 4 + 2] = std::numeric_limits<double>::infinity();
   r = a.solve(m, 1, 3);
   EXPECT_EQ(r.status, AssignStatus::kBadDistance);
+  // Each entry finite, but a path's sum would overflow.
+  m[1 * 4 + 2] = 1e308;
+  m[2 * 4 + 3] = 1e308;
+  r = a.solve(m, 1, 3);
+  EXPECT_EQ(r.status, AssignStatus::kBadDistance);
+  EXPECT_NE(std::string(r.error.data()).find("overflow"), std::string::npos) << r.error.data();
+  m[2 * 4 + 3] = 1.0;
+  r = a.solve(m, 1, 3);  // 1e308 alone is fine
+  EXPECT_TRUE(r.ok()) << r.error.data();
   m[1 * 4 + 2] = 1.0;
   r = a.solve(m, 1, 3);
   EXPECT_TRUE(r.ok());
