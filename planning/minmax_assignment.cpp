@@ -78,7 +78,7 @@ bool better(double max_a, double sum_a, double max_b, double sum_b) {
 }
 
 // Where waypoint w goes best: the follower and position minimising the resulting (max, sum),
-// given the current paths (w in none of them). Returns false only when k == 0.
+// given the current paths (w in none of them).
 struct Insertion {
   std::size_t f = 0, pos = 0;
   double max = kInf, sum = kInf;

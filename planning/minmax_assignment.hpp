@@ -93,7 +93,8 @@ class MinMaxAssigner {
   // (need not be symmetric). Every entry must be finite and >= 0 (also the unused ones: a start's
   // row to another start, the diagonal), and their sum finite (so no path sum overflows).
   // waypoints == 0 is valid (every follower stays).
-  // Never allocates, never throws. Ties: the first optimum found, deterministically.
+  // Never allocates, never throws. Ties: the first optimum found, deterministically. Not
+  // thread-safe: solve() works in the solver's tables (one solver per thread).
   MinMaxAssignment solve(std::span<const double> distance, std::size_t followers, std::size_t waypoints,
                          const AssignmentBudget& budget = {});
 
