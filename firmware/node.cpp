@@ -50,6 +50,8 @@ const char* to_string(Mode m) {
     case Mode::kBackup: return "backup";
     case Mode::kStopped: return "stopped";
     case Mode::kFinished: return "finished";
+    case Mode::kSafe: return "safe";
+    case Mode::kSurvey: return "survey";
   }
   return "?";
 }
@@ -101,6 +103,13 @@ Result<std::unique_ptr<Node>> Node::create(const MissionConfig& config, const Bo
   if (s.self->role == Role::kLeader) {
     s.map = estimation::CommMap::create(config.model);
     s.planner = std::make_unique<planning::PmPlanner>(*world.grid, *world.free_space, *world.travel);
+    if (config.strategy == Strategy::kRm) {
+      s.rm_planner = std::make_unique<planning::RmPlanner>(*world.grid, *world.free_space, *world.travel, *s.planner);
+      for (const Member& m : config.team.members)
+        if (m.role == Role::kFollower && m.partner == config.self) (void)s.rm.group.push_back(m.id);
+      s.rm.waypoints = config.limits.rm_waypoints > 0 ? config.limits.rm_waypoints
+                                                      : seed_rm_waypoints(n, s.rm.group.size());
+    }
   }
   s.mode = s.self->role == Role::kFollower ? Mode::kWaiting : (s.self->role == Role::kLeader ? Mode::kConnect : Mode::kDriving);
   s.scheduler = std::make_unique<Scheduler>(std::span<const TaskSpec>(kTasks), SchedulerConfig{}, *board.clock, &s);

@@ -67,6 +67,8 @@ enum class Mode : std::uint8_t {
   kBackup,        // PM (6): driving to or waiting at the backup until reconnected
   kStopped,       // safety stop (bumper, cliff, wheel drop, watchdog) or killed
   kFinished,      // the mission time is over: final merge
+  kSafe,          // RM (3) follower: at its safe destination, waiting for the leader at the centre
+  kSurvey,        // RM (4): the follower drives its waypoints; the leader stands at the centre
 };
 const char* to_string(Mode m);
 

@@ -106,8 +106,14 @@ void Node::Impl::on_message(const wire::Message& m, const hal::ReceivedDatagram&
       break;
     }
     case wire::MsgType::kAck:
-      if (self->role == Role::kLeader && m.sender == partner) on_ack(std::get<wire::AckMsg>(m.body));
+      if (self->role == Role::kLeader && config.strategy == Strategy::kRm) on_rm_ack(m.sender, std::get<wire::AckMsg>(m.body));
+      else if (self->role == Role::kLeader && m.sender == partner) on_ack(std::get<wire::AckMsg>(m.body));
       break;
+    case wire::MsgType::kRmDirective: {
+      const auto& dir = std::get<wire::RmDirectiveMsg>(m.body);
+      if (self->role == Role::kFollower && m.sender == partner && dir.follower == config.self) on_rm_directive(dir, t);
+      break;
+    }
   }
 }
 
@@ -179,6 +185,7 @@ void Node::Impl::send_state() {
     const Peer& p = peers[static_cast<std::size_t>(partner)];
     if (p.last_state >= 0) s.teammate_path = p.state.own;
   }
+  if (config.strategy == Strategy::kRm) rm_state(s);
   (void)send(s);
 }
 

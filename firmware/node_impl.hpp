@@ -17,10 +17,12 @@
 #include "firmware/drive/path_follower.hpp"
 #include "firmware/loop/scheduler.hpp"
 #include "firmware/node.hpp"
+#include "firmware/node_rm.hpp"
 #include "firmware/readings/reading_log.hpp"
 #include "firmware/wire/messages.hpp"
 #include "planning/distance_field.hpp"
 #include "planning/pm_planner.hpp"
+#include "planning/rm_planner.hpp"
 
 namespace commap::firmware {
 
@@ -45,7 +47,7 @@ struct Peer {
 
 // The job the loop posts and the worker runs. The loop writes the inputs and reads the outputs
 // only while the worker does not hold it (state kIdle / kReady); the state is the handover.
-enum class JobKind : std::uint8_t { kNone, kPlanPair, kPath };
+enum class JobKind : std::uint8_t { kNone, kPlanPair, kPath, kPlanRegion };
 enum class JobState : int { kIdle, kPosted, kRunning, kDone, kReady };
 
 struct Job {
@@ -62,6 +64,7 @@ struct Job {
   bool ok = false;
   planning::Path path;                        // kPath and, for kPlanPair, the leader's path
   planning::PmPlan plan;
+  RmJob rm;                                   // kPlanRegion's inputs and plan
   JobReport report;
 };
 
@@ -127,6 +130,8 @@ struct Node::Impl {
   // the GP (leaders) and the job
   std::unique_ptr<estimation::CommMap> map;
   std::unique_ptr<planning::PmPlanner> planner;
+  std::unique_ptr<planning::RmPlanner> rm_planner;  // RM leaders
+  RmState rm;
   std::unique_ptr<planning::DistanceField> field;
   Job job;
   std::array<estimation::LocationPair, planning::PmPlanner::kBatch> utility_pairs{};
@@ -165,6 +170,17 @@ struct Node::Impl {
   bool job_ready(hal::Nanos now);
   void stand_still();
   hal::Nanos arrival_deadline(double travel_m, hal::Nanos now) const;
+
+  // ---- RM (node_mission_rm.cpp) ----
+  void mission_rm_leader(hal::Nanos now);
+  void mission_rm_follower(hal::Nanos now);
+  void on_rm_directive(const wire::RmDirectiveMsg& d, hal::Nanos now);
+  void on_rm_ack(int from, const wire::AckMsg& a);
+  bool post_region_plan(hal::Nanos now);
+  bool rm_leg(bool ready);  // drives to `target`; true when there (or it cannot be reached)
+  void rm_state(wire::StateMsg& s) const;  // what an RM leader adds to its state (its centre)
+  // Algorithm 2 on the job's inputs, after the fit (the worker, from run_job).
+  void plan_region(planning::UtilityFn utility, void* utility_ctx, planning::StopFn stop, void* stop_ctx, JobReport& r);
 
   // ---- jobs (node_jobs.cpp) ----
   JobReport run_job();

@@ -74,7 +74,7 @@ JobReport Node::Impl::run_job() {
   if (job.kind == JobKind::kPath) {
     job.ok = compute_path(job.from, job.to, job.path);
     r.paths = 1;
-  } else if (job.kind == JobKind::kPlanPair && map != nullptr) {
+  } else if ((job.kind == JobKind::kPlanPair || job.kind == JobKind::kPlanRegion) && map != nullptr) {
     // Line 3: the GP on every reading this leader holds.
     const std::span<const estimation::Reading> all = log.readings().first(std::min(job.readings, log.size()));
     (void)map->merge(all);
@@ -90,6 +90,12 @@ JobReport Node::Impl::run_job() {
     r.readings = fit.readings;
     r.inducing = fit.inducing;
     r.evaluations = fit.evaluations;
+    if (job.kind == JobKind::kPlanRegion) {  // RM: Algorithm 2 (node_mission_rm.cpp)
+      PlanContext ctx{this, {timer, timer->now()}, config.limits.plan_budget_s};
+      plan_region(gp_utility, &ctx, config.wall_clock_budgets ? plan_time_up : nullptr, &ctx, r);
+      r.wall_s = watch.elapsed_s();
+      return r;
+    }
     // Lines 1-2, 4-7.
     planning::PmPlanInput in;
     in.leader = job.leader;

@@ -109,6 +109,11 @@ void Node::Impl::task_mission() {
     stand_still();
   }
   if (mode == Mode::kFinished) return;
+  if (config.strategy == Strategy::kRm) {
+    if (self->role == Role::kLeader) mission_rm_leader(t);
+    else mission_rm_follower(t);
+    return;
+  }
   switch (self->role) {
     case Role::kLeader: mission_leader(t); break;
     case Role::kFollower: mission_follower(t); break;

@@ -1,12 +1,20 @@
 // The seed's parameter tables and the config's self-check (see config.hpp).
 #include "firmware/mission/config.hpp"
 
+#include <algorithm>
 #include <cmath>
 #include <string>
 
 namespace commap::firmware {
 
-const char* to_string(Strategy s) { return s == Strategy::kPm ? "pm" : "rand"; }
+const char* to_string(Strategy s) {
+  switch (s) {
+    case Strategy::kPm: return "pm";
+    case Strategy::kRand: return "rand";
+    case Strategy::kRm: return "rm";
+  }
+  return "?";
+}
 
 const char* to_string(Role r) {
   switch (r) {
@@ -18,7 +26,7 @@ const char* to_string(Role r) {
 }
 
 double seed_poll_period_s(std::size_t team_size, Strategy s) {
-  const bool pm = s == Strategy::kPm;
+  const bool pm = s != Strategy::kRand;  // the seed gives RM the periods of PM
   if (team_size <= 2) return pm ? 3.0 : 3.5;
   if (team_size <= 4) return pm ? 5.0 : 10.0;
   return pm ? 10.0 : 18.0;
@@ -30,9 +38,40 @@ double seed_d_min_m(std::size_t team_size) {
   return 15.0;
 }
 
+int seed_rm_waypoints(std::size_t team_size, std::size_t followers) {
+  const std::size_t per = team_size <= 2 ? 3 : team_size <= 4 ? 2 : 1;
+  return static_cast<int>(std::clamp<std::size_t>(per * followers, 1, 12));
+}
+
 namespace {
 bool positive(double v) { return std::isfinite(v) && v > 0.0; }
 Error err(const std::string& what) { return Error{what}; }
+
+// RM: leaders (at most kMaxRmLeaders) with 1..kMaxRmFollowers followers each, every follower
+// naming a leader of the team.
+std::optional<Error> check_rm_team(const Team& team) {
+  std::size_t leaders = 0;
+  for (const Member& m : team.members) {
+    const std::string who = "robot " + std::to_string(m.id);
+    if (m.role == Role::kSolo) return err(who + ": RM robots are leaders or followers");
+    if (m.role == Role::kLeader) {
+      ++leaders;
+      std::size_t followers = 0;
+      for (const Member& f : team.members) followers += f.role == Role::kFollower && f.partner == m.id ? 1 : 0;
+      if (followers < 1 || followers > kMaxRmFollowers)
+        return err(who + ": an RM leader needs 1 to " + std::to_string(kMaxRmFollowers) + " followers, it has " +
+                   std::to_string(followers));
+      continue;
+    }
+    const Member* l = team.find(m.partner);
+    if (l == nullptr || l->role != Role::kLeader)
+      return err(who + ": an RM follower names its leader as partner, and " + std::to_string(m.partner) + " is not a leader of the team");
+  }
+  if (leaders > kMaxRmLeaders)
+    return err("RM has at most " + std::to_string(kMaxRmLeaders) + " leaders, the team has " + std::to_string(leaders));
+  return std::nullopt;
+}
+
 }  // namespace
 
 std::optional<Error> check(const MissionConfig& c) {
@@ -58,6 +97,9 @@ std::optional<Error> check(const MissionConfig& c) {
                    " are not a leader and a follower that name each other");
     }
   }
+  if (c.strategy == Strategy::kRm) {
+    if (auto e = check_rm_team(c.team)) return e;
+  }
   if (c.team.find(c.self) == nullptr) return err("this robot's id " + std::to_string(c.self) + " is not in the team");
   const MissionLimits& l = c.limits;
   if (!positive(l.minutes) || l.minutes > 24 * 60) return err("minutes must be in (0, 1440]");
@@ -67,6 +109,8 @@ std::optional<Error> check(const MissionConfig& c) {
   if (!positive(l.range_m) || l.range_m > 1000) return err("range must be in (0, 1000] m");
   if (!std::isfinite(l.d_min_m) || l.d_min_m < 0 || l.d_min_m > 1000) return err("d_min must be in [0, 1000] m (0: the seed's)");
   if (l.candidates < 1 || l.candidates > 10000) return err("candidates must be in 1..10000");
+  if (l.rm_regions < 1 || l.rm_regions > 1000) return err("RM regions must be in 1..1000");
+  if (l.rm_waypoints < 0 || l.rm_waypoints > 12) return err("RM waypoints must be in 0..12 (0: the seed's)");
   if (!std::isfinite(l.deadline_tolerance) || l.deadline_tolerance < 0 || l.deadline_tolerance > 10) return err("deadline tolerance must be in [0, 10]");
   if (!positive(l.fit_budget_s) || l.fit_budget_s > 60) return err("fit budget must be in (0, 60] s");
   if (!positive(l.plan_budget_s) || l.plan_budget_s > 60) return err("plan budget must be in (0, 60] s");

@@ -18,8 +18,10 @@ namespace commap::firmware {
 // Robots in one team. The seed runs 2, 4 and 6; the wire's sender ids go to 63.
 inline constexpr std::size_t kMaxTeam = 8;
 
-enum class Strategy : std::uint8_t { kPm, kRand };
-// PM pairs a leader with one follower; RAND robots are solo. Only leaders hold and fit a GP.
+enum class Strategy : std::uint8_t { kPm, kRand, kRm };
+// PM pairs a leader with one follower; RAND robots are solo; RM (Region Mapping, seed 000 III B)
+// gives each of at most kMaxRmLeaders leaders 1..kMaxRmFollowers followers. Only leaders hold
+// and fit a GP.
 enum class Role : std::uint8_t { kLeader, kFollower, kSolo };
 
 const char* to_string(Strategy s);
@@ -29,8 +31,13 @@ struct Member {
   int id = 0;                 // 0..63, the radio and wire sender id
   hal::MacAddress mac{};      // its WiFi MAC: the RSSI source names peers by MAC
   Role role = Role::kSolo;
-  int partner = -1;           // PM: the follower of a leader, the leader of a follower
+  int partner = -1;           // PM: the follower of a leader, the leader of a follower;
+                              // RM: a follower's leader (a leader's followers name it; its own is -1)
 };
+
+// RM: the seed allows at most 2 leaders; MinMaxAssigner takes up to 5 followers.
+inline constexpr std::size_t kMaxRmLeaders = 2;
+inline constexpr std::size_t kMaxRmFollowers = 5;
 
 struct Team {
   FixedVector<Member, kMaxTeam> members;
@@ -49,6 +56,8 @@ struct Team {
 double seed_poll_period_s(std::size_t team_size, Strategy s);
 // d_min: 25, 20, 15 m for 2, 4, 6 robots.
 double seed_d_min_m(std::size_t team_size);
+// RM's n_w: 3 |R_f|, 2 |R_f|, |R_f| waypoints for 2, 4, 6 robots (at most 12).
+int seed_rm_waypoints(std::size_t team_size, std::size_t followers);
 
 struct MissionLimits {
   double minutes = 30.0;          // mission length; then the final merge
@@ -58,6 +67,8 @@ struct MissionLimits {
   double range_m = 50.0;          // R_c
   double d_min_m = 0.0;           // 0: the seed's table
   int candidates = 10000;         // n_s^PM
+  int rm_regions = 100;           // n_s^RM
+  int rm_waypoints = 0;           // n_w; 0: the seed's table for the team size and group
   double deadline_tolerance = 0.04;  // 4 % over the longer estimated arrival
   double fit_budget_s = 0.25;     // a leader's GP refit at replanning
   double plan_budget_s = 0.25;    // the PM planner after the fit

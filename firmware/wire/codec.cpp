@@ -142,6 +142,15 @@ void write_body(Writer& w, const DirectiveMsg& m) {
   w.u64(static_cast<std::uint64_t>(m.deadline_ms));
 }
 void write_body(Writer& w, const AckMsg& m) { w.u32(m.plan_id); w.u16(m.leader); }
+void write_body(Writer& w, const RmDirectiveMsg& m) {
+  w.u32(m.plan_id);
+  w.u16(m.follower);
+  w.vec(m.centre);
+  w.vec(m.safe);
+  w.vec(m.backup);
+  w.u64(static_cast<std::uint64_t>(m.deadline_ms));
+  write_path(w, m.waypoints);
+}
 
 Body read_body(Reader& r, MsgType type) {
   switch (type) {
@@ -207,6 +216,18 @@ Body read_body(Reader& r, MsgType type) {
       m.leader = r.u16();
       return m;
     }
+    case MsgType::kRmDirective: {
+      RmDirectiveMsg m;
+      m.plan_id = r.u32();
+      m.follower = r.u16();
+      m.centre = r.vec();
+      m.safe = r.vec();
+      m.backup = r.vec();
+      m.deadline_ms = static_cast<std::int64_t>(r.u64());
+      if (m.deadline_ms < 0) r.impossible();
+      m.waypoints = read_path(r);
+      return m;
+    }
   }
   r.malformed();
   return PollMsg{};
@@ -269,7 +290,7 @@ Rejection decode(std::span<const std::uint8_t> d, const TeamKey& key, ReplayWind
     case ReplayWindow::Verdict::kBadSender: return reject(Rejection::kBadSender);
   }
   const std::uint8_t type = d[1];
-  if (type < static_cast<std::uint8_t>(MsgType::kState) || type > static_cast<std::uint8_t>(MsgType::kAck))
+  if (type < static_cast<std::uint8_t>(MsgType::kState) || type > static_cast<std::uint8_t>(MsgType::kRmDirective))
     return reject(Rejection::kBadType);
   Reader r(signed_part.subspan(kHeaderBytes));
   Message m;

@@ -35,7 +35,7 @@ inline constexpr double kMaxCoordinate_m = 1e5;
 // Received signal strengths outside this range are not physical.
 inline constexpr float kMinRssi_dbm = -120.0f, kMaxRssi_dbm = 0.0f;
 
-enum class MsgType : std::uint8_t { kState = 1, kPoll, kReply, kReadings, kDirective, kAck };
+enum class MsgType : std::uint8_t { kState = 1, kPoll, kReply, kReadings, kDirective, kAck, kRmDirective };
 
 struct Path {
   std::uint8_t count = 0;
@@ -99,7 +99,18 @@ struct AckMsg {
   std::uint16_t leader = 0;
 };
 
-using Body = std::variant<StateMsg, PollMsg, ReplyMsg, ReadingsMsg, DirectiveMsg, AckMsg>;
+// RM (seed 000 III B): a leader's plan for one follower: wait at `safe` until the leader stands
+// at `centre`, then visit `waypoints` in order; at the last one, no link to the leader sends it
+// to `backup`. Acked with an AckMsg of the same plan_id.
+struct RmDirectiveMsg {
+  std::uint32_t plan_id = 0;
+  std::uint16_t follower = 0;
+  Vec2 centre, safe, backup;
+  std::int64_t deadline_ms = 0;  // mission time by which the follower should be at `safe`
+  Path waypoints;                // P_f, after safe (up to 12 are planned; the wire holds 16)
+};
+
+using Body = std::variant<StateMsg, PollMsg, ReplyMsg, ReadingsMsg, DirectiveMsg, AckMsg, RmDirectiveMsg>;
 
 struct Message {
   std::uint16_t sender = 0;

@@ -52,6 +52,10 @@ std::vector<Message> one_of_each() {
   v.push_back({3, 103, full_batch()});
   v.push_back({4, 104, DirectiveMsg{9, 5, {10, 11}, {12, 13}, 600000}});
   v.push_back({5, 105, AckMsg{9, 4}});
+  RmDirectiveMsg rm{10, 3, {20, 21}, {22, 23}, {24, 25}, 700000, {}};
+  rm.waypoints.count = kMaxPathPoints;  // a full path: the largest RM directive fits too
+  for (int i = 0; i < kMaxPathPoints; ++i) rm.waypoints.points[i] = {1.5 * i, -2.0};
+  v.push_back({6, 106, rm});
   return v;
 }
 
@@ -92,7 +96,7 @@ TEST(Wire, EveryMessageRoundTripsAndFitsOneRadioPayload) {
     // Re-encoding what was decoded gives the same bytes: every field survived.
     EXPECT_EQ(encoded(got, key), d);
   }
-  EXPECT_EQ(c.accepted, 6u);
+  EXPECT_EQ(c.accepted, 7u);
   EXPECT_EQ(c.rejected_total(), 0u);
 }
 
@@ -179,7 +183,7 @@ TEST(Wire, TruncatedOversizeVersionSenderAndTypeAreRefused) {
   EXPECT_EQ(decode(signed_raw(key, 1, 6, 64, 8, {3, 0, 0, 0, 0, 0}), key, window, c, got), Rejection::kBadSender);
   EXPECT_EQ(decode(d, key, window, c, got, /*expected_sender=*/2), Rejection::kBadSender);
   EXPECT_EQ(decode(signed_raw(key, 1, 0, 1, 8, {}), key, window, c, got), Rejection::kBadType);
-  EXPECT_EQ(decode(signed_raw(key, 1, 7, 1, 9, {}), key, window, c, got), Rejection::kBadType);
+  EXPECT_EQ(decode(signed_raw(key, 1, 8, 1, 9, {}), key, window, c, got), Rejection::kBadType);  // after kRmDirective
   EXPECT_EQ(c.accepted, 0u);
 }
 

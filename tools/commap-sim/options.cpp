@@ -16,7 +16,12 @@
 
 namespace commap::sim {
 
-const char* strategy_name(firmware::Strategy s) { return s == firmware::Strategy::kRand ? "rand" : "pm"; }
+const char* strategy_name(firmware::Strategy s) { return firmware::to_string(s); }
+
+int rm_group(const SimOptions& o) {
+  if (o.group > 0) return o.group;
+  return o.robots <= 3 ? o.robots : (o.robots + 1) / 2;
+}
 
 const char* role_name(firmware::Role r) {
   switch (r) {
@@ -63,6 +68,23 @@ std::string check_options(const SimOptions& o) {
                   o.robots);
     return buf;
   }
+  if (o.group != 0 && o.strategy != firmware::Strategy::kRm) return "--group: only with --strategy rm";
+  if (o.strategy == firmware::Strategy::kRm) {
+    const int g = rm_group(o);
+    const int groups = (o.robots + g - 1) / g, last = o.robots - (groups - 1) * g;
+    if (g < 2 || g > static_cast<int>(firmware::kMaxRmFollowers) + 1) {
+      std::snprintf(buf, sizeof buf, "--group: %d is outside 2..%zu (a leader and 1 to %zu followers)", g,
+                    firmware::kMaxRmFollowers + 1, firmware::kMaxRmFollowers);
+      return buf;
+    }
+    if (groups > static_cast<int>(firmware::kMaxRmLeaders) || last < 2) {
+      std::snprintf(buf, sizeof buf,
+                    "--robots %d --group %d: RM needs 1 or 2 groups of at least 2 robots (the seed's at most 2 "
+                    "leaders); that makes %d group(s), the last of %d",
+                    o.robots, g, groups, last);
+      return buf;
+    }
+  }
   if (!(o.minutes > 0.0) || o.minutes > kMaxMinutes) {
     std::snprintf(buf, sizeof buf, "--minutes: %g is outside (0, %g]", o.minutes, kMaxMinutes);
     return buf;
@@ -105,6 +127,7 @@ std::optional<int> parse_options(int argc, char** argv, SimOptions* out) {
       std::string(planning::kEnvironmentNames) + " or a ROS map .yaml. Signal: --signal PRESET (" +
       hal::fake::kSignalPresetNames + ") or --signal key=value (keys: " + hal::fake::kSignalKeys + ")."};
   std::string strategy = "pm", loss = "0", minutes = "30", pose_noise = "0", mean = "map";
+  std::string group = std::to_string(o.group);
   std::string robots = std::to_string(o.robots), fit_evaluations = std::to_string(o.fit_evaluations);
   std::vector<std::string> kills;
   app.add_option("--env", o.env, "environment name or map .yaml")->capture_default_str();
@@ -112,8 +135,13 @@ std::optional<int> parse_options(int argc, char** argv, SimOptions* out) {
   app.add_option("--robots", robots, "robots in the team (PM: an even number)")
       ->check(count_in(1, static_cast<int>(firmware::kMaxTeam)))
       ->capture_default_str();
-  app.add_option("--strategy", strategy, "pm (Pairwise Mapping) or rand")
-      ->check(CLI::IsMember({"pm", "rand"}))
+  app.add_option("--strategy", strategy, "pm (Pairwise Mapping), rm (Region Mapping) or rand")
+      ->check(CLI::IsMember({"pm", "rand", "rm"}))
+      ->capture_default_str();
+  app.add_option("--group", group,
+                 "RM: robots per group, a leader and group - 1 followers (0: the whole team up to 3 robots, else two "
+                 "groups of half the team)")
+      ->check(count_in(0, static_cast<int>(firmware::kMaxTeam)))
       ->capture_default_str();
   // Numbers are taken as text and checked with the strict parsers (no nan, inf or hex).
   app.add_option("--minutes", minutes, "mission length in minutes")
@@ -155,7 +183,10 @@ std::optional<int> parse_options(int argc, char** argv, SimOptions* out) {
   if (!tools::parse_cli(app, argc, argv, &code)) return code;
   o.robots = static_cast<int>(*tools::parse_u64(robots));
   o.fit_evaluations = static_cast<int>(*tools::parse_u64(fit_evaluations));
-  o.strategy = strategy == "rand" ? firmware::Strategy::kRand : firmware::Strategy::kPm;
+  o.strategy = strategy == "rand" ? firmware::Strategy::kRand
+               : strategy == "rm"  ? firmware::Strategy::kRm
+                                   : firmware::Strategy::kPm;
+  o.group = static_cast<int>(*tools::parse_u64(group));
   o.minutes = *tools::parse_decimal(minutes);
   o.loss = *tools::parse_decimal(loss);
   o.pose_noise_m = *tools::parse_decimal(pose_noise);

@@ -23,6 +23,7 @@ struct SimOptions {
   std::string env = "office";
   int robots = 4;
   firmware::Strategy strategy = firmware::Strategy::kPm;
+  int group = 0;                             // RM: robots per group (a leader and group - 1 followers); 0: rm_group()
   double minutes = 30.0;
   std::uint64_t seed = 1;
   std::string signal_file;                   // --signal-file: a TOML [signal] table
@@ -40,7 +41,13 @@ struct SimOptions {
   estimation::MeanKind team_mean = estimation::MeanKind::kMapAware;
 };
 
-// "pm" / "rand" and "leader" / "follower" / "solo", as the flags and summary.json spell them.
+// RM's groups: --group, or by default the whole team when it has up to 3 robots, else two groups
+// of ceil(robots / 2) (4 robots: RM-2, 6 robots: RM-3, as in the seed's section IV).
+int rm_group(const SimOptions& o);
+// RM: the leader of robot i (robots 0, g, 2g, ... lead the consecutive groups of g).
+inline int rm_leader_of(int robot, int group) { return robot / group * group; }
+
+// "pm" / "rand" / "rm" and "leader" / "follower" / "solo", as the flags and summary.json spell them.
 const char* strategy_name(firmware::Strategy s);
 const char* role_name(firmware::Role r);
 

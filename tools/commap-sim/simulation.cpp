@@ -64,6 +64,10 @@ firmware::MissionConfig mission_config(const SimOptions& o, const SimWorld& w, i
     if (o.strategy == firmware::Strategy::kPm) {
       m.role = i % 2 == 0 ? firmware::Role::kLeader : firmware::Role::kFollower;
       m.partner = i % 2 == 0 ? i + 1 : i - 1;
+    } else if (o.strategy == firmware::Strategy::kRm) {
+      const int leader = rm_leader_of(i, rm_group(o));
+      m.role = i == leader ? firmware::Role::kLeader : firmware::Role::kFollower;
+      m.partner = i == leader ? -1 : leader;
     } else {
       m.role = firmware::Role::kSolo;
       m.partner = -1;
