@@ -69,5 +69,59 @@ TEST(MissionConfig, RefusesWhatCannotRun) {
   expect_error(c, "start");
 }
 
+// RM: one leader (0) with followers 1..n-1, or two leaders when `second` names one.
+MissionConfig rm_group(int n, int second = -1) {
+  MissionConfig c;
+  c.self = 0;
+  c.strategy = Strategy::kRm;
+  for (int i = 0; i < n; ++i) {
+    const bool leads = i == 0 || i == second;
+    const int leader = second > 0 && i >= second ? second : 0;
+    (void)c.team.members.push_back(
+        {i, {2, 0, 0, 0, 0, static_cast<std::uint8_t>(i)}, leads ? Role::kLeader : Role::kFollower, leads ? -1 : leader});
+  }
+  return c;
+}
+
+TEST(MissionConfig, RmSeedTablesAndSoundGroups) {
+  EXPECT_EQ(seed_poll_period_s(4, Strategy::kRm), 5.0);  // the seed gives RM the periods of PM
+  EXPECT_EQ(seed_rm_waypoints(2, 1), 3);                 // n_w = 3 |R_f| with 2 robots
+  EXPECT_EQ(seed_rm_waypoints(4, 1), 2);                 // 2 |R_f| with 4 (RM-2)
+  EXPECT_EQ(seed_rm_waypoints(6, 2), 2);                 // |R_f| with 6 (RM-3)
+  EXPECT_EQ(seed_rm_waypoints(2, 5), 12);                // at most the assignment's 12
+  EXPECT_STREQ(to_string(Strategy::kRm), "rm");
+  EXPECT_FALSE(check(rm_group(2)).has_value());
+  EXPECT_FALSE(check(rm_group(6)).has_value());     // RM-6: a leader and 5 followers
+  EXPECT_FALSE(check(rm_group(6, 3)).has_value());  // RM-3, two groups
+}
+
+TEST(MissionConfig, RefusesRmTeamsThatCannotRun) {
+  auto expect_error = [](MissionConfig c, const char* fragment) {
+    const auto e = check(c);
+    ASSERT_TRUE(e.has_value()) << fragment;
+    EXPECT_NE(e->message.find(fragment), std::string::npos) << e->message;
+  };
+  expect_error(rm_group(7), "1 to 5 followers");  // six followers
+  MissionConfig c = rm_group(1);
+  expect_error(c, "1 to 5 followers");  // a leader alone
+  c = rm_group(6, 2);  // leaders 0 and 2, then 4 leads 5
+  c.team.members[4].role = Role::kLeader;
+  c.team.members[4].partner = -1;
+  c.team.members[5].partner = 4;
+  expect_error(c, "at most 2 leaders");
+  c = rm_group(3);
+  c.team.members[2].partner = 1;  // a follower
+  expect_error(c, "is not a leader");
+  c = rm_group(3);
+  c.team.members[2].role = Role::kSolo;
+  expect_error(c, "leaders or followers");
+  c = rm_group(3);
+  c.limits.rm_waypoints = 13;
+  expect_error(c, "RM waypoints");
+  c = rm_group(3);
+  c.limits.rm_regions = 0;
+  expect_error(c, "RM regions");
+}
+
 }  // namespace
 }  // namespace commap::firmware

@@ -71,6 +71,11 @@ Team::Team(const TeamOptions& o)
     if (o.strategy == Strategy::kPm) {
       m.role = i % 2 == 0 ? Role::kLeader : Role::kFollower;
       m.partner = i % 2 == 0 ? i + 1 : i - 1;
+    } else if (o.strategy == Strategy::kRm) {
+      const int g = o.group > 0 ? o.group : o.robots;
+      const int leader = i / g * g;
+      m.role = i == leader ? Role::kLeader : Role::kFollower;
+      m.partner = i == leader ? -1 : leader;
     }
     (void)base.team.members.push_back(m);
   }

@@ -28,6 +28,7 @@ struct TeamOptions {
   const char* env = "office";
   int robots = 2;
   Strategy strategy = Strategy::kPm;
+  int group = 0;             // RM: robots per group (robots 0, group, ... lead); 0: the whole team
   double minutes = 5.0;
   std::uint64_t seed = 1;
   double loss = 0.0;
