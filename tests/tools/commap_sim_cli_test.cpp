@@ -111,6 +111,48 @@ TEST(SimCli, ChecksBetweenFlagsNameTheFlag) {
   EXPECT_EQ(parse_kill("3@0.5")->robot, 3);
 }
 
+TEST(SimCli, RmGroupsDefaultToTheSeedsAndAreChecked) {
+  Parsed p = parse({"--strategy", "rm", "--robots", "6"});
+  ASSERT_FALSE(p.code);
+  EXPECT_EQ(p.options.strategy, firmware::Strategy::kRm);
+  EXPECT_EQ(p.options.group, 0);
+  EXPECT_EQ(rm_group(p.options), 3);  // RM-3: two groups of three
+  p.options.robots = 4;
+  EXPECT_EQ(rm_group(p.options), 2);  // RM-2: two groups of two
+  p.options.robots = 3;
+  EXPECT_EQ(rm_group(p.options), 3);  // up to 3 robots: one group
+  EXPECT_EQ(rm_leader_of(4, 3), 3);
+  EXPECT_EQ(rm_leader_of(2, 3), 0);
+  p = parse({"--strategy", "rm", "--robots", "4", "--group", "4"});
+  ASSERT_FALSE(p.code);
+  EXPECT_EQ(rm_group(p.options), 4);  // RM-4: one leader and three followers
+  SimOptions o;
+  o.strategy = firmware::Strategy::kRm;
+  o.robots = 6;
+  o.group = 2;  // three groups: more than the seed's two leaders
+  EXPECT_NE(check_options(o).find("at most 2"), std::string::npos) << check_options(o);
+  o.robots = 5;
+  o.group = 4;  // a last group of one robot: a leader without followers
+  EXPECT_NE(check_options(o).find("the last of 1"), std::string::npos) << check_options(o);
+  o.robots = 8;
+  o.group = 7;
+  EXPECT_NE(check_options(o).find("--group: 7 is outside 2..6"), std::string::npos) << check_options(o);
+  o.robots = 1;
+  o.group = 0;
+  EXPECT_NE(check_options(o).find("--group"), std::string::npos) << check_options(o);
+  o.strategy = firmware::Strategy::kPm;
+  o.robots = 4;
+  o.group = 2;
+  EXPECT_EQ(check_options(o), "--group: only with --strategy rm");
+  for (const auto& args : std::vector<std::vector<std::string>>{{"--strategy", "rm", "--group", "x"},
+                                                                 {"--strategy", "rm", "--robots", "6", "--group", "1"},
+                                                                 {"--group", "2"}}) {
+    const Parsed bad = parse(args);
+    ASSERT_TRUE(bad.code);
+    EXPECT_EQ(*bad.code, tools::kExitUsage);
+  }
+}
+
 TEST(SimCli, OutMustBeAFolder) {
   commap::test::ScratchDir dir("sim-cli");
   commap::test::spit(dir("file"), "x");

@@ -139,6 +139,31 @@ TEST(SimMission, TheSameOptionsGiveTheSameRowsAndAnotherSeedOthers) {
   EXPECT_NE(rows(o), a);
 }
 
+TEST(SimMission, AShortRmMissionPlansRegionsAndMaps) {
+  SimOptions o;
+  o.strategy = firmware::Strategy::kRm;
+  o.robots = 4;  // RM-2: leaders 0 and 2
+  o.minutes = 4.0;
+  o.quiet = true;
+  const auto w = world(o, 1000);
+  ASSERT_TRUE(w);
+  std::string error;
+  auto sim = Simulation::create(o, *w, &error);
+  ASSERT_TRUE(sim) << error;
+  sim->run(nullptr);
+  sim->finish();
+  for (int i = 0; i < 4; ++i) {
+    EXPECT_EQ(sim->node(i).role(), i % 2 == 0 ? firmware::Role::kLeader : firmware::Role::kFollower) << i;
+    EXPECT_EQ(sim->node(i).mode(), firmware::Mode::kFinished) << "robot " << i;
+    EXPECT_GT(sim->node(i).distance_m(), 10.0) << "robot " << i;
+  }
+  EXPECT_GE(sim->node(0).counters().plans, 1u);
+  EXPECT_GE(sim->node(2).counters().plans, 1u);
+  ASSERT_GE(sim->rows().size(), 2u);
+  EXPECT_GT(sim->team_map().readings(), 100u);
+  // The map learnt something: the last row's error is below the first's.
+  EXPECT_LT(sim->rows().back().rmse_db, sim->rows().front().rmse_db);
+}
 
 // ---- the program ----
 
