@@ -233,26 +233,47 @@ void Node::Impl::on_rm_directive(const wire::RmDirectiveMsg& d, hal::Nanos t) {
 bool Node::Impl::rm_leg(bool ready) {
   switch (rm.leg) {
     case RmLeg::kNeedPath:
-      if (distance(Vec2{pose.x, pose.y}, target) <= config.limits.arrive_radius_m) return true;
+      if (distance(Vec2{pose.x, pose.y}, target) <= config.limits.arrive_radius_m) break;
       if (post_path(target)) rm.leg = RmLeg::kAsked;
       return false;
     case RmLeg::kAsked:
       if (ready && job.kind == JobKind::kPath && same_place(job.to, target)) {
-        if (!job.ok) return true;  // unreachable: this leg ends where the robot is
+        if (!job.ok) break;  // unreachable: this leg ends where the robot is
         follower.start(job.path);
         rm.leg = RmLeg::kDriving;
       } else if (job.state.load(std::memory_order_acquire) == static_cast<int>(JobState::kIdle) && !ready) {
         rm.leg = RmLeg::kNeedPath;  // the job went to something else: ask again
       }
       return false;
-    case RmLeg::kDriving: return !follower.active();
+    case RmLeg::kDriving:
+      if (follower.active()) return false;
+      break;
+    case RmLeg::kDone: break;
   }
-  return false;
+  rm.leg = RmLeg::kDone;
+  return true;
 }
 
 void Node::Impl::mission_rm_follower(hal::Nanos t) {
   const bool ready = job_ready(t);
   const Peer& leader = peers[static_cast<std::size_t>(partner)];
+  // Regrouping: a lost ack or a lost directive can leave the leader standing where the follower
+  // does not hear it (it waits for its followers to be in touch) while the follower waits for
+  // it elsewhere. A follower that has not heard its leader for twice the silence timeout, while
+  // it waits at its safe place (once the leader should be at the centre) or at its backup (for
+  // as long again), drives to where it last heard the leader stand; it stops as soon as it hears
+  // it (kBackup below). The backup comes first: from kArrived the 5 s rule sends it there.
+  const hal::Nanos silence = seconds(config.limits.leader_silence_s);
+  const bool waiting = (mode == Mode::kSafe && t > deadline + silence) ||
+                       (mode == Mode::kBackup && rm.leg == RmLeg::kDone && t - mode_since > 2 * silence);
+  if (waiting && leader.last_state >= 0 && last_leader >= 0 && t - last_leader > 2 * silence &&
+      !same_place(target, {leader.state.pose.x, leader.state.pose.y})) {
+    ++counters.leader_silences;
+    target = {leader.state.pose.x, leader.state.pose.y};
+    rm.leg = RmLeg::kNeedPath;
+    stand_still();
+    set_mode(Mode::kBackup);
+  }
   switch (mode) {
     case Mode::kWaiting:  // (1): for the first directive
       stand_still();
@@ -304,7 +325,7 @@ void Node::Impl::mission_rm_follower(hal::Nanos t) {
         set_mode(Mode::kArrived);
         break;
       }
-      if (rm_leg(ready)) stand_still();  // there: wait for the leader (its link is guaranteed)
+      if (rm_leg(ready)) stand_still();  // there: wait for the leader (the backup's link is guaranteed)
       break;
     default: break;
   }

@@ -26,8 +26,8 @@ struct RmJob {
 };
 
 // A follower's walk through one leg (safe destination, each waypoint, the backup): ask for a
-// path, drive it, done.
-enum class RmLeg : std::uint8_t { kNeedPath, kAsked, kDriving };
+// path, drive it, done (there, or the place cannot be reached).
+enum class RmLeg : std::uint8_t { kNeedPath, kAsked, kDriving, kDone };
 
 struct RmState {
   // ---- leader ----

@@ -1,8 +1,8 @@
 // Region Mapping missions of Nodes over the simulated board (tests/firmware/team_harness.hpp):
 // steps (1) to (5) of seed 000 III B end to end, the followers waiting at their safe places until
 // the leader stands at the centre, the leader waiting for every follower before the survey and
-// after it, the backup of a follower that cannot reach its leader at its last waypoint, two
-// groups, and no allocation after initialisation.
+// after it, the backup of a follower that cannot reach its leader at its last waypoint, the
+// regrouping with a silent leader, two groups, and no allocation after initialisation.
 #include <gtest/gtest.h>
 
 #include <cmath>
@@ -124,6 +124,21 @@ TEST(RmMission, FollowerOutOfTouchAtItsLastWaypointTakesItsBackup) {
   ASSERT_TRUE(wait_for(team, 0, Mode::kPlanning, 60));
   ASSERT_TRUE(wait_for(team, 1, Mode::kDriving, 60));
   EXPECT_GT(team.node(0).counters().plans, plans);
+}
+
+TEST(RmMission, FollowerWaitingForASilentLeaderDrivesToWhereItLastHeardIt) {
+  // The leader stops for good while its follower waits at its safe place: once the leader should
+  // have been at the centre and has been silent for twice the silence timeout, the follower
+  // regroups at the leader's last known position instead of waiting forever.
+  Team team(rm_options(2, 20.0));
+  ASSERT_TRUE(wait_for(team, 1, Mode::kDriving, 120));
+  team.kill(0);
+  const Pose2 leader = team.true_pose(0);
+  ASSERT_TRUE(wait_for(team, 1, Mode::kBackup, 900));
+  EXPECT_GE(team.node(1).counters().leader_silences, 1u);
+  team.run_seconds(300.0);
+  const Pose2 f = team.true_pose(1);
+  EXPECT_LT(std::hypot(f.x - leader.x, f.y - leader.y), 1.0);
 }
 
 TEST(RmMission, TwoGroupsOfTwoNeverAllocateAfterInitialisation) {
