@@ -272,8 +272,9 @@ std::optional<Error> parse_mission(const Ctx& ctx, const toml::table& doc, Missi
   if (auto e = check_keys(ctx, t, "mission", {"strategy", "seed", "start", "limits"})) return e;
   if (const toml::node* s = t.get("strategy")) {
     const auto v = s->value<std::string>();
-    if (!s->is_string() || !v || (*v != "pm" && *v != "rand")) return bad(ctx, *s, "mission.strategy", "must be \"pm\" or \"rand\"");
-    m.strategy = *v == "pm" ? Strategy::kPm : Strategy::kRand;
+    if (!s->is_string() || !v || (*v != "pm" && *v != "rand" && *v != "rm"))
+      return bad(ctx, *s, "mission.strategy", "must be \"pm\", \"rm\" or \"rand\"");
+    m.strategy = *v == "pm" ? Strategy::kPm : *v == "rm" ? Strategy::kRm : Strategy::kRand;
   }
   std::int64_t seed = static_cast<std::int64_t>(m.seed);
   if (auto e = integer(ctx, t, "mission", "seed", 0, INT64_MAX, seed)) return e;
@@ -356,6 +357,19 @@ std::optional<Error> parse_team(const Ctx& ctx, const toml::table& doc, MissionC
     if (m.strategy == Strategy::kRand) {
       if (mem.role != Role::kSolo) return bad(ctx, *mt.get("role"), join(p, "role"), "must be \"solo\" with strategy \"rand\"");
       if (pn != nullptr) return bad(ctx, *pn, join(p, "partner"), "a solo robot has no partner");
+      continue;
+    }
+    if (m.strategy == Strategy::kRm) {
+      // RM: each follower names its leader; leaders name no one (check() counts the groups).
+      if (mem.role == Role::kSolo) return bad(ctx, *mt.get("role"), join(p, "role"), "must be \"leader\" or \"follower\" with strategy \"rm\"");
+      if (mem.role == Role::kLeader) {
+        if (pn != nullptr) return bad(ctx, *pn, join(p, "partner"), "an RM leader has no partner (its followers name it)");
+        continue;
+      }
+      if (pn == nullptr) return missing(ctx, join(p, "partner"), "with strategy \"rm\" every follower names its leader");
+      const Member* leader = m.team.find(mem.partner);
+      if (leader == nullptr || leader->role != Role::kLeader)
+        return bad(ctx, *pn, join(p, "partner"), "an RM follower's partner must be the id of a leader");
       continue;
     }
     if (mem.role == Role::kSolo) return bad(ctx, *mt.get("role"), join(p, "role"), "must be \"leader\" or \"follower\" with strategy \"pm\"");

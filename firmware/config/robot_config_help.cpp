@@ -24,7 +24,8 @@ the mission and writes the final report.
   output = "/var/lib/commap"  folder for the final map and the reports
 
 [mission]
-  strategy = "pm"             "pm" (leader/follower pairs) or "rand" (solo robots)
+  strategy = "pm"             "pm" (leader/follower pairs), "rm" (Region Mapping: up to 2 leaders,
+                              1 to 5 followers each naming its leader) or "rand" (solo robots)
   seed = 1                    integer >= 0: RAND's destinations, PM's candidates
   start = { x = 0.0, y = 0.0, yaw = 0.0 }
                               required (x and y); the start pose in the map frame (m, rad)

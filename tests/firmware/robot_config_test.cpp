@@ -235,6 +235,48 @@ role = "solo"
   EXPECT_EQ(r.value().mission.team.members[0].mac[0], 0xaa);
 }
 
+TEST(RobotConfig, AnRmGroup) {
+  const std::string text = R"([robot]
+id = 2
+map = "office"
+team_key = "team.key"
+[mission]
+strategy = "rm"
+start = { x = 1.0, y = 2.0 }
+[[team.members]]
+id = 1
+mac = "aa:bb:cc:dd:ee:01"
+role = "leader"
+[[team.members]]
+id = 2
+mac = "aa:bb:cc:dd:ee:02"
+role = "follower"
+partner = 1
+[[team.members]]
+id = 3
+mac = "aa:bb:cc:dd:ee:03"
+role = "follower"
+partner = 1
+)";
+  const auto r = parse_robot_config(text, "robot.toml");
+  ASSERT_TRUE(r.ok()) << r.error().message;
+  EXPECT_EQ(r.value().mission.strategy, Strategy::kRm);
+  EXPECT_EQ(r.value().mission.team.members[2].partner, 1);
+  EXPECT_FALSE(check(r.value().mission).has_value());
+  auto with_text = [&](const std::string& from, const std::string& to) {
+    std::string t = text;
+    t.replace(t.find(from), from.size(), to);
+    return t;
+  };
+  EXPECT_CONFIG_ERROR(with_text("role = \"leader\"\n", "role = \"leader\"\npartner = 2\n"),
+                      "team.members[0].partner: an RM leader has no partner");
+  EXPECT_CONFIG_ERROR(with_text("partner = 1\n[[team.members]]\nid = 3", "partner = 3\n[[team.members]]\nid = 3"),
+                      "team.members[1].partner: an RM follower's partner must be the id of a leader");
+  EXPECT_CONFIG_ERROR(with_text("role = \"follower\"\npartner = 1\n[[team.members]]\nid = 3",
+                                "role = \"solo\"\n[[team.members]]\nid = 3"),
+                      "team.members[1].role: must be \"leader\" or \"follower\" with strategy \"rm\"");
+}
+
 TEST(RobotConfig, BadMembersNameTheMemberAndKey) {
   EXPECT_CONFIG_ERROR(with("mac = \"aa:bb:cc:dd:ee:02\"", "mac = \"zz\""),
                       "team.members[1].mac: not a MAC address (aa:bb:cc:dd:ee:ff): \"zz\"");
@@ -325,7 +367,7 @@ TEST(RobotConfig, MissingAndUnknownKeysAndTables) {
   EXPECT_CONFIG_ERROR(with("start = { x = 1.0, y = 2.0 }\n", ""), "mission.start: missing");
   EXPECT_CONFIG_ERROR(std::string(kMinimal) + "[radoi]\nport = 1\n", "radoi: unknown key (known here: robot, mission, team, radio, wifi, pose)");
   EXPECT_CONFIG_ERROR(with("map = \"office\"", "map = \"office\"\nserail = \"/dev/ttyUSB0\""), "robot.serail: unknown key");
-  EXPECT_CONFIG_ERROR(with("[mission]\n", "[mission]\nstrategy = \"greedy\"\n"), "mission.strategy: must be \"pm\" or \"rand\", got \"greedy\"");
+  EXPECT_CONFIG_ERROR(with("[mission]\n", "[mission]\nstrategy = \"greedy\"\n"), "mission.strategy: must be \"pm\", \"rm\" or \"rand\", got \"greedy\"");
   EXPECT_CONFIG_ERROR("mission = 3\n" + with("[mission]\nstart = { x = 1.0, y = 2.0 }\n", ""), "mission: must be a table, got 3");
   EXPECT_CONFIG_ERROR(with("map = \"office\"", "map = \"moon\""), "robot.map: must be a map YAML file (ending in .yaml) or one of office, cluttered");
   EXPECT_CONFIG_ERROR(with("map = \"office\"", "map = \"\""), "robot.map: must not be empty");
