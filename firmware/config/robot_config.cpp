@@ -394,6 +394,11 @@ std::optional<Error> parse_team(const Ctx& ctx, const toml::table& doc, MissionC
   if (m.team.find(m.self) == nullptr) {
     return Error{ctx.file + ": robot.id: " + std::to_string(m.self) + " is not one of team.members"};
   }
+  // RM's groups as a whole (at most 2 leaders, 1 to 5 followers each): the mission's own check,
+  // so that a config this parser accepts is one Node::create takes.
+  if (m.strategy == Strategy::kRm) {
+    if (auto e = check(m)) return Error{ctx.file + ": team.members: " + e->message};
+  }
   return std::nullopt;
 }
 

@@ -275,6 +275,10 @@ partner = 1
   EXPECT_CONFIG_ERROR(with_text("role = \"follower\"\npartner = 1\n[[team.members]]\nid = 3",
                                 "role = \"solo\"\n[[team.members]]\nid = 3"),
                       "team.members[1].role: must be \"leader\" or \"follower\" with strategy \"rm\"");
+  // Groups as a whole: a leader without followers.
+  EXPECT_CONFIG_ERROR(with_text("role = \"follower\"\npartner = 1\n[[team.members]]\nid = 3\nmac = \"aa:bb:cc:dd:ee:03\"\nrole = \"follower\"\npartner = 1",
+                                "role = \"follower\"\npartner = 1\n[[team.members]]\nid = 3\nmac = \"aa:bb:cc:dd:ee:03\"\nrole = \"leader\""),
+                      "team.members: robot 3: an RM leader needs 1 to 5 followers, it has 0");
 }
 
 TEST(RobotConfig, BadMembersNameTheMemberAndKey) {
