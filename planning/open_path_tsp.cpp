@@ -13,7 +13,6 @@ namespace commap::planning {
 
 namespace {
 
-constexpr std::int64_t kInf64 = std::numeric_limits<std::int64_t>::max() / 4;
 
 // The start is node -1: its costs are the start row.
 struct Costs {
