@@ -41,6 +41,10 @@ struct GraphPlan {
   bool complete = false;             // every link measured (false only when a budget ended it)
   std::string method;                // "held-karp", "local-search" or "greedy"
   std::uint64_t work = 0;
+  // (total - bound) / bound in percent; 0 when the bound is 0.
+  double gap_percent() const {
+    return lower_bound > 0 ? 100.0 * static_cast<double>(total_moves - lower_bound) / static_cast<double>(lower_bound) : 0.0;
+  }
 };
 
 // The plan for `start` (one distinct G1 node per robot, 2..kMaxGraphRobots robots) to measure

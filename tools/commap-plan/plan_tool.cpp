@@ -1,0 +1,131 @@
+// commap-plan's run and its JSON (plan_tool.hpp).
+#include "tools/commap-plan/plan_tool.hpp"
+
+#include <cstdarg>
+#include <cstdio>
+#include <span>
+
+#include "common/file_io.hpp"
+#include "planning/environments.hpp"
+#include "planning/free_space.hpp"
+#include "tools/lib/cli.hpp"
+
+namespace commap::plan_tool {
+
+namespace {
+
+__attribute__((format(printf, 2, 3))) void add(std::string& out, const char* fmt, ...) {
+  char buf[256];
+  std::va_list ap;
+  va_start(ap, fmt);
+  std::vsnprintf(buf, sizeof buf, fmt, ap);
+  va_end(ap);
+  out += buf;
+}
+
+Status write_text(const std::string& path, const std::string& text) {
+  return write_file_atomic(path, std::span<const std::uint8_t>(reinterpret_cast<const std::uint8_t*>(text.data()), text.size()));
+}
+
+}  // namespace
+
+std::string plan_json(const planning::RoadmapPlan& p, const Settings& s) {
+  const planning::GraphPlan& plan = p.plan;
+  std::string o = "{\n";
+  add(o, "  \"robots\": %d,\n", plan.robots);
+  add(o, "  \"source\": \"%s\",\n", s.roadmap.empty() ? "map" : "roadmap");
+  add(o, "  \"g1\": {\"nodes\": %zu, \"edges\": %zu},\n", p.g1.nodes.size(), p.g1.edges.size());
+  add(o, "  \"links\": %zu,\n", p.links.size());
+  if (p.gk) add(o, "  \"gk\": {\"nodes\": %zu, \"edges\": %llu, \"cap\": %d},\n", p.gk->nodes.size(), static_cast<unsigned long long>(p.gk->edges), p.gk->cap);
+  else o += "  \"gk\": null,\n";
+  add(o, "  \"method\": \"%s\",\n", plan.method.c_str());
+  add(o, "  \"total_moves\": %lld,\n", static_cast<long long>(plan.total_moves));
+  add(o, "  \"lower_bound\": %lld,\n", static_cast<long long>(plan.lower_bound));
+  add(o, "  \"optimal\": %s,\n", plan.optimal ? "true" : "false");
+  add(o, "  \"complete\": %s,\n", plan.complete ? "true" : "false");
+  o += "  \"nodes\": [";
+  for (std::size_t i = 0; i < p.g1.nodes.size(); ++i) add(o, "%s[%.3f, %.3f]", i ? ", " : "", p.g1.nodes[i].x, p.g1.nodes[i].y);
+  o += "],\n  \"steps\": [\n";
+  for (std::size_t st = 0; st < plan.steps.size(); ++st) {
+    o += "    {\"at\": [";
+    for (int r = 0; r < plan.robots; ++r) add(o, "%s%d", r ? ", " : "", plan.steps[st][static_cast<std::size_t>(r)]);
+    add(o, "], \"moves\": %d, \"measured\": [", plan.moves[st]);
+    for (std::size_t m = 0; m < plan.measured[st].size(); ++m) {
+      const planning::Link& l = p.links[static_cast<std::size_t>(plan.measured[st][m])];
+      add(o, "%s[%d, %d]", m ? ", " : "", l.a, l.b);
+    }
+    add(o, "]}%s\n", st + 1 < plan.steps.size() ? "," : "");
+  }
+  o += "  ]\n}\n";
+  return o;
+}
+
+int run(const Settings& s) {
+  planning::RoadmapGraph g1;
+  if (!s.roadmap.empty()) {
+    auto r = planning::load_roadmap(s.roadmap);
+    if (!r.ok()) {
+      std::fprintf(stderr, "commap-plan: %s\n", r.error().message.c_str());
+      return tools::kExitBadInput;
+    }
+    g1 = std::move(r.value());
+  } else {
+    auto env = planning::load_environment(s.env);
+    if (!env.ok()) {
+      std::fprintf(stderr, "commap-plan: --env %s: %s\n", s.env.c_str(), env.error().message.c_str());
+      return tools::kExitBadInput;
+    }
+    const planning::FreeSpace fs(env.value().grid);
+    auto r = planning::roadmap_from_map(fs, {s.cell_m, 0});
+    if (!r.ok()) {
+      std::fprintf(stderr, "commap-plan: --env %s: %s\n", s.env.c_str(), r.error().message.c_str());
+      return tools::kExitBadInput;
+    }
+    g1 = std::move(r.value());
+  }
+  planning::RoadmapPlanRequest req;
+  req.robots = s.robots;
+  req.range_m = s.range_m;
+  req.cap = s.cap;
+  req.starts = s.starts;
+  req.plan.method = s.greedy ? planning::GraphPlanMethod::kGreedy : planning::GraphPlanMethod::kAuto;
+  req.plan.tsp.exact_max_nodes = s.exact_max;
+  req.plan.tsp.max_work = s.work;
+  req.plan.max_greedy_work = s.work * 4;
+  auto r = planning::plan_on_roadmap(std::move(g1), req);
+  if (!r.ok()) {
+    std::fprintf(stderr, "commap-plan: %s\n", r.error().message.c_str());
+    return tools::kExitBadInput;
+  }
+  const planning::RoadmapPlan& p = r.value();
+  std::printf("G1: %zu nodes, %zu edges\nR: %zu links\n", p.g1.nodes.size(), p.g1.edges.size(), p.links.size());
+  if (p.gk)
+    std::printf("G%d: %zu nodes, %llu edges (cap %d moves)\n", s.robots, p.gk->nodes.size(),
+                static_cast<unsigned long long>(p.gk->edges), p.gk->cap);
+  else
+    std::printf("G%d: not counted (%s)\n", s.robots, p.gk_note.c_str());
+  const planning::GraphPlan& plan = p.plan;
+  std::printf("plan: %s, %zu configurations, %lld total moves", plan.method.c_str(), plan.steps.size(),
+              static_cast<long long>(plan.total_moves));
+  if (plan.method != "greedy")
+    std::printf(", lower bound %lld (%s)", static_cast<long long>(plan.lower_bound),
+                plan.optimal ? "proven optimal" : ("gap " + std::to_string(plan.gap_percent()) + " %").c_str());
+  std::printf("%s\n", plan.complete ? "" : "; INCOMPLETE: the budget ended before every link was measured");
+  if (!s.roadmap_out.empty()) {
+    planning::RoadmapGraph with_links = p.g1;
+    with_links.links = p.links;
+    if (const Status st = write_text(s.roadmap_out, planning::format_roadmap(with_links)); !st.ok()) {
+      std::fprintf(stderr, "commap-plan: --roadmap-out: %s\n", st.error().message.c_str());
+      return tools::kExitBadInput;
+    }
+  }
+  if (!s.out.empty()) {
+    if (const Status st = write_text(s.out, plan_json(p, s)); !st.ok()) {
+      std::fprintf(stderr, "commap-plan: --out: %s\n", st.error().message.c_str());
+      return tools::kExitBadInput;
+    }
+  }
+  return tools::kExitOk;
+}
+
+}  // namespace commap::plan_tool
