@@ -174,6 +174,8 @@ void Node::Impl::send_state() {
   s.pose = pose;
   s.mode = static_cast<std::uint8_t>(mode);
   s.teammate = partner >= 0 ? static_cast<std::uint16_t>(partner) : wire::kToAll;
+  // Graph robots have no partner: the field carries the step of the plan they are at.
+  if (config.strategy == Strategy::kGraph) s.teammate = graph_step;
   s.own = follower.active() ? to_wire(follower.path(), 1, {pose.x, pose.y}) : to_wire({}, 0, {pose.x, pose.y});
   if (partner >= 0) {
     const Peer& p = peers[static_cast<std::size_t>(partner)];

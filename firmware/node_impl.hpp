@@ -123,6 +123,10 @@ struct Node::Impl {
   hal::Nanos mode_since = 0;
   hal::Nanos last_leader = -1;   // follower: last datagram from the leader
   SplitMix64 rng;
+  // Strategy::kGraph (node_mission_graph.cpp): the step of the route, and where it stands in it.
+  std::uint16_t graph_step = 0;
+  bool graph_path_posted = false, graph_polled = false;
+  hal::Nanos graph_arrived = 0, graph_leave = 0;
 
   // the GP (leaders) and the job
   std::unique_ptr<estimation::CommMap> map;
@@ -157,6 +161,7 @@ struct Node::Impl {
   void mission_leader(hal::Nanos now);
   void mission_follower(hal::Nanos now);
   void mission_solo(hal::Nanos now);
+  void mission_graph(hal::Nanos now);  // node_mission_graph.cpp
   void on_directive(const wire::DirectiveMsg& d, hal::Nanos now);
   void on_ack(const wire::AckMsg& a);
   bool post_path(Vec2 to);

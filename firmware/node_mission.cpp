@@ -112,7 +112,10 @@ void Node::Impl::task_mission() {
   switch (self->role) {
     case Role::kLeader: mission_leader(t); break;
     case Role::kFollower: mission_follower(t); break;
-    case Role::kSolo: mission_solo(t); break;
+    case Role::kSolo:
+      if (config.strategy == Strategy::kGraph) mission_graph(t);
+      else mission_solo(t);
+      break;
   }
 }
 

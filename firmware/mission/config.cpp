@@ -6,7 +6,14 @@
 
 namespace commap::firmware {
 
-const char* to_string(Strategy s) { return s == Strategy::kPm ? "pm" : "rand"; }
+const char* to_string(Strategy s) {
+  switch (s) {
+    case Strategy::kPm: return "pm";
+    case Strategy::kRand: return "rand";
+    case Strategy::kGraph: return "graph";
+  }
+  return "?";
+}
 
 const char* to_string(Role r) {
   switch (r) {
@@ -49,6 +56,8 @@ std::optional<Error> check(const MissionConfig& c) {
   for (const Member& m : c.team.members) {
     if (c.strategy == Strategy::kRand && m.role != Role::kSolo)
       return err("robot " + std::to_string(m.id) + ": RAND robots are solo, not " + to_string(m.role));
+    if (c.strategy == Strategy::kGraph && m.role != Role::kSolo)
+      return err("robot " + std::to_string(m.id) + ": graph robots are solo, not " + to_string(m.role));
     if (c.strategy == Strategy::kPm) {
       if (m.role == Role::kSolo) return err("robot " + std::to_string(m.id) + ": PM robots are leaders or followers");
       const Member* p = c.team.find(m.partner);
@@ -74,6 +83,9 @@ std::optional<Error> check(const MissionConfig& c) {
   if (!positive(l.arrive_radius_m) || l.arrive_radius_m > 10) return err("arrive radius must be in (0, 10] m");
   if (!std::isfinite(c.start.x) || !std::isfinite(c.start.y) || !std::isfinite(c.start.yaw)) return err("start pose is not finite");
   if (c.fit_evaluations < 1) return err("fit evaluations must be at least 1");
+  if (c.strategy == Strategy::kGraph && c.graph_route.empty()) return err("graph strategy: the robot has no route (no plan)");
+  for (const Vec2 p : c.graph_route)
+    if (!std::isfinite(p.x) || !std::isfinite(p.y)) return err("graph strategy: a place of the route is not finite");
   return std::nullopt;
 }
 

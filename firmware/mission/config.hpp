@@ -18,7 +18,9 @@ namespace commap::firmware {
 // Robots in one team. The seed runs 2, 4 and 6; the wire's sender ids go to 63.
 inline constexpr std::size_t kMaxTeam = 8;
 
-enum class Strategy : std::uint8_t { kPm, kRand };
+// kGraph: seed 001's roadmap-graph plan, driven configuration by configuration
+// (firmware/node_mission_graph.cpp); its robots are solo.
+enum class Strategy : std::uint8_t { kPm, kRand, kGraph };
 // PM pairs a leader with one follower; RAND robots are solo. Only leaders hold and fit a GP.
 enum class Role : std::uint8_t { kLeader, kFollower, kSolo };
 
@@ -65,6 +67,11 @@ struct MissionLimits {
   double arrive_radius_m = 0.4;   // a target is reached within this distance
 };
 
+// Strategy::kGraph: this robot's place at each step of the team's plan (planning/graph_plan.hpp),
+// step 0 first. At every step the robot waits for the team, polls once and moves on.
+inline constexpr std::size_t kMaxGraphSteps = 1024;
+using GraphRoute = FixedVector<Vec2, kMaxGraphSteps>;
+
 struct MissionConfig {
   int self = 0;
   Team team;
@@ -79,6 +86,7 @@ struct MissionConfig {
   // every candidate scored.
   bool wall_clock_budgets = true;
   std::uint32_t fit_evaluations = 12;
+  GraphRoute graph_route;         // Strategy::kGraph only
 };
 
 // Checks a config against itself (ids, roles, partners, limits): nullopt when sound, else what

@@ -47,7 +47,7 @@ struct Path {
 struct StateMsg {
   Pose2 pose;
   std::uint8_t mode = 0;           // the mission state machine's state, for telemetry
-  std::uint16_t teammate = kToAll; // kToAll: none
+  std::uint16_t teammate = kToAll; // kToAll: none; graph strategy: the robot's plan step
   Path own;
   Path teammate_path;
 };

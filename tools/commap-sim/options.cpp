@@ -16,7 +16,7 @@
 
 namespace commap::sim {
 
-const char* strategy_name(firmware::Strategy s) { return s == firmware::Strategy::kRand ? "rand" : "pm"; }
+const char* strategy_name(firmware::Strategy s) { return firmware::to_string(s); }
 
 const char* role_name(firmware::Role r) {
   switch (r) {
@@ -61,6 +61,19 @@ std::string check_options(const SimOptions& o) {
   if (o.strategy == firmware::Strategy::kPm && o.robots % 2 != 0) {
     std::snprintf(buf, sizeof buf, "--robots: PM pairs a leader with a follower, so it needs an even team; got %d",
                   o.robots);
+    return buf;
+  }
+  if (o.strategy == firmware::Strategy::kGraph && o.robots < 2) {
+    std::snprintf(buf, sizeof buf, "--robots: the graph strategy measures links between robots, so it needs 2 or more; got %d",
+                  o.robots);
+    return buf;
+  }
+  if (!(o.graph_cell_m >= 0.5 && o.graph_cell_m <= 50.0)) {
+    std::snprintf(buf, sizeof buf, "--graph-cell: %g m is outside 0.5..50", o.graph_cell_m);
+    return buf;
+  }
+  if (!(o.graph_range_m > 0.0 && o.graph_range_m <= 1000.0)) {
+    std::snprintf(buf, sizeof buf, "--graph-range: %g m is outside (0, 1000]", o.graph_range_m);
     return buf;
   }
   if (!(o.minutes > 0.0) || o.minutes > kMaxMinutes) {
@@ -112,8 +125,8 @@ std::optional<int> parse_options(int argc, char** argv, SimOptions* out) {
   app.add_option("--robots", robots, "robots in the team (PM: an even number)")
       ->check(count_in(1, static_cast<int>(firmware::kMaxTeam)))
       ->capture_default_str();
-  app.add_option("--strategy", strategy, "pm (Pairwise Mapping) or rand")
-      ->check(CLI::IsMember({"pm", "rand"}))
+  app.add_option("--strategy", strategy, "pm (Pairwise Mapping), rand, or graph (seed 001's roadmap-graph plan)")
+      ->check(CLI::IsMember({"pm", "rand", "graph"}))
       ->capture_default_str();
   // Numbers are taken as text and checked with the strict parsers (no nan, inf or hex).
   app.add_option("--minutes", minutes, "mission length in minutes")
@@ -145,6 +158,13 @@ std::optional<int> parse_options(int argc, char** argv, SimOptions* out) {
   app.add_option("--mean", mean, "the merged map's prior mean: map (path loss and walls), pathloss or constant")
       ->check(CLI::IsMember({"map", "pathloss", "constant"}))
       ->capture_default_str();
+  std::string graph_cell = "8", graph_range = "10";
+  app.add_option("--graph-cell", graph_cell, "graph strategy: square size of the roadmap, metres")
+      ->check(tools::finite_decimal())
+      ->capture_default_str();
+  app.add_option("--graph-range", graph_range, "graph strategy: links between roadmap nodes within this many metres")
+      ->check(tools::finite_decimal())
+      ->capture_default_str();
   app.add_flag("--timing-report", o.timing_report, "print every node's timing report at the end");
   app.add_flag("--quiet", o.quiet, "no progress lines");
   app.footer(
@@ -155,7 +175,11 @@ std::optional<int> parse_options(int argc, char** argv, SimOptions* out) {
   if (!tools::parse_cli(app, argc, argv, &code)) return code;
   o.robots = static_cast<int>(*tools::parse_u64(robots));
   o.fit_evaluations = static_cast<int>(*tools::parse_u64(fit_evaluations));
-  o.strategy = strategy == "rand" ? firmware::Strategy::kRand : firmware::Strategy::kPm;
+  o.strategy = strategy == "rand"    ? firmware::Strategy::kRand
+               : strategy == "graph" ? firmware::Strategy::kGraph
+                                     : firmware::Strategy::kPm;
+  o.graph_cell_m = *tools::parse_decimal(graph_cell);
+  o.graph_range_m = *tools::parse_decimal(graph_range);
   o.minutes = *tools::parse_decimal(minutes);
   o.loss = *tools::parse_decimal(loss);
   o.pose_noise_m = *tools::parse_decimal(pose_noise);

@@ -38,6 +38,9 @@ struct SimOptions {
   // The merged map's prior mean. The map-aware mean has the simulated signal's own form, so it
   // learns the truth from few readings; the constant mean is the seed's.
   estimation::MeanKind team_mean = estimation::MeanKind::kMapAware;
+  // --strategy graph (seed 001): the roadmap's squares and the links' range (graph_routes.hpp).
+  double graph_cell_m = 8.0;
+  double graph_range_m = 10.0;
 };
 
 // "pm" / "rand" and "leader" / "follower" / "solo", as the flags and summary.json spell them.

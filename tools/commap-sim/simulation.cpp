@@ -9,10 +9,12 @@
 #include <chrono>
 #include <cmath>
 #include <csignal>
+#include <optional>
 
 #include "common/rng.hpp"
 #include "estimation/map_file.hpp"
 #include "hal/fake/fake_rssi.hpp"
+#include "tools/commap-sim/graph_routes.hpp"
 #include "tools/lib/cli.hpp"
 
 namespace commap::sim {
@@ -109,11 +111,26 @@ std::unique_ptr<Simulation> Simulation::create(const SimOptions& o, const SimWor
   s->fleet_ = std::make_unique<SimFleet>(world.signal(), fs);
   const firmware::World fw{&world.grid(), &world.free_space(), s->travel_.get()};
   const firmware::wire::TeamKey key = team_key(o.seed);
+  std::optional<GraphRoutes> routes;
+  if (o.strategy == firmware::Strategy::kGraph) {
+    auto r = graph_routes(o, world);
+    if (!r.ok()) {
+      *error = r.error().message;
+      return nullptr;
+    }
+    routes = std::move(r.value());
+    if (!o.quiet)
+      std::fprintf(stderr, "graph plan: %zu nodes, %zu links, %zu configurations, %lld moves (%s)%s\n", routes->nodes,
+                   routes->links, routes->steps, routes->total_moves, routes->method.c_str(),
+                   routes->truncated ? "; routes cut at the firmware's step limit" : "");
+  }
   for (int i = 0; i < o.robots; ++i) {
     SimBoard& b = s->fleet_->board(i);
     const firmware::Board board{&s->fleet_->clock(), &b.base(),       &s->fleet_->rssi(i),
                                 &s->fleet_->radio(i), b.pose_source(), &s->timer_};
-    auto node = firmware::Node::create(mission_config(o, world, i), board, fw, key);
+    firmware::MissionConfig mc = mission_config(o, world, i);
+    if (routes) mc.graph_route = routes->routes[static_cast<std::size_t>(i)];
+    auto node = firmware::Node::create(mc, board, fw, key);
     if (!node.ok()) {
       *error = "robot " + std::to_string(i) + ": " + node.error().message;
       return nullptr;
