@@ -1,0 +1,88 @@
+// commap-plan: counts and plans with known answers from roadmap files (the hand-counted path of
+// four nodes of tests/planning/exploration_graph_test.cpp), the JSON and roadmap outputs, the
+// office map, and bad input and usage (exit 1 and 2 with the input named).
+#include <gtest/gtest.h>
+
+#include <filesystem>
+#include <string>
+
+#include "tests/tools/run_tool.hpp"
+
+namespace {
+
+using commap::test::run_tool;
+using commap::test::slurp;
+using commap::test::spit;
+
+class CommapPlan : public ::testing::Test {
+ protected:
+  void SetUp() override {
+    if (!std::filesystem::exists(commap::test::tool_path("commap-plan"))) GTEST_SKIP() << "commap-plan is not built";
+  }
+  commap::test::ScratchDir dir{"plan"};
+};
+
+const char* kPath4 =
+    "roadmap 1\nnode 0 0 0\nnode 1 1 0\nnode 2 2 0\nnode 3 3 0\n"
+    "edge 0 1\nedge 1 2\nedge 2 3\nlink 0 1\nlink 1 2\nlink 2 3\nlink 0 3\n";
+
+TEST_F(CommapPlan, CountsAndPlansAPathOfFour) {
+  spit(dir("p.roadmap"), kPath4);
+  const auto two = run_tool("commap-plan", "--roadmap " + dir("p.roadmap") + " -o " + dir("p.json"));
+  ASSERT_EQ(two.status, 0) << two.out;
+  EXPECT_NE(two.out.find("G1: 4 nodes, 3 edges"), std::string::npos) << two.out;
+  EXPECT_NE(two.out.find("R: 4 links"), std::string::npos) << two.out;
+  EXPECT_NE(two.out.find("G2: 4 nodes, 5 edges (cap 2 moves)"), std::string::npos) << two.out;
+  EXPECT_NE(two.out.find("6 total moves"), std::string::npos) << two.out;  // start on nodes 0, 1
+  EXPECT_NE(two.out.find("proven optimal"), std::string::npos) << two.out;
+  const std::string json = slurp(dir("p.json"));
+  EXPECT_NE(json.find("\"total_moves\": 6"), std::string::npos) << json;
+  EXPECT_NE(json.find("\"gk\": {\"nodes\": 4, \"edges\": 5, \"cap\": 2}"), std::string::npos) << json;
+  EXPECT_NE(json.find("\"optimal\": true"), std::string::npos);
+  const auto three = run_tool("commap-plan", "--roadmap " + dir("p.roadmap") + " --robots 3 --cap 1");
+  ASSERT_EQ(three.status, 0) << three.out;
+  EXPECT_NE(three.out.find("G3: 4 nodes, 3 edges (cap 1 moves)"), std::string::npos) << three.out;
+  EXPECT_NE(three.out.find("plan: greedy"), std::string::npos) << three.out;
+  const auto complete = run_tool("commap-plan", "--roadmap " + dir("p.roadmap") + " --robots 3 --cap 0");
+  EXPECT_NE(complete.out.find("G3: 4 nodes, 6 edges (cap 0 moves)"), std::string::npos) << complete.out;
+}
+
+TEST_F(CommapPlan, OfficeMapAndItsRoadmapFile) {
+  const auto r = run_tool("commap-plan", "--env office --cell 12 --range 10 --roadmap-out " + dir("o.roadmap") + " -o " + dir("o.json"));
+  ASSERT_EQ(r.status, 0) << r.out;
+  EXPECT_NE(r.out.find("G2: "), std::string::npos) << r.out;
+  // The written roadmap (G1 with its links) plans the same.
+  const auto again = run_tool("commap-plan", "--roadmap " + dir("o.roadmap"));
+  ASSERT_EQ(again.status, 0) << again.out;
+  const auto g1 = [](const std::string& s) { return s.substr(0, s.find("\nplan")); };
+  EXPECT_EQ(g1(r.out), g1(again.out));
+}
+
+TEST_F(CommapPlan, BadInputAndUsage) {
+  spit(dir("bad.roadmap"), "roadmap 1\nnode 0 0 0\nedge 0 1\n");
+  const auto bad = run_tool("commap-plan", "--roadmap " + dir("bad.roadmap"));
+  EXPECT_EQ(bad.status, 1);
+  EXPECT_NE(bad.out.find("bad.roadmap:3: edge"), std::string::npos) << bad.out;
+  const auto missing = run_tool("commap-plan", "--roadmap " + dir("none.roadmap"));
+  EXPECT_EQ(missing.status, 1);
+  EXPECT_NE(missing.out.find("none.roadmap"), std::string::npos) << missing.out;
+  const auto env = run_tool("commap-plan", "--env nowhere.yaml");
+  EXPECT_EQ(env.status, 1) << env.out;
+  spit(dir("p.roadmap"), kPath4);
+  const auto out = run_tool("commap-plan", "--roadmap " + dir("p.roadmap") + " -o " + dir("no/such/dir/p.json"));
+  EXPECT_EQ(out.status, 1) << out.out;
+  EXPECT_NE(out.out.find("--out"), std::string::npos) << out.out;
+  EXPECT_EQ(run_tool("commap-plan", "--robots 9").status, 2);
+  EXPECT_EQ(run_tool("commap-plan", "--robots 0x2").status, 2);
+  EXPECT_EQ(run_tool("commap-plan", "--cell 0.1").status, 2);
+  EXPECT_EQ(run_tool("commap-plan", "--range nan").status, 2);
+  EXPECT_EQ(run_tool("commap-plan", "--cap -3").status, 2);
+  const auto starts = run_tool("commap-plan", "--robots 3 --start 1,1");
+  EXPECT_EQ(starts.status, 2);
+  EXPECT_NE(starts.out.find("1 given for 3 robots"), std::string::npos) << starts.out;
+  EXPECT_EQ(run_tool("commap-plan", "--roadmap x --env office").status, 2);
+  const auto five = run_tool("commap-plan", "--roadmap " + dir("p.roadmap") + " --robots 5");
+  EXPECT_EQ(five.status, 1) << five.out;  // 5 robots, 4 nodes
+}
+
+}  // namespace
