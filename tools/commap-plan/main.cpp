@@ -15,7 +15,7 @@ int main(int argc, char** argv) {
                "links), the exploration graph G_k's nodes and edges (--cap), and the plan: 2 robots the minimum-cost "
                "open path over G2 (Held-Karp, or local search with a lower bound), more the seed's greedy.\n"
                "Environments: " + std::string(planning::kEnvironmentNames) + " or a ROS map .yaml."};
-  std::string robots = "2", cell = "8", range = "50", cap = "-1", exact = "16", work = "100000000";
+  std::string robots = "2", cell = "16", range = "50", cap = "-1", exact = "16", work = "100000000";
   std::vector<std::string> starts;
   app.add_option("--env", s.env, "environment name or map .yaml")->capture_default_str();
   app.add_option("--roadmap", s.roadmap, "a roadmap file instead of a map (planning/README.md, \"Roadmap files\")")

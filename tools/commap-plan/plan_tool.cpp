@@ -107,9 +107,11 @@ int run(const Settings& s) {
   const planning::GraphPlan& plan = p.plan;
   std::printf("plan: %s, %zu configurations, %lld total moves", plan.method.c_str(), plan.steps.size(),
               static_cast<long long>(plan.total_moves));
-  if (plan.method != "greedy")
-    std::printf(", lower bound %lld (%s)", static_cast<long long>(plan.lower_bound),
-                plan.optimal ? "proven optimal" : ("gap " + std::to_string(plan.gap_percent()) + " %").c_str());
+  if (plan.method != "greedy") {
+    std::printf(", lower bound %lld", static_cast<long long>(plan.lower_bound));
+    if (plan.optimal) std::printf(" (proven optimal)");
+    else std::printf(" (gap %.1f %%)", plan.gap_percent());
+  }
   std::printf("%s\n", plan.complete ? "" : "; INCOMPLETE: the budget ended before every link was measured");
   if (!s.roadmap_out.empty()) {
     planning::RoadmapGraph with_links = p.g1;

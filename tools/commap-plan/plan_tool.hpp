@@ -14,7 +14,7 @@ struct Settings {
   std::string env = "office";   // environment name or map .yaml (unless --roadmap)
   std::string roadmap;          // a roadmap file (planning/README.md, "Roadmap files")
   int robots = 2;
-  double cell_m = 8.0;          // the decomposition's squares (maps only)
+  double cell_m = 16.0;         // the decomposition's squares (maps only)
   double range_m = 50.0;        // R_c for R, when the roadmap file has no links
   int cap = -1;                 // -1: the seed's
   bool greedy = false;          // 2 robots: the greedy instead of the open-path TSP
