@@ -12,6 +12,7 @@ const char* to_string(Strategy s) {
     case Strategy::kPm: return "pm";
     case Strategy::kRand: return "rand";
     case Strategy::kRm: return "rm";
+    case Strategy::kGraph: return "graph";
   }
   return "?";
 }
@@ -88,6 +89,8 @@ std::optional<Error> check(const MissionConfig& c) {
   for (const Member& m : c.team.members) {
     if (c.strategy == Strategy::kRand && m.role != Role::kSolo)
       return err("robot " + std::to_string(m.id) + ": RAND robots are solo, not " + to_string(m.role));
+    if (c.strategy == Strategy::kGraph && m.role != Role::kSolo)
+      return err("robot " + std::to_string(m.id) + ": graph robots are solo, not " + to_string(m.role));
     if (c.strategy == Strategy::kPm) {
       if (m.role == Role::kSolo) return err("robot " + std::to_string(m.id) + ": PM robots are leaders or followers");
       const Member* p = c.team.find(m.partner);
@@ -118,6 +121,9 @@ std::optional<Error> check(const MissionConfig& c) {
   if (!positive(l.arrive_radius_m) || l.arrive_radius_m > 10) return err("arrive radius must be in (0, 10] m");
   if (!std::isfinite(c.start.x) || !std::isfinite(c.start.y) || !std::isfinite(c.start.yaw)) return err("start pose is not finite");
   if (c.fit_evaluations < 1) return err("fit evaluations must be at least 1");
+  if (c.strategy == Strategy::kGraph && c.graph_route.empty()) return err("graph strategy: the robot has no route (no plan)");
+  for (const Vec2 p : c.graph_route)
+    if (!std::isfinite(p.x) || !std::isfinite(p.y)) return err("graph strategy: a place of the route is not finite");
   return std::nullopt;
 }
 
