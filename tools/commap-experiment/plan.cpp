@@ -1,0 +1,135 @@
+// commap-experiment plan: the grid's missions as commap-sim command lines (jobs.txt) and the
+// table that says what each line is (plan.tsv, read by report).
+#include <filesystem>
+#include <string>
+#include <system_error>
+
+#include "common/file_io.hpp"
+#include "tools/commap-experiment/experiment.hpp"
+#include "tools/commap-experiment/grid.hpp"
+#include "tools/lib/cli.hpp"
+
+namespace commap::experiment {
+
+namespace fs = std::filesystem;
+
+std::string shell_quote(const std::string& word) {
+  const bool plain = !word.empty() && word.find_first_not_of(
+      "abcdefghijklmnopqrstuvwxyzABCDEFGHIJKLMNOPQRSTUVWXYZ0123456789_./@=:,+-%") == std::string::npos;
+  if (plain) return word;
+  std::string q = "'";
+  for (char c : word) q += c == '\'' ? std::string("'\\''") : std::string(1, c);
+  return q + "'";
+}
+
+std::vector<std::string> split_command(const std::string& line) {
+  std::vector<std::string> words;
+  std::string w;
+  bool in_word = false, quoted = false;
+  for (std::size_t i = 0; i < line.size(); ++i) {
+    const char c = line[i];
+    if (quoted) {
+      if (c == '\'') quoted = false;
+      else w += c;
+    } else if (c == '\'') {
+      quoted = in_word = true;
+    } else if (c == '\\' && i + 1 < line.size()) {
+      w += line[++i];
+      in_word = true;
+    } else if (c == ' ' || c == '\t') {
+      if (in_word) words.push_back(w);
+      w.clear();
+      in_word = false;
+    } else {
+      w += c;
+      in_word = true;
+    }
+  }
+  if (quoted) return {};
+  if (in_word) words.push_back(w);
+  return words;
+}
+
+namespace {
+
+std::string exe_dir() {
+  std::error_code ec;
+  const fs::path exe = fs::read_symlink("/proc/self/exe", ec);
+  return ec ? std::string(".") : exe.parent_path().string();
+}
+
+std::string minutes_text(double m) {
+  char buf[32];
+  std::snprintf(buf, sizeof buf, "%.10g", m);
+  return buf;
+}
+
+std::string join(const std::vector<std::string>& v, const std::string& sep) {
+  std::string s;
+  for (std::size_t i = 0; i < v.size(); ++i) s += (i ? sep : "") + v[i];
+  return s;
+}
+
+}  // namespace
+
+int run_plan(const std::string& grid_name, const std::string& jobs_path, const std::string& dir_arg, const std::string& sim_arg) {
+  auto grid = load_grid(grid_name);
+  if (!grid) {
+    std::fprintf(stderr, "commap-experiment plan: %s\n", grid.error().message.c_str());
+    return tools::kExitBadInput;
+  }
+  std::error_code ec;
+  const fs::path dir = fs::absolute(dir_arg.empty() ? fs::path(jobs_path).parent_path() : fs::path(dir_arg), ec).lexically_normal();
+  const std::string sim = fs::absolute(sim_arg.empty() ? fs::path(exe_dir()) / "commap-sim" : fs::path(sim_arg), ec).lexically_normal().string();
+  if (::access(sim.c_str(), X_OK) != 0) {
+    std::fprintf(stderr, "commap-experiment plan: %s: no commap-sim there (build it: make build/commap-sim, or give --sim)\n", sim.c_str());
+    return tools::kExitBadInput;
+  }
+  fs::create_directories(dir / kRunsDir, ec);
+  if (ec) {
+    std::fprintf(stderr, "commap-experiment plan: %s: cannot create the folder: %s\n", (dir / kRunsDir).c_str(), ec.message().c_str());
+    return tools::kExitBadInput;
+  }
+  if (!fs::path(jobs_path).parent_path().empty()) fs::create_directories(fs::path(jobs_path).parent_path(), ec);
+
+  const Grid& g = grid.value();
+  const std::vector<Job> jobs = expand(g);
+  std::string lines;
+  std::string table = "job\tname\tenv\trobots\tstrategy\tseed\tminutes\tvariant\tgrid\trows\n";
+  for (std::size_t i = 0; i < jobs.size(); ++i) {
+    const Job& j = jobs[i];
+    std::vector<std::string> args = {sim, "--env", j.env, "--robots", std::to_string(j.robots), "--strategy", j.strategy};
+    if (const auto it = g.strategy_flags.find(j.strategy); it != g.strategy_flags.end())
+      args.insert(args.end(), it->second.begin(), it->second.end());
+    args.insert(args.end(), {"--minutes", minutes_text(j.minutes), "--seed", std::to_string(j.seed)});
+    args.insert(args.end(), g.flags.begin(), g.flags.end());
+    args.insert(args.end(), j.variant.begin(), j.variant.end());
+    args.insert(args.end(), {"--out", (dir / kRunsDir / j.name).string(), "--quiet"});
+    std::string line;
+    for (const std::string& a : args) line += (line.empty() ? "" : " ") + shell_quote(a);
+    lines += line + "\n";
+    table += std::to_string(i + 1) + "\t" + j.name + "\t" + j.env + "\t" + std::to_string(j.robots) + "\t" + j.strategy + "\t" +
+             std::to_string(j.seed) + "\t" + minutes_text(j.minutes) + "\t" + join(j.variant, " ") + "\t" + (j.in_grid ? "1" : "0") +
+             "\t" + join(j.rows, ";") + "\n";
+  }
+  if (Status s = write_file_atomic((dir / kPlanFile).string(), {reinterpret_cast<const std::uint8_t*>(table.data()), table.size()}); !s) {
+    std::fprintf(stderr, "commap-experiment plan: %s\n", s.error().message.c_str());
+    return tools::kExitBadInput;
+  }
+  if (Status s = write_file_atomic(jobs_path, {reinterpret_cast<const std::uint8_t*>(lines.data()), lines.size()}); !s) {
+    std::fprintf(stderr, "commap-experiment plan: %s\n", s.error().message.c_str());
+    return tools::kExitBadInput;
+  }
+  std::size_t cells = 0, extra = 0;
+  for (const Job& j : jobs) (j.in_grid ? cells : extra)++;
+  std::printf("plan: grid %s: %zu missions (%zu envs x %zu team sizes x %zu strategies x %zu seeds, %g min each", g.name.c_str(),
+              jobs.size(), g.envs.size(), g.robots.size(), g.strategies.size(), g.seeds.size(), g.minutes);
+  if (g.robustness) std::printf("; %zu more for %zu robustness rows", extra, g.rows.size());
+  std::printf(")\n  %s (one commap-sim command per line), %s/%s, outputs in %s/%s/\n", jobs_path.c_str(), dir.c_str(), kPlanFile,
+              dir.c_str(), kRunsDir);
+  std::printf("  run: commap-experiment run %s   or: sbatch --array=1-%zu tools/slurm/commap-array.sbatch %s\n", jobs_path.c_str(),
+              jobs.size(), jobs_path.c_str());
+  return tools::kExitOk;
+}
+
+}  // namespace commap::experiment
