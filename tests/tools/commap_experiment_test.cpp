@@ -1,0 +1,332 @@
+// commap-experiment (tools/commap-experiment): plan on the built-in grids and TOML grids, run
+// through GNU parallel on the small grid with a resumed run that skips finished missions and a
+// failing mission that does not stop the others, report on real and on hand-written metrics
+// (its ANOVA and robustness cost checked against the numbers), and bad inputs.
+#include <gtest/gtest.h>
+
+#include <cmath>
+#include <cstdlib>
+#include <filesystem>
+#include <sstream>
+#include <string>
+#include <vector>
+
+#include "tests/tools/run_tool.hpp"
+#include "tools/lib/stats.hpp"
+
+namespace {
+
+using namespace commap;
+namespace fs = std::filesystem;
+
+test::ToolRun exp(const std::string& args) { return test::run_tool("commap-experiment", args); }
+
+bool have_parallel() { return std::system("command -v parallel >/dev/null 2>&1") == 0; }
+
+std::vector<std::string> lines_of(const std::string& text) {
+  std::vector<std::string> v;
+  std::stringstream ss(text);
+  std::string l;
+  while (std::getline(ss, l)) v.push_back(l);
+  return v;
+}
+
+std::size_t count(const std::string& text, const std::string& what) {
+  std::size_t n = 0;
+  for (std::size_t p = text.find(what); p != std::string::npos; p = text.find(what, p + 1)) ++n;
+  return n;
+}
+
+bool built() { return fs::exists(test::tool_path("commap-experiment")) && fs::exists(test::tool_path("commap-sim")); }
+
+#define REQUIRE_BUILT()                                                                                   \
+  if (!built()) GTEST_SKIP() << "build/commap-experiment and build/commap-sim are not built (make)"
+
+TEST(ExperimentPlan, SmallGridIsOneCommandPerMissionEachWithItsFolderAndSeed) {
+  REQUIRE_BUILT();
+  test::ScratchDir d("exp");
+  const auto r = exp("plan --grid small -o " + d("e/jobs.txt"));
+  ASSERT_EQ(r.status, 0) << r.out;
+  const auto jobs = lines_of(test::slurp(d("e/jobs.txt")));
+  ASSERT_EQ(jobs.size(), 4u);  // 2 robots x PM, RAND x 2 seeds
+  std::vector<std::string> outs;
+  for (const auto& j : jobs) {
+    EXPECT_NE(j.find(test::tool_path("commap-sim").lexically_normal().string()), std::string::npos) << j;
+    EXPECT_NE(j.find("--robots 2 "), std::string::npos) << j;
+    EXPECT_NE(j.find("--minutes 5 "), std::string::npos) << j;
+    EXPECT_NE(j.find("--env office "), std::string::npos) << j;
+    const auto o = j.find("--out ");
+    ASSERT_NE(o, std::string::npos);
+    outs.push_back(j.substr(o));
+  }
+  EXPECT_EQ(count(test::slurp(d("e/jobs.txt")), "--strategy pm "), 2u);
+  EXPECT_EQ(count(test::slurp(d("e/jobs.txt")), "--strategy rand "), 2u);
+  EXPECT_EQ(count(test::slurp(d("e/jobs.txt")), "--seed 2 "), 2u);
+  std::sort(outs.begin(), outs.end());
+  EXPECT_EQ(std::unique(outs.begin(), outs.end()), outs.end()) << "two missions share an output folder";
+  const auto plan = lines_of(test::slurp(d("e/plan.tsv")));
+  ASSERT_EQ(plan.size(), 5u);
+  EXPECT_EQ(plan[1], "1\toffice-r2-pm-s1\toffice\t2\tpm\t1\t5\t\t1\t");
+}
+
+TEST(ExperimentPlan, SeedGridIsTheSeedsNinetyMissionsAndTheRobustnessRows) {
+  REQUIRE_BUILT();
+  test::ScratchDir d("exp");
+  const auto r = exp("plan --grid seed -o " + d("jobs.txt"));
+  ASSERT_EQ(r.status, 0) << r.out;
+  const std::string jobs = test::slurp(d("jobs.txt"));
+  // 2 envs x 3 team sizes x 3 strategies x 5 runs, then 5 rows x 5 runs that are no grid cell
+  // (the baseline is office/4/PM and the map row cluttered/4/PM, both cells already).
+  EXPECT_EQ(lines_of(jobs).size(), 90u + 25u);
+  for (const char* s : {"--strategy pm ", "--strategy rm ", "--strategy rand "}) EXPECT_EQ(count(jobs, s), 30u + (s[11] == 'p' ? 25u : 0u)) << s;
+  EXPECT_EQ(count(jobs, "--minutes 30 "), 115u);
+  EXPECT_EQ(count(jobs, "--loss 0.1 "), 5u);
+  EXPECT_EQ(count(jobs, "--loss 0.3 "), 5u);
+  EXPECT_EQ(count(jobs, "--kill 1@10 "), 5u);
+  EXPECT_EQ(count(jobs, "--signal 20m "), 5u);
+  EXPECT_EQ(count(jobs, "--signal realistic "), 5u);
+  const std::string plan = test::slurp(d("plan.tsv"));
+  EXPECT_EQ(count(plan, "\tbaseline\n"), 5u);
+  EXPECT_EQ(count(plan, "\tmap: cluttered\n"), 5u);
+  EXPECT_NE(plan.find("office-r4-pm-loss0.1-s3\toffice\t4\tpm\t3\t30\t--loss 0.1\t0\tloss 10 %\n"), std::string::npos);
+}
+
+TEST(ExperimentPlan, TomlGridTakesAnyStrategyNameFlagsAndRows) {
+  REQUIRE_BUILT();
+  test::ScratchDir d("exp");
+  test::spit(d("g.toml"),
+             "name = \"mine\"\nminutes = 2.5\nseeds = [7, 9]\nenvs = [\"cluttered\"]\nrobots = [4]\n"
+             "strategies = [\"rm\", \"graph\"]\nflags = [\"--fit-evaluations\", \"5\"]\n"
+             "[strategy_flags]\nrm = [\"--group\", \"2\"]\n"
+             "[robustness]\nenv = \"cluttered\"\nrobots = 4\nstrategy = \"rm\"\n"
+             "[[robustness.rows]]\nname = \"lossy\"\nflags = [\"--loss\", \"0.3\"]\n"
+             "[[robustness.rows]]\nname = \"the office\"\nenv = \"office\"\n");
+  const auto r = exp("plan --grid " + d("g.toml") + " -o " + d("jobs.txt"));
+  ASSERT_EQ(r.status, 0) << r.out;
+  const std::string jobs = test::slurp(d("jobs.txt"));
+  // 2 strategies x 2 seeds, and per seed the rows lossy and the office (the baseline is a cell).
+  EXPECT_EQ(lines_of(jobs).size(), 8u);
+  EXPECT_EQ(count(jobs, "--strategy rm --group 2 --minutes 2.5 --seed "), 6u);
+  EXPECT_EQ(count(jobs, "--strategy graph --minutes 2.5 "), 2u);
+  EXPECT_EQ(count(jobs, "--fit-evaluations 5 "), 8u);
+  EXPECT_EQ(count(jobs, "--seed 9 "), 4u);
+  EXPECT_EQ(count(jobs, "--env office "), 2u);
+  EXPECT_NE(r.out.find("grid mine"), std::string::npos) << r.out;
+}
+
+TEST(ExperimentPlan, BadGridsAreRefusedNamingTheProblem) {
+  REQUIRE_BUILT();
+  test::ScratchDir d("exp");
+  struct Case {
+    std::string toml, expect;
+  };
+  const std::string ok_tail = "envs = [\"office\"]\nrobots = [2]\nstrategies = [\"pm\"]\n";
+  const std::vector<Case> cases = {
+      {"runs = 2\nrobots = [2\n", "not valid TOML"},
+      {"runs = 2\nruns = 3\n" + ok_tail, "not valid TOML"},  // a duplicate key
+      {"runs = 2\nenvs = [\"office\"]\nrobots = [2, 2]\nstrategies = [\"pm\"]\n", "lists 2 twice"},
+      {"seeds = [1, 1]\n" + ok_tail, "lists 1 twice"},
+      {"runs = 2\nenvs = [\"office\"]\nrobots = [2]\nstrategies = [\"pm\", \"pm\"]\n", "lists 'pm' twice"},
+      {"runs = 2\nrobot = [2]\n" + ok_tail, "unknown key 'robot'"},
+      {"runs = 2\nenvs = [\"office\"]\nstrategies = [\"pm\"]\n", "missing key 'robots'"},
+      {ok_tail, "missing key 'seeds'"},
+      {"runs = 2\nminutes = 0\n" + ok_tail, "'minutes' must be in (0, 600]"},
+      {"runs = 2\nenvs = [\"office\"]\nrobots = [9]\nstrategies = [\"pm\"]\n", "robot counts in [1, 8]"},
+      {"runs = 2\nenvs = [\"office\"]\nrobots = [2]\nstrategies = [\"P M\"]\n", "bad value 'P M'"},
+      {"runs = 2\nflags = [\"--seed\", \"3\"]\n" + ok_tail, "may not set --seed"},
+      {"runs = 2\n" + ok_tail + "[strategy_flags]\nrm = [\"--group\", \"2\"]\n", "not one of the grid's strategies"},
+      {"runs = 2\n" + ok_tail + "[robustness]\nenv = \"office\"\nrobots = 2\nstrategy = \"pm\"\n[[robustness.rows]]\nname = \"x\"\n",
+       "changes nothing"},
+      {"runs = 2\n" + ok_tail + "[robustness]\nenv = \"office\"\nrobots = 2\n[[robustness.rows]]\nname = \"x\"\nenv = \"cluttered\"\n",
+       "missing 'strategy'"},
+  };
+  for (std::size_t i = 0; i < cases.size(); ++i) {
+    const std::string f = d("bad" + std::to_string(i) + ".toml");
+    test::spit(f, cases[i].toml);
+    const auto r = exp("plan --grid " + f + " -o " + d("jobs.txt"));
+    EXPECT_EQ(r.status, 1) << "case " << i << ": " << r.out;
+    EXPECT_NE(r.out.find(f), std::string::npos) << "case " << i << " does not name the file: " << r.out;
+    EXPECT_NE(r.out.find(cases[i].expect), std::string::npos) << "case " << i << ": " << r.out;
+    EXPECT_FALSE(fs::exists(d("jobs.txt"))) << "case " << i << " wrote a job file";
+  }
+  auto r = exp("plan --grid huge -o " + d("jobs.txt"));
+  EXPECT_EQ(r.status, 1);
+  EXPECT_NE(r.out.find("unknown grid (built-in grids: seed, small"), std::string::npos) << r.out;
+  r = exp("plan --grid " + d("absent.toml") + " -o " + d("jobs.txt"));
+  EXPECT_EQ(r.status, 1);
+  EXPECT_NE(r.out.find("absent.toml: cannot open"), std::string::npos) << r.out;
+  test::spit(d("file"), "x");
+  r = exp("plan --grid small -o " + d("file/jobs.txt"));  // a folder under a file
+  EXPECT_EQ(r.status, 1) << r.out;
+  EXPECT_NE(r.out.find("cannot create the folder"), std::string::npos) << r.out;
+  r = exp("plan --grid small");
+  EXPECT_EQ(r.status, 2) << r.out;  // usage: -o is required
+  r = exp("plan --grid small -o " + d("jobs.txt") + " --sim " + d("no-sim"));
+  EXPECT_EQ(r.status, 1);
+  EXPECT_NE(r.out.find("no commap-sim there"), std::string::npos) << r.out;
+}
+
+TEST(ExperimentRun, SmallGridThroughParallelThenReportThenAResumedRunSkipsFinishedMissions) {
+  REQUIRE_BUILT();
+  if (!have_parallel()) GTEST_SKIP() << "GNU parallel is not installed (Debian package parallel): run is not tested";
+  test::ScratchDir d("exp");
+  ASSERT_EQ(exp("plan --grid small -o " + d("jobs.txt")).status, 0);
+  auto r = exp("run " + d("jobs.txt") + " --jobs 2");
+  ASSERT_EQ(r.status, 0) << r.out;
+  EXPECT_NE(r.out.find("running 4, 2 at once"), std::string::npos) << r.out;
+  EXPECT_NE(r.out.find("4/4 done, 0 failed"), std::string::npos) << r.out;
+  EXPECT_NE(r.out.find("ETA"), std::string::npos) << r.out;
+  for (const char* m : {"office-r2-pm-s1", "office-r2-pm-s2", "office-r2-rand-s1", "office-r2-rand-s2"})
+    EXPECT_TRUE(fs::exists(d(std::string("runs/") + m + "/summary.json"))) << m;
+  auto joblog = lines_of(test::slurp(d("joblog.txt")));
+  ASSERT_EQ(joblog.size(), 4u);
+  for (const auto& l : joblog) EXPECT_NE(l.find("\t0\t0\t"), std::string::npos) << l;  // Exitval 0, Signal 0
+
+  r = exp("report " + d("") + " -o " + d("report"));
+  ASSERT_EQ(r.status, 0) << r.out;
+  const std::string md = test::slurp(d("report/report.md"));
+  EXPECT_NE(md.find("4 of 4 missions"), std::string::npos) << md;
+  EXPECT_NE(md.find("| office | 2 | pm | 2 | "), std::string::npos) << md;
+  EXPECT_NE(md.find("| office | 2 | RMSE | 5 | pm vs rand | 2/2 | "), std::string::npos) << md;
+  EXPECT_EQ(md.find("| office | 2 | RMSE | 10 |"), std::string::npos) << "an ANOVA past the 5-minute missions' end";
+  const std::string png = test::slurp(d("report/fig-office-r2.png"));
+  ASSERT_GT(png.size(), 8u);
+  EXPECT_EQ(png.substr(1, 3), "PNG");
+  EXPECT_EQ(lines_of(test::slurp(d("report/final.csv"))).size(), 3u);
+  EXPECT_EQ(lines_of(test::slurp(d("report/anova.csv"))).size(), 3u);  // RMSE and mean std at 5 min
+
+  // Again: nothing to run, the joblog unchanged.
+  r = exp("run " + d("jobs.txt"));
+  EXPECT_EQ(r.status, 0) << r.out;
+  EXPECT_NE(r.out.find("all 4 missions"), std::string::npos) << r.out;
+  EXPECT_EQ(lines_of(test::slurp(d("joblog.txt"))).size(), 4u);
+  // One mission lost its summary.json: only it runs again, the others' outputs stay untouched.
+  const auto kept = fs::last_write_time(d("runs/office-r2-pm-s1/metrics.csv"));
+  fs::remove(d("runs/office-r2-rand-s2/summary.json"));
+  r = exp("run " + d("jobs.txt"));
+  EXPECT_EQ(r.status, 0) << r.out;
+  EXPECT_NE(r.out.find("3 done already (summary.json), running 1"), std::string::npos) << r.out;
+  EXPECT_TRUE(fs::exists(d("runs/office-r2-rand-s2/summary.json")));
+  EXPECT_EQ(fs::last_write_time(d("runs/office-r2-pm-s1/metrics.csv")), kept);
+  joblog = lines_of(test::slurp(d("joblog.txt")));
+  ASSERT_EQ(joblog.size(), 5u);  // appended
+  EXPECT_NE(joblog.back().find("office-r2-rand-s2 --quiet"), std::string::npos) << joblog.back();
+}
+
+TEST(ExperimentRun, AFailingMissionIsReportedAndTheOthersGoOn) {
+  REQUIRE_BUILT();
+  if (!have_parallel()) GTEST_SKIP() << "GNU parallel is not installed (Debian package parallel): run is not tested";
+  test::ScratchDir d("exp");
+  // "nosuch" stands for a strategy commap-sim does not have yet (as rm before it lands).
+  test::spit(d("g.toml"), "minutes = 0.5\nseeds = [1]\nenvs = [\"office\"]\nrobots = [2]\nstrategies = [\"nosuch\", \"pm\"]\n");
+  ASSERT_EQ(exp("plan --grid " + d("g.toml") + " -o " + d("jobs.txt")).status, 0);
+  auto r = exp("run " + d("jobs.txt") + " --jobs 1");
+  EXPECT_EQ(r.status, 1) << r.out;
+  EXPECT_NE(r.out.find("FAILED (exit 2)"), std::string::npos) << r.out;
+  EXPECT_NE(r.out.find("--strategy nosuch"), std::string::npos) << r.out;
+  EXPECT_NE(r.out.find("office-r2-nosuch-s1.log ends:"), std::string::npos) << r.out;
+  EXPECT_NE(r.out.find("2 ran (1 ok, 1 failed)"), std::string::npos) << r.out;
+  EXPECT_TRUE(fs::exists(d("runs/office-r2-pm-s1/summary.json")));
+  // The report covers what ran and names what is missing.
+  r = exp("report " + d("") + " -o " + d("report"));
+  ASSERT_EQ(r.status, 0) << r.out;
+  EXPECT_NE(test::slurp(d("report/report.md")).find("Missing (1): office-r2-nosuch-s1"), std::string::npos);
+}
+
+TEST(ExperimentRun, BadJobFilesAreRefused) {
+  REQUIRE_BUILT();
+  test::ScratchDir d("exp");
+  auto r = exp("run " + d("absent.txt"));
+  EXPECT_EQ(r.status, 1);
+  EXPECT_NE(r.out.find("absent.txt: cannot open"), std::string::npos) << r.out;
+  test::spit(d("j.txt"), "echo hello\n");
+  r = exp("run " + d("j.txt"));
+  EXPECT_EQ(r.status, 1);
+  EXPECT_NE(r.out.find("j.txt:1: no --out folder"), std::string::npos) << r.out;
+  test::spit(d("j.txt"), "");
+  r = exp("run " + d("j.txt"));
+  EXPECT_EQ(r.status, 1);
+  EXPECT_NE(r.out.find("no jobs"), std::string::npos) << r.out;
+  r = exp("run " + d("j.txt") + " --jobs 0");
+  EXPECT_EQ(r.status, 2) << r.out;
+}
+
+// A hand-made experiment folder: plan.tsv and metrics.csv files with chosen numbers.
+void fake_mission(const test::ScratchDir& d, const std::string& name, const std::vector<std::pair<double, double>>& t_rmse) {
+  fs::create_directories(d("runs/" + name));
+  std::string csv = "t_s,rmse_db,mean_std_db,readings,distance_m,fit_s\n";
+  for (const auto& [t, rmse] : t_rmse) csv += std::to_string(t) + "," + std::to_string(rmse) + ",0.5,100,10,0.01\n";
+  test::spit(d("runs/" + name + "/metrics.csv"), csv);
+}
+
+TEST(ExperimentReport, AnovaAndRobustnessCostAreThoseOfTheMetrics) {
+  REQUIRE_BUILT();
+  test::ScratchDir d("exp");
+  std::string plan = "job\tname\tenv\trobots\tstrategy\tseed\tminutes\tvariant\tgrid\trows\n";
+  const std::vector<double> pm = {1.0, 1.2, 0.9}, rand = {1.5, 1.7, 1.4}, lossy = {2.0, 2.6, 2.3};
+  for (int s = 0; s < 3; ++s) {
+    const std::string seed = std::to_string(s + 1);
+    plan += "1\tpm" + seed + "\toffice\t4\tpm\t" + seed + "\t10\t\t1\tbaseline\n";
+    plan += "2\trand" + seed + "\toffice\t4\trand\t" + seed + "\t10\t\t1\t\n";
+    plan += "3\tlossy" + seed + "\toffice\t4\tpm\t" + seed + "\t10\t--loss 0.3\t0\tloss 30 %\n";
+    // Final rows at 610 s; 5 min is between the rows at 240 and 360 s (interpolated: the mean).
+    fake_mission(d, "pm" + seed, {{240, 4.0}, {360, 2 * pm[s] - 4.0}, {610, pm[s]}});
+    fake_mission(d, "rand" + seed, {{240, 4.0}, {360, 2 * rand[s] - 4.0}, {610, rand[s]}});
+    fake_mission(d, "lossy" + seed, {{240, 4.0}, {360, 4.0}, {610, lossy[s]}});
+  }
+  plan += "4\tnever-ran\toffice\t4\tpm\t9\t10\t--kill 1@5\t0\tdead robot\n";
+  test::spit(d("plan.tsv"), plan);
+  const auto r = exp("report " + d("") + " -o " + d("report"));
+  ASSERT_EQ(r.status, 0) << r.out;
+  const std::string anova = test::slurp(d("report/anova.csv"));
+  // At 5 min the interpolated values are the final ones; at 10 min (600 s) nearly so.
+  const tools::Anova a = tools::one_way_anova({pm, rand});
+  char expect[160];
+  std::snprintf(expect, sizeof expect, "office,4,rmse_db,5,pm vs rand,3/3,%.4f/%.4f,%.6g,1,4,%.6g\n", tools::mean_ci(pm).mean,
+                tools::mean_ci(rand).mean, a.f, a.p);
+  EXPECT_NE(anova.find(expect), std::string::npos) << "expected " << expect << "in\n" << anova;
+  EXPECT_NE(anova.find("office,4,rmse_db,10,pm vs rand,3/3,"), std::string::npos) << anova;
+  EXPECT_EQ(anova.find(",20,"), std::string::npos) << "no ANOVA past the end of 10-minute missions:\n" << anova;
+  // Robustness: loss 30 % costs mean(lossy) - mean(pm) = 2.3 - 1.0333 dB.
+  const std::string rob = test::slurp(d("report/robustness.csv"));
+  const tools::Anova la = tools::one_way_anova({lossy, pm});
+  std::snprintf(expect, sizeof expect, "\"loss 30 %%\",office,4,pm,\"--loss 0.3\",3,2.3000,%.4f,0.5000,%.4f,", tools::mean_ci(lossy).half,
+                2.3 - tools::mean_ci(pm).mean);
+  EXPECT_NE(rob.find(expect), std::string::npos) << "expected " << expect << " in\n" << rob;
+  char p[32];
+  std::snprintf(p, sizeof p, ",%.6g\n", la.p);
+  EXPECT_NE(rob.find(p), std::string::npos) << rob;
+  EXPECT_NE(rob.find("\"dead robot\",,,,,0,"), std::string::npos) << "a planned row that never ran is listed:\n" << rob;
+  EXPECT_NE(test::slurp(d("report/report.md")).find("Missing (1): never-ran"), std::string::npos);
+}
+
+TEST(ExperimentReport, BadFoldersAreRefusedNamingTheProblem) {
+  REQUIRE_BUILT();
+  test::ScratchDir d("exp");
+  auto r = exp("report " + d("absent") + " -o " + d("report"));
+  EXPECT_EQ(r.status, 1);
+  EXPECT_NE(r.out.find("absent: no such folder"), std::string::npos) << r.out;
+  r = exp("report " + d("") + " -o " + d("report"));
+  EXPECT_EQ(r.status, 1);
+  EXPECT_NE(r.out.find("plan.tsv: cannot open"), std::string::npos) << r.out;
+  test::spit(d("plan.tsv"), "not a plan\n");
+  r = exp("report " + d("") + " -o " + d("report"));
+  EXPECT_EQ(r.status, 1);
+  EXPECT_NE(r.out.find("plan.tsv:1: not a plan"), std::string::npos) << r.out;
+  test::spit(d("plan.tsv"), "job\tname\tenv\trobots\tstrategy\tseed\tminutes\tvariant\tgrid\trows\n1\tm1\toffice\t2\tpm\t1\t5\t\t1\t\n");
+  r = exp("report " + d("") + " -o " + d("report"));  // planned, never run
+  EXPECT_EQ(r.status, 1);
+  EXPECT_NE(r.out.find("none of the 1 missions of plan.tsv has a metrics.csv"), std::string::npos) << r.out;
+  fs::create_directories(d("runs/m1"));
+  test::spit(d("runs/m1/metrics.csv"), "t_s,rmse_db,mean_std_db,readings,distance_m,fit_s\n30,1,1,1,1,0\n60,x,1,1,1,0\n");
+  r = exp("report " + d("") + " -o " + d("report"));
+  EXPECT_EQ(r.status, 1);
+  EXPECT_NE(r.out.find("runs/m1/metrics.csv:3: bad or missing number"), std::string::npos) << r.out;
+  test::spit(d("runs/m1/metrics.csv"), "a,b\n1,2\n");
+  r = exp("report " + d("") + " -o " + d("report"));
+  EXPECT_EQ(r.status, 1);
+  EXPECT_NE(r.out.find("not commap-sim's metrics.csv"), std::string::npos) << r.out;
+  EXPECT_FALSE(fs::exists(d("report/report.md")));
+}
+
+}  // namespace
