@@ -79,7 +79,10 @@ int run_plan(const std::string& grid_name, const std::string& jobs_path, const s
     return tools::kExitBadInput;
   }
   std::error_code ec;
-  const fs::path dir = fs::absolute(dir_arg.empty() ? fs::path(jobs_path).parent_path() : fs::path(dir_arg), ec).lexically_normal();
+  fs::path dir_in = dir_arg.empty() ? fs::path(jobs_path).parent_path() : fs::path(dir_arg);
+  if (dir_in.empty()) dir_in = ".";
+  fs::path dir = fs::absolute(dir_in, ec).lexically_normal();
+  if (!dir.has_filename()) dir = dir.parent_path();  // "/x/y/" -> "/x/y"
   const std::string sim = fs::absolute(sim_arg.empty() ? fs::path(exe_dir()) / "commap-sim" : fs::path(sim_arg), ec).lexically_normal().string();
   if (::access(sim.c_str(), X_OK) != 0) {
     std::fprintf(stderr, "commap-experiment plan: %s: no commap-sim there (build it: make build/commap-sim, or give --sim)\n", sim.c_str());
@@ -125,8 +128,8 @@ int run_plan(const std::string& grid_name, const std::string& jobs_path, const s
   std::printf("plan: grid %s: %zu missions (%zu envs x %zu team sizes x %zu strategies x %zu seeds, %g min each", g.name.c_str(),
               jobs.size(), g.envs.size(), g.robots.size(), g.strategies.size(), g.seeds.size(), g.minutes);
   if (g.robustness) std::printf("; %zu more for %zu robustness rows", extra, g.rows.size());
-  std::printf(")\n  %s (one commap-sim command per line), %s/%s, outputs in %s/%s/\n", jobs_path.c_str(), dir.c_str(), kPlanFile,
-              dir.c_str(), kRunsDir);
+  std::printf(")\n  %s (one commap-sim command per line), %s, outputs in %s/\n", jobs_path.c_str(), (dir / kPlanFile).c_str(),
+              (dir / kRunsDir).c_str());
   std::printf("  run: commap-experiment run %s   or: sbatch --array=1-%zu tools/slurm/commap-array.sbatch %s\n", jobs_path.c_str(),
               jobs.size(), jobs_path.c_str());
   return tools::kExitOk;
