@@ -204,11 +204,19 @@ int run_run(const std::string& jobs_path, int jobs, const std::string& joblog_ar
     if (quiet || (done.size() == shown && now - last_line < std::chrono::seconds(60))) continue;
     shown = done.size();
     last_line = now;
-    std::size_t failed = 0;
-    for (const auto& e : done) failed += e.exitval != 0 || e.signal != 0;
+    std::size_t failed = 0, ok = 0;
+    double ok_runtime = 0;
+    for (const auto& e : done) {
+      const bool bad = e.exitval != 0 || e.signal != 0;
+      failed += bad;
+      if (!bad) ++ok, ok_runtime += e.runtime_s;
+    }
     const double elapsed = std::chrono::duration<double>(now - start).count();
+    // From the missions that finished (a failure at start-up, such as an unknown strategy, ends
+    // in a moment and says nothing about how long the rest take), `jobs` at a time.
     std::string eta = "ETA after the first mission";
-    if (!done.empty()) eta = "ETA " + hms(elapsed / static_cast<double>(done.size()) * static_cast<double>(pending.size() - done.size()));
+    if (ok > 0)
+      eta = "ETA " + hms(ok_runtime / static_cast<double>(ok) * static_cast<double>(pending.size() - done.size()) / jobs);
     std::printf("run: %zu/%zu done, %zu failed, %s elapsed, %s\n", done.size(), pending.size(), failed, hms(elapsed).c_str(), eta.c_str());
     std::fflush(stdout);
   }
