@@ -4,6 +4,7 @@
 // (its ANOVA and robustness cost checked against the numbers), and bad inputs.
 #include <gtest/gtest.h>
 
+#include <algorithm>
 #include <cmath>
 #include <cstdlib>
 #include <filesystem>
@@ -78,7 +79,9 @@ TEST(ExperimentPlan, SeedGridIsTheSeedsNinetyMissionsAndTheRobustnessRows) {
   // 2 envs x 3 team sizes x 3 strategies x 5 runs, then 5 rows x 5 runs that are no grid cell
   // (the baseline is office/4/PM and the map row cluttered/4/PM, both cells already).
   EXPECT_EQ(lines_of(jobs).size(), 90u + 25u);
-  for (const char* s : {"--strategy pm ", "--strategy rm ", "--strategy rand "}) EXPECT_EQ(count(jobs, s), 30u + (s[11] == 'p' ? 25u : 0u)) << s;
+  EXPECT_EQ(count(jobs, "--strategy pm "), 30u + 25u);  // the robustness rows are PM
+  EXPECT_EQ(count(jobs, "--strategy rm "), 30u);
+  EXPECT_EQ(count(jobs, "--strategy rand "), 30u);
   EXPECT_EQ(count(jobs, "--minutes 30 "), 115u);
   EXPECT_EQ(count(jobs, "--loss 0.1 "), 5u);
   EXPECT_EQ(count(jobs, "--loss 0.3 "), 5u);
