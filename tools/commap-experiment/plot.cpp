@@ -132,7 +132,9 @@ Image plot_panel(const std::vector<Curve>& curves, const PanelStyle& style) {
   for (const Curve& c : curves) {
     for (std::size_t i = 0; i + 1 < c.x.size(); ++i) {
       const int xa = px(c.x[i]), xb = px(c.x[i + 1]);
-      for (int x = xa; x <= xb; ++x) {
+      // Each column once (a segment's last column is the next one's first): blended twice it would stripe.
+      const int x_end = i + 2 == c.x.size() ? xb : xb - 1;
+      for (int x = xa; x <= x_end; ++x) {
         const double t = xb == xa ? 0.0 : static_cast<double>(x - xa) / (xb - xa);
         const double lo = c.lo[i] + t * (c.lo[i + 1] - c.lo[i]), hi = c.hi[i] + t * (c.hi[i + 1] - c.hi[i]);
         for (int y = py(hi); y <= py(lo); ++y) img.set(x, y, blend(img.at(std::clamp(x, 0, img.width() - 1), std::clamp(y, 0, img.height() - 1)), c.colour, 0.22));
