@@ -194,10 +194,10 @@ int run_run(const std::string& jobs_path, int jobs, const std::string& joblog_ar
   int status = 0;
   std::size_t shown = 0;
   auto last_line = start;
-  for (;;) {
-    const pid_t w = ::waitpid(pid, &status, WNOHANG);
-    if (w == pid) break;
-    ::usleep(500 * 1000);
+  for (bool finished = false; !finished;) {
+    // The joblog is read once more after parallel ends, so the last mission's line is shown.
+    finished = ::waitpid(pid, &status, WNOHANG) == pid;
+    if (!finished) ::usleep(500 * 1000);
     const auto now = std::chrono::steady_clock::now();
     const std::vector<JoblogEntry> done = read_joblog(joblog, joblog_lines);
     // A line when a mission ends, and one a minute while none does.
