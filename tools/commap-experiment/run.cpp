@@ -5,6 +5,7 @@
 #include <sys/wait.h>
 #include <unistd.h>
 
+#include <cerrno>
 #include <chrono>
 #include <cstdio>
 #include <filesystem>
@@ -196,7 +197,8 @@ int run_run(const std::string& jobs_path, int jobs, const std::string& joblog_ar
   auto last_line = start;
   for (bool finished = false; !finished;) {
     // The joblog is read once more after parallel ends, so the last mission's line is shown.
-    finished = ::waitpid(pid, &status, WNOHANG) == pid;
+    const pid_t w = ::waitpid(pid, &status, WNOHANG);
+    finished = w == pid || (w < 0 && errno != EINTR);
     if (!finished) ::usleep(500 * 1000);
     const auto now = std::chrono::steady_clock::now();
     const std::vector<JoblogEntry> done = read_joblog(joblog, joblog_lines);
