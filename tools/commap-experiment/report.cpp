@@ -434,7 +434,7 @@ int run_report(const std::string& dir_arg, const std::string& out_arg) {
       std::fprintf(stderr, "%s: %s\n", me, st.error().message.c_str());
       return tools::kExitBadInput;
     }
-    md += "![" + title + "](" + file + ")\n";
+    md += "![" + c.env + ", " + std::to_string(c.robots) + " robots](" + file + ")\n";
   }
 
   // Wall time: per mission from summary.json, and the span of the joblog's entries.
