@@ -27,12 +27,16 @@ host=$(hostname -s)
 cpus=$(nproc)
 mem=$(awk '/MemTotal/ { printf "%d", $2 / 1024 / 2 }' /proc/meminfo)  # half of it: the rest is the machine's
 
-pids=""
 stop() {
   for f in "$scratch/slurmd.pid" "$scratch/slurmctld.pid" "$scratch/munge/munged.pid"; do
-    [ -f "$f" ] && kill "$(cat "$f")" 2>/dev/null || true
+    [ -f "$f" ] || continue
+    pid=$(cat "$f")
+    kill "$pid" 2>/dev/null || continue
+    # Wait for it to go (slurmctld saves its state first), at most 20 s.
+    i=0
+    while kill -0 "$pid" 2>/dev/null && [ $i -lt 40 ]; do sleep 0.5; i=$((i + 1)); done
   done
-  sleep 1
+  echo "slurm-check: daemons stopped"
 }
 trap 'stop' EXIT
 trap 'exit 130' INT
