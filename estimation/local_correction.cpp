@@ -269,6 +269,28 @@ void LocalCorrection::build(std::span<const Reading> readings, const double* res
       }
     }
   ready_ = std::isfinite(best);
+  // What the leave-one-out calls noise is the reading noise plus every structure shorter than
+  // the neighbours resolve (on sparse readings, most of the residual). Only the receiver's noise
+  // is noise for a query: the rest is latent, unknown at the query as at the held-out reading.
+  // The solve keeps the leave-one-out's total (the mean does not change).
+  const double dup = duplicate_noise_var();
+  hyper_.reading_noise_var = hyper_.duplicates >= kMinDuplicates ? dup : kReadingNoisePriorVar;
+  hyper_.unresolved_var = std::max(hyper_.noise_var - hyper_.reading_noise_var, 0.0);
+}
+
+double LocalCorrection::duplicate_noise_var() {
+  double sum = 0.0;
+  int count = 0;
+  for (std::size_t i = 0; i < n_; ++i) {
+    std::uint32_t idx[K];
+    double d2[K];
+    if (neighbours(pts_[i], kDuplicateRadius, i, idx, d2) == 0) continue;
+    const double e = res_[i] - res_[idx[0]];
+    sum += 0.5 * e * e;
+    ++count;
+  }
+  hyper_.duplicates = count;
+  return count > 0 ? sum / count : 0.0;
 }
 
 void LocalCorrection::predict(const LocationPair& qp, double& mean, double& var) const {
@@ -286,7 +308,7 @@ void LocalCorrection::predict(const LocationPair& qp, double& mean, double& var)
   double mu, v;
   if (!solve(a, ks, idx, k, hyper_.noise_var / hyper_.signal_var, mu, v)) { mu = 0.0; v = 1.0; }
   mean = mu;
-  var = hyper_.signal_var * v;
+  var = hyper_.signal_var * v + hyper_.unresolved_var;
 }
 
 }  // namespace commap::estimation

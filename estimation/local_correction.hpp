@@ -23,6 +23,13 @@ struct LocalHyper {
   double lengthscale = 3.0;  // metres, in the pair space (both ends)
   double signal_var = 0.0;   // dB^2, the residual field's prior variance
   double noise_var = 1.0;    // dB^2, the readings' noise as the residuals see it
+  // dB^2, the receiver's own reading noise: from repeated readings of the same pair when the
+  // store holds enough of them, else the configured prior (kReadingNoisePriorVar).
+  double reading_noise_var = 0.0;
+  // dB^2, noise_var beyond reading_noise_var: structure too short for the neighbours to resolve
+  // (README.md, "Unresolved structure"), counted as latent variance at every query.
+  double unresolved_var = 0.0;
+  int duplicates = 0;  // readings with a repeat within kDuplicateRadius (the noise estimate's sample)
 };
 
 class LocalCorrection {
@@ -35,6 +42,15 @@ class LocalCorrection {
   static constexpr int kMaxCells = 16384;
   // A query's neighbours lie within this many lengthscales (the kernel is below e^-8 beyond).
   static constexpr double kSearchLengthscales = 4.0;
+  // Two readings of pairs this close (metres, pair space) are repeated polls of one place: half
+  // their squared difference estimates the reading noise. At the shortest lengthscale of the
+  // grid (1 m) the field decorrelates by 2 % over this distance.
+  static constexpr double kDuplicateRadius = 0.2;
+  // Repeats needed before the estimate replaces the prior (its relative sd is about 1/sqrt(n/2)).
+  static constexpr int kMinDuplicates = 32;
+  // The reading-noise prior without repeats: kInitialNoiseVar, the typical RSSI noise the sparse
+  // map starts from (2 dB: 1 dB quantisation plus fast fading at rest).
+  static constexpr double kReadingNoisePriorVar = kInitialNoiseVar;
 
   // Builds the index over `readings` with their residuals (reading minus the sparse mean) and
   // chooses the hyperparameters by leave-one-out on a subsample. `symmetric`: the field is
@@ -43,7 +59,8 @@ class LocalCorrection {
   void clear() { ready_ = false; n_ = 0; }
   bool ready() const { return ready_; }
   const LocalHyper& hyper() const { return hyper_; }
-  // The correction's mean and latent variance at q (0 and 0 when not ready).
+  // The correction's mean and latent variance at q (0 and 0 when not ready): the resolved
+  // field's posterior plus the unresolved variance.
   void predict(const LocationPair& q, double& mean, double& var) const;
 
  private:
@@ -60,6 +77,9 @@ class LocalCorrection {
   bool solve(const double* a_unit, const double* ks_unit, const std::uint32_t* idx, int k, double rho, double& mean,
              double& var) const;
   int cell_of(double mx, double my) const;
+  // Half the mean squared residual difference of readings with a repeat within
+  // kDuplicateRadius; sets hyper_.duplicates. O(n) bounded ring searches.
+  double duplicate_noise_var();
 
   bool ready_ = false;
   bool symmetric_ = true;
