@@ -232,17 +232,24 @@ void LocalCorrection::build(std::span<const Reading> readings, const double* res
     const std::size_t i = (s * n_) / s_count;  // spread over the grid's order (over space)
     std::uint32_t idx[K];
     double d2[K];
-    const int found = neighbours(pts_[i], max_radius, i, idx, d2);
+    const int all = neighbours(pts_[i], max_radius, i, idx, d2);
+    // Leave one place out: the held-out reading's repeats (within kDuplicateRadius) are not its
+    // neighbours, as a query has none. With them, the leave-one-out would fit the field to
+    // repeats at distance 0, which tell signal from noise only at the stored places.
+    int first = 0;
+    while (first < all && d2[first] <= kDuplicateRadius * kDuplicateRadius) ++first;
+    const std::uint32_t* nb = idx + first;
+    const int found = all - first;
     for (int li = 0; li < kNumLengths; ++li) {
       const double l = kLengths[li], inv2l2 = 0.5 / (l * l);
       const double r2 = kSearchLengthscales * l * kSearchLengthscales * l;
       int k = 0;
-      while (k < found && d2[k] <= r2) ++k;
+      while (k < found && d2[first + k] <= r2) ++k;
       double a[K * K] = {}, ks[K] = {};
-      fill(pts_[i], idx, k, inv2l2, a, ks);  // once per lengthscale, for every ratio
+      fill(pts_[i], nb, k, inv2l2, a, ks);  // once per lengthscale, for every ratio
       for (int ri = 0; ri < kNumRatios; ++ri) {
         double mu, v;
-        if (!solve(a, ks, idx, k, kRatios[ri], mu, v)) { failed[li][ri] = true; continue; }
+        if (!solve(a, ks, nb, k, kRatios[ri], mu, v)) { failed[li][ri] = true; continue; }
         const double u = v + kRatios[ri], e = res_[i] - mu;
         sum_e2u[li][ri] += e * e / u;
         sum_logu[li][ri] += std::log(u);

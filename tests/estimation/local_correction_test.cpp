@@ -70,10 +70,50 @@ struct PriorDraw {
   }
 };
 
+// A draw whose short structure is far below the readings' spacing: the long field as above plus
+// a white latent field (iid per pair, the limit of a lengthscale shorter than any neighbour
+// distance; a pair and its reverse share it) of 9 dB^2, and reading noise. Each training pair is
+// read `repeats` times (repeated polls of one place) with fresh noise.
+struct WhiteDraw {
+  static constexpr double kLong = 8.0, kVar = 9.0, kWhiteVar = 9.0;
+  std::vector<Reading> readings;
+  std::vector<LocationPair> test;
+  std::vector<double> truth;
+  WhiteDraw(int n_train, int repeats, int n_test, double noise_sd, std::uint64_t seed) {
+    std::mt19937_64 rng(seed);
+    std::uniform_real_distribution<double> ux(0.0, 16.0), uy(0.0, 8.0);
+    std::normal_distribution<double> g(0.0, 1.0);
+    const int n = n_train + n_test;
+    std::vector<LocationPair> x(static_cast<std::size_t>(n));
+    for (auto& p : x) p = {{ux(rng), uy(rng)}, {ux(rng), uy(rng)}, 0};
+    Eigen::MatrixXd k(n, n);
+    for (int i = 0; i < n; ++i)
+      for (int j = 0; j <= i; ++j)
+        k(i, j) = k(j, i) = kVar * reciprocal(x[static_cast<std::size_t>(i)], x[static_cast<std::size_t>(j)], kLong) +
+                            (i == j ? 1e-8 : 0.0);
+    Eigen::LLT<Eigen::MatrixXd> llt(k);
+    Eigen::VectorXd z(n);
+    for (int i = 0; i < n; ++i) z(i) = g(rng);
+    Eigen::VectorXd f = (llt.matrixL() * z).array() - 60.0;
+    for (int i = 0; i < n; ++i) f(i) += std::sqrt(kWhiteVar) * g(rng);
+    std::uint32_t seq = 0;
+    for (int i = 0; i < n; ++i) {
+      const auto& p = x[static_cast<std::size_t>(i)];
+      if (i < n_train) {
+        for (int r = 0; r < repeats; ++r) readings.push_back({p, f(i) + noise_sd * g(rng), 1, seq++});
+      } else {
+        test.push_back(p);
+        truth.push_back(f(i));
+      }
+    }
+  }
+};
+
 struct Score {
   double rmse = 0.0, cover95 = 0.0;
 };
-Score score(const CommMap& map, const PriorDraw& d) {
+template <class Draw>
+Score score(const CommMap& map, const Draw& d) {
   Score s;
   for (std::size_t i = 0; i < d.test.size(); ++i) {
     const Prediction p = map.predict(d.test[i]);
@@ -86,7 +126,8 @@ Score score(const CommMap& map, const PriorDraw& d) {
   return s;
 }
 
-std::unique_ptr<CommMap> fitted(const PriorDraw& d, bool local) {
+template <class Draw>
+std::unique_ptr<CommMap> fitted(const Draw& d, bool local) {
   ModelConfig cfg;
   cfg.mean = MeanKind::kConstant;
   cfg.inducing = 64;
@@ -149,7 +190,49 @@ TEST(LocalCorrection, FarFromEveryReadingAddsItsPriorVariance) {
   double m = 1.0, v = 0.0;
   map->local_correction().predict(far, m, v);
   EXPECT_EQ(m, 0.0);
-  EXPECT_DOUBLE_EQ(v, map->local_correction().hyper().signal_var);
+  const LocalHyper& h = map->local_correction().hyper();
+  EXPECT_DOUBLE_EQ(v, h.signal_var + h.unresolved_var);
+}
+
+// The prior's draw has 1 dB noise, below the 2 dB reading-noise prior, and no repeats: nothing
+// is unresolved, the noise is the leave-one-out's.
+TEST(LocalCorrection, NoiseBelowTheReadingNoisePriorLeavesNothingUnresolved) {
+  const auto map = fitted(draw(), true);
+  const LocalHyper& h = map->local_correction().hyper();
+  EXPECT_LT(h.duplicates, LocalCorrection::kMinDuplicates);
+  EXPECT_DOUBLE_EQ(h.reading_noise_var, LocalCorrection::kReadingNoisePriorVar);
+  EXPECT_EQ(h.unresolved_var, 0.0);
+}
+
+// Structure far below the readings' spacing: the leave-one-out cannot tell it from noise and
+// calls it noise (about 9 + 4 dB^2); with the reading noise at its prior (2 dB, the draw's),
+// the rest counts as latent and the 95 % interval covers the truth. Counting it as noise, the
+// interval holds only the long field's posterior and covers far less.
+TEST(LocalCorrection, StructureShorterThanTheNeighboursCountsAsLatentVariance) {
+  static const WhiteDraw d(1200, 1, 600, 2.0, 11);
+  const auto map = fitted(d, true);
+  ASSERT_TRUE(map->local_correction().ready());
+  const LocalHyper& h = map->local_correction().hyper();
+  EXPECT_GT(h.unresolved_var, WhiteDraw::kWhiteVar / 2.0);
+  EXPECT_LT(h.unresolved_var, WhiteDraw::kWhiteVar * 2.0);
+  const Score s = score(*map, d);
+  EXPECT_GE(s.cover95, 0.95 - 3 * 0.0089) << "rmse " << s.rmse;
+  EXPECT_LE(s.cover95, 0.95 + 3 * 0.0089) << "rmse " << s.rmse;
+}
+
+// Every pair read twice with 1 dB noise: the repeats measure the reading noise (not the 2 dB
+// prior), and the 95 % interval covers the truth.
+TEST(LocalCorrection, RepeatedReadingsMeasureTheReadingNoise) {
+  static const WhiteDraw d(700, 2, 600, 1.0, 13);
+  const auto map = fitted(d, true);
+  ASSERT_TRUE(map->local_correction().ready());
+  const LocalHyper& h = map->local_correction().hyper();
+  EXPECT_GE(h.duplicates, 1000);  // both readings of (nearly) every pair
+  EXPECT_GT(h.reading_noise_var, 0.7);
+  EXPECT_LT(h.reading_noise_var, 1.4);
+  const Score s = score(*map, d);
+  EXPECT_GE(s.cover95, 0.95 - 3 * 0.0089) << "rmse " << s.rmse;
+  EXPECT_LE(s.cover95, 0.95 + 3 * 0.0089) << "rmse " << s.rmse;
 }
 
 }  // namespace
