@@ -3,7 +3,9 @@
 // short-lengthscale GP, predicted exactly from the k nearest readings of each query. The sparse
 // model has too few inducing pairs for metre-scale structure in 4-D and calls it noise; this
 // part learns it where readings are dense and, where they are not, adds its prior variance, so
-// the map's uncertainty says what the map does not know.
+// the map's uncertainty says what the map does not know. What the leave-one-out calls noise
+// beyond the receiver's reading noise is structure the neighbours cannot resolve: latent
+// variance at every query (README.md, "Unresolved structure").
 //
 // Fixed memory (all arrays inline, sized for ReadingStore::kCapacity), no allocation, bounded
 // work: a query looks at the readings of a bounded set of grid cells and solves at most
@@ -24,7 +26,7 @@ struct LocalHyper {
   double signal_var = 0.0;   // dB^2, the residual field's prior variance
   double noise_var = 1.0;    // dB^2, the readings' noise as the residuals see it
   // dB^2, the receiver's own reading noise: from repeated readings of the same pair when the
-  // store holds enough of them, else the configured prior (kReadingNoisePriorVar).
+  // store holds enough of them, else the prior kReadingNoisePriorVar.
   double reading_noise_var = 0.0;
   // dB^2, noise_var beyond reading_noise_var: structure too short for the neighbours to resolve
   // (README.md, "Unresolved structure"), counted as latent variance at every query.
