@@ -87,8 +87,10 @@ bool CommMap::build_posterior() {
 
 void CommMap::build_local() {
   local_.clear();
+  offsets_.clear();
   local_base_var_ = 0.0;
-  if (!config_.local_correction || !posterior_ready_) return;
+  const bool offsets = config_.wall_offsets && pieces_ != nullptr;
+  if ((!config_.local_correction && !offsets) || !posterior_ready_) return;
   const auto rs = store_.readings();
   constexpr int T = simd::kTile;
   LocationPair tile[T];
@@ -102,8 +104,21 @@ void CommMap::build_local() {
       var_sum += var[t];
     }
   }
+  // The wall pieces first: their offsets are what the sparse mean's common wall loss leaves;
+  // the local correction then models what is left of the residuals.
+  if (offsets) {
+    offsets_.build(rs, residual_, *pieces_, hyper_.noise_var, config_.wall_cap);
+    if (offsets_.ready())
+      for (std::size_t i = 0; i < rs.size(); ++i) residual_[i] -= offsets_.fitted(i);
+  }
+  if (!config_.local_correction) return;
   local_.build(rs, residual_, reciprocal());
   if (!rs.empty()) local_base_var_ = var_sum / static_cast<double>(rs.size());
+}
+
+void CommMap::set_wall_pieces(const WallPieceLookup* lookup) {
+  pieces_ = lookup;
+  if (posterior_ready_) build_local();
 }
 
 bool CommMap::refresh() {

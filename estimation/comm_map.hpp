@@ -25,6 +25,7 @@
 #include "estimation/reading_store.hpp"
 #include "estimation/types.hpp"
 #include "estimation/vfe.hpp"
+#include "estimation/wall_offsets.hpp"
 
 namespace commap::estimation {
 
@@ -143,6 +144,18 @@ class CommMap {
   // pm_utility() does not (README.md, "Local correction").
   const LocalCorrection& local_correction() const { return local_; }
 
+  // ---- wall pieces (README.md, "Wall pieces") ----
+  // The wall pieces of the known map (not owned; must outlive its use here, or be reset to
+  // null). With a lookup and ModelConfig::wall_offsets on, every posterior learns one offset per
+  // piece from the residuals about the sparse mean (wall_offsets.hpp), the local correction is
+  // built on the residuals after them, and predict() adds the offsets of the pieces a pair
+  // crosses and their variance; pm_utility() leaves them out as it leaves the local correction.
+  // Null (the default): nothing changes. Setting it on a fitted map rebuilds the offsets and
+  // the local correction from the stored readings (a map file's load does the same).
+  void set_wall_pieces(const WallPieceLookup* lookup);
+  const WallPieceLookup* wall_pieces() const { return pieces_; }
+  const WallOffsets& wall_offsets() const { return offsets_; }
+
   // ---- fixed choices, for tests and the map file ----
   // Uses exactly these inducing pairs and these hyperparameters (no search), rebuilds the sums
   // from the store and the posterior. Returns false on a factorisation failure or if there are
@@ -214,6 +227,14 @@ class CommMap {
   VecM alpha_p_;              // alpha in pivot order
   MatM4 zs_p_;                // zs_ in pivot order
   LocalCorrection local_;     // built with the posterior from the stored readings
+  const WallPieceLookup* pieces_ = nullptr;  // the caller's (set_wall_pieces)
+  WallOffsets offsets_;       // built with the posterior, before the local correction
+  // The offsets' mean and variance at x (0 and 0 without them).
+  void offsets_at(const LocationPair& x, double& mean, double& var) const {
+    mean = 0.0;
+    var = 0.0;
+    if (posterior_ready_ && pieces_ != nullptr && offsets_.ready()) offsets_.predict(x, *pieces_, config_.wall_cap, mean, var);
+  }
   double residual_[ReadingStore::kCapacity] = {};  // build_local's work space
   // The sparse latent variance averaged over the readings: the local correction's prior already
   // holds that much of the sparse map's error (it is fitted to the residuals), so a prediction

@@ -55,7 +55,9 @@ Prediction CommMap::predict(const LocationPair& x) const {
     mean[0] += lm;
     var[0] = combined_var(var[0], lv);
   }
-  return {mean[0], var[0]};
+  double om, ov;
+  offsets_at(x, om, ov);
+  return {mean[0] + om, var[0] + ov};
 }
 
 void CommMap::predict(std::span<const LocationPair> pairs, std::span<double> mean, std::span<double> latent_var) const {
@@ -72,8 +74,10 @@ void CommMap::predict(std::span<const LocationPair> pairs, std::span<double> mea
         local_.predict(pairs[j], lm, lv);
         vt[t] = combined_var(vt[t], lv);
       }
-      mean[j] = mt[t] + lm;
-      latent_var[j] = vt[t];
+      double om, ov;
+      offsets_at(pairs[j], om, ov);
+      mean[j] = mt[t] + lm + om;
+      latent_var[j] = vt[t] + ov;
     }
   }
 }

@@ -72,6 +72,9 @@ struct ModelConfig {
   // Not stored in map files: the local exact correction on top of the sparse map
   // (local_correction.hpp), rebuilt from the stored readings with every posterior.
   bool local_correction = true;
+  // Not stored in map files: per-wall-piece offsets (wall_offsets.hpp) when the map is given
+  // the wall pieces of the known map (CommMap::set_wall_pieces).
+  bool wall_offsets = true;
 };
 
 // The starting point of the first fit and the prior before it. Only the lengthscale matters to

@@ -55,7 +55,10 @@ int run_fit(const std::string& data, const std::string& mean_name, const std::st
     if (!check_bounds(data, csv->rows, env->bounds)) return 1;
     count_walls(*env, csv->rows);
   }
+  // The wall pieces are declared before the map, so destroyed after it (it keeps a pointer).
+  std::unique_ptr<GridWallPieces> pieces;
   auto map = CommMap::create(cfg);
+  if (env) pieces = attach_wall_pieces(*env, *map);
   std::map<std::uint64_t, std::size_t> first_line;  // only to name the earlier line of a repeated id
   std::size_t repeats = 0;
   for (std::size_t i = 0; i < csv->rows.size(); ++i) {
@@ -100,6 +103,11 @@ int run_fit(const std::string& data, const std::string& mean_name, const std::st
   std::printf("lengthscale %.2f/%.2f m, signal sd %.2f dB, noise sd %.2f dB, mean beta %.2f %.3f %.3f, bound %.1f\n",
               h.lengthscale[0], h.lengthscale[1], std::sqrt(h.signal_var), std::sqrt(h.noise_var), h.beta[0], h.beta[1], h.beta[2],
               rep.bound);
+  if (const WallOffsets& wo = map->wall_offsets(); wo.ready())
+    std::printf("wall pieces: %d seen, offset prior sd %.2f dB (held out), %d CG iterations\n", wo.pieces_seen(),
+                std::sqrt(wo.tau2()), wo.iterations());
+  else if (pieces)
+    std::printf("wall pieces: no offsets (none beat the common wall loss on held-out readings)\n");
   std::printf("wrote %s\n", out.c_str());
   return 0;
 }

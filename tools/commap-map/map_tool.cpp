@@ -144,6 +144,13 @@ void warn_far_pairs(const std::string& what, const estimation::CommMap& map, con
                  what.c_str(), count, pairs.size(), first + 1, margin, box[0], box[2], box[1], box[3]);
 }
 
+std::unique_ptr<tools::GridWallPieces> attach_wall_pieces(const Env& env, estimation::CommMap& map) {
+  if (map.config().mean != estimation::MeanKind::kMapAware) return nullptr;
+  auto pieces = std::make_unique<tools::GridWallPieces>(env.map.grid);
+  map.set_wall_pieces(pieces.get());
+  return pieces;
+}
+
 std::optional<estimation::MeanKind> parse_mean(const std::string& s) {
   if (s == "constant") return estimation::MeanKind::kConstant;
   if (s == "pathloss") return estimation::MeanKind::kPathLoss;
@@ -165,6 +172,7 @@ int load_fitted_map(const std::string& cmap, const std::string& env_name, Fitted
     out.env = load_env(use_env, &rc);
     if (!out.env) return rc;
     warn_if_other_env(cmap, out.meta, *out.env);
+    out.pieces = attach_wall_pieces(*out.env, *out.map);
   } else if (out.map->config().mean == MeanKind::kMapAware) {
     std::fprintf(stderr, "commap-map: %s uses the map-aware mean: give --env to count walls\n", cmap.c_str());
     return 2;

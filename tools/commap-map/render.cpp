@@ -26,6 +26,8 @@ int run_render(const std::string& cmap, const std::string& env_name, const std::
   if (!env) return rc;
   if (output_is_an_input(out, {cmap}, &*env)) return tools::kExitBadInput;
   warn_if_other_env(cmap, meta, *env);
+  // Destroyed before the map, which keeps the pointer but never reads it once predictions end.
+  const auto pieces = attach_wall_pieces(*env, *map);
   const auto& g = env->map.grid;
   if (src->x < env->bounds[0] || src->x > env->bounds[2] || src->y < env->bounds[1] || src->y > env->bounds[3]) {
     std::fprintf(stderr, "commap-map: --source (%g, %g) is outside the map [%g, %g] x [%g, %g]\n", src->x, src->y,

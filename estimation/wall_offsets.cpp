@@ -1,0 +1,182 @@
+// Per-wall-piece offsets (wall_offsets.hpp): the crossings of every reading, a ridge solved by
+// preconditioned conjugate gradient on the sparse normal equations, tau^2 chosen on held-out
+// readings.
+#include "estimation/wall_offsets.hpp"
+
+#include <algorithm>
+#include <cmath>
+
+namespace commap::estimation {
+namespace {
+
+// CG stops when the residual norm falls below this fraction of the right-hand side's.
+constexpr double kTolerance = 1e-8;
+
+bool held_out(std::size_t i) { return i % WallOffsets::kHoldOut == 0; }
+
+}  // namespace
+
+template <class Use>
+int WallOffsets::solve(double lambda, Use use) {
+  const int np = pieces_;
+  // b = X'r and the diagonal of X'X over the readings in use.
+  for (int p = 0; p < np; ++p) { b_[p] = 0.0; d_use_[p] = 0.0; w_[p] = 0.0; }
+  for (std::size_t i = 0; i < n_; ++i) {
+    if (!use(i)) continue;
+    for (int k = 0; k < ncross_[i]; ++k) {
+      b_[cross_[i][k]] += res_[i];
+      d_use_[cross_[i][k]] += 1.0;  // (sum over entries of x_ip)^2 differs for repeats: see below
+    }
+  }
+  // The exact diagonal counts a piece crossed twice by one reading as 4, not 2.
+  for (std::size_t i = 0; i < n_; ++i) {
+    if (!use(i)) continue;
+    for (int k = 0; k < ncross_[i]; ++k)
+      for (int j = 0; j < k; ++j)
+        if (cross_[i][j] == cross_[i][k]) d_use_[cross_[i][k]] += 2.0;
+  }
+  auto apply = [&](const double* v, double* out) {  // out = (X'X + lambda I) v
+    for (std::size_t i = 0; i < n_; ++i) {
+      double s = 0.0;
+      if (use(i))
+        for (int k = 0; k < ncross_[i]; ++k) s += v[cross_[i][k]];
+      xv_[i] = s;
+    }
+    for (int p = 0; p < np; ++p) out[p] = lambda * v[p];
+    for (std::size_t i = 0; i < n_; ++i) {
+      if (xv_[i] == 0.0) continue;
+      for (int k = 0; k < ncross_[i]; ++k) out[cross_[i][k]] += xv_[i];
+    }
+  };
+  double bnorm = 0.0;
+  for (int p = 0; p < np; ++p) bnorm += b_[p] * b_[p];
+  if (!(bnorm > 0.0)) return 0;
+  double rz = 0.0;
+  for (int p = 0; p < np; ++p) {
+    r_[p] = b_[p];
+    z_[p] = r_[p] / (d_use_[p] + lambda);
+    p_[p] = z_[p];
+    rz += r_[p] * z_[p];
+  }
+  int it = 0;
+  for (; it < kMaxIterations; ++it) {
+    apply(p_, ap_);
+    double pap = 0.0;
+    for (int p = 0; p < np; ++p) pap += p_[p] * ap_[p];
+    if (!(pap > 0.0)) break;
+    const double alpha = rz / pap;
+    double rr = 0.0;
+    for (int p = 0; p < np; ++p) {
+      w_[p] += alpha * p_[p];
+      r_[p] -= alpha * ap_[p];
+      rr += r_[p] * r_[p];
+    }
+    if (rr <= kTolerance * kTolerance * bnorm) { ++it; break; }
+    double rz_new = 0.0;
+    for (int p = 0; p < np; ++p) {
+      z_[p] = r_[p] / (d_use_[p] + lambda);
+      rz_new += r_[p] * z_[p];
+    }
+    const double beta = rz_new / rz;
+    rz = rz_new;
+    for (int p = 0; p < np; ++p) p_[p] = z_[p] + beta * p_[p];
+  }
+  return it;
+}
+
+void WallOffsets::build(std::span<const Reading> readings, const double* residual, const WallPieceLookup& lookup,
+                        double noise_var, int max_crossed) {
+  ready_ = false;
+  tau2_ = 0.0;
+  pieces_ = 0;
+  iterations_ = 0;
+  n_ = std::min(readings.size(), ReadingStore::kCapacity);
+  noise_var_ = noise_var > 0.0 ? noise_var : 1.0;
+  const int cap = std::clamp(max_crossed, 0, kMaxCrossed);
+  std::size_t crossing = 0;
+  for (std::size_t i = 0; i < n_; ++i) {
+    std::uint16_t buf[kMaxCrossed];
+    const int got = cap > 0 ? std::clamp(lookup.crossed(readings[i].pair, std::span<std::uint16_t>(buf, cap)), 0, cap) : 0;
+    int k = 0;
+    for (int j = 0; j < got; ++j) {
+      if (buf[j] >= kMaxPieces) continue;  // beyond the fixed capacity, or off the map: no offset
+      cross_[i][k++] = buf[j];
+      pieces_ = std::max(pieces_, buf[j] + 1);
+    }
+    ncross_[i] = static_cast<std::uint8_t>(k);
+    res_[i] = residual[i];
+    crossing += k > 0 ? 1 : 0;
+  }
+  for (int p = 0; p < pieces_; ++p) diag_[p] = 0.0;
+  for (std::size_t i = 0; i < n_; ++i)
+    for (int k = 0; k < ncross_[i]; ++k) {
+      diag_[cross_[i][k]] += 1.0;
+      for (int j = 0; j < k; ++j)
+        if (cross_[i][j] == cross_[i][k]) diag_[cross_[i][k]] += 2.0;
+    }
+  if (crossing == 0 || pieces_ == 0) return;
+
+  // tau^2 by the squared error on the held-out readings of the offsets fitted on the others
+  // (kTau2[0] = 0: no offsets, the residual itself).
+  for (int t = 0; t < kNumTau2; ++t) {
+    if (kTau2[t] > 0.0) {
+      solve(noise_var_ / kTau2[t], [](std::size_t i) { return !held_out(i); });
+    } else {
+      for (int p = 0; p < pieces_; ++p) w_[p] = 0.0;
+    }
+    double sse = 0.0;
+    for (std::size_t i = 0; i < n_; i += kHoldOut) {
+      const double e = res_[i] - fitted(i);
+      sse += e * e;
+    }
+    sse_[t] = sse;
+  }
+  int best = 0;
+  for (int t = 1; t < kNumTau2; ++t)
+    if (sse_[t] < sse_[best]) best = t;
+  if (best == 0) return;  // the offsets do not predict held-out readings: none
+  tau2_ = kTau2[best];
+  iterations_ = solve(noise_var_ / tau2_, [](std::size_t) { return true; });
+  ready_ = true;
+}
+
+double WallOffsets::fitted(std::size_t i) const {
+  if (i >= n_) return 0.0;
+  double s = 0.0;
+  for (int k = 0; k < ncross_[i]; ++k) s += w_[cross_[i][k]];
+  return s;
+}
+
+double WallOffsets::offset_var(int piece) const {
+  if (!ready_ || piece < 0 || piece >= kMaxPieces) return 0.0;
+  const double d = piece < pieces_ ? diag_[piece] : 0.0;
+  // The posterior precision of the offset alone: its prior's and its crossings'.
+  return 1.0 / (1.0 / tau2_ + d / noise_var_);
+}
+
+void WallOffsets::predict(const LocationPair& q, const WallPieceLookup& lookup, int max_crossed, double& mean,
+                          double& var) const {
+  mean = 0.0;
+  var = 0.0;
+  if (!ready_) return;
+  const int cap = std::clamp(max_crossed, 0, kMaxCrossed);
+  if (cap == 0) return;
+  std::uint16_t buf[kMaxCrossed];
+  const int got = std::clamp(lookup.crossed(q, std::span<std::uint16_t>(buf, cap)), 0, cap);
+  // A piece crossed c times contributes c w and c^2 var(w).
+  for (int j = 0; j < got; ++j) {
+    const int p = buf[j];
+    if (p >= kMaxPieces) continue;
+    int before = 0, count = 0;
+    for (int k = 0; k < got; ++k) {
+      if (buf[k] != buf[j]) continue;
+      ++count;
+      if (k < j) ++before;
+    }
+    if (before > 0) continue;  // counted at its first entry
+    mean += count * (p < pieces_ ? w_[p] : 0.0);
+    var += count * count * offset_var(p);
+  }
+}
+
+}  // namespace commap::estimation

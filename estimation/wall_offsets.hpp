@@ -1,0 +1,95 @@
+// Per-wall-piece attenuation offsets on top of the sparse map (README.md, "Wall pieces"): the
+// map-aware mean charges every wall the same loss, but real walls range from drywall (2 dB) to
+// concrete (10 dB). After the sparse fit, a ridge regression of the readings' residuals about
+// the sparse mean on how often each reading's segment crosses each wall piece learns one offset
+// per piece, shrunk to 0 (the common wall loss) where few readings cross it.
+//
+// estimation/ never looks at a map: the caller gives a WallPieceLookup (the tools implement it
+// with planning/wall_pieces.hpp). Fixed memory (all arrays inline), no allocation, bounded work:
+// each reading touches at most kMaxCrossed pieces, and the conjugate-gradient solves stop after
+// kMaxIterations.
+#pragma once
+
+#include <cstddef>
+#include <cstdint>
+#include <span>
+
+#include "estimation/reading_store.hpp"
+#include "estimation/types.hpp"
+
+namespace commap::estimation {
+
+// Which wall pieces of the known map the segment of a pair crosses: one entry per crossing,
+// a piece crossed twice listed twice, the same for (a, b) and (b, a). Returns how many entries
+// it wrote (at most out.size()). Must not allocate (it runs in predictions).
+struct WallPieceLookup {
+  virtual ~WallPieceLookup() = default;
+  virtual int crossed(const LocationPair& x, std::span<std::uint16_t> out) const = 0;
+};
+
+class WallOffsets {
+ public:
+  // Pieces with a label at or above this are ignored (no offset, no variance).
+  static constexpr int kMaxPieces = 8192;
+  // Crossings per reading kept (the first along the segment).
+  static constexpr int kMaxCrossed = 8;
+  // Conjugate-gradient iterations per solve at most (a ridge on <= kMaxPieces unknowns whose
+  // normal matrix is diagonally dominant converges in tens).
+  static constexpr int kMaxIterations = 200;
+  // The prior variances of an offset (dB^2) the held-out choice tries; 0 = no offsets.
+  static constexpr double kTau2[] = {0.0, 0.5, 1.0, 2.0, 4.0, 8.0, 16.0, 32.0};
+  static constexpr int kNumTau2 = sizeof(kTau2) / sizeof(kTau2[0]);
+  // Every kHoldOut-th reading is held out to choose tau^2.
+  static constexpr int kHoldOut = 5;
+
+  // Learns the offsets from `residual` (reading minus the sparse mean) of `readings`, with the
+  // readings' noise variance `noise_var` (the sparse fit's) and at most `max_crossed` crossings
+  // per reading (the mean's wall cap): tau^2 by held-out squared error, then the fit on all.
+  // Not ready when no reading crosses a piece, or when no tau^2 > 0 beats no offsets held out.
+  void build(std::span<const Reading> readings, const double* residual, const WallPieceLookup& lookup,
+             double noise_var, int max_crossed);
+  void clear() { ready_ = false; n_ = 0; }
+  bool ready() const { return ready_; }
+
+  // The summed offsets of stored reading i (its crossings as build saw them).
+  double fitted(std::size_t i) const;
+  // The summed offsets of the pieces q crosses and their variance (diagonal approximation of the
+  // offsets' posterior; a piece no reading crossed adds its prior tau^2). 0 and 0 when not ready.
+  void predict(const LocationPair& q, const WallPieceLookup& lookup, int max_crossed, double& mean,
+               double& var) const;
+
+  // ---- inspection ----
+  double tau2() const { return tau2_; }
+  double offset(int piece) const { return piece >= 0 && piece < kMaxPieces ? w_[piece] : 0.0; }
+  // The posterior variance of one offset (dB^2), diagonal approximation.
+  double offset_var(int piece) const;
+  // Crossings of a piece by the readings (the diagonal of X'X).
+  double crossings(int piece) const { return piece >= 0 && piece < kMaxPieces ? diag_[piece] : 0.0; }
+  int pieces_seen() const { return pieces_; }
+  int iterations() const { return iterations_; }
+  // The held-out sum of squared residuals at each kTau2 (for tests and the README).
+  double held_out_sse(int k) const { return sse_[k]; }
+
+ private:
+  // Solves (X'X + lambda I) w = X'r over the readings with use(i) by Jacobi-preconditioned CG;
+  // returns the iterations taken.
+  template <class Use>
+  int solve(double lambda, Use use);
+
+  bool ready_ = false;
+  std::size_t n_ = 0;
+  double noise_var_ = 1.0, tau2_ = 0.0;
+  int pieces_ = 0;      // highest piece label seen + 1
+  int iterations_ = 0;  // of the final solve
+  double sse_[kNumTau2] = {};
+  // Each reading's crossings (labels below kMaxPieces) and its residual.
+  std::uint16_t cross_[ReadingStore::kCapacity][kMaxCrossed] = {};
+  std::uint8_t ncross_[ReadingStore::kCapacity] = {};
+  double res_[ReadingStore::kCapacity] = {};
+  double xv_[ReadingStore::kCapacity] = {};  // X v, work space
+  // Per piece: the offsets, diag of X'X over all readings, and the CG work space.
+  double w_[kMaxPieces] = {}, diag_[kMaxPieces] = {}, d_use_[kMaxPieces] = {};
+  double b_[kMaxPieces] = {}, r_[kMaxPieces] = {}, z_[kMaxPieces] = {}, p_[kMaxPieces] = {}, ap_[kMaxPieces] = {};
+};
+
+}  // namespace commap::estimation
