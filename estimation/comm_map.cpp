@@ -105,11 +105,12 @@ void CommMap::build_local() {
     }
   }
   // The wall pieces first: their offsets are what the sparse mean's common wall loss leaves;
-  // the local correction then models what is left of the residuals.
+  // the local correction then models what is left of the residuals, after the offsets as they
+  // predict readings they did not see (WallOffsets::out_of_fold).
   if (offsets) {
     offsets_.build(rs, residual_, *pieces_, hyper_.noise_var, config_.wall_cap);
     if (offsets_.ready())
-      for (std::size_t i = 0; i < rs.size(); ++i) residual_[i] -= offsets_.fitted(i);
+      for (std::size_t i = 0; i < rs.size(); ++i) residual_[i] -= offsets_.out_of_fold(i);
   }
   if (!config_.local_correction) return;
   local_.build(rs, residual_, reciprocal());

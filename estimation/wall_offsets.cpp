@@ -1,6 +1,6 @@
 // Per-wall-piece offsets (wall_offsets.hpp): the crossings of every reading, a ridge solved by
-// preconditioned conjugate gradient on the sparse normal equations, tau^2 chosen on held-out
-// readings.
+// preconditioned conjugate gradient on the sparse normal equations, tau^2 chosen by
+// cross-validation.
 #include "estimation/wall_offsets.hpp"
 
 #include <algorithm>
@@ -12,7 +12,7 @@ namespace {
 // CG stops when the residual norm falls below this fraction of the right-hand side's.
 constexpr double kTolerance = 1e-8;
 
-bool held_out(std::size_t i) { return i % WallOffsets::kHoldOut == 0; }
+int fold_of(std::size_t i) { return static_cast<int>(i % WallOffsets::kFolds); }
 
 }  // namespace
 
@@ -116,25 +116,27 @@ void WallOffsets::build(std::span<const Reading> readings, const double* residua
     }
   if (crossing == 0 || pieces_ == 0) return;
 
-  // tau^2 by the squared error on the held-out readings of the offsets fitted on the others
+  // tau^2 by the squared error of the offsets fitted without each fold on that fold
   // (kTau2[0] = 0: no offsets, the residual itself).
+  int best = 0;
   for (int t = 0; t < kNumTau2; ++t) {
     if (kTau2[t] > 0.0) {
-      solve(noise_var_ / kTau2[t], [](std::size_t i) { return !held_out(i); });
+      for (int f = 0; f < kFolds; ++f) {
+        solve(noise_var_ / kTau2[t], [f](std::size_t i) { return fold_of(i) != f; });
+        for (std::size_t i = static_cast<std::size_t>(f); i < n_; i += kFolds) oof_[i] = fitted(i);
+      }
     } else {
-      for (int p = 0; p < pieces_; ++p) w_[p] = 0.0;
+      for (std::size_t i = 0; i < n_; ++i) oof_[i] = 0.0;
     }
     double sse = 0.0;
-    for (std::size_t i = 0; i < n_; i += kHoldOut) {
-      const double e = res_[i] - fitted(i);
-      sse += e * e;
-    }
+    for (std::size_t i = 0; i < n_; ++i) sse += (res_[i] - oof_[i]) * (res_[i] - oof_[i]);
     sse_[t] = sse;
+    if (t == 0 || sse < sse_[best]) {
+      best = t;
+      std::copy(oof_, oof_ + n_, oof_best_);
+    }
   }
-  int best = 0;
-  for (int t = 1; t < kNumTau2; ++t)
-    if (sse_[t] < sse_[best]) best = t;
-  if (best == 0) return;  // the offsets do not predict held-out readings: none
+  if (best == 0) return;  // the offsets do not predict unseen readings: none
   tau2_ = kTau2[best];
   iterations_ = solve(noise_var_ / tau2_, [](std::size_t) { return true; });
   ready_ = true;

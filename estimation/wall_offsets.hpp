@@ -39,13 +39,14 @@ class WallOffsets {
   // The prior variances of an offset (dB^2) the held-out choice tries; 0 = no offsets.
   static constexpr double kTau2[] = {0.0, 0.5, 1.0, 2.0, 4.0, 8.0, 16.0, 32.0};
   static constexpr int kNumTau2 = sizeof(kTau2) / sizeof(kTau2[0]);
-  // Every kHoldOut-th reading is held out to choose tau^2.
-  static constexpr int kHoldOut = 5;
+  // Folds of the cross-validation that chooses tau^2 (reading i is in fold i % kFolds).
+  static constexpr int kFolds = 5;
 
   // Learns the offsets from `residual` (reading minus the sparse mean) of `readings`, with the
   // readings' noise variance `noise_var` (the sparse fit's) and at most `max_crossed` crossings
-  // per reading (the mean's wall cap): tau^2 by held-out squared error, then the fit on all.
-  // Not ready when no reading crosses a piece, or when no tau^2 > 0 beats no offsets held out.
+  // per reading (the mean's wall cap): tau^2 by the cross-validated squared error (kFolds
+  // folds), then the fit on all. Not ready when no reading crosses a piece, or when no tau^2 > 0
+  // beats no offsets out of fold.
   void build(std::span<const Reading> readings, const double* residual, const WallPieceLookup& lookup,
              double noise_var, int max_crossed);
   void clear() { ready_ = false; n_ = 0; }
@@ -53,6 +54,12 @@ class WallOffsets {
 
   // The summed offsets of stored reading i (its crossings as build saw them).
   double fitted(std::size_t i) const;
+  // The same from the offsets fitted without reading i's fold, at the chosen tau^2: what the
+  // offsets predict of a reading they have not seen. The local correction is built on the
+  // residuals after these: after the in-sample sums, pieces crossed by a few readings would
+  // have absorbed those readings' shadowing and noise, and the correction would find the
+  // residual field, and its own variance, too small (README.md, "Wall pieces").
+  double out_of_fold(std::size_t i) const { return i < n_ && ready_ ? oof_best_[i] : 0.0; }
   // The summed offsets of the pieces q crosses and their variance (diagonal approximation of the
   // offsets' posterior; a piece no reading crossed adds its prior tau^2). 0 and 0 when not ready.
   void predict(const LocationPair& q, const WallPieceLookup& lookup, int max_crossed, double& mean,
@@ -67,8 +74,8 @@ class WallOffsets {
   double crossings(int piece) const { return piece >= 0 && piece < kMaxPieces ? diag_[piece] : 0.0; }
   int pieces_seen() const { return pieces_; }
   int iterations() const { return iterations_; }
-  // The held-out sum of squared residuals at each kTau2 (for tests and the README).
-  double held_out_sse(int k) const { return sse_[k]; }
+  // The out-of-fold sum of squared residuals at each kTau2 (for tests and the README).
+  double cv_sse(int k) const { return sse_[k]; }
 
  private:
   // Solves (X'X + lambda I) w = X'r over the readings with use(i) by Jacobi-preconditioned CG;
@@ -87,6 +94,7 @@ class WallOffsets {
   std::uint8_t ncross_[ReadingStore::kCapacity] = {};
   double res_[ReadingStore::kCapacity] = {};
   double xv_[ReadingStore::kCapacity] = {};  // X v, work space
+  double oof_[ReadingStore::kCapacity] = {}, oof_best_[ReadingStore::kCapacity] = {};  // out-of-fold sums
   // Per piece: the offsets, diag of X'X over all readings, and the CG work space.
   double w_[kMaxPieces] = {}, diag_[kMaxPieces] = {}, d_use_[kMaxPieces] = {};
   double b_[kMaxPieces] = {}, r_[kMaxPieces] = {}, z_[kMaxPieces] = {}, p_[kMaxPieces] = {}, ap_[kMaxPieces] = {};

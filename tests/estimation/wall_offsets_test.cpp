@@ -111,6 +111,10 @@ TEST(WallOffsets, ShrinksToZeroWithFewReadings) {
   EXPECT_LT(wo->offset(0) / 6.0, wo->offset(1) / 6.0 - 0.05);
   EXPECT_GT(wo->offset(1), 0.99 * 6.0);
   EXPECT_NEAR(wo->offset_var(0), 1.0 / (1.0 / wo->tau2() + 2.0 / noise), 1e-12);
+  // Out of fold, each of piece 0's two readings (200: +6.5, 201: +5.5, in different folds) sees
+  // only the other one.
+  EXPECT_NEAR(wo->out_of_fold(200), 5.5 / (1.0 + lambda), 1e-6);
+  EXPECT_NEAR(wo->out_of_fold(201), 6.5 / (1.0 + lambda), 1e-6);
   // A piece no reading crossed: offset 0, its prior variance.
   double m = 1.0, v = 0.0;
   wo->predict({{0, 0}, {1, 1}, static_cast<std::uint16_t>(lookup.rows.size() - 1)}, lookup, 8, m, v);
