@@ -20,6 +20,12 @@ TeamMap::TeamMap(const estimation::ModelConfig& config, std::span<const TestPair
   }
 }
 
+void TeamMap::use_wall_pieces(const planning::OccupancyGrid& grid) {
+  if (map_->config().mean != estimation::MeanKind::kMapAware) return;
+  pieces_ = std::make_unique<tools::GridWallPieces>(grid);
+  map_->set_wall_pieces(pieces_.get());
+}
+
 RefitOutcome TeamMap::refit() {
   RefitOutcome o;
   // A fixed number of evaluations, never a deadline: the same readings give the same map.

@@ -12,6 +12,8 @@
 #include <vector>
 
 #include "estimation/comm_map.hpp"
+#include "planning/occupancy_grid.hpp"
+#include "tools/lib/wall_piece_lookup.hpp"
 #include "tools/commap-sim/cost_model.hpp"
 #include "tools/commap-sim/sim_world.hpp"
 
@@ -49,6 +51,11 @@ class TeamMap {
   TeamMap(const estimation::ModelConfig& config, std::span<const TestPair> tests, std::uint32_t first_evaluations,
           std::uint32_t evaluations, const CostModel& cost = {});
 
+  // Gives a map-aware team map the wall pieces of `grid` (the map the robots are given), which
+  // it learns per-piece offsets for (estimation/README.md, "Wall pieces"); another mean: no-op.
+  // Call before the first refit (it allocates the labels).
+  void use_wall_pieces(const planning::OccupancyGrid& grid);
+
   // Adds the readings not already held; returns how many were new.
   std::size_t merge(std::span<const estimation::Reading> readings) { return map_->merge(readings); }
   RefitOutcome refit();
@@ -62,6 +69,8 @@ class TeamMap {
   double total_wall_s() const { return total_wall_s_; }
 
  private:
+  // Declared before the map, so destroyed after it (the map keeps a pointer).
+  std::unique_ptr<tools::GridWallPieces> pieces_;
   std::unique_ptr<estimation::CommMap> map_;
   std::span<const TestPair> tests_;
   std::vector<estimation::LocationPair> pairs_, reversed_;

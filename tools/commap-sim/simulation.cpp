@@ -133,6 +133,7 @@ std::unique_ptr<Simulation> Simulation::create(const SimOptions& o, const SimWor
   s->team_ = std::make_unique<TeamMap>(team_model, world.test_pairs(),
                                        static_cast<std::uint32_t>(o.first_fit_evaluations),
                                        static_cast<std::uint32_t>(o.fit_evaluations), s->cost_);
+  s->team_->use_wall_pieces(world.grid());
   s->end_ = seconds(o.minutes * 60.0) + kFinalMergeGrace;
   // Sized for the whole mission: a row per 30 s (and the final one), a point per robot per second.
   s->rows_.reserve(static_cast<std::size_t>(s->end_ / kSamplePeriod) + 2);
