@@ -30,7 +30,7 @@ const char* to_string(KernelKind k) {
 CommMap::CommMap(const ModelConfig& config) : config_(config) {
   config_.inducing = std::clamp(config_.inducing, 1, kMaxInducing);
   share_lengthscale(hyper_);
-  // Touch every page of this object now, at initialisation: most of its 16.9 MB are work matrices
+  // Touch every page of this object now, at initialisation: most of its 19 MB are work matrices
   // that nothing writes before the first fit, and the kernel would otherwise map them page by
   // page (about 1500 page faults) inside that fit, in the loop. Each byte is rewritten with its
   // own value (unsigned char may hold an indeterminate value), so no state changes.

@@ -146,10 +146,12 @@ TEST_F(Score, MetricsAreThoseOfPredictsOutput) {
   EXPECT_NEAR(m.at("brier"), brier / static_cast<double>(pred.size()), 0.002);
   EXPECT_NE(s.out.find("P(both ways) = P(one way)"), std::string::npos) << s.out;
   EXPECT_NE(s.out.find("pairs 1500, " + std::to_string(n) + " with a link"), std::string::npos) << s.out;
-  // The realistic signal is not the map-aware mean's model: the error is dB-sized and the
-  // intervals are too narrow (issue 10's finding, reproduced).
+  // The realistic signal is not the map-aware mean's model: the error is dB-sized. The
+  // intervals were too narrow (issue 10's finding); with the local correction and the wall
+  // pieces' offsets they hold issue 10's 80 % without being vacuous.
   EXPECT_GT(m.at("rmse_db"), 1.5);
-  EXPECT_LT(m.at("cover95"), 0.9);
+  EXPECT_GE(m.at("cover95"), 0.8);
+  EXPECT_LT(m.at("cover95"), 0.99);
   EXPECT_LE(m.at("cover68"), m.at("cover95"));
 }
 

@@ -1,0 +1,95 @@
+// Google Benchmark of the per-wall-piece offsets (estimation/wall_offsets.hpp) on the willow
+// map's wall pieces (the most of the four environments: about 1500 met by 1000 readings): the
+// rebuild that every posterior now runs (the pieces' walk of each reading, the 5-fold choice of
+// tau^2 and the final solve), and the predictions of 10000 pairs with and without the pieces.
+// Run from the top of the tree (it loads planning/envs/willow.yaml), pinned to one core:
+//   taskset -c 0 build/bench/bench_wall_offsets
+#include "estimation/eigen_config.hpp"
+
+#include <benchmark/benchmark.h>
+
+#include <cmath>
+#include <memory>
+#include <random>
+#include <vector>
+
+#include "estimation/comm_map.hpp"
+#include "planning/environments.hpp"
+#include "planning/wall_count.hpp"
+#include "tools/lib/wall_piece_lookup.hpp"
+
+namespace {
+
+using namespace commap;
+using namespace commap::estimation;
+
+const planning::LoadedMap& willow() {
+  static const planning::LoadedMap m = [] {
+    auto r = planning::load_environment("willow");
+    if (!r.ok()) std::abort();
+    return std::move(r).value();
+  }();
+  return m;
+}
+
+// Pairs within 50 m over the map, with wall counts; residual-like signal: N(0, 5^2).
+std::vector<Reading> willow_readings(std::size_t n, std::uint64_t seed) {
+  const auto& g = willow().grid;
+  std::mt19937_64 rng(seed);
+  std::uniform_real_distribution<double> ux(g.origin().x, g.origin().x + g.width_m()),
+      uy(g.origin().y, g.origin().y + g.height_m());
+  std::normal_distribution<double> noise(0.0, 5.0);
+  std::vector<Reading> out;
+  while (out.size() < n) {
+    Reading r;
+    r.pair = {{ux(rng), uy(rng)}, {ux(rng), uy(rng)}, 0};
+    if (distance(r.pair.src, r.pair.dst) > 50.0) continue;
+    r.pair.walls = static_cast<std::uint16_t>(planning::grid_wall_count(g, r.pair.src, r.pair.dst));
+    r.rssi_dbm = -40.0 - 25.0 * std::log10(std::max(distance(r.pair.src, r.pair.dst), 1.0)) - 5.0 * std::min<int>(r.pair.walls, 5) + noise(rng);
+    r.seq = static_cast<std::uint32_t>(out.size());
+    out.push_back(r);
+  }
+  return out;
+}
+
+void BM_WallOffsetsBuild(benchmark::State& state) {
+  const auto n = static_cast<std::size_t>(state.range(0));
+  const tools::GridWallPieces lookup(willow().grid);
+  const auto rs = willow_readings(n, 1);
+  std::vector<double> residual(n);
+  for (std::size_t i = 0; i < n; ++i) residual[i] = rs[i].rssi_dbm + 60.0;
+  auto wo = std::make_unique<WallOffsets>();
+  for (auto _ : state) {
+    wo->build(rs, residual.data(), lookup, 25.0, 5);
+    benchmark::DoNotOptimize(wo->tau2());
+  }
+  state.counters["pieces"] = wo->pieces_seen();
+  state.counters["cg_iterations"] = wo->iterations();
+}
+BENCHMARK(BM_WallOffsetsBuild)->Arg(1000)->Arg(5400)->Arg(20000)->ArgName("n")->Unit(benchmark::kMillisecond);
+
+// Predictions of 10000 pairs after a fit of 5400 readings (local correction on): pieces:1 with
+// the wall pieces, pieces:0 without (the map of bench_gp's BM_Predict10000Pairs).
+void BM_Predict10000PairsWillow(benchmark::State& state) {
+  ModelConfig cfg;
+  cfg.inducing = 128;
+  auto map = CommMap::create(cfg);
+  for (const auto& r : willow_readings(5400, 1)) (void)map->add(r);
+  const tools::GridWallPieces lookup(willow().grid);
+  if (state.range(0) != 0) map->set_wall_pieces(&lookup);
+  (void)map->fit(EvaluationBudget(60));
+  const auto q_readings = willow_readings(10000, 2);
+  std::vector<LocationPair> q;
+  for (const auto& r : q_readings) q.push_back(r.pair);
+  std::vector<double> mean(q.size()), var(q.size());
+  for (auto _ : state) {
+    map->predict(q, mean, var);
+    benchmark::DoNotOptimize(var.data());
+  }
+  map->set_wall_pieces(nullptr);
+}
+BENCHMARK(BM_Predict10000PairsWillow)->Arg(1)->Arg(0)->ArgName("pieces")->Unit(benchmark::kMillisecond);
+
+}  // namespace
+
+BENCHMARK_MAIN();
