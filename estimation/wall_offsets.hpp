@@ -72,7 +72,14 @@ class WallOffsets {
   double offset_var(int piece) const;
   // Crossings of a piece by the readings (the diagonal of X'X).
   double crossings(int piece) const { return piece >= 0 && piece < kMaxPieces ? diag_[piece] : 0.0; }
+  // One more than the highest piece label a reading crosses (the span the solves cover).
   int pieces_seen() const { return pieces_; }
+  // Pieces at least one reading crosses.
+  int pieces_crossed() const {
+    int c = 0;
+    for (int p = 0; p < pieces_; ++p) c += diag_[p] > 0.0 ? 1 : 0;
+    return c;
+  }
   int iterations() const { return iterations_; }
   // The out-of-fold sum of squared residuals at each kTau2 (for tests and the README).
   double cv_sse(int k) const { return sse_[k]; }

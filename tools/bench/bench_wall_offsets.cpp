@@ -1,5 +1,5 @@
 // Google Benchmark of the per-wall-piece offsets (estimation/wall_offsets.hpp) on the willow
-// map's wall pieces (the most of the four environments: about 1500 met by 1000 readings): the
+// map's wall pieces (the most of the four environments): the
 // rebuild that every posterior now runs (the pieces' walk of each reading, the 5-fold choice of
 // tau^2 and the final solve), and the predictions of 10000 pairs with and without the pieces.
 // Run from the top of the tree (it loads planning/envs/willow.yaml), pinned to one core:
@@ -63,7 +63,7 @@ void BM_WallOffsetsBuild(benchmark::State& state) {
     wo->build(rs, residual.data(), lookup, 25.0, 5);
     benchmark::DoNotOptimize(wo->tau2());
   }
-  state.counters["pieces"] = wo->pieces_seen();
+  state.counters["pieces"] = wo->pieces_crossed();
   state.counters["cg_iterations"] = wo->iterations();
 }
 BENCHMARK(BM_WallOffsetsBuild)->Arg(1000)->Arg(5400)->Arg(20000)->ArgName("n")->Unit(benchmark::kMillisecond);

@@ -104,7 +104,7 @@ int run_fit(const std::string& data, const std::string& mean_name, const std::st
               h.lengthscale[0], h.lengthscale[1], std::sqrt(h.signal_var), std::sqrt(h.noise_var), h.beta[0], h.beta[1], h.beta[2],
               rep.bound);
   if (const WallOffsets& wo = map->wall_offsets(); wo.ready())
-    std::printf("wall pieces: %d seen, offset prior sd %.2f dB (cross-validated), %d CG iterations\n", wo.pieces_seen(),
+    std::printf("wall pieces: %d crossed by the readings, offset prior sd %.2f dB (cross-validated), %d CG iterations\n", wo.pieces_crossed(),
                 std::sqrt(wo.tau2()), wo.iterations());
   else if (pieces)
     std::printf("wall pieces: no offsets (none beat the common wall loss out of fold)\n");
