@@ -58,6 +58,21 @@ TEST_F(CommapPlan, OfficeMapAndItsRoadmapFile) {
   EXPECT_EQ(g1(r.out), g1(again.out));
 }
 
+// An output onto the roadmap read, or both outputs onto one file, is refused before anything is
+// written: the roadmap file is left as it was.
+TEST_F(CommapPlan, RefusesAnOutputThatIsAnInput) {
+  spit(dir("p.roadmap"), kPath4);
+  for (const std::string& args : {"-o " + dir("p.roadmap"), "--roadmap-out " + dir("./p.roadmap"),
+                                  "-o " + dir("x.json") + " --roadmap-out " + dir("x.json")}) {
+    const auto r = run_tool("commap-plan", "--roadmap " + dir("p.roadmap") + " " + args);
+    EXPECT_EQ(r.status, 1) << args << ": " << r.out;
+    EXPECT_NE(r.out.find(r.out.find("x.json") == std::string::npos ? "refusing to overwrite" : "are one file"), std::string::npos)
+        << args << ": " << r.out;
+    EXPECT_EQ(slurp(dir("p.roadmap")), kPath4) << args;
+    EXPECT_FALSE(std::filesystem::exists(dir("x.json"))) << args;
+  }
+}
+
 TEST_F(CommapPlan, BadInputAndUsage) {
   spit(dir("bad.roadmap"), "roadmap 1\nnode 0 0 0\nedge 0 1\n");
   const auto bad = run_tool("commap-plan", "--roadmap " + dir("bad.roadmap"));

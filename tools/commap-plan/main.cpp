@@ -3,6 +3,8 @@
 // the total moves.
 #include <CLI/CLI.hpp>
 
+#include <filesystem>
+
 #include "planning/environments.hpp"
 #include "tools/commap-plan/plan_tool.hpp"
 #include "tools/lib/cli.hpp"
@@ -80,6 +82,22 @@ int main(int argc, char** argv) {
   if (!s.starts.empty() && s.starts.size() != static_cast<std::size_t>(s.robots)) {
     std::fprintf(stderr, "commap-plan: --start: %zu given for %d robots (give one per robot or none)\n", s.starts.size(), s.robots);
     return tools::kExitUsage;
+  }
+  // Refused before anything is read or written: -o or --roadmap-out onto the roadmap read, or
+  // both outputs onto one file, would leave the user with one of them and lose the other.
+  const auto clobbers = [](const char* flag, const std::string& out, std::initializer_list<std::string> inputs) {
+    const auto in = out.empty() ? std::nullopt : tools::overwritten_input(out, inputs);
+    if (in) std::fprintf(stderr, "commap-plan: %s %s: is %s too; refusing to overwrite it\n", flag, out.c_str(), in->c_str());
+    return in.has_value();
+  };
+  if (clobbers("--out", s.out, {s.roadmap, s.env}) || clobbers("--roadmap-out", s.roadmap_out, {s.roadmap, s.env, s.out}))
+    return tools::kExitBadInput;
+  // Two outputs not yet written are one file when their paths are (same_file needs both to exist).
+  std::error_code ec;
+  const auto where = [&ec](const std::string& p) { return p.empty() || p == "-" ? std::filesystem::path() : std::filesystem::weakly_canonical(p, ec); };
+  if (const auto o = where(s.out); !o.empty() && o == where(s.roadmap_out)) {
+    std::fprintf(stderr, "commap-plan: -o %s and --roadmap-out %s: are one file; give two\n", s.out.c_str(), s.roadmap_out.c_str());
+    return tools::kExitBadInput;
   }
   return tools::finish_stdout("commap-plan", plan_tool::run(s));
 }
