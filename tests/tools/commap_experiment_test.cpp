@@ -10,6 +10,7 @@
 #include <filesystem>
 #include <sstream>
 #include <string>
+#include <utility>
 #include <vector>
 
 #include "tests/tools/run_tool.hpp"
@@ -142,6 +143,13 @@ TEST(ExperimentPlan, BadGridsAreRefusedNamingTheProblem) {
        "changes nothing"},
       {"runs = 2\n" + ok_tail + "[robustness]\nenv = \"office\"\nrobots = 2\n[[robustness.rows]]\nname = \"x\"\nenv = \"cluttered\"\n",
        "missing 'strategy'"},
+      // Two maps named alike, and two rows whose flags differ only in punctuation: each pair
+      // would share one folder (and one of them be dropped).
+      {"runs = 2\nenvs = [\"maps/office.yaml\", \"other/office.yaml\"]\nrobots = [2]\nstrategies = [\"pm\"]\n",
+       "would share the folder runs/office-r2-pm-s1"},
+      {"runs = 1\n" + ok_tail + "[robustness]\nenv = \"office\"\nrobots = 2\nstrategy = \"pm\"\n[[robustness.rows]]\nname = \"a\"\n"
+       "flags = [\"--loss\", \"0.1\"]\n[[robustness.rows]]\nname = \"b\"\nflags = [\"--loss0.1\"]\n",
+       "would share the folder runs/office-r2-pm-loss0.1-s1"},
   };
   for (std::size_t i = 0; i < cases.size(); ++i) {
     const std::string f = d("bad" + std::to_string(i) + ".toml");
@@ -152,7 +160,13 @@ TEST(ExperimentPlan, BadGridsAreRefusedNamingTheProblem) {
     EXPECT_NE(r.out.find(cases[i].expect), std::string::npos) << "case " << i << ": " << r.out;
     EXPECT_FALSE(fs::exists(d("jobs.txt"))) << "case " << i << " wrote a job file";
   }
-  auto r = exp("plan --grid huge -o " + d("jobs.txt"));
+  // -o onto the grid file itself is refused, the grid left as it was.
+  test::spit(d("g.toml"), "runs = 1\n" + ok_tail);
+  auto r = exp("plan --grid " + d("g.toml") + " -o " + d("./g.toml"));
+  EXPECT_EQ(r.status, 1) << r.out;
+  EXPECT_NE(r.out.find("refusing to overwrite"), std::string::npos) << r.out;
+  EXPECT_EQ(test::slurp(d("g.toml")), "runs = 1\n" + ok_tail);
+  r = exp("plan --grid huge -o " + d("jobs.txt"));
   EXPECT_EQ(r.status, 1);
   EXPECT_NE(r.out.find("unknown grid (built-in grids: seed, small"), std::string::npos) << r.out;
   r = exp("plan --grid " + d("absent.toml") + " -o " + d("jobs.txt"));
@@ -325,6 +339,18 @@ TEST(ExperimentReport, BadFoldersAreRefusedNamingTheProblem) {
   r = exp("report " + d("") + " -o " + d("report"));
   EXPECT_EQ(r.status, 1);
   EXPECT_NE(r.out.find("runs/m1/metrics.csv:3: bad or missing number"), std::string::npos) << r.out;
+  // Numbers commap-sim never writes: a negative time or count, and 1e308 (the means overflow).
+  for (const auto& [row, what] : std::vector<std::pair<std::string, std::string>>{
+           {"60,1,1,-4,1,0", "readings -4 is outside 0..1e9"}, {"60,1,1e308,1,1,0", "mean_std_db 1e308 is outside"},
+           {"60,-1e300,1,1,1,0", "rmse_db -1e300 is outside"}}) {
+    test::spit(d("runs/m1/metrics.csv"), "t_s,rmse_db,mean_std_db,readings,distance_m,fit_s\n30,1,1,1,1,0\n" + row + "\n");
+    r = exp("report " + d("") + " -o " + d("report"));
+    EXPECT_EQ(r.status, 1) << row;
+    EXPECT_NE(r.out.find("runs/m1/metrics.csv:3: " + what), std::string::npos) << r.out;
+  }
+  test::spit(d("runs/m1/metrics.csv"), "t_s,rmse_db,mean_std_db,readings,distance_m,fit_s\n-30,1,1,1,1,0\n");
+  r = exp("report " + d("") + " -o " + d("report"));
+  EXPECT_NE(r.out.find("runs/m1/metrics.csv:2: t_s -30 is outside"), std::string::npos) << r.out;
   test::spit(d("runs/m1/metrics.csv"), "a,b\n1,2\n");
   r = exp("report " + d("") + " -o " + d("report"));
   EXPECT_EQ(r.status, 1);

@@ -298,6 +298,9 @@ Result<Grid> grid_from_toml(const std::string& path) {
   std::size_t n = g.envs.size() * g.robots.size() * g.strategies.size() * g.seeds.size();
   n += g.rows.size() * g.seeds.size();
   if (n > kMaxJobs) return Error{path + ": " + std::to_string(n) + " missions, more than the limit of " + std::to_string(kMaxJobs)};
+  std::string clash;
+  expand(g, &clash);
+  if (!clash.empty()) return Error{path + ": " + clash};
   return g;
 }
 
@@ -306,7 +309,7 @@ Result<Grid> load_grid(const std::string& grid) {
   return builtin_grid(grid);
 }
 
-std::vector<Job> expand(const Grid& grid) {
+std::vector<Job> expand(const Grid& grid, std::string* clash) {
   std::vector<Job> jobs;
   std::map<std::string, std::size_t> by_name;
   auto add = [&](const std::string& env, int robots, const std::string& strategy, std::uint64_t seed,
@@ -322,6 +325,11 @@ std::vector<Job> expand(const Grid& grid) {
     j.name = env_tag(env) + "-r" + std::to_string(robots) + "-" + strategy + (v.empty() ? "" : "-" + v) + "-s" + std::to_string(seed);
     if (const auto it = by_name.find(j.name); it != by_name.end()) {
       Job& o = jobs[it->second];
+      // Two different missions under one folder name (maps/office.yaml and other/office.yaml;
+      // flags that differ only in punctuation): the second would be dropped without a word.
+      if ((o.env != env || o.variant != variant) && clash != nullptr && clash->empty())
+        *clash = "two different missions would share the folder runs/" + j.name + " (env '" + o.env + "' and '" + env +
+                 "'" + (o.variant != variant ? ", with different flags" : "") + "); give the maps or flags names that differ";
       if (!row.empty() && std::find(o.rows.begin(), o.rows.end(), row) == o.rows.end()) o.rows.push_back(row);
       o.in_grid = o.in_grid || in_grid;
       return;

@@ -60,8 +60,9 @@ Result<Grid> grid_from_toml(const std::string& path);
 Result<Grid> load_grid(const std::string& grid);
 
 // Every mission of the grid, each once (a robustness row that equals a grid cell, such as the
-// baseline or the map row, shares its missions).
-std::vector<Job> expand(const Grid& grid);
+// baseline or the map row, shares its missions). Different missions that would get one folder
+// name are not merged: the first is kept, and `clash` (when given) says which.
+std::vector<Job> expand(const Grid& grid, std::string* clash = nullptr);
 
 // A variant's part of a folder name: the flags without dashes, joined by '-', anything other
 // than [A-Za-z0-9._@=] turned into '_' (--loss 0.1 --kill 1@10 -> loss0.1-kill1@10).

@@ -78,6 +78,10 @@ int run_plan(const std::string& grid_name, const std::string& jobs_path, const s
     std::fprintf(stderr, "commap-experiment plan: %s\n", grid.error().message.c_str());
     return tools::kExitBadInput;
   }
+  if (const auto in = tools::overwritten_input(jobs_path, {grid_name})) {
+    std::fprintf(stderr, "commap-experiment plan: -o %s: is the grid file %s; refusing to overwrite it\n", jobs_path.c_str(), in->c_str());
+    return tools::kExitBadInput;
+  }
   std::error_code ec;
   fs::path dir_in = dir_arg.empty() ? fs::path(jobs_path).parent_path() : fs::path(dir_arg);
   if (dir_in.empty()) dir_in = ".";

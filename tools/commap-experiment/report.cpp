@@ -131,6 +131,15 @@ Result<Series> read_metrics(const std::string& path) {
       v[i] = static_cast<std::size_t>(cols[i]) < f.size() ? tools::parse_decimal(f[static_cast<std::size_t>(cols[i])]) : std::nullopt;
     for (int i = 0; i < 5; ++i)
       if (!v[i]) return Error{path + ":" + std::to_string(n) + ": bad or missing number"};
+    // None is near 1e9 (dB, seconds of a mission of at most 600 min, metres, readings): such a
+    // row is garbage, and 1e308 would overflow the means. Times and counts are never negative.
+    const char* names[5] = {"t_s", "rmse_db", "mean_std_db", "readings", "distance_m"};
+    for (int i = 0; i < 5; ++i) {
+      const bool signed_db = i == 1 || i == 2;
+      if (!(*v[i] >= (signed_db ? -1e9 : 0.0) && *v[i] <= 1e9))
+        return Error{path + ":" + std::to_string(n) + ": " + names[i] + " " + f[static_cast<std::size_t>(cols[i])] +
+                     (signed_db ? " is outside -1e9..1e9" : " is outside 0..1e9")};
+    }
     if (!s.t.empty() && *v[0] <= s.t.back()) return Error{path + ":" + std::to_string(n) + ": t_s does not increase"};
     s.t.push_back(*v[0]);
     s.rmse.push_back(*v[1]);
