@@ -138,15 +138,21 @@ TEST(SimCli, RmGroupsDefaultToTheSeedsAndAreChecked) {
   o.group = 7;
   EXPECT_NE(check_options(o).find("--group: 7 is outside 2..6"), std::string::npos) << check_options(o);
   o.robots = 1;
-  o.group = 0;
-  EXPECT_NE(check_options(o).find("--group"), std::string::npos) << check_options(o);
+  o.group = 0;  // the default group: the message is about the team, not a --group not given
+  EXPECT_NE(check_options(o).find("--robots: RM groups a leader with followers, so it needs 2 or more; got 1"), std::string::npos)
+      << check_options(o);
+  o.robots = 4;
+  o.group = 5;  // more than the team: refused, not run as RM-4
+  EXPECT_EQ(check_options(o), "--group: 5 is more than the team's 4 robots");
   o.strategy = firmware::Strategy::kPm;
   o.robots = 4;
   o.group = 2;
   EXPECT_EQ(check_options(o), "--group: only with --strategy rm");
   for (const auto& args : std::vector<std::vector<std::string>>{{"--strategy", "rm", "--group", "x"},
                                                                  {"--strategy", "rm", "--robots", "6", "--group", "1"},
-                                                                 {"--group", "2"}}) {
+                                                                 {"--group", "2"},
+                                                                 {"--strategy", "rm", "--graph-cell", "5"},
+                                                                 {"--graph-range", "20"}}) {
     const Parsed bad = parse(args);
     ASSERT_TRUE(bad.code);
     EXPECT_EQ(*bad.code, tools::kExitUsage);

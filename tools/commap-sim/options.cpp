@@ -70,6 +70,15 @@ std::string check_options(const SimOptions& o) {
     return buf;
   }
   if (o.group != 0 && o.strategy != firmware::Strategy::kRm) return "--group: only with --strategy rm";
+  if (o.strategy == firmware::Strategy::kRm && o.robots < 2) {
+    std::snprintf(buf, sizeof buf, "--robots: RM groups a leader with followers, so it needs 2 or more; got %d", o.robots);
+    return buf;
+  }
+  if (o.strategy == firmware::Strategy::kRm && o.group > o.robots) {
+    // Not quietly shrunk to the team: --group 5 with 4 robots would be an RM-4 mission named RM-5.
+    std::snprintf(buf, sizeof buf, "--group: %d is more than the team's %d robots", o.group, o.robots);
+    return buf;
+  }
   if (o.strategy == firmware::Strategy::kRm) {
     const int g = rm_group(o);
     const int groups = (o.robots + g - 1) / g, last = o.robots - (groups - 1) * g;
@@ -210,6 +219,13 @@ std::optional<int> parse_options(int argc, char** argv, SimOptions* out) {
                : strategy == "rm"    ? firmware::Strategy::kRm
                : strategy == "graph" ? firmware::Strategy::kGraph
                                      : firmware::Strategy::kPm;
+  // As --group is refused without rm: a roadmap setting for a strategy that has no roadmap is a
+  // mistake the user should hear of, not a flag silently ignored.
+  for (const char* f : {"--graph-cell", "--graph-range"})
+    if (app.count(f) > 0 && strategy != "graph") {
+      std::fprintf(stderr, "commap-sim: %s: only with --strategy graph\n", f);
+      return tools::kExitUsage;
+    }
   o.group = static_cast<int>(*tools::parse_u64(group));
   o.graph_cell_m = *tools::parse_decimal(graph_cell);
   o.graph_range_m = *tools::parse_decimal(graph_range);
