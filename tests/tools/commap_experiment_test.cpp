@@ -256,6 +256,13 @@ TEST(ExperimentRun, BadJobFilesAreRefused) {
   auto r = exp("run " + d("absent.txt"));
   EXPECT_EQ(r.status, 1);
   EXPECT_NE(r.out.find("absent.txt: cannot open"), std::string::npos) << r.out;
+  // --joblog onto the job file: parallel would append its log lines to the jobs.
+  const std::string one = test::tool_path("commap-sim").string() + " --out " + d("runs/m1") + "\n";
+  test::spit(d("j.txt"), one);
+  r = exp("run " + d("j.txt") + " --joblog " + d("./j.txt"));
+  EXPECT_EQ(r.status, 1) << r.out;
+  EXPECT_NE(r.out.find("parallel would append its log to it"), std::string::npos) << r.out;
+  EXPECT_EQ(test::slurp(d("j.txt")), one);
   test::spit(d("j.txt"), "echo hello\n");
   r = exp("run " + d("j.txt"));
   EXPECT_EQ(r.status, 1);

@@ -10,6 +10,7 @@
 #include <cstdio>
 #include <filesystem>
 #include <fstream>
+#include <optional>
 #include <sstream>
 #include <string>
 #include <system_error>
@@ -103,6 +104,12 @@ std::string tail_of(const std::string& path, std::size_t lines) {
 
 int run_run(const std::string& jobs_path, int jobs, const std::string& joblog_arg, bool quiet) {
   const char* me = "commap-experiment run";
+  // parallel appends its log to --joblog: onto the job file or plan.tsv it would garble them.
+  const fs::path plan_tsv = (fs::path(jobs_path).parent_path().empty() ? fs::path(".") : fs::path(jobs_path).parent_path()) / kPlanFile;
+  if (const auto in = joblog_arg.empty() ? std::nullopt : tools::overwritten_input(joblog_arg, {jobs_path, plan_tsv.string()})) {
+    std::fprintf(stderr, "%s: --joblog %s: is %s; parallel would append its log to it\n", me, joblog_arg.c_str(), in->c_str());
+    return tools::kExitBadInput;
+  }
   auto bytes = read_file(jobs_path, kMaxJobsFileBytes);
   if (!bytes) {
     std::fprintf(stderr, "%s: %s\n", me, bytes.error().message.c_str());
