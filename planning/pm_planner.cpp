@@ -45,8 +45,9 @@ double length(std::span<const Vec2> path) {
   return sum;
 }
 
-// A uniform point of the disc of radius r around c (rejection from the square: arithmetic only,
-// so the same on every platform), free and in `component`; false after `tries` misses.
+
+}  // namespace
+
 bool draw_near(const FreeSpace& fs, SplitMix64& rng, Vec2 c, double r, int component, int tries, Vec2& out) {
   for (int k = 0; k < tries; ++k) {
     const double dx = (2.0 * rng.uniform() - 1.0) * r, dy = (2.0 * rng.uniform() - 1.0) * r;
@@ -58,8 +59,6 @@ bool draw_near(const FreeSpace& fs, SplitMix64& rng, Vec2 c, double r, int compo
   }
   return false;
 }
-
-}  // namespace
 
 std::size_t extrapolate_joint(std::span<const Vec2> leader_path, std::span<const Vec2> follower_path, double step_m,
                               std::span<JointWaypoint> out) {

@@ -51,6 +51,11 @@ struct JointWaypoint {
 std::size_t extrapolate_joint(std::span<const Vec2> leader_path, std::span<const Vec2> follower_path,
                               double step_m, std::span<JointWaypoint> out);
 
+// A uniform point of the disc of radius r around c (rejection from the square: arithmetic only,
+// so the same on every platform), free and in `component`; false after `tries` misses. The PM
+// and RM planners draw their candidates with it.
+bool draw_near(const FreeSpace& fs, SplitMix64& rng, Vec2 c, double r, int component, int tries, Vec2& out);
+
 struct PmPlanInput {
   Vec2 leader, follower;                 // current positions
   std::span<const JointWaypoint> joint;  // of every other pair

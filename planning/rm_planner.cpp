@@ -24,19 +24,6 @@ void set_error(RmPlan& out, RmStatus status, const char* what) {
   std::snprintf(out.error.data(), out.error.size(), "%s", what);
 }
 
-// As pm_planner.cpp's: a uniform point of the disc (rejection, arithmetic only), free and in
-// `component`.
-bool draw_near(const FreeSpace& fs, SplitMix64& rng, Vec2 c, double r, int component, int tries, Vec2& out) {
-  for (int k = 0; k < tries; ++k) {
-    const double dx = (2.0 * rng.uniform() - 1.0) * r, dy = (2.0 * rng.uniform() - 1.0) * r;
-    if (dx * dx + dy * dy > r * r) continue;
-    const Vec2 p{c.x + dx, c.y + dy};
-    if (TravelTable::straight(c, p) > r || fs.component(p) != component) continue;
-    out = p;
-    return true;
-  }
-  return false;
-}
 
 }  // namespace
 

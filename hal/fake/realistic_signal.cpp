@@ -107,32 +107,11 @@ RealisticSignal::RealisticSignal(const planning::OccupancyGrid& map, const Reali
 
   // (a) Wall pieces: 8-connected components of the occupied cells, labelled in scan order (so
   // the labels, and the losses drawn in that order, depend only on the grid and the seed).
-  label_.assign(static_cast<std::size_t>(w) * static_cast<std::size_t>(h), -1);
-  std::vector<CellIndex> stack;
+  pieces_ = planning::WallPieces(truth_);
   SplitMix64 wall_rng(stream_seed(params_.seed, kWallStream));
   NormalSource wall_normal(wall_rng.next());
-  for (int row = 0; row < h; ++row)
-    for (int col = 0; col < w; ++col) {
-      const CellIndex start{col, row};
-      if (truth_.at(start) != Cell::kOccupied || label_[truth_.index(start)] >= 0) continue;
-      const auto id = static_cast<std::int32_t>(losses_.size());
-      losses_.push_back(params_.wall_loss_median_db * std::exp(params_.wall_loss_log_sd * wall_normal.next()));
-      label_[truth_.index(start)] = id;
-      stack.push_back(start);
-      while (!stack.empty()) {
-        const CellIndex c = stack.back();
-        stack.pop_back();
-        for (int dr = -1; dr <= 1; ++dr)
-          for (int dc = -1; dc <= 1; ++dc) {
-            const CellIndex q{c.col + dc, c.row + dr};
-            if (!truth_.in_bounds(q) || truth_.at(q) != Cell::kOccupied) continue;
-            std::int32_t& l = label_[truth_.index(q)];
-            if (l >= 0) continue;
-            l = id;
-            stack.push_back(q);
-          }
-      }
-    }
+  for (int id = 0; id < pieces_.piece_count(); ++id)
+    losses_.push_back(params_.wall_loss_median_db * std::exp(params_.wall_loss_log_sd * wall_normal.next()));
 
   // (b) Shadowing features: for k(x, x') = exp(-|x - x'|^2 / (2 l^2)) on x = (a, b) in R^4,
   // frequencies ~ N(0, I / l^2) and phases ~ U(0, 2 pi) give sqrt(2 / F) sum cos(w.x + phase)
@@ -153,7 +132,7 @@ RealisticSignal::RealisticSignal(const planning::OccupancyGrid& map, const Reali
 }
 
 int RealisticSignal::component_of(CellIndex c) const {
-  return truth_.in_bounds(c) ? label_[truth_.index(c)] : -1;
+  return pieces_.piece_of(c);
 }
 
 double RealisticSignal::path_loss_dbm(Vec2 a, Vec2 b) const {

@@ -20,6 +20,7 @@
 #include "common/result.hpp"
 #include "hal/fake/true_signal.hpp"
 #include "planning/occupancy_grid.hpp"
+#include "planning/wall_pieces.hpp"
 
 namespace commap::hal::fake {
 
@@ -101,7 +102,7 @@ class RealisticSignal final : public TrueSignal {
 
   RealisticParams params_;
   planning::OccupancyGrid truth_;
-  std::vector<std::int32_t> label_;  // per cell of truth_, -1 if not occupied
+  planning::WallPieces pieces_;      // the wall pieces of truth_ (planning/wall_pieces.hpp)
   std::vector<double> losses_;       // per component
   std::vector<Feature> features_;
   std::vector<Vec2> missing_;
