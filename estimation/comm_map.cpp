@@ -65,7 +65,7 @@ std::size_t CommMap::merge(std::span<const Reading> readings) {
 std::size_t CommMap::merge(const CommMap& other) { return merge(other.store_.readings()); }
 
 bool CommMap::factorize() {
-  if (vfe_.factorize(kernel(), zs_, config_.jitter, ks_, features())) return true;
+  if (vfe_.factorize(kernel(), zs_, config_.jitter, ks_, features(), config_.mean == MeanKind::kConstant)) return true;
   ++numeric_failures_;
   return false;
 }
@@ -108,7 +108,8 @@ void CommMap::build_local() {
   // the local correction then models what is left of the residuals, after the offsets as they
   // predict readings they did not see (WallOffsets::out_of_fold).
   if (offsets) {
-    offsets_.build(rs, residual_, *pieces_, hyper_.noise_var, config_.wall_cap);
+    offsets_.build(rs, residual_, *pieces_, hyper_.noise_var, config_.wall_cap,
+                   warm_posterior_ ? WallOffsets::Tau2::kKeep : WallOffsets::Tau2::kChoose);
     if (offsets_.ready())
       for (std::size_t i = 0; i < rs.size(); ++i) residual_[i] -= offsets_.out_of_fold(i);
   }

@@ -151,7 +151,8 @@ class CommMap {
   // built on the residuals after them, and predict() adds the offsets of the pieces a pair
   // crosses and their variance; pm_utility() leaves them out as it leaves the local correction.
   // Null (the default): nothing changes. Setting it on a fitted map rebuilds the offsets and
-  // the local correction from the stored readings (a map file's load does the same).
+  // the local correction from the stored readings (a map file's load does the same). A warm
+  // fit rebuilds the offsets at the prior chosen by the last full fit, warm-started.
   void set_wall_pieces(const WallPieceLookup* lookup);
   const WallPieceLookup* wall_pieces() const { return pieces_; }
   const WallOffsets& wall_offsets() const { return offsets_; }
@@ -257,6 +258,9 @@ class CommMap {
   // fit and at the last full fit (FitMode::kAuto's rule).
   bool warm_state_ = false;
   std::size_t readings_at_fit_ = 0, readings_at_full_fit_ = 0;
+  // Set by a warm fit around its posterior: the wall offsets keep their prior's choice and
+  // start from their last solution (WallOffsets::Tau2::kKeep), as the hyperparameters do.
+  bool warm_posterior_ = false;
   // kAuto's full fit: the previous state, re-solved, as a candidate (its pairs, sums, optimum
   // and Adam state).
   bool keep_previous_ = false;

@@ -164,7 +164,10 @@ FitReport CommMap::warm_fit(const Budget& budget, const FitOptions& options, Fit
   const int steps = std::min(std::max(options.warm_steps, 0), config_.inducing_steps);
   if (steps > 0) optimise_inducing(budget, evals, best_h, best_f, steps, true);
   rep.warm = true;
-  return finish_fit(best_h, evals, rep);
+  warm_posterior_ = true;
+  rep = finish_fit(best_h, evals, rep);
+  warm_posterior_ = false;
+  return rep;
 }
 
 // Restores the best state seen (its hyperparameters, scaled pairs and sums) and builds its

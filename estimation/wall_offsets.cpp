@@ -5,6 +5,7 @@
 
 #include <algorithm>
 #include <cmath>
+#include <cstring>
 
 namespace commap::estimation {
 namespace {
@@ -14,13 +15,27 @@ constexpr double kTolerance = 1e-8;
 
 int fold_of(std::size_t i) { return static_cast<int>(i % WallOffsets::kFolds); }
 
+// A hash of a pair (its coordinates' bit patterns and wall count): whether the reading at an
+// index is the one whose crossings are cached there.
+std::uint64_t pair_key(const LocationPair& q) {
+  const double c[5] = {q.src.x, q.src.y, q.dst.x, q.dst.y, static_cast<double>(q.walls)};
+  std::uint64_t h = 0x9e3779b97f4a7c15ULL;
+  for (double v : c) {
+    std::uint64_t b = 0;
+    std::memcpy(&b, &v, sizeof b);
+    h ^= b + 0x9e3779b97f4a7c15ULL + (h << 6) + (h >> 2);
+    h *= 0xff51afd7ed558ccdULL;
+  }
+  return h;
+}
+
 }  // namespace
 
 template <class Use>
-int WallOffsets::solve(double lambda, Use use) {
+int WallOffsets::solve(double lambda, Use use, const double* x0) {
   const int np = pieces_;
   // b = X'r and the diagonal of X'X over the readings in use.
-  for (int p = 0; p < np; ++p) { b_[p] = 0.0; d_use_[p] = 0.0; w_[p] = 0.0; }
+  for (int p = 0; p < np; ++p) { b_[p] = 0.0; d_use_[p] = 0.0; w_[p] = x0 != nullptr ? x0[p] : 0.0; }
   for (std::size_t i = 0; i < n_; ++i) {
     if (!use(i)) continue;
     for (int k = 0; k < ncross_[i]; ++k) {
@@ -50,10 +65,20 @@ int WallOffsets::solve(double lambda, Use use) {
   };
   double bnorm = 0.0;
   for (int p = 0; p < np; ++p) bnorm += b_[p] * b_[p];
-  if (!(bnorm > 0.0)) return 0;
+  if (!(bnorm > 0.0)) {
+    for (int p = 0; p < np; ++p) w_[p] = 0.0;
+    return 0;
+  }
+  // r = b - A w (w the start), checked against the same tolerance before any step.
+  apply(w_, ap_);
+  double rr0 = 0.0;
+  for (int p = 0; p < np; ++p) {
+    r_[p] = b_[p] - ap_[p];
+    rr0 += r_[p] * r_[p];
+  }
+  if (rr0 <= kTolerance * kTolerance * bnorm) return 0;
   double rz = 0.0;
   for (int p = 0; p < np; ++p) {
-    r_[p] = b_[p];
     z_[p] = r_[p] / (d_use_[p] + lambda);
     p_[p] = z_[p];
     rz += r_[p] * z_[p];
@@ -84,29 +109,55 @@ int WallOffsets::solve(double lambda, Use use) {
   return it;
 }
 
+void WallOffsets::out_of_fold_sums(double tau2, bool keep) {
+  for (int f = 0; f < kFolds; ++f) {
+    const double* x0 = keep ? (folds_valid_ ? w_fold_[f] : w_all_) : nullptr;
+    total_iterations_ += solve(noise_var_ / tau2, [f](std::size_t i) { return fold_of(i) != f; }, x0);
+    for (std::size_t i = static_cast<std::size_t>(f); i < n_; i += kFolds) oof_[i] = fitted(i);
+    if (keep) std::copy(w_, w_ + pieces_, w_fold_[f]);
+  }
+  if (keep) folds_valid_ = true;
+}
+
 void WallOffsets::build(std::span<const Reading> readings, const double* residual, const WallPieceLookup& lookup,
-                        double noise_var, int max_crossed) {
+                        double noise_var, int max_crossed, Tau2 tau2) {
+  const bool keep = tau2 == Tau2::kKeep && chosen_;
+  if (!keep) chosen_ = folds_valid_ = false;  // until this build chooses
   ready_ = false;
   tau2_ = 0.0;
   pieces_ = 0;
   iterations_ = 0;
+  total_iterations_ = 0;
+  walked_ = 0;
   n_ = std::min(readings.size(), ReadingStore::kCapacity);
   noise_var_ = noise_var > 0.0 ? noise_var : 1.0;
   const int cap = std::clamp(max_crossed, 0, kMaxCrossed);
+  if (keep && chosen_tau2_ == 0.0) return;  // the choice was no offsets: it stays so until the next kChoose
+  // Only a kKeep build reuses crossings: a kChoose build (a full fit, a new lookup) walks every
+  // segment, so a lookup replaced by another at the same address is never mistaken for it.
+  const bool cache = keep && cached_lookup_ == &lookup && cached_cap_ == cap;
   std::size_t crossing = 0;
   for (std::size_t i = 0; i < n_; ++i) {
-    std::uint16_t buf[kMaxCrossed];
-    const int got = cap > 0 ? std::clamp(lookup.crossed(readings[i].pair, std::span<std::uint16_t>(buf, cap)), 0, cap) : 0;
-    int k = 0;
-    for (int j = 0; j < got; ++j) {
-      if (buf[j] >= kMaxPieces) continue;  // beyond the fixed capacity, or off the map: no offset
-      cross_[i][k++] = buf[j];
-      pieces_ = std::max(pieces_, buf[j] + 1);
+    const std::uint64_t key = pair_key(readings[i].pair);
+    if (!(cache && i < cached_n_ && key_[i] == key)) {
+      std::uint16_t buf[kMaxCrossed];
+      const int got = cap > 0 ? std::clamp(lookup.crossed(readings[i].pair, std::span<std::uint16_t>(buf, cap)), 0, cap) : 0;
+      int k = 0;
+      for (int j = 0; j < got; ++j) {
+        if (buf[j] >= kMaxPieces) continue;  // beyond the fixed capacity, or off the map: no offset
+        cross_[i][k++] = buf[j];
+      }
+      ncross_[i] = static_cast<std::uint8_t>(k);
+      key_[i] = key;
+      ++walked_;
     }
-    ncross_[i] = static_cast<std::uint8_t>(k);
+    for (int k = 0; k < ncross_[i]; ++k) pieces_ = std::max(pieces_, cross_[i][k] + 1);
     res_[i] = residual[i];
-    crossing += k > 0 ? 1 : 0;
+    crossing += ncross_[i] > 0 ? 1 : 0;
   }
+  cached_lookup_ = &lookup;
+  cached_cap_ = cap;
+  cached_n_ = n_;
   for (int p = 0; p < pieces_; ++p) diag_[p] = 0.0;
   for (std::size_t i = 0; i < n_; ++i)
     for (int k = 0; k < ncross_[i]; ++k) {
@@ -115,16 +166,24 @@ void WallOffsets::build(std::span<const Reading> readings, const double* residua
         if (cross_[i][j] == cross_[i][k]) diag_[cross_[i][k]] += 2.0;
     }
   if (crossing == 0 || pieces_ == 0) return;
-
+  if (keep) {  // the previous choice, warm-started: the out-of-fold sums at it, then the fit on all
+    // w_all_ holds the last fit on all readings at this tau^2 (a piece it did not cover may
+    // hold an older build's value: only the start of the iteration, not its answer).
+    tau2_ = chosen_tau2_;
+    out_of_fold_sums(tau2_, true);
+    std::copy(oof_, oof_ + n_, oof_best_);
+    iterations_ = solve(noise_var_ / tau2_, [](std::size_t) { return true; }, w_all_);
+    total_iterations_ += iterations_;
+    std::copy(w_, w_ + pieces_, w_all_);
+    ready_ = true;
+    return;
+  }
   // tau^2 by the squared error of the offsets fitted without each fold on that fold
   // (kTau2[0] = 0: no offsets, the residual itself).
   int best = 0;
   for (int t = 0; t < kNumTau2; ++t) {
     if (kTau2[t] > 0.0) {
-      for (int f = 0; f < kFolds; ++f) {
-        solve(noise_var_ / kTau2[t], [f](std::size_t i) { return fold_of(i) != f; });
-        for (std::size_t i = static_cast<std::size_t>(f); i < n_; i += kFolds) oof_[i] = fitted(i);
-      }
+      out_of_fold_sums(kTau2[t], false);
     } else {
       for (std::size_t i = 0; i < n_; ++i) oof_[i] = 0.0;
     }
@@ -136,9 +195,18 @@ void WallOffsets::build(std::span<const Reading> readings, const double* residua
       std::copy(oof_, oof_ + n_, oof_best_);
     }
   }
+  chosen_ = true;
+  chosen_tau2_ = kTau2[best];
   if (best == 0) return;  // the offsets do not predict unseen readings: none
   tau2_ = kTau2[best];
-  iterations_ = solve(noise_var_ / tau2_, [](std::size_t) { return true; });
+  iterations_ = solve(noise_var_ / tau2_, [](std::size_t) { return true; }, nullptr);
+  total_iterations_ += iterations_;
+  std::copy(w_, w_ + pieces_, w_all_);
+  // The fits without each fold at the choice, kept as the next kKeep build's starts (the
+  // choosing loop above keeps only their sums): 5 solves warm-started from the fit on all, so a
+  // warm refit right after a full one is as cheap as the next.
+  out_of_fold_sums(tau2_, true);
+  std::copy(w_all_, w_all_ + pieces_, w_);
   ready_ = true;
 }
 

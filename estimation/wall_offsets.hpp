@@ -42,13 +42,22 @@ class WallOffsets {
   // Folds of the cross-validation that chooses tau^2 (reading i is in fold i % kFolds).
   static constexpr int kFolds = 5;
 
+  // How build chooses tau^2. kChoose: by the cross-validated squared error over kTau2 (kFolds
+  // folds, 8 x 5 solves). kKeep: the previous build's choice (no offsets stays no offsets), the
+  // solves started from the previous offsets: a warm refit of the map (a few percent more
+  // readings on the same hyperparameters) keeps its choice, as its hyperparameters keep theirs,
+  // at 6 warm-started solves instead of 41 (README.md, "Wall pieces"). kKeep before any kChoose
+  // build chooses.
+  enum class Tau2 : std::uint8_t { kChoose, kKeep };
+
   // Learns the offsets from `residual` (reading minus the sparse mean) of `readings`, with the
   // readings' noise variance `noise_var` (the sparse fit's) and at most `max_crossed` crossings
-  // per reading (the mean's wall cap): tau^2 by the cross-validated squared error (kFolds
-  // folds), then the fit on all. Not ready when no reading crosses a piece, or when no tau^2 > 0
-  // beats no offsets out of fold.
+  // per reading (the mean's wall cap): tau^2 as `tau2` says, then the fit on all. Not ready
+  // when no reading crosses a piece, or when no tau^2 > 0 beats no offsets out of fold. A kKeep
+  // build reuses the crossings of a reading the previous build saw at the same index (same
+  // pair, lookup and cap) instead of walking its segment again.
   void build(std::span<const Reading> readings, const double* residual, const WallPieceLookup& lookup,
-             double noise_var, int max_crossed);
+             double noise_var, int max_crossed, Tau2 tau2 = Tau2::kChoose);
   void clear() { ready_ = false; n_ = 0; }
   bool ready() const { return ready_; }
 
@@ -81,20 +90,39 @@ class WallOffsets {
     return c;
   }
   int iterations() const { return iterations_; }
+  // CG iterations of every solve of the last build, and the readings whose segments it walked
+  // (the others' crossings were cached).
+  int total_iterations() const { return total_iterations_; }
+  std::size_t walked() const { return walked_; }
   // The out-of-fold sum of squared residuals at each kTau2 (for tests and the README).
   double cv_sse(int k) const { return sse_[k]; }
 
  private:
   // Solves (X'X + lambda I) w = X'r over the readings with use(i) by Jacobi-preconditioned CG;
   // returns the iterations taken.
+  // Starts from x0 (kMaxPieces entries; those of new pieces are 0) or from 0 when x0 is null.
   template <class Use>
-  int solve(double lambda, Use use);
+  int solve(double lambda, Use use, const double* x0);
+  // The solves at one tau^2 > 0 without each fold: each reading's out-of-fold sum into oof_.
+  // keep: started from the previous kKeep build's fold fits (or from w_all_ when there are
+  // none), which are then replaced by these.
+  void out_of_fold_sums(double tau2, bool keep);
 
   bool ready_ = false;
   std::size_t n_ = 0;
   double noise_var_ = 1.0, tau2_ = 0.0;
   int pieces_ = 0;      // highest piece label seen + 1
   int iterations_ = 0;  // of the final solve
+  int total_iterations_ = 0;
+  std::size_t walked_ = 0;
+  bool chosen_ = false;       // a kChoose build chose chosen_tau2_ (0: no offsets)
+  double chosen_tau2_ = 0.0;
+  // The crossings cache: who computed cross_ (lookup, cap) and of which pair (a hash of its
+  // coordinates per reading).
+  const WallPieceLookup* cached_lookup_ = nullptr;
+  int cached_cap_ = -1;
+  std::size_t cached_n_ = 0;
+  std::uint64_t key_[ReadingStore::kCapacity] = {};
   double sse_[kNumTau2] = {};
   // Each reading's crossings (labels below kMaxPieces) and its residual.
   std::uint16_t cross_[ReadingStore::kCapacity][kMaxCrossed] = {};
@@ -104,6 +132,11 @@ class WallOffsets {
   double oof_[ReadingStore::kCapacity] = {}, oof_best_[ReadingStore::kCapacity] = {};  // out-of-fold sums
   // Per piece: the offsets, diag of X'X over all readings, and the CG work space.
   double w_[kMaxPieces] = {}, diag_[kMaxPieces] = {}, d_use_[kMaxPieces] = {};
+  double w_all_[kMaxPieces] = {};  // the last fit on all readings: the warm start of the next
+  // The last kKeep build's fits without each fold: the next kKeep build's starts (a fold's
+  // readings keep their fold as readings are appended). folds_valid_: they are at chosen_tau2_.
+  double w_fold_[kFolds][kMaxPieces] = {};
+  bool folds_valid_ = false;
   double b_[kMaxPieces] = {}, r_[kMaxPieces] = {}, z_[kMaxPieces] = {}, p_[kMaxPieces] = {}, ap_[kMaxPieces] = {};
 };
 

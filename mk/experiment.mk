@@ -2,8 +2,10 @@
 # GNU parallel or on Slurm, reported with the seed's figures and ANOVA (tools/README.md).
 #   make experiment        the seed grid (section IV: Office and Cluttered x 2, 4, 6 robots x PM,
 #                          RM, RAND x 5 runs x 30 min, and the robustness rows at 4 robots with
-#                          PM): hours on 2 cores; resumable (run it again and it goes on where it
-#                          stopped); the report in report/. EXPERIMENT_JOBS missions at once.
+#                          PM), the seed's constant-mean GPs: 120 missions, about 15 minutes on
+#                          2 cores (a 6-robot mission is under a minute of CPU); resumable (run
+#                          it again and it goes on where it stopped); the report in report/.
+#                          EXPERIMENT_JOBS missions at once.
 #   make experiment-small  the small grid (2 robots x PM, RAND x 2 seeds x 5 min): a minute;
 #                          report in out/experiment-small/report/
 #   make slurm-check       the small grid as a Slurm array on a one-node Slurm started here
@@ -17,8 +19,8 @@ EXPERIMENT_BINS := $(BUILD)/commap-experiment $(BUILD)/commap-sim
 
 # The report is written even when some missions failed (it lists them); the target still fails then.
 experiment: $(BUILD)/.deps $(EXPERIMENT_BINS)
-	@echo "make experiment: the seed grid, $(EXPERIMENT_JOBS) missions at once: this takes hours on a 2-core machine"
-	@echo "  (a 30-minute 4-robot mission is about 3.5 minutes of wall time); progress and an ETA follow."
+	@echo "make experiment: the seed grid (120 missions of 30 simulated minutes), $(EXPERIMENT_JOBS) at once:"
+	@echo "  about 15 minutes on a 2-core machine (a mission takes 5-40 s of CPU); progress and an ETA follow."
 	@echo "  Interrupt it at any time: make experiment again skips the missions that finished."
 	$(BUILD)/commap-experiment plan --grid seed -o $(EXPERIMENT_OUT)/jobs.txt
 	@rc=0; $(BUILD)/commap-experiment run $(EXPERIMENT_OUT)/jobs.txt --jobs $(EXPERIMENT_JOBS) || rc=$$?; \

@@ -3,6 +3,8 @@
 // cover the true offsets, the held-out choice turns them off when walls do not differ, no
 // allocation; and in CommMap: walls of very different losses are learnt, a null lookup changes
 // nothing.
+#include "estimation/eigen_config.hpp"
+
 #include <gtest/gtest.h>
 
 #include <algorithm>
@@ -10,6 +12,8 @@
 #include <memory>
 #include <random>
 #include <vector>
+
+#include <Eigen/Dense>
 
 #include "estimation/comm_map.hpp"
 #include "estimation/wall_offsets.hpp"
@@ -152,6 +156,67 @@ TEST(WallOffsetsBuild, NoOffsetsWhenWallsDoNotDiffer) {
   }
 }
 
+// The ridge solution at lambda over the readings with use(i), densely: (X'X + lambda I)^-1 X'r.
+template <class Use>
+Eigen::VectorXd dense_ridge(const Draw& d, std::size_t n, int pieces, double lambda, Use use) {
+  Eigen::MatrixXd a = lambda * Eigen::MatrixXd::Identity(pieces, pieces);
+  Eigen::VectorXd b = Eigen::VectorXd::Zero(pieces);
+  for (std::size_t i = 0; i < n; ++i) {
+    if (!use(i)) continue;
+    Eigen::VectorXd x = Eigen::VectorXd::Zero(pieces);
+    for (std::uint16_t p : d.lookup.rows[i]) x(p) += 1.0;
+    a += x * x.transpose();
+    b += d.residual[i] * x;
+  }
+  return a.ldlt().solve(b);
+}
+
+// A warm refit's rebuild (Tau2::kKeep): the previous build's tau^2, the exact ridge solution
+// and out-of-fold sums at it on the grown data, only the new readings' segments walked, and
+// fewer CG iterations than choosing; a choice of no offsets stays none.
+TEST(WallOffsets, AKeptChoiceIsTheExactSolutionOnTheGrownDataAndWalksOnlyTheNewReadings) {
+  const Draw d(2100, 50, 3.0, 1.0, 21);
+  auto wo = std::make_unique<WallOffsets>();
+  const std::span<const Reading> all(d.readings);
+  wo->build(all.first(2000), d.residual.data(), d.lookup, 1.0, 8);
+  ASSERT_TRUE(wo->ready());
+  const double tau2 = wo->tau2();
+  const int choose_iterations = wo->total_iterations();
+  EXPECT_EQ(wo->walked(), 2000u);
+  wo->build(all, d.residual.data(), d.lookup, 1.0, 8, WallOffsets::Tau2::kKeep);
+  ASSERT_TRUE(wo->ready());
+  EXPECT_EQ(wo->tau2(), tau2);
+  EXPECT_EQ(wo->walked(), 100u);
+  EXPECT_LT(wo->total_iterations(), choose_iterations / 3) << choose_iterations;
+  const auto w = dense_ridge(d, 2100, 50, 1.0 / tau2, [](std::size_t) { return true; });
+  for (int p = 0; p < 50; ++p) EXPECT_NEAR(wo->offset(p), w(p), 1e-5) << p;
+  const auto w0 = dense_ridge(d, 2100, 50, 1.0 / tau2, [](std::size_t i) { return i % WallOffsets::kFolds != 0; });
+  for (std::size_t i = 0; i < 2100; i += 5 * WallOffsets::kFolds) {
+    double s = 0.0;
+    for (std::uint16_t p : d.lookup.rows[i]) s += w0(p);
+    EXPECT_NEAR(wo->out_of_fold(i), s, 1e-5) << i;
+  }
+  // A kChoose build afterwards walks every segment again and may choose anew.
+  wo->build(all, d.residual.data(), d.lookup, 1.0, 8);
+  EXPECT_EQ(wo->walked(), 2100u);
+
+  // No offsets chosen: a kept rebuild has none and does no work.
+  const Draw flat(2000, 40, 0.0, 2.0, 5);
+  auto off = std::make_unique<WallOffsets>();
+  off->build(flat.readings, flat.residual.data(), flat.lookup, 4.0, 8);
+  if (!off->ready()) {
+    off->build(flat.readings, flat.residual.data(), flat.lookup, 4.0, 8, WallOffsets::Tau2::kKeep);
+    EXPECT_FALSE(off->ready());
+    EXPECT_EQ(off->walked(), 0u);
+    EXPECT_EQ(off->total_iterations(), 0);
+  }
+  // kKeep before any choice chooses.
+  auto fresh = std::make_unique<WallOffsets>();
+  fresh->build(all, d.residual.data(), d.lookup, 1.0, 8, WallOffsets::Tau2::kKeep);
+  EXPECT_TRUE(fresh->ready());
+  EXPECT_EQ(fresh->walked(), 2100u);
+}
+
 TEST(WallOffsets, BuildAndPredictDoNotAllocate) {
   const Draw d(3000, 200, 2.0, 2.0, 3);
   auto wo = std::make_unique<WallOffsets>();
@@ -159,6 +224,7 @@ TEST(WallOffsets, BuildAndPredictDoNotAllocate) {
   {
     test::HeapTripwire trip(test::HeapTripwire::Mode::kFail);
     wo->build(d.readings, d.residual.data(), d.lookup, 4.0, 8);
+    wo->build(d.readings, d.residual.data(), d.lookup, 4.0, 8, WallOffsets::Tau2::kKeep);
     for (const Reading& r : d.readings) {
       wo->predict(r.pair, d.lookup, 8, m, v);
       sum += v;

@@ -77,13 +77,18 @@ TEST(ExperimentPlan, SeedGridIsTheSeedsNinetyMissionsAndTheRobustnessRows) {
   const auto r = exp("plan --grid seed -o " + d("jobs.txt"));
   ASSERT_EQ(r.status, 0) << r.out;
   const std::string jobs = test::slurp(d("jobs.txt"));
-  // 2 envs x 3 team sizes x 3 strategies x 5 runs, then 5 rows x 5 runs that are no grid cell
+  // 2 envs x 3 team sizes x 3 strategies x 5 runs, then 6 rows x 5 runs that are no grid cell
   // (the baseline is office/4/PM and the map row cluttered/4/PM, both cells already).
-  EXPECT_EQ(lines_of(jobs).size(), 90u + 25u);
-  EXPECT_EQ(count(jobs, "--strategy pm "), 30u + 25u);  // the robustness rows are PM
+  EXPECT_EQ(lines_of(jobs).size(), 90u + 30u);
+  EXPECT_EQ(count(jobs, "--strategy pm "), 30u + 30u);  // the robustness rows are PM
   EXPECT_EQ(count(jobs, "--strategy rm "), 30u);
   EXPECT_EQ(count(jobs, "--strategy rand "), 30u);
-  EXPECT_EQ(count(jobs, "--minutes 30 "), 115u);
+  EXPECT_EQ(count(jobs, "--minutes 30 "), 120u);
+  // The seed's constant-mean GPs in every mission but the map-aware row, which says --mean
+  // once (commap-sim refuses an option given twice).
+  EXPECT_EQ(count(jobs, "--mean constant "), 115u);
+  EXPECT_EQ(count(jobs, "--mean map "), 5u);
+  EXPECT_EQ(count(jobs, "--mean "), 120u);
   EXPECT_EQ(count(jobs, "--loss 0.1 "), 5u);
   EXPECT_EQ(count(jobs, "--loss 0.3 "), 5u);
   EXPECT_EQ(count(jobs, "--kill 1@10 "), 5u);
@@ -93,6 +98,29 @@ TEST(ExperimentPlan, SeedGridIsTheSeedsNinetyMissionsAndTheRobustnessRows) {
   EXPECT_EQ(count(plan, "\tbaseline\n"), 5u);
   EXPECT_EQ(count(plan, "\tmap: cluttered\n"), 5u);
   EXPECT_NE(plan.find("office-r4-pm-loss0.1-s3\toffice\t4\tpm\t3\t30\t--loss 0.1\t0\tloss 10 %\n"), std::string::npos);
+  EXPECT_NE(plan.find("office-r4-pm-meanmap-s2\toffice\t4\tpm\t2\t30\t--mean map\t0\tmean: map-aware (commap's default)\n"),
+            std::string::npos)
+      << plan;
+}
+
+TEST(ExperimentPlan, ARowsFlagReplacesTheGridsFlagOfThatName) {
+  REQUIRE_BUILT();
+  test::ScratchDir d("exp");
+  test::spit(d("g.toml"),
+             "minutes = 1\nseeds = [1]\nenvs = [\"office\"]\nrobots = [2]\nstrategies = [\"pm\"]\n"
+             "flags = [\"--mean\", \"constant\", \"--fit-evaluations\", \"5\", \"--pose-noise\", \"0\"]\n"
+             "[robustness]\nenv = \"office\"\nrobots = 2\nstrategy = \"pm\"\n"
+             "[[robustness.rows]]\nname = \"map mean\"\nflags = [\"--mean\", \"map\"]\n"
+             "[[robustness.rows]]\nname = \"no noise\"\nflags = [\"--pose-noise\", \"0.5\", \"--fit-evaluations\", \"8\"]\n");
+  const auto r = exp("plan --grid " + d("g.toml") + " -o " + d("jobs.txt"));
+  ASSERT_EQ(r.status, 0) << r.out;
+  const auto lines = lines_of(test::slurp(d("jobs.txt")));
+  ASSERT_EQ(lines.size(), 3u);
+  EXPECT_NE(lines[0].find("--mean constant --fit-evaluations 5 --pose-noise 0 --out"), std::string::npos) << lines[0];
+  EXPECT_NE(lines[1].find("--fit-evaluations 5 --pose-noise 0 --mean map --out"), std::string::npos) << lines[1];
+  EXPECT_EQ(count(lines[1], "--mean "), 1u);
+  EXPECT_NE(lines[2].find("--mean constant --pose-noise 0.5 --fit-evaluations 8 --out"), std::string::npos) << lines[2];
+  EXPECT_EQ(count(lines[2], "--fit-evaluations "), 1u);
 }
 
 TEST(ExperimentPlan, TomlGridTakesAnyStrategyNameFlagsAndRows) {

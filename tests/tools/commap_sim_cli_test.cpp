@@ -44,7 +44,7 @@ TEST(SimCli, DefaultsAreTheIssuesMainJob) {
   EXPECT_EQ(p.options.minutes, 30.0);
   EXPECT_EQ(p.options.out_dir, "out/sim");
   EXPECT_EQ(p.options.loss, 0.0);
-  EXPECT_EQ(p.options.team_mean, estimation::MeanKind::kMapAware);
+  EXPECT_EQ(p.options.mean, estimation::MeanKind::kMapAware);
   EXPECT_TRUE(p.options.kills.empty());
 }
 
@@ -70,7 +70,7 @@ TEST(SimCli, EveryFlagIsRead) {
   EXPECT_TRUE(o.timing_report);
   EXPECT_TRUE(o.quiet);
   EXPECT_EQ(o.fit_evaluations, 5);
-  EXPECT_EQ(o.team_mean, estimation::MeanKind::kConstant);
+  EXPECT_EQ(o.mean, estimation::MeanKind::kConstant);
 }
 
 TEST(SimCli, BadValuesAreUsageErrors) {

@@ -1,7 +1,8 @@
 // Google Benchmark of the per-wall-piece offsets (estimation/wall_offsets.hpp) on the willow
 // map's wall pieces (the most of the four environments): the
-// rebuild that every posterior now runs (the pieces' walk of each reading, the 5-fold choice of
-// tau^2 and the final solve), and the predictions of 10000 pairs with and without the pieces.
+// rebuild that a full fit's posterior runs (the pieces' walk of each reading, the 5-fold choice
+// of tau^2 and the final solve), the one a warm refit runs (the kept tau^2), the map's warm
+// refit with and without the pieces, and the predictions of 10000 pairs with and without them.
 // Run from the top of the tree (it loads planning/envs/willow.yaml), pinned to one core:
 //   taskset -c 0 build/bench/bench_wall_offsets
 #include "estimation/eigen_config.hpp"
@@ -11,6 +12,7 @@
 #include <cmath>
 #include <memory>
 #include <random>
+#include <span>
 #include <vector>
 
 #include "estimation/comm_map.hpp"
@@ -67,6 +69,80 @@ void BM_WallOffsetsBuild(benchmark::State& state) {
   state.counters["cg_iterations"] = wo->iterations();
 }
 BENCHMARK(BM_WallOffsetsBuild)->Arg(1000)->Arg(5400)->Arg(20000)->ArgName("n")->Unit(benchmark::kMillisecond);
+
+// A warm refit's rebuild (WallOffsets::Tau2::kKeep): the offsets chosen on n - 100 readings
+// (untimed), then rebuilt on n at the kept tau^2, warm-started, only the 100 new segments walked.
+void BM_WallOffsetsRebuildKept(benchmark::State& state) {
+  const auto n = static_cast<std::size_t>(state.range(0));
+  const tools::GridWallPieces lookup(willow().grid);
+  const auto rs = willow_readings(n, 1);
+  std::vector<double> residual(n);
+  for (std::size_t i = 0; i < n; ++i) residual[i] = rs[i].rssi_dbm + 60.0;
+  const std::span<const Reading> all(rs);
+  auto wo = std::make_unique<WallOffsets>();
+  for (auto _ : state) {
+    state.PauseTiming();
+    wo->build(all.first(n - 100), residual.data(), lookup, 25.0, 5);
+    state.ResumeTiming();
+    wo->build(all, residual.data(), lookup, 25.0, 5, WallOffsets::Tau2::kKeep);
+    benchmark::DoNotOptimize(wo->tau2());
+  }
+  state.counters["walked"] = static_cast<double>(wo->walked());
+  state.counters["cg_iterations"] = wo->total_iterations();
+  state.counters["tau2"] = wo->tau2();
+}
+BENCHMARK(BM_WallOffsetsRebuildKept)->Arg(1000)->Arg(5400)->Arg(20000)->ArgName("n")->Unit(benchmark::kMillisecond);
+
+// Willow readings whose walls differ: each piece's own loss (lognormal, median 5 dB, as the
+// realistic signal's) instead of the common 5 dB, so the offsets are worth learning.
+std::vector<Reading> willow_piece_readings(std::size_t n, std::uint64_t seed, const tools::GridWallPieces& lookup) {
+  std::mt19937_64 rng(seed + 1000);
+  std::normal_distribution<double> g(0.0, 1.0);
+  std::vector<double> loss(WallOffsets::kMaxPieces);
+  for (double& l : loss) l = 5.0 * std::exp(0.45 * g(rng));
+  auto rs = willow_readings(n, seed);
+  for (Reading& r : rs) {
+    std::uint16_t buf[5];
+    const int k = lookup.crossed(r.pair, buf);
+    for (int j = 0; j < k; ++j)
+      if (buf[j] < WallOffsets::kMaxPieces) r.rssi_dbm -= loss[buf[j]] - 5.0;
+  }
+  return rs;
+}
+
+// The map's warm refit after 100 more readings (bench_gp's BM_RefitWarmAfter100, its target
+// 60 ms at 5400 readings) with the willow wall pieces attached (pieces:1) and without (0): n -
+// 100 readings fitted from scratch (untimed), 100 added, the timed fit takes the warm path and
+// rebuilds the posterior, the offsets and the local correction.
+void BM_RefitWarmAfter100Willow(benchmark::State& state) {
+  const auto n = static_cast<std::size_t>(state.range(0));
+  const tools::GridWallPieces lookup(willow().grid);
+  const auto rs = willow_piece_readings(n, 1, lookup);
+  bool warm = false, offsets = false;
+  for (auto _ : state) {
+    state.PauseTiming();
+    ModelConfig cfg;
+    cfg.inducing = 128;
+    auto map = CommMap::create(cfg);
+    if (state.range(1) != 0) map->set_wall_pieces(&lookup);
+    for (std::size_t i = 0; i + 100 < n; ++i) (void)map->add(rs[i]);
+    (void)map->fit(EvaluationBudget(100));
+    for (std::size_t i = n - 100; i < n; ++i) (void)map->add(rs[i]);
+    state.ResumeTiming();
+    const FitReport rep = map->fit(EvaluationBudget(100));
+    warm = rep.warm;
+    offsets = map->wall_offsets().ready();
+    benchmark::DoNotOptimize(rep.bound);
+    state.PauseTiming();
+    map->set_wall_pieces(nullptr);
+    map.reset();
+    state.ResumeTiming();
+  }
+  state.counters["warm"] = warm ? 1.0 : 0.0;
+  state.counters["offsets"] = offsets ? 1.0 : 0.0;
+}
+BENCHMARK(BM_RefitWarmAfter100Willow)->ArgsProduct({{5400}, {1, 0}})->ArgNames({"n", "pieces"})
+    ->Unit(benchmark::kMillisecond)->Iterations(3);
 
 // Predictions of 10000 pairs after a fit of 5400 readings (local correction on): pieces:1 with
 // the wall pieces, pieces:0 without (the map of bench_gp's BM_Predict10000Pairs).

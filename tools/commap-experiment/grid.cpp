@@ -222,6 +222,10 @@ Grid seed_grid() {
   g.envs = {"office", "cluttered"};
   g.robots = {2, 4, 6};
   g.strategies = {"pm", "rm", "rand"};
+  // Section IV: "our GPs have a constant mean function". commap's default, the map-aware mean,
+  // has the simulated signal's own form and scores near 0.1 dB whatever the robots do, which
+  // would hide the strategies' differences the seed measures; it is a robustness row.
+  g.flags = {"--mean", "constant"};
   g.robustness = true;
   g.base_env = "office";
   g.base_robots = 4;
@@ -231,7 +235,8 @@ Grid seed_grid() {
             {"robot 1 dead at 10 min", "", {"--kill", "1@10"}},
             {"signal 20m", "", {"--signal", "20m"}},
             {"signal realistic", "", {"--signal", "realistic"}},
-            {"map: cluttered", "cluttered", {}}};
+            {"map: cluttered", "cluttered", {}},
+            {"mean: map-aware (commap's default)", "", {"--mean", "map"}}};
   return g;
 }
 
@@ -263,6 +268,17 @@ std::string env_tag(const std::string& env) {
 }
 
 }  // namespace
+
+std::vector<std::string> flags_without(const std::vector<std::string>& grid_flags, const std::vector<std::string>& variant) {
+  auto is_name = [](const std::string& w) { return w.size() > 2 && w[0] == '-' && w[1] == '-'; };
+  std::vector<std::string> out;
+  bool dropping = false;
+  for (const std::string& w : grid_flags) {
+    if (is_name(w)) dropping = std::find(variant.begin(), variant.end(), w) != variant.end();
+    if (!dropping) out.push_back(w);
+  }
+  return out;
+}
 
 std::string variant_tag(const std::vector<std::string>& flags) {
   std::string out;

@@ -50,7 +50,8 @@ struct Job {
 };
 
 // The built-in grids: "seed" (Office and Cluttered x 2, 4, 6 robots x PM, RM, RAND x 5 runs x
-// 30 minutes, and the robustness rows at 4 robots with PM in the Office) and "small" (2 robots
+// 30 minutes with the seed's constant-mean GPs, and the robustness rows at 4 robots with PM in
+// the Office, one of them commap's map-aware mean) and "small" (2 robots
 // x PM, RAND x 2 seeds x 5 minutes in the Office). Anything else is an error naming the choices.
 Result<Grid> builtin_grid(const std::string& name);
 // A grid from a TOML file (format in tools/README.md, "commap-experiment"); errors name the
@@ -63,6 +64,12 @@ Result<Grid> load_grid(const std::string& grid);
 // baseline or the map row, shares its missions). Different missions that would get one folder
 // name are not merged: the first is kept, and `clash` (when given) says which.
 std::vector<Job> expand(const Grid& grid, std::string* clash = nullptr);
+
+// The grid's flags for a mission with these variant flags: a flag the variant sets (a word
+// starting with "--", with the words after it up to the next such word) is dropped from the
+// grid's, so a row can change a setting every mission has (--mean map over --mean constant)
+// instead of giving commap-sim the flag twice.
+std::vector<std::string> flags_without(const std::vector<std::string>& grid_flags, const std::vector<std::string>& variant);
 
 // A variant's part of a folder name: the flags without dashes, joined by '-', anything other
 // than [A-Za-z0-9._@=] turned into '_' (--loss 0.1 --kill 1@10 -> loss0.1-kill1@10).

@@ -109,7 +109,8 @@ int run_plan(const std::string& grid_name, const std::string& jobs_path, const s
     if (const auto it = g.strategy_flags.find(j.strategy); it != g.strategy_flags.end())
       args.insert(args.end(), it->second.begin(), it->second.end());
     args.insert(args.end(), {"--minutes", minutes_text(j.minutes), "--seed", std::to_string(j.seed)});
-    args.insert(args.end(), g.flags.begin(), g.flags.end());
+    const std::vector<std::string> grid_flags = flags_without(g.flags, j.variant);
+    args.insert(args.end(), grid_flags.begin(), grid_flags.end());
     args.insert(args.end(), j.variant.begin(), j.variant.end());
     args.insert(args.end(), {"--out", (dir / kRunsDir / j.name).string(), "--quiet"});
     std::string line;

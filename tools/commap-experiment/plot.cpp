@@ -76,20 +76,27 @@ Image plot_panel(const std::vector<Curve>& curves, const PanelStyle& style) {
     }
   if (!(x_max > 0)) x_max = 1;
   if (!std::isfinite(y_min)) y_min = 0, y_max = 1;
-  // Logarithmic when every value is positive and they span more than two decades (RMSE falls
-  // from tens of dB to below 0.1 dB in a mission: a linear axis would flatten the end).
-  const double positive_min = [&] {
-    double m = std::numeric_limits<double>::infinity();
-    for (const Curve& c : curves)
-      for (double v : c.lo) if (v > 0) m = std::min(m, v);
-    for (const Curve& c : curves)
-      for (double v : c.mean) if (v > 0) m = std::min(m, v);
-    return m;
-  }();
-  const bool log_y = std::isfinite(positive_min) && y_max / positive_min > 100.0;
+  // The axis follows the mean curves; a band reaches at most twice their top, and below 0 only
+  // when a mean does: one early mission's wild fit makes a band of hundreds of dB (t with 4
+  // degrees of freedom), which would flatten every curve, and an RMSE or std is never negative.
+  double mean_min = std::numeric_limits<double>::infinity(), mean_max = -mean_min, mean_pos_min = mean_min;
+  for (const Curve& c : curves)
+    for (double v : c.mean)
+      if (std::isfinite(v)) {
+        mean_min = std::min(mean_min, v);
+        mean_max = std::max(mean_max, v);
+        if (v > 0) mean_pos_min = std::min(mean_pos_min, v);
+      }
+  if (std::isfinite(mean_max)) {
+    y_max = std::min(y_max, mean_max > 0 ? 2.0 * mean_max : mean_max);
+    if (mean_min >= 0) y_min = std::max(y_min, 0.0);
+  }
+  // Logarithmic when the means are positive and span more than two decades (RMSE falls from
+  // tens of dB to below 0.1 dB in a mission: a linear axis would flatten the end).
+  const bool log_y = std::isfinite(mean_pos_min) && mean_min > 0 && mean_max / mean_pos_min > 100.0;
   double y0, y1;
   if (log_y) {
-    y0 = std::floor(std::log10(positive_min));
+    y0 = std::floor(std::log10(mean_pos_min));
     y1 = std::ceil(std::log10(y_max));
     if (y1 <= y0) y1 = y0 + 1;
   } else {

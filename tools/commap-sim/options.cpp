@@ -195,7 +195,7 @@ std::optional<int> parse_options(int argc, char** argv, SimOptions* out) {
   app.add_option("--fit-evaluations", fit_evaluations, "evaluations of each refit of the team's merged map")
       ->check(count_in(1, 1000))
       ->capture_default_str();
-  app.add_option("--mean", mean, "the merged map's prior mean: map (path loss and walls), pathloss or constant")
+  app.add_option("--mean", mean, "the GPs' prior mean (the leaders' and the merged map's): map (path loss and walls), pathloss or constant (the seed's)")
       ->check(CLI::IsMember({"map", "pathloss", "constant"}))
       ->capture_default_str();
   std::string graph_cell = "8", graph_range = "10";
@@ -232,7 +232,7 @@ std::optional<int> parse_options(int argc, char** argv, SimOptions* out) {
   o.minutes = *tools::parse_decimal(minutes);
   o.loss = *tools::parse_decimal(loss);
   o.pose_noise_m = *tools::parse_decimal(pose_noise);
-  o.team_mean = mean == "constant"   ? estimation::MeanKind::kConstant
+  o.mean = mean == "constant"   ? estimation::MeanKind::kConstant
                 : mean == "pathloss" ? estimation::MeanKind::kPathLoss
                                      : estimation::MeanKind::kMapAware;
   o.kills.clear();

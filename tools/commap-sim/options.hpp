@@ -36,9 +36,10 @@ struct SimOptions {
   bool quiet = false;
   int fit_evaluations = 12;                  // the merged map's refit budget (evaluations)
   int first_fit_evaluations = 40;            // its first, cold fit
-  // The merged map's prior mean. The map-aware mean has the simulated signal's own form, so it
-  // learns the truth from few readings; the constant mean is the seed's.
-  estimation::MeanKind team_mean = estimation::MeanKind::kMapAware;
+  // The GPs' prior mean: the leaders' maps and the merged map. The map-aware mean has the
+  // simulated signal's own form, so it learns the truth from few readings; the constant mean is
+  // the seed's ("our GPs have a constant mean function"), so its experiments are rerun with it.
+  estimation::MeanKind mean = estimation::MeanKind::kMapAware;
   // --strategy graph (seed 001): the roadmap's squares and the links' range (graph_routes.hpp).
   double graph_cell_m = 8.0;
   double graph_range_m = 10.0;

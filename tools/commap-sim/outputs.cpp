@@ -129,7 +129,7 @@ std::string format_summary_json(const RunSummary& s) {
     o.raw("out", json_string(op.out_dir));
     o.raw("fit_evaluations", std::to_string(op.fit_evaluations));
     o.raw("first_fit_evaluations", std::to_string(op.first_fit_evaluations));
-    o.raw("team_mean", json_string(estimation::to_string(op.team_mean)));
+    o.raw("mean", json_string(estimation::to_string(op.mean)));
     o.close();
     top.raw("settings", set);
   }

@@ -80,6 +80,7 @@ firmware::MissionConfig mission_config(const SimOptions& o, const SimWorld& w, i
   c.limits.range_m = w.range_m();
   c.seed = stream_seed(o.seed, Stream::kMission, robot);
   c.start = w.starts()[static_cast<std::size_t>(robot)];
+  c.model.mean = o.mean;  // the leaders plan on the same prior the team is scored with
   // Budgets by work, never by time: a fit makes at most fit_evaluations data passes and the
   // planner scores every candidate, so a mission does not depend on the machine.
   c.wall_clock_budgets = false;
@@ -150,7 +151,7 @@ std::unique_ptr<Simulation> Simulation::create(const SimOptions& o, const SimWor
   s->robot_job_wall_s_.assign(n, 0.0);
   s->off_free_steps_.assign(n, 0);
   estimation::ModelConfig team_model;
-  team_model.mean = o.team_mean;
+  team_model.mean = o.mean;
   s->team_ = std::make_unique<TeamMap>(team_model, world.test_pairs(),
                                        static_cast<std::uint32_t>(o.first_fit_evaluations),
                                        static_cast<std::uint32_t>(o.fit_evaluations), s->cost_);

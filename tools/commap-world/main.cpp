@@ -58,12 +58,15 @@ int main(int argc, char** argv) {
   sample->add_option("--robots", robots, "robots whose transmit offsets are drawn from (robot ids 0..K-1)")
       ->check(CLI::Range(1, commap::hal::fake::kMaxSignalRobots))
       ->capture_default_str();
-  bool sample_truth = false, truth_pairs = false;
+  bool sample_truth = false, truth_pairs = false, sample_walls = false;
   sample->add_flag("--truth", sample_truth, "add a column truth_dbm: the noiseless mean each reading scatters around");
   sample->add_flag("--truth-pairs", truth_pairs,
                    "write test pairs instead of readings: every pair drawn (also below the cutoff) with its truth_dbm, "
                    "for commap-map score")
       ->excludes("--truth");
+  sample->add_flag("--walls", sample_walls,
+                   "add a last column walls: the pair's wall count on the map (what the map-aware mean sees), for models "
+                   "fitted outside commap (commap-map reads only the columns it knows by name)");
   sample->add_option("-o,--out", sample_out, "CSV file to write")->required();
 
   std::string gen_env, gen_out;
@@ -76,7 +79,7 @@ int main(int argc, char** argv) {
   if (info->parsed()) return commap::tools::finish_stdout("commap-world", commap::world::run_info(c, pairs));
   if (render->parsed()) return commap::tools::finish_stdout("commap-world", commap::world::run_render(c, source, tx_robot, scale, out));
   if (sample->parsed()) return commap::tools::finish_stdout("commap-world", commap::world::run_sample(c, readings, robots,
-      truth_pairs ? commap::world::SampleTruth::kPairsOnly : (sample_truth ? commap::world::SampleTruth::kColumn : commap::world::SampleTruth::kNone), sample_out));
+      truth_pairs ? commap::world::SampleTruth::kPairsOnly : (sample_truth ? commap::world::SampleTruth::kColumn : commap::world::SampleTruth::kNone), sample_walls, sample_out));
   if (generate->parsed()) return commap::tools::finish_stdout("commap-world", commap::world::run_generate(gen_env, gen_out));
   return commap::tools::kExitUsage;
 }

@@ -1,19 +1,21 @@
 // commap-world sample: simulated readings between random free pairs within R_c, as CSV for the
 // communication-map tools (x_src,y_src,x_dst,y_dst,rssi_dbm); with --truth also the noiseless
 // true mean (truth_dbm), with --truth-pairs a held-out test set (every pair drawn, with its
-// truth_dbm and no reading) for commap-map score.
+// truth_dbm and no reading) for commap-map score; with --walls the known map's wall count of
+// each pair, for models fitted outside commap.
 #include <cstdio>
 #include <random>
 
 #include "common/file_io.hpp"
 #include "planning/free_space.hpp"
+#include "planning/wall_count.hpp"
 #include "hal/fake/signal_model.hpp"
 #include "tools/commap-world/world.hpp"
 #include "tools/lib/cli.hpp"
 
 namespace commap::world {
 
-int run_sample(const Common& c, int readings, int robots, SampleTruth truth, const std::string& out) {
+int run_sample(const Common& c, int readings, int robots, SampleTruth truth, bool walls, const std::string& out) {
   int rc = 0;
   auto w = load_world(c, &rc);
   if (!w) return rc;
@@ -28,9 +30,15 @@ int run_sample(const Common& c, int readings, int robots, SampleTruth truth, con
     std::fprintf(stderr, "commap-world: -o %s: cannot write: %s\n", out.c_str(), s.error().message.c_str());
     return tools::kExitBadInput;
   }
-  if (truth == SampleTruth::kPairsOnly) std::fprintf(f.stream(), "x_src,y_src,x_dst,y_dst,truth_dbm\n");
-  else if (truth == SampleTruth::kColumn) std::fprintf(f.stream(), "x_src,y_src,x_dst,y_dst,rssi_dbm,truth_dbm\n");
-  else std::fprintf(f.stream(), "x_src,y_src,x_dst,y_dst,rssi_dbm\n");
+  const char* header = truth == SampleTruth::kPairsOnly ? "x_src,y_src,x_dst,y_dst,truth_dbm"
+                       : truth == SampleTruth::kColumn  ? "x_src,y_src,x_dst,y_dst,rssi_dbm,truth_dbm"
+                                                        : "x_src,y_src,x_dst,y_dst,rssi_dbm";
+  std::fprintf(f.stream(), "%s%s\n", header, walls ? ",walls" : "");
+  // The line's end: the wall count when asked for, then the newline.
+  auto end_line = [&](const std::pair<Vec2, Vec2>& pr) {
+    if (walls) std::fprintf(f.stream(), ",%d", planning::grid_wall_count(g, pr.first, pr.second));
+    std::fputc('\n', f.stream());
+  };
   std::mt19937_64 rng(c.seed);
   hal::fake::NormalSource noise(c.seed ^ 0x5eed5eed5eedULL);
   std::uniform_int_distribution<int> pick(0, robots - 1);
@@ -46,7 +54,8 @@ int run_sample(const Common& c, int readings, int robots, SampleTruth truth, con
     if (truth == SampleTruth::kPairsOnly) {
       // A test pair: no reading (so none is below the cutoff), the truth whatever it is.
       if (mean < w->params.cutoff_dbm) ++silent;
-      std::fprintf(f.stream(), "%.3f,%.3f,%.3f,%.3f,%.3f\n", pr->first.x, pr->first.y, pr->second.x, pr->second.y, mean);
+      std::fprintf(f.stream(), "%.3f,%.3f,%.3f,%.3f,%.3f", pr->first.x, pr->first.y, pr->second.x, pr->second.y, mean);
+      end_line(*pr);
       ++written;
       continue;
     }
@@ -56,10 +65,11 @@ int run_sample(const Common& c, int readings, int robots, SampleTruth truth, con
       continue;
     }
     if (truth == SampleTruth::kColumn) {
-      std::fprintf(f.stream(), "%.3f,%.3f,%.3f,%.3f,%.2f,%.3f\n", pr->first.x, pr->first.y, pr->second.x, pr->second.y, *r, mean);
+      std::fprintf(f.stream(), "%.3f,%.3f,%.3f,%.3f,%.2f,%.3f", pr->first.x, pr->first.y, pr->second.x, pr->second.y, *r, mean);
     } else {
-      std::fprintf(f.stream(), "%.3f,%.3f,%.3f,%.3f,%.2f\n", pr->first.x, pr->first.y, pr->second.x, pr->second.y, *r);
+      std::fprintf(f.stream(), "%.3f,%.3f,%.3f,%.3f,%.2f", pr->first.x, pr->first.y, pr->second.x, pr->second.y, *r);
     }
+    end_line(*pr);
     ++written;
   }
   if (written < readings) {

@@ -56,7 +56,9 @@ int run_render(const Common& c, const std::string& source, int tx_robot, int sca
 // What sample writes besides the readings: nothing, a truth_dbm column (the noiseless mean the
 // reading scattered around), or only test pairs with their truth (no readings, none skipped).
 enum class SampleTruth { kNone, kColumn, kPairsOnly };
-int run_sample(const Common& c, int readings, int robots, SampleTruth truth, const std::string& out);
+// walls: a last column `walls`, the wall count of the map the robots are given
+// (planning::grid_wall_count, what the map-aware mean sees), for models fitted outside commap.
+int run_sample(const Common& c, int readings, int robots, SampleTruth truth, bool walls, const std::string& out);
 int run_generate(const std::string& env, const std::string& out);
 
 }  // namespace commap::world

@@ -10,10 +10,15 @@ commap-map score: RMSE, mean latent std, cover68/95 and MLPD over the test pairs
   no map      --mean pathloss, no --env (what a user without a map gets)
   constant    --mean constant (the seed's prior), with --env only for the bounds
 and, with --sklearn, scikit-learn's exact GP with the seed's constant mean and 4-D RBF on the
-smallest training set (minutes per fit), scored the same way in Python.
+smallest training set (minutes per fit), scored the same way in Python; with --sklearn-map the
+same exact GP on the map-aware mean (path loss and the map's wall count, by least squares:
+the issue's "exact GP on a path-loss + walls mean"), from commap-world sample --walls; with
+--floor the RMSE of the truth without its shadowing (shadow_sd_db=0 on the same pairs), what a
+map that knows every wall's loss but cannot resolve the shadowing scores.
 Prints one markdown table. A benchmark, not a test.
 Usage: taskset -c 0 /usr/bin/python3 tools/scripts/quality_table.py [--build build]
-       [--envs office,cluttered,willow,grass] [--sizes 1000,5400] [--sklearn] [--out DIR]
+       [--envs office,cluttered,willow,grass] [--sizes 1000,5400] [--sklearn] [--sklearn-map]
+       [--rows map-aware,no map,constant] [--signal realistic] [--out DIR]
 """
 import argparse
 import math
@@ -71,7 +76,24 @@ def above(m, v, t):
     return 0.5 * math.erfc((t - m) / (s * math.sqrt(2.0)))
 
 
-def sklearn_scores(train_csv, test_csv):
+def read_walls(path):
+    import csv
+    with open(path) as f:
+        return [int(r["walls"]) for r in csv.DictReader(f)]
+
+
+def map_features(rows, walls):
+    """The map-aware mean's features, as estimation/mean_function.hpp: 1, -10 log10 d (d >= 1 m),
+    -min(walls, 5)."""
+    import numpy as np
+    d = np.array([max(math.hypot(r[2] - r[0], r[3] - r[1]), 1.0) for r in rows])
+    return np.column_stack([np.ones(len(rows)), -10.0 * np.log10(d), -np.minimum(np.array(walls), 5)])
+
+
+def sklearn_scores(train_csv, test_csv, walls=None):
+    """scikit-learn's exact GP (4-D RBF + white noise, hyperparameters by marginal likelihood) on
+    the constant mean (the seed's), or with walls = (train walls, test walls) on the map-aware
+    mean: its coefficients by least squares, the GP on the residuals."""
     import numpy as np
     from sklearn.gaussian_process import GaussianProcessRegressor
     from sklearn.gaussian_process.kernels import RBF, ConstantKernel, WhiteKernel
@@ -79,21 +101,29 @@ def sklearn_scores(train_csv, test_csv):
     test = read_truth(test_csv)
     x = np.array([r[:4] for r in train])
     y = np.array([r[4] for r in train])
-    mu = y.mean()
-    kernel = ConstantKernel(25.0, (1e-3, 1e4)) * RBF(10.0, (0.5, 200.0)) + WhiteKernel(4.0, (1e-3, 1e3))
-    gp = GaussianProcessRegressor(kernel=kernel, n_restarts_optimizer=0, normalize_y=False)
-    t0 = time.perf_counter()
-    gp.fit(x, y - mu)
-    fit_ms = 1000.0 * (time.perf_counter() - t0)
-    noise = gp.kernel_.k2.noise_level
     xt = np.array([r[:4] for r in test])
     xr = np.array([[r[2], r[3], r[0], r[1]] for r in test])
+    t0 = time.perf_counter()
+    if walls is None:
+        mu = y.mean()
+        mean_train = np.full(len(train), mu)
+        mean_test = np.full(len(test), mu)
+    else:
+        h = map_features(train, walls[0])
+        beta = np.linalg.lstsq(h, y, rcond=None)[0]
+        mean_train = h @ beta
+        mean_test = map_features(test, walls[1]) @ beta  # symmetric: d and walls are
+    kernel = ConstantKernel(25.0, (1e-3, 1e4)) * RBF(10.0, (0.5, 200.0)) + WhiteKernel(4.0, (1e-3, 1e3))
+    gp = GaussianProcessRegressor(kernel=kernel, n_restarts_optimizer=0, normalize_y=False)
+    gp.fit(x, y - mean_train)
+    fit_ms = 1000.0 * (time.perf_counter() - t0)
+    noise = gp.kernel_.k2.noise_level
     m1, s1 = gp.predict(xt, return_std=True)
     m2, s2 = gp.predict(xr, return_std=True)
     v1 = np.maximum(s1 ** 2 - noise, 0.0)
     v2 = np.maximum(s2 ** 2 - noise, 0.0)
-    m1 = m1 + mu
-    m2 = m2 + mu
+    m1 = m1 + mean_test
+    m2 = m2 + mean_test
     se = sd = lpd = brier = 0.0
     used = in68 = in95 = 0
     for i, r in enumerate(test):
@@ -122,28 +152,53 @@ def main():
     ap.add_argument("--build", default="build")
     ap.add_argument("--envs", default="office,cluttered,willow,grass")
     ap.add_argument("--sizes", default="1000,5400")
-    ap.add_argument("--signal", default="realistic")
+    ap.add_argument("--signal", default="realistic",
+                    help="commap-world's --signal values, comma-separated (realistic,shadow_sd_db=3)")
     ap.add_argument("--sklearn", action="store_true", help="also scikit-learn's exact GP on the smallest size")
+    ap.add_argument("--sklearn-map", action="store_true",
+                    help="also scikit-learn's exact GP on the map-aware mean (least squares) on the smallest size")
+    ap.add_argument("--floor", action="store_true",
+                    help="also the RMSE of the truth without its shadowing (every wall's loss known): a floor")
+    ap.add_argument("--rows", default="map-aware,no map,constant",
+                    help="commap rows to run: map-aware, no map, constant (comma-separated)")
     ap.add_argument("--out", default="out/quality")
     a = ap.parse_args()
     os.makedirs(a.out, exist_ok=True)
     world = os.path.join(a.build, "commap-world")
+    # --signal realistic,shadow_sd_db=3: a preset and its refinements, each one --signal.
+    sig = [w for v in a.signal.split(",") for w in ("--signal", v)]
     sizes = [int(s) for s in a.sizes.split(",")]
     rows = []
     for env in a.envs.split(","):
         test = os.path.join(a.out, "%s-test.csv" % env)
         try:
-            gp_data.run([world, "sample", "--env", env, "--signal", a.signal, "--pairs", "10000", "--seed", "2",
+            gp_data.run([world, "sample", "--env", env, *sig, "--pairs", "10000", "--seed", "2",
                          "--truth-pairs", "-o", test])
         except RuntimeError as e:
             print("%s: skipped (%s)" % (env, str(e).strip().splitlines()[-1]), file=sys.stderr)
             continue
+        if a.floor:
+            # The same test pairs without the shadowing: the truth's path loss and every wall's
+            # own loss, known exactly. A map that cannot resolve the shadowing (no readings near
+            # a pair) scores this at best.
+            flat = os.path.join(a.out, "%s-test-noshadow.csv" % env)
+            gp_data.run([world, "sample", "--env", env, *sig, "--signal", "shadow_sd_db=0", "--pairs", "10000",
+                         "--seed", "2", "--truth-pairs", "-o", flat])
+            se = used = 0
+            for t, u in zip(read_truth(test), read_truth(flat)):
+                if t[4] >= THRESHOLD:
+                    se += (t[4] - u[4]) ** 2
+                    used += 1
+            rows.append((env, 0, "floor: the truth without its shadowing", {"rmse_db": math.sqrt(se / used)}))
         for n in sizes:
             train = os.path.join(a.out, "%s-%d.csv" % (env, n))
-            gp_data.run([world, "sample", "--env", env, "--signal", a.signal, "--pairs", str(n), "--seed", "1",
+            gp_data.run([world, "sample", "--env", env, *sig, "--pairs", str(n), "--seed", "1",
                          "-o", train])
+            wanted = a.rows.split(",")
             for label, mean, env_arg in (("map-aware", None, env), ("no map (path loss)", "pathloss", None),
                                          ("constant", "constant", env)):
+                if not any(label.startswith(w) for w in wanted):
+                    continue
                 cmap = os.path.join(a.out, "%s-%d-%s.cmap" % (env, n, mean or "map"))
                 ms = fit(a.build, train, cmap, mean, env_arg)
                 m = score(a.build, cmap, test)
@@ -156,11 +211,23 @@ def main():
                 rows.append((env, n, "scikit-learn exact GP, constant mean", m))
                 print("%s %d sklearn: RMSE %.3f cover95 %.3f (%.0f ms)" % (env, n, m["rmse_db"], m["cover95"],
                                                                          m["fit_ms"]), file=sys.stderr, flush=True)
+            if a.sklearn_map and n == min(sizes):
+                # The same readings and pairs again, with the map's wall count of each (same seeds).
+                train_w = os.path.join(a.out, "%s-%d-walls.csv" % (env, n))
+                test_w = os.path.join(a.out, "%s-test-walls.csv" % env)
+                gp_data.run([world, "sample", "--env", env, *sig, "--pairs", str(n), "--seed", "1",
+                             "--walls", "-o", train_w])
+                gp_data.run([world, "sample", "--env", env, *sig, "--pairs", "10000", "--seed", "2",
+                             "--truth-pairs", "--walls", "-o", test_w])
+                m = sklearn_scores(train, test, (read_walls(train_w), read_walls(test_w)))
+                rows.append((env, n, "scikit-learn exact GP, path loss + walls mean", m))
+                print("%s %d sklearn map: RMSE %.3f cover95 %.3f (%.0f ms)" % (env, n, m["rmse_db"], m["cover95"],
+                                                                             m["fit_ms"]), file=sys.stderr, flush=True)
     print("| env | readings | model | RMSE (dB) | mean std (dB) | cover68 | cover95 | MLPD | Brier | fit (ms) |")
     print("|---|---|---|---|---|---|---|---|---|---|")
     for env, n, label, m in rows:
         f = lambda k, d=3: ("%." + str(d) + "f") % m[k] if k in m else "-"  # noqa: E731
-        print("| %s | %d | %s | %s | %s | %s | %s | %s | %s | %s |" % (env, n, label, f("rmse_db"), f("mean_std_db"),
+        print("| %s | %s | %s | %s | %s | %s | %s | %s | %s | %s |" % (env, n if n else "any", label, f("rmse_db"), f("mean_std_db"),
               f("cover68"), f("cover95"), f("mlpd"), f("brier", 4), f("fit_ms", 0)))
 
 
