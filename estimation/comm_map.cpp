@@ -65,7 +65,7 @@ std::size_t CommMap::merge(std::span<const Reading> readings) {
 std::size_t CommMap::merge(const CommMap& other) { return merge(other.store_.readings()); }
 
 bool CommMap::factorize() {
-  if (vfe_.factorize(kernel(), zs_, config_.jitter, ks_, features(), config_.mean == MeanKind::kConstant)) return true;
+  if (vfe_.factorize(kernel(), zs_, config_.jitter, ks_, features())) return true;
   ++numeric_failures_;
   return false;
 }

@@ -105,11 +105,9 @@ void Vfe::add(const Reading& r, const ModelConfig& cfg, const PairKernel& kernel
 
 // Phi's Householder tridiagonalisation makes the bound an O(M) function of gamma (see
 // collapsed_bound), at about a sixth of an eigen-decomposition's cost.
-bool Vfe::factorize(const PairKernel& kernel, const MatM4& zs, double jitter, const KernelSums& ks, int features,
-                    bool fixed_mean) {
+bool Vfe::factorize(const PairKernel& kernel, const MatM4& zs, double jitter, const KernelSums& ks, int features) {
   m_ = static_cast<int>(zs.rows());
   p_ = features;
-  fixed_mean_ = fixed_mean;
   kernel.gram(zs, kuu_, kuu_swapped_);
   kuu_.diagonal().array() += jitter;
   l_.compute(kuu_);
@@ -151,7 +149,7 @@ bool Vfe::factorize(const PairKernel& kernel, const MatM4& zs, double jitter, co
 // With B_T = I + gamma T = L_T D_T L_T' (tridiagonal, O(M)) and C = [Q'L^-1 K_uf y, Q'L^-1 K_uf H]
 // (derivation in README.md):
 //   X    = gamma C' B_T^-1 C;  X_yy, X_Hy, X_HH its blocks
-//   beta = (H'H - X_HH)^-1 (H'y - X_Hy)   (fixed_mean: (H'H)^-1 H'y)
+//   beta = (H'H - X_HH)^-1 (H'y - X_Hy)
 //   rss  = r'r - (X_yy - 2 beta' X_Hy + beta' X_HH beta),  sn2 = rss / n
 //   F    = -n/2 log 2pi - 1/2 log|B| - n/2 log sn2 - rss / (2 sn2) - gamma (sum k0_ii - tr Phi) / 2
 double Vfe::collapsed_bound(double log_gamma, const TargetSums& ts, double kdiag, double noise_min, double& sn2,
@@ -184,16 +182,10 @@ double Vfe::collapsed_bound(double log_gamma, const TargetSums& ts, double kdiag
   }
   MatPP a = ts.hth;
   VecP rv = ts.hty;
-  // The bound's optimum beta (generalised least squares under the GP), or with fixed_mean_ the
-  // readings' own least squares (H'H)^-1 H'y: rss below holds for any beta. With a long
-  // lengthscale and a large signal variance the GLS beta is poorly determined (a constant mean
-  // of -102 dBm under readings that average -70 was seen), and where no reading is near, the
-  // map reverts to it.
-  if (!fixed_mean_)
-    for (int u = 0; u < p; ++u) {
-      rv(u) -= x[1 + u][0];
-      for (int v = 0; v < p; ++v) a(u, v) -= x[1 + u][1 + v];
-    }
+  for (int u = 0; u < p; ++u) {
+    rv(u) -= x[1 + u][0];
+    for (int v = 0; v < p; ++v) a(u, v) -= x[1 + u][1 + v];
+  }
   for (int u = 0; u < p; ++u) a(u, u) += kMeanRidge * (1.0 + std::abs(ts.hth(u, u)));
   beta = a.ldlt().solve(rv);
   double rss = ts.yty - 2.0 * beta.dot(ts.hty) + beta.dot(ts.hth * beta);

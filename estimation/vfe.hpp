@@ -53,11 +53,7 @@ class Vfe {
   // ---- at fixed inducing pairs and lengthscales, O(M^3) ----
   // L, Phi = Q T Q' and Q' L^-1 [K_uf y, K_uf H]. False if K_uu is not positive definite or
   // Phi not finite.
-  // fixed_mean: beta is the readings' least-squares fit of the mean features, not the bound's
-  // optimum (the constant mean: the readings' average, as the seed, whose "GPs have a constant
-  // mean function, so that only covariance parameters need to be optimized").
-  bool factorize(const PairKernel& kernel, const MatM4& zs, double jitter, const KernelSums& ks, int features,
-                 bool fixed_mean = false);
+  bool factorize(const PairKernel& kernel, const MatM4& zs, double jitter, const KernelSums& ks, int features);
   // F at gamma = exp(log_gamma), with beta and sn2 (>= noise_min) at their optimum for it.
   // O(M): B = Q (I + gamma T) Q', a tridiagonal factorisation. -inf where rounding has made
   // the sums inconsistent (see vfe.cpp).
@@ -90,7 +86,6 @@ class Vfe {
   Coords block_coords() const { return {x_[0], x_[1], x_[2], x_[3]}; }
 
   int m_ = 0, p_ = 0;       // inducing pairs, mean features
-  bool fixed_mean_ = false;  // beta by least squares on the readings alone (factorize)
   // The factorisation at the current lengthscales.
   MatMM kuu_, kuu_swapped_; // K_uu (+ jitter I) and the reciprocal kernel's swapped half
   Eigen::LLT<MatMM> l_;     // L
