@@ -43,10 +43,11 @@ class WallOffsets {
   static constexpr int kFolds = 5;
 
   // How build chooses tau^2. kChoose: by the cross-validated squared error over kTau2 (kFolds
-  // folds, 8 x 5 solves). kKeep: the previous build's choice (no offsets stays no offsets), the
-  // solves started from the previous offsets: a warm refit of the map (a few percent more
-  // readings on the same hyperparameters) keeps its choice, as its hyperparameters keep theirs,
-  // at 6 warm-started solves instead of 41 (README.md, "Wall pieces"). kKeep before any kChoose
+  // folds, 7 x 5 solves), then the fit on all and the 5 fits without each fold at the choice
+  // (the next kKeep's starts). kKeep: the previous choice (no offsets stays no offsets), the
+  // solves started from the previous ones: a warm refit of the map (a few percent more readings
+  // on the same hyperparameters) keeps its choice, as its hyperparameters keep theirs, at 6
+  // warm-started solves instead of 41 (README.md, "Wall pieces"). kKeep before any kChoose
   // build chooses.
   enum class Tau2 : std::uint8_t { kChoose, kKeep };
 

@@ -91,9 +91,10 @@ Image plot_panel(const std::vector<Curve>& curves, const PanelStyle& style) {
     y_max = std::min(y_max, mean_max > 0 ? 2.0 * mean_max : mean_max);
     if (mean_min >= 0) y_min = std::max(y_min, 0.0);
   }
-  // Logarithmic when the means are positive and span more than two decades (RMSE falls from
-  // tens of dB to below 0.1 dB in a mission: a linear axis would flatten the end).
-  const bool log_y = std::isfinite(mean_pos_min) && mean_min > 0 && mean_max / mean_pos_min > 100.0;
+  // Logarithmic when the means are positive and span more than a decade (RMSE falls from tens
+  // of dB to below 0.1 dB in a mission with the map-aware mean, and a constant-mean map's first
+  // minute can be hundreds of dB off: a linear axis would flatten the rest).
+  const bool log_y = std::isfinite(mean_pos_min) && mean_min > 0 && mean_max / mean_pos_min > 10.0;
   double y0, y1;
   if (log_y) {
     y0 = std::floor(std::log10(mean_pos_min));
