@@ -9,7 +9,9 @@
 #   make compare-means  which prior mean (constant, path-loss, map-aware) predicts best
 #   make quality        the map on the realistic test signal, every environment side by side
 #                       (map-aware, no map, constant; 1000 and 5400 readings; scikit-learn's
-#                       exact GP on 1000 with QUALITY_ARGS=--sklearn): estimation/README.md
+#                       exact GP on 1000 with QUALITY_ARGS=--sklearn, on the path-loss +
+#                       walls mean with --sklearn-map, the shadowing floor with --floor):
+#                       estimation/README.md
 # Both are benchmarks, not tests; they write their data under out/ and print markdown tables.
 # Debian's own python3 is used (the one python3-sklearn installs into), pinned to core 0.
 GP_PYTHON ?= /usr/bin/python3

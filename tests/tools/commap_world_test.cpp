@@ -14,7 +14,9 @@
 #include <sstream>
 #include <string>
 
+#include "planning/environments.hpp"
 #include "planning/map_image.hpp"
+#include "planning/wall_count.hpp"
 #include "tests/tools/run_tool.hpp"
 
 namespace {
@@ -99,6 +101,41 @@ TEST_F(CommapWorld, SampleWritesReadingsAboveTheCutoff) {
                 path("r2.csv")).status, 0);
   std::ifstream a(path("r.csv")), b(path("r2.csv"));
   EXPECT_EQ(std::string(std::istreambuf_iterator<char>(a), {}), std::string(std::istreambuf_iterator<char>(b), {}));
+}
+
+// --walls: the same lines with the map's wall count of each pair appended (readings and test
+// pairs alike), the count grid_wall_count's on the map the robots are given.
+TEST_F(CommapWorld, SampleWallsAppendsTheMapsWallCountAndChangesNothingElse) {
+  const auto office = commap::planning::load_environment("office");
+  ASSERT_TRUE(office.ok()) << office.error().message;
+  for (const std::string kind : {"", "--truth-pairs "}) {
+    ASSERT_EQ(run("sample --env office --pairs 300 --seed 6 " + kind + "-o " + path("a.csv")).status, 0);
+    const Outcome r = run("sample --env office --pairs 300 --seed 6 " + kind + "--walls -o " + path("b.csv"));
+    ASSERT_EQ(r.status, 0) << r.out;
+    std::ifstream a(path("a.csv")), b(path("b.csv"));
+    std::string la, lb;
+    ASSERT_TRUE(std::getline(a, la) && std::getline(b, lb));
+    EXPECT_EQ(lb, la + ",walls");
+    int rows = 0, walled = 0;
+    while (std::getline(a, la)) {
+      ASSERT_TRUE(std::getline(b, lb)) << kind;
+      ASSERT_EQ(lb.compare(0, la.size(), la), 0) << la << " | " << lb;
+      ASSERT_EQ(lb[la.size()], ',') << lb;
+      const int walls = std::stoi(lb.substr(la.size() + 1));
+      double xs, ys, xd, yd;
+      char c;
+      std::istringstream in(la);
+      ASSERT_TRUE(in >> xs >> c >> ys >> c >> xd >> c >> yd) << la;
+      // The file's coordinates are rounded to 1 mm: a segment grazing a wall may count one
+      // differently from the exact pair it was drawn from.
+      EXPECT_NEAR(walls, commap::planning::grid_wall_count(office.value().grid, {xs, ys}, {xd, yd}), 1) << la;
+      walled += walls > 0 ? 1 : 0;
+      ++rows;
+    }
+    EXPECT_FALSE(std::getline(b, lb)) << "extra line: " << lb;
+    EXPECT_EQ(rows, 300);
+    EXPECT_GT(walled, 30) << kind;  // the office's pairs cross walls
+  }
 }
 
 TEST_F(CommapWorld, BadArgumentsAreClearErrors) {
