@@ -11,6 +11,7 @@
 
 #include <cerrno>
 #include <cstdint>
+#include <csignal>
 #include <cstdio>
 #include <cstdlib>
 #include <cstring>
@@ -115,6 +116,11 @@ class AtomicFile {
         std::free(real);
       }
     }
+    // Past a file-size limit (ulimit -f) the kernel sends SIGXFSZ, which kills the process and
+    // leaves the temporary file behind; ignored, the write fails with EFBIG instead, which
+    // commit() reports and the temporary file is removed.
+    static const bool xfsz_ignored = (std::signal(SIGXFSZ, SIG_IGN), true);
+    (void)xfsz_ignored;
     tmp_ = target_ + ".tmp.XXXXXX";
     const int fd = ::mkstemp(tmp_.data());
     if (fd < 0) {

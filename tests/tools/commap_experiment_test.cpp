@@ -322,8 +322,9 @@ TEST(ExperimentReport, AnovaAndRobustnessCostAreThoseOfTheMetrics) {
     plan += "2\trand" + seed + "\toffice\t4\trand\t" + seed + "\t10\t\t1\t\n";
     plan += "3\tlossy" + seed + "\toffice\t4\tpm\t" + seed + "\t10\t--loss 0.3\t0\tloss 30 %\n";
     // Final rows at 610 s; 5 min is between the rows at 240 and 360 s (interpolated: the mean).
-    fake_mission(d, "pm" + seed, {{240, 4.0}, {360, 2 * pm[s] - 4.0}, {610, pm[s]}});
-    fake_mission(d, "rand" + seed, {{240, 4.0}, {360, 2 * rand[s] - 4.0}, {610, rand[s]}});
+    // (0.5 and 2 v - 0.5 average to v and stay positive: report refuses a negative RMSE.)
+    fake_mission(d, "pm" + seed, {{240, 0.5}, {360, 2 * pm[s] - 0.5}, {610, pm[s]}});
+    fake_mission(d, "rand" + seed, {{240, 0.5}, {360, 2 * rand[s] - 0.5}, {610, rand[s]}});
     fake_mission(d, "lossy" + seed, {{240, 4.0}, {360, 4.0}, {610, lossy[s]}});
   }
   plan += "4\tnever-ran\toffice\t4\tpm\t9\t10\t--kill 1@5\t0\tdead robot\n";
@@ -377,7 +378,8 @@ TEST(ExperimentReport, BadFoldersAreRefusedNamingTheProblem) {
   // Numbers commap-sim never writes: a negative time or count, and 1e308 (the means overflow).
   for (const auto& [row, what] : std::vector<std::pair<std::string, std::string>>{
            {"60,1,1,-4,1,0", "readings -4 is outside 0..1e9"}, {"60,1,1e308,1,1,0", "mean_std_db 1e308 is outside"},
-           {"60,-1e300,1,1,1,0", "rmse_db -1e300 is outside"}}) {
+           {"60,-1e300,1,1,1,0", "rmse_db -1e300 is outside"}, {"60,-0.5,1,1,1,0", "rmse_db -0.5 is outside 0..1e9"},
+           {"60,1,-2,1,1,0", "mean_std_db -2 is outside 0..1e9"}}) {
     test::spit(d("runs/m1/metrics.csv"), "t_s,rmse_db,mean_std_db,readings,distance_m,fit_s\n30,1,1,1,1,0\n" + row + "\n");
     r = exp("report " + d("") + " -o " + d("report"));
     EXPECT_EQ(r.status, 1) << row;

@@ -138,6 +138,17 @@ TEST_F(CommapWorld, SampleWallsAppendsTheMapsWallCountAndChangesNothingElse) {
   }
 }
 
+// Past a file-size limit the write fails with a message (SIGXFSZ ignored), exit 1, and neither
+// the output nor its temporary file is left behind.
+TEST_F(CommapWorld, AFileSizeLimitIsAnErrorAndLeavesNoFile) {
+  const Outcome r = commap::test::run_tool("commap-world", "sample --env office --pairs 3000 -o " + path("big.csv"),
+                                           "ulimit -f 8;");
+  EXPECT_EQ(r.status, 1) << r.out;
+  EXPECT_NE(r.out.find(path("big.csv")), std::string::npos) << r.out;
+  EXPECT_NE(r.out.find("File too large"), std::string::npos) << r.out;
+  for (const auto& e : fs::directory_iterator(dir_)) ADD_FAILURE() << "left behind: " << e.path();
+}
+
 TEST_F(CommapWorld, BadArgumentsAreClearErrors) {
   Outcome r = run("info --env ofice");
   EXPECT_NE(r.status, 0);

@@ -132,14 +132,13 @@ Result<Series> read_metrics(const std::string& path) {
     for (int i = 0; i < 5; ++i)
       if (!v[i]) return Error{path + ":" + std::to_string(n) + ": bad or missing number"};
     // None is near 1e9 (dB, seconds of a mission of at most 600 min, metres, readings): such a
-    // row is garbage, and 1e308 would overflow the means. Times and counts are never negative.
+    // row is garbage, and 1e308 would overflow the means. None is negative either: times and
+    // counts, and an RMSE or a standard deviation (roots of means of squares).
     const char* names[5] = {"t_s", "rmse_db", "mean_std_db", "readings", "distance_m"};
-    for (int i = 0; i < 5; ++i) {
-      const bool signed_db = i == 1 || i == 2;
-      if (!(*v[i] >= (signed_db ? -1e9 : 0.0) && *v[i] <= 1e9))
+    for (int i = 0; i < 5; ++i)
+      if (!(*v[i] >= 0.0 && *v[i] <= 1e9))
         return Error{path + ":" + std::to_string(n) + ": " + names[i] + " " + f[static_cast<std::size_t>(cols[i])] +
-                     (signed_db ? " is outside -1e9..1e9" : " is outside 0..1e9")};
-    }
+                     " is outside 0..1e9"};
     if (!s.t.empty() && *v[0] <= s.t.back()) return Error{path + ":" + std::to_string(n) + ": t_s does not increase"};
     s.t.push_back(*v[0]);
     s.rmse.push_back(*v[1]);
