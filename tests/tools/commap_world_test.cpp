@@ -13,6 +13,7 @@
 #include <fstream>
 #include <sstream>
 #include <string>
+#include <vector>
 
 #include "planning/environments.hpp"
 #include "planning/map_image.hpp"
@@ -108,7 +109,7 @@ TEST_F(CommapWorld, SampleWritesReadingsAboveTheCutoff) {
 TEST_F(CommapWorld, SampleWallsAppendsTheMapsWallCountAndChangesNothingElse) {
   const auto office = commap::planning::load_environment("office");
   ASSERT_TRUE(office.ok()) << office.error().message;
-  for (const std::string kind : {"", "--truth-pairs "}) {
+  for (const std::string& kind : std::vector<std::string>{"", "--truth-pairs "}) {
     ASSERT_EQ(run("sample --env office --pairs 300 --seed 6 " + kind + "-o " + path("a.csv")).status, 0);
     const Outcome r = run("sample --env office --pairs 300 --seed 6 " + kind + "--walls -o " + path("b.csv"));
     ASSERT_EQ(r.status, 0) << r.out;
