@@ -123,6 +123,34 @@ TEST(ExperimentPlan, ARowsFlagReplacesTheGridsFlagOfThatName) {
   EXPECT_EQ(count(lines[2], "--fit-evaluations "), 1u);
 }
 
+TEST(ExperimentPlan, ARowsFlagInTheEqualsFormStillReplacesTheGridsAndAStrategysFlagReplacesBoth) {
+  REQUIRE_BUILT();
+  test::ScratchDir d("exp");
+  // --mean=map over --mean constant (and --mean map over --mean=constant): commap-sim takes
+  // --mean once and would fail every mission of the row given both.
+  test::spit(d("g.toml"),
+             "minutes = 1\nseeds = [1]\nenvs = [\"office\"]\nrobots = [2]\nstrategies = [\"pm\", \"rm\"]\n"
+             "flags = [\"--mean\", \"constant\", \"--fit-evaluations=12\"]\n"
+             "[strategy_flags]\nrm = [\"--group\", \"2\", \"--fit-evaluations\", \"7\"]\n"
+             "[robustness]\nenv = \"office\"\nrobots = 2\nstrategy = \"rm\"\n"
+             "[[robustness.rows]]\nname = \"map mean\"\nflags = [\"--mean=map\"]\n"
+             "[[robustness.rows]]\nname = \"more evaluations\"\nflags = [\"--fit-evaluations\", \"20\", \"--group\", \"1\"]\n");
+  const auto r = exp("plan --grid " + d("g.toml") + " -o " + d("jobs.txt"));
+  ASSERT_EQ(r.status, 0) << r.out;
+  const auto lines = lines_of(test::slurp(d("jobs.txt")));
+  ASSERT_EQ(lines.size(), 4u);  // pm, rm (the baseline), and the two rows
+  EXPECT_NE(lines[0].find("--strategy pm --minutes 1 --seed 1 --mean constant --fit-evaluations=12 --out"), std::string::npos) << lines[0];
+  EXPECT_NE(lines[1].find("--strategy rm --group 2 --fit-evaluations 7 --minutes 1 --seed 1 --mean constant --out"), std::string::npos)
+      << lines[1];
+  EXPECT_NE(lines[2].find("--group 2 --fit-evaluations 7 --minutes 1 --seed 1 --mean=map --out"), std::string::npos) << lines[2];
+  EXPECT_NE(lines[3].find("--strategy rm --minutes 1 --seed 1 --mean constant --fit-evaluations 20 --group 1 --out"), std::string::npos)
+      << lines[3];
+  for (const auto& l : lines) {
+    EXPECT_EQ(count(l, "--mean"), 1u) << l;
+    EXPECT_EQ(count(l, "--fit-evaluations"), 1u) << l;
+  }
+}
+
 TEST(ExperimentPlan, TomlGridTakesAnyStrategyNameFlagsAndRows) {
   REQUIRE_BUILT();
   test::ScratchDir d("exp");
@@ -153,7 +181,7 @@ TEST(ExperimentPlan, BadGridsAreRefusedNamingTheProblem) {
     std::string toml, expect;
   };
   const std::string ok_tail = "envs = [\"office\"]\nrobots = [2]\nstrategies = [\"pm\"]\n";
-  const std::vector<Case> cases = {
+  std::vector<Case> cases = {
       {"runs = 2\nrobots = [2\n", "not valid TOML"},
       {"runs = 2\nruns = 3\n" + ok_tail, "not valid TOML"},  // a duplicate key
       {"runs = 2\nenvs = [\"office\"]\nrobots = [2, 2]\nstrategies = [\"pm\"]\n", "lists 2 twice"},
@@ -179,6 +207,21 @@ TEST(ExperimentPlan, BadGridsAreRefusedNamingTheProblem) {
        "flags = [\"--loss\", \"0.1\"]\n[[robustness.rows]]\nname = \"b\"\nflags = [\"--loss0.1\"]\n",
        "would share the folder runs/office-r2-pm-loss0.1-s1"},
   };
+  const std::string row = "[robustness]\nenv = \"office\"\nrobots = 2\nstrategy = \"pm\"\n[[robustness.rows]]\nname = \"again\"\n";
+  const std::vector<Case> flag_cases = {
+      // Flags commap-sim would refuse in every mission, found when planning.
+      {"runs = 1\nflags = [\"--mean\", \"constant\", \"--mean\", \"map\"]\n" + ok_tail, "'flags' gives --mean twice"},
+      {"runs = 1\nflags = [\"--seed=3\"]\n" + ok_tail, "may not set --seed"},
+      {"runs = 1\nflags = [\"-q\"]\n" + ok_tail, "'-q' is not a commap-sim option"},
+      {"runs = 1\nflags = [\"--loss\", \"0.1\", \"--\"]\n" + ok_tail, "'--' is not a commap-sim option"},
+      {"runs = 1\nflags = [\"constant\"]\n" + ok_tail, "must start with an option (--name), got 'constant'"},
+      {"runs = 1\nflags = [\"\"]\n" + ok_tail, "must hold non-empty strings"},
+      // A row that only repeats the grid's flags is the baseline again under another folder.
+      {"runs = 1\nflags = [\"--mean\", \"constant\", \"--loss\", \"0\"]\n" + ok_tail + row + "flags = [\"--mean=constant\"]\n",
+       "robustness row 'again' changes nothing: its flags are the grid's own"},
+      {"runs = 1\n" + ok_tail + row + "env = \"office\"\n", "robustness row 'again' changes nothing: its env is the baseline's"},
+  };
+  cases.insert(cases.end(), flag_cases.begin(), flag_cases.end());
   for (std::size_t i = 0; i < cases.size(); ++i) {
     const std::string f = d("bad" + std::to_string(i) + ".toml");
     test::spit(f, cases[i].toml);

@@ -144,13 +144,25 @@ class Reader {
   Status flag_list(const toml::node& n, const std::string& k, std::vector<std::string>& out) {
     const auto* a = n.as_array();
     if (a == nullptr) return Error{at(path_, n) + ": '" + k + "' must be an array of strings (commap-sim arguments)"};
+    const std::size_t first = out.size();
     for (const auto& e : *a) {
       const auto* v = e.as_string();
       if (v == nullptr || v->get().empty() || !one_line(v->get()))
         return Error{at(path_, e) + ": '" + k + "' must hold non-empty strings of printable text"};
       const std::string f = v->get();
-      if (f == "--out" || f == "--seed" || f == "--env" || f == "--robots" || f == "--strategy" || f == "--minutes")
-        return Error{at(path_, e) + ": '" + k + "' may not set " + f + " (the grid sets it for each mission)"};
+      const std::string name = option_name(f);
+      if (name == "--out" || name == "--seed" || name == "--env" || name == "--robots" || name == "--strategy" || name == "--minutes")
+        return Error{at(path_, e) + ": '" + k + "' may not set " + name + " (the grid sets it for each mission)"};
+      // commap-sim's options are all long ones; "-q" or "--" would fail every mission at run time.
+      const bool short_option = f.size() >= 2 && f[0] == '-' && name.empty() && !(f[1] >= '0' && f[1] <= '9') && f[1] != '.';
+      if (short_option)
+        return Error{at(path_, e) + ": '" + k + "': '" + f + "' is not a commap-sim option (they are long options: --name value)"};
+      if (name.empty() && out.size() == first)
+        return Error{at(path_, e) + ": '" + k + "' must start with an option (--name), got '" + f + "'"};
+      if (!name.empty() && name != "--signal" && name != "--kill")  // commap-sim's repeatable options
+        for (const std::string& o : out)
+          if (option_name(o) == name)
+            return Error{at(path_, e) + ": '" + k + "' gives " + name + " twice (commap-sim takes it once)"};
       out.push_back(f);
     }
     return Done{};
@@ -269,16 +281,63 @@ std::string env_tag(const std::string& env) {
 
 }  // namespace
 
+std::string option_name(const std::string& w) {
+  if (w.size() <= 2 || w[0] != '-' || w[1] != '-') return "";
+  return w.substr(0, w.find('='));
+}
+
 std::vector<std::string> flags_without(const std::vector<std::string>& grid_flags, const std::vector<std::string>& variant) {
-  auto is_name = [](const std::string& w) { return w.size() > 2 && w[0] == '-' && w[1] == '-'; };
+  std::vector<std::string> names;
+  for (const std::string& w : variant)
+    if (const std::string n = option_name(w); !n.empty()) names.push_back(n);
   std::vector<std::string> out;
   bool dropping = false;
   for (const std::string& w : grid_flags) {
-    if (is_name(w)) dropping = std::find(variant.begin(), variant.end(), w) != variant.end();
+    if (const std::string n = option_name(w); !n.empty()) dropping = std::find(names.begin(), names.end(), n) != names.end();
     if (!dropping) out.push_back(w);
   }
   return out;
 }
+
+std::vector<std::string> strategy_flags_of(const Grid& grid, const std::string& strategy, const std::vector<std::string>& variant) {
+  const auto it = grid.strategy_flags.find(strategy);
+  return it == grid.strategy_flags.end() ? std::vector<std::string>{} : flags_without(it->second, variant);
+}
+
+std::vector<std::string> grid_flags_of(const Grid& grid, const std::string& strategy, const std::vector<std::string>& variant) {
+  const auto it = grid.strategy_flags.find(strategy);
+  return flags_without(it == grid.strategy_flags.end() ? grid.flags : flags_without(grid.flags, it->second), variant);
+}
+
+namespace {
+
+// A mission's flags as commap-sim sees them: one group per option (--mean=map as --mean map),
+// ordered by name (a repeatable option's groups keep their order).
+std::vector<std::vector<std::string>> option_groups(const std::vector<std::string>& flags) {
+  std::vector<std::vector<std::string>> groups;
+  for (const std::string& w : flags) {
+    const std::string n = option_name(w);
+    if (!n.empty() || groups.empty()) groups.emplace_back();
+    if (!n.empty() && n.size() < w.size()) {
+      groups.back().push_back(n);
+      groups.back().push_back(w.substr(n.size() + 1));
+    } else {
+      groups.back().push_back(w);
+    }
+  }
+  std::stable_sort(groups.begin(), groups.end(), [](const auto& a, const auto& b) { return a.front() < b.front(); });
+  return groups;
+}
+
+std::vector<std::string> all_flags(const Grid& g, const std::vector<std::string>& variant) {
+  std::vector<std::string> f = strategy_flags_of(g, g.base_strategy, variant);
+  const std::vector<std::string> gf = grid_flags_of(g, g.base_strategy, variant);
+  f.insert(f.end(), gf.begin(), gf.end());
+  f.insert(f.end(), variant.begin(), variant.end());
+  return f;
+}
+
+}  // namespace
 
 std::string variant_tag(const std::vector<std::string>& flags) {
   std::string out;
@@ -311,6 +370,12 @@ Result<Grid> grid_from_toml(const std::string& path) {
   Reader r(path, g);
   if (Status s = r.read(parsed.value()); !s) return s.error();
   if (g.robustness && g.base_env.empty()) return Error{path + ": robustness: missing env"};
+  // A row whose flags only repeat the grid's (--mean constant in a grid of --mean constant) is
+  // the baseline again under another folder: the same missions run twice, a "cost" of noise.
+  for (const RobustnessRow& row : g.rows)
+    if ((row.env.empty() || row.env == g.base_env) && option_groups(all_flags(g, row.flags)) == option_groups(all_flags(g, {})))
+      return Error{path + ": robustness row '" + row.name + "' changes nothing: " +
+                   (row.flags.empty() ? "its env is the baseline's" : "its flags are the grid's own") + " (give a different env or flags)"};
   std::size_t n = g.envs.size() * g.robots.size() * g.strategies.size() * g.seeds.size();
   n += g.rows.size() * g.seeds.size();
   if (n > kMaxJobs) return Error{path + ": " + std::to_string(n) + " missions, more than the limit of " + std::to_string(kMaxJobs)};

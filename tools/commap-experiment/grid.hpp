@@ -65,11 +65,21 @@ Result<Grid> load_grid(const std::string& grid);
 // name are not merged: the first is kept, and `clash` (when given) says which.
 std::vector<Job> expand(const Grid& grid, std::string* clash = nullptr);
 
+// The option a word of a flag list names: "--mean" for "--mean" and "--mean=map", "" for a
+// value ("constant", "-1").
+std::string option_name(const std::string& w);
+
 // The grid's flags for a mission with these variant flags: a flag the variant sets (a word
-// starting with "--", with the words after it up to the next such word) is dropped from the
+// starting with "--", also as --name=value, with the words after it up to the next such word) is dropped from the
 // grid's, so a row can change a setting every mission has (--mean map over --mean constant)
 // instead of giving commap-sim the flag twice.
 std::vector<std::string> flags_without(const std::vector<std::string>& grid_flags, const std::vector<std::string>& variant);
+
+// A mission's flags for its strategy and variant (plan's order: the strategy's flags, then the
+// grid's): a variant's flag replaces the strategy's and the grid's of that name, a strategy's
+// flag the grid's.
+std::vector<std::string> strategy_flags_of(const Grid& grid, const std::string& strategy, const std::vector<std::string>& variant);
+std::vector<std::string> grid_flags_of(const Grid& grid, const std::string& strategy, const std::vector<std::string>& variant);
 
 // A variant's part of a folder name: the flags without dashes, joined by '-', anything other
 // than [A-Za-z0-9._@=] turned into '_' (--loss 0.1 --kill 1@10 -> loss0.1-kill1@10).

@@ -106,10 +106,10 @@ int run_plan(const std::string& grid_name, const std::string& jobs_path, const s
   for (std::size_t i = 0; i < jobs.size(); ++i) {
     const Job& j = jobs[i];
     std::vector<std::string> args = {sim, "--env", j.env, "--robots", std::to_string(j.robots), "--strategy", j.strategy};
-    if (const auto it = g.strategy_flags.find(j.strategy); it != g.strategy_flags.end())
-      args.insert(args.end(), it->second.begin(), it->second.end());
+    const std::vector<std::string> strategy_flags = strategy_flags_of(g, j.strategy, j.variant);
+    args.insert(args.end(), strategy_flags.begin(), strategy_flags.end());
     args.insert(args.end(), {"--minutes", minutes_text(j.minutes), "--seed", std::to_string(j.seed)});
-    const std::vector<std::string> grid_flags = flags_without(g.flags, j.variant);
+    const std::vector<std::string> grid_flags = grid_flags_of(g, j.strategy, j.variant);
     args.insert(args.end(), grid_flags.begin(), grid_flags.end());
     args.insert(args.end(), j.variant.begin(), j.variant.end());
     args.insert(args.end(), {"--out", (dir / kRunsDir / j.name).string(), "--quiet"});
