@@ -15,7 +15,9 @@ same exact GP on the map-aware mean (path loss and the map's wall count, by leas
 the issue's "exact GP on a path-loss + walls mean"), from commap-world sample --walls; with
 --floor the RMSE of the truth without its shadowing (shadow_sd_db=0 on the same pairs), what a
 map that knows every wall's loss but cannot resolve the shadowing scores.
-Prints one markdown table. A benchmark, not a test.
+Prints one markdown table. A benchmark, not a test. A bad option, an unknown environment or
+--signal key stops it with one line (before any fit); an environment whose map is not here
+(willow, grass without ../shared/maps) is skipped with a line.
 Usage: taskset -c 0 /usr/bin/python3 tools/scripts/quality_table.py [--build build]
        [--envs office,cluttered,willow,grass] [--sizes 1000,5400] [--sklearn] [--sklearn-map]
        [--rows map-aware,no map,constant] [--signal realistic] [--out DIR]
@@ -163,20 +165,74 @@ def main():
                     help="commap rows to run: map-aware, no map, constant (comma-separated)")
     ap.add_argument("--out", default="out/quality")
     a = ap.parse_args()
+
+    def items(option, value):
+        v = [w.strip() for w in value.split(",") if w.strip()]
+        if not v:
+            ap.error("%s: no value in '%s'" % (option, value))
+        return v
+
+    sizes = []
+    for w in items("--sizes", a.sizes):
+        if not w.isdigit() or int(w) < 1:
+            ap.error("--sizes: '%s' is not a positive number of readings" % w)
+        sizes.append(int(w))
+    known_rows = ("map-aware", "no map", "constant")
+    wanted = items("--rows", a.rows)
+    for w in wanted:
+        if w not in known_rows:
+            ap.error("--rows: unknown row '%s' (known: %s)" % (w, ", ".join(known_rows)))
+    envs = items("--envs", a.envs)
+    # --signal realistic,shadow_sd_db=3: a preset and its refinements, each one --signal.
+    sig = [w for v in items("--signal", a.signal) for w in ("--signal", v)]
+    for tool in ("commap-world", "commap-map"):
+        if not os.access(os.path.join(a.build, tool), os.X_OK):
+            ap.error("--build %s: no %s there (make build/%s)" % (a.build, tool, tool))
+    try:
+        rows = table(a, envs, sizes, wanted, sig)
+    except (RuntimeError, OSError) as e:
+        sys.exit("quality_table.py: %s" % one_line(e))
+    if not rows:
+        sys.exit("quality_table.py: no environment gave readings (--envs %s): nothing to tabulate" % a.envs)
+    print("| env | readings | model | RMSE (dB) | mean std (dB) | cover68 | cover95 | MLPD | Brier | fit (ms) |")
+    print("|---|---|---|---|---|---|---|---|---|---|")
+    for env, n, label, m in rows:
+        f = lambda k, d=3: ("%." + str(d) + "f") % m[k] if k in m else "-"  # noqa: E731
+        print("| %s | %s | %s | %s | %s | %s | %s | %s | %s | %s |" % (env, n if n else "any", label, f("rmse_db"), f("mean_std_db"),
+              f("cover68"), f("cover95"), f("mlpd"), f("brier", 4), f("fit_ms", 0)))
+
+
+def one_line(e):
+    """A failed tool's message on one line: the tool's own last line of stderr, with its name."""
+    text = str(e).strip().splitlines()
+    if isinstance(e, RuntimeError) and len(text) > 1:
+        tool = os.path.basename(text[0].split(" ")[0])
+        msg = [l for l in text[1:] if l.strip() and not l.startswith("Run with --help")]
+        return "%s %s failed: %s" % (tool, text[0].split(" ")[1] if " " in text[0] else "", msg[-1] if msg else "no message")
+    return text[-1] if text else repr(e)
+
+
+def table(a, envs, sizes, wanted, sig):
     os.makedirs(a.out, exist_ok=True)
     world = os.path.join(a.build, "commap-world")
-    # --signal realistic,shadow_sd_db=3: a preset and its refinements, each one --signal.
-    sig = [w for v in a.signal.split(",") for w in ("--signal", v)]
-    sizes = [int(s) for s in a.sizes.split(",")]
     rows = []
-    for env in a.envs.split(","):
+    # Every environment's test pairs first: a bad environment or signal fails before any fit.
+    tests = []
+    for env in envs:
         test = os.path.join(a.out, "%s-test.csv" % env)
         try:
             gp_data.run([world, "sample", "--env", env, *sig, "--pairs", "10000", "--seed", "2",
                          "--truth-pairs", "-o", test])
         except RuntimeError as e:
+            # Exit 2 is a usage error (an unknown environment, a bad --signal): the same for
+            # every run, so stop; exit 1 a map that cannot be read here (willow, grass without
+            # ../shared/maps): skip that environment.
+            if " failed (2):" in str(e).splitlines()[0]:
+                raise
             print("%s: skipped (%s)" % (env, str(e).strip().splitlines()[-1]), file=sys.stderr)
             continue
+        tests.append((env, test))
+    for env, test in tests:
         if a.floor:
             # The same test pairs without the shadowing: the truth's path loss and every wall's
             # own loss, known exactly. A map that cannot resolve the shadowing (no readings near
@@ -189,15 +245,15 @@ def main():
                 if t[4] >= THRESHOLD:
                     se += (t[4] - u[4]) ** 2
                     used += 1
-            rows.append((env, 0, "floor: the truth without its shadowing", {"rmse_db": math.sqrt(se / used)}))
+            rows.append((env, 0, "floor: the truth without its shadowing", {"rmse_db": math.sqrt(se / used)} if used else {}))
         for n in sizes:
             train = os.path.join(a.out, "%s-%d.csv" % (env, n))
             gp_data.run([world, "sample", "--env", env, *sig, "--pairs", str(n), "--seed", "1",
                          "-o", train])
-            wanted = a.rows.split(",")
-            for label, mean, env_arg in (("map-aware", None, env), ("no map (path loss)", "pathloss", None),
-                                         ("constant", "constant", env)):
-                if not any(label.startswith(w) for w in wanted):
+            for row, label, mean, env_arg in (("map-aware", "map-aware", None, env),
+                                              ("no map", "no map (path loss)", "pathloss", None),
+                                              ("constant", "constant", "constant", env)):
+                if row not in wanted:
                     continue
                 cmap = os.path.join(a.out, "%s-%d-%s.cmap" % (env, n, mean or "map"))
                 ms = fit(a.build, train, cmap, mean, env_arg)
@@ -223,12 +279,7 @@ def main():
                 rows.append((env, n, "scikit-learn exact GP, path loss + walls mean", m))
                 print("%s %d sklearn map: RMSE %.3f cover95 %.3f (%.0f ms)" % (env, n, m["rmse_db"], m["cover95"],
                                                                              m["fit_ms"]), file=sys.stderr, flush=True)
-    print("| env | readings | model | RMSE (dB) | mean std (dB) | cover68 | cover95 | MLPD | Brier | fit (ms) |")
-    print("|---|---|---|---|---|---|---|---|---|---|")
-    for env, n, label, m in rows:
-        f = lambda k, d=3: ("%." + str(d) + "f") % m[k] if k in m else "-"  # noqa: E731
-        print("| %s | %s | %s | %s | %s | %s | %s | %s | %s | %s |" % (env, n if n else "any", label, f("rmse_db"), f("mean_std_db"),
-              f("cover68"), f("cover95"), f("mlpd"), f("brier", 4), f("fit_ms", 0)))
+    return rows
 
 
 if __name__ == "__main__":
