@@ -70,7 +70,7 @@ bool CommMap::factorize() {
   return false;
 }
 
-bool CommMap::build_posterior() {
+bool CommMap::build_posterior(WallOffsets::Tau2 offsets_prior) {
   posterior_ready_ = false;
   if (!vfe_.posterior(hyper_, ks_, ts_, bound_, alpha_, s_, perm_)) { ++numeric_failures_; return false; }
   zs_p_.resize(m_, kInputDim);
@@ -81,11 +81,11 @@ bool CommMap::build_posterior() {
   }
   posterior_ready_ = true;
   posterior_readings_ = store_.size();
-  build_local();
+  build_local(offsets_prior);
   return true;
 }
 
-void CommMap::build_local() {
+void CommMap::build_local(WallOffsets::Tau2 offsets_prior) {
   local_.clear();
   offsets_.clear();
   local_base_var_ = 0.0;
@@ -108,8 +108,7 @@ void CommMap::build_local() {
   // the local correction then models what is left of the residuals, after the offsets as they
   // predict readings they did not see (WallOffsets::out_of_fold).
   if (offsets) {
-    offsets_.build(rs, residual_, *pieces_, hyper_.noise_var, config_.wall_cap,
-                   warm_posterior_ ? WallOffsets::Tau2::kKeep : WallOffsets::Tau2::kChoose);
+    offsets_.build(rs, residual_, *pieces_, hyper_.noise_var, config_.wall_cap, offsets_prior);
     if (offsets_.ready())
       for (std::size_t i = 0; i < rs.size(); ++i) residual_[i] -= offsets_.out_of_fold(i);
   }

@@ -183,9 +183,12 @@ class CommMap {
   void rebuild_sums() { vfe_.rebuild(store_.readings(), config_, kernel(), zs_, ks_, ts_); }
   // The factorisation at the current pairs and lengthscales; false (counted) on failure.
   bool factorize();
-  bool build_posterior();
-  // The local correction on the residuals of the stored readings about the sparse mean.
-  void build_local();
+  // offsets: how the wall offsets choose their prior (kKeep on a warm fit, as the
+  // hyperparameters keep theirs).
+  bool build_posterior(WallOffsets::Tau2 offsets = WallOffsets::Tau2::kChoose);
+  // The wall offsets and the local correction on the residuals of the stored readings about
+  // the sparse mean.
+  void build_local(WallOffsets::Tau2 offsets = WallOffsets::Tau2::kChoose);
   // One step of the outer search at these log-lengthscales: one data pass, the factorisation
   // and the closed-form inner optimum, into `out`. The bound, or -inf on failure.
   double evaluate(const double log_len[2], Hyperparameters& out);
@@ -206,7 +209,8 @@ class CommMap {
   bool warm_possible() const;
   FitReport full_fit(const Budget& budget, FitReport rep);
   FitReport warm_fit(const Budget& budget, const FitOptions& options, FitReport rep);
-  FitReport finish_fit(const Hyperparameters& best_h, std::uint32_t evals, FitReport rep);
+  FitReport finish_fit(const Hyperparameters& best_h, std::uint32_t evals, FitReport rep,
+                       WallOffsets::Tau2 offsets = WallOffsets::Tau2::kChoose);
   void predict_tile(const LocationPair* pairs, int count, bool reversed_second_half, double* mean, double* var) const;
 
   // ---- the map: what a map file holds ----
@@ -258,9 +262,6 @@ class CommMap {
   // fit and at the last full fit (FitMode::kAuto's rule).
   bool warm_state_ = false;
   std::size_t readings_at_fit_ = 0, readings_at_full_fit_ = 0;
-  // Set by a warm fit around its posterior: the wall offsets keep their prior's choice and
-  // start from their last solution (WallOffsets::Tau2::kKeep), as the hyperparameters do.
-  bool warm_posterior_ = false;
   // kAuto's full fit: the previous state, re-solved, as a candidate (its pairs, sums, optimum
   // and Adam state).
   bool keep_previous_ = false;

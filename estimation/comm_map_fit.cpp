@@ -164,19 +164,17 @@ FitReport CommMap::warm_fit(const Budget& budget, const FitOptions& options, Fit
   const int steps = std::min(std::max(options.warm_steps, 0), config_.inducing_steps);
   if (steps > 0) optimise_inducing(budget, evals, best_h, best_f, steps, true);
   rep.warm = true;
-  warm_posterior_ = true;
-  rep = finish_fit(best_h, evals, rep);
-  warm_posterior_ = false;
-  return rep;
+  return finish_fit(best_h, evals, rep, WallOffsets::Tau2::kKeep);
 }
 
 // Restores the best state seen (its hyperparameters, scaled pairs and sums) and builds its
 // factorisation and the posterior.
-FitReport CommMap::finish_fit(const Hyperparameters& best_h, std::uint32_t evals, FitReport rep) {
+FitReport CommMap::finish_fit(const Hyperparameters& best_h, std::uint32_t evals, FitReport rep,
+                              WallOffsets::Tau2 offsets) {
   hyper_ = best_h;
   scale_inducing();
   ks_ = best_ks_;
-  const bool ok = factorize() && build_posterior();
+  const bool ok = factorize() && build_posterior(offsets);
   warm_state_ = ok;
   readings_at_fit_ = store_.size();
   rep.fitted = ok;

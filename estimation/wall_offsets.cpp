@@ -109,20 +109,17 @@ int WallOffsets::solve(double lambda, Use use, const double* x0) {
   return it;
 }
 
-void WallOffsets::out_of_fold_sums(double tau2, bool keep) {
+void WallOffsets::out_of_fold_sums(double tau2, const double* x0) {
   for (int f = 0; f < kFolds; ++f) {
-    const double* x0 = keep ? (folds_valid_ ? w_fold_[f] : w_all_) : nullptr;
     total_iterations_ += solve(noise_var_ / tau2, [f](std::size_t i) { return fold_of(i) != f; }, x0);
     for (std::size_t i = static_cast<std::size_t>(f); i < n_; i += kFolds) oof_[i] = fitted(i);
-    if (keep) std::copy(w_, w_ + pieces_, w_fold_[f]);
   }
-  if (keep) folds_valid_ = true;
 }
 
 void WallOffsets::build(std::span<const Reading> readings, const double* residual, const WallPieceLookup& lookup,
                         double noise_var, int max_crossed, Tau2 tau2) {
   const bool keep = tau2 == Tau2::kKeep && chosen_;
-  if (!keep) chosen_ = folds_valid_ = false;  // until this build chooses
+  if (!keep) chosen_ = false;  // until this build chooses
   ready_ = false;
   tau2_ = 0.0;
   pieces_ = 0;
@@ -170,7 +167,7 @@ void WallOffsets::build(std::span<const Reading> readings, const double* residua
     // w_all_ holds the last fit on all readings at this tau^2 (a piece it did not cover may
     // hold an older build's value: only the start of the iteration, not its answer).
     tau2_ = chosen_tau2_;
-    out_of_fold_sums(tau2_, true);
+    out_of_fold_sums(tau2_, w_all_);
     std::copy(oof_, oof_ + n_, oof_best_);
     iterations_ = solve(noise_var_ / tau2_, [](std::size_t) { return true; }, w_all_);
     total_iterations_ += iterations_;
@@ -183,7 +180,7 @@ void WallOffsets::build(std::span<const Reading> readings, const double* residua
   int best = 0;
   for (int t = 0; t < kNumTau2; ++t) {
     if (kTau2[t] > 0.0) {
-      out_of_fold_sums(kTau2[t], false);
+      out_of_fold_sums(kTau2[t], nullptr);
     } else {
       for (std::size_t i = 0; i < n_; ++i) oof_[i] = 0.0;
     }
@@ -202,11 +199,6 @@ void WallOffsets::build(std::span<const Reading> readings, const double* residua
   iterations_ = solve(noise_var_ / tau2_, [](std::size_t) { return true; }, nullptr);
   total_iterations_ += iterations_;
   std::copy(w_, w_ + pieces_, w_all_);
-  // The fits without each fold at the choice, kept as the next kKeep build's starts (the
-  // choosing loop above keeps only their sums): 5 solves warm-started from the fit on all, so a
-  // warm refit right after a full one is as cheap as the next.
-  out_of_fold_sums(tau2_, true);
-  std::copy(w_all_, w_all_ + pieces_, w_);
   ready_ = true;
 }
 

@@ -43,12 +43,11 @@ class WallOffsets {
   static constexpr int kFolds = 5;
 
   // How build chooses tau^2. kChoose: by the cross-validated squared error over kTau2 (kFolds
-  // folds, 7 x 5 solves), then the fit on all and the 5 fits without each fold at the choice
-  // (the next kKeep's starts). kKeep: the previous choice (no offsets stays no offsets), the
-  // solves started from the previous ones: a warm refit of the map (a few percent more readings
-  // on the same hyperparameters) keeps its choice, as its hyperparameters keep theirs, at 6
-  // warm-started solves instead of 41 (README.md, "Wall pieces"). kKeep before any kChoose
-  // build chooses.
+  // folds, 7 x 5 solves), then the fit on all. kKeep: the previous choice (no offsets stays no
+  // offsets), its 5 out-of-fold solves and the fit on all started from the previous fit on all:
+  // a warm refit of the map (a few percent more readings on the same hyperparameters) keeps its
+  // choice, as its hyperparameters keep theirs, at 6 warm-started solves instead of 36
+  // (README.md, "Wall pieces"). kKeep before any kChoose build chooses.
   enum class Tau2 : std::uint8_t { kChoose, kKeep };
 
   // Learns the offsets from `residual` (reading minus the sparse mean) of `readings`, with the
@@ -104,10 +103,9 @@ class WallOffsets {
   // Starts from x0 (kMaxPieces entries; those of new pieces are 0) or from 0 when x0 is null.
   template <class Use>
   int solve(double lambda, Use use, const double* x0);
-  // The solves at one tau^2 > 0 without each fold: each reading's out-of-fold sum into oof_.
-  // keep: started from the previous kKeep build's fold fits (or from w_all_ when there are
-  // none), which are then replaced by these.
-  void out_of_fold_sums(double tau2, bool keep);
+  // The solves at one tau^2 > 0 without each fold, started from x0 (or 0): each reading's
+  // out-of-fold sum into oof_.
+  void out_of_fold_sums(double tau2, const double* x0);
 
   bool ready_ = false;
   std::size_t n_ = 0;
@@ -134,10 +132,6 @@ class WallOffsets {
   // Per piece: the offsets, diag of X'X over all readings, and the CG work space.
   double w_[kMaxPieces] = {}, diag_[kMaxPieces] = {}, d_use_[kMaxPieces] = {};
   double w_all_[kMaxPieces] = {};  // the last fit on all readings: the warm start of the next
-  // The last kKeep build's fits without each fold: the next kKeep build's starts (a fold's
-  // readings keep their fold as readings are appended). folds_valid_: they are at chosen_tau2_.
-  double w_fold_[kFolds][kMaxPieces] = {};
-  bool folds_valid_ = false;
   double b_[kMaxPieces] = {}, r_[kMaxPieces] = {}, z_[kMaxPieces] = {}, p_[kMaxPieces] = {}, ap_[kMaxPieces] = {};
 };
 

@@ -41,6 +41,13 @@ std::size_t count(const std::string& text, const std::string& what) {
 
 bool built() { return fs::exists(test::tool_path("commap-experiment")) && fs::exists(test::tool_path("commap-sim")); }
 
+// Plans d/g.toml into d/jobs.txt; its lines, none when plan failed (a failure, with its output).
+std::vector<std::string> planned_lines(const test::ScratchDir& d) {
+  const auto r = exp("plan --grid " + d("g.toml") + " -o " + d("jobs.txt"));
+  EXPECT_EQ(r.status, 0) << r.out;
+  return r.status == 0 ? lines_of(test::slurp(d("jobs.txt"))) : std::vector<std::string>{};
+}
+
 #define REQUIRE_BUILT()                                                                                   \
   if (!built()) GTEST_SKIP() << "build/commap-experiment and build/commap-sim are not built (make)"
 
@@ -112,9 +119,7 @@ TEST(ExperimentPlan, ARowsFlagReplacesTheGridsFlagOfThatName) {
              "[robustness]\nenv = \"office\"\nrobots = 2\nstrategy = \"pm\"\n"
              "[[robustness.rows]]\nname = \"map mean\"\nflags = [\"--mean\", \"map\"]\n"
              "[[robustness.rows]]\nname = \"no noise\"\nflags = [\"--pose-noise\", \"0.5\", \"--fit-evaluations\", \"8\"]\n");
-  const auto r = exp("plan --grid " + d("g.toml") + " -o " + d("jobs.txt"));
-  ASSERT_EQ(r.status, 0) << r.out;
-  const auto lines = lines_of(test::slurp(d("jobs.txt")));
+  const auto lines = planned_lines(d);
   ASSERT_EQ(lines.size(), 3u);
   EXPECT_NE(lines[0].find("--mean constant --fit-evaluations 5 --pose-noise 0 --out"), std::string::npos) << lines[0];
   EXPECT_NE(lines[1].find("--fit-evaluations 5 --pose-noise 0 --mean map --out"), std::string::npos) << lines[1];
@@ -135,9 +140,7 @@ TEST(ExperimentPlan, ARowsFlagInTheEqualsFormStillReplacesTheGridsAndAStrategysF
              "[robustness]\nenv = \"office\"\nrobots = 2\nstrategy = \"rm\"\n"
              "[[robustness.rows]]\nname = \"map mean\"\nflags = [\"--mean=map\"]\n"
              "[[robustness.rows]]\nname = \"more evaluations\"\nflags = [\"--fit-evaluations\", \"20\", \"--group\", \"1\"]\n");
-  const auto r = exp("plan --grid " + d("g.toml") + " -o " + d("jobs.txt"));
-  ASSERT_EQ(r.status, 0) << r.out;
-  const auto lines = lines_of(test::slurp(d("jobs.txt")));
+  const auto lines = planned_lines(d);
   ASSERT_EQ(lines.size(), 4u);  // pm, rm (the baseline), and the two rows
   EXPECT_NE(lines[0].find("--strategy pm --minutes 1 --seed 1 --mean constant --fit-evaluations=12 --out"), std::string::npos) << lines[0];
   EXPECT_NE(lines[1].find("--strategy rm --group 2 --fit-evaluations 7 --minutes 1 --seed 1 --mean constant --out"), std::string::npos)

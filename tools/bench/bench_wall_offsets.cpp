@@ -54,15 +54,21 @@ std::vector<Reading> willow_readings(std::size_t n, std::uint64_t seed) {
   return out;
 }
 
+// What both rebuild benchmarks fit: n willow readings and their residual-like signal.
+struct Residuals {
+  std::vector<Reading> readings;
+  std::vector<double> residual;
+  explicit Residuals(std::size_t n) : readings(willow_readings(n, 1)) {
+    for (const Reading& r : readings) residual.push_back(r.rssi_dbm + 60.0);
+  }
+};
+
 void BM_WallOffsetsBuild(benchmark::State& state) {
-  const auto n = static_cast<std::size_t>(state.range(0));
   const tools::GridWallPieces lookup(willow().grid);
-  const auto rs = willow_readings(n, 1);
-  std::vector<double> residual(n);
-  for (std::size_t i = 0; i < n; ++i) residual[i] = rs[i].rssi_dbm + 60.0;
+  const Residuals d(static_cast<std::size_t>(state.range(0)));
   auto wo = std::make_unique<WallOffsets>();
   for (auto _ : state) {
-    wo->build(rs, residual.data(), lookup, 25.0, 5);
+    wo->build(d.readings, d.residual.data(), lookup, 25.0, 5);
     benchmark::DoNotOptimize(wo->tau2());
   }
   state.counters["pieces"] = wo->pieces_crossed();
@@ -75,16 +81,14 @@ BENCHMARK(BM_WallOffsetsBuild)->Arg(1000)->Arg(5400)->Arg(20000)->ArgName("n")->
 void BM_WallOffsetsRebuildKept(benchmark::State& state) {
   const auto n = static_cast<std::size_t>(state.range(0));
   const tools::GridWallPieces lookup(willow().grid);
-  const auto rs = willow_readings(n, 1);
-  std::vector<double> residual(n);
-  for (std::size_t i = 0; i < n; ++i) residual[i] = rs[i].rssi_dbm + 60.0;
-  const std::span<const Reading> all(rs);
+  const Residuals d(n);
+  const std::span<const Reading> all(d.readings);
   auto wo = std::make_unique<WallOffsets>();
   for (auto _ : state) {
     state.PauseTiming();
-    wo->build(all.first(n - 100), residual.data(), lookup, 25.0, 5);
+    wo->build(all.first(n - 100), d.residual.data(), lookup, 25.0, 5);
     state.ResumeTiming();
-    wo->build(all, residual.data(), lookup, 25.0, 5, WallOffsets::Tau2::kKeep);
+    wo->build(all, d.residual.data(), lookup, 25.0, 5, WallOffsets::Tau2::kKeep);
     benchmark::DoNotOptimize(wo->tau2());
   }
   state.counters["walked"] = static_cast<double>(wo->walked());

@@ -233,8 +233,8 @@ std::optional<int> parse_options(int argc, char** argv, SimOptions* out) {
   o.loss = *tools::parse_decimal(loss);
   o.pose_noise_m = *tools::parse_decimal(pose_noise);
   o.mean = mean == "constant"   ? estimation::MeanKind::kConstant
-                : mean == "pathloss" ? estimation::MeanKind::kPathLoss
-                                     : estimation::MeanKind::kMapAware;
+           : mean == "pathloss" ? estimation::MeanKind::kPathLoss
+                                : estimation::MeanKind::kMapAware;
   o.kills.clear();
   for (const std::string& k : kills) o.kills.push_back(*parse_kill(k));
   if (const std::string e = check_options(o); !e.empty()) {
