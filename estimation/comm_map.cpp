@@ -30,6 +30,8 @@ const char* to_string(KernelKind k) {
 CommMap::CommMap(const ModelConfig& config) : config_(config) {
   config_.inducing = std::clamp(config_.inducing, 1, kMaxInducing);
   share_lengthscale(hyper_);
+  apply_beta_prior();
+  for (int u = 0; u < kMaxMeanFeatures; ++u) hyper_.beta[u] = u < features() ? beta_prior(config_.mean).mean[u] : 0.0;
   // Touch every page of this object now, at initialisation: most of its 19 MB are work matrices
   // that nothing writes before the first fit, and the kernel would otherwise map them page by
   // page (about 1500 page faults) inside that fit, in the loop. Each byte is rewritten with its
@@ -38,13 +40,25 @@ CommMap::CommMap(const ModelConfig& config) : config_(config) {
   for (std::size_t i = 0; i < sizeof(CommMap); i += 4096) bytes[i] = bytes[i];
 }
 
+// The prior is the map before any reading: beta at its prior mean (set by the caller), with
+// its variance.
+void CommMap::apply_beta_prior() {
+  const BetaPrior bp = beta_prior(config_.mean);
+  vfe_.set_beta_prior(bp);
+  for (int u = 0; u < kMaxMeanFeatures; ++u) beta_prior_var_[u] = bp.sd[u] * bp.sd[u];
+}
+
 double CommMap::prior_mean(const LocationPair& x) const { return mean_value(config_, hyper_, x); }
 
 double CommMap::prior_latent_var(const LocationPair& x) const {
   const PairKernel kern = kernel();
   double xs[kInputDim];
   kern.scale(x, xs);
-  return hyper_.signal_var * kern.diag(xs);
+  double h[kMaxMeanFeatures];
+  mean_features(config_, x, h);
+  double hb = 0.0;
+  for (int u = 0; u < features(); ++u) hb += h[u] * h[u] * beta_prior_var_[u];
+  return hyper_.signal_var * kern.diag(xs) + hb;
 }
 
 LocationPair CommMap::inducing_pair(int j) const {
@@ -65,6 +79,7 @@ std::size_t CommMap::merge(std::span<const Reading> readings) {
 std::size_t CommMap::merge(const CommMap& other) { return merge(other.store_.readings()); }
 
 bool CommMap::factorize() {
+  vfe_.set_lengthscale_log_prior(log_prior_lengthscales(config_.kernel, hyper_.lengthscale));
   if (vfe_.factorize(kernel(), zs_, config_.jitter, ks_, features())) return true;
   ++numeric_failures_;
   return false;
@@ -72,7 +87,8 @@ bool CommMap::factorize() {
 
 bool CommMap::build_posterior(WallOffsets::Tau2 offsets_prior) {
   posterior_ready_ = false;
-  if (!vfe_.posterior(hyper_, ks_, ts_, bound_, alpha_, s_, perm_)) { ++numeric_failures_; return false; }
+  if (!vfe_.posterior(hyper_, ks_, ts_, bound_, alpha_, s_, perm_, mean_post_)) { ++numeric_failures_; return false; }
+  for (int u = 0; u < features(); ++u) hyper_.beta[u] = mean_post_.beta(u);
   zs_p_.resize(m_, kInputDim);
   alpha_p_.resize(m_);
   for (int i = 0; i < m_; ++i) {
@@ -157,9 +173,12 @@ double CommMap::bound_at(const Hyperparameters& h) {
 void CommMap::inducing_gradient(const Hyperparameters& h, MatM4& grad, double dlog_len[2]) {
   Hyperparameters hs = h;
   share_lengthscale(hs);
-  if (!vfe_.gradient(hs, store_.readings(), config_, PairKernel(config_.kernel, hs.lengthscale), zs_, ks_, grad,
+  if (!vfe_.gradient(hs, store_.readings(), config_, PairKernel(config_.kernel, hs.lengthscale), zs_, ks_, ts_, grad,
                      dlog_len))
     ++numeric_failures_;
+  // The lengthscale prior's share (one lengthscale: counted once, the caller sums the two).
+  dlog_len[0] += kLengthscalePrior.d_log(hs.lengthscale[0]);
+  if (!shared_lengthscale(config_.kernel)) dlog_len[1] += kLengthscalePrior.d_log(hs.lengthscale[1]);
 }
 
 }  // namespace commap::estimation

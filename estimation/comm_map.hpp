@@ -20,6 +20,7 @@
 #include "estimation/adam.hpp"
 #include "estimation/budget.hpp"
 #include "estimation/local_correction.hpp"
+#include "estimation/model_prior.hpp"
 #include "estimation/pair_kernel.hpp"
 #include "estimation/pair_kmeans.hpp"
 #include "estimation/reading_store.hpp"
@@ -168,6 +169,7 @@ class CommMap {
  private:
   friend class MapFileCodec;  // estimation/map_file.cpp reads and writes the state below
   int features() const { return mean_feature_count(config_.mean); }
+  void apply_beta_prior();  // beta's prior for config_.mean, into the model
   bool reciprocal() const { return config_.kernel == KernelKind::kReciprocal; }
   PairKernel kernel() const { return PairKernel(config_.kernel, hyper_.lengthscale); }
   // Kernels with one lengthscale keep the destination's equal to the source's.
@@ -231,6 +233,8 @@ class CommMap {
   int perm_[kMaxInducing] = {};  // P, the pivot order
   VecM alpha_p_;              // alpha in pivot order
   MatM4 zs_p_;                // zs_ in pivot order
+  MeanPosterior mean_post_;   // beta's posterior (vfe.hpp), g's columns in pivot order
+  double beta_prior_var_[kMaxMeanFeatures] = {};  // the prior's variances, for predictions before a fit
   LocalCorrection local_;     // built with the posterior from the stored readings
   const WallPieceLookup* pieces_ = nullptr;  // the caller's (set_wall_pieces)
   WallOffsets offsets_;       // built with the posterior, before the local correction

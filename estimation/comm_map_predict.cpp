@@ -4,6 +4,7 @@
 #include <cmath>
 
 #include "estimation/comm_map.hpp"
+#include "estimation/mean_function.hpp"
 #include "estimation/simd_kernels.hpp"
 
 namespace commap::estimation {
@@ -18,6 +19,8 @@ void CommMap::predict_tile(const LocationPair* pairs, int count, bool reversed_s
   alignas(64) double k[kMaxInducing * T];
   alignas(64) double k_scratch[kMaxInducing * T];
   double prior[T], prior_var[T];
+  double feat[kMaxMeanFeatures][T];
+  const int p = features();
   const PairKernel kern = kernel();
   const int half = T / 2;
   for (int t = 0; t < T; ++t) {
@@ -30,19 +33,44 @@ void CommMap::predict_tile(const LocationPair* pairs, int count, bool reversed_s
     double xt[kInputDim];
     kern.scale(qq, xt);
     for (int c = 0; c < kInputDim; ++c) x[c][t] = xt[c];
-    prior[t] = prior_mean(qq);
+    double h[kMaxMeanFeatures];
+    mean_features(config_, qq, h);
+    prior[t] = 0.0;
+    for (int u = 0; u < p; ++u) { feat[u][t] = h[u]; prior[t] += h[u] * hyper_.beta[u]; }
     prior_var[t] = hyper_.signal_var * kern.diag(xt);
   }
-  if (!posterior_ready_) {  // no posterior (never fitted, or a failed fit): the prior
-    for (int t = 0; t < T; ++t) { mean[t] = prior[t]; var[t] = prior_var[t]; }
+  if (!posterior_ready_) {  // no posterior (never fitted, or a failed fit): the prior, beta's included
+    for (int t = 0; t < T; ++t) {
+      double hb = 0.0;
+      for (int u = 0; u < p; ++u) hb += feat[u][t] * feat[u][t] * beta_prior_var_[u];
+      mean[t] = prior[t];
+      var[t] = prior_var[t] + hb;
+    }
     return;
   }
   kern.tile(zs_p_, {x[0], x[1], x[2], x[3]}, k, k_scratch);
   double sq[T], dot[T];
   simd::kernels().tri_sqnorm_dot(s_.data(), m_, alpha_p_.data(), k, m_, sq, dot);
+  // beta's share: |La^-1 h - g k|^2 (vfe.hpp), P <= 3 rows of M multiply-adds per pair.
+  double vb[kMaxMeanFeatures][T];
+  for (int u = 0; u < p; ++u) {
+    for (int t = 0; t < T; ++t) {
+      double a = 0.0;
+      for (int w = 0; w <= u; ++w) a += mean_post_.a_inv_l(u, w) * feat[w][t];
+      vb[u][t] = a;
+    }
+    const double* g = mean_post_.g.data() + u;  // row u, column stride P
+    for (int j = 0; j < m_; ++j) {
+      const double gj = g[static_cast<std::ptrdiff_t>(j) * p];
+      const double* kj = k + static_cast<std::ptrdiff_t>(j) * T;
+      for (int t = 0; t < T; ++t) vb[u][t] -= gj * kj[t];
+    }
+  }
   for (int t = 0; t < T; ++t) {
+    double extra = 0.0;
+    for (int u = 0; u < p; ++u) extra += vb[u][t] * vb[u][t];
     mean[t] = prior[t] + dot[t];
-    var[t] = std::max(prior_var[t] - sq[t], 0.0);
+    var[t] = std::max(prior_var[t] - sq[t], 0.0) + extra;
   }
 }
 

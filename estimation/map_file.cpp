@@ -261,6 +261,7 @@ std::string MapFileCodec::decode(std::span<const std::uint8_t> bytes, CommMap& m
   if (m > inducing) return reset("inducing pair count " + std::to_string(m) + " exceeds the configured " + std::to_string(inducing));
   const int mi = static_cast<int>(m), p = mean_feature_count(c.mean);
   map.config_ = c;
+  map.apply_beta_prior();
   map.hyper_ = h;
   map.store_.clear();
   map.m_ = 0;
@@ -353,17 +354,10 @@ std::string MapFileCodec::decode(std::span<const std::uint8_t> bytes, CommMap& m
   map.bound_ = bound;
   map.scale_inducing();
   map.posterior_ready_ = false;
-  if (ready == 1) {
-    map.zs_p_.resize(mi, 4);
-    map.alpha_p_.resize(mi);
-    for (int i = 0; i < mi; ++i) {
-      map.zs_p_.row(i) = map.zs_.row(map.perm_[i]);
-      map.alpha_p_(i) = map.alpha_(map.perm_[i]);
-    }
-    map.posterior_ready_ = true;
-    map.posterior_readings_ = map.store_.size();
-    map.build_local();
-  }
+  // The posterior is rebuilt from the stored sums (O(M^3)) rather than taken from the file: it
+  // holds beta's posterior too, which the file does not store, and a file's factor could
+  // disagree with its own sums.
+  if (ready == 1 && !map.refresh()) return reset("the stored sums do not give a posterior (not positive definite)");
   meta = mt;
   return "";
 }

@@ -20,9 +20,6 @@ const double kLogGammaMin = std::log(1e-4);
 const double kLogGammaMax = std::log(1e6);
 constexpr double kLogGammaStep = 0.5;
 constexpr double kLogGammaTolerance = 1e-6;
-// A ridge of 1e-9 relative to each feature's own scale on H'H - X_GG: keeps beta defined when a
-// mean feature does not vary in the data (no walls seen yet), without moving it otherwise.
-constexpr double kMeanRidge = 1e-9;
 // B's pivots in Q's basis are 1 + gamma lambda_i >= 1 in exact arithmetic (Phi is positive
 // semi-definite). One below 1/2 is not rounding of a healthy Phi: it has lost its
 // semi-definiteness to a nearly singular K_uu (lengthscales far beyond the data's extent).
@@ -31,6 +28,10 @@ constexpr double kMinPivot = 0.5;
 // parameters then run off to about 1e9, as the kernel absorbs the constant), and taking it
 // would make the bound look huge.
 constexpr double kRssCancellation = 1e-9;
+// The search over log sn2 at each gamma: steps of a factor e^0.5 from rss / n (where it lies
+// unless few readings let the prior move it), refined to 1e-5 in log sn2.
+constexpr double kLogNoiseStep = 0.5;
+constexpr double kLogNoiseTolerance = 1e-5;
 
 }  // namespace
 
@@ -146,12 +147,48 @@ bool Vfe::factorize(const PairKernel& kernel, const MatM4& zs, double jitter, co
   return true;
 }
 
+void Vfe::set_beta_prior(const BetaPrior& prior) {
+  logdet_bp_[0] = 0.0;
+  for (int u = 0; u < kMaxMeanFeatures; ++u) {
+    b0_[u] = prior.mean[u];
+    prec_[u] = 1.0 / (prior.sd[u] * prior.sd[u]);
+    logdet_bp_[u + 1] = logdet_bp_[u] + 2.0 * std::log(prior.sd[u]);
+  }
+}
+
+// With A = Bp^-1 + H'K^-1 H = La La' and c = H'K^-1 r0 (r0 = y - H b0):
+//   log N(r0 | 0, K + H Bp H') = -n/2 log 2pi - 1/2 log|K| - 1/2 log|Bp| - 1/2 log|A|
+//                                - 1/2 (r0'K^-1 r0 - c'A^-1 c)
+// (the matrix determinant lemma and Woodbury's identity on H Bp H'), beta = b0 + A^-1 c.
+double Vfe::integrated_likelihood(const MatPP& kihh, const VecP& kihy, double kiyy, double logdet_k, double n,
+                                  double scale, VecP& beta, Eigen::LLT<MatPP>* a_out) const {
+  const int p = p_;
+  VecP b0(p), c(p);
+  for (int u = 0; u < p; ++u) b0(u) = b0_[u];
+  c = kihy - kihh * b0;
+  double quad = kiyy - 2.0 * b0.dot(kihy) + b0.dot(kihh * b0);
+  MatPP a = kihh;
+  for (int u = 0; u < p; ++u) a(u, u) += prec_[u];
+  Eigen::LLT<MatPP> llt(a);
+  if (llt.info() != Eigen::Success) return -INFINITY;
+  const VecP sol = llt.solve(c);
+  quad -= c.dot(sol);
+  if (!(quad >= -kRssCancellation * std::max(scale, 1.0))) return -INFINITY;
+  quad = std::max(quad, 0.0);
+  beta = b0 + sol;
+  double logdet_a = 0.0;
+  for (int u = 0; u < p; ++u) logdet_a += 2.0 * std::log(llt.matrixLLT()(u, u));
+  if (a_out != nullptr) *a_out = llt;
+  return -0.5 * n * std::log(2.0 * std::numbers::pi) - 0.5 * logdet_k - 0.5 * logdet_bp_[p] - 0.5 * logdet_a -
+         0.5 * quad;
+}
+
 // With B_T = I + gamma T = L_T D_T L_T' (tridiagonal, O(M)) and C = [Q'L^-1 K_uf y, Q'L^-1 K_uf H]
-// (derivation in README.md):
-//   X    = gamma C' B_T^-1 C;  X_yy, X_Hy, X_HH its blocks
-//   beta = (H'H - X_HH)^-1 (H'y - X_Hy)
-//   rss  = r'r - (X_yy - 2 beta' X_Hy + beta' X_HH beta),  sn2 = rss / n
-//   F    = -n/2 log 2pi - 1/2 log|B| - n/2 log sn2 - rss / (2 sn2) - gamma (sum k0_ii - tr Phi) / 2
+// (derivation in README.md), X = gamma C' B_T^-1 C (blocks X_yy, X_Hy, X_HH) gives every K^-1
+// product at any sn2: sn2 H'K^-1 H = H'H - X_HH, sn2 H'K^-1 y = H'y - X_Hy,
+// sn2 y'K^-1 y = y'y - X_yy, log|K| = n log sn2 + log|B_T|. So the objective at this gamma is a
+// function of sn2 alone at O(P^3) a probe: bracketed from sn2 = rss / n (its optimum without
+// priors) and refined by golden section.
 double Vfe::collapsed_bound(double log_gamma, const TargetSums& ts, double kdiag, double noise_min, double& sn2,
                             VecP& beta) const {
   const int p = p_;
@@ -180,27 +217,51 @@ double Vfe::collapsed_bound(double log_gamma, const TargetSums& ts, double kdiag
       for (int v = 0; v <= p; ++v) x[u][v] += inv * c[u] * c[v];
     prev_pivot = pivot;
   }
-  MatPP a = ts.hth;
-  VecP rv = ts.hty;
+  MatPP hh(p, p);
+  VecP hy(p);
   for (int u = 0; u < p; ++u) {
-    rv(u) -= x[1 + u][0];
-    for (int v = 0; v < p; ++v) a(u, v) -= x[1 + u][1 + v];
+    hy(u) = ts.hty(u) - x[1 + u][0];
+    for (int v = 0; v < p; ++v) hh(u, v) = ts.hth(u, v) - x[1 + u][1 + v];
   }
-  for (int u = 0; u < p; ++u) a(u, u) += kMeanRidge * (1.0 + std::abs(ts.hth(u, u)));
-  beta = a.ldlt().solve(rv);
-  double rss = ts.yty - 2.0 * beta.dot(ts.hty) + beta.dot(ts.hth * beta);
-  double xq = x[0][0];
-  for (int u = 0; u < p; ++u) {
-    xq -= 2.0 * beta(u) * x[1 + u][0];
-    for (int v = 0; v < p; ++v) xq += beta(u) * x[1 + u][1 + v] * beta(v);
-  }
-  rss -= xq;
-  if (!(rss >= -kRssCancellation * std::max(ts.yty, 1.0))) return -INFINITY;
-  rss = std::max(rss, 0.0);
+  const double yy = ts.yty - x[0][0];
   const double n = static_cast<double>(ts.n);
-  sn2 = std::max(rss / n, noise_min);
-  return -0.5 * n * std::log(2.0 * std::numbers::pi) - 0.5 * logdet - 0.5 * n * std::log(sn2) -
-         rss / (2.0 * sn2) - 0.5 * gamma * (kdiag - trace_phi_);
+  const double trace_term = 0.5 * gamma * (kdiag - trace_phi_);
+  const double log_noise_min = std::log(noise_min), log_noise_max = std::log(kMaxModelVariance);
+  const double log_signal_max = std::log(kMaxModelVariance);
+  VecP b(p);
+  auto objective = [&](double log_sn2, double& f) {
+    log_sn2 = std::clamp(log_sn2, log_noise_min, log_noise_max);
+    const double s = std::exp(log_sn2);
+    if (log_gamma + log_sn2 > log_signal_max) { f = -INFINITY; return true; }
+    const MatPP kihh = hh / s;
+    const VecP kihy = hy / s;
+    f = integrated_likelihood(kihh, kihy, yy / s, n * log_sn2 + logdet, n, ts.yty / s, b, nullptr) - trace_term +
+        log_prior_variances(gamma * s, s);
+    return true;
+  };
+  // The start: sn2 = rss / n, the optimum without priors (rss from the quadratic form at sn2 = 1).
+  double f0 = 0.0;
+  (void)objective(0.0, f0);
+  if (!std::isfinite(f0)) return -INFINITY;
+  {
+    VecP b0(p);
+    for (int u = 0; u < p; ++u) b0(u) = b0_[u];
+    MatPP a = hh;
+    for (int u = 0; u < p; ++u) a(u, u) += prec_[u];
+    const VecP c = hy - hh * b0;
+    const double rss = yy - 2.0 * b0.dot(hy) + b0.dot(hh * b0) - c.dot(a.ldlt().solve(c));
+    const double start = std::clamp(std::log(std::max(rss / std::max(n, 1.0), noise_min)), log_noise_min,
+                                    std::min(log_noise_max, log_signal_max - log_gamma));
+    (void)objective(start, f0);
+    Bracket br;
+    (void)bracket_max(objective, start, f0, kLogNoiseStep, log_noise_min, log_noise_max, br);
+    (void)golden_section_max(objective, br, kLogNoiseTolerance);
+    double f = -INFINITY;
+    (void)objective(br.b, f);
+    sn2 = std::exp(std::clamp(br.b, log_noise_min, log_noise_max));
+    beta = b;
+    return f;
+  }
 }
 
 double Vfe::optimum(const TargetSums& ts, double kdiag, double noise_min, Hyperparameters& h) const {
@@ -221,7 +282,7 @@ double Vfe::optimum(const TargetSums& ts, double kdiag, double noise_min, Hyperp
   h.noise_var = sn2;
   h.signal_var = std::exp(br.b) * sn2;
   for (int u = 0; u < p_; ++u) h.beta[u] = beta(u);
-  return f;
+  return f + lp_len_;
 }
 
 bool Vfe::factor_b(double gamma) {
@@ -240,28 +301,54 @@ void Vfe::kuu_inv_minus_sigma_inv(MatMM& out) {
   out.noalias() -= lb_inv_.transpose() * lb_inv_;
 }
 
+void Vfe::products(const KernelSums& ks, const TargetSums& ts, double gamma, double sn2, MatPP& kihh, VecP& kihy,
+                   double& kiyy) {
+  // K^-1 = (I - gamma K_fu L^-T B^-1 L^-1 K_uf) / sn2 (unit-variance K's): with
+  // e = L_B^-1 L^-1 K_uf [y, H], sn2 [y, H]'K^-1 [y, H] = [y, H]'[y, H] - gamma e'e.
+  ey_ = ks.kuf_y;
+  l_.matrixL().solveInPlace(ey_);
+  l_b_.matrixL().solveInPlace(ey_);
+  eh_ = ks.kuf_h;
+  l_.matrixL().solveInPlace(eh_);
+  l_b_.matrixL().solveInPlace(eh_);
+  kihh.noalias() = (ts.hth - gamma * (eh_.transpose() * eh_)) / sn2;
+  kihy.noalias() = (ts.hty - gamma * (eh_.transpose() * ey_)) / sn2;
+  kiyy = (ts.yty - gamma * ey_.squaredNorm()) / sn2;
+}
+
 bool Vfe::posterior(const Hyperparameters& h, const KernelSums& ks, const TargetSums& ts, double& bound, VecM& alpha,
-                    MatUpper& r, int pivot[]) {
+                    MatUpper& r, int pivot[], MeanPosterior& mp) {
   const double s2 = h.signal_var, sn2 = h.noise_var, gamma = s2 / sn2;
   if (!factor_b(gamma)) return false;
+  MatPP kihh(p_, p_);
+  VecP kihy(p_);
+  double kiyy = 0.0;
+  products(ks, ts, gamma, sn2, kihh, kihy, kiyy);
+  const double n = static_cast<double>(ts.n);
+  double logdet_b = 0.0;
+  for (int i = 0; i < m_; ++i) logdet_b += 2.0 * std::log(l_b_.matrixLLT()(i, i));
+  Eigen::LLT<MatPP> a_llt;
   VecP beta(p_);
-  for (int u = 0; u < p_; ++u) beta(u) = h.beta[u];
+  const double lik = integrated_likelihood(kihh, kihy, kiyy, n * std::log(sn2) + logdet_b, n, ts.yty / sn2, beta, &a_llt);
+  if (!std::isfinite(lik)) return false;
+  bound = lik - ks.kdiag * s2 / (2.0 * sn2) + 0.5 * gamma * phi_.trace() + log_prior_variances(s2, sn2) + lp_len_;
+  mp.beta = beta;
+  // alpha = sqrt(s2) L^-T L_B^-T c, c = sqrt(gamma / sn2) L_B^-1 L^-1 K_uf (y - H beta).
   VecM c = ks.kuf_y - ks.kuf_h * beta;
   l_.matrixL().solveInPlace(c);
   c *= std::sqrt(gamma / sn2);
   l_b_.matrixL().solveInPlace(c);
-  // F in the reference form (also a check on collapsed_bound).
-  const double n = static_cast<double>(ts.n);
-  const double rr = ts.yty - 2.0 * beta.dot(ts.hty) + beta.dot(ts.hth * beta);
-  double logdet_lb = 0.0;
-  for (int i = 0; i < m_; ++i) logdet_lb += std::log(l_b_.matrixLLT()(i, i));
-  bound = -0.5 * n * std::log(2.0 * std::numbers::pi) - logdet_lb - 0.5 * n * std::log(sn2) - rr / (2.0 * sn2) +
-          0.5 * c.squaredNorm() - ks.kdiag * s2 / (2.0 * sn2) + 0.5 * gamma * phi_.trace();
-  // alpha = sqrt(s2) L^-T L_B^-T c.
   alpha = c;
   l_b_.matrixU().solveInPlace(alpha);
   l_.matrixU().solveInPlace(alpha);
   alpha *= std::sqrt(s2);
+  // G = gamma L^-T L_B^-T (L_B^-1 L^-1 K_uf H); mp.g = La^-1 G' (pivot order below).
+  gh_ = eh_;
+  l_b_.matrixU().solveInPlace(gh_);
+  l_.matrixU().solveInPlace(gh_);
+  gh_ *= gamma;
+  mp.a_inv_l.setIdentity(p_, p_);
+  a_llt.matrixL().solveInPlace(mp.a_inv_l);
   kuu_inv_minus_sigma_inv(w_);
   w_ *= s2;
   ldlt_w_.compute(w_);
@@ -270,6 +357,8 @@ bool Vfe::posterior(const Hyperparameters& h, const KernelSums& ks, const Target
   for (int i = 0; i < m_; ++i) pivot[i] = i;
   const auto& tr = ldlt_w_.transpositionsP();
   for (int i = 0; i < m_; ++i) std::swap(pivot[i], pivot[tr.coeff(i)]);
+  mp.g.resize(p_, m_);
+  for (int i = 0; i < m_; ++i) mp.g.col(i) = mp.a_inv_l * gh_.row(pivot[i]).transpose();
   r.resize(m_, m_);
   r.setZero();
   const auto& ld = ldlt_w_.matrixLDLT();

@@ -45,7 +45,7 @@ TEST(ExactGp, LogMarginalMatchesNaiveFormula) {
   const Eigen::FullPivLU<Eigen::MatrixXd> lu(c);
   const double naive = -0.5 * r.dot(lu.inverse() * r) - 0.5 * std::log(lu.determinant()) -
                        0.5 * n * std::log(2.0 * std::numbers::pi);
-  EXPECT_NEAR(ExactGp::log_marginal(data, cfg, h), naive, 1e-8 * std::abs(naive)) << to_string(kind);
+  EXPECT_NEAR(ExactGp::log_marginal(data, cfg, h, BetaMode::kFixed), naive, 1e-8 * std::abs(naive)) << to_string(kind);
   }
 }
 
@@ -73,7 +73,7 @@ TEST(ExactGp, PredictionMatchesNaiveFormula) {
   std::vector<LocationPair> q;
   for (int i = 0; i < 10; ++i) q.push_back(w.random_pair(rng));
   std::vector<double> mean(q.size()), var(q.size());
-  ExactGp::predict(data, cfg, h, q, mean, var);
+  ExactGp::predict(data, cfg, h, q, mean, var, BetaMode::kFixed);
   for (std::size_t t = 0; t < q.size(); ++t) {
     Eigen::VectorXd ks(n);
     for (int i = 0; i < n; ++i) ks(i) = hand_kernel(kind, 16.0, 8.0, q[t], data[i].pair);

@@ -42,14 +42,16 @@ TeamOptions rm_options(int robots, double minutes) {
 }
 
 TEST(RmMission, LeaderAndTwoFollowersPlanWaitSurveyAndReplan) {
-  Team team(rm_options(3, 8.0));
+  // 12 minutes: the second survey starts at 505 s (436 s before the map's variance held beta's
+  // uncertainty, which sends the first region's followers farther).
+  Team team(rm_options(3, 12.0));
   ASSERT_EQ(team.node(0).role(), Role::kLeader);
   ASSERT_EQ(team.node(1).role(), Role::kFollower);
   int surveys = 0, returns = 0, follower_surveys = 0;
   Mode last = team.node(0).mode();
   Pose2 survey_start{};
   double leader_moved_in_survey = 0.0;
-  for (int k = 0; k < (8 * 60 + 10) * 50; ++k) {
+  for (int k = 0; k < (12 * 60 + 10) * 50; ++k) {
     team.step();
     const Mode now = team.node(0).mode();
     for (int f = 1; f < 3; ++f) {

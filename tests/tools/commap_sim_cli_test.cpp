@@ -405,7 +405,7 @@ TEST_F(SimProgram, TheRealisticSignalRunsAndTheSummaryCarriesCoverageAndBrier) {
       "commap-sim", "--quiet --robots 2 --minutes 1.5 --signal realistic --signal shadow_sd_db=5 --out " + dir("out"));
   ASSERT_EQ(r.status, 0) << r.out;
   const std::string csv = commap::test::slurp(dir("out/metrics.csv"));
-  EXPECT_EQ(csv.substr(0, csv.find('\n')), "t_s,rmse_db,mean_std_db,cover95,readings,distance_m,fit_s");
+  EXPECT_EQ(csv.substr(0, csv.find('\n')), "t_s,rmse_db,mean_std_db,cover95,readings,distance_m,fit_s,rmse_link_db,brier");
   const std::string summary = commap::test::slurp(dir("out/summary.json"));
   for (const char* key : {"\"cover95\": 0.", "\"brier\": 0.", "\"realistic\"", "\"shadow_sd_db=5\""})
     EXPECT_NE(summary.find(key), std::string::npos) << key << "\n" << summary;

@@ -184,7 +184,7 @@ TEST_F(SimRun, TheSameSeedGivesTheSameMetricsCsvByteForByte) {
   auto b = commap::test::run_tool("commap-sim", common + dir("b"));
   ASSERT_EQ(b.status, 0) << b.out;
   const std::string ca = commap::test::slurp(dir("a/metrics.csv")), cb = commap::test::slurp(dir("b/metrics.csv"));
-  EXPECT_EQ(ca.substr(0, ca.find('\n')), "t_s,rmse_db,mean_std_db,cover95,readings,distance_m,fit_s");
+  EXPECT_EQ(ca.substr(0, ca.find('\n')), "t_s,rmse_db,mean_std_db,cover95,readings,distance_m,fit_s,rmse_link_db,brier");
   EXPECT_GE(std::count(ca.begin(), ca.end(), '\n'), 5);
   EXPECT_EQ(ca, cb);
   // Another seed, another mission.

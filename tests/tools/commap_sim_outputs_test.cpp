@@ -27,6 +27,10 @@ std::vector<MetricsRow> rows() {
     m.readings = static_cast<std::size_t>(100 * i);
     m.distance_m = 12.5 * i;
     m.fit_s = 0.001234567 * i;
+    if (i % 2 == 0) {  // the others have no test pair with a link: empty fields
+      m.rmse_link_db = 4.0 / i;
+      m.brier = 0.05 * i;
+    }
     r.push_back(m);
   }
   return r;
@@ -34,11 +38,11 @@ std::vector<MetricsRow> rows() {
 
 TEST(SimOutputs, MetricsCsvHasTheIssuesHeaderAndOneFixedFormatLinePerRow) {
   const std::string csv = format_metrics_csv(rows());
-  EXPECT_EQ(csv.substr(0, csv.find('\n')), "t_s,rmse_db,mean_std_db,cover95,readings,distance_m,fit_s");
-  EXPECT_NE(csv.find("\n30.0,8.0000,5.0000,0.2000,100,12.500,0.001235\n"), std::string::npos) << csv;
-  EXPECT_NE(csv.find("\n120.0,2.0000,1.2500,0.8000,400,50.000,0.004938\n"), std::string::npos) << csv;
+  EXPECT_EQ(csv.substr(0, csv.find('\n')), "t_s,rmse_db,mean_std_db,cover95,readings,distance_m,fit_s,rmse_link_db,brier");
+  EXPECT_NE(csv.find("\n30.0,8.0000,5.0000,0.2000,100,12.500,0.001235,,\n"), std::string::npos) << csv;
+  EXPECT_NE(csv.find("\n120.0,2.0000,1.2500,0.8000,400,50.000,0.004938,1.0000,0.20000\n"), std::string::npos) << csv;
   EXPECT_EQ(std::count(csv.begin(), csv.end(), '\n'), 5);
-  EXPECT_EQ(format_metrics_csv({}), "t_s,rmse_db,mean_std_db,cover95,readings,distance_m,fit_s\n");
+  EXPECT_EQ(format_metrics_csv({}), "t_s,rmse_db,mean_std_db,cover95,readings,distance_m,fit_s,rmse_link_db,brier\n");
 }
 
 TEST(SimOutputs, JsonStringsAreEscaped) {

@@ -44,22 +44,34 @@ RefitOutcome TeamMap::refit() {
 Evaluation TeamMap::evaluate(double link_threshold_dbm) {
   if (tests_.empty()) return {};
   map_->predict(pairs_, mean_, var_);
-  Evaluation e = score(mean_, var_, tests_);
+  Evaluation e = score(mean_, var_, tests_, link_threshold_dbm);
   if (std::isfinite(link_threshold_dbm)) {
-    map_->predict(reversed_, mean_rev_, var_rev_);
-    e.brier = link_brier(mean_, var_, mean_rev_, var_rev_, tests_, link_threshold_dbm);
+    // Under the reciprocal kernel (b, a) has the prediction of (a, b): the kernel, the mean's
+    // features, the wall pieces and the local correction are all symmetric.
+    if (map_->config().kernel == estimation::KernelKind::kReciprocal) {
+      e.brier = link_brier(mean_, var_, mean_, var_, tests_, link_threshold_dbm);
+    } else {
+      map_->predict(reversed_, mean_rev_, var_rev_);
+      e.brier = link_brier(mean_, var_, mean_rev_, var_rev_, tests_, link_threshold_dbm);
+    }
   }
   return e;
 }
 
-Evaluation score(std::span<const double> mean, std::span<const double> latent_var, std::span<const TestPair> tests) {
+Evaluation score(std::span<const double> mean, std::span<const double> latent_var, std::span<const TestPair> tests,
+                 double link_threshold_dbm) {
   Evaluation e;
   if (tests.empty() || mean.size() != tests.size() || latent_var.size() != tests.size()) return e;
-  double se = 0.0, sd = 0.0;
-  std::size_t in95 = 0;
+  double se = 0.0, sd = 0.0, se_link = 0.0;
+  std::size_t in95 = 0, links = 0;
+  const bool by_link = std::isfinite(link_threshold_dbm);
   for (std::size_t i = 0; i < tests.size(); ++i) {
     const double d = mean[i] - tests[i].truth_dbm, s = std::sqrt(std::max(latent_var[i], 0.0));
     se += d * d;
+    if (by_link && tests[i].truth_dbm >= link_threshold_dbm) {
+      se_link += d * d;
+      ++links;
+    }
     sd += s;
     in95 += std::fabs(d) <= 1.96 * s ? 1 : 0;
   }
@@ -67,6 +79,7 @@ Evaluation score(std::span<const double> mean, std::span<const double> latent_va
   e.rmse_db = std::sqrt(se / n);
   e.mean_std_db = sd / n;
   e.cover95 = static_cast<double>(in95) / n;
+  if (links > 0) e.rmse_link_db = std::sqrt(se_link / static_cast<double>(links));
   return e;
 }
 

@@ -20,12 +20,15 @@
 namespace commap::sim {
 
 struct Evaluation {
-  double rmse_db = 0.0;      // sqrt(mean (predicted mean - truth)^2) over the test pairs
+  double rmse_db = 0.0;      // sqrt(mean (predicted mean - truth)^2) over all test pairs (the seed's metric)
   double mean_std_db = 0.0;  // mean over the test pairs of the latent predictive std sqrt(var f)
   double cover95 = 0.0;      // share of the test pairs whose truth is within mean +- 1.96 latent std
   // Brier score of P(link both ways) against the truth's link (truth >= the cutoff), when asked
-  // for (it costs a second prediction of every pair, reversed); NaN otherwise.
+  // for (a second prediction of every pair, reversed, but for the reciprocal kernel); NaN otherwise.
   double brier = std::numeric_limits<double>::quiet_NaN();
+  // The RMSE over the test pairs with a link (truth >= the cutoff), when a cutoff is given;
+  // NaN otherwise or when no test pair has a link.
+  double rmse_link_db = std::numeric_limits<double>::quiet_NaN();
 };
 
 struct RefitOutcome {
@@ -40,6 +43,8 @@ struct MetricsRow {
   double mean_std_db = 0.0;
   double cover95 = 0.0;
   std::size_t readings = 0;
+  double rmse_link_db = std::numeric_limits<double>::quiet_NaN();  // over the test pairs with a link
+  double brier = std::numeric_limits<double>::quiet_NaN();         // P(link both ways) against the truth's link
   double distance_m = 0.0;  // the team's mean per robot
   double fit_s = 0.0;       // modelled cost of the last refit
 };
@@ -60,7 +65,8 @@ class TeamMap {
   std::size_t merge(std::span<const estimation::Reading> readings) { return map_->merge(readings); }
   RefitOutcome refit();
   // Scores the current posterior (the prior before the first fit); with link_threshold_dbm
-  // finite, also the Brier score of the link probability at that threshold.
+  // finite, also the RMSE over the pairs with a link and the Brier score of the link
+  // probability at that threshold.
   Evaluation evaluate(double link_threshold_dbm = std::numeric_limits<double>::quiet_NaN());
 
   const estimation::CommMap& map() const { return *map_; }
@@ -81,8 +87,10 @@ class TeamMap {
   double total_wall_s_ = 0.0;
 };
 
-// Scores predictions against truth (equal lengths, not empty).
-Evaluation score(std::span<const double> mean, std::span<const double> latent_var, std::span<const TestPair> tests);
+// Scores predictions against truth (equal lengths, not empty); rmse_link_db over the tests whose
+// truth is at or above link_threshold_dbm when it is finite.
+Evaluation score(std::span<const double> mean, std::span<const double> latent_var, std::span<const TestPair> tests,
+                 double link_threshold_dbm = std::numeric_limits<double>::quiet_NaN());
 // The Brier score of P(link both ways) (tools/lib/link_score.hpp, as commap-map score has it)
 // against the truth's link (truth >= threshold); NaN for no tests or unequal lengths.
 double link_brier(std::span<const double> mean, std::span<const double> var, std::span<const double> mean_rev,

@@ -14,9 +14,13 @@ namespace commap::sim {
 std::string format_metrics_csv(std::span<const MetricsRow> rows) {
   std::string out = std::string(kMetricsHeader) + "\n";
   char line[256];
+  // rmse_link_db and brier are empty where undefined (no test pair with a link).
   for (const MetricsRow& r : rows) {
-    std::snprintf(line, sizeof line, "%.1f,%.4f,%.4f,%.4f,%zu,%.3f,%.6f\n", r.t_s, r.rmse_db, r.mean_std_db, r.cover95, r.readings,
-                  r.distance_m, r.fit_s);
+    char link[32] = "", brier[32] = "";
+    if (std::isfinite(r.rmse_link_db)) std::snprintf(link, sizeof link, "%.4f", r.rmse_link_db);
+    if (std::isfinite(r.brier)) std::snprintf(brier, sizeof brier, "%.5f", r.brier);
+    std::snprintf(line, sizeof line, "%.1f,%.4f,%.4f,%.4f,%zu,%.3f,%.6f,%s,%s\n", r.t_s, r.rmse_db, r.mean_std_db, r.cover95,
+                  r.readings, r.distance_m, r.fit_s, link, brier);
     out += line;
   }
   return out;
@@ -138,6 +142,7 @@ std::string format_summary_json(const RunSummary& s) {
     Obj o(fin, 2);
     o.raw("t_s", num(s.mission_s, 1));
     o.raw("rmse_db", num(s.final_eval.rmse_db, 4));
+    o.raw("rmse_link_db", std::isfinite(s.final_eval.rmse_link_db) ? num(s.final_eval.rmse_link_db, 4) : "null");
     o.raw("mean_std_db", num(s.final_eval.mean_std_db, 4));
     o.raw("cover95", num(s.final_eval.cover95, 4));
     o.raw("brier", std::isfinite(s.final_eval.brier) ? num(s.final_eval.brier, 4) : "null");

@@ -19,7 +19,7 @@
 
 namespace commap::sim {
 
-inline constexpr const char* kMetricsHeader = "t_s,rmse_db,mean_std_db,cover95,readings,distance_m,fit_s";
+inline constexpr const char* kMetricsHeader = "t_s,rmse_db,mean_std_db,cover95,readings,distance_m,fit_s,rmse_link_db,brier";
 
 struct RobotSummary {
   int id = 0;

@@ -191,12 +191,14 @@ void Simulation::sample() {
     last_fit_s_ = f.modelled_s;
     last_fit_wall_s_ = f.wall_s;
   }
-  last_eval_ = team_->evaluate();
+  last_eval_ = team_->evaluate(world_.params().cutoff_dbm);
   MetricsRow r;
   r.t_s = static_cast<double>(now()) / 1e9;
   r.rmse_db = last_eval_.rmse_db;
   r.mean_std_db = last_eval_.mean_std_db;
   r.cover95 = last_eval_.cover95;
+  r.rmse_link_db = last_eval_.rmse_link_db;
+  r.brier = last_eval_.brier;
   r.readings = team_->readings();
   r.distance_m = mean_distance();
   r.fit_s = last_fit_s_;

@@ -1,0 +1,70 @@
+// The map model's priors (README.md, "Model"): a Gaussian prior on the mean's coefficients beta,
+// integrated out in closed form, and weakly informative log-normal priors on the lengthscale,
+// the signal sd and the noise sd, under which the fit is a MAP estimate. One place, so the fit,
+// the posterior, the gradient and the reference test in tests/ all use the same numbers.
+#pragma once
+
+#include <cmath>
+
+#include "estimation/types.hpp"
+
+namespace commap::estimation {
+
+// The largest signal and noise variance a fit may take (dB^2; sd 316 dB), the map file's
+// limit: a fit never produces a map its file would refuse.
+inline constexpr double kMaxModelVariance = 1e5;
+
+// log p(log x) of x ~ LogNormal(log median, log_sd^2), up to a constant.
+struct LogNormalPrior {
+  double median = 1.0;
+  double log_sd = 1.0;
+  double log_density(double x) const {
+    const double z = (std::log(x) - std::log(median)) / log_sd;
+    return -0.5 * z * z;
+  }
+  // d log p / d log x.
+  double d_log(double x) const { return -(std::log(x) - std::log(median)) / (log_sd * log_sd); }
+};
+
+// Physically plausible centres, a factor e (one log sd) either way still common:
+//  - lengthscale 8 m: room scale, where indoor shadowing decorrelates (0.5-60 m within 2 sd);
+//  - signal sd 5 dB: typical indoor shadowing (1.1-22 dB within 2 sd);
+//  - noise sd 2 dB: typical RSSI noise of a WiFi card (0.3-15 dB within 2 sd).
+// With hundreds of readings the likelihood dominates all three; with ten they keep the fit
+// from running away (a signal variance of 1e5 dB^2 where readings do not constrain it).
+inline constexpr LogNormalPrior kLengthscalePrior{8.0, 1.0};
+inline constexpr LogNormalPrior kSignalSdPrior{5.0, 1.0};
+inline constexpr LogNormalPrior kNoiseSdPrior{2.0, 1.0};
+
+// Log prior of the variances (the sd's prior at sqrt(var)).
+inline double log_prior_variances(double signal_var, double noise_var) {
+  return kSignalSdPrior.log_density(std::sqrt(signal_var)) + kNoiseSdPrior.log_density(std::sqrt(noise_var));
+}
+
+// beta ~ N(mean, diag(sd^2)) for the mean's features (mean_function.hpp):
+//  - map-aware: -40 dBm at 1 m (sd 10), exponent 2.5 (sd 1: free space 2 to cluttered 3.5 and
+//    beyond), 4 dB a wall (sd 3: drywall to concrete);
+//  - path loss: the same, with the walls absorbed into a steeper exponent, 3 (sd 1.5);
+//  - constant: -65 dBm (sd 15), the middle of what a WiFi card reports above its cutoff.
+// The seed's signal (-38 dBm, 2.3, 3.37 dB) is within one sd of the map-aware prior.
+struct BetaPrior {
+  double mean[3] = {};
+  double sd[3] = {1.0, 1.0, 1.0};
+};
+inline BetaPrior beta_prior(MeanKind k) {
+  switch (k) {
+    case MeanKind::kConstant: return {{-65.0, 0.0, 0.0}, {15.0, 1.0, 1.0}};
+    case MeanKind::kPathLoss: return {{-40.0, 3.0, 0.0}, {10.0, 1.5, 1.0}};
+    case MeanKind::kMapAware: break;
+  }
+  return {{-40.0, 2.5, 4.0}, {10.0, 1.0, 3.0}};
+}
+
+// The lengthscale(s)' log prior: one for a shared lengthscale, one per axis for ARD.
+inline double log_prior_lengthscales(KernelKind kind, const double lengthscale[2]) {
+  double lp = kLengthscalePrior.log_density(lengthscale[0]);
+  if (!shared_lengthscale(kind)) lp += kLengthscalePrior.log_density(lengthscale[1]);
+  return lp;
+}
+
+}  // namespace commap::estimation
