@@ -14,27 +14,44 @@ namespace commap::estimation {
 // limit: a fit never produces a map its file would refuse.
 inline constexpr double kMaxModelVariance = 1e5;
 
-// log p(log x) of x ~ LogNormal(log median, log_sd^2), up to a constant.
+// log p(log x) of a log-normal with its median and a log sd above it and another below it (a
+// split log-normal), up to a constant. Below-sd 0 = flat below the median. The variances are
+// held more firmly above their centre than below: a small value is what a mean that explains
+// the data should get (the seed's own model leaves a residual field of 0.2 dB), a large one is
+// a fit running away.
 struct LogNormalPrior {
   double median = 1.0;
-  double log_sd = 1.0;
+  double log_sd = 1.0;        // above the median
+  double log_sd_below = 1.0;  // below it; 0: flat
+  double z(double x) const {
+    const double t = std::log(x) - std::log(median);
+    if (t >= 0.0) return t / log_sd;
+    return log_sd_below > 0.0 ? t / log_sd_below : 0.0;
+  }
   double log_density(double x) const {
-    const double z = (std::log(x) - std::log(median)) / log_sd;
-    return -0.5 * z * z;
+    const double t = z(x);
+    return -0.5 * t * t;
   }
   // d log p / d log x.
-  double d_log(double x) const { return -(std::log(x) - std::log(median)) / (log_sd * log_sd); }
+  double d_log(double x) const {
+    const double t = std::log(x) - std::log(median);
+    const double sd = t >= 0.0 ? log_sd : log_sd_below;
+    return sd > 0.0 ? -t / (sd * sd) : 0.0;
+  }
 };
 
-// Physically plausible centres, a factor e (one log sd) either way still common:
-//  - lengthscale 8 m: room scale, where indoor shadowing decorrelates (0.5-60 m within 2 sd);
-//  - signal sd 5 dB: typical indoor shadowing (1.1-22 dB within 2 sd);
-//  - noise sd 2 dB: typical RSSI noise of a WiFi card (0.3-15 dB within 2 sd).
+// Physically plausible centres:
+//  - lengthscale 8 m: room scale, where indoor shadowing decorrelates (0.4-160 m within 2 sd);
+//  - signal sd 5 dB: typical indoor shadowing (0.1-37 dB within 2 sd, log sd 2 below, 1 above);
+//  - noise sd 2 dB: typical RSSI noise of a WiFi card; anything below, up to 15 dB within 2 sd.
 // With hundreds of readings the likelihood dominates all three; with ten they keep the fit
 // from running away (a signal variance of 1e5 dB^2 where readings do not constrain it).
-inline constexpr LogNormalPrior kLengthscalePrior{8.0, 1.0};
-inline constexpr LogNormalPrior kSignalSdPrior{5.0, 1.0};
-inline constexpr LogNormalPrior kNoiseSdPrior{2.0, 1.0};
+// A log sd of 1 both ways on the signal sd pulled the seed's own model (residual sd 0.2 dB) to
+// 0.7 dB, with 10-16 % more RMSE; flat below let a corner's 36 readings claim no residual field
+// at all (s2 = 2e-4 dB^2, cover95 0.83 on the building): log sd 2 below is between the two.
+inline constexpr LogNormalPrior kLengthscalePrior{8.0, 1.5, 1.5};
+inline constexpr LogNormalPrior kSignalSdPrior{5.0, 1.0, 2.0};
+inline constexpr LogNormalPrior kNoiseSdPrior{2.0, 1.0, 0.0};
 
 // Log prior of the variances (the sd's prior at sqrt(var)).
 inline double log_prior_variances(double signal_var, double noise_var) {
