@@ -13,14 +13,16 @@ bool is_valid(const Reading& r) { return is_valid(r.pair) && std::isfinite(r.rss
 ReadingStore::AddResult ReadingStore::add(const Reading& r) {
   if (!is_valid(r)) { ++invalid_; return AddResult::kInvalid; }
   if (ids_.contains(reading_key(r.robot, r.seq))) { ++duplicates_; return AddResult::kDuplicate; }
-  if (readings_.full()) { ++full_refusals_; return AddResult::kFull; }
+  auto& into = r.censored ? censored_ : readings_;
+  if (into.full()) { ++full_refusals_; return AddResult::kFull; }
   (void)ids_.insert(reading_key(r.robot, r.seq));
-  (void)readings_.push_back(r);
+  (void)into.push_back(r);
   return AddResult::kAdded;
 }
 
 void ReadingStore::clear() {
   readings_.clear();
+  censored_.clear();
   ids_.clear();
 }
 

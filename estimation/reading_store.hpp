@@ -2,10 +2,15 @@
 // with a fixed-size hash set of (robot, seq) ids, so a reading that arrives twice (relayed by
 // two teammates, or in two merged maps) is never counted twice.
 //
-// Full policy: when the store holds kCapacity readings a new reading is refused (add returns
-// kFull and full_refusals() counts it); readings already stored are never replaced, so every
-// map built from the store is the map of exactly the readings it reports. 32768 readings is six
-// times what 6 robots collect in the seed paper's 30-minute mission.
+// Censored readings (polls without a reply, Reading::censored) are kept apart, up to
+// kCensoredCapacity, in the same id space: readings() is the readings with a signal,
+// censored() the others.
+//
+// Full policy: when the store holds kCapacity readings (or kCensoredCapacity censored ones) a
+// new one is refused (add returns kFull and full_refusals() counts it); entries already stored
+// are never replaced, so every map built from the store is the map of exactly the readings it
+// reports. 32768 readings is six times what 6 robots collect in the seed paper's 30-minute
+// mission; a poll goes unanswered about as often as it is answered there.
 #pragma once
 
 #include <cstddef>
@@ -56,9 +61,10 @@ class FixedKeySet {
 class ReadingStore {
  public:
   static constexpr std::size_t kCapacity = 32768;
+  static constexpr std::size_t kCensoredCapacity = 32768;
   enum class AddResult { kAdded, kDuplicate, kFull, kInvalid };
 
-  // kInvalid: a coordinate or the rssi is not finite.
+  // kInvalid: a coordinate or the rssi (a censored reading's cutoff) is not finite.
   AddResult add(const Reading& r);
   bool contains(std::uint16_t robot, std::uint32_t seq) const { return ids_.contains(reading_key(robot, seq)); }
   void clear();
@@ -67,6 +73,9 @@ class ReadingStore {
   bool empty() const { return readings_.empty(); }
   const Reading& operator[](std::size_t i) const { return readings_[i]; }
   std::span<const Reading> readings() const { return readings_.span(); }
+  // The censored readings, in arrival order.
+  std::size_t censored_size() const { return censored_.size(); }
+  std::span<const Reading> censored() const { return censored_.span(); }
 
   std::uint64_t full_refusals() const { return full_refusals_; }
   std::uint64_t duplicates() const { return duplicates_; }
@@ -74,7 +83,8 @@ class ReadingStore {
 
  private:
   FixedVector<Reading, kCapacity> readings_;
-  FixedKeySet<2 * kCapacity> ids_;
+  FixedVector<Reading, kCensoredCapacity> censored_;
+  FixedKeySet<2 * (kCapacity + kCensoredCapacity)> ids_;
   std::uint64_t full_refusals_ = 0;
   std::uint64_t duplicates_ = 0;
   std::uint64_t invalid_ = 0;

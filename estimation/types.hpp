@@ -17,12 +17,15 @@ struct LocationPair {
   std::uint16_t walls = 0;
 };
 
-// One received-signal reading, identified across the team by (robot, seq).
+// One received-signal reading, identified across the team by (robot, seq). A censored reading
+// is a poll that got no reply within its window: the signal on the pair was below rssi_dbm
+// (the link's cutoff), not at it. Readings and censored readings share one id space.
 struct Reading {
   LocationPair pair;
   double rssi_dbm = 0.0;
   std::uint16_t robot = 0;
   std::uint32_t seq = 0;
+  bool censored = false;
 };
 
 inline std::uint64_t reading_key(std::uint16_t robot, std::uint32_t seq) {
