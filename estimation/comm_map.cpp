@@ -67,7 +67,8 @@ LocationPair CommMap::inducing_pair(int j) const {
 
 ReadingStore::AddResult CommMap::add(const Reading& r) {
   const auto res = store_.add(r);
-  if (res == ReadingStore::AddResult::kAdded && m_ > 0) vfe_.add(r, config_, kernel(), zs_, ks_, ts_);
+  // A censored reading enters the posterior through its EP site, not the sums (run_ep).
+  if (res == ReadingStore::AddResult::kAdded && m_ > 0 && !r.censored) vfe_.add(r, config_, kernel(), zs_, ks_, ts_);
   return res;
 }
 
@@ -76,7 +77,9 @@ std::size_t CommMap::merge(std::span<const Reading> readings) {
   for (const Reading& r : readings) added += add(r) == ReadingStore::AddResult::kAdded ? 1 : 0;
   return added;
 }
-std::size_t CommMap::merge(const CommMap& other) { return merge(other.store_.readings()); }
+std::size_t CommMap::merge(const CommMap& other) {
+  return merge(other.store_.readings()) + merge(other.store_.censored());
+}
 
 bool CommMap::factorize() {
   vfe_.set_lengthscale_log_prior(log_prior_lengthscales(config_.kernel, hyper_.lengthscale));
@@ -88,6 +91,16 @@ bool CommMap::factorize() {
 bool CommMap::build_posterior(WallOffsets::Tau2 offsets_prior) {
   posterior_ready_ = false;
   if (!vfe_.posterior(hyper_, ks_, ts_, bound_, alpha_, s_, perm_, mean_post_)) { ++numeric_failures_; return false; }
+  adopt_posterior();
+  posterior_ready_ = true;
+  ep_sweeps_ = 0;
+  if (!store_.censored().empty()) (void)run_ep();
+  posterior_readings_ = store_.size();
+  build_local(offsets_prior);
+  return true;
+}
+
+void CommMap::adopt_posterior() {
   for (int u = 0; u < features(); ++u) hyper_.beta[u] = mean_post_.beta(u);
   zs_p_.resize(m_, kInputDim);
   alpha_p_.resize(m_);
@@ -95,10 +108,63 @@ bool CommMap::build_posterior(WallOffsets::Tau2 offsets_prior) {
     zs_p_.row(i) = zs_.row(perm_[i]);
     alpha_p_(i) = alpha_(perm_[i]);
   }
-  posterior_ready_ = true;
-  posterior_readings_ = store_.size();
-  build_local(offsets_prior);
-  return true;
+}
+
+// Parallel EP (Rasmussen & Williams section 3.6, all sites updated from one posterior, then the
+// posterior rebuilt): a sweep predicts f at every censored pair (the model's posterior, as
+// predict_tile gives it: no wall offsets, no local correction), updates each site, and rebuilds
+// the posterior from the observed sums plus the sites as pseudo-readings. The bound stays the
+// observed readings' (what the fit maximises); the hyperparameters are the fit's.
+bool CommMap::run_ep() {
+  const auto cs = store_.censored();
+  const std::size_t nc = cs.size();
+  const std::size_t fresh = nc - std::min(site_count_, nc);
+  for (std::size_t i = site_count_; i < nc; ++i) sites_[i] = {};
+  const int sweeps = 2 * fresh > nc ? kEpColdSweeps : kEpWarmSweeps;
+  site_count_ = nc;
+  constexpr int T = simd::kTile;
+  LocationPair tile[T];
+  double mean[T], var[T];
+  const double sn2 = hyper_.noise_var;
+  bool ok = true;
+  for (int sweep = 0; sweep < sweeps && ok; ++sweep) {
+    for (std::size_t i = 0; i < nc; i += T) {
+      const int cnt = static_cast<int>(std::min<std::size_t>(T, nc - i));
+      for (int t = 0; t < cnt; ++t) tile[t] = cs[i + static_cast<std::size_t>(t)].pair;
+      predict_tile(tile, cnt, false, mean, var);
+      for (int t = 0; t < cnt; ++t) {
+        const std::size_t j = i + static_cast<std::size_t>(t);
+        sites_[j] = update_censored_site(sites_[j], mean[t], var[t], cs[j].rssi_dbm, sn2, kEpDamping);
+      }
+    }
+    // A site below kMinSiteTau carries no information worth its rounding (its mean nu / tau
+    // runs off as tau -> 0, far below the cutoff): left out.
+    for (std::size_t j = 0; j < nc; ++j) {
+      const bool used = sites_[j].tau >= kMinSiteTau;
+      site_w_[j] = used ? sn2 * sites_[j].tau : 0.0;
+      site_y_[j] = used ? sites_[j].nu / sites_[j].tau : 0.0;
+    }
+    ep_ks_ = ks_;
+    ep_ts_ = ts_;
+    vfe_.accumulate(cs, site_w_, site_y_, config_, kernel(), zs_, ep_ks_, ep_ts_);
+    double ignored = 0.0;
+    ok = vfe_.factorize(kernel(), zs_, config_.jitter, ep_ks_, features()) &&
+         vfe_.posterior(hyper_, ep_ks_, ep_ts_, ignored, alpha_, s_, perm_, mean_post_);
+    if (ok) {
+      adopt_posterior();
+      ++ep_sweeps_;
+    }
+  }
+  // Back to the observed readings' factorisation, which fits and the gradient continue from;
+  // after a failure, to their posterior too.
+  double bound = 0.0;
+  if (!factorize()) return false;
+  if (!ok) {
+    ++numeric_failures_;
+    ep_sweeps_ = 0;
+    if (vfe_.posterior(hyper_, ks_, ts_, bound, alpha_, s_, perm_, mean_post_)) adopt_posterior();
+  }
+  return ok;
 }
 
 void CommMap::build_local(WallOffsets::Tau2 offsets_prior) {

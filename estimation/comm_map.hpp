@@ -19,6 +19,7 @@
 #include "estimation/eigen_config.hpp"
 #include "estimation/adam.hpp"
 #include "estimation/budget.hpp"
+#include "estimation/censored_site.hpp"
 #include "estimation/local_correction.hpp"
 #include "estimation/model_prior.hpp"
 #include "estimation/pair_kernel.hpp"
@@ -144,6 +145,14 @@ class CommMap {
   // ModelConfig::local_correction is on; predict() and link_probability() include it,
   // pm_utility() does not (README.md, "Local correction").
   const LocalCorrection& local_correction() const { return local_; }
+  // EP over the censored readings: the sites (store().censored() order) and the sweeps the
+  // last posterior took (0 without censored readings).
+  const CensoredSite& censored_site(std::size_t i) const { return sites_[i]; }
+  std::uint32_t ep_sweeps() const { return ep_sweeps_; }
+  // EP's schedule: damping of every site update; sweeps when most sites are new (cold) and
+  // when the sites continue the previous posterior's (warm).
+  static constexpr double kEpDamping = 0.5;
+  static constexpr int kEpColdSweeps = 8, kEpWarmSweeps = 3;
 
   // ---- wall pieces (README.md, "Wall pieces") ----
   // The wall pieces of the known map (not owned; must outlive its use here, or be reset to
@@ -236,6 +245,21 @@ class CommMap {
   MeanPosterior mean_post_;   // beta's posterior (vfe.hpp), g's columns in pivot order
   double beta_prior_var_[kMaxMeanFeatures] = {};  // the prior's variances, for predictions before a fit
   LocalCorrection local_;     // built with the posterior from the stored readings
+  // ---- censored readings (README.md, "Censored readings") ----
+  // EP sites of store_.censored() (the first sites_ of them), kept between posteriors so a
+  // refit starts from the last ones; the posterior with them on the sums ep_ks_, ep_ts_.
+  CensoredSite sites_[ReadingStore::kCensoredCapacity] = {};
+  std::size_t site_count_ = 0;
+  double site_w_[ReadingStore::kCensoredCapacity] = {}, site_y_[ReadingStore::kCensoredCapacity] = {};
+  KernelSums ep_ks_;
+  TargetSums ep_ts_;
+  std::uint32_t ep_sweeps_ = 0;  // of the last posterior
+  // EP over the censored readings from the observed-only posterior: sweeps of site updates,
+  // each followed by the posterior on the observed sums plus the sites. False (the
+  // observed-only posterior restored) on a factorisation failure.
+  bool run_ep();
+  // Pivot-ordered copies of the posterior and beta's mean, after vfe_.posterior.
+  void adopt_posterior();
   const WallPieceLookup* pieces_ = nullptr;  // the caller's (set_wall_pieces)
   WallOffsets offsets_;       // built with the posterior, before the local correction
   // The offsets' mean and variance at x (0 and 0 without them).

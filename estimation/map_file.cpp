@@ -172,9 +172,10 @@ std::vector<std::uint8_t> MapFileCodec::encode(const CommMap& map, const MapMeta
     for (int i = 0; i < m; ++i) for (int j = i; j < m; ++j) w.f64(map.s_(i, j));
     for (int i = 0; i < m; ++i) w.put<std::uint16_t>(static_cast<std::uint16_t>(map.perm_[i]));
   }
-  const auto rs = map.store_.readings();
-  w.put<std::uint32_t>(with_readings ? static_cast<std::uint32_t>(rs.size()) : 0U);
-  if (with_readings) {
+  // The readings, then (version 2) the censored readings in the same layout, rssi = the cutoff.
+  for (const auto rs : {map.store_.readings(), map.store_.censored()}) {
+    w.put<std::uint32_t>(with_readings ? static_cast<std::uint32_t>(rs.size()) : 0U);
+    if (!with_readings) continue;
     for (const Reading& r : rs) {
       w.f64(r.pair.src.x); w.f64(r.pair.src.y); w.f64(r.pair.dst.x); w.f64(r.pair.dst.y); w.f64(r.rssi_dbm);
       w.put<std::uint16_t>(r.pair.walls); w.put<std::uint16_t>(r.robot); w.put<std::uint32_t>(r.seq);
@@ -208,7 +209,8 @@ std::string MapFileCodec::decode(std::span<const std::uint8_t> bytes, CommMap& m
   std::uint64_t payload = 0;
   (void)hr.get(version, "version"); (void)hr.get(flags, "flags"); (void)hr.get(payload, "payload size");
   (void)hr.get(crc, "checksum"); (void)hr.get(reserved, "reserved");
-  if (version != kMapFileVersion) return reset("unsupported .cmap version " + std::to_string(version) + " (this build reads version 1)");
+  if (version != 1 && version != kMapFileVersion)
+    return reset("unsupported .cmap version " + std::to_string(version) + " (this build reads versions 1 and 2)");
   if (payload != bytes.size() - kMapFileHeaderSize)
     return reset("truncated or padded file: header says " + std::to_string(payload) + " payload bytes, file has " +
                  std::to_string(bytes.size() - kMapFileHeaderSize));
@@ -324,25 +326,32 @@ std::string MapFileCodec::decode(std::span<const std::uint8_t> bytes, CommMap& m
       map.perm_[i] = v;
     }
   }
-  std::uint32_t count = 0;
-  if (!r.get(count, "stored reading count")) return reset(r.error);
-  if (count > ReadingStore::kCapacity) return reset("stored reading count " + std::to_string(count) + " exceeds the store capacity 32768");
-  if ((flags & kFlagReadings) == 0 && count != 0) return reset("readings present but the header's flag says none");
-  if (!r.need(static_cast<std::size_t>(count) * 48U, "stored readings")) return reset(r.error);
-  for (std::uint32_t i = 0; i < count; ++i) {
-    Reading rd;
-    (void)r.get(rd.pair.src.x, "reading"); (void)r.get(rd.pair.src.y, "reading");
-    (void)r.get(rd.pair.dst.x, "reading"); (void)r.get(rd.pair.dst.y, "reading");
-    (void)r.get(rd.rssi_dbm, "reading"); (void)r.get(rd.pair.walls, "reading");
-    (void)r.get(rd.robot, "reading"); (void)r.get(rd.seq, "reading");
-    const double xy[4] = {rd.pair.src.x, rd.pair.src.y, rd.pair.dst.x, rd.pair.dst.y};
-    for (double v : xy)
-      if (!coord_in_range(v)) return reset("stored reading " + std::to_string(i) + ": " + outside("coordinate (m)", v, -kMaxCoordM, kMaxCoordM));
-    if (!rssi_in_range(rd.rssi_dbm))
-      return reset("stored reading " + std::to_string(i) + ": " + outside("signal (dBm)", rd.rssi_dbm, kMinRssiDbm, kMaxRssiDbm));
-    const auto res = map.store_.add(rd);
-    if (res != ReadingStore::AddResult::kAdded)
-      return reset("stored reading " + std::to_string(i) + (res == ReadingStore::AddResult::kDuplicate ? " repeats an id" : " is not finite"));
+  for (int section = 0; section < (version >= 2 ? 2 : 1); ++section) {
+    const bool censored = section == 1;
+    const char* what = censored ? "stored censored reading" : "stored reading";
+    const std::size_t capacity = censored ? ReadingStore::kCensoredCapacity : ReadingStore::kCapacity;
+    std::uint32_t count = 0;
+    if (!r.get(count, censored ? "stored censored reading count" : "stored reading count")) return reset(r.error);
+    if (count > capacity)
+      return reset(std::string(what) + " count " + std::to_string(count) + " exceeds the store capacity " + std::to_string(capacity));
+    if ((flags & kFlagReadings) == 0 && count != 0) return reset("readings present but the header's flag says none");
+    if (!r.need(static_cast<std::size_t>(count) * 48U, censored ? "stored censored readings" : "stored readings")) return reset(r.error);
+    for (std::uint32_t i = 0; i < count; ++i) {
+      Reading rd;
+      rd.censored = censored;
+      (void)r.get(rd.pair.src.x, "reading"); (void)r.get(rd.pair.src.y, "reading");
+      (void)r.get(rd.pair.dst.x, "reading"); (void)r.get(rd.pair.dst.y, "reading");
+      (void)r.get(rd.rssi_dbm, "reading"); (void)r.get(rd.pair.walls, "reading");
+      (void)r.get(rd.robot, "reading"); (void)r.get(rd.seq, "reading");
+      const double xy[4] = {rd.pair.src.x, rd.pair.src.y, rd.pair.dst.x, rd.pair.dst.y};
+      for (double v : xy)
+        if (!coord_in_range(v)) return reset(std::string(what) + " " + std::to_string(i) + ": " + outside("coordinate (m)", v, -kMaxCoordM, kMaxCoordM));
+      if (!rssi_in_range(rd.rssi_dbm))
+        return reset(std::string(what) + " " + std::to_string(i) + ": " + outside("signal (dBm)", rd.rssi_dbm, kMinRssiDbm, kMaxRssiDbm));
+      const auto res = map.store_.add(rd);
+      if (res != ReadingStore::AddResult::kAdded)
+        return reset(std::string(what) + " " + std::to_string(i) + (res == ReadingStore::AddResult::kDuplicate ? " repeats an id" : " is not finite"));
+    }
   }
   if (r.remaining() != 0) return reset(std::to_string(r.remaining()) + " unexpected bytes after the readings");
   map.ts_.n = static_cast<std::size_t>(n);

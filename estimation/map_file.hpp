@@ -21,7 +21,9 @@ struct MapMeta {
   double bounds[4] = {0, 0, 0, 0};  // xmin, ymin, xmax, ymax (metres)
 };
 
-inline constexpr std::uint32_t kMapFileVersion = 1;
+// Version 2 adds the censored readings after the readings (README.md, "Map file"); version 1
+// files (no censored readings) are still read.
+inline constexpr std::uint32_t kMapFileVersion = 2;
 inline constexpr std::size_t kMapFileHeaderSize = 32;
 
 class MapFileCodec {

@@ -82,6 +82,33 @@ void Vfe::rebuild(std::span<const Reading> data, const ModelConfig& cfg, const P
   }
 }
 
+void Vfe::accumulate(std::span<const Reading> data, const double* w, const double* y, const ModelConfig& cfg,
+                     const PairKernel& kernel, const MatM4& zs, KernelSums& ks, TargetSums& ts) {
+  const Coords xs = block_coords();
+  for (std::size_t start = 0; start < data.size(); start += kBlock) {
+    const int nb = static_cast<int>(std::min<std::size_t>(kBlock, data.size() - start));
+    load_block(data, start, nb, cfg, kernel);
+    kernel.cross(zs, xs, nb, kb_);
+    // d_kuf_ is the gradient's work space, free here: K_uf diag(sqrt w), then K_uf diag(w).
+    VecB wy(nb), sw(nb), wv(nb);
+    for (int b = 0; b < nb; ++b) {
+      const double wb = w[start + static_cast<std::size_t>(b)];
+      wv(b) = wb;
+      sw(b) = std::sqrt(wb);
+      wy(b) = wb * y[start + static_cast<std::size_t>(b)];
+      y_(b) = y[start + static_cast<std::size_t>(b)];
+    }
+    d_kuf_.noalias() = kb_.k * sw.asDiagonal();
+    ks.psi2.selfadjointView<Eigen::Lower>().rankUpdate(d_kuf_);
+    ks.kuf_y.noalias() += kb_.k * wy;
+    d_kuf_.noalias() = kb_.k * wv.asDiagonal();
+    ks.kuf_h.noalias() += d_kuf_ * h_.transpose();
+    ts.hth.noalias() += h_ * wv.asDiagonal() * h_.transpose();
+    ts.hty.noalias() += h_ * wy;
+    ts.yty += wy.dot(y_);
+  }
+}
+
 void Vfe::add(const Reading& r, const ModelConfig& cfg, const PairKernel& kernel, const MatM4& zs, KernelSums& ks,
               TargetSums& ts) {
   double x[kInputDim];
@@ -170,15 +197,15 @@ double Vfe::integrated_likelihood(const MatPP& kihh, const VecP& kihy, double ki
   MatPP a = kihh;
   for (int u = 0; u < p; ++u) a(u, u) += prec_[u];
   Eigen::LLT<MatPP> llt(a);
+  if (a_out != nullptr) *a_out = llt;
   if (llt.info() != Eigen::Success) return -INFINITY;
   const VecP sol = llt.solve(c);
+  beta = b0 + sol;  // defined even where the value below is not
   quad -= c.dot(sol);
   if (!(quad >= -kRssCancellation * std::max(scale, 1.0))) return -INFINITY;
   quad = std::max(quad, 0.0);
-  beta = b0 + sol;
   double logdet_a = 0.0;
   for (int u = 0; u < p; ++u) logdet_a += 2.0 * std::log(llt.matrixLLT()(u, u));
-  if (a_out != nullptr) *a_out = llt;
   return -0.5 * n * std::log(2.0 * std::numbers::pi) - 0.5 * logdet_k - 0.5 * logdet_bp_[p] - 0.5 * logdet_a -
          0.5 * quad;
 }
@@ -330,7 +357,9 @@ bool Vfe::posterior(const Hyperparameters& h, const KernelSums& ks, const Target
   Eigen::LLT<MatPP> a_llt;
   VecP beta(p_);
   const double lik = integrated_likelihood(kihh, kihy, kiyy, n * std::log(sn2) + logdet_b, n, ts.yty / sn2, beta, &a_llt);
-  if (!std::isfinite(lik)) return false;
+  // Only beta's posterior must exist; the bound may have lost its sign to rounding (it is -inf
+  // then), as with the EP sites' pseudo-readings, whose bound nobody reads.
+  if (a_llt.info() != Eigen::Success || !beta.allFinite()) return false;
   bound = lik - ks.kdiag * s2 / (2.0 * sn2) + 0.5 * gamma * phi_.trace() + log_prior_variances(s2, sn2) + lp_len_;
   mp.beta = beta;
   // alpha = sqrt(s2) L^-T L_B^-T c, c = sqrt(gamma / sn2) L_B^-1 L^-1 K_uf (y - H beta).

@@ -71,6 +71,11 @@ class Vfe {
   // rank-kBlock update (SYRK) into Psi2 each.
   void rebuild(std::span<const Reading> data, const ModelConfig& cfg, const PairKernel& kernel, const MatM4& zs,
                KernelSums& ks, TargetSums& ts);
+  // Adds pseudo-readings at the pairs of `data` with targets y (not their rssi) and weights w,
+  // the noise precision relative to 1 / sn2 (a pseudo-reading of noise variance sn2 / w): the
+  // EP sites of censored readings. Every sum but kdiag and n (the bound's, not the posterior's).
+  void accumulate(std::span<const Reading> data, const double* w, const double* y, const ModelConfig& cfg,
+                  const PairKernel& kernel, const MatM4& zs, KernelSums& ks, TargetSums& ts);
   // One more reading: a rank-one update, O(M^2).
   void add(const Reading& r, const ModelConfig& cfg, const PairKernel& kernel, const MatM4& zs, KernelSums& ks,
            TargetSums& ts);

@@ -29,6 +29,7 @@ struct DenseModel {
   Eigen::VectorXd b0, r0, c_inv_r0;
   Eigen::LLT<Eigen::MatrixXd> c_llt, kuu_llt;
   int p = 0;
+  int n_obs_ = 0;  // the readings; the rest of data are pseudo-readings
 
   Eigen::VectorXd features(const LocationPair& x) const {
     double f[kMaxMeanFeatures];
@@ -39,8 +40,23 @@ struct DenseModel {
   }
   double k(const LocationPair& a, const LocationPair& b) const { return kernel_value(cfg, h, a, b); }
 
-  DenseModel(const ModelConfig& c0, Hyperparameters h0, std::vector<LocationPair> z0, std::span<const Reading> d)
+  // Pseudo-readings (EP sites of censored readings): pair, target and noise variance each,
+  // after the readings; they enter predictions, not objective().
+  struct Pseudo {
+    LocationPair pair;
+    double y = 0.0, noise_var = 1.0;
+  };
+
+  DenseModel(const ModelConfig& c0, Hyperparameters h0, std::vector<LocationPair> z0, std::span<const Reading> d,
+             std::span<const Pseudo> pseudo = {})
       : cfg(c0), h(h0), z(std::move(z0)), data(d.begin(), d.end()) {
+    const std::size_t n_obs = data.size();
+    for (const Pseudo& q : pseudo) {
+      Reading r;
+      r.pair = q.pair;
+      r.rssi_dbm = q.y;
+      data.push_back(r);
+    }
     if (shared_lengthscale(cfg.kernel)) h.lengthscale[1] = h.lengthscale[0];
     p = mean_feature_count(cfg.mean);
     const int m = static_cast<int>(z.size()), n = static_cast<int>(data.size());
@@ -60,7 +76,9 @@ struct DenseModel {
     for (int u = 0; u < p; ++u) { bp(u, u) = prior.sd[u] * prior.sd[u]; b0(u) = prior.mean[u]; }
     const Eigen::MatrixXd qff = kuf.transpose() * kuu_llt.solve(kuf);
     c = qff + hmat * bp * hmat.transpose();
-    c.diagonal().array() += h.noise_var;
+    for (int f = 0; f < n; ++f)
+      c(f, f) += static_cast<std::size_t>(f) < n_obs ? h.noise_var : pseudo[static_cast<std::size_t>(f) - n_obs].noise_var;
+    n_obs_ = static_cast<int>(n_obs);
     c_llt.compute(c);
     r0.resize(n);
     for (int f = 0; f < n; ++f) r0(f) = data[f].rssi_dbm;
@@ -68,7 +86,8 @@ struct DenseModel {
     c_inv_r0 = c_llt.solve(r0);
   }
 
-  // The fit's objective: the bound plus the log priors of s2, sn2 and the lengthscale(s).
+  // The fit's objective: the bound plus the log priors of s2, sn2 and the lengthscale(s) (of
+  // the readings alone: constructed without pseudo-readings).
   double objective() const {
     const int n = static_cast<int>(data.size());
     const double logdet = 2.0 * c_llt.matrixLLT().diagonal().array().log().sum();

@@ -75,9 +75,10 @@ TEST(MapFileRanges, ImpossibleFieldsBehindAGoodChecksumAreRefused) {
     EXPECT_NE(err.find(c.want), std::string::npos) << c.want << "\n  got: " << err;
     EXPECT_FALSE(back->ready());
   }
-  // A stored reading of +20 dBm and one 1e300 m away (the last reading is the file's last 48
-  // bytes: x_src, y_src, x_dst, y_dst, rssi, then walls, robot, seq).
-  const std::size_t last = bytes.size() - kMapFileHeaderSize - 48;
+  // A stored reading of +20 dBm and one 1e300 m away (the last reading is the 48 bytes before
+  // the censored readings' count, 0 here: x_src, y_src, x_dst, y_dst, rssi, then walls, robot,
+  // seq).
+  const std::size_t last = bytes.size() - kMapFileHeaderSize - 4 - 48;
   EXPECT_NE(MapFileCodec::decode(with_double(bytes, last + 32, 20.0), *back, m).find("signal (dBm) 20 is outside [-120, 0]"),
             std::string::npos);
   EXPECT_NE(MapFileCodec::decode(with_double(bytes, last, 1e300), *back, m).find("coordinate (m) 1e+300 is outside"),

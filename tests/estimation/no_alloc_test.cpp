@@ -1,5 +1,5 @@
-// After construction, add, fit, refresh, predict, pm_utility, link_probability and merge never
-// allocate: proven with the heap tripwire (operator new) and with Eigen's own malloc check.
+// After construction, add, fit (EP over censored readings included), refresh, predict,
+// pm_utility, link_probability and merge never allocate: proven with the heap tripwire (operator new) and with Eigen's own malloc check.
 #define EIGEN_RUNTIME_NO_MALLOC  // before Eigen (estimation/eigen_config.hpp defines it too)
 #include "estimation/eigen_config.hpp"
 
@@ -58,6 +58,9 @@ TEST(NoAllocation, LoopOperationsNeverTouchTheHeap) {
   test::SyntheticWorld w;
   const auto data = w.readings(2500, 41);
   const auto extra = w.readings(300, 42, 9);
+  // Censored readings in the merged map too: its posterior then runs EP (run_ep) in the fits.
+  auto silent = w.readings(200, 44, 10);
+  for (auto& r : silent) { r.rssi_dbm = -75.0; r.censored = true; }
   std::mt19937_64 rng(43);
   std::vector<LocationPair> queries;
   for (int i = 0; i < 1000; ++i) queries.push_back(w.random_pair(rng));
@@ -69,6 +72,7 @@ TEST(NoAllocation, LoopOperationsNeverTouchTheHeap) {
     auto map = CommMap::create(cfg);
     auto other = CommMap::create(cfg);
     for (const auto& r : extra) (void)other->add(r);
+    for (const auto& r : silent) (void)other->add(r);
     {
       commap::test::HeapTripwire wire(commap::test::HeapTripwire::Mode::kFail);
       EigenMallocForbidden no_eigen_malloc;
@@ -76,6 +80,8 @@ TEST(NoAllocation, LoopOperationsNeverTouchTheHeap) {
       EXPECT_EQ(wire.violations(), 0u);
     }
     EXPECT_EQ(map->store().size(), 2800u) << to_string(kernel);
+    EXPECT_EQ(map->store().censored_size(), 200u) << to_string(kernel);
+    EXPECT_GT(map->ep_sweeps(), 0u) << to_string(kernel);
     EXPECT_GT(util[0], 0.0);
   }
 }

@@ -149,4 +149,42 @@ TEST_F(CommapMapCli, DamagedMapFilesAreClearErrors) {
   EXPECT_NE(c.out.find("checksum mismatch"), std::string::npos) << c.out;
 }
 
+// Censored readings end to end: commap-world sample --censored writes the polls that got no
+// reply, commap-map fit --censored takes them into the map (EP sites), and the map's link
+// probability scores better against the truth; the careless uses are refused.
+TEST_F(CommapMapCli, CensoredReadingsFromSampleImproveTheFittedMapsLinkScore) {
+  const std::string world = bin_.substr(0, bin_.rfind('/')) + "/commap-world";
+  if (access(world.c_str(), X_OK) != 0) GTEST_SKIP() << "commap-world not built next to this test";
+  const std::string r = temp("cr.csv"), c = temp("cc.csv"), t = temp("ct.csv"), plain = temp("cp.cmap"),
+                    cens = temp("cm.cmap");
+  const ToolRun s = run(world + " sample --env office --signal realistic --pairs 400 --seed 3 -o " + r + " --censored " + c);
+  ASSERT_EQ(s.status, 0) << s.out;
+  EXPECT_NE(s.out.find("censored readings (polls below the -93 dBm cutoff)"), std::string::npos) << s.out;
+  ASSERT_EQ(run(world + " sample --env office --signal realistic --pairs 3000 --seed 4 --truth-pairs -o " + t).status, 0);
+  ASSERT_EQ(run(bin_ + " fit --data " + r + " --env office -o " + plain).status, 0);
+  const ToolRun f = run(bin_ + " fit --data " + r + " --censored " + c + " --env office -o " + cens);
+  ASSERT_EQ(f.status, 0) << f.out;
+  EXPECT_NE(f.out.find("in the posterior through EP sites"), std::string::npos) << f.out;
+  auto brier = [&](const std::string& cmap) {
+    const ToolRun sc = run(bin_ + " score " + cmap + " --data " + t);
+    const auto at = sc.out.find("brier ");
+    return at == std::string::npos ? -1.0 : std::stod(sc.out.substr(at + 6));
+  };
+  const double bp = brier(plain), bc = brier(cens);
+  ASSERT_GT(bp, 0.0);
+  ASSERT_GT(bc, 0.0);
+  EXPECT_LT(bc, 0.9 * bp) << "Brier with censored readings " << bc << ", without " << bp;
+  // The same file as -o and --censored, and -o onto the censored input.
+  const ToolRun same = run(world + " sample --env office --pairs 10 -o " + r + " --censored " + r);
+  EXPECT_EQ(same.status, 2) << same.out;
+  EXPECT_NE(same.out.find("is also -o"), std::string::npos) << same.out;
+  const ToolRun onto = run(bin_ + " fit --data " + r + " --censored " + c + " -o " + c);
+  EXPECT_EQ(onto.status, 1) << onto.out;
+  // A censored reading that repeats a reading's id.
+  write(c, "x_src,y_src,x_dst,y_dst,rssi_dbm,robot,seq\n1,2,30,4,-93,0,0\n");
+  const ToolRun dup = run(bin_ + " fit --data " + r + " --censored " + c + " -o " + cens);
+  EXPECT_EQ(dup.status, 1) << dup.out;
+  EXPECT_NE(dup.out.find("repeats an id of a reading"), std::string::npos) << dup.out;
+}
+
 }  // namespace

@@ -3,6 +3,7 @@
 #include <chrono>
 #include <cmath>
 #include <map>
+#include <optional>
 
 #include "tools/commap-map/map_tool.hpp"
 #include "tools/lib/cli.hpp"
@@ -19,7 +20,8 @@ struct Stopwatch {
 }  // namespace
 
 int run_fit(const std::string& data, const std::string& mean_name, const std::string& kernel, const std::string& env_name,
-            int inducing, int inducing_steps, int budget_ms, bool no_readings, const std::string& out) {
+            int inducing, int inducing_steps, int budget_ms, bool no_readings, const std::string& out,
+            const std::string& censored) {
   using namespace estimation;
   using namespace commap::tools;
   ModelConfig cfg;  // cfg.mean is the library's default (see estimation/README.md)
@@ -42,9 +44,22 @@ int run_fit(const std::string& data, const std::string& mean_name, const std::st
     env = load_env(env_name, &rc);
     if (!env) return rc;
   }
-  if (output_is_an_input(out, {data}, env ? &*env : nullptr)) return tools::kExitBadInput;
+  if (output_is_an_input(out, {data}, env ? &*env : nullptr) ||
+      (!censored.empty() && output_is_an_input(out, {censored}, nullptr)))
+    return tools::kExitBadInput;
   auto csv = read_csv(data, CsvKind::kReadings);
   if (!csv) return 1;
+  std::optional<CsvParse> ccsv;
+  if (!censored.empty()) {
+    auto c = read_csv(censored, CsvKind::kReadings);
+    if (!c) return 1;
+    if (c->rows.size() > ReadingStore::kCensoredCapacity) {
+      std::fprintf(stderr, "commap-map: %s: %zu censored readings, more than the map's capacity of %zu\n", censored.c_str(),
+                   c->rows.size(), ReadingStore::kCensoredCapacity);
+      return 1;
+    }
+    ccsv = std::move(c);
+  }
   if (csv->rows.empty()) { std::fprintf(stderr, "commap-map: %s: no readings\n", data.c_str()); return 1; }
   if (csv->rows.size() > ReadingStore::kCapacity) {
     std::fprintf(stderr, "commap-map: %s: %zu readings, more than the map's capacity of %zu\n", data.c_str(), csv->rows.size(),
@@ -54,6 +69,10 @@ int run_fit(const std::string& data, const std::string& mean_name, const std::st
   if (env) {
     if (!check_bounds(data, csv->rows, env->bounds)) return 1;
     count_walls(*env, csv->rows);
+    if (ccsv) {
+      if (!check_bounds(censored, ccsv->rows, env->bounds)) return 1;
+      count_walls(*env, ccsv->rows);
+    }
   }
   // The wall pieces are declared before the map, so destroyed after it (it keeps a pointer).
   std::unique_ptr<GridWallPieces> pieces;
@@ -81,6 +100,29 @@ int run_fit(const std::string& data, const std::string& mean_name, const std::st
     }
   }
   if (repeats > 0) { std::fprintf(stderr, "commap-map: %s: %zu repeated reading ids; nothing was used\n", data.c_str(), repeats); return 1; }
+  // The censored readings: ids from their robot/seq columns, else robot 0 numbered after the
+  // readings, so the two files' default ids never collide.
+  if (ccsv) {
+    for (std::size_t i = 0; i < ccsv->rows.size(); ++i) {
+      const CsvRow& row = ccsv->rows[i];
+      Reading r;
+      r.pair = row.pair;
+      r.rssi_dbm = row.rssi_dbm;
+      r.censored = true;
+      r.robot = row.has_id ? row.robot : 0;
+      r.seq = row.has_id ? row.seq : static_cast<std::uint32_t>(csv->rows.size() + i);
+      const auto res = map->add(r);
+      if (res == ReadingStore::AddResult::kDuplicate) {
+        std::fprintf(stderr, "commap-map: %s: line %zu: censored reading (robot %u, seq %u) repeats an id of a reading\n",
+                     censored.c_str(), row.line, r.robot, r.seq);
+        return 1;
+      }
+      if (res != ReadingStore::AddResult::kAdded) {
+        std::fprintf(stderr, "commap-map: %s: line %zu: censored reading refused\n", censored.c_str(), row.line);
+        return 1;
+      }
+    }
+  }
   Stopwatch sw;
   const DeadlineBudget budget(&Stopwatch::elapsed, &sw, budget_ms / 1000.0);
   const FitReport rep = map->fit(budget);
@@ -100,6 +142,9 @@ int run_fit(const std::string& data, const std::string& mean_name, const std::st
   const auto& h = map->hyper();
   std::printf("fitted %zu readings, %d inducing pairs, %s mean, %s kernel, in %.0f ms (%u evaluations, budget %d ms)\n",
               rep.readings, rep.inducing, to_string(cfg.mean), to_string(cfg.kernel), ms, rep.evaluations, budget_ms);
+  if (map->store().censored_size() > 0)
+    std::printf("censored readings: %zu, in the posterior through EP sites (%u sweeps)\n", map->store().censored_size(),
+                map->ep_sweeps());
   std::printf("lengthscale %.2f/%.2f m, signal sd %.2f dB, noise sd %.2f dB, mean beta %.2f %.3f %.3f, bound %.1f\n",
               h.lengthscale[0], h.lengthscale[1], std::sqrt(h.signal_var), std::sqrt(h.noise_var), h.beta[0], h.beta[1], h.beta[2],
               rep.bound);

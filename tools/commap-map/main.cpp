@@ -26,6 +26,9 @@ int main(int argc, char** argv) {
   fit->add_option("--budget-ms", budget_ms, "time budget of the hyperparameter search")->check(CLI::Range(1, 3600000))->capture_default_str();
   fit->add_flag("--no-readings", no_readings, "do not store the readings in the file");
   fit->add_option("-o,--out", out, ".cmap file to write")->required();
+  std::string censored;
+  fit->add_option("--censored", censored,
+                  "censored readings CSV (the readings' columns; rssi_dbm = the cutoff a poll without a reply fell below)");
 
   std::string cmap, pairs, penv;
   bool with_noise = false;
@@ -65,7 +68,7 @@ int main(int argc, char** argv) {
   int code = commap::tools::kExitOk;
   if (!commap::tools::parse_cli(app, argc, argv, &code)) return code;  // bad options: 2, as tools/README.md says
   using namespace commap::map_tool;
-  if (fit->parsed()) return commap::tools::finish_stdout("commap-map", run_fit(data, mean, kernel, env, inducing, inducing_steps, budget_ms, no_readings, out));
+  if (fit->parsed()) return commap::tools::finish_stdout("commap-map", run_fit(data, mean, kernel, env, inducing, inducing_steps, budget_ms, no_readings, out, censored));
   if (predict->parsed()) return commap::tools::finish_stdout("commap-map", run_predict(cmap, pairs, penv, with_noise));
   if (render->parsed()) return commap::tools::finish_stdout("commap-map", run_render(rmap, renv, source, scale, rout));
   if (score->parsed()) return commap::tools::finish_stdout("commap-map", run_score(smap, sdata, senv, threshold, all_pairs));

@@ -79,8 +79,11 @@ std::unique_ptr<tools::GridWallPieces> attach_wall_pieces(const Env& env, estima
 // no environment to count walls in).
 int load_fitted_map(const std::string& cmap, const std::string& env_name, FittedMap& out);
 
+// censored (may be empty): a second readings CSV of polls without a reply, rssi_dbm = the cutoff
+// the signal was below (estimation/README.md, "Censored readings").
 int run_fit(const std::string& data, const std::string& mean, const std::string& kernel, const std::string& env,
-            int inducing, int inducing_steps, int budget_ms, bool no_readings, const std::string& out);
+            int inducing, int inducing_steps, int budget_ms, bool no_readings, const std::string& out,
+            const std::string& censored = "");
 int run_predict(const std::string& cmap, const std::string& pairs, const std::string& env, bool with_noise);
 int run_render(const std::string& cmap, const std::string& env, const std::string& source, int scale,
                const std::string& out);

@@ -68,6 +68,11 @@ int main(int argc, char** argv) {
                    "add a last column walls: the pair's wall count on the map (what the map-aware mean sees), for models "
                    "fitted outside commap (commap-map reads only the columns it knows by name)");
   sample->add_option("-o,--out", sample_out, "CSV file to write")->required();
+  std::string sample_censored;
+  sample->add_option("--censored", sample_censored,
+                     "also write the pairs whose poll got no reply (the noisy signal below the cutoff) as censored readings "
+                     "(rssi_dbm = the cutoff), for commap-map fit --censored")
+      ->excludes("--truth-pairs");
 
   std::string gen_env, gen_out;
   auto* generate = app.add_subcommand("generate", "write a generated environment (office, cluttered) as ROS map files");
@@ -79,7 +84,7 @@ int main(int argc, char** argv) {
   if (info->parsed()) return commap::tools::finish_stdout("commap-world", commap::world::run_info(c, pairs));
   if (render->parsed()) return commap::tools::finish_stdout("commap-world", commap::world::run_render(c, source, tx_robot, scale, out));
   if (sample->parsed()) return commap::tools::finish_stdout("commap-world", commap::world::run_sample(c, readings, robots,
-      truth_pairs ? commap::world::SampleTruth::kPairsOnly : (sample_truth ? commap::world::SampleTruth::kColumn : commap::world::SampleTruth::kNone), sample_walls, sample_out));
+      truth_pairs ? commap::world::SampleTruth::kPairsOnly : (sample_truth ? commap::world::SampleTruth::kColumn : commap::world::SampleTruth::kNone), sample_walls, sample_out, sample_censored));
   if (generate->parsed()) return commap::tools::finish_stdout("commap-world", commap::world::run_generate(gen_env, gen_out));
   return commap::tools::kExitUsage;
 }

@@ -15,11 +15,19 @@
 
 namespace commap::world {
 
-int run_sample(const Common& c, int readings, int robots, SampleTruth truth, bool walls, const std::string& out) {
+int run_sample(const Common& c, int readings, int robots, SampleTruth truth, bool walls, const std::string& out,
+               const std::string& censored_out) {
   int rc = 0;
   auto w = load_world(c, &rc);
   if (!w) return rc;
   if (output_is_an_input(*w, c, out)) return tools::kExitBadInput;
+  if (!censored_out.empty()) {
+    if (output_is_an_input(*w, c, censored_out)) return tools::kExitBadInput;
+    if (censored_out == out) {
+      std::fprintf(stderr, "commap-world: --censored %s is also -o: give two files\n", censored_out.c_str());
+      return tools::kExitUsage;
+    }
+  }
   const planning::OccupancyGrid& g = w->map.grid;
   const planning::FreeSpace fs(g);
   const auto sw = make_signal(*w);
@@ -34,6 +42,15 @@ int run_sample(const Common& c, int readings, int robots, SampleTruth truth, boo
                        : truth == SampleTruth::kColumn  ? "x_src,y_src,x_dst,y_dst,rssi_dbm,truth_dbm"
                                                         : "x_src,y_src,x_dst,y_dst,rssi_dbm";
   std::fprintf(f.stream(), "%s%s\n", header, walls ? ",walls" : "");
+  // --censored: the polls that got no reply, one line each, rssi_dbm = the cutoff they fell below.
+  AtomicFile cf;
+  if (!censored_out.empty()) {
+    if (Status s = cf.open(censored_out); !s) {
+      std::fprintf(stderr, "commap-world: --censored %s: cannot write: %s\n", censored_out.c_str(), s.error().message.c_str());
+      return tools::kExitBadInput;
+    }
+    std::fprintf(cf.stream(), "x_src,y_src,x_dst,y_dst,rssi_dbm%s\n", truth == SampleTruth::kColumn ? ",truth_dbm" : "");
+  }
   // The line's end: the wall count when asked for, then the newline.
   auto end_line = [&](const std::pair<Vec2, Vec2>& pr) {
     if (walls) std::fprintf(f.stream(), ",%d", planning::grid_wall_count(g, pr.first, pr.second));
@@ -62,6 +79,12 @@ int run_sample(const Common& c, int readings, int robots, SampleTruth truth, boo
     const auto r = hal::fake::noisy_reading(w->params, mean, noise.next());
     if (!r) {
       ++silent;
+      if (!censored_out.empty()) {
+        std::fprintf(cf.stream(), "%.3f,%.3f,%.3f,%.3f,%.2f", pr->first.x, pr->first.y, pr->second.x, pr->second.y,
+                     w->params.cutoff_dbm);
+        if (truth == SampleTruth::kColumn) std::fprintf(cf.stream(), ",%.3f", mean);
+        std::fputc('\n', cf.stream());
+      }
       continue;
     }
     if (truth == SampleTruth::kColumn) {
@@ -82,6 +105,14 @@ int run_sample(const Common& c, int readings, int robots, SampleTruth truth, boo
   if (Status s = f.commit(); !s) {
     std::fprintf(stderr, "commap-world: -o %s\n", s.error().message.c_str());
     return tools::kExitBadInput;
+  }
+  if (!censored_out.empty()) {
+    if (Status s = cf.commit(); !s) {
+      std::fprintf(stderr, "commap-world: --censored %s\n", s.error().message.c_str());
+      return tools::kExitBadInput;
+    }
+    std::printf("wrote %s: %ld censored readings (polls below the %g dBm cutoff)\n", censored_out.c_str(), silent,
+                w->params.cutoff_dbm);
   }
   const char* model = w->realistic ? "realistic signal" : "seed's signal model";
   if (truth == SampleTruth::kPairsOnly) {

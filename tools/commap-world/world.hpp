@@ -58,7 +58,9 @@ int run_render(const Common& c, const std::string& source, int tx_robot, int sca
 enum class SampleTruth { kNone, kColumn, kPairsOnly };
 // walls: a last column `walls`, the wall count of the map the robots are given
 // (planning::grid_wall_count, what the map-aware mean sees), for models fitted outside commap.
-int run_sample(const Common& c, int readings, int robots, SampleTruth truth, bool walls, const std::string& out);
+// censored_out (may be empty): also write the silent pairs as censored readings (rssi_dbm = the cutoff).
+int run_sample(const Common& c, int readings, int robots, SampleTruth truth, bool walls, const std::string& out,
+               const std::string& censored_out = "");
 int run_generate(const std::string& env, const std::string& out);
 
 }  // namespace commap::world
