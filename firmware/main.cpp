@@ -139,15 +139,13 @@ class ReportSnapshot {
   std::atomic<bool> ready_{false};
 };
 
-// A leader's final map: the GP refitted on every reading the robot holds at the end (its own and
-// its teammates', after the final merge), not only the readings of its last plan.
-std::string write_final_map(const firmware::RobotConfig& config, const firmware::Node& node,
-                            const std::string& path) {
-  auto map = estimation::CommMap::create(config.mission.model);
-  (void)map->merge(node.readings());
-  const estimation::EvaluationBudget budget(kFinalFitEvaluations);
+// A leader's final map: its own GP (the map it planned with, wall pieces and all), refitted in
+// place on every reading the robot holds at the end (its own and its teammates', after the
+// final merge), not only the readings of its last plan.
+std::string write_final_map(const firmware::RobotConfig& config, firmware::Node& node, const std::string& path) {
+  const estimation::CommMap* map = node.refit_final_map(kFinalFitEvaluations);
   // save_map_file needs a fitted map (it must not be handed an unfitted one).
-  if (!map->fit(budget).fitted) return "the fit on " + std::to_string(node.readings().size()) + " readings failed";
+  if (map == nullptr) return "the fit on " + std::to_string(node.readings().size()) + " readings failed";
   estimation::MapMeta meta;
   meta.env = config.map;
   return estimation::save_map_file(path, *map, meta, true);

@@ -8,6 +8,7 @@
 #include <cmath>
 #include <string>
 
+#include "estimation/budget.hpp"
 #include "firmware/node_impl.hpp"
 
 namespace commap::firmware {
@@ -102,6 +103,12 @@ Result<std::unique_ptr<Node>> Node::create(const MissionConfig& config, const Bo
   s.field = std::make_unique<planning::DistanceField>(*world.free_space);
   if (s.self->role == Role::kLeader) {
     s.map = estimation::CommMap::create(config.model);
+    // The same model as the simulator's merged map: the map-aware mean learns a loss per wall
+    // piece of the known map (estimation/README.md, "Wall pieces").
+    if (config.model.mean == estimation::MeanKind::kMapAware && config.model.wall_offsets) {
+      s.wall_pieces = std::make_unique<GridWallPieces>(*world.grid);
+      s.map->set_wall_pieces(s.wall_pieces.get());
+    }
     s.planner = std::make_unique<planning::PmPlanner>(*world.grid, *world.free_space, *world.travel);
     if (config.strategy == Strategy::kRm) {
       s.rm_planner = std::make_unique<planning::RmPlanner>(*world.grid, *world.free_space, *world.travel, *s.planner);
@@ -184,6 +191,13 @@ const NodeCounters& Node::counters() const { return impl_->counters; }
 const wire::WireCounters& Node::wire_counters() const { return impl_->wire_counters; }
 const Scheduler& Node::scheduler() const { return *impl_->scheduler; }
 const estimation::CommMap* Node::map() const { return impl_->map.get(); }
+const estimation::CommMap* Node::refit_final_map(std::uint32_t evaluations) {
+  Impl& s = *impl_;
+  if (s.map == nullptr) return nullptr;
+  (void)s.map->merge(s.log.readings());
+  if (!s.map->fit(estimation::EvaluationBudget(evaluations)).fitted) return nullptr;
+  return s.map.get();
+}
 
 void Node::write_report(std::FILE* out) const {
   const Impl& s = *impl_;

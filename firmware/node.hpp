@@ -131,6 +131,10 @@ class Node {
   const wire::WireCounters& wire_counters() const;
   const Scheduler& scheduler() const;
   const estimation::CommMap* map() const;             // leaders' GP; null for others
+  // A leader's final map: its own GP, given every reading the robot holds (after the final
+  // merge) and refitted in place with `evaluations` bound evaluations; null for others, or
+  // when the fit fails. Call only when the worker is stopped (the GP is the job's).
+  const estimation::CommMap* refit_final_map(std::uint32_t evaluations);
   // The timing report and counters, as text (SIGUSR1 and exit on a robot, --timing-report).
   void write_report(std::FILE* out) const;
 

@@ -19,6 +19,7 @@
 #include "firmware/node.hpp"
 #include "firmware/node_rm.hpp"
 #include "firmware/readings/reading_log.hpp"
+#include "firmware/readings/wall_piece_lookup.hpp"
 #include "firmware/wire/messages.hpp"
 #include "planning/distance_field.hpp"
 #include "planning/pm_planner.hpp"
@@ -131,7 +132,9 @@ struct Node::Impl {
   bool graph_path_posted = false, graph_polled = false;
   hal::Nanos graph_arrived = 0, graph_leave = 0;
 
-  // the GP (leaders) and the job
+  // the GP (leaders) and the job; the wall pieces of the map the robots are given, which the
+  // map-aware GP learns an offset for (declared before the map: it keeps a pointer to them)
+  std::unique_ptr<GridWallPieces> wall_pieces;
   std::unique_ptr<estimation::CommMap> map;
   std::unique_ptr<planning::PmPlanner> planner;
   std::unique_ptr<planning::RmPlanner> rm_planner;  // RM leaders

@@ -18,7 +18,7 @@
 #include "estimation/comm_map.hpp"
 #include "planning/environments.hpp"
 #include "planning/wall_count.hpp"
-#include "tools/lib/wall_piece_lookup.hpp"
+#include "firmware/readings/wall_piece_lookup.hpp"
 
 namespace {
 
@@ -64,7 +64,7 @@ struct Residuals {
 };
 
 void BM_WallOffsetsBuild(benchmark::State& state) {
-  const tools::GridWallPieces lookup(willow().grid);
+  const firmware::GridWallPieces lookup(willow().grid);
   const Residuals d(static_cast<std::size_t>(state.range(0)));
   auto wo = std::make_unique<WallOffsets>();
   for (auto _ : state) {
@@ -80,7 +80,7 @@ BENCHMARK(BM_WallOffsetsBuild)->Arg(1000)->Arg(5400)->Arg(20000)->ArgName("n")->
 // (untimed), then rebuilt on n at the kept tau^2, warm-started, only the 100 new segments walked.
 void BM_WallOffsetsRebuildKept(benchmark::State& state) {
   const auto n = static_cast<std::size_t>(state.range(0));
-  const tools::GridWallPieces lookup(willow().grid);
+  const firmware::GridWallPieces lookup(willow().grid);
   const Residuals d(n);
   const std::span<const Reading> all(d.readings);
   auto wo = std::make_unique<WallOffsets>();
@@ -99,7 +99,7 @@ BENCHMARK(BM_WallOffsetsRebuildKept)->Arg(1000)->Arg(5400)->Arg(20000)->ArgName(
 
 // Willow readings whose walls differ: each piece's own loss (lognormal, median 5 dB, as the
 // realistic signal's) instead of the common 5 dB, so the offsets are worth learning.
-std::vector<Reading> willow_piece_readings(std::size_t n, std::uint64_t seed, const tools::GridWallPieces& lookup) {
+std::vector<Reading> willow_piece_readings(std::size_t n, std::uint64_t seed, const firmware::GridWallPieces& lookup) {
   std::mt19937_64 rng(seed + 1000);
   std::normal_distribution<double> g(0.0, 1.0);
   std::vector<double> loss(WallOffsets::kMaxPieces);
@@ -120,7 +120,7 @@ std::vector<Reading> willow_piece_readings(std::size_t n, std::uint64_t seed, co
 // rebuilds the posterior, the offsets and the local correction.
 void BM_RefitWarmAfter100Willow(benchmark::State& state) {
   const auto n = static_cast<std::size_t>(state.range(0));
-  const tools::GridWallPieces lookup(willow().grid);
+  const firmware::GridWallPieces lookup(willow().grid);
   const auto rs = willow_piece_readings(n, 1, lookup);
   bool warm = false, offsets = false;
   for (auto _ : state) {
@@ -155,7 +155,7 @@ void BM_Predict10000PairsWillow(benchmark::State& state) {
   cfg.inducing = 128;
   auto map = CommMap::create(cfg);
   for (const auto& r : willow_readings(5400, 1)) (void)map->add(r);
-  const tools::GridWallPieces lookup(willow().grid);
+  const firmware::GridWallPieces lookup(willow().grid);
   if (state.range(0) != 0) map->set_wall_pieces(&lookup);
   (void)map->fit(EvaluationBudget(60));
   const auto q_readings = willow_readings(10000, 2);

@@ -75,7 +75,7 @@ int run_fit(const std::string& data, const std::string& mean_name, const std::st
     }
   }
   // The wall pieces are declared before the map, so destroyed after it (it keeps a pointer).
-  std::unique_ptr<GridWallPieces> pieces;
+  std::unique_ptr<firmware::GridWallPieces> pieces;
   auto map = CommMap::create(cfg);
   if (env) pieces = attach_wall_pieces(*env, *map);
   std::map<std::uint64_t, std::size_t> first_line;  // only to name the earlier line of a repeated id

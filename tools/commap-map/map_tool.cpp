@@ -144,9 +144,9 @@ void warn_far_pairs(const std::string& what, const estimation::CommMap& map, con
                  what.c_str(), count, pairs.size(), first + 1, margin, box[0], box[2], box[1], box[3]);
 }
 
-std::unique_ptr<tools::GridWallPieces> attach_wall_pieces(const Env& env, estimation::CommMap& map) {
+std::unique_ptr<firmware::GridWallPieces> attach_wall_pieces(const Env& env, estimation::CommMap& map) {
   if (map.config().mean != estimation::MeanKind::kMapAware) return nullptr;
-  auto pieces = std::make_unique<tools::GridWallPieces>(env.map.grid);
+  auto pieces = std::make_unique<firmware::GridWallPieces>(env.map.grid);
   map.set_wall_pieces(pieces.get());
   return pieces;
 }

@@ -13,7 +13,7 @@
 #include "estimation/comm_map.hpp"
 #include "estimation/map_file.hpp"
 #include "tools/lib/readings_csv.hpp"
-#include "tools/lib/wall_piece_lookup.hpp"
+#include "firmware/readings/wall_piece_lookup.hpp"
 #include "planning/map_loader.hpp"
 
 namespace commap::map_tool {
@@ -67,14 +67,14 @@ struct FittedMap {
   std::optional<Env> env;
   // The environment's wall pieces, which a map-aware map learns offsets for (declared before
   // the map, so destroyed after it: the map keeps a pointer).
-  std::unique_ptr<tools::GridWallPieces> pieces;
+  std::unique_ptr<firmware::GridWallPieces> pieces;
   std::unique_ptr<estimation::CommMap> map;
 };
 
 // Gives a map-aware `map` the wall pieces of `env` (estimation/README.md, "Wall pieces"), which
 // rebuilds its offsets and local correction when it is fitted; returns the lookup, which must
 // outlive the map's use of it (nullptr for another mean: nothing changes).
-std::unique_ptr<tools::GridWallPieces> attach_wall_pieces(const Env& env, estimation::CommMap& map);
+std::unique_ptr<firmware::GridWallPieces> attach_wall_pieces(const Env& env, estimation::CommMap& map);
 // Loads both, printing what is wrong; 0, or the exit code (1 bad input, 2 a map-aware map and
 // no environment to count walls in).
 int load_fitted_map(const std::string& cmap, const std::string& env_name, FittedMap& out);

@@ -13,7 +13,7 @@
 
 #include "estimation/comm_map.hpp"
 #include "planning/occupancy_grid.hpp"
-#include "tools/lib/wall_piece_lookup.hpp"
+#include "firmware/readings/wall_piece_lookup.hpp"
 #include "tools/commap-sim/cost_model.hpp"
 #include "tools/commap-sim/sim_world.hpp"
 
@@ -76,7 +76,7 @@ class TeamMap {
 
  private:
   // Declared before the map, so destroyed after it (the map keeps a pointer).
-  std::unique_ptr<tools::GridWallPieces> pieces_;
+  std::unique_ptr<firmware::GridWallPieces> pieces_;
   std::unique_ptr<estimation::CommMap> map_;
   std::span<const TestPair> tests_;
   std::vector<estimation::LocationPair> pairs_, reversed_;

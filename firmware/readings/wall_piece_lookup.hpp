@@ -1,6 +1,7 @@
 // The communication map's view of the known map's wall pieces: estimation::WallPieceLookup
-// implemented with planning::WallPieces (estimation/ may not include planning/, so the tools
-// join the two). Built once from the grid the robots are given; crossed() allocates nothing.
+// implemented with planning::WallPieces (estimation/ may not include planning/, so the firmware
+// joins the two, for the leaders' maps and for the tools above it). Built once from the grid
+// the robots are given; crossed() allocates nothing.
 #pragma once
 
 #include <cstdint>
@@ -9,7 +10,7 @@
 #include "estimation/wall_offsets.hpp"
 #include "planning/wall_pieces.hpp"
 
-namespace commap::tools {
+namespace commap::firmware {
 
 class GridWallPieces final : public estimation::WallPieceLookup {
  public:
@@ -23,4 +24,4 @@ class GridWallPieces final : public estimation::WallPieceLookup {
   planning::WallPieces pieces_;
 };
 
-}  // namespace commap::tools
+}  // namespace commap::firmware
