@@ -132,6 +132,7 @@ void write_body(Writer& w, const ReadingsMsg& m) {
     w.vec(r.dst);
     w.f32(r.rssi_dbm);
     w.u8(r.walls);
+    w.u8(r.censored ? kReadingCensored : 0);
   }
 }
 void write_body(Writer& w, const DirectiveMsg& m) {
@@ -197,6 +198,10 @@ Body read_body(Reader& r, MsgType type) {
         w.dst = r.vec();
         w.rssi_dbm = r.rssi();
         w.walls = r.u8();
+        // Strict: a bit this version does not define is not ignored (it may change the meaning).
+        const std::uint8_t reading_flags = r.u8();
+        if ((reading_flags & ~kReadingCensored) != 0) r.malformed();
+        w.censored = (reading_flags & kReadingCensored) != 0;
       }
       return m;
     }

@@ -21,7 +21,8 @@
 
 namespace commap::firmware::wire {
 
-inline constexpr std::uint8_t kWireVersion = 1;
+// 2: a reading carries a flags byte (kReadingCensored); version 1 had none.
+inline constexpr std::uint8_t kWireVersion = 2;
 inline constexpr std::size_t kHeaderBytes = 12;
 inline constexpr std::size_t kMaxDatagram = hal::kMaxRadioPayload;
 inline constexpr std::size_t kMaxBody = kMaxDatagram - kHeaderBytes - kTagBytes;
@@ -70,7 +71,11 @@ struct WireReading {
   Vec2 src, dst;            // transmitter and receiver positions, metres
   float rssi_dbm = 0.0f;
   std::uint8_t walls = 0;   // wall crossings of src-dst on the map (the map-aware mean's input)
+  // A poll without a reply: the signal was below rssi_dbm (the link's cutoff), not at it.
+  bool censored = false;
 };
+// The reading's flags byte on the wire; any other bit is malformed.
+inline constexpr std::uint8_t kReadingCensored = 0x01;
 
 // Which readings a robot holds of each taker: every seq below `held_below`.
 struct SummaryEntry {
@@ -86,6 +91,11 @@ struct ReadingsMsg {
   std::uint8_t count = 0;
   std::array<WireReading, kMaxBatchReadings> readings{};
 };
+// A full readings message fits one datagram: to, flags, the summary, the count, then readings
+// of {u16 robot, u32 seq, 4 f64, f32 rssi, u8 walls, u8 flags}.
+inline constexpr std::size_t kWireReadingBytes = 2 + 4 + 4 * 8 + 4 + 1 + 1;
+inline constexpr std::size_t kMaxReadingsBody = 2 + 1 + 1 + kMaxSummaryPeers * 6 + 1 + kMaxBatchReadings * kWireReadingBytes;
+static_assert(kMaxReadingsBody <= kMaxBody, "a full readings message must fit one datagram");
 
 struct DirectiveMsg {
   std::uint32_t plan_id = 0;

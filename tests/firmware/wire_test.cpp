@@ -31,7 +31,8 @@ ReadingsMsg full_batch() {
   for (int i = 0; i < kMaxSummaryPeers; ++i) m.summary[i] = {static_cast<std::uint16_t>(i), 1000u + i};
   m.count = kMaxBatchReadings;
   for (int i = 0; i < kMaxBatchReadings; ++i)
-    m.readings[i] = {2, 40u + i, {1.5 + i, -2.25}, {30.125, 7.0 + i}, -40.5f - i, static_cast<std::uint8_t>(i % 6)};
+    m.readings[i] = {2, 40u + i, {1.5 + i, -2.25}, {30.125, 7.0 + i}, -40.5f - i, static_cast<std::uint8_t>(i % 6),
+                     /*censored=*/i % 3 == 1};
   return m;
 }
 
@@ -117,7 +118,10 @@ TEST(Wire, FieldsSurviveExactly) {
     EXPECT_EQ(b.readings[i].dst, a.readings[i].dst);
     EXPECT_EQ(b.readings[i].rssi_dbm, a.readings[i].rssi_dbm);
     EXPECT_EQ(b.readings[i].walls, a.readings[i].walls);
+    EXPECT_EQ(b.readings[i].censored, a.readings[i].censored) << i;
   }
+  EXPECT_FALSE(b.readings[0].censored);
+  EXPECT_TRUE(b.readings[1].censored);
   EXPECT_EQ(b.summary[15].held_below, 1015u);
 }
 
@@ -179,11 +183,15 @@ TEST(Wire, TruncatedOversizeVersionSenderAndTypeAreRefused) {
     EXPECT_EQ(decode(std::span(d).first(std::min(n, d.size())), key, window, c, got), Rejection::kTruncated) << n;
   std::vector<std::uint8_t> big(kMaxDatagram + 1, 0);
   EXPECT_EQ(decode(big, key, window, c, got), Rejection::kOversize);
-  EXPECT_EQ(decode(signed_raw(key, 2, 6, 1, 8, {3, 0, 0, 0, 0, 0}), key, window, c, got), Rejection::kBadVersion);
-  EXPECT_EQ(decode(signed_raw(key, 1, 6, 64, 8, {3, 0, 0, 0, 0, 0}), key, window, c, got), Rejection::kBadSender);
+  EXPECT_EQ(decode(signed_raw(key, kWireVersion + 1, 6, 1, 8, {3, 0, 0, 0, 0, 0}), key, window, c, got),
+            Rejection::kBadVersion);
+  // Version 1 (readings without their flags byte) is not read as this one.
+  static_assert(kWireVersion == 2);
+  EXPECT_EQ(decode(signed_raw(key, 1, 6, 1, 8, {3, 0, 0, 0, 0, 0}), key, window, c, got), Rejection::kBadVersion);
+  EXPECT_EQ(decode(signed_raw(key, kWireVersion, 6, 64, 8, {3, 0, 0, 0, 0, 0}), key, window, c, got), Rejection::kBadSender);
   EXPECT_EQ(decode(d, key, window, c, got, /*expected_sender=*/2), Rejection::kBadSender);
-  EXPECT_EQ(decode(signed_raw(key, 1, 0, 1, 8, {}), key, window, c, got), Rejection::kBadType);
-  EXPECT_EQ(decode(signed_raw(key, 1, 8, 1, 9, {}), key, window, c, got), Rejection::kBadType);  // after kRmDirective
+  EXPECT_EQ(decode(signed_raw(key, kWireVersion, 0, 1, 8, {}), key, window, c, got), Rejection::kBadType);
+  EXPECT_EQ(decode(signed_raw(key, kWireVersion, 8, 1, 9, {}), key, window, c, got), Rejection::kBadType);  // after kRmDirective
   EXPECT_EQ(c.accepted, 0u);
 }
 
@@ -194,7 +202,7 @@ TEST(Wire, MalformedAndImpossibleBodiesAreRefused) {
   Message got;
   std::uint64_t seq = 1;
   auto dec = [&](std::uint8_t type, const std::vector<std::uint8_t>& body) {
-    return decode(signed_raw(key, 1, type, 1, seq++, body), key, window, c, got);
+    return decode(signed_raw(key, kWireVersion, type, 1, seq++, body), key, window, c, got);
   };
   // Ack: 6 bytes; 5 is short, 7 has a trailing byte.
   EXPECT_EQ(dec(6, {1, 0, 0, 0, 2}), Rejection::kMalformed);
@@ -204,7 +212,7 @@ TEST(Wire, MalformedAndImpossibleBodiesAreRefused) {
   std::vector<std::uint8_t> batch = {0xff, 0xff, 0, 0, static_cast<std::uint8_t>(kMaxBatchReadings + 1)};
   EXPECT_EQ(dec(4, batch), Rejection::kMalformed);
   // A reading with +20 dBm, one with NaN, one 1e308 m away.
-  auto one_reading = [](float rssi, double x) {
+  auto one_reading = [](float rssi, double x, std::uint8_t flags = 0) {
     std::vector<std::uint8_t> b = {0xff, 0xff, 0, 0, 1, 2, 0, 1, 0, 0, 0};
     std::uint8_t f[8];
     for (double v : {x, 0.0, 1.0, 1.0}) {
@@ -213,7 +221,8 @@ TEST(Wire, MalformedAndImpossibleBodiesAreRefused) {
     }
     le::put_u32(f, std::bit_cast<std::uint32_t>(rssi));
     b.insert(b.end(), f, f + 4);
-    b.push_back(0);
+    b.push_back(0);      // walls
+    b.push_back(flags);  // the reading's flags
     return b;
   };
   EXPECT_EQ(dec(4, one_reading(-50.0f, 2.0)), Rejection::kNone);
@@ -222,8 +231,17 @@ TEST(Wire, MalformedAndImpossibleBodiesAreRefused) {
   EXPECT_EQ(dec(4, one_reading(std::numeric_limits<float>::quiet_NaN(), 2.0)), Rejection::kImpossibleValue);
   EXPECT_EQ(dec(4, one_reading(-50.0f, 1e308)), Rejection::kImpossibleValue);
   EXPECT_EQ(dec(4, one_reading(-50.0f, std::numeric_limits<double>::infinity())), Rejection::kImpossibleValue);
-  EXPECT_EQ(c.accepted, 2u);
-  EXPECT_EQ(c.rejected[static_cast<std::size_t>(Rejection::kMalformed)], 3u);
+  // The reading's flags: bit 0 censored; any other bit is malformed, and so is a missing byte.
+  ASSERT_EQ(dec(4, one_reading(-93.0f, 2.0, kReadingCensored)), Rejection::kNone);
+  EXPECT_TRUE(std::get<ReadingsMsg>(got.body).readings[0].censored);
+  EXPECT_EQ(dec(4, one_reading(-93.0f, 2.0, 0x02)), Rejection::kMalformed);
+  EXPECT_EQ(dec(4, one_reading(-93.0f, 2.0, 0x80)), Rejection::kMalformed);
+  EXPECT_EQ(dec(4, one_reading(-93.0f, 2.0, 0xff)), Rejection::kMalformed);
+  auto no_flags = one_reading(-50.0f, 2.0);
+  no_flags.pop_back();
+  EXPECT_EQ(dec(4, no_flags), Rejection::kMalformed);
+  EXPECT_EQ(c.accepted, 3u);
+  EXPECT_EQ(c.rejected[static_cast<std::size_t>(Rejection::kMalformed)], 7u);
   EXPECT_EQ(c.rejected[static_cast<std::size_t>(Rejection::kImpossibleValue)], 5u);
 }
 
