@@ -243,7 +243,7 @@ std::optional<Error> parse_limits(const Ctx& ctx, const toml::table& t, MissionL
   constexpr std::string_view p = "mission.limits";
   if (auto e = check_keys(ctx, t, p, {"minutes", "cruise_m_s", "max_turn_rad_s", "poll_period_s", "range_m",
                                       "d_min_m", "candidates", "deadline_tolerance", "fit_budget_s",
-                                      "plan_budget_s", "leader_silence_s", "arrive_radius_m"})) {
+                                      "plan_budget_s", "leader_silence_s", "arrive_radius_m", "link_cutoff_dbm"})) {
     return e;
   }
   // Physical ranges: a TurtleBot 2 drives at most 0.7 m/s and turns at most 180 deg/s. No range
@@ -261,6 +261,8 @@ std::optional<Error> parse_limits(const Ctx& ctx, const toml::table& t, MissionL
   if (auto e = number(ctx, t, p, "plan_budget_s", 0, 60, true, l.plan_budget_s)) return e;
   if (auto e = number(ctx, t, p, "leader_silence_s", 0, 3600, true, l.leader_silence_s)) return e;
   if (auto e = number(ctx, t, p, "arrive_radius_m", 0, 10, true, l.arrive_radius_m)) return e;
+  // The wire's range of signals (a censored reading carries the cutoff).
+  if (auto e = number(ctx, t, p, "link_cutoff_dbm", -120, 0, false, l.link_cutoff_dbm)) return e;
   return std::nullopt;
 }
 

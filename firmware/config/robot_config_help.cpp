@@ -44,6 +44,8 @@ the mission and writes the final report.
   leader_silence_s = 15.0     a follower that hears nothing from its leader this long goes
                               to its backup (0 < s <= 3600)
   arrive_radius_m = 0.4       a target is reached within this distance (0 < r <= 10)
+  link_cutoff_dbm = -93.0     the weakest signal the radio reports: an unanswered poll is a
+                              censored reading below it (-120..0)
 
 [[team.members]]              one table per robot of the team, this one included (1..8)
   id = 1                      required; 0..63, unique

@@ -119,6 +119,9 @@ std::optional<Error> check(const MissionConfig& c) {
   if (!positive(l.plan_budget_s) || l.plan_budget_s > 60) return err("plan budget must be in (0, 60] s");
   if (!positive(l.leader_silence_s) || l.leader_silence_s > 3600) return err("leader silence must be in (0, 3600] s");
   if (!positive(l.arrive_radius_m) || l.arrive_radius_m > 10) return err("arrive radius must be in (0, 10] m");
+  // The wire's range of signals: censored readings carry the cutoff to every teammate.
+  if (!std::isfinite(l.link_cutoff_dbm) || l.link_cutoff_dbm < -120 || l.link_cutoff_dbm > 0)
+    return err("link cutoff must be in [-120, 0] dBm");
   if (!std::isfinite(c.start.x) || !std::isfinite(c.start.y) || !std::isfinite(c.start.yaw)) return err("start pose is not finite");
   if (c.fit_evaluations < 1) return err("fit evaluations must be at least 1");
   if (c.strategy == Strategy::kGraph && c.graph_route.empty()) return err("graph strategy: the robot has no route (no plan)");

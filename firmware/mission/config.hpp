@@ -76,6 +76,9 @@ struct MissionLimits {
   double plan_budget_s = 0.25;    // the PM planner after the fit
   double leader_silence_s = 15.0; // a follower that hears nothing from its leader for this long goes to its backup
   double arrive_radius_m = 0.4;   // a target is reached within this distance
+  // The weakest signal the radio reports (the seed's -93 dBm): a poll a teammate does not answer
+  // says the link was below this, and that is the censored reading's rssi_dbm.
+  double link_cutoff_dbm = -93.0;
 };
 
 // Strategy::kGraph: this robot's place at each step of the team's plan (planning/graph_plan.hpp),

@@ -5,13 +5,13 @@
 
 namespace commap::firmware {
 
-ReadingLog::ReadingLog(std::span<const int> takers) : arrived_(std::make_unique<std::int64_t[]>(kCapacity)) {
+ReadingLog::ReadingLog(std::span<const int> takers) : arrived_(std::make_unique<std::int64_t[]>(kEntries)) {
   slot_of_.fill(-1);
   std::size_t slot = 0;
   for (int id : takers) {
     if (id < 0 || id >= kMaxTakers || slot_of_[static_cast<std::size_t>(id)] >= 0 || slot >= index_.size()) continue;
     slot_of_[static_cast<std::size_t>(id)] = static_cast<int>(slot);
-    index_[slot].at = std::make_unique<std::uint32_t[]>(kCapacity);
+    index_[slot].at = std::make_unique<std::uint32_t[]>(kEntries);
     ++slot;
   }
 }
@@ -22,11 +22,13 @@ ReadingLog::AddResult ReadingLog::add(const estimation::Reading& r, std::int64_t
   const AddResult res = store_.add(r);
   if (res != AddResult::kAdded) return res;
   Index& ix = index_[static_cast<std::size_t>(slot)];
-  const std::uint32_t pos = static_cast<std::uint32_t>(store_.size() - 1);
-  arrived_[pos] = arrived;
+  // The store routed it by its flag: it is the last of that array.
+  const std::uint32_t pos = r.censored ? kCensoredEntry | static_cast<std::uint32_t>(store_.censored_size() - 1)
+                                       : static_cast<std::uint32_t>(store_.size() - 1);
+  arrived_[arrival_slot(pos)] = arrived;
   // Insert in sequence order (usually at the end).
   std::size_t k = ix.n;
-  while (k > 0 && store_[ix.at[k - 1]].seq > r.seq) {
+  while (k > 0 && entry(ix.at[k - 1]).seq > r.seq) {
     ix.at[k] = ix.at[k - 1];
     --k;
   }
@@ -49,9 +51,9 @@ std::size_t ReadingLog::readings_of(int robot, std::uint32_t from, std::span<est
   const std::uint32_t* begin = ix.at.get();
   const std::uint32_t* end = begin + ix.n;
   const std::uint32_t* it =
-      std::lower_bound(begin, end, from, [this](std::uint32_t i, std::uint32_t seq) { return store_[i].seq < seq; });
+      std::lower_bound(begin, end, from, [this](std::uint32_t e, std::uint32_t seq) { return entry(e).seq < seq; });
   std::size_t n = 0;
-  for (; it != end && n < out.size() && arrived_[*it] < arrived_before; ++it) out[n++] = store_[*it];
+  for (; it != end && n < out.size() && arrived_[arrival_slot(*it)] < arrived_before; ++it) out[n++] = entry(*it);
   return n;
 }
 

@@ -67,6 +67,13 @@ TEST(MissionConfig, RefusesWhatCannotRun) {
   c = pm_pair();
   c.start.x = INFINITY;
   expect_error(c, "start");
+  c = pm_pair();
+  c.limits.link_cutoff_dbm = -130;
+  expect_error(c, "link cutoff");
+  c = pm_pair();
+  c.limits.link_cutoff_dbm = std::nan("");
+  expect_error(c, "link cutoff");
+  EXPECT_EQ(MissionLimits{}.link_cutoff_dbm, -93.0);  // the seed's cutoff
 }
 
 // RM: one leader (0) with followers 1..n-1, or two leaders when `second` names one.

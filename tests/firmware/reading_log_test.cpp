@@ -67,5 +67,67 @@ TEST(ReadingLog, ReadingsOfATakerFromASequenceInOrder) {
   EXPECT_EQ(log.held_below(1), 6u);
 }
 
+estimation::Reading censored(std::uint16_t robot, std::uint32_t seq) {
+  estimation::Reading r = reading(robot, seq);
+  r.rssi_dbm = -93.0;
+  r.censored = true;
+  return r;
+}
+
+TEST(ReadingLog, CensoredReadingsShareTheSequenceTheSummaryAndRelay) {
+  const std::array<int, 2> team{0, 1};
+  ReadingLog log(team);
+  // Robot 1's sequence: 0 read, 1 censored, 2 read, 3 censored (arriving out of order), 4 read.
+  ASSERT_EQ(log.add(reading(1, 0), 10), ReadingLog::AddResult::kAdded);
+  ASSERT_EQ(log.add(censored(1, 1), 11), ReadingLog::AddResult::kAdded);
+  ASSERT_EQ(log.add(reading(1, 2), 12), ReadingLog::AddResult::kAdded);
+  EXPECT_EQ(log.held_below(1), 3u);  // the censored one closes the gap
+  ASSERT_EQ(log.add(reading(1, 4), 13), ReadingLog::AddResult::kAdded);
+  EXPECT_EQ(log.held_below(1), 3u);
+  ASSERT_EQ(log.add(censored(1, 3), 14), ReadingLog::AddResult::kAdded);
+  EXPECT_EQ(log.held_below(1), 5u);
+  // One id space: the same id is a duplicate whichever kind it claims to be.
+  EXPECT_EQ(log.add(reading(1, 3)), ReadingLog::AddResult::kDuplicate);
+  EXPECT_EQ(log.add(censored(1, 2)), ReadingLog::AddResult::kDuplicate);
+  // readings() keeps the readings with a signal; censored() the others.
+  EXPECT_EQ(log.size(), 3u);
+  ASSERT_EQ(log.readings().size(), 3u);
+  for (const estimation::Reading& r : log.readings()) EXPECT_FALSE(r.censored);
+  ASSERT_EQ(log.censored_size(), 2u);
+  ASSERT_EQ(log.censored().size(), 2u);
+  EXPECT_EQ(log.censored()[0].seq, 1u);
+  EXPECT_EQ(log.censored()[1].seq, 3u);
+  EXPECT_EQ(log.count_of(1), 5u);
+  // Relay sees both kinds in sequence order, each with its flag.
+  std::array<estimation::Reading, 8> out{};
+  ASSERT_EQ(log.readings_of(1, 0, out), 5u);
+  for (std::uint32_t k = 0; k < 5; ++k) {
+    EXPECT_EQ(out[k].seq, k);
+    EXPECT_EQ(out[k].censored, k % 2 == 1) << k;
+  }
+  EXPECT_EQ(out[3].rssi_dbm, -93.0);
+  // The arrival bound applies to censored entries too: 3 arrived at 14, after 4 (13).
+  ASSERT_EQ(log.readings_of(1, 3, out, /*arrived_before=*/14), 0u);
+  ASSERT_EQ(log.readings_of(1, 2, out, /*arrived_before=*/14), 1u);
+  EXPECT_EQ(out[0].seq, 2u);
+  std::array<int, 8> takers{};
+  ASSERT_EQ(log.takers(takers), 1u);
+  EXPECT_EQ(takers[0], 1);
+}
+
+TEST(ReadingLog, ATakerWithOnlyCensoredReadingsIsATaker) {
+  const std::array<int, 2> team{0, 1};
+  ReadingLog log(team);
+  ASSERT_EQ(log.add(censored(0, 0)), ReadingLog::AddResult::kAdded);
+  EXPECT_EQ(log.size(), 0u);
+  EXPECT_EQ(log.held_below(0), 1u);
+  std::array<int, 8> takers{};
+  ASSERT_EQ(log.takers(takers), 1u);
+  EXPECT_EQ(takers[0], 0);
+  std::array<estimation::Reading, 2> out{};
+  ASSERT_EQ(log.readings_of(0, 0, out), 1u);
+  EXPECT_TRUE(out[0].censored);
+}
+
 }  // namespace
 }  // namespace commap::firmware

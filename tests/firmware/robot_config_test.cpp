@@ -173,6 +173,7 @@ TEST(RobotConfig, DefaultsFillWhatIsLeftOut) {
   EXPECT_EQ(l.plan_budget_s, d.plan_budget_s);
   EXPECT_EQ(l.leader_silence_s, d.leader_silence_s);
   EXPECT_EQ(l.arrive_radius_m, d.arrive_radius_m);
+  EXPECT_EQ(l.link_cutoff_dbm, -93.0);
   EXPECT_EQ(c.mission.strategy, Strategy::kPm);
   EXPECT_EQ(c.mission.seed, 1u);
   EXPECT_EQ(c.mission.start.yaw, 0.0);
@@ -328,7 +329,7 @@ TEST(RobotConfig, TheParsersRangesAreWithinTheMissionsCheck) {
                            "poll_period_s = 600", "poll_period_s = 0", "range_m = 1000", "d_min_m = 1000",
                            "candidates = 10000", "candidates = 1", "deadline_tolerance = 1",
                            "fit_budget_s = 60", "plan_budget_s = 60", "leader_silence_s = 3600",
-                           "arrive_radius_m = 10"}) {
+                           "arrive_radius_m = 10", "link_cutoff_dbm = -120", "link_cutoff_dbm = 0"}) {
     const auto r = parse_robot_config(lim + edge + "\n", "robot.toml");
     ASSERT_TRUE(r.ok()) << edge << ": " << r.error().message;
     const auto e = check(r.value().mission);
@@ -356,6 +357,9 @@ TEST(RobotConfig, NumbersOutOfPhysicalRange) {
   EXPECT_CONFIG_ERROR(lim + "plan_budget_s = -1\n", "mission.limits.plan_budget_s");
   EXPECT_CONFIG_ERROR(lim + "leader_silence_s = 0\n", "mission.limits.leader_silence_s");
   EXPECT_CONFIG_ERROR(lim + "arrive_radius_m = 0\n", "mission.limits.arrive_radius_m");
+  EXPECT_CONFIG_ERROR(lim + "link_cutoff_dbm = -121\n", "mission.limits.link_cutoff_dbm: must be a number >= -120 and <= 0");
+  EXPECT_CONFIG_ERROR(lim + "link_cutoff_dbm = 3\n", "mission.limits.link_cutoff_dbm");
+  EXPECT_CONFIG_ERROR(lim + "link_cutoff_dbm = nan\n", "mission.limits.link_cutoff_dbm");
   EXPECT_CONFIG_ERROR(lim + "minuts = 20\n", "mission.limits.minuts: unknown key (known here: minutes, cruise_m_s,");
   EXPECT_CONFIG_ERROR(with("x = 1.0", "x = nan"), "mission.start.x: must be a number >= -100000 and <= 100000, got nan");
   EXPECT_CONFIG_ERROR(with("y = 2.0 }", "y = 2.0, yaw = 7 }"), "mission.start.yaw: must be a number");
