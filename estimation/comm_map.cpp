@@ -67,7 +67,8 @@ LocationPair CommMap::inducing_pair(int j) const {
 
 ReadingStore::AddResult CommMap::add(const Reading& r) {
   const auto res = store_.add(r);
-  if (res == ReadingStore::AddResult::kAdded && m_ > 0) vfe_.add(r, config_, kernel(), zs_, ks_, ts_);
+  // A censored reading is no observation at rssi_dbm: the sums (over readings()) do not take it.
+  if (res == ReadingStore::AddResult::kAdded && m_ > 0 && !r.censored) vfe_.add(r, config_, kernel(), zs_, ks_, ts_);
   return res;
 }
 

@@ -145,6 +145,9 @@ std::string write_final_map(const firmware::RobotConfig& config, const firmware:
                             const std::string& path) {
   auto map = estimation::CommMap::create(config.mission.model);
   (void)map->merge(node.readings());
+  // The censored ones too (its store keeps them apart); the map file holds what estimation/'s
+  // format stores of them.
+  (void)map->merge(node.censored());
   const estimation::EvaluationBudget budget(kFinalFitEvaluations);
   // save_map_file needs a fitted map (it must not be handed an unfitted one).
   if (!map->fit(budget).fitted) return "the fit on " + std::to_string(node.readings().size()) + " readings failed";
@@ -303,7 +306,8 @@ int main(int argc, char** argv) {
     if (const std::string err = write_final_map(config, node, path); !err.empty()) {
       return fail(1, "final map not written: " + err);
     }
-    std::fprintf(stderr, "commap: final map in %s (%zu readings)\n", path.c_str(), node.readings().size());
+    std::fprintf(stderr, "commap: final map in %s (%zu readings, %zu censored held)\n", path.c_str(),
+                 node.readings().size(), node.censored().size());
   }
   std::fprintf(stderr, "commap: robot %d stopped (%s)\n", self,
                g_stop.load() ? "signal" : "mission over");

@@ -179,6 +179,7 @@ Mode Node::mode() const { return impl_->mode; }
 Pose2 Node::pose() const { return impl_->pose; }
 const planning::Path& Node::path() const { return impl_->follower.path(); }
 std::span<const estimation::Reading> Node::readings() const { return impl_->log.readings(); }
+std::span<const estimation::Reading> Node::censored() const { return impl_->log.censored(); }
 double Node::distance_m() const { return impl_->travelled_m; }
 const NodeCounters& Node::counters() const { return impl_->counters; }
 const wire::WireCounters& Node::wire_counters() const { return impl_->wire_counters; }
@@ -189,18 +190,22 @@ void Node::write_report(std::FILE* out) const {
   const Impl& s = *impl_;
   char buf[4096];
   s.scheduler->report(buf);
-  std::fprintf(out, "robot %d (%s, %s): mode %s, %zu readings, %.1f m travelled\n", s.config.self,
-               to_string(s.self->role), to_string(s.config.strategy), to_string(s.mode), s.log.size(), s.travelled_m);
+  std::fprintf(out, "robot %d (%s, %s): mode %s, %zu readings, %zu censored, %.1f m travelled\n", s.config.self,
+               to_string(s.self->role), to_string(s.config.strategy), to_string(s.mode), s.log.size(),
+               s.log.censored_size(), s.travelled_m);
   std::fputs(buf, out);
   const NodeCounters& c = s.counters;
   std::fprintf(out,
                "counters: polls %" PRIu64 ", replies %" PRIu64 ", readings taken %" PRIu64 ", discarded while planning %" PRIu64
                ", relayed in %" PRIu64 ", duplicates %" PRIu64 ", log full %" PRIu64 "\n"
+               "          censored: own %" PRIu64 ", from teammates %" PRIu64 ", discarded while planning %" PRIu64
+               ", teammate's place unknown %" PRIu64 ", replies lost %" PRIu64 "\n"
                "          plans %" PRIu64 ", replans connected %" PRIu64 ", backups %" PRIu64 ", deadlines missed %" PRIu64
                ", directives %" PRIu64 " (acked %" PRIu64 "), leader silences %" PRIu64 ", safety stops %" PRIu64 ", jobs %" PRIu64
                ", send failures %" PRIu64 "\n",
                c.polls_sent, c.replies_sent, c.readings_taken, c.readings_discarded, c.readings_relayed_in, c.readings_duplicate,
-               c.readings_full, c.plans, c.replans_connected, c.backups_taken, c.deadlines_missed, c.directives_sent,
+               c.readings_full, c.censored_taken, c.censored_relayed_in, c.censored_discarded, c.censored_unplaced,
+               c.replies_lost, c.plans, c.replans_connected, c.backups_taken, c.deadlines_missed, c.directives_sent,
                c.directives_acked, c.leader_silences, c.safety_stops, c.jobs, c.send_failures);
   std::fprintf(out, "wire: accepted %" PRIu64, s.wire_counters.accepted);
   for (std::size_t i = 1; i < s.wire_counters.rejected.size(); ++i)
@@ -221,6 +226,7 @@ void Node::Impl::task_hal() {
   std::optional<PoseEstimate> p;
   if (board.pose != nullptr) p = board.pose->pose(t);
   if (!p) p = dead_reckoning.pose(t);
+  pose_fresh = p.has_value();
   if (p) {
     pose = static_cast<const Pose2&>(*p);
     have_pose = true;

@@ -78,7 +78,13 @@ struct NodeCounters {
   std::uint64_t readings_discarded = 0;      // taken while the pair was planning (the seed discards them)
   std::uint64_t readings_relayed_in = 0;     // new readings from teammates
   std::uint64_t readings_duplicate = 0;      // relayed readings already held
-  std::uint64_t readings_full = 0;           // refused: the log is full
+  std::uint64_t readings_full = 0;           // refused: the log is full (readings or censored)
+  // Censored readings (a poll a teammate did not answer: the link was below the cutoff).
+  std::uint64_t censored_taken = 0;          // own censored readings stored
+  std::uint64_t censored_relayed_in = 0;     // new censored readings from teammates
+  std::uint64_t censored_discarded = 0;      // silent while the pair was planning (as readings_discarded)
+  std::uint64_t censored_unplaced = 0;       // silent, but its position at the poll unknown or stale: none taken
+  std::uint64_t replies_lost = 0;            // no reply, but heard within the window: a lost datagram, none taken
   std::uint64_t plans = 0, replans_connected = 0, backups_taken = 0, deadlines_missed = 0;
   std::uint64_t directives_sent = 0, directives_acked = 0;
   std::uint64_t leader_silences = 0;         // follower gave up on its leader
@@ -125,7 +131,8 @@ class Node {
   Mode mode() const;
   Pose2 pose() const;                                 // the estimate the mission drives on
   const planning::Path& path() const;                 // the current path (empty when standing)
-  std::span<const estimation::Reading> readings() const;  // every reading this robot holds
+  std::span<const estimation::Reading> readings() const;  // every reading with a signal this robot holds
+  std::span<const estimation::Reading> censored() const;  // every censored reading it holds (polls without a reply)
   double distance_m() const;                          // travelled, from odometry
   const NodeCounters& counters() const;
   const wire::WireCounters& wire_counters() const;

@@ -1,6 +1,7 @@
 // The node's radio: every datagram authenticated and decoded, polls and their replies (a reply
-// heard is a reading), the state broadcast with both paths of the pair, and the relay of the
-// readings a teammate lacks according to its summary (see firmware/README.md, "Relay").
+// heard is a reading, a teammate silent through the window a censored one), the state
+// broadcast with both paths of the pair, and the relay of the readings a teammate lacks
+// according to its summary (see firmware/README.md, "Relay" and "Censored readings").
 #include <algorithm>
 #include <climits>
 #include <cmath>
@@ -14,6 +15,11 @@ namespace {
 constexpr hal::Nanos kConnectedWithin = 2500 * hal::kNanosPerMilli;  // state messages come at 1 Hz
 constexpr hal::Nanos kReplyWithin = 2 * kSecond;        // a reply to an older poll is not a reading
 constexpr hal::Nanos kSignalFresh = 1 * kSecond;        // the RSSI must be of this reply
+// A silent teammate's position at the poll is its last state message, if that came at most this
+// long before the poll: states come at 1 Hz, so this allows two lost in a row, and at cruise
+// speed (0.45 m/s) the teammate moved at most 1.4 m since, below the map's lengthscales (metres).
+// Older, the reading would be placed where the teammate no longer was: none is taken.
+constexpr hal::Nanos kPeerPositionFresh = 3 * kSecond;
 constexpr std::size_t kMaxDatagramsPerTick = 64;
 constexpr int kRelayDatagrams = 4, kFinalRelayDatagrams = 12;
 constexpr hal::Nanos kRelayMargin = 100 * hal::kNanosPerMilli;
@@ -119,6 +125,8 @@ void Node::Impl::on_message(const wire::Message& m, const hal::ReceivedDatagram&
 
 void Node::Impl::on_reply(const wire::Message& m, const wire::ReplyMsg& r, hal::Nanos t) {
   if (r.to != config.self || r.poll_id != pending_poll.id || t - pending_poll.sent > kReplyWithin) return;
+  // It answered within the window: not silent, whatever becomes of the signal below.
+  pending_poll.replied |= std::uint64_t{1} << m.sender;
   const std::optional<hal::RssiReading> s = board.rssi->query(peers[m.sender].mac);
   if (!s || s->age > kSignalFresh || !std::isfinite(s->signal_dbm)) return;
   if (pending_poll.discard || discarding()) {
@@ -166,8 +174,9 @@ void Node::Impl::on_readings(const wire::Message& m, const wire::ReadingsMsg& r)
     reading.rssi_dbm = w.rssi_dbm;
     reading.robot = w.robot;
     reading.seq = w.seq;
+    reading.censored = w.censored;
     switch (log.add(reading, now())) {
-      case ReadingLog::AddResult::kAdded: ++counters.readings_relayed_in; break;
+      case ReadingLog::AddResult::kAdded: ++(w.censored ? counters.censored_relayed_in : counters.readings_relayed_in); break;
       case ReadingLog::AddResult::kDuplicate: ++counters.readings_duplicate; break;
       case ReadingLog::AddResult::kFull: ++counters.readings_full; break;
       default: break;
@@ -192,11 +201,60 @@ void Node::Impl::send_state() {
 }
 
 void Node::Impl::send_poll(hal::Nanos t) {
+  // A reply to the previous poll is no longer taken (on_reply wants this one's id): close it.
+  if (pending_poll.open) close_poll(t);
   wire::PollMsg p;
   p.poll_id = ++poll_id;
   p.target = wire::kToAll;
-  pending_poll = {poll_id, t, discarding()};
-  if (send(p)) ++counters.polls_sent;
+  // The new id first: a reply to an older poll is refused from now on.
+  pending_poll = {poll_id, t, discarding(), false, have_pose && pose_fresh, {pose.x, pose.y}, 0};
+  if (!send(p)) return;  // not sent: its silence says nothing (it stays closed)
+  ++counters.polls_sent;
+  pending_poll.open = true;
+}
+
+void Node::Impl::close_poll(hal::Nanos t) {
+  pending_poll.open = false;
+  // Its own pose lost when it polled: no destination to put a reading at (on_reply has the pose
+  // of the moment a reply arrives; a censored reading has only the poll's).
+  if (!pending_poll.placed) return;
+  const bool discard = pending_poll.discard || discarding();
+  for (const Member& mb : config.team.members) {
+    if (mb.id == config.self || ((pending_poll.replied >> mb.id) & 1u) != 0) continue;
+    const Peer& p = peers[static_cast<std::size_t>(mb.id)];
+    // Heard after the poll was sent (a late reply among them): the link was up, the reply lost or
+    // late; a censored reading would say the signal was below the cutoff.
+    if (p.last_heard > pending_poll.sent) {
+      ++counters.replies_lost;
+      continue;
+    }
+    // Its position at the poll: its last state, if recent enough; never a guess.
+    if (p.last_state < 0 || pending_poll.sent - p.last_state > kPeerPositionFresh) {
+      ++counters.censored_unplaced;
+      continue;
+    }
+    if (discard) {
+      ++counters.censored_discarded;
+      continue;
+    }
+    estimation::Reading reading;
+    reading.pair.src = {p.state.pose.x, p.state.pose.y};
+    reading.pair.dst = pending_poll.at;
+    const int walls = planning::grid_wall_count(*world.grid, reading.pair.src, reading.pair.dst);
+    reading.pair.walls = static_cast<std::uint16_t>(std::clamp(walls, 0, 255));
+    reading.rssi_dbm = config.limits.link_cutoff_dbm;
+    reading.robot = static_cast<std::uint16_t>(config.self);
+    reading.seq = next_reading_seq;  // the readings' sequence: relay summaries cover both
+    reading.censored = true;
+    switch (log.add(reading, t)) {
+      case ReadingLog::AddResult::kAdded:
+        ++next_reading_seq;
+        ++counters.censored_taken;
+        break;
+      case ReadingLog::AddResult::kFull: ++counters.readings_full; break;
+      default: break;
+    }
+  }
 }
 
 void Node::Impl::relay(hal::Nanos t, bool final_merge) {
@@ -230,7 +288,7 @@ void Node::Impl::relay(hal::Nanos t, bool final_merge) {
         for (std::size_t k = 0; k < n; ++k) {
           const estimation::Reading& x = relay_buf[k];
           msg.readings[msg.count++] = {x.robot, x.seq, x.pair.src, x.pair.dst, static_cast<float>(x.rssi_dbm),
-                                       static_cast<std::uint8_t>(std::min<int>(x.pair.walls, 255))};
+                                       static_cast<std::uint8_t>(std::min<int>(x.pair.walls, 255)), x.censored};
         }
         msg.to = wire::kToAll;  // whoever else lacks them takes them too
         if (!send(msg)) return;
@@ -265,6 +323,8 @@ void Node::Impl::relay(hal::Nanos t, bool final_merge) {
 void Node::Impl::task_comms() {
   if (halted) return;
   const hal::Nanos t = now();
+  // The radio task runs first in the period: every reply within the window has been seen.
+  if (pending_poll.open && t - pending_poll.sent > kReplyWithin) close_poll(t);
   if (t >= next_state) {
     send_state();
     next_state = t + kSecond;

@@ -59,6 +59,7 @@ struct Job {
   Vec2 from{}, to{};                          // kPath: from the robot to `to`
   Vec2 leader{}, follower{};                  // kPlanPair: current positions
   std::size_t readings = 0;                   // kPlanPair: log entries to fit on
+  std::size_t censored = 0;                   // ... and censored ones to add to the map
   FixedVector<planning::JointWaypoint, 128> joint;  // of the other pairs
   // outputs
   bool ok = false;
@@ -97,7 +98,17 @@ struct Node::Impl {
   std::uint32_t next_reading_seq = 0;
   std::uint32_t poll_id = 0;
   hal::Nanos next_poll = 0, next_state = 0, next_relay = 0;
-  struct PendingPoll { std::uint32_t id = 0; hal::Nanos sent = 0; bool discard = false; };
+  // The last poll until its reply window closes: who replied, and where this robot stood when
+  // it sent it (the destination of the censored readings of those who did not).
+  struct PendingPoll {
+    std::uint32_t id = 0;
+    hal::Nanos sent = 0;
+    bool discard = false;
+    bool open = false;        // the window has not been closed yet
+    bool placed = false;      // this robot's pose was known when it sent the poll
+    Vec2 at{};                // ... and this was it
+    std::uint64_t replied = 0;  // bit per robot id (0..63)
+  };
   PendingPoll pending_poll;
 
   // pose
@@ -105,6 +116,7 @@ struct Node::Impl {
   std::array<OdometryReading, 64> odometry_buf{};
   Pose2 pose{};
   bool have_pose = false;
+  bool pose_fresh = false;  // the pose source gave a pose this period (false: the pose is lost)
   double travelled_m = 0.0;
   Pose2 last_travel_pose{};
 
@@ -157,6 +169,8 @@ struct Node::Impl {
   void on_readings(const wire::Message& m, const wire::ReadingsMsg& r);
   void send_state();
   void send_poll(hal::Nanos now);
+  // The poll's window is over: every silent teammate whose place is known is a censored reading.
+  void close_poll(hal::Nanos now);
   void relay(hal::Nanos now, bool final_merge);
   bool connected(int peer, hal::Nanos now) const;
   bool discarding() const;

@@ -78,6 +78,8 @@ JobReport Node::Impl::run_job() {
     // Line 3: the GP on every reading this leader holds.
     const std::span<const estimation::Reading> all = log.readings().first(std::min(job.readings, log.size()));
     (void)map->merge(all);
+    // And the polls no one answered (the map's store keeps them apart from the readings).
+    (void)map->merge(log.censored().first(std::min(job.censored, log.censored_size())));
     const estimation::FitReport fit = [&] {
       if (config.wall_clock_budgets) {
         const estimation::DeadlineBudget budget(elapsed_of, &watch, config.limits.fit_budget_s);

@@ -51,6 +51,7 @@ bool Node::Impl::post_plan(hal::Nanos t) {
   job.leader = {pose.x, pose.y};
   job.follower = {f.state.pose.x, f.state.pose.y};
   job.readings = log.size();
+  job.censored = log.censored_size();
   job.ok = false;
   // Algorithm 1, line 1: the joint waypoints of the other pairs, from their leaders' broadcast
   // paths (their own and their follower's), walked at constant speed.

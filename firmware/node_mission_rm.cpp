@@ -33,6 +33,7 @@ bool Node::Impl::post_region_plan(hal::Nanos t) {
   job.id = ++plan_id;
   job.leader = {pose.x, pose.y};
   job.readings = log.size();
+  job.censored = log.censored_size();
   job.ok = false;
   job.rm.follower_ids.clear();
   job.rm.followers.clear();

@@ -30,7 +30,9 @@ wire::TeamKey test_key() {
 }  // namespace
 
 std::optional<double> Team::Links::signal_dbm(int from, int to) const {
-  if (team->blackout_) return std::nullopt;
+  if (team->blackout_ || team->out_of_range_[static_cast<std::size_t>(from)] ||
+      team->out_of_range_[static_cast<std::size_t>(to)])
+    return std::nullopt;
   if (team->robots_[static_cast<std::size_t>(from)]->killed || team->robots_[static_cast<std::size_t>(to)]->killed)
     return std::nullopt;
   const Pose2 a = team->true_pose(from), b = team->true_pose(to);
@@ -46,13 +48,16 @@ Team::Team(const TeamOptions& o)
     : options_(o),
       map_(load(o.env)),
       signal_(map_.grid, hal::fake::paper_signal_params()),
-      noise_(o.seed * 7919 + 13) {
+      noise_(o.seed * 7919 + 13),
+      out_of_range_(static_cast<std::size_t>(o.robots), false) {
   free_ = std::make_unique<planning::FreeSpace>(map_.grid);
   auto travel = planning::TravelTable::build(*free_);
   if (!travel.ok()) throw std::runtime_error(travel.error().message);
   travel_ = std::move(travel.value());
   hal::fake::MediumConfig mc;
   mc.loss = o.loss;
+  mc.delay_min = static_cast<hal::Nanos>(o.delay_min_s * 1e9);
+  mc.delay_max = static_cast<hal::Nanos>(o.delay_max_s * 1e9);
   mc.seed = o.seed;
   medium_ = std::make_unique<hal::fake::RadioMedium>(o.robots, links_, clock_, mc);
   const std::vector<Vec2> starts = test::corner_starts(*free_, o.robots);

@@ -32,6 +32,7 @@ struct TeamOptions {
   double minutes = 5.0;
   std::uint64_t seed = 1;
   double loss = 0.0;
+  double delay_min_s = 0.001, delay_max_s = 0.001;  // each datagram's delivery delay, uniform
   double job_cost_s = 0.5;   // virtual time a plan job takes
   double path_cost_s = 0.05;
   std::uint32_t fit_evaluations = 6;
@@ -58,6 +59,8 @@ class Team {
   bool killed(int i) const { return robots_[static_cast<std::size_t>(i)]->killed; }
   // No link anywhere while on (every datagram is out of range).
   void set_blackout(bool on) { blackout_ = on; }
+  // Robot i out of everyone's range while on (it hears no one, no one hears it).
+  void set_out_of_range(int i, bool on) { out_of_range_[static_cast<std::size_t>(i)] = on; }
 
  private:
   struct Links final : hal::LinkModel {
@@ -87,6 +90,7 @@ class Team {
   std::unique_ptr<hal::fake::RadioMedium> medium_;
   std::vector<std::unique_ptr<Robot>> robots_;
   bool blackout_ = false;
+  std::vector<bool> out_of_range_;
 };
 
 }  // namespace commap::firmware::testing
