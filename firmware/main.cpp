@@ -301,7 +301,8 @@ int main(int argc, char** argv) {
     if (const std::string err = write_final_map(config, node, path); !err.empty()) {
       return fail(1, "final map not written: " + err);
     }
-    std::fprintf(stderr, "commap: final map in %s (%zu readings)\n", path.c_str(), node.readings().size());
+    std::fprintf(stderr, "commap: final map in %s (%zu readings, %zu censored held)\n", path.c_str(),
+                 node.readings().size(), node.censored().size());
   }
   std::fprintf(stderr, "commap: robot %d stopped (%s)\n", self,
                g_stop.load() ? "signal" : "mission over");

@@ -184,8 +184,11 @@ double Simulation::mean_distance() const {
 void Simulation::sample() {
   // The union of the team's readings by (robot, seq): a killed robot's readings merged before
   // it stopped stay; what it held afterwards is lost with it.
-  for (std::size_t i = 0; i < nodes_.size(); ++i)
-    if (!killed_[i]) team_->merge(nodes_[i]->readings());
+  for (std::size_t i = 0; i < nodes_.size(); ++i) {
+    if (killed_[i]) continue;
+    team_->merge(nodes_[i]->readings());
+    team_->merge(nodes_[i]->censored());  // polls without a reply (estimation/README.md, "Censored readings")
+  }
   const RefitOutcome f = team_->refit();
   if (f.report.fitted) {
     last_fit_s_ = f.modelled_s;
