@@ -31,6 +31,9 @@ int run_info(const std::string& cmap) {
   else
     std::printf("local corr.     none (%s)\n", c.local_correction ? "no readings or no posterior" : "turned off");
   std::printf("readings        %zu stored in the file\n", map->store().size());
+  if (map->store().censored_size() > 0)
+    std::printf("censored        %zu polls without a reply, in the posterior through EP (%u sweeps on load)\n",
+                map->store().censored_size(), map->ep_sweeps());
   std::printf("posterior       %s, bound %.2f\n", map->ready() ? "ready" : "none", map->bound());
   std::printf("fits            %u (%u bound evaluations in all, %u numeric failures)\n", map->fits(), map->total_evaluations(), map->numeric_failures());
   std::printf("last fit time   %.1f ms\n", meta.fit_time_ms);
