@@ -178,8 +178,17 @@ TEST_F(CommapMapCli, CensoredReadingsFromSampleImproveTheFittedMapsLinkScore) {
   const ToolRun same = run(world + " sample --env office --pairs 10 -o " + r + " --censored " + r);
   EXPECT_EQ(same.status, 2) << same.out;
   EXPECT_NE(same.out.find("is also -o"), std::string::npos) << same.out;
+  const std::string dir = r.substr(0, r.rfind('/')), base = r.substr(r.rfind('/') + 1);
+  const ToolRun spelt = run("cd " + dir + " && " + world + " sample --env office --pairs 10 -o " + base + " --censored ./" + base);
+  EXPECT_EQ(spelt.status, 2) << spelt.out;  // however spelt
   const ToolRun onto = run(bin_ + " fit --data " + r + " --censored " + c + " -o " + c);
   EXPECT_EQ(onto.status, 1) << onto.out;
+  const ToolRun itself = run(bin_ + " fit --data " + r + " --censored " + r + " -o " + cens);
+  EXPECT_EQ(itself.status, 2) << itself.out;
+  EXPECT_NE(itself.out.find("is also --data"), std::string::npos) << itself.out;
+  const ToolRun dropped = run(bin_ + " fit --data " + r + " --censored " + c + " --no-readings -o " + cens);
+  EXPECT_EQ(dropped.status, 2) << dropped.out;
+  EXPECT_NE(dropped.out.find("--no-readings would drop the censored readings"), std::string::npos) << dropped.out;
   // A censored reading that repeats a reading's id.
   write(c, "x_src,y_src,x_dst,y_dst,rssi_dbm,robot,seq\n1,2,30,4,-93,0,0\n");
   const ToolRun dup = run(bin_ + " fit --data " + r + " --censored " + c + " -o " + cens);

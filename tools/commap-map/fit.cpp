@@ -2,6 +2,7 @@
 // search under --budget-ms on the wall clock).
 #include <chrono>
 #include <cmath>
+#include <filesystem>
 #include <map>
 #include <optional>
 
@@ -43,6 +44,19 @@ int run_fit(const std::string& data, const std::string& mean_name, const std::st
     int rc = 0;
     env = load_env(env_name, &rc);
     if (!env) return rc;
+  }
+  if (!censored.empty()) {
+    std::error_code e1, e2;
+    if (censored == data || std::filesystem::equivalent(censored, data, e1)) {
+      std::fprintf(stderr, "commap-map: --censored %s is also --data: a reading cannot be its own censored reading\n",
+                   censored.c_str());
+      return tools::kExitUsage;
+    }
+    if (no_readings) {
+      std::fprintf(stderr, "commap-map: --no-readings would drop the censored readings (the map file's posterior is "
+                           "rebuilt from them on load); leave out one of the two\n");
+      return tools::kExitUsage;
+    }
   }
   if (output_is_an_input(out, {data}, env ? &*env : nullptr) ||
       (!censored.empty() && output_is_an_input(out, {censored}, nullptr)))

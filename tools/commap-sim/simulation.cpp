@@ -78,6 +78,8 @@ firmware::MissionConfig mission_config(const SimOptions& o, const SimWorld& w, i
   }
   c.limits.minutes = o.minutes;
   c.limits.range_m = w.range_m();
+  // A poll without a reply is a reading below the world's cutoff (within the wire's -120..0 dBm).
+  c.limits.link_cutoff_dbm = std::clamp(w.params().cutoff_dbm, -120.0, 0.0);
   c.seed = stream_seed(o.seed, Stream::kMission, robot);
   c.start = w.starts()[static_cast<std::size_t>(robot)];
   c.model.mean = o.mean;  // the leaders plan on the same prior the team is scored with

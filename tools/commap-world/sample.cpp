@@ -4,6 +4,7 @@
 // truth_dbm and no reading) for commap-map score; with --walls the known map's wall count of
 // each pair, for models fitted outside commap.
 #include <cstdio>
+#include <filesystem>
 #include <random>
 
 #include "common/file_io.hpp"
@@ -23,7 +24,14 @@ int run_sample(const Common& c, int readings, int robots, SampleTruth truth, boo
   if (output_is_an_input(*w, c, out)) return tools::kExitBadInput;
   if (!censored_out.empty()) {
     if (output_is_an_input(*w, c, censored_out)) return tools::kExitBadInput;
-    if (censored_out == out) {
+    // However spelt: ./a.csv and a.csv, or a link to it (which exists only on a rerun).
+    std::error_code e1, e2, e3;
+    const auto norm = [](const std::string& p, std::error_code& e) {
+      return std::filesystem::weakly_canonical(std::filesystem::absolute(p, e), e).lexically_normal();
+    };
+    const bool same = censored_out == out || norm(censored_out, e1) == norm(out, e2) ||
+                      std::filesystem::equivalent(censored_out, out, e3);
+    if (same) {
       std::fprintf(stderr, "commap-world: --censored %s is also -o: give two files\n", censored_out.c_str());
       return tools::kExitUsage;
     }
@@ -102,15 +110,20 @@ int run_sample(const Common& c, int readings, int robots, SampleTruth truth, boo
                  written, readings, drawn, silent, w->params.cutoff_dbm);
     return tools::kExitBadInput;
   }
+  // The censored file first: if it cannot be written, neither file is replaced.
+  if (!censored_out.empty()) {
+    if (Status s = cf.commit(); !s) {
+      std::fprintf(stderr, "commap-world: --censored %s; -o %s was not written either\n", s.error().message.c_str(),
+                   out.c_str());
+      return tools::kExitBadInput;
+    }
+  }
   if (Status s = f.commit(); !s) {
-    std::fprintf(stderr, "commap-world: -o %s\n", s.error().message.c_str());
+    std::fprintf(stderr, "commap-world: -o %s%s\n", s.error().message.c_str(),
+                 censored_out.empty() ? "" : " (the --censored file was written)");
     return tools::kExitBadInput;
   }
   if (!censored_out.empty()) {
-    if (Status s = cf.commit(); !s) {
-      std::fprintf(stderr, "commap-world: --censored %s\n", s.error().message.c_str());
-      return tools::kExitBadInput;
-    }
     std::printf("wrote %s: %ld censored readings (polls below the %g dBm cutoff)\n", censored_out.c_str(), silent,
                 w->params.cutoff_dbm);
   }
