@@ -368,6 +368,7 @@ std::string MapFileCodec::decode(std::span<const std::uint8_t> bytes, CommMap& m
   // disagree with its own sums.
   if (ready == 1 && !map.refresh()) return reset("the stored sums do not give a posterior (not positive definite)");
   meta = mt;
+  meta.version = version;
   return "";
 }
 

@@ -19,6 +19,7 @@ struct MapMeta {
   std::string env;               // the environment the map was fitted on (name or map.yaml)
   bool has_bounds = false;       // the environment's extent, for input checks
   double bounds[4] = {0, 0, 0, 0};  // xmin, ymin, xmax, ymax (metres)
+  std::uint32_t version = 2;     // the file's format version (set on load; a save writes kMapFileVersion)
 };
 
 // Version 2 adds the censored readings after the readings (README.md, "Map file"); version 1

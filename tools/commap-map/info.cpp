@@ -12,7 +12,7 @@ int run_info(const std::string& cmap) {
   if (!map) return 1;
   const auto& c = map->config();
   const auto& h = map->hyper();
-  std::printf("file            %s (format version %u)\n", cmap.c_str(), kMapFileVersion);
+  std::printf("file            %s (format version %u)\n", cmap.c_str(), meta.version);
   std::printf("environment     %s\n", meta.env.empty() ? "(none)" : meta.env.c_str());
   if (meta.has_bounds) std::printf("bounds          [%g, %g] x [%g, %g] m\n", meta.bounds[0], meta.bounds[2], meta.bounds[1], meta.bounds[3]);
   std::printf("mean            %s", to_string(c.mean));
