@@ -187,6 +187,10 @@ Pose2 Node::pose() const { return impl_->pose; }
 const planning::Path& Node::path() const { return impl_->follower.path(); }
 std::span<const estimation::Reading> Node::readings() const { return impl_->log.readings(); }
 std::span<const estimation::Reading> Node::censored() const { return impl_->log.censored(); }
+std::uint64_t Node::censored_placements() const { return impl_->censored_placed; }
+const CensoredPlacement& Node::censored_placement(std::uint64_t k) const {
+  return impl_->censored_places[static_cast<std::size_t>(k % kCensoredPlacementsKept)];
+}
 double Node::distance_m() const { return impl_->travelled_m; }
 const NodeCounters& Node::counters() const { return impl_->counters; }
 const wire::WireCounters& Node::wire_counters() const { return impl_->wire_counters; }
@@ -214,12 +218,13 @@ void Node::write_report(std::FILE* out) const {
                "counters: polls %" PRIu64 ", replies %" PRIu64 ", readings taken %" PRIu64 ", discarded while planning %" PRIu64
                ", relayed in %" PRIu64 ", duplicates %" PRIu64 ", log full %" PRIu64 "\n"
                "          censored: own %" PRIu64 ", from teammates %" PRIu64 ", discarded while planning %" PRIu64
-               ", teammate's place unknown %" PRIu64 ", replies lost %" PRIu64 "\n"
+               " (placed still %" PRIu64 ", on path %" PRIu64 "), teammate's place unknown %" PRIu64 ", replies lost %" PRIu64 "\n"
                "          plans %" PRIu64 ", replans connected %" PRIu64 ", backups %" PRIu64 ", deadlines missed %" PRIu64
                ", directives %" PRIu64 " (acked %" PRIu64 "), leader silences %" PRIu64 ", safety stops %" PRIu64 ", jobs %" PRIu64
                ", send failures %" PRIu64 "\n",
                c.polls_sent, c.replies_sent, c.readings_taken, c.readings_discarded, c.readings_relayed_in, c.readings_duplicate,
-               c.readings_full, c.censored_taken, c.censored_relayed_in, c.censored_discarded, c.censored_unplaced,
+               c.readings_full, c.censored_taken, c.censored_relayed_in, c.censored_discarded, c.censored_still,
+               c.censored_on_path, c.censored_unplaced,
                c.replies_lost, c.plans, c.replans_connected, c.backups_taken, c.deadlines_missed, c.directives_sent,
                c.directives_acked, c.leader_silences, c.safety_stops, c.jobs, c.send_failures);
   std::fprintf(out, "wire: accepted %" PRIu64, s.wire_counters.accepted);

@@ -84,6 +84,9 @@ struct NodeCounters {
   std::uint64_t censored_relayed_in = 0;     // new censored readings from teammates
   std::uint64_t censored_discarded = 0;      // silent while the pair was planning (as readings_discarded)
   std::uint64_t censored_unplaced = 0;       // silent, but its position at the poll unknown or stale: none taken
+  // Of censored_taken, placed by its last state's prediction rather than a state under 3 s old:
+  std::uint64_t censored_still = 0;          // ... standing still (its last pose, up to 60 s)
+  std::uint64_t censored_on_path = 0;        // ... advanced along its broadcast path (up to 20 s)
   std::uint64_t replies_lost = 0;            // no reply, but heard within the window: a lost datagram, none taken
   std::uint64_t plans = 0, replans_connected = 0, backups_taken = 0, deadlines_missed = 0;
   std::uint64_t directives_sent = 0, directives_acked = 0;
@@ -103,6 +106,21 @@ struct JobReport {
   int candidates_scored = 0;       // PM utilities computed
   int paths = 0;                   // distance fields computed
   double wall_s = 0.0;             // measured, for reports only (never fed back into the mission)
+};
+
+// How a censored reading's source (the silent teammate's position at the poll) was found.
+enum class CensoredPlace : std::uint8_t {
+  kDirect,  // its last state, at most 3 s before the poll
+  kStill,   // its last state said it stood still: that pose
+  kPath,    // its last state's path, walked at cruise speed from that pose
+};
+
+// One censored reading this robot took, for inspection (tests measure the placement's error).
+struct CensoredPlacement {
+  int peer = -1;            // the silent teammate
+  hal::Nanos poll_at = 0;   // when the poll was sent
+  Vec2 src{};               // where the teammate was taken to be then
+  CensoredPlace how = CensoredPlace::kDirect;
 };
 
 class Node {
@@ -138,6 +156,11 @@ class Node {
   const wire::WireCounters& wire_counters() const;
   const Scheduler& scheduler() const;
   const estimation::CommMap* map() const;             // leaders' GP; null for others
+  // The censored readings this robot took, counted from 0: placement k (k < this count) is
+  // kept while k + kCensoredPlacementsKept >= the count.
+  static constexpr std::size_t kCensoredPlacementsKept = 64;
+  std::uint64_t censored_placements() const;
+  const CensoredPlacement& censored_placement(std::uint64_t k) const;
   // A leader's final map: its own GP, given every reading the robot holds (after the final
   // merge) and refitted in place with `evaluations` bound evaluations; null for others, or
   // when the fit fails. Call only when the worker is stopped (the GP is the job's).

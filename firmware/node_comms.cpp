@@ -5,6 +5,7 @@
 #include <algorithm>
 #include <climits>
 #include <cmath>
+#include <optional>
 
 #include "firmware/node_impl.hpp"
 #include "planning/wall_count.hpp"
@@ -20,6 +21,16 @@ constexpr hal::Nanos kSignalFresh = 1 * kSecond;        // the RSSI must be of t
 // speed (0.45 m/s) the teammate moved at most 1.4 m since, below the map's lengthscales (metres).
 // Older, the reading would be placed where the teammate no longer was: none is taken.
 constexpr hal::Nanos kPeerPositionFresh = 3 * kSecond;
+// Older than that, its last state still predicts where it is, for a while (firmware/README.md,
+// "Censored readings"). Standing still (its state in a mode that waits: connect, arrived,
+// stopped, finished, safe), it stays where it was until something it hears moves it; but it
+// moves off at cruise speed once it does, so the bound is what the team harness measured
+// honest (the 95th percentile of the error under 2 m), not the mode's whole length.
+constexpr hal::Nanos kPeerStillFresh = 60 * kSecond;
+// Following a path, it advances along it at about the follower's cruise speed (slower at the
+// turns and the goal, so the prediction runs ahead: clamped at the path's end, and trusted for
+// at most this long, at which 0.45 m/s is 9 m along).
+constexpr hal::Nanos kPeerPathFresh = 20 * kSecond;
 constexpr std::size_t kMaxDatagramsPerTick = 64;
 constexpr int kRelayDatagrams = 4, kFinalRelayDatagrams = 12;
 constexpr hal::Nanos kRelayMargin = 100 * hal::kNanosPerMilli;
@@ -36,6 +47,62 @@ wire::Path to_wire(const planning::Path& p, std::size_t from, Vec2 start) {
     w.points[w.count++] = p.waypoints[i];
   }
   return w;
+}
+
+// A mode in which a robot waits where it is (for its teammate, a directive, the deadline or
+// the end), as opposed to one it drives in or leaves within seconds (planning, directive: the
+// drive follows at once).
+bool stands_still(std::uint8_t mode) {
+  switch (static_cast<Mode>(mode)) {
+    case Mode::kConnect:
+    case Mode::kArrived:
+    case Mode::kStopped:
+    case Mode::kFinished:
+    case Mode::kSafe: return true;
+    default: return false;
+  }
+}
+
+// The point `along_m` metres along the path from its first point, or its end.
+Vec2 along_path(const wire::Path& path, double along_m) {
+  Vec2 at = path.points[0];
+  for (std::size_t i = 1; i < path.count; ++i) {
+    const Vec2 b = path.points[i];
+    const double len = distance(at, b);
+    if (along_m <= len) {
+      const double f = len > 1e-9 ? along_m / len : 0.0;
+      return {at.x + (b.x - at.x) * f, at.y + (b.y - at.y) * f};
+    }
+    along_m -= len;
+    at = b;
+  }
+  return at;
+}
+
+// Where the teammate whose last state is `p` was at `at` (no later datagram of it heard), or
+// nothing: its last pose while fresh, or while it stood still; else its path walked at
+// `speed_m_s` from that pose; else unknown (never a guess).
+std::optional<Vec2> predict_place(const Peer& p, hal::Nanos at, double speed_m_s, CensoredPlace& how) {
+  if (p.last_state < 0) return std::nullopt;
+  const hal::Nanos age = at - p.last_state;
+  const Vec2 pose{p.state.pose.x, p.state.pose.y};
+  if (age <= kPeerPositionFresh) {
+    how = CensoredPlace::kDirect;
+    return pose;
+  }
+  // own: its pose, then the waypoints it has still to pass (send_state); one point: no path.
+  if (p.state.own.count >= 2) {
+    if (age > kPeerPathFresh) return std::nullopt;
+    how = CensoredPlace::kPath;
+    wire::Path path = p.state.own;
+    path.points[0] = pose;
+    return along_path(path, speed_m_s * static_cast<double>(age) / 1e9);
+  }
+  if (stands_still(p.state.mode) && age <= kPeerStillFresh) {
+    how = CensoredPlace::kStill;
+    return pose;
+  }
+  return std::nullopt;  // driving without a path yet (one is coming), or too old
 }
 }  // namespace
 
@@ -191,7 +258,9 @@ void Node::Impl::send_state() {
   s.teammate = partner >= 0 ? static_cast<std::uint16_t>(partner) : wire::kToAll;
   // Graph robots have no partner: the field carries the step of the plan they are at.
   if (config.strategy == Strategy::kGraph) s.teammate = graph_step;
-  s.own = follower.active() ? to_wire(follower.path(), 1, {pose.x, pose.y}) : to_wire({}, 0, {pose.x, pose.y});
+  // From the waypoint it is approaching: those passed are behind it, not on its way.
+  s.own = follower.active() ? to_wire(follower.path(), std::max<std::size_t>(follower.next(), 1), {pose.x, pose.y})
+                            : to_wire({}, 0, {pose.x, pose.y});
   if (partner >= 0) {
     const Peer& p = peers[static_cast<std::size_t>(partner)];
     if (p.last_state >= 0) s.teammate_path = p.state.own;
@@ -228,8 +297,11 @@ void Node::Impl::close_poll(hal::Nanos t) {
       ++counters.replies_lost;
       continue;
     }
-    // Its position at the poll: its last state, if recent enough; never a guess.
-    if (p.last_state < 0 || pending_poll.sent - p.last_state > kPeerPositionFresh) {
+    // Its position at the poll: its last state if recent enough, else what that state predicts
+    // (standing still, or along its path) while that holds; never a guess.
+    CensoredPlace how = CensoredPlace::kDirect;
+    const std::optional<Vec2> src = predict_place(p, pending_poll.sent, config.limits.cruise_m_s, how);
+    if (!src) {
       ++counters.censored_unplaced;
       continue;
     }
@@ -238,7 +310,7 @@ void Node::Impl::close_poll(hal::Nanos t) {
       continue;
     }
     estimation::Reading reading;
-    reading.pair.src = {p.state.pose.x, p.state.pose.y};
+    reading.pair.src = *src;
     reading.pair.dst = pending_poll.at;
     const int walls = planning::grid_wall_count(*world.grid, reading.pair.src, reading.pair.dst);
     reading.pair.walls = static_cast<std::uint16_t>(std::clamp(walls, 0, 255));
@@ -250,6 +322,10 @@ void Node::Impl::close_poll(hal::Nanos t) {
       case ReadingLog::AddResult::kAdded:
         ++next_reading_seq;
         ++counters.censored_taken;
+        if (how == CensoredPlace::kStill) ++counters.censored_still;
+        if (how == CensoredPlace::kPath) ++counters.censored_on_path;
+        censored_places[static_cast<std::size_t>(censored_placed++ % censored_places.size())] = {mb.id, pending_poll.sent,
+                                                                                                  *src, how};
         break;
       case ReadingLog::AddResult::kFull: ++counters.readings_full; break;
       default: break;

@@ -111,6 +111,9 @@ struct Node::Impl {
     std::uint64_t replied = 0;  // bit per robot id (0..63)
   };
   PendingPoll pending_poll;
+  // The censored readings taken (a ring of the last kCensoredPlacementsKept, for inspection).
+  std::array<CensoredPlacement, Node::kCensoredPlacementsKept> censored_places{};
+  std::uint64_t censored_placed = 0;
 
   // pose
   estimation::DeadReckoning dead_reckoning;

@@ -37,6 +37,8 @@ class PathFollower {
   void clear();
   bool active() const { return active_; }
   const planning::Path& path() const { return path_; }
+  // The waypoint being approached (those before it are passed).
+  std::size_t next() const { return next_; }
   // The next command at `pose`; dt is the time since the last call (for the speed ramp).
   Command update(const Pose2& pose, double dt_s);
   double remaining_m(const Pose2& pose) const;

@@ -43,8 +43,10 @@ struct Path {
   std::array<Vec2, kMaxPathPoints> points{};
 };
 
-// A robot's pose and the waypoints it is driving through, with its teammate's (PM's joint
-// waypoints of the other pairs come from these).
+// A robot's pose and the waypoints it is driving through (`own`: its pose, then the waypoints
+// from the one it approaches; only the pose when it has no path), with its teammate's (PM's
+// joint waypoints of the other pairs come from these; a silent teammate's position at a poll
+// is predicted from them, firmware/README.md "Censored readings").
 struct StateMsg {
   Pose2 pose;
   std::uint8_t mode = 0;           // the mission state machine's state, for telemetry

@@ -5,8 +5,12 @@
 // reply that comes late is neither a reading nor a censored one.
 #include <gtest/gtest.h>
 
+#include <algorithm>
+#include <array>
 #include <cmath>
+#include <cstdio>
 #include <set>
+#include <vector>
 
 #include "estimation/comm_map.hpp"
 #include "tests/firmware/team_harness.hpp"
@@ -65,6 +69,7 @@ TEST(CensoredReadings, ATeammateOutOfRangeIsCensoredWhileItsPlaceIsKnownAndRelay
     ASSERT_TRUE(until_poll(team, 0, 15.0));
     const Pose2 at0 = team.true_pose(0), at2 = team.true_pose(2);
     const NodeCounters before = team.node(0).counters();
+    const hal::Nanos gone_at = team.clock().now();  // robot 0's last state of robot 2 is at most this late
     team.set_out_of_range(2, true);
     run_without_heap(team, 2.5, violations);  // the 2 s window closes
     const Node& n0 = team.node(0);
@@ -87,14 +92,42 @@ TEST(CensoredReadings, ATeammateOutOfRangeIsCensoredWhileItsPlaceIsKnownAndRelay
     EXPECT_EQ(*own.rbegin() + 1, own.size());
     for (const estimation::Reading& r : n0.readings()) EXPECT_FALSE(r.censored);
 
-    // Away for 40 s: its last state grows stale (3 s), so later polls take no censored reading
-    // of it; robot 1, still in range, gets robot 0's censored reading by relay; robot 2 cannot.
+    // Away for 40 s: its last state grows stale (3 s); a RAND robot always drives, so its last
+    // state's path places it (walked at cruise speed) for 20 s more and then nothing does: the
+    // polls at about +10 and +20 s may take a censored reading of it, on its path near where it
+    // truly was, the later ones none. Robot 1, still in range, gets robot 0's censored reading
+    // by relay; robot 2 cannot.
     const std::uint64_t taken = n0.counters().censored_taken;
     const std::uint64_t unplaced = n0.counters().censored_unplaced;
+    const std::uint64_t placed = n0.censored_placements();
     const std::uint64_t key = estimation::reading_key(c.robot, c.seq);
-    run_without_heap(team, 40.0, violations);
-    EXPECT_GE(n0.counters().censored_unplaced, unplaced + 3);  // polls at +10, +20, +30 s
-    EXPECT_EQ(n0.counters().censored_taken, taken) << "a censored reading placed at a stale position";
+    const hal::Nanos out_at = team.clock().now();
+    std::array<hal::Nanos, 4> polled{};
+    std::array<Pose2, 4> truth{};
+    for (std::size_t k = 0; k < polled.size(); ++k) {
+      test::HeapTripwire wire;
+      ASSERT_TRUE(until_poll(team, 0, 12.0));
+      polled[k] = team.clock().now();
+      truth[k] = team.true_pose(2);
+      violations += wire.violations();
+    }
+    // The rest of the 40 s, and at least the last poll's window.
+    run_without_heap(team, std::max(2.5, 40.0 - static_cast<double>(team.clock().now() - out_at) / 1e9), violations);
+    int late = 0;  // polls more than 20 s (the path's bound) after robot 2's last state
+    for (const hal::Nanos t : polled) late += t - gone_at > 21 * hal::kNanosPerSecond ? 1 : 0;
+    ASSERT_GE(late, 1);
+    EXPECT_GE(n0.counters().censored_unplaced, unplaced + static_cast<std::uint64_t>(late));
+    EXPECT_EQ(n0.counters().censored_taken - taken, n0.censored_placements() - placed);
+    EXPECT_LE(n0.counters().censored_taken - taken, polled.size() - static_cast<std::size_t>(late));
+    for (std::uint64_t k = placed; k < n0.censored_placements(); ++k) {
+      const CensoredPlacement& pl = n0.censored_placement(k);
+      EXPECT_EQ(pl.peer, 2);
+      EXPECT_EQ(pl.how, CensoredPlace::kPath);
+      EXPECT_LE(pl.poll_at - gone_at, 20 * hal::kNanosPerSecond) << "a censored reading placed at a stale position";
+      std::size_t j = 0;
+      while (j + 1 < polled.size() && polled[j] < pl.poll_at) ++j;
+      EXPECT_LT(dist(pl.src, truth[j]), 2.0) << "placed off robot 2's true position, poll " << j;
+    }
     EXPECT_EQ(keys(team.node(1).censored()).count(key), 1u);
     EXPECT_EQ(keys(team.node(2).censored()).count(key), 0u);
 
@@ -201,6 +234,86 @@ TEST(CensoredReadings, ThePmLeadersMapGetsThem) {
   EXPECT_TRUE(team.node(0).map()->ready());
   // The follower's censored readings reached the leader too (relay), once.
   EXPECT_EQ(keys(team.node(0).censored()), keys(team.node(1).censored()));
+}
+
+// How honest the placements are: a PM team of four whose robots drop out of range in turn (and
+// whatever silences the map gives on its own), every censored reading's source compared with the
+// silent teammate's true position at the poll. A state under 3 s old is the direct rule; the
+// rest are placed by the last state's prediction (standing still, or along its path).
+TEST(CensoredReadings, PredictedPlacesAreNearTheTeammatesTruePositions) {
+  TeamOptions o;
+  o.robots = 4;
+  o.minutes = 12.0;
+  Team team(o);
+  const int n = team.size();
+  std::vector<hal::Nanos> times;
+  std::vector<std::array<Pose2, 4>> poses;
+  std::vector<std::uint64_t> seen(static_cast<std::size_t>(n), 0);
+  std::array<std::vector<double>, 3> errors;  // by CensoredPlace
+  std::uint64_t violations = 0;
+  const int steps = static_cast<int>(o.minutes * 60.0 * 50.0) - 100;
+  for (int k = 0; k < steps; ++k) {
+    // From 60 s on, robot (k / 60 s) % 4 is out of everyone's range for 25 s of every 60 s.
+    const int second = k / 50;
+    for (int i = 0; i < n; ++i) team.set_out_of_range(i, second >= 60 && (second / 60) % n == i && second % 60 < 25);
+    {
+      test::HeapTripwire wire;
+      team.step();
+      violations += wire.violations();
+    }
+    times.push_back(team.clock().now());
+    std::array<Pose2, 4> now{};
+    for (int i = 0; i < n; ++i) now[static_cast<std::size_t>(i)] = team.true_pose(i);
+    poses.push_back(now);
+    for (int i = 0; i < n; ++i) {
+      const Node& node = team.node(i);
+      std::uint64_t& s = seen[static_cast<std::size_t>(i)];
+      ASSERT_LE(node.censored_placements() - s, Node::kCensoredPlacementsKept);
+      for (; s < node.censored_placements(); ++s) {
+        const CensoredPlacement& pl = node.censored_placement(s);
+        // The poll went out in the step that ended at or just after pl.poll_at.
+        const auto it = std::lower_bound(times.begin(), times.end(), pl.poll_at);
+        ASSERT_NE(it, times.end());
+        const Pose2 truth = poses[static_cast<std::size_t>(it - times.begin())][static_cast<std::size_t>(pl.peer)];
+        errors[static_cast<std::size_t>(pl.how)].push_back(dist(pl.src, truth));
+      }
+    }
+  }
+  EXPECT_EQ(violations, 0u);
+  std::uint64_t taken = 0, still = 0, on_path = 0;
+  for (int i = 0; i < n; ++i) {
+    const NodeCounters& c = team.node(i).counters();
+    taken += c.censored_taken;
+    still += c.censored_still;
+    on_path += c.censored_on_path;
+  }
+  EXPECT_EQ(still, errors[static_cast<std::size_t>(CensoredPlace::kStill)].size());
+  EXPECT_EQ(on_path, errors[static_cast<std::size_t>(CensoredPlace::kPath)].size());
+  EXPECT_EQ(taken, errors[0].size() + still + on_path);
+  const auto quantiles = [](std::vector<double> e, const char* what) {
+    std::sort(e.begin(), e.end());
+    const auto q = [&](double f) { return e.empty() ? 0.0 : e[std::min(e.size() - 1, static_cast<std::size_t>(f * static_cast<double>(e.size())))]; };
+    std::printf("censored placement error, %s: %zu readings, median %.2f m, p95 %.2f m, max %.2f m\n", what, e.size(),
+                q(0.5), q(0.95), e.empty() ? 0.0 : e.back());
+    return q(0.95);
+  };
+  std::vector<double> predicted = errors[1], all = errors[0];
+  predicted.insert(predicted.end(), errors[2].begin(), errors[2].end());
+  all.insert(all.end(), predicted.begin(), predicted.end());
+  std::printf("censored readings: %zu with the prediction, %zu of them by the 3 s rule alone\n", all.size(), errors[0].size());
+  const double p95_direct = quantiles(errors[0], "3 s rule");
+  const double p95_still = quantiles(errors[1], "standing still");
+  const double p95_path = quantiles(errors[2], "along the path");
+  const double p95_predicted = quantiles(predicted, "predicted (still + path)");
+  const double p95_all = quantiles(all, "all");
+  (void)p95_direct;
+  (void)p95_still;
+  (void)p95_path;
+  // The prediction adds readings, and places them about as well as the 3 s rule (1.4 m at
+  // cruise speed): 2 m is below the map's lengthscales and the signal's shadowing correlation.
+  EXPECT_GT(predicted.size(), errors[0].size() / 2);
+  EXPECT_LT(p95_predicted, 2.0);
+  EXPECT_LT(p95_all, 2.0);
 }
 
 }  // namespace
