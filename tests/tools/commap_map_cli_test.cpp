@@ -181,6 +181,10 @@ TEST_F(CommapMapCli, CensoredReadingsFromSampleImproveTheFittedMapsLinkScore) {
   const std::string dir = r.substr(0, r.rfind('/')), base = r.substr(r.rfind('/') + 1);
   const ToolRun spelt = run("cd " + dir + " && " + world + " sample --env office --pairs 10 -o " + base + " --censored ./" + base);
   EXPECT_EQ(spelt.status, 2) << spelt.out;  // however spelt
+  const ToolRun empty_name = run(bin_ + " fit --data " + r + " --censored '' -o " + cens);
+  EXPECT_EQ(empty_name.status, 2) << empty_name.out;
+  const ToolRun empty_out = run(world + " sample --env office --pairs 10 -o " + r + " --censored ''");
+  EXPECT_EQ(empty_out.status, 2) << empty_out.out;
   const ToolRun onto = run(bin_ + " fit --data " + r + " --censored " + c + " -o " + c);
   EXPECT_EQ(onto.status, 1) << onto.out;
   const ToolRun itself = run(bin_ + " fit --data " + r + " --censored " + r + " -o " + cens);

@@ -28,7 +28,9 @@ int main(int argc, char** argv) {
   fit->add_option("-o,--out", out, ".cmap file to write")->required();
   std::string censored;
   fit->add_option("--censored", censored,
-                  "censored readings CSV (the readings' columns; rssi_dbm = the cutoff a poll without a reply fell below)");
+                  "censored readings CSV (the readings' columns; rssi_dbm = the cutoff a poll without a reply fell below)")
+      ->check(CLI::Validator([](std::string& v) { return v.empty() ? std::string("an empty file name") : std::string(); },
+                             "FILE"));
 
   std::string cmap, pairs, penv;
   bool with_noise = false;

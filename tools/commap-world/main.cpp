@@ -72,7 +72,9 @@ int main(int argc, char** argv) {
   sample->add_option("--censored", sample_censored,
                      "also write the pairs whose poll got no reply (the noisy signal below the cutoff) as censored readings "
                      "(rssi_dbm = the cutoff), for commap-map fit --censored")
-      ->excludes("--truth-pairs");
+      ->excludes("--truth-pairs")
+      ->check(CLI::Validator([](std::string& v) { return v.empty() ? std::string("an empty file name") : std::string(); },
+                             "FILE"));
 
   std::string gen_env, gen_out;
   auto* generate = app.add_subcommand("generate", "write a generated environment (office, cluttered) as ROS map files");
