@@ -2,6 +2,7 @@
 // read from a file is checked against the bytes that remain before it is used, and every value
 // against the range a fitted map can physically have (a CRC-correct file is not a sane one).
 #include "estimation/map_file.hpp"
+#include "estimation/model_prior.hpp"
 #include "common/crc32.hpp"
 #include "common/le_bytes.hpp"
 #include "common/file_io.hpp"
@@ -28,7 +29,7 @@ constexpr std::size_t kMaxMapFileBytes = std::size_t{16} << 20;
 // for any fit to readings within the physical limits, narrow enough that predictions stay
 // finite: a lengthscale of 5e-324 or a beta of 1e308 is a damaged file, not a map.
 constexpr double kMinLengthscale = 1e-3, kMaxLengthscale = 1e5;  // metres
-constexpr double kMinVariance = 1e-12, kMaxVariance = 1e5;       // dB^2 (sd up to 316 dB)
+constexpr double kMinVariance = 1e-12, kMaxVariance = kMaxModelVariance;  // dB^2 (sd up to 316 dB)
 constexpr double kMaxBeta[3] = {300.0, 100.0, 300.0};            // |dBm at d0|, |exponent|, |dB per wall|
 constexpr double kMaxFitTimeMs = 1e10;                           // about 116 days
 constexpr double kMaxPosterior = 1e15;                           // alpha and the posterior factor

@@ -14,17 +14,18 @@
 namespace commap::estimation {
 
 // What the tools record next to the model.
+// Version 2 adds the censored readings after the readings (README.md, "Map file"); version 1
+// files (no censored readings) are still read.
+inline constexpr std::uint32_t kMapFileVersion = 2;
+
 struct MapMeta {
   double fit_time_ms = 0.0;      // wall time of the last fit, measured by the caller
   std::string env;               // the environment the map was fitted on (name or map.yaml)
   bool has_bounds = false;       // the environment's extent, for input checks
   double bounds[4] = {0, 0, 0, 0};  // xmin, ymin, xmax, ymax (metres)
-  std::uint32_t version = 2;     // the file's format version (set on load; a save writes kMapFileVersion)
+  std::uint32_t version = kMapFileVersion;  // the file's format version (set on load; a save writes kMapFileVersion)
 };
 
-// Version 2 adds the censored readings after the readings (README.md, "Map file"); version 1
-// files (no censored readings) are still read.
-inline constexpr std::uint32_t kMapFileVersion = 2;
 inline constexpr std::size_t kMapFileHeaderSize = 32;
 
 class MapFileCodec {

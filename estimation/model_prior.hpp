@@ -23,19 +23,15 @@ struct LogNormalPrior {
   double median = 1.0;
   double log_sd = 1.0;        // above the median
   double log_sd_below = 1.0;  // below it; 0: flat
-  double z(double x) const {
-    const double t = std::log(x) - std::log(median);
-    if (t >= 0.0) return t / log_sd;
-    return log_sd_below > 0.0 ? t / log_sd_below : 0.0;
-  }
+  // The log sd on x's side of the median (0: flat there).
+  double sd_at(double t) const { return t >= 0.0 ? log_sd : log_sd_below; }
   double log_density(double x) const {
-    const double t = z(x);
-    return -0.5 * t * t;
+    const double t = std::log(x) - std::log(median), sd = sd_at(t);
+    return sd > 0.0 ? -0.5 * (t / sd) * (t / sd) : 0.0;
   }
   // d log p / d log x.
   double d_log(double x) const {
-    const double t = std::log(x) - std::log(median);
-    const double sd = t >= 0.0 ? log_sd : log_sd_below;
+    const double t = std::log(x) - std::log(median), sd = sd_at(t);
     return sd > 0.0 ? -t / (sd * sd) : 0.0;
   }
 };

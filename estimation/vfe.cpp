@@ -188,7 +188,7 @@ void Vfe::set_beta_prior(const BetaPrior& prior) {
 //                                - 1/2 (r0'K^-1 r0 - c'A^-1 c)
 // (the matrix determinant lemma and Woodbury's identity on H Bp H'), beta = b0 + A^-1 c.
 double Vfe::integrated_likelihood(const MatPP& kihh, const VecP& kihy, double kiyy, double logdet_k, double n,
-                                  double scale, VecP& beta, Eigen::LLT<MatPP>* a_out) const {
+                                  double scale, VecP& beta, Eigen::LLT<MatPP>* a_out, double* quad_out) const {
   const int p = p_;
   VecP b0(p), c(p);
   for (int u = 0; u < p; ++u) b0(u) = b0_[u];
@@ -204,6 +204,7 @@ double Vfe::integrated_likelihood(const MatPP& kihh, const VecP& kihy, double ki
   quad -= c.dot(sol);
   if (!(quad >= -kRssCancellation * std::max(scale, 1.0))) return -INFINITY;
   quad = std::max(quad, 0.0);
+  if (quad_out != nullptr) *quad_out = quad;
   double logdet_a = 0.0;
   for (int u = 0; u < p; ++u) logdet_a += 2.0 * std::log(llt.matrixLLT()(u, u));
   return -0.5 * n * std::log(2.0 * std::numbers::pi) - 0.5 * logdet_k - 0.5 * logdet_bp_[p] - 0.5 * logdet_a -
@@ -266,29 +267,22 @@ double Vfe::collapsed_bound(double log_gamma, const TargetSums& ts, double kdiag
         log_prior_variances(gamma * s, s);
     return true;
   };
-  // The start: sn2 = rss / n, the optimum without priors (rss from the quadratic form at sn2 = 1).
+  // The start: sn2 = rss / n, the optimum without priors (rss: the quadratic form at sn2 = 1).
+  double rss = 0.0;
+  if (!std::isfinite(integrated_likelihood(hh, hy, yy, logdet, n, ts.yty, b, nullptr, &rss))) return -INFINITY;
+  const double hi = std::min(log_noise_max, log_signal_max - log_gamma);
+  if (hi < log_noise_min) return -INFINITY;  // no sn2 keeps s2 = gamma sn2 within its bound
+  const double start = std::clamp(std::log(std::max(rss / std::max(n, 1.0), noise_min)), log_noise_min, hi);
   double f0 = 0.0;
-  (void)objective(0.0, f0);
-  if (!std::isfinite(f0)) return -INFINITY;
-  {
-    VecP b0(p);
-    for (int u = 0; u < p; ++u) b0(u) = b0_[u];
-    MatPP a = hh;
-    for (int u = 0; u < p; ++u) a(u, u) += prec_[u];
-    const VecP c = hy - hh * b0;
-    const double rss = yy - 2.0 * b0.dot(hy) + b0.dot(hh * b0) - c.dot(a.ldlt().solve(c));
-    const double start = std::clamp(std::log(std::max(rss / std::max(n, 1.0), noise_min)), log_noise_min,
-                                    std::min(log_noise_max, log_signal_max - log_gamma));
-    (void)objective(start, f0);
-    Bracket br;
-    (void)bracket_max(objective, start, f0, kLogNoiseStep, log_noise_min, log_noise_max, br);
-    (void)golden_section_max(objective, br, kLogNoiseTolerance);
-    double f = -INFINITY;
-    (void)objective(br.b, f);
-    sn2 = std::exp(std::clamp(br.b, log_noise_min, log_noise_max));
-    beta = b;
-    return f;
-  }
+  (void)objective(start, f0);
+  Bracket br;
+  (void)bracket_max(objective, start, f0, kLogNoiseStep, log_noise_min, log_noise_max, br);
+  (void)golden_section_max(objective, br, kLogNoiseTolerance);
+  double f = -INFINITY;
+  (void)objective(br.b, f);
+  sn2 = std::exp(std::clamp(br.b, log_noise_min, log_noise_max));
+  beta = b;
+  return f;
 }
 
 double Vfe::optimum(const TargetSums& ts, double kdiag, double noise_min, Hyperparameters& h) const {

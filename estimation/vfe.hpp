@@ -111,10 +111,11 @@ class Vfe {
  private:
   bool factor_b(double gamma);
   // log N(r0 | 0, K + H Bp H') from the K^-1 products H'K^-1 H, H'K^-1 y, y'K^-1 y and log|K|;
-  // beta's posterior mean into beta and, if asked, chol(A) into a. -inf if A cannot be factored
-  // or the quadratic form has lost its sign to cancellation (scale: y'y / sn2).
+  // beta's posterior mean into beta and, if asked, chol(A) into a and the quadratic form
+  // r0'K^-1 r0 - c'A^-1 c into quad. -inf if A cannot be factored or the quadratic form has
+  // lost its sign to cancellation (scale: y'y / sn2).
   double integrated_likelihood(const MatPP& kihh, const VecP& kihy, double kiyy, double logdet_k, double n,
-                               double scale, VecP& beta, Eigen::LLT<MatPP>* a) const;
+                               double scale, VecP& beta, Eigen::LLT<MatPP>* a, double* quad = nullptr) const;
   // The K^-1 products at the current factor_b (gamma, sn2), for posterior and gradient.
   void products(const KernelSums& ks, const TargetSums& ts, double gamma, double sn2, MatPP& kihh, VecP& kihy,
                 double& kiyy);

@@ -200,21 +200,23 @@ void Node::Impl::on_reply(const wire::Message& m, const wire::ReplyMsg& r, hal::
     ++counters.readings_discarded;
     return;
   }
+  if (take_reading({r.pose.x, r.pose.y}, {pose.x, pose.y}, s->signal_dbm, false, t)) ++counters.readings_taken;
+}
+
+bool Node::Impl::take_reading(Vec2 src, Vec2 dst, double rssi_dbm, bool censored, hal::Nanos t) {
   estimation::Reading reading;
-  reading.pair.src = {r.pose.x, r.pose.y};
-  reading.pair.dst = {pose.x, pose.y};
-  const int walls = planning::grid_wall_count(*world.grid, reading.pair.src, reading.pair.dst);
+  reading.pair.src = src;
+  reading.pair.dst = dst;
+  const int walls = planning::grid_wall_count(*world.grid, src, dst);
   reading.pair.walls = static_cast<std::uint16_t>(std::clamp(walls, 0, 255));
-  reading.rssi_dbm = s->signal_dbm;
+  reading.rssi_dbm = rssi_dbm;
   reading.robot = static_cast<std::uint16_t>(config.self);
-  reading.seq = next_reading_seq;
+  reading.seq = next_reading_seq;  // one sequence for both kinds: relay summaries cover both
+  reading.censored = censored;
   switch (log.add(reading, t)) {
-    case ReadingLog::AddResult::kAdded:
-      ++next_reading_seq;
-      ++counters.readings_taken;
-      break;
-    case ReadingLog::AddResult::kFull: ++counters.readings_full; break;
-    default: break;
+    case ReadingLog::AddResult::kAdded: ++next_reading_seq; return true;
+    case ReadingLog::AddResult::kFull: ++counters.readings_full; return false;
+    default: return false;
   }
 }
 
@@ -309,27 +311,12 @@ void Node::Impl::close_poll(hal::Nanos t) {
       ++counters.censored_discarded;
       continue;
     }
-    estimation::Reading reading;
-    reading.pair.src = *src;
-    reading.pair.dst = pending_poll.at;
-    const int walls = planning::grid_wall_count(*world.grid, reading.pair.src, reading.pair.dst);
-    reading.pair.walls = static_cast<std::uint16_t>(std::clamp(walls, 0, 255));
-    reading.rssi_dbm = config.limits.link_cutoff_dbm;
-    reading.robot = static_cast<std::uint16_t>(config.self);
-    reading.seq = next_reading_seq;  // the readings' sequence: relay summaries cover both
-    reading.censored = true;
-    switch (log.add(reading, t)) {
-      case ReadingLog::AddResult::kAdded:
-        ++next_reading_seq;
-        ++counters.censored_taken;
-        if (how == CensoredPlace::kStill) ++counters.censored_still;
-        if (how == CensoredPlace::kPath) ++counters.censored_on_path;
-        censored_places[static_cast<std::size_t>(censored_placed++ % censored_places.size())] = {mb.id, pending_poll.sent,
-                                                                                                  *src, how};
-        break;
-      case ReadingLog::AddResult::kFull: ++counters.readings_full; break;
-      default: break;
-    }
+    if (!take_reading(*src, pending_poll.at, config.limits.link_cutoff_dbm, true, t)) continue;
+    ++counters.censored_taken;
+    if (how == CensoredPlace::kStill) ++counters.censored_still;
+    if (how == CensoredPlace::kPath) ++counters.censored_on_path;
+    censored_places[static_cast<std::size_t>(censored_placed++ % censored_places.size())] = {mb.id, pending_poll.sent,
+                                                                                              *src, how};
   }
 }
 

@@ -177,6 +177,9 @@ struct Node::Impl {
   void send_poll(hal::Nanos now);
   // The poll's window is over: every silent teammate whose place is known is a censored reading.
   void close_poll(hal::Nanos now);
+  // This robot's reading (or censored reading) on src -> dst, walls counted on the map, logged
+  // under its next sequence number; true if logged (a full log is counted).
+  bool take_reading(Vec2 src, Vec2 dst, double rssi_dbm, bool censored, hal::Nanos now);
   void relay(hal::Nanos now, bool final_merge);
   bool connected(int peer, hal::Nanos now) const;
   bool discarding() const;
