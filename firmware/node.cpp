@@ -193,6 +193,7 @@ const CensoredPlacement& Node::censored_placement(std::uint64_t k) const {
 }
 double Node::distance_m() const { return impl_->travelled_m; }
 const NodeCounters& Node::counters() const { return impl_->counters; }
+const TimeSplit& Node::time_split() const { return impl_->time_split; }
 const wire::WireCounters& Node::wire_counters() const { return impl_->wire_counters; }
 const Scheduler& Node::scheduler() const { return *impl_->scheduler; }
 const estimation::CommMap* Node::map() const { return impl_->map.get(); }
@@ -220,13 +221,19 @@ void Node::write_report(std::FILE* out) const {
                "          censored: own %" PRIu64 ", from teammates %" PRIu64 ", discarded while planning %" PRIu64
                " (placed still %" PRIu64 ", on path %" PRIu64 "), teammate's place unknown %" PRIu64 ", replies lost %" PRIu64 "\n"
                "          plans %" PRIu64 ", replans connected %" PRIu64 ", backups %" PRIu64 ", deadlines missed %" PRIu64
-               ", directives %" PRIu64 " (acked %" PRIu64 "), leader silences %" PRIu64 ", safety stops %" PRIu64 ", jobs %" PRIu64
-               ", send failures %" PRIu64 "\n",
+               ", directives %" PRIu64 " (acked %" PRIu64 ", resent %" PRIu64 ", given up %" PRIu64 ", acks late %" PRIu64
+               "), partner searches %" PRIu64 ", backup holds %" PRIu64 ", leader silences %" PRIu64 ", safety stops %" PRIu64 ", jobs %" PRIu64 ", send failures %" PRIu64 "\n",
                c.polls_sent, c.replies_sent, c.readings_taken, c.readings_discarded, c.readings_relayed_in, c.readings_duplicate,
                c.readings_full, c.censored_taken, c.censored_relayed_in, c.censored_discarded, c.censored_still,
                c.censored_on_path, c.censored_unplaced,
                c.replies_lost, c.plans, c.replans_connected, c.backups_taken, c.deadlines_missed, c.directives_sent,
-               c.directives_acked, c.leader_silences, c.safety_stops, c.jobs, c.send_failures);
+               c.directives_acked, c.directives_resent, c.directives_given_up, c.acks_late, c.partner_searches, c.backup_holds, c.leader_silences,
+               c.safety_stops, c.jobs, c.send_failures);
+  const TimeSplit& ts = s.time_split;
+  std::fprintf(out,
+               "time: driving %.1f s, planning %.1f s, waiting for the teammate %.1f s, at the backup %.1f s, "
+               "safety stop %.1f s, no pose %.1f s\n",
+               ts.driving_s, ts.planning_s, ts.waiting_partner_s, ts.at_backup_s, ts.safety_s, ts.no_pose_s);
   std::fprintf(out, "wire: accepted %" PRIu64, s.wire_counters.accepted);
   for (std::size_t i = 1; i < s.wire_counters.rejected.size(); ++i)
     if (s.wire_counters.rejected[i] != 0)

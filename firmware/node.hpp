@@ -72,6 +72,18 @@ enum class Mode : std::uint8_t {
 };
 const char* to_string(Mode m);
 
+// Where a robot's mission time went (seconds, from the mission start to its end or halt), by
+// what it was doing at each mission period: every period is in exactly one of them, so they
+// sum to the mission's length (issue 19: a robot never waits without a reason it can name).
+struct TimeSplit {
+  double driving_s = 0.0;          // following a path (to a target, a backup or a destination)
+  double planning_s = 0.0;         // standing while its plan or its path is computed
+  double waiting_partner_s = 0.0;  // standing until its teammate is heard, acks, arrives or directs
+  double at_backup_s = 0.0;        // standing at its backup (or failing to reach it), waiting to reconnect
+  double safety_s = 0.0;           // stopped by safety (bumper, cliff, wheel drop, watchdog)
+  double no_pose_s = 0.0;          // no pose to drive on
+};
+
 struct NodeCounters {
   std::uint64_t polls_sent = 0, replies_sent = 0;
   std::uint64_t readings_taken = 0;          // own readings stored
@@ -89,7 +101,16 @@ struct NodeCounters {
   std::uint64_t censored_on_path = 0;        // ... advanced along its broadcast path (up to 20 s)
   std::uint64_t replies_lost = 0;            // no reply, but heard within the window: a lost datagram, none taken
   std::uint64_t plans = 0, replans_connected = 0, backups_taken = 0, deadlines_missed = 0;
+  // Directives (PM and RM), one per plan and follower: sent = acked + given up (+ the one in flight).
   std::uint64_t directives_sent = 0, directives_acked = 0;
+  std::uint64_t directives_resent = 0;       // retransmissions of unacked directives (datagrams)
+  std::uint64_t directives_given_up = 0;     // never acked within the give-up time: the leader replanned
+  std::uint64_t acks_late = 0;               // an ack of a directive already given up
+  // A PM leader that stood for a while without hearing its follower went to find it (its
+  // backup, then where it was last heard); see firmware/README.md, "When the pair loses touch".
+  std::uint64_t partner_searches = 0;
+  // A PM follower on its way to its backup heard its leader replanning and stopped to wait.
+  std::uint64_t backup_holds = 0;
   std::uint64_t leader_silences = 0;         // follower gave up on its leader
   std::uint64_t safety_stops = 0;
   std::uint64_t jobs = 0;
@@ -153,6 +174,7 @@ class Node {
   std::span<const estimation::Reading> censored() const;  // every censored reading it holds (polls without a reply)
   double distance_m() const;                          // travelled, from odometry
   const NodeCounters& counters() const;
+  const TimeSplit& time_split() const;
   const wire::WireCounters& wire_counters() const;
   const Scheduler& scheduler() const;
   const estimation::CommMap* map() const;             // leaders' GP; null for others

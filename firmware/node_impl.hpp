@@ -91,6 +91,8 @@ struct Node::Impl {
   Mode mode = Mode::kConnect;
   bool halted = false;
   NodeCounters counters;
+  TimeSplit time_split;
+  hal::Nanos last_split = -1;  // the mission period last accounted in time_split
   wire::WireCounters wire_counters;
   wire::ReplayWindow replay;
   std::uint64_t tx_seq = 1;
@@ -139,6 +141,11 @@ struct Node::Impl {
   wire::DirectiveMsg directive;  // the leader's current one (resent until acked)
   bool directive_acked = false;
   bool driving_to_backup = false;
+  // A PM leader in kBackup: where its current path goes (the backup, or where it looks for its
+  // follower), since when it has stood, and how many searches it has made.
+  Vec2 seek_to{};
+  hal::Nanos still_since = 0;
+  int searches = 0;
   hal::Nanos mode_since = 0;
   hal::Nanos last_leader = -1;   // follower: last datagram from the leader
   SplitMix64 rng;
@@ -186,6 +193,8 @@ struct Node::Impl {
 
   // ---- mission (node_mission.cpp) ----
   void set_mode(Mode m);
+  // Adds the time since the last mission period to the bucket of what the robot does now.
+  void account_time(hal::Nanos t);
   void mission_leader(hal::Nanos now);
   void mission_follower(hal::Nanos now);
   void mission_solo(hal::Nanos now);
@@ -193,6 +202,8 @@ struct Node::Impl {
   void on_directive(const wire::DirectiveMsg& d, hal::Nanos now);
   void on_ack(const wire::AckMsg& a);
   bool post_path(Vec2 to);
+  // A PM leader's step (6): to its backup, then (out of touch for long) to find the follower.
+  void begin_backup(hal::Nanos t);
   bool post_plan(hal::Nanos now);
   // The job's results when they have reached the loop (then the job is free again).
   bool job_ready(hal::Nanos now);

@@ -10,11 +10,27 @@ namespace commap::firmware {
 
 namespace {
 constexpr hal::Nanos kDirectiveResend = 1 * kSecond;
+// An unacked directive is resent every second until acked or superseded: given up (the leader
+// replans) once the follower has been silent for kDirectiveGiveUp, or after kDirectiveGiveUpHeard
+// while it is still heard (a link that works one way only, the ack lost each time).
 constexpr hal::Nanos kDirectiveGiveUp = 10 * kSecond;
+constexpr hal::Nanos kDirectiveGiveUpHeard = 30 * kSecond;
 constexpr hal::Nanos kRetryPlan = 2 * kSecond;
 // Turning on the spot and the speed ramp at the start of a path, which the travel estimate at
 // cruise speed leaves out.
 constexpr double kStartSlack_s = 5.0;
+// A PM leader standing this long without hearing its follower (at its backup, or waiting to
+// reconnect) drives to find it (firmware/README.md, "When the pair loses touch"). The seed's
+// backups are "guaranteed" links by distance and line of sight; through walls that lose more
+// than the model's, both can stand at theirs out of touch for good.
+constexpr hal::Nanos kSearchAfter = 20 * kSecond;
+
+// A leader's state that says it is choosing the pair's next targets: its follower, arrived and
+// in touch, waits for the directive rather than for the old deadline.
+bool replanning(std::uint8_t mode) {
+  const auto m = static_cast<Mode>(mode);
+  return m == Mode::kConnect || m == Mode::kPlanning || m == Mode::kDirective;
+}
 }  // namespace
 
 void Node::Impl::set_mode(Mode m) {
@@ -25,10 +41,38 @@ void Node::Impl::set_mode(Mode m) {
 
 void Node::Impl::stand_still() { follower.clear(); }
 
+void Node::Impl::account_time(hal::Nanos t) {
+  const double dt = last_split >= 0 ? static_cast<double>(t - last_split) / 1e9 : 0.0;
+  last_split = t;
+  if (dt <= 0.0) return;
+  TimeSplit& ts = time_split;
+  if (safety_stop) { ts.safety_s += dt; return; }
+  if (!have_pose || !pose_fresh) { ts.no_pose_s += dt; return; }
+  if (follower.active()) { ts.driving_s += dt; return; }
+  const bool job_busy = job.state.load(std::memory_order_acquire) != static_cast<int>(JobState::kIdle);
+  switch (mode) {
+    case Mode::kPlanning: ts.planning_s += dt; return;
+    case Mode::kBackup: (job_busy ? ts.planning_s : ts.at_backup_s) += dt; return;
+    case Mode::kDriving:  // not following yet: its path is being computed, or was just driven
+    case Mode::kSurvey:   // an RM follower between waypoints; the leader waits at the centre
+      (job_busy ? ts.planning_s : ts.waiting_partner_s) += dt;
+      return;
+    default: ts.waiting_partner_s += dt; return;  // connect, directive, waiting, arrived, safe
+  }
+}
+
 hal::Nanos Node::Impl::arrival_deadline(double travel_m, hal::Nanos t) const {
   // Step (3): the longer estimated arrival time, plus the tolerance (4 % in the seed).
   const double s = travel_m / config.limits.cruise_m_s * (1.0 + config.limits.deadline_tolerance) + kStartSlack_s;
   return t + seconds(std::min(s, 3600.0));
+}
+
+void Node::Impl::begin_backup(hal::Nanos t) {
+  set_mode(Mode::kBackup);
+  driving_to_backup = false;
+  searches = 0;
+  still_since = t;
+  stand_still();
 }
 
 bool Node::Impl::post_path(Vec2 to) {
@@ -96,10 +140,13 @@ void Node::Impl::on_directive(const wire::DirectiveMsg& d, hal::Nanos t) {
 }
 
 void Node::Impl::on_ack(const wire::AckMsg& a) {
-  if (mode == Mode::kDirective && a.plan_id == directive.plan_id && !directive_acked) {
-    directive_acked = true;
-    ++counters.directives_acked;
+  if (a.plan_id != directive.plan_id || directive_acked) return;  // older, or a resend's second ack
+  if (mode != Mode::kDirective) {
+    ++counters.acks_late;  // the directive was given up before its ack came
+    return;
   }
+  directive_acked = true;
+  ++counters.directives_acked;
 }
 
 void Node::Impl::task_mission() {
@@ -110,6 +157,7 @@ void Node::Impl::task_mission() {
     stand_still();
   }
   if (mode == Mode::kFinished) return;
+  account_time(t);
   if (config.strategy == Strategy::kRm) {
     if (self->role == Role::kLeader) mission_rm_leader(t);
     else mission_rm_follower(t);
@@ -135,9 +183,14 @@ void Node::Impl::mission_leader(hal::Nanos t) {
   switch (mode) {
     case Mode::kConnect:  // (1): connected to the follower, whose position we know
       stand_still();
-      if (connected(partner, t) && peers[static_cast<std::size_t>(partner)].last_state >= 0 &&
-          t - mode_since >= 0 && post_plan(t))
-        set_mode(Mode::kPlanning);
+      if (connected(partner, t) && peers[static_cast<std::size_t>(partner)].last_state >= 0) {
+        if (t - mode_since >= 0 && post_plan(t)) set_mode(Mode::kPlanning);
+      } else if (directive.plan_id != 0 && t - std::max(mode_since, peers[static_cast<std::size_t>(partner)].last_heard) >
+                                              seconds(config.limits.leader_silence_s)) {
+        // Out of touch since a directive went unacked: to the pair's meeting places (6).
+        ++counters.backups_taken;
+        begin_backup(t);
+      }
       break;
     case Mode::kPlanning:  // (2): Algorithm 1 runs on the worker
       if (!ready || job.kind != JobKind::kPlanPair) break;
@@ -157,7 +210,8 @@ void Node::Impl::mission_leader(hal::Nanos t) {
       directive.backup = job.plan.follower_backup;
       directive.deadline_ms = (deadline - mission_start) / hal::kNanosPerMilli;
       directive_acked = false;
-      if (send(directive)) ++counters.directives_sent;
+      ++counters.directives_sent;
+      (void)send(directive);  // a failed send is counted there and resent below
       directive_sent = directive_first = t;
       set_mode(Mode::kDirective);
       break;
@@ -166,20 +220,21 @@ void Node::Impl::mission_leader(hal::Nanos t) {
         follower.start(job.path);  // the leader's path came with the plan
         driving_to_backup = false;
         set_mode(Mode::kDriving);
-      } else if (t - directive_first > kDirectiveGiveUp) {
+      } else if (t - directive_first > kDirectiveGiveUp &&
+                 (t - peers[static_cast<std::size_t>(partner)].last_heard > kDirectiveGiveUp ||
+                  t - directive_first > kDirectiveGiveUpHeard)) {
+        ++counters.directives_given_up;
         set_mode(Mode::kConnect);
       } else if (t - directive_sent >= kDirectiveResend) {
-        if (send(directive)) ++counters.directives_sent;
+        if (send(directive)) ++counters.directives_resent;
         directive_sent = t;
       }
       break;
     case Mode::kDriving:  // (4)
       if (t > deadline) {
         ++counters.deadlines_missed;
-        set_mode(Mode::kBackup);
         ++counters.backups_taken;
-        driving_to_backup = false;
-        stand_still();
+        begin_backup(t);
       } else if (!follower.active()) {
         set_mode(Mode::kArrived);
       }
@@ -192,20 +247,46 @@ void Node::Impl::mission_leader(hal::Nanos t) {
       } else if (t > deadline) {
         ++counters.deadlines_missed;
         ++counters.backups_taken;
-        set_mode(Mode::kBackup);
-        driving_to_backup = false;
+        begin_backup(t);
       }
       break;
     }
-    case Mode::kBackup:  // (6): to the backup until reconnected
-      if (connected(partner, t) && peers[static_cast<std::size_t>(partner)].last_state >= 0) {
+    case Mode::kBackup: {  // (6): to the backup until reconnected
+      const Peer& f = peers[static_cast<std::size_t>(partner)];
+      if (connected(partner, t) && f.last_state >= 0) {
         stand_still();
         set_mode(Mode::kConnect);
         break;
       }
-      if (ready && job.kind == JobKind::kPath && same_place(job.to, backup) && job.ok) follower.start(job.path);
-      if (!driving_to_backup && post_path(backup)) driving_to_backup = true;
+      if (ready && job.kind == JobKind::kPath && same_place(job.to, seek_to) && job.ok) follower.start(job.path);
+      const bool idle = job.state.load(std::memory_order_acquire) == static_cast<int>(JobState::kIdle);
+      if (!driving_to_backup) {
+        if (post_path(backup)) {
+          driving_to_backup = true;
+          seek_to = backup;
+          still_since = t;
+        }
+        break;
+      }
+      if (follower.active() || !idle) {
+        still_since = t;
+        break;
+      }
+      // Standing where it went, still out of touch: find the follower, which waits at the
+      // backup this leader gave it, else (it never got there) where it was last heard.
+      if (t - still_since >= kSearchAfter && t - f.last_heard >= kSearchAfter) {
+        const bool to_its_backup = (searches % 2 == 0);
+        const Vec2 last{f.state.pose.x, f.state.pose.y};
+        const Vec2 to = to_its_backup || f.last_state < 0 ? directive.backup : last;
+        if (post_path(to)) {
+          seek_to = to;
+          still_since = t;
+          ++searches;
+          ++counters.partner_searches;
+        }
+      }
       break;
+    }
     default: break;
   }
 }
@@ -246,9 +327,13 @@ void Node::Impl::mission_follower(hal::Nanos t) {
         stand_still();
       }
       break;
-    case Mode::kArrived:
+    case Mode::kArrived: {
       stand_still();
-      if (t > deadline || leader_silent) {
+      // (5): both there and in touch before the deadline, the leader replans; one heard doing so
+      // is not late, whatever the clock says (its planning can outlast a deadline met early).
+      const Peer& l = peers[static_cast<std::size_t>(partner)];
+      const bool leader_replanning = connected(partner, t) && l.last_state >= 0 && replanning(l.state.mode);
+      if ((t > deadline && !leader_replanning) || leader_silent) {
         if (leader_silent) ++counters.leader_silences;
         else ++counters.deadlines_missed;
         ++counters.backups_taken;
@@ -256,10 +341,21 @@ void Node::Impl::mission_follower(hal::Nanos t) {
         driving_to_backup = false;
       }
       break;
-    case Mode::kBackup:  // (6): a new directive (on_directive) ends it
+    }
+    case Mode::kBackup: {  // (6): a new directive (on_directive) ends it
+      // In touch with a leader that is replanning: stand where the link is, so its directive
+      // (resent until acked) and the ack get through; on to the backup if it goes quiet again.
+      const Peer& l = peers[static_cast<std::size_t>(partner)];
+      if (connected(partner, t) && l.last_state >= 0 && replanning(l.state.mode)) {
+        if (follower.active() || driving_to_backup) ++counters.backup_holds;
+        stand_still();
+        driving_to_backup = false;
+        break;
+      }
       if (ready && job.kind == JobKind::kPath && same_place(job.to, backup) && job.ok) follower.start(job.path);
       if (!driving_to_backup && directive.plan_id != 0 && post_path(backup)) driving_to_backup = true;
       break;
+    }
     default: break;
   }
 }

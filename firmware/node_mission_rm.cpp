@@ -83,9 +83,12 @@ void Node::Impl::rm_state(wire::StateMsg& s) const {
 }
 
 void Node::Impl::on_rm_ack(int from, const wire::AckMsg& a) {
-  if (mode != Mode::kDirective) return;
   for (std::size_t i = 0; i < job.rm.follower_ids.size(); ++i) {
     if (job.rm.follower_ids[i] != from || rm.directives[i].plan_id != a.plan_id || rm.acked[i]) continue;
+    if (mode != Mode::kDirective) {
+      ++counters.acks_late;  // the round left without it
+      continue;
+    }
     rm.acked[i] = true;
     ++counters.directives_acked;
   }
@@ -141,7 +144,8 @@ void Node::Impl::mission_rm_leader(hal::Nanos t) {
         d.waypoints.count = 0;
         for (const Vec2 w : f.path) d.waypoints.points[d.waypoints.count++] = w;  // <= 12 of 16
         rm.acked[i] = false;
-        if (send(d)) ++counters.directives_sent;
+        ++counters.directives_sent;
+        (void)send(d);  // a failed send is counted there and resent in kDirective
       }
       directive_sent = directive_first = t;
       set_mode(Mode::kDirective);
@@ -159,13 +163,15 @@ void Node::Impl::mission_rm_leader(hal::Nanos t) {
         rm.round.clear();
         for (std::size_t i = 0; i < job.rm.follower_ids.size(); ++i)
           if (rm.acked[i]) (void)rm.round.push_back(job.rm.follower_ids[i]);
+          else ++counters.directives_given_up;
         follower.start(job.path);  // the leader's path came with the plan
         set_mode(Mode::kDriving);
       } else if (give_up) {
+        counters.directives_given_up += job.rm.follower_ids.size();
         set_mode(Mode::kConnect);
       } else if (t - directive_sent >= kDirectiveResend) {
         for (std::size_t i = 0; i < job.rm.follower_ids.size(); ++i)
-          if (!rm.acked[i] && send(rm.directives[i])) ++counters.directives_sent;
+          if (!rm.acked[i] && send(rm.directives[i])) ++counters.directives_resent;
         directive_sent = t;
       }
       break;

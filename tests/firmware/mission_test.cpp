@@ -114,6 +114,54 @@ TEST(Mission, FollowerGivesUpOnASilentLeader) {
   EXPECT_EQ(team.node(0).mode(), Mode::kStopped);
 }
 
+// Links only within 8 m: the planned pairs (up to 50 m apart) arrive out of touch and both go
+// to backups that the seed's rule (a third of the range) puts up to 17 m apart, also out of
+// touch. Both would wait there for good; the leader goes to find its follower instead.
+TEST(Mission, LeaderFindsItsFollowerWhenTheBackupsAreOutOfTouch) {
+  TeamOptions o;
+  o.minutes = 16.0;
+  o.range_m = 8.0;
+  Team team(o);
+  team.run_seconds(16.0 * 60);
+  const NodeCounters& l = team.node(0).counters();
+  const NodeCounters& f = team.node(1).counters();
+  EXPECT_GE(l.backups_taken, 1u);
+  EXPECT_GE(l.partner_searches, 1u);
+  EXPECT_GE(l.plans, 4u);
+  // Every directive acked or given up, and the pair kept working: most of the time driving.
+  EXPECT_EQ(l.directives_acked + l.directives_given_up + (team.node(0).mode() == Mode::kDirective ? 1u : 0u),
+            l.directives_sent);
+  const TimeSplit& tl = team.node(0).time_split();
+  const TimeSplit& tf = team.node(1).time_split();
+  EXPECT_GT(tl.driving_s, 0.4 * 16 * 60) << "at backup " << tl.at_backup_s << " s, waiting " << tl.waiting_partner_s;
+  EXPECT_GT(tf.driving_s, 0.4 * 16 * 60) << "at backup " << tf.at_backup_s << " s, waiting " << tf.waiting_partner_s;
+  (void)f;
+}
+
+// The leader's planning takes 60 s here, longer than the slack of a deadline met early: the
+// follower, at its target and in touch with a leader that says it is replanning, waits for the
+// directive instead of leaving for its backup at the old deadline.
+TEST(Mission, FollowerWaitsForALeaderThatReplans) {
+  TeamOptions o;
+  o.minutes = 12.0;
+  o.job_cost_s = 60.0;
+  Team team(o);
+  team.run_seconds(12.0 * 60);
+  const NodeCounters& l = team.node(0).counters();
+  const NodeCounters& f = team.node(1).counters();
+  EXPECT_GE(l.replans_connected, 2u);
+  EXPECT_EQ(f.backups_taken, 0u) << "deadlines missed " << f.deadlines_missed;
+  EXPECT_EQ(l.directives_given_up, 0u);
+  EXPECT_EQ(l.directives_acked, l.directives_sent - (team.node(0).mode() == Mode::kDirective ? 1u : 0u));
+  // Every second of the mission is in one bucket.
+  for (int i = 0; i < 2; ++i) {
+    const TimeSplit& t = team.node(i).time_split();
+    const double sum = t.driving_s + t.planning_s + t.waiting_partner_s + t.at_backup_s + t.safety_s + t.no_pose_s;
+    EXPECT_NEAR(sum, 12.0 * 60, 1.0) << "robot " << i;
+  }
+  EXPECT_GT(team.node(0).time_split().planning_s, 100.0);
+}
+
 TEST(Mission, DeadlineIsTheLongerArrivalPlusTolerance) {
   TeamOptions o;
   o.minutes = 20.0;

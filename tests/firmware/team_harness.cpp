@@ -36,6 +36,7 @@ std::optional<double> Team::Links::signal_dbm(int from, int to) const {
   if (team->robots_[static_cast<std::size_t>(from)]->killed || team->robots_[static_cast<std::size_t>(to)]->killed)
     return std::nullopt;
   const Pose2 a = team->true_pose(from), b = team->true_pose(to);
+  if (team->options_.range_m > 0.0 && std::hypot(a.x - b.x, a.y - b.y) > team->options_.range_m) return std::nullopt;
   return team->signal_.reading({a.x, a.y}, {b.x, b.y}, from, team->noise_);
 }
 

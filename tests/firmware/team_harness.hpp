@@ -35,6 +35,7 @@ struct TeamOptions {
   double delay_min_s = 0.001, delay_max_s = 0.001;  // each datagram's delivery delay, uniform
   double job_cost_s = 0.5;   // virtual time a plan job takes
   double path_cost_s = 0.05;
+  double range_m = 0.0;      // links only between robots at most this far apart (0: no limit)
   std::uint32_t fit_evaluations = 6;
   int candidates = 2000;
   hal::fake::KobukiFaults faults;

@@ -88,12 +88,22 @@ std::string counters_json(const firmware::NodeCounters& c, int indent) {
   o.raw("readings_relayed_in", num(c.readings_relayed_in));
   o.raw("readings_duplicate", num(c.readings_duplicate));
   o.raw("readings_full", num(c.readings_full));
+  o.raw("censored_taken", num(c.censored_taken));
+  o.raw("censored_relayed_in", num(c.censored_relayed_in));
+  o.raw("censored_discarded", num(c.censored_discarded));
+  o.raw("censored_unplaced", num(c.censored_unplaced));
+  o.raw("replies_lost", num(c.replies_lost));
   o.raw("plans", num(c.plans));
   o.raw("replans_connected", num(c.replans_connected));
   o.raw("backups_taken", num(c.backups_taken));
   o.raw("deadlines_missed", num(c.deadlines_missed));
   o.raw("directives_sent", num(c.directives_sent));
   o.raw("directives_acked", num(c.directives_acked));
+  o.raw("directives_resent", num(c.directives_resent));
+  o.raw("directives_given_up", num(c.directives_given_up));
+  o.raw("acks_late", num(c.acks_late));
+  o.raw("partner_searches", num(c.partner_searches));
+  o.raw("backup_holds", num(c.backup_holds));
   o.raw("leader_silences", num(c.leader_silences));
   o.raw("safety_stops", num(c.safety_stops));
   o.raw("jobs", num(c.jobs));
@@ -167,6 +177,18 @@ std::string format_summary_json(const RunSummary& s) {
     o.raw("jobs_modelled_s", num(r.jobs_modelled_s, 4));
     o.raw("jobs_wall_s", num(r.jobs_wall_s, 4));
     o.raw("off_free_space_s", num(r.off_free_space_s, 2));
+    {
+      std::string ts;
+      Obj t(ts, 6);
+      t.raw("driving_s", num(r.time.driving_s, 1));
+      t.raw("planning_s", num(r.time.planning_s, 1));
+      t.raw("waiting_partner_s", num(r.time.waiting_partner_s, 1));
+      t.raw("at_backup_s", num(r.time.at_backup_s, 1));
+      t.raw("safety_s", num(r.time.safety_s, 1));
+      t.raw("no_pose_s", num(r.time.no_pose_s, 1));
+      t.close();
+      o.raw("time", ts);
+    }
     o.raw("counters", counters_json(r.counters, 6));
     o.close();
     robots += (i ? ",\n    " : "\n    ") + one;

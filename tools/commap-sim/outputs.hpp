@@ -29,6 +29,7 @@ struct RobotSummary {
   bool killed = false;
   double killed_at_min = 0.0;
   firmware::NodeCounters counters;
+  firmware::TimeSplit time;          // where its mission time went
   std::uint64_t jobs = 0;
   double jobs_modelled_s = 0.0;      // virtual time charged for its jobs
   double jobs_wall_s = 0.0;          // what they took on this machine

@@ -327,6 +327,7 @@ RunSummary Simulation::summary() const {
     for (const Kill& k : options_.kills)
       if (k.robot == static_cast<int>(i)) r.killed_at_min = k.minute;
     r.counters = nd.counters();
+    r.time = nd.time_split();
     r.jobs = robot_jobs_[i];
     r.jobs_modelled_s = robot_job_modelled_s_[i];
     r.jobs_wall_s = robot_job_wall_s_[i];
