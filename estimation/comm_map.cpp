@@ -61,6 +61,13 @@ double CommMap::prior_latent_var(const LocationPair& x) const {
   return hyper_.signal_var * kern.diag(xs) + hb;
 }
 
+double CommMap::prior_field_var(const LocationPair& x) const {
+  const PairKernel kern = kernel();
+  double xs[kInputDim];
+  kern.scale(x, xs);
+  return hyper_.signal_var * kern.diag(xs);
+}
+
 LocationPair CommMap::inducing_pair(int j) const {
   return {{z_(0, j), z_(1, j)}, {z_(2, j), z_(3, j)}, 0};
 }

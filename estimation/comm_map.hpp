@@ -129,6 +129,11 @@ class CommMap {
   // The prior variance of f(x) (dB^2). Not the same everywhere under the reciprocal kernel:
   // f(a, a) is its own reverse, so its prior variance is twice that of a pair far apart.
   double prior_latent_var(const LocationPair& x) const;
+  // The prior variance of the field g(x) alone, s2 k0(x, x): prior_latent_var without beta's
+  // share. The planners' yardstick for a pair's variance (firmware/node_jobs.cpp): it evens out
+  // the reciprocal kernel's larger prior at short pairs without beta's prior, whose path-loss
+  // term (10 log10 d)^2 would favour short pairs for their shortness alone.
+  double prior_field_var(const LocationPair& x) const;
 
   // ---- inspection ----
   const ModelConfig& config() const { return config_; }

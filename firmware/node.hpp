@@ -112,6 +112,7 @@ struct NodeCounters {
   // A PM follower on its way to its backup heard its leader replanning and stopped to wait.
   std::uint64_t backup_holds = 0;
   std::uint64_t leader_silences = 0;         // follower gave up on its leader
+  std::uint64_t follower_silences = 0;       // PM leader at its target gave up on a silent follower
   std::uint64_t safety_stops = 0;
   std::uint64_t jobs = 0;
   std::uint64_t datagrams_rejected = 0;      // wire::decode refused (see wire_counters)

@@ -25,7 +25,8 @@ constexpr hal::Nanos kPeerPositionFresh = 3 * kSecond;
 // "Censored readings"). Standing still (its state in a mode that waits: connect, arrived,
 // stopped, finished, safe), it stays where it was until something it hears moves it; but it
 // moves off at cruise speed once it does, so the bound is what the team harness measured
-// honest (the 95th percentile of the error under 2 m), not the mode's whole length.
+// honest (the 95th percentile of the error under 2 m), not the mode's whole length; and one
+// that waits for its teammate leaves after the team's silence limit (stands_still_for).
 constexpr hal::Nanos kPeerStillFresh = 60 * kSecond;
 // Following a path, it advances along it at about the follower's cruise speed (slower at the
 // turns and the goal, so the prediction runs ahead: clamped at the path's end, and trusted for
@@ -49,17 +50,19 @@ wire::Path to_wire(const planning::Path& p, std::size_t from, Vec2 start) {
   return w;
 }
 
-// A mode in which a robot waits where it is (for its teammate, a directive, the deadline or
-// the end), as opposed to one it drives in or leaves within seconds (planning, directive: the
-// drive follows at once).
-bool stands_still(std::uint8_t mode) {
+// How long a robot whose last state was in `mode` stays where it was, unheard: a mode in which
+// it waits (for its teammate, a directive, the deadline or the end), as opposed to one it
+// drives in or leaves within seconds (planning, directive: the drive follows at once; 0). One
+// that waits for its teammate leaves for its backup (or to find it) once it has heard nothing
+// from it for `silence`, and unheard by us it may be unheard by its teammate too: at most that.
+hal::Nanos stands_still_for(std::uint8_t mode, hal::Nanos silence) {
   switch (static_cast<Mode>(mode)) {
     case Mode::kConnect:
     case Mode::kArrived:
+    case Mode::kSafe: return std::min(kPeerStillFresh, silence);
     case Mode::kStopped:
-    case Mode::kFinished:
-    case Mode::kSafe: return true;
-    default: return false;
+    case Mode::kFinished: return kPeerStillFresh;
+    default: return 0;
   }
 }
 
@@ -82,7 +85,7 @@ Vec2 along_path(const wire::Path& path, double along_m) {
 // Where the teammate whose last state is `p` was at `at` (no later datagram of it heard), or
 // nothing: its last pose while fresh, or while it stood still; else its path walked at
 // `speed_m_s` from that pose; else unknown (never a guess).
-std::optional<Vec2> predict_place(const Peer& p, hal::Nanos at, double speed_m_s, CensoredPlace& how) {
+std::optional<Vec2> predict_place(const Peer& p, hal::Nanos at, double speed_m_s, hal::Nanos silence, CensoredPlace& how) {
   if (p.last_state < 0) return std::nullopt;
   const hal::Nanos age = at - p.last_state;
   const Vec2 pose{p.state.pose.x, p.state.pose.y};
@@ -98,7 +101,7 @@ std::optional<Vec2> predict_place(const Peer& p, hal::Nanos at, double speed_m_s
     path.points[0] = pose;
     return along_path(path, speed_m_s * static_cast<double>(age) / 1e9);
   }
-  if (stands_still(p.state.mode) && age <= kPeerStillFresh) {
+  if (age <= stands_still_for(p.state.mode, silence)) {
     how = CensoredPlace::kStill;
     return pose;
   }
@@ -124,6 +127,12 @@ bool Node::Impl::connected(int peer, hal::Nanos t) const {
   if (peer < 0 || peer >= ReadingLog::kMaxTakers) return false;
   const Peer& p = peers[static_cast<std::size_t>(peer)];
   return p.last_heard >= 0 && t - p.last_heard <= kConnectedWithin;
+}
+
+bool Node::Impl::two_way(int peer, hal::Nanos t) const {
+  if (!connected(peer, t)) return false;
+  const Peer& p = peers[static_cast<std::size_t>(peer)];
+  return p.last_heard_us >= 0 && t - p.last_heard_us <= seconds(2.0 * poll_period_s + 1.0);
 }
 
 bool Node::Impl::discarding() const {
@@ -179,6 +188,7 @@ void Node::Impl::on_message(const wire::Message& m, const hal::ReceivedDatagram&
       break;
     }
     case wire::MsgType::kAck:
+      p.last_heard_us = t;
       if (self->role == Role::kLeader && config.strategy == Strategy::kRm) on_rm_ack(m.sender, std::get<wire::AckMsg>(m.body));
       else if (self->role == Role::kLeader && m.sender == partner) on_ack(std::get<wire::AckMsg>(m.body));
       break;
@@ -191,7 +201,9 @@ void Node::Impl::on_message(const wire::Message& m, const hal::ReceivedDatagram&
 }
 
 void Node::Impl::on_reply(const wire::Message& m, const wire::ReplyMsg& r, hal::Nanos t) {
-  if (r.to != config.self || r.poll_id != pending_poll.id || t - pending_poll.sent > kReplyWithin) return;
+  if (r.to != config.self) return;
+  peers[m.sender].last_heard_us = t;  // a reply to one of our polls, late or not
+  if (r.poll_id != pending_poll.id || t - pending_poll.sent > kReplyWithin) return;
   // It answered within the window: not silent, whatever becomes of the signal below.
   pending_poll.replied |= std::uint64_t{1} << m.sender;
   const std::optional<hal::RssiReading> s = board.rssi->query(peers[m.sender].mac);
@@ -302,7 +314,8 @@ void Node::Impl::close_poll(hal::Nanos t) {
     // Its position at the poll: its last state if recent enough, else what that state predicts
     // (standing still, or along its path) while that holds; never a guess.
     CensoredPlace how = CensoredPlace::kDirect;
-    const std::optional<Vec2> src = predict_place(p, pending_poll.sent, config.limits.cruise_m_s, how);
+    const std::optional<Vec2> src = predict_place(p, pending_poll.sent, config.limits.cruise_m_s,
+                                                      seconds(config.limits.leader_silence_s), how);
     if (!src) {
       ++counters.censored_unplaced;
       continue;

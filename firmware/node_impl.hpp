@@ -37,6 +37,8 @@ struct Peer {
   Role role = Role::kSolo;
   hal::Nanos last_heard = -1;   // any authenticated datagram
   hal::Nanos last_state = -1;   // its last state message
+  // Its last datagram that shows it hears us: a reply to our poll, an ack of our directive.
+  hal::Nanos last_heard_us = -1;
   wire::StateMsg state;         // the last one
   bool summary_known = false;
   std::array<std::uint32_t, ReadingLog::kMaxTakers> holds_below{};  // its summary (and what we sent since)
@@ -189,6 +191,9 @@ struct Node::Impl {
   bool take_reading(Vec2 src, Vec2 dst, double rssi_dbm, bool censored, hal::Nanos now);
   void relay(hal::Nanos now, bool final_merge);
   bool connected(int peer, hal::Nanos now) const;
+  // Connected both ways: heard, and it has shown it hears us within the last two polls (a link
+  // can work one way only, and a directive needs both: it out, its ack back).
+  bool two_way(int peer, hal::Nanos now) const;
   bool discarding() const;
 
   // ---- mission (node_mission.cpp) ----

@@ -31,13 +31,16 @@ void gp_utility(void* ctx, std::span<const planning::PairCandidate> candidates, 
   const std::size_t n = std::min(candidates.size(), s.utility_pairs.size());
   for (std::size_t i = 0; i < n; ++i) s.utility_pairs[i] = {candidates[i].a, candidates[i].b, candidates[i].walls};
   s.map->pm_utility(std::span<const estimation::LocationPair>(s.utility_pairs.data(), n), utility.first(n));
-  // Relative to the prior: under the reciprocal kernel a pair's prior variance is larger the
-  // closer its ends are (f(a, a) is its own reverse), so raw variance would send the pair to
-  // stand side by side, where a reading says least. Divided by the prior, every pair starts
-  // equal, as under the seed's isotropic kernel, and the utility is the share of the prior's
-  // uncertainty still left (which also survives a fit whose signal variance is tiny).
+  // Relative to the field's prior: under the reciprocal kernel a pair's prior variance is larger
+  // the closer its ends are (f(a, a) is its own reverse), so raw variance would send the pair to
+  // stand side by side, where a reading says least. Divided by it, every pair starts equal, as
+  // under the seed's isotropic kernel, and the utility is the variance left in units of the
+  // field's (which also survives a fit whose signal variance is tiny). Not by the whole prior:
+  // beta's share grows with distance ((10 log10 d)^2 for the path loss), and dividing by it
+  // sent the pairs to short links for their shortness; the posterior's beta share stays in the
+  // numerator, so links longer than any read are worth driving to.
   for (std::size_t i = 0; i < n; ++i) {
-    const double prior = s.map->prior_latent_var(s.utility_pairs[i]);
+    const double prior = s.map->prior_field_var(s.utility_pairs[i]);
     utility[i] = prior > 0.0 ? utility[i] / (2.0 * prior) : 0.0;
   }
 }

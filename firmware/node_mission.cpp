@@ -181,13 +181,16 @@ bool same_place(Vec2 a, Vec2 b) { return distance(a, b) < 1e-6; }
 void Node::Impl::mission_leader(hal::Nanos t) {
   const bool ready = job_ready(t);
   switch (mode) {
-    case Mode::kConnect:  // (1): connected to the follower, whose position we know
+    case Mode::kConnect:  // (1): connected to the follower (both ways), whose position we know
       stand_still();
-      if (connected(partner, t) && peers[static_cast<std::size_t>(partner)].last_state >= 0) {
+      if (two_way(partner, t) && peers[static_cast<std::size_t>(partner)].last_state >= 0) {
         if (t - mode_since >= 0 && post_plan(t)) set_mode(Mode::kPlanning);
-      } else if (directive.plan_id != 0 && t - std::max(mode_since, peers[static_cast<std::size_t>(partner)].last_heard) >
-                                              seconds(config.limits.leader_silence_s)) {
-        // Out of touch since a directive went unacked: to the pair's meeting places (6).
+      } else if (const Peer& f = peers[static_cast<std::size_t>(partner)];
+                 directive.plan_id != 0 && (t - std::max(mode_since, f.last_heard) > seconds(config.limits.leader_silence_s) ||
+                                            t - std::max(mode_since, f.last_heard_us) > seconds(2.0 * config.limits.leader_silence_s))) {
+        // Out of touch (or heard one way only, for twice as long: a link near the cutoff passes
+        // a poll and its reply now and then) since a directive went unacked, or since the pair
+        // arrived: to the pair's meeting places (6).
         ++counters.backups_taken;
         begin_backup(t);
       }
@@ -248,12 +251,18 @@ void Node::Impl::mission_leader(hal::Nanos t) {
         ++counters.deadlines_missed;
         ++counters.backups_taken;
         begin_backup(t);
+      } else if (t - std::max(mode_since, f.last_heard) > seconds(config.limits.leader_silence_s)) {
+        // At the target and the follower silent as long as a follower waits for a silent leader
+        // before it leaves for its backup: it has left (or will), so go too, not at the deadline.
+        ++counters.follower_silences;
+        ++counters.backups_taken;
+        begin_backup(t);
       }
       break;
     }
     case Mode::kBackup: {  // (6): to the backup until reconnected
       const Peer& f = peers[static_cast<std::size_t>(partner)];
-      if (connected(partner, t) && f.last_state >= 0) {
+      if (two_way(partner, t) && f.last_state >= 0) {
         stand_still();
         set_mode(Mode::kConnect);
         break;
@@ -274,7 +283,7 @@ void Node::Impl::mission_leader(hal::Nanos t) {
       }
       // Standing where it went, still out of touch: find the follower, which waits at the
       // backup this leader gave it, else (it never got there) where it was last heard.
-      if (t - still_since >= kSearchAfter && t - f.last_heard >= kSearchAfter) {
+      if (t - still_since >= kSearchAfter && t - f.last_heard_us >= kSearchAfter) {
         const bool to_its_backup = (searches % 2 == 0);
         const Vec2 last{f.state.pose.x, f.state.pose.y};
         const Vec2 to = to_its_backup || f.last_state < 0 ? directive.backup : last;
@@ -331,8 +340,10 @@ void Node::Impl::mission_follower(hal::Nanos t) {
       stand_still();
       // (5): both there and in touch before the deadline, the leader replans; one heard doing so
       // is not late, whatever the clock says (its planning can outlast a deadline met early).
+      // Heard within the silence limit, not only within 2.5 s: near the cutoff states get lost.
       const Peer& l = peers[static_cast<std::size_t>(partner)];
-      const bool leader_replanning = connected(partner, t) && l.last_state >= 0 && replanning(l.state.mode);
+      const bool leader_replanning = l.last_state >= 0 && t - l.last_state <= seconds(config.limits.leader_silence_s) &&
+                                     replanning(l.state.mode);
       if ((t > deadline && !leader_replanning) || leader_silent) {
         if (leader_silent) ++counters.leader_silences;
         else ++counters.deadlines_missed;

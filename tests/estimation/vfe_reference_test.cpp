@@ -97,6 +97,9 @@ TEST(VfeReference, TheUnfittedMapIsThePrior) {
       EXPECT_NEAR(p.mean_dbm, dm, 1e-9) << to_string(mean);
       EXPECT_NEAR(p.latent_var, dv, 1e-9) << to_string(mean);
       EXPECT_NEAR(map->prior_latent_var(x), dv, 1e-9) << to_string(mean);
+      // The field's share alone (the planners' yardstick): k(x, x), without beta's.
+      EXPECT_NEAR(map->prior_field_var(x), kernel_value(map->config(), map->hyper(), x, x), 1e-9) << to_string(mean);
+      EXPECT_LT(map->prior_field_var(x), map->prior_latent_var(x)) << "beta's prior adds variance";
     }
   }
 }

@@ -89,11 +89,11 @@ TEST(Mission, LostLinkGoesToBackupsAndReconnects) {
   Team team(o);
   ASSERT_TRUE(wait_for(team, 1, Mode::kDriving, 60));
   // Everyone goes out of range: the follower hears nothing and goes to its backup; the leader
-  // misses the deadline and goes to its own.
+  // misses the deadline, or at its target gives up on the silent follower, and goes to its own.
   team.set_blackout(true);
   ASSERT_TRUE(wait_for(team, 1, Mode::kBackup, 600));
   ASSERT_TRUE(wait_for(team, 0, Mode::kBackup, 600));
-  EXPECT_GE(team.node(0).counters().deadlines_missed, 1u);
+  EXPECT_GE(team.node(0).counters().deadlines_missed + team.node(0).counters().follower_silences, 1u);
   EXPECT_GE(team.node(1).counters().backups_taken, 1u);
   const std::uint64_t plans = team.node(0).counters().plans;
   // Links back: they reconnect and the leader plans again.
@@ -145,6 +145,7 @@ TEST(Mission, FollowerWaitsForALeaderThatReplans) {
   TeamOptions o;
   o.minutes = 12.0;
   o.job_cost_s = 60.0;
+  o.ideal_links = true;  // this is about the deadline, not a link near the cutoff
   Team team(o);
   team.run_seconds(12.0 * 60);
   const NodeCounters& l = team.node(0).counters();

@@ -37,7 +37,9 @@ std::optional<double> Team::Links::signal_dbm(int from, int to) const {
     return std::nullopt;
   const Pose2 a = team->true_pose(from), b = team->true_pose(to);
   if (team->options_.range_m > 0.0 && std::hypot(a.x - b.x, a.y - b.y) > team->options_.range_m) return std::nullopt;
-  return team->signal_.reading({a.x, a.y}, {b.x, b.y}, from, team->noise_);
+  const std::optional<double> s = team->signal_.reading({a.x, a.y}, {b.x, b.y}, from, team->noise_);
+  if (!s && team->options_.ideal_links) return team->signal_.params().cutoff_dbm;
+  return s;
 }
 
 Pose2 Team::true_pose(int i) const {

@@ -36,6 +36,7 @@ struct TeamOptions {
   double job_cost_s = 0.5;   // virtual time a plan job takes
   double path_cost_s = 0.05;
   double range_m = 0.0;      // links only between robots at most this far apart (0: no limit)
+  bool ideal_links = false;  // every datagram arrives (a signal below the cutoff reads as the cutoff)
   std::uint32_t fit_evaluations = 6;
   int candidates = 2000;
   hal::fake::KobukiFaults faults;

@@ -284,7 +284,9 @@ TEST(ExperimentRun, SmallGridThroughParallelThenReportThenAResumedRunSkipsFinish
   ASSERT_GT(png.size(), 8u);
   EXPECT_EQ(png.substr(1, 3), "PNG");
   EXPECT_EQ(lines_of(test::slurp(d("report/final.csv"))).size(), 3u);
-  EXPECT_EQ(lines_of(test::slurp(d("report/anova.csv"))).size(), 3u);  // RMSE and mean std at 5 min
+  // RMSE, mean std and the RMSE over linked pairs at 5 min.
+  EXPECT_EQ(lines_of(test::slurp(d("report/anova.csv"))).size(), 4u);
+  EXPECT_NE(md.find("| office | 2 | RMSE linked | 5 | pm vs rand | 2/2 | "), std::string::npos) << md;
 
   // Again: nothing to run, the joblog unchanged.
   r = exp("run " + d("jobs.txt"));
@@ -397,6 +399,45 @@ TEST(ExperimentReport, AnovaAndRobustnessCostAreThoseOfTheMetrics) {
   EXPECT_NE(rob.find(p), std::string::npos) << rob;
   EXPECT_NE(rob.find("\"dead robot\",,,,,0,"), std::string::npos) << "a planned row that never ran is listed:\n" << rob;
   EXPECT_NE(test::slurp(d("report/report.md")).find("Missing (1): never-ran"), std::string::npos);
+}
+
+// metrics.csv with commap-sim's rmse_link_db: the final table and the ANOVA have the linked
+// RMSE too (a row's "nan", no linked test pair yet, is left out of the means, not an error).
+TEST(ExperimentReport, LinkedRmseIsReportedAndComparedWhenTheMetricsHaveIt) {
+  REQUIRE_BUILT();
+  test::ScratchDir d("exp");
+  std::string plan = "job\tname\tenv\trobots\tstrategy\tseed\tminutes\tvariant\tgrid\trows\n";
+  const std::vector<double> pm = {3.9, 4.0, 3.8}, rand = {4.3, 4.4, 4.1};
+  for (int s = 0; s < 3; ++s) {
+    const std::string seed = std::to_string(s + 1);
+    plan += "1\tpm" + seed + "\toffice\t4\tpm\t" + seed + "\t5\t\t1\t\n";
+    plan += "2\trand" + seed + "\toffice\t4\trand\t" + seed + "\t5\t\t1\t\n";
+    for (const auto& [name, v] : {std::pair{std::string("pm"), pm[static_cast<std::size_t>(s)]},
+                                  std::pair{std::string("rand"), rand[static_cast<std::size_t>(s)]}}) {
+      fs::create_directories(d("runs/" + name + seed));
+      test::spit(d("runs/" + name + seed + "/metrics.csv"),
+                 "t_s,rmse_db,mean_std_db,cover95,readings,distance_m,fit_s,rmse_link_db,brier\n"
+                 "30,9,3,0.5,10,1,0.01,nan,0.2\n300,6,3,0.9,100,50,0.01," + std::to_string(v) + ",0.1\n");
+    }
+  }
+  test::spit(d("plan.tsv"), plan);
+  auto r = exp("report " + d("") + " -o " + d("report"));
+  ASSERT_EQ(r.status, 0) << r.out;
+  const tools::Anova a = tools::one_way_anova({pm, rand});
+  char expect[160];
+  std::snprintf(expect, sizeof expect, "office,4,rmse_link_db,5,pm vs rand,3/3,%.4f/%.4f,%.6g,1,4,%.6g\n", tools::mean_ci(pm).mean,
+                tools::mean_ci(rand).mean, a.f, a.p);
+  const std::string anova = test::slurp(d("report/anova.csv"));
+  EXPECT_NE(anova.find(expect), std::string::npos) << "expected " << expect << "in\n" << anova;
+  char final_row[96];
+  std::snprintf(final_row, sizeof final_row, "| office | 4 | pm | 3 | 6.0000 ± 0.0000 | %.4f ± ", tools::mean_ci(pm).mean);
+  EXPECT_NE(test::slurp(d("report/report.md")).find(final_row), std::string::npos) << test::slurp(d("report/report.md"));
+  // Anything else in the column is refused like any other number.
+  test::spit(d("runs/pm1/metrics.csv"), "t_s,rmse_db,mean_std_db,cover95,readings,distance_m,fit_s,rmse_link_db,brier\n"
+                                        "300,6,3,0.9,100,50,0.01,-1,0.1\n");
+  r = exp("report " + d("") + " -o " + d("report"));
+  EXPECT_EQ(r.status, 1);
+  EXPECT_NE(r.out.find("runs/pm1/metrics.csv:2: rmse_link_db -1 is not a number in 0..1e9"), std::string::npos) << r.out;
 }
 
 TEST(ExperimentReport, BadFoldersAreRefusedNamingTheProblem) {

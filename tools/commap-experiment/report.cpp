@@ -50,7 +50,22 @@ struct PlanRow {
 
 struct Series {
   std::vector<double> t, rmse, std_db, readings, distance;
+  // RMSE over the test pairs with a link (metrics.csv's rmse_link_db; NaN in files without it,
+  // and in rows with no linked test pair).
+  std::vector<double> rmse_link;
 };
+
+// What the tables and the ANOVA compare.
+enum class Metric { kRmse, kStd, kRmseLink };
+const char* metric_column(Metric m) {
+  return m == Metric::kRmse ? "rmse_db" : m == Metric::kStd ? "mean_std_db" : "rmse_link_db";
+}
+const char* metric_title(Metric m) {
+  return m == Metric::kRmse ? "RMSE" : m == Metric::kStd ? "mean std" : "RMSE linked";
+}
+const std::vector<double>& metric_values(const Series& s, Metric m) {
+  return m == Metric::kRmse ? s.rmse : m == Metric::kStd ? s.std_db : s.rmse_link;
+}
 
 struct Run {
   PlanRow plan;
@@ -118,6 +133,7 @@ Result<Series> read_metrics(const std::string& path) {
     return -1;
   };
   const int ct = col("t_s"), cr = col("rmse_db"), cs = col("mean_std_db"), cn = col("readings"), cd = col("distance_m");
+  const int cl = col("rmse_link_db");  // optional: metrics.csv files before it have none
   if (ct < 0 || cr < 0 || cs < 0 || cn < 0 || cd < 0)
     return Error{path + ":1: not commap-sim's metrics.csv (needs t_s, rmse_db, mean_std_db, readings, distance_m)"};
   Series s;
@@ -145,6 +161,15 @@ Result<Series> read_metrics(const std::string& path) {
     s.std_db.push_back(*v[2]);
     s.readings.push_back(*v[3]);
     s.distance.push_back(*v[4]);
+    double link = kNan;
+    if (cl >= 0) {
+      const std::string& cell = static_cast<std::size_t>(cl) < f.size() ? f[static_cast<std::size_t>(cl)] : std::string();
+      const auto x = tools::parse_decimal(cell);
+      // nan is what commap-sim writes for a row without a linked test pair.
+      if (x && *x >= 0.0 && *x <= 1e9) link = *x;
+      else if (cell != "nan") return Error{path + ":" + std::to_string(n) + ": rmse_link_db " + cell + " is not a number in 0..1e9"};
+    }
+    s.rmse_link.push_back(link);
   }
   if (s.t.empty()) return Error{path + ": no rows"};
   return s;
@@ -216,17 +241,27 @@ struct Cell {  // one environment and team size of the grid
   std::map<std::string, std::vector<const Run*>> runs;  // per strategy
 };
 
-std::vector<double> finals(const std::vector<const Run*>& runs, bool rmse) {
+// The runs' final values (NaN ones left out: a linked RMSE a file does not have).
+std::vector<double> finals(const std::vector<const Run*>& runs, Metric m) {
   std::vector<double> v;
-  for (const Run* r : runs) v.push_back(rmse ? r->s.rmse.back() : r->s.std_db.back());
+  for (const Run* r : runs) {
+    const double x = metric_values(r->s, m).back();
+    if (!std::isnan(x)) v.push_back(x);
+  }
   return v;
 }
+std::vector<double> finals(const std::vector<const Run*>& runs, bool rmse) {
+  return finals(runs, rmse ? Metric::kRmse : Metric::kStd);
+}
 
-std::vector<double> at_time(const std::vector<const Run*>& runs, bool rmse, double t) {
+std::vector<double> at_time(const std::vector<const Run*>& runs, Metric m, double t) {
   std::vector<double> v;
   for (const Run* r : runs)
-    if (auto x = value_at(r->s, rmse ? r->s.rmse : r->s.std_db, t)) v.push_back(*x);
+    if (auto x = value_at(r->s, metric_values(r->s, m), t); x && !std::isnan(*x)) v.push_back(*x);
   return v;
+}
+std::vector<double> at_time(const std::vector<const Run*>& runs, bool rmse, double t) {
+  return at_time(runs, rmse ? Metric::kRmse : Metric::kStd, t);
 }
 
 }  // namespace
@@ -298,13 +333,18 @@ int run_report(const std::string& dir_arg, const std::string& out_arg) {
         "final = the last row of metrics.csv (the end of the mission and the final merge).\n";
 
   // Final values.
-  std::string final_csv = "env,robots,strategy,runs,rmse_db,rmse_ci95,mean_std_db,mean_std_ci95,distance_m,readings,wall_s\n";
-  md += "\n## Final values\n\n| env | robots | strategy | runs | RMSE (dB) | mean std (dB) | distance (m) | readings | wall (s) |\n"
-        "|---|---|---|---|---|---|---|---|---|\n";
+  std::string final_csv =
+      "env,robots,strategy,runs,rmse_db,rmse_ci95,mean_std_db,mean_std_ci95,distance_m,readings,wall_s,rmse_link_db,rmse_link_ci95\n";
+  md += "\n## Final values\n\nRMSE over all test pairs (the seed's metric), over the pairs with a link (\"linked\", when "
+        "metrics.csv has it), the mean predictive std, the distance each robot drove.\n\n"
+        "| env | robots | strategy | runs | RMSE (dB) | RMSE linked (dB) | mean std (dB) | distance (m) | readings | wall (s) |\n"
+        "|---|---|---|---|---|---|---|---|---|---|\n";
   for (const Cell& c : cells)
     for (const std::string& s : c.strategies) {
       const auto& rs = c.runs.at(s);
-      const auto fr = finals(rs, true), fs_ = finals(rs, false);
+      const auto fr = finals(rs, true), fs_ = finals(rs, false), fl = finals(rs, Metric::kRmseLink);
+      const MeanCi ml = tools::mean_ci(fl);
+      const std::string link_text = fl.empty() ? "n/a" : fmt(ml.mean) + " ± " + fmt(ml.half);
       std::vector<double> dist, reads, wall;
       for (const Run* r : rs) {
         dist.push_back(r->s.distance.back());
@@ -316,9 +356,9 @@ int run_report(const std::string& dir_arg, const std::string& out_arg) {
       const std::string wall_text = wall.empty() ? "n/a" : fmt(mw.mean, "%.1f");
       final_csv += c.env + "," + std::to_string(c.robots) + "," + s + "," + std::to_string(rs.size()) + "," + fmt(mr.mean) + "," +
                    fmt(mr.half) + "," + fmt(ms.mean) + "," + fmt(ms.half) + "," + fmt(md_.mean, "%.1f") + "," + fmt(mn.mean, "%.0f") +
-                   "," + wall_text + "\n";
+                   "," + wall_text + "," + (fl.empty() ? "" : fmt(ml.mean)) + "," + (fl.empty() ? "" : fmt(ml.half)) + "\n";
       md += "| " + c.env + " | " + std::to_string(c.robots) + " | " + s + " | " + std::to_string(rs.size()) + " | " + fmt(mr.mean) +
-            " ± " + fmt(mr.half) + " | " + fmt(ms.mean) + " ± " + fmt(ms.half) + " | " + fmt(md_.mean, "%.1f") + " | " +
+            " ± " + fmt(mr.half) + " | " + link_text + " | " + fmt(ms.mean) + " ± " + fmt(ms.half) + " | " + fmt(md_.mean, "%.1f") + " | " +
             fmt(mn.mean, "%.0f") + " | " + wall_text + " |\n";
     }
 
@@ -334,24 +374,24 @@ int run_report(const std::string& dir_arg, const std::string& out_arg) {
     if (c.strategies.size() > 2) comparisons.push_back(c.strategies);
     for (std::size_t i = 0; i < c.strategies.size(); ++i)
       for (std::size_t j = i + 1; j < c.strategies.size(); ++j) comparisons.push_back({c.strategies[i], c.strategies[j]});
-    for (int metric = 0; metric < 2; ++metric)
+    for (const Metric metric : {Metric::kRmse, Metric::kStd, Metric::kRmseLink})
       for (double minute : kAnovaMinutes)
         for (const auto& cmp : comparisons) {
           std::vector<std::vector<double>> groups;
           std::string names, ns, means;
           for (const std::string& s : cmp) {
-            groups.push_back(at_time(c.runs.at(s), metric == 0, minute * 60.0));
+            groups.push_back(at_time(c.runs.at(s), metric, minute * 60.0));
             names += (names.empty() ? "" : " vs ") + s;
             ns += (ns.empty() ? "" : "/") + std::to_string(groups.back().size());
             means += (means.empty() ? "" : "/") + fmt(tools::mean_ci(groups.back()).mean);
           }
           if (std::all_of(groups.begin(), groups.end(), [](const auto& g) { return g.empty(); })) continue;  // past the missions' end
           const Anova a = tools::one_way_anova(groups);
-          const char* mname = metric == 0 ? "rmse_db" : "mean_std_db";
+          const char* mname = metric_column(metric);
           anova_csv += c.env + "," + std::to_string(c.robots) + "," + mname + "," + fmt(minute, "%g") + "," + names + "," + ns + "," +
                        means + "," + (a.valid ? fmt(a.f, "%.6g") : "n/a") + "," + fmt(a.df_between, "%g") + "," +
                        fmt(a.df_within, "%g") + "," + (a.valid ? fmt(a.p, "%.6g") : "n/a") + "\n";
-          md += "| " + c.env + " | " + std::to_string(c.robots) + " | " + (metric == 0 ? "RMSE" : "mean std") + " | " +
+          md += "| " + c.env + " | " + std::to_string(c.robots) + " | " + metric_title(metric) + " | " +
                 fmt(minute, "%g") + " | " + names + " | " + ns + " | " + means + " | " + (a.valid ? fmt(a.f, "%.3g") : "n/a") + " | " +
                 (a.valid ? fmt_p(a.p) : "n/a (too few runs or no variance)") + " |\n";
         }

@@ -105,6 +105,7 @@ std::string counters_json(const firmware::NodeCounters& c, int indent) {
   o.raw("partner_searches", num(c.partner_searches));
   o.raw("backup_holds", num(c.backup_holds));
   o.raw("leader_silences", num(c.leader_silences));
+  o.raw("follower_silences", num(c.follower_silences));
   o.raw("safety_stops", num(c.safety_stops));
   o.raw("jobs", num(c.jobs));
   o.raw("datagrams_rejected", num(c.datagrams_rejected));
