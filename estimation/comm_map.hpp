@@ -119,8 +119,9 @@ class CommMap {
   // mean.size() and latent_var.size() must equal pairs.size().
   void predict(std::span<const LocationPair> pairs, std::span<double> mean, std::span<double> latent_var) const;
   // The PM utility of each candidate pair (a, b): latent variance of (a, b) plus that of (b, a),
-  // of the sparse map alone: the local correction is left out to keep 10000 pairs within the
-  // planner's 20 ms (README.md, "Local correction"). predict() includes it.
+  // of the sparse map (beta's share included) and the wall offsets (with wall pieces): the local
+  // correction is left out to keep 10000 pairs within the planner's 20 ms (README.md, "Local
+  // correction"). predict() includes it.
   void pm_utility(std::span<const LocationPair> pairs, std::span<double> utility) const;
   // P(signal above threshold_dbm) under the predictive distribution; with_noise adds the
   // reading noise (the chance that a reading there would exceed the threshold).
@@ -164,7 +165,7 @@ class CommMap {
   // null). With a lookup and ModelConfig::wall_offsets on, every posterior learns one offset per
   // piece from the residuals about the sparse mean (wall_offsets.hpp), the local correction is
   // built on the residuals after them, and predict() adds the offsets of the pieces a pair
-  // crosses and their variance; pm_utility() leaves them out as it leaves the local correction.
+  // crosses and their variance, and so does pm_utility() (not the local correction).
   // Null (the default): nothing changes. Setting it on a fitted map rebuilds the offsets and
   // the local correction from the stored readings (a map file's load does the same). A warm
   // fit rebuilds the offsets at the prior chosen by the last full fit, warm-started.

@@ -123,12 +123,22 @@ void CommMap::pm_utility(std::span<const LocationPair> pairs, std::span<double> 
       predict_tile(pairs.data() + i, cnt, false, mt, vt);
       for (int t = 0; t < cnt; ++t) utility[i + static_cast<std::size_t>(t)] = 2.0 * vt[t];
     }
-    return;
+  } else {
+    for (std::size_t i = 0; i < n; i += H) {
+      const int cnt = static_cast<int>(std::min<std::size_t>(H, n - i));
+      predict_tile(pairs.data() + i, cnt, true, mt, vt);
+      for (int t = 0; t < cnt; ++t) utility[i + static_cast<std::size_t>(t)] = vt[t] + vt[t + H];
+    }
   }
-  for (std::size_t i = 0; i < n; i += H) {
-    const int cnt = static_cast<int>(std::min<std::size_t>(H, n - i));
-    predict_tile(pairs.data() + i, cnt, true, mt, vt);
-    for (int t = 0; t < cnt; ++t) utility[i + static_cast<std::size_t>(t)] = vt[t] + vt[t + H];
+  // The wall offsets' variance, as predict() adds it (both directions cross the same pieces):
+  // a pair through a piece no reading has crossed keeps that piece's prior tau^2, so it is
+  // worth driving to (README.md, "Wall pieces").
+  if (posterior_ready_ && pieces_ != nullptr && offsets_.ready()) {
+    for (std::size_t i = 0; i < n; ++i) {
+      double om, ov;
+      offsets_at(pairs[i], om, ov);
+      utility[i] += 2.0 * ov;
+    }
   }
 }
 

@@ -318,5 +318,46 @@ TEST(WallOffsetsMap, LearnsWallsOfDifferentLossesAndANullLookupChangesNothing) {
   map->set_wall_pieces(nullptr);
 }
 
+// The PM utility carries the offsets' variance as predict() does: a pair through a piece no
+// reading has crossed keeps the piece's prior tau^2 both ways, one through a well-measured
+// piece little of it. The sparse posterior is the same with and without the lookup, so the
+// difference is the offsets' share alone.
+TEST(WallOffsetsMap, PmUtilityValuesAPairThroughAPieceNobodyMeasured) {
+  std::mt19937_64 rng(22);
+  std::normal_distribution<double> noise(0.0, 2.0);
+  ModelConfig cfg;
+  cfg.inducing = 48;
+  auto map = CommMap::create(cfg);
+  // Readings in the west half only: the walls at x = 25, 30 and 35 (pieces 4, 5, 6) are never crossed.
+  for (int i = 0; map->store().size() < 1200; ++i) {
+    Reading r;
+    r.pair = hall_pair(rng);
+    if (std::max(r.pair.src.x, r.pair.dst.x) > 22.0) continue;
+    r.rssi_dbm = hall_truth(r.pair) + noise(rng);
+    r.seq = static_cast<std::uint32_t>(i);
+    ASSERT_EQ(map->add(r), ReadingStore::AddResult::kAdded);
+  }
+  const HallLookup lookup;
+  map->set_wall_pieces(&lookup);
+  ASSERT_TRUE(map->fit(EvaluationBudget(40)).fitted);
+  ASSERT_TRUE(map->wall_offsets().ready());
+  const double t2 = map->wall_offsets().tau2();
+  ASSERT_GT(t2, 0.0);
+  double om = 0.0, ov = 0.0;
+  const LocationPair measured{{8.0, 5.0}, {12.0, 5.0}, 1};    // through piece 1 (x = 10)
+  const LocationPair unmeasured{{28.0, 5.0}, {32.0, 5.0}, 1};  // through piece 5 (x = 30)
+  const std::vector<LocationPair> q = {measured, unmeasured};
+  std::vector<double> with(2), without(2);
+  map->pm_utility(q, with);
+  // The same share predict() adds to the latent variance, once per direction.
+  map->wall_offsets().predict(unmeasured, lookup, cfg.wall_cap, om, ov);
+  EXPECT_NEAR(ov, t2, 1e-9);
+  map->set_wall_pieces(nullptr);
+  map->pm_utility(q, without);
+  EXPECT_NEAR(with[1] - without[1], 2.0 * t2, 1e-9) << "an unmeasured piece adds its prior both ways";
+  EXPECT_GT(with[0] - without[0], 0.0);
+  EXPECT_LT(with[0] - without[0], 0.25 * (with[1] - without[1])) << "a measured piece adds little";
+}
+
 }  // namespace
 }  // namespace commap::estimation

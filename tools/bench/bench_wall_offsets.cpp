@@ -2,7 +2,8 @@
 // map's wall pieces (the most of the four environments): the
 // rebuild that a full fit's posterior runs (the pieces' walk of each reading, the 5-fold choice
 // of tau^2 and the final solve), the one a warm refit runs (the kept tau^2), the map's warm
-// refit with and without the pieces, and the predictions of 10000 pairs with and without them.
+// refit with and without the pieces, and the predictions and PM utilities of 10000 pairs with
+// and without them.
 // Run from the top of the tree (it loads planning/envs/willow.yaml), pinned to one core:
 //   taskset -c 0 build/bench/bench_wall_offsets
 #include "estimation/eigen_config.hpp"
@@ -169,6 +170,30 @@ void BM_Predict10000PairsWillow(benchmark::State& state) {
   map->set_wall_pieces(nullptr);
 }
 BENCHMARK(BM_Predict10000PairsWillow)->Arg(1)->Arg(0)->ArgName("pieces")->Unit(benchmark::kMillisecond);
+
+// The PM utility of 10000 candidate pairs after a fit of 5400 readings whose walls differ:
+// pieces:1 with the wall pieces (the offsets' variance added: a walk of each pair's segment),
+// pieces:0 without (bench_gp's BM_PmUtility10000Pairs on these readings).
+void BM_PmUtility10000PairsWillow(benchmark::State& state) {
+  ModelConfig cfg;
+  cfg.inducing = 128;
+  auto map = CommMap::create(cfg);
+  const firmware::GridWallPieces lookup(willow().grid);
+  for (const auto& r : willow_piece_readings(5400, 1, lookup)) (void)map->add(r);
+  if (state.range(0) != 0) map->set_wall_pieces(&lookup);
+  (void)map->fit(EvaluationBudget(60));
+  const auto q_readings = willow_readings(10000, 2);
+  std::vector<LocationPair> q;
+  for (const auto& r : q_readings) q.push_back(r.pair);
+  std::vector<double> util(q.size());
+  for (auto _ : state) {
+    map->pm_utility(q, util);
+    benchmark::DoNotOptimize(util.data());
+  }
+  state.counters["offsets"] = map->wall_offsets().ready() ? 1.0 : 0.0;
+  map->set_wall_pieces(nullptr);
+}
+BENCHMARK(BM_PmUtility10000PairsWillow)->Arg(1)->Arg(0)->ArgName("pieces")->Unit(benchmark::kMillisecond);
 
 }  // namespace
 
