@@ -207,7 +207,7 @@ struct Node::Impl {
   void on_directive(const wire::DirectiveMsg& d, hal::Nanos now);
   void on_ack(const wire::AckMsg& a);
   bool post_path(Vec2 to);
-  // A PM leader's step (6): to its backup, then (out of touch for long) to find the follower.
+  // PM step (6): to the backup; a leader out of touch there for long then looks for its follower.
   void begin_backup(hal::Nanos t);
   bool post_plan(hal::Nanos now);
   // The job's results when they have reached the loop (then the job is free again).

@@ -67,6 +67,8 @@ hal::Nanos Node::Impl::arrival_deadline(double travel_m, hal::Nanos t) const {
   return t + seconds(std::min(s, 3600.0));
 }
 
+// PM step (6), for the leader and the follower alike: stop, then (mission_leader /
+// mission_follower's kBackup) the path to the backup; the leader's search state starts over.
 void Node::Impl::begin_backup(hal::Nanos t) {
   set_mode(Mode::kBackup);
   driving_to_backup = false;
@@ -325,15 +327,11 @@ void Node::Impl::mission_follower(hal::Nanos t) {
       if (t > deadline) {
         ++counters.deadlines_missed;
         ++counters.backups_taken;
-        set_mode(Mode::kBackup);
-        driving_to_backup = false;
-        stand_still();
+        begin_backup(t);
       } else if (leader_silent) {
         ++counters.leader_silences;
         ++counters.backups_taken;
-        set_mode(Mode::kBackup);
-        driving_to_backup = false;
-        stand_still();
+        begin_backup(t);
       }
       break;
     case Mode::kArrived: {
@@ -348,8 +346,7 @@ void Node::Impl::mission_follower(hal::Nanos t) {
         if (leader_silent) ++counters.leader_silences;
         else ++counters.deadlines_missed;
         ++counters.backups_taken;
-        set_mode(Mode::kBackup);
-        driving_to_backup = false;
+        begin_backup(t);
       }
       break;
     }
