@@ -95,13 +95,13 @@ bool CommMap::factorize() {
   return false;
 }
 
-bool CommMap::build_posterior(WallOffsets::Tau2 offsets_prior) {
+bool CommMap::build_posterior(WallOffsets::Tau2 offsets_prior, const Budget* budget) {
   posterior_ready_ = false;
   if (!vfe_.posterior(hyper_, ks_, ts_, bound_, alpha_, s_, perm_, mean_post_)) { ++numeric_failures_; return false; }
   adopt_posterior();
   posterior_ready_ = true;
   ep_sweeps_ = 0;
-  if (!store_.censored().empty()) (void)run_ep();
+  if (!store_.censored().empty()) (void)run_ep(budget);
   posterior_readings_ = store_.size();
   build_local(offsets_prior);
   return true;
@@ -122,7 +122,7 @@ void CommMap::adopt_posterior() {
 // predict_tile gives it: no wall offsets, no local correction), updates each site, and rebuilds
 // the posterior from the observed sums plus the sites as pseudo-readings. The bound stays the
 // observed readings' (what the fit maximises); the hyperparameters are the fit's.
-bool CommMap::run_ep() {
+bool CommMap::run_ep(const Budget* budget) {
   const auto cs = store_.censored();
   const std::size_t nc = cs.size();
   const std::size_t fresh = nc - std::min(site_count_, nc);
@@ -135,6 +135,7 @@ bool CommMap::run_ep() {
   const double sn2 = hyper_.noise_var;
   bool ok = true;
   for (int sweep = 0; sweep < sweeps && ok; ++sweep) {
+    if (budget != nullptr && !budget->may_sweep(sweep)) break;
     for (std::size_t i = 0; i < nc; i += T) {
       const int cnt = static_cast<int>(std::min<std::size_t>(T, nc - i));
       for (int t = 0; t < cnt; ++t) tile[t] = cs[i + static_cast<std::size_t>(t)].pair;

@@ -201,8 +201,8 @@ class CommMap {
   // The factorisation at the current pairs and lengthscales; false (counted) on failure.
   bool factorize();
   // offsets: how the wall offsets choose their prior (kKeep on a warm fit, as the
-  // hyperparameters keep theirs).
-  bool build_posterior(WallOffsets::Tau2 offsets = WallOffsets::Tau2::kChoose);
+  // hyperparameters keep theirs); budget: a fit's, which EP's sweeps ask (null: EP's schedule).
+  bool build_posterior(WallOffsets::Tau2 offsets = WallOffsets::Tau2::kChoose, const Budget* budget = nullptr);
   // The wall offsets and the local correction on the residuals of the stored readings about
   // the sparse mean.
   void build_local(WallOffsets::Tau2 offsets = WallOffsets::Tau2::kChoose);
@@ -226,7 +226,7 @@ class CommMap {
   bool warm_possible() const;
   FitReport full_fit(const Budget& budget, FitReport rep);
   FitReport warm_fit(const Budget& budget, const FitOptions& options, FitReport rep);
-  FitReport finish_fit(const Hyperparameters& best_h, std::uint32_t evals, FitReport rep,
+  FitReport finish_fit(const Budget& budget, const Hyperparameters& best_h, std::uint32_t evals, FitReport rep,
                        WallOffsets::Tau2 offsets = WallOffsets::Tau2::kChoose);
   void predict_tile(const LocationPair* pairs, int count, bool reversed_second_half, double* mean, double* var) const;
 
@@ -262,8 +262,9 @@ class CommMap {
   std::uint32_t ep_sweeps_ = 0;  // of the last posterior
   // EP over the censored readings from the observed-only posterior: sweeps of site updates,
   // each followed by the posterior on the observed sums plus the sites. False (the
-  // observed-only posterior restored) on a factorisation failure.
-  bool run_ep();
+  // observed-only posterior restored) on a factorisation failure. Sweeps after the first only
+  // while `budget` (if any) allows them (Budget::may_sweep).
+  bool run_ep(const Budget* budget);
   // Pivot-ordered copies of the posterior and beta's mean, after vfe_.posterior.
   void adopt_posterior();
   const WallPieceLookup* pieces_ = nullptr;  // the caller's (set_wall_pieces)

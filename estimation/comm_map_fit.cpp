@@ -146,7 +146,7 @@ FitReport CommMap::full_fit(const Budget& budget, FitReport rep) {
   // Counted from here even when the previous state won: the next full fit comes after as much
   // growth again, not at every refit.
   readings_at_full_fit_ = store_.size();
-  return finish_fit(best_h, evals, rep);
+  return finish_fit(budget, best_h, evals, rep);
 }
 
 // The previous optimum on its current sums (add() put the new readings in), then a few Adam
@@ -164,17 +164,17 @@ FitReport CommMap::warm_fit(const Budget& budget, const FitOptions& options, Fit
   const int steps = std::min(std::max(options.warm_steps, 0), config_.inducing_steps);
   if (steps > 0) optimise_inducing(budget, evals, best_h, best_f, steps, true);
   rep.warm = true;
-  return finish_fit(best_h, evals, rep, WallOffsets::Tau2::kKeep);
+  return finish_fit(budget, best_h, evals, rep, WallOffsets::Tau2::kKeep);
 }
 
 // Restores the best state seen (its hyperparameters, scaled pairs and sums) and builds its
 // factorisation and the posterior.
-FitReport CommMap::finish_fit(const Hyperparameters& best_h, std::uint32_t evals, FitReport rep,
+FitReport CommMap::finish_fit(const Budget& budget, const Hyperparameters& best_h, std::uint32_t evals, FitReport rep,
                               WallOffsets::Tau2 offsets) {
   hyper_ = best_h;
   scale_inducing();
   ks_ = best_ks_;
-  const bool ok = factorize() && build_posterior(offsets);
+  const bool ok = factorize() && build_posterior(offsets, &budget);
   warm_state_ = ok;
   readings_at_fit_ = store_.size();
   rep.fitted = ok;

@@ -138,6 +138,45 @@ TEST(CensoredEp, SitesAndPredictionsMatchTheDenseModelRunningTheSameSchedule) {
   }
 }
 
+// EP runs after the fit, inside its budget: a DeadlineBudget spent by the fit leaves EP its one
+// mandatory sweep (the silent polls still enter the posterior); an evaluation count, whose work
+// EP's fixed schedule bounds anyway, leaves it the whole schedule.
+TEST(CensoredEp, SweepsKeepTheFitsDeadline) {
+  test::SyntheticWorld w;
+  const auto data = w.readings(200, 64);
+  const auto cens = censored_of(w, 60, 65, -70.0);
+  ModelConfig cfg;
+  cfg.inducing = 16;
+  cfg.local_correction = false;
+  auto timed = CommMap::create(cfg), counted = CommMap::create(cfg);
+  for (const auto& r : data) { (void)timed->add(r); (void)counted->add(r); }
+  for (const auto& r : cens) { (void)timed->add(r); (void)counted->add(r); }
+  struct FakeClock { double t = 0.0; } clock;  // each look at the clock costs 0.25 s
+  const DeadlineBudget budget([](const void* c) { auto* k = const_cast<FakeClock*>(static_cast<const FakeClock*>(c)); k->t += 0.25; return k->t; },
+                              &clock, 2.0);
+  ASSERT_TRUE(timed->fit(budget).fitted);
+  EXPECT_EQ(timed->ep_sweeps(), 1u);
+  // Past the limit by at most the first sweep's look at the clock and the one that stopped it.
+  EXPECT_LE(clock.t, 2.5);
+  ASSERT_TRUE(counted->fit(EvaluationBudget(8)).fitted);
+  EXPECT_EQ(counted->ep_sweeps(), static_cast<std::uint32_t>(CommMap::kEpColdSweeps));
+  // One sweep already moves the censored pairs' links down from the readings-only posterior.
+  auto plain = CommMap::create(cfg);
+  for (const auto& r : data) (void)plain->add(r);
+  ASSERT_TRUE(plain->fit(EvaluationBudget(8)).fitted);
+  double p_timed = 0.0, p_plain = 0.0, p_counted = 0.0;
+  for (const auto& r : cens) {
+    p_timed += timed->link_probability(r.pair, -70.0);
+    p_plain += plain->link_probability(r.pair, -70.0);
+    p_counted += counted->link_probability(r.pair, -70.0);
+  }
+  // Damped by half, one sweep goes part of the way the whole schedule goes.
+  EXPECT_LT(p_timed, p_plain);
+  EXPECT_LT(p_counted, p_timed);
+  std::printf("mean P(link) at the %zu censored pairs: readings only %.3f, one EP sweep %.3f, %d sweeps %.3f\n", cens.size(),
+              p_plain / cens.size(), p_timed / cens.size(), CommMap::kEpColdSweeps, p_counted / cens.size());
+}
+
 // Readings only between nearby robots, censored readings where polls across the building went
 // unanswered: the map learns that those links are absent (P(link) falls) and its Brier score on
 // the truth improves, while its predictions where readings are stay as they were.
