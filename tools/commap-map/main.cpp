@@ -39,6 +39,8 @@ int main(int argc, char** argv) {
   predict->add_option("--pairs", pairs, "CSV whose first four columns are x_src,y_src,x_dst,y_dst")->required();
   predict->add_option("--env", penv, "environment for wall counts (default: the one the map was fitted on)");
   predict->add_flag("--with-noise", with_noise, "std of a new reading (adds the noise) instead of the signal's");
+  bool full_precision = false;
+  predict->add_flag("--full-precision", full_precision, "print every digit (%.17g, round-trips a double) instead of 3 decimals");
 
   std::string rmap, renv, source, rout;
   int scale = 0;
@@ -48,6 +50,13 @@ int main(int argc, char** argv) {
   render->add_option("--source", source, "x,y of the source in metres")->required();
   render->add_option("--scale", scale, "pixels per cell (default: about 1000 pixels wide)")->check(CLI::Range(0, 16));
   render->add_option("-o,--out", rout, "PNG file to write")->required();
+  std::string values;
+  render->add_option("--values", values, "also write the drawn values as CSV: col,row,x,y,walls,mean_dbm,std_db per free cell");
+
+  std::string vmap, venv;
+  auto* serve = app.add_subcommand("serve", "hold the map and answer framed binary queries on stdin/stdout (tools/README.md)");
+  serve->add_option("map", vmap, ".cmap file")->required();
+  serve->add_option("--env", venv, "environment for wall counts and the grid (default: the one the map was fitted on)");
 
   std::string smap, sdata, senv;
   double threshold = -93.0;
@@ -71,9 +80,10 @@ int main(int argc, char** argv) {
   if (!commap::tools::parse_cli(app, argc, argv, &code)) return code;  // bad options: 2, as tools/README.md says
   using namespace commap::map_tool;
   if (fit->parsed()) return commap::tools::finish_stdout("commap-map", run_fit(data, mean, kernel, env, inducing, inducing_steps, budget_ms, no_readings, out, censored));
-  if (predict->parsed()) return commap::tools::finish_stdout("commap-map", run_predict(cmap, pairs, penv, with_noise));
-  if (render->parsed()) return commap::tools::finish_stdout("commap-map", run_render(rmap, renv, source, scale, rout));
+  if (predict->parsed()) return commap::tools::finish_stdout("commap-map", run_predict(cmap, pairs, penv, with_noise, full_precision));
+  if (render->parsed()) return commap::tools::finish_stdout("commap-map", run_render(rmap, renv, source, scale, rout, values));
   if (score->parsed()) return commap::tools::finish_stdout("commap-map", run_score(smap, sdata, senv, threshold, all_pairs));
+  if (serve->parsed()) return run_serve(vmap, venv);
   if (info->parsed()) return commap::tools::finish_stdout("commap-map", run_info(imap));
   return commap::tools::kExitUsage;
 }

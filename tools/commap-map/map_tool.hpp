@@ -84,9 +84,14 @@ int load_fitted_map(const std::string& cmap, const std::string& env_name, Fitted
 int run_fit(const std::string& data, const std::string& mean, const std::string& kernel, const std::string& env,
             int inducing, int inducing_steps, int budget_ms, bool no_readings, const std::string& out,
             const std::string& censored = "");
-int run_predict(const std::string& cmap, const std::string& pairs, const std::string& env, bool with_noise);
+// full_precision prints %.17g (a double round-trips) instead of 3 decimals.
+int run_predict(const std::string& cmap, const std::string& pairs, const std::string& env, bool with_noise,
+                bool full_precision = false);
+// values (may be empty): also the drawn cells as CSV, col,row,x,y,walls,mean_dbm,std_db (%.17g).
 int run_render(const std::string& cmap, const std::string& env, const std::string& source, int scale,
-               const std::string& out);
+               const std::string& out, const std::string& values = "");
+// Holds the map and answers framed queries on stdin/stdout until stdin ends (serve.cpp).
+int run_serve(const std::string& cmap, const std::string& env);
 int run_info(const std::string& cmap);
 // Calibration against the truth_dbm column of `data`: RMSE, mean latent std, cover68/95 and MLPD
 // (over the pairs whose truth is >= threshold, or all with all_pairs) and the Brier score of

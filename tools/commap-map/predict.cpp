@@ -5,7 +5,7 @@
 
 namespace commap::map_tool {
 
-int run_predict(const std::string& cmap, const std::string& pairs, const std::string& env_name, bool with_noise) {
+int run_predict(const std::string& cmap, const std::string& pairs, const std::string& env_name, bool with_noise, bool full_precision) {
   using namespace estimation;
   using namespace commap::tools;
   FittedMap fitted;
@@ -29,7 +29,10 @@ int run_predict(const std::string& cmap, const std::string& pairs, const std::st
   map->predict(q, mean, var);
   const double noise = with_noise ? map->hyper().noise_var : 0.0;
   std::printf("mean_dbm,std_db\n");
-  for (std::size_t i = 0; i < q.size(); ++i) std::printf("%.3f,%.3f\n", mean[i], std::sqrt(var[i] + noise));
+  for (std::size_t i = 0; i < q.size(); ++i) {
+    if (full_precision) std::printf("%.17g,%.17g\n", mean[i], std::sqrt(var[i] + noise));
+    else std::printf("%.3f,%.3f\n", mean[i], std::sqrt(var[i] + noise));
+  }
   // A closed pipe or a full disk behind stdout is a failed write, not a success.
   if (std::fflush(stdout) != 0 || std::ferror(stdout)) {
     std::fprintf(stderr, "commap-map: standard output: write failed\n");

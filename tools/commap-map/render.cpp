@@ -12,7 +12,7 @@
 namespace commap::map_tool {
 
 int run_render(const std::string& cmap, const std::string& env_name, const std::string& source, int scale,
-               const std::string& out) {
+               const std::string& out, const std::string& values) {
   using namespace estimation;
   using namespace commap::tools;
   MapMeta meta;
@@ -25,6 +25,7 @@ int run_render(const std::string& cmap, const std::string& env_name, const std::
   auto env = load_env(env_name, &rc);
   if (!env) return rc;
   if (output_is_an_input(out, {cmap}, &*env)) return tools::kExitBadInput;
+  if (!values.empty() && output_is_an_input(values, {cmap, out}, &*env)) return tools::kExitBadInput;
   warn_if_other_env(cmap, meta, *env);
   // Destroyed before the map, which keeps the pointer but never reads it once predictions end.
   const auto pieces = attach_wall_pieces(*env, *map);
@@ -58,6 +59,23 @@ int run_render(const std::string& cmap, const std::string& env_name, const std::
     sv[cell[i]] = static_cast<float>(std::sqrt(var[i]));
     hi_mean = std::max(hi_mean, mean[i]);
     hi_std = std::max(hi_std, std::sqrt(var[i]));
+  }
+  if (!values.empty()) {
+    // The numbers behind the picture, for checks that compare other renderings of the map
+    // (the ROS OccupancyGrid) cell by cell.
+    std::string csv = "col,row,x,y,walls,mean_dbm,std_db\n";
+    char line[200];
+    for (std::size_t i = 0; i < q.size(); ++i) {
+      const std::size_t col = cell[i] % static_cast<std::size_t>(g.width()), row = cell[i] / static_cast<std::size_t>(g.width());
+      std::snprintf(line, sizeof line, "%zu,%zu,%.17g,%.17g,%u,%.17g,%.17g\n", col, row, q[i].dst.x, q[i].dst.y,
+                    static_cast<unsigned>(q[i].walls), mean[i], std::sqrt(var[i]));
+      csv += line;
+    }
+    const auto* bytes = reinterpret_cast<const std::uint8_t*>(csv.data());
+    if (auto s = write_file_atomic(values, {bytes, csv.size()}); !s.ok()) {
+      std::fprintf(stderr, "commap-map: --values %s\n", s.error().message.c_str());
+      return 1;
+    }
   }
   tools::HeatStyle ms;
   ms.lo = -93.0;

@@ -1,0 +1,337 @@
+// commap-map serve: one map held in a process that answers framed binary queries on stdin and
+// stdout (predictions with P(link), a whole grid from one source, reloads), so that another
+// program (the ROS map server, ros/) asks the C++ map itself instead of a second copy of the GP.
+// The protocol is in tools/README.md, "commap-map serve".
+#include <unistd.h>
+
+#include <algorithm>
+#include <cerrno>
+#include <csignal>
+#include <cmath>
+#include <cstring>
+#include <thread>
+
+#include "common/le_bytes.hpp"
+#include "planning/wall_count.hpp"
+#include "tools/commap-map/map_tool.hpp"
+#include "tools/lib/link_score.hpp"
+
+namespace commap::map_tool {
+namespace {
+
+// A request is at most a million pairs (32 MB): a bigger length is a broken stream, not a query.
+constexpr std::uint32_t kMaxPayload = 8 + 1 + 4 + 32u * 1000000u;
+
+bool read_all(int fd, std::uint8_t* p, std::size_t n, bool* eof) {
+  std::size_t got = 0;
+  while (got < n) {
+    const ssize_t r = ::read(fd, p + got, n - got);
+    if (r < 0 && errno == EINTR) continue;
+    if (r <= 0) {
+      *eof = (r == 0 && got == 0);
+      return false;
+    }
+    got += static_cast<std::size_t>(r);
+  }
+  return true;
+}
+
+bool write_all(int fd, const std::uint8_t* p, std::size_t n) {
+  while (n > 0) {
+    const ssize_t w = ::write(fd, p, n);
+    if (w < 0 && errno == EINTR) continue;
+    if (w <= 0) return false;
+    p += w;
+    n -= static_cast<std::size_t>(w);
+  }
+  return true;
+}
+
+bool reply(char op, const std::vector<std::uint8_t>& body) {
+  std::uint8_t head[5];
+  head[0] = static_cast<std::uint8_t>(op);
+  le::put_u32(head + 1, static_cast<std::uint32_t>(body.size()));
+  return write_all(1, head, 5) && write_all(1, body.data(), body.size());
+}
+
+bool reply_text(char op, const std::string& s) { return reply(op, std::vector<std::uint8_t>(s.begin(), s.end())); }
+
+void put_f64(std::vector<std::uint8_t>& b, double v) {
+  const std::size_t at = b.size();
+  b.resize(at + 8);
+  le::put_f64(b.data() + at, v);
+}
+
+void put_u32(std::vector<std::uint8_t>& b, std::uint32_t v) {
+  const std::size_t at = b.size();
+  b.resize(at + 4);
+  le::put_u32(b.data() + at, v);
+}
+
+struct Served {
+  std::string cmap;  // the file this map came from
+  FittedMap fitted;
+  const Env* env() const { return fitted.env ? &*fitted.env : nullptr; }
+};
+
+// Loads `cmap` with the environment `env_name` (the map's own when empty) into `out`; "" or what
+// is wrong. The same steps as load_fitted_map, with the message returned instead of printed.
+std::string load(const std::string& cmap, const std::string& env_name, Served& out) {
+  using namespace estimation;
+  out.cmap = cmap;
+  out.fitted.map = CommMap::create(ModelConfig{});
+  if (std::string err = load_map_file(cmap, *out.fitted.map, out.fitted.meta); !err.empty()) return err;
+  if (!out.fitted.map->ready()) return cmap + ": the map holds no posterior (never fitted)";
+  const std::string use_env = env_name.empty() ? out.fitted.meta.env : env_name;
+  if (use_env.empty()) {
+    if (out.fitted.map->config().mean == MeanKind::kMapAware) return cmap + " uses the map-aware mean: give --env to count walls";
+    return "";
+  }
+  int rc = 0;
+  out.fitted.env = load_env(use_env, &rc);
+  if (!out.fitted.env) return "--env " + use_env + ": cannot be loaded (the message above says why)";
+  warn_if_other_env(cmap, out.fitted.meta, *out.fitted.env);
+  out.fitted.pieces = attach_wall_pieces(*out.fitted.env, *out.fitted.map);
+  return "";
+}
+
+// The bounds queries must lie in: the environment's, else the map's recorded ones.
+const double* query_bounds(const Served& s) {
+  if (s.env() != nullptr) return s.env()->bounds;
+  return s.fitted.meta.has_bounds ? s.fitted.meta.bounds : nullptr;
+}
+
+std::uint16_t walls_of(const Served& s, Vec2 a, Vec2 b) {
+  if (s.env() == nullptr) return 0;
+  return static_cast<std::uint16_t>(std::min(planning::grid_wall_count(s.env()->map.grid, a, b), 65535));
+}
+
+// Predicts `q` forward and reversed on two threads (the halves are independent; predict() is
+// const and keeps its scratch on the stack).
+void predict_both_ways(const estimation::CommMap& map, const std::vector<estimation::LocationPair>& q,
+                       std::vector<double>& m1, std::vector<double>& v1, std::vector<double>& m2,
+                       std::vector<double>& v2) {
+  const std::size_t n = q.size();
+  m1.assign(n, 0.0); v1.assign(n, 0.0); m2.assign(n, 0.0); v2.assign(n, 0.0);
+  std::vector<estimation::LocationPair> r(n);
+  for (std::size_t i = 0; i < n; ++i) r[i] = {q[i].dst, q[i].src, q[i].walls};
+  if (n < 256) {  // a thread costs more than a small batch
+    map.predict(q, m1, v1);
+    map.predict(r, m2, v2);
+    return;
+  }
+  std::thread t([&] { map.predict(r, m2, v2); });
+  map.predict(q, m1, v1);
+  t.join();
+}
+
+// 'P': u8 with_noise, f64 threshold, u32 n, n x (x_src, y_src, x_dst, y_dst) ->
+//      u32 n, n x (mean_dbm, std_db, p_link).
+bool serve_predict(const Served& s, const std::uint8_t* p, std::size_t len) {
+  if (len < 13) return reply_text('E', "predict: request shorter than its header");
+  const bool with_noise = p[0] != 0;
+  const double threshold = le::get_f64(p + 1);
+  const std::uint32_t n = le::get_u32(p + 9);
+  if (len != 13 + 32ull * n) return reply_text('E', "predict: request length does not match its pair count");
+  if (!std::isfinite(threshold)) return reply_text('E', "predict: threshold is not finite");
+  const double* b = query_bounds(s);
+  std::vector<estimation::LocationPair> q(n);
+  for (std::uint32_t i = 0; i < n; ++i) {
+    const std::uint8_t* at = p + 13 + 32ull * i;
+    const Vec2 a{le::get_f64(at), le::get_f64(at + 8)}, c{le::get_f64(at + 16), le::get_f64(at + 24)};
+    char msg[240];
+    if (!std::isfinite(a.x) || !std::isfinite(a.y) || !std::isfinite(c.x) || !std::isfinite(c.y)) {
+      std::snprintf(msg, sizeof msg, "predict: pair %u: a coordinate is NaN or infinite", i);
+      return reply_text('E', msg);
+    }
+    if (b != nullptr) {
+      auto inside = [b](Vec2 v) { return v.x >= b[0] && v.x <= b[2] && v.y >= b[1] && v.y <= b[3]; };
+      if (!inside(a) || !inside(c)) {
+        const Vec2 bad = inside(a) ? c : a;
+        std::snprintf(msg, sizeof msg, "predict: pair %u: %s (%g, %g) is outside the map [%g, %g] x [%g, %g]", i,
+                      inside(a) ? "destination" : "source", bad.x, bad.y, b[0], b[2], b[1], b[3]);
+        return reply_text('E', msg);
+      }
+    }
+    q[i] = {a, c, walls_of(s, a, c)};
+  }
+  std::vector<double> m1, v1, m2, v2;
+  predict_both_ways(*s.fitted.map, q, m1, v1, m2, v2);
+  const double noise = with_noise ? s.fitted.map->hyper().noise_var : 0.0;
+  std::vector<std::uint8_t> out;
+  out.reserve(4 + 24ull * n);
+  put_u32(out, n);
+  for (std::uint32_t i = 0; i < n; ++i) {
+    put_f64(out, m1[i]);
+    put_f64(out, std::sqrt(v1[i] + noise));
+    put_f64(out, tools::link_probability_both_ways(m1[i], v1[i] + noise, m2[i], v2[i] + noise, threshold));
+  }
+  return reply('P', out);
+}
+
+// Below this forward probability the grid does not ask the reverse: P(link) is at most the
+// forward probability, so the cell's percentage rounds to 0 whatever the reverse says, and the
+// reverse predictions are a whole second pass over the map.
+constexpr double kGridReverseBelow = 1e-3;
+
+// One half of a grid (cells [begin, end) of `cells`): walls, forward predictions, and the
+// reverse where it can change the cell's percentage. Runs on its own thread.
+void grid_part(const Served& s, Vec2 src, const std::vector<std::size_t>& cells, std::size_t begin, std::size_t end,
+               double noise, double threshold, std::vector<float>& vals) {
+  const auto& g = s.env()->map.grid;
+  const std::size_t n = end - begin, w = static_cast<std::size_t>(g.width());
+  std::vector<estimation::LocationPair> q(n);
+  for (std::size_t i = 0; i < n; ++i) {
+    const std::size_t c = cells[begin + i];
+    const Vec2 p = g.centre_of({static_cast<int>(c % w), static_cast<int>(c / w)});
+    q[i] = {src, p, walls_of(s, src, p)};
+  }
+  std::vector<double> m1(n), v1(n);
+  s.fitted.map->predict(q, m1, v1);
+  std::vector<estimation::LocationPair> r;
+  std::vector<std::size_t> back;
+  for (std::size_t i = 0; i < n; ++i)
+    if (tools::probability_above(m1[i], v1[i] + noise, threshold) >= kGridReverseBelow) {
+      r.push_back({q[i].dst, q[i].src, q[i].walls});
+      back.push_back(i);
+    }
+  std::vector<double> m2(r.size()), v2(r.size());
+  s.fitted.map->predict(r, m2, v2);
+  for (std::size_t i = 0; i < n; ++i) {
+    float* v = &vals[3 * cells[begin + i]];
+    v[0] = static_cast<float>(m1[i]);
+    v[1] = static_cast<float>(std::sqrt(v1[i] + noise));
+    v[2] = static_cast<float>(tools::probability_above(m1[i], v1[i] + noise, threshold));
+  }
+  for (std::size_t k = 0; k < back.size(); ++k) {
+    const std::size_t i = back[k];
+    vals[3 * cells[begin + i] + 2] = static_cast<float>(
+        tools::link_probability_both_ways(m1[i], v1[i] + noise, m2[k], v2[k] + noise, threshold));
+  }
+}
+
+// 'G': f64 x, f64 y, u8 with_noise, f64 threshold -> u32 width, u32 height, f64 origin x, y,
+//      resolution, then per cell (row-major from the bottom row, as nav_msgs/OccupancyGrid)
+//      f32 mean_dbm, f32 std_db, f32 p_link; NaN for cells that are not free. The cells and
+//      walls are those commap-map render draws. p_link is P(link both ways), except where the
+//      forward probability alone is below kGridReverseBelow: there it is that (an upper bound).
+bool serve_grid(const Served& s, const std::uint8_t* p, std::size_t len) {
+  if (len != 25) return reply_text('E', "grid: request is not 25 bytes");
+  if (s.env() == nullptr) return reply_text('E', "grid: no environment (give --env)");
+  const Vec2 src{le::get_f64(p), le::get_f64(p + 8)};
+  const bool with_noise = p[16] != 0;
+  const double threshold = le::get_f64(p + 17);
+  const double* b = s.env()->bounds;
+  char msg[240];
+  if (!std::isfinite(src.x) || !std::isfinite(src.y) || !std::isfinite(threshold))
+    return reply_text('E', "grid: the source or threshold is NaN or infinite");
+  if (src.x < b[0] || src.x > b[2] || src.y < b[1] || src.y > b[3]) {
+    std::snprintf(msg, sizeof msg, "grid: source (%g, %g) is outside the map [%g, %g] x [%g, %g]", src.x, src.y, b[0],
+                  b[2], b[1], b[3]);
+    return reply_text('E', msg);
+  }
+  const auto& g = s.env()->map.grid;
+  std::vector<std::size_t> cells;
+  for (int row = 0; row < g.height(); ++row)
+    for (int col = 0; col < g.width(); ++col)
+      if (g.is_free({col, row})) cells.push_back(g.index({col, row}));
+  const double noise = with_noise ? s.fitted.map->hyper().noise_var : 0.0;
+  const std::size_t total = g.cells().size(), half = cells.size() / 2;
+  std::vector<float> vals(3 * total, NAN);
+  // Two halves on two threads (walls and predictions are independent per cell; predict() is
+  // const): 800 x 300 cells within the ROS grid's 0.5 s on a 2-core laptop.
+  std::thread t([&] { grid_part(s, src, cells, half, cells.size(), noise, threshold, vals); });
+  grid_part(s, src, cells, 0, half, noise, threshold, vals);
+  t.join();
+  std::vector<std::uint8_t> out;
+  out.reserve(32 + 12 * total);
+  put_u32(out, static_cast<std::uint32_t>(g.width()));
+  put_u32(out, static_cast<std::uint32_t>(g.height()));
+  put_f64(out, g.origin().x);
+  put_f64(out, g.origin().y);
+  put_f64(out, g.resolution());
+  const std::size_t at = out.size();
+  out.resize(at + 12 * total);
+  for (std::size_t i = 0; i < vals.size(); ++i) {
+    std::uint32_t bits;
+    std::memcpy(&bits, &vals[i], 4);
+    le::put_u32(out.data() + at + 4 * i, bits);
+  }
+  return reply('G', out);
+}
+
+// 'I': a text line: key=value pairs the client logs and checks.
+bool serve_info(const Served& s) {
+  char msg[600];
+  const auto& m = *s.fitted.map;
+  const Env* e = s.env();
+  std::snprintf(msg, sizeof msg, "map=%s env=%s readings=%zu inducing=%d noise_sd_db=%.6g width=%d height=%d resolution=%.9g origin_x=%.9g origin_y=%.9g",
+                s.cmap.c_str(), e ? e->yaml.c_str() : "", m.store().size(), m.inducing_count(),
+                std::sqrt(m.hyper().noise_var), e ? e->map.grid.width() : 0, e ? e->map.grid.height() : 0,
+                e ? e->map.grid.resolution() : 0.0, e ? e->map.grid.origin().x : 0.0, e ? e->map.grid.origin().y : 0.0);
+  return reply_text('I', msg);
+}
+
+}  // namespace
+
+int run_serve(const std::string& cmap, const std::string& env_name) {
+  // Held by pointer and swapped whole: the wall pieces point into their own environment's grid,
+  // so a map and its environment must never be moved apart.
+  auto current = std::make_unique<Served>();
+  if (std::string err = load(cmap, env_name, *current); !err.empty()) {
+    std::fprintf(stderr, "commap-map: %s\n", err.c_str());
+    return 1;
+  }
+  // A client that goes away must end this process with an error, not a signal.
+  std::signal(SIGPIPE, SIG_IGN);
+  std::vector<std::uint8_t> payload;
+  for (;;) {
+    std::uint8_t head[5];
+    bool eof = false;
+    if (!read_all(0, head, 5, &eof)) {
+      if (eof) return 0;  // the client closed the stream: done
+      std::fprintf(stderr, "commap-map: serve: standard input ended inside a request header\n");
+      return 1;
+    }
+    const std::uint32_t len = le::get_u32(head + 1);
+    if (len > kMaxPayload) {
+      std::fprintf(stderr, "commap-map: serve: request of %u bytes is over the %u-byte limit; the stream is broken\n", len,
+                   kMaxPayload);
+      return 1;
+    }
+    payload.resize(len);
+    if (len > 0 && !read_all(0, payload.data(), len, &eof)) {
+      std::fprintf(stderr, "commap-map: serve: standard input ended inside a request\n");
+      return 1;
+    }
+    bool ok = true;
+    switch (head[0]) {
+      case 'P': ok = serve_predict(*current, payload.data(), len); break;
+      case 'G': ok = serve_grid(*current, payload.data(), len); break;
+      case 'I': ok = serve_info(*current); break;
+      case 'L': {  // reload: the named file (or the same one); a bad file keeps the map served
+        const std::string path = len > 0 ? std::string(payload.begin(), payload.end()) : current->cmap;
+        auto next = std::make_unique<Served>();
+        const std::string err = load(path, env_name, *next);
+        if (err.empty()) {
+          current = std::move(next);
+          ok = serve_info(*current);
+        } else {
+          ok = reply_text('E', "reload refused, the previous map is still served: " + err);
+        }
+        break;
+      }
+      default: {
+        char msg[80];
+        std::snprintf(msg, sizeof msg, "unknown request 0x%02x", head[0]);
+        ok = reply_text('E', msg);
+      }
+    }
+    if (!ok) {
+      std::fprintf(stderr, "commap-map: serve: standard output: write failed\n");
+      return 1;
+    }
+  }
+}
+
+}  // namespace commap::map_tool
