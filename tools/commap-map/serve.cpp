@@ -106,23 +106,19 @@ std::uint16_t walls_of(const Served& s, Vec2 a, Vec2 b) {
   return static_cast<std::uint16_t>(std::min(planning::grid_wall_count(s.env()->map.grid, a, b), 65535));
 }
 
-// Predicts `q` forward and reversed on two threads (the halves are independent; predict() is
-// const and keeps its scratch on the stack).
-void predict_both_ways(const estimation::CommMap& map, const std::vector<estimation::LocationPair>& q,
-                       std::vector<double>& m1, std::vector<double>& v1, std::vector<double>& m2,
-                       std::vector<double>& v2) {
-  const std::size_t n = q.size();
-  m1.assign(n, 0.0); v1.assign(n, 0.0); m2.assign(n, 0.0); v2.assign(n, 0.0);
+// Walls, then the forward and the reverse prediction of q[begin, end): one half of a request,
+// run on its own thread (pairs are independent; predict() is const and keeps its scratch on the
+// stack). The reverse pair keeps the forward's walls.
+void predict_part(const Served& s, std::vector<estimation::LocationPair>& q, std::size_t begin, std::size_t end,
+                  std::vector<double>& m1, std::vector<double>& v1, std::vector<double>& m2, std::vector<double>& v2) {
+  const std::size_t n = end - begin;
   std::vector<estimation::LocationPair> r(n);
-  for (std::size_t i = 0; i < n; ++i) r[i] = {q[i].dst, q[i].src, q[i].walls};
-  if (n < 256) {  // a thread costs more than a small batch
-    map.predict(q, m1, v1);
-    map.predict(r, m2, v2);
-    return;
+  for (std::size_t i = begin; i < end; ++i) {
+    q[i].walls = walls_of(s, q[i].src, q[i].dst);
+    r[i - begin] = {q[i].dst, q[i].src, q[i].walls};
   }
-  std::thread t([&] { map.predict(r, m2, v2); });
-  map.predict(q, m1, v1);
-  t.join();
+  s.fitted.map->predict(std::span(q).subspan(begin, n), std::span(m1).subspan(begin, n), std::span(v1).subspan(begin, n));
+  s.fitted.map->predict(r, std::span(m2).subspan(begin, n), std::span(v2).subspan(begin, n));
 }
 
 // 'P': u8 with_noise, f64 threshold, u32 n, n x (x_src, y_src, x_dst, y_dst) ->
@@ -153,10 +149,17 @@ bool serve_predict(const Served& s, const std::uint8_t* p, std::size_t len) {
         return reply_text('E', msg);
       }
     }
-    q[i] = {a, c, walls_of(s, a, c)};
+    q[i] = {a, c, 0};
   }
-  std::vector<double> m1, v1, m2, v2;
-  predict_both_ways(*s.fitted.map, q, m1, v1, m2, v2);
+  std::vector<double> m1(n), v1(n), m2(n), v2(n);
+  // Two halves on two threads; a small request is not worth a thread.
+  if (n < 256) {
+    predict_part(s, q, 0, n, m1, v1, m2, v2);
+  } else {
+    std::thread t([&] { predict_part(s, q, n / 2, n, m1, v1, m2, v2); });
+    predict_part(s, q, 0, n / 2, m1, v1, m2, v2);
+    t.join();
+  }
   const double noise = with_noise ? s.fitted.map->hyper().noise_var : 0.0;
   std::vector<std::uint8_t> out;
   out.reserve(4 + 24ull * n);
