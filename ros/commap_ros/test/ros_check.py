@@ -519,6 +519,29 @@ class MapServer(unittest.TestCase):
         np.testing.assert_allclose(answer(), want_a, atol=1e-6)
         self.assertIsNone(self.node.poll(), 'the server keeps running')
 
+    def test_7_a_map_process_that_dies_is_started_again(self):
+        import rospy
+        from geometry_msgs.msg import Point
+        from commap_ros.srv import PredictLink
+        kids = children_of(self.node.pid)
+        self.assertEqual(len(kids), 1, 'one commap-map serve under the node')
+        os.kill(kids[0], signal.SIGKILL)  # the process this test's node started, by its pid
+        a, b = Point(x=20.0, y=15.0), Point(x=40.0, y=10.5)
+        with self.assertRaises(rospy.ServiceException):
+            self.one(source=a, destination=b, with_noise=False)
+        self.one.close()
+        type(self).one = rospy.ServiceProxy('/comm_map/predict_link', PredictLink, persistent=True)
+
+        def answered():
+            try:
+                return self.one(source=a, destination=b, with_noise=False)
+            except rospy.ServiceException:
+                return None
+        r = wait_for(answered, 10, 'the map process to be started again')
+        self.assertTrue(math.isfinite(r.mean_dbm))
+        self.assertIn('the map process ended', log_of(self.node))
+        self.assertNotIn(kids[0], children_of(self.node.pid))
+
     def test_6_started_without_a_map_it_waits(self):
         import rospy
         from geometry_msgs.msg import Point
@@ -661,6 +684,13 @@ class Bags(unittest.TestCase):
         self.assertEqual(p.returncode, 1)
         self.assertIn('line 3: y_dst is not finite', p.stderr)
         self.assertFalse(os.path.exists(bad + '.bag'))
+        dup = os.path.join(d, 'dup.csv')
+        with open(dup, 'w') as f:
+            f.write('x_src,y_src,x_dst,y_dst,rssi_dbm,robot,seq\n1,2,3,4,-50,1,7\n1,2,3,5,-51,1,7\n')
+        p = subprocess.run([os.path.join(SCRIPTS, 'commap-bag'), 'export', '--readings', dup, '-o', dup + '.bag'],
+                           capture_output=True, text=True, env=ROS.env)
+        self.assertEqual(p.returncode, 1)
+        self.assertIn('line 3: reading id (robot 1, seq 7) is also on line 2', p.stderr)
         p = subprocess.run([os.path.join(SCRIPTS, 'commap-bag'), 'import', bad, '-o', bad + '.out'],
                            capture_output=True, text=True, env=ROS.env)
         self.assertEqual(p.returncode, 1)

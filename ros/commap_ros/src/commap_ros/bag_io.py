@@ -206,6 +206,13 @@ def export_bag(out, readings_csv, trajectories_csv=None, start=1.0, period=1.0, 
         for c, hi in (('robot', 0xffff), ('seq', 0xffffffff)):
             if r[c] != int(r[c]) or not 0 <= r[c] <= hi:
                 raise BagError('%s: %s = %r is not an integer 0..%d' % (where, c, r[c], hi))
+    ids = {}
+    for r in rows:
+        key = (int(r['robot']), int(r['seq']))
+        if key in ids:
+            raise BagError('%s: line %d: reading id (robot %d, seq %d) is also on line %d' % (
+                readings_csv, r['line'], key[0], key[1], ids[key]))
+        ids[key] = r['line']
     traj = _read_csv(trajectories_csv, ['t_s', 'robot', 'x', 'y', 'yaw'], []) if trajectories_csv else []
     for p in traj:
         if p['robot'] != int(p['robot']) or not 0 <= p['robot'] <= 0xffff:
