@@ -12,7 +12,10 @@ class QueryError(Exception):
 
 
 class MapProcess:
-    def __init__(self, binary, cmap, env=None):
+    def __init__(self, binary, cmap, env=None, on_stderr=None):
+        """on_stderr(line): called with each line the map process prints (its warnings, e.g. a
+        map fitted on another environment), from a thread of its own."""
+        self.on_stderr = on_stderr
         args = [binary, 'serve', cmap] + (['--env', env] if env else [])
         self.proc = subprocess.Popen(args, stdin=subprocess.PIPE, stdout=subprocess.PIPE, stderr=subprocess.PIPE)
         self.lock = threading.Lock()
@@ -26,8 +29,11 @@ class MapProcess:
 
     def _drain_stderr(self):
         for line in self.proc.stderr:
-            self.stderr_lines.append(line.decode(errors='replace').rstrip())
+            text = line.decode(errors='replace').rstrip()
+            self.stderr_lines.append(text)
             del self.stderr_lines[:-50]
+            if self.on_stderr:
+                self.on_stderr(text)
 
     def _call(self, op, payload):
         with self.lock:
