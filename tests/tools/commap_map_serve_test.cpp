@@ -147,6 +147,53 @@ std::vector<std::array<double, 2>> predict_cli(const ScratchDir& dir, const std:
   return rows;
 }
 
+// A grid reply's cell i, value k (0 mean, 1 std, 2 p_link).
+float grid_cell(const std::vector<std::uint8_t>& body, std::size_t i, int k) {
+  float f;
+  const std::uint32_t bits = commap::le::get_u32(body.data() + 32 + 12 * i + 4 * static_cast<std::size_t>(k));
+  std::memcpy(&f, &bits, 4);
+  return f;
+}
+
+std::vector<std::uint8_t> grid_request(double x, double y) {
+  std::vector<std::uint8_t> req;
+  put_f64(req, x);
+  put_f64(req, y);
+  req.push_back(0);
+  put_f64(req, -93.0);
+  return req;
+}
+
+// P(link) both ways on a sample of the free cells of a grid from (40, 10.5), against predict's
+// two directions (where the forward probability is below 1e-3 an asymmetric map's grid keeps
+// that bound: its percentage is 0 either way).
+void expect_grid_link_probabilities(const ScratchDir& dir_, const std::string& cmap_, const std::vector<std::uint8_t>& body) {
+  const std::uint32_t w = commap::le::get_u32(body.data()), h = commap::le::get_u32(body.data() + 4);
+  std::vector<std::array<double, 4>> fwd_pairs, rev_pairs;
+  std::vector<std::size_t> at;
+  for (std::size_t i = 0; i < std::size_t{w} * h; i += 97)
+    if (!std::isnan(grid_cell(body, i, 0))) {
+      const double x = 0.05 + 0.1 * static_cast<double>(i % w), y = 0.05 + 0.1 * static_cast<double>(i / w);
+      fwd_pairs.push_back({40.0, 10.5, x, y});
+      rev_pairs.push_back({x, y, 40.0, 10.5});
+      at.push_back(i);
+    }
+  const auto fwd = predict_cli(dir_, cmap_, fwd_pairs), rev = predict_cli(dir_, cmap_, rev_pairs);
+  ASSERT_EQ(fwd.size(), at.size());
+  ASSERT_EQ(rev.size(), at.size());
+  ASSERT_GT(at.size(), 1000u);
+  for (std::size_t k = 0; k < at.size(); ++k) {
+    const double v1 = fwd[k][1] * fwd[k][1], p1 = commap::tools::probability_above(fwd[k][0], v1, -93.0);
+    const double both = commap::tools::link_probability_both_ways(fwd[k][0], v1, rev[k][0], rev[k][1] * rev[k][1], -93.0);
+    if (p1 < 1e-3) {
+      EXPECT_LE(grid_cell(body, at[k], 2), p1 + 1e-6) << "cell " << at[k];
+      EXPECT_GE(grid_cell(body, at[k], 2), both - 1e-6) << "cell " << at[k];
+    } else {
+      EXPECT_NEAR(grid_cell(body, at[k], 2), both, 1e-6) << "cell " << at[k];
+    }
+  }
+}
+
 class CommapMapServe : public ::testing::Test {
  protected:
   void SetUp() override {
@@ -165,7 +212,10 @@ class CommapMapServe : public ::testing::Test {
   std::vector<std::array<double, 4>> pairs_;
 };
 
-TEST_F(CommapMapServe, AnswersExactlyAsPredictWithTheLinkProbabilityBothWays) {
+// The default (reciprocal) map is symmetric, so serve computes one direction; the seed's
+// isotropic kernel is not, so it computes both: each must answer as predict's two directions.
+void expect_predict_answers(const ScratchDir& dir_, const std::string& cmap_,
+                            const std::vector<std::array<double, 4>>& pairs_) {
   Served s({"serve", cmap_, "--env", "office"});
   std::vector<std::uint8_t> body;
   ASSERT_EQ(s.call('P', predict_request(pairs_, -93.0), body), 'P') << text(body);
@@ -193,14 +243,30 @@ TEST_F(CommapMapServe, AnswersExactlyAsPredictWithTheLinkProbabilityBothWays) {
   EXPECT_EQ(s.exit_status(), 0);
 }
 
+TEST_F(CommapMapServe, AnswersExactlyAsPredictWithTheLinkProbabilityBothWays) {
+  expect_predict_answers(dir_, cmap_, pairs_);
+}
+
+TEST_F(CommapMapServe, AnAsymmetricMapGetsBothDirections) {
+  const std::string iso = dir_("iso.cmap");
+  const auto r = run_tool("commap-map", "fit --data " + dir_("r.csv") +
+                                            " --env office --kernel isotropic --inducing 32 --budget-ms 800 -o " + iso);
+  ASSERT_EQ(r.status, 0) << r.out;
+  // The isotropic kernel's f(a, b) and f(b, a) differ: the product of two probabilities.
+  const auto fwd = predict_cli(dir_, iso, {{20, 15, 40, 10.5}}), rev = predict_cli(dir_, iso, {{40, 10.5, 20, 15}});
+  ASSERT_EQ(fwd.size(), 1u);
+  ASSERT_GT(std::fabs(fwd[0][0] - rev[0][0]), 1e-6) << "the isotropic map is not symmetric";
+  expect_predict_answers(dir_, iso, pairs_);
+  Served s({"serve", iso, "--env", "office"});
+  std::vector<std::uint8_t> body;
+  ASSERT_EQ(s.call('G', grid_request(40.0, 10.5), body), 'G') << text(body);
+  expect_grid_link_probabilities(dir_, iso, body);
+}
+
 TEST_F(CommapMapServe, GridIsRenderValuesCellByCell) {
   Served s({"serve", cmap_, "--env", "office"});
-  std::vector<std::uint8_t> req, body;
-  put_f64(req, 40.0);
-  put_f64(req, 10.5);
-  req.push_back(0);
-  put_f64(req, -93.0);
-  ASSERT_EQ(s.call('G', req, body), 'G') << text(body);
+  std::vector<std::uint8_t> body;
+  ASSERT_EQ(s.call('G', grid_request(40.0, 10.5), body), 'G') << text(body);
   const std::uint32_t w = commap::le::get_u32(body.data()), h = commap::le::get_u32(body.data() + 4);
   ASSERT_EQ(w, 800u);
   ASSERT_EQ(h, 300u);
@@ -215,12 +281,7 @@ TEST_F(CommapMapServe, GridIsRenderValuesCellByCell) {
   EXPECT_EQ(line, "col,row,x,y,walls,mean_dbm,std_db");
   std::vector<bool> drawn(w * h, false);
   std::size_t n = 0;
-  auto cell = [&](std::size_t i, int k) {
-    float f;
-    const std::uint32_t bits = commap::le::get_u32(body.data() + 32 + 12 * i + 4 * k);
-    std::memcpy(&f, &bits, 4);
-    return f;
-  };
+  auto cell = [&](std::size_t i, int k) { return grid_cell(body, i, k); };
   while (std::getline(lines, line)) {
     unsigned col = 0, row = 0, walls = 0;
     double x = 0, y = 0, mean = 0, sd = 0;
@@ -232,27 +293,7 @@ TEST_F(CommapMapServe, GridIsRenderValuesCellByCell) {
     ++n;
   }
   EXPECT_GT(n, 50000u);
-  // P(link) both ways on a sample of the drawn cells, against predict's two directions (where
-  // the forward probability is below 1e-3 the grid keeps that bound: its percentage is 0).
-  std::vector<std::array<double, 4>> fwd_pairs, rev_pairs;
-  std::vector<std::size_t> at;
-  for (std::size_t i = 0; i < std::size_t{w} * h; i += 97)
-    if (drawn[i]) {
-      const double x = 0.05 + 0.1 * static_cast<double>(i % w), y = 0.05 + 0.1 * static_cast<double>(i / w);
-      fwd_pairs.push_back({40.0, 10.5, x, y});
-      rev_pairs.push_back({x, y, 40.0, 10.5});
-      at.push_back(i);
-    }
-  const auto fwd = predict_cli(dir_, cmap_, fwd_pairs), rev = predict_cli(dir_, cmap_, rev_pairs);
-  ASSERT_EQ(fwd.size(), at.size());
-  ASSERT_EQ(rev.size(), at.size());
-  for (std::size_t k = 0; k < at.size(); ++k) {
-    const double v1 = fwd[k][1] * fwd[k][1], p1 = commap::tools::probability_above(fwd[k][0], v1, -93.0);
-    const double want = p1 < 1e-3 ? p1
-                                  : commap::tools::link_probability_both_ways(fwd[k][0], v1, rev[k][0],
-                                                                              rev[k][1] * rev[k][1], -93.0);
-    EXPECT_NEAR(cell(at[k], 2), want, 1e-6) << "cell " << at[k];
-  }
+  expect_grid_link_probabilities(dir_, cmap_, body);
   for (std::size_t i = 0; i < std::size_t{w} * h; ++i)
     if (!drawn[i]) {
       ASSERT_TRUE(std::isnan(cell(i, 2))) << "cell " << i << " is not drawn, so not free";

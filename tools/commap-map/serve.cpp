@@ -106,18 +106,44 @@ std::uint16_t walls_of(const Served& s, Vec2 a, Vec2 b) {
   return static_cast<std::uint16_t>(std::min(planning::grid_wall_count(s.env()->map.grid, a, b), 65535));
 }
 
-// Walls, then the forward and the reverse prediction of q[begin, end): one half of a request,
-// run on its own thread (pairs are independent; predict() is const and keeps its scratch on the
-// stack). The reverse pair keeps the forward's walls.
+// Under the reciprocal kernel the whole model is symmetric: f(a, b) = f(b, a) by the kernel's
+// construction, the mean's path loss and walls (the reverse keeps the forward's count) do not
+// depend on the direction, and its wall pieces are walked from the same end either way
+// (planning/wall_pieces.cpp). Then P(link both ways) is one event (link_score.hpp) and the
+// reverse predictions, half the work, are not needed. The claim is checked on the first pairs
+// of every part; any that differ make the part compute every reverse.
+constexpr std::size_t kSymmetryCheckPairs = 16;
+
+bool symmetric_on_sample(const Served& s, const estimation::LocationPair* q, const double* m1, const double* v1,
+                         std::size_t n) {
+  if (s.fitted.map->config().kernel != estimation::KernelKind::kReciprocal) return false;
+  const std::size_t k = std::min(n, kSymmetryCheckPairs);
+  std::vector<estimation::LocationPair> r(k);
+  for (std::size_t i = 0; i < k; ++i) r[i] = {q[i].dst, q[i].src, q[i].walls};
+  std::vector<double> m2(k), v2(k);
+  s.fitted.map->predict(r, m2, v2);
+  for (std::size_t i = 0; i < k; ++i)
+    if (!tools::same_prediction(m1[i], v1[i], m2[i], v2[i])) return false;
+  return true;
+}
+
+// Walls, then the forward and (unless the model is symmetric) the reverse prediction of
+// q[begin, end): one half of a request, run on its own thread (pairs are independent;
+// predict() is const and keeps its scratch on the stack). The reverse pair keeps the walls.
 void predict_part(const Served& s, std::vector<estimation::LocationPair>& q, std::size_t begin, std::size_t end,
                   std::vector<double>& m1, std::vector<double>& v1, std::vector<double>& m2, std::vector<double>& v2) {
   const std::size_t n = end - begin;
-  std::vector<estimation::LocationPair> r(n);
-  for (std::size_t i = begin; i < end; ++i) {
-    q[i].walls = walls_of(s, q[i].src, q[i].dst);
-    r[i - begin] = {q[i].dst, q[i].src, q[i].walls};
-  }
+  for (std::size_t i = begin; i < end; ++i) q[i].walls = walls_of(s, q[i].src, q[i].dst);
   s.fitted.map->predict(std::span(q).subspan(begin, n), std::span(m1).subspan(begin, n), std::span(v1).subspan(begin, n));
+  if (symmetric_on_sample(s, q.data() + begin, m1.data() + begin, v1.data() + begin, n)) {
+    std::copy(m1.begin() + static_cast<std::ptrdiff_t>(begin), m1.begin() + static_cast<std::ptrdiff_t>(end),
+              m2.begin() + static_cast<std::ptrdiff_t>(begin));
+    std::copy(v1.begin() + static_cast<std::ptrdiff_t>(begin), v1.begin() + static_cast<std::ptrdiff_t>(end),
+              v2.begin() + static_cast<std::ptrdiff_t>(begin));
+    return;
+  }
+  std::vector<estimation::LocationPair> r(n);
+  for (std::size_t i = begin; i < end; ++i) r[i - begin] = {q[i].dst, q[i].src, q[i].walls};
   s.fitted.map->predict(r, std::span(m2).subspan(begin, n), std::span(v2).subspan(begin, n));
 }
 
@@ -177,8 +203,9 @@ bool serve_predict(const Served& s, const std::uint8_t* p, std::size_t len) {
 // reverse predictions are a whole second pass over the map.
 constexpr double kGridReverseBelow = 1e-3;
 
-// One half of a grid (cells [begin, end) of `cells`): walls, forward predictions, and the
-// reverse where it can change the cell's percentage. Runs on its own thread.
+// One half of a grid (cells [begin, end) of `cells`): walls, forward predictions, and (unless
+// the model is symmetric) the reverse where it can change the cell's percentage. Runs on its
+// own thread.
 void grid_part(const Served& s, Vec2 src, const std::vector<std::size_t>& cells, std::size_t begin, std::size_t end,
                double noise, double threshold, std::vector<float>& vals) {
   const auto& g = s.env()->map.grid;
@@ -191,9 +218,10 @@ void grid_part(const Served& s, Vec2 src, const std::vector<std::size_t>& cells,
   }
   std::vector<double> m1(n), v1(n);
   s.fitted.map->predict(q, m1, v1);
+  const bool symmetric = symmetric_on_sample(s, q.data(), m1.data(), v1.data(), n);
   std::vector<estimation::LocationPair> r;
   std::vector<std::size_t> back;
-  for (std::size_t i = 0; i < n; ++i)
+  for (std::size_t i = 0; i < n && !symmetric; ++i)
     if (tools::probability_above(m1[i], v1[i] + noise, threshold) >= kGridReverseBelow) {
       r.push_back({q[i].dst, q[i].src, q[i].walls});
       back.push_back(i);

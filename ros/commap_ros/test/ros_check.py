@@ -9,7 +9,6 @@ import os
 import shutil
 import signal
 import socket
-import struct
 import subprocess
 import sys
 import tempfile
@@ -252,7 +251,6 @@ class PoseBridge(unittest.TestCase):
         self.assertLessEqual(sorted(stamp_err)[98], 5.0)
 
     def test_bad_poses_are_refused_counted_and_logged(self):
-        import rospy
         n0 = len(self.lines)
         before = dict(self.status)
         huge = [0.0] * 36
@@ -277,7 +275,6 @@ class PoseBridge(unittest.TestCase):
                        'not sent (bad_covariance)', 'not sent (future)', 'frame "odom"'):
             self.assertIn(needle, text)
         self.assertIsNone(self.bridge.poll(), 'the bridge keeps running')
-        rospy.sleep(0.0)
 
 
 class PoseBridgeTf(unittest.TestCase):
@@ -769,10 +766,6 @@ class Launch(unittest.TestCase):
             ROS.stop(p)
 
 
-class Result(unittest.TextTestResult):
-    pass
-
-
 def main():
     for tool in ('commap-map', 'commap-world', 'commap-team', os.path.join('ros', 'pose_listen'),
                  os.path.join('ros', 'team_send')):
@@ -783,7 +776,7 @@ def main():
     loader = unittest.defaultTestLoader
     suite = loader.loadTestsFromNames(sys.argv[1:], sys.modules[__name__]) if sys.argv[1:] else \
         loader.loadTestsFromModule(sys.modules[__name__])
-    r = unittest.TextTestRunner(verbosity=2, resultclass=Result).run(suite)
+    r = unittest.TextTestRunner(verbosity=2).run(suite)
     print('\nmeasured:')
     for f in FIGURES:
         print('  ' + f)
