@@ -1,6 +1,7 @@
 // commap-map serve (the persistent query mode the ROS map server uses), predict
-// --full-precision and render --values: the served answers are predict's and render's own,
-// bad requests and bad reloads are refused with a message and the process goes on.
+// --full-precision, render --values and readings: the served answers are predict's and
+// render's own, bad requests and bad reloads are refused with a message and the process goes
+// on, and readings gives back the stored readings exactly.
 #include <gtest/gtest.h>
 
 #include <fcntl.h>
@@ -336,6 +337,38 @@ TEST_F(CommapMapServe, StartsOnlyWithALoadableMap) {
   EXPECT_EQ(run_tool("commap-map", "serve " + dir_("none.cmap") + " < /dev/null").status, 1);
   EXPECT_EQ(run_tool("commap-map", "serve " + cmap_ + " --env office < /dev/null").status, 0);
   EXPECT_EQ(run_tool("commap-map", "serve").status, 2);
+}
+
+TEST_F(CommapMapServe, ReadingsGivesBackTheStoredReadingsExactly) {
+  const auto r = run_tool("commap-map", "readings " + cmap_);
+  ASSERT_EQ(r.status, 0) << r.out;
+  std::istringstream got(r.out), want(slurp(dir_("r.csv")));
+  std::string g, w;
+  std::getline(got, g);
+  std::getline(want, w);
+  EXPECT_EQ(g, "x_src,y_src,x_dst,y_dst,rssi_dbm,robot,seq");
+  std::size_t n = 0;
+  while (std::getline(want, w)) {
+    ASSERT_TRUE(std::getline(got, g)) << "row " << n;
+    double a[5], b[5];
+    unsigned robot = 9, seq = 9;
+    ASSERT_EQ(std::sscanf(w.c_str(), "%lf,%lf,%lf,%lf,%lf", &a[0], &a[1], &a[2], &a[3], &a[4]), 5) << w;
+    ASSERT_EQ(std::sscanf(g.c_str(), "%lf,%lf,%lf,%lf,%lf,%u,%u", &b[0], &b[1], &b[2], &b[3], &b[4], &robot, &seq), 7) << g;
+    for (int k = 0; k < 5; ++k) EXPECT_EQ(a[k], b[k]) << "row " << n;
+    EXPECT_EQ(robot, 0u);  // the default ids: robot 0, the row order
+    EXPECT_EQ(seq, n);
+    ++n;
+  }
+  EXPECT_FALSE(std::getline(got, g)) << "no extra rows";
+  EXPECT_GT(n, 100u);
+  // A refit from what it printed is the same data: same count in the new map.
+  spit(dir_("back.csv"), r.out);
+  const auto fit = run_tool("commap-map", "fit --data " + dir_("back.csv") + " --env office --inducing 16 --budget-ms 200 -o " +
+                                              dir_("back.cmap"));
+  ASSERT_EQ(fit.status, 0) << fit.out;
+  EXPECT_EQ(run_tool("commap-map", "readings " + dir_("back.cmap")).out, r.out);
+  EXPECT_EQ(run_tool("commap-map", "readings " + dir_("none.cmap")).status, 1);
+  EXPECT_EQ(run_tool("commap-map", "readings").status, 2);
 }
 
 }  // namespace

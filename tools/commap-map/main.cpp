@@ -5,7 +5,7 @@
 #include "tools/lib/cli.hpp"
 
 int main(int argc, char** argv) {
-  CLI::App app{"commap-map: the communication map (sparse GP over location pairs) -- fit, predict, score, render, info.\n"
+  CLI::App app{"commap-map: the communication map (sparse GP over location pairs) -- fit, predict, score, render, info, readings, serve.\n"
                "CSV files: header x_src,y_src,x_dst,y_dst,rssi_dbm (metres, map frame; dBm at the receiver)."};
   app.require_subcommand(1);
 
@@ -53,6 +53,12 @@ int main(int argc, char** argv) {
   std::string values;
   render->add_option("--values", values, "also write the drawn values as CSV: col,row,x,y,walls,mean_dbm,std_db per free cell");
 
+  std::string dmap;
+  bool dcensored = false;
+  auto* readings = app.add_subcommand("readings", "the readings a .cmap holds, as readings CSV with their ids, on stdout");
+  readings->add_option("map", dmap, ".cmap file")->required();
+  readings->add_flag("--censored", dcensored, "the censored readings instead (rssi_dbm: the cutoff they fell below)");
+
   std::string vmap, venv;
   auto* serve = app.add_subcommand("serve", "hold the map and answer framed binary queries on stdin/stdout (tools/README.md)");
   serve->add_option("map", vmap, ".cmap file")->required();
@@ -84,6 +90,7 @@ int main(int argc, char** argv) {
   if (render->parsed()) return commap::tools::finish_stdout("commap-map", run_render(rmap, renv, source, scale, rout, values));
   if (score->parsed()) return commap::tools::finish_stdout("commap-map", run_score(smap, sdata, senv, threshold, all_pairs));
   if (serve->parsed()) return run_serve(vmap, venv);
+  if (readings->parsed()) return commap::tools::finish_stdout("commap-map", run_readings(dmap, dcensored));
   if (info->parsed()) return commap::tools::finish_stdout("commap-map", run_info(imap));
   return commap::tools::kExitUsage;
 }

@@ -90,6 +90,8 @@ int run_predict(const std::string& cmap, const std::string& pairs, const std::st
 // values (may be empty): also the drawn cells as CSV, col,row,x,y,walls,mean_dbm,std_db (%.17g).
 int run_render(const std::string& cmap, const std::string& env, const std::string& source, int scale,
                const std::string& out, const std::string& values = "");
+// The stored readings (censored: the censored ones) as readings CSV on stdout.
+int run_readings(const std::string& cmap, bool censored);
 // Holds the map and answers framed queries on stdin/stdout until stdin ends (serve.cpp).
 int run_serve(const std::string& cmap, const std::string& env);
 int run_info(const std::string& cmap);

@@ -520,6 +520,27 @@ class MapServer(unittest.TestCase):
         np.testing.assert_allclose(answer(), want_a, atol=1e-6)
         self.assertIsNone(self.node.poll(), 'the server keeps running')
 
+    def test_8_mean_grid_from_the_source_parameters(self):
+        import rospy
+        from nav_msgs.msg import OccupancyGrid
+        grids = []
+        rospy.Subscriber('/comm_map_mean/grid', OccupancyGrid, grids.append)
+        node = ROS.node('comm_map_server', 'comm_map_mean', dict(map_file=self.map_a, env=OFFICE, grid_value='mean',
+                                                               source_x=40.0, source_y=10.5))
+        try:
+            wait_for(lambda: grids, 30, 'the grid from the source parameters')
+            values = os.path.join(ROS.scratch, 'values-mean.csv')
+            run([os.path.join(BUILD, 'commap-map'), 'render', self.map_a, '--env', OFFICE, '--source', '40,10.5', '-o',
+                 os.path.join(ROS.scratch, 'render-mean.png'), '--values', values])
+            v = np.loadtxt(values, delimiter=',', skiprows=1)
+            data = np.array(grids[-1].data, dtype=int)
+            idx = (v[:, 1] * 800 + v[:, 0]).astype(int)
+            want = np.clip((v[:, 5] + 93.0) * 100.0 / 63.0, 0.0, 100.0)  # ~mean_range_dbm [-93, -30]
+            self.assertLessEqual(np.max(np.abs(data[idx] - want)), 0.5 + 1e-3)
+            self.assertGreater(len(np.unique(data[idx])), 20, 'a range of values, not a constant')
+        finally:
+            ROS.stop(node)
+
     def test_7_a_map_process_that_dies_is_started_again(self):
         import rospy
         from geometry_msgs.msg import Point
@@ -605,6 +626,24 @@ class Bags(unittest.TestCase):
         info = run(['rosbag', 'info', '--yaml', out], env=ROS.env).stdout
         for topic in ('/commap/readings', '/commap/reading_markers', '/robot_0/amcl_pose', '/robot_1/amcl_pose'):
             self.assertIn(topic, info)
+
+    def test_export_of_a_missions_map(self):
+        d = ROS.scratch
+        src, cmap = os.path.join(d, 'mission-readings.csv'), os.path.join(d, 'mission.cmap')
+        fit_map(src, cmap, 9, pairs=700)
+        out = os.path.join(d, 'from-map.bag')
+        r = self.bag('export', '--map', cmap, '-o', out)
+        self.assertIn('of ' + cmap, r.stdout)
+        back = os.path.join(d, 'from-map.csv')
+        self.bag('import', out, '-o', back)
+        stored = np.loadtxt(run([os.path.join(BUILD, 'commap-map'), 'readings', cmap]).stdout.splitlines()[1:],
+                            delimiter=',')
+        got = np.loadtxt(back, delimiter=',', skiprows=1)
+        np.testing.assert_array_equal(got[:, :7], stored)
+        p = subprocess.run([os.path.join(SCRIPTS, 'commap-bag'), 'export', '--map', os.path.join(d, 'nope.cmap'), '-o',
+                            out], capture_output=True, text=True, env=ROS.env)
+        self.assertEqual(p.returncode, 1)
+        self.assertIn('nope.cmap: cannot open', p.stderr)
 
     def test_replay_on_a_master(self):
         import rospy

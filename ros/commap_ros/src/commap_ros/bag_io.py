@@ -184,6 +184,16 @@ def _read_csv(path, required, optional):
     return rows
 
 
+def readings_of_map(cmap, commap_map, out):
+    """The readings a .cmap holds, written to `out` by `commap-map readings`; returns out."""
+    import subprocess
+    with open(out, 'w') as f:
+        p = subprocess.run([commap_map, 'readings', cmap], stdout=f, stderr=subprocess.PIPE, text=True)
+    if p.returncode != 0:
+        raise BagError(p.stderr.strip().replace('commap-map: ', '') or '%s: commap-map readings failed' % cmap)
+    return out
+
+
 def export_bag(out, readings_csv, trajectories_csv=None, start=1.0, period=1.0, map_frame='map'):
     """A bag rviz and rqt_bag replay: each reading as a SignalReading and a line marker, each
     trajectory point as the robot's PoseWithCovarianceStamped. Returns counts."""
