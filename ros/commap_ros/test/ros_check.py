@@ -787,22 +787,28 @@ class TeamStatus(unittest.TestCase):
 
 # ---------------------------------------------------------------------------------------------
 class Launch(unittest.TestCase):
-    """The launch file starts both nodes beside a robot's bring-up (item 4)."""
+    """The launch file starts the nodes beside a robot's bring-up (item 4)."""
 
-    def test_launch_file_brings_up_both_nodes(self):
+    def test_launch_file_brings_up_the_nodes(self):
         import rosgraph
         cmap = os.path.join(ROS.scratch, 'launch.cmap')
         fit_map(os.path.join(ROS.scratch, 'rl.csv'), cmap, 3, pairs=600)
+        keyfile = os.path.join(ROS.scratch, 'launch-team.key')
+        with open(keyfile, 'w') as f:
+            f.write(TeamStatus.KEY + '\n')
         p = ROS.start(['roslaunch', 'commap_ros', 'commap.launch', 'robot_id:=2', 'comm_map:=' + cmap,
-                       'map_yaml:=' + OFFICE, 'pose_port:=%d' % free_port(socket.SOCK_DGRAM)], 'roslaunch')
+                       'map_yaml:=' + OFFICE, 'pose_port:=%d' % free_port(socket.SOCK_DGRAM), 'team_key:=' + keyfile,
+                       'radio_port:=%d' % free_port(socket.SOCK_DGRAM)], 'roslaunch')
         try:
             master = rosgraph.Master('/check')
 
             def up():
                 state = master.getSystemState()
+                pubs = [t for t, _ in state[0]]
                 services = [s for s, _ in state[2]]
                 subs = [t for t, _ in state[1]]
-                return '/commap/comm_map/predict_links' in services and '/amcl_pose' in subs
+                return '/commap/comm_map/predict_links' in services and '/amcl_pose' in subs and \
+                    '/commap/team_status/status' in pubs
             wait_for(up, 40, 'the launched nodes (log: %s)' % p.log_path)
             self.assertIsNone(p.poll())
         finally:
