@@ -1,6 +1,7 @@
 // commap-sim's missions: whole short missions through the lockstep loop
 // (tools/commap-sim/simulation.hpp) over real firmware::Node instances, and through the
 // program (skipped when build/commap-sim is not built).
+#include <cstdio>
 #include <gtest/gtest.h>
 
 #include <cmath>
@@ -191,8 +192,30 @@ TEST_F(SimRun, TheSameSeedGivesTheSameMetricsCsvByteForByte) {
   auto c = commap::test::run_tool("commap-sim", "--robots 2 --minutes 2 --seed 6 --loss 0.1 --quiet --out " + dir("c"));
   ASSERT_EQ(c.status, 0) << c.out;
   EXPECT_NE(commap::test::slurp(dir("c/metrics.csv")), ca);
-  for (const char* f : {"summary.json", "map.cmap", "metrics.png", "map.png"})
+  for (const char* f : {"summary.json", "map.cmap", "metrics.png", "map.png", "trajectories.csv"})
     EXPECT_TRUE(std::filesystem::exists(dir(std::string("a/") + f))) << f;
+  // trajectories.csv: both robots' true poses once a second, from 0 to the end (2 min and the
+  // final merge), by time then robot; the same bytes for the same seed.
+  const std::string tr = commap::test::slurp(dir("a/trajectories.csv"));
+  EXPECT_EQ(tr, commap::test::slurp(dir("b/trajectories.csv")));
+  std::stringstream lines(tr);
+  std::string line;
+  std::getline(lines, line);
+  EXPECT_EQ(line, "t_s,robot,x,y,yaw");
+  int rows = 0;
+  double last_t = -1.0;
+  while (std::getline(lines, line)) {
+    double t = 0, x = 0, y = 0, yaw = 0;
+    int robot = -1;
+    ASSERT_EQ(std::sscanf(line.c_str(), "%lf,%d,%lf,%lf,%lf", &t, &robot, &x, &y, &yaw), 5) << line;
+    EXPECT_EQ(robot, rows % 2) << line;
+    EXPECT_GE(t, last_t) << line;
+    EXPECT_TRUE(std::isfinite(x) && std::isfinite(y) && std::fabs(yaw) <= 3.1416) << line;
+    last_t = t;
+    ++rows;
+  }
+  EXPECT_GE(rows, 2 * 121);
+  EXPECT_GE(last_t, 120.0);
   // map.cmap is the merged map of the last row, with its readings.
   commap::estimation::MapMeta meta;
   auto map = commap::estimation::CommMap::create(commap::estimation::ModelConfig{});

@@ -69,7 +69,7 @@ std::optional<int> parse_options(int argc, char** argv, SimOptions* out);
 std::string check_options(const SimOptions& o);
 
 // The files a run writes into --out, summary.json last: its presence says the run finished.
-inline constexpr std::array<const char*, 5> kOutputNames = {"metrics.csv", "map.cmap", "metrics.png", "map.png",
+inline constexpr std::array<const char*, 6> kOutputNames = {"metrics.csv", "trajectories.csv", "map.cmap", "metrics.png", "map.png",
                                                             "summary.json"};
 
 // --out must be a folder or not exist yet, and writable: "" or what is wrong (exit 1: an

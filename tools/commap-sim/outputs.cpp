@@ -116,6 +116,23 @@ std::string counters_json(const firmware::NodeCounters& c, int indent) {
 
 }  // namespace
 
+std::string format_trajectories_csv(const std::vector<std::vector<Vec2>>& points,
+                                    const std::vector<std::vector<double>>& headings, double period_s) {
+  std::string out = std::string(kTrajectoriesHeader) + "\n";
+  std::size_t longest = 0;
+  for (const auto& p : points) longest = std::max(longest, p.size());
+  char line[160];
+  for (std::size_t k = 0; k < longest; ++k)
+    for (std::size_t r = 0; r < points.size(); ++r) {
+      if (k >= points[r].size()) continue;
+      const double yaw = r < headings.size() && k < headings[r].size() ? headings[r][k] : 0.0;
+      std::snprintf(line, sizeof line, "%.3f,%zu,%.4f,%.4f,%.5f\n", static_cast<double>(k) * period_s, r, points[r][k].x,
+                    points[r][k].y, yaw);
+      out += line;
+    }
+  return out;
+}
+
 std::string format_summary_json(const RunSummary& s) {
   const SimOptions& op = s.options;
   std::string out;

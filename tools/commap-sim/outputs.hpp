@@ -57,6 +57,12 @@ struct RunSummary {
 
 // metrics.csv's text: the header and one line per row, fixed decimals.
 std::string format_metrics_csv(std::span<const MetricsRow> rows);
+// trajectories.csv's text: t_s,robot,x,y,yaw, one row per robot per point (point k at k times
+// period_s of mission time), ordered by time then robot; the true poses, what commap-bag
+// export replays (ros/README.md).
+inline constexpr const char* kTrajectoriesHeader = "t_s,robot,x,y,yaw";
+std::string format_trajectories_csv(const std::vector<std::vector<Vec2>>& points,
+                                    const std::vector<std::vector<double>>& headings, double period_s);
 // summary.json's text (one object, pretty-printed, ends with a newline).
 std::string format_summary_json(const RunSummary& s);
 // A JSON string literal of s (quotes and escapes).

@@ -162,11 +162,15 @@ std::unique_ptr<Simulation> Simulation::create(const SimOptions& o, const SimWor
   // Sized for the whole mission: a row per 30 s (and the final one), a point per robot per second.
   s->rows_.reserve(static_cast<std::size_t>(s->end_ / kSamplePeriod) + 2);
   s->trajectories_.resize(n);
+  s->headings_.resize(n);
   for (int i = 0; i < o.robots; ++i) {
     auto& t = s->trajectories_[static_cast<std::size_t>(i)];
+    auto& h = s->headings_[static_cast<std::size_t>(i)];
     t.reserve(static_cast<std::size_t>(s->end_ / kTrajectoryPeriod) + 2);
+    h.reserve(t.capacity());
     const Pose2 p = s->fleet_->board(i).true_pose();
     t.push_back({p.x, p.y});
+    h.push_back(p.yaw);
   }
   s->tty_ = ::isatty(STDOUT_FILENO) == 1;
   s->wall_start_ = wall_now_s();
@@ -244,7 +248,10 @@ bool Simulation::step() {
     for (std::size_t i = 0; i < n; ++i) {
       auto& tr = trajectories_[i];
       const Pose2 p = fleet_->board(static_cast<int>(i)).true_pose();
-      if (tr.size() < tr.capacity()) tr.push_back({p.x, p.y});
+      if (tr.size() < tr.capacity()) {
+        tr.push_back({p.x, p.y});
+        headings_[i].push_back(p.yaw);
+      }
     }
     next_point_ += kTrajectoryPeriod;
   }
@@ -405,6 +412,9 @@ int run_simulation(const SimOptions& o) {
   std::string err = write_text(dir + "metrics.csv", format_metrics_csv(sim->rows()));
   if (err.empty() && !stopped())
     err = estimation::save_map_file(dir + "map.cmap", sim->team_map().map(), meta, true);
+  if (err.empty() && !stopped())
+    err = write_text(dir + "trajectories.csv",
+                     format_trajectories_csv(sim->trajectories(), sim->headings(), static_cast<double>(kTrajectoryPeriod) / 1e9));
   if (err.empty() && !stopped()) err = write_metrics_png(dir + "metrics.png", sim->rows());
   if (err.empty() && !stopped()) {
     const Pose2& s0 = world->starts().front();
@@ -431,10 +441,10 @@ int run_simulation(const SimOptions& o) {
     }
   if (!o.quiet)
     std::printf("commap-sim: %.0f s simulated in %.1f s (x%.1f); final RMSE %.2f dB, mean std %.2f dB, %zu readings\n"
-                "  wrote %smetrics.csv, %ssummary.json, %smap.cmap; pictures: %smetrics.png, %smap.png\n",
+                "  wrote %smetrics.csv, %strajectories.csv, %ssummary.json, %smap.cmap; pictures: %smetrics.png, %smap.png\n",
                 summary.mission_s, summary.wall_s, summary.wall_s > 0 ? summary.mission_s / summary.wall_s : 0.0,
                 summary.final_eval.rmse_db, summary.final_eval.mean_std_db, summary.final_readings, dir.c_str(),
-                dir.c_str(), dir.c_str(), dir.c_str(), dir.c_str());
+                dir.c_str(), dir.c_str(), dir.c_str(), dir.c_str(), dir.c_str());
   return tools::kExitOk;
 }
 

@@ -65,6 +65,8 @@ class Simulation {
   TeamMap& team_map() { return *team_; }
   const std::vector<MetricsRow>& rows() const { return rows_; }
   const std::vector<std::vector<Vec2>>& trajectories() const { return trajectories_; }
+  // Each trajectory point's heading (radians), in the same order.
+  const std::vector<std::vector<double>>& headings() const { return headings_; }
   // Seconds robot i's true pose has spent outside the free space.
   double off_free_space_s(int i) const;
   std::uint64_t jobs() const { return jobs_; }
@@ -96,6 +98,7 @@ class Simulation {
   std::unique_ptr<TeamMap> team_;
   std::vector<MetricsRow> rows_;
   std::vector<std::vector<Vec2>> trajectories_;
+  std::vector<std::vector<double>> headings_;
   hal::Nanos end_ = 0;
   hal::Nanos next_sample_ = kSamplePeriod;
   hal::Nanos next_point_ = kTrajectoryPeriod;
