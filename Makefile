@@ -74,9 +74,11 @@ TEST_MODULES := $(sort $(filter-out support fuzz,$(notdir $(patsubst %/,%,$(dir 
 BENCHES := $(basename $(notdir $(wildcard tools/bench/bench_*.cpp)))
 TEST_SUPPORT := $(wildcard tests/support/*.cpp)
 
+# TOOL_LIBS_<name> (set in mk/*.mk): archives one program links besides the layers, e.g.
+# mk/sitl.mk's commap-sim parts for commap-sitl.
 define tool_rule
 $(BUILD)/$(1): $$(call objs,$$(wildcard tools/$(1)/*.cpp)) $(TOOL_LIB) $(LAYER_LIBS)
-	$(CXX) $(LDFLAGS) -o $$@ $$(call objs,$$(wildcard tools/$(1)/*.cpp)) $(TOOL_LIB) $(LAYER_LIBS) $$(PKG_LIBS)
+	$(CXX) $(LDFLAGS) -o $$@ $$(call objs,$$(wildcard tools/$(1)/*.cpp)) $$(TOOL_LIBS_$(1)) $(TOOL_LIB) $(LAYER_LIBS) $$(PKG_LIBS)
 endef
 $(foreach t,$(TOOLS),$(eval $(call tool_rule,$(t))))
 

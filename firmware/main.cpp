@@ -4,7 +4,8 @@
 // 50 Hz loop on the main thread and its planning jobs on a worker thread. SIGUSR1 writes the
 // timing report; SIGTERM and SIGINT halt the base and the mission; a mission that reaches its
 // end keeps relaying for a grace period (the final merge) and then stops by itself. Either way
-// it writes the final report (and a leader's map) and exits 0.
+// it writes the final report, the readings (every robot) and a leader's map, and exits 0.
+// `commap --stop-base` is the stop helper the systemd unit runs after the process ended.
 #include <signal.h>
 #include <sys/stat.h>
 
@@ -12,6 +13,7 @@
 #include <array>
 #include <atomic>
 #include <cerrno>
+#include <cstdarg>
 #include <chrono>
 #include <cstdio>
 #include <cstdlib>
@@ -21,18 +23,25 @@
 #include <string>
 #include <string_view>
 #include <thread>
+#include <utility>
+
+#include <unistd.h>
 
 #include "common/file_io.hpp"
 #include "estimation/budget.hpp"
 #include "estimation/comm_map.hpp"
 #include "estimation/map_file.hpp"
 #include "firmware/config/robot_config.hpp"
+#include "firmware/config/setup_check.hpp"
+#include "firmware/readings/readings_csv.hpp"
 #include "firmware/node.hpp"
 #include "firmware/wire/auth.hpp"
 #include "hal/fake/signal_feed.hpp"
 #include "hal/kobuki/kobuki_base.hpp"
+#include "hal/kobuki/stop_base.hpp"
 #include "hal/linux/monotonic_clock.hpp"
 #include "hal/linux/nl80211_socket.hpp"
+#include "hal/linux/systemd_notify.hpp"
 #include "hal/linux/termios_serial.hpp"
 #include "hal/linux/udp_radio.hpp"
 #include "hal/nl80211/peer_table.hpp"
@@ -45,9 +54,10 @@ namespace {
 
 using namespace commap;
 
-// sysexits.h's EX_USAGE and EX_CONFIG: the unit does not restart on a config error.
-constexpr int kExitUsage = 64;
-constexpr int kExitConfig = 78;
+// The exit codes of every commap program (README.md, "Exit codes"): 1 a bad config, key, map
+// or setup, or a hardware failure; 2 bad usage. The unit does not restart on 2.
+constexpr int kExitFailure = 1;
+constexpr int kExitUsage = 2;
 
 // After the mission time the robots keep relaying (the final merge: every reading reaches the
 // leader) for this long before they stop by themselves; relays go out once a second.
@@ -143,18 +153,56 @@ class ReportSnapshot {
 // place on every reading the robot holds at the end (its own and its teammates', after the
 // final merge), not only the readings of its last plan.
 std::string write_final_map(const firmware::RobotConfig& config, firmware::Node& node, const std::string& path) {
+  const auto t0 = std::chrono::steady_clock::now();
   const estimation::CommMap* map = node.refit_final_map(kFinalFitEvaluations);
+  const double fit_ms = std::chrono::duration<double, std::milli>(std::chrono::steady_clock::now() - t0).count();
   // save_map_file needs a fitted map (it must not be handed an unfitted one).
   if (map == nullptr) return "the fit on " + std::to_string(node.readings().size()) + " readings failed";
   estimation::MapMeta meta;
   meta.env = config.map;
+  meta.fit_time_ms = fit_ms;
   return estimation::save_map_file(path, *map, meta, true);
 }
 
 struct Args {
   std::string config;
   std::string team_key;  // overrides robot.team_key (the unit passes the systemd credential)
+  std::string serial;    // --stop-base only: the device, instead of the config's robot.serial
+  bool stop_base = false;
 };
+
+// One line on stderr from the loop: formatted on the stack and written with one write(2), so
+// the loop neither allocates nor takes stdio's lock for it.
+__attribute__((format(printf, 1, 2))) void loop_log(const char* fmt, ...) {
+  char line[400];
+  va_list ap;
+  va_start(ap, fmt);
+  const int n = std::vsnprintf(line, sizeof line - 1, fmt, ap);
+  va_end(ap);
+  if (n <= 0) return;
+  std::size_t len = std::min(static_cast<std::size_t>(n), sizeof line - 2);
+  line[len++] = '\n';
+  (void)!::write(STDERR_FILENO, line, len);
+}
+
+// `commap --stop-base`: zero velocity to the base, from a process of its own. The systemd unit
+// runs it as ExecStopPost, so the base stops however the firmware ended (a crash, kill -9, the
+// watchdog): the Kobuki keeps its last setpoint forever otherwise.
+int stop_base(const Args& args) {
+  std::string device = args.serial;
+  if (device.empty()) {
+    if (args.config.empty()) return fail(kExitUsage, "--stop-base needs --config FILE or --serial DEVICE (commap --help)");
+    auto loaded = firmware::load_robot_config(args.config);
+    if (!loaded) return fail(kExitFailure, loaded.error().message);
+    device = loaded.value().serial;
+  }
+  hal::MonotonicClock clock;
+  hal::TermiosSerial port(device.c_str());
+  const Status s = hal::kobuki::send_stop(port, clock, device.c_str());
+  if (!s) return fail(kExitFailure, "--stop-base: " + s.error().message);
+  std::fprintf(stderr, "commap: base on %s stopped (zero velocity sent)\n", device.c_str());
+  return 0;
+}
 
 }  // namespace
 
@@ -166,33 +214,42 @@ int main(int argc, char** argv) {
       std::fputs(firmware::robot_config_help(), stdout);
       return 0;
     }
-    if ((a == "--config" || a == "--team-key") && i + 1 < argc) {
-      (a == "--config" ? args.config : args.team_key) = argv[++i];
+    if ((a == "--config" || a == "--team-key" || a == "--serial") && i + 1 < argc) {
+      (a == "--config" ? args.config : a == "--team-key" ? args.team_key : args.serial) = argv[++i];
+    } else if (a == "--stop-base") {
+      args.stop_base = true;
     } else {
       return fail(kExitUsage, "unknown or incomplete argument \"" + a + "\" (commap --help)");
     }
   }
+  if (args.stop_base) return stop_base(args);
+  if (!args.serial.empty()) return fail(kExitUsage, "--serial is for --stop-base only (the config names the device)");
   if (args.config.empty()) return fail(kExitUsage, "no --config FILE (commap --help)");
 
   // ---- everything that allocates happens here, before the loop ----
   auto loaded = firmware::load_robot_config(args.config);
-  if (!loaded) return fail(kExitConfig, loaded.error().message);
+  if (!loaded) return fail(kExitFailure, loaded.error().message);
   const firmware::RobotConfig& config = loaded.value();
   const int self = config.mission.self;
+  // What the config names outside itself, before anything else is loaded or opened.
+  bool serial_absent = false;
+  if (Status s = firmware::check_serial(config.serial, config.wait_for_serial, &serial_absent); !s) {
+    return fail(kExitFailure, s.error().message);
+  }
+  if (Status s = firmware::check_output_folder(config.output); !s) return fail(kExitFailure, s.error().message);
 
   auto key = firmware::wire::TeamKey::from_file(args.team_key.empty() ? config.team_key : args.team_key);
-  if (!key) return fail(kExitConfig, key.error().message);
+  if (!key) return fail(kExitFailure, key.error().message);
 
   auto env = planning::load_environment(config.map);
-  if (!env) return fail(kExitConfig, "robot.map: " + env.error().message);
+  if (!env) return fail(kExitFailure, "robot.map: " + env.error().message);
   const planning::FreeSpace free_space(env.value().grid);
-  auto travel = planning::TravelTable::build(free_space);
-  if (!travel) return fail(kExitConfig, "robot.map: " + travel.error().message);
-  const firmware::World world{&env.value().grid, &free_space, travel.value().get()};
-
-  if (::mkdir(config.output.c_str(), 0750) != 0 && errno != EEXIST) {
-    return fail(kExitConfig, "robot.output: " + config.output + ": cannot create: " + std::strerror(errno));
+  if (Status s = firmware::check_start(config.mission.start, env.value().grid, free_space); !s) {
+    return fail(kExitFailure, s.error().message);
   }
+  auto travel = planning::TravelTable::build(free_space);
+  if (!travel) return fail(kExitFailure, "robot.map: " + travel.error().message);
+  const firmware::World world{&env.value().grid, &free_space, travel.value().get()};
 
   hal::MonotonicClock clock;
   hal::TermiosSerial serial(config.serial.c_str());
@@ -211,7 +268,7 @@ int main(int argc, char** argv) {
 
   hal::PeerTable peers;
   for (const firmware::Member& m : config.mission.team.members) {
-    if (!peers.add(m.mac, m.id)) return fail(kExitConfig, "team.members: the peer table is full");
+    if (!peers.add(m.mac, m.id)) return fail(kExitFailure, "team.members: the peer table is full");
   }
   std::unique_ptr<hal::Nl80211Reader> nl80211;
   std::unique_ptr<hal::fake::SignalFeedSource> feed;
@@ -248,10 +305,16 @@ int main(int argc, char** argv) {
 
   const firmware::Board board{&clock, &base, rssi, radio.value().get(), pose.get()};
   auto created = firmware::Node::create(config.mission, board, world, key.value());
-  if (!created) return fail(kExitConfig, created.error().message);
+  if (!created) return fail(kExitFailure, created.error().message);
   firmware::Node& node = *created.value();
   if (!install_handlers()) return fail(1, std::string("cannot install signal handlers: ") + std::strerror(errno));
   std::fprintf(stderr, "commap: robot %d running (%s)\n", self, config.path.c_str());
+  if (serial_absent) {
+    std::fprintf(stderr, "commap: robot.serial: %s does not exist yet; waiting for it (robot.wait_for_serial)\n",
+                 config.serial.c_str());
+  }
+  // Under systemd (Type=notify, WatchdogSec=): ready now, then a watchdog ping from the loop.
+  hal::SystemdNotifier notifier;
 
   // ---- the worker: planning jobs off the loop, and the SIGUSR1 report's file ----
   const std::string report_path = config.output + "/report-" + std::to_string(self) + ".txt";
@@ -273,8 +336,20 @@ int main(int argc, char** argv) {
 
   // ---- the loop: nothing here allocates ----
   hal::Nanos finished_at = -1;
+  bool serial_up = serial.status().connected;
+  notifier.ready();
   while (!g_stop.load()) {
     node.tick();
+    notifier.keepalive(clock.now());
+    // The serial link's losses and returns, once each, in the log (the report has the counts).
+    if (serial.status().connected != serial_up) {
+      serial_up = !serial_up;
+      if (serial_up) {
+        loop_log("commap: serial port up: %s", config.serial.c_str());
+      } else {
+        loop_log("commap: serial port lost: %s", serial.status().last_error);
+      }
+    }
     if (g_report.exchange(false)) snapshot.take(node);
     if (node.mode() == firmware::Mode::kFinished) {
       const hal::Nanos t = clock.now();
@@ -288,12 +363,21 @@ int main(int argc, char** argv) {
     }
   }
   // Halted for good: a few more periods so that the zero setpoint and the last messages go out.
+  notifier.stopping();
   node.halt();
   for (int i = 0; i < 25; ++i) node.tick();
   worker_stop.store(true);
   worker.join();
 
   write_report(node, report_path);
+  // Every robot's readings, whatever its role: a follower's and a RAND robot's too.
+  const std::string id = std::to_string(self);
+  for (const auto& [file, rows] : {std::pair{"/readings-", node.readings()}, std::pair{"/censored-", node.censored()}}) {
+    const std::string path = config.output + file + id + ".csv";
+    if (Status s = firmware::write_readings_csv(path, rows); !s) return fail(kExitFailure, "readings not written: " + s.error().message);
+  }
+  std::fprintf(stderr, "commap: readings in %s/readings-%s.csv (%zu) and censored-%s.csv (%zu)\n", config.output.c_str(),
+               id.c_str(), node.readings().size(), id.c_str(), node.censored().size());
   if (node.map() != nullptr && node.readings().empty()) {
     std::fprintf(stderr, "commap: no readings, so no final map\n");
   } else if (node.map() != nullptr) {

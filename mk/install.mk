@@ -65,11 +65,12 @@ install-check:
 	sed -e 's|/usr/local/bin/commap|/opt/commap/bin/commap|g' hal/deploy/commap.service | cmp -s - "$$u" || { echo "install-check: systemd unit missing or different"; exit 1; }; \
 	test "$$(stat -c %a "$$u")" = 644 || { echo "install-check: unit mode"; exit 1; }; \
 	grep -qx 'ExecStart=/opt/commap/bin/commap --config /etc/commap/robot.toml --team-key %d/team.key' "$$u" || { echo "install-check: unit ExecStart does not run PREFIX/bin/commap"; exit 1; }; \
-	for k in 'Restart=on-failure' 'After=network-online.target' 'DynamicUser=yes' 'SupplementaryGroups=dialout' 'DeviceAllow=char-ttyUSB rw'; do \
+	grep -qx 'ExecStopPost=/opt/commap/bin/commap --stop-base --config /etc/commap/robot.toml' "$$u" || { echo "install-check: unit ExecStopPost does not stop the base"; exit 1; }; \
+	for k in 'Type=notify' 'WatchdogSec=1s' 'Restart=on-failure' 'After=network-online.target' 'DynamicUser=yes' 'SupplementaryGroups=dialout' 'DeviceAllow=char-ttyUSB rw'; do \
 	  grep -qx "$$k" "$$u" || { echo "install-check: unit lacks $$k"; exit 1; }; done; \
 	grep -q '^RestrictAddressFamilies=.*AF_NETLINK' "$$u" && grep -q '^RestrictAddressFamilies=.*AF_INET' "$$u" || { echo "install-check: unit blocks netlink or UDP"; exit 1; }; \
 	if command -v systemd-analyze >/dev/null 2>&1; then \
-	  mkdir "$$d/verify" && sed 's|^ExecStart=[^ ]*|ExecStart=/bin/true|; s|^ConditionFileIsExecutable=.*|ConditionFileIsExecutable=/bin/true|' "$$u" > "$$d/verify/commap.service"; \
+	  mkdir "$$d/verify" && sed 's|^ExecStart=[^ ]*|ExecStart=/bin/true|; s|^ExecStopPost=[^ ]*|ExecStopPost=/bin/true|; s|^ConditionFileIsExecutable=.*|ConditionFileIsExecutable=/bin/true|' "$$u" > "$$d/verify/commap.service"; \
 	  v=$$(systemd-analyze verify "$$d/verify/commap.service" 2>&1) && [ -z "$$v" ] || { echo "install-check: systemd-analyze verify: $$v"; exit 1; }; \
 	  rm -rf "$$d/verify"; fi; \
 	e="$$d/etc/commap/robot.toml.example"; \

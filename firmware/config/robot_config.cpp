@@ -220,10 +220,11 @@ std::optional<Error> parse_robot(const Ctx& ctx, const toml::table& doc, RobotCo
   if (!rt) return rt.error();
   if (rt.value() == nullptr) return missing(ctx, "robot", "a [robot] table with id, map and team_key");
   const toml::table& t = *rt.value();
-  if (auto e = check_keys(ctx, t, "robot", {"id", "serial", "map", "team_key", "output"})) return e;
+  if (auto e = check_keys(ctx, t, "robot", {"id", "serial", "wait_for_serial", "map", "team_key", "output"})) return e;
   if (t.get("id") == nullptr) return missing(ctx, "robot.id", "this robot's id, 0..63, one of team.members");
   if (auto e = integer_as(ctx, t, "robot", "id", 0, 63, c.mission.self)) return e;
   if (auto e = path(ctx, t, "robot", "serial", c.serial)) return e;
+  if (auto e = boolean(ctx, t, "robot", "wait_for_serial", c.wait_for_serial)) return e;
   if (auto e = path(ctx, t, "robot", "team_key", c.team_key)) return e;
   if (c.team_key.empty()) return missing(ctx, "robot.team_key", "the team key file");
   if (auto e = path(ctx, t, "robot", "output", c.output)) return e;

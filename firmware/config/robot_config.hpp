@@ -49,6 +49,9 @@ struct RobotConfig {
   std::string path;              // the config file, as given
   MissionConfig mission;
   std::string serial = "/dev/kobuki";  // the Kobuki's device node (resolved)
+  // An absent serial device is refused at start unless this is set: then the robot starts
+  // without its base (a log line says so) and the driver opens the device once it appears.
+  bool wait_for_serial = false;
   RssiConfig rssi;
   RadioConfig radio;
   // A ROS map YAML (resolved) or a shipped name (office, cluttered, willow, grass), for

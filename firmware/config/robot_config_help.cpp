@@ -9,7 +9,14 @@ const char* robot_config_help() {
   return R"(usage: commap --config FILE [--team-key FILE]
                                 run this robot's mission (--team-key overrides robot.team_key;
                                 the systemd unit passes the key as a credential)
+       commap --stop-base (--config FILE | --serial DEVICE)
+                                send the base zero velocity and exit (the systemd unit's
+                                ExecStopPost: the base stops however the firmware ended)
        commap --help            this text
+
+Exit status: 0 ok; 1 a bad config, key, map or setup (a serial device that does not exist, an
+output that is not a writable folder, a start outside the free space) or a hardware failure;
+2 bad usage.
 
 The config file is TOML. Unknown keys are errors. Relative paths are relative to the config
 file's folder. Signals: SIGUSR1 writes the timing report; SIGTERM or SIGINT stops the base and
@@ -18,6 +25,8 @@ the mission and writes the final report.
 [robot]
   id = 1                      required; this robot's id (0..63), one of team.members
   serial = "/dev/kobuki"      the Kobuki's serial device
+  wait_for_serial = false     false: an absent serial device is refused at start (exit 1);
+                              true: start without it (logged); the base joins once it appears
   map = "office"              required; a ROS map YAML file (*.yaml) or a shipped map:
                               office, cluttered, willow, grass
   team_key = "team.key"       required; 64 hex digits or 32 raw bytes, the same on every robot

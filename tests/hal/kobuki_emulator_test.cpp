@@ -73,6 +73,22 @@ TEST(KobukiEmulator, EncodersAndPoseFollowBaseControl) {
   EXPECT_EQ(frames.back().inertial.heading, 0);
 }
 
+// The real base has no command timeout: it keeps its last setpoint for as long as nobody sends
+// another (only the host's driver times it out). So does the emulator, and so the bench shows
+// what a dead process does to a driving base, and that the stop helper is what stops it.
+TEST(KobukiEmulator, KeepsItsLastSetpointWithoutATimeout) {
+  KobukiEmulator emu;
+  emu.receive(encode(BaseControl{300, 0}).span());
+  for (int i = 0; i < 30; ++i) emu.step(1000 * kMs);  // 30 s and not one command more
+  EXPECT_NEAR(emu.left_speed_m_s(), 0.3, 1e-9);
+  EXPECT_NEAR(emu.right_speed_m_s(), 0.3, 1e-9);
+  EXPECT_NEAR(emu.true_pose().x, 9.0, 1e-6);
+  emu.receive(encode(BaseControl{0, 0}).span());  // what `commap --stop-base` sends
+  emu.step(20 * kMs);
+  EXPECT_EQ(emu.left_speed_m_s(), 0.0);
+  EXPECT_EQ(emu.right_speed_m_s(), 0.0);
+}
+
 TEST(KobukiEmulator, GyroFollowsATurnInPlace) {
   KobukiEmulatorConfig c;
   c.start_heading_rad = 0.5;

@@ -243,6 +243,25 @@ double nice_step(double range, int ticks) {
   return 10.0 * p;
 }
 
+// Each robot's trajectory in its colour, its start a filled square; `off` is the map's top-left pixel.
+void draw_trajectories(tools::Image& img, const planning::OccupancyGrid& g, int scale, tools::Pixel off,
+                       std::span<const std::vector<Vec2>> trajectories) {
+  for (std::size_t r = 0; r < trajectories.size(); ++r) {
+    const auto& tr = trajectories[r];
+    const tools::Rgb c = robot_colour(static_cast<int>(r));
+    for (std::size_t i = 1; i < tr.size(); ++i) {
+      const tools::Pixel a = tools::pixel_of(g, tr[i - 1], scale), b = tools::pixel_of(g, tr[i], scale);
+      draw_line(img, a.x + off.x, a.y + off.y, b.x + off.x, b.y + off.y, c, 2);
+    }
+    if (!tr.empty()) {
+      const tools::Pixel s = tools::pixel_of(g, tr.front(), scale);
+      img.fill_rect(s.x + off.x - 3, s.y + off.y - 3, s.x + off.x + 4, s.y + off.y + 4, c);
+    }
+  }
+}
+
+int map_scale(const planning::OccupancyGrid& g) { return std::clamp(1000 / std::max(1, std::max(g.width(), g.height())), 1, 8); }
+
 std::string write_png_atomic(const tools::Image& img, const std::string& path) {
   auto bytes = tools::encode_png(img);
   if (!bytes.ok()) return path + ": " + bytes.error().message;
@@ -309,7 +328,7 @@ std::string write_metrics_png(const std::string& path, std::span<const MetricsRo
 std::string write_map_png(const std::string& path, const SimWorld& world, const estimation::CommMap& map,
                           Vec2 source, std::span<const std::vector<Vec2>> trajectories) {
   const auto& g = world.grid();
-  const int scale = std::clamp(1000 / std::max(1, std::max(g.width(), g.height())), 1, 8);
+  const int scale = map_scale(g);
   if (tools::render_pixels(g, scale) > tools::kMaxRenderPixels) return path + ": the map is too large to draw";
   std::vector<estimation::LocationPair> q;
   std::vector<std::size_t> cell;
@@ -341,20 +360,19 @@ std::string write_map_png(const std::string& path, const SimWorld& world, const 
   st.below_label = below;
   tools::Image img = tools::render_heat_map(g, mv, st);
   const tools::Pixel off = tools::heat_map_offset(st);
-  for (std::size_t r = 0; r < trajectories.size(); ++r) {
-    const auto& tr = trajectories[r];
-    const tools::Rgb c = robot_colour(static_cast<int>(r));
-    for (std::size_t i = 1; i < tr.size(); ++i) {
-      const tools::Pixel a = tools::pixel_of(g, tr[i - 1], scale), b = tools::pixel_of(g, tr[i], scale);
-      draw_line(img, a.x + off.x, a.y + off.y, b.x + off.x, b.y + off.y, c, 2);
-    }
-    if (!tr.empty()) {
-      const tools::Pixel s = tools::pixel_of(g, tr.front(), scale);
-      img.fill_rect(s.x + off.x - 3, s.y + off.y - 3, s.x + off.x + 4, s.y + off.y + 4, c);
-    }
-  }
+  draw_trajectories(img, g, scale, off, trajectories);
   const tools::Pixel sp = tools::pixel_of(g, source, scale);
   tools::draw_marker(img, sp.x + off.x, sp.y + off.y, 6);
+  return write_png_atomic(img, path);
+}
+
+std::string write_trajectories_png(const std::string& path, const SimWorld& world,
+                                   std::span<const std::vector<Vec2>> trajectories) {
+  const auto& g = world.grid();
+  const int scale = map_scale(g);
+  if (tools::render_pixels(g, scale) > tools::kMaxRenderPixels) return path + ": the map is too large to draw";
+  tools::Image img = tools::render_map(g, scale);
+  draw_trajectories(img, g, scale, {0, 0}, trajectories);
   return write_png_atomic(img, path);
 }
 

@@ -69,6 +69,10 @@ std::string write_metrics_png(const std::string& path, std::span<const MetricsRo
 std::string write_map_png(const std::string& path, const SimWorld& world, const estimation::CommMap& map,
                           Vec2 source, std::span<const std::vector<Vec2>> trajectories);
 
+// The map alone with each robot's trajectory (commap-sitl when no leader wrote a map: RAND).
+std::string write_trajectories_png(const std::string& path, const SimWorld& world,
+                                   std::span<const std::vector<Vec2>> trajectories);
+
 // The colour of robot i's trajectory.
 tools::Rgb robot_colour(int i);
 

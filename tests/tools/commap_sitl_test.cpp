@@ -1,0 +1,76 @@
+// The bench with faults, as `make sitl SITL_ARGS="--kill 1@0.2 --sigstop 2@0.2"` runs it: three
+// RAND robots over loopback multicast; robot 1 is killed with SIGKILL, robot 2 stopped with
+// SIGSTOP mid-drive. The emulated bases have no timeout of their own, so both would drive on;
+// the bench plays systemd: the watchdog aborts the hung process, and after each end the stop
+// helper (the unit's ExecStopPost, `commap --stop-base`) zeroes the base within a second. Robot 0
+// runs to the end and, solo, still writes its readings. Also: the bench's usage errors.
+#include <gtest/gtest.h>
+
+#include <filesystem>
+#include <string>
+#include <vector>
+
+#include "tests/tools/robot_harness.hpp"
+#include "tests/tools/run_tool.hpp"
+
+namespace commap {
+namespace {
+
+bool built() {
+  return std::filesystem::exists(test::tool_path("commap")) && std::filesystem::exists(test::tool_path("commap-sitl"));
+}
+
+TEST(CommapSitl, KilledAndHungRobotsHaveTheirBasesStopped) {
+  if (!built()) GTEST_SKIP() << "build/commap or build/commap-sitl is not built";
+  test::ScratchDir dir("sitl-faults");
+  const test::SitlRun run = test::run_sitl("--robots 3 --strategy rand --minutes 0.4 --seed 3 --kill 1@0.2 "
+                                           "--sigstop 2@0.2 --progress 5 --out '" + dir("sitl") + "'",
+                                           dir(""), dir(""), 150.0);
+  ASSERT_EQ(run.status, 0) << run.out;
+  const std::string summary = test::slurp(dir("sitl/summary.csv"));
+  const auto r0 = test::summary_row(summary, 0), r1 = test::summary_row(summary, 1), r2 = test::summary_row(summary, 2);
+  ASSERT_EQ(r0.size(), 10u) << summary;
+  ASSERT_EQ(r1.size(), 10u) << summary;
+  ASSERT_EQ(r2.size(), 10u) << summary;
+  SCOPED_TRACE(summary + "\n" + run.out);
+  // Robot 0: the whole mission, its own readings written though it leads no one.
+  EXPECT_EQ(r0[1], "exit 0");
+  EXPECT_GT(std::stoul(r0[5]), 0u);
+  EXPECT_EQ(r0[7], "0");  // RAND: no map
+  // Robot 1: kill -9 while its base drove; the stop helper stopped it within a second.
+  EXPECT_EQ(r1[1], "killed by KILL");
+  EXPECT_EQ(r1[2], "1");
+  EXPECT_GT(std::stod(r1[8]), 0.0) << "the base was not driving when the process died: the test shows nothing";
+  EXPECT_GE(std::stod(r1[9]), 0.0);
+  EXPECT_LT(std::stod(r1[9]), 1.0);
+  // Robot 2: SIGSTOP; the watchdog (1 s) aborted it, then the stop helper stopped its base.
+  EXPECT_NE(run.out.find("watchdog: robot 2 silent"), std::string::npos);
+  EXPECT_EQ(r2[1], "killed by ABRT");
+  EXPECT_GT(std::stod(r2[8]), 0.0) << "the base was not driving when the process died: the test shows nothing";
+  EXPECT_GE(std::stod(r2[9]), 0.0);
+  EXPECT_LT(std::stod(r2[9]), 1.0);
+  EXPECT_TRUE(std::filesystem::exists(dir("sitl/trajectories.png")));
+  EXPECT_NE(test::slurp(dir("sitl/robot-1/stop-base.txt")).find("zero velocity sent"), std::string::npos);
+  std::printf("bench faults: kill -9: base stopped %s s after the stop helper started; SIGSTOP: aborted by the "
+              "watchdog, base stopped %s s after the helper\n",
+              r1[9].c_str(), r2[9].c_str());
+}
+
+TEST(CommapSitl, BadUsageIsRefusedBeforeAnythingRuns) {
+  if (!built()) GTEST_SKIP() << "build/commap or build/commap-sitl is not built";
+  test::ScratchDir dir("sitl-usage");
+  const std::string out = " --out '" + dir("o") + "'";
+  for (const std::string& args : {std::string("--robots 3 --strategy pm"), std::string("--robots 0"),
+                                  std::string("--minutes nan"), std::string("--robots 2 --kill 2@0.1"),
+                                  std::string("--minutes 1 --kill 0@2"), std::string("--watchdog 0.01"),
+                                  std::string("--strategy graph"), std::string("--env nowhere")}) {
+    const test::ToolRun r = test::run_tool("commap-sitl", args + out);
+    EXPECT_EQ(r.status, 2) << args << "\n" << r.out;
+  }
+  const test::ToolRun no_binary = test::run_tool("commap-sitl", "--commap /nonexistent/commap" + out);
+  EXPECT_EQ(no_binary.status, 1) << no_binary.out;
+  EXPECT_NE(no_binary.out.find("/nonexistent/commap"), std::string::npos) << no_binary.out;
+}
+
+}  // namespace
+}  // namespace commap

@@ -1,0 +1,110 @@
+// commap-sitl's command line (tools/commap-sitl/options.hpp).
+#include "tools/commap-sitl/options.hpp"
+
+#include <cstdio>
+
+#include "planning/environments.hpp"
+#include "tools/lib/cli.hpp"
+
+namespace commap::sitl {
+
+namespace {
+
+CLI::Validator at_minute() {
+  return CLI::Validator(
+      [](std::string& v) -> std::string {
+        return sim::parse_kill(v) ? std::string() : "must be ID@MIN (a robot id and finite minutes), got '" + v + "'";
+      },
+      "ID@MIN");
+}
+
+}  // namespace
+
+std::optional<int> parse_options(int argc, char** argv, SitlOptions* out) {
+  SitlOptions& o = *out;
+  sim::SimOptions& t = o.team;
+  t.minutes = 3.0;
+  CLI::App app{
+      "commap-sitl: the bench before the robot. Runs N real `commap` processes on this machine over loopback UDP "
+      "(multicast for more than 2), each against a Kobuki emulator on a pseudo-terminal that drives the simulated "
+      "world, each fed the world's signal (wifi.rssi = \"feed:PORT\"), in real time. Writes --out/robot-ID/ "
+      "(robot.toml, log.txt, the robot's report, readings and a leader's map) and --out/trajectories.png. "
+      "Environments: " + std::string(planning::kEnvironmentNames) + " or a ROS map .yaml."};
+  std::string strategy = "pm", minutes = "3", robots = "4", watchdog = "1", progress = "10";
+  std::vector<std::string> kills, stops, forged, reports;
+  app.add_option("--robots", robots, "robots in the team (PM: an even number)")->capture_default_str();
+  app.add_option("--strategy", strategy, "pm, rm or rand")
+      ->check(CLI::IsMember({"pm", "rand", "rm"}))
+      ->capture_default_str();
+  app.add_option("--minutes", minutes, "mission length in minutes (real time), then 10 s of final merge")
+      ->check(tools::finite_decimal())
+      ->capture_default_str();
+  app.add_option("--env", t.env, "environment name or map .yaml")->capture_default_str();
+  app.add_option("--seed", t.seed, "random seed (starts, missions, signal noise)")->check(tools::u64_decimal())->capture_default_str();
+  app.add_option("--signal", t.signal_settings, "signal preset name or key=value (repeatable), as commap-sim");
+  app.add_option("--signal-file", t.signal_file, "TOML file with a [signal] table");
+  app.add_option("--out", o.out_dir, "folder of the outputs")->capture_default_str();
+  app.add_option("--commap", o.commap, "the robot binary (default: commap next to commap-sitl)");
+  app.add_option("--kill", kills, "kill -9 robot ID at minute MIN (repeatable)")->check(at_minute());
+  app.add_option("--sigstop", stops, "SIGSTOP robot ID at minute MIN: a hung process, for the watchdog")->check(at_minute());
+  app.add_option("--forge", forged, "send robot ID one forged datagram at minute MIN")->check(at_minute());
+  app.add_option("--report-at", reports, "SIGUSR1 (the timing report) to every robot at minute MIN")
+      ->check(tools::finite_decimal());
+  app.add_option("--watchdog", watchdog, "seconds: the unit's WatchdogSec (0: none)")
+      ->check(tools::finite_decimal())
+      ->capture_default_str();
+  bool no_helper = false;
+  app.add_flag("--no-stop-helper", no_helper, "do not run `commap --stop-base` after a robot process ends (shows the hazard)");
+  app.add_option("--progress", progress, "seconds between progress lines")->check(tools::finite_decimal())->capture_default_str();
+  app.add_flag("--quiet", o.quiet, "no progress lines");
+  app.footer(
+      "Exit status: 0 every robot ran and ended as expected (a robot killed on purpose may end by its signal); 1 a "
+      "robot failed, a run timed out or an output could not be written; 2 bad usage. See tools/README.md, "
+      "\"commap-sitl\".");
+  int code = tools::kExitOk;
+  if (!tools::parse_cli(app, argc, argv, &code)) return code;
+  const auto n = tools::parse_u64(robots);
+  if (!n || *n < 1 || *n > firmware::kMaxTeam) {
+    std::fprintf(stderr, "commap-sitl: --robots: %s is outside 1..%zu\n", robots.c_str(), firmware::kMaxTeam);
+    return tools::kExitUsage;
+  }
+  t.robots = static_cast<int>(*n);
+  t.strategy = strategy == "rand" ? firmware::Strategy::kRand
+               : strategy == "rm" ? firmware::Strategy::kRm
+                                  : firmware::Strategy::kPm;
+  t.minutes = *tools::parse_decimal(minutes);
+  o.watchdog_s = *tools::parse_decimal(watchdog);
+  o.progress_s = *tools::parse_decimal(progress);
+  o.stop_helper = !no_helper;
+  for (const auto& [texts, into] : {std::pair{&kills, &o.kills}, std::pair{&stops, &o.sigstops}, std::pair{&forged, &o.forged}})
+    for (const std::string& k : *texts) into->push_back(*sim::parse_kill(k));
+  for (const std::string& r : reports) o.reports_at.push_back(*tools::parse_decimal(r));
+  // commap-sim's checks of the team and the mission length.
+  if (const std::string e = sim::check_options(t); !e.empty()) {
+    std::fprintf(stderr, "commap-sitl: %s\n", e.c_str());
+    return tools::kExitUsage;
+  }
+  if (!(o.watchdog_s == 0.0 || (o.watchdog_s >= 0.1 && o.watchdog_s <= 60.0))) {
+    std::fprintf(stderr, "commap-sitl: --watchdog: %g s is neither 0 nor within 0.1..60\n", o.watchdog_s);
+    return tools::kExitUsage;
+  }
+  if (!(o.progress_s > 0.0)) {
+    std::fprintf(stderr, "commap-sitl: --progress: %g s must be above 0\n", o.progress_s);
+    return tools::kExitUsage;
+  }
+  for (const auto* list : {&o.kills, &o.sigstops, &o.forged})
+    for (const sim::Kill& k : *list)
+      if (k.robot >= t.robots || !(k.minute >= 0.0 && k.minute <= t.minutes)) {
+        std::fprintf(stderr, "commap-sitl: robot %d at minute %g: not a robot of the %d or not within the %g-minute mission\n",
+                     k.robot, k.minute, t.robots, t.minutes);
+        return tools::kExitUsage;
+      }
+  for (const double m : o.reports_at)
+    if (!(m >= 0.0 && m <= t.minutes)) {
+      std::fprintf(stderr, "commap-sitl: --report-at: minute %g is not within the %g-minute mission\n", m, t.minutes);
+      return tools::kExitUsage;
+    }
+  return std::nullopt;
+}
+
+}  // namespace commap::sitl
