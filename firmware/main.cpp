@@ -337,10 +337,20 @@ int main(int argc, char** argv) {
   // ---- the loop: nothing here allocates ----
   hal::Nanos finished_at = -1;
   bool serial_up = serial.status().connected;
+  bool pose_lost = false;
   notifier.ready();
   while (!g_stop.load()) {
     node.tick();
     notifier.keepalive(clock.now());
+    // The pose's losses (with the cause) and returns, once each: no reading is taken meanwhile.
+    if (node.pose_lost() != pose_lost) {
+      pose_lost = !pose_lost;
+      if (pose_lost) {
+        loop_log("commap: pose lost: %s; the base stands and no reading is taken until it is back", node.pose_lost_cause());
+      } else {
+        loop_log("commap: pose back");
+      }
+    }
     // The serial link's losses and returns, once each, in the log (the report has the counts).
     if (serial.status().connected != serial_up) {
       serial_up = !serial_up;

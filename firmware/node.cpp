@@ -156,7 +156,7 @@ void Node::halt() {
   Impl& s = *impl_;
   s.halted = true;
   s.follower.clear();
-  s.board.base->set_velocity(0.0, 0.0, s.now());
+  s.set_velocity(0.0, 0.0, s.now());
   s.set_mode(Mode::kStopped);
 }
 
@@ -184,6 +184,8 @@ int Node::id() const { return impl_->config.self; }
 Role Node::role() const { return impl_->self->role; }
 Mode Node::mode() const { return impl_->mode; }
 Pose2 Node::pose() const { return impl_->pose; }
+bool Node::pose_lost() const { return impl_->have_pose && !impl_->pose_fresh; }
+const char* Node::pose_lost_cause() const { return pose_lost() ? impl_->pose_lost_cause : ""; }
 const planning::Path& Node::path() const { return impl_->follower.path(); }
 std::span<const estimation::Reading> Node::readings() const { return impl_->log.readings(); }
 std::span<const estimation::Reading> Node::censored() const { return impl_->log.censored(); }
@@ -209,8 +211,10 @@ void Node::write_report(std::FILE* out) const {
   const Impl& s = *impl_;
   char buf[4096];
   s.scheduler->report(buf);
-  std::fprintf(out, "robot %d (%s, %s): mode %s, %zu readings, %zu censored, %.1f m travelled\n", s.config.self,
-               to_string(s.self->role), to_string(s.config.strategy), to_string(s.mode), s.log.size(),
+  std::fprintf(out, "robot %d (%s, %s): mode %s%s%s, %zu readings, %zu censored, %.1f m travelled\n", s.config.self,
+               to_string(s.self->role), to_string(s.config.strategy), to_string(s.mode),
+               s.have_pose && !s.pose_fresh ? ", POSE LOST: " : "", s.have_pose && !s.pose_fresh ? s.pose_lost_cause : "",
+               s.log.size(),
                s.log.censored_size(), s.travelled_m);
   std::fputs(buf, out);
   const NodeCounters& c = s.counters;
@@ -227,26 +231,71 @@ void Node::write_report(std::FILE* out) const {
                c.censored_on_path, c.censored_unplaced,
                c.replies_lost, c.plans, c.replans_connected, c.backups_taken, c.deadlines_missed, c.directives_sent,
                c.directives_acked, c.leader_silences, c.safety_stops, c.jobs, c.send_failures);
+  std::fprintf(out,
+               "pose: lost %" PRIu64 ", back %" PRIu64 ", replies heard while lost (no reading) %" PRIu64
+               ", polls not answered while lost %" PRIu64 "%s",
+               c.pose_lost, c.pose_back, c.readings_pose_lost, c.replies_withheld, s.pose_latched ? "; " : "\n");
+  if (s.pose_latched) std::fprintf(out, "lost after a %.1f s feedback gap while driving, until an external pose\n", s.pose_gap_s);
   std::fprintf(out, "wire: accepted %" PRIu64, s.wire_counters.accepted);
   for (std::size_t i = 1; i < s.wire_counters.rejected.size(); ++i)
     if (s.wire_counters.rejected[i] != 0)
       std::fprintf(out, ", %s %" PRIu64, wire::describe(static_cast<wire::Rejection>(i)), s.wire_counters.rejected[i]);
   std::fputc('\n', out);
+  // Every datagram the radio dropped before the wire layer saw it, by layer.
+  const hal::RadioCounters& rc = s.board.radio->counters();
+  std::fprintf(out,
+               "radio: sent %" PRIu64 ", received %" PRIu64 "; dropped: receive queue full (kernel) %" PRIu64
+               ", not a radio frame %" PRIu64 ", oversize %" PRIu64 ", own %" PRIu64 "; send: too large %" PRIu64
+               ", would block %" PRIu64 ", errors %" PRIu64 "\n",
+               rc.sent, rc.received, rc.queue_full, rc.malformed, rc.truncated, rc.own, rc.too_large, rc.would_block,
+               rc.errors);
   const hal::BaseState& b = s.board.base->state();
   if (b.status[0] != '\0') std::fprintf(out, "base: %s\n", b.status);
 }
 
 // ---- the HAL and safety tasks ----
 
+void Node::Impl::set_velocity(double v, double w, hal::Nanos t) {
+  board.base->set_velocity(v, w, t);
+  setpoint_moving = v != 0.0 || w != 0.0;
+}
+
 void Node::Impl::task_hal() {
   const hal::Nanos t = now();
   board.base->poll(t);
   const std::size_t n = board.base->take_odometry(odometry_buf);
-  for (std::size_t i = 0; i < n; ++i) (void)dead_reckoning.update(odometry_buf[i]);
+  for (std::size_t i = 0; i < n; ++i) {
+    const OdometryReading& r = odometry_buf[i];
+    // A new reference after the first (a reconnect, or feedback back after a silence the driver
+    // cannot bridge: hal/README.md, "Base driver") while the base held a moving setpoint: it drove
+    // on, blind, and the counters cannot say how far (they may have wrapped, or restarted).
+    if (r.rebase && last_sample_stamp >= 0 && moving_at_last_sample && !pose_latched) {
+      pose_latched = true;
+      pose_gap_s = static_cast<double>(r.stamp - last_sample_stamp) / 1e9;
+      pose_lost_cause = "a feedback gap while the base drove (it kept its last setpoint; the motion was not measured)";
+    }
+    last_sample_stamp = r.stamp;
+    moving_at_last_sample = setpoint_moving;
+    (void)dead_reckoning.update(r);
+  }
   std::optional<PoseEstimate> p;
   if (board.pose != nullptr) p = board.pose->pose(t);
-  if (!p) p = dead_reckoning.pose(t);
-  pose_fresh = p.has_value();
+  // A localiser's pose is absolute: it ends a latched loss (the recovery; dead reckoning alone has none).
+  if (p && pose_latched) pose_latched = false;
+  if (!p && !pose_latched) p = dead_reckoning.pose(t);
+  const bool fresh = p.has_value();
+  if (have_pose && fresh != pose_fresh) {
+    if (fresh) {
+      ++counters.pose_back;
+    } else {
+      ++counters.pose_lost;
+      if (!pose_latched) {
+        pose_lost_cause = board.pose != nullptr ? "no pose from the localiser or the base"
+                                                : "no odometry from the base (serial port or feedback down)";
+      }
+    }
+  }
+  pose_fresh = fresh;
   if (p) {
     pose = static_cast<const Pose2&>(*p);
     have_pose = true;
@@ -275,19 +324,20 @@ void Node::Impl::task_safety() {
   }
   if (stop && !safety_stop && !halted) ++counters.safety_stops;
   safety_stop = stop;
-  if (stop) board.base->set_velocity(0.0, 0.0, now());
+  if (stop) set_velocity(0.0, 0.0, now());
 }
 
 void Node::Impl::task_follow() {
   const hal::Nanos t = now();
   const double dt = static_cast<double>(t - last_follow) / 1e9;
   last_follow = t;
-  if (safety_stop || halted || !have_pose) {
-    board.base->set_velocity(0.0, 0.0, t);
+  // Lost, the robot stands: it would drive on a pose that is not where it is.
+  if (safety_stop || halted || !have_pose || !pose_fresh) {
+    set_velocity(0.0, 0.0, t);
     return;
   }
   command = follower.update(pose, dt);
-  board.base->set_velocity(command.v, command.w, t);
+  set_velocity(command.v, command.w, t);
 }
 
 }  // namespace commap::firmware

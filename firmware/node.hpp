@@ -95,6 +95,10 @@ struct NodeCounters {
   std::uint64_t jobs = 0;
   std::uint64_t datagrams_rejected = 0;      // wire::decode refused (see wire_counters)
   std::uint64_t send_failures = 0;
+  std::uint64_t pose_lost = 0;               // times the pose was lost (after it was first known)
+  std::uint64_t pose_back = 0;               // times it came back
+  std::uint64_t readings_pose_lost = 0;      // replies heard while this robot's pose was lost: no reading
+  std::uint64_t replies_withheld = 0;        // polls not answered while its pose was lost (no pose to send)
 };
 
 // What one job did, for the simulator's cost model and the fit_s metric.
@@ -148,6 +152,9 @@ class Node {
   Role role() const;
   Mode mode() const;
   Pose2 pose() const;                                 // the estimate the mission drives on
+  // The pose is lost (no reading is taken or given, the base stands) and why, in static text.
+  bool pose_lost() const;
+  const char* pose_lost_cause() const;
   const planning::Path& path() const;                 // the current path (empty when standing)
   std::span<const estimation::Reading> readings() const;  // every reading with a signal this robot holds
   std::span<const estimation::Reading> censored() const;  // every censored reading it holds (polls without a reply)

@@ -164,6 +164,13 @@ void Node::Impl::on_message(const wire::Message& m, const hal::ReceivedDatagram&
     case wire::MsgType::kPoll: {
       const auto& poll = std::get<wire::PollMsg>(m.body);
       if (poll.target != wire::kToAll && poll.target != config.self) break;
+      // Lost, it has no pose to give: its reply would place the poller's reading wrongly. Its
+      // state messages still reach the poller, which so counts the silence as a lost reply,
+      // not as a signal below the cutoff.
+      if (!pose_fresh) {
+        ++counters.replies_withheld;
+        break;
+      }
       wire::ReplyMsg r;
       r.poll_id = poll.poll_id;
       r.to = m.sender;
@@ -198,6 +205,11 @@ void Node::Impl::on_reply(const wire::Message& m, const wire::ReplyMsg& r, hal::
   if (!s || s->age > kSignalFresh || !std::isfinite(s->signal_dbm)) return;
   if (pending_poll.discard || discarding()) {
     ++counters.readings_discarded;
+    return;
+  }
+  // Lost, this robot does not know where it is: the reading's destination would be a guess.
+  if (!pose_fresh) {
+    ++counters.readings_pose_lost;
     return;
   }
   if (take_reading({r.pose.x, r.pose.y}, {pose.x, pose.y}, s->signal_dbm, false, t)) ++counters.readings_taken;

@@ -120,7 +120,17 @@ struct Node::Impl {
   std::array<OdometryReading, 64> odometry_buf{};
   Pose2 pose{};
   bool have_pose = false;
-  bool pose_fresh = false;  // the pose source gave a pose this period (false: the pose is lost)
+  bool pose_fresh = false;  // a pose this period that can be trusted (false: the pose is lost)
+  // The pose is lost while the source has nothing fresh (the base down, the localiser silent),
+  // and from a feedback gap that began while the base was driving until an external pose comes
+  // (latched): the Kobuki kept its last setpoint through the gap and the motion in it was not
+  // measured (firmware/README.md, "Pose lost"). Causes are static text.
+  bool pose_latched = false;
+  const char* pose_lost_cause = "";
+  double pose_gap_s = 0.0;            // the latching gap's length
+  std::int64_t last_sample_stamp = -1;
+  bool moving_at_last_sample = false; // the setpoint the base held when the last sample came
+  bool setpoint_moving = false;       // the last setpoint sent was not zero
   double travelled_m = 0.0;
   Pose2 last_travel_pose{};
 
@@ -162,6 +172,8 @@ struct Node::Impl {
   void begin();  // the mission's time zero, at the first period
   // ---- tasks (node.cpp's table) ----
   void task_hal();
+  // Every setpoint goes through here, so the node knows whether the base was left moving.
+  void set_velocity(double v, double w, hal::Nanos t);
   void task_safety();
   void task_radio();
   void task_comms();

@@ -26,6 +26,9 @@ struct RadioCounters {
   std::uint64_t own = 0;          // our own broadcasts looped back to us (dropped)
   std::uint64_t errors = 0;       // socket errors on send or receive
   std::uint64_t would_block = 0;  // send() found the socket buffer or medium queue full
+  // Datagrams the kernel dropped because the socket's receive queue was full (SO_RXQ_OVFL):
+  // the loop read too slowly or a flood filled it. The simulated medium's full queue is here too.
+  std::uint64_t queue_full = 0;
 };
 
 struct ReceivedDatagram {

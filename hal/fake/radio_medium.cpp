@@ -61,6 +61,7 @@ SendResult RadioMedium::transmit(FakeRadio& from, std::span<const std::uint8_t> 
     if (!free_slot) {
       ++counters_.queue_full;
       ++queue_full_[static_cast<std::size_t>(to)];
+      ++radios_[static_cast<std::size_t>(to)].counters_.queue_full;  // as the kernel's SO_RXQ_OVFL
       continue;
     }
     free_slot->used = true;

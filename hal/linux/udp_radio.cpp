@@ -46,6 +46,8 @@ Result<std::unique_ptr<UdpRadio>> UdpRadio::open(const UdpRadioConfig& c, const 
     return Error{sys_error("radio: SO_BROADCAST")};
   }
   (void)::setsockopt(fd, SOL_SOCKET, SO_RCVBUF, &c.receive_buffer_bytes, sizeof c.receive_buffer_bytes);
+  // The kernel then tells, with each datagram, how many it dropped for a full receive queue.
+  (void)::setsockopt(fd, SOL_SOCKET, SO_RXQ_OVFL, &one, sizeof one);
   if (!c.device.empty() &&
       ::setsockopt(fd, SOL_SOCKET, SO_BINDTODEVICE, c.device.c_str(),
                    static_cast<socklen_t>(c.device.size())) != 0) {
@@ -123,11 +125,25 @@ SendResult UdpRadio::send(std::span<const std::uint8_t> payload) {
 
 bool UdpRadio::receive(ReceivedDatagram& out) {
   for (int i = 0; i < kMaxReadsPerReceive; ++i) {
-    const ssize_t k = ::recv(fd_, rx_.data(), rx_.size(), MSG_DONTWAIT | MSG_TRUNC);
+    iovec iov{rx_.data(), rx_.size()};
+    msghdr msg{};
+    msg.msg_iov = &iov;
+    msg.msg_iovlen = 1;
+    msg.msg_control = control_.data();
+    msg.msg_controllen = control_.size();
+    const ssize_t k = ::recvmsg(fd_, &msg, MSG_DONTWAIT | MSG_TRUNC);
     if (k < 0) {
       if (errno == EINTR) continue;
       if (errno != EAGAIN && errno != EWOULDBLOCK) ++counters_.errors;
       return false;
+    }
+    // The socket's drop count so far (cumulative, 32 bits): the receive queue was full.
+    for (cmsghdr* c = CMSG_FIRSTHDR(&msg); c != nullptr; c = CMSG_NXTHDR(&msg, c)) {
+      if (c->cmsg_level == SOL_SOCKET && c->cmsg_type == SO_RXQ_OVFL && c->cmsg_len >= CMSG_LEN(sizeof(std::uint32_t))) {
+        std::uint32_t dropped = 0;
+        std::memcpy(&dropped, CMSG_DATA(c), sizeof dropped);
+        counters_.queue_full = dropped;
+      }
     }
     if (static_cast<std::size_t>(k) > kMaxRadioFrame) {
       ++counters_.truncated;

@@ -67,6 +67,8 @@ class UdpRadio final : public Radio {
   RadioCounters counters_;
   std::array<std::uint8_t, kMaxRadioFrame> tx_{};
   std::array<std::uint8_t, kMaxRadioFrame + 1> rx_{};  // one spare byte to see oversize
+  // recvmsg's control buffer: the SO_RXQ_OVFL drop count (a u32) and room to spare.
+  alignas(8) std::array<std::uint8_t, 64> control_{};
 };
 
 }  // namespace commap::hal

@@ -123,7 +123,7 @@ void Team::step() {
   for (auto& r : robots_) r->emu.step(kPeriod);
   for (int i = 0; i < size(); ++i) {
     Robot& r = *robots_[static_cast<std::size_t>(i)];
-    if (r.killed) continue;
+    if (r.killed || r.paused) continue;
     medium_->settle(i);
     r.node->run_due();
     if (r.node->job_waiting()) {

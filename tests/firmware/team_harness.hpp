@@ -57,6 +57,10 @@ class Team {
   // Stops robot i for good (the simulator's --kill).
   void kill(int i);
   bool killed(int i) const { return robots_[static_cast<std::size_t>(i)]->killed; }
+  // Robot i's firmware does not run while on (a stopped process: SIGSTOP); its base goes on.
+  void set_paused(int i, bool on) { robots_[static_cast<std::size_t>(i)]->paused = on; }
+  // Robot i's serial link (unplug() / replug() the cable).
+  hal::fake::KobukiEmulatorPipe& pipe(int i) { return robots_[static_cast<std::size_t>(i)]->pipe; }
   // No link anywhere while on (every datagram is out of range).
   void set_blackout(bool on) { blackout_ = on; }
   // Robot i out of everyone's range while on (it hears no one, no one hears it).
@@ -77,6 +81,7 @@ class Team {
     std::unique_ptr<Node> node;
     Pose2 start;
     bool killed = false;
+    bool paused = false;
   };
   TeamOptions options_;
   planning::LoadedMap map_;

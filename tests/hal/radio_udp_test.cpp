@@ -11,6 +11,7 @@
 
 #include "hal/linux/monotonic_clock.hpp"
 #include "hal/linux/udp_radio.hpp"
+#include "hal/radio_frame.hpp"
 #include "tests/support/heap_tripwire.hpp"
 
 namespace commap::hal {
@@ -147,6 +148,49 @@ TEST(RadioUdp, ForeignMalformedAndOversizeDatagramsAreDroppedAndCounted) {
   EXPECT_EQ(got->size, 1u);
   EXPECT_EQ(b->counters().malformed, 1u);
   EXPECT_EQ(b->counters().truncated, 1u);
+  ::close(raw);
+}
+
+// A receive queue that overflows (the loop read too slowly, or a flood) loses datagrams in the
+// kernel: SO_RXQ_OVFL tells how many, and every one sent is either received or counted.
+TEST(RadioUdp, AFullReceiveQueueIsCountedAsKernelDrops) {
+  MonotonicClock clock;
+  UdpRadioConfig c;
+  c.self_id = 2;
+  c.bind_address = "127.0.0.1";
+  c.port = 0;
+  c.destination = "127.0.0.1";
+  c.destination_port = 9;
+  c.receive_buffer_bytes = 4096;  // the kernel's floor is a few datagrams
+  auto opened = UdpRadio::open(c, clock);
+  ASSERT_TRUE(opened.ok()) << opened.error().message;
+  UdpRadio& b = *opened.value();
+  const int raw = ::socket(AF_INET, SOCK_DGRAM, 0);
+  ASSERT_GE(raw, 0);
+  sockaddr_in to{};
+  to.sin_family = AF_INET;
+  to.sin_port = htons(b.bound_port());
+  ::inet_pton(AF_INET, "127.0.0.1", &to.sin_addr);
+  std::vector<std::uint8_t> frame(kMaxRadioFrame);
+  const std::vector<std::uint8_t> payload(1000, 7);
+  frame.resize(encode_radio_frame(5, payload, frame));
+  ASSERT_GT(frame.size(), 0u);
+  auto got = std::make_unique<ReceivedDatagram>();
+  std::uint64_t received = 0;
+  constexpr int kFlood = 200;
+  for (int i = 0; i < kFlood; ++i)
+    ASSERT_EQ(::sendto(raw, frame.data(), frame.size(), 0, reinterpret_cast<sockaddr*>(&to), sizeof to),
+              static_cast<ssize_t>(frame.size()));
+  while (b.receive(*got)) ++received;
+  // One more, after the queue drained: it carries the whole count.
+  ASSERT_EQ(::sendto(raw, frame.data(), frame.size(), 0, reinterpret_cast<sockaddr*>(&to), sizeof to),
+            static_cast<ssize_t>(frame.size()));
+  ASSERT_TRUE(receive_within(b, *got, clock));
+  ++received;
+  EXPECT_GT(b.counters().queue_full, 0u);
+  EXPECT_LT(received, static_cast<std::uint64_t>(kFlood));
+  EXPECT_EQ(received + b.counters().queue_full, static_cast<std::uint64_t>(kFlood + 1));
+  EXPECT_EQ(b.counters().received, received);
   ::close(raw);
 }
 

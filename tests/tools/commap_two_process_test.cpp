@@ -83,8 +83,8 @@ TEST(CommapTwoProcess, APmPairCompletesAShortMissionOverLoopback) {
   // They drove (the bench's true trajectories), and the picture of them is there.
   const std::string summary = test::slurp(dir("sitl/summary.csv"));
   const auto r0 = summary_row(summary, 0), r1 = summary_row(summary, 1);
-  ASSERT_EQ(r0.size(), 10u) << summary;
-  ASSERT_EQ(r1.size(), 10u) << summary;
+  ASSERT_EQ(r0.size(), 11u) << summary;
+  ASSERT_EQ(r1.size(), 11u) << summary;
   EXPECT_GT(std::stod(r0[4]) + std::stod(r1[4]), 0.5) << summary;
   EXPECT_TRUE(std::filesystem::exists(dir("sitl/trajectories.png"))) << run.out;
 

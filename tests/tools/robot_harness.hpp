@@ -154,7 +154,8 @@ inline SitlRun run_sitl(const std::string& args, const std::string& dir, const s
 }
 
 // Robot `id`'s row of the bench's summary.csv, split at the commas (empty when absent). Columns:
-// robot, end, fault, mode, distance_m, readings, censored, map, speed_at_end_m_s, stop_after_helper_s.
+// robot, end, fault, mode, distance_m, readings, censored, map, speed_at_end_m_s, stop_after_helper_s,
+// pose_lost (times, from the report; -1 without one).
 inline std::vector<std::string> summary_row(const std::string& csv, int id) {
   std::size_t at = csv.find('\n');
   while (at != std::string::npos && at + 1 < csv.size()) {

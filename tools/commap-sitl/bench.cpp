@@ -15,6 +15,7 @@
 #include <cstdarg>
 #include <cmath>
 #include <cstdio>
+#include <cstdlib>
 #include <filesystem>
 #include <fstream>
 #include <iterator>
@@ -294,7 +295,8 @@ int run_bench(const SitlOptions& o) {
   }
   hal::fake::NormalSource noise(sim::stream_seed(team.seed, sim::Stream::kLinkNoise));
   SplitMix64 forge_rng(sim::stream_seed(team.seed, sim::Stream::kMedium));
-  std::vector<bool> kill_done(o.kills.size()), stop_done(o.sigstops.size()), forge_done(o.forged.size()),
+  std::vector<bool> kill_done(o.kills.size()), stop_done(o.sigstops.size()), cont_done(o.sigconts.size()),
+      forge_done(o.forged.size()),
       report_done(o.reports_at.size());
   const double timeout_s = team.minutes * 60.0 + kFinalMergeS + kSlackS;
   const auto t0 = std::chrono::steady_clock::now();
@@ -364,6 +366,14 @@ int run_bench(const SitlOptions& o) {
       r.fault = true;
       say("fault: SIGSTOP robot %d (its base at %.2f m/s)", r.id, base_speed(r));
       ::kill(r.pid, SIGSTOP);
+    }
+    for (std::size_t k = 0; k < o.sigconts.size(); ++k) {
+      Robot& r = robots[static_cast<std::size_t>(o.sigconts[k].robot)];
+      if (cont_done[k] || minute < o.sigconts[k].minute) continue;
+      cont_done[k] = true;
+      if (!r.running) continue;
+      say("fault: SIGCONT robot %d (its base at %.2f m/s)", r.id, base_speed(r));
+      ::kill(r.pid, SIGCONT);
     }
     for (std::size_t k = 0; k < o.forged.size(); ++k) {
       const Robot& r = robots[static_cast<std::size_t>(o.forged[k].robot)];
@@ -489,16 +499,18 @@ int run_bench(const SitlOptions& o) {
     }
   }
   // summary.csv: one row per robot, for scripts and tests (the same figures as the lines above).
-  std::string csv = "robot,end,fault,mode,distance_m,readings,censored,map,speed_at_end_m_s,stop_after_helper_s\n";
+  std::string csv = "robot,end,fault,mode,distance_m,readings,censored,map,speed_at_end_m_s,stop_after_helper_s,pose_lost\n";
   for (const Robot& r : robots) {
     const std::string id = std::to_string(r.id);
     const std::string report = slurp(r.dir + "/report-" + id + ".txt");
     char row[400];
     const double stop_after = r.stopped_s >= 0 && r.helper_s >= 0 ? std::max(0.0, r.stopped_s - r.helper_s) : -1.0;
-    std::snprintf(row, sizeof row, "%d,%s,%d,%s,%.3f,%zu,%zu,%d,%.3f,%.3f\n", r.id, describe_status(r.status).c_str(),
+    const auto lost_at = report.find("pose: lost ");
+    const long lost = lost_at == std::string::npos ? -1 : std::strtol(report.c_str() + lost_at + 11, nullptr, 10);
+    std::snprintf(row, sizeof row, "%d,%s,%d,%s,%.3f,%zu,%zu,%d,%.3f,%.3f,%ld\n", r.id, describe_status(r.status).c_str(),
                   r.fault ? 1 : 0, report_mode(report).c_str(), r.distance_m, csv_rows(r.dir + "/readings-" + id + ".csv"),
                   csv_rows(r.dir + "/censored-" + id + ".csv"),
-                  std::filesystem::exists(r.dir + "/map-" + id + ".cmap") ? 1 : 0, r.speed_at_end, stop_after);
+                  std::filesystem::exists(r.dir + "/map-" + id + ".cmap") ? 1 : 0, r.speed_at_end, stop_after, lost);
     csv += row;
   }
   if (const std::string e = sim::write_text(o.out_dir + "/summary.csv", csv); !e.empty()) {

@@ -31,7 +31,7 @@ std::optional<int> parse_options(int argc, char** argv, SitlOptions* out) {
       "(robot.toml, log.txt, the robot's report, readings and a leader's map) and --out/trajectories.png. "
       "Environments: " + std::string(planning::kEnvironmentNames) + " or a ROS map .yaml."};
   std::string strategy = "pm", minutes = "3", robots = "4", watchdog = "1", progress = "10";
-  std::vector<std::string> kills, stops, forged, reports;
+  std::vector<std::string> kills, stops, conts, forged, reports;
   app.add_option("--robots", robots, "robots in the team (PM: an even number)")->capture_default_str();
   app.add_option("--strategy", strategy, "pm, rm or rand")
       ->check(CLI::IsMember({"pm", "rand", "rm"}))
@@ -47,6 +47,8 @@ std::optional<int> parse_options(int argc, char** argv, SitlOptions* out) {
   app.add_option("--commap", o.commap, "the robot binary (default: commap next to commap-sitl)");
   app.add_option("--kill", kills, "kill -9 robot ID at minute MIN (repeatable)")->check(at_minute());
   app.add_option("--sigstop", stops, "SIGSTOP robot ID at minute MIN: a hung process, for the watchdog")->check(at_minute());
+  app.add_option("--sigcont", conts, "SIGCONT robot ID at minute MIN (with --watchdog 0: the process lives on)")
+      ->check(at_minute());
   app.add_option("--forge", forged, "send robot ID one forged datagram at minute MIN")->check(at_minute());
   app.add_option("--report-at", reports, "SIGUSR1 (the timing report) to every robot at minute MIN")
       ->check(tools::finite_decimal());
@@ -76,7 +78,7 @@ std::optional<int> parse_options(int argc, char** argv, SitlOptions* out) {
   o.watchdog_s = *tools::parse_decimal(watchdog);
   o.progress_s = *tools::parse_decimal(progress);
   o.stop_helper = !no_helper;
-  for (const auto& [texts, into] : {std::pair{&kills, &o.kills}, std::pair{&stops, &o.sigstops}, std::pair{&forged, &o.forged}})
+  for (const auto& [texts, into] : {std::pair{&kills, &o.kills}, std::pair{&stops, &o.sigstops}, std::pair{&conts, &o.sigconts}, std::pair{&forged, &o.forged}})
     for (const std::string& k : *texts) into->push_back(*sim::parse_kill(k));
   for (const std::string& r : reports) o.reports_at.push_back(*tools::parse_decimal(r));
   // commap-sim's checks of the team and the mission length.
@@ -92,7 +94,7 @@ std::optional<int> parse_options(int argc, char** argv, SitlOptions* out) {
     std::fprintf(stderr, "commap-sitl: --progress: %g s must be above 0\n", o.progress_s);
     return tools::kExitUsage;
   }
-  for (const auto* list : {&o.kills, &o.sigstops, &o.forged})
+  for (const auto* list : {&o.kills, &o.sigstops, &o.sigconts, &o.forged})
     for (const sim::Kill& k : *list)
       if (k.robot >= t.robots || !(k.minute >= 0.0 && k.minute <= t.minutes)) {
         std::fprintf(stderr, "commap-sitl: robot %d at minute %g: not a robot of the %d or not within the %g-minute mission\n",

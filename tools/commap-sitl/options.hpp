@@ -18,6 +18,7 @@ struct SitlOptions {
   std::string commap;                   // the robot binary; empty: `commap` next to this program
   std::vector<sim::Kill> kills;         // --kill ID@MIN: SIGKILL (kill -9)
   std::vector<sim::Kill> sigstops;      // --sigstop ID@MIN: SIGSTOP (a hung process)
+  std::vector<sim::Kill> sigconts;      // --sigcont ID@MIN: SIGCONT (it goes on, if the watchdog let it live)
   std::vector<sim::Kill> forged;        // --forge ID@MIN: one forged datagram to that robot
   std::vector<double> reports_at;       // --report-at MIN: SIGUSR1 to every robot
   double watchdog_s = 1.0;              // the unit's WatchdogSec; 0: no watchdog

@@ -1,0 +1,121 @@
+// An honest pose: a feedback gap while the base drove (the firmware stopped, as SIGSTOP does;
+// the Kobuki kept its last setpoint) latches "pose lost": the base stands, no reading is taken
+// or given, the report says why; a gap while standing, or a short loss of the serial link while
+// standing, keeps the pose (the base did not move) and comes back by itself.
+#include <gtest/gtest.h>
+
+#include <cmath>
+#include <string>
+
+#include "tests/firmware/team_harness.hpp"
+
+namespace commap::firmware {
+namespace {
+
+using testing::Team;
+using testing::TeamOptions;
+
+double error_m(Team& team, int i) {
+  const Pose2 t = team.true_pose(i), p = team.node(i).pose();
+  return std::hypot(t.x - p.x, t.y - p.y);
+}
+
+double speed(Team& team, int i) {
+  return std::max(std::fabs(team.emulator(i).left_speed_m_s()), std::fabs(team.emulator(i).right_speed_m_s()));
+}
+
+std::string report(const Node& n) {
+  char buf[16384] = {};
+  std::FILE* f = ::fmemopen(buf, sizeof buf - 1, "w");
+  n.write_report(f);
+  std::fclose(f);
+  return buf;
+}
+
+TEST(PoseLost, AGapWhileDrivingLatchesLostStopsTheBaseAndTheReadings) {
+  TeamOptions o;
+  o.minutes = 5.0;
+  Team team(o);
+  // Until the follower drives straight at cruise speed.
+  for (int k = 0; k < 50 * 120 && !(speed(team, 1) > 0.3 && team.node(1).mode() == Mode::kDriving); ++k) team.step();
+  ASSERT_GT(speed(team, 1), 0.3) << "the follower never drove";
+  EXPECT_FALSE(team.node(1).pose_lost());
+  EXPECT_LT(error_m(team, 1), 0.05);
+  // 5 s stopped: the base drives on, blind.
+  team.set_paused(1, true);
+  team.run_seconds(5.0);
+  team.set_paused(1, false);
+  team.run_seconds(1.0);
+  const Node& n = team.node(1);
+  ASSERT_TRUE(n.pose_lost()) << report(n);
+  EXPECT_NE(std::string(n.pose_lost_cause()).find("feedback gap while the base drove"), std::string::npos);
+  EXPECT_EQ(n.counters().pose_lost, 1u);
+  EXPECT_GT(error_m(team, 1), 1.0) << "the gap hid no motion: the test shows nothing";
+  EXPECT_EQ(speed(team, 1), 0.0) << "a robot that does not know where it is must stand";
+  const std::uint64_t taken = n.counters().readings_taken;
+  team.run_seconds(20.0);
+  EXPECT_TRUE(n.pose_lost());
+  EXPECT_EQ(n.counters().readings_taken, taken) << "readings at a pose that is not where it is";
+  EXPECT_GT(n.counters().replies_withheld, 0u);
+  EXPECT_EQ(speed(team, 1), 0.0);
+  const std::string r = report(n);
+  EXPECT_NE(r.find("POSE LOST: a feedback gap"), std::string::npos) << r;
+  EXPECT_NE(r.find("pose: lost 1, back 0"), std::string::npos) << r;
+  // The leader, whose pose is fine, took no reading from the lost follower's silence either.
+  EXPECT_FALSE(team.node(0).pose_lost());
+}
+
+TEST(PoseLost, AGapOrASerialLossWhileStandingKeepsThePose) {
+  TeamOptions o;
+  o.minutes = 5.0;
+  Team team(o);
+  team.run_seconds(0.5);  // the follower waits for its first directive, standing
+  ASSERT_EQ(team.node(1).mode(), Mode::kWaiting);
+  ASSERT_EQ(speed(team, 1), 0.0);
+  team.set_paused(1, true);
+  team.run_seconds(3.0);
+  team.set_paused(1, false);
+  team.run_seconds(1.0);
+  EXPECT_FALSE(team.node(1).pose_lost()) << report(team.node(1));
+  EXPECT_LT(error_m(team, 1), 0.05);
+  // The serial cable out for 2 s: lost while there is no odometry, back after it returns.
+  team.pipe(1).unplug();
+  team.run_seconds(2.0);
+  EXPECT_TRUE(team.node(1).pose_lost());
+  EXPECT_NE(std::string(team.node(1).pose_lost_cause()).find("no odometry from the base"), std::string::npos);
+  team.pipe(1).replug();
+  team.run_seconds(2.0);
+  EXPECT_FALSE(team.node(1).pose_lost()) << report(team.node(1));
+  EXPECT_EQ(team.node(1).counters().pose_lost, 1u);
+  EXPECT_EQ(team.node(1).counters().pose_back, 1u);
+  EXPECT_LT(error_m(team, 1), 0.05);
+}
+
+}  // namespace
+}  // namespace commap::firmware
+
+namespace commap::firmware {
+namespace {
+
+// A gap the counters can bridge (under the driver's resync gap of 1 s, hal/README.md "Base
+// driver": the 16-bit encoders cannot wrap, the gyro heading cannot turn half a circle at the
+// mission's turn rate): the first sample after it carries the motion, and the pose stays.
+TEST(PoseLost, AShortGapWhileDrivingIsBridged) {
+  TeamOptions o;
+  o.minutes = 5.0;
+  Team team(o);
+  for (int k = 0; k < 50 * 120 && !(speed(team, 1) > 0.3 && team.node(1).mode() == Mode::kDriving); ++k) team.step();
+  ASSERT_GT(speed(team, 1), 0.3) << "the follower never drove";
+  const Pose2 before = team.true_pose(1);
+  team.set_paused(1, true);
+  team.run_seconds(0.8);
+  team.set_paused(1, false);
+  const Pose2 after = team.true_pose(1);
+  ASSERT_GT(std::hypot(after.x - before.x, after.y - before.y), 0.15) << "the gap hid no motion";
+  team.run_seconds(0.5);
+  EXPECT_FALSE(team.node(1).pose_lost()) << report(team.node(1));
+  EXPECT_LT(error_m(team, 1), 0.05);
+}
+
+}  // namespace
+}  // namespace commap::firmware
