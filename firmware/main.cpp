@@ -24,6 +24,7 @@
 #include <string_view>
 #include <thread>
 #include <utility>
+#include <vector>
 
 #include <unistd.h>
 
@@ -45,6 +46,7 @@
 #include "hal/linux/termios_serial.hpp"
 #include "hal/linux/udp_radio.hpp"
 #include "hal/nl80211/peer_table.hpp"
+#include "hal/nl80211/station_cache.hpp"
 #include "hal/pose/udp_pose_source.hpp"
 #include "planning/environments.hpp"
 #include "planning/free_space.hpp"
@@ -62,6 +64,10 @@ constexpr int kExitUsage = 2;
 // After the mission time the robots keep relaying (the final merge: every reading reaches the
 // leader) for this long before they stop by themselves; relays go out once a second.
 constexpr hal::Nanos kFinalMergeGrace = 10 * hal::kNanosPerSecond;
+// The station table's refresher asks nl80211 this often (each ask may wait up to its 200 ms
+// budget, on its own thread): a reply's signal is then at most about this old, well inside the
+// second the node accepts (kSignalFresh).
+constexpr auto kStationRefresh = std::chrono::milliseconds(100);
 // The final map's fit runs after the loop, off any budget of the mission: a generous bound.
 constexpr std::uint32_t kFinalFitEvaluations = 60;
 
@@ -271,6 +277,7 @@ int main(int argc, char** argv) {
     if (!peers.add(m.mac, m.id)) return fail(kExitFailure, "team.members: the peer table is full");
   }
   std::unique_ptr<hal::Nl80211Reader> nl80211;
+  std::unique_ptr<hal::nl::StationCache> stations;  // the loop's view of nl80211, refreshed off it
   std::unique_ptr<hal::fake::SignalFeedSource> feed;
   hal::RssiSource* rssi = nullptr;
   switch (config.rssi.kind) {
@@ -278,7 +285,12 @@ int main(int argc, char** argv) {
       auto r = hal::open_nl80211_reader(config.rssi.interface, clock, peers);
       if (!r) return fail(1, "wifi: " + r.error().message);
       nl80211 = std::move(r.value());
-      rssi = nl80211->reader.get();
+      std::vector<hal::MacAddress> macs;
+      for (const firmware::Member& m : config.mission.team.members)
+        if (m.id != self) macs.push_back(m.mac);
+      stations = std::make_unique<hal::nl::StationCache>(*nl80211->reader, clock, macs);
+      stations->refresh();  // a first table before the loop asks
+      rssi = stations.get();
       break;
     }
     case firmware::RssiKind::kFeed: {
@@ -321,6 +333,17 @@ int main(int argc, char** argv) {
   ReportSnapshot snapshot;
   if (!snapshot.ok()) return fail(1, "cannot set up the report buffer");
   std::atomic<bool> worker_stop{false};
+  // nl80211 off the loop: the station table refreshed on a thread of its own (a planning job on
+  // the worker may take hundreds of milliseconds; the signal must not wait for it).
+  std::thread station_refresher;
+  if (stations) {
+    station_refresher = std::thread([&] {
+      while (!worker_stop.load()) {
+        stations->refresh();
+        std::this_thread::sleep_for(kStationRefresh);
+      }
+    });
+  }
   std::thread worker([&] {
     while (!worker_stop.load()) {
       snapshot.flush(report_path);
@@ -378,6 +401,7 @@ int main(int argc, char** argv) {
   for (int i = 0; i < 25; ++i) node.tick();
   worker_stop.store(true);
   worker.join();
+  if (station_refresher.joinable()) station_refresher.join();
 
   write_report(node, report_path);
   // Every robot's readings, whatever its role: a follower's and a RAND robot's too.

@@ -33,6 +33,11 @@ void Scheduler::run_due() {
     next_tick_ = start;
     for (std::size_t i = 0; i < tasks_.size(); ++i) due_[i] = start;
   }
+  if (last_start_ >= 0) {
+    const hal::Nanos p = start - last_start_;
+    period_stats_.record(p, static_cast<double>(p) > (1.0 + kPeriodTolerance) * static_cast<double>(period_));
+  }
+  last_start_ = start;
   // The loop is late when it starts a period after the one it was due in.
   if (start - next_tick_ >= period_) {
     ++late_periods_;
@@ -81,10 +86,22 @@ std::size_t Scheduler::report(std::span<char> out) const {
         static_cast<long long>(tasks_[i].budget_us), us(s.quantile_ns(0.5)), us(s.quantile_ns(0.99)), us(s.max_ns()),
         s.mean_ns() / 1000.0, static_cast<unsigned long long>(s.overruns()), static_cast<unsigned long long>(s.slips())));
   }
-  advance(std::snprintf(out.data() + n, rest(), "%-14s %6d %10lld %10.1f %10.1f %10.1f %10.1f %9llu %6llu\n", "loop", config_.loop_hz,
-      static_cast<long long>(period_ / 1000), us(loop_.quantile_ns(0.5)), us(loop_.quantile_ns(0.99)),
-      us(loop_.max_ns()), loop_.mean_ns() / 1000.0, static_cast<unsigned long long>(loop_.overruns()),
-      static_cast<unsigned long long>(late_periods_)));
+  // The loop's own work per tick (all tasks and the bookkeeping): overruns are ticks whose work
+  // took longer than a period; it has no slips of its own.
+  advance(std::snprintf(out.data() + n, rest(), "%-14s %6d %10lld %10.1f %10.1f %10.1f %10.1f %9llu %6s\n", "loop work",
+      config_.loop_hz, static_cast<long long>(period_ / 1000), us(loop_.quantile_ns(0.5)), us(loop_.quantile_ns(0.99)),
+      us(loop_.max_ns()), loop_.mean_ns() / 1000.0, static_cast<unsigned long long>(loop_.overruns()), "-"));
+  // The period start to start: overruns are periods more than 10 % long, slips the late periods
+  // (started a whole period after they were due; 5 in a row trip the watchdog).
+  advance(std::snprintf(out.data() + n, rest(), "%-14s %6d %10lld %10.1f %10.1f %10.1f %10.1f %9llu %6llu\n", "period",
+      config_.loop_hz, static_cast<long long>(period_ / 1000), us(period_stats_.quantile_ns(0.5)),
+      us(period_stats_.quantile_ns(0.99)), us(period_stats_.max_ns()), period_stats_.mean_ns() / 1000.0,
+      static_cast<unsigned long long>(period_stats_.overruns()), static_cast<unsigned long long>(late_periods_)));
+  advance(std::snprintf(out.data() + n, rest(),
+                        "(task rows: run time, overruns over budget, slips started a period late; loop work: one tick's "
+                        "work, overruns over a period; period: start to start, overruns over %.0f %% of it, slips = "
+                        "late periods)\n",
+                        100.0 * (1.0 + kPeriodTolerance)));
   out[n] = '\0';
   return n;
 }

@@ -44,6 +44,10 @@ class Scheduler {
   const TaskSpec& task(std::size_t i) const { return tasks_[i]; }
   const TaskStats& stats(std::size_t i) const { return stats_[i]; }
   const TaskStats& loop_stats() const { return loop_; }
+  // The loop's period as it happened, start to start (clock time: sleeps and preemption
+  // included); an overrun is a period over the nominal by more than kPeriodTolerance.
+  const TaskStats& period_stats() const { return period_stats_; }
+  static constexpr double kPeriodTolerance = 0.1;
   std::uint64_t ticks() const { return ticks_; }
   std::uint64_t late_periods() const { return late_periods_; }
   bool watchdog_tripped() const { return watchdog_; }
@@ -68,6 +72,8 @@ class Scheduler {
   std::array<hal::Nanos, kMaxTasks> due_{};  // when each task is next due
   std::array<TaskStats, kMaxTasks> stats_{};
   TaskStats loop_;
+  TaskStats period_stats_;
+  hal::Nanos last_start_ = -1;
   hal::Nanos next_tick_ = 0;
   bool started_ = false;
   std::uint64_t ticks_ = 0, late_periods_ = 0;

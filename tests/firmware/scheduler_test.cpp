@@ -83,6 +83,31 @@ TEST(Scheduler, ALateLoopCountsSlipsAndTripsTheWatchdog) {
   EXPECT_FALSE(s.watchdog_tripped());
 }
 
+// The period as it happened, start to start: exact in virtual time, and a slow tick shows as a
+// long period (an overrun of the period) and, past a whole period, a late one.
+TEST(Scheduler, MeasuresThePeriodStartToStart) {
+  hal::VirtualClock clock(0, hal::VirtualClock::SleepPolicy::kAdvance);
+  Ctx ctx;
+  ctx.clock = &clock;
+  Scheduler s(kTable, SchedulerConfig{}, clock, &ctx);
+  for (int i = 0; i < 100; ++i) s.tick();
+  EXPECT_EQ(s.period_stats().runs(), 99u);
+  EXPECT_EQ(s.period_stats().min_ns(), 20 * kNanosPerMilli);
+  EXPECT_EQ(s.period_stats().max_ns(), 20 * kNanosPerMilli);
+  EXPECT_EQ(s.period_stats().overruns(), 0u);
+  ctx.fast_cost = 25 * kNanosPerMilli;  // one tick's work longer than a period
+  s.tick();
+  ctx.fast_cost = 100'000;
+  for (int i = 0; i < 10; ++i) s.tick();
+  EXPECT_GE(s.period_stats().max_ns(), 25 * kNanosPerMilli);
+  EXPECT_GE(s.period_stats().overruns(), 1u);
+  EXPECT_NEAR(static_cast<double>(s.period_stats().quantile_ns(0.5)), 20e6, 0.091 * 20e6);
+  char buf[4096];
+  const std::string r(buf, s.report(buf));
+  EXPECT_NE(r.find("period             50      20000"), std::string::npos) << r;
+  EXPECT_NE(r.find("loop work"), std::string::npos) << r;
+}
+
 TEST(TaskStats, PercentilesAreWithinTheirBinWidth) {
   TaskStats st;
   for (int i = 1; i <= 1000; ++i) st.record(i * 1000, false);  // 1 us .. 1 ms
