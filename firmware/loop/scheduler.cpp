@@ -38,6 +38,7 @@ void Scheduler::run_due() {
     period_stats_.record(p, static_cast<double>(p) > (1.0 + kPeriodTolerance) * static_cast<double>(period_));
   }
   last_start_ = start;
+  if (ticks_ > 0) wake_stats_.record(std::max<hal::Nanos>(0, start - next_tick_), start - next_tick_ >= period_);
   // The loop is late when it starts a period after the one it was due in.
   if (start - next_tick_ >= period_) {
     ++late_periods_;
@@ -91,16 +92,18 @@ std::size_t Scheduler::report(std::span<char> out) const {
   advance(std::snprintf(out.data() + n, rest(), "%-14s %6d %10lld %10.1f %10.1f %10.1f %10.1f %9llu %6s\n", "loop work",
       config_.loop_hz, static_cast<long long>(period_ / 1000), us(loop_.quantile_ns(0.5)), us(loop_.quantile_ns(0.99)),
       us(loop_.max_ns()), loop_.mean_ns() / 1000.0, static_cast<unsigned long long>(loop_.overruns()), "-"));
-  // The period start to start: overruns are periods more than 10 % long, slips the late periods
-  // (started a whole period after they were due; 5 in a row trip the watchdog).
+  // The period: p50 and p99 are the nominal period plus the wake-up lateness at that percentile
+  // (fine bins), max and mean the measured period start to start; overruns are periods more
+  // than 10 % long, slips the late periods (started a whole period after they were due; 5 in a
+  // row trip the watchdog).
   advance(std::snprintf(out.data() + n, rest(), "%-14s %6d %10lld %10.1f %10.1f %10.1f %10.1f %9llu %6llu\n", "period",
-      config_.loop_hz, static_cast<long long>(period_ / 1000), us(period_stats_.quantile_ns(0.5)),
-      us(period_stats_.quantile_ns(0.99)), us(period_stats_.max_ns()), period_stats_.mean_ns() / 1000.0,
+      config_.loop_hz, static_cast<long long>(period_ / 1000), us(period_ + wake_stats_.quantile_ns(0.5)),
+      us(period_ + wake_stats_.quantile_ns(0.99)), us(period_stats_.max_ns()), period_stats_.mean_ns() / 1000.0,
       static_cast<unsigned long long>(period_stats_.overruns()), static_cast<unsigned long long>(late_periods_)));
   advance(std::snprintf(out.data() + n, rest(),
-                        "(task rows: run time, overruns over budget, slips started a period late; loop work: one tick's "
-                        "work, overruns over a period; period: start to start, overruns over %.0f %% of it, slips = "
-                        "late periods)\n",
+                        "(tasks: run time, overruns over budget, slips started a period late; loop work: one tick's work, "
+                        "overruns over a period; period: p50/p99 the period plus the wake-up lateness at that percentile, "
+                        "max/mean measured start to start, overruns over %.0f %% of it, slips = late periods)\n",
                         100.0 * (1.0 + kPeriodTolerance)));
   out[n] = '\0';
   return n;

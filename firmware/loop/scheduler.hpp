@@ -47,6 +47,10 @@ class Scheduler {
   // The loop's period as it happened, start to start (clock time: sleeps and preemption
   // included); an overrun is a period over the nominal by more than kPeriodTolerance.
   const TaskStats& period_stats() const { return period_stats_; }
+  // How late each period started after it was due (the sleep's overshoot, preemption): the
+  // period's jitter at microsecond resolution, which the period's own histogram (bins 9 % wide,
+  // 1.8 ms at 20 ms) cannot give.
+  const TaskStats& wake_stats() const { return wake_stats_; }
   static constexpr double kPeriodTolerance = 0.1;
   std::uint64_t ticks() const { return ticks_; }
   std::uint64_t late_periods() const { return late_periods_; }
@@ -73,6 +77,7 @@ class Scheduler {
   std::array<TaskStats, kMaxTasks> stats_{};
   TaskStats loop_;
   TaskStats period_stats_;
+  TaskStats wake_stats_;
   hal::Nanos last_start_ = -1;
   hal::Nanos next_tick_ = 0;
   bool started_ = false;

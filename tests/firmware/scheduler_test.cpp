@@ -102,6 +102,11 @@ TEST(Scheduler, MeasuresThePeriodStartToStart) {
   EXPECT_GE(s.period_stats().max_ns(), 25 * kNanosPerMilli);
   EXPECT_GE(s.period_stats().overruns(), 1u);
   EXPECT_NEAR(static_cast<double>(s.period_stats().quantile_ns(0.5)), 20e6, 0.091 * 20e6);
+  // The one long tick (25 ms, with the 3 ms plan when due) made the next period start 5 to 8 ms
+  // late; the others started on time (the first bin's edge, 0.1 us).
+  EXPECT_GE(s.wake_stats().max_ns(), 5 * kNanosPerMilli);
+  EXPECT_LE(s.wake_stats().max_ns(), 8 * kNanosPerMilli);
+  EXPECT_LE(s.wake_stats().quantile_ns(0.5), 1000);
   char buf[4096];
   const std::string r(buf, s.report(buf));
   EXPECT_NE(r.find("period             50      20000"), std::string::npos) << r;
