@@ -43,6 +43,7 @@
 #include "hal/linux/monotonic_clock.hpp"
 #include "hal/linux/nl80211_socket.hpp"
 #include "hal/linux/systemd_notify.hpp"
+#include "hal/linux/thread_cpu_clock.hpp"
 #include "hal/linux/termios_serial.hpp"
 #include "hal/linux/udp_radio.hpp"
 #include "hal/nl80211/peer_table.hpp"
@@ -315,7 +316,10 @@ int main(int argc, char** argv) {
     pose = std::move(p.value());
   }
 
-  const firmware::Board board{&clock, &base, rssi, radio.value().get(), pose.get()};
+  // The tasks are timed in the loop thread's CPU time: a task's row says what it costs, and the
+  // report's period row (the clock, start to start) says when the machine made the loop wait.
+  hal::ThreadCpuClock cpu_clock;
+  const firmware::Board board{&clock, &base, rssi, radio.value().get(), pose.get(), &cpu_clock};
   auto created = firmware::Node::create(config.mission, board, world, key.value());
   if (!created) return fail(kExitFailure, created.error().message);
   firmware::Node& node = *created.value();

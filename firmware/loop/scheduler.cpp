@@ -101,7 +101,8 @@ std::size_t Scheduler::report(std::span<char> out) const {
       us(period_ + wake_stats_.quantile_ns(0.99)), us(period_stats_.max_ns()), period_stats_.mean_ns() / 1000.0,
       static_cast<unsigned long long>(period_stats_.overruns()), static_cast<unsigned long long>(late_periods_)));
   advance(std::snprintf(out.data() + n, rest(),
-                        "(tasks: run time, overruns over budget, slips started a period late; loop work: one tick's work, "
+                        "(tasks: run time on the timer (CPU time on a robot and in the simulator), overruns over budget, "
+                        "slips started a period late; loop work: one tick's work, "
                         "overruns over a period; period: p50/p99 the period plus the wake-up lateness at that percentile, "
                         "max/mean measured start to start, overruns over %.0f %% of it, slips = late periods)\n",
                         100.0 * (1.0 + kPeriodTolerance)));
