@@ -8,6 +8,7 @@
 #include <string>
 
 #include "tests/firmware/team_harness.hpp"
+#include "tests/support/heap_tripwire.hpp"
 
 namespace commap::firmware {
 namespace {
@@ -41,11 +42,17 @@ TEST(PoseLost, AGapWhileDrivingLatchesLostStopsTheBaseAndTheReadings) {
   ASSERT_GT(speed(team, 1), 0.3) << "the follower never drove";
   EXPECT_FALSE(team.node(1).pose_lost());
   EXPECT_LT(error_m(team, 1), 0.05);
-  // 5 s stopped: the base drives on, blind.
-  team.set_paused(1, true);
-  team.run_seconds(5.0);
-  team.set_paused(1, false);
-  team.run_seconds(1.0);
+  // 5 s stopped: the base drives on, blind. The loss, its latch and its refusals are loop code:
+  // no allocation.
+  std::uint64_t allocations = 0;
+  {
+    test::HeapTripwire wire;
+    team.set_paused(1, true);
+    team.run_seconds(5.0);
+    team.set_paused(1, false);
+    team.run_seconds(1.0);
+    allocations += wire.violations();
+  }
   const Node& n = team.node(1);
   ASSERT_TRUE(n.pose_lost()) << report(n);
   EXPECT_NE(std::string(n.pose_lost_cause()).find("feedback gap while the base drove"), std::string::npos);
@@ -53,7 +60,12 @@ TEST(PoseLost, AGapWhileDrivingLatchesLostStopsTheBaseAndTheReadings) {
   EXPECT_GT(error_m(team, 1), 1.0) << "the gap hid no motion: the test shows nothing";
   EXPECT_EQ(speed(team, 1), 0.0) << "a robot that does not know where it is must stand";
   const std::uint64_t taken = n.counters().readings_taken;
-  team.run_seconds(20.0);
+  {
+    test::HeapTripwire wire;
+    team.run_seconds(20.0);
+    allocations += wire.violations();
+  }
+  EXPECT_EQ(allocations, 0u);
   EXPECT_TRUE(n.pose_lost());
   EXPECT_EQ(n.counters().readings_taken, taken) << "readings at a pose that is not where it is";
   EXPECT_GT(n.counters().replies_withheld, 0u);

@@ -81,6 +81,52 @@ TEST(CommapSitl, AProcessStoppedWhileDrivingComesBackWithItsPoseLost) {
   EXPECT_EQ(r1[10], "1");
 }
 
+// SIGTERM to the bench mid-mission: every robot is stopped cleanly (SIGTERM passed on), writes
+// its report and readings, and the bench exits 143.
+TEST(CommapSitl, SigtermStopsEveryRobotWithItsOutputs) {
+  if (!built()) GTEST_SKIP() << "build/commap or build/commap-sitl is not built";
+  test::ScratchDir dir("sitl-term");
+  const std::string exe = test::tool_path("commap-sitl").string(), out = dir("sitl"), log = dir("sitl.txt");
+  const std::vector<std::string> args = {exe, "--robots", "2", "--minutes", "5", "--progress", "5", "--out", out};
+  std::vector<char*> argv;
+  for (const std::string& a : args) argv.push_back(const_cast<char*>(a.c_str()));
+  argv.push_back(nullptr);
+  posix_spawn_file_actions_t fa;
+  posix_spawn_file_actions_init(&fa);
+  posix_spawn_file_actions_addopen(&fa, STDOUT_FILENO, log.c_str(), O_WRONLY | O_CREAT | O_TRUNC, 0644);
+  posix_spawn_file_actions_adddup2(&fa, STDOUT_FILENO, STDERR_FILENO);
+  pid_t pid = -1;
+  ASSERT_EQ(::posix_spawn(&pid, exe.c_str(), &fa, nullptr, argv.data(), ::environ), 0);
+  posix_spawn_file_actions_destroy(&fa);
+  const auto t0 = std::chrono::steady_clock::now();
+  auto elapsed = [&] { return std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count(); };
+  int status = 0;
+  // Both robots up, then SIGTERM.
+  while (test::alive(pid, status) && elapsed() < 60.0) {
+    const std::string t = test::slurp(log);
+    if (t.find("robot 0 ready") != std::string::npos && t.find("robot 1 ready") != std::string::npos) break;
+    std::this_thread::sleep_for(std::chrono::milliseconds(50));
+  }
+  ::kill(pid, SIGTERM);
+  const double termed = elapsed();
+  while (test::alive(pid, status) && elapsed() < termed + 60.0) std::this_thread::sleep_for(std::chrono::milliseconds(50));
+  if (test::alive(pid, status)) {
+    ::kill(pid, SIGKILL);
+    ::waitpid(pid, &status, 0);
+    FAIL() << "the bench did not stop after SIGTERM:\n" << test::slurp(log);
+  }
+  const std::string text = test::slurp(log);
+  ASSERT_TRUE(WIFEXITED(status)) << text;
+  EXPECT_EQ(WEXITSTATUS(status), 143) << text;
+  EXPECT_LT(elapsed() - termed, 20.0) << text;
+  for (int i = 0; i < 2; ++i) {
+    const std::string d = out + "/robot-" + std::to_string(i);
+    EXPECT_NE(test::slurp(d + "/log.txt").find("stopped (signal)"), std::string::npos) << test::slurp(d + "/log.txt");
+    EXPECT_TRUE(std::filesystem::exists(d + "/report-" + std::to_string(i) + ".txt"));
+    EXPECT_TRUE(std::filesystem::exists(d + "/readings-" + std::to_string(i) + ".csv"));
+  }
+}
+
 TEST(CommapSitl, BadUsageIsRefusedBeforeAnythingRuns) {
   if (!built()) GTEST_SKIP() << "build/commap or build/commap-sitl is not built";
   test::ScratchDir dir("sitl-usage");

@@ -11,6 +11,7 @@
 #include <sys/wait.h>
 #include <unistd.h>
 
+#include <atomic>
 #include <chrono>
 #include <cstdarg>
 #include <cmath>
@@ -156,6 +157,11 @@ std::size_t csv_rows(const std::string& path) {
   for (char c : t) n += c == '\n';
   return n > 0 ? n - 1 : 0;  // the header
 }
+
+// SIGINT or SIGTERM to the bench: passed on to the robots (each then stops cleanly and writes its
+// outputs), and the bench ends with 130 or 143 once they have.
+std::atomic<int> g_signal{0};
+extern "C" void on_signal(int s) { g_signal.store(s); }
 
 // Progress lines on stdout, each with the bench's wall time.
 struct Progress {
@@ -303,6 +309,12 @@ int run_bench(const SitlOptions& o) {
   double stepped_s = 0.0, next_feed_s = 0.0, next_traj_s = kTrajectoryS, next_progress_s = o.progress_s;
   bool timed_out = false;
   const Progress say{t0, o.quiet};
+  struct sigaction sa {};
+  sigemptyset(&sa.sa_mask);
+  sa.sa_handler = on_signal;
+  ::sigaction(SIGINT, &sa, nullptr);
+  ::sigaction(SIGTERM, &sa, nullptr);
+  bool forwarded = false;
   auto busy = [&] {
     for (const Robot& r : robots)
       if (r.running || r.helper > 0) return true;
@@ -310,6 +322,15 @@ int run_bench(const SitlOptions& o) {
   };
   while (busy()) {
     const double now = elapsed_since(t0);
+    if (g_signal.load() != 0 && !forwarded) {
+      forwarded = true;
+      say("%s: stopping every robot (SIGTERM)", ::sigabbrev_np(g_signal.load()));
+      for (Robot& r : robots)
+        if (r.running) {
+          ::kill(r.pid, SIGCONT);  // a stopped one too
+          ::kill(r.pid, SIGTERM);
+        }
+    }
     if (now > timeout_s && !timed_out) {
       timed_out = true;
       say("timeout: the robots did not stop within %.0f s; killing them", timeout_s);
@@ -460,6 +481,7 @@ int run_bench(const SitlOptions& o) {
 
   // The outputs: per robot what it wrote, and the trajectories on the map.
   int result = timed_out ? tools::kExitBadInput : tools::kExitOk;
+  if (g_signal.load() != 0) result = 128 + g_signal.load();  // 130 (SIGINT), 143 (SIGTERM), as commap-sim
   const estimation::CommMap* shown = nullptr;
   std::unique_ptr<estimation::CommMap> leader_map;
   int shown_leader = -1;

@@ -61,7 +61,8 @@ std::optional<int> parse_options(int argc, char** argv, SitlOptions* out) {
   app.add_flag("--quiet", o.quiet, "no progress lines");
   app.footer(
       "Exit status: 0 every robot ran and ended as expected (a robot killed on purpose may end by its signal); 1 a "
-      "robot failed, a run timed out or an output could not be written; 2 bad usage. See tools/README.md, "
+      "robot failed, a run timed out or an output could not be written; 2 bad usage; 130 or 143: stopped by SIGINT or "
+      "SIGTERM (passed on to the robots, which write their outputs). See tools/README.md, "
       "\"commap-sitl\".");
   int code = tools::kExitOk;
   if (!tools::parse_cli(app, argc, argv, &code)) return code;
