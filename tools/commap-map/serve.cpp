@@ -5,22 +5,24 @@
 #include <unistd.h>
 
 #include <algorithm>
+#include <array>
 #include <cerrno>
 #include <csignal>
 #include <cmath>
 #include <cstring>
 #include <thread>
+#include <variant>
 
 #include "common/le_bytes.hpp"
 #include "planning/wall_count.hpp"
 #include "tools/commap-map/map_tool.hpp"
 #include "tools/lib/link_score.hpp"
+#include "tools/lib/serve_protocol.hpp"
 
 namespace commap::map_tool {
 namespace {
 
-// A request is at most a million pairs (32 MB): a bigger length is a broken stream, not a query.
-constexpr std::uint32_t kMaxPayload = 8 + 1 + 4 + 32u * 1000000u;
+namespace proto = tools::serve;
 
 bool read_all(int fd, std::uint8_t* p, std::size_t n, bool* eof) {
   std::size_t got = 0;
@@ -95,10 +97,14 @@ std::string load(const std::string& cmap, const std::string& env_name, Served& o
   return "";
 }
 
-// The bounds queries must lie in: the environment's, else the map's recorded ones.
-const double* query_bounds(const Served& s) {
-  if (s.env() != nullptr) return s.env()->bounds;
-  return s.fitted.meta.has_bounds ? s.fitted.meta.bounds : nullptr;
+// What requests to `s` may ask: positions within the environment's bounds, else the map's
+// recorded ones; a grid only with an environment.
+proto::Scope scope_of(const Served& s) {
+  proto::Scope scope;
+  const double* b = s.env() != nullptr ? s.env()->bounds : s.fitted.meta.has_bounds ? s.fitted.meta.bounds : nullptr;
+  if (b != nullptr) scope.bounds = std::array<double, 4>{b[0], b[1], b[2], b[3]};
+  scope.has_env = s.env() != nullptr;
+  return scope;
 }
 
 std::uint16_t walls_of(const Served& s, Vec2 a, Vec2 b) {
@@ -147,36 +153,12 @@ void predict_part(const Served& s, std::vector<estimation::LocationPair>& q, std
   s.fitted.map->predict(r, std::span(m2).subspan(begin, n), std::span(v2).subspan(begin, n));
 }
 
-// 'P': u8 with_noise, f64 threshold, u32 n, n x (x_src, y_src, x_dst, y_dst) ->
-//      u32 n, n x (mean_dbm, std_db, p_link).
-bool serve_predict(const Served& s, const std::uint8_t* p, std::size_t len) {
-  if (len < 13) return reply_text('E', "predict: request shorter than its header");
-  const bool with_noise = p[0] != 0;
-  const double threshold = le::get_f64(p + 1);
-  const std::uint32_t n = le::get_u32(p + 9);
-  if (len != 13 + 32ull * n) return reply_text('E', "predict: request length does not match its pair count");
-  if (!std::isfinite(threshold)) return reply_text('E', "predict: threshold is not finite");
-  const double* b = query_bounds(s);
-  std::vector<estimation::LocationPair> q(n);
-  for (std::uint32_t i = 0; i < n; ++i) {
-    const std::uint8_t* at = p + 13 + 32ull * i;
-    const Vec2 a{le::get_f64(at), le::get_f64(at + 8)}, c{le::get_f64(at + 16), le::get_f64(at + 24)};
-    char msg[240];
-    if (!std::isfinite(a.x) || !std::isfinite(a.y) || !std::isfinite(c.x) || !std::isfinite(c.y)) {
-      std::snprintf(msg, sizeof msg, "predict: pair %u: a coordinate is NaN or infinite", i);
-      return reply_text('E', msg);
-    }
-    if (b != nullptr) {
-      auto inside = [b](Vec2 v) { return v.x >= b[0] && v.x <= b[2] && v.y >= b[1] && v.y <= b[3]; };
-      if (!inside(a) || !inside(c)) {
-        const Vec2 bad = inside(a) ? c : a;
-        std::snprintf(msg, sizeof msg, "predict: pair %u: %s (%g, %g) is outside the map [%g, %g] x [%g, %g]", i,
-                      inside(a) ? "destination" : "source", bad.x, bad.y, b[0], b[2], b[1], b[3]);
-        return reply_text('E', msg);
-      }
-    }
-    q[i] = {a, c, 0};
-  }
+// 'P' (decoded and checked by serve_protocol) -> u32 n, n x (mean_dbm, std_db, p_link).
+bool serve_predict(const Served& s, proto::PredictRequest&& req) {
+  std::vector<estimation::LocationPair> q = std::move(req.pairs);
+  const std::uint32_t n = static_cast<std::uint32_t>(q.size());
+  const bool with_noise = req.with_noise;
+  const double threshold = req.threshold;
   std::vector<double> m1(n), v1(n), m2(n), v2(n);
   // Two halves on two threads; a small request is not worth a thread.
   if (n < 256) {
@@ -241,26 +223,16 @@ void grid_part(const Served& s, Vec2 src, const std::vector<std::size_t>& cells,
   }
 }
 
-// 'G': f64 x, f64 y, u8 with_noise, f64 threshold -> u32 width, u32 height, f64 origin x, y,
-//      resolution, then per cell (row-major from the bottom row, as nav_msgs/OccupancyGrid)
-//      f32 mean_dbm, f32 std_db, f32 p_link; NaN for cells that are not free. The cells and
-//      walls are those commap-map render draws. p_link is P(link both ways), except where the
-//      forward probability alone is below kGridReverseBelow: there it is that (an upper bound).
-bool serve_grid(const Served& s, const std::uint8_t* p, std::size_t len) {
-  if (len != 25) return reply_text('E', "grid: request is not 25 bytes");
-  if (s.env() == nullptr) return reply_text('E', "grid: no environment (give --env)");
-  const Vec2 src{le::get_f64(p), le::get_f64(p + 8)};
-  const bool with_noise = p[16] != 0;
-  const double threshold = le::get_f64(p + 17);
-  const double* b = s.env()->bounds;
-  char msg[240];
-  if (!std::isfinite(src.x) || !std::isfinite(src.y) || !std::isfinite(threshold))
-    return reply_text('E', "grid: the source or threshold is NaN or infinite");
-  if (src.x < b[0] || src.x > b[2] || src.y < b[1] || src.y > b[3]) {
-    std::snprintf(msg, sizeof msg, "grid: source (%g, %g) is outside the map [%g, %g] x [%g, %g]", src.x, src.y, b[0],
-                  b[2], b[1], b[3]);
-    return reply_text('E', msg);
-  }
+// 'G' (decoded and checked by serve_protocol: there is an environment and the source lies in
+//      it) -> u32 width, u32 height, f64 origin x, y, resolution, then per cell (row-major from
+//      the bottom row, as nav_msgs/OccupancyGrid) f32 mean_dbm, f32 std_db, f32 p_link; NaN for
+//      cells that are not free. The cells and walls are those commap-map render draws. p_link
+//      is P(link both ways), except where the forward probability alone is below
+//      kGridReverseBelow: there it is that (an upper bound).
+bool serve_grid(const Served& s, const proto::GridRequest& req) {
+  const Vec2 src = req.source;
+  const bool with_noise = req.with_noise;
+  const double threshold = req.threshold;
   const auto& g = s.env()->map.grid;
   std::vector<std::size_t> cells;
   for (int row = 0; row < g.height(); ++row)
@@ -324,38 +296,38 @@ int run_serve(const std::string& cmap, const std::string& env_name) {
       std::fprintf(stderr, "commap-map: serve: standard input ended inside a request header\n");
       return 1;
     }
-    const std::uint32_t len = le::get_u32(head + 1);
-    if (len > kMaxPayload) {
-      std::fprintf(stderr, "commap-map: serve: request of %u bytes is over the %u-byte limit; the stream is broken\n", len,
-                   kMaxPayload);
+    const Result<proto::Header> h = proto::decode_header(head);
+    if (!h) {
+      std::fprintf(stderr, "commap-map: serve: %s\n", h.error().message.c_str());
       return 1;
     }
+    const std::uint32_t len = h.value().length;
     payload.resize(len);
     if (len > 0 && !read_all(0, payload.data(), len, &eof)) {
       std::fprintf(stderr, "commap-map: serve: standard input ended inside a request\n");
       return 1;
     }
+    Result<proto::Request> req = proto::decode_request(h.value().op, payload, scope_of(*current));
     bool ok = true;
-    switch (head[0]) {
-      case 'P': ok = serve_predict(*current, payload.data(), len); break;
-      case 'G': ok = serve_grid(*current, payload.data(), len); break;
-      case 'I': ok = serve_info(*current); break;
-      case 'L': {  // reload: the named file (or the same one); a bad file keeps the map served
-        const std::string path = len > 0 ? std::string(payload.begin(), payload.end()) : current->cmap;
-        auto next = std::make_unique<Served>();
-        const std::string err = load(path, env_name, *next);
-        if (err.empty()) {
-          current = std::move(next);
-          ok = serve_info(*current);
-        } else {
-          ok = reply_text('E', "reload refused, the previous map is still served: " + err);
-        }
-        break;
-      }
-      default: {
-        char msg[80];
-        std::snprintf(msg, sizeof msg, "unknown request 0x%02x", head[0]);
-        ok = reply_text('E', msg);
+    if (!req) {
+      ok = reply_text('E', req.error().message);
+    } else if (auto* p = std::get_if<proto::PredictRequest>(&req.value())) {
+      ok = serve_predict(*current, std::move(*p));
+    } else if (const auto* g = std::get_if<proto::GridRequest>(&req.value())) {
+      ok = serve_grid(*current, *g);
+    } else if (std::holds_alternative<proto::InfoRequest>(req.value())) {
+      ok = serve_info(*current);
+    } else {
+      // Reload: the named file (or the same one); a bad file keeps the map served.
+      const std::string& named = std::get<proto::ReloadRequest>(req.value()).path;
+      const std::string path = named.empty() ? current->cmap : named;
+      auto next = std::make_unique<Served>();
+      const std::string err = load(path, env_name, *next);
+      if (err.empty()) {
+        current = std::move(next);
+        ok = serve_info(*current);
+      } else {
+        ok = reply_text('E', "reload refused, the previous map is still served: " + err);
       }
     }
     if (!ok) {
