@@ -151,6 +151,7 @@ struct Node::Impl {
   hal::Nanos deadline = 0;
   hal::Nanos directive_sent = 0, directive_first = 0;
   wire::DirectiveMsg directive;  // the leader's current one (resent until acked)
+  hal::Nanos directive_span = 0;  // its deadline from its sending: each copy moves it on
   bool directive_acked = false;
   bool driving_to_backup = false;
   // A PM leader in kBackup: where its current path goes (the backup, or where it looks for its

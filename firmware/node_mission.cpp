@@ -130,15 +130,20 @@ void Node::Impl::on_directive(const wire::DirectiveMsg& d, hal::Nanos t) {
   a.plan_id = d.plan_id;
   a.leader = static_cast<std::uint16_t>(partner);
   (void)send(a);
-  if (d.plan_id == directive.plan_id && directive.plan_id != 0) return;  // a resend: acked again
+  const hal::Nanos d_deadline = mission_start + d.deadline_ms * hal::kNanosPerMilli;
+  if (d.plan_id == directive.plan_id && directive.plan_id != 0) {  // a resend: acked again
+    // A later copy moved the deadline on (its first copies were lost): the leader's is that one.
+    if (d_deadline > deadline && (mode == Mode::kDriving || mode == Mode::kArrived)) deadline = d_deadline;
+    return;
+  }
+  if (d_deadline <= t) ++counters.directives_stale;
   directive = d;
   target = d.target;
   backup = d.backup;
-  deadline = mission_start + d.deadline_ms * hal::kNanosPerMilli;
+  deadline = d_deadline;
   driving_to_backup = false;
   stand_still();
   set_mode(Mode::kDriving);
-  (void)t;
 }
 
 void Node::Impl::on_ack(const wire::AckMsg& a) {
@@ -214,6 +219,7 @@ void Node::Impl::mission_leader(hal::Nanos t) {
       directive.target = job.plan.follower_target;
       directive.backup = job.plan.follower_backup;
       directive.deadline_ms = (deadline - mission_start) / hal::kNanosPerMilli;
+      directive_span = deadline - t;
       directive_acked = false;
       ++counters.directives_sent;
       (void)send(directive);  // a failed send is counted there and resent below
@@ -231,6 +237,10 @@ void Node::Impl::mission_leader(hal::Nanos t) {
         ++counters.directives_given_up;
         set_mode(Mode::kConnect);
       } else if (t - directive_sent >= kDirectiveResend) {
+        // Neither has set off (the leader stands until the ack): each copy carries the whole
+        // travel time from now, so one that gets through late is not already past its deadline.
+        deadline = t + directive_span;
+        directive.deadline_ms = (deadline - mission_start) / hal::kNanosPerMilli;
         if (send(directive)) ++counters.directives_resent;
         directive_sent = t;
       }

@@ -102,6 +102,7 @@ std::string counters_json(const firmware::NodeCounters& c, int indent) {
   o.raw("directives_resent", num(c.directives_resent));
   o.raw("directives_given_up", num(c.directives_given_up));
   o.raw("acks_late", num(c.acks_late));
+  o.raw("directives_stale", num(c.directives_stale));
   o.raw("partner_searches", num(c.partner_searches));
   o.raw("backup_holds", num(c.backup_holds));
   o.raw("leader_silences", num(c.leader_silences));
