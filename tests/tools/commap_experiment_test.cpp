@@ -11,6 +11,7 @@
 #include <sstream>
 #include <string>
 #include <utility>
+#include <tuple>
 #include <vector>
 
 #include "tests/tools/run_tool.hpp"
@@ -76,6 +77,25 @@ TEST(ExperimentPlan, SmallGridIsOneCommandPerMissionEachWithItsFolderAndSeed) {
   const auto plan = lines_of(test::slurp(d("e/plan.tsv")));
   ASSERT_EQ(plan.size(), 5u);
   EXPECT_EQ(plan[1], "1\toffice-r2-pm-s1\toffice\t2\tpm\t1\t5\t\t1\t");
+}
+
+// The grids shipped in tools/commap-experiment/grids/ (the PM against RAND comparisons of the
+// closing notes) still plan: PM and RAND over seeds 1-5 in every cell, with their flag.
+TEST(ExperimentPlan, TheShippedGridsPlanTheirCells) {
+  REQUIRE_BUILT();
+  test::ScratchDir d("exp");
+  const auto repo = test::tool_path("commap-sim").parent_path().parent_path();
+  for (const auto& [file, missions, flag] : {std::tuple{"pm-rand-seed-setting.toml", 20u, "--mean constant"},
+                                             std::tuple{"pm-rand-realistic.toml", 40u, "--signal realistic"}}) {
+    const auto grid = repo / "tools/commap-experiment/grids" / file;
+    const auto r = exp("plan --grid " + grid.string() + " -o " + d(std::string(file) + "/jobs.txt"));
+    ASSERT_EQ(r.status, 0) << r.out;
+    const std::string jobs = test::slurp(d(std::string(file) + "/jobs.txt"));
+    EXPECT_EQ(lines_of(jobs).size(), missions) << file;
+    EXPECT_EQ(count(jobs, "--strategy pm "), missions / 2) << file;
+    EXPECT_EQ(count(jobs, "--seed 5 "), missions / 5) << file;
+    EXPECT_EQ(count(jobs, flag), missions) << file;
+  }
 }
 
 TEST(ExperimentPlan, SeedGridIsTheSeedsNinetyMissionsAndTheRobustnessRows) {
