@@ -402,7 +402,8 @@ TEST(ExperimentReport, AnovaAndRobustnessCostAreThoseOfTheMetrics) {
 }
 
 // metrics.csv with commap-sim's rmse_link_db: the final table and the ANOVA have the linked
-// RMSE too (a row's "nan", no linked test pair yet, is left out of the means, not an error).
+// RMSE too (a row's empty cell, no linked test pair yet, is left out of the means, not an
+// error; so is "nan").
 TEST(ExperimentReport, LinkedRmseIsReportedAndComparedWhenTheMetricsHaveIt) {
   REQUIRE_BUILT();
   test::ScratchDir d("exp");
@@ -417,7 +418,8 @@ TEST(ExperimentReport, LinkedRmseIsReportedAndComparedWhenTheMetricsHaveIt) {
       fs::create_directories(d("runs/" + name + seed));
       test::spit(d("runs/" + name + seed + "/metrics.csv"),
                  "t_s,rmse_db,mean_std_db,cover95,readings,distance_m,fit_s,rmse_link_db,brier\n"
-                 "30,9,3,0.5,10,1,0.01,nan,0.2\n300,6,3,0.9,100,50,0.01," + std::to_string(v) + ",0.1\n");
+                 "30,9,3,0.5,10,1,0.01,,\n60,8,3,0.5,20,2,0.01,nan,0.2\n300,6,3,0.9,100,50,0.01," +
+                     std::to_string(v) + ",0.1\n");
     }
   }
   test::spit(d("plan.tsv"), plan);
@@ -438,6 +440,50 @@ TEST(ExperimentReport, LinkedRmseIsReportedAndComparedWhenTheMetricsHaveIt) {
   r = exp("report " + d("") + " -o " + d("report"));
   EXPECT_EQ(r.status, 1);
   EXPECT_NE(r.out.find("runs/pm1/metrics.csv:2: rmse_link_db -1 is not a number in 0..1e9"), std::string::npos) << r.out;
+  // A row that stops before the column is not an empty cell.
+  test::spit(d("runs/pm1/metrics.csv"), "t_s,rmse_db,mean_std_db,cover95,readings,distance_m,fit_s,rmse_link_db,brier\n"
+                                        "300,6,3,0.9,100,50,0.01\n");
+  r = exp("report " + d("") + " -o " + d("report"));
+  EXPECT_EQ(r.status, 1);
+  EXPECT_NE(r.out.find("runs/pm1/metrics.csv:2: the row has no rmse_link_db field"), std::string::npos) << r.out;
+}
+
+// The empty rmse_link_db commap-sim writes when no test pair has a link (a whole mission
+// without one: every pair below the cutoff) is a mission without that number, not a bad file;
+// the report has the other numbers.
+TEST(ExperimentReport, AMissionWhoseLinkedRmseIsEmptyThroughoutIsReported) {
+  REQUIRE_BUILT();
+  test::ScratchDir d("exp");
+  test::spit(d("plan.tsv"), "job\tname\tenv\trobots\tstrategy\tseed\tminutes\tvariant\tgrid\trows\n"
+                            "1\tm1\toffice\t2\tpm\t1\t5\t\t1\t\n");
+  fs::create_directories(d("runs/m1"));
+  test::spit(d("runs/m1/metrics.csv"), "t_s,rmse_db,mean_std_db,cover95,readings,distance_m,fit_s,rmse_link_db,brier\n"
+                                       "30,9,3,0.5,10,1,0.01,,\n300,6,3,0.9,100,50,0.01,,\n");
+  const auto r = exp("report " + d("") + " -o " + d("report"));
+  ASSERT_EQ(r.status, 0) << r.out;
+  EXPECT_NE(test::slurp(d("report/final.csv")).find("office,2,pm,1,6.0000,"), std::string::npos)
+      << test::slurp(d("report/final.csv"));
+}
+
+// A header naming a column twice is refused naming it: which of the two is the metric would be
+// a guess (the first was taken, silently).
+TEST(ExperimentReport, AHeaderWithAColumnTwiceIsRefusedNamingIt) {
+  REQUIRE_BUILT();
+  test::ScratchDir d("exp");
+  test::spit(d("plan.tsv"), "job\tname\tenv\trobots\tstrategy\tseed\tminutes\tvariant\tgrid\trows\n"
+                            "1\tm1\toffice\t2\tpm\t1\t5\t\t1\t\n");
+  fs::create_directories(d("runs/m1"));
+  test::spit(d("runs/m1/metrics.csv"), "t_s,rmse_db,mean_std_db,cover95,readings,distance_m,fit_s,rmse_link_db,rmse_db\n"
+                                       "300,6,3,0.9,100,50,0.01,5,7\n");
+  auto r = exp("report " + d("") + " -o " + d("report"));
+  EXPECT_EQ(r.status, 1);
+  EXPECT_NE(r.out.find("runs/m1/metrics.csv:1: column rmse_db appears twice in the header (columns 2 and 9)"), std::string::npos)
+      << r.out;
+  test::spit(d("runs/m1/metrics.csv"), "t_s,rmse_db,rmse_db,cover95,readings,distance_m,fit_s\n300,6,3,0.9,100,50,0.01\n");
+  r = exp("report " + d("") + " -o " + d("report"));
+  EXPECT_EQ(r.status, 1);
+  EXPECT_NE(r.out.find("runs/m1/metrics.csv:1: column rmse_db appears twice"), std::string::npos) << r.out;
+  EXPECT_FALSE(fs::exists(d("report/report.md")));
 }
 
 TEST(ExperimentReport, BadFoldersAreRefusedNamingTheProblem) {

@@ -127,6 +127,12 @@ Result<Series> read_metrics(const std::string& path) {
   std::string line;
   if (!std::getline(in, line)) return Error{path + ": empty"};
   const auto head = split(line, ',');
+  // A column named twice is ambiguous (which one holds the numbers?): refused, not guessed.
+  for (std::size_t i = 0; i < head.size(); ++i)
+    for (std::size_t j = i + 1; j < head.size(); ++j)
+      if (!head[i].empty() && head[i] == head[j])
+        return Error{path + ":1: column " + head[i] + " appears twice in the header (columns " + std::to_string(i + 1) +
+                     " and " + std::to_string(j + 1) + ")"};
   auto col = [&](const char* name) -> int {
     for (std::size_t i = 0; i < head.size(); ++i)
       if (head[i] == name) return static_cast<int>(i);
@@ -163,11 +169,15 @@ Result<Series> read_metrics(const std::string& path) {
     s.distance.push_back(*v[4]);
     double link = kNan;
     if (cl >= 0) {
-      const std::string& cell = static_cast<std::size_t>(cl) < f.size() ? f[static_cast<std::size_t>(cl)] : std::string();
+      if (static_cast<std::size_t>(cl) >= f.size())
+        return Error{path + ":" + std::to_string(n) + ": the row has no rmse_link_db field (" + std::to_string(f.size()) +
+                     " fields, the header names " + std::to_string(head.size()) + ")"};
+      const std::string& cell = f[static_cast<std::size_t>(cl)];
       const auto x = tools::parse_decimal(cell);
-      // nan is what commap-sim writes for a row without a linked test pair.
+      // An empty cell is what commap-sim writes for a row without a linked test pair (outputs.cpp);
+      // "nan" is taken the same way.
       if (x && *x >= 0.0 && *x <= 1e9) link = *x;
-      else if (cell != "nan") return Error{path + ":" + std::to_string(n) + ": rmse_link_db " + cell + " is not a number in 0..1e9"};
+      else if (!cell.empty() && cell != "nan") return Error{path + ":" + std::to_string(n) + ": rmse_link_db " + cell + " is not a number in 0..1e9"};
     }
     s.rmse_link.push_back(link);
   }
