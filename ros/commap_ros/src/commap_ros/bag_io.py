@@ -6,6 +6,8 @@ import csv
 import math
 import os
 import re
+import shutil
+import stat
 import tempfile
 
 READING_TYPE = 'commap_ros/SignalReading'
@@ -14,6 +16,7 @@ POSE_TYPES = ('geometry_msgs/PoseWithCovarianceStamped', 'geometry_msgs/PoseStam
 COLUMNS = ('x_src', 'y_src', 'x_dst', 'y_dst', 'rssi_dbm')
 RSSI_RANGE = (-120.0, 0.0)  # common/physical_limits.hpp: what commap-map accepts
 MAX_COORD = 1e5
+MAX_CSV_BYTES = 64 << 20  # commap-map's bound on a CSV file
 
 
 class BagError(Exception):
@@ -67,6 +70,7 @@ def import_bag(path, pose_topic='/robot_{id}/amcl_pose', map_frame='map', max_ga
     topic_re = _pose_topic_regex(pose_topic)
     tracks, direct, peers = {}, [], []
     report = dict(messages=0, poses=0, signal_readings=0, peer_signals=0, unplaced=0, other=0)
+    _check_input(path, 'rosbag')
     try:
         bag = rosbag.Bag(path, 'r')
     except Exception as e:  # rosbag raises its own and OS errors: one message naming the file
@@ -130,13 +134,64 @@ def import_bag(path, pose_topic='/robot_{id}/amcl_pose', map_frame='map', max_ga
     return rows, report
 
 
+def _check_input(path, what):
+    """An input must be a regular file: a directory or a device (/dev/zero: endless) is refused
+    naming it, before anything reads it."""
+    try:
+        st = os.stat(path)
+    except OSError as e:
+        raise BagError('%s: cannot be read: %s' % (path, e.strerror))
+    if stat.S_ISDIR(st.st_mode):
+        raise BagError('%s: is a directory, not a %s' % (path, what))
+    if not stat.S_ISREG(st.st_mode):
+        raise BagError('%s: not a regular file (a device or a FIFO), not a %s' % (path, what))
+
+
+def _output(path):
+    """Where an output goes, as common/file_io's AtomicFile does it: (target, in_place). An existing
+    device or FIFO (/dev/null, /dev/full) is written in place, never replaced by a regular file;
+    a symbolic link is followed (its file is replaced, the link stays); a directory, or a folder
+    that does not exist, is refused naming -o."""
+    try:
+        st = os.stat(path)
+    except FileNotFoundError:
+        d = os.path.dirname(os.path.abspath(path))
+        if not os.path.isdir(d):
+            raise BagError('-o %s: its folder %s does not exist' % (path, os.path.dirname(path) or '.'))
+        return path, False
+    except OSError as e:
+        raise BagError('-o %s: %s' % (path, e.strerror))
+    if stat.S_ISDIR(st.st_mode):
+        raise BagError('-o %s: is a directory' % path)
+    if not stat.S_ISREG(st.st_mode):
+        return path, True
+    return os.path.realpath(path), False
+
+
+def _temporary_beside(target):
+    """A temporary file in the target's folder with the mode a new file gets (mkstemp's is 0600)."""
+    try:
+        fd, tmp = tempfile.mkstemp(prefix=os.path.basename(target) + '.', suffix='.tmp',
+                                   dir=os.path.dirname(os.path.abspath(target)))
+    except OSError as e:
+        raise BagError('-o %s: cannot create a file in its folder: %s' % (target, e.strerror))
+    mask = os.umask(0)
+    os.umask(mask)
+    os.fchmod(fd, 0o666 & ~mask)
+    return fd, tmp
+
+
 def _write_atomic(path, write):
-    d = os.path.dirname(os.path.abspath(path))
-    fd, tmp = tempfile.mkstemp(prefix=os.path.basename(path) + '.', suffix='.tmp', dir=d)
+    target, in_place = _output(path)
+    if in_place:
+        with open(target, 'w', newline='') as f:
+            write(f)
+        return
+    fd, tmp = _temporary_beside(target)
     try:
         with os.fdopen(fd, 'w', newline='') as f:
             write(f)
-        os.replace(tmp, path)
+        os.replace(tmp, target)
     except BaseException:
         os.unlink(tmp)
         raise
@@ -154,11 +209,23 @@ def write_readings_csv(path, rows):
 
 
 def _read_csv(path, required, optional):
+    if os.path.isdir(path):
+        raise BagError('%s: is a directory, not a CSV file' % path)
     try:
-        f = open(path, newline='', encoding='utf-8-sig')
+        f = open(path, 'rb')
     except OSError as e:
         raise BagError('%s: cannot be read: %s' % (path, e.strerror))
     with f:
+        # Bounded, as commap-map reads CSV: an endless device (/dev/zero) is an error, not a hang.
+        data = f.read(MAX_CSV_BYTES + 1)
+    if len(data) > MAX_CSV_BYTES:
+        raise BagError('%s: larger than the limit of %d bytes' % (path, MAX_CSV_BYTES))
+    try:
+        text = data.decode('utf-8-sig')
+    except UnicodeDecodeError as e:
+        raise BagError('%s: not UTF-8 text (byte %d)' % (path, e.start))
+    import io
+    with io.StringIO(text, newline='') as f:
         reader = csv.reader(f)
         header = [h.strip().strip('"') for h in next(reader, [])]
         missing = [c for c in required if c not in header]
@@ -257,13 +324,23 @@ def export_bag(out, readings_csv, trajectories_csv=None, start=1.0, period=1.0, 
                 m.pose.pose.orientation.w = math.cos(r['yaw'] / 2.0)
                 bag.write('/robot_%d/amcl_pose' % int(r['robot']), m, stamp)
 
-    d = os.path.dirname(os.path.abspath(out))
-    fd, tmp = tempfile.mkstemp(prefix=os.path.basename(out) + '.', suffix='.tmp', dir=d)
+    target, in_place = _output(out)
+    if in_place:
+        # rosbag seeks back over what it wrote: the bag is made in a scratch folder, then copied
+        # into the device or FIFO.
+        with tempfile.TemporaryDirectory() as d:
+            tmp = os.path.join(d, 'out.bag')
+            with rosbag.Bag(tmp, 'w') as bag:
+                write(bag)
+            with open(tmp, 'rb') as src, open(target, 'wb') as dst:
+                shutil.copyfileobj(src, dst)
+        return dict(readings=len(rows), poses=len(traj))
+    fd, tmp = _temporary_beside(target)
     os.close(fd)
     try:
         with rosbag.Bag(tmp, 'w') as bag:
             write(bag)
-        os.replace(tmp, out)
+        os.replace(tmp, target)
     except BaseException:
         os.unlink(tmp)
         raise
