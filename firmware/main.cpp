@@ -244,6 +244,14 @@ int main(int argc, char** argv) {
     return fail(kExitFailure, s.error().message);
   }
   if (Status s = firmware::check_output_folder(config.output); !s) return fail(kExitFailure, s.error().message);
+  if (Status s = firmware::check_outputs_are_not_inputs(
+          config.output, self,
+          {{"the config", args.config},
+           {args.team_key.empty() ? "robot.team_key" : "--team-key", args.team_key.empty() ? config.team_key : args.team_key},
+           {"robot.map", config.map}});
+      !s) {
+    return fail(kExitFailure, s.error().message);
+  }
 
   auto key = firmware::wire::TeamKey::from_file(args.team_key.empty() ? config.team_key : args.team_key);
   if (!key) return fail(kExitFailure, key.error().message);

@@ -29,6 +29,25 @@ Status check_output_folder(const std::string& dir) {
   return Done{};
 }
 
+Status check_outputs_are_not_inputs(const std::string& dir, int self,
+                                    const std::vector<std::pair<std::string, std::string>>& inputs) {
+  const std::string id = std::to_string(self);
+  for (const std::string& name : {"readings-" + id + ".csv", "censored-" + id + ".csv", "report-" + id + ".txt", "map-" + id + ".cmap"}) {
+    const std::string out = dir + "/" + name;
+    struct stat o {};
+    if (::stat(out.c_str(), &o) != 0) continue;  // not there yet: nothing of ours to overwrite
+    for (const auto& [key, path] : inputs) {
+      struct stat i {};
+      if (path.empty() || ::stat(path.c_str(), &i) != 0) continue;
+      if (i.st_dev == o.st_dev && i.st_ino == o.st_ino) {
+        return Error{"robot.output: " + dir + ": its " + name + " is " + key + " " + path +
+                     ", which the mission's end would overwrite; choose another folder or rename the file"};
+      }
+    }
+  }
+  return Done{};
+}
+
 Status check_start(const Pose2& start, const planning::OccupancyGrid& grid, const planning::FreeSpace& free_space) {
   char where[96];
   std::snprintf(where, sizeof where, "mission.start: (%.2f, %.2f)", start.x, start.y);

@@ -4,6 +4,8 @@
 #pragma once
 
 #include <string>
+#include <utility>
+#include <vector>
 
 #include "common/pose.hpp"
 #include "common/result.hpp"
@@ -15,6 +17,14 @@ namespace commap::firmware {
 // robot.output: created when absent (one level, as the unit's StateDirectory is), then it must be
 // a folder this process can create files in (a file is made and removed there).
 Status check_output_folder(const std::string& dir);
+
+// The files robot `self` writes into robot.output at the end (readings-ID.csv, censored-ID.csv,
+// report-ID.txt, map-ID.cmap) must not be one of the files it reads (`inputs`: a key naming
+// each, e.g. "--config", and its path): written, they would replace the config or the team key.
+// Compared by device and inode, so any spelling of the same file is seen; an input that does not
+// exist is none.
+Status check_outputs_are_not_inputs(const std::string& dir, int self,
+                                    const std::vector<std::pair<std::string, std::string>>& inputs);
 
 // mission.start: inside the map, on a free cell, and with the robot's footprint clear of walls
 // (the free space's configuration space), so that the first path can be planned from it.

@@ -139,6 +139,35 @@ TEST(CommapRobot, AnOutputThatIsNotAWritableFolderIsRefused) {
   }
 }
 
+// The files written at the end (readings-ID.csv, censored-ID.csv, report-ID.txt, map-ID.cmap)
+// replaced a config or team key that sat in robot.output under one of those names: the mission
+// ran, exit 0, and the config was gone. Refused at start, naming both, the file left whole.
+TEST(CommapRobot, AnOutputThatWouldOverwriteTheConfigOrTheTeamKeyIsRefused) {
+  if (!built()) GTEST_SKIP() << "build/commap is not built";
+  OneRobot o("output-is-input");
+  hal::fake::KobukiEmulator emu;
+  hal::fake::KobukiEmulatorPty pty(emu, o.r.serial.c_str());
+  if (std::string(pty.error()) != "") GTEST_SKIP() << "cannot open a pty: " << pty.error();
+  std::filesystem::create_directories(o.r.output);
+  test::spit(o.r.output + "/team.key", test::kTestTeamKey);  // robot.team_key is relative to the config
+  o.r.config = o.r.output + "/report-0.txt";
+  o.write();
+  const std::string config = test::slurp(o.r.config);
+  test::ToolRun run = test::run_tool("commap", "--config '" + o.r.config + "'");
+  EXPECT_EQ(run.status, 1) << run.out;
+  EXPECT_NE(run.out.find("robot.output: " + o.r.output + ": its report-0.txt is the config " + o.r.config), std::string::npos)
+      << run.out;
+  EXPECT_EQ(test::slurp(o.r.config), config);
+  // The team key, given on the command line, under the name of the censored readings.
+  o.r.config = o.dir("robot-0.toml");
+  o.write();
+  test::spit(o.r.output + "/censored-0.csv", test::kTestTeamKey);
+  run = test::run_tool("commap", "--config '" + o.r.config + "' --team-key '" + o.r.output + "/./censored-0.csv'");
+  EXPECT_EQ(run.status, 1) << run.out;
+  EXPECT_NE(run.out.find("its censored-0.csv is --team-key"), std::string::npos) << run.out;
+  EXPECT_EQ(test::slurp(o.r.output + "/censored-0.csv"), test::kTestTeamKey);
+}
+
 TEST(CommapRobot, AStartOutsideTheFreeSpaceIsRefused) {
   if (!built()) GTEST_SKIP() << "build/commap is not built";
   auto env = planning::load_environment("office");
