@@ -127,6 +127,43 @@ TEST(CommapSitl, SigtermStopsEveryRobotWithItsOutputs) {
   }
 }
 
+// Ctrl-C in the first moments, while the robots still load their maps (before their handlers):
+// the SIGTERM passed on ends them by the signal, which is what was asked, not a robot failure;
+// the bench exits 130 as after any Ctrl-C (it said 1 and "robot N ended with killed by TERM").
+TEST(CommapSitl, SigintWhileTheRobotsStartIsAnInterruptionNotAFailure) {
+  if (!built()) GTEST_SKIP() << "build/commap or build/commap-sitl is not built";
+  test::ScratchDir dir("sitl-int");
+  const std::string exe = test::tool_path("commap-sitl").string(), out = dir("sitl"), log = dir("sitl.txt");
+  const std::vector<std::string> args = {exe, "--robots", "2", "--strategy", "rand", "--minutes", "0.5", "--quiet", "--out", out};
+  std::vector<char*> argv;
+  for (const std::string& a : args) argv.push_back(const_cast<char*>(a.c_str()));
+  argv.push_back(nullptr);
+  posix_spawn_file_actions_t fa;
+  posix_spawn_file_actions_init(&fa);
+  posix_spawn_file_actions_addopen(&fa, STDOUT_FILENO, log.c_str(), O_WRONLY | O_CREAT | O_TRUNC, 0644);
+  posix_spawn_file_actions_adddup2(&fa, STDOUT_FILENO, STDERR_FILENO);
+  pid_t pid = -1;
+  ASSERT_EQ(::posix_spawn(&pid, exe.c_str(), &fa, nullptr, argv.data(), ::environ), 0);
+  posix_spawn_file_actions_destroy(&fa);
+  // Until the robots exist (their folders), then at once: they are still starting.
+  const auto t0 = std::chrono::steady_clock::now();
+  auto elapsed = [&] { return std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count(); };
+  int status = 0;
+  while (test::alive(pid, status) && elapsed() < 30.0 && !std::filesystem::exists(out + "/robot-1/log.txt"))
+    std::this_thread::sleep_for(std::chrono::milliseconds(2));
+  ::kill(pid, SIGINT);
+  while (test::alive(pid, status) && elapsed() < 90.0) std::this_thread::sleep_for(std::chrono::milliseconds(50));
+  if (test::alive(pid, status)) {
+    ::kill(pid, SIGKILL);
+    ::waitpid(pid, &status, 0);
+    FAIL() << "the bench did not stop after SIGINT:\n" << test::slurp(log);
+  }
+  const std::string text = test::slurp(log);
+  ASSERT_TRUE(WIFEXITED(status)) << text;
+  EXPECT_EQ(WEXITSTATUS(status), 130) << text;
+  EXPECT_EQ(text.find("ended with killed by TERM"), std::string::npos) << text;
+}
+
 TEST(CommapSitl, BadUsageIsRefusedBeforeAnythingRuns) {
   if (!built()) GTEST_SKIP() << "build/commap or build/commap-sitl is not built";
   test::ScratchDir dir("sitl-usage");

@@ -64,6 +64,9 @@ struct Robot {
   int notify_fd = -1;
   pid_t pid = -1;
   bool running = false, ready = false, stopping = false, fault = false;
+  // The bench's SIGTERM (its own SIGINT or SIGTERM passed on) reached it before READY=1: still
+  // loading, before its handlers, so it ends by the signal, as asked, with nothing written.
+  bool termed_starting = false;
   int status = 0;
   double last_ping_s = -1.0, abort_at_s = -1.0;
   double ended_s = -1.0, speed_at_end = 0.0;
@@ -327,6 +330,7 @@ int run_bench(const SitlOptions& o) {
       say("%s: stopping every robot (SIGTERM)", ::sigabbrev_np(g_signal.load()));
       for (Robot& r : robots)
         if (r.running) {
+          r.termed_starting = !r.ready;
           ::kill(r.pid, SIGCONT);  // a stopped one too
           ::kill(r.pid, SIGTERM);
         }
@@ -491,7 +495,11 @@ int run_bench(const SitlOptions& o) {
     const std::string id = std::to_string(r.id);
     const std::string report = slurp(r.dir + "/report-" + id + ".txt");
     const bool clean = WIFEXITED(r.status) && WEXITSTATUS(r.status) == 0;
-    if (!clean && !r.fault) {
+    const bool termed_as_asked = r.termed_starting && WIFSIGNALED(r.status) && WTERMSIG(r.status) == SIGTERM;
+    if (termed_as_asked) {
+      std::fprintf(stderr, "commap-sitl: robot %d was still starting (not READY) at SIG%s: the SIGTERM passed on ended it before it wrote anything\n",
+                   r.id, ::sigabbrev_np(g_signal.load()));
+    } else if (!clean && !r.fault) {
       std::fprintf(stderr, "commap-sitl: robot %d ended with %s; its log (%s):\n%s\n", r.id, describe_status(r.status).c_str(),
                    r.log.c_str(), slurp(r.log).c_str());
       result = tools::kExitBadInput;
