@@ -86,7 +86,7 @@ class Served {
     std::vector<std::uint8_t> req(5 + payload.size());
     req[0] = static_cast<std::uint8_t>(op);
     commap::le::put_u32(req.data() + 1, static_cast<std::uint32_t>(payload.size()));
-    std::memcpy(req.data() + 5, payload.data(), payload.size());
+    if (!payload.empty()) std::memcpy(req.data() + 5, payload.data(), payload.size());  // data() may be null
     send_raw(req);
     std::uint8_t head[5];
     if (!read_n(head, 5)) return '\0';
