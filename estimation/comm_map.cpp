@@ -51,14 +51,11 @@ void CommMap::apply_beta_prior() {
 double CommMap::prior_mean(const LocationPair& x) const { return mean_value(config_, hyper_, x); }
 
 double CommMap::prior_latent_var(const LocationPair& x) const {
-  const PairKernel kern = kernel();
-  double xs[kInputDim];
-  kern.scale(x, xs);
   double h[kMaxMeanFeatures];
   mean_features(config_, x, h);
   double hb = 0.0;
   for (int u = 0; u < features(); ++u) hb += h[u] * h[u] * beta_prior_var_[u];
-  return hyper_.signal_var * kern.diag(xs) + hb;
+  return prior_field_var(x) + hb;
 }
 
 double CommMap::prior_field_var(const LocationPair& x) const {

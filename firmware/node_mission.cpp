@@ -67,9 +67,10 @@ hal::Nanos Node::Impl::arrival_deadline(double travel_m, hal::Nanos t) const {
   return t + seconds(std::min(s, 3600.0));
 }
 
-// PM step (6), for the leader and the follower alike: stop, then (mission_leader /
+// PM step (6), for the leader and the follower alike: counted, stop, then (mission_leader /
 // mission_follower's kBackup) the path to the backup; the leader's search state starts over.
 void Node::Impl::begin_backup(hal::Nanos t) {
+  ++counters.backups_taken;
   set_mode(Mode::kBackup);
   driving_to_backup = false;
   searches = 0;
@@ -198,7 +199,6 @@ void Node::Impl::mission_leader(hal::Nanos t) {
         // Out of touch (or heard one way only, for twice as long: a link near the cutoff passes
         // a poll and its reply now and then) since a directive went unacked, or since the pair
         // arrived: to the pair's meeting places (6).
-        ++counters.backups_taken;
         begin_backup(t);
       }
       break;
@@ -248,7 +248,6 @@ void Node::Impl::mission_leader(hal::Nanos t) {
     case Mode::kDriving:  // (4)
       if (t > deadline) {
         ++counters.deadlines_missed;
-        ++counters.backups_taken;
         begin_backup(t);
       } else if (!follower.active()) {
         set_mode(Mode::kArrived);
@@ -261,13 +260,11 @@ void Node::Impl::mission_leader(hal::Nanos t) {
         set_mode(Mode::kConnect);
       } else if (t > deadline) {
         ++counters.deadlines_missed;
-        ++counters.backups_taken;
         begin_backup(t);
       } else if (t - std::max(mode_since, f.last_heard) > seconds(config.limits.leader_silence_s)) {
         // At the target and the follower silent as long as a follower waits for a silent leader
         // before it leaves for its backup: it has left (or will), so go too, not at the deadline.
         ++counters.follower_silences;
-        ++counters.backups_taken;
         begin_backup(t);
       }
       break;
@@ -336,11 +333,9 @@ void Node::Impl::mission_follower(hal::Nanos t) {
       }
       if (t > deadline) {
         ++counters.deadlines_missed;
-        ++counters.backups_taken;
         begin_backup(t);
       } else if (leader_silent) {
         ++counters.leader_silences;
-        ++counters.backups_taken;
         begin_backup(t);
       }
       break;
@@ -355,7 +350,6 @@ void Node::Impl::mission_follower(hal::Nanos t) {
       if ((t > deadline && !leader_replanning) || leader_silent) {
         if (leader_silent) ++counters.leader_silences;
         else ++counters.deadlines_missed;
-        ++counters.backups_taken;
         begin_backup(t);
       }
       break;
