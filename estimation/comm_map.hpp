@@ -67,6 +67,7 @@ struct FitReport {
   bool fitted = false;             // false only when there are no readings
   bool warm = false;               // the fit took the warm path (FitMode)
   bool kept_previous = false;      // kAuto's full fit ended below the previous state, which it kept
+  bool moved_pairs = false;        // the warm fit re-placed the inducing pairs first (new readings out of their reach)
   std::uint32_t evaluations = 0;   // bound evaluations (data passes; a warm fit's first needs none) done
   double bound = 0.0;              // the VFE bound at the returned parameters
   int inducing = 0;                // M used
@@ -297,6 +298,9 @@ class CommMap {
   // fit and at the last full fit (FitMode::kAuto's rule).
   bool warm_state_ = false;
   std::size_t readings_at_fit_ = 0, readings_at_full_fit_ = 0;
+  // The inducing pairs' reach at the last fit: tr Phi and sum k0_ii of the readings then
+  // (README.md, "Warm refits": the new readings' share tells whether the pairs still reach them).
+  double trace_at_fit_ = 0.0, kdiag_at_fit_ = 0.0;
   // kAuto's full fit: the previous state, re-solved, as a candidate (its pairs, sums, optimum
   // and Adam state).
   bool keep_previous_ = false;

@@ -25,6 +25,13 @@ constexpr int kArdRounds = 2;
 // Adam rates per step: 0.05 lengthscales for the pairs, 0.15 in log-lengthscale (measured on
 // the office comparison data: the lengthscale otherwise lags the pairs).
 constexpr double kPairRate = 0.05, kLogLengthscaleRate = 0.15;
+// A warm refit re-places the inducing pairs (warm-started k-means, one pass) when the readings
+// added since the last fit are covered by them less than this fraction as well as the readings
+// then were (their Nystrom share of k0_ii). Kept pairs out of reach of new readings leave those
+// to the noise and the trace term, which pulls s2 down: in the office missions warm refits
+// halved the signal variance and the map claimed 3 dB where it was 6 dB off. Measured on 20
+// realistic missions (README.md, "Warm refits").
+constexpr double kWarmReach = 0.75;
 
 }  // namespace
 
@@ -160,6 +167,25 @@ FitReport CommMap::warm_fit(const Budget& budget, const FitOptions& options, Fit
     return full_fit(budget, rep);
   }
   std::uint32_t evals = 1;
+  // The new readings' share of k0_ii that the kept pairs reach, against the readings' at the
+  // last fit: far below, the pairs are moved to the data (k-means from the current pairs, then
+  // the sums rebuilt at them: one data pass) before the closed-form optimum.
+  const double new_kdiag = ks_.kdiag - kdiag_at_fit_, new_trace = vfe_.trace_phi() - trace_at_fit_;
+  if (kdiag_at_fit_ > 0.0 && new_kdiag > 0.0 &&
+      new_trace < kWarmReach * (trace_at_fit_ / kdiag_at_fit_) * new_kdiag && budget.may_start(evals)) {
+    kmeans_.run(store_.readings(), kernel(), config_.inducing, m_, z_);
+    scale_inducing();
+    rebuild_sums();
+    ++evals;
+    ++total_evaluations_;
+    best_h = hyper_;
+    best_f = factorize() ? vfe_.optimum(ts_, ks_.kdiag, config_.noise_var_min, best_h) : -INFINITY;
+    if (!std::isfinite(best_f)) {
+      warm_state_ = false;
+      return full_fit(budget, rep);
+    }
+    rep.moved_pairs = true;
+  }
   best_ks_ = ks_;
   const int steps = std::min(std::max(options.warm_steps, 0), config_.inducing_steps);
   if (steps > 0) optimise_inducing(budget, evals, best_h, best_f, steps, true);
@@ -174,7 +200,12 @@ FitReport CommMap::finish_fit(const Budget& budget, const Hyperparameters& best_
   hyper_ = best_h;
   scale_inducing();
   ks_ = best_ks_;
-  const bool ok = factorize() && build_posterior(offsets, &budget);
+  const bool factored = factorize();
+  if (factored) {  // the reach of the pairs over these readings, for the next warm fit
+    trace_at_fit_ = vfe_.trace_phi();
+    kdiag_at_fit_ = ks_.kdiag;
+  }
+  const bool ok = factored && build_posterior(offsets, &budget);
   warm_state_ = ok;
   readings_at_fit_ = store_.size();
   rep.fitted = ok;

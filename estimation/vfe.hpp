@@ -65,6 +65,9 @@ class Vfe {
   // The lengthscales' log prior at the current factorisation, added to every bound (the
   // caller knows the lengthscales; set before factorize()).
   void set_lengthscale_log_prior(double lp) { lp_len_ = lp; }
+  // tr Phi = tr(L^-1 Psi2 L^-T) of the last factorize(): sum over the readings of the inducing
+  // pairs' share of k0(x_i, x_i), the Nystrom approximation's (at most ks.kdiag).
+  double trace_phi() const { return trace_phi_; }
 
   // ---- the sums ----
   // All sums from the readings: blocks of kBlock readings, one kernel block and one symmetric

@@ -7,6 +7,7 @@
 #include <gtest/gtest.h>
 
 #include <cmath>
+#include <cstdio>
 #include <memory>
 #include <random>
 #include <vector>
@@ -219,6 +220,56 @@ TEST(WarmFit, ARunOfDefaultRefitsStaysCloseToColdFits) {
   ASSERT_TRUE(rc.fitted);
   EXPECT_GT(map->bound(), rc.bound - 2e-3 * std::abs(rc.bound));
   EXPECT_LT(held_out_rmse(*map, w, 57), 1.05 * held_out_rmse(*cold, w, 57));
+}
+
+// Readings in new ground (out of the kept pairs' reach) move the pairs before a warm refit:
+// kept, they would leave the new readings to the noise and the trace term, which pulls the
+// signal variance down (comm_map_fit.cpp, kWarmReach). Readings where the pairs are stay warm.
+TEST(WarmFit, ReadingsOutOfThePairsReachMoveThemFirst) {
+  test::SyntheticWorld w;
+  std::mt19937_64 rng(61);
+  std::normal_distribution<double> noise(0.0, w.noise_sd);
+  std::uniform_real_distribution<double> u(0.0, 1.0);
+  auto reading = [&](double x0, double x1, std::uint32_t seq) {
+    Reading r;
+    r.pair = {{x0 + (x1 - x0) * u(rng), w.height * u(rng)}, {x0 + (x1 - x0) * u(rng), w.height * u(rng)}, 0};
+    r.pair.walls = test::SyntheticWorld::walls(r.pair.src, r.pair.dst);
+    r.rssi_dbm = w.truth(r.pair) + noise(rng);
+    r.robot = 1;
+    r.seq = seq;
+    return r;
+  };
+  std::vector<Reading> data;
+  for (std::uint32_t i = 0; i < 600; ++i) data.push_back(reading(0.0, 12.0, i));
+  for (std::uint32_t i = 600; i < 650; ++i) data.push_back(reading(0.0, 12.0, i));    // where the pairs are
+  for (std::uint32_t i = 650; i < 740; ++i) data.push_back(reading(26.0, 40.0, i));   // new ground
+  ModelConfig cfg;
+  cfg.inducing = 32;
+  auto map = with_readings(cfg, data, 600);
+  ASSERT_TRUE(map->fit(EvaluationBudget(100)).fitted);
+  for (std::size_t i = 600; i < 650; ++i) (void)map->add(data[i]);
+  const FitReport same = map->fit(EvaluationBudget(100));
+  ASSERT_TRUE(same.warm);
+  EXPECT_FALSE(same.moved_pairs);
+  for (std::size_t i = 650; i < data.size(); ++i) (void)map->add(data[i]);
+  ASSERT_TRUE(map->fits_warm());  // 140 since the full fit of 600: within the growth rule
+  const FitReport moved = map->fit(EvaluationBudget(100));
+  ASSERT_TRUE(moved.warm);
+  EXPECT_TRUE(moved.moved_pairs);
+  EXPECT_EQ(moved.evaluations, 4u);  // the pass-free start, the rebuild at the moved pairs, one Adam step
+  // Against a cold fit of the same readings: the signal variance kept, the new ground predicted.
+  auto cold = with_readings(cfg, data, data.size());
+  ASSERT_TRUE(cold->fit(EvaluationBudget(100)).fitted);
+  EXPECT_GT(map->hyper().signal_var, 0.5 * cold->hyper().signal_var);
+  double e_warm = 0.0, e_cold = 0.0;
+  for (int i = 0; i < 500; ++i) {
+    const LocationPair q = reading(26.0, 40.0, 0).pair;
+    e_warm += std::pow(map->predict(q).mean_dbm - w.truth(q), 2);
+    e_cold += std::pow(cold->predict(q).mean_dbm - w.truth(q), 2);
+  }
+  EXPECT_LT(std::sqrt(e_warm / 500), 1.08 * std::sqrt(e_cold / 500));  // kept pairs: 1.14
+  std::printf("moved pairs: s2 %.3f (cold %.3f), new-ground RMSE %.3f (cold %.3f) dB\n", map->hyper().signal_var,
+              cold->hyper().signal_var, std::sqrt(e_warm / 500), std::sqrt(e_cold / 500));
 }
 
 }  // namespace
