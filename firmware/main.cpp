@@ -71,6 +71,9 @@ constexpr hal::Nanos kFinalMergeGrace = 10 * hal::kNanosPerSecond;
 constexpr auto kStationRefresh = std::chrono::milliseconds(100);
 // The final map's fit runs after the loop, off any budget of the mission: a generous bound.
 constexpr std::uint32_t kFinalFitEvaluations = 60;
+// A Kobuki streams feedback within a frame or two of its port opening; one that has not after
+// this long is down (switched off), and the log says so once.
+constexpr hal::Nanos kBaseAnswers = 2 * hal::kNanosPerSecond;
 
 // Set by the signal handlers, read by the loop: lock-free atomics are async-signal-safe.
 std::atomic<bool> g_stop{false};
@@ -373,6 +376,8 @@ int main(int argc, char** argv) {
   hal::Nanos finished_at = -1;
   bool serial_up = serial.status().connected;
   bool pose_lost = false;
+  bool base_up = false, base_seen = false;
+  const hal::Nanos started = clock.now();
   notifier.ready();
   while (!g_stop.load()) {
     node.tick();
@@ -381,10 +386,24 @@ int main(int argc, char** argv) {
     if (node.pose_lost() != pose_lost) {
       pose_lost = !pose_lost;
       if (pose_lost) {
-        loop_log("commap: pose lost: %s; the base stands and no reading is taken until it is back", node.pose_lost_cause());
+        loop_log("commap: pose lost (mission step %s): %s; the base stands and no reading is taken until it is back",
+                 firmware::to_string(node.mode()), node.pose_lost_cause());
       } else {
-        loop_log("commap: pose back");
+        loop_log("commap: pose back (mission step %s)", firmware::to_string(node.mode()));
       }
+    }
+    // The base's feedback (the link may be up with the base switched off), once each way; a base
+    // that never streamed is named once, after the time it takes to answer.
+    const hal::BaseState& bs = base.state();
+    if (bs.streaming != base_up && (base_up || base_seen || clock.now() - started >= kBaseAnswers)) {
+      base_up = bs.streaming;
+      if (base_up) {
+        loop_log("commap: base up: %s", config.serial.c_str());
+      } else {
+        loop_log("commap: base down (mission step %s): %s; the robot stands", firmware::to_string(node.mode()),
+                 bs.status);
+      }
+      base_seen = true;
     }
     // The serial link's losses and returns, once each, in the log (the report has the counts).
     if (serial.status().connected != serial_up) {

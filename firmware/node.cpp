@@ -10,6 +10,7 @@
 
 #include "estimation/budget.hpp"
 #include "firmware/node_impl.hpp"
+#include "firmware/node_status.hpp"
 
 namespace commap::firmware {
 
@@ -212,11 +213,21 @@ void Node::write_report(std::FILE* out) const {
   const Impl& s = *impl_;
   char buf[4096];
   s.scheduler->report(buf);
-  std::fprintf(out, "robot %d (%s, %s): mode %s%s%s, %zu readings, %zu censored, %.1f m travelled\n", s.config.self,
-               to_string(s.self->role), to_string(s.config.strategy), to_string(s.mode),
-               s.have_pose && !s.pose_fresh ? ", POSE LOST: " : "", s.have_pose && !s.pose_fresh ? s.pose_lost_cause : "",
-               s.log.size(),
-               s.log.censored_size(), s.travelled_m);
+  const hal::BaseState& b = s.board.base->state();
+  // The mode says what the robot does: "base down" or "pose lost" (with the cause) before the
+  // mission's step, which goes on being what it was (the robot stands meanwhile).
+  std::fprintf(out, "robot %d (%s, %s): mode ", s.config.self, to_string(s.self->role), to_string(s.config.strategy));
+  switch (condition_of(b, s.have_pose && !s.pose_fresh)) {
+    case Condition::kNominal: std::fprintf(out, "%s", to_string(s.mode)); break;
+    case Condition::kBaseDown:
+      std::fprintf(out, "base down (mission step %s), BASE DOWN: %s", to_string(s.mode), b.status);
+      break;
+    case Condition::kPoseLost:
+      std::fprintf(out, "pose lost (mission step %s), POSE LOST: %s", to_string(s.mode), s.pose_lost_cause);
+      break;
+  }
+  std::fprintf(out, ", %zu readings, %zu censored, %.1f m travelled\n", s.log.size(), s.log.censored_size(),
+               s.travelled_m);
   std::fputs(buf, out);
   const NodeCounters& c = s.counters;
   std::fprintf(out,
@@ -256,7 +267,12 @@ void Node::write_report(std::FILE* out) const {
                ", would block %" PRIu64 ", errors %" PRIu64 "\n",
                rc.sent, rc.received, rc.queue_full, rc.malformed, rc.truncated, rc.own, rc.too_large, rc.would_block,
                rc.errors);
-  const hal::BaseState& b = s.board.base->state();
+  // The RSSI source's own datagrams (the signal feed's UDP, nl80211's netlink replies).
+  const hal::RssiSourceDrops d = s.board.rssi->drops();
+  std::fprintf(out,
+               "rssi: accepted %" PRIu64 "; dropped: receive queue full (kernel) %" PRIu64 ", malformed %" PRIu64
+               ", oversize %" PRIu64 ", peers beyond the table %" PRIu64 ", errors %" PRIu64 "\n",
+               d.accepted, d.queue_full, d.malformed, d.truncated, d.table_full, d.errors);
   if (b.status[0] != '\0') std::fprintf(out, "base: %s\n", b.status);
 }
 
@@ -273,17 +289,20 @@ void Node::Impl::task_hal() {
   const std::size_t n = board.base->take_odometry(odometry_buf);
   for (std::size_t i = 0; i < n; ++i) {
     const OdometryReading& r = odometry_buf[i];
-    // A new reference after the first (a reconnect, or feedback back after a silence the driver
-    // cannot bridge: hal/README.md, "Base driver") while the base held a moving setpoint: it drove
-    // on, blind, and the counters cannot say how far (they may have wrapped, or restarted).
-    if (r.rebase && last_sample_stamp >= 0 && moving_at_last_sample && !pose_latched) {
+    // A new reference after the first (a reconnect, feedback back after a silence the driver
+    // cannot bridge: hal/README.md, "Base driver", or a step the odometry cannot read because its
+    // counters may have wrapped) while the base held a moving setpoint: it drove on, blind, and
+    // the counters cannot say how far (they may have wrapped, or restarted).
+    const std::uint64_t unbridged = dead_reckoning.odometry().unbridged_gaps();
+    (void)dead_reckoning.update(r);
+    const bool new_reference = r.rebase || dead_reckoning.odometry().unbridged_gaps() != unbridged;
+    if (new_reference && last_sample_stamp >= 0 && moving_at_last_sample && !pose_latched) {
       pose_latched = true;
       pose_gap_s = static_cast<double>(r.stamp - last_sample_stamp) / 1e9;
       pose_lost_cause = "a feedback gap while the base drove (it kept its last setpoint; the motion was not measured)";
     }
     last_sample_stamp = r.stamp;
     moving_at_last_sample = setpoint_moving;
-    (void)dead_reckoning.update(r);
   }
   std::optional<PoseEstimate> p;
   if (board.pose != nullptr) p = board.pose->pose(t);

@@ -8,6 +8,7 @@
 #include <optional>
 
 #include "firmware/node_impl.hpp"
+#include "firmware/node_status.hpp"
 #include "planning/wall_count.hpp"
 
 namespace commap::firmware {
@@ -280,7 +281,10 @@ void Node::Impl::on_readings(const wire::Message& m, const wire::ReadingsMsg& r)
 void Node::Impl::send_state() {
   wire::StateMsg s;
   s.pose = pose;
-  s.mode = static_cast<std::uint8_t>(mode);
+  // A robot whose base is down or whose pose is lost stands (task_follow): the team sees it
+  // stopped, not in the step its mission is in (the wire has no "lost"; firmware/README.md).
+  s.mode = static_cast<std::uint8_t>(
+      condition_of(board.base->state(), have_pose && !pose_fresh) == Condition::kNominal ? mode : Mode::kStopped);
   s.teammate = partner >= 0 ? static_cast<std::uint16_t>(partner) : wire::kToAll;
   // Graph robots have no partner: the field carries the step of the plan they are at.
   if (config.strategy == Strategy::kGraph) s.teammate = graph_step;

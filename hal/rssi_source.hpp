@@ -27,6 +27,17 @@ struct RssiReading {
   Nanos stamp = 0;                       // clock time of the poll that produced it
 };
 
+// What a source that reads datagrams of its own (a socket: the signal feed's UDP, nl80211's
+// netlink replies) dropped before a reading came of them, by layer, for the report's `rssi:` line.
+struct RssiSourceDrops {
+  std::uint64_t accepted = 0;    // datagrams taken
+  std::uint64_t queue_full = 0;  // dropped by the kernel, the socket's receive queue full (SO_RXQ_OVFL)
+  std::uint64_t malformed = 0;   // refused: not the format (size, magic, version, count, checksum, values)
+  std::uint64_t truncated = 0;   // longer than the largest the format allows (MSG_TRUNC)
+  std::uint64_t table_full = 0;  // entries for more peers than the source's table holds
+  std::uint64_t errors = 0;      // socket errors
+};
+
 class RssiSource {
  public:
   virtual ~RssiSource() = default;
@@ -37,6 +48,9 @@ class RssiSource {
   // Asks for one peer (several drivers omit stations from a dump but answer for one MAC).
   // std::nullopt when the peer is not heard or has no usable signal, or on failure.
   virtual std::optional<RssiReading> query(const MacAddress& mac) = 0;
+  // Its drops so far. A source with no datagrams of its own (the simulator's medium-backed fake,
+  // whose radio counts its own) has none: all zero.
+  virtual RssiSourceDrops drops() const { return {}; }
 };
 
 }  // namespace commap::hal

@@ -4,6 +4,7 @@
 #include <arpa/inet.h>
 #include <netinet/in.h>
 #include <sys/socket.h>
+#include <sys/uio.h>
 #include <unistd.h>
 
 #include <cerrno>
@@ -77,6 +78,10 @@ Result<std::unique_ptr<SignalFeedSource>> SignalFeedSource::open(std::uint16_t p
   const int fd = ::socket(AF_INET, SOCK_DGRAM | SOCK_NONBLOCK | SOCK_CLOEXEC, 0);
   if (fd < 0) return Error{std::string("signal feed: socket: ") + std::strerror(errno)};
   std::unique_ptr<SignalFeedSource> s(new SignalFeedSource(fd, clock, expiry));
+  // Each datagram then comes with the kernel's count of those it dropped for a full queue.
+  const int one = 1;
+  if (::setsockopt(fd, SOL_SOCKET, SO_RXQ_OVFL, &one, sizeof one) != 0)
+    return Error{std::string("signal feed: SO_RXQ_OVFL: ") + std::strerror(errno)};
   sockaddr_in local{};
   local.sin_family = AF_INET;
   local.sin_port = htons(port);
@@ -92,13 +97,39 @@ SignalFeedSource::~SignalFeedSource() {
   if (fd_ >= 0) ::close(fd_);
 }
 
+RssiSourceDrops SignalFeedSource::drops() const {
+  RssiSourceDrops d;
+  d.accepted = counters_.accepted;
+  d.queue_full = counters_.queue_full;
+  d.malformed = counters_.rejected;
+  d.truncated = counters_.oversize;
+  d.table_full = counters_.table_full;
+  d.errors = counters_.socket_errors;
+  return d;
+}
+
 void SignalFeedSource::drain() {
   for (int i = 0; i < kMaxReadsPerPoll; ++i) {
-    const ssize_t k = ::recv(fd_, buf_.data(), buf_.size(), MSG_DONTWAIT | MSG_TRUNC);
+    iovec iov{buf_.data(), buf_.size()};
+    msghdr msg{};
+    msg.msg_iov = &iov;
+    msg.msg_iovlen = 1;
+    msg.msg_control = control_.data();
+    msg.msg_controllen = control_.size();
+    const ssize_t k = ::recvmsg(fd_, &msg, MSG_DONTWAIT | MSG_TRUNC);
     if (k < 0) {
       if (errno == EINTR) continue;
       if (errno != EAGAIN && errno != EWOULDBLOCK) ++counters_.socket_errors;
       return;
+    }
+    // The kernel's count of datagrams it dropped for a full receive queue (cumulative, 32 bits):
+    // a world that sends faster than the robot reads loses signal the robot never sees.
+    for (cmsghdr* c = CMSG_FIRSTHDR(&msg); c != nullptr; c = CMSG_NXTHDR(&msg, c)) {
+      if (c->cmsg_level == SOL_SOCKET && c->cmsg_type == SO_RXQ_OVFL && c->cmsg_len >= CMSG_LEN(sizeof(std::uint32_t))) {
+        std::uint32_t dropped = 0;
+        std::memcpy(&dropped, CMSG_DATA(c), sizeof dropped);
+        counters_.queue_full = dropped;
+      }
     }
     if (static_cast<std::size_t>(k) > kMaxFeedBytes) {
       ++counters_.oversize;
@@ -117,7 +148,10 @@ void SignalFeedSource::drain() {
         if (p.used && p.mac == f.entries[e].mac) { slot = &p; break; }
         if (slot == nullptr && !p.used) slot = &p;
       }
-      if (slot == nullptr) continue;  // more peers than the table: the feed names at most 16
+      if (slot == nullptr) {  // more peers than the table: a datagram names at most 16, a world more
+        ++counters_.table_full;
+        continue;
+      }
       *slot = {true, f.entries[e].mac, f.entries[e].signal_dbm, now};
     }
   }

@@ -50,6 +50,8 @@ struct FeedCounters {
   std::uint64_t rejected = 0;       // any FeedError
   std::uint64_t oversize = 0;
   std::uint64_t socket_errors = 0;
+  std::uint64_t queue_full = 0;     // dropped by the kernel for a full receive queue (SO_RXQ_OVFL)
+  std::uint64_t table_full = 0;     // entries for a 17th peer and beyond: not kept
 };
 
 class SignalFeedSource final : public RssiSource {
@@ -65,6 +67,7 @@ class SignalFeedSource final : public RssiSource {
   std::optional<RssiReading> query(const MacAddress& mac) override;
   std::uint16_t bound_port() const { return port_; }
   const FeedCounters& counters() const { return counters_; }
+  RssiSourceDrops drops() const override;
 
  private:
   SignalFeedSource(int fd, const Clock& clock, Nanos expiry) : fd_(fd), clock_(clock), expiry_(expiry) {}
@@ -81,6 +84,7 @@ class SignalFeedSource final : public RssiSource {
   std::uint16_t port_ = 0;
   std::array<Peer, kMaxFeedPeers> peers_{};
   std::array<std::uint8_t, kMaxFeedBytes + 1> buf_{};
+  alignas(8) std::array<std::uint8_t, 64> control_{};  // recvmsg's ancillary data: the drop count
   FeedCounters counters_;
 };
 

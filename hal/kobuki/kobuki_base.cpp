@@ -139,10 +139,19 @@ void KobukiBase::on_payload(std::span<const std::uint8_t> payload, Nanos now) {
   }
   if (!fb.has(kFbBasicSensorData)) return;
 
-  if (state_.feedback_frames > 0 && now - state_.last_feedback > config_.resync_gap) {
+  // The silence is measured from the last frame that came, accepted or not: frames refused
+  // after a restart are no silence.
+  const Nanos silence = now - last_frame_;
+  const bool had_frame = have_frame_;
+  have_frame_ = true;
+  last_frame_ = now;
+  if (had_frame && silence > config_.resync_gap) {
     ++counters_.resyncs;
-    check_.reset();
-    rebase_next_ = true;
+    if (silence > config_.bridge_gap) {
+      ++counters_.gap_rebases;
+      check_.reset();
+      rebase_next_ = true;
+    }
     version_answered_ = false;
     request_versions(now);
   }
@@ -156,8 +165,12 @@ void KobukiBase::on_payload(std::span<const std::uint8_t> payload, Nanos now) {
     // The base restarted its counters without a silence long enough for a resync (switched off
     // and on quickly): as after a resync, its version is asked again.
     chain_rebases_seen_ = check_.counters().chain_rebases;
-    version_answered_ = false;
-    request_versions(now);
+    // Unless one went out within the retry period (a resync just asked, after the silence, so
+    // its answer is the restarted firmware's; poll() repeats it until answered).
+    if (now - last_version_request_ >= config_.version_retry) {
+      version_answered_ = false;
+      request_versions(now);
+    }
   }
   const BasicSensorData& b = fb.basic;
   if (verdict != FeedbackVerdict::kHold) publish_odometry(fb, now);

@@ -22,9 +22,14 @@ struct KobukiBaseConfig {
   Nanos stream_timeout = 200 * kNanosPerMilli;   // no feedback for this long: not streaming
   Nanos version_retry = 1000 * kNanosPerMilli;   // Request Extra again until answered
   // Feedback resuming after a silence this long may come from a rebooted base (switched off and
-  // on with the USB link up): its counters restarted, so odometry is re-based and the version
-  // asked again. Shorter silences keep the counters, which carry the motion across the gap.
+  // on with the USB link up): the version is asked again. Up to bridge_gap the counters are kept
+  // and carry the motion across the gap, unless the frames after it do not follow the last one
+  // (FeedbackCheck: a base that restarted its clock and counters is a chain, a new reference).
+  // After a longer silence the next sample is a new reference (`rebase`) whatever it says: the
+  // 16-bit wheel counters cover 2.79 m, 3.47 s at the base's 0.7 m/s + 15 %, and the odometry's
+  // own bound (estimation::OdometryConfig::max_bridged_gap_s) is 2.5 s.
   Nanos resync_gap = 1000 * kNanosPerMilli;
+  Nanos bridge_gap = 2500 * kNanosPerMilli;
   std::uint16_t gpo = kGpoDefault;               // the General Purpose Output register, sent at start
   bool use_gyro = true;                          // heading from the gyro (the vendor's default)
   // Battery thresholds (the vendor's: full 16.5 V, low 14.0 V, dangerous 13.2 V).
@@ -42,6 +47,7 @@ struct KobukiCounters {
   std::uint64_t version_requests = 0;
   std::uint64_t link_losses = 0;
   std::uint64_t resyncs = 0;  // feedback resumed after resync_gap
+  std::uint64_t gap_rebases = 0;  // ... after bridge_gap: a new reference
 };
 
 // The battery level for a voltage (kUnknown when v is not positive).
@@ -93,6 +99,8 @@ class KobukiBase final : public MotorBase {
   BaseControl setpoint_;
   Nanos setpoint_time_ = 0;
   bool have_setpoint_ = false;
+  bool have_frame_ = false;   // a frame with Basic Sensor Data came since connect
+  Nanos last_frame_ = 0;      // when the last one came (accepted or refused)
   bool was_connected_ = false;
   bool version_answered_ = false;
   Nanos last_version_request_ = 0;

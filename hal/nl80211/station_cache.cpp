@@ -29,6 +29,7 @@ void StationCache::refresh() {
       if (const std::optional<RssiReading> r = inner_.query(peers_[p])) t.readings[t.count++] = *r;
     }
     t.ever = true;
+    t.drops = inner_.drops();
     // Publish: the written table becomes the middle one, marked fresh; the old middle is ours.
     back_ = middle_.exchange(back_ | kFresh, std::memory_order_acq_rel) & ~kFresh;
     ++counters_.refreshes;

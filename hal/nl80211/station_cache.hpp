@@ -42,6 +42,8 @@ class StationCache final : public RssiSource {
   // that stopped coming goes stale and the node refuses it). Never waits, never allocates.
   std::optional<std::size_t> poll(std::span<RssiReading> out) override;
   std::optional<RssiReading> query(const MacAddress& mac) override;
+  // The reader's drops as of the table the loop last took (they travel with the table).
+  RssiSourceDrops drops() const override { return tables_[front_].drops; }
 
   // The refresher's counters (written by its thread; read them when it is stopped, or as a hint).
   const StationCacheCounters& counters() const { return counters_; }
@@ -51,6 +53,7 @@ class StationCache final : public RssiSource {
     std::array<RssiReading, kMaxStations> readings{};
     std::size_t count = 0;
     bool ever = false;  // a refresh has filled it at least once
+    RssiSourceDrops drops{};  // the reader's, when this table was filled
   };
   void take_latest();
   RssiReading aged(const RssiReading& r, Nanos now) const;

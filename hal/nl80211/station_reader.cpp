@@ -123,6 +123,18 @@ std::optional<RssiReading> StationReader::query(const MacAddress& mac) {
   return to_reading(*s, clock_.now());
 }
 
+RssiSourceDrops StationReader::drops() const {
+  // Netlink replies: a datagram longer than the buffer, or one that did not parse, is dropped
+  // with the whole request (the table stays as it was); a failed send or receive drops it too.
+  RssiSourceDrops d;
+  const std::uint64_t asked = counters_.polls + counters_.queries;
+  d.accepted = asked > counters_.failures ? asked - counters_.failures : 0;
+  d.truncated = counters_.truncated_datagrams;
+  d.malformed = counters_.malformed;
+  d.errors = counters_.recv_errors + counters_.send_errors;
+  return d;
+}
+
 FamilyReply resolve_nl80211_family(NetlinkTransport& transport, const Clock& clock, Nanos budget,
                                    std::span<std::uint8_t> buf, ChunkObserver* observer) {
   FamilyReply fail;

@@ -63,6 +63,7 @@ class StationReader final : public RssiSource {
   // RssiSource: stations with a usable signal only, mapped to robot ids.
   std::optional<std::size_t> poll(std::span<RssiReading> out) override;
   std::optional<RssiReading> query(const MacAddress& mac) override;
+  RssiSourceDrops drops() const override;
 
   // Every received chunk goes to the observer as well (nullptr: none).
   void set_observer(ChunkObserver* observer) { observer_ = observer; }

@@ -146,5 +146,58 @@ TEST(Odometry, RebaseKeepsThePoseAcrossAPowerCycle) {
   EXPECT_NEAR(odo.pose().yaw, 0.01, 1e-12);
 }
 
+// One step across a 1.5 s feedback gap, turning in place at 2.5 rad/s: 3.75 rad, more than half a
+// circle, so the gyro heading's change alone reads -2.53 rad. The wheels' turn (which cannot wrap
+// in 1.5 s) picks the gyro's true turn, and the heading stays the gyro's, not the wheels'.
+TEST(Odometry, AGapLongerThanHalfATurnIsUnwrappedByTheWheels) {
+  Odometry odo;
+  const double turn = 3.75;
+  // Wheel ticks for the turn, 8 % short (slip): the gyro is still the one that is read.
+  const auto ticks = static_cast<std::int32_t>(std::lround(0.92 * turn * 0.230 / 2.0 / kTick));
+  odo.update({1000, 1000, 100, true, 0.2});
+  ASSERT_TRUE(odo.update({static_cast<std::uint16_t>(1000 - ticks), static_cast<std::uint16_t>(1000 + ticks), 1600,
+                          true, wrap_angle(0.2 + turn)}));
+  EXPECT_NEAR(wrap_angle(odo.pose().yaw - turn), 0.0, 1e-9);
+  EXPECT_NEAR(odo.angular_velocity(), turn / 1.5, 1e-9);
+  EXPECT_EQ(odo.unbridged_gaps(), 0u);
+}
+
+// An arc across a 2 s gap (0.4 m/s, 0.6 rad/s, a constant setpoint): the step lands on the arc,
+// not on the tangent at its middle.
+TEST(Odometry, AnArcAcrossAGapEndsOnTheArc) {
+  Odometry odo;
+  const double v = 0.4, w = 0.6, t = 2.0, b = 0.230;
+  const double dl = (v - w * b / 2) * t, dr = (v + w * b / 2) * t;
+  odo.update({0, 0, 0, true, 0.0});
+  ASSERT_TRUE(odo.update({static_cast<std::uint16_t>(std::lround(dl / kTick)),
+                          static_cast<std::uint16_t>(std::lround(dr / kTick)), 2000, true, w * t}));
+  const double r = v / w;
+  EXPECT_NEAR(odo.pose().x, r * std::sin(w * t), 1e-4);
+  EXPECT_NEAR(odo.pose().y, r * (1 - std::cos(w * t)), 1e-4);
+}
+
+// A step longer than the counters can be read across (2.5 s: a wheel at 1 m/s covers 2.5 of the
+// 2.79 m that 16 bits hold) is no step: a new reference, counted; the pose stays. So is a step
+// whose base clock reads short while the robot's clock says 40 s passed (the base's clock wrapped).
+TEST(Odometry, AGapTheCountersCannotCoverIsANewReference) {
+  Odometry odo;
+  odo.update({0, 0, 0, true, 0.0, false, 0});
+  ASSERT_TRUE(odo.update({100, 100, 20, true, 0.0, false, 20'000'000}));
+  const double x = odo.pose().x;
+  // 3 s later the wheels read 100 ticks further: they could as well have gone 65636.
+  EXPECT_TRUE(odo.update({200, 200, 3020, true, 0.5, false, 3'020'000'000}));
+  EXPECT_EQ(odo.unbridged_gaps(), 1u);
+  EXPECT_EQ(odo.pose().x, x);
+  EXPECT_NEAR(odo.pose().yaw, 0.0, 1e-12);
+  // The next step is one from the new reference.
+  ASSERT_TRUE(odo.update({300, 300, 3040, true, 0.51, false, 3'040'000'000}));
+  EXPECT_NEAR(odo.pose().x, x + 100 * kTick, 1e-6);
+  EXPECT_NEAR(odo.pose().yaw, 0.01, 1e-9);
+  // 40 s on the robot's clock, 464 ms on the base's (65536 + 464 ms): not a step either.
+  EXPECT_TRUE(odo.update({310, 310, 3504, true, 0.51, false, 43'040'000'000}));
+  EXPECT_EQ(odo.unbridged_gaps(), 2u);
+  EXPECT_NEAR(odo.pose().x, x + 100 * kTick, 1e-6);
+}
+
 }  // namespace
 }  // namespace commap::estimation

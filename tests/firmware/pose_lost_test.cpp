@@ -71,7 +71,9 @@ TEST(PoseLost, AGapWhileDrivingLatchesLostStopsTheBaseAndTheReadings) {
   EXPECT_GT(n.counters().replies_withheld, 0u);
   EXPECT_EQ(speed(team, 1), 0.0);
   const std::string r = report(n);
+  EXPECT_NE(r.find("mode pose lost (mission step "), std::string::npos) << r;
   EXPECT_NE(r.find("POSE LOST: a feedback gap"), std::string::npos) << r;
+  EXPECT_EQ(r.find("mode driving"), std::string::npos) << r;
   EXPECT_NE(r.find("pose: lost 1, back 0"), std::string::npos) << r;
   // The leader, whose pose is fine, took no reading from the lost follower's silence either.
   EXPECT_FALSE(team.node(0).pose_lost());
@@ -95,12 +97,19 @@ TEST(PoseLost, AGapOrASerialLossWhileStandingKeepsThePose) {
   team.run_seconds(2.0);
   EXPECT_TRUE(team.node(1).pose_lost());
   EXPECT_NE(std::string(team.node(1).pose_lost_cause()).find("no odometry from the base"), std::string::npos);
+  // The report names the cause, the base, before the mission's step.
+  const std::string down = report(team.node(1));
+  EXPECT_NE(down.find("mode base down (mission step "), std::string::npos) << down;
+  EXPECT_NE(down.find("), BASE DOWN: serial port down: emulator pipe: unplugged, "), std::string::npos) << down;
   team.pipe(1).replug();
   team.run_seconds(2.0);
   EXPECT_FALSE(team.node(1).pose_lost()) << report(team.node(1));
   EXPECT_EQ(team.node(1).counters().pose_lost, 1u);
   EXPECT_EQ(team.node(1).counters().pose_back, 1u);
   EXPECT_LT(error_m(team, 1), 0.05);
+  const std::string up = report(team.node(1));
+  EXPECT_EQ(up.find("BASE DOWN"), std::string::npos) << up;
+  EXPECT_EQ(up.find("POSE LOST"), std::string::npos) << up;
 }
 
 }  // namespace
@@ -109,10 +118,11 @@ TEST(PoseLost, AGapOrASerialLossWhileStandingKeepsThePose) {
 namespace commap::firmware {
 namespace {
 
-// A gap the counters can bridge (under the driver's resync gap of 1 s, hal/README.md "Base
-// driver": the 16-bit encoders cannot wrap, the gyro heading cannot turn half a circle at the
-// mission's turn rate): the first sample after it carries the motion, and the pose stays.
-TEST(PoseLost, AShortGapWhileDrivingIsBridged) {
+// Gaps the counters can bridge (up to the driver's bridge gap of 2.5 s, hal/README.md "Base
+// driver": the 16-bit encoders cannot wrap, the gyro heading is unwrapped by the wheels): the
+// samples after it carry the motion, and the pose stays. 0.8 s is under the driver's resync gap
+// (1 s), 2 s over it: the base's version is asked again but its counters are kept.
+void expect_bridged(double gap_s) {
   TeamOptions o;
   o.minutes = 5.0;
   Team team(o);
@@ -120,14 +130,18 @@ TEST(PoseLost, AShortGapWhileDrivingIsBridged) {
   ASSERT_GT(speed(team, 1), 0.3) << "the follower never drove";
   const Pose2 before = team.true_pose(1);
   team.set_paused(1, true);
-  team.run_seconds(0.8);
+  team.run_seconds(gap_s);
   team.set_paused(1, false);
   const Pose2 after = team.true_pose(1);
-  ASSERT_GT(std::hypot(after.x - before.x, after.y - before.y), 0.15) << "the gap hid no motion";
+  ASSERT_GT(std::hypot(after.x - before.x, after.y - before.y), 0.2 * gap_s) << "the gap hid no motion";
   team.run_seconds(0.5);
   EXPECT_FALSE(team.node(1).pose_lost()) << report(team.node(1));
+  EXPECT_EQ(team.node(1).counters().pose_back, team.node(1).counters().pose_lost);
   EXPECT_LT(error_m(team, 1), 0.05);
 }
+
+TEST(PoseLost, AShortGapWhileDrivingIsBridged) { expect_bridged(0.8); }
+TEST(PoseLost, ATwoSecondGapWhileDrivingIsBridged) { expect_bridged(2.0); }
 
 }  // namespace
 }  // namespace commap::firmware

@@ -344,6 +344,63 @@ TEST(KobukiBase, BasePowerCycledWithTheLinkUp) {
   EXPECT_NEAR(est.y, truth.y, 0.02);
 }
 
+// Feedback lost for `gap` while the base holds (v, w): the frames it sends meanwhile never reach
+// the host (they are dropped, as a full buffer drops them), and the driver is not polled.
+void lose_feedback(Rig& r, Nanos gap) {
+  for (Nanos g = 0; g < gap; g += 10 * kMs) {
+    r.emu.step(10 * kMs);
+    r.emu.clear_output();
+    r.t += 10 * kMs;
+  }
+}
+
+// A 1.5 s gap in the feedback while driving an arc at 2.5 rad/s: the base turns 3.75 rad, more
+// than half a circle, unseen. The wheels cannot have wrapped in 1.5 s, so the first frame after
+// it carries the whole motion (no new reference) and the odometry unwraps the gyro by the wheels.
+TEST(KobukiBase, AFeedbackGapTheCountersCoverIsBridged) {
+  Rig r;
+  r.run(1000 * kMs, 0.2, 2.5, 100 * kMs);
+  r.base.set_velocity(0.2, 2.5, r.t);
+  lose_feedback(r, 1500 * kMs);
+  r.run(500 * kMs, 0.2, 2.5, 100 * kMs);
+  r.run(300 * kMs, 0.0, 0.0, 100 * kMs);
+  const auto& truth = r.emu.true_pose();
+  const auto& est = r.pose();
+  EXPECT_EQ(r.base.counters().resyncs, 1u);
+  EXPECT_EQ(r.base.counters().gap_rebases, 0u);
+  EXPECT_EQ(r.odo.unbridged_gaps(), 0u);
+  EXPECT_EQ(r.odo.rejected_steps(), 0u);
+  EXPECT_NEAR(est.x, truth.x, 0.02);
+  EXPECT_NEAR(est.y, truth.y, 0.02);
+  EXPECT_NEAR(wrap_angle(est.yaw - truth.yaw), 0.0, 0.01);
+}
+
+// A 3 s gap while driving: beyond bridge_gap (2.5 s) the first sample after it is a new
+// reference, flagged rebase, whatever its counters say; the motion of the gap is not in the pose
+// (the robot's firmware marks its pose lost: firmware/README.md, "Pose lost").
+TEST(KobukiBase, AFeedbackGapLongerThanTheCountersCoverIsANewReference) {
+  Rig r;
+  r.run(1000 * kMs, 0.4, 0.0, 100 * kMs);
+  r.base.set_velocity(0.4, 0.0, r.t);
+  const auto est_before = r.pose();
+  lose_feedback(r, 3000 * kMs);
+  r.base.poll(r.t);
+  OdometryReading buf[KobukiBase::kOdometryQueue];
+  std::size_t n = 0;
+  for (int i = 0; i < 5 && n == 0; ++i) {
+    r.emu.step(10 * kMs);
+    r.t += 10 * kMs;
+    r.base.poll(r.t);
+    n = r.base.take_odometry(buf);
+  }
+  ASSERT_GT(n, 0u);
+  EXPECT_TRUE(buf[0].rebase);
+  EXPECT_EQ(r.base.counters().gap_rebases, 1u);
+  for (std::size_t i = 0; i < n; ++i) r.odo.update(buf[i]);
+  EXPECT_NEAR(r.pose().x, est_before.x, 0.02);
+  EXPECT_GT(r.emu.true_pose().x - r.pose().x, 1.0);
+}
+
 TEST(KobukiBase, BaseOffAtStart) {
   Rig r;
   r.emu.set_powered(false);

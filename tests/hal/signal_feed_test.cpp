@@ -92,5 +92,60 @@ TEST(SignalFeedSource, ServesWhatTheWorldSentUntilItExpires) {
   ::close(fd);
 }
 
+// Every datagram the feed drops is counted, by layer: a flood the kernel's receive queue cannot
+// hold (SO_RXQ_OVFL), junk, and entries for more peers than the table holds.
+TEST(SignalFeedSource, CountsWhatItDropsAtEveryLayer) {
+  VirtualClock clock(kNanosPerSecond);
+  auto src = SignalFeedSource::open(0, clock);
+  ASSERT_TRUE(src.ok()) << src.error().message;
+  auto& s = *src.value();
+  const int fd = ::socket(AF_INET, SOCK_DGRAM, 0);
+  ASSERT_GE(fd, 0);
+  sockaddr_in to{};
+  to.sin_family = AF_INET;
+  to.sin_port = htons(s.bound_port());
+  to.sin_addr.s_addr = htonl(INADDR_LOOPBACK);
+  auto send = [&](std::span<const std::uint8_t> b) {
+    return ::sendto(fd, b.data(), b.size(), 0, reinterpret_cast<const sockaddr*>(&to), sizeof to) ==
+           static_cast<ssize_t>(b.size());
+  };
+  std::array<std::uint8_t, kMaxFeedBytes> buf{};
+  const std::size_t n = encode_signal_feed(two_peers(), buf);
+  // More than the default receive buffer holds, unread.
+  constexpr int kFlood = 4000;
+  for (int i = 0; i < kFlood; ++i) ASSERT_TRUE(send({buf.data(), n}));
+  std::array<RssiReading, 4> all{};
+  for (std::uint64_t before = ~0ULL; before != s.counters().accepted;) {
+    before = s.counters().accepted;
+    (void)s.poll(all);
+  }
+  // One more after the queue drained: it carries the kernel's whole count.
+  ASSERT_TRUE(send({buf.data(), n}));
+  ::usleep(20000);
+  (void)s.poll(all);
+  const RssiSourceDrops d = s.drops();
+  EXPECT_GT(d.queue_full, 0u);
+  EXPECT_EQ(d.accepted + d.queue_full, static_cast<std::uint64_t>(kFlood + 1));
+  // Junk, and a 17th and an 18th peer: the table holds 16.
+  const std::uint8_t junk[7] = {1, 2, 3, 4, 5, 6, 7};
+  ASSERT_TRUE(send(junk));
+  for (int round = 0; round < 2; ++round) {
+    SignalFeed f;
+    f.count = kMaxFeedPeers;
+    for (std::size_t i = 0; i < f.count; ++i)
+      f.entries[i] = {{2, 0, 0, 0, static_cast<std::uint8_t>(round), static_cast<std::uint8_t>(i)}, -70.0};
+    const std::size_t m = encode_signal_feed(f, buf);
+    ASSERT_GT(m, 0u);
+    ASSERT_TRUE(send({buf.data(), m}));
+  }
+  ::usleep(20000);
+  (void)s.poll(all);
+  EXPECT_EQ(s.drops().malformed, 1u);
+  // The flood named 2 peers; round 0 names them and 14 more (the table is full), round 1 16 new.
+  EXPECT_EQ(s.drops().table_full, 16u);
+  EXPECT_EQ(s.drops().errors, 0u);
+  ::close(fd);
+}
+
 }  // namespace
 }  // namespace commap::hal::fake

@@ -56,25 +56,30 @@ TEST(CommapSitl, KilledAndHungRobotsHaveTheirBasesStopped) {
               r1[9].c_str(), r2[9].c_str());
 }
 
-// The bench run: a process stopped for 6 s while its base drove (no watchdog to end
-// it), then continued. The base drove on blind; the robot now says its pose is lost, stands,
-// and takes no reading, instead of mapping from a pose metres from the truth.
+// The bench run: a process stopped for 21 s while its base drove (no watchdog to end
+// it), then continued. The base drove on blind; the robot now says its pose is lost, once, with
+// the cause, stands, and takes no reading, instead of mapping from a pose metres from the truth.
 TEST(CommapSitl, AProcessStoppedWhileDrivingComesBackWithItsPoseLost) {
   if (!built()) GTEST_SKIP() << "build/commap or build/commap-sitl is not built";
   test::ScratchDir dir("sitl-pose");
-  const test::SitlRun run = test::run_sitl("--robots 2 --strategy rand --minutes 0.4 --seed 3 --watchdog 0 "
-                                           "--sigstop 1@0.15 --sigcont 1@0.25 --progress 5 --out '" + dir("sitl") + "'",
-                                           dir(""), dir(""), 150.0);
+  const test::SitlRun run = test::run_sitl("--robots 2 --strategy rand --minutes 0.75 --seed 3 --watchdog 0 "
+                                           "--sigstop 1@0.15 --sigcont 1@0.5 --progress 5 --out '" + dir("sitl") + "'",
+                                           dir(""), dir(""), 180.0);
   ASSERT_EQ(run.status, 0) << run.out;
   SCOPED_TRACE(run.out);
   const auto at = run.out.find("fault: SIGSTOP robot 1 (its base at ");
   ASSERT_NE(at, std::string::npos);
   EXPECT_GT(std::stod(run.out.substr(at + 36)), 0.0) << "the base stood when the process stopped: the test shows nothing";
   const std::string log = test::slurp(dir("sitl/robot-1/log.txt"));
-  EXPECT_NE(log.find("pose lost: a feedback gap while the base drove"), std::string::npos) << log;
+  const auto lost = log.find("commap: pose lost (mission step driving): a feedback gap while the base drove");
+  EXPECT_NE(lost, std::string::npos) << log;
+  EXPECT_EQ(log.find("commap: pose lost", lost + 1), std::string::npos) << "said more than once: " << log;
+  EXPECT_EQ(log.find("commap: pose back"), std::string::npos) << log;
   const std::string report = test::slurp(dir("sitl/robot-1/report-1.txt"));
-  EXPECT_NE(report.find("POSE LOST"), std::string::npos) << report;
+  EXPECT_NE(report.find("mode pose lost (mission step "), std::string::npos) << report;
+  EXPECT_NE(report.find("POSE LOST: a feedback gap"), std::string::npos) << report;
   EXPECT_NE(report.find("pose: lost 1, back 0"), std::string::npos) << report;
+  EXPECT_NE(report.find("lost after a 2"), std::string::npos) << "the gap was 21 s: " << report;
   const auto r1 = test::summary_row(test::slurp(dir("sitl/summary.csv")), 1);
   ASSERT_EQ(r1.size(), 11u);
   EXPECT_EQ(r1[1], "exit 0");
