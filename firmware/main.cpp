@@ -42,6 +42,7 @@
 #include "hal/kobuki/stop_base.hpp"
 #include "hal/linux/monotonic_clock.hpp"
 #include "hal/linux/nl80211_socket.hpp"
+#include "hal/linux/realtime.hpp"
 #include "hal/linux/systemd_notify.hpp"
 #include "hal/linux/thread_cpu_clock.hpp"
 #include "hal/linux/termios_serial.hpp"
@@ -343,6 +344,18 @@ int main(int argc, char** argv) {
   // Under systemd (Type=notify, WatchdogSec=): ready now, then a watchdog ping from the loop.
   hal::SystemdNotifier notifier;
 
+  // Memory locked before the threads start (their stacks are locked with it).
+  if (config.realtime.lock_memory) {
+    if (Status s = hal::lock_memory(); s) {
+      std::fprintf(stderr, "commap: realtime.lock_memory: memory locked (mlockall)\n");
+    } else if (config.realtime.required) {
+      return fail(kExitFailure, "realtime.lock_memory: " + s.error().message + " (realtime.required = true)");
+    } else {
+      std::fprintf(stderr, "commap: realtime.lock_memory: %s; running without it (realtime.required = false)\n",
+                   s.error().message.c_str());
+    }
+  }
+
   // ---- the worker: planning jobs off the loop, and the SIGUSR1 report's file ----
   const std::string report_path = config.output + "/report-" + std::to_string(self) + ".txt";
   ReportSnapshot snapshot;
@@ -371,6 +384,23 @@ int main(int argc, char** argv) {
     }
     snapshot.flush(report_path);
   });
+
+  // SCHED_FIFO for this thread only, now that the workers run: they keep the normal scheduler,
+  // so a long planning job can never hold the loop off its core.
+  if (config.realtime.fifo_priority > 0) {
+    if (Status s = hal::set_fifo_priority(config.realtime.fifo_priority); s) {
+      std::fprintf(stderr, "commap: realtime.fifo_priority: the loop runs SCHED_FIFO at priority %d\n",
+                   config.realtime.fifo_priority);
+    } else if (config.realtime.required) {
+      worker_stop.store(true);
+      worker.join();
+      if (station_refresher.joinable()) station_refresher.join();
+      return fail(kExitFailure, "realtime.fifo_priority: " + s.error().message + " (realtime.required = true)");
+    } else {
+      std::fprintf(stderr, "commap: realtime.fifo_priority: %s; running without it (realtime.required = false)\n",
+                   s.error().message.c_str());
+    }
+  }
 
   // ---- the loop: nothing here allocates ----
   hal::Nanos finished_at = -1;

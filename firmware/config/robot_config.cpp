@@ -483,6 +483,19 @@ std::optional<Error> parse_pose(const Ctx& ctx, const toml::table& doc, std::opt
   return std::nullopt;
 }
 
+std::optional<Error> parse_realtime(const Ctx& ctx, const toml::table& doc, RealtimeConfig& r) {
+  auto rt = table_at(ctx, doc, "", "realtime");
+  if (!rt) return rt.error();
+  if (rt.value() == nullptr) return std::nullopt;
+  const toml::table& t = *rt.value();
+  if (auto e = check_keys(ctx, t, "realtime", {"lock_memory", "fifo_priority", "required"})) return e;
+  if (auto e = boolean(ctx, t, "realtime", "lock_memory", r.lock_memory)) return e;
+  // SCHED_FIFO's range on Linux (sched_get_priority_max is 99).
+  if (auto e = integer_as(ctx, t, "realtime", "fifo_priority", 0, 99, r.fifo_priority)) return e;
+  if (auto e = boolean(ctx, t, "realtime", "required", r.required)) return e;
+  return std::nullopt;
+}
+
 }  // namespace
 
 Result<RobotConfig> parse_robot_config(std::string_view text, const std::string& path) {
@@ -491,7 +504,7 @@ Result<RobotConfig> parse_robot_config(std::string_view text, const std::string&
   const toml::table& doc = parsed.value();
   const std::size_t slash = path.rfind('/');
   const Ctx ctx{path, slash == std::string::npos ? std::string() : slash == 0 ? std::string("/") : path.substr(0, slash)};
-  if (auto e = check_keys(ctx, doc, "", {"robot", "mission", "team", "radio", "wifi", "pose"})) return *e;
+  if (auto e = check_keys(ctx, doc, "", {"robot", "mission", "team", "radio", "wifi", "pose", "realtime"})) return *e;
   RobotConfig c;
   c.path = path;
   // The mission first: the team's roles are checked against its strategy.
@@ -501,6 +514,7 @@ Result<RobotConfig> parse_robot_config(std::string_view text, const std::string&
   if (auto e = parse_radio(ctx, doc, c.radio)) return *e;
   if (auto e = parse_wifi(ctx, doc, c.rssi)) return *e;
   if (auto e = parse_pose(ctx, doc, c.pose)) return *e;
+  if (auto e = parse_realtime(ctx, doc, c.realtime)) return *e;
   return c;
 }
 

@@ -45,6 +45,14 @@ struct PoseSourceConfig {
   bool stamp_is_our_clock = true;
 };
 
+// Real-time settings of the loop thread, all off by default: a laptop's loop keeps its 20 ms
+// period without them on an idle machine; under load they keep it (firmware/README.md).
+struct RealtimeConfig {
+  bool lock_memory = false;   // mlockall(MCL_CURRENT | MCL_FUTURE): no page fault in the loop
+  int fifo_priority = 0;      // 1..99: the loop thread runs SCHED_FIFO at this priority; 0: off
+  bool required = false;      // true: a setting that fails is an error at start (exit 1)
+};
+
 struct RobotConfig {
   std::string path;              // the config file, as given
   MissionConfig mission;
@@ -60,6 +68,7 @@ struct RobotConfig {
   std::string team_key;          // TeamKey::from_file (resolved)
   std::string output = "/var/lib/commap";  // the final map and reports go here (resolved)
   std::optional<PoseSourceConfig> pose;    // none: dead reckoning from the base
+  RealtimeConfig realtime;
 };
 
 // The largest config file read (a real one is a few KiB).

@@ -87,6 +87,15 @@ the mission and writes the final report.
   port = 47710                (1..65535)
   max_age_ms = 500            older poses are not used (1..10000)
   stamp_is_our_clock = true   the localiser stamps with this machine's CLOCK_MONOTONIC
+
+[realtime]                    optional; the loop thread's real-time settings, all off by default
+  lock_memory = false         true: mlockall (no page faults in the loop; needs CAP_IPC_LOCK or
+                              a memlock limit above the process's size, LimitMEMLOCK=infinity)
+  fifo_priority = 0           1..99: the loop thread runs SCHED_FIFO at this priority (the
+                              worker threads stay normal; needs CAP_SYS_NICE or LimitRTPRIO=);
+                              0: the normal scheduler
+  required = false            false: a setting the system refuses is logged and the mission
+                              runs without it; true: it is an error at start (exit 1)
 )";
 }
 

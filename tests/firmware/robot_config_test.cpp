@@ -373,7 +373,7 @@ TEST(RobotConfig, MissingAndUnknownKeysAndTables) {
   EXPECT_CONFIG_ERROR(with("map = \"office\"\n", ""), "robot.map: missing");
   EXPECT_CONFIG_ERROR(with("team_key = \"team.key\"\n", ""), "robot.team_key: missing");
   EXPECT_CONFIG_ERROR(with("start = { x = 1.0, y = 2.0 }\n", ""), "mission.start: missing");
-  EXPECT_CONFIG_ERROR(std::string(kMinimal) + "[radoi]\nport = 1\n", "radoi: unknown key (known here: robot, mission, team, radio, wifi, pose)");
+  EXPECT_CONFIG_ERROR(std::string(kMinimal) + "[radoi]\nport = 1\n", "radoi: unknown key (known here: robot, mission, team, radio, wifi, pose, realtime)");
   EXPECT_CONFIG_ERROR(with("map = \"office\"", "map = \"office\"\nserail = \"/dev/ttyUSB0\""), "robot.serail: unknown key");
   EXPECT_CONFIG_ERROR(with("[mission]\n", "[mission]\nstrategy = \"greedy\"\n"), "mission.strategy: must be \"pm\", \"rm\" or \"rand\", got \"greedy\"");
   EXPECT_CONFIG_ERROR("mission = 3\n" + with("[mission]\nstart = { x = 1.0, y = 2.0 }\n", ""), "mission: must be a table, got 3");
@@ -426,6 +426,25 @@ struct TempDir {
   }
   ~TempDir() { std::system(("rm -rf '" + path + "'").c_str()); }
 };
+
+// The loop thread's real-time settings: off by default, each key in its range.
+TEST(RobotConfig, RealtimeSettings) {
+  const auto d = parse_robot_config(kMinimal, "robot.toml");
+  ASSERT_TRUE(d.ok()) << d.error().message;
+  EXPECT_FALSE(d.value().realtime.lock_memory);
+  EXPECT_EQ(d.value().realtime.fifo_priority, 0);
+  EXPECT_FALSE(d.value().realtime.required);
+  const auto r = parse_robot_config(std::string(kMinimal) + "[realtime]\nlock_memory = true\nfifo_priority = 99\nrequired = true\n",
+                                    "robot.toml");
+  ASSERT_TRUE(r.ok()) << r.error().message;
+  EXPECT_TRUE(r.value().realtime.lock_memory);
+  EXPECT_EQ(r.value().realtime.fifo_priority, 99);
+  EXPECT_TRUE(r.value().realtime.required);
+  EXPECT_CONFIG_ERROR(std::string(kMinimal) + "[realtime]\nfifo_priority = 100\n", "realtime.fifo_priority");
+  EXPECT_CONFIG_ERROR(std::string(kMinimal) + "[realtime]\nfifo_priority = -1\n", "realtime.fifo_priority");
+  EXPECT_CONFIG_ERROR(std::string(kMinimal) + "[realtime]\nlock_memory = 1\n", "realtime.lock_memory");
+  EXPECT_CONFIG_ERROR(std::string(kMinimal) + "[realtime]\nmlock = true\n", "realtime.mlock: unknown key");
+}
 
 TEST(RobotConfig, FilesThatAreNoConfig) {
   TempDir d;

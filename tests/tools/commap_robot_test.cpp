@@ -6,7 +6,11 @@
 // dead process left driving.
 #include <gtest/gtest.h>
 
+#include <fcntl.h>
+#include <sys/resource.h>
 #include <sys/socket.h>
+#include <sys/stat.h>
+#include <sys/wait.h>
 #include <sys/un.h>
 
 #include <chrono>
@@ -253,6 +257,66 @@ TEST(CommapRobot, WaitsForASerialDeviceAndLogsItsLossAndReturn) {
 // SIGTERM stops a robot at once, mid-mission and before it heard its teammate: exit 0, the
 // final report, the (empty) readings files, and no map for a leader without readings (nothing
 // to fit). Under a notify socket it says READY, pings the watchdog and says STOPPING.
+// commap as a user without real-time privileges (as root: a child that became nobody, its
+// limits brought down), logging into `log`; returns the exit status, or -1.
+int run_unprivileged(const std::string& config, const std::string& log, double timeout_s) {
+  const std::string exe = test::tool_path("commap").string();
+  const pid_t pid = ::fork();
+  if (pid < 0) return -1;
+  if (pid == 0) {
+    const int fd = ::open(log.c_str(), O_WRONLY | O_CREAT | O_TRUNC, 0644);
+    if (fd < 0 || ::dup2(fd, STDOUT_FILENO) < 0 || ::dup2(fd, STDERR_FILENO) < 0) ::_exit(120);
+    const rlimit one_page{4096, 4096}, no_rt{0, 0};
+    (void)::setrlimit(RLIMIT_MEMLOCK, &one_page);
+    (void)::setrlimit(RLIMIT_RTPRIO, &no_rt);
+    if (::geteuid() == 0 && (::setgid(65534) != 0 || ::setuid(65534) != 0)) ::_exit(121);
+    ::execl(exe.c_str(), exe.c_str(), "--config", config.c_str(), static_cast<char*>(nullptr));
+    ::_exit(122);
+  }
+  int status = 0;
+  const auto t0 = std::chrono::steady_clock::now();
+  while (test::alive(pid, status)) {
+    if (std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count() > timeout_s) {
+      ::kill(pid, SIGKILL);
+      ::waitpid(pid, &status, 0);
+      return -1;
+    }
+    std::this_thread::sleep_for(std::chrono::milliseconds(50));
+  }
+  return WIFEXITED(status) ? WEXITSTATUS(status) : -1;
+}
+
+// Real-time settings the system refuses (no CAP_IPC_LOCK, CAP_SYS_NICE or limits for them):
+// logged with the reason, and the mission runs to its end, exit 0; with realtime.required the
+// robot refuses to start, exit 1, naming the key.
+TEST(CommapRobot, RealtimeSettingsTheSystemRefusesAreLoggedOrRefused) {
+  if (!built()) GTEST_SKIP() << "build/commap is not built";
+  OneRobot o("realtime");
+  o.r.minutes = 0.05;
+  o.r.robot_extra = "wait_for_serial = true\n";  // no base: nobody could not open a pty of root's
+  // The unprivileged robot reads its config and key, and writes its outputs, here.
+  ::chmod(o.dir("").c_str(), 0777);
+  const std::string rt = "\n[realtime]\nlock_memory = true\nfifo_priority = 20\n";
+  test::spit(o.r.config, test::config_text(o.r) + rt);
+  const std::string log = o.dir("log.txt");
+  ASSERT_EQ(run_unprivileged(o.r.config, log, 60.0), 0) << test::slurp(log);
+  std::string text = test::slurp(log);
+  EXPECT_NE(text.find("commap: realtime.lock_memory: mlockall: "), std::string::npos) << text;
+  EXPECT_NE(text.find("(needs CAP_IPC_LOCK"), std::string::npos) << text;
+  EXPECT_NE(text.find("commap: realtime.fifo_priority: SCHED_FIFO priority 20: Operation not permitted (needs "
+                      "CAP_SYS_NICE"),
+            std::string::npos)
+      << text;
+  EXPECT_NE(text.find("running without it (realtime.required = false)"), std::string::npos) << text;
+  EXPECT_NE(text.find("stopped (mission over)"), std::string::npos) << text;
+  test::spit(o.r.config, test::config_text(o.r) + rt + "required = true\n");
+  EXPECT_EQ(run_unprivileged(o.r.config, log, 60.0), 1) << test::slurp(log);
+  text = test::slurp(log);
+  EXPECT_NE(text.find("commap: realtime.lock_memory: mlockall: "), std::string::npos) << text;
+  EXPECT_NE(text.find("(realtime.required = true)"), std::string::npos) << text;
+  EXPECT_EQ(text.find("stopped ("), std::string::npos) << "its mission ran: " << text;
+}
+
 TEST(CommapRobot, SigtermStopsALeaderWithItsReportAndNotifiesSystemd) {
   if (!built()) GTEST_SKIP() << "build/commap is not built";
   OneRobot o("sigterm");
