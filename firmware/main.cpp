@@ -75,6 +75,9 @@ constexpr std::uint32_t kFinalFitEvaluations = 60;
 // A Kobuki streams feedback within a frame or two of its port opening; one that has not after
 // this long is down (switched off), and the log says so once.
 constexpr hal::Nanos kBaseAnswers = 2 * hal::kNanosPerSecond;
+// The nice value of the threads beside the loop (SCHED_BATCH): on a busy core CFS gives a
+// nice-10 thread a tenth of a nice-0 one's share, and the loop wins its wake-ups.
+constexpr int kBesideTheLoopNice = 10;
 
 // Set by the signal handlers, read by the loop: lock-free atomics are async-signal-safe.
 std::atomic<bool> g_stop{false};
@@ -361,11 +364,18 @@ int main(int argc, char** argv) {
   ReportSnapshot snapshot;
   if (!snapshot.ok()) return fail(1, "cannot set up the report buffer");
   std::atomic<bool> worker_stop{false};
+  // The threads beside the loop run at a lower priority than it: a leader's fit and plan take
+  // hundreds of milliseconds of CPU, and on a loaded core they must not delay the loop's period.
+  const auto lower_or_log = [](const char* who) {
+    if (Status s = hal::lower_this_thread(kBesideTheLoopNice); !s)
+      std::fprintf(stderr, "commap: %s keeps the loop's priority: %s\n", who, s.error().message.c_str());
+  };
   // nl80211 off the loop: the station table refreshed on a thread of its own (a planning job on
   // the worker may take hundreds of milliseconds; the signal must not wait for it).
   std::thread station_refresher;
   if (stations) {
     station_refresher = std::thread([&] {
+      lower_or_log("the station refresher");
       while (!worker_stop.load()) {
         stations->refresh();
         std::this_thread::sleep_for(kStationRefresh);
@@ -373,6 +383,7 @@ int main(int argc, char** argv) {
     });
   }
   std::thread worker([&] {
+    lower_or_log("the worker");
     while (!worker_stop.load()) {
       snapshot.flush(report_path);
       if (node.job_waiting()) {

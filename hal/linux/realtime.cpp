@@ -4,6 +4,9 @@
 #include <pthread.h>
 #include <sched.h>
 #include <sys/mman.h>
+#include <sys/resource.h>
+#include <sys/syscall.h>
+#include <unistd.h>
 
 #include <cerrno>
 #include <cstring>
@@ -30,6 +33,17 @@ Status set_fifo_priority(int priority) {
   std::string why = "SCHED_FIFO priority " + std::to_string(priority) + ": " + std::strerror(e);
   if (e == EPERM) why += " (needs CAP_SYS_NICE, or an rtprio limit at least this high: LimitRTPRIO=)";
   return Error{why};
+}
+
+Status lower_this_thread(int nice) {
+  sched_param p{};
+  // SCHED_BATCH: never preempts a waking thread of the normal class (the loop) for its own sake.
+  if (const int e = ::pthread_setschedparam(::pthread_self(), SCHED_BATCH, &p); e != 0)
+    return Error{std::string("SCHED_BATCH: ") + std::strerror(e)};
+  // On Linux the nice value is per thread: PRIO_PROCESS with the thread's id.
+  const auto tid = static_cast<id_t>(::syscall(SYS_gettid));
+  if (::setpriority(PRIO_PROCESS, tid, nice) != 0) return Error{std::string("setpriority: ") + std::strerror(errno)};
+  return Done{};
 }
 
 }  // namespace commap::hal

@@ -6,11 +6,13 @@
 #include <sched.h>
 #include <sys/mman.h>
 #include <sys/resource.h>
+#include <sys/syscall.h>
 #include <sys/wait.h>
 #include <unistd.h>
 
 #include <gtest/gtest.h>
 
+#include <cerrno>
 #include <string>
 #include <thread>
 
@@ -44,6 +46,29 @@ TEST(RealtimeLinux, GrantedWithThePrivilege) {
   const Status m = lock_memory();
   EXPECT_TRUE(m.ok()) << m.error().message;
   ::munlockall();
+}
+
+// A thread beside the loop lowers itself, with no privilege: SCHED_BATCH at nice 10, that thread
+// only (the caller's other threads keep theirs).
+TEST(RealtimeLinux, AThreadBesideTheLoopLowersItself) {
+  int policy = -1, nice = -100;
+  std::string error;
+  std::thread t([&] {
+    const Status s = lower_this_thread(10);
+    if (!s.ok()) error = s.error().message;
+    sched_param p{};
+    (void)::pthread_getschedparam(::pthread_self(), &policy, &p);
+    errno = 0;
+    nice = ::getpriority(PRIO_PROCESS, static_cast<id_t>(::syscall(SYS_gettid)));
+  });
+  t.join();
+  EXPECT_EQ(error, "");
+  EXPECT_EQ(policy, SCHED_BATCH);
+  EXPECT_EQ(nice, 10);
+  int mine = -1;
+  sched_param p{};
+  (void)::pthread_getschedparam(::pthread_self(), &mine, &p);
+  EXPECT_EQ(mine, SCHED_OTHER);
 }
 
 // In a child without the privilege: as root, a child that became nobody; otherwise this user,

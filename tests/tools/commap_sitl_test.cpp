@@ -176,7 +176,8 @@ TEST(CommapSitl, BadUsageIsRefusedBeforeAnythingRuns) {
   for (const std::string& args : {std::string("--robots 3 --strategy pm"), std::string("--robots 0"),
                                   std::string("--minutes nan"), std::string("--robots 2 --kill 2@0.1"),
                                   std::string("--minutes 1 --kill 0@2"), std::string("--watchdog 0.01"),
-                                  std::string("--strategy graph"), std::string("--env nowhere")}) {
+                                  std::string("--strategy graph"), std::string("--env nowhere"),
+                                  std::string("--fifo-priority 100"), std::string("--fifo-priority -1")}) {
     const test::ToolRun r = test::run_tool("commap-sitl", args + out);
     EXPECT_EQ(r.status, 2) << args << "\n" << r.out;
   }

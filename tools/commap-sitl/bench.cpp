@@ -236,6 +236,7 @@ int run_bench(const SitlOptions& o) {
     // path, since the config's relative paths resolve against its own folder.
     r.links.map = team.env.ends_with(".yaml") ? std::filesystem::absolute(team.env).string() : team.env;
     r.links.feed_port = free_udp_port();
+    r.links.fifo_priority = o.fifo_priority;
     if (multicast) {
       r.links.radio_bind = r.links.radio_destination = kGroup;
       r.links.radio_port = r.links.radio_destination_port = group_port;

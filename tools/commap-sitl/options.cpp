@@ -59,6 +59,11 @@ std::optional<int> parse_options(int argc, char** argv, SitlOptions* out) {
   app.add_flag("--no-stop-helper", no_helper, "do not run `commap --stop-base` after a robot process ends (shows the hazard)");
   app.add_option("--progress", progress, "seconds between progress lines")->check(tools::finite_decimal())->capture_default_str();
   app.add_flag("--quiet", o.quiet, "no progress lines");
+  app.add_option("--fifo-priority", o.fifo_priority,
+                 "1..99: each robot's loop thread at SCHED_FIFO (realtime.fifo_priority; needs root or CAP_SYS_NICE, "
+                 "else each robot logs the refusal and runs without it); 0: the normal scheduler")
+      ->check(CLI::Range(0, 99))
+      ->capture_default_str();
   app.footer(
       "Exit status: 0 every robot ran and ended as expected (a robot killed on purpose may end by its signal); 1 a "
       "robot failed, a run timed out or an output could not be written; 2 bad usage; 130 or 143: stopped by SIGINT or "

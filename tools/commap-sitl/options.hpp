@@ -23,6 +23,7 @@ struct SitlOptions {
   std::vector<double> reports_at;       // --report-at MIN: SIGUSR1 to every robot
   double watchdog_s = 1.0;              // the unit's WatchdogSec; 0: no watchdog
   bool stop_helper = true;              // the unit's ExecStopPost (commap --stop-base)
+  int fifo_priority = 0;                // each robot's realtime.fifo_priority (0: the normal scheduler)
   bool quiet = false;
   double progress_s = 10.0;             // a progress line this often (wall seconds)
 };

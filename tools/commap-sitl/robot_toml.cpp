@@ -52,6 +52,8 @@ std::string robot_toml(const firmware::MissionConfig& m, const BenchLinks& l) {
   t += buf;
   if (!l.multicast_interface.empty()) t += "multicast_interface = \"" + l.multicast_interface + "\"\n";
   t += "\n[wifi]\nrssi = \"feed:" + std::to_string(l.feed_port) + "\"   # the bench's signal feed; on a robot: nl80211\n";
+  if (l.fifo_priority > 0)
+    t += "\n[realtime]\nfifo_priority = " + std::to_string(l.fifo_priority) + "   # the loop thread at SCHED_FIFO (--fifo-priority)\n";
   return t;
 }
 

@@ -18,6 +18,7 @@ struct BenchLinks {
   std::uint16_t radio_destination_port = 0;
   std::string multicast_interface;  // with a multicast group: the loopback address
   std::uint16_t feed_port = 0;      // wifi.rssi = "feed:PORT"
+  int fifo_priority = 0;            // > 0: a [realtime] table with fifo_priority
 };
 
 // The TOML text; robot.serial = "kobuki", robot.team_key = "../team.key", robot.output = ".".
