@@ -273,6 +273,13 @@ void Node::write_report(std::FILE* out) const {
                "rssi: accepted %" PRIu64 "; dropped: receive queue full (kernel) %" PRIu64 ", malformed %" PRIu64
                ", oversize %" PRIu64 ", peers beyond the table %" PRIu64 ", errors %" PRIu64 "\n",
                d.accepted, d.queue_full, d.malformed, d.truncated, d.table_full, d.errors);
+  if (s.board.pose != nullptr) {
+    const hal::PoseSourceDrops p = s.board.pose->drops();
+    std::fprintf(out,
+                 "pose source: accepted %" PRIu64 "; dropped: receive queue full (kernel) %" PRIu64 ", oversize %" PRIu64
+                 ", malformed %" PRIu64 ", for another robot %" PRIu64 ", out of order %" PRIu64 ", errors %" PRIu64 "\n",
+                 p.accepted, p.queue_full, p.oversize, p.malformed, p.other_robot, p.out_of_order, p.errors);
+  }
   if (b.status[0] != '\0') std::fprintf(out, "base: %s\n", b.status);
 }
 

@@ -4,6 +4,7 @@
 #include <arpa/inet.h>
 #include <netinet/in.h>
 #include <sys/socket.h>
+#include <sys/uio.h>
 #include <unistd.h>
 
 #include <cerrno>
@@ -23,6 +24,10 @@ Result<std::unique_ptr<UdpPoseSource>> UdpPoseSource::open(const UdpPoseConfig& 
     return Error{std::string("pose: socket: ") + std::strerror(errno)};
   }
   std::unique_ptr<UdpPoseSource> s(new UdpPoseSource(fd, c, clock));
+  // Each datagram then comes with the kernel's count of those it dropped for a full queue.
+  const int one = 1;
+  if (::setsockopt(fd, SOL_SOCKET, SO_RXQ_OVFL, &one, sizeof one) != 0)
+    return Error{std::string("pose: SO_RXQ_OVFL: ") + std::strerror(errno)};
   if (::bind(fd, reinterpret_cast<const sockaddr*>(&local), sizeof local) != 0) {
     return Error{"pose: bind " + c.bind_address + ":" + std::to_string(c.port) + ": " +
             std::strerror(errno)};
@@ -39,11 +44,24 @@ UdpPoseSource::~UdpPoseSource() {
 
 std::optional<PoseEstimate> UdpPoseSource::pose(Nanos now) {
   for (int i = 0; i < kMaxReadsPerPoll; ++i) {
-    const ssize_t k = ::recv(fd_, buf_.data(), buf_.size(), MSG_DONTWAIT | MSG_TRUNC);
+    iovec iov{buf_.data(), buf_.size()};
+    msghdr msg{};
+    msg.msg_iov = &iov;
+    msg.msg_iovlen = 1;
+    msg.msg_control = control_.data();
+    msg.msg_controllen = control_.size();
+    const ssize_t k = ::recvmsg(fd_, &msg, MSG_DONTWAIT | MSG_TRUNC);
     if (k < 0) {
       if (errno == EINTR) continue;
       if (errno != EAGAIN && errno != EWOULDBLOCK) ++socket_errors_;
       break;
+    }
+    for (cmsghdr* c = CMSG_FIRSTHDR(&msg); c != nullptr; c = CMSG_NXTHDR(&msg, c)) {
+      if (c->cmsg_level == SOL_SOCKET && c->cmsg_type == SO_RXQ_OVFL && c->cmsg_len >= CMSG_LEN(sizeof(std::uint32_t))) {
+        std::uint32_t dropped = 0;  // cumulative, 32 bits
+        std::memcpy(&dropped, CMSG_DATA(c), sizeof dropped);
+        queue_full_ = dropped;
+      }
     }
     if (static_cast<std::size_t>(k) > kPoseDatagramBytes) {
       ++oversize_;
@@ -52,6 +70,19 @@ std::optional<PoseEstimate> UdpPoseSource::pose(Nanos now) {
     (void)source_.on_datagram({buf_.data(), static_cast<std::size_t>(k)}, clock_.now());
   }
   return source_.pose(now);
+}
+
+PoseSourceDrops UdpPoseSource::drops() const {
+  const ExternalPoseCounters& c = source_.counters();
+  PoseSourceDrops d;
+  d.accepted = c.accepted;
+  d.queue_full = queue_full_;
+  d.oversize = oversize_;
+  d.malformed = c.malformed + c.bad_checksum + c.bad_values;
+  d.other_robot = c.other_robot;
+  d.out_of_order = c.out_of_order;
+  d.errors = socket_errors_;
+  return d;
 }
 
 }  // namespace commap::hal

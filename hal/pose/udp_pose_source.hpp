@@ -31,6 +31,7 @@ class UdpPoseSource final : public PoseSource {
   std::uint64_t oversize() const { return oversize_; }
   std::uint64_t socket_errors() const { return socket_errors_; }
   std::uint16_t bound_port() const { return bound_port_; }
+  PoseSourceDrops drops() const override;
 
   static constexpr int kMaxReadsPerPoll = 32;
 
@@ -43,6 +44,8 @@ class UdpPoseSource final : public PoseSource {
   ExternalPoseSource source_;
   std::uint16_t bound_port_ = 0;
   std::uint64_t oversize_ = 0;
+  std::uint64_t queue_full_ = 0;  // the kernel's count (SO_RXQ_OVFL)
+  alignas(8) std::array<std::uint8_t, 64> control_{};  // recvmsg's ancillary data
   std::uint64_t socket_errors_ = 0;
   std::array<std::uint8_t, kPoseDatagramBytes + 1> buf_{};
 };

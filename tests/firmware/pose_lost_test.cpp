@@ -5,8 +5,12 @@
 #include <gtest/gtest.h>
 
 #include <cmath>
+#include <memory>
 #include <string>
 
+#include "firmware/wire/auth.hpp"
+#include "firmware/wire/messages.hpp"
+#include "hal/radio.hpp"
 #include "tests/firmware/team_harness.hpp"
 #include "tests/support/heap_tripwire.hpp"
 
@@ -142,6 +146,50 @@ void expect_bridged(double gap_s) {
 
 TEST(PoseLost, AShortGapWhileDrivingIsBridged) { expect_bridged(0.8); }
 TEST(PoseLost, ATwoSecondGapWhileDrivingIsBridged) { expect_bridged(2.0); }
+
+}  // namespace
+}  // namespace commap::firmware
+
+namespace commap::firmware {
+namespace {
+
+// The mode in robot `sender`'s state messages, as a teammate hears them: `listener` is held for
+// 1.2 s (a state goes out every second) and its radio read here instead.
+int heard_mode(Team& team, int listener, int sender) {
+  team.set_paused(listener, true);
+  team.run_seconds(1.2);
+  team.set_paused(listener, false);
+  team.medium().settle(listener);
+  const wire::TeamKey key =
+      wire::TeamKey::from_hex("00112233445566778899aabbccddeeff00112233445566778899aabbccddeeff").value();
+  wire::ReplayWindow window;
+  wire::WireCounters counters;
+  auto d = std::make_unique<hal::ReceivedDatagram>();
+  int mode = -1;
+  while (team.medium().radio(listener).receive(*d)) {
+    wire::Message m;
+    if (wire::decode(d->payload(), key, window, counters, m, d->sender_id) != wire::Rejection::kNone) continue;
+    if (m.sender == sender && m.type() == wire::MsgType::kState) mode = std::get<wire::StateMsg>(m.body).mode;
+  }
+  return mode;
+}
+
+// What the team sees: a lost robot's state messages say it is stopped (it stands), not driving.
+TEST(PoseLost, ATeammateHearsALostRobotAsStopped) {
+  TeamOptions o;
+  o.minutes = 5.0;
+  Team team(o);
+  for (int k = 0; k < 50 * 120 && !(speed(team, 1) > 0.3 && team.node(1).mode() == Mode::kDriving); ++k) team.step();
+  ASSERT_GT(speed(team, 1), 0.3) << "the follower never drove";
+  EXPECT_EQ(heard_mode(team, 0, 1), static_cast<int>(Mode::kDriving));
+  team.set_paused(1, true);
+  team.run_seconds(5.0);
+  team.set_paused(1, false);
+  team.run_seconds(1.0);
+  ASSERT_TRUE(team.node(1).pose_lost()) << report(team.node(1));
+  ASSERT_EQ(team.node(1).mode(), Mode::kDriving) << "the mission's step is what the test shows apart";
+  EXPECT_EQ(heard_mode(team, 0, 1), static_cast<int>(Mode::kStopped));
+}
 
 }  // namespace
 }  // namespace commap::firmware

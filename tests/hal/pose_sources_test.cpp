@@ -104,5 +104,52 @@ TEST(PoseExternal, OverRealLoopbackUdp) {
   EXPECT_EQ(wire.violations(), 0u);
 }
 
+// Every pose datagram dropped is counted by layer: a flood the kernel's queue cannot hold
+// (SO_RXQ_OVFL), oversize, malformed, for another robot.
+TEST(PoseExternal, CountsWhatItDropsAtEveryLayer) {
+  MonotonicClock clock;
+  UdpPoseConfig c;
+  c.pose = ExternalPoseConfig{2, kNanosPerSecond, true};
+  c.port = 0;
+  auto opened = UdpPoseSource::open(c, clock);
+  ASSERT_TRUE(opened.ok()) << opened.error().message;
+  auto src = std::move(opened).value();
+  const int fd = ::socket(AF_INET, SOCK_DGRAM, 0);
+  ASSERT_GE(fd, 0);
+  sockaddr_in to{};
+  to.sin_family = AF_INET;
+  to.sin_port = htons(src->bound_port());
+  ::inet_pton(AF_INET, "127.0.0.1", &to.sin_addr);
+  auto send = [&](const std::uint8_t* b, std::size_t n) {
+    return ::sendto(fd, b, n, 0, reinterpret_cast<sockaddr*>(&to), sizeof to) == static_cast<ssize_t>(n);
+  };
+  constexpr int kFlood = 4000;
+  for (int i = 0; i < kFlood; ++i) {
+    const auto d = datagram(2, clock.now() + i, 1.0);
+    ASSERT_TRUE(send(d.data(), d.size()));
+  }
+  for (std::uint64_t before = ~0ULL; before != src->drops().accepted;) {
+    before = src->drops().accepted;
+    (void)src->pose(clock.now());
+  }
+  auto other = datagram(3, clock.now(), 1.0);
+  auto bad = datagram(2, clock.now(), 1.0);
+  bad[20] ^= 0x40;  // the CRC no longer matches
+  std::array<std::uint8_t, 200> big{};
+  ASSERT_TRUE(send(other.data(), other.size()));
+  ASSERT_TRUE(send(bad.data(), bad.size()));
+  ASSERT_TRUE(send(big.data(), big.size()));
+  ::usleep(20000);
+  (void)src->pose(clock.now());
+  const PoseSourceDrops d = src->drops();
+  EXPECT_GT(d.queue_full, 0u);
+  EXPECT_EQ(d.accepted + d.queue_full + d.out_of_order, static_cast<std::uint64_t>(kFlood)) << d.out_of_order;
+  EXPECT_EQ(d.other_robot, 1u);
+  EXPECT_EQ(d.malformed, 1u);
+  EXPECT_EQ(d.oversize, 1u);
+  EXPECT_EQ(d.errors, 0u);
+  ::close(fd);
+}
+
 }  // namespace
 }  // namespace commap::hal

@@ -269,6 +269,15 @@ int run_bench(const SitlOptions& o) {
     }
   }
 
+  // SIGINT and SIGTERM are caught before the first robot starts: a Ctrl-C once a robot exists
+  // must reach the loop below, which passes it on (caught later, it killed the bench and left
+  // the robots running; CommapSitl.SigintWhileTheRobotsStartIsAnInterruptionNotAFailure). A
+  // spawned robot starts with the default dispositions (exec resets caught signals).
+  struct sigaction sa {};
+  sigemptyset(&sa.sa_mask);
+  sa.sa_handler = on_signal;
+  ::sigaction(SIGINT, &sa, nullptr);
+  ::sigaction(SIGTERM, &sa, nullptr);
   const std::string tag = "commap-sitl-" + std::to_string(::getpid()) + "-";
   for (Robot& r : robots) {
     std::vector<std::string> env;
@@ -313,11 +322,6 @@ int run_bench(const SitlOptions& o) {
   double stepped_s = 0.0, next_feed_s = 0.0, next_traj_s = kTrajectoryS, next_progress_s = o.progress_s;
   bool timed_out = false;
   const Progress say{t0, o.quiet};
-  struct sigaction sa {};
-  sigemptyset(&sa.sa_mask);
-  sa.sa_handler = on_signal;
-  ::sigaction(SIGINT, &sa, nullptr);
-  ::sigaction(SIGTERM, &sa, nullptr);
   bool forwarded = false;
   auto busy = [&] {
     for (const Robot& r : robots)
