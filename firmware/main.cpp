@@ -42,6 +42,7 @@
 #include "hal/kobuki/stop_base.hpp"
 #include "hal/linux/monotonic_clock.hpp"
 #include "hal/linux/nl80211_socket.hpp"
+#include "hal/linux/realtime.hpp"
 #include "hal/linux/systemd_notify.hpp"
 #include "hal/linux/thread_cpu_clock.hpp"
 #include "hal/linux/termios_serial.hpp"
@@ -71,6 +72,12 @@ constexpr hal::Nanos kFinalMergeGrace = 10 * hal::kNanosPerSecond;
 constexpr auto kStationRefresh = std::chrono::milliseconds(100);
 // The final map's fit runs after the loop, off any budget of the mission: a generous bound.
 constexpr std::uint32_t kFinalFitEvaluations = 60;
+// A Kobuki streams feedback within a frame or two of its port opening; one that has not after
+// this long is down (switched off), and the log says so once.
+constexpr hal::Nanos kBaseAnswers = 2 * hal::kNanosPerSecond;
+// The nice value of the threads beside the loop (SCHED_BATCH): on a busy core CFS gives a
+// nice-10 thread a tenth of a nice-0 one's share, and the loop wins its wake-ups.
+constexpr int kBesideTheLoopNice = 10;
 
 // Set by the signal handlers, read by the loop: lock-free atomics are async-signal-safe.
 std::atomic<bool> g_stop{false};
@@ -340,16 +347,35 @@ int main(int argc, char** argv) {
   // Under systemd (Type=notify, WatchdogSec=): ready now, then a watchdog ping from the loop.
   hal::SystemdNotifier notifier;
 
+  // Memory locked before the threads start (their stacks are locked with it).
+  if (config.realtime.lock_memory) {
+    if (Status s = hal::lock_memory(); s) {
+      std::fprintf(stderr, "commap: realtime.lock_memory: memory locked (mlockall)\n");
+    } else if (config.realtime.required) {
+      return fail(kExitFailure, "realtime.lock_memory: " + s.error().message + " (realtime.required = true)");
+    } else {
+      std::fprintf(stderr, "commap: realtime.lock_memory: %s; running without it (realtime.required = false)\n",
+                   s.error().message.c_str());
+    }
+  }
+
   // ---- the worker: planning jobs off the loop, and the SIGUSR1 report's file ----
   const std::string report_path = config.output + "/report-" + std::to_string(self) + ".txt";
   ReportSnapshot snapshot;
   if (!snapshot.ok()) return fail(1, "cannot set up the report buffer");
   std::atomic<bool> worker_stop{false};
+  // The threads beside the loop run at a lower priority than it: a leader's fit and plan take
+  // hundreds of milliseconds of CPU, and on a loaded core they must not delay the loop's period.
+  const auto lower_or_log = [](const char* who) {
+    if (Status s = hal::lower_this_thread(kBesideTheLoopNice); !s)
+      std::fprintf(stderr, "commap: %s keeps the loop's priority: %s\n", who, s.error().message.c_str());
+  };
   // nl80211 off the loop: the station table refreshed on a thread of its own (a planning job on
   // the worker may take hundreds of milliseconds; the signal must not wait for it).
   std::thread station_refresher;
   if (stations) {
     station_refresher = std::thread([&] {
+      lower_or_log("the station refresher");
       while (!worker_stop.load()) {
         stations->refresh();
         std::this_thread::sleep_for(kStationRefresh);
@@ -357,6 +383,7 @@ int main(int argc, char** argv) {
     });
   }
   std::thread worker([&] {
+    lower_or_log("the worker");
     while (!worker_stop.load()) {
       snapshot.flush(report_path);
       if (node.job_waiting()) {
@@ -369,10 +396,29 @@ int main(int argc, char** argv) {
     snapshot.flush(report_path);
   });
 
+  // SCHED_FIFO for this thread only, now that the workers run: they keep the normal scheduler,
+  // so a long planning job can never hold the loop off its core.
+  if (config.realtime.fifo_priority > 0) {
+    if (Status s = hal::set_fifo_priority(config.realtime.fifo_priority); s) {
+      std::fprintf(stderr, "commap: realtime.fifo_priority: the loop runs SCHED_FIFO at priority %d\n",
+                   config.realtime.fifo_priority);
+    } else if (config.realtime.required) {
+      worker_stop.store(true);
+      worker.join();
+      if (station_refresher.joinable()) station_refresher.join();
+      return fail(kExitFailure, "realtime.fifo_priority: " + s.error().message + " (realtime.required = true)");
+    } else {
+      std::fprintf(stderr, "commap: realtime.fifo_priority: %s; running without it (realtime.required = false)\n",
+                   s.error().message.c_str());
+    }
+  }
+
   // ---- the loop: nothing here allocates ----
   hal::Nanos finished_at = -1;
   bool serial_up = serial.status().connected;
   bool pose_lost = false;
+  bool base_up = false, base_seen = false;
+  const hal::Nanos started = clock.now();
   notifier.ready();
   while (!g_stop.load()) {
     node.tick();
@@ -381,10 +427,24 @@ int main(int argc, char** argv) {
     if (node.pose_lost() != pose_lost) {
       pose_lost = !pose_lost;
       if (pose_lost) {
-        loop_log("commap: pose lost: %s; the base stands and no reading is taken until it is back", node.pose_lost_cause());
+        loop_log("commap: pose lost (mission step %s): %s; the base stands and no reading is taken until it is back",
+                 firmware::to_string(node.mode()), node.pose_lost_cause());
       } else {
-        loop_log("commap: pose back");
+        loop_log("commap: pose back (mission step %s)", firmware::to_string(node.mode()));
       }
+    }
+    // The base's feedback (the link may be up with the base switched off), once each way; a base
+    // that never streamed is named once, after the time it takes to answer.
+    const hal::BaseState& bs = base.state();
+    if (bs.streaming != base_up && (base_up || base_seen || clock.now() - started >= kBaseAnswers)) {
+      base_up = bs.streaming;
+      if (base_up) {
+        loop_log("commap: base up: %s", config.serial.c_str());
+      } else {
+        loop_log("commap: base down (mission step %s): %s; the robot stands", firmware::to_string(node.mode()),
+                 bs.status);
+      }
+      base_seen = true;
     }
     // The serial link's losses and returns, once each, in the log (the report has the counts).
     if (serial.status().connected != serial_up) {
