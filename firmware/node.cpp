@@ -1,6 +1,7 @@
 // A robot's firmware: creation, the constant task table, the HAL and safety tasks, inspection
-// and the report. The radio, the mission and the jobs are in node_comms.cpp, node_mission.cpp
-// and node_jobs.cpp (node_impl.hpp holds the state they share).
+// and the report. The radio, the mission task and the jobs are in node_comms.cpp,
+// node_mission.cpp and node_jobs.cpp (node_impl.hpp holds the state they share); the missions
+// themselves in firmware/mission/.
 #include "firmware/node.hpp"
 
 #include <algorithm>
@@ -25,7 +26,7 @@ Node::Impl& self_of(void* ctx) { return *static_cast<Node::Impl*>(ctx); }
 //   safety   bumper, cliff, wheel drop, the loop's watchdog: stop at once
 //   radio    every datagram waiting: authenticate, decode, act (replies become readings)
 //   comms    polls, state broadcast, relay of readings teammates lack
-//   mission  the PM / RAND state machine; posts planning jobs to the worker
+//   mission  the mission's state machine (PM, RM, RAND, graph); posts planning jobs to the worker
 //   follow   path following: the velocity setpoint
 constexpr TaskSpec kTasks[] = {
     {"hal", [](void* c) { self_of(c).task_hal(); }, 50, 400},
@@ -65,7 +66,8 @@ Node::Impl::Impl(const MissionConfig& c, const Board& b, const World& w, const w
       key(k),
       log(takers),
       dead_reckoning(dead_reckoning_config(), PoseEstimate{c.start, {}, 0}),
-      rng(c.seed * 0x9e3779b97f4a7c15ULL + static_cast<std::uint64_t>(c.self) + 1) {
+      rng(c.seed * 0x9e3779b97f4a7c15ULL + static_cast<std::uint64_t>(c.self) + 1),
+      jobs(counters.jobs) {
   FollowerConfig fc;
   fc.cruise_m_s = c.limits.cruise_m_s;
   fc.max_turn_rad_s = c.limits.max_turn_rad_s;
@@ -110,15 +112,10 @@ Result<std::unique_ptr<Node>> Node::create(const MissionConfig& config, const Bo
       s.map->set_wall_pieces(s.wall_pieces.get());
     }
     s.planner = std::make_unique<planning::PmPlanner>(*world.grid, *world.free_space, *world.travel);
-    if (config.strategy == Strategy::kRm) {
+    if (config.strategy == Strategy::kRm)
       s.rm_planner = std::make_unique<planning::RmPlanner>(*world.grid, *world.free_space, *world.travel, *s.planner);
-      for (const Member& m : config.team.members)
-        if (m.role == Role::kFollower && m.partner == config.self) (void)s.rm.group.push_back(m.id);
-      s.rm.waypoints = config.limits.rm_waypoints > 0 ? config.limits.rm_waypoints
-                                                      : seed_rm_waypoints(n, s.rm.group.size());
-    }
   }
-  s.mode = s.self->role == Role::kFollower ? Mode::kWaiting : (s.self->role == Role::kLeader ? Mode::kConnect : Mode::kDriving);
+  s.choose_mission();
   s.scheduler = std::make_unique<Scheduler>(std::span<const TaskSpec>(kTasks), SchedulerConfig{}, *board.clock, &s);
   if (board.timer != nullptr) s.scheduler->set_timer(board.timer);
   return std::unique_ptr<Node>(new Node(std::move(impl)));
@@ -133,7 +130,7 @@ void Node::Impl::begin() {
     s.started = true;
     s.mission_start = s.now();
     s.mission_end = s.mission_start + seconds(s.config.limits.minutes * 60.0);
-    s.mode_since = s.mission_start;
+    s.mission->enter(s.mission_start);
     // Robots that start together do not all poll at once: spread the first polls over a period.
     s.next_poll = s.mission_start + seconds(s.poll_period_s * (0.2 + 0.6 * s.rng.uniform()));
     s.next_state = s.mission_start;
@@ -157,32 +154,24 @@ void Node::halt() {
   s.halted = true;
   s.follower.clear();
   s.set_velocity(0.0, 0.0, s.now());
-  s.set_mode(Mode::kStopped);
+  s.end_mission();
 }
 
-bool Node::job_waiting() const { return impl_->job.state.load(std::memory_order_acquire) == static_cast<int>(JobState::kPosted); }
+bool Node::job_waiting() const { return impl_->jobs.waiting(); }
 
 JobReport Node::run_job() {
   Impl& s = *impl_;
-  int expected = static_cast<int>(JobState::kPosted);
-  if (!s.job.state.compare_exchange_strong(expected, static_cast<int>(JobState::kRunning), std::memory_order_acq_rel))
-    return {};
+  if (!s.jobs.start()) return {};
   const JobReport r = s.run_job();
-  s.job.report = r;
-  s.job.state.store(static_cast<int>(JobState::kDone), std::memory_order_release);
+  s.jobs.finish(r);
   return r;
 }
 
-void Node::job_done(hal::Nanos ready_at) {
-  Impl& s = *impl_;
-  if (s.job.state.load(std::memory_order_acquire) != static_cast<int>(JobState::kDone)) return;
-  s.job.ready_at.store(ready_at, std::memory_order_relaxed);
-  s.job.state.store(static_cast<int>(JobState::kReady), std::memory_order_release);
-}
+void Node::job_done(hal::Nanos ready_at) { impl_->jobs.deliver(ready_at); }
 
 int Node::id() const { return impl_->config.self; }
 Role Node::role() const { return impl_->self->role; }
-Mode Node::mode() const { return impl_->mode; }
+Mode Node::mode() const { return impl_->mode(); }
 Pose2 Node::pose() const { return impl_->pose; }
 bool Node::pose_lost() const { return impl_->have_pose && !impl_->pose_fresh; }
 const char* Node::pose_lost_cause() const { return pose_lost() ? impl_->pose_lost_cause : ""; }
@@ -213,7 +202,7 @@ void Node::write_report(std::FILE* out) const {
   char buf[4096];
   s.scheduler->report(buf);
   std::fprintf(out, "robot %d (%s, %s): mode %s%s%s, %zu readings, %zu censored, %.1f m travelled\n", s.config.self,
-               to_string(s.self->role), to_string(s.config.strategy), to_string(s.mode),
+               to_string(s.self->role), to_string(s.config.strategy), to_string(s.mode()),
                s.have_pose && !s.pose_fresh ? ", POSE LOST: " : "", s.have_pose && !s.pose_fresh ? s.pose_lost_cause : "",
                s.log.size(),
                s.log.censored_size(), s.travelled_m);

@@ -1,7 +1,8 @@
 // The node's radio: every datagram authenticated and decoded, polls and their replies (a reply
 // heard is a reading, a teammate silent through the window a censored one), the state
 // broadcast with both paths of the pair, and the relay of the readings a teammate lacks
-// according to its summary (see firmware/README.md, "Relay" and "Censored readings").
+// according to its summary (see firmware/README.md, "Relay" and "Censored readings"); and the
+// TeamLink the missions talk to the team through.
 #include <algorithm>
 #include <climits>
 #include <cmath>
@@ -135,15 +136,14 @@ bool Node::Impl::two_way(int peer, hal::Nanos t) const {
   return p.last_heard_us >= 0 && t - p.last_heard_us <= seconds(2.0 * poll_period_s + 1.0);
 }
 
-bool Node::Impl::discarding() const {
-  // The seed discards what a leader and its follower measure while the leader plans.
-  if (self->role == Role::kLeader) return mode == Mode::kPlanning;
-  if (self->role == Role::kFollower && partner >= 0) {
-    const Peer& l = peers[static_cast<std::size_t>(partner)];
-    return l.last_state >= 0 && l.state.mode == static_cast<std::uint8_t>(Mode::kPlanning);
-  }
-  return false;
+const Peer& Node::Impl::peer(int id) const {
+  static const Peer kNobody{};  // never heard, not of the team
+  if (id < 0 || id >= ReadingLog::kMaxTakers) return kNobody;
+  return peers[static_cast<std::size_t>(id)];
 }
+
+// The seed discards what a leader and its follower measure while the leader plans.
+bool Node::Impl::discarding() const { return mission->discarding(); }
 
 void Node::Impl::task_radio() {
   hal::ReceivedDatagram d;
@@ -163,7 +163,6 @@ void Node::Impl::on_message(const wire::Message& m, const hal::ReceivedDatagram&
   if (m.sender >= ReadingLog::kMaxTakers || !peers[m.sender].known) return;  // not of this team
   Peer& p = peers[m.sender];
   p.last_heard = t;
-  if (self->role == Role::kFollower && m.sender == partner) last_leader = t;
   (void)d;
   switch (m.type()) {
     case wire::MsgType::kState:
@@ -191,17 +190,16 @@ void Node::Impl::on_message(const wire::Message& m, const hal::ReceivedDatagram&
     case wire::MsgType::kReadings: on_readings(m, std::get<wire::ReadingsMsg>(m.body)); break;
     case wire::MsgType::kDirective: {
       const auto& dir = std::get<wire::DirectiveMsg>(m.body);
-      if (self->role == Role::kFollower && m.sender == partner && dir.follower == config.self) on_directive(dir, t);
+      if (self->role == Role::kFollower && m.sender == partner && dir.follower == config.self) mission->on_directive(dir, t);
       break;
     }
     case wire::MsgType::kAck:
       p.last_heard_us = t;
-      if (self->role == Role::kLeader && config.strategy == Strategy::kRm) on_rm_ack(m.sender, std::get<wire::AckMsg>(m.body));
-      else if (self->role == Role::kLeader && m.sender == partner) on_ack(std::get<wire::AckMsg>(m.body));
+      if (self->role == Role::kLeader) mission->on_ack(m.sender, std::get<wire::AckMsg>(m.body));
       break;
     case wire::MsgType::kRmDirective: {
       const auto& dir = std::get<wire::RmDirectiveMsg>(m.body);
-      if (self->role == Role::kFollower && m.sender == partner && dir.follower == config.self) on_rm_directive(dir, t);
+      if (self->role == Role::kFollower && m.sender == partner && dir.follower == config.self) mission->on_rm_directive(dir, t);
       break;
     }
   }
@@ -280,10 +278,8 @@ void Node::Impl::on_readings(const wire::Message& m, const wire::ReadingsMsg& r)
 void Node::Impl::send_state() {
   wire::StateMsg s;
   s.pose = pose;
-  s.mode = static_cast<std::uint8_t>(mode);
+  s.mode = static_cast<std::uint8_t>(mode());
   s.teammate = partner >= 0 ? static_cast<std::uint16_t>(partner) : wire::kToAll;
-  // Graph robots have no partner: the field carries the step of the plan they are at.
-  if (config.strategy == Strategy::kGraph) s.teammate = graph_step;
   // From the waypoint it is approaching: those passed are behind it, not on its way.
   s.own = follower.active() ? to_wire(follower.path(), std::max<std::size_t>(follower.next(), 1), {pose.x, pose.y})
                             : to_wire({}, 0, {pose.x, pose.y});
@@ -291,7 +287,7 @@ void Node::Impl::send_state() {
     const Peer& p = peers[static_cast<std::size_t>(partner)];
     if (p.last_state >= 0) s.teammate_path = p.state.own;
   }
-  if (config.strategy == Strategy::kRm) rm_state(s);
+  mission->fill_state(s);  // an RM leader's centre, a graph robot's step
   (void)send(s);
 }
 
@@ -417,13 +413,13 @@ void Node::Impl::task_comms() {
     send_state();
     next_state = t + kSecond;
   }
-  if (mode != Mode::kFinished && t >= next_poll) {
+  if (!finished && t >= next_poll) {
     send_poll(t);
     next_poll += seconds(poll_period_s);
     if (next_poll <= t) next_poll = t + seconds(poll_period_s);
   }
   if (t >= next_relay) {
-    relay(t, mode == Mode::kFinished);
+    relay(t, finished);
     next_relay = t + kSecond;
   }
 }

@@ -1,7 +1,8 @@
 // The inside of a Node (firmware/node.hpp), shared by the files that implement its parts:
 // node.cpp (creation, the task table, inspection, the report), node_comms.cpp (radio: polls,
-// replies, state, relay, directives), node_mission.cpp (the PM and RAND state machines, safety,
-// path following) and node_jobs.cpp (the planning jobs the worker runs). Private to firmware/.
+// replies, state, relay, and the TeamLink the missions use), node_mission.cpp (the mission task:
+// the mission chosen at creation, the time split) and node_jobs.cpp (the planning jobs the
+// worker runs). The missions themselves are in firmware/mission/. Private to firmware/.
 #pragma once
 
 #include <array>
@@ -9,6 +10,7 @@
 #include <cstdint>
 #include <memory>
 #include <optional>
+#include <variant>
 
 #include "common/fixed_vector.hpp"
 #include "common/rng.hpp"
@@ -17,7 +19,16 @@
 #include "firmware/drive/path_follower.hpp"
 #include "firmware/loop/scheduler.hpp"
 #include "firmware/node.hpp"
-#include "firmware/node_rm.hpp"
+#include "firmware/comms/peer.hpp"
+#include "firmware/comms/team_link.hpp"
+#include "firmware/mission/graph_mission.hpp"
+#include "firmware/mission/job_slot.hpp"
+#include "firmware/mission/mission.hpp"
+#include "firmware/mission/pm_follower.hpp"
+#include "firmware/mission/pm_leader.hpp"
+#include "firmware/mission/rand_walk.hpp"
+#include "firmware/mission/rm_follower.hpp"
+#include "firmware/mission/rm_leader.hpp"
 #include "firmware/readings/reading_log.hpp"
 #include "firmware/readings/wall_piece_lookup.hpp"
 #include "firmware/wire/messages.hpp"
@@ -27,52 +38,10 @@
 
 namespace commap::firmware {
 
-inline constexpr hal::Nanos kSecond = hal::kNanosPerSecond;
-inline hal::Nanos seconds(double s) { return static_cast<hal::Nanos>(s * 1e9); }
+// The mission, in fixed storage: one of these, chosen at creation (none until then).
+using MissionSlot = std::variant<std::monostate, PmLeader, PmFollower, RmLeader, RmFollower, RandWalk, GraphMission>;
 
-// What the node knows of a teammate, from its datagrams.
-struct Peer {
-  bool known = false;           // in the team
-  hal::MacAddress mac{};
-  Role role = Role::kSolo;
-  hal::Nanos last_heard = -1;   // any authenticated datagram
-  hal::Nanos last_state = -1;   // its last state message
-  // Its last datagram that shows it hears us: a reply to our poll, an ack of our directive.
-  hal::Nanos last_heard_us = -1;
-  wire::StateMsg state;         // the last one
-  bool summary_known = false;
-  std::array<std::uint32_t, ReadingLog::kMaxTakers> holds_below{};  // its summary (and what we sent since)
-  hal::Nanos summary_at = -1;  // when its last summary came
-  // What we last broadcast it of each taker: a summary older than that send does not know it.
-  std::array<std::uint32_t, ReadingLog::kMaxTakers> sent_below{};
-  std::array<hal::Nanos, ReadingLog::kMaxTakers> sent_at{};
-};
-
-// The job the loop posts and the worker runs. The loop writes the inputs and reads the outputs
-// only while the worker does not hold it (state kIdle / kReady); the state is the handover.
-enum class JobKind : std::uint8_t { kNone, kPlanPair, kPath, kPlanRegion };
-enum class JobState : int { kIdle, kPosted, kRunning, kDone, kReady };
-
-struct Job {
-  std::atomic<int> state{static_cast<int>(JobState::kIdle)};
-  std::atomic<hal::Nanos> ready_at{0};
-  JobKind kind = JobKind::kNone;
-  std::uint32_t id = 0;
-  // inputs
-  Vec2 from{}, to{};                          // kPath: from the robot to `to`
-  Vec2 leader{}, follower{};                  // kPlanPair: current positions
-  std::size_t readings = 0;                   // kPlanPair: log entries to fit on
-  std::size_t censored = 0;                   // ... and censored ones to add to the map
-  FixedVector<planning::JointWaypoint, 128> joint;  // of the other pairs
-  // outputs
-  bool ok = false;
-  planning::Path path;                        // kPath and, for kPlanPair, the leader's path
-  planning::PmPlan plan;
-  RmJob rm;                                   // kPlanRegion's inputs and plan
-  JobReport report;
-};
-
-struct Node::Impl {
+struct Node::Impl final : TeamLink {
   Impl(const MissionConfig& c, const Board& b, const World& w, const wire::TeamKey& k, std::span<const int> takers);
 
   // ---- set up once ----
@@ -90,7 +59,6 @@ struct Node::Impl {
   std::unique_ptr<Scheduler> scheduler;
 
   // ---- state ----
-  Mode mode = Mode::kConnect;
   bool halted = false;
   NodeCounters counters;
   TimeSplit time_split;
@@ -146,36 +114,19 @@ struct Node::Impl {
   int watchdog_clear_ticks = 0;
 
   // mission
-  std::uint32_t plan_id = 0;
-  Vec2 target{}, backup{};
-  hal::Nanos deadline = 0;
-  hal::Nanos directive_sent = 0, directive_first = 0;
-  wire::DirectiveMsg directive;  // the leader's current one (resent until acked)
-  hal::Nanos directive_span = 0;  // its deadline from its sending: each copy moves it on
-  bool directive_acked = false;
-  bool driving_to_backup = false;
-  // A PM leader in kBackup: where its current path goes (the backup, or where it looks for its
-  // follower), since when it has stood, and how many searches it has made.
-  Vec2 seek_to{};
-  hal::Nanos still_since = 0;
-  int searches = 0;
-  hal::Nanos mode_since = 0;
-  hal::Nanos last_leader = -1;   // follower: last datagram from the leader
   SplitMix64 rng;
-  // Strategy::kGraph (node_mission_graph.cpp): the step of the route, and where it stands in it.
-  std::uint16_t graph_step = 0;
-  bool graph_path_posted = false, graph_polled = false;
-  hal::Nanos graph_arrived = 0, graph_leave = 0;
+  JobSlot jobs;
+  MissionSlot mission_slot;
+  Mission* mission = nullptr;  // in mission_slot
+  bool finished = false;       // the mission time is over: the final merge
 
-  // the GP (leaders) and the job; the wall pieces of the map the robots are given, which the
+  // the GP and planners (leaders) the worker runs; the wall pieces of the map the robots are given, which the
   // map-aware GP learns an offset for (declared before the map: it keeps a pointer to them)
   std::unique_ptr<GridWallPieces> wall_pieces;
   std::unique_ptr<estimation::CommMap> map;
   std::unique_ptr<planning::PmPlanner> planner;
   std::unique_ptr<planning::RmPlanner> rm_planner;  // RM leaders
-  RmState rm;
   std::unique_ptr<planning::DistanceField> field;
-  Job job;
   std::array<estimation::LocationPair, planning::PmPlanner::kBatch> utility_pairs{};
   std::array<estimation::Reading, wire::kMaxBatchReadings> relay_buf{};
 
@@ -191,7 +142,6 @@ struct Node::Impl {
   void task_follow();
 
   // ---- comms (node_comms.cpp) ----
-  bool send(const wire::Body& body);
   void on_message(const wire::Message& m, const hal::ReceivedDatagram& d);
   void on_reply(const wire::Message& m, const wire::ReplyMsg& r, hal::Nanos now);
   void on_readings(const wire::Message& m, const wire::ReadingsMsg& r);
@@ -203,44 +153,26 @@ struct Node::Impl {
   // under its next sequence number; true if logged (a full log is counted).
   bool take_reading(Vec2 src, Vec2 dst, double rssi_dbm, bool censored, hal::Nanos now);
   void relay(hal::Nanos now, bool final_merge);
-  bool connected(int peer, hal::Nanos now) const;
-  // Connected both ways: heard, and it has shown it hears us within the last two polls (a link
-  // can work one way only, and a directive needs both: it out, its ack back).
-  bool two_way(int peer, hal::Nanos now) const;
   bool discarding() const;
+  // ---- the missions' TeamLink ----
+  bool send(const wire::Body& body) override;
+  bool connected(int peer, hal::Nanos now) const override;
+  bool two_way(int peer, hal::Nanos now) const override;
+  const Peer& peer(int id) const override;
+  void poll_now(hal::Nanos t) override { send_poll(t); }
 
   // ---- mission (node_mission.cpp) ----
-  void set_mode(Mode m);
+  // The mission for this robot's strategy and role, placed in mission_slot.
+  void choose_mission();
+  Mode mode() const;  // the mission's, or stopped / finished
   // Adds the time since the last mission period to the bucket of what the robot does now.
   void account_time(hal::Nanos t);
-  void mission_leader(hal::Nanos now);
-  void mission_follower(hal::Nanos now);
-  void mission_solo(hal::Nanos now);
-  void mission_graph(hal::Nanos now);  // node_mission_graph.cpp
-  void on_directive(const wire::DirectiveMsg& d, hal::Nanos now);
-  void on_ack(const wire::AckMsg& a);
-  bool post_path(Vec2 to);
-  // PM step (6): to the backup; a leader out of touch there for long then looks for its follower.
-  void begin_backup(hal::Nanos t);
-  bool post_plan(hal::Nanos now);
-  // The job's results when they have reached the loop (then the job is free again).
-  bool job_ready(hal::Nanos now);
-  void stand_still();
-  hal::Nanos arrival_deadline(double travel_m, hal::Nanos now) const;
-
-  // ---- RM (node_mission_rm.cpp) ----
-  void mission_rm_leader(hal::Nanos now);
-  void mission_rm_follower(hal::Nanos now);
-  void on_rm_directive(const wire::RmDirectiveMsg& d, hal::Nanos now);
-  void on_rm_ack(int from, const wire::AckMsg& a);
-  bool post_region_plan(hal::Nanos now);
-  bool rm_leg(bool ready);  // drives to `target`; true when there (or it cannot be reached)
-  void rm_state(wire::StateMsg& s) const;  // what an RM leader adds to its state (its centre)
-  // Algorithm 2 on the job's inputs, after the fit (the worker, from run_job).
-  void plan_region(planning::UtilityFn utility, void* utility_ctx, planning::StopFn stop, void* stop_ctx, JobReport& r);
+  void end_mission();
 
   // ---- jobs (node_jobs.cpp) ----
   JobReport run_job();
+  // Algorithm 2 on the job's inputs, after the fit.
+  void plan_region(planning::UtilityFn utility, void* utility_ctx, planning::StopFn stop, void* stop_ctx, JobReport& r);
   bool compute_path(Vec2 from, Vec2 to, planning::Path& out);
 
   hal::Nanos now() const { return board.clock->now(); }

@@ -1,7 +1,7 @@
 // The planning jobs the worker runs (a robot's worker thread, or the simulator inline): a path
-// to a destination, and a leader's Algorithm 1 (refit the GP on every reading held, then the PM
-// planner with the GP's variance as utility, then the leader's path). Everything they touch was
-// sized at creation; they never allocate.
+// to a destination, and a leader's Algorithm 1 or 2 (refit the GP on every reading held, then the
+// PM or RM planner with the GP's variance as utility, then the leader's path). Everything they
+// touch was sized at creation; they never allocate.
 #include <algorithm>
 #include <cmath>
 
@@ -70,7 +70,27 @@ bool Node::Impl::compute_path(Vec2 from, Vec2 to, planning::Path& out) {
   return false;
 }
 
+void Node::Impl::plan_region(planning::UtilityFn utility, void* utility_ctx, planning::StopFn stop, void* stop_ctx,
+                             JobReport& r) {
+  Job& job = jobs.job();
+  planning::RmPlanInput in;
+  in.leader = job.leader;
+  in.followers = job.rm.followers.span();
+  in.other_centres = job.rm.other_centres.span();
+  in.range_m = config.limits.range_m;
+  in.d_min_m = d_min_m;
+  in.regions = config.limits.rm_regions;
+  in.waypoints = job.rm.waypoints;
+  job.rm.plan = rm_planner->plan(in, rng, utility, utility_ctx, stop, stop_ctx);
+  const planning::RmPlan& p = job.rm.plan;
+  // Pairs scored: kRegionPoints per scored region and the region's grid (the cost model's unit).
+  r.candidates_scored = p.regions_scored * static_cast<int>(planning::RmPlanner::kRegionPoints) + p.grid_points;
+  job.ok = p.found() && compute_path(job.leader, p.centre, job.path);
+  r.paths = 1;
+}
+
 JobReport Node::Impl::run_job() {
+  Job& job = jobs.job();
   JobReport r;
   const hal::Clock* timer = board.timer != nullptr ? board.timer : board.clock;
   const Stopwatch watch{timer, timer->now()};
@@ -95,7 +115,7 @@ JobReport Node::Impl::run_job() {
     r.readings = fit.readings;
     r.inducing = fit.inducing;
     r.evaluations = fit.evaluations;
-    if (job.kind == JobKind::kPlanRegion) {  // RM: Algorithm 2 (node_mission_rm.cpp)
+    if (job.kind == JobKind::kPlanRegion) {  // RM: Algorithm 2
       PlanContext ctx{this, {timer, timer->now()}, config.limits.plan_budget_s};
       plan_region(gp_utility, &ctx, config.wall_clock_budgets ? plan_time_up : nullptr, &ctx, r);
       r.wall_s = watch.elapsed_s();

@@ -19,7 +19,7 @@ namespace commap::firmware {
 inline constexpr std::size_t kMaxTeam = 8;
 
 // kGraph: seed 001's roadmap-graph plan, driven configuration by configuration
-// (firmware/node_mission_graph.cpp); its robots are solo.
+// (firmware/mission/graph_mission.cpp); its robots are solo.
 enum class Strategy : std::uint8_t { kPm, kRand, kRm, kGraph };
 // PM pairs a leader with one follower; RAND and graph robots are solo; RM (Region Mapping, seed
 // 000 III B) gives each of at most kMaxRmLeaders leaders 1..kMaxRmFollowers followers. Only

@@ -1,0 +1,83 @@
+// GraphMission's state machine on the mission bench: to each step's place, the wait for every
+// teammate at the same step, one poll, the dwell, the next step; the step in the state message.
+#include "firmware/mission/graph_mission.hpp"
+
+#include <gtest/gtest.h>
+
+#include "tests/firmware/mission_bench.hpp"
+
+namespace commap::firmware {
+namespace {
+
+using testing::MissionBench;
+using State = GraphMission::State;
+
+struct GraphMissionTest : ::testing::Test {
+  MissionBench b{Strategy::kGraph, 2};
+  GraphMission* m = nullptr;
+  std::optional<GraphMission> storage;
+  void SetUp() override {
+    (void)b.config.graph_route.push_back({5.0, 1.0});
+    (void)b.config.graph_route.push_back({5.0, 5.0});
+    storage.emplace(b.services(0));
+    m = &*storage;
+    m->enter(b.clock.now());
+  }
+  void tick(double s = 0.1) {
+    b.advance_s(s);
+    m->run(b.clock.now());
+  }
+  void teammate_at(std::uint16_t step, Mode mode) {
+    b.team.state(1, mode, b.clock.now());
+    b.team.peers[1].state.teammate = step;
+  }
+};
+
+TEST_F(GraphMissionTest, WaitsForTheTeamAtEachStepPollsOnceAndGoesOn) {
+  tick();
+  ASSERT_EQ(b.jobs.job().kind, JobKind::kPath);
+  EXPECT_DOUBLE_EQ(b.jobs.job().to.x, 5.0);
+  ASSERT_TRUE(b.finish_job([](Job& j) {
+    j.ok = true;
+    j.path = MissionBench::path(j.from, j.to);
+  }));
+  tick();
+  b.arrive();
+  tick();
+  ASSERT_EQ(m->state(), State::kAtStep);
+  teammate_at(0, Mode::kDriving);
+  tick();
+  EXPECT_EQ(b.team.polls, 0);  // the teammate is not there yet
+  teammate_at(0, Mode::kArrived);
+  tick();
+  EXPECT_EQ(b.team.polls, 1);
+  tick(1.0);
+  EXPECT_EQ(b.team.polls, 1);  // once per step
+  tick(2.5);
+  EXPECT_EQ(m->state(), State::kDriving);
+  EXPECT_EQ(m->step(), 1);
+  EXPECT_EQ(b.counters.plans, 1u);
+  wire::StateMsg s;
+  m->fill_state(s);
+  EXPECT_EQ(s.teammate, 1);
+}
+
+TEST_F(GraphMissionTest, ATeammateThatNeverComesIsNotWaitedForPastTheLimit) {
+  b.pose = {5.0, 1.0, 0.0};  // already at the first step's place
+  tick();
+  ASSERT_EQ(m->state(), State::kAtStep);
+  tick(60.0);
+  EXPECT_EQ(b.team.polls, 0);
+  tick(31.0);
+  EXPECT_EQ(b.team.polls, 1);
+}
+
+TEST_F(GraphMissionTest, StaysWhenTheRouteIsDone) {
+  b.config.graph_route.clear();
+  tick();
+  EXPECT_EQ(m->state(), State::kDone);
+  EXPECT_EQ(m->mode(), Mode::kArrived);
+}
+
+}  // namespace
+}  // namespace commap::firmware
