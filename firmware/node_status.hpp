@@ -52,7 +52,11 @@ struct NodeCounters {
   std::uint64_t censored_still = 0;          // ... standing still (its last pose, up to 60 s)
   std::uint64_t censored_on_path = 0;        // ... advanced along its broadcast path (up to 20 s)
   std::uint64_t replies_lost = 0;            // no reply, but heard within the window: a lost datagram, none taken
-  std::uint64_t plans = 0, replans_connected = 0, backups_taken = 0, deadlines_missed = 0;
+  // One count per kind of choice (issue 19: `plans` counted all three):
+  std::uint64_t plans = 0;                   // PM / RM leader: plans found (targets, or a region)
+  std::uint64_t destinations = 0;            // RAND: destinations drawn and a path asked for
+  std::uint64_t configurations = 0;          // graph: the plan's configurations measured
+  std::uint64_t replans_connected = 0, backups_taken = 0, deadlines_missed = 0;
   // Directives (PM and RM), one per plan and follower: sent = acked + given up (+ the one in flight).
   std::uint64_t directives_sent = 0, directives_acked = 0;
   std::uint64_t directives_resent = 0;       // retransmissions of unacked directives (datagrams)

@@ -63,7 +63,7 @@ void GraphMission::run(hal::Nanos t) {
         }
       } else if (t >= leave_) {
         ++step_;
-        ++s_.counters->plans;  // configurations measured
+        ++s_.counters->configurations;
         path_posted_ = false;
         change(state_, State::kDriving);
       }

@@ -15,7 +15,7 @@ void RandWalk::run(hal::Nanos t) {
     Vec2 next;
     if (planning::random_destination(*s_.free_space, here(), *s_.rng, next)) {
       target_ = next;
-      if (s_.jobs->post_path(here(), target_)) ++s_.counters->plans;
+      if (s_.jobs->post_path(here(), target_)) ++s_.counters->destinations;
     }
   }
 }

@@ -56,7 +56,8 @@ TEST_F(GraphMissionTest, WaitsForTheTeamAtEachStepPollsOnceAndGoesOn) {
   tick(2.5);
   EXPECT_EQ(m->state(), State::kDriving);
   EXPECT_EQ(m->step(), 1);
-  EXPECT_EQ(b.counters.plans, 1u);
+  EXPECT_EQ(b.counters.configurations, 1u);
+  EXPECT_EQ(b.counters.plans, 0u);
   wire::StateMsg s;
   m->fill_state(s);
   EXPECT_EQ(s.teammate, 1);

@@ -23,7 +23,8 @@ TEST(RandWalk, DrivesToOneRandomFreeDestinationAfterAnother) {
     const Vec2 to = m.destination();
     EXPECT_TRUE(b.free_space.is_free(to));
     EXPECT_GT(distance(to, previous), 1e-6);
-    EXPECT_EQ(b.counters.plans, static_cast<std::uint64_t>(k + 1));
+    EXPECT_EQ(b.counters.destinations, static_cast<std::uint64_t>(k + 1));
+    EXPECT_EQ(b.counters.plans, 0u);
     b.advance_s(0.1);
     m.run(b.clock.now());  // the job is not done: nothing new is asked
     EXPECT_EQ(b.counters.jobs, static_cast<std::uint64_t>(k + 1));

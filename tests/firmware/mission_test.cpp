@@ -67,7 +67,8 @@ TEST(Mission, RandRobotsDriveIndependentlyAndPoll) {
   for (int i = 0; i < 2; ++i) {
     EXPECT_EQ(team.node(i).role(), Role::kSolo);
     EXPECT_GT(team.node(i).distance_m(), 20.0);
-    EXPECT_GE(team.node(i).counters().plans, 1u);
+    EXPECT_GE(team.node(i).counters().destinations, 1u);
+    EXPECT_EQ(team.node(i).counters().plans, 0u);  // a destination is not a plan
     EXPECT_EQ(team.node(i).map(), nullptr);
   }
   EXPECT_GT(team.node(0).readings().size(), 30u);

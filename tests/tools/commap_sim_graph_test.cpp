@@ -74,11 +74,14 @@ TEST(SimGraph, AShortMissionGoesThroughConfigurationsTogether) {
   const auto& c0 = sim->node(0).counters();
   const auto& c1 = sim->node(1).counters();
   // Configurations measured: several in 3 minutes, and the robots in step (one at most ahead).
-  EXPECT_GE(c0.plans, 4u);
-  EXPECT_LE(c0.plans > c1.plans ? c0.plans - c1.plans : c1.plans - c0.plans, 1u);
+  EXPECT_GE(c0.configurations, 4u);
+  EXPECT_LE(c0.configurations > c1.configurations ? c0.configurations - c1.configurations
+                                                  : c1.configurations - c0.configurations,
+            1u);
+  EXPECT_EQ(c0.plans + c1.plans + c0.destinations + c1.destinations, 0u);  // counted as configurations only
   // One poll per configuration on top of the periodic ones, every one answered in range.
-  EXPECT_GT(c0.polls_sent, c0.plans);
-  EXPECT_GT(c0.readings_taken + c1.readings_taken, 2 * c0.plans);
+  EXPECT_GT(c0.polls_sent, c0.configurations);
+  EXPECT_GT(c0.readings_taken + c1.readings_taken, 2 * c0.configurations);
   EXPECT_GT(sim->team_map().readings(), 0u);
 }
 

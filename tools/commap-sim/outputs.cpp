@@ -94,6 +94,8 @@ std::string counters_json(const firmware::NodeCounters& c, int indent) {
   o.raw("censored_unplaced", num(c.censored_unplaced));
   o.raw("replies_lost", num(c.replies_lost));
   o.raw("plans", num(c.plans));
+  o.raw("destinations", num(c.destinations));
+  o.raw("configurations", num(c.configurations));
   o.raw("replans_connected", num(c.replans_connected));
   o.raw("backups_taken", num(c.backups_taken));
   o.raw("deadlines_missed", num(c.deadlines_missed));
