@@ -12,8 +12,7 @@ constexpr hal::Nanos kGraphWaitLimit = 90 * kSecond;
 }  // namespace
 
 void GraphMission::fill_state(wire::StateMsg& s) const {
-  // Graph robots have no partner: the teammate field carries the step of the plan they are at.
-  s.teammate = step_;
+  s.step = step_;
 }
 
 void GraphMission::run(hal::Nanos t) {
@@ -52,8 +51,8 @@ void GraphMission::run(hal::Nanos t) {
         for (const Member& m : config().team.members) {
           if (m.id == config().self) continue;
           const Peer& p = s_.team->peer(m.id);
-          const bool reached = p.last_state >= 0 && p.state.teammate != wire::kToAll &&
-                               (p.state.teammate > step_ || (p.state.teammate == step_ && says(p, Mode::kArrived)));
+          const bool reached = p.last_state >= 0 && p.state.step != wire::kNoStep &&
+                               (p.state.step > step_ || (p.state.step == step_ && says(p, Mode::kArrived)));
           if (!reached) all_here = false;
         }
         if (all_here || t - arrived_ > kGraphWaitLimit) {

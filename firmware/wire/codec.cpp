@@ -107,6 +107,7 @@ void write_body(Writer& w, const StateMsg& m) {
   w.pose(m.pose);
   w.u8(m.mode);
   w.u16(m.teammate);
+  w.u16(m.step);
   write_path(w, m.own);
   write_path(w, m.teammate_path);
 }
@@ -160,6 +161,7 @@ Body read_body(Reader& r, MsgType type) {
       m.pose = r.pose();
       m.mode = r.u8();
       m.teammate = r.u16();
+      m.step = r.u16();
       m.own = read_path(r);
       m.teammate_path = read_path(r);
       return m;

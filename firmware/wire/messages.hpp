@@ -21,8 +21,9 @@
 
 namespace commap::firmware::wire {
 
-// 2: a reading carries a flags byte (kReadingCensored); version 1 had none.
-inline constexpr std::uint8_t kWireVersion = 2;
+// 3: a state carries the graph strategy's plan step in a field of its own (version 2 sent it in
+// `teammate`); 2: a reading carries a flags byte (kReadingCensored); version 1 had none.
+inline constexpr std::uint8_t kWireVersion = 3;
 inline constexpr std::size_t kHeaderBytes = 12;
 inline constexpr std::size_t kMaxDatagram = hal::kMaxRadioPayload;
 inline constexpr std::size_t kMaxBody = kMaxDatagram - kHeaderBytes - kTagBytes;
@@ -31,6 +32,7 @@ inline constexpr int kMaxPathPoints = 16;
 inline constexpr int kMaxBatchReadings = 20;
 inline constexpr int kMaxSummaryPeers = 16;
 inline constexpr std::uint16_t kToAll = 0xffff;
+inline constexpr std::uint16_t kNoStep = 0xffff;  // StateMsg::step of a robot without a graph plan
 // Every coordinate on the wire is within this many metres of the map origin (a building).
 inline constexpr double kMaxCoordinate_m = 1e5;
 // Received signal strengths outside this range are not physical.
@@ -50,7 +52,8 @@ struct Path {
 struct StateMsg {
   Pose2 pose;
   std::uint8_t mode = 0;           // the mission state machine's state, for telemetry
-  std::uint16_t teammate = kToAll; // kToAll: none; graph strategy: the robot's plan step
+  std::uint16_t teammate = kToAll; // its partner (PM; an RM follower's leader); kToAll: none
+  std::uint16_t step = kNoStep;    // graph strategy: the step of the team's plan it is at
   Path own;
   Path teammate_path;
 };

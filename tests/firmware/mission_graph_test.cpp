@@ -29,7 +29,7 @@ struct GraphMissionTest : ::testing::Test {
   }
   void teammate_at(std::uint16_t step, Mode mode) {
     b.team.state(1, mode, b.clock.now());
-    b.team.peers[1].state.teammate = step;
+    b.team.peers[1].state.step = step;
   }
 };
 
@@ -60,7 +60,8 @@ TEST_F(GraphMissionTest, WaitsForTheTeamAtEachStepPollsOnceAndGoesOn) {
   EXPECT_EQ(b.counters.plans, 0u);
   wire::StateMsg s;
   m->fill_state(s);
-  EXPECT_EQ(s.teammate, 1);
+  EXPECT_EQ(s.step, 1);
+  EXPECT_EQ(s.teammate, wire::kToAll);  // the step has a field of its own
 }
 
 TEST_F(GraphMissionTest, ATeammateThatNeverComesIsNotWaitedForPastTheLimit) {

@@ -42,6 +42,7 @@ std::vector<Message> one_of_each() {
   s.pose = {12.5, -3.25, 1.0};
   s.mode = 4;
   s.teammate = 1;
+  s.step = 7;
   s.own.count = kMaxPathPoints;
   for (int i = 0; i < kMaxPathPoints; ++i) s.own.points[i] = {0.5 * i, 1.0};
   s.teammate_path.count = 2;
@@ -96,6 +97,10 @@ TEST(Wire, EveryMessageRoundTripsAndFitsOneRadioPayload) {
     ASSERT_EQ(got.body.index(), m.body.index());
     // Re-encoding what was decoded gives the same bytes: every field survived.
     EXPECT_EQ(encoded(got, key), d);
+    if (const auto* s = std::get_if<StateMsg>(&got.body)) {
+      EXPECT_EQ(s->teammate, 1);
+      EXPECT_EQ(s->step, 7);
+    }
   }
   EXPECT_EQ(c.accepted, 7u);
   EXPECT_EQ(c.rejected_total(), 0u);
@@ -185,9 +190,11 @@ TEST(Wire, TruncatedOversizeVersionSenderAndTypeAreRefused) {
   EXPECT_EQ(decode(big, key, window, c, got), Rejection::kOversize);
   EXPECT_EQ(decode(signed_raw(key, kWireVersion + 1, 6, 1, 8, {3, 0, 0, 0, 0, 0}), key, window, c, got),
             Rejection::kBadVersion);
-  // Version 1 (readings without their flags byte) is not read as this one.
-  static_assert(kWireVersion == 2);
+  // Versions 1 (readings without their flags byte) and 2 (states without their step) are not read
+  // as this one.
+  static_assert(kWireVersion == 3);
   EXPECT_EQ(decode(signed_raw(key, 1, 6, 1, 8, {3, 0, 0, 0, 0, 0}), key, window, c, got), Rejection::kBadVersion);
+  EXPECT_EQ(decode(signed_raw(key, 2, 6, 1, 8, {3, 0, 0, 0, 0, 0}), key, window, c, got), Rejection::kBadVersion);
   EXPECT_EQ(decode(signed_raw(key, kWireVersion, 6, 64, 8, {3, 0, 0, 0, 0, 0}), key, window, c, got), Rejection::kBadSender);
   EXPECT_EQ(decode(d, key, window, c, got, /*expected_sender=*/2), Rejection::kBadSender);
   EXPECT_EQ(decode(signed_raw(key, kWireVersion, 0, 1, 8, {}), key, window, c, got), Rejection::kBadType);
