@@ -1,6 +1,7 @@
 // A robot's firmware: creation, the constant task table, the HAL and safety tasks, inspection
-// and the report. The radio, the mission and the jobs are in node_comms.cpp, node_mission.cpp
-// and node_jobs.cpp (node_impl.hpp holds the state they share).
+// and the report. The radio, the mission task and the jobs are in node_comms.cpp,
+// node_mission.cpp and node_jobs.cpp (node_impl.hpp holds the state they share); the missions
+// themselves in firmware/mission/.
 #include "firmware/node.hpp"
 
 #include <algorithm>
@@ -10,6 +11,7 @@
 
 #include "estimation/budget.hpp"
 #include "firmware/node_impl.hpp"
+#include "firmware/node_condition.hpp"
 #include "firmware/node_status.hpp"
 
 namespace commap::firmware {
@@ -26,7 +28,7 @@ Node::Impl& self_of(void* ctx) { return *static_cast<Node::Impl*>(ctx); }
 //   safety   bumper, cliff, wheel drop, the loop's watchdog: stop at once
 //   radio    every datagram waiting: authenticate, decode, act (replies become readings)
 //   comms    polls, state broadcast, relay of readings teammates lack
-//   mission  the PM / RAND state machine; posts planning jobs to the worker
+//   mission  the mission's state machine (PM, RM, RAND, graph); posts planning jobs to the worker
 //   follow   path following: the velocity setpoint
 constexpr TaskSpec kTasks[] = {
     {"hal", [](void* c) { self_of(c).task_hal(); }, 50, 400},
@@ -66,7 +68,8 @@ Node::Impl::Impl(const MissionConfig& c, const Board& b, const World& w, const w
       key(k),
       log(takers),
       dead_reckoning(dead_reckoning_config(), PoseEstimate{c.start, {}, 0}),
-      rng(c.seed * 0x9e3779b97f4a7c15ULL + static_cast<std::uint64_t>(c.self) + 1) {
+      rng(c.seed * 0x9e3779b97f4a7c15ULL + static_cast<std::uint64_t>(c.self) + 1),
+      jobs(counters.jobs) {
   FollowerConfig fc;
   fc.cruise_m_s = c.limits.cruise_m_s;
   fc.max_turn_rad_s = c.limits.max_turn_rad_s;
@@ -111,15 +114,10 @@ Result<std::unique_ptr<Node>> Node::create(const MissionConfig& config, const Bo
       s.map->set_wall_pieces(s.wall_pieces.get());
     }
     s.planner = std::make_unique<planning::PmPlanner>(*world.grid, *world.free_space, *world.travel);
-    if (config.strategy == Strategy::kRm) {
+    if (config.strategy == Strategy::kRm)
       s.rm_planner = std::make_unique<planning::RmPlanner>(*world.grid, *world.free_space, *world.travel, *s.planner);
-      for (const Member& m : config.team.members)
-        if (m.role == Role::kFollower && m.partner == config.self) (void)s.rm.group.push_back(m.id);
-      s.rm.waypoints = config.limits.rm_waypoints > 0 ? config.limits.rm_waypoints
-                                                      : seed_rm_waypoints(n, s.rm.group.size());
-    }
   }
-  s.mode = s.self->role == Role::kFollower ? Mode::kWaiting : (s.self->role == Role::kLeader ? Mode::kConnect : Mode::kDriving);
+  s.choose_mission();
   s.scheduler = std::make_unique<Scheduler>(std::span<const TaskSpec>(kTasks), SchedulerConfig{}, *board.clock, &s);
   if (board.timer != nullptr) s.scheduler->set_timer(board.timer);
   return std::unique_ptr<Node>(new Node(std::move(impl)));
@@ -134,7 +132,7 @@ void Node::Impl::begin() {
     s.started = true;
     s.mission_start = s.now();
     s.mission_end = s.mission_start + seconds(s.config.limits.minutes * 60.0);
-    s.mode_since = s.mission_start;
+    s.mission->enter(s.mission_start);
     // Robots that start together do not all poll at once: spread the first polls over a period.
     s.next_poll = s.mission_start + seconds(s.poll_period_s * (0.2 + 0.6 * s.rng.uniform()));
     s.next_state = s.mission_start;
@@ -158,32 +156,24 @@ void Node::halt() {
   s.halted = true;
   s.follower.clear();
   s.set_velocity(0.0, 0.0, s.now());
-  s.set_mode(Mode::kStopped);
+  s.end_mission();
 }
 
-bool Node::job_waiting() const { return impl_->job.state.load(std::memory_order_acquire) == static_cast<int>(JobState::kPosted); }
+bool Node::job_waiting() const { return impl_->jobs.waiting(); }
 
 JobReport Node::run_job() {
   Impl& s = *impl_;
-  int expected = static_cast<int>(JobState::kPosted);
-  if (!s.job.state.compare_exchange_strong(expected, static_cast<int>(JobState::kRunning), std::memory_order_acq_rel))
-    return {};
+  if (!s.jobs.start()) return {};
   const JobReport r = s.run_job();
-  s.job.report = r;
-  s.job.state.store(static_cast<int>(JobState::kDone), std::memory_order_release);
+  s.jobs.finish(r);
   return r;
 }
 
-void Node::job_done(hal::Nanos ready_at) {
-  Impl& s = *impl_;
-  if (s.job.state.load(std::memory_order_acquire) != static_cast<int>(JobState::kDone)) return;
-  s.job.ready_at.store(ready_at, std::memory_order_relaxed);
-  s.job.state.store(static_cast<int>(JobState::kReady), std::memory_order_release);
-}
+void Node::job_done(hal::Nanos ready_at) { impl_->jobs.deliver(ready_at); }
 
 int Node::id() const { return impl_->config.self; }
 Role Node::role() const { return impl_->self->role; }
-Mode Node::mode() const { return impl_->mode; }
+Mode Node::mode() const { return impl_->mode(); }
 Pose2 Node::pose() const { return impl_->pose; }
 bool Node::pose_lost() const { return impl_->have_pose && !impl_->pose_fresh; }
 const char* Node::pose_lost_cause() const { return pose_lost() ? impl_->pose_lost_cause : ""; }
@@ -218,12 +208,12 @@ void Node::write_report(std::FILE* out) const {
   // mission's step, which goes on being what it was (the robot stands meanwhile).
   std::fprintf(out, "robot %d (%s, %s): mode ", s.config.self, to_string(s.self->role), to_string(s.config.strategy));
   switch (condition_of(b, s.have_pose && !s.pose_fresh)) {
-    case Condition::kNominal: std::fprintf(out, "%s", to_string(s.mode)); break;
+    case Condition::kNominal: std::fprintf(out, "%s", to_string(s.mode())); break;
     case Condition::kBaseDown:
-      std::fprintf(out, "base down (mission step %s), BASE DOWN: %s", to_string(s.mode), b.status);
+      std::fprintf(out, "base down (mission step %s), BASE DOWN: %s", to_string(s.mode()), b.status);
       break;
     case Condition::kPoseLost:
-      std::fprintf(out, "pose lost (mission step %s), POSE LOST: %s", to_string(s.mode), s.pose_lost_cause);
+      std::fprintf(out, "pose lost (mission step %s), POSE LOST: %s", to_string(s.mode()), s.pose_lost_cause);
       break;
   }
   std::fprintf(out, ", %zu readings, %zu censored, %.1f m travelled\n", s.log.size(), s.log.censored_size(),
@@ -235,13 +225,13 @@ void Node::write_report(std::FILE* out) const {
                ", relayed in %" PRIu64 ", duplicates %" PRIu64 ", log full %" PRIu64 "\n"
                "          censored: own %" PRIu64 ", from teammates %" PRIu64 ", discarded while planning %" PRIu64
                " (placed still %" PRIu64 ", on path %" PRIu64 "), teammate's place unknown %" PRIu64 ", replies lost %" PRIu64 "\n"
-               "          plans %" PRIu64 ", replans connected %" PRIu64 ", backups %" PRIu64 ", deadlines missed %" PRIu64
+               "          plans %" PRIu64 ", destinations %" PRIu64 ", configurations %" PRIu64 ", replans connected %" PRIu64 ", backups %" PRIu64 ", deadlines missed %" PRIu64
                ", directives %" PRIu64 " (acked %" PRIu64 ", resent %" PRIu64 ", given up %" PRIu64 ", acks late %" PRIu64 ", stale %" PRIu64
                "), partner searches %" PRIu64 ", backup holds %" PRIu64 ", leader silences %" PRIu64 ", follower silences %" PRIu64 ", safety stops %" PRIu64 ", jobs %" PRIu64 ", send failures %" PRIu64 "\n",
                c.polls_sent, c.replies_sent, c.readings_taken, c.readings_discarded, c.readings_relayed_in, c.readings_duplicate,
                c.readings_full, c.censored_taken, c.censored_relayed_in, c.censored_discarded, c.censored_still,
                c.censored_on_path, c.censored_unplaced,
-               c.replies_lost, c.plans, c.replans_connected, c.backups_taken, c.deadlines_missed, c.directives_sent,
+               c.replies_lost, c.plans, c.destinations, c.configurations, c.replans_connected, c.backups_taken, c.deadlines_missed, c.directives_sent,
                c.directives_acked, c.directives_resent, c.directives_given_up, c.acks_late, c.directives_stale, c.partner_searches, c.backup_holds, c.leader_silences, c.follower_silences,
                c.safety_stops, c.jobs, c.send_failures);
   const TimeSplit& ts = s.time_split;
