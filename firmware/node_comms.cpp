@@ -17,6 +17,7 @@ namespace commap::firmware {
 
 namespace {
 constexpr hal::Nanos kConnectedWithin = 2500 * hal::kNanosPerMilli;  // state messages come at 1 Hz
+constexpr std::uint32_t kProbePollId = 0;  // a probe's (Node::Impl::probe); the periodic polls count from 1
 constexpr hal::Nanos kReplyWithin = 2 * kSecond;        // a reply to an older poll is not a reading
 constexpr hal::Nanos kSignalFresh = 1 * kSecond;        // the RSSI must be of this reply
 // A silent teammate's position at the poll is its last state message, if that came at most this
@@ -138,6 +139,21 @@ bool Node::Impl::two_way(int peer, hal::Nanos t) const {
   return p.last_heard_us >= 0 && t - p.last_heard_us <= seconds(2.0 * poll_period_s + 1.0);
 }
 
+bool Node::Impl::hears_us_now(int peer, hal::Nanos t) const {
+  if (!connected(peer, t)) return false;
+  const Peer& p = peers[static_cast<std::size_t>(peer)];
+  return p.last_heard_us >= 0 && t - p.last_heard_us <= kConnectedWithin;
+}
+
+void Node::Impl::probe(int peer, hal::Nanos t) {
+  if (peer < 0 || peer >= ReadingLog::kMaxTakers || t < next_probe) return;
+  next_probe = t + kSecond;
+  wire::PollMsg p;
+  p.poll_id = kProbePollId;
+  p.target = static_cast<std::uint16_t>(peer);
+  if (send(p)) ++counters.probes_sent;
+}
+
 const Peer& Node::Impl::peer(int id) const {
   static const Peer kNobody{};  // never heard, not of the team
   if (id < 0 || id >= ReadingLog::kMaxTakers) return kNobody;
@@ -210,6 +226,7 @@ void Node::Impl::on_message(const wire::Message& m, const hal::ReceivedDatagram&
 void Node::Impl::on_reply(const wire::Message& m, const wire::ReplyMsg& r, hal::Nanos t) {
   if (r.to != config.self) return;
   peers[m.sender].last_heard_us = t;  // a reply to one of our polls, late or not
+  if (r.poll_id == kProbePollId) return;  // a probe's: it hears us, never a reading
   if (r.poll_id != pending_poll.id || t - pending_poll.sent > kReplyWithin) return;
   // It answered within the window: not silent, whatever becomes of the signal below.
   pending_poll.replied |= std::uint64_t{1} << m.sender;

@@ -71,6 +71,7 @@ struct Node::Impl final : TeamLink {
   std::uint32_t next_reading_seq = 0;
   std::uint32_t poll_id = 0;
   hal::Nanos next_poll = 0, next_state = 0, next_relay = 0;
+  hal::Nanos next_probe = 0;  // the earliest next probe (TeamLink::probe)
   // The last poll until its reply window closes: who replied, and where this robot stood when
   // it sent it (the destination of the censored readings of those who did not).
   struct PendingPoll {
@@ -158,6 +159,8 @@ struct Node::Impl final : TeamLink {
   bool send(const wire::Body& body) override;
   bool connected(int peer, hal::Nanos now) const override;
   bool two_way(int peer, hal::Nanos now) const override;
+  bool hears_us_now(int peer, hal::Nanos now) const override;
+  void probe(int peer, hal::Nanos now) override;
   const Peer& peer(int id) const override;
   void poll_now(hal::Nanos t) override { send_poll(t); }
 

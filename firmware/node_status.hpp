@@ -78,6 +78,8 @@ struct NodeCounters {
   std::uint64_t pose_back = 0;               // times it came back
   std::uint64_t readings_pose_lost = 0;      // replies heard while this robot's pose was lost: no reading
   std::uint64_t replies_withheld = 0;        // polls not answered while its pose was lost (no pose to send)
+  std::uint64_t probes_sent = 0;             // PM leader: polls to its follower alone before it plans (never readings)
+  std::uint64_t acks_repeated = 0;           // PM follower: acks of its directive sent again unasked
 };
 
 // What one job did, for the simulator's cost model and the fit_s metric.

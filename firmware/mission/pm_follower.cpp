@@ -39,11 +39,23 @@ void PmFollower::begin_backup(hal::Nanos t) {
   change(state_, State::kBackup);
 }
 
-void PmFollower::on_directive(const wire::DirectiveMsg& d, hal::Nanos t) {
+namespace {
+// After a new directive its ack goes out again every second for this long: the follower drives
+// off at once, so the leader's resends soon stop reaching it, and an ack lost near the cutoff
+// left the leader standing while the follower drove (3 of 9 give-ups measured; README.md).
+constexpr hal::Nanos kAckRepeatFor = 10 * kSecond;
+constexpr hal::Nanos kAckRepeatEvery = 1 * kSecond;
+}  // namespace
+
+void PmFollower::send_ack(std::uint32_t plan_id) {
   wire::AckMsg a;
-  a.plan_id = d.plan_id;
+  a.plan_id = plan_id;
   a.leader = static_cast<std::uint16_t>(s_.partner);
   (void)s_.team->send(a);
+}
+
+void PmFollower::on_directive(const wire::DirectiveMsg& d, hal::Nanos t) {
+  send_ack(d.plan_id);
   const hal::Nanos d_deadline = mission_time(d.deadline_ms);
   if (d.plan_id == directive_.plan_id && directive_.plan_id != 0) {  // a resend: acked again
     // A later copy moved the deadline on (its first copies were lost): the leader's is that one.
@@ -52,6 +64,8 @@ void PmFollower::on_directive(const wire::DirectiveMsg& d, hal::Nanos t) {
   }
   if (d_deadline <= t) ++s_.counters->directives_stale;
   directive_ = d;
+  ack_until_ = t + kAckRepeatFor;
+  next_ack_ = t + kAckRepeatEvery;
   target_ = d.target;
   backup_ = d.backup;
   deadline_ = d_deadline;
@@ -61,6 +75,11 @@ void PmFollower::on_directive(const wire::DirectiveMsg& d, hal::Nanos t) {
 }
 
 void PmFollower::run(hal::Nanos t) {
+  if (directive_.plan_id != 0 && t < ack_until_ && t >= next_ack_) {
+    send_ack(directive_.plan_id);
+    ++s_.counters->acks_repeated;
+    next_ack_ = t + kAckRepeatEvery;
+  }
   const bool ready = s_.jobs->take_ready(t);
   const bool silent = leader_silent(t);
   switch (state_) {

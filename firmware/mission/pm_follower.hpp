@@ -31,12 +31,14 @@ class PmFollower final : public Mission {
 
  private:
   void begin_backup(hal::Nanos t);
+  void send_ack(std::uint32_t plan_id);
   bool leader_silent(hal::Nanos t) const;
 
   State state_ = State::kWaiting;
   wire::DirectiveMsg directive_;  // the current one (plan_id 0: none yet)
   Vec2 target_{}, backup_{};
   hal::Nanos deadline_ = 0;
+  hal::Nanos ack_until_ = 0, next_ack_ = 0;  // the current directive's ack is repeated until ack_until_
   BackupLeg leg_;
 };
 

@@ -109,11 +109,17 @@ void PmLeader::run(hal::Nanos t) {
   switch (state_) {
     case State::kConnect:  // (1): connected to the follower (both ways), whose position we know
       stand_still();
-      if (s_.team->two_way(s_.partner, t) && f.last_state >= 0) {
+      // Both ways now: it answered us within 2.5 s. Its last periodic reply (up to 2 polls ago)
+      // is not enough: a directive planned on it went unheard in 6 of 9 give-ups measured
+      // (firmware/README.md, "Directives and acks"). Heard, it is probed until it answers.
+      if (s_.team->hears_us_now(s_.partner, t) && f.last_state >= 0) {
         if (t - since_ >= 0 && post_plan()) change(state_, State::kPlanning);
-      } else if (directive_.plan_id != 0 &&
-                 (t - std::max(since_, f.last_heard) > seconds(limits().leader_silence_s) ||
-                  t - std::max(since_, f.last_heard_us) > seconds(2.0 * limits().leader_silence_s))) {
+      } else if (s_.team->connected(s_.partner, t)) {
+        s_.team->probe(s_.partner, t);
+      }
+      if (state_ == State::kConnect && directive_.plan_id != 0 &&
+          (t - std::max(since_, f.last_heard) > seconds(limits().leader_silence_s) ||
+           t - std::max(since_, f.last_heard_us) > seconds(2.0 * limits().leader_silence_s))) {
         // Out of touch (or heard one way only, for twice as long: a link near the cutoff passes
         // a poll and its reply now and then) since a directive went unacked, or since the pair
         // arrived: to the pair's meeting places (6).

@@ -24,6 +24,10 @@ class FakeTeam final : public TeamLink {
   bool two_way(int peer, hal::Nanos) const override { return in_touch[static_cast<std::size_t>(peer)] && hears_us; }
   const Peer& peer(int id) const override { return peers[static_cast<std::size_t>(id)]; }
   void poll_now(hal::Nanos) override { ++polls; }
+  bool hears_us_now(int peer, hal::Nanos) const override {
+    return in_touch[static_cast<std::size_t>(peer)] && hears_us && answered_now;
+  }
+  void probe(int, hal::Nanos) override { ++probes; }
 
   // Teammate `id` says it is in `m` at `pos`, heard now.
   void state(int id, Mode m, hal::Nanos t, Vec2 pos = {}) {
@@ -49,7 +53,8 @@ class FakeTeam final : public TeamLink {
   std::array<Peer, ReadingLog::kMaxTakers> peers{};
   std::array<bool, ReadingLog::kMaxTakers> in_touch{};
   bool hears_us = true;
-  int polls = 0;
+  bool answered_now = true;  // it answered within 2.5 s (else only at its last periodic poll)
+  int polls = 0, probes = 0;
   std::vector<wire::Body> sent;
 };
 

@@ -67,6 +67,24 @@ TEST_F(PmFollowerTest, EveryCopyIsAckedAndALaterCopyMovesTheDeadlineOn) {
   EXPECT_EQ(m.deadline(), first + seconds(10.0));
 }
 
+// It drives off at once, so the leader's resends soon stop reaching it: the ack goes out again
+// every second for 10 s, and not for an old copy of the same directive.
+TEST_F(PmFollowerTest, TheAckOfANewDirectiveIsRepeatedForTenSeconds) {
+  b.team.state(0, Mode::kDirective, b.clock.now());
+  m.on_directive(directive(4, 60.0), b.clock.now());
+  EXPECT_EQ(b.team.count<wire::AckMsg>(), 1);
+  for (int i = 0; i < 150; ++i) tick(0.1);  // 15 s
+  EXPECT_EQ(b.team.count<wire::AckMsg>(), 10);  // at 1, 2, ... 9 s, and the first
+  EXPECT_EQ(b.counters.acks_repeated, 9u);
+  for (const wire::Body& body : b.team.sent)
+    if (std::holds_alternative<wire::AckMsg>(body)) {
+      EXPECT_EQ(std::get<wire::AckMsg>(body).plan_id, 4u);
+    }
+  m.on_directive(directive(4, 60.0), b.clock.now());  // a resend: acked once, no new repeats
+  for (int i = 0; i < 50; ++i) tick(0.1);
+  EXPECT_EQ(b.team.count<wire::AckMsg>(), 11);
+}
+
 TEST_F(PmFollowerTest, ADirectiveAlreadyPastItsDeadlineIsCountedStale) {
   b.advance_s(5.0);
   m.on_directive(directive(4, 1.0), b.clock.now());

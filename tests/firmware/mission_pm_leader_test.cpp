@@ -60,6 +60,24 @@ TEST_F(PmLeaderTest, WaitsForItsFollowerInTouchBothWays) {
   EXPECT_TRUE(m.discarding());  // the seed discards the pair's readings while it plans
 }
 
+// Its last periodic reply can be two polls old (21 s with six robots): the leader probes and
+// plans only once the follower has answered within 2.5 s, so the directive gets through.
+TEST_F(PmLeaderTest, ProbesItsFollowerAndPlansOnlyOnceItAnswersNow) {
+  b.team.in_touch[1] = true;
+  b.team.answered_now = false;
+  b.team.state(1, Mode::kWaiting, b.clock.now(), {1.0, 3.0});
+  tick();
+  EXPECT_EQ(m.state(), State::kConnect);
+  EXPECT_EQ(b.team.probes, 1);
+  tick();
+  EXPECT_EQ(m.state(), State::kConnect);
+  EXPECT_EQ(b.team.probes, 2);  // the node sends at most one a second (Node::Impl::probe)
+  b.team.answered_now = true;
+  tick();
+  EXPECT_EQ(m.state(), State::kPlanning);
+  EXPECT_EQ(b.team.probes, 2);
+}
+
 TEST_F(PmLeaderTest, APlanBecomesADirectiveAndTheAckSetsItOff) {
   to_directive();
   EXPECT_FALSE(m.discarding());

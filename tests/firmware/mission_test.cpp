@@ -40,6 +40,12 @@ TEST(Mission, TwoRobotPmMissionMeasuresPlansAndShares) {
   EXPECT_GT(follower.counters().readings_taken, 40u);
   EXPECT_GE(leader.counters().plans, 2u);
   EXPECT_GE(leader.counters().directives_acked, 2u);
+  // Planned only once the follower answered a probe or a poll within 2.5 s: every directive acked
+  // (but one still in flight at the end).
+  EXPECT_GT(leader.counters().probes_sent, 0u);
+  EXPECT_GE(leader.counters().directives_acked + 1, leader.counters().directives_sent);
+  EXPECT_EQ(leader.counters().directives_given_up, 0u);
+  EXPECT_GT(follower.counters().acks_repeated, 0u);
   EXPECT_GT(leader.distance_m(), 10.0);
   EXPECT_GT(follower.distance_m(), 10.0);
   // Relay convergence: both hold the same readings, each once.
