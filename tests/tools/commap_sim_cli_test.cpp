@@ -5,6 +5,7 @@
 
 #include <sys/wait.h>
 
+#include <chrono>
 #include <csignal>
 #include <cstdio>
 #include <cstdlib>
@@ -258,7 +259,7 @@ TEST_F(SimProgram, AMissionWithNoReadingsExitsOneInsteadOfAborting) {
   // The merged map was never fitted and saving it tripped an Eigen assertion (abort).
   commap::test::ScratchDir dir("sim-prog");
   for (const std::string args :
-       {"--loss 1 --robots 2 --minutes 0.5", "--robots 2 --minutes 1e-9", "--strategy rand --robots 1 --minutes 0.05"}) {
+       {"--loss 1 --robots 2 --minutes 0.5", "--robots 2 --minutes 1e-9"}) {
     const auto r = commap::test::run_tool("commap-sim", args + " --quiet --out " + dir("out"));
     EXPECT_EQ(r.status, 1) << args << "\n" << r.out;
     EXPECT_NE(r.out.find("the team took no readings"), std::string::npos) << args << "\n" << r.out;
@@ -277,22 +278,111 @@ TEST_F(SimProgram, AnUnwritableOutFailsBeforeTheMission) {
   expect_empty_folder(dir("out"), "probe");
 }
 
-TEST_F(SimProgram, ADiskFullWhileWritingLeavesNoOutputs) {
-  // 4 blocks (2 KB): metrics.csv fits, map.cmap does not; metrics.csv and a previous run's
-  // summary.json must not stay to look like a result.
-  commap::test::ScratchDir dir("sim-prog");
+// An earlier run's whole set in `dir` (each file's text names it), to see that a failed or
+// stopped run leaves it as it was.
+void write_earlier_set(const commap::test::ScratchDir& dir) {
   std::filesystem::create_directories(dir("out"));
-  commap::test::spit(dir("out/summary.json"), "{}\n");
+  for (const char* name : kOutputNames) commap::test::spit(dir("out/") + name, std::string("earlier ") + name);
+}
+void expect_earlier_set(const commap::test::ScratchDir& dir, const std::string& why) {
+  std::size_t n = 0;
+  for ([[maybe_unused]] const auto& e : std::filesystem::directory_iterator(dir("out"))) ++n;
+  EXPECT_EQ(n, kOutputNames.size()) << why << ": a file was added or removed";
+  for (const char* name : kOutputNames)
+    EXPECT_EQ(commap::test::slurp(dir("out/") + name), std::string("earlier ") + name) << why << ": " << name;
+}
+
+TEST_F(SimProgram, ADiskFullWhileWritingLeavesTheEarlierSetWhole) {
+  // Issue 21, case 3. 4 blocks (2 KB): metrics.csv fits, map.cmap does not. The earlier set's
+  // map.cmap was deleted before the mission, while the message said it was left as it was; now
+  // the new set is written beside it and moved in only when whole.
+  commap::test::ScratchDir dir("sim-prog");
+  write_earlier_set(dir);
   const auto r = commap::test::run_tool("commap-sim", "--quiet --robots 2 --minutes 0.5 --out " + dir("out"),
                                         commap::test::full_disk(4));
   EXPECT_EQ(r.status, 1) << r.out;
-  EXPECT_NE(r.out.find("map.cmap"), std::string::npos) << r.out;
-  EXPECT_NE(r.out.find("outputs were removed"), std::string::npos) << r.out;
-  // The failing file is named once, not "PATH: cannot write: PATH: ...".
-  const auto first = r.out.find(dir("out"));
+  EXPECT_NE(r.out.find("left as it was"), std::string::npos) << r.out;
+  // The failing output is named once, as itself (not its staging copy), not "PATH: cannot write: PATH: ...".
+  const auto first = r.out.find(dir("out/map.cmap"));
   ASSERT_NE(first, std::string::npos) << r.out;
-  EXPECT_EQ(r.out.find(dir("out/map.cmap"), r.out.find(dir("out/map.cmap")) + 1), std::string::npos) << r.out;
-  expect_empty_folder(dir("out"), "full disk");
+  EXPECT_EQ(r.out.find(dir("out/map.cmap"), first + 1), std::string::npos) << r.out;
+  EXPECT_EQ(r.out.find(".commap-sim-new"), std::string::npos) << r.out;
+  expect_earlier_set(dir, "full disk");
+}
+
+TEST_F(SimProgram, ARunWithNoReadingsLeavesTheEarlierSetWhole) {
+  // Issue 21, case 2: the earlier set was deleted and the message said "nothing written".
+  commap::test::ScratchDir dir("sim-prog");
+  write_earlier_set(dir);
+  const auto r = commap::test::run_tool("commap-sim", "--quiet --loss 1 --robots 2 --minutes 0.5 --out " + dir("out"));
+  EXPECT_EQ(r.status, 1) << r.out;
+  EXPECT_NE(r.out.find("nothing written to " + dir("out") + " (what it held is left as it was)"), std::string::npos)
+      << r.out;
+  expect_earlier_set(dir, "no readings");
+  // A run that succeeds replaces the whole set and leaves no staging folder.
+  const auto ok = commap::test::run_tool("commap-sim", "--quiet --robots 2 --minutes 0.5 --out " + dir("out"));
+  ASSERT_EQ(ok.status, 0) << ok.out;
+  std::size_t n = 0;
+  for ([[maybe_unused]] const auto& e : std::filesystem::directory_iterator(dir("out"))) ++n;
+  EXPECT_EQ(n, kOutputNames.size());
+  for (const char* name : kOutputNames)
+    EXPECT_NE(commap::test::slurp(dir("out/") + name), std::string("earlier ") + name) << name;
+}
+
+TEST_F(SimProgram, ASignalNoRobotCanHearIsRefusedBeforeTheMission) {
+  // Issue 21, case 1: the whole mission ran, then the message blamed --minutes and --loss.
+  for (const std::string args : {"--signal p_d0_dbm=-100", "--signal cutoff_dbm=-30"}) {
+    const auto start = std::chrono::steady_clock::now();
+    const auto r = commap::test::run_tool("commap-sim", args + " --quiet --minutes 600 --out /nonexistent/never");
+    EXPECT_EQ(r.status, 2) << args << "\n" << r.out;
+    EXPECT_NE(r.out.find("commap-sim: --signal: p_d0_dbm"), std::string::npos) << args << "\n" << r.out;
+    EXPECT_NE(r.out.find("is not above cutoff_dbm"), std::string::npos) << args << "\n" << r.out;
+    EXPECT_EQ(r.out.find("--minutes"), std::string::npos) << args << "\n" << r.out;
+    EXPECT_LT(std::chrono::steady_clock::now() - start, std::chrono::seconds(20)) << args;
+  }
+  // Just above the cutoff still runs.
+  commap::test::ScratchDir dir("sim-prog");
+  const auto r = commap::test::run_tool(
+      "commap-sim", "--signal cutoff_dbm=-39 --quiet --robots 2 --minutes 0.1 --out " + dir("out"));
+  EXPECT_NE(r.status, 2) << r.out;
+  EXPECT_EQ(r.out.find("not above"), std::string::npos) << r.out;
+}
+
+TEST_F(SimProgram, ValuesOutOfRangeAreQuotedAsGiven) {
+  // Issue 21, case 4: "--minutes: 600 is outside (0, 600]" for 600.0001; 1e-400 "must be a
+  // finite decimal number".
+  auto r = commap::test::run_tool("commap-sim", "--minutes 600.0001");
+  EXPECT_EQ(r.status, 2) << r.out;
+  EXPECT_NE(r.out.find("commap-sim: --minutes: 600.0001 is outside (0, 600]"), std::string::npos) << r.out;
+  r = commap::test::run_tool("commap-sim", "--loss 1e-400");
+  EXPECT_EQ(r.status, 2) << r.out;
+  EXPECT_NE(r.out.find("commap-sim: --loss: '1e-400' is too close to zero to represent"), std::string::npos) << r.out;
+  r = commap::test::run_tool("commap-sim", "--loss 1e400");
+  EXPECT_EQ(r.status, 2) << r.out;
+  EXPECT_NE(r.out.find("'1e400' is too large to represent"), std::string::npos) << r.out;
+}
+
+TEST_F(SimProgram, ARandTeamOfOneIsRefusedUpFront) {
+  // A RAND robot alone never takes a reading (a reading is the signal between two teammates):
+  // every such run failed at its end with "took no readings".
+  const auto r = commap::test::run_tool("commap-sim", "--strategy rand --robots 1 --minutes 600 --quiet");
+  EXPECT_EQ(r.status, 2) << r.out;
+  EXPECT_NE(r.out.find("commap-sim: --robots: RAND measures the signal between teammates, so it needs 2 or more; got 1"),
+            std::string::npos)
+      << r.out;
+}
+
+TEST_F(SimProgram, KillingEveryRobotBeforeTheFirstMergeSaysSo) {
+  // The message was "the team took no readings" (too short a --minutes, or --loss).
+  commap::test::ScratchDir dir("sim-prog");
+  const auto r = commap::test::run_tool("commap-sim", "--quiet --robots 2 --minutes 1 --kill 0@0 --kill 1@0.4 --out " +
+                                                          dir("out"));
+  EXPECT_EQ(r.status, 1) << r.out;
+  EXPECT_NE(r.out.find("--kill stopped every robot (the last at minute 0.4) before the team's map merged any of their "
+                       "readings (it merges every 0.5 minutes)"),
+            std::string::npos)
+      << r.out;
+  EXPECT_EQ(r.out.find("took no readings"), std::string::npos) << r.out;
 }
 
 TEST_F(SimProgram, OutInTheMapsFolderMustNotOverwriteItsImage) {
@@ -354,18 +444,25 @@ commap::test::ToolRun run_interrupted(int sig, const std::vector<std::string>& a
   return r;
 }
 
-TEST_F(SimProgram, CtrlCStopsTheMissionAndLeavesNothingThatLooksComplete) {
-  // A 120-minute mission runs for tens of seconds; the signal comes at its first minute.
+TEST_F(SimProgram, CtrlCStopsTheMissionAndLeavesTheEarlierSetAsItWas) {
+  // A 120-minute mission runs for tens of seconds; the signal comes at its first minute. Issue
+  // 21, case 2: the earlier set was deleted while the message said "nothing written".
   for (const auto& [sig, code] : {std::pair<int, int>{SIGINT, 130}, {SIGTERM, 143}}) {
     commap::test::ScratchDir dir("sim-prog");
-    std::filesystem::create_directories(dir("out"));
-    commap::test::spit(dir("out/summary.json"), "{}\n");  // a previous run's
+    write_earlier_set(dir);
     const auto r = run_interrupted(sig, {"--robots", "2", "--minutes", "120", "--out", dir("out")});
     EXPECT_EQ(r.status, code) << sig << "\n" << r.out;  // exited, not killed (that gives -1)
     EXPECT_NE(r.out.find("interrupted at"), std::string::npos) << sig << "\n" << r.out;
     EXPECT_NE(r.out.find("nothing written"), std::string::npos) << sig << "\n" << r.out;
-    expect_empty_folder(dir("out"), std::to_string(sig));
+    EXPECT_NE(r.out.find("left as it was"), std::string::npos) << sig << "\n" << r.out;
+    expect_earlier_set(dir, std::to_string(sig));
   }
+  // Into an empty folder: nothing at all.
+  commap::test::ScratchDir dir("sim-prog");
+  std::filesystem::create_directories(dir("out"));
+  const auto r = run_interrupted(SIGINT, {"--robots", "2", "--minutes", "120", "--out", dir("out")});
+  EXPECT_EQ(r.status, 130) << r.out;
+  expect_empty_folder(dir("out"), "empty");
 }
 
 TEST_F(SimProgram, AClosedStdoutStillWritesTheOutputsAndSaysSo) {

@@ -244,3 +244,33 @@ TEST(KobukiDump, AFifoWithoutAWriterDoesNotHang) {
 
 }  // namespace
 }  // namespace commap::hal::kobuki
+
+namespace commap::hal::kobuki {
+namespace {
+
+// Issue 21, case 19: `kobuki-dump /dev/zero` read for ever and never printed its summary. A
+// device as the input is refused at once, naming it and --device; so is one on stdin.
+TEST(KobukiDump, ADeviceAsTheInputFileIsRefusedNamingDevice) {
+  if (::access(dump_binary().c_str(), X_OK) != 0) GTEST_SKIP() << "kobuki-dump is not built";
+  const auto start = std::chrono::steady_clock::now();
+  DumpRun r = run_dump("/dev/zero");
+  EXPECT_EQ(r.status, 1) << r.out;
+  EXPECT_NE(r.out.find("kobuki-dump: /dev/zero: is a device"), std::string::npos) << r.out;
+  EXPECT_NE(r.out.find("--device /dev/zero"), std::string::npos) << r.out;
+  std::FILE* p = ::popen(("timeout 20 " + dump_binary() + " - 2>&1 </dev/zero").c_str(), "r");
+  ASSERT_NE(p, nullptr);
+  std::string out;
+  char buf[4096];
+  for (std::size_t k; (k = std::fread(buf, 1, sizeof buf, p)) > 0;) out.append(buf, k);
+  const int st = ::pclose(p);
+  EXPECT_TRUE(WIFEXITED(st) && WEXITSTATUS(st) == 1) << out;
+  EXPECT_NE(out.find("kobuki-dump: standard input: is a device"), std::string::npos) << out;
+  // /dev/null ends at once: still an empty stream.
+  r = run_dump("/dev/null");
+  EXPECT_EQ(r.status, 0) << r.out;
+  EXPECT_NE(r.out.find("\"bytes\":0"), std::string::npos) << r.out;
+  EXPECT_LT(std::chrono::steady_clock::now() - start, std::chrono::seconds(10));
+}
+
+}  // namespace
+}  // namespace commap::hal::kobuki

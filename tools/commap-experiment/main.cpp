@@ -22,7 +22,7 @@ int main(int argc, char** argv) {
   bool quiet = false;
   auto* run = app.add_subcommand("run", "run the job file through GNU parallel, skipping missions whose summary.json exists");
   run->add_option("jobs", jobs_in, "job file from plan")->required();
-  run->add_option("--jobs,-j", parallel_jobs, "missions at once")->check(CLI::Range(1, 1024))->capture_default_str();
+  run->add_option("--jobs,-j", parallel_jobs, "missions at once")->check(commap::tools::whole_in(1, 1024))->capture_default_str();
   run->add_option("--joblog", joblog, "GNU parallel's joblog, appended (default: joblog.txt next to the job file)");
   run->add_flag("--quiet", quiet, "no progress lines");
 

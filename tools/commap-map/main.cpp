@@ -20,10 +20,10 @@ int main(int argc, char** argv) {
                   "isotropic, ard (separate source/destination lengthscales) or reciprocal (isotropic, and f(a, b) = f(b, a))")
       ->check(CLI::IsMember({"isotropic", "ard", "reciprocal"}))->capture_default_str();
   fit->add_option("--env", env, "environment (office, cluttered, willow, grass or map .yaml): walls and bounds");
-  fit->add_option("--inducing", inducing, "inducing pairs M")->check(CLI::Range(1, 256))->capture_default_str();
+  fit->add_option("--inducing", inducing, "inducing pairs M")->check(commap::tools::whole_in(1, 256))->capture_default_str();
   fit->add_option("--inducing-steps", inducing_steps, "Adam steps on the inducing pairs against the bound (0: k-means only)")
-      ->check(CLI::Range(0, 10000))->capture_default_str();
-  fit->add_option("--budget-ms", budget_ms, "time budget of the hyperparameter search")->check(CLI::Range(1, 3600000))->capture_default_str();
+      ->check(commap::tools::whole_in(0, 10000))->capture_default_str();
+  fit->add_option("--budget-ms", budget_ms, "time budget of the hyperparameter search")->check(commap::tools::whole_in(1, 3600000))->capture_default_str();
   fit->add_flag("--no-readings", no_readings, "do not store the readings in the file");
   fit->add_option("-o,--out", out, ".cmap file to write")->required();
   std::string censored;
@@ -48,7 +48,7 @@ int main(int argc, char** argv) {
   render->add_option("map", rmap, ".cmap file")->required();
   render->add_option("--env", renv, "environment to draw on")->required();
   render->add_option("--source", source, "x,y of the source in metres")->required();
-  render->add_option("--scale", scale, "pixels per cell (default: about 1000 pixels wide)")->check(CLI::Range(0, 16));
+  render->add_option("--scale", scale, "pixels per cell (default: about 1000 pixels wide)")->check(commap::tools::whole_in(0, 16));
   render->add_option("-o,--out", rout, "PNG file to write")->required();
   std::string values;
   render->add_option("--values", values, "also write the drawn values as CSV: col,row,x,y,walls,mean_dbm,std_db per free cell");

@@ -201,7 +201,7 @@ int main(int argc, char** argv) {
   app.add_option("IFACE", iface, "wireless interface to poll (e.g. wlan0)");
   app.add_option("--replay", replay_path, "parse a capture file instead of polling");
   app.add_option("--capture", capture_path, "also save the raw kernel replies to this file");
-  app.add_option("--period-ms", period_ms, "poll period in milliseconds")->check(CLI::Range(1, 3600000));
+  app.add_option("--period-ms", period_ms, "poll period in milliseconds")->check(commap::tools::whole_in(1, 3600000));
   app.add_option("--count", count, "number of polls (0: until interrupted)")->check(CLI::NonNegativeNumber);
   app.add_option("--peer", peer_args, "MAC=ROBOT_ID, adds \"robot_id\" to that peer's lines");
   int exit_code = kExitOk;

@@ -3,6 +3,7 @@
 
 #include <unistd.h>
 
+#include <charconv>
 #include <cerrno>
 #include <cmath>
 #include <cstring>
@@ -56,6 +57,14 @@ CLI::Validator count_in(int lo, int hi) {
       "INT in [" + std::to_string(lo) + " - " + std::to_string(hi) + "]");
 }
 
+// The shortest decimal that reads back as v: "%g" printed 600.0001 as 600, so "--minutes:
+// 600 is outside (0, 600]" contradicted the value given.
+std::string shortest(double v) {
+  char b[32];
+  const auto r = std::to_chars(b, b + sizeof b, v);
+  return std::string(b, r.ptr);
+}
+
 }  // namespace
 
 std::string check_options(const SimOptions& o) {
@@ -95,29 +104,36 @@ std::string check_options(const SimOptions& o) {
       return buf;
     }
   }
+  if (o.strategy == firmware::Strategy::kRand && o.robots < 2) {
+    // A reading is the signal between two teammates: one robot alone never takes one, and the
+    // mission ran to its end to say so.
+    std::snprintf(buf, sizeof buf, "--robots: RAND measures the signal between teammates, so it needs 2 or more; got %d",
+                  o.robots);
+    return buf;
+  }
   if (o.strategy == firmware::Strategy::kGraph && o.robots < 2) {
     std::snprintf(buf, sizeof buf, "--robots: the graph strategy measures links between robots, so it needs 2 or more; got %d",
                   o.robots);
     return buf;
   }
   if (!(o.graph_cell_m >= 0.5 && o.graph_cell_m <= 50.0)) {
-    std::snprintf(buf, sizeof buf, "--graph-cell: %g m is outside 0.5..50", o.graph_cell_m);
+    std::snprintf(buf, sizeof buf, "--graph-cell: %s m is outside 0.5..50", shortest(o.graph_cell_m).c_str());
     return buf;
   }
   if (!(o.graph_range_m > 0.0 && o.graph_range_m <= 1000.0)) {
-    std::snprintf(buf, sizeof buf, "--graph-range: %g m is outside (0, 1000]", o.graph_range_m);
+    std::snprintf(buf, sizeof buf, "--graph-range: %s m is outside (0, 1000]", shortest(o.graph_range_m).c_str());
     return buf;
   }
   if (!(o.minutes > 0.0) || o.minutes > kMaxMinutes) {
-    std::snprintf(buf, sizeof buf, "--minutes: %g is outside (0, %g]", o.minutes, kMaxMinutes);
+    std::snprintf(buf, sizeof buf, "--minutes: %s is outside (0, %g]", shortest(o.minutes).c_str(), kMaxMinutes);
     return buf;
   }
   if (!(o.loss >= 0.0 && o.loss <= 1.0)) {
-    std::snprintf(buf, sizeof buf, "--loss: %g is not a fraction in [0, 1]", o.loss);
+    std::snprintf(buf, sizeof buf, "--loss: %s is not a fraction in [0, 1]", shortest(o.loss).c_str());
     return buf;
   }
   if (!(o.pose_noise_m >= 0.0 && o.pose_noise_m <= 10.0)) {
-    std::snprintf(buf, sizeof buf, "--pose-noise: %g m is outside [0, 10]", o.pose_noise_m);
+    std::snprintf(buf, sizeof buf, "--pose-noise: %s m is outside [0, 10]", shortest(o.pose_noise_m).c_str());
     return buf;
   }
   for (std::size_t i = 0; i < o.kills.size(); ++i) {
@@ -279,6 +295,28 @@ std::string out_dir_overwrites_input(const std::string& dir, const std::vector<s
 
 void remove_outputs(const std::string& dir) {
   for (const char* name : kOutputNames) ::unlink((dir + "/" + name).c_str());
+}
+
+std::string staging_dir(const std::string& dir) { return dir + "/.commap-sim-new"; }
+
+std::string publish_outputs(const std::string& dir) {
+  const std::string stage = staging_dir(dir);
+  ::unlink((dir + "/summary.json").c_str());
+  for (const char* name : kOutputNames) {  // summary.json is the last name
+    const std::string from = stage + "/" + name, to = dir + "/" + name;
+    if (::rename(from.c_str(), to.c_str()) != 0) {
+      const std::string e = to + ": cannot move the new output into place: " + std::strerror(errno);
+      discard_staged(dir);
+      return e;
+    }
+  }
+  ::rmdir(stage.c_str());
+  return "";
+}
+
+void discard_staged(const std::string& dir) {
+  remove_outputs(staging_dir(dir));
+  ::rmdir(staging_dir(dir).c_str());
 }
 
 }  // namespace commap::sim

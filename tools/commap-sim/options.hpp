@@ -81,8 +81,16 @@ std::string prepare_out_dir(const std::string& dir);
 // signal file; however spelt), what is wrong, naming both.
 std::string out_dir_overwrites_input(const std::string& dir, const std::vector<std::string>& inputs);
 
-// Removes kOutputNames from `dir` (those that exist): a previous run's outputs before a run,
-// and this run's after a failed or interrupted write, so that no mix of runs or half a set stays.
+// Removes kOutputNames from `dir` (those that exist).
 void remove_outputs(const std::string& dir);
+
+// A run writes its set into staging_dir(dir) first and publishes it whole: an interrupted or
+// failed run (or one with no readings, or a full disk) leaves an earlier set in `dir` as it was.
+std::string staging_dir(const std::string& dir);
+// Moves the staged set into `dir`: the old summary.json goes first and the new one comes last,
+// so `dir` never holds a mix that looks complete. "" or what failed.
+std::string publish_outputs(const std::string& dir);
+// Removes the staged files and the staging folder.
+void discard_staged(const std::string& dir);
 
 }  // namespace commap::sim

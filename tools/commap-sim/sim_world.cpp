@@ -155,6 +155,19 @@ std::unique_ptr<SimWorld> SimWorld::load(const WorldSettings& s, int* exit_code)
     *exit_code = tools::kExitUsage;
     return nullptr;
   }
+  // The strongest mean signal is at d0 from the loudest transmitter: at or below the cutoff no
+  // robot ever hears another, and the mission ran to its end only to report no readings.
+  const hal::fake::SignalParams& sp = signal.params;
+  double loudest = sp.tx_offset_db[0];
+  for (double t : sp.tx_offset_db) loudest = std::max(loudest, t);
+  if (!(sp.p_d0_dbm + loudest > sp.cutoff_dbm)) {
+    std::fprintf(stderr,
+                 "commap-sim: --signal: p_d0_dbm %g dBm (the signal at d0_m = %g m%s) is not above cutoff_dbm %g dBm: no "
+                 "robot could ever hear another; raise p_d0_dbm or lower cutoff_dbm\n",
+                 sp.p_d0_dbm, sp.d0_m, loudest != 0.0 ? ", plus the largest tx offset" : "", sp.cutoff_dbm);
+    *exit_code = tools::kExitUsage;
+    return nullptr;
+  }
   std::string error;
   auto w = create(std::move(map.value()), signal, s, &error);
   if (!w) {

@@ -9,6 +9,7 @@
 #include <chrono>
 #include <cmath>
 #include <csignal>
+#include <filesystem>
 #include <optional>
 
 #include "common/rng.hpp"
@@ -373,9 +374,7 @@ int run_simulation(const SimOptions& o) {
     std::fprintf(stderr, "commap-sim: %s\n", error.c_str());
     return tools::kExitBadInput;
   }
-  // A previous run's outputs go now: an interrupted or failed run must not leave them to look
-  // like its own.
-  remove_outputs(o.out_dir);
+  // An earlier run's set stays until this run's whole set is written (publish_outputs).
   install_signal_handlers();
   if (!o.quiet) {
     std::printf("commap-sim: %d robots, %s, %s, %g minutes, seed %llu -> %s\n", o.robots,
@@ -384,21 +383,46 @@ int run_simulation(const SimOptions& o) {
     std::fflush(stdout);
   }
   if (!sim->run(o.quiet ? nullptr : stdout, &g_stop_signal)) {
-    std::fprintf(stderr, "commap-sim: interrupted at %.1f of %g simulated minutes: nothing written to %s\n",
+    std::fprintf(stderr,
+                 "commap-sim: interrupted at %.1f of %g simulated minutes: nothing written to %s (what it held is left "
+                 "as it was)\n",
                  static_cast<double>(sim->now()) / 60e9, o.minutes, o.out_dir.c_str());
     return interrupted_exit(g_stop_signal);
   }
   sim->finish();
   if (sim->team_map().readings() == 0) {
     // Nothing to fit, so no map to save: say why instead of writing an empty result.
+    bool all_killed = true;
+    std::size_t lost = 0;
+    double last_kill_min = 0.0;
+    for (int i = 0; i < sim->robots(); ++i) {
+      all_killed = all_killed && sim->killed(i);
+      lost += sim->node(i).readings().size();
+    }
+    for (const Kill& k : o.kills) last_kill_min = std::max(last_kill_min, k.minute);
+    if (all_killed) {
+      const std::string what = lost == 0 ? std::string("they had taken no reading")
+                                         : "the " + std::to_string(lost) + " readings they took were lost with them";
+      std::fprintf(stderr,
+                   "commap-sim: --kill stopped every robot (the last at minute %g) before the team's map merged any of "
+                   "their readings (it merges every %g minutes): %s; no map, nothing written to %s (what it held is "
+                   "left as it was)\n",
+                   last_kill_min, static_cast<double>(kSamplePeriod) / 60e9, what.c_str(), o.out_dir.c_str());
+      return tools::kExitBadInput;
+    }
     std::fprintf(stderr,
-                 "commap-sim: the team took no readings in its %g-minute mission (too short a --minutes, every robot "
-                 "killed before its first reading, or a --loss that loses every datagram): no map, nothing written "
-                 "to %s\n",
+                 "commap-sim: the team took no readings in its %g-minute mission (too short a --minutes, or a --loss that loses every datagram): no map, nothing written "
+                 "to %s (what it held is left as it was)\n",
                  o.minutes, o.out_dir.c_str());
     return tools::kExitBadInput;
   }
   const std::string dir = o.out_dir + "/";
+  const std::string stage = staging_dir(o.out_dir) + "/";
+  if (std::error_code ec; !std::filesystem::create_directories(stage, ec) && ec) {
+    std::fprintf(stderr, "commap-sim: --out %s: cannot make the folder %s for the new outputs: %s\n", o.out_dir.c_str(),
+                 stage.c_str(), ec.message().c_str());
+    return tools::kExitBadInput;
+  }
   RunSummary summary = sim->summary();
   estimation::MapMeta meta;
   meta.fit_time_ms = sim->last_fit_wall_s() * 1e3;
@@ -406,31 +430,36 @@ int run_simulation(const SimOptions& o) {
   meta.has_bounds = true;
   const auto b = world->bounds();
   std::copy(b.begin(), b.end(), meta.bounds);
-  // Each file is written whole or not at all (AtomicFile), summary.json last; a Ctrl-C is
-  // looked at between files.
+  // Each file is written whole or not at all (AtomicFile) into the staging folder, summary.json
+  // last, then the set is published; a Ctrl-C is looked at between files.
   auto stopped = [] { return g_stop_signal != 0; };
-  std::string err = write_text(dir + "metrics.csv", format_metrics_csv(sim->rows()));
+  std::string err = write_text(stage + "metrics.csv", format_metrics_csv(sim->rows()));
   if (err.empty() && !stopped())
-    err = estimation::save_map_file(dir + "map.cmap", sim->team_map().map(), meta, true);
+    err = estimation::save_map_file(stage + "map.cmap", sim->team_map().map(), meta, true);
   if (err.empty() && !stopped())
-    err = write_text(dir + "trajectories.csv",
+    err = write_text(stage + "trajectories.csv",
                      format_trajectories_csv(sim->trajectories(), sim->headings(), static_cast<double>(kTrajectoryPeriod) / 1e9));
-  if (err.empty() && !stopped()) err = write_metrics_png(dir + "metrics.png", sim->rows());
+  if (err.empty() && !stopped()) err = write_metrics_png(stage + "metrics.png", sim->rows());
   if (err.empty() && !stopped()) {
     const Pose2& s0 = world->starts().front();
-    err = write_map_png(dir + "map.png", *world, sim->team_map().map(), {s0.x, s0.y}, sim->trajectories());
+    err = write_map_png(stage + "map.png", *world, sim->team_map().map(), {s0.x, s0.y}, sim->trajectories());
   }
   summary.wall_s = wall_now_s() - wall0;
-  if (err.empty() && !stopped()) err = write_text(dir + "summary.json", format_summary_json(summary));
-  if (err.empty() && stopped()) {
-    remove_outputs(o.out_dir);
-    std::fprintf(stderr, "commap-sim: interrupted while writing the outputs: nothing left in %s\n",
+  if (err.empty() && !stopped()) err = write_text(stage + "summary.json", format_summary_json(summary));
+  // A signal during the renames no longer stops them: the set is then whole.
+  const bool complete = err.empty() && !stopped();
+  if (complete) err = publish_outputs(o.out_dir);
+  else discard_staged(o.out_dir);
+  if (!complete && err.empty()) {
+    std::fprintf(stderr, "commap-sim: interrupted while writing the outputs: nothing written to %s (what it held is left as it was)\n",
                  o.out_dir.c_str());
     return interrupted_exit(g_stop_signal);
   }
   if (!err.empty()) {
-    remove_outputs(o.out_dir);  // half a set must not look like a result
-    std::fprintf(stderr, "commap-sim: %s (the run's other outputs were removed from %s)\n", err.c_str(), o.out_dir.c_str());
+    // A failure names the output, not its staging copy.
+    for (std::size_t at; (at = err.find(stage)) != std::string::npos;) err.replace(at, stage.size(), dir);
+    std::fprintf(stderr, "commap-sim: %s (nothing written to %s: what it held is left as it was)\n", err.c_str(),
+                 o.out_dir.c_str());
     return tools::kExitBadInput;
   }
   if (o.timing_report)

@@ -69,7 +69,7 @@ int main(int argc, char** argv) {
   double seconds = 0.0;
   app.add_option("--team-key", key_file, "the team key file (64 hex digits or 32 bytes)")->required();
   app.add_option("--port", port, "the radio's UDP port (radio.port; 0: any free port, printed first)")
-      ->check(CLI::Range(0, 65535))
+      ->check(commap::tools::whole_in(0, 65535))
       ->capture_default_str();
   app.add_option("--bind", bind, "local IPv4 address (0.0.0.0 hears broadcasts)")->capture_default_str();
   app.add_option("--seconds", seconds, "stop after this long (0: until SIGINT or SIGTERM)")

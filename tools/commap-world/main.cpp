@@ -35,7 +35,7 @@ int main(int argc, char** argv) {
   auto* info = app.add_subcommand("info", "size, resolution, free area, components and wall statistics");
   add_common(info);
   info->add_option("--pairs", pairs, "random free pairs for the wall statistics")
-      ->check(CLI::Range(1, 10000000))
+      ->check(commap::tools::whole_in(1, 10000000))
       ->capture_default_str();
 
   std::string source, out;
@@ -44,8 +44,8 @@ int main(int argc, char** argv) {
   add_common(render);
   render->add_option("--source", source, "x,y of the transmitter in metres (map frame)");
   render->add_option("--tx-robot", tx_robot, "robot id whose transmit offset applies (default none)")
-      ->check(CLI::Range(-1, commap::hal::fake::kMaxSignalRobots - 1));
-  render->add_option("--scale", scale, "pixels per cell (default: fit about 1000 pixels)")->check(CLI::Range(0, 16));
+      ->check(commap::tools::whole_in(-1, commap::hal::fake::kMaxSignalRobots - 1));
+  render->add_option("--scale", scale, "pixels per cell (default: fit about 1000 pixels)")->check(commap::tools::whole_in(0, 16));
   render->add_option("-o,--out", out, "PNG file to write")->required();
 
   int readings = 1000, robots = 1;
@@ -53,10 +53,10 @@ int main(int argc, char** argv) {
   auto* sample = app.add_subcommand("sample", "simulated noisy readings between random free pairs within R_c, as CSV");
   add_common(sample);
   sample->add_option("--pairs", readings, "readings to write (pairs below the cutoff give none and are skipped)")
-      ->check(CLI::Range(1, 100000000))
+      ->check(commap::tools::whole_in(1, 100000000))
       ->capture_default_str();
   sample->add_option("--robots", robots, "robots whose transmit offsets are drawn from (robot ids 0..K-1)")
-      ->check(CLI::Range(1, commap::hal::fake::kMaxSignalRobots))
+      ->check(commap::tools::whole_in(1, commap::hal::fake::kMaxSignalRobots))
       ->capture_default_str();
   bool sample_truth = false, truth_pairs = false, sample_walls = false;
   sample->add_flag("--truth", sample_truth, "add a column truth_dbm: the noiseless mean each reading scatters around");

@@ -2,6 +2,7 @@
 // driver) and prints one JSON object per line per decoded sub-payload, then a summary line.
 #include <CLI/CLI.hpp>
 #include <fcntl.h>
+#include <sys/stat.h>
 #include <unistd.h>
 
 #include <cerrno>
@@ -31,6 +32,16 @@ constexpr double kMaxSeconds = 1e9;
 
 volatile std::sig_atomic_t g_stop = 0;
 void on_signal(int) { g_stop = 1; }
+
+// Without SA_RESTART: a read blocked on a stream that never ends returns at Ctrl-C, so the dump
+// still ends with its summary.
+void catch_stop_signals() {
+  struct sigaction sa {};
+  sa.sa_handler = on_signal;
+  sigemptyset(&sa.sa_mask);
+  ::sigaction(SIGINT, &sa, nullptr);
+  ::sigaction(SIGTERM, &sa, nullptr);
+}
 
 struct Dumper {
   FrameFinder finder;
@@ -87,11 +98,26 @@ int dump_file(const std::string& path) {
     std::fprintf(stderr, "kobuki-dump: %s: cannot open: %s\n", path.c_str(), std::strerror(errno));
     return kExitBadInput;
   }
+  // A device (/dev/zero, /dev/ttyUSB0) never ends: the dump ran until killed, without its
+  // summary. A live base is --device's job; a capture is a file.
+  // /dev/null is the one device that ends at once: an empty stream, as before.
+  struct stat st {}, null_st {};
+  const bool is_null = ::stat("/dev/null", &null_st) == 0;
+  if (::fstat(::fileno(f), &st) == 0 && (S_ISCHR(st.st_mode) || S_ISBLK(st.st_mode)) &&
+      !(is_null && st.st_rdev == null_st.st_rdev)) {
+    std::fprintf(stderr,
+                 "kobuki-dump: %s: is a device, not a stream file (a device never ends); read a live base with "
+                 "--device %s\n",
+                 path == "-" ? "standard input" : path.c_str(), path == "-" ? "DEVICE" : path.c_str());
+    if (f != stdin) std::fclose(f);
+    return kExitBadInput;
+  }
+  catch_stop_signals();
   Dumper d;
   std::uint8_t buf[4096];
   std::size_t n;
-  while ((n = std::fread(buf, 1, sizeof buf, f)) > 0) d.push(std::span<const std::uint8_t>(buf, n));
-  const bool failed = std::ferror(f) != 0;
+  while (g_stop == 0 && (n = std::fread(buf, 1, sizeof buf, f)) > 0) d.push(std::span<const std::uint8_t>(buf, n));
+  const bool failed = std::ferror(f) != 0 && g_stop == 0;
   const int read_errno = errno;
   if (f != stdin) std::fclose(f);
   const bool output_ok = report_output(d.finish());

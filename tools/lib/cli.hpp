@@ -10,6 +10,7 @@
 #include <cstdint>
 #include <cstdio>
 #include <cstdlib>
+#include <cstring>
 #include <initializer_list>
 #include <optional>
 #include <string>
@@ -25,7 +26,8 @@ inline constexpr int kExitBadInput = 1;  // a file or value is wrong, or an outp
 inline constexpr int kExitUsage = 2;     // bad usage: unknown option, missing argument, value out of range
 
 // Parses argv; on --help or --version prints and returns 0 in *exit_code; on a usage error prints
-// CLI11's message and returns kExitUsage. Returns true when the program should go on.
+// CLI11's message after the program's name ("commap-map: --inducing: ...", as every other
+// message of the program starts) and returns kExitUsage. Returns true when the program should go on.
 inline bool parse_cli(CLI::App& app, int argc, char** argv, int* exit_code) {
   try {
     app.parse(argc, argv);
@@ -34,7 +36,9 @@ inline bool parse_cli(CLI::App& app, int argc, char** argv, int* exit_code) {
     *exit_code = app.exit(e);
     return false;
   } catch (const CLI::ParseError& e) {
-    app.exit(e);
+    const char* slash = argc > 0 ? std::strrchr(argv[0], '/') : nullptr;
+    const char* name = argc > 0 ? (slash != nullptr ? slash + 1 : argv[0]) : "commap";
+    std::fprintf(stderr, "%s: %s\nRun with --help for more information.\n", name, e.what());
     *exit_code = kExitUsage;
     return false;
   }
@@ -48,6 +52,20 @@ inline int finish_stdout(const char* program, int code) {
     return code == kExitOk ? kExitBadInput : code;
   }
   return code;
+}
+
+// Why parse_decimal refused `s`, for the message: a number too close to zero or too large for a
+// double is a decimal number, so "must be a finite decimal number" would contradict it.
+inline std::string decimal_problem(const std::string& s) {
+  if (!s.empty() && s.find_first_not_of("0123456789+-.eE") == std::string::npos) {
+    errno = 0;
+    char* end = nullptr;
+    const double v = std::strtod(s.c_str(), &end);
+    if (end == s.c_str() + s.size() && errno == ERANGE)
+      return std::fabs(v) < 1.0 ? "'" + s + "' is too close to zero to represent (use 0, or a magnitude of at least 1e-307)"
+                                : "'" + s + "' is too large to represent (the largest is about 1.8e308)";
+  }
+  return "must be a finite decimal number, got '" + s + "'";
 }
 
 // A decimal number with nothing after it, finite (no hex floats, inf or nan).
@@ -108,9 +126,26 @@ inline CLI::Validator point_decimal() {
 inline CLI::Validator finite_decimal() {
   return CLI::Validator(
       [](std::string& v) -> std::string {
-        return parse_decimal(v) ? std::string() : "must be a finite decimal number, got '" + v + "'";
+        return parse_decimal(v) ? std::string() : decimal_problem(v);
       },
       "NUMBER");
+}
+
+// A whole decimal number in [lo, hi] (a minus sign only; no hex, blanks, fraction or exponent):
+// CLI11's own Range said "Value 1.5 not in range 1 to 256" and "Value 1e3 not in range 1 to 1024",
+// which contradict the value given.
+inline CLI::Validator whole_in(long long lo, long long hi) {
+  return CLI::Validator(
+      [lo, hi](std::string& v) -> std::string {
+        const bool negative = !v.empty() && v[0] == '-';
+        const auto m = parse_u64(negative ? v.substr(1) : v);
+        const bool fits = m && *m <= static_cast<std::uint64_t>(1) << 62;
+        const long long n = fits ? (negative ? -static_cast<long long>(*m) : static_cast<long long>(*m)) : 0;
+        if (fits && n >= lo && n <= hi) return "";
+        return "must be a whole decimal number from " + std::to_string(lo) + " to " + std::to_string(hi) + ", got '" +
+               v + "'";
+      },
+      "INT in [" + std::to_string(lo) + " - " + std::to_string(hi) + "]");
 }
 
 }  // namespace commap::tools
