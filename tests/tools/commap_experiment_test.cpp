@@ -261,7 +261,7 @@ TEST(ExperimentPlan, BadGridsAreRefusedNamingTheProblem) {
   EXPECT_NE(r.out.find("refusing to overwrite"), std::string::npos) << r.out;
   EXPECT_EQ(test::slurp(d("g.toml")), "runs = 1\n" + ok_tail);
   r = exp("plan --grid huge -o " + d("jobs.txt"));
-  EXPECT_EQ(r.status, 1);
+  EXPECT_EQ(r.status, 2);  // an unknown name is bad usage, as an unknown --strategy is (issue 21, case 15)
   EXPECT_NE(r.out.find("unknown grid (built-in grids: seed, small"), std::string::npos) << r.out;
   r = exp("plan --grid " + d("absent.toml") + " -o " + d("jobs.txt"));
   EXPECT_EQ(r.status, 1);
@@ -374,6 +374,7 @@ TEST(ExperimentRun, BadJobFilesAreRefused) {
 // A hand-made experiment folder: plan.tsv and metrics.csv files with chosen numbers.
 void fake_mission(const test::ScratchDir& d, const std::string& name, const std::vector<std::pair<double, double>>& t_rmse) {
   fs::create_directories(d("runs/" + name));
+  test::spit(d("runs/" + name + "/summary.json"), "{}\n");  // finished
   std::string csv = "t_s,rmse_db,mean_std_db,readings,distance_m,fit_s\n";
   for (const auto& [t, rmse] : t_rmse) csv += std::to_string(t) + "," + std::to_string(rmse) + ",0.5,100,10,0.01\n";
   test::spit(d("runs/" + name + "/metrics.csv"), csv);
@@ -436,6 +437,7 @@ TEST(ExperimentReport, LinkedRmseIsReportedAndComparedWhenTheMetricsHaveIt) {
     for (const auto& [name, v] : {std::pair{std::string("pm"), pm[static_cast<std::size_t>(s)]},
                                   std::pair{std::string("rand"), rand[static_cast<std::size_t>(s)]}}) {
       fs::create_directories(d("runs/" + name + seed));
+      test::spit(d("runs/" + name + seed + "/summary.json"), "{}\n");
       test::spit(d("runs/" + name + seed + "/metrics.csv"),
                  "t_s,rmse_db,mean_std_db,cover95,readings,distance_m,fit_s,rmse_link_db,brier\n"
                  "30,9,3,0.5,10,1,0.01,,\n60,8,3,0.5,20,2,0.01,nan,0.2\n300,6,3,0.9,100,50,0.01," +
@@ -477,6 +479,7 @@ TEST(ExperimentReport, AMissionWhoseLinkedRmseIsEmptyThroughoutIsReported) {
   test::spit(d("plan.tsv"), "job\tname\tenv\trobots\tstrategy\tseed\tminutes\tvariant\tgrid\trows\n"
                             "1\tm1\toffice\t2\tpm\t1\t5\t\t1\t\n");
   fs::create_directories(d("runs/m1"));
+  test::spit(d("runs/m1/summary.json"), "{}\n");
   test::spit(d("runs/m1/metrics.csv"), "t_s,rmse_db,mean_std_db,cover95,readings,distance_m,fit_s,rmse_link_db,brier\n"
                                        "30,9,3,0.5,10,1,0.01,,\n300,6,3,0.9,100,50,0.01,,\n");
   const auto r = exp("report " + d("") + " -o " + d("report"));
@@ -493,6 +496,7 @@ TEST(ExperimentReport, AHeaderWithAColumnTwiceIsRefusedNamingIt) {
   test::spit(d("plan.tsv"), "job\tname\tenv\trobots\tstrategy\tseed\tminutes\tvariant\tgrid\trows\n"
                             "1\tm1\toffice\t2\tpm\t1\t5\t\t1\t\n");
   fs::create_directories(d("runs/m1"));
+  test::spit(d("runs/m1/summary.json"), "{}\n");
   test::spit(d("runs/m1/metrics.csv"), "t_s,rmse_db,mean_std_db,cover95,readings,distance_m,fit_s,rmse_link_db,rmse_db\n"
                                        "300,6,3,0.9,100,50,0.01,5,7\n");
   auto r = exp("report " + d("") + " -o " + d("report"));
@@ -524,6 +528,7 @@ TEST(ExperimentReport, BadFoldersAreRefusedNamingTheProblem) {
   EXPECT_EQ(r.status, 1);
   EXPECT_NE(r.out.find("none of the 1 missions of plan.tsv has a metrics.csv"), std::string::npos) << r.out;
   fs::create_directories(d("runs/m1"));
+  test::spit(d("runs/m1/summary.json"), "{}\n");
   test::spit(d("runs/m1/metrics.csv"), "t_s,rmse_db,mean_std_db,readings,distance_m,fit_s\n30,1,1,1,1,0\n60,x,1,1,1,0\n");
   r = exp("report " + d("") + " -o " + d("report"));
   EXPECT_EQ(r.status, 1);

@@ -76,7 +76,10 @@ int run_plan(const std::string& grid_name, const std::string& jobs_path, const s
   auto grid = load_grid(grid_name);
   if (!grid) {
     std::fprintf(stderr, "commap-experiment plan: %s\n", grid.error().message.c_str());
-    return tools::kExitBadInput;
+    // A name that is neither built in nor a .toml file is a bad value, as every other unknown
+    // name (--strategy, --env) is: usage. A grid file that is wrong is bad input.
+    const bool is_file = grid_name.size() > 5 && grid_name.compare(grid_name.size() - 5, 5, ".toml") == 0;
+    return is_file ? tools::kExitBadInput : tools::kExitUsage;
   }
   if (const auto in = tools::overwritten_input(jobs_path, {grid_name})) {
     std::fprintf(stderr, "commap-experiment plan: -o %s: is the grid file %s; refusing to overwrite it\n", jobs_path.c_str(), in->c_str());
@@ -90,6 +93,22 @@ int run_plan(const std::string& grid_name, const std::string& jobs_path, const s
   const std::string sim = fs::absolute(sim_arg.empty() ? fs::path(exe_dir()) / "commap-sim" : fs::path(sim_arg), ec).lexically_normal().string();
   if (::access(sim.c_str(), X_OK) != 0) {
     std::fprintf(stderr, "commap-experiment plan: %s: no commap-sim there (build it: make build/commap-sim, or give --sim)\n", sim.c_str());
+    return tools::kExitBadInput;
+  }
+  // A folder passes access(X_OK) too, and every mission then failed.
+  if (!fs::is_regular_file(sim, ec)) {
+    std::fprintf(stderr, "commap-experiment plan: --sim %s: is not a program file (give the commap-sim binary itself)\n",
+                 sim.c_str());
+    return tools::kExitBadInput;
+  }
+  // The job file in place of plan.tsv: report then read commands as the plan.
+  const fs::path plan_path = dir / kPlanFile;
+  if ((fs::path(jobs_path).filename() == kPlanFile && fs::absolute(jobs_path, ec).lexically_normal() == plan_path) ||
+      same_file(jobs_path, plan_path.string())) {
+    std::fprintf(stderr,
+                 "commap-experiment plan: -o %s: is the experiment's own %s, which plan writes beside the job file; "
+                 "name the job file otherwise (e.g. jobs.txt)\n",
+                 jobs_path.c_str(), plan_path.c_str());
     return tools::kExitBadInput;
   }
   fs::create_directories(dir / kRunsDir, ec);
@@ -119,6 +138,20 @@ int run_plan(const std::string& grid_name, const std::string& jobs_path, const s
     table += std::to_string(i + 1) + "\t" + j.name + "\t" + j.env + "\t" + std::to_string(j.robots) + "\t" + j.strategy + "\t" +
              std::to_string(j.seed) + "\t" + minutes_text(j.minutes) + "\t" + join(j.variant, " ") + "\t" + (j.in_grid ? "1" : "0") +
              "\t" + join(j.rows, ";") + "\n";
+  }
+  // Another plan's results in runs/: run would count its finished missions as this plan's ("all
+  // missions done") and report them as the new grid. The same plan again is fine (run resumes).
+  if (fs::exists(plan_path, ec)) {
+    const auto old = read_file(plan_path.string(), std::size_t{64} << 20);
+    const bool same = old && std::string(old.value().begin(), old.value().end()) == table;
+    const bool has_runs = fs::exists(dir / kRunsDir, ec) && !fs::is_empty(dir / kRunsDir, ec);
+    if (!same && has_runs) {
+      std::fprintf(stderr,
+                   "commap-experiment plan: %s holds the missions of another plan (its %s differs from this grid's): "
+                   "plan into a new --dir, or remove %s and %s first\n",
+                   dir.c_str(), plan_path.c_str(), (dir / kRunsDir).c_str(), plan_path.c_str());
+      return tools::kExitBadInput;
+    }
   }
   if (Status s = write_file_atomic((dir / kPlanFile).string(), {reinterpret_cast<const std::uint8_t*>(table.data()), table.size()}); !s) {
     std::fprintf(stderr, "commap-experiment plan: %s\n", s.error().message.c_str());

@@ -123,7 +123,13 @@ Result<std::vector<PlanRow>> read_plan(const std::string& path) {
 Result<Series> read_metrics(const std::string& path) {
   auto bytes = read_file(path, kMaxMetricsBytes);
   if (!bytes) return bytes.error();
-  std::stringstream in(std::string(bytes.value().begin(), bytes.value().end()));
+  const std::string text(bytes.value().begin(), bytes.value().end());
+  // commap-sim ends every row with a line end: a file that does not was cut (a full disk, a
+  // copy stopped), and its last row may be a number cut short (12 of 123.4).
+  if (!text.empty() && text.back() != '\n')
+    return Error{path + ":" + std::to_string(std::count(text.begin(), text.end(), '\n') + 1) +
+                 ": the last row has no line end: the file was cut mid-row"};
+  std::stringstream in(text);
   std::string line;
   if (!std::getline(in, line)) return Error{path + ": empty"};
   const auto head = split(line, ',');
@@ -180,6 +186,9 @@ Result<Series> read_metrics(const std::string& path) {
       else if (!cell.empty() && cell != "nan") return Error{path + ":" + std::to_string(n) + ": rmse_link_db " + cell + " is not a number in 0..1e9"};
     }
     s.rmse_link.push_back(link);
+    if (f.size() != head.size())
+      return Error{path + ":" + std::to_string(n) + ": the row has " + std::to_string(f.size()) + " fields, the header names " +
+                   std::to_string(head.size())};
   }
   if (s.t.empty()) return Error{path + ": no rows"};
   return s;
@@ -290,11 +299,17 @@ int run_report(const std::string& dir_arg, const std::string& out_arg) {
     return tools::kExitBadInput;
   }
   std::vector<Run> runs;
-  std::vector<std::string> missing;
+  std::vector<std::string> missing, unfinished;
   for (const PlanRow& p : plan.value()) {
     const fs::path folder = dir / kRunsDir / p.name;
     if (!fs::exists(folder / "metrics.csv", ec)) {
       missing.push_back(p.name);
+      continue;
+    }
+    // summary.json is the last file of a mission's set (commap-sim, "--out"): without it the
+    // mission did not finish (a run stopped, an older commap-sim) and its numbers are not final.
+    if (!fs::exists(folder / "summary.json", ec)) {
+      unfinished.push_back(p.name);
       continue;
     }
     auto s = read_metrics((folder / "metrics.csv").string());
@@ -305,8 +320,11 @@ int run_report(const std::string& dir_arg, const std::string& out_arg) {
     runs.push_back({p, std::move(s.value()), summary_wall_s((folder / "summary.json").string())});
   }
   if (runs.empty()) {
-    std::fprintf(stderr, "%s: %s: none of the %zu missions of plan.tsv has a metrics.csv in %s/ (run them first: commap-experiment run)\n",
-                 me, dir_arg.c_str(), plan.value().size(), (dir / kRunsDir).c_str());
+    const std::string more = unfinished.empty() ? std::string()
+                                                : " (" + std::to_string(unfinished.size()) +
+                                                      " have a metrics.csv but no summary.json: they did not finish)";
+    std::fprintf(stderr, "%s: %s: none of the %zu missions of plan.tsv has a metrics.csv in %s/%s (run them first: commap-experiment run)\n",
+                 me, dir_arg.c_str(), plan.value().size(), (dir / kRunsDir).c_str(), more.c_str());
     return tools::kExitBadInput;
   }
   const fs::path out(out_arg);
@@ -339,12 +357,20 @@ int run_report(const std::string& dir_arg, const std::string& out_arg) {
     if (missing.size() > 12) md += ", ...";
     md += ".";
   }
+  if (!unfinished.empty()) {
+    md += " Unfinished, left out (a metrics.csv but no summary.json; " + std::to_string(unfinished.size()) + "): ";
+    for (std::size_t i = 0; i < unfinished.size() && i < 12; ++i) md += (i ? ", " : "") + unfinished[i];
+    if (unfinished.size() > 12) md += ", ...";
+    md += ".";
+    std::fprintf(stderr, "%s: %zu missions have a metrics.csv but no summary.json (they did not finish): left out, listed in report.md\n",
+                 me, unfinished.size());
+  }
   md += "\n\nMeans over runs with the 95 % confidence interval of the mean (Student t, n - 1 degrees of freedom) as ±; "
         "final = the last row of metrics.csv (the end of the mission and the final merge).\n";
 
   // Final values.
   std::string final_csv =
-      "env,robots,strategy,runs,rmse_db,rmse_ci95,mean_std_db,mean_std_ci95,distance_m,readings,wall_s,rmse_link_db,rmse_link_ci95\n";
+      "env,robots,strategy,runs,rmse_db,rmse_ci95,mean_std_db,mean_std_ci95,distance_m,readings,wall_s,rmse_link_db,rmse_link_ci95,rmse_link_runs\n";
   md += "\n## Final values\n\nRMSE over all test pairs (the seed's metric), over the pairs with a link (\"linked\", when "
         "metrics.csv has it), the mean predictive std, the distance each robot drove.\n\n"
         "| env | robots | strategy | runs | RMSE (dB) | RMSE linked (dB) | mean std (dB) | distance (m) | readings | wall (s) |\n"
@@ -354,7 +380,12 @@ int run_report(const std::string& dir_arg, const std::string& out_arg) {
       const auto& rs = c.runs.at(s);
       const auto fr = finals(rs, true), fs_ = finals(rs, false), fl = finals(rs, Metric::kRmseLink);
       const MeanCi ml = tools::mean_ci(fl);
-      const std::string link_text = fl.empty() ? "n/a" : fmt(ml.mean) + " ± " + fmt(ml.half);
+      // Missions without the column (an older commap-sim) or without a linked test pair have no
+      // linked RMSE: the mean is over fewer runs than the cell's, so it says how many, and one
+      // run has no interval (a CI of 0 would claim certainty).
+      std::string link_text = fl.empty() ? "n/a" : fmt(ml.mean) + " ± " + (fl.size() < 2 ? std::string("n/a") : fmt(ml.half));
+      if (!fl.empty() && fl.size() < rs.size())
+        link_text += " (" + std::to_string(fl.size()) + " of " + std::to_string(rs.size()) + " runs)";
       std::vector<double> dist, reads, wall;
       for (const Run* r : rs) {
         dist.push_back(r->s.distance.back());
@@ -366,7 +397,8 @@ int run_report(const std::string& dir_arg, const std::string& out_arg) {
       const std::string wall_text = wall.empty() ? "n/a" : fmt(mw.mean, "%.1f");
       final_csv += c.env + "," + std::to_string(c.robots) + "," + s + "," + std::to_string(rs.size()) + "," + fmt(mr.mean) + "," +
                    fmt(mr.half) + "," + fmt(ms.mean) + "," + fmt(ms.half) + "," + fmt(md_.mean, "%.1f") + "," + fmt(mn.mean, "%.0f") +
-                   "," + wall_text + "," + (fl.empty() ? "" : fmt(ml.mean)) + "," + (fl.empty() ? "" : fmt(ml.half)) + "\n";
+                   "," + wall_text + "," + (fl.empty() ? "" : fmt(ml.mean)) + "," + (fl.size() < 2 ? "" : fmt(ml.half)) + "," +
+                   std::to_string(fl.size()) + "\n";
       md += "| " + c.env + " | " + std::to_string(c.robots) + " | " + s + " | " + std::to_string(rs.size()) + " | " + fmt(mr.mean) +
             " ± " + fmt(mr.half) + " | " + link_text + " | " + fmt(ms.mean) + " ± " + fmt(ms.half) + " | " + fmt(md_.mean, "%.1f") + " | " +
             fmt(mn.mean, "%.0f") + " | " + wall_text + " |\n";
