@@ -100,4 +100,37 @@ TEST_F(CommapPlan, BadInputAndUsage) {
   EXPECT_EQ(five.status, 1) << five.out;  // 5 robots, 4 nodes
 }
 
+// Issue 21, case 5: starts far off the map were snapped to nodes in silence, exit 0.
+TEST_F(CommapPlan, StartsOffTheMapAreRefusedAndSnappedStartsAreShown) {
+  auto r = run_tool("commap-plan", "--start 1e9,1e9 --start -5e8,3 -o " + dir("p.json"));
+  EXPECT_EQ(r.status, 1) << r.out;
+  EXPECT_NE(r.out.find("--start 1e+09,1e+09 (robot 0): is outside the map office (x 0..80, y 0..30 m)"), std::string::npos) << r.out;
+  EXPECT_FALSE(std::filesystem::exists(dir("p.json")));
+  spit(dir("p.roadmap"), kPath4);
+  r = run_tool("commap-plan", "--roadmap " + dir("p.roadmap") + " --range 5 --start 0,0 --start 9,0");
+  EXPECT_EQ(r.status, 1) << r.out;
+  EXPECT_NE(r.out.find("--start 9,0 (robot 1): is more than --range 5 m outside the roadmap's nodes"), std::string::npos) << r.out;
+  r = run_tool("commap-plan", "--roadmap " + dir("p.roadmap") + " --range 5 --start 0,0 --start 3.2,0.1");
+  EXPECT_EQ(r.status, 0) << r.out;
+  EXPECT_NE(r.out.find("start 1: 3.2,0.1 -> node 3 at 3.00,0.00 (0.22 m away)"), std::string::npos) << r.out;
+}
+
+// Issue 21, case 6: -o "" and --roadmap-out "" exited 0 and wrote nothing.
+TEST_F(CommapPlan, AnEmptyOutputNameIsBadUsage) {
+  for (const std::string flag : {"-o", "--out", "--roadmap-out"}) {
+    const auto r = run_tool("commap-plan", flag + " ''");
+    EXPECT_EQ(r.status, 2) << flag << "\n" << r.out;
+    EXPECT_NE(r.out.find("an empty file name"), std::string::npos) << flag << "\n" << r.out;
+  }
+}
+
+// Issue 21, case 7: a map with one free cell said "the free space has no component 0".
+TEST_F(CommapPlan, AMapWithOneFreeCellSaysHowManyNodesItMakes) {
+  spit(dir("one.pgm"), std::string("P2\n3 3\n255\n0 0 0\n0 255 0\n0 0 0\n"));
+  spit(dir("one.yaml"), "image: one.pgm\nresolution: 1.0\norigin: [0, 0, 0]\nnegate: 0\noccupied_thresh: 0.65\nfree_thresh: 0.196\n");
+  const auto r = run_tool("commap-plan", "--env " + dir("one.yaml"));
+  EXPECT_EQ(r.status, 1) << r.out;
+  EXPECT_NE(r.out.find("2 robots need as many nodes; G1 has 1"), std::string::npos) << r.out;
+}
+
 }  // namespace

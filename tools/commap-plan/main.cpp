@@ -71,6 +71,12 @@ int main(int argc, char** argv) {
     std::fprintf(stderr, "commap-plan: --range: %g m is outside (0, 1000]\n", s.range_m);
     return tools::kExitUsage;
   }
+  // -o "" wrote nothing and exited 0 (an empty name is not "no output").
+  for (const char* flag : {"--out", "--roadmap-out"})
+    if (app.count(flag) > 0 && (std::string(flag) == "--out" ? s.out : s.roadmap_out).empty()) {
+      std::fprintf(stderr, "commap-plan: %s: an empty file name (give a file, or leave the option out)\n", flag);
+      return tools::kExitUsage;
+    }
   for (const std::string& t : starts) {
     const auto p = tools::parse_point(t);
     if (!p) {

@@ -1,6 +1,7 @@
 // commap-plan's run and its JSON (plan_tool.hpp).
 #include "tools/commap-plan/plan_tool.hpp"
 
+#include <algorithm>
 #include <cstdarg>
 #include <cstdio>
 #include <span>
@@ -69,13 +70,38 @@ int run(const Settings& s) {
       return tools::kExitBadInput;
     }
     g1 = std::move(r.value());
+    // A roadmap has no map's extent: its nodes' box, widened by R_c (a start farther out than a
+    // link reaches is no place on this roadmap).
+    if (!g1.nodes.empty())
+      for (std::size_t i = 0; i < s.starts.size(); ++i) {
+        Vec2 lo = g1.nodes[0], hi = g1.nodes[0];
+        for (const Vec2& n : g1.nodes) lo = {std::min(lo.x, n.x), std::min(lo.y, n.y)}, hi = {std::max(hi.x, n.x), std::max(hi.y, n.y)};
+        const Vec2 p = s.starts[i];
+        if (!(p.x >= lo.x - s.range_m && p.x <= hi.x + s.range_m && p.y >= lo.y - s.range_m && p.y <= hi.y + s.range_m)) {
+          std::fprintf(stderr,
+                       "commap-plan: --start %g,%g (robot %zu): is more than --range %g m outside the roadmap's nodes (x %g..%g, "
+                       "y %g..%g m)\n",
+                       p.x, p.y, i, s.range_m, lo.x, hi.x, lo.y, hi.y);
+          return tools::kExitBadInput;
+        }
+      }
   } else {
     auto env = planning::load_environment(s.env);
     if (!env.ok()) {
       std::fprintf(stderr, "commap-plan: --env %s: %s\n", s.env.c_str(), env.error().message.c_str());
       return tools::kExitBadInput;
     }
-    const planning::FreeSpace fs(env.value().grid);
+    // A start off the map was snapped, silently, to whichever node was nearest (1e9,1e9 too).
+    const planning::OccupancyGrid& grid = env.value().grid;
+    for (std::size_t i = 0; i < s.starts.size(); ++i) {
+      const Vec2 p = s.starts[i], o = grid.origin();
+      if (!(p.x >= o.x && p.x <= o.x + grid.width_m() && p.y >= o.y && p.y <= o.y + grid.height_m())) {
+        std::fprintf(stderr, "commap-plan: --start %g,%g (robot %zu): is outside the map %s (x %g..%g, y %g..%g m)\n", p.x, p.y,
+                     i, s.env.c_str(), o.x, o.x + grid.width_m(), o.y, o.y + grid.height_m());
+        return tools::kExitBadInput;
+      }
+    }
+    const planning::FreeSpace fs(grid);
     auto r = planning::roadmap_from_map(fs, {s.cell_m, 0});
     if (!r.ok()) {
       std::fprintf(stderr, "commap-plan: --env %s: %s\n", s.env.c_str(), r.error().message.c_str());
@@ -113,6 +139,13 @@ int run(const Settings& s) {
     else std::printf(" (gap %.1f %%)", plan.gap_percent());
   }
   std::printf("%s\n", plan.complete ? "" : "; INCOMPLETE: the budget ended before every link was measured");
+  // Where each start went: the nearest free node, said rather than done silently.
+  if (!s.starts.empty() && !plan.steps.empty())
+    for (std::size_t i = 0; i < s.starts.size() && i < plan.steps[0].size(); ++i) {
+      const Vec2 n = p.g1.nodes[static_cast<std::size_t>(plan.steps[0][i])];
+      std::printf("start %zu: %g,%g -> node %d at %.2f,%.2f (%.2f m away)\n", i, s.starts[i].x, s.starts[i].y, plan.steps[0][i], n.x,
+                  n.y, distance(s.starts[i], n));
+    }
   if (!s.roadmap_out.empty()) {
     planning::RoadmapGraph with_links = p.g1;
     with_links.links = p.links;
