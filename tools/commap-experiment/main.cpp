@@ -13,7 +13,7 @@ int main(int argc, char** argv) {
   std::string grid, jobs_out, dir, sim;
   auto* plan = app.add_subcommand("plan", "write one commap-sim command per line (each with its own folder and seed)");
   plan->add_option("--grid", grid, "seed (the seed's section IV and robustness rows), small (tests) or FILE.toml")->required();
-  plan->add_option("-o,--out-jobs", jobs_out, "job file to write, e.g. exp/jobs.txt")->required();
+  plan->add_option("-o,--out-jobs", jobs_out, "job file to write, e.g. exp/jobs.txt")->required()->check(commap::tools::file_name());
   plan->add_option("--dir", dir, "experiment folder for plan.tsv and runs/ (default: the job file's folder)");
   plan->add_option("--sim", sim, "commap-sim to run (default: the one next to this program)");
 
@@ -29,7 +29,7 @@ int main(int argc, char** argv) {
   std::string rdir, rout;
   auto* report = app.add_subcommand("report", "tables, ANOVA and figures from an experiment folder's metrics.csv files");
   report->add_option("dir", rdir, "experiment folder (plan.tsv and runs/)")->required();
-  report->add_option("-o,--out", rout, "folder to write the report into")->required();
+  report->add_option("-o,--out", rout, "folder to write the report into")->required()->check(commap::tools::file_name());
 
   int code = commap::tools::kExitOk;
   if (!commap::tools::parse_cli(app, argc, argv, &code)) return code;

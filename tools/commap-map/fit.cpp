@@ -1,5 +1,6 @@
 // commap-map fit: readings CSV -> fitted .cmap (k-means inducing pairs, bounded hyperparameter
 // search under --budget-ms on the wall clock).
+#include <algorithm>
 #include <chrono>
 #include <cmath>
 #include <filesystem>
@@ -141,7 +142,22 @@ int run_fit(const std::string& data, const std::string& mean_name, const std::st
   const DeadlineBudget budget(&Stopwatch::elapsed, &sw, budget_ms / 1000.0);
   const FitReport rep = map->fit(budget);
   const double ms = Stopwatch::elapsed(&sw) * 1000.0;
-  if (!rep.fitted) { std::fprintf(stderr, "commap-map: fit failed (numeric failures: %u)\n", map->numeric_failures()); return 1; }
+  if (!rep.fitted) {
+    // What the data looked like, so the user has a cause to look at (readings all at one level
+    // leave no variance to fit; a handful leave too little), not only a count.
+    double lo = 0.0, hi = 0.0;
+    for (std::size_t i = 0; i < csv->rows.size(); ++i) {
+      const double v = csv->rows[i].rssi_dbm;
+      lo = i == 0 ? v : std::min(lo, v);
+      hi = i == 0 ? v : std::max(hi, v);
+    }
+    std::fprintf(stderr,
+                 "commap-map: %s: fit failed (%u numeric failures in %u bound evaluations); the %zu readings' rssi_dbm "
+                 "spans %g..%g dBm%s\n",
+                 data.c_str(), map->numeric_failures(), rep.evaluations, csv->rows.size(), lo, hi,
+                 hi - lo < 1.0 ? " (nearly one level: nothing for the kernel to fit)" : "");
+    return 1;
+  }
   MapMeta meta;
   meta.fit_time_ms = ms;
   if (env) {

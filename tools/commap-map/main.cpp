@@ -25,7 +25,7 @@ int main(int argc, char** argv) {
       ->check(commap::tools::whole_in(0, 10000))->capture_default_str();
   fit->add_option("--budget-ms", budget_ms, "time budget of the hyperparameter search")->check(commap::tools::whole_in(1, 3600000))->capture_default_str();
   fit->add_flag("--no-readings", no_readings, "do not store the readings in the file");
-  fit->add_option("-o,--out", out, ".cmap file to write")->required();
+  fit->add_option("-o,--out", out, ".cmap file to write")->required()->check(commap::tools::file_name());
   std::string censored;
   fit->add_option("--censored", censored,
                   "censored readings CSV (the readings' columns; rssi_dbm = the cutoff a poll without a reply fell below)")
@@ -49,7 +49,7 @@ int main(int argc, char** argv) {
   render->add_option("--env", renv, "environment to draw on")->required();
   render->add_option("--source", source, "x,y of the source in metres")->required();
   render->add_option("--scale", scale, "pixels per cell (default: about 1000 pixels wide)")->check(commap::tools::whole_in(0, 16));
-  render->add_option("-o,--out", rout, "PNG file to write")->required();
+  render->add_option("-o,--out", rout, "PNG file to write")->required()->check(commap::tools::file_name());
   std::string values;
   render->add_option("--values", values, "also write the drawn values as CSV: col,row,x,y,walls,mean_dbm,std_db per free cell");
 

@@ -46,7 +46,7 @@ int main(int argc, char** argv) {
   render->add_option("--tx-robot", tx_robot, "robot id whose transmit offset applies (default none)")
       ->check(commap::tools::whole_in(-1, commap::hal::fake::kMaxSignalRobots - 1));
   render->add_option("--scale", scale, "pixels per cell (default: fit about 1000 pixels)")->check(commap::tools::whole_in(0, 16));
-  render->add_option("-o,--out", out, "PNG file to write")->required();
+  render->add_option("-o,--out", out, "PNG file to write")->required()->check(commap::tools::file_name());
 
   int readings = 1000, robots = 1;
   std::string sample_out;
@@ -67,7 +67,7 @@ int main(int argc, char** argv) {
   sample->add_flag("--walls", sample_walls,
                    "add a last column walls: the pair's wall count on the map (what the map-aware mean sees), for models "
                    "fitted outside commap (commap-map reads only the columns it knows by name)");
-  sample->add_option("-o,--out", sample_out, "CSV file to write")->required();
+  sample->add_option("-o,--out", sample_out, "CSV file to write")->required()->check(commap::tools::file_name());
   std::string sample_censored;
   sample->add_option("--censored", sample_censored,
                      "also write the pairs whose poll got no reply (the noisy signal below the cutoff) as censored readings "
@@ -79,7 +79,7 @@ int main(int argc, char** argv) {
   std::string gen_env, gen_out;
   auto* generate = app.add_subcommand("generate", "write a generated environment (office, cluttered) as ROS map files");
   generate->add_option("--env", gen_env, "office or cluttered")->required();
-  generate->add_option("-o,--out", gen_out, "YAML file to write (the .pgm goes next to it)")->required();
+  generate->add_option("-o,--out", gen_out, "YAML file to write (the .pgm goes next to it)")->required()->check(commap::tools::file_name());
 
   int code = commap::tools::kExitOk;
   if (!commap::tools::parse_cli(app, argc, argv, &code)) return code;

@@ -131,6 +131,13 @@ inline CLI::Validator finite_decimal() {
       "NUMBER");
 }
 
+// A CLI11 validator for a file to write: an empty name was taken as a file, and the write then
+// failed naming no option ("commap-map: : cannot replace").
+inline CLI::Validator file_name() {
+  return CLI::Validator(
+      [](std::string& v) -> std::string { return v.empty() ? "an empty file name (give a file)" : std::string(); }, "FILE");
+}
+
 // A whole decimal number in [lo, hi] (a minus sign only; no hex, blanks, fraction or exponent):
 // CLI11's own Range said "Value 1.5 not in range 1 to 256" and "Value 1e3 not in range 1 to 1024",
 // which contradict the value given.
