@@ -8,6 +8,7 @@
 
 #include <filesystem>
 #include <string>
+#include <utility>
 #include <vector>
 
 #include "tests/tools/robot_harness.hpp"
@@ -174,6 +175,17 @@ TEST(CommapSitl, BadUsageIsRefusedBeforeAnythingRuns) {
                                   std::string("--strategy graph"), std::string("--env nowhere")}) {
     const test::ToolRun r = test::run_tool("commap-sitl", args + out);
     EXPECT_EQ(r.status, 2) << args << "\n" << r.out;
+  }
+  // The fault flags name themselves and the half that is wrong (the message was "robot 2 at
+  // minute 0.1: not a robot of the 2 or not within the 5-minute mission").
+  for (const auto& [args, expect] : std::vector<std::pair<std::string, std::string>>{
+           {"--robots 2 --kill 2@0.1", "commap-sitl: --kill 2@0.1: there is no robot 2 in a team of 2 (ids 0..1)"},
+           {"--robots 2 --sigstop 5@0.1", "commap-sitl: --sigstop 5@0.1: there is no robot 5"},
+           {"--robots 2 --minutes 1 --sigcont 0@2", "commap-sitl: --sigcont 0@2: minute 2 is outside the 1-minute mission"},
+           {"--robots 2 --minutes 1 --forge 1@3", "commap-sitl: --forge 1@3: minute 3 is outside"}}) {
+    const test::ToolRun r = test::run_tool("commap-sitl", args + out);
+    EXPECT_EQ(r.status, 2) << args << "\n" << r.out;
+    EXPECT_NE(r.out.find(expect), std::string::npos) << args << "\n" << r.out;
   }
   const test::ToolRun no_binary = test::run_tool("commap-sitl", "--commap /nonexistent/commap" + out);
   EXPECT_EQ(no_binary.status, 1) << no_binary.out;

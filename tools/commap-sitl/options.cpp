@@ -95,13 +95,22 @@ std::optional<int> parse_options(int argc, char** argv, SitlOptions* out) {
     std::fprintf(stderr, "commap-sitl: --progress: %g s must be above 0\n", o.progress_s);
     return tools::kExitUsage;
   }
-  for (const auto* list : {&o.kills, &o.sigstops, &o.sigconts, &o.forged})
-    for (const sim::Kill& k : *list)
-      if (k.robot >= t.robots || !(k.minute >= 0.0 && k.minute <= t.minutes)) {
-        std::fprintf(stderr, "commap-sitl: robot %d at minute %g: not a robot of the %d or not within the %g-minute mission\n",
-                     k.robot, k.minute, t.robots, t.minutes);
+  // Named by its flag and saying which half is wrong: "robot 5 at minute 1: not a robot of the 4
+  // or not within ..." left the user to find which of four flags and which of two reasons.
+  for (const auto& [flag, list] : {std::pair{"--kill", &o.kills}, std::pair{"--sigstop", &o.sigstops},
+                                   std::pair{"--sigcont", &o.sigconts}, std::pair{"--forge", &o.forged}})
+    for (const sim::Kill& k : *list) {
+      if (k.robot >= t.robots) {
+        std::fprintf(stderr, "commap-sitl: %s %d@%g: there is no robot %d in a team of %d (ids 0..%d)\n", flag, k.robot,
+                     k.minute, k.robot, t.robots, t.robots - 1);
         return tools::kExitUsage;
       }
+      if (!(k.minute >= 0.0 && k.minute <= t.minutes)) {
+        std::fprintf(stderr, "commap-sitl: %s %d@%g: minute %g is outside the %g-minute mission\n", flag, k.robot, k.minute,
+                     k.minute, t.minutes);
+        return tools::kExitUsage;
+      }
+    }
   for (const double m : o.reports_at)
     if (!(m >= 0.0 && m <= t.minutes)) {
       std::fprintf(stderr, "commap-sitl: --report-at: minute %g is not within the %g-minute mission\n", m, t.minutes);
