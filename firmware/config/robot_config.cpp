@@ -483,6 +483,23 @@ std::optional<Error> parse_pose(const Ctx& ctx, const toml::table& doc, std::opt
   return std::nullopt;
 }
 
+// Every required key the document lacks, named at once when more than one is missing: an empty
+// config named only "mission" and, fixed, the next, one run at a time. One missing key keeps its
+// own message (what it is for).
+std::optional<Error> all_missing(const Ctx& ctx, const toml::table& doc) {
+  static constexpr std::pair<std::string_view, std::string_view> kRequired[] = {
+      {"robot", "id"}, {"robot", "map"}, {"robot", "team_key"}, {"mission", "start"}, {"team", "members"}};
+  std::string names;
+  int n = 0;
+  for (const auto& [table, key] : kRequired) {
+    const toml::table* t = doc.get_as<toml::table>(table);
+    if (t != nullptr ? t->get(key) != nullptr : doc.get(table) != nullptr) continue;  // not a table: its own message
+    names += (n++ > 0 ? ", " : "") + join(table, key);
+  }
+  if (n < 2) return std::nullopt;
+  return Error{ctx.file + ": missing required keys: " + names + " (firmware/README.md, \"Robot config\")"};
+}
+
 }  // namespace
 
 Result<RobotConfig> parse_robot_config(std::string_view text, const std::string& path) {
@@ -492,6 +509,7 @@ Result<RobotConfig> parse_robot_config(std::string_view text, const std::string&
   const std::size_t slash = path.rfind('/');
   const Ctx ctx{path, slash == std::string::npos ? std::string() : slash == 0 ? std::string("/") : path.substr(0, slash)};
   if (auto e = check_keys(ctx, doc, "", {"robot", "mission", "team", "radio", "wifi", "pose"})) return *e;
+  if (auto e = all_missing(ctx, doc)) return *e;
   RobotConfig c;
   c.path = path;
   // The mission first: the team's roles are checked against its strategy.

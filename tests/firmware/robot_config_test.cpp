@@ -383,7 +383,11 @@ TEST(RobotConfig, MissingAndUnknownKeysAndTables) {
   EXPECT_NE(error_of("[robot]\nid = \n").find("not valid TOML"), std::string::npos);
   EXPECT_EQ(error_of("# caf\xc3\xa9\n").rfind("robot.toml:1:6: byte 0xc3 not allowed", 0), 0u);
   EXPECT_EQ(error_of(with("id = 1\nmap", "id = 1\nid = 2\nmap")).rfind("robot.toml:3:", 0), 0u);  // duplicate key
-  EXPECT_EQ(error_of(""), "robot.toml: mission: missing (a [mission] table with strategy and start)");
+  // An empty config names every required key it lacks, not only the first (issue 21).
+  EXPECT_EQ(error_of(""), "robot.toml: missing required keys: robot.id, robot.map, robot.team_key, mission.start, "
+                          "team.members (firmware/README.md, \"Robot config\")");
+  EXPECT_EQ(error_of("[mission]\n[robot]\nid = 0\n"), "robot.toml: missing required keys: robot.map, robot.team_key, "
+                                                       "mission.start, team.members (firmware/README.md, \"Robot config\")");
 }
 
 TEST(RobotConfig, RadioWifiAndPoseSettings) {

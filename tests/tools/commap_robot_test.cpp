@@ -89,7 +89,7 @@ TEST(CommapRobot, ExitCodesFollowTheConvention) {
   test::spit(dir("bad.toml"), "[robot]\nid = 0\nmap = \"office\"\nteam_key = \"k\"\n");
   const test::ToolRun bad = test::run_tool("commap", "--config '" + dir("bad.toml") + "'");
   EXPECT_EQ(bad.status, 1) << bad.out;
-  EXPECT_NE(bad.out.find("mission: missing"), std::string::npos) << bad.out;
+  EXPECT_NE(bad.out.find("missing required keys: mission.start, team.members"), std::string::npos) << bad.out;
 }
 
 TEST(CommapRobot, ASerialDeviceThatDoesNotExistIsRefused) {
