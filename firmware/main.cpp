@@ -49,6 +49,7 @@
 #include "hal/nl80211/peer_table.hpp"
 #include "hal/nl80211/station_cache.hpp"
 #include "hal/pose/udp_pose_source.hpp"
+#include "planning/distance_field.hpp"
 #include "planning/environments.hpp"
 #include "planning/free_space.hpp"
 #include "planning/travel_table.hpp"
@@ -262,6 +263,8 @@ int main(int argc, char** argv) {
   if (Status s = firmware::check_start(config.mission.start, env.value().grid, free_space); !s) {
     return fail(kExitFailure, s.error().message);
   }
+  // Node::create builds a distance field over it: a map too big for one is named here.
+  if (Status s = planning::DistanceField::check(free_space); !s) return fail(kExitFailure, "robot.map: " + s.error().message);
   auto travel = planning::TravelTable::build(free_space);
   if (!travel) return fail(kExitFailure, "robot.map: " + travel.error().message);
   const firmware::World world{&env.value().grid, &free_space, travel.value().get()};

@@ -4,22 +4,41 @@
 
 #include <algorithm>
 #include <bit>
-#include <stdexcept>
+#include <cstdlib>
 #include <string>
 
 namespace commap::planning {
+
+namespace {
+
+// A path visits each free cell at most once, so fewer free cells than this bound every cost
+// below kUnreached.
+std::size_t max_free_cells(Connectivity connectivity) {
+  const auto& c = connectivity == Connectivity::k16 ? DistanceField::kCosts16 : DistanceField::kCosts8;
+  return DistanceField::kUnreached / std::max(c.diagonal, c.knight);
+}
+
+}  // namespace
+
+Status DistanceField::check(const FreeSpace& free_space, Connectivity connectivity) {
+  if (free_space.free_cells() < max_free_cells(connectivity)) return Done{};
+  return Error{"the map's free space of " + std::to_string(free_space.free_cells()) + " cells is more than the " +
+               std::to_string(max_free_cells(connectivity) - 1) +
+               " that 32-bit travel costs allow (a coarser resolution or a smaller map)"};
+}
+
+Result<std::unique_ptr<DistanceField>> DistanceField::create(const FreeSpace& free_space, Connectivity connectivity) {
+  if (Status st = check(free_space, connectivity); !st) return st.error();
+  return std::make_unique<DistanceField>(free_space, connectivity);
+}
 
 DistanceField::DistanceField(const FreeSpace& free_space, Connectivity connectivity)
     : free_space_(free_space), connectivity_(connectivity),
       costs_(connectivity == Connectivity::k16 ? kCosts16 : kCosts8),
       pw_(free_space.width() + 2 * kPad), ph_(free_space.height() + 2 * kPad),
       metres_per_cost_(free_space.resolution() / costs_.straight) {
-  const std::uint32_t max_step = std::max(costs_.diagonal, costs_.knight);
-  // A path visits each free cell at most once, so this bounds every cost below kUnreached.
-  if (free_space.free_cells() >= kUnreached / max_step) {
-    throw std::invalid_argument("DistanceField: free space of " + std::to_string(free_space.free_cells()) +
-                                " cells is too large for 32-bit travel costs");
-  }
+  // Broken invariant: the caller skipped check() (or create()) on a map from outside.
+  if (!check(free_space, connectivity)) std::abort();
   // The moves: 4 straight, 4 diagonal, then 8 knight's moves. Each lists the cells between its
   // two centres that the segment passes through (the cells a grid traversal visits), which must
   // be free too: none for a straight step, the two side cells for a diagonal (no corner

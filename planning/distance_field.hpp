@@ -14,6 +14,7 @@
 #include <memory>
 #include <vector>
 
+#include "common/result.hpp"
 #include "planning/free_space.hpp"
 #include "planning/path.hpp"
 
@@ -35,9 +36,16 @@ class DistanceField {
   static constexpr MoveCosts kCosts16{140, 198, 313};
   static constexpr std::uint32_t kUnreached = std::numeric_limits<std::uint32_t>::max();
 
-  // Keeps a reference: `free_space` must outlive the field. Throws std::invalid_argument for a
-  // free space so large that costs could overflow 32 bits (13 million free cells at 16-connected,
-  // 43 million at 8-connected).
+  // Whether `free_space` is small enough that a path's cost fits 32 bits (13 million free cells
+  // at 16-connected, 43 million at 8-connected): an Error naming its size when not. A map from
+  // outside (the loader allows 2^26 cells) is checked with this, or built with create().
+  static Status check(const FreeSpace& free_space, Connectivity connectivity = Connectivity::k16);
+  // The field, or check()'s Error.
+  static Result<std::unique_ptr<DistanceField>> create(const FreeSpace& free_space,
+                                                       Connectivity connectivity = Connectivity::k16);
+
+  // Keeps a reference: `free_space` must outlive the field. Precondition: check() passes; a free
+  // space that fails it is a broken invariant of the caller and aborts (costs would wrap).
   explicit DistanceField(const FreeSpace& free_space, Connectivity connectivity = Connectivity::k16);
 
   Connectivity connectivity() const { return connectivity_; }

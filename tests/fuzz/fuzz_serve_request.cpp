@@ -38,16 +38,20 @@ bool finite(commap::Vec2 v) { return std::isfinite(v.x) && std::isfinite(v.y); }
 void check(std::uint8_t op, std::span<const std::uint8_t> payload, const Scope& scope) {
   const auto r = decode_request(op, payload, scope);
   if (!r.ok()) {
-    // Info and reload take any payload within the bound; predict and grid say which check
-    // refused, any other op that it is unknown.
-    if (op == 'I' || op == 'L') std::abort();
-    const char* want = op == 'P' ? "predict: " : op == 'G' ? "grid: " : "unknown request 0x";
+    // Info is refused only with a payload; reload only for a NUL, a line break or a path over
+    // its limit; predict and grid say which check refused, any other op that it is unknown.
+    if (op == 'I' && payload.empty()) std::abort();
+    if (op == 'L' && payload.size() <= kMaxReloadPath &&
+        std::none_of(payload.begin(), payload.end(), [](std::uint8_t b) { return b == 0 || b == '\n' || b == '\r'; }))
+      std::abort();
+    const char* want = op == 'P' ? "predict: " : op == 'G' ? "grid: " : op == 'I' ? "info: " : op == 'L' ? "reload: " : "unknown request 0x";
     const std::string& m = r.error().message;
     if (m.rfind(want, 0) != 0 || m.size() == std::char_traits<char>::length(want)) std::abort();
     return;
   }
   if (const auto* p = std::get_if<PredictRequest>(&r.value())) {
     if (op != 'P' || payload.size() != 13 + 32 * p->pairs.size() || !std::isfinite(p->threshold) ||
+        p->threshold < kMinThresholdDbm || p->threshold > kMaxThresholdDbm || payload[0] > 1 ||
         p->threshold != le::get_f64(payload.data() + 1) || p->with_noise != (payload[0] != 0))
       std::abort();
     for (std::size_t i = 0; i < p->pairs.size(); ++i) {
@@ -60,11 +64,14 @@ void check(std::uint8_t op, std::span<const std::uint8_t> payload, const Scope& 
     }
   } else if (const auto* g = std::get_if<GridRequest>(&r.value())) {
     if (op != 'G' || payload.size() != 25 || !scope.has_env || !finite(g->source) || !inside(scope, g->source) ||
-        !std::isfinite(g->threshold))
+        !std::isfinite(g->threshold) || g->threshold < kMinThresholdDbm || g->threshold > kMaxThresholdDbm ||
+        payload[16] > 1 || g->with_noise != (payload[16] == 1))
       std::abort();
   } else if (const auto* l = std::get_if<ReloadRequest>(&r.value())) {
-    if (op != 'L' || l->path.size() != payload.size()) std::abort();
-  } else if (op != 'I') {
+    if (op != 'L' || l->path.size() != payload.size() || l->path.size() > kMaxReloadPath ||
+        l->path.find_first_of(std::string("\0\n\r", 3)) != std::string::npos)
+      std::abort();
+  } else if (op != 'I' || !payload.empty()) {
     std::abort();
   }
 }

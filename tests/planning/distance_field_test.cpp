@@ -266,5 +266,28 @@ TEST(DistanceField, RealMapFieldCoversTheSourcesComponent) {
       }
 }
 
+// A map the loader accepts (up to 2^26 cells) can hold more free cells than 32-bit costs allow:
+// the constructor threw from inside Node::create, uncaught. check() and create() say so instead.
+TEST(DistanceField, AFreeSpaceTooLargeForItsCostsIsAnErrorNamingItsSize) {
+  const OccupancyGrid grid(4000, 4000, 1.0, {0, 0}, Cell::kFree);
+  const FreeSpace fs(grid, 0.0);
+  ASSERT_GT(fs.free_cells(), 13'720'000u);
+  const Status st = DistanceField::check(fs);
+  ASSERT_FALSE(st);
+  EXPECT_NE(st.error().message.find("the map's free space of " + std::to_string(fs.free_cells()) + " cells is more than the"),
+            std::string::npos)
+      << st.error().message;
+  const auto field = DistanceField::create(fs);
+  ASSERT_FALSE(field);
+  EXPECT_EQ(field.error().message, st.error().message);
+  // 8-connected costs are smaller: the same free space fits them.
+  EXPECT_TRUE(DistanceField::check(fs, Connectivity::k8));
+  const OccupancyGrid small(50, 50, 0.1, {0, 0}, Cell::kFree);
+  const FreeSpace small_fs(small);
+  const auto ok = DistanceField::create(small_fs);
+  ASSERT_TRUE(ok) << ok.error().message;
+  EXPECT_TRUE(ok.value()->compute(Vec2{2.5, 2.5}));
+}
+
 }  // namespace
 }  // namespace commap::planning

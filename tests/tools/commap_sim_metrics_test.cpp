@@ -72,10 +72,9 @@ std::vector<estimation::Reading> synthetic(const SimWorld& w, int n, int robots,
 std::unique_ptr<SimWorld> office(int pairs) {
   WorldSettings s;
   s.test_pairs = pairs;
-  std::string error;
-  auto w = SimWorld::create(planning::load_environment("office").value(), hal::fake::paper_signal_params(), s, &error);
-  EXPECT_TRUE(w) << error;
-  return w;
+  auto w = SimWorld::create(planning::load_environment("office").value(), hal::fake::paper_signal_params(), s);
+  EXPECT_TRUE(w) << w.error().message;
+  return w ? std::move(w.value()) : nullptr;
 }
 
 TEST(SimMetrics, TeamMapMergesByRobotAndSeqAndImprovesWithReadings) {

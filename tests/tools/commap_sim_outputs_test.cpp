@@ -106,9 +106,9 @@ TEST(SimOutputs, PicturesArePngsAndAFailedWriteNamesTheFile) {
   // The map picture: the prior map of an office world with two short trajectories.
   WorldSettings ws;
   ws.test_pairs = 10;
-  std::string error;
-  auto w = SimWorld::create(planning::load_environment("office").value(), hal::fake::paper_signal_params(), ws, &error);
-  ASSERT_TRUE(w) << error;
+  auto created = SimWorld::create(planning::load_environment("office").value(), hal::fake::paper_signal_params(), ws);
+  ASSERT_TRUE(created) << created.error().message;
+  auto w = std::move(created.value());
   estimation::ModelConfig mc;
   mc.inducing = 8;
   auto map = estimation::CommMap::create(mc);

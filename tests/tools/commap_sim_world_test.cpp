@@ -25,10 +25,9 @@ std::unique_ptr<SimWorld> office(int robots = 4, int pairs = 2000, std::uint64_t
   s.robots = robots;
   s.test_pairs = pairs;
   s.seed = seed;
-  std::string error;
-  auto w = SimWorld::create(std::move(map.value()), hal::fake::paper_signal_params(), s, &error);
-  EXPECT_TRUE(w) << error;
-  return w;
+  auto w = SimWorld::create(std::move(map.value()), hal::fake::paper_signal_params(), s);
+  EXPECT_TRUE(w) << w.error().message;
+  return w ? std::move(w.value()) : nullptr;
 }
 
 TEST(SimWorld, RobotsStartTogetherInTheLowerLeftOneMetreApartInOneComponent) {
@@ -60,9 +59,9 @@ TEST(SimWorld, TooSmallAComponentForTheTeamIsRefused) {
   WorldSettings s;
   s.robots = 8;
   s.test_pairs = 10;
-  std::string error;
-  EXPECT_FALSE(SimWorld::create(std::move(m), hal::fake::paper_signal_params(), s, &error));
-  EXPECT_NE(error.find("room for only"), std::string::npos) << error;
+  const auto w = SimWorld::create(std::move(m), hal::fake::paper_signal_params(), s);
+  ASSERT_FALSE(w);
+  EXPECT_NE(w.error().message.find("room for only"), std::string::npos) << w.error().message;
 }
 
 TEST(SimWorld, TestPairsAreFreeWithinRangeWithTheirWallsAndNoiselessTruth) {
@@ -152,9 +151,9 @@ TEST(SimWorld, RealisticSignalGivesTheTestPairsTheirTruthAndTheMapsWallCounts) {
   commap::hal::fake::TrueSignalSettings sig;
   const std::vector<std::string> settings = {"realistic"};
   ASSERT_TRUE(commap::hal::fake::apply_signal_settings(settings, sig).ok());
-  std::string error;
-  auto w = SimWorld::create(std::move(map.value()), sig, s, &error);
-  ASSERT_TRUE(w) << error;
+  auto created = SimWorld::create(std::move(map.value()), sig, s);
+  ASSERT_TRUE(created) << created.error().message;
+  auto w = std::move(created.value());
   EXPECT_TRUE(w->realistic());
   const auto* real = dynamic_cast<const commap::hal::fake::RealisticSignal*>(&w->signal());
   ASSERT_NE(real, nullptr);

@@ -221,7 +221,7 @@ TEST(ServeProtocol, GridSourceOutsideTheMapIsRefused) {
             "grid: source (81, 10.5) is outside the map [0, 80] x [0, 30]");
 }
 
-TEST(ServeProtocol, ReloadCarriesItsPathAndInfoIgnoresItsPayload) {
+TEST(ServeProtocol, ReloadCarriesItsPathAndInfoHasNoPayload) {
   const std::string path = "maps/m.cmap";
   auto r = decode_request('L', Bytes(path.begin(), path.end()), kOffice);
   ASSERT_TRUE(r.ok());
@@ -229,9 +229,38 @@ TEST(ServeProtocol, ReloadCarriesItsPathAndInfoIgnoresItsPayload) {
   r = decode_request('L', {}, kOffice);
   ASSERT_TRUE(r.ok());
   EXPECT_TRUE(std::get<ReloadRequest>(r.value()).path.empty()) << "empty: the file served now";
-  r = decode_request('I', Bytes{1, 2, 3}, Scope{});
+  r = decode_request('I', {}, Scope{});
   ASSERT_TRUE(r.ok());
   EXPECT_TRUE(std::holds_alternative<InfoRequest>(r.value()));
+  // Bytes after an info request were ignored: a client that packs frames wrong.
+  EXPECT_EQ(refusal(decode_request('I', Bytes{1, 2, 3}, Scope{})), "info: takes no payload, got 3 bytes");
+}
+
+// The decoder is strict: what the protocol does not define is refused, naming the field, not
+// read leniently (a flag byte of 7 as true, a NUL cutting a reload path short).
+TEST(ServeProtocol, FlagBytesThresholdsAndReloadPathsAreCheckedStrictly) {
+  Bytes p = predict_payload({{1, 2, 3, 4}});
+  p[0] = 7;
+  EXPECT_EQ(refusal(decode_request('P', p, kOffice)), "predict: the with_noise byte is 7, must be 0 or 1");
+  p[0] = 0;
+  EXPECT_TRUE(decode_request('P', p, kOffice).ok());
+  Bytes g = grid_payload(40, 10.5);
+  g[16] = 2;
+  EXPECT_EQ(refusal(decode_request('G', g, kOffice)), "grid: the with_noise byte is 2, must be 0 or 1");
+  g[16] = 1;
+  ASSERT_TRUE(decode_request('G', g, kOffice).ok());
+  EXPECT_TRUE(std::get<GridRequest>(decode_request('G', g, kOffice).value()).with_noise);
+  EXPECT_EQ(refusal(decode_request('P', predict_payload({{1, 2, 3, 4}}, 1e300), kOffice)),
+            "predict: threshold 1e+300 dBm is outside -200..50");
+  EXPECT_EQ(refusal(decode_request('G', grid_payload(40, 10.5, -201), kOffice)), "grid: threshold -201 dBm is outside -200..50");
+  EXPECT_TRUE(decode_request('G', grid_payload(40, 10.5, 50), kOffice).ok());
+  const std::string nul("maps/m.cmap\0.txt", 16);
+  EXPECT_EQ(refusal(decode_request('L', Bytes(nul.begin(), nul.end()), kOffice)), "reload: path has a NUL at byte 11");
+  const std::string nl = "maps/m.cmap\n";
+  EXPECT_EQ(refusal(decode_request('L', Bytes(nl.begin(), nl.end()), kOffice)), "reload: path has a line break at byte 11");
+  const Bytes long_path(kMaxReloadPath + 1, 'a');
+  EXPECT_EQ(refusal(decode_request('L', long_path, kOffice)), "reload: path of 4097 bytes is over the 4096-byte limit");
+  EXPECT_TRUE(decode_request('L', Bytes(kMaxReloadPath, 'a'), kOffice).ok());
 }
 
 }  // namespace

@@ -8,6 +8,7 @@
 
 #include "common/rng.hpp"
 #include "hal/fake/signal_params.hpp"
+#include "planning/distance_field.hpp"
 #include "planning/environments.hpp"
 #include "planning/wall_count.hpp"
 #include "tools/lib/cli.hpp"
@@ -91,34 +92,35 @@ std::vector<TestPair> draw_test_pairs(const hal::fake::TrueSignal& sw, const pla
   return out;
 }
 
-std::string SimWorld::build(const WorldSettings& s) {
+Status SimWorld::build(const WorldSettings& s) {
   free_space_ = std::make_unique<planning::FreeSpace>(map_.grid);
+  // Every robot's node builds a distance field over it (Node::create): checked here, named.
+  if (Status st = planning::DistanceField::check(*free_space_); !st) return st;
   starts_ = start_poses(*free_space_, s.robots, s.start_spacing_m, &component_);
   if (static_cast<int>(starts_.size()) < s.robots) {
     char buf[200];
     std::snprintf(buf, sizeof buf, "the largest free component has room for only %zu of the %d robots %g m apart",
                   starts_.size(), s.robots, s.start_spacing_m);
-    return buf;
+    return Error{buf};
   }
   test_pairs_ = draw_test_pairs(*signal_, map_.grid, *free_space_, component_, s.test_pairs, stream_seed(s.seed, Stream::kTestPairs));
   if (static_cast<int>(test_pairs_.size()) < s.test_pairs) {
     char buf[200];
     std::snprintf(buf, sizeof buf, "only %zu of %d test pairs within R_c = %g m found in the free space",
                   test_pairs_.size(), s.test_pairs, range_m());
-    return buf;
+    return Error{buf};
   }
-  return "";
+  return Done{};
 }
 
-std::unique_ptr<SimWorld> SimWorld::create(planning::LoadedMap map, const hal::fake::TrueSignalSettings& signal,
-                                           const WorldSettings& s, std::string* error) {
+Result<std::unique_ptr<SimWorld>> SimWorld::create(planning::LoadedMap map, const hal::fake::TrueSignalSettings& signal,
+                                                   const WorldSettings& s) {
   std::unique_ptr<SimWorld> w(new SimWorld());
   w->name_ = s.env;
   w->map_ = std::move(map);
   w->signal_ = hal::fake::make_true_signal(w->map_.grid, signal);
   w->realistic_ = signal.realistic.has_value();
-  *error = w->build(s);
-  if (!error->empty()) return nullptr;
+  if (Status st = w->build(s); !st) return st.error();
   return w;
 }
 
@@ -168,14 +170,13 @@ std::unique_ptr<SimWorld> SimWorld::load(const WorldSettings& s, int* exit_code)
     *exit_code = tools::kExitUsage;
     return nullptr;
   }
-  std::string error;
-  auto w = create(std::move(map.value()), signal, s, &error);
+  auto w = create(std::move(map.value()), signal, s);
   if (!w) {
-    std::fprintf(stderr, "commap-sim: --env %s: %s\n", s.env.c_str(), error.c_str());
+    std::fprintf(stderr, "commap-sim: --env %s: %s\n", s.env.c_str(), w.error().message.c_str());
     return nullptr;
   }
-  w->yaml_ = yaml.value();
-  return w;
+  w.value()->yaml_ = yaml.value();
+  return std::move(w.value());
 }
 
 }  // namespace commap::sim

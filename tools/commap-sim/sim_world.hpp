@@ -42,13 +42,13 @@ class SimWorld {
   // null with the exit code in *exit_code: 2 for a bad argument (unknown environment, bad
   // --signal), 1 for a bad or missing file or a map the team does not fit in.
   static std::unique_ptr<SimWorld> load(const WorldSettings& s, int* exit_code);
-  // Over a grid already in memory (tests); nullptr and the reason in *error on failure.
-  static std::unique_ptr<SimWorld> create(planning::LoadedMap map, const hal::fake::TrueSignalSettings& signal,
-                                          const WorldSettings& s, std::string* error);
+  // Over a grid already in memory (tests), or an Error naming what does not fit.
+  static Result<std::unique_ptr<SimWorld>> create(planning::LoadedMap map, const hal::fake::TrueSignalSettings& signal,
+                                                  const WorldSettings& s);
   // The seed's model with these parameters.
-  static std::unique_ptr<SimWorld> create(planning::LoadedMap map, const hal::fake::SignalParams& params,
-                                          const WorldSettings& s, std::string* error) {
-    return create(std::move(map), hal::fake::TrueSignalSettings{params, std::nullopt}, s, error);
+  static Result<std::unique_ptr<SimWorld>> create(planning::LoadedMap map, const hal::fake::SignalParams& params,
+                                                  const WorldSettings& s) {
+    return create(std::move(map), hal::fake::TrueSignalSettings{params, std::nullopt}, s);
   }
   SimWorld(const SimWorld&) = delete;
   SimWorld& operator=(const SimWorld&) = delete;
@@ -75,7 +75,7 @@ class SimWorld {
 
  private:
   SimWorld() = default;
-  std::string build(const WorldSettings& s);
+  Status build(const WorldSettings& s);
 
   std::string name_, yaml_;
   planning::LoadedMap map_;

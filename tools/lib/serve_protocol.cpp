@@ -4,6 +4,7 @@
 
 #include <cmath>
 #include <cstdio>
+#include <optional>
 
 #include "common/le_bytes.hpp"
 
@@ -19,6 +20,27 @@ Error error_of(const char* message) { return Error{message}; }
 
 bool inside(const std::array<double, 4>& b, Vec2 v) { return v.x >= b[0] && v.x <= b[2] && v.y >= b[1] && v.y <= b[3]; }
 
+// A flag byte is 0 or 1 and a threshold a signal level in dBm (commap-map score's range): any
+// other byte is a client that packs the frame wrong, which reading it as "true" or as a
+// threshold of 1e300 dBm would hide.
+std::optional<Error> bad_flag_or_threshold(const char* op, std::uint8_t flag, double threshold) {
+  char msg[160];
+  if (flag > 1) {
+    std::snprintf(msg, sizeof msg, "%s: the with_noise byte is %u, must be 0 or 1", op, static_cast<unsigned>(flag));
+    return Error{msg};
+  }
+  if (!std::isfinite(threshold)) {
+    std::snprintf(msg, sizeof msg, "%s: threshold is not finite", op);
+    return Error{msg};
+  }
+  if (!(threshold >= kMinThresholdDbm && threshold <= kMaxThresholdDbm)) {
+    std::snprintf(msg, sizeof msg, "%s: threshold %g dBm is outside %g..%g", op, threshold, kMinThresholdDbm,
+                  kMaxThresholdDbm);
+    return Error{msg};
+  }
+  return std::nullopt;
+}
+
 Result<Request> decode_predict(std::span<const std::uint8_t> p, const Scope& scope) {
   if (p.size() < kPredictHead) return error_of("predict: request shorter than its header");
   const bool with_noise = p[0] != 0;
@@ -28,9 +50,9 @@ Result<Request> decode_predict(std::span<const std::uint8_t> p, const Scope& sco
   // refused here, before the pairs are allocated.
   if (p.size() != kPredictHead + std::uint64_t{kPairBytes} * n)
     return error_of("predict: request length does not match its pair count");
-  if (!std::isfinite(threshold)) return error_of("predict: threshold is not finite");
-  PredictRequest req{with_noise, threshold, std::vector<estimation::LocationPair>(n)};
   char msg[240];
+  if (auto e = bad_flag_or_threshold("predict", p[0], threshold)) return *e;
+  PredictRequest req{with_noise, threshold, std::vector<estimation::LocationPair>(n)};
   // Finite, then inside, pair by pair: the first bad pair is the one named, whichever way it is bad.
   for (std::uint32_t i = 0; i < n; ++i) {
     const std::uint8_t* at = p.data() + kPredictHead + kPairBytes * i;
@@ -57,6 +79,7 @@ Result<Request> decode_grid(std::span<const std::uint8_t> p, const Scope& scope)
   const GridRequest req{{le::get_f64(p.data()), le::get_f64(p.data() + 8)}, p[16] != 0, le::get_f64(p.data() + 17)};
   if (!std::isfinite(req.source.x) || !std::isfinite(req.source.y) || !std::isfinite(req.threshold))
     return error_of("grid: the source or threshold is NaN or infinite");
+  if (auto e = bad_flag_or_threshold("grid", p[16], req.threshold)) return *e;
   if (scope.bounds && !inside(*scope.bounds, req.source)) {
     const auto& b = *scope.bounds;
     char msg[240];
@@ -93,8 +116,26 @@ Result<Request> decode_request(std::uint8_t op, std::span<const std::uint8_t> pa
   switch (op) {
     case 'P': return decode_predict(payload, scope);
     case 'G': return decode_grid(payload, scope);
-    case 'I': return Request{InfoRequest{}};
-    case 'L': return Request{ReloadRequest{std::string(payload.begin(), payload.end())}};
+    case 'I':
+      if (!payload.empty()) {
+        std::snprintf(msg, sizeof msg, "info: takes no payload, got %zu bytes", payload.size());
+        return error_of(msg);
+      }
+      return Request{InfoRequest{}};
+    case 'L': {
+      // A NUL would cut the path the file system sees short of the one asked for; a path is at
+      // most PATH_MAX bytes.
+      if (payload.size() > kMaxReloadPath) {
+        std::snprintf(msg, sizeof msg, "reload: path of %zu bytes is over the %zu-byte limit", payload.size(), kMaxReloadPath);
+        return error_of(msg);
+      }
+      for (std::size_t i = 0; i < payload.size(); ++i)
+        if (payload[i] == 0 || payload[i] == '\n' || payload[i] == '\r') {
+          std::snprintf(msg, sizeof msg, "reload: path has a %s at byte %zu", payload[i] == 0 ? "NUL" : "line break", i);
+          return error_of(msg);
+        }
+      return Request{ReloadRequest{std::string(payload.begin(), payload.end())}};
+    }
     default:
       std::snprintf(msg, sizeof msg, "unknown request 0x%02x", op);
       return error_of(msg);

@@ -22,6 +22,12 @@ inline constexpr std::size_t kHeaderBytes = 5;
 // A request is at most a million pairs (32 MB): a bigger length is a broken stream, not a query.
 inline constexpr std::uint32_t kMaxPayload = 8 + 1 + 4 + 32u * 1000000u;
 
+// A predict or grid threshold is a signal level: commap-map score's range.
+inline constexpr double kMinThresholdDbm = -200.0;
+inline constexpr double kMaxThresholdDbm = 50.0;
+// A reload path is at most PATH_MAX bytes.
+inline constexpr std::size_t kMaxReloadPath = 4096;
+
 struct Header {
   std::uint8_t op = 0;
   std::uint32_t length = 0;  // at most kMaxPayload
@@ -38,21 +44,23 @@ struct Scope {
   bool has_env = false;                         // a grid needs an environment to draw on
 };
 
-// 'P': u8 with_noise, f64 threshold, u32 n, n x (x_src, y_src, x_dst, y_dst).
+// 'P': u8 with_noise (0 or 1), f64 threshold (dBm, kMinThresholdDbm..kMaxThresholdDbm), u32 n,
+// n x (x_src, y_src, x_dst, y_dst).
 struct PredictRequest {
   bool with_noise = false;
   double threshold = 0.0;
   std::vector<estimation::LocationPair> pairs;  // walls 0: the server counts them in its map
 };
-// 'G': f64 x, f64 y (the source), u8 with_noise, f64 threshold.
+// 'G': f64 x, f64 y (the source), u8 with_noise (0 or 1), f64 threshold (dBm, as 'P').
 struct GridRequest {
   Vec2 source;
   bool with_noise = false;
   double threshold = 0.0;
 };
-// 'I': the payload, if any, is ignored.
+// 'I': no payload.
 struct InfoRequest {};
-// 'L': a .cmap path; empty asks for the file served now again.
+// 'L': a .cmap path (at most kMaxReloadPath bytes, no NUL or line break); empty asks for the
+// file served now again.
 struct ReloadRequest {
   std::string path;
 };
