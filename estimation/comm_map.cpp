@@ -4,6 +4,7 @@
 
 #include <algorithm>
 #include <cmath>
+#include <string>
 
 #include "estimation/mean_function.hpp"
 #include "estimation/simd_kernels.hpp"
@@ -215,8 +216,10 @@ bool CommMap::refresh() {
   return build_posterior();
 }
 
-bool CommMap::set_model(std::span<const LocationPair> inducing, const Hyperparameters& h) {
-  if (inducing.empty() || inducing.size() > static_cast<std::size_t>(kMaxInducing)) return false;
+Status CommMap::set_model(std::span<const LocationPair> inducing, const Hyperparameters& h) {
+  if (inducing.empty() || inducing.size() > static_cast<std::size_t>(kMaxInducing))
+    return Error{"set_model: " + std::to_string(inducing.size()) + " inducing pairs, must be 1 to " +
+                 std::to_string(kMaxInducing)};
   warm_state_ = false;  // a state no fit chose: the next fit is full
   m_ = static_cast<int>(inducing.size());
   z_.resize(kInputDim, m_);
@@ -228,7 +231,8 @@ bool CommMap::set_model(std::span<const LocationPair> inducing, const Hyperparam
   share_lengthscale(hyper_);
   scale_inducing();
   rebuild_sums();
-  return refresh();
+  if (!refresh()) return Error{"set_model: the posterior's factorisation failed at these hyperparameters"};
+  return Done{};
 }
 
 double CommMap::bound_at(const Hyperparameters& h) {

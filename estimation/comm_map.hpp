@@ -17,6 +17,7 @@
 #include <span>
 
 #include "estimation/eigen_config.hpp"
+#include "common/result.hpp"
 #include "estimation/adam.hpp"
 #include "estimation/budget.hpp"
 #include "estimation/censored_site.hpp"
@@ -175,9 +176,9 @@ class CommMap {
 
   // ---- fixed choices, for tests and the map file ----
   // Uses exactly these inducing pairs and these hyperparameters (no search), rebuilds the sums
-  // from the store and the posterior. Returns false on a factorisation failure or if there are
-  // no, or more than kMaxInducing, inducing pairs.
-  bool set_model(std::span<const LocationPair> inducing, const Hyperparameters& h);
+  // from the store and the posterior. An Error for no, or more than kMaxInducing, inducing
+  // pairs, or a failed factorisation at h.
+  Status set_model(std::span<const LocationPair> inducing, const Hyperparameters& h);
   // The bound at h with the current inducing pairs (rebuilds the sums for h's lengthscales).
   double bound_at(const Hyperparameters& h);
 

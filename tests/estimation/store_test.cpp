@@ -87,6 +87,10 @@ TEST(Merge, TwoRobotsMapsCombineWithoutDoubleCounting) {
   EXPECT_EQ(mc->merge(*mb), 200u);
   ASSERT_TRUE(mc->refresh());
   EXPECT_NEAR(mc->bound(), all->bound(), 1e-9 * std::abs(all->bound()));
+  // set_model says why it refuses (it returned a bare false).
+  const Status none = mc->set_model({}, h);
+  ASSERT_FALSE(none);
+  EXPECT_EQ(none.error().message, "set_model: 0 inducing pairs, must be 1 to " + std::to_string(kMaxInducing));
 }
 
 }  // namespace
