@@ -10,6 +10,7 @@
 #include <memory>
 #include <optional>
 
+#include "common/capacities.hpp"
 #include "common/fixed_vector.hpp"
 #include "common/rng.hpp"
 #include "estimation/comm_map.hpp"
@@ -63,7 +64,7 @@ struct Job {
   Vec2 leader{}, follower{};                  // kPlanPair: current positions
   std::size_t readings = 0;                   // kPlanPair: log entries to fit on
   std::size_t censored = 0;                   // ... and censored ones to add to the map
-  FixedVector<planning::JointWaypoint, 128> joint;  // of the other pairs
+  FixedVector<planning::JointWaypoint, capacity::kMaxJointWaypoints> joint;  // of the other pairs
   // outputs
   bool ok = false;
   planning::Path path;                        // kPath and, for kPlanPair, the leader's path

@@ -107,7 +107,7 @@ bool Node::Impl::post_plan(hal::Nanos t) {
     if (m.role != Role::kLeader || m.id == config.self) continue;
     const Peer& p = peers[static_cast<std::size_t>(m.id)];
     if (p.last_state < 0) continue;
-    std::array<planning::JointWaypoint, 32> buf{};
+    std::array<planning::JointWaypoint, capacity::kJointPerPair> buf{};
     const std::size_t n = planning::extrapolate_joint(
         std::span<const Vec2>(p.state.own.points.data(), p.state.own.count),
         std::span<const Vec2>(p.state.teammate_path.points.data(), p.state.teammate_path.count), 5.0, buf);

@@ -22,6 +22,7 @@
 #include <span>
 #include <vector>
 
+#include "common/capacities.hpp"
 #include "common/rng.hpp"
 #include "common/vec2.hpp"
 #include "planning/free_space.hpp"
@@ -89,9 +90,9 @@ class PmPlanner {
  public:
   static constexpr std::size_t kMaxCandidates = 10000;
   static constexpr std::size_t kBatch = 500;  // candidates scored per utility call
-  // Joint waypoints resolved to travel-table places once per plan; more are still honoured,
-  // resolved at each check (slower).
-  static constexpr std::size_t kMaxJoint = 4096;
+  // Joint waypoints resolved to travel-table places once per plan: what a firmware plan job
+  // carries (common/capacities.hpp); more are still honoured, resolved at each check (slower).
+  static constexpr std::size_t kMaxJoint = capacity::kMaxJointWaypoints;
   static constexpr int kDrawTries = 64;  // tries for the second place of a candidate
   // Backups: places drawn around each target and along the segment between them.
   static constexpr std::size_t kBackupRandom = 384;

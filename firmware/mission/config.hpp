@@ -7,6 +7,7 @@
 #include <cstdint>
 #include <optional>
 
+#include "common/capacities.hpp"
 #include "common/fixed_vector.hpp"
 #include "common/pose.hpp"
 #include "common/result.hpp"
@@ -15,8 +16,8 @@
 
 namespace commap::firmware {
 
-// Robots in one team. The seed runs 2, 4 and 6; the wire's sender ids go to 63.
-inline constexpr std::size_t kMaxTeam = 8;
+// Robots in one team (common/capacities.hpp); ids are 0..capacity::kRobotIds-1.
+inline constexpr std::size_t kMaxTeam = capacity::kMaxTeam;
 
 // kGraph: seed 001's roadmap-graph plan, driven configuration by configuration
 // (firmware/node_mission_graph.cpp); its robots are solo.
@@ -38,8 +39,8 @@ struct Member {
 };
 
 // RM: the seed allows at most 2 leaders; MinMaxAssigner takes up to 5 followers.
-inline constexpr std::size_t kMaxRmLeaders = 2;
-inline constexpr std::size_t kMaxRmFollowers = 5;
+inline constexpr std::size_t kMaxRmLeaders = capacity::kMaxRmLeaders;
+inline constexpr std::size_t kMaxRmFollowers = capacity::kMaxRmFollowers;
 
 struct Team {
   FixedVector<Member, kMaxTeam> members;

@@ -12,6 +12,7 @@
 #include <memory>
 #include <span>
 
+#include "common/capacities.hpp"
 #include "estimation/reading_store.hpp"
 #include "estimation/types.hpp"
 #include "firmware/mission/config.hpp"
@@ -24,8 +25,8 @@ class ReadingLog {
   static constexpr std::size_t kCensoredCapacity = estimation::ReadingStore::kCensoredCapacity;
   // Entries of both kinds, which the per-taker index and the arrival times cover.
   static constexpr std::size_t kEntries = kCapacity + kCensoredCapacity;
-  // Takers are robot ids 0..63 (the wire's range).
-  static constexpr int kMaxTakers = 64;
+  // Takers are robot ids 0..kMaxTakers-1 (the wire's range).
+  static constexpr int kMaxTakers = static_cast<int>(capacity::kRobotIds);
 
   // The robots whose readings it keeps (the team; at most kMaxTeam): their indices are sized
   // here, once.

@@ -9,6 +9,7 @@
 #include <span>
 #include <string>
 
+#include "common/capacities.hpp"
 #include "common/result.hpp"
 
 namespace commap::firmware::wire {
@@ -42,7 +43,7 @@ class TeamKey {
 // for a replay.
 class ReplayWindow {
  public:
-  static constexpr int kMaxSenders = 64;
+  static constexpr int kMaxSenders = static_cast<int>(capacity::kRobotIds);
   static constexpr std::uint64_t kWindow = 64;
 
   enum class Verdict { kFresh, kReplayed, kTooOld, kBadSender };

@@ -14,6 +14,7 @@
 #include <span>
 #include <variant>
 
+#include "common/capacities.hpp"
 #include "common/pose.hpp"
 #include "common/vec2.hpp"
 #include "firmware/wire/auth.hpp"
@@ -29,7 +30,7 @@ inline constexpr std::size_t kMaxBody = kMaxDatagram - kHeaderBytes - kTagBytes;
 inline constexpr std::size_t kMinDatagram = kHeaderBytes + kTagBytes;
 inline constexpr int kMaxPathPoints = 16;
 inline constexpr int kMaxBatchReadings = 20;
-inline constexpr int kMaxSummaryPeers = 16;
+inline constexpr int kMaxSummaryPeers = static_cast<int>(capacity::kSummaryPeers);
 inline constexpr std::uint16_t kToAll = 0xffff;
 // Every coordinate on the wire is within this many metres of the map origin (a building).
 inline constexpr double kMaxCoordinate_m = 1e5;

@@ -11,6 +11,7 @@
 #include <cstring>
 #include <string>
 
+#include "common/capacities.hpp"
 #include "common/crc32.hpp"
 #include "common/le_bytes.hpp"
 
@@ -19,7 +20,7 @@ namespace commap::hal::fake {
 namespace {
 constexpr std::uint8_t kMagic[4] = {'C', 'M', 'S', 'G'};
 constexpr std::uint8_t kVersion = 1;
-constexpr int kMaxReadsPerPoll = 32;
+constexpr int kMaxReadsPerPoll = capacity::kSignalDatagramsPerPoll;
 bool physical(double dbm) { return std::isfinite(dbm) && dbm >= -120.0 && dbm <= 0.0; }
 }  // namespace
 

@@ -9,6 +9,7 @@
 #include <optional>
 #include <string_view>
 
+#include "common/capacities.hpp"
 #include "common/rng.hpp"
 #include "common/vec2.hpp"
 #include "planning/occupancy_grid.hpp"
@@ -17,7 +18,7 @@
 namespace commap::hal::fake {
 
 // Robots a parameter set can give a transmit offset to (robot ids 0..kMaxSignalRobots-1).
-inline constexpr int kMaxSignalRobots = 32;
+inline constexpr int kMaxSignalRobots = static_cast<int>(capacity::kSignalRobots);
 
 struct SignalParams {
   // S(d) = p_d0 - 10 path_loss log10(max(d, d0) / d0) - wall_factor min(max_walls, walls)

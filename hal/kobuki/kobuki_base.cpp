@@ -6,15 +6,15 @@
 #include <cstdio>
 #include <numbers>
 
+#include "common/capacities.hpp"
 #include "hal/kobuki/base_control.hpp"
 
 namespace commap::hal::kobuki {
 namespace {
 
 constexpr double kCentiDegToRad = std::numbers::pi / 18000.0;
-// Reads per poll: 16 x 256 bytes is 0.35 s of the 11.5 KB/s stream, so a poll at any sane rate
-// drains the port, and a flood cannot hold the loop longer than this.
-constexpr int kMaxReadsPerPoll = 16;
+// Reads of 256 bytes per poll (common/capacities.hpp says why).
+constexpr int kMaxReadsPerPoll = capacity::kSerialReadsPerPoll;
 
 }  // namespace
 

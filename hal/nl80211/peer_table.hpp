@@ -6,12 +6,14 @@
 #include <optional>
 #include <string_view>
 
+#include "common/capacities.hpp"
 #include "common/fixed_vector.hpp"
 #include "hal/rssi_source.hpp"
 
 namespace commap::hal {
 
-inline constexpr std::size_t kMaxPeers = 32;
+// As many as one station dump lists (common/capacities.hpp).
+inline constexpr std::size_t kMaxPeers = capacity::kMaxStations;
 
 // Parses six hex pairs separated by ':' (case-insensitive); std::nullopt otherwise.
 std::optional<MacAddress> parse_mac(std::string_view text);

@@ -11,6 +11,7 @@
 #include <optional>
 #include <span>
 
+#include "common/capacities.hpp"
 #include "hal/clock.hpp"
 #include "hal/rssi_source.hpp"
 
@@ -26,8 +27,8 @@ struct StationCacheCounters {
 
 class StationCache final : public RssiSource {
  public:
-  static constexpr std::size_t kMaxStations = 32;
-  static constexpr std::size_t kMaxPeers = 16;
+  static constexpr std::size_t kMaxStations = capacity::kMaxStations;
+  static constexpr std::size_t kMaxPeers = capacity::kAskedPeers;
 
   // `inner` is only ever called from refresh(); `peers` are the team's MACs (copied, at most
   // kMaxPeers) to ask for one by one when a dump does not list them.

@@ -6,6 +6,7 @@
 #include <memory>
 #include <string>
 
+#include "common/capacities.hpp"
 #include "common/result.hpp"
 #include "hal/clock.hpp"
 #include "hal/pose/external_pose_source.hpp"
@@ -32,7 +33,7 @@ class UdpPoseSource final : public PoseSource {
   std::uint64_t socket_errors() const { return socket_errors_; }
   std::uint16_t bound_port() const { return bound_port_; }
 
-  static constexpr int kMaxReadsPerPoll = 32;
+  static constexpr int kMaxReadsPerPoll = capacity::kPoseDatagramsPerPoll;
 
  private:
   UdpPoseSource(int fd, const UdpPoseConfig& c, const Clock& clock)
