@@ -174,22 +174,22 @@ void KobukiEmulator::push_byte(std::uint8_t b) {
 void KobukiEmulator::emit_frame(const FrameBuffer& f) {
   const KobukiFaults& fl = config_.faults;
   if (chance(fl.garbage_per_frame)) {
-    const int n = 1 + static_cast<int>(rng_() % 32);
-    for (int i = 0; i < n; ++i) push_byte(static_cast<std::uint8_t>(rng_()));
+    const int n = 1 + static_cast<int>(rng_.next() % 32);
+    for (int i = 0; i < n; ++i) push_byte(static_cast<std::uint8_t>(rng_.next()));
     counters_.garbage_bytes += static_cast<std::uint64_t>(n);
   }
   if (chance(fl.false_header_per_frame)) {
     push_byte(kHeader0);
     push_byte(kHeader1);
-    push_byte(static_cast<std::uint8_t>(rng_()));
-    const int n = static_cast<int>(rng_() % 8);
-    for (int i = 0; i < n; ++i) push_byte(static_cast<std::uint8_t>(rng_()));
+    push_byte(static_cast<std::uint8_t>(rng_.next()));
+    const int n = static_cast<int>(rng_.next() % 8);
+    for (int i = 0; i < n; ++i) push_byte(static_cast<std::uint8_t>(rng_.next()));
     ++counters_.false_headers;
   }
   for (std::uint8_t byte : f.span()) {
     if (chance(fl.drop_per_byte)) { ++counters_.dropped_bytes; continue; }
     if (chance(fl.bit_flip_per_byte)) {
-      byte = static_cast<std::uint8_t>(byte ^ (1u << (rng_() % 8)));
+      byte = static_cast<std::uint8_t>(byte ^ (1u << (rng_.next() % 8)));
       ++counters_.bit_flips;
     }
     push_byte(byte);
@@ -203,7 +203,7 @@ std::size_t KobukiEmulator::take_output(std::span<std::uint8_t> out) {
   const KobukiFaults& fl = config_.faults;
   if (fl.burst_frames > 1 && held_frames_ < static_cast<std::size_t>(fl.burst_frames)) return 0;
   std::size_t n = std::min(out.size(), out_.size());
-  if (fl.split_max_chunk > 0 && n > 0) n = std::min(n, 1 + static_cast<std::size_t>(rng_() % fl.split_max_chunk));
+  if (fl.split_max_chunk > 0 && n > 0) n = std::min(n, 1 + static_cast<std::size_t>(rng_.next() % fl.split_max_chunk));
   for (std::size_t i = 0; i < n; ++i) out[i] = *out_.pop();
   if (out_.empty()) held_frames_ = 0;
   return n;

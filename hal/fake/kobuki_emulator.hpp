@@ -8,10 +8,10 @@
 
 #include <cstddef>
 #include <cstdint>
-#include <random>
 #include <span>
 
 #include "common/ring_buffer.hpp"
+#include "common/rng.hpp"
 #include "common/pose.hpp"
 #include "hal/clock.hpp"
 #include "hal/kobuki/commands.hpp"
@@ -90,11 +90,10 @@ class KobukiEmulator {
   void emit_feedback();
   void emit_frame(const kobuki::FrameBuffer& f);
   void push_byte(std::uint8_t b);
-  bool chance(double p) { return p > 0.0 && uniform_(rng_) < p; }
+  bool chance(double p) { return p > 0.0 && rng_.uniform() < p; }
 
   KobukiEmulatorConfig config_;
-  std::mt19937_64 rng_;
-  std::uniform_real_distribution<double> uniform_{0.0, 1.0};
+  SplitMix64 rng_;  // common/rng.hpp: the same faults with every standard library
   kobuki::FrameFinder finder_;
   RingBuffer<std::uint8_t, 16384> out_;
   std::size_t held_frames_ = 0;

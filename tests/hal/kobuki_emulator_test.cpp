@@ -168,8 +168,10 @@ TEST(KobukiEmulator, InjectsEachFault) {
   EXPECT_NEAR(static_cast<double>(n.dropped_bytes), 810, 120);
   EXPECT_NEAR(static_cast<double>(n.false_headers), 100, 35);
   EXPECT_GT(n.garbage_bytes, 500u);
-  EXPECT_LT(frames.size(), 700u);
-  EXPECT_GT(frames.size(), 200u);
+  // A frame arrives whole when none of its 81 bytes is flipped or dropped: 1000 x 0.99^162 = 196
+  // expected, sd 12.5; within 4 sd of that (a garbage run or false header costs a few more).
+  EXPECT_LT(frames.size(), 246u);
+  EXPECT_GT(frames.size(), 140u);
   EXPECT_GT(f.counters().checksum_errors, 100u);
 }
 

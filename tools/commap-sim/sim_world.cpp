@@ -4,7 +4,6 @@
 #include <algorithm>
 #include <cmath>
 #include <cstdio>
-#include <random>
 
 #include "common/rng.hpp"
 #include "hal/fake/signal_params.hpp"
@@ -76,7 +75,7 @@ std::vector<TestPair> draw_test_pairs(const hal::fake::TrueSignal& sw, const pla
                                       const planning::FreeSpace& fs, int component, int count, std::uint64_t seed) {
   std::vector<TestPair> out;
   out.reserve(static_cast<std::size_t>(std::max(count, 0)));
-  std::mt19937_64 rng(seed);
+  SplitMix64 rng(seed);  // specified bit for bit: the same test pairs with every standard library
   const double range = sw.params().range_m;
   const long max_draws = 1000L * count + 1000;
   for (long draws = 0; static_cast<int>(out.size()) < count && draws < max_draws; ++draws) {

@@ -2,7 +2,6 @@
 #include <algorithm>
 #include <array>
 #include <cstdio>
-#include <random>
 
 #include "planning/free_space.hpp"
 #include "planning/geometry.hpp"
@@ -54,7 +53,7 @@ int run_info(const Common& c, int pairs) {
                 r.shadow_features, rs.missing_centres().size(), r.missing_radius_m, static_cast<unsigned long long>(r.seed));
   }
 
-  std::mt19937_64 rng(c.seed);
+  SplitMix64 rng(c.seed);
   std::array<int, 11> hist{};  // 0..9 walls, 10 or more
   int drawn = 0, max_walls = 0, sight = 0, linked = 0;
   double sum = 0, sum_d = 0;

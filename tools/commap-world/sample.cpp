@@ -5,7 +5,6 @@
 // each pair, for models fitted outside commap.
 #include <cstdio>
 #include <filesystem>
-#include <random>
 
 #include "common/file_io.hpp"
 #include "planning/free_space.hpp"
@@ -64,9 +63,8 @@ int run_sample(const Common& c, int readings, int robots, SampleTruth truth, boo
     if (walls) std::fprintf(f.stream(), ",%d", planning::grid_wall_count(g, pr.first, pr.second));
     std::fputc('\n', f.stream());
   };
-  std::mt19937_64 rng(c.seed);
+  SplitMix64 rng(c.seed);
   hal::fake::NormalSource noise(c.seed ^ 0x5eed5eed5eedULL);
-  std::uniform_int_distribution<int> pick(0, robots - 1);
   long drawn = 0, silent = 0, written = 0;
   const long max_draws = 100L * readings + 1000;
   while (written < readings && drawn < max_draws) {
@@ -74,7 +72,7 @@ int run_sample(const Common& c, int readings, int robots, SampleTruth truth, boo
     if (!pr) break;
     ++drawn;
     // The transmitting robot (its offset applies); the receiver is another one when there are.
-    const int tx = pick(rng);
+    const int tx = static_cast<int>(rng.below(static_cast<std::uint64_t>(robots)));
     const double mean = sw->mean_dbm(pr->first, pr->second, tx);
     if (truth == SampleTruth::kPairsOnly) {
       // A test pair: no reading (so none is below the cutoff), the truth whatever it is.

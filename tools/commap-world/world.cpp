@@ -52,7 +52,7 @@ std::optional<World> load_world(const Common& c, int* exit_code) {
   return w;
 }
 
-std::optional<std::pair<Vec2, Vec2>> sample_pair(const planning::FreeSpace& fs, double range, std::mt19937_64& rng) {
+std::optional<std::pair<Vec2, Vec2>> sample_pair(const planning::FreeSpace& fs, double range, SplitMix64& rng) {
   if (fs.component_count() == 0) return std::nullopt;
   for (int attempt = 0; attempt < 1000; ++attempt) {
     const auto a = fs.sample(rng, 0);

@@ -5,10 +5,10 @@
 #include <cstdint>
 #include <memory>
 #include <optional>
-#include <random>
 #include <string>
 #include <vector>
 
+#include "common/rng.hpp"
 #include "common/vec2.hpp"
 #include "planning/free_space.hpp"
 #include "planning/map_loader.hpp"
@@ -49,7 +49,7 @@ bool output_is_an_input(const World& w, const Common& c, const std::string& out)
 
 // A pair of free locations at most `range` apart, both in the largest free component; nullopt if
 // none was found in a bounded number of draws.
-std::optional<std::pair<Vec2, Vec2>> sample_pair(const planning::FreeSpace& fs, double range, std::mt19937_64& rng);
+std::optional<std::pair<Vec2, Vec2>> sample_pair(const planning::FreeSpace& fs, double range, SplitMix64& rng);
 
 int run_info(const Common& c, int pairs);
 int run_render(const Common& c, const std::string& source, int tx_robot, int scale, const std::string& out);
