@@ -120,4 +120,31 @@ bool traverse_segment(const OccupancyGrid& grid, Vec2 a, Vec2 b, Visit&& visit) 
   return traverse_segment(grid.origin(), grid.resolution(), a, b, std::forward<Visit>(visit));
 }
 
+// The one wall walk (grid wall counts, wall pieces crossed, the realistic signal's wall loss):
+// the maximal runs of wall cells of non-zero length along a-b. The segment is walked from its
+// lexicographically smaller end (x, then y), so (a, b) and (b, a) meet the same runs in the same
+// order. A cell touched only at a corner neither starts nor ends a run (the cells before and
+// after it decide), but it does block sight.
+// is_wall(CellIndex) -> bool for every cell visited; on_run(CellIndex first_cell) -> bool at the
+// start of each run (false stops the walk).
+struct WallWalk {
+  bool complete = false;  // every cell visited (false: unusable points, or on_run stopped it)
+  bool touched = false;   // some visited cell was a wall, corner touches included (no sight)
+};
+template <class IsWall, class OnRun>
+WallWalk walk_wall_runs(Vec2 origin, double resolution, Vec2 a, Vec2 b, IsWall&& is_wall, OnRun&& on_run) {
+  if (b.x < a.x || (b.x == a.x && b.y < a.y)) std::swap(a, b);
+  WallWalk out;
+  bool in_wall = false;
+  out.complete = traverse_segment(origin, resolution, a, b, [&](CellIndex c, bool corner_side) -> bool {
+    const bool wall = is_wall(c);
+    out.touched = out.touched || wall;
+    if (corner_side) return true;
+    const bool starts = wall && !in_wall;
+    in_wall = wall;
+    return !starts || on_run(c);
+  });
+  return out;
+}
+
 }  // namespace commap::planning

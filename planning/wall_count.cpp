@@ -9,26 +9,16 @@
 namespace commap::planning {
 
 SegmentCrossing grid_segment_crossing(const OccupancyGrid& grid, Vec2 a, Vec2 b) {
-  if (b.x < a.x || (b.x == a.x && b.y < a.y)) std::swap(a, b);
   SegmentCrossing out;
-  out.line_of_sight = true;
-  bool in_wall = false;
-  const bool ok = traverse_segment(grid, a, b, [&](CellIndex c, bool corner_side) {
-    const bool occupied = grid.at(c) == Cell::kOccupied;
-    if (corner_side) {
-      // Touched in a single point: blocks sight, but neither starts nor ends a wall (the cells
-      // before and after the corner decide whether the run goes on).
-      if (occupied) out.line_of_sight = false;
-      return;
-    }
-    if (occupied) {
-      out.line_of_sight = false;
-      if (!in_wall) ++out.walls;
-    }
-    in_wall = occupied;
-  });
-  if (!ok) return SegmentCrossing{};
+  const WallWalk w = walk_wall_runs(
+      grid.origin(), grid.resolution(), a, b, [&](CellIndex c) { return grid.at(c) == Cell::kOccupied; },
+      [&](CellIndex) {
+        ++out.walls;
+        return true;
+      });
+  if (!w.complete) return SegmentCrossing{};
   out.valid = true;
+  out.line_of_sight = !w.touched;
   return out;
 }
 

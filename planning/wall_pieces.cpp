@@ -42,25 +42,24 @@ int WallPieces::piece_of(CellIndex c) const {
 }
 
 int WallPieces::crossed(Vec2 a, Vec2 b, std::span<std::uint16_t> out) const {
-  // The walk of grid_segment_crossing: from the lexicographically smaller end, runs of obstacle
-  // of non-zero length; a corner touch neither starts nor ends a run.
-  if (b.x < a.x || (b.x == a.x && b.y < a.y)) std::swap(a, b);
+  // The walk of grid_segment_crossing (planning/grid_ray.hpp's walk_wall_runs); off the grid
+  // reads as occupied (OccupancyGrid::at).
   const int cap = static_cast<int>(std::min<std::size_t>(out.size(), kMaxCrossed));
   int count = 0;
-  bool in_wall = false;
-  const bool ok = traverse_segment(origin_, resolution_, a, b, [&](CellIndex c, bool corner_side) {
-    if (corner_side) return true;
-    const bool inside = c.col >= 0 && c.row >= 0 && c.col < width_ && c.row < height_;
-    const int id = inside ? piece_of(c) : -1;
-    const bool occupied = !inside || id >= 0;  // off the grid reads as occupied (OccupancyGrid::at)
-    if (occupied && !in_wall) {
-      if (count >= cap) return false;
-      out[static_cast<std::size_t>(count++)] =
-          (id < 0 || id >= kOffMap) ? kOffMap : static_cast<std::uint16_t>(id);
-    }
-    in_wall = occupied;
-    return true;
-  });
+  const bool ok = walk_wall_runs(
+                      origin_, resolution_, a, b,
+                      [&](CellIndex c) {
+                        const bool inside = c.col >= 0 && c.row >= 0 && c.col < width_ && c.row < height_;
+                        return !inside || piece_of(c) >= 0;
+                      },
+                      [&](CellIndex c) {
+                        if (count >= cap) return false;
+                        const int id = piece_of(c);  // -1 off the grid
+                        out[static_cast<std::size_t>(count++)] =
+                            (id < 0 || id >= kOffMap) ? kOffMap : static_cast<std::uint16_t>(id);
+                        return true;
+                      })
+                      .complete;
   // Stopped by the cap: the first `cap` crossings stand. Unusable points: nothing.
   if (!ok && count == 0) return 0;
   return count;

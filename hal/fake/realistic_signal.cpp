@@ -140,25 +140,22 @@ double RealisticSignal::path_loss_dbm(Vec2 a, Vec2 b) const {
 }
 
 double RealisticSignal::wall_loss_db(Vec2 a, Vec2 b) const {
-  // The walk of planning::grid_segment_crossing (from the lexicographically smaller end, runs of
-  // occupied cells of non-zero length, corners neither start nor end a run), but each run adds
-  // the loss of its wall piece. A run is one piece: the cells of a run are 4- or 8-neighbours.
-  if (b.x < a.x || (b.x == a.x && b.y < a.y)) std::swap(a, b);
+  // The walk of planning::grid_segment_crossing (planning::walk_wall_runs), but each run adds the
+  // loss of its wall piece. A run is one piece: the cells of a run are 4- or 8-neighbours.
   double loss = 0.0;
   int runs = 0;
-  bool in_wall = false;
   const int max_runs = std::max(0, params_.base.max_walls);
-  const bool ok = planning::traverse_segment(truth_, a, b, [&](CellIndex c, bool corner_side) {
-    if (corner_side) return;
-    const bool occupied = truth_.at(c) == Cell::kOccupied;
-    if (occupied && !in_wall && runs < max_runs) {
-      ++runs;
-      const int id = component_of(c);
-      loss += id >= 0 ? losses_[static_cast<std::size_t>(id)] : params_.base.wall_factor_db;  // off the map
-    }
-    in_wall = occupied;
-  });
-  return ok ? loss : 0.0;
+  const planning::WallWalk w = planning::walk_wall_runs(
+      truth_.origin(), truth_.resolution(), a, b, [&](CellIndex c) { return truth_.at(c) == Cell::kOccupied; },
+      [&](CellIndex c) {
+        if (runs < max_runs) {
+          ++runs;
+          const int id = component_of(c);
+          loss += id >= 0 ? losses_[static_cast<std::size_t>(id)] : params_.base.wall_factor_db;  // off the map
+        }
+        return true;
+      });
+  return w.complete ? loss : 0.0;
 }
 
 double RealisticSignal::field(Vec2 a, Vec2 b) const {
