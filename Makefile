@@ -35,8 +35,9 @@ endif
 DEB_PACKAGES := g++ clang make pkg-config libeigen3-dev libfcl-dev libccd-dev libgtest-dev \
                 libbenchmark-dev libpng-dev libyaml-cpp-dev libcli11-dev \
                 libtomlplusplus-dev libclang-rt-14-dev zlib1g-dev libsodium-dev util-linux \
-                glpk-utils parallel python3-scipy
-# glpk-utils: the tests solve the seed's MILP with glpsol to check the min-max assignment (no
+                glpk-utils parallel python3-scipy nlohmann-json3-dev
+# nlohmann-json3-dev: the tools' JSON (tools/lib/json.hpp; header-only, in /usr/include, so no
+# pkg-config entry in PKGS). glpk-utils: the tests solve the seed's MILP with glpsol to check the min-max assignment (no
 # binary links it); parallel runs experiment grids; python3-scipy checks the experiment ANOVA.
 deps: $(BUILD)/.deps
 # Re-checked when the package list (this Makefile) changes; installed packages are skipped at once.

@@ -204,4 +204,10 @@ inline Status write_file_atomic(const std::string& path, std::span<const std::ui
   return f.commit();
 }
 
+// The whole of `text` into `path`, atomically: the one way a tool writes a text file. Every
+// error names the file.
+inline Status write_text(const std::string& path, std::string_view text) {
+  return write_file_atomic(path, std::span<const std::uint8_t>(reinterpret_cast<const std::uint8_t*>(text.data()), text.size()));
+}
+
 }  // namespace commap

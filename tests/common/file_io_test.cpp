@@ -159,6 +159,24 @@ TEST(AtomicFile, ASymlinkIsFollowedAndStays) {
   EXPECT_EQ(std::system(("test $(ls '" + d.path + "' | wc -l) -eq 2").c_str()), 0);
 }
 
+// write_text, the one text writer of the tools: the same temporary-and-rename path.
+TEST(WriteText, ReplacesWholeAndAFailureNamesTheFileAndKeepsTheOld) {
+  TempDir d;
+  const std::string p = d.path + "/out.txt";
+  std::ofstream(p) << "old";
+  ASSERT_TRUE(write_text(p, "new text\n").ok());
+  EXPECT_EQ(slurp(p), "new text\n");
+  EXPECT_EQ(std::system(("test $(ls '" + d.path + "' | wc -l) -eq 1").c_str()), 0);
+  // A folder that does not exist: the error names the file; a directory as the target too.
+  const Status missing = write_text(d.path + "/no/such/out.txt", "x");
+  ASSERT_FALSE(missing.ok());
+  EXPECT_NE(missing.error().message.find(d.path + "/no/such/out.txt"), std::string::npos) << missing.error().message;
+  const Status dir = write_text(d.path, "x");
+  ASSERT_FALSE(dir.ok());
+  EXPECT_NE(dir.error().message.find(d.path), std::string::npos) << dir.error().message;
+  EXPECT_EQ(slurp(p), "new text\n");
+}
+
 TEST(SameFile, SeesThroughSpelling) {
   TempDir d;
   std::ofstream(d.path + "/a") << "x";

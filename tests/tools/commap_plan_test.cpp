@@ -5,14 +5,17 @@
 
 #include <filesystem>
 #include <string>
+#include <vector>
 
 #include "tests/tools/run_tool.hpp"
+#include "tools/lib/json.hpp"
 
 namespace {
 
 using commap::test::run_tool;
 using commap::test::slurp;
 using commap::test::spit;
+using commap::tools::Json;
 
 class CommapPlan : public ::testing::Test {
  protected:
@@ -37,8 +40,30 @@ TEST_F(CommapPlan, CountsAndPlansAPathOfFour) {
   EXPECT_NE(two.out.find("proven optimal"), std::string::npos) << two.out;
   const std::string json = slurp(dir("p.json"));
   EXPECT_NE(json.find("\"total_moves\": 6"), std::string::npos) << json;
-  EXPECT_NE(json.find("\"gk\": {\"nodes\": 4, \"edges\": 5, \"cap\": 2}"), std::string::npos) << json;
   EXPECT_NE(json.find("\"optimal\": true"), std::string::npos);
+  // The file parses, with its keys in order and the counts printed above.
+  const Json j = Json::parse(json, nullptr, false);
+  ASSERT_TRUE(j.is_object()) << json;
+  std::vector<std::string> keys;
+  for (const auto& [k, v] : j.items()) keys.push_back(k);
+  EXPECT_EQ(keys, (std::vector<std::string>{"robots", "source", "g1", "links", "gk", "method", "total_moves", "lower_bound",
+                                            "optimal", "complete", "nodes", "steps"}));
+  EXPECT_EQ(j["robots"], 2);
+  EXPECT_EQ(j["source"], "roadmap");
+  EXPECT_EQ(j["g1"], Json::parse(R"({"nodes": 4, "edges": 3})"));
+  EXPECT_EQ(j["links"], 4);
+  EXPECT_EQ(j["gk"], Json::parse(R"({"nodes": 4, "edges": 5, "cap": 2})"));
+  EXPECT_EQ(j["nodes"], Json::parse("[[0.0, 0.0], [1.0, 0.0], [2.0, 0.0], [3.0, 0.0]]"));
+  // Every step names each robot's node; the moves sum to the total and every link is measured once.
+  long moves = 0;
+  std::size_t measured = 0;
+  for (const Json& st : j["steps"]) {
+    EXPECT_EQ(st["at"].size(), 2u);
+    moves += st["moves"].get<long>();
+    measured += st["measured"].size();
+  }
+  EXPECT_EQ(moves, 6);
+  EXPECT_EQ(measured, 4u);
   const auto three = run_tool("commap-plan", "--roadmap " + dir("p.roadmap") + " --robots 3 --cap 1");
   ASSERT_EQ(three.status, 0) << three.out;
   EXPECT_NE(three.out.find("G3: 4 nodes, 3 edges (cap 1 moves)"), std::string::npos) << three.out;

@@ -2,6 +2,7 @@
 // summary.json's fields and escaping, the pictures as PNGs, and writes that fail naming the file.
 #include <gtest/gtest.h>
 
+#include <limits>
 #include <string>
 #include <vector>
 
@@ -10,6 +11,7 @@
 #include "planning/map_image.hpp"
 #include "tests/tools/run_tool.hpp"
 #include "tools/commap-sim/outputs.hpp"
+#include "tools/lib/json.hpp"
 
 namespace {
 
@@ -69,29 +71,52 @@ TEST(SimOutputs, SummaryJsonHoldsSettingsFinalMetricsRobotsAndWallTime) {
   r.counters.polls_sent = 44;
   r.off_free_space_s = 1.25;
   s.robots = {r};
-  const std::string j = format_summary_json(s);
-  for (const char* want : {"\"settings\": {", "\"env\": \"office \\\"copy\\\"\"", "\"kill\": [{\"robot\": 1, \"minute\": 2.5}]",
-                           "\"signal\": [\"20m\"]", "\"rmse_db\": 3.2500", "\"readings\": 321", "\"role\": \"follower\"",
-                           "\"killed\": true", "\"killed_at_min\": 2.5", "\"off_free_space_s\": 1.25", "\"polls_sent\": 44", "\"lost\": 9",
-                           "\"planning_jobs\": 7", "\"wall_s\": 13.000", "\"speedup\": 10.00"})
-    EXPECT_NE(j.find(want), std::string::npos) << want << "\n" << j;
-  // Balanced braces and brackets, one object.
-  int depth = 0, min_depth = 0;
-  bool in_string = false;
-  for (std::size_t i = 0; i < j.size(); ++i) {
-    if (in_string) {
-      if (j[i] == '\\') ++i;
-      else if (j[i] == '"') in_string = false;
-      continue;
-    }
-    if (j[i] == '"') in_string = true;
-    if (j[i] == '{' || j[i] == '[') ++depth;
-    if (j[i] == '}' || j[i] == ']') --depth;
-    if (i > 0 && i + 2 < j.size()) min_depth = std::min(min_depth, depth);
-  }
-  EXPECT_EQ(depth, 0);
-  EXPECT_EQ(j.front(), '{');
-  EXPECT_EQ(j.substr(j.size() - 2), "}\n");
+  s.final_eval.mean_std_db = 1.234567;  // written to 4 decimals
+  s.final_eval.rmse_link_db = std::numeric_limits<double>::quiet_NaN();  // no linked pair: null
+  const std::string text = format_summary_json(s);
+  EXPECT_EQ(text.front(), '{');
+  EXPECT_EQ(text.substr(text.size() - 2), "}\n");
+  EXPECT_NE(text.find("\n  \"settings\": {"), std::string::npos) << text;  // two-space indents
+  // One object that parses, with every key in the order it is written.
+  const tools::Json j = tools::Json::parse(text, nullptr, false);
+  ASSERT_TRUE(j.is_object()) << text;
+  std::vector<std::string> keys;
+  for (const auto& [k, v] : j.items()) keys.push_back(k);
+  EXPECT_EQ(keys, (std::vector<std::string>{"settings", "final", "robots", "medium", "planning_jobs", "team_map_fits",
+                                            "team_map_fit_wall_s", "last_fit_wall_s", "steps", "wall_s", "speedup"}));
+  const tools::Json& set = j["settings"];
+  EXPECT_EQ(set["env"], "office \"copy\"");
+  EXPECT_EQ(set["kill"], tools::Json::parse(R"([{"robot": 1, "minute": 2.5}])"));
+  EXPECT_EQ(set["signal"], tools::Json::parse(R"(["20m"])"));
+  for (const char* k : {"env_yaml", "robots", "strategy", "minutes", "seed", "signal_file", "loss", "pose_noise_m", "out",
+                        "fit_evaluations", "first_fit_evaluations", "mean"})
+    EXPECT_TRUE(set.contains(k)) << k;
+  const tools::Json& fin = j["final"];
+  EXPECT_EQ(fin["t_s"], 130.0);
+  EXPECT_EQ(fin["rmse_db"], 3.25);
+  EXPECT_EQ(fin["mean_std_db"], 1.2346);
+  EXPECT_TRUE(fin["rmse_link_db"].is_null());
+  EXPECT_EQ(fin["readings"], 321);
+  ASSERT_EQ(j["robots"].size(), 1u);
+  const tools::Json& r0 = j["robots"][0];
+  EXPECT_EQ(r0["role"], "follower");
+  EXPECT_EQ(r0["mode"], "stopped");
+  EXPECT_EQ(r0["killed"], true);
+  EXPECT_EQ(r0["killed_at_min"], 2.5);
+  EXPECT_EQ(r0["off_free_space_s"], 1.25);
+  EXPECT_EQ(r0["counters"]["polls_sent"], 44);
+  EXPECT_EQ(r0["counters"].size(), 30u);
+  EXPECT_EQ(r0["time"].size(), 6u);
+  EXPECT_EQ(j["medium"]["lost"], 9);
+  EXPECT_EQ(j["planning_jobs"], 7);
+  EXPECT_EQ(j["wall_s"], 13.0);
+  EXPECT_EQ(j["speedup"], 10.0);
+  // A robot not killed has no killed_at_min.
+  s.robots[0].killed = false;
+  EXPECT_FALSE(tools::Json::parse(format_summary_json(s))["robots"][0].contains("killed_at_min"));
+  // Bytes that are not UTF-8 (a path's) are replaced, not thrown on.
+  s.options.out_dir = "out\xff";
+  EXPECT_EQ(tools::Json::parse(format_summary_json(s))["settings"]["out"], "out\xef\xbf\xbd");
 }
 
 TEST(SimOutputs, PicturesArePngsAndAFailedWriteNamesTheFile) {
@@ -120,10 +145,11 @@ TEST(SimOutputs, PicturesArePngsAndAFailedWriteNamesTheFile) {
   ASSERT_TRUE(img.ok());
   EXPECT_GT(img.value().width, w->grid().width());
   // Writing where a folder is fails and says where.
-  const std::string e = write_text(dir(""), "x");
-  EXPECT_NE(e.find(dir("")), std::string::npos) << e;
+  const Status e = write_text(dir(""), "x");
+  ASSERT_FALSE(e.ok());
+  EXPECT_NE(e.error().message.find(dir("")), std::string::npos) << e.error().message;
   EXPECT_NE(write_metrics_png(dir("no/such/folder/m.png"), rs), "");
-  EXPECT_EQ(write_text(dir("a.csv"), "hello\n"), "");
+  EXPECT_TRUE(write_text(dir("a.csv"), "hello\n").ok());
   EXPECT_EQ(commap::test::slurp(dir("a.csv")), "hello\n");
 }
 

@@ -23,6 +23,7 @@
 #include "tools/commap-experiment/experiment.hpp"
 #include "tools/commap-experiment/plot.hpp"
 #include "tools/lib/cli.hpp"
+#include "tools/lib/json.hpp"
 #include "tools/lib/stats.hpp"
 
 namespace commap::experiment {
@@ -185,15 +186,15 @@ Result<Series> read_metrics(const std::string& path) {
   return s;
 }
 
-// The top-level "wall_s" of commap-sim's summary.json (two-space indented), or NaN.
+// The top-level "wall_s" of commap-sim's summary.json, or NaN (no file, not JSON, no number).
 double summary_wall_s(const std::string& path) {
   auto bytes = read_file(path, 1 << 20);
   if (!bytes) return kNan;
-  const std::string text(bytes.value().begin(), bytes.value().end());
-  const auto pos = text.find("\n  \"wall_s\": ");
-  if (pos == std::string::npos) return kNan;
-  const auto start = pos + 13, end = text.find_first_of(",\n}", start);
-  return tools::parse_decimal(text.substr(start, end - start)).value_or(kNan);
+  // parse(..., allow_exceptions = false): a bad file is a discarded value, not a throw.
+  const tools::Json j = tools::Json::parse(bytes.value().begin(), bytes.value().end(), nullptr, false);
+  if (!j.is_object()) return kNan;
+  const auto it = j.find("wall_s");
+  return it != j.end() && it->is_number() ? it->get<double>() : kNan;
 }
 
 // A series' value at time t (s): the row at t, or linear between the rows around it; none
@@ -238,10 +239,6 @@ std::string env_file_tag(const std::string& env) {
   for (char& c : e)
     if (!std::isalnum(static_cast<unsigned char>(c)) && c != '.' && c != '-') c = '_';
   return e;
-}
-
-Status write_text(const fs::path& p, const std::string& text) {
-  return write_file_atomic(p.string(), {reinterpret_cast<const std::uint8_t*>(text.data()), text.size()});
 }
 
 struct Cell {  // one environment and team size of the grid
@@ -529,7 +526,7 @@ int run_report(const std::string& dir_arg, const std::string& out_arg) {
 
   for (const auto& [file, text] : std::vector<std::pair<std::string, std::string>>{
            {"report.md", md}, {"final.csv", final_csv}, {"anova.csv", anova_csv}, {"robustness.csv", rob_csv}, {"curves.csv", curves_csv}}) {
-    if (Status st = write_text(out / file, text); !st) {
+    if (Status st = write_text((out / file).string(), text); !st) {
       std::fprintf(stderr, "%s: %s\n", me, st.error().message.c_str());
       return tools::kExitBadInput;
     }

@@ -1,63 +1,45 @@
 // commap-plan's run and its JSON (plan_tool.hpp).
 #include "tools/commap-plan/plan_tool.hpp"
 
-#include <cstdarg>
 #include <cstdio>
-#include <span>
 
 #include "common/file_io.hpp"
 #include "planning/environments.hpp"
 #include "planning/free_space.hpp"
 #include "tools/lib/cli.hpp"
+#include "tools/lib/json.hpp"
 
 namespace commap::plan_tool {
 
-namespace {
-
-__attribute__((format(printf, 2, 3))) void add(std::string& out, const char* fmt, ...) {
-  char buf[256];
-  std::va_list ap;
-  va_start(ap, fmt);
-  std::vsnprintf(buf, sizeof buf, fmt, ap);
-  va_end(ap);
-  out += buf;
-}
-
-Status write_text(const std::string& path, const std::string& text) {
-  return write_file_atomic(path, std::span<const std::uint8_t>(reinterpret_cast<const std::uint8_t*>(text.data()), text.size()));
-}
-
-}  // namespace
-
 std::string plan_json(const planning::RoadmapPlan& p, const Settings& s) {
+  using tools::Json;
   const planning::GraphPlan& plan = p.plan;
-  std::string o = "{\n";
-  add(o, "  \"robots\": %d,\n", plan.robots);
-  add(o, "  \"source\": \"%s\",\n", s.roadmap.empty() ? "map" : "roadmap");
-  add(o, "  \"g1\": {\"nodes\": %zu, \"edges\": %zu},\n", p.g1.nodes.size(), p.g1.edges.size());
-  add(o, "  \"links\": %zu,\n", p.links.size());
-  if (p.gk) add(o, "  \"gk\": {\"nodes\": %zu, \"edges\": %llu, \"cap\": %d},\n", p.gk->nodes.size(), static_cast<unsigned long long>(p.gk->edges), p.gk->cap);
-  else o += "  \"gk\": null,\n";
-  add(o, "  \"method\": \"%s\",\n", plan.method.c_str());
-  add(o, "  \"total_moves\": %lld,\n", static_cast<long long>(plan.total_moves));
-  add(o, "  \"lower_bound\": %lld,\n", static_cast<long long>(plan.lower_bound));
-  add(o, "  \"optimal\": %s,\n", plan.optimal ? "true" : "false");
-  add(o, "  \"complete\": %s,\n", plan.complete ? "true" : "false");
-  o += "  \"nodes\": [";
-  for (std::size_t i = 0; i < p.g1.nodes.size(); ++i) add(o, "%s[%.3f, %.3f]", i ? ", " : "", p.g1.nodes[i].x, p.g1.nodes[i].y);
-  o += "],\n  \"steps\": [\n";
+  Json nodes = Json::array();
+  for (const Vec2& n : p.g1.nodes) nodes.push_back(Json::array({tools::rounded(n.x, 3), tools::rounded(n.y, 3)}));
+  Json steps = Json::array();
   for (std::size_t st = 0; st < plan.steps.size(); ++st) {
-    o += "    {\"at\": [";
-    for (int r = 0; r < plan.robots; ++r) add(o, "%s%d", r ? ", " : "", plan.steps[st][static_cast<std::size_t>(r)]);
-    add(o, "], \"moves\": %d, \"measured\": [", plan.moves[st]);
-    for (std::size_t m = 0; m < plan.measured[st].size(); ++m) {
-      const planning::Link& l = p.links[static_cast<std::size_t>(plan.measured[st][m])];
-      add(o, "%s[%d, %d]", m ? ", " : "", l.a, l.b);
+    Json at = Json::array();
+    for (int r = 0; r < plan.robots; ++r) at.push_back(plan.steps[st][static_cast<std::size_t>(r)]);
+    Json measured = Json::array();
+    for (const int m : plan.measured[st]) {
+      const planning::Link& l = p.links[static_cast<std::size_t>(m)];
+      measured.push_back(Json::array({l.a, l.b}));
     }
-    add(o, "]}%s\n", st + 1 < plan.steps.size() ? "," : "");
+    steps.push_back(Json{{"at", std::move(at)}, {"moves", plan.moves[st]}, {"measured", std::move(measured)}});
   }
-  o += "  ]\n}\n";
-  return o;
+  Json o = {{"robots", plan.robots},
+            {"source", s.roadmap.empty() ? "map" : "roadmap"},
+            {"g1", Json{{"nodes", p.g1.nodes.size()}, {"edges", p.g1.edges.size()}}},
+            {"links", p.links.size()}};
+  o["gk"] = p.gk ? Json{{"nodes", p.gk->nodes.size()}, {"edges", p.gk->edges}, {"cap", p.gk->cap}} : Json(nullptr);
+  o["method"] = plan.method;
+  o["total_moves"] = plan.total_moves;
+  o["lower_bound"] = plan.lower_bound;
+  o["optimal"] = plan.optimal;
+  o["complete"] = plan.complete;
+  o["nodes"] = std::move(nodes);
+  o["steps"] = std::move(steps);
+  return tools::dump(o) + "\n";
 }
 
 int run(const Settings& s) {

@@ -8,6 +8,7 @@
 
 #include "common/file_io.hpp"
 #include "planning/wall_count.hpp"
+#include "tools/lib/json.hpp"
 
 namespace commap::sim {
 
@@ -26,93 +27,52 @@ std::string format_metrics_csv(std::span<const MetricsRow> rows) {
   return out;
 }
 
-std::string json_string(const std::string& s) {
-  std::string o = "\"";
-  for (const char ch : s) {
-    const auto c = static_cast<unsigned char>(ch);
-    if (c == '"') o += "\\\"";
-    else if (c == '\\') o += "\\\\";
-    else if (c == '\n') o += "\\n";
-    else if (c == '\t') o += "\\t";
-    else if (c < 0x20) {
-      char b[8];
-      std::snprintf(b, sizeof b, "\\u%04x", c);
-      o += b;
-    } else o += ch;
-  }
-  return o + "\"";
-}
+std::string json_string(const std::string& s) { return tools::dump(tools::Json(s), -1); }
 
 namespace {
 
-// A number as JSON (non-finite values have no JSON spelling: null).
-// decimals < 0: six significant digits.
-std::string num(double v, int decimals = -1) {
-  if (!std::isfinite(v)) return "null";
-  char b[64];
-  if (decimals < 0) std::snprintf(b, sizeof b, "%.6g", v);
-  else std::snprintf(b, sizeof b, "%.*f", decimals, v);
-  return b;
+using tools::Json;
+using tools::rounded;
+
+Json counters_json(const firmware::NodeCounters& c) {
+  return Json{{"polls_sent", c.polls_sent},
+              {"replies_sent", c.replies_sent},
+              {"readings_taken", c.readings_taken},
+              {"readings_discarded", c.readings_discarded},
+              {"readings_relayed_in", c.readings_relayed_in},
+              {"readings_duplicate", c.readings_duplicate},
+              {"readings_full", c.readings_full},
+              {"censored_taken", c.censored_taken},
+              {"censored_relayed_in", c.censored_relayed_in},
+              {"censored_discarded", c.censored_discarded},
+              {"censored_unplaced", c.censored_unplaced},
+              {"replies_lost", c.replies_lost},
+              {"plans", c.plans},
+              {"replans_connected", c.replans_connected},
+              {"backups_taken", c.backups_taken},
+              {"deadlines_missed", c.deadlines_missed},
+              {"directives_sent", c.directives_sent},
+              {"directives_acked", c.directives_acked},
+              {"directives_resent", c.directives_resent},
+              {"directives_given_up", c.directives_given_up},
+              {"acks_late", c.acks_late},
+              {"directives_stale", c.directives_stale},
+              {"partner_searches", c.partner_searches},
+              {"backup_holds", c.backup_holds},
+              {"leader_silences", c.leader_silences},
+              {"follower_silences", c.follower_silences},
+              {"safety_stops", c.safety_stops},
+              {"jobs", c.jobs},
+              {"datagrams_rejected", c.datagrams_rejected},
+              {"send_failures", c.send_failures}};
 }
-std::string num(std::uint64_t v) { return std::to_string(v); }
 
-// Appends `"key": value` entries with commas and indentation.
-class Obj {
- public:
-  Obj(std::string& out, int indent) : out_(out), indent_(indent) { out_ += "{"; }
-  void raw(const char* key, const std::string& value) {
-    out_ += first_ ? "\n" : ",\n";
-    first_ = false;
-    out_.append(static_cast<std::size_t>(indent_ + 2), ' ');
-    out_ += json_string(key) + ": " + value;
-  }
-  void close() {
-    out_ += "\n";
-    out_.append(static_cast<std::size_t>(indent_), ' ');
-    out_ += "}";
-  }
-
- private:
-  std::string& out_;
-  int indent_;
-  bool first_ = true;
-};
-
-std::string counters_json(const firmware::NodeCounters& c, int indent) {
-  std::string s;
-  Obj o(s, indent);
-  o.raw("polls_sent", num(c.polls_sent));
-  o.raw("replies_sent", num(c.replies_sent));
-  o.raw("readings_taken", num(c.readings_taken));
-  o.raw("readings_discarded", num(c.readings_discarded));
-  o.raw("readings_relayed_in", num(c.readings_relayed_in));
-  o.raw("readings_duplicate", num(c.readings_duplicate));
-  o.raw("readings_full", num(c.readings_full));
-  o.raw("censored_taken", num(c.censored_taken));
-  o.raw("censored_relayed_in", num(c.censored_relayed_in));
-  o.raw("censored_discarded", num(c.censored_discarded));
-  o.raw("censored_unplaced", num(c.censored_unplaced));
-  o.raw("replies_lost", num(c.replies_lost));
-  o.raw("plans", num(c.plans));
-  o.raw("replans_connected", num(c.replans_connected));
-  o.raw("backups_taken", num(c.backups_taken));
-  o.raw("deadlines_missed", num(c.deadlines_missed));
-  o.raw("directives_sent", num(c.directives_sent));
-  o.raw("directives_acked", num(c.directives_acked));
-  o.raw("directives_resent", num(c.directives_resent));
-  o.raw("directives_given_up", num(c.directives_given_up));
-  o.raw("acks_late", num(c.acks_late));
-  o.raw("directives_stale", num(c.directives_stale));
-  o.raw("partner_searches", num(c.partner_searches));
-  o.raw("backup_holds", num(c.backup_holds));
-  o.raw("leader_silences", num(c.leader_silences));
-  o.raw("follower_silences", num(c.follower_silences));
-  o.raw("safety_stops", num(c.safety_stops));
-  o.raw("jobs", num(c.jobs));
-  o.raw("datagrams_rejected", num(c.datagrams_rejected));
-  o.raw("send_failures", num(c.send_failures));
-  o.close();
-  return s;
+// Six significant digits, as the settings were always written (a typed value, not its noise).
+double six_digits(double v) {
+  if (!std::isfinite(v) || v == 0.0) return v;
+  char b[32];
+  std::snprintf(b, sizeof b, "%.6g", v);
+  return std::strtod(b, nullptr);
 }
 
 }  // namespace
@@ -136,104 +96,70 @@ std::string format_trajectories_csv(const std::vector<std::vector<Vec2>>& points
 
 std::string format_summary_json(const RunSummary& s) {
   const SimOptions& op = s.options;
-  std::string out;
-  Obj top(out, 0);
-  {
-    std::string set;
-    Obj o(set, 2);
-    o.raw("env", json_string(op.env));
-    o.raw("env_yaml", json_string(s.env_yaml));
-    o.raw("robots", std::to_string(op.robots));
-    o.raw("strategy", json_string(strategy_name(op.strategy)));
-    o.raw("minutes", num(op.minutes));
-    o.raw("seed", num(op.seed));
-    std::string sig = "[";
-    for (std::size_t i = 0; i < op.signal_settings.size(); ++i)
-      sig += (i ? ", " : "") + json_string(op.signal_settings[i]);
-    o.raw("signal", sig + "]");
-    o.raw("signal_file", json_string(op.signal_file));
-    o.raw("loss", num(op.loss));
-    std::string kills = "[";
-    for (std::size_t i = 0; i < op.kills.size(); ++i)
-      kills += std::string(i ? ", " : "") + "{\"robot\": " + std::to_string(op.kills[i].robot) +
-               ", \"minute\": " + num(op.kills[i].minute) + "}";
-    o.raw("kill", kills + "]");
-    o.raw("pose_noise_m", num(op.pose_noise_m));
-    o.raw("out", json_string(op.out_dir));
-    o.raw("fit_evaluations", std::to_string(op.fit_evaluations));
-    o.raw("first_fit_evaluations", std::to_string(op.first_fit_evaluations));
-    o.raw("mean", json_string(estimation::to_string(op.mean)));
-    o.close();
-    top.raw("settings", set);
+  Json kills = Json::array();
+  for (const auto& k : op.kills) kills.push_back(Json{{"robot", k.robot}, {"minute", six_digits(k.minute)}});
+  Json settings = {{"env", op.env},
+                   {"env_yaml", s.env_yaml},
+                   {"robots", op.robots},
+                   {"strategy", strategy_name(op.strategy)},
+                   {"minutes", six_digits(op.minutes)},
+                   {"seed", op.seed},
+                   {"signal", op.signal_settings},
+                   {"signal_file", op.signal_file},
+                   {"loss", six_digits(op.loss)},
+                   {"kill", kills},
+                   {"pose_noise_m", six_digits(op.pose_noise_m)},
+                   {"out", op.out_dir},
+                   {"fit_evaluations", op.fit_evaluations},
+                   {"first_fit_evaluations", op.first_fit_evaluations},
+                   {"mean", estimation::to_string(op.mean)}};
+  // Non-finite values (rmse_link_db and brier with no linked test pair) are written as null.
+  Json final_ = {{"t_s", rounded(s.mission_s, 1)},
+                 {"rmse_db", rounded(s.final_eval.rmse_db, 4)},
+                 {"rmse_link_db", rounded(s.final_eval.rmse_link_db, 4)},
+                 {"mean_std_db", rounded(s.final_eval.mean_std_db, 4)},
+                 {"cover95", rounded(s.final_eval.cover95, 4)},
+                 {"brier", rounded(s.final_eval.brier, 4)},
+                 {"readings", static_cast<std::uint64_t>(s.final_readings)},
+                 {"distance_m", rounded(s.mean_distance_m, 3)}};
+  Json robots = Json::array();
+  for (const RobotSummary& r : s.robots) {
+    Json one = {{"id", r.id},
+                {"role", r.role},
+                {"mode", r.mode},
+                {"distance_m", rounded(r.distance_m, 3)},
+                {"readings", static_cast<std::uint64_t>(r.readings)},
+                {"killed", r.killed}};
+    if (r.killed) one["killed_at_min"] = six_digits(r.killed_at_min);
+    one["jobs"] = r.jobs;
+    one["jobs_modelled_s"] = rounded(r.jobs_modelled_s, 4);
+    one["jobs_wall_s"] = rounded(r.jobs_wall_s, 4);
+    one["off_free_space_s"] = rounded(r.off_free_space_s, 2);
+    one["time"] = Json{{"driving_s", rounded(r.time.driving_s, 1)},
+                       {"planning_s", rounded(r.time.planning_s, 1)},
+                       {"waiting_partner_s", rounded(r.time.waiting_partner_s, 1)},
+                       {"at_backup_s", rounded(r.time.at_backup_s, 1)},
+                       {"safety_s", rounded(r.time.safety_s, 1)},
+                       {"no_pose_s", rounded(r.time.no_pose_s, 1)}};
+    one["counters"] = counters_json(r.counters);
+    robots.push_back(std::move(one));
   }
-  {
-    std::string fin;
-    Obj o(fin, 2);
-    o.raw("t_s", num(s.mission_s, 1));
-    o.raw("rmse_db", num(s.final_eval.rmse_db, 4));
-    o.raw("rmse_link_db", std::isfinite(s.final_eval.rmse_link_db) ? num(s.final_eval.rmse_link_db, 4) : "null");
-    o.raw("mean_std_db", num(s.final_eval.mean_std_db, 4));
-    o.raw("cover95", num(s.final_eval.cover95, 4));
-    o.raw("brier", std::isfinite(s.final_eval.brier) ? num(s.final_eval.brier, 4) : "null");
-    o.raw("readings", num(static_cast<std::uint64_t>(s.final_readings)));
-    o.raw("distance_m", num(s.mean_distance_m, 3));
-    o.close();
-    top.raw("final", fin);
-  }
-  std::string robots = "[";
-  for (std::size_t i = 0; i < s.robots.size(); ++i) {
-    const RobotSummary& r = s.robots[i];
-    std::string one;
-    Obj o(one, 4);
-    o.raw("id", std::to_string(r.id));
-    o.raw("role", json_string(r.role));
-    o.raw("mode", json_string(r.mode));
-    o.raw("distance_m", num(r.distance_m, 3));
-    o.raw("readings", num(static_cast<std::uint64_t>(r.readings)));
-    o.raw("killed", r.killed ? "true" : "false");
-    if (r.killed) o.raw("killed_at_min", num(r.killed_at_min));
-    o.raw("jobs", num(r.jobs));
-    o.raw("jobs_modelled_s", num(r.jobs_modelled_s, 4));
-    o.raw("jobs_wall_s", num(r.jobs_wall_s, 4));
-    o.raw("off_free_space_s", num(r.off_free_space_s, 2));
-    {
-      std::string ts;
-      Obj t(ts, 6);
-      t.raw("driving_s", num(r.time.driving_s, 1));
-      t.raw("planning_s", num(r.time.planning_s, 1));
-      t.raw("waiting_partner_s", num(r.time.waiting_partner_s, 1));
-      t.raw("at_backup_s", num(r.time.at_backup_s, 1));
-      t.raw("safety_s", num(r.time.safety_s, 1));
-      t.raw("no_pose_s", num(r.time.no_pose_s, 1));
-      t.close();
-      o.raw("time", ts);
-    }
-    o.raw("counters", counters_json(r.counters, 6));
-    o.close();
-    robots += (i ? ",\n    " : "\n    ") + one;
-  }
-  robots += s.robots.empty() ? "]" : "\n  ]";
-  top.raw("robots", robots);
-  {
-    std::string med;
-    Obj o(med, 2);
-    o.raw("transmissions", num(s.medium.transmissions));
-    o.raw("queued", num(s.medium.queued));
-    o.raw("no_link", num(s.medium.no_link));
-    o.raw("lost", num(s.medium.lost));
-    o.raw("queue_full", num(s.medium.queue_full));
-    o.close();
-    top.raw("medium", med);
-  }
-  top.raw("planning_jobs", num(s.jobs));
-  top.raw("team_map_fits", std::to_string(s.team_fits));
-  top.raw("team_map_fit_wall_s", num(s.team_fit_wall_s, 4));
-  top.raw("last_fit_wall_s", num(s.last_fit_wall_s, 4));
-  top.raw("steps", num(s.steps));
-  top.raw("wall_s", num(s.wall_s, 3));
-  top.raw("speedup", num(s.wall_s > 0.0 ? s.mission_s / s.wall_s : 0.0, 2));
-  top.close();
-  return out + "\n";
+  Json top = {{"settings", std::move(settings)},
+              {"final", std::move(final_)},
+              {"robots", std::move(robots)},
+              {"medium", Json{{"transmissions", s.medium.transmissions},
+                              {"queued", s.medium.queued},
+                              {"no_link", s.medium.no_link},
+                              {"lost", s.medium.lost},
+                              {"queue_full", s.medium.queue_full}}},
+              {"planning_jobs", s.jobs},
+              {"team_map_fits", s.team_fits},
+              {"team_map_fit_wall_s", rounded(s.team_fit_wall_s, 4)},
+              {"last_fit_wall_s", rounded(s.last_fit_wall_s, 4)},
+              {"steps", s.steps},
+              {"wall_s", rounded(s.wall_s, 3)},
+              {"speedup", rounded(s.wall_s > 0.0 ? s.mission_s / s.wall_s : 0.0, 2)}};
+  return tools::dump(top) + "\n";
 }
 
 namespace {
@@ -244,13 +170,6 @@ std::string write_error(const std::string& path, const std::string& message) {
 }
 
 }  // namespace
-
-std::string write_text(const std::string& path, const std::string& text) {
-  const Status st = write_file_atomic(
-      path, std::span<const std::uint8_t>(reinterpret_cast<const std::uint8_t*>(text.data()), text.size()));
-  if (!st) return write_error(path, st.error().message);
-  return "";
-}
 
 tools::Rgb robot_colour(int i) {
   // Tableau's ten: distinct on the viridis heat map and on white.

@@ -68,8 +68,8 @@ std::string format_summary_json(const RunSummary& s);
 // A JSON string literal of s (quotes and escapes).
 std::string json_string(const std::string& s);
 
-// Each returns "" or what went wrong, naming the file.
-std::string write_text(const std::string& path, const std::string& text);
+// Each returns "" or what went wrong, naming the file. (Text files: common/file_io.hpp's
+// write_text.)
 std::string write_metrics_png(const std::string& path, std::span<const MetricsRow> rows);
 // The merged map's predicted mean from `source` to every free cell, with each robot's
 // trajectory (true poses) in its own colour and its start marked.

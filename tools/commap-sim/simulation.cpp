@@ -11,6 +11,7 @@
 #include <csignal>
 #include <optional>
 
+#include "common/file_io.hpp"
 #include "common/rng.hpp"
 #include "estimation/map_file.hpp"
 #include "hal/fake/fake_rssi.hpp"
@@ -409,11 +410,15 @@ int run_simulation(const SimOptions& o) {
   // Each file is written whole or not at all (AtomicFile), summary.json last; a Ctrl-C is
   // looked at between files.
   auto stopped = [] { return g_stop_signal != 0; };
-  std::string err = write_text(dir + "metrics.csv", format_metrics_csv(sim->rows()));
+  auto text = [](const std::string& path, const std::string& t) {
+    const Status st = write_text(path, t);
+    return st ? std::string() : st.error().message;
+  };
+  std::string err = text(dir + "metrics.csv", format_metrics_csv(sim->rows()));
   if (err.empty() && !stopped())
     err = estimation::save_map_file(dir + "map.cmap", sim->team_map().map(), meta, true);
   if (err.empty() && !stopped())
-    err = write_text(dir + "trajectories.csv",
+    err = text(dir + "trajectories.csv",
                      format_trajectories_csv(sim->trajectories(), sim->headings(), static_cast<double>(kTrajectoryPeriod) / 1e9));
   if (err.empty() && !stopped()) err = write_metrics_png(dir + "metrics.png", sim->rows());
   if (err.empty() && !stopped()) {
@@ -421,7 +426,7 @@ int run_simulation(const SimOptions& o) {
     err = write_map_png(dir + "map.png", *world, sim->team_map().map(), {s0.x, s0.y}, sim->trajectories());
   }
   summary.wall_s = wall_now_s() - wall0;
-  if (err.empty() && !stopped()) err = write_text(dir + "summary.json", format_summary_json(summary));
+  if (err.empty() && !stopped()) err = text(dir + "summary.json", format_summary_json(summary));
   if (err.empty() && stopped()) {
     remove_outputs(o.out_dir);
     std::fprintf(stderr, "commap-sim: interrupted while writing the outputs: nothing left in %s\n",

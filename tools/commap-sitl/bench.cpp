@@ -25,6 +25,7 @@
 #include <thread>
 #include <vector>
 
+#include "common/file_io.hpp"
 #include "common/rng.hpp"
 #include "estimation/comm_map.hpp"
 #include "estimation/map_file.hpp"
@@ -211,8 +212,8 @@ int run_bench(const SitlOptions& o) {
   ::setrlimit(RLIMIT_CORE, &no_core);
 
   const std::string key_path = o.out_dir + "/team.key";
-  if (const std::string e = sim::write_text(key_path, team_key_text(team.seed)); !e.empty()) {
-    std::fprintf(stderr, "commap-sitl: %s\n", e.c_str());
+  if (const Status st = write_text(key_path, team_key_text(team.seed)); !st) {
+    std::fprintf(stderr, "commap-sitl: %s\n", st.error().message.c_str());
     return tools::kExitBadInput;
   }
   const bool multicast = n > 2;
@@ -262,8 +263,8 @@ int run_bench(const SitlOptions& o) {
   for (Robot& r : robots) {
     firmware::MissionConfig m = sim::mission_config(team, *world, r.id);
     m.seed &= (std::uint64_t{1} << 62) - 1;  // a TOML integer is signed 64-bit
-    if (const std::string e = sim::write_text(r.config, robot_toml(m, r.links)); !e.empty()) {
-      std::fprintf(stderr, "commap-sitl: %s\n", e.c_str());
+    if (const Status st = write_text(r.config, robot_toml(m, r.links)); !st) {
+      std::fprintf(stderr, "commap-sitl: %s\n", st.error().message.c_str());
       return tools::kExitBadInput;
     }
   }
@@ -543,8 +544,8 @@ int run_bench(const SitlOptions& o) {
                   std::filesystem::exists(r.dir + "/map-" + id + ".cmap") ? 1 : 0, r.speed_at_end, stop_after, lost);
     csv += row;
   }
-  if (const std::string e = sim::write_text(o.out_dir + "/summary.csv", csv); !e.empty()) {
-    std::fprintf(stderr, "commap-sitl: %s\n", e.c_str());
+  if (const Status st = write_text(o.out_dir + "/summary.csv", csv); !st) {
+    std::fprintf(stderr, "commap-sitl: %s\n", st.error().message.c_str());
     result = tools::kExitBadInput;
   }
   std::vector<std::vector<Vec2>> trajectories;
