@@ -3,7 +3,7 @@
 // kernel (pair_kernel.hpp), the VFE model (vfe.hpp), k-means (pair_kmeans.hpp) and the
 // optimisers (line_search.hpp, adam.hpp). See README.md for the model.
 //
-// A CommMap is large (19.0 MB: the reading store, M x M matrices for M up to 256, the wall
+// A CommMap is large (23.9 MB: the reading store, M x M matrices for M up to 256, the wall
 // offsets' 2.1 MB and the local correction's index, all inline). Create it once, at initialisation, with CommMap::create();
 // afterwards add, fit, refresh, predict and pm_utility never allocate. Its Eigen products keep
 // their blocking buffers on the stack: give the calling thread at least 4 MiB of stack (tested).
