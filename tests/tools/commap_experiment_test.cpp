@@ -298,6 +298,8 @@ TEST(ExperimentRun, SmallGridThroughParallelThenReportThenAResumedRunSkipsFinish
   const std::string md = test::slurp(d("report/report.md"));
   EXPECT_NE(md.find("4 of 4 missions"), std::string::npos) << md;
   EXPECT_NE(md.find("| office | 2 | pm | 2 | "), std::string::npos) << md;
+  // Every mission's wall_s was read from its summary.json (parsed as JSON).
+  EXPECT_NE(md.find("Per mission (summary.json's wall_s, 4 missions)"), std::string::npos) << md;
   EXPECT_NE(md.find("| office | 2 | RMSE | 5 | pm vs rand | 2/2 | "), std::string::npos) << md;
   EXPECT_EQ(md.find("| office | 2 | RMSE | 10 |"), std::string::npos) << "an ANOVA past the 5-minute missions' end";
   const std::string png = test::slurp(d("report/fig-office-r2.png"));
