@@ -48,19 +48,19 @@ TEST_F(CommapPlan, CountsAndPlansAPathOfFour) {
   for (const auto& [k, v] : j.items()) keys.push_back(k);
   EXPECT_EQ(keys, (std::vector<std::string>{"robots", "source", "g1", "links", "gk", "method", "total_moves", "lower_bound",
                                             "optimal", "complete", "nodes", "steps"}));
-  EXPECT_EQ(j["robots"], 2);
-  EXPECT_EQ(j["source"], "roadmap");
-  EXPECT_EQ(j["g1"], Json::parse(R"({"nodes": 4, "edges": 3})"));
-  EXPECT_EQ(j["links"], 4);
-  EXPECT_EQ(j["gk"], Json::parse(R"({"nodes": 4, "edges": 5, "cap": 2})"));
-  EXPECT_EQ(j["nodes"], Json::parse("[[0.0, 0.0], [1.0, 0.0], [2.0, 0.0], [3.0, 0.0]]"));
+  EXPECT_EQ(j.at("robots"), 2);
+  EXPECT_EQ(j.at("source"), "roadmap");
+  EXPECT_EQ(j.at("g1"), Json::parse(R"({"nodes": 4, "edges": 3})"));
+  EXPECT_EQ(j.at("links"), 4);
+  EXPECT_EQ(j.at("gk"), Json::parse(R"({"nodes": 4, "edges": 5, "cap": 2})"));
+  EXPECT_EQ(j.at("nodes"), Json::parse("[[0.0, 0.0], [1.0, 0.0], [2.0, 0.0], [3.0, 0.0]]"));
   // Every step names each robot's node; the moves sum to the total and every link is measured once.
   long moves = 0;
   std::size_t measured = 0;
-  for (const Json& st : j["steps"]) {
-    EXPECT_EQ(st["at"].size(), 2u);
-    moves += st["moves"].get<long>();
-    measured += st["measured"].size();
+  for (const Json& st : j.at("steps")) {
+    EXPECT_EQ(st.at("at").size(), 2u);
+    moves += st.at("moves").get<long>();
+    measured += st.at("measured").size();
   }
   EXPECT_EQ(moves, 6);
   EXPECT_EQ(measured, 4u);

@@ -84,39 +84,39 @@ TEST(SimOutputs, SummaryJsonHoldsSettingsFinalMetricsRobotsAndWallTime) {
   for (const auto& [k, v] : j.items()) keys.push_back(k);
   EXPECT_EQ(keys, (std::vector<std::string>{"settings", "final", "robots", "medium", "planning_jobs", "team_map_fits",
                                             "team_map_fit_wall_s", "last_fit_wall_s", "steps", "wall_s", "speedup"}));
-  const tools::Json& set = j["settings"];
-  EXPECT_EQ(set["env"], "office \"copy\"");
-  EXPECT_EQ(set["kill"], tools::Json::parse(R"([{"robot": 1, "minute": 2.5}])"));
-  EXPECT_EQ(set["signal"], tools::Json::parse(R"(["20m"])"));
+  const tools::Json& set = j.at("settings");
+  EXPECT_EQ(set.at("env"), "office \"copy\"");
+  EXPECT_EQ(set.at("kill"), tools::Json::parse(R"([{"robot": 1, "minute": 2.5}])"));
+  EXPECT_EQ(set.at("signal"), tools::Json::parse(R"(["20m"])"));
   for (const char* k : {"env_yaml", "robots", "strategy", "minutes", "seed", "signal_file", "loss", "pose_noise_m", "out",
                         "fit_evaluations", "first_fit_evaluations", "mean"})
     EXPECT_TRUE(set.contains(k)) << k;
-  const tools::Json& fin = j["final"];
-  EXPECT_EQ(fin["t_s"], 130.0);
-  EXPECT_EQ(fin["rmse_db"], 3.25);
-  EXPECT_EQ(fin["mean_std_db"], 1.2346);
-  EXPECT_TRUE(fin["rmse_link_db"].is_null());
-  EXPECT_EQ(fin["readings"], 321);
-  ASSERT_EQ(j["robots"].size(), 1u);
-  const tools::Json& r0 = j["robots"][0];
-  EXPECT_EQ(r0["role"], "follower");
-  EXPECT_EQ(r0["mode"], "stopped");
-  EXPECT_EQ(r0["killed"], true);
-  EXPECT_EQ(r0["killed_at_min"], 2.5);
-  EXPECT_EQ(r0["off_free_space_s"], 1.25);
-  EXPECT_EQ(r0["counters"]["polls_sent"], 44);
-  EXPECT_EQ(r0["counters"].size(), 30u);
-  EXPECT_EQ(r0["time"].size(), 6u);
-  EXPECT_EQ(j["medium"]["lost"], 9);
-  EXPECT_EQ(j["planning_jobs"], 7);
-  EXPECT_EQ(j["wall_s"], 13.0);
-  EXPECT_EQ(j["speedup"], 10.0);
+  const tools::Json& fin = j.at("final");
+  EXPECT_EQ(fin.at("t_s"), 130.0);
+  EXPECT_EQ(fin.at("rmse_db"), 3.25);
+  EXPECT_EQ(fin.at("mean_std_db"), 1.2346);
+  EXPECT_TRUE(fin.at("rmse_link_db").is_null());
+  EXPECT_EQ(fin.at("readings"), 321);
+  ASSERT_EQ(j.at("robots").size(), 1u);
+  const tools::Json& r0 = j.at("robots").at(0);
+  EXPECT_EQ(r0.at("role"), "follower");
+  EXPECT_EQ(r0.at("mode"), "stopped");
+  EXPECT_EQ(r0.at("killed"), true);
+  EXPECT_EQ(r0.at("killed_at_min"), 2.5);
+  EXPECT_EQ(r0.at("off_free_space_s"), 1.25);
+  EXPECT_EQ(r0.at("counters").at("polls_sent"), 44);
+  EXPECT_EQ(r0.at("counters").size(), 30u);
+  EXPECT_EQ(r0.at("time").size(), 6u);
+  EXPECT_EQ(j.at("medium").at("lost"), 9);
+  EXPECT_EQ(j.at("planning_jobs"), 7);
+  EXPECT_EQ(j.at("wall_s"), 13.0);
+  EXPECT_EQ(j.at("speedup"), 10.0);
   // A robot not killed has no killed_at_min.
   s.robots[0].killed = false;
-  EXPECT_FALSE(tools::Json::parse(format_summary_json(s))["robots"][0].contains("killed_at_min"));
+  EXPECT_FALSE(tools::Json::parse(format_summary_json(s)).at("robots").at(0).contains("killed_at_min"));
   // Bytes that are not UTF-8 (a path's) are replaced, not thrown on.
   s.options.out_dir = "out\xff";
-  EXPECT_EQ(tools::Json::parse(format_summary_json(s))["settings"]["out"], "out\xef\xbf\xbd");
+  EXPECT_EQ(tools::Json::parse(format_summary_json(s)).at("settings").at("out"), "out\xef\xbf\xbd");
 }
 
 TEST(SimOutputs, PicturesArePngsAndAFailedWriteNamesTheFile) {
