@@ -1,6 +1,5 @@
-// The system's capacities, in one place: each compile-time bound with the reason for its value,
-// and static_asserts where two must agree. The layers' own names (kMaxTeam, kMaxSenders, ...) are
-// these values; nothing here includes the project.
+// The system's capacities in one place: each bound with the reason for its value, and
+// static_asserts where two must agree; the layers' own names (kMaxTeam, kMaxSenders, ...) are these.
 #pragma once
 
 #include <cstddef>

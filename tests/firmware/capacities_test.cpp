@@ -1,6 +1,5 @@
-// The layers' capacities are common/capacities.hpp's, and the ones that must agree do: checked
-// at compile time here (a disagreement does not build) and, where a buffer fills at run time, by
-// filling it.
+// The layers' capacities are common/capacities.hpp's and the ones that must agree do: at compile
+// time (a disagreement does not build) and, where a buffer fills at run time, by filling it.
 #include <gtest/gtest.h>
 
 #include <array>
