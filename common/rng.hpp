@@ -25,8 +25,13 @@ class SplitMix64 {
   // log() in Box-Muller).
   constexpr double uniform_open() { return (static_cast<double>(next() >> 11) + 0.5) * 0x1.0p-53; }
   // Uniform in [a, b): uniform() scaled, the same arithmetic everywhere (std's distributions
-  // are not specified bit for bit, so libstdc++ and libc++ draw different numbers).
-  constexpr double uniform(double a, double b) { return a + (b - a) * uniform(); }
+  // are not specified bit for bit, so libstdc++ and libc++ draw different numbers). Two
+  // statements: clang fuses a + s * u written as one expression into a multiply-add
+  // (-ffp-contract=on; its constant folder then rounds once), g++ does not.
+  constexpr double uniform(double a, double b) {
+    const double scaled = (b - a) * uniform();
+    return a + scaled;
+  }
   // Uniform integer in [0, n), exactly (no modulo bias): draws below 2^64 mod n are rejected,
   // fewer than one in 2^63 / n. n == 0 gives 0.
   constexpr std::uint64_t below(std::uint64_t n) {
