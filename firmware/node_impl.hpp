@@ -12,6 +12,7 @@
 #include <optional>
 #include <variant>
 
+#include "common/capacities.hpp"
 #include "common/fixed_vector.hpp"
 #include "common/rng.hpp"
 #include "estimation/comm_map.hpp"

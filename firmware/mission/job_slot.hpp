@@ -8,6 +8,7 @@
 #include <cstddef>
 #include <cstdint>
 
+#include "common/capacities.hpp"
 #include "common/fixed_vector.hpp"
 #include "common/vec2.hpp"
 #include "firmware/mission/config.hpp"
@@ -39,7 +40,7 @@ struct Job {
   Vec2 leader{}, follower{};                  // kPlanPair: current positions
   std::size_t readings = 0;                   // kPlanPair, kPlanRegion: log entries to fit on
   std::size_t censored = 0;                   // ... and censored ones to add to the map
-  FixedVector<planning::JointWaypoint, 128> joint;  // kPlanPair: of the other pairs
+  FixedVector<planning::JointWaypoint, capacity::kMaxJointWaypoints> joint;  // kPlanPair: of the other pairs
   // outputs
   bool ok = false;
   planning::Path path;                        // kPath and, for the plans, the leader's path

@@ -12,6 +12,7 @@
 #include <filesystem>
 #include <optional>
 
+#include "common/file_io.hpp"
 #include "common/rng.hpp"
 #include "estimation/map_file.hpp"
 #include "hal/fake/fake_rssi.hpp"
@@ -436,11 +437,15 @@ int run_simulation(const SimOptions& o) {
   // Each file is written whole or not at all (AtomicFile) into the staging folder, summary.json
   // last, then the set is published; a Ctrl-C is looked at between files.
   auto stopped = [] { return g_stop_signal != 0; };
-  std::string err = write_text(stage + "metrics.csv", format_metrics_csv(sim->rows()));
+  auto text = [](const std::string& path, const std::string& t) {
+    const Status st = write_text(path, t);
+    return st ? std::string() : st.error().message;
+  };
+  std::string err = text(stage + "metrics.csv", format_metrics_csv(sim->rows()));
   if (err.empty() && !stopped())
     err = estimation::save_map_file(stage + "map.cmap", sim->team_map().map(), meta, true);
   if (err.empty() && !stopped())
-    err = write_text(stage + "trajectories.csv",
+    err = text(stage + "trajectories.csv",
                      format_trajectories_csv(sim->trajectories(), sim->headings(), static_cast<double>(kTrajectoryPeriod) / 1e9));
   if (err.empty() && !stopped()) err = write_metrics_png(stage + "metrics.png", sim->rows());
   if (err.empty() && !stopped()) {
@@ -448,7 +453,7 @@ int run_simulation(const SimOptions& o) {
     err = write_map_png(stage + "map.png", *world, sim->team_map().map(), {s0.x, s0.y}, sim->trajectories());
   }
   summary.wall_s = wall_now_s() - wall0;
-  if (err.empty() && !stopped()) err = write_text(stage + "summary.json", format_summary_json(summary));
+  if (err.empty() && !stopped()) err = text(stage + "summary.json", format_summary_json(summary));
   // A signal during the renames no longer stops them: the set is then whole.
   const bool complete = err.empty() && !stopped();
   if (complete) err = publish_outputs(o.out_dir);
