@@ -26,12 +26,12 @@ void TeamMap::use_wall_pieces(const planning::OccupancyGrid& grid) {
   map_->set_wall_pieces(pieces_.get());
 }
 
-RefitOutcome TeamMap::refit(bool full) {
+RefitOutcome TeamMap::refit() {
   RefitOutcome o;
   // A fixed number of evaluations, never a deadline: the same readings give the same map.
-  const estimation::EvaluationBudget budget(fits_ == 0 || full ? first_evaluations_ : evaluations_);
+  const estimation::EvaluationBudget budget(fits_ == 0 ? first_evaluations_ : evaluations_);
   const auto t0 = std::chrono::steady_clock::now();
-  o.report = map_->fit(budget, estimation::FitOptions{full ? estimation::FitMode::kFull : estimation::FitMode::kAuto});
+  o.report = map_->fit(budget);
   o.wall_s = std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
   if (o.report.fitted) {
     ++fits_;

@@ -63,9 +63,7 @@ class TeamMap {
 
   // Adds the readings not already held; returns how many were new.
   std::size_t merge(std::span<const estimation::Reading> readings) { return map_->merge(readings); }
-  // `full`: a fit from the k-means up with the first fit's evaluations (the final map, which
-  // nothing waits for), not the warm path a refit after a few readings may take.
-  RefitOutcome refit(bool full = false);
+  RefitOutcome refit();
   // Scores the current posterior (the prior before the first fit); with link_threshold_dbm
   // finite, also the RMSE over the pairs with a link and the Brier score of the link
   // probability at that threshold.

@@ -189,7 +189,7 @@ double Simulation::mean_distance() const {
   return nodes_.empty() ? 0.0 : d / static_cast<double>(nodes_.size());
 }
 
-void Simulation::sample(bool final_row) {
+void Simulation::sample() {
   // The union of the team's readings by (robot, seq): a killed robot's readings merged before
   // it stopped stay; what it held afterwards is lost with it.
   for (std::size_t i = 0; i < nodes_.size(); ++i) {
@@ -197,7 +197,7 @@ void Simulation::sample(bool final_row) {
     team_->merge(nodes_[i]->readings());
     team_->merge(nodes_[i]->censored());  // polls without a reply (estimation/README.md, "Censored readings")
   }
-  const RefitOutcome f = team_->refit(final_row);
+  const RefitOutcome f = team_->refit();
   if (f.report.fitted) {
     last_fit_s_ = f.modelled_s;
     last_fit_wall_s_ = f.wall_s;
@@ -303,11 +303,8 @@ bool Simulation::run(std::FILE* progress, const volatile std::sig_atomic_t* stop
 }
 
 void Simulation::finish() {
-  // The final row, fitted in full: the map written and scored is the best fit of every reading,
-  // not a warm refit's, whose variance drifts (estimation/README.md, "Warm refits"). A sample on
-  // the last step already is replaced.
-  if (!rows_.empty() && rows_.back().t_s * 1e9 >= static_cast<double>(now()) - 1.0) rows_.pop_back();
-  sample(true);
+  // The final row, unless a sample fell on the last step already.
+  if (rows_.empty() || rows_.back().t_s * 1e9 < static_cast<double>(now()) - 1.0) sample();
   // The final map scored again with the link probability's Brier score (summary.json): the same
   // posterior, so RMSE, std and coverage are those of the last row.
   last_eval_ = team_->evaluate(world_.params().cutoff_dbm);

@@ -77,7 +77,7 @@ class Simulation {
 
  private:
   Simulation(const SimOptions& o, const SimWorld& world);
-  void sample(bool final_row = false);  // merge, refit (in full for the final row), score: one metrics row
+  void sample();  // merge, refit, score: one metrics row
   void print_progress(std::FILE* out, bool final_line);
   double mean_distance() const;
 
