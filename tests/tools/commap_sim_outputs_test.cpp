@@ -105,7 +105,8 @@ TEST(SimOutputs, SummaryJsonHoldsSettingsFinalMetricsRobotsAndWallTime) {
   EXPECT_EQ(r0.at("killed_at_min"), 2.5);
   EXPECT_EQ(r0.at("off_free_space_s"), 1.25);
   EXPECT_EQ(r0.at("counters").at("polls_sent"), 44);
-  EXPECT_EQ(r0.at("counters").size(), 30u);
+  EXPECT_EQ(r0.at("counters").size(), 34u);
+  for (const char* k : {"destinations", "configurations", "probes_sent", "acks_repeated"}) EXPECT_TRUE(r0.at("counters").contains(k)) << k;
   EXPECT_EQ(r0.at("time").size(), 6u);
   EXPECT_EQ(j.at("medium").at("lost"), 9);
   EXPECT_EQ(j.at("planning_jobs"), 7);
