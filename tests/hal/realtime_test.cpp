@@ -16,15 +16,7 @@
 #include <string>
 #include <thread>
 
-// clang says so through __has_feature, g++ through __SANITIZE_ADDRESS__.
-#if defined(__has_feature)
-#if __has_feature(address_sanitizer)
-#define COMMAP_TEST_ASAN 1
-#endif
-#endif
-#ifndef COMMAP_TEST_ASAN
-#define COMMAP_TEST_ASAN 0
-#endif
+#include "tests/support/sanitizers.hpp"
 
 namespace commap::hal {
 namespace {
@@ -110,14 +102,12 @@ TEST(RealtimeLinux, RefusedWithoutThePrivilegeNamingWhatGrantsIt) {
   ASSERT_EQ(::waitpid(pid, &status, 0), pid);
   ASSERT_TRUE(WIFEXITED(status) && WEXITSTATUS(status) == 0) << status;
   EXPECT_NE(text.find("SCHED_FIFO priority 10: Operation not permitted (needs CAP_SYS_NICE"), std::string::npos) << text;
-#if defined(__SANITIZE_ADDRESS__) || COMMAP_TEST_ASAN
-  // AddressSanitizer intercepts mlockall and returns 0 without locking ("mlock is not supported
-  // with AddressSanitizer"): the refusal cannot happen under `make asan`.
-  EXPECT_NE(text.find("locked"), std::string::npos) << text;
-#else
-  EXPECT_NE(text.find("mlockall: "), std::string::npos) << text;
-  EXPECT_NE(text.find("(needs CAP_IPC_LOCK"), std::string::npos) << text;
-#endif
+  if (test::kMlockallIsIntercepted) {
+    EXPECT_NE(text.find("locked"), std::string::npos) << text;
+  } else {
+    EXPECT_NE(text.find("mlockall: "), std::string::npos) << text;
+    EXPECT_NE(text.find("(needs CAP_IPC_LOCK"), std::string::npos) << text;
+  }
 }
 
 }  // namespace

@@ -27,6 +27,7 @@
 #include "hal/kobuki/commands.hpp"
 #include "planning/environments.hpp"
 #include "planning/free_space.hpp"
+#include "tests/support/sanitizers.hpp"
 #include "tests/tools/robot_harness.hpp"
 #include "tests/tools/run_tool.hpp"
 
@@ -301,8 +302,14 @@ TEST(CommapRobot, RealtimeSettingsTheSystemRefusesAreLoggedOrRefused) {
   const std::string log = o.dir("log.txt");
   ASSERT_EQ(run_unprivileged(o.r.config, log, 60.0), 0) << test::slurp(log);
   std::string text = test::slurp(log);
-  EXPECT_NE(text.find("commap: realtime.lock_memory: mlockall: "), std::string::npos) << text;
-  EXPECT_NE(text.find("(needs CAP_IPC_LOCK"), std::string::npos) << text;
+  // Under make asan the lock cannot be refused (tests/support/sanitizers.hpp).
+  const std::string lock_refused = test::kMlockallIsIntercepted
+                                       ? "commap: realtime.lock_memory: memory locked (mlockall)"
+                                       : "commap: realtime.lock_memory: mlockall: ";
+  EXPECT_NE(text.find(lock_refused), std::string::npos) << text;
+  if (!test::kMlockallIsIntercepted) {
+    EXPECT_NE(text.find("(needs CAP_IPC_LOCK"), std::string::npos) << text;
+  }
   EXPECT_NE(text.find("commap: realtime.fifo_priority: SCHED_FIFO priority 20: Operation not permitted (needs "
                       "CAP_SYS_NICE"),
             std::string::npos)
@@ -312,7 +319,7 @@ TEST(CommapRobot, RealtimeSettingsTheSystemRefusesAreLoggedOrRefused) {
   test::spit(o.r.config, test::config_text(o.r) + rt + "required = true\n");
   EXPECT_EQ(run_unprivileged(o.r.config, log, 60.0), 1) << test::slurp(log);
   text = test::slurp(log);
-  EXPECT_NE(text.find("commap: realtime.lock_memory: mlockall: "), std::string::npos) << text;
+  EXPECT_NE(text.find(lock_refused), std::string::npos) << text;
   EXPECT_NE(text.find("(realtime.required = true)"), std::string::npos) << text;
   EXPECT_EQ(text.find("stopped ("), std::string::npos) << "its mission ran: " << text;
 }
