@@ -86,7 +86,8 @@ TEST(ExperimentPlan, TheShippedGridsPlanTheirCells) {
   test::ScratchDir d("exp");
   const auto repo = test::tool_path("commap-sim").parent_path().parent_path();
   for (const auto& [file, missions, flag] : {std::tuple{"pm-rand-seed-setting.toml", 20u, "--mean constant"},
-                                             std::tuple{"pm-rand-realistic.toml", 40u, "--signal realistic"}}) {
+                                             std::tuple{"pm-rand-realistic.toml", 40u, "--signal realistic"},
+                                             std::tuple{"pm-rand-real-maps.toml", 40u, "--signal realistic"}}) {
     const auto grid = repo / "tools/commap-experiment/grids" / file;
     const auto r = exp("plan --grid " + grid.string() + " -o " + d(std::string(file) + "/jobs.txt"));
     ASSERT_EQ(r.status, 0) << r.out;
