@@ -245,9 +245,9 @@ void Node::write_report(std::FILE* out) const {
                c.pose_lost, c.pose_back, c.readings_pose_lost, c.replies_withheld, s.pose_latched ? "; " : "\n");
   if (s.pose_latched) std::fprintf(out, "lost after a %.1f s feedback gap while driving, until an external pose\n", s.pose_gap_s);
   std::fprintf(out, "wire: accepted %" PRIu64, s.wire_counters.accepted);
-  for (std::size_t i = 1; i < s.wire_counters.rejected.size(); ++i)
+  for (std::size_t i = 0; i < s.wire_counters.rejected.size(); ++i)
     if (s.wire_counters.rejected[i] != 0)
-      std::fprintf(out, ", %s %" PRIu64, wire::describe(static_cast<wire::Rejection>(i)), s.wire_counters.rejected[i]);
+      std::fprintf(out, ", %s %" PRIu64, wire::to_string(static_cast<wire::DecodeError>(i)), s.wire_counters.rejected[i]);
   std::fputc('\n', out);
   // Every datagram the radio dropped before the wire layer saw it, by layer.
   const hal::RadioCounters& rc = s.board.radio->counters();

@@ -26,10 +26,10 @@ constexpr hal::Nanos kSignalFresh = 1 * kSecond;        // the RSSI must be of t
 // Older, the reading would be placed where the teammate no longer was: none is taken.
 constexpr hal::Nanos kPeerPositionFresh = 3 * kSecond;
 // Older than that, its last state still predicts where it is, for a while (firmware/README.md,
-// "Censored readings"). Standing still (its state in a mode that waits: connect, arrived,
-// stopped, finished, safe), it stays where it was until something it hears moves it; but it
+// "Censored readings"). Standing still (its state says it waits here, is stopped or finished),
+// it stays where it was until something it hears moves it; but it
 // moves off at cruise speed once it does, so the bound is what the team harness measured
-// honest (the 95th percentile of the error under 2 m), not the mode's whole length; and one
+// honest (the 95th percentile of the error under 2 m), not the whole wait; and one
 // that waits for its teammate leaves after the team's silence limit (stands_still_for).
 constexpr hal::Nanos kPeerStillFresh = 60 * kSecond;
 // Following a path, it advances along it at about the follower's cruise speed (slower at the
@@ -54,20 +54,15 @@ wire::Path to_wire(const planning::Path& p, std::size_t from, Vec2 start) {
   return w;
 }
 
-// How long a robot whose last state was in `mode` stays where it was, unheard: a mode in which
-// it waits (for its teammate, a directive, the deadline or the end), as opposed to one it
-// drives in or leaves within seconds (planning, directive: the drive follows at once; 0). One
-// that waits for its teammate leaves for its backup (or to find it) once it has heard nothing
-// from it for `silence`, and unheard by us it may be unheard by its teammate too: at most that.
-hal::Nanos stands_still_for(std::uint8_t mode, hal::Nanos silence) {
-  switch (static_cast<Mode>(mode)) {
-    case Mode::kConnect:
-    case Mode::kArrived:
-    case Mode::kSafe: return std::min(kPeerStillFresh, silence);
-    case Mode::kStopped:
-    case Mode::kFinished: return kPeerStillFresh;
-    default: return 0;
-  }
+// How long a robot whose last state said `facts` stays where it was, unheard: one that stands
+// for good (stopped, finished) as long as the prediction is trusted; one that waits here for its
+// teammate leaves for its backup (or to find it) once it has heard nothing from it for
+// `silence`, and unheard by us it may be unheard by its teammate too: at most that. Any other
+// (driving, or about to: planning, directing) is not placed by standing (0).
+hal::Nanos stands_still_for(std::uint8_t facts, hal::Nanos silence) {
+  if ((facts & (wire::StateFacts::kStopped | wire::StateFacts::kFinished)) != 0) return kPeerStillFresh;
+  if ((facts & wire::StateFacts::kWaitsHere) != 0) return std::min(kPeerStillFresh, silence);
+  return 0;
 }
 
 // The point `along_m` metres along the path from its first point, or its end.
@@ -105,7 +100,7 @@ std::optional<Vec2> predict_place(const Peer& p, hal::Nanos at, double speed_m_s
     path.points[0] = pose;
     return along_path(path, speed_m_s * static_cast<double>(age) / 1e9);
   }
-  if (age <= stands_still_for(p.state.mode, silence)) {
+  if (age <= stands_still_for(p.state.facts, silence)) {
     how = CensoredPlace::kStill;
     return pose;
   }
@@ -119,8 +114,8 @@ bool Node::Impl::send(const wire::Body& body) {
   m.seq = tx_seq++;
   m.body = body;
   std::array<std::uint8_t, wire::kMaxDatagram> buf;
-  const std::size_t n = wire::encode(m, key, buf);
-  if (n == 0 || board.radio->send(std::span<const std::uint8_t>(buf.data(), n)) != hal::SendResult::kSent) {
+  const wire::Encoded n = wire::encode(m, key, buf);
+  if (!n.ok() || board.radio->send(std::span<const std::uint8_t>(buf.data(), n.value())) != hal::SendResult::kSent) {
     ++counters.send_failures;
     return false;
   }
@@ -166,13 +161,13 @@ bool Node::Impl::discarding() const { return mission->discarding(); }
 void Node::Impl::task_radio() {
   hal::ReceivedDatagram d;
   for (std::size_t i = 0; i < kMaxDatagramsPerTick && board.radio->receive(d); ++i) {
-    wire::Message m;
-    if (wire::decode(d.payload(), key, replay, wire_counters, m, d.sender_id) != wire::Rejection::kNone) {
+    const wire::Decoded m = wire::decode(d.payload(), key, replay, wire_counters, d.sender_id);
+    if (!m.ok()) {  // counted by kind in wire_counters
       ++counters.datagrams_rejected;
       continue;
     }
     if (halted) continue;
-    on_message(m, d);
+    on_message(m.value(), d);
   }
 }
 
@@ -297,10 +292,6 @@ void Node::Impl::on_readings(const wire::Message& m, const wire::ReadingsMsg& r)
 void Node::Impl::send_state() {
   wire::StateMsg s;
   s.pose = pose;
-  // A robot whose base is down or whose pose is lost stands (task_follow): the team sees it
-  // stopped, not in the step its mission is in (the wire has no "lost"; firmware/README.md).
-  s.mode = static_cast<std::uint8_t>(
-      condition_of(board.base->state(), have_pose && !pose_fresh) == Condition::kNominal ? mode() : Mode::kStopped);
   s.teammate = partner >= 0 ? static_cast<std::uint16_t>(partner) : wire::kToAll;
   // From the waypoint it is approaching: those passed are behind it, not on its way.
   s.own = follower.active() ? to_wire(follower.path(), std::max<std::size_t>(follower.next(), 1), {pose.x, pose.y})
@@ -309,7 +300,15 @@ void Node::Impl::send_state() {
     const Peer& p = peers[static_cast<std::size_t>(partner)];
     if (p.last_state >= 0) s.teammate_path = p.state.own;
   }
-  mission->fill_state(s);  // an RM leader's centre, a graph robot's step
+  mission->fill_state(s);  // the facts its teammates act on; an RM leader's centre, a graph robot's step
+  // A robot that stands for good says that instead. One whose base is down or whose pose is lost
+  // stands (task_follow): the team hears it stopped, not in the step its mission is in (the wire
+  // has no "lost"; firmware/README.md, "The mode says so").
+  if (halted || condition_of(board.base->state(), have_pose && !pose_fresh) != Condition::kNominal) {
+    s.facts = wire::StateFacts::kStopped;
+  } else if (finished) {
+    s.facts = wire::StateFacts::kFinished;
+  }
   (void)send(s);
 }
 

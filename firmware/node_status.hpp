@@ -1,6 +1,7 @@
-// What a node reports of itself: its mission mode (telemetry, and today also the state
-// message's mode byte), where its mission time went, its counters and what a planning job did. Shared by the Node and
-// its mission classes (firmware/mission/).
+// What a node reports of itself: its mission mode (telemetry: reports, logs, metrics; the wire
+// carries the facts its teammates act on instead, wire::StateFacts), where its mission time went,
+// its counters and what a planning job did. Shared by the Node and its mission classes
+// (firmware/mission/).
 #pragma once
 
 #include <cstddef>
@@ -8,7 +9,7 @@
 
 namespace commap::firmware {
 
-// The mission state machine's states (also sent in state messages, for telemetry).
+// The mission state machine's states, for telemetry (never sent: a state message says facts).
 enum class Mode : std::uint8_t {
   kConnect = 0,   // PM (1): waiting to hear the teammate
   kPlanning,      // PM (2): the leader's job runs; standing still
@@ -17,7 +18,7 @@ enum class Mode : std::uint8_t {
   kDriving,       // PM (4) / RAND: driving to the target, polling and relaying
   kArrived,       // PM (5): at the target, waiting to be connected before the deadline
   kBackup,        // PM (6): driving to or waiting at the backup until reconnected
-  kStopped,       // safety stop (bumper, cliff, wheel drop, watchdog) or killed
+  kStopped,       // halted (killed); a safety stop (bumper, cliff, wheel drop, watchdog) leaves the step as it is
   kFinished,      // the mission time is over: final merge
   kSafe,          // RM (3) follower: at its safe destination, waiting for the leader at the centre
   kSurvey,        // RM (4): the follower drives its waypoints; the leader stands at the centre

@@ -11,8 +11,11 @@ constexpr hal::Nanos kGraphDwell = 3 * kSecond;
 constexpr hal::Nanos kGraphWaitLimit = 90 * kSecond;
 }  // namespace
 
+// At its step's place (or past the route) it waits there for the team (read by its teammates,
+// which poll once every one is there).
 void GraphMission::fill_state(wire::StateMsg& s) const {
   s.step = step_;
+  if (state_ != State::kDriving) s.facts = wire::StateFacts::kArrived | wire::StateFacts::kWaitsHere;
 }
 
 void GraphMission::run(hal::Nanos t) {
@@ -52,7 +55,7 @@ void GraphMission::run(hal::Nanos t) {
           if (m.id == config().self) continue;
           const Peer& p = s_.team->peer(m.id);
           const bool reached = p.last_state >= 0 && p.state.step != wire::kNoStep &&
-                               (p.state.step > step_ || (p.state.step == step_ && says(p, Mode::kArrived)));
+                               (p.state.step > step_ || (p.state.step == step_ && says(p, wire::StateFacts::kArrived)));
           if (!reached) all_here = false;
         }
         if (all_here || t - arrived_ > kGraphWaitLimit) {

@@ -73,7 +73,8 @@ class Mission {
   void exit() { ended_ = true; }
   bool ended() const { return ended_; }
 
-  // The state in the node's shared telemetry mode (state messages, reports).
+  // The state in the node's shared Mode, for telemetry only (reports, logs, metrics): teammates
+  // hear the facts fill_state says, never this.
   virtual Mode mode() const = 0;
   virtual Standing standing() const = 0;
   // What this robot measures now is thrown away: its pair is planning (as in the seed).
@@ -82,7 +83,8 @@ class Mission {
   virtual void on_directive(const wire::DirectiveMsg& d, hal::Nanos t) { (void)d, (void)t; }
   virtual void on_rm_directive(const wire::RmDirectiveMsg& d, hal::Nanos t) { (void)d, (void)t; }
   virtual void on_ack(int from, const wire::AckMsg& a) { (void)from, (void)a; }
-  // What the mission adds to the node's state broadcast.
+  // What the mission adds to the node's state broadcast: the facts its teammates act on
+  // (wire::StateFacts; none by default), an RM leader's centre, a graph robot's step.
   virtual void fill_state(wire::StateMsg& s) const { (void)s; }
 
  protected:
@@ -109,7 +111,7 @@ class Mission {
   bool ended_ = false;
 };
 
-// A teammate's last state message says it is in `m` (one never heard: no).
-inline bool says(const Peer& p, Mode m) { return p.last_state >= 0 && p.state.mode == static_cast<std::uint8_t>(m); }
+// A teammate's last state message says `fact` (a wire::StateFacts bit; one never heard: no).
+inline bool says(const Peer& p, std::uint8_t fact) { return p.last_state >= 0 && (p.state.facts & fact) != 0; }
 
 }  // namespace commap::firmware

@@ -3,9 +3,7 @@
 
 namespace commap::firmware {
 
-bool leader_replanning(const Peer& leader) {
-  return says(leader, Mode::kConnect) || says(leader, Mode::kPlanning) || says(leader, Mode::kDirective);
-}
+bool leader_replanning(const Peer& leader) { return says(leader, wire::StateFacts::kReplanning); }
 
 Mode PmFollower::mode() const {
   switch (state_) {
@@ -26,7 +24,12 @@ Standing PmFollower::standing() const {
 }
 
 // The seed discards what a pair measures while its leader plans.
-bool PmFollower::discarding() const { return says(partner(), Mode::kPlanning); }
+bool PmFollower::discarding() const { return says(partner(), wire::StateFacts::kPlanning); }
+
+// At its target it waits there for its leader's replanning (read by the leader: both there).
+void PmFollower::fill_state(wire::StateMsg& s) const {
+  if (state_ == State::kArrived) s.facts = wire::StateFacts::kArrived | wire::StateFacts::kWaitsHere;
+}
 
 bool PmFollower::leader_silent(hal::Nanos t) const {
   const hal::Nanos heard = partner().last_heard;  // any datagram of the leader

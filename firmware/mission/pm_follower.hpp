@@ -24,6 +24,7 @@ class PmFollower final : public Mission {
   Mode mode() const override;
   Standing standing() const override;
   bool discarding() const override;
+  void fill_state(wire::StateMsg& s) const override;
   void on_directive(const wire::DirectiveMsg& d, hal::Nanos t) override;
 
   State state() const { return state_; }
@@ -42,7 +43,7 @@ class PmFollower final : public Mission {
   BackupLeg leg_;
 };
 
-// A leader's state that says it is choosing the pair's next targets (PM and RM).
+// A leader's state that says it is choosing the pair's next targets: a directive is coming.
 bool leader_replanning(const Peer& leader);
 
 }  // namespace commap::firmware

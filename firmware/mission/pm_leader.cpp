@@ -42,6 +42,21 @@ Standing PmLeader::standing() const {
   }
 }
 
+// Waiting for its follower (1) and choosing its target (2, 3), it has a directive coming for it
+// (read by the follower, which waits for it); planning, the pair's readings are discarded (read
+// by the follower); at its target, it waits there for the follower.
+void PmLeader::fill_state(wire::StateMsg& s) const {
+  using F = wire::StateFacts;
+  switch (state_) {
+    case State::kConnect: s.facts = F::kReplanning | F::kWaitsHere; break;
+    case State::kPlanning: s.facts = F::kReplanning | F::kPlanning; break;
+    case State::kDirective: s.facts = F::kReplanning; break;
+    case State::kArrived: s.facts = F::kArrived | F::kWaitsHere; break;
+    case State::kDriving:
+    case State::kBackup: break;
+  }
+}
+
 bool PmLeader::post_plan() {
   Job* job = s_.jobs->open(JobKind::kPlanPair);
   if (job == nullptr) return false;
@@ -163,7 +178,7 @@ void PmLeader::run(hal::Nanos t) {
       }
       break;
     case State::kArrived:  // (5): both there and connected before the deadline: replan
-      if (s_.team->connected(s_.partner, t) && says(f, Mode::kArrived)) {
+      if (s_.team->connected(s_.partner, t) && says(f, wire::StateFacts::kArrived)) {
         ++s_.counters->replans_connected;
         change(state_, State::kConnect);
       } else if (t > deadline_) {

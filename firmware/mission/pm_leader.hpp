@@ -27,6 +27,7 @@ class PmLeader final : public Mission {
   Mode mode() const override;
   Standing standing() const override;
   bool discarding() const override { return !ended_ && state_ == State::kPlanning; }
+  void fill_state(wire::StateMsg& s) const override;
   void on_ack(int from, const wire::AckMsg& a) override;
 
   State state() const { return state_; }

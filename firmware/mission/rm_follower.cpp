@@ -33,7 +33,14 @@ Standing RmFollower::standing() const {
 }
 
 // The seed discards what a group measures while its leader plans.
-bool RmFollower::discarding() const { return says(partner(), Mode::kPlanning); }
+bool RmFollower::discarding() const { return says(partner(), wire::StateFacts::kPlanning); }
+
+// At its safe place it waits for the leader at the centre (read by the leader: the survey can
+// start); at its last waypoint, for the leader's next round (read by the leader: the survey ends).
+void RmFollower::fill_state(wire::StateMsg& s) const {
+  if (state_ == State::kSafe) s.facts = wire::StateFacts::kAtSafePlace | wire::StateFacts::kWaitsHere;
+  if (state_ == State::kDone) s.facts = wire::StateFacts::kArrived | wire::StateFacts::kWaitsHere;
+}
 
 void RmFollower::on_rm_directive(const wire::RmDirectiveMsg& d, hal::Nanos t) {
   wire::AckMsg a;
@@ -110,7 +117,7 @@ void RmFollower::run(hal::Nanos t) {
       break;
     case State::kSafe:  // (3): wait there until the leader stands at the centre and starts (4)
       stand_still();
-      if (s_.team->connected(s_.partner, t) && says(leader, Mode::kSurvey)) {
+      if (s_.team->connected(s_.partner, t) && says(leader, wire::StateFacts::kSurveying)) {
         next_waypoint_ = 0;
         leg_ = Leg::kNeedPath;
         if (directive_.waypoints.count == 0) {

@@ -26,6 +26,7 @@ class RmFollower final : public Mission {
   Mode mode() const override;
   Standing standing() const override;
   bool discarding() const override;
+  void fill_state(wire::StateMsg& s) const override;
   void on_rm_directive(const wire::RmDirectiveMsg& d, hal::Nanos t) override;
 
   State state() const { return state_; }

@@ -42,6 +42,17 @@ void RmLeader::fill_state(wire::StateMsg& s) const {
   // the one point other leaders keep their regions d_min away from.
   s.teammate_path.count = have_centre_ ? 1 : 0;
   s.teammate_path.points[0] = centre_;
+  // As a PM leader's, and surveying: standing at the centre while the followers visit their
+  // waypoints (read by a follower at its safe place, which then starts them).
+  using F = wire::StateFacts;
+  switch (state_) {
+    case State::kConnect: s.facts = F::kReplanning | F::kWaitsHere; break;
+    case State::kPlanning: s.facts = F::kReplanning | F::kPlanning; break;
+    case State::kDirective: s.facts = F::kReplanning; break;
+    case State::kAtCentre: s.facts = F::kArrived | F::kWaitsHere; break;
+    case State::kSurvey: s.facts = F::kSurveying; break;
+    case State::kDriving: break;
+  }
 }
 
 bool RmLeader::post_region_plan(hal::Nanos t) {
@@ -186,7 +197,7 @@ void RmLeader::run(hal::Nanos t) {
     case State::kAtCentre: {  // (3) -> (4): wait for every follower at its safe place
       stand_still();
       bool all = true;
-      for (const int f : round_) all = all && s_.team->connected(f, t) && says(s_.team->peer(f), Mode::kSafe);
+      for (const int f : round_) all = all && s_.team->connected(f, t) && says(s_.team->peer(f), wire::StateFacts::kAtSafePlace);
       const bool late = t > deadline_ + seconds(limits().leader_silence_s);
       if (all || late) {
         if (!all) ++s_.counters->deadlines_missed;  // the late ones start when they get there
@@ -200,7 +211,7 @@ void RmLeader::run(hal::Nanos t) {
     case State::kSurvey: {  // (4)-(5): standing still until every follower is back in touch
       stand_still();
       bool all = true;
-      for (const int f : round_) all = all && s_.team->connected(f, t) && says(s_.team->peer(f), Mode::kArrived);
+      for (const int f : round_) all = all && s_.team->connected(f, t) && says(s_.team->peer(f), wire::StateFacts::kArrived);
       if (all) {
         ++s_.counters->replans_connected;
         change(state_, State::kConnect);

@@ -1,6 +1,6 @@
 // The wire protocol's encoder and decoder (see messages.hpp). Writer and Reader keep every
-// access inside the buffer; a Reader that runs out, or finds a value out of range, stops and
-// says which, and the caller counts it.
+// access inside the buffer; one that runs out, or finds a value out of range, stops and says
+// which, and the caller returns (decode: counts) it.
 #include <bit>
 #include <cmath>
 #include <cstring>
@@ -15,38 +15,45 @@ class Writer {
  public:
   explicit Writer(std::span<std::uint8_t> out) : out_(out) {}
   bool ok() const { return ok_; }
+  EncodeError error() const { return error_; }
   std::size_t size() const { return pos_; }
   void u8(std::uint8_t v) { if (room(1)) out_[pos_++] = v; }
   void u16(std::uint16_t v) { if (room(2)) { le::put_u16(&out_[pos_], v); pos_ += 2; } }
   void u32(std::uint32_t v) { if (room(4)) { le::put_u32(&out_[pos_], v); pos_ += 4; } }
   void u64(std::uint64_t v) { if (room(8)) { le::put_u64(&out_[pos_], v); pos_ += 8; } }
   void f32(float v) {
-    if (!std::isfinite(v)) ok_ = false;
+    if (!std::isfinite(v)) fail();
     u32(std::bit_cast<std::uint32_t>(v));
   }
   void f64(double v) {
-    if (!std::isfinite(v) || std::abs(v) > kMaxCoordinate_m * 10) ok_ = false;
+    if (!std::isfinite(v) || std::abs(v) > kMaxCoordinate_m * 10) fail();
     u64(std::bit_cast<std::uint64_t>(v));
   }
   void vec(Vec2 p) { f64(p.x); f64(p.y); }
   void pose(const Pose2& p) { f64(p.x); f64(p.y); f64(p.yaw); }
-  void fail() { ok_ = false; }
+  // A value decode would refuse (the first error is the one said).
+  void fail() { stop(EncodeError::kOutOfRange); }
 
  private:
   bool room(std::size_t n) {
-    if (!ok_ || out_.size() - pos_ < n) { ok_ = false; return false; }
-    return true;
+    if (ok_ && out_.size() - pos_ < n) stop(EncodeError::kNoRoom);
+    return ok_;
+  }
+  void stop(EncodeError e) {
+    if (ok_) error_ = e;
+    ok_ = false;
   }
   std::span<std::uint8_t> out_;
   std::size_t pos_ = 0;
   bool ok_ = true;
+  EncodeError error_ = EncodeError::kOutOfRange;
 };
 
 class Reader {
  public:
   explicit Reader(std::span<const std::uint8_t> in) : in_(in) {}
-  Rejection error() const { return error_; }
-  bool ok() const { return error_ == Rejection::kNone; }
+  DecodeError error() const { return error_; }
+  bool ok() const { return ok_; }
   bool at_end() const { return pos_ == in_.size(); }
   std::uint8_t u8() { return have(1) ? in_[pos_++] : 0; }
   std::uint16_t u16() { if (!have(2)) return 0; const auto v = le::get_u16(&in_[pos_]); pos_ += 2; return v; }
@@ -78,17 +85,23 @@ class Reader {
     if (n > capacity) malformed();
     return ok() ? n : 0;
   }
-  void malformed() { if (ok()) error_ = Rejection::kMalformed; }
-  void impossible() { if (ok()) error_ = Rejection::kImpossibleValue; }
+  void malformed() { stop(DecodeError::kMalformed); }
+  void impossible() { stop(DecodeError::kImpossibleValue); }
 
  private:
   bool have(std::size_t n) {
     if (!ok() || in_.size() - pos_ < n) { malformed(); return false; }
     return true;
   }
+  // The first error is the one said.
+  void stop(DecodeError e) {
+    if (ok_) error_ = e;
+    ok_ = false;
+  }
   std::span<const std::uint8_t> in_;
   std::size_t pos_ = 0;
-  Rejection error_ = Rejection::kNone;
+  bool ok_ = true;
+  DecodeError error_ = DecodeError::kMalformed;
 };
 
 void write_path(Writer& w, const Path& p) {
@@ -105,7 +118,7 @@ Path read_path(Reader& r) {
 
 void write_body(Writer& w, const StateMsg& m) {
   w.pose(m.pose);
-  w.u8(m.mode);
+  w.u8(m.facts);
   w.u16(m.teammate);
   w.u16(m.step);
   write_path(w, m.own);
@@ -159,7 +172,7 @@ Body read_body(Reader& r, MsgType type) {
     case MsgType::kState: {
       StateMsg m;
       m.pose = r.pose();
-      m.mode = r.u8();
+      m.facts = r.u8();  // every bit is a fact (StateFacts)
       m.teammate = r.u16();
       m.step = r.u16();
       m.own = read_path(r);
@@ -242,63 +255,86 @@ Body read_body(Reader& r, MsgType type) {
 
 }  // namespace
 
-const char* describe(Rejection r) {
-  switch (r) {
-    case Rejection::kNone: return "accepted";
-    case Rejection::kTruncated: return "truncated";
-    case Rejection::kOversize: return "oversize";
-    case Rejection::kBadVersion: return "bad version";
-    case Rejection::kBadSender: return "bad sender";
-    case Rejection::kForged: return "forged (tag does not verify)";
-    case Rejection::kReplayed: return "replayed";
-    case Rejection::kTooOld: return "too old for the replay window";
-    case Rejection::kBadType: return "unknown message type";
-    case Rejection::kMalformed: return "malformed";
-    case Rejection::kImpossibleValue: return "impossible value";
-    case Rejection::kCount: break;
+const char* to_string(DecodeError e) {
+  switch (e) {
+    case DecodeError::kTruncated: return "truncated";
+    case DecodeError::kOversize: return "oversize";
+    case DecodeError::kBadVersion: return "bad version";
+    case DecodeError::kBadSender: return "bad sender";
+    case DecodeError::kForged: return "forged (tag does not verify)";
+    case DecodeError::kReplayed: return "replayed";
+    case DecodeError::kTooOld: return "too old for the replay window";
+    case DecodeError::kBadType: return "unknown message type";
+    case DecodeError::kMalformed: return "malformed";
+    case DecodeError::kImpossibleValue: return "impossible value";
+    case DecodeError::kCount: break;
   }
   return "?";
 }
 
-std::size_t encode(const Message& m, const TeamKey& key, std::span<std::uint8_t> out) {
+const char* to_string(EncodeError e) {
+  switch (e) {
+    case EncodeError::kNoRoom: return "the buffer is smaller than the datagram";
+    case EncodeError::kBadSender: return "sender id outside the team's range";
+    case EncodeError::kOutOfRange: return "a count over its capacity or a value out of range";
+  }
+  return "?";
+}
+
+const char* fact_name(std::uint8_t bit) {
+  switch (bit) {
+    case StateFacts::kArrived: return "arrived";
+    case StateFacts::kPlanning: return "planning";
+    case StateFacts::kReplanning: return "replanning";
+    case StateFacts::kAtSafePlace: return "at safe place";
+    case StateFacts::kSurveying: return "surveying";
+    case StateFacts::kWaitsHere: return "waits here";
+    case StateFacts::kStopped: return "stopped";
+    case StateFacts::kFinished: return "finished";
+    default: return "?";
+  }
+}
+
+Encoded encode(const Message& m, const TeamKey& key, std::span<std::uint8_t> out) {
   if (out.size() > kMaxDatagram) out = out.first(kMaxDatagram);
-  if (m.sender >= ReplayWindow::kMaxSenders || out.size() < kMinDatagram) return 0;
+  if (m.sender >= ReplayWindow::kMaxSenders) return EncodeError::kBadSender;
+  if (out.size() < kMinDatagram) return EncodeError::kNoRoom;
   Writer w(out.first(out.size() - kTagBytes));
   w.u8(kWireVersion);
   w.u8(static_cast<std::uint8_t>(m.type()));
   w.u16(m.sender);
   w.u64(m.seq);
   std::visit([&w](const auto& b) { write_body(w, b); }, m.body);
-  if (!w.ok()) return 0;
+  if (!w.ok()) return w.error();
   const Tag tag = key.sign(out.first(w.size()));
   std::memcpy(out.data() + w.size(), tag.data(), kTagBytes);
   return w.size() + kTagBytes;
 }
 
-Rejection decode(std::span<const std::uint8_t> d, const TeamKey& key, ReplayWindow& window,
-                 WireCounters& counters, Message& out, int expected_sender) {
-  auto reject = [&counters](Rejection r) {
-    ++counters.rejected[static_cast<std::size_t>(r)];
-    return r;
+Decoded decode(std::span<const std::uint8_t> d, const TeamKey& key, ReplayWindow& window,
+               WireCounters& counters, int expected_sender) {
+  auto reject = [&counters](DecodeError e) {
+    ++counters.rejected[static_cast<std::size_t>(e)];
+    return e;
   };
-  if (d.size() < kMinDatagram) return reject(Rejection::kTruncated);
-  if (d.size() > kMaxDatagram) return reject(Rejection::kOversize);
-  if (d[0] != kWireVersion) return reject(Rejection::kBadVersion);
+  if (d.size() < kMinDatagram) return reject(DecodeError::kTruncated);
+  if (d.size() > kMaxDatagram) return reject(DecodeError::kOversize);
+  if (d[0] != kWireVersion) return reject(DecodeError::kBadVersion);
   const std::uint16_t sender = le::get_u16(&d[2]);
   if (sender >= ReplayWindow::kMaxSenders || (expected_sender >= 0 && sender != expected_sender))
-    return reject(Rejection::kBadSender);
+    return reject(DecodeError::kBadSender);
   const std::span<const std::uint8_t> signed_part = d.first(d.size() - kTagBytes);
-  if (!key.verify(signed_part, d.last<kTagBytes>())) return reject(Rejection::kForged);
+  if (!key.verify(signed_part, d.last<kTagBytes>())) return reject(DecodeError::kForged);
   const std::uint64_t seq = le::get_u64(&d[4]);
   switch (window.check(sender, seq)) {
     case ReplayWindow::Verdict::kFresh: break;
-    case ReplayWindow::Verdict::kReplayed: return reject(Rejection::kReplayed);
-    case ReplayWindow::Verdict::kTooOld: return reject(Rejection::kTooOld);
-    case ReplayWindow::Verdict::kBadSender: return reject(Rejection::kBadSender);
+    case ReplayWindow::Verdict::kReplayed: return reject(DecodeError::kReplayed);
+    case ReplayWindow::Verdict::kTooOld: return reject(DecodeError::kTooOld);
+    case ReplayWindow::Verdict::kBadSender: return reject(DecodeError::kBadSender);
   }
   const std::uint8_t type = d[1];
   if (type < static_cast<std::uint8_t>(MsgType::kState) || type > static_cast<std::uint8_t>(MsgType::kRmDirective))
-    return reject(Rejection::kBadType);
+    return reject(DecodeError::kBadType);
   Reader r(signed_part.subspan(kHeaderBytes));
   Message m;
   m.sender = sender;
@@ -308,8 +344,7 @@ Rejection decode(std::span<const std::uint8_t> d, const TeamKey& key, ReplayWind
   if (!r.ok()) return reject(r.error());
   window.accept(sender, seq);
   ++counters.accepted;
-  out = m;
-  return Rejection::kNone;
+  return m;
 }
 
 }  // namespace commap::firmware::wire

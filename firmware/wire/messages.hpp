@@ -15,6 +15,7 @@
 #include <variant>
 
 #include "common/capacities.hpp"
+#include "common/fixed_result.hpp"
 #include "common/pose.hpp"
 #include "common/vec2.hpp"
 #include "firmware/wire/auth.hpp"
@@ -22,9 +23,10 @@
 
 namespace commap::firmware::wire {
 
+// 4: a state carries the facts its teammates act on (StateFacts), not the sender's Mode;
 // 3: a state carries the graph strategy's plan step in a field of its own (version 2 sent it in
 // `teammate`); 2: a reading carries a flags byte (kReadingCensored); version 1 had none.
-inline constexpr std::uint8_t kWireVersion = 3;
+inline constexpr std::uint8_t kWireVersion = 4;
 inline constexpr std::size_t kHeaderBytes = 12;
 inline constexpr std::size_t kMaxDatagram = hal::kMaxRadioPayload;
 inline constexpr std::size_t kMaxBody = kMaxDatagram - kHeaderBytes - kTagBytes;
@@ -46,13 +48,50 @@ struct Path {
   std::array<Vec2, kMaxPathPoints> points{};
 };
 
+// What a robot's state message says it is doing, as the facts its teammates act on, each named
+// for what it means to them (issue 19: the wire no longer carries the sender's state machine, the
+// node's shared Mode, which is telemetry). Bits of StateMsg::facts; several can hold at once (all
+// eight are defined: another fact needs a new version). Each mission class says its own
+// (Mission::fill_state); the node replaces them by kStopped or kFinished when the robot stands
+// for good. Who reads each: firmware/README.md, "Wire protocol".
+struct StateFacts {
+  // At its target: the PM follower's (read by its leader, which replans once both are there), an
+  // RM follower's last waypoint (read by its leader, which ends the survey), a graph robot's
+  // step place (read by its teammates, which poll once all are there); the leaders say it too.
+  static constexpr std::uint8_t kArrived = 1u << 0;
+  // A leader whose plan job runs: what its pair or group measures now is discarded (the seed
+  // does; read by its followers).
+  static constexpr std::uint8_t kPlanning = 1u << 1;
+  // A leader choosing its followers' next targets (waiting for them, planning, directing): a
+  // directive is coming, so a PM follower waits for it rather than leave for its backup.
+  static constexpr std::uint8_t kReplanning = 1u << 2;
+  // An RM follower at its safe place, waiting for its leader to stand at the centre (read by
+  // the leader, which starts the survey once its round is there).
+  static constexpr std::uint8_t kAtSafePlace = 1u << 3;
+  // An RM leader standing at its centre while its followers visit their waypoints (read by a
+  // follower at its safe place, which then starts them).
+  static constexpr std::uint8_t kSurveying = 1u << 4;
+  // It stands where it is waiting for a teammate, and leaves (for its backup, or to find the
+  // teammate) once it has heard nothing of it for the team's silence limit: a teammate that no
+  // longer hears it places its censored readings there that long (node_comms.cpp).
+  static constexpr std::uint8_t kWaitsHere = 1u << 5;
+  // Its base stands and will not drive on by itself: halted (killed), the base down or the pose
+  // lost (the wire says no more: the pose is its last known one). A teammate places it there.
+  static constexpr std::uint8_t kStopped = 1u << 6;
+  // The mission time is over: it stands for the final merge. A teammate places it there.
+  static constexpr std::uint8_t kFinished = 1u << 7;
+};
+// The name of one fact ("arrived", "waits here"; a bit: StateFacts::kArrived...), for telemetry
+// (commap-team); "?" for anything but a single bit.
+const char* fact_name(std::uint8_t bit);
+
 // A robot's pose and the waypoints it is driving through (`own`: its pose, then the waypoints
 // from the one it approaches; only the pose when it has no path), with its teammate's (PM's
 // joint waypoints of the other pairs come from these; a silent teammate's position at a poll
 // is predicted from them, firmware/README.md "Censored readings").
 struct StateMsg {
   Pose2 pose;
-  std::uint8_t mode = 0;           // the mission state machine's state, for telemetry
+  std::uint8_t facts = 0;          // StateFacts bits: what its teammates act on
   std::uint16_t teammate = kToAll; // its partner (PM; an RM follower's leader); kToAll: none
   std::uint16_t step = kNoStep;    // graph strategy: the step of the team's plan it is at
   Path own;
@@ -135,8 +174,8 @@ struct Message {
   MsgType type() const { return static_cast<MsgType>(body.index() + 1); }
 };
 
-enum class Rejection : std::uint8_t {
-  kNone,
+// Why decode refused a datagram (each kind counted in WireCounters, in this order of checks).
+enum class DecodeError : std::uint8_t {
   kTruncated,       // shorter than header and tag
   kOversize,        // longer than one radio payload
   kBadVersion,
@@ -145,30 +184,43 @@ enum class Rejection : std::uint8_t {
   kReplayed,        // this (sender, seq) was accepted before
   kTooOld,          // seq too far behind the sender's newest
   kBadType,
-  kMalformed,       // a length or count beyond the body or a capacity, trailing bytes
+  kMalformed,       // a length or count beyond the body or a capacity, a flag bit not defined, trailing bytes
   kImpossibleValue, // non-finite, or outside a building, or an RSSI outside -120..0 dBm
   kCount
 };
-const char* describe(Rejection r);
+const char* to_string(DecodeError e);
+
+// Why encode made no datagram.
+enum class EncodeError : std::uint8_t {
+  kNoRoom,      // the buffer is smaller than the datagram
+  kBadSender,   // a sender id the replay window cannot hold (decode would refuse it)
+  kOutOfRange,  // a count over its capacity, a non-finite or out-of-range value (decode would refuse it)
+};
+const char* to_string(EncodeError e);
 
 struct WireCounters {
-  std::array<std::uint64_t, static_cast<std::size_t>(Rejection::kCount)> rejected{};
+  std::array<std::uint64_t, static_cast<std::size_t>(DecodeError::kCount)> rejected{};
   std::uint64_t accepted = 0;
   std::uint64_t rejected_total() const {
     std::uint64_t n = 0;
-    for (std::size_t i = 1; i < rejected.size(); ++i) n += rejected[i];
+    for (const std::uint64_t r : rejected) n += r;
     return n;
   }
 };
 
-// Encodes and signs `m` into out; returns the datagram's size, or 0 when out is too small or a
-// field is out of its range (a count over capacity, a non-finite value).
-std::size_t encode(const Message& m, const TeamKey& key, std::span<std::uint8_t> out);
+// The project's Result convention with a fixed error enum rather than Error: encode and decode
+// run in the 50 Hz loop, which never allocates after init, and Error holds a std::string
+// (common/fixed_result.hpp).
+using Encoded = FixedResult<std::size_t, EncodeError>;  // the datagram's size in `out`
+using Decoded = FixedResult<Message, DecodeError>;
+
+// Encodes and signs `m` into out: the datagram's size, or why it would not decode.
+Encoded encode(const Message& m, const TeamKey& key, std::span<std::uint8_t> out);
 
 // Decodes one datagram. expected_sender >= 0 requires the header's sender to be the radio's.
-// On success records the sequence in `window`; any rejection is counted and changes nothing
-// else (out is left as it was).
-Rejection decode(std::span<const std::uint8_t> datagram, const TeamKey& key, ReplayWindow& window,
-                 WireCounters& counters, Message& out, int expected_sender = -1);
+// On success records the sequence in `window`; a refusal is counted in `counters` and changes
+// nothing else.
+Decoded decode(std::span<const std::uint8_t> datagram, const TeamKey& key, ReplayWindow& window,
+               WireCounters& counters, int expected_sender = -1);
 
 }  // namespace commap::firmware::wire

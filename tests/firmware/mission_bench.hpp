@@ -14,6 +14,26 @@
 
 namespace commap::firmware::testing {
 
+// What a teammate's state says in a step of its mission: the facts its class's fill_state sets
+// there (each class's tests check its side: the *SaysItsFacts* tests).
+namespace heard {
+using F = wire::StateFacts;
+inline constexpr unsigned kNothing = 0;  // driving, waiting for a first directive, to its backup
+inline constexpr unsigned kLeaderConnecting = F::kReplanning | F::kWaitsHere;
+inline constexpr unsigned kLeaderPlanning = F::kReplanning | F::kPlanning;
+inline constexpr unsigned kLeaderDirecting = F::kReplanning;
+inline constexpr unsigned kArrived = F::kArrived | F::kWaitsHere;          // PM either role, RM follower done, RM leader at the centre, graph
+inline constexpr unsigned kAtSafePlace = F::kAtSafePlace | F::kWaitsHere;  // RM follower
+inline constexpr unsigned kLeaderSurveying = F::kSurveying;               // RM leader
+}  // namespace heard
+
+// The facts `m` says now, as its state message carries them.
+inline unsigned says_now(const Mission& m) {
+  wire::StateMsg s;
+  m.fill_state(s);
+  return s.facts;
+}
+
 class FakeTeam final : public TeamLink {
  public:
   bool send(const wire::Body& body) override {
@@ -29,10 +49,10 @@ class FakeTeam final : public TeamLink {
   }
   void probe(int, hal::Nanos) override { ++probes; }
 
-  // Teammate `id` says it is in `m` at `pos`, heard now.
-  void state(int id, Mode m, hal::Nanos t, Vec2 pos = {}) {
+  // Teammate `id` says `facts` (wire::StateFacts bits; `heard::` below) at `pos`, heard now.
+  void state(int id, unsigned facts, hal::Nanos t, Vec2 pos = {}) {
     Peer& p = peers[static_cast<std::size_t>(id)];
-    p.state.mode = static_cast<std::uint8_t>(m);
+    p.state.facts = static_cast<std::uint8_t>(facts);
     p.state.pose = {pos.x, pos.y, 0.0};
     p.last_state = p.last_heard = t;
   }

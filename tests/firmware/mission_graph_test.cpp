@@ -10,6 +10,8 @@ namespace commap::firmware {
 namespace {
 
 using testing::MissionBench;
+using testing::says_now;
+namespace heard = testing::heard;
 using State = GraphMission::State;
 
 struct GraphMissionTest : ::testing::Test {
@@ -27,8 +29,8 @@ struct GraphMissionTest : ::testing::Test {
     b.advance_s(s);
     m->run(b.clock.now());
   }
-  void teammate_at(std::uint16_t step, Mode mode) {
-    b.team.state(1, mode, b.clock.now());
+  void teammate_at(std::uint16_t step, unsigned facts) {
+    b.team.state(1, facts, b.clock.now());
     b.team.peers[1].state.step = step;
   }
 };
@@ -45,10 +47,10 @@ TEST_F(GraphMissionTest, WaitsForTheTeamAtEachStepPollsOnceAndGoesOn) {
   b.arrive();
   tick();
   ASSERT_EQ(m->state(), State::kAtStep);
-  teammate_at(0, Mode::kDriving);
+  teammate_at(0, heard::kNothing);
   tick();
   EXPECT_EQ(b.team.polls, 0);  // the teammate is not there yet
-  teammate_at(0, Mode::kArrived);
+  teammate_at(0, heard::kArrived);
   tick();
   EXPECT_EQ(b.team.polls, 1);
   tick(1.0);
@@ -62,6 +64,20 @@ TEST_F(GraphMissionTest, WaitsForTheTeamAtEachStepPollsOnceAndGoesOn) {
   m->fill_state(s);
   EXPECT_EQ(s.step, 1);
   EXPECT_EQ(s.teammate, wire::kToAll);  // the step has a field of its own
+}
+
+// What its state message tells its teammates: nothing on the way, arrived (and waiting) at the
+// step's place and past the route's end, with its step.
+TEST_F(GraphMissionTest, SaysItsFactsAndItsStep) {
+  ASSERT_EQ(m->state(), State::kDriving);
+  EXPECT_EQ(says_now(*m), heard::kNothing);
+  b.pose = {5.0, 1.0, 0.0};  // already at the first step's place
+  tick();
+  ASSERT_EQ(m->state(), State::kAtStep);
+  EXPECT_EQ(says_now(*m), heard::kArrived);
+  wire::StateMsg s;
+  m->fill_state(s);
+  EXPECT_EQ(s.step, 0);
 }
 
 TEST_F(GraphMissionTest, ATeammateThatNeverComesIsNotWaitedForPastTheLimit) {
@@ -79,6 +95,7 @@ TEST_F(GraphMissionTest, StaysWhenTheRouteIsDone) {
   tick();
   EXPECT_EQ(m->state(), State::kDone);
   EXPECT_EQ(m->mode(), Mode::kArrived);
+  EXPECT_EQ(says_now(*m), heard::kArrived);
 }
 
 }  // namespace

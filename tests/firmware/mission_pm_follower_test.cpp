@@ -11,6 +11,8 @@ namespace commap::firmware {
 namespace {
 
 using testing::MissionBench;
+using testing::says_now;
+namespace heard = testing::heard;
 using State = PmFollower::State;
 
 struct PmFollowerTest : ::testing::Test {
@@ -37,7 +39,7 @@ struct PmFollowerTest : ::testing::Test {
 };
 
 TEST_F(PmFollowerTest, WaitsThenDrivesToTheTargetOfADirective) {
-  b.team.state(0, Mode::kConnect, b.clock.now());
+  b.team.state(0, heard::kLeaderConnecting, b.clock.now());
   tick();
   EXPECT_EQ(m.state(), State::kWaiting);
   m.on_directive(directive(4, 60.0), b.clock.now());
@@ -51,7 +53,7 @@ TEST_F(PmFollowerTest, WaitsThenDrivesToTheTargetOfADirective) {
   tick();
   EXPECT_TRUE(b.drive.active());
   b.arrive();
-  b.team.state(0, Mode::kDriving, b.clock.now());
+  b.team.state(0, heard::kNothing, b.clock.now());
   tick();
   EXPECT_EQ(m.state(), State::kArrived);
   EXPECT_EQ(m.mode(), Mode::kArrived);
@@ -70,7 +72,7 @@ TEST_F(PmFollowerTest, EveryCopyIsAckedAndALaterCopyMovesTheDeadlineOn) {
 // It drives off at once, so the leader's resends soon stop reaching it: the ack goes out again
 // every second for 10 s, and not for an old copy of the same directive.
 TEST_F(PmFollowerTest, TheAckOfANewDirectiveIsRepeatedForTenSeconds) {
-  b.team.state(0, Mode::kDirective, b.clock.now());
+  b.team.state(0, heard::kLeaderDirecting, b.clock.now());
   m.on_directive(directive(4, 60.0), b.clock.now());
   EXPECT_EQ(b.team.count<wire::AckMsg>(), 1);
   for (int i = 0; i < 150; ++i) tick(0.1);  // 15 s
@@ -93,7 +95,7 @@ TEST_F(PmFollowerTest, ADirectiveAlreadyPastItsDeadlineIsCountedStale) {
 
 TEST_F(PmFollowerTest, ASilentLeaderSendsItToItsBackup) {
   m.on_directive(directive(4, 600.0), b.clock.now());
-  b.team.state(0, Mode::kDirective, b.clock.now());
+  b.team.state(0, heard::kLeaderDirecting, b.clock.now());
   tick();
   ASSERT_TRUE(b.finish_job(found_path));
   tick();
@@ -111,7 +113,7 @@ TEST_F(PmFollowerTest, ASilentLeaderSendsItToItsBackup) {
   EXPECT_TRUE(b.drive.active());
   // The leader heard again, replanning: it holds where the link is.
   b.team.in_touch[0] = true;
-  b.team.state(0, Mode::kPlanning, b.clock.now());
+  b.team.state(0, heard::kLeaderPlanning, b.clock.now());
   EXPECT_TRUE(m.discarding());
   tick();
   EXPECT_FALSE(b.drive.active());
@@ -124,18 +126,66 @@ TEST_F(PmFollowerTest, ASilentLeaderSendsItToItsBackup) {
 
 TEST_F(PmFollowerTest, AtTheTargetALeaderHeardReplanningIsNotLate) {
   m.on_directive(directive(4, 2.0), b.clock.now());
-  b.team.state(0, Mode::kDriving, b.clock.now());
+  b.team.state(0, heard::kNothing, b.clock.now());
   tick();
   ASSERT_TRUE(b.finish_job([](Job& j) { j.ok = false; }));  // unreachable: it waits where it is
   tick();
   ASSERT_EQ(m.state(), State::kArrived);
-  b.team.state(0, Mode::kPlanning, b.clock.now());
+  b.team.state(0, heard::kLeaderPlanning, b.clock.now());
   tick(3.0);  // past the deadline, but the leader replans
   EXPECT_EQ(m.state(), State::kArrived);
-  b.team.state(0, Mode::kDriving, b.clock.now());
+  b.team.state(0, heard::kNothing, b.clock.now());
   tick();
   EXPECT_EQ(m.state(), State::kBackup);
   EXPECT_EQ(b.counters.deadlines_missed, 1u);
+}
+
+// What its state message tells its leader: nothing until it is at its target, then arrived (and
+// waiting there); nothing on its way to its backup.
+TEST_F(PmFollowerTest, SaysItsFactsInEachStep) {
+  tick();
+  ASSERT_EQ(m.state(), State::kWaiting);
+  EXPECT_EQ(says_now(m), heard::kNothing);
+  m.on_directive(directive(4, 30.0), b.clock.now());
+  b.team.state(0, heard::kLeaderDirecting, b.clock.now());
+  tick();
+  ASSERT_TRUE(b.finish_job(found_path));
+  tick();
+  ASSERT_EQ(m.state(), State::kDriving);
+  EXPECT_EQ(says_now(m), heard::kNothing);
+  b.arrive();
+  tick();
+  ASSERT_EQ(m.state(), State::kArrived);
+  EXPECT_EQ(says_now(m), heard::kArrived);
+  b.team.state(0, heard::kNothing, b.clock.now());
+  tick(31.0);  // past the deadline, the leader not replanning
+  ASSERT_EQ(m.state(), State::kBackup);
+  EXPECT_EQ(says_now(m), heard::kNothing);
+}
+
+// What it reads of its leader: the readings are discarded only while the leader plans; any step
+// of its replanning (waiting to hear it, planning, directing) keeps it waiting at its target.
+TEST_F(PmFollowerTest, ReadsItsLeadersFacts) {
+  EXPECT_FALSE(m.discarding());  // a leader never heard says nothing
+  b.team.state(0, heard::kLeaderConnecting, b.clock.now());
+  EXPECT_FALSE(m.discarding());
+  b.team.state(0, heard::kLeaderPlanning, b.clock.now());
+  EXPECT_TRUE(m.discarding());
+  b.team.state(0, heard::kLeaderDirecting, b.clock.now());
+  EXPECT_FALSE(m.discarding());
+  m.on_directive(directive(4, 2.0), b.clock.now());
+  tick();
+  ASSERT_TRUE(b.finish_job([](Job& j) { j.ok = false; }));  // unreachable: it waits where it is
+  tick();
+  ASSERT_EQ(m.state(), State::kArrived);
+  for (const unsigned replanning : {heard::kLeaderConnecting, heard::kLeaderPlanning, heard::kLeaderDirecting}) {
+    b.team.state(0, replanning, b.clock.now());
+    tick(3.0);  // past the deadline
+    EXPECT_EQ(m.state(), State::kArrived) << replanning;
+  }
+  b.team.state(0, heard::kArrived, b.clock.now());  // at its target, not replanning
+  tick();
+  EXPECT_EQ(m.state(), State::kBackup);
 }
 
 }  // namespace

@@ -10,6 +10,8 @@ namespace commap::firmware {
 namespace {
 
 using testing::MissionBench;
+using testing::says_now;
+namespace heard = testing::heard;
 using State = PmLeader::State;
 
 // A plan job the worker found: targets 10 m away, backups near the start.
@@ -35,7 +37,7 @@ struct PmLeaderTest : ::testing::Test {
   // From the start to kDirective with the follower in touch.
   void to_directive() {
     b.team.in_touch[1] = true;
-    b.team.state(1, Mode::kWaiting, b.clock.now(), {1.0, 3.0});
+    b.team.state(1, heard::kNothing, b.clock.now(), {1.0, 3.0});
     tick();
     ASSERT_EQ(m.state(), State::kPlanning);
     ASSERT_TRUE(b.finish_job(found_plan));
@@ -49,7 +51,7 @@ TEST_F(PmLeaderTest, WaitsForItsFollowerInTouchBothWays) {
   EXPECT_EQ(m.state(), State::kConnect);
   b.team.in_touch[1] = true;
   b.team.hears_us = false;  // heard, but it does not hear us: a directive would not get through
-  b.team.state(1, Mode::kWaiting, b.clock.now());
+  b.team.state(1, heard::kNothing, b.clock.now());
   tick();
   EXPECT_EQ(m.state(), State::kConnect);
   b.team.hears_us = true;
@@ -65,7 +67,7 @@ TEST_F(PmLeaderTest, WaitsForItsFollowerInTouchBothWays) {
 TEST_F(PmLeaderTest, ProbesItsFollowerAndPlansOnlyOnceItAnswersNow) {
   b.team.in_touch[1] = true;
   b.team.answered_now = false;
-  b.team.state(1, Mode::kWaiting, b.clock.now(), {1.0, 3.0});
+  b.team.state(1, heard::kNothing, b.clock.now(), {1.0, 3.0});
   tick();
   EXPECT_EQ(m.state(), State::kConnect);
   EXPECT_EQ(b.team.probes, 1);
@@ -129,10 +131,38 @@ TEST_F(PmLeaderTest, BothArrivedAndInTouchReplans) {
   EXPECT_EQ(m.state(), State::kArrived);
   tick();
   EXPECT_EQ(m.state(), State::kArrived);  // the follower is still on its way
-  b.team.state(1, Mode::kArrived, b.clock.now());
+  b.team.state(1, heard::kArrived, b.clock.now());
   tick();
   EXPECT_EQ(m.state(), State::kConnect);
   EXPECT_EQ(b.counters.replans_connected, 1u);
+}
+
+// What its state message tells the follower at each step (the wire carries these facts, not its
+// Mode): a directive coming from connect to directive, the pair's readings discarded while it
+// plans, nothing while it drives, arrived at its target.
+TEST_F(PmLeaderTest, SaysItsFactsInEachStep) {
+  tick();
+  ASSERT_EQ(m.state(), State::kConnect);
+  EXPECT_EQ(says_now(m), heard::kLeaderConnecting);
+  b.team.in_touch[1] = true;
+  b.team.state(1, heard::kNothing, b.clock.now(), {1.0, 3.0});
+  tick();
+  ASSERT_EQ(m.state(), State::kPlanning);
+  EXPECT_EQ(says_now(m), heard::kLeaderPlanning);
+  ASSERT_TRUE(b.finish_job(found_plan));
+  tick();
+  ASSERT_EQ(m.state(), State::kDirective);
+  EXPECT_EQ(says_now(m), heard::kLeaderDirecting);
+  wire::AckMsg a;
+  a.plan_id = b.team.last<wire::DirectiveMsg>().plan_id;
+  m.on_ack(1, a);
+  tick();
+  ASSERT_EQ(m.state(), State::kDriving);
+  EXPECT_EQ(says_now(m), heard::kNothing);
+  b.drive.clear();  // driven to the end
+  tick();
+  ASSERT_EQ(m.state(), State::kArrived);
+  EXPECT_EQ(says_now(m), heard::kArrived);
 }
 
 TEST_F(PmLeaderTest, AMissedDeadlineGoesToTheBackupAndThenLooksForTheFollower) {
@@ -166,7 +196,7 @@ TEST_F(PmLeaderTest, AMissedDeadlineGoesToTheBackupAndThenLooksForTheFollower) {
   EXPECT_DOUBLE_EQ(b.jobs.job().to.y, 3.0);
   // Back in touch both ways: connect again.
   b.team.in_touch[1] = true;
-  b.team.state(1, Mode::kBackup, b.clock.now());
+  b.team.state(1, heard::kNothing, b.clock.now());
   tick();
   EXPECT_EQ(m.state(), State::kConnect);
   EXPECT_EQ(m.mode(), Mode::kConnect);
@@ -174,7 +204,7 @@ TEST_F(PmLeaderTest, AMissedDeadlineGoesToTheBackupAndThenLooksForTheFollower) {
 
 TEST_F(PmLeaderTest, NothingIsDiscardedOrAckedOnceTheMissionEnded) {
   b.team.in_touch[1] = true;
-  b.team.state(1, Mode::kWaiting, b.clock.now());
+  b.team.state(1, heard::kNothing, b.clock.now());
   tick();
   ASSERT_TRUE(m.discarding());
   m.exit();  // the mission time is over while it plans
@@ -191,7 +221,7 @@ TEST_F(PmLeaderTest, NothingIsDiscardedOrAckedOnceTheMissionEnded) {
 
 TEST_F(PmLeaderTest, AFailedPlanRetriesAfterAPause) {
   b.team.in_touch[1] = true;
-  b.team.state(1, Mode::kWaiting, b.clock.now());
+  b.team.state(1, heard::kNothing, b.clock.now());
   tick();
   ASSERT_TRUE(b.finish_job([](Job& j) { j.ok = false; }));
   tick();

@@ -11,6 +11,8 @@ namespace commap::firmware {
 namespace {
 
 using testing::MissionBench;
+using testing::says_now;
+namespace heard = testing::heard;
 using State = RmFollower::State;
 
 struct RmFollowerTest : ::testing::Test {
@@ -49,7 +51,7 @@ struct RmFollowerTest : ::testing::Test {
 
 TEST_F(RmFollowerTest, SafePlaceThenTheWaypointsOnceTheLeaderSurveys) {
   b.team.in_touch[0] = true;
-  b.team.state(0, Mode::kDirective, b.clock.now());
+  b.team.state(0, heard::kLeaderDirecting, b.clock.now());
   tick();
   EXPECT_EQ(m.state(), State::kWaiting);
   m.on_rm_directive(directive(), b.clock.now());
@@ -60,10 +62,10 @@ TEST_F(RmFollowerTest, SafePlaceThenTheWaypointsOnceTheLeaderSurveys) {
   drive_leg();
   tick();
   ASSERT_EQ(m.state(), State::kSafe);
-  b.team.state(0, Mode::kArrived, b.clock.now());
+  b.team.state(0, heard::kArrived, b.clock.now());
   tick();
   EXPECT_EQ(m.state(), State::kSafe);  // the leader is at the centre, not surveying yet
-  b.team.state(0, Mode::kSurvey, b.clock.now());
+  b.team.state(0, heard::kLeaderSurveying, b.clock.now());
   tick();
   ASSERT_EQ(m.state(), State::kSurvey);
   tick();
@@ -85,7 +87,7 @@ TEST_F(RmFollowerTest, OutOfTouchAtTheLastWaypointGoesToTheBackup) {
   drive_leg();
   tick();
   b.team.in_touch[0] = true;
-  b.team.state(0, Mode::kSurvey, b.clock.now());
+  b.team.state(0, heard::kLeaderSurveying, b.clock.now());
   tick();
   for (int leg = 0; leg < 2; ++leg) {
     tick();
@@ -104,10 +106,42 @@ TEST_F(RmFollowerTest, OutOfTouchAtTheLastWaypointGoesToTheBackup) {
   EXPECT_EQ(m.state(), State::kDone);
 }
 
+// What its state message tells its leader: at its safe place, then arrived at its last
+// waypoint (waiting at both); nothing while it drives to them or to its backup.
+TEST_F(RmFollowerTest, SaysItsFactsInEachStep) {
+  b.team.in_touch[0] = true;
+  tick();
+  ASSERT_EQ(m.state(), State::kWaiting);
+  EXPECT_EQ(says_now(m), heard::kNothing);
+  m.on_rm_directive(directive(), b.clock.now());
+  tick();
+  ASSERT_EQ(m.state(), State::kToSafe);
+  EXPECT_EQ(says_now(m), heard::kNothing);
+  drive_leg();
+  tick();
+  ASSERT_EQ(m.state(), State::kSafe);
+  EXPECT_EQ(says_now(m), heard::kAtSafePlace);
+  b.team.state(0, heard::kLeaderSurveying, b.clock.now());
+  tick();
+  ASSERT_EQ(m.state(), State::kSurvey);
+  EXPECT_EQ(says_now(m), heard::kNothing);
+  for (int leg = 0; leg < 2; ++leg) {
+    tick();
+    drive_leg();
+    tick();
+  }
+  ASSERT_EQ(m.state(), State::kDone);
+  EXPECT_EQ(says_now(m), heard::kArrived);
+  b.team.in_touch[0] = false;
+  tick(6.0);
+  ASSERT_EQ(m.state(), State::kBackup);
+  EXPECT_EQ(says_now(m), heard::kNothing);
+}
+
 TEST_F(RmFollowerTest, DiscardsWhileItsLeaderPlans) {
-  b.team.state(0, Mode::kPlanning, b.clock.now());
+  b.team.state(0, heard::kLeaderPlanning, b.clock.now());
   EXPECT_TRUE(m.discarding());
-  b.team.state(0, Mode::kDirective, b.clock.now());
+  b.team.state(0, heard::kLeaderDirecting, b.clock.now());
   EXPECT_FALSE(m.discarding());
 }
 

@@ -11,6 +11,8 @@ namespace commap::firmware {
 namespace {
 
 using testing::MissionBench;
+using testing::says_now;
+namespace heard = testing::heard;
 using State = RmLeader::State;
 
 void found_region(Job& j) {
@@ -38,10 +40,10 @@ struct RmLeaderTest : ::testing::Test {
     b.advance_s(s);
     m.run(b.clock.now());
   }
-  void both_in(Mode mode) {
+  void both_in(unsigned facts) {
     for (int f = 1; f <= 2; ++f) {
       b.team.in_touch[static_cast<std::size_t>(f)] = true;
-      b.team.state(f, mode, b.clock.now(), {1.0, static_cast<double>(f)});
+      b.team.state(f, facts, b.clock.now(), {1.0, static_cast<double>(f)});
     }
   }
   void ack(int f) {
@@ -53,10 +55,10 @@ struct RmLeaderTest : ::testing::Test {
 
 TEST_F(RmLeaderTest, PlansOnceEveryFollowerIsInTouch) {
   b.team.in_touch[1] = true;
-  b.team.state(1, Mode::kWaiting, b.clock.now());
+  b.team.state(1, heard::kNothing, b.clock.now());
   tick();
   EXPECT_EQ(m.state(), State::kConnect);
-  both_in(Mode::kWaiting);
+  both_in(heard::kNothing);
   tick();
   ASSERT_EQ(m.state(), State::kPlanning);
   EXPECT_TRUE(m.discarding());
@@ -68,7 +70,7 @@ TEST_F(RmLeaderTest, PlansOnceEveryFollowerIsInTouch) {
 TEST_F(RmLeaderTest, ASilentFollowerIsPlannedWithoutAfterTheSilenceLimit) {
   b.team.in_touch[1] = true;
   for (int i = 0; i < 20 && m.state() == State::kConnect; ++i) {
-    b.team.state(1, Mode::kWaiting, b.clock.now());
+    b.team.state(1, heard::kNothing, b.clock.now());
     tick(1.0);
   }
   EXPECT_EQ(m.state(), State::kPlanning);
@@ -76,7 +78,7 @@ TEST_F(RmLeaderTest, ASilentFollowerIsPlannedWithoutAfterTheSilenceLimit) {
 }
 
 TEST_F(RmLeaderTest, DirectsEachFollowerDrivesToTheCentreAndSurveys) {
-  both_in(Mode::kWaiting);
+  both_in(heard::kNothing);
   tick();
   ASSERT_TRUE(b.finish_job(found_region));
   tick();
@@ -102,17 +104,50 @@ TEST_F(RmLeaderTest, DirectsEachFollowerDrivesToTheCentreAndSurveys) {
   EXPECT_EQ(m.mode(), Mode::kArrived);
   tick();
   EXPECT_EQ(m.state(), State::kAtCentre);  // the followers are not at their safe places yet
-  both_in(Mode::kSafe);
+  both_in(heard::kAtSafePlace);
   tick();
   ASSERT_EQ(m.state(), State::kSurvey);
-  both_in(Mode::kArrived);
+  both_in(heard::kArrived);
   tick();
   EXPECT_EQ(m.state(), State::kConnect);
   EXPECT_EQ(b.counters.replans_connected, 1u);
 }
 
+// What its state message tells its followers at each step: as a PM leader's up to the drive
+// (a directive coming, readings discarded while it plans), at the centre arrived, then surveying;
+// its centre rides along as the teammate path.
+TEST_F(RmLeaderTest, SaysItsFactsInEachStep) {
+  tick();
+  ASSERT_EQ(m.state(), State::kConnect);
+  EXPECT_EQ(says_now(m), heard::kLeaderConnecting);
+  both_in(heard::kNothing);
+  tick();
+  ASSERT_EQ(m.state(), State::kPlanning);
+  EXPECT_EQ(says_now(m), heard::kLeaderPlanning);
+  ASSERT_TRUE(b.finish_job(found_region));
+  tick();
+  ASSERT_EQ(m.state(), State::kDirective);
+  EXPECT_EQ(says_now(m), heard::kLeaderDirecting);
+  ack(1);
+  ack(2);
+  tick();
+  ASSERT_EQ(m.state(), State::kDriving);
+  EXPECT_EQ(says_now(m), heard::kNothing);
+  b.arrive();
+  tick();
+  ASSERT_EQ(m.state(), State::kAtCentre);
+  EXPECT_EQ(says_now(m), heard::kArrived);
+  both_in(heard::kAtSafePlace);
+  tick();
+  ASSERT_EQ(m.state(), State::kSurvey);
+  EXPECT_EQ(says_now(m), heard::kLeaderSurveying);
+  wire::StateMsg s;
+  m.fill_state(s);
+  EXPECT_EQ(s.teammate_path.count, 1);
+}
+
 TEST_F(RmLeaderTest, NoAckInTheGiveUpTimeGivesTheRoundUp) {
-  both_in(Mode::kWaiting);
+  both_in(heard::kNothing);
   tick();
   ASSERT_TRUE(b.finish_job(found_region));
   tick();

@@ -153,9 +153,9 @@ TEST(PoseLost, ATwoSecondGapWhileDrivingIsBridged) { expect_bridged(2.0); }
 namespace commap::firmware {
 namespace {
 
-// The mode in robot `sender`'s state messages, as a teammate hears them: `listener` is held for
-// 1.2 s (a state goes out every second) and its radio read here instead.
-int heard_mode(Team& team, int listener, int sender) {
+// The facts in robot `sender`'s last state message, as a teammate hears them (-1: none heard):
+// `listener` is held for 1.2 s (a state goes out every second) and its radio read here instead.
+int heard_facts(Team& team, int listener, int sender) {
   team.set_paused(listener, true);
   team.run_seconds(1.2);
   team.set_paused(listener, false);
@@ -165,13 +165,14 @@ int heard_mode(Team& team, int listener, int sender) {
   wire::ReplayWindow window;
   wire::WireCounters counters;
   auto d = std::make_unique<hal::ReceivedDatagram>();
-  int mode = -1;
+  int facts = -1;
   while (team.medium().radio(listener).receive(*d)) {
-    wire::Message m;
-    if (wire::decode(d->payload(), key, window, counters, m, d->sender_id) != wire::Rejection::kNone) continue;
-    if (m.sender == sender && m.type() == wire::MsgType::kState) mode = std::get<wire::StateMsg>(m.body).mode;
+    const wire::Decoded m = wire::decode(d->payload(), key, window, counters, d->sender_id);
+    if (!m.ok()) continue;
+    if (m.value().sender == sender && m.value().type() == wire::MsgType::kState)
+      facts = std::get<wire::StateMsg>(m.value().body).facts;
   }
-  return mode;
+  return facts;
 }
 
 // What the team sees: a lost robot's state messages say it is stopped (it stands), not driving.
@@ -181,14 +182,14 @@ TEST(PoseLost, ATeammateHearsALostRobotAsStopped) {
   Team team(o);
   for (int k = 0; k < 50 * 120 && !(speed(team, 1) > 0.3 && team.node(1).mode() == Mode::kDriving); ++k) team.step();
   ASSERT_GT(speed(team, 1), 0.3) << "the follower never drove";
-  EXPECT_EQ(heard_mode(team, 0, 1), static_cast<int>(Mode::kDriving));
+  EXPECT_EQ(heard_facts(team, 0, 1), 0) << "a driving follower says no fact";
   team.set_paused(1, true);
   team.run_seconds(5.0);
   team.set_paused(1, false);
   team.run_seconds(1.0);
   ASSERT_TRUE(team.node(1).pose_lost()) << report(team.node(1));
   ASSERT_EQ(team.node(1).mode(), Mode::kDriving) << "the mission's step is what the test shows apart";
-  EXPECT_EQ(heard_mode(team, 0, 1), static_cast<int>(Mode::kStopped));
+  EXPECT_EQ(heard_facts(team, 0, 1), wire::StateFacts::kStopped);
 }
 
 }  // namespace

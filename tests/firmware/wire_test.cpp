@@ -1,6 +1,7 @@
-// Tests of the wire protocol (firmware/wire/): every message round-trips; forged, replayed, too
-// old, truncated, oversize, malformed and impossible datagrams are refused, counted, and change
-// nothing; the team key file; no allocation in encode and decode.
+// Tests of the wire protocol (firmware/wire/): every message round-trips, a state's facts bit by
+// bit; forged, replayed, too old, truncated, oversize, malformed and impossible datagrams are
+// refused, counted, and change nothing; encode says why it refuses; the team key file; no
+// allocation in encode and decode.
 #include <gtest/gtest.h>
 
 #include <cmath>
@@ -8,6 +9,7 @@
 #include <cstring>
 #include <fstream>
 #include <limits>
+#include <optional>
 #include <vector>
 
 #include "common/le_bytes.hpp"
@@ -40,7 +42,7 @@ std::vector<Message> one_of_each() {
   std::vector<Message> v;
   StateMsg s;
   s.pose = {12.5, -3.25, 1.0};
-  s.mode = 4;
+  s.facts = StateFacts::kArrived | StateFacts::kWaitsHere;
   s.teammate = 1;
   s.step = 7;
   s.own.count = kMaxPathPoints;
@@ -77,10 +79,18 @@ std::vector<std::uint8_t> signed_raw(const TeamKey& key, std::uint8_t version, s
 
 std::vector<std::uint8_t> encoded(const Message& m, const TeamKey& key) {
   std::vector<std::uint8_t> out(kMaxDatagram);
-  const std::size_t n = encode(m, key, out);
-  EXPECT_GT(n, 0u);
-  out.resize(n);
+  const Encoded n = encode(m, key, out);
+  EXPECT_TRUE(n.ok()) << to_string(n.error());
+  out.resize(n.ok() ? n.value() : 0);
   return out;
+}
+
+// Why decode refused, or kAccepted (then the message is copied to *got).
+constexpr std::optional<DecodeError> kAccepted;
+std::optional<DecodeError> refusal(const Decoded& d, Message* got = nullptr) {
+  if (!d.ok()) return d.error();
+  if (got != nullptr) *got = d.value();
+  return kAccepted;
 }
 
 TEST(Wire, EveryMessageRoundTripsAndFitsOneRadioPayload) {
@@ -91,7 +101,7 @@ TEST(Wire, EveryMessageRoundTripsAndFitsOneRadioPayload) {
     const auto d = encoded(m, key);
     EXPECT_LE(d.size(), kMaxDatagram);
     Message got;
-    ASSERT_EQ(decode(d, key, window, c, got, m.sender), Rejection::kNone) << static_cast<int>(m.type());
+    ASSERT_EQ(refusal(decode(d, key, window, c, m.sender), &got), kAccepted) << static_cast<int>(m.type());
     EXPECT_EQ(got.sender, m.sender);
     EXPECT_EQ(got.seq, m.seq);
     ASSERT_EQ(got.body.index(), m.body.index());
@@ -100,6 +110,7 @@ TEST(Wire, EveryMessageRoundTripsAndFitsOneRadioPayload) {
     if (const auto* s = std::get_if<StateMsg>(&got.body)) {
       EXPECT_EQ(s->teammate, 1);
       EXPECT_EQ(s->step, 7);
+      EXPECT_EQ(s->facts, StateFacts::kArrived | StateFacts::kWaitsHere);
     }
   }
   EXPECT_EQ(c.accepted, 7u);
@@ -112,7 +123,7 @@ TEST(Wire, FieldsSurviveExactly) {
   WireCounters c;
   const Message m{3, 5, full_batch()};
   Message got;
-  ASSERT_EQ(decode(encoded(m, key), key, window, c, got), Rejection::kNone);
+  ASSERT_EQ(refusal(decode(encoded(m, key), key, window, c), &got), kAccepted);
   const auto& b = std::get<ReadingsMsg>(got.body);
   const auto& a = std::get<ReadingsMsg>(m.body);
   EXPECT_TRUE(b.final_merge);
@@ -130,29 +141,63 @@ TEST(Wire, FieldsSurviveExactly) {
   EXPECT_EQ(b.summary[15].held_below, 1015u);
 }
 
+// A state carries the facts its teammates act on, each a bit of the u8 after the pose (issue 19:
+// not the sender's Mode); every combination survives, and each bit has its own name.
+TEST(Wire, AStateCarriesItsFactsBitByBit) {
+  const TeamKey key = test_key();
+  ReplayWindow window;
+  WireCounters c;
+  std::uint64_t seq = 1;
+  for (unsigned facts = 0; facts <= 0xff; ++facts) {
+    StateMsg s;
+    s.pose = {1.0, 2.0, 0.5};
+    s.facts = static_cast<std::uint8_t>(facts);
+    const auto d = encoded({2, seq++, s}, key);
+    ASSERT_EQ(d[kHeaderBytes + 3 * 8], facts);  // body: pose (3 f64), then the facts
+    Message got;
+    ASSERT_EQ(refusal(decode(d, key, window, c), &got), kAccepted) << facts;
+    EXPECT_EQ(std::get<StateMsg>(got.body).facts, facts);
+  }
+  const std::uint8_t bits[] = {StateFacts::kArrived,   StateFacts::kPlanning,  StateFacts::kReplanning,
+                               StateFacts::kAtSafePlace, StateFacts::kSurveying, StateFacts::kWaitsHere,
+                               StateFacts::kStopped,   StateFacts::kFinished};
+  std::uint8_t all = 0;
+  for (const std::uint8_t b : bits) {
+    EXPECT_EQ(b & (b - 1), 0) << "a fact is one bit";
+    EXPECT_EQ(all & b, 0) << "and no two share it";
+    all = static_cast<std::uint8_t>(all | b);
+    EXPECT_STRNE(fact_name(b), "?");
+    for (const std::uint8_t o : bits) {
+      if (o == b) continue;
+      EXPECT_STRNE(fact_name(b), fact_name(o));
+    }
+  }
+  EXPECT_STREQ(fact_name(0), "?");
+  EXPECT_STREQ(fact_name(StateFacts::kArrived | StateFacts::kWaitsHere), "?");
+}
+
 TEST(Wire, ForgedDatagramsAreRefusedAndChangeNothing) {
   const TeamKey key = test_key(), other = test_key(99);
   ReplayWindow window;
   WireCounters c;
   const Message m{2, 50, PollMsg{1, kToAll}};
-  Message got = Message{9, 9, AckMsg{1, 2}};
+  Message got;
   // Signed with another key.
-  EXPECT_EQ(decode(encoded(m, other), key, window, c, got), Rejection::kForged);
+  EXPECT_EQ(refusal(decode(encoded(m, other), key, window, c), &got), DecodeError::kForged);
   // Every single bit flipped, anywhere after the version byte.
   auto d = encoded(m, key);
   for (std::size_t i = 1; i < d.size(); ++i) {
     for (int bit = 0; bit < 8; ++bit) {
       auto e = d;
       e[i] ^= static_cast<std::uint8_t>(1u << bit);
-      const Rejection r = decode(e, key, window, c, got);
-      EXPECT_TRUE(r == Rejection::kForged || r == Rejection::kBadSender) << i << " " << bit;
+      const auto r = refusal(decode(e, key, window, c), &got);
+      EXPECT_TRUE(r == DecodeError::kForged || r == DecodeError::kBadSender) << i << " " << bit;
     }
   }
-  EXPECT_EQ(got.sender, 9);  // out untouched
   EXPECT_EQ(c.accepted, 0u);
   // The window was not moved by any of them: the genuine datagram still goes through.
-  EXPECT_EQ(decode(d, key, window, c, got), Rejection::kNone);
-  EXPECT_GT(c.rejected[static_cast<std::size_t>(Rejection::kForged)], 8u * (d.size() - 5));
+  EXPECT_EQ(refusal(decode(d, key, window, c), &got), kAccepted);
+  EXPECT_GT(c.rejected[static_cast<std::size_t>(DecodeError::kForged)], 8u * (d.size() - 5));
 }
 
 TEST(Wire, ReplaysAndTooOldAreRefused) {
@@ -161,21 +206,21 @@ TEST(Wire, ReplaysAndTooOldAreRefused) {
   WireCounters c;
   Message got;
   const auto d100 = encoded({1, 100, PollMsg{}}, key);
-  EXPECT_EQ(decode(d100, key, window, c, got), Rejection::kNone);
-  EXPECT_EQ(decode(d100, key, window, c, got), Rejection::kReplayed);
+  EXPECT_EQ(refusal(decode(d100, key, window, c), &got), kAccepted);
+  EXPECT_EQ(refusal(decode(d100, key, window, c), &got), DecodeError::kReplayed);
   // Out of order within the window is fine, once.
   const auto d90 = encoded({1, 90, PollMsg{}}, key);
-  EXPECT_EQ(decode(d90, key, window, c, got), Rejection::kNone);
-  EXPECT_EQ(decode(d90, key, window, c, got), Rejection::kReplayed);
-  EXPECT_EQ(decode(encoded({1, 100 + 64, PollMsg{}}, key), key, window, c, got), Rejection::kNone);
-  EXPECT_EQ(decode(d90, key, window, c, got), Rejection::kTooOld);
-  EXPECT_EQ(decode(d100, key, window, c, got), Rejection::kTooOld);
+  EXPECT_EQ(refusal(decode(d90, key, window, c), &got), kAccepted);
+  EXPECT_EQ(refusal(decode(d90, key, window, c), &got), DecodeError::kReplayed);
+  EXPECT_EQ(refusal(decode(encoded({1, 100 + 64, PollMsg{}}, key), key, window, c), &got), kAccepted);
+  EXPECT_EQ(refusal(decode(d90, key, window, c), &got), DecodeError::kTooOld);
+  EXPECT_EQ(refusal(decode(d100, key, window, c), &got), DecodeError::kTooOld);
   // Another sender's sequence is its own.
-  EXPECT_EQ(decode(encoded({2, 100, PollMsg{}}, key), key, window, c, got), Rejection::kNone);
+  EXPECT_EQ(refusal(decode(encoded({2, 100, PollMsg{}}, key), key, window, c), &got), kAccepted);
   // A restarted robot starts above what it sent before (its start time in microseconds).
-  EXPECT_EQ(decode(encoded({1, 5'000'000'000ULL, PollMsg{}}, key), key, window, c, got), Rejection::kNone);
-  EXPECT_EQ(c.rejected[static_cast<std::size_t>(Rejection::kReplayed)], 2u);
-  EXPECT_EQ(c.rejected[static_cast<std::size_t>(Rejection::kTooOld)], 2u);
+  EXPECT_EQ(refusal(decode(encoded({1, 5'000'000'000ULL, PollMsg{}}, key), key, window, c), &got), kAccepted);
+  EXPECT_EQ(c.rejected[static_cast<std::size_t>(DecodeError::kReplayed)], 2u);
+  EXPECT_EQ(c.rejected[static_cast<std::size_t>(DecodeError::kTooOld)], 2u);
 }
 
 TEST(Wire, TruncatedOversizeVersionSenderAndTypeAreRefused) {
@@ -185,20 +230,21 @@ TEST(Wire, TruncatedOversizeVersionSenderAndTypeAreRefused) {
   Message got;
   const auto d = encoded({1, 7, AckMsg{3, 0}}, key);
   for (std::size_t n = 0; n < kMinDatagram; ++n)
-    EXPECT_EQ(decode(std::span(d).first(std::min(n, d.size())), key, window, c, got), Rejection::kTruncated) << n;
+    EXPECT_EQ(refusal(decode(std::span(d).first(std::min(n, d.size())), key, window, c), &got), DecodeError::kTruncated) << n;
   std::vector<std::uint8_t> big(kMaxDatagram + 1, 0);
-  EXPECT_EQ(decode(big, key, window, c, got), Rejection::kOversize);
-  EXPECT_EQ(decode(signed_raw(key, kWireVersion + 1, 6, 1, 8, {3, 0, 0, 0, 0, 0}), key, window, c, got),
-            Rejection::kBadVersion);
-  // Versions 1 (readings without their flags byte) and 2 (states without their step) are not read
-  // as this one.
-  static_assert(kWireVersion == 3);
-  EXPECT_EQ(decode(signed_raw(key, 1, 6, 1, 8, {3, 0, 0, 0, 0, 0}), key, window, c, got), Rejection::kBadVersion);
-  EXPECT_EQ(decode(signed_raw(key, 2, 6, 1, 8, {3, 0, 0, 0, 0, 0}), key, window, c, got), Rejection::kBadVersion);
-  EXPECT_EQ(decode(signed_raw(key, kWireVersion, 6, 64, 8, {3, 0, 0, 0, 0, 0}), key, window, c, got), Rejection::kBadSender);
-  EXPECT_EQ(decode(d, key, window, c, got, /*expected_sender=*/2), Rejection::kBadSender);
-  EXPECT_EQ(decode(signed_raw(key, kWireVersion, 0, 1, 8, {}), key, window, c, got), Rejection::kBadType);
-  EXPECT_EQ(decode(signed_raw(key, kWireVersion, 8, 1, 9, {}), key, window, c, got), Rejection::kBadType);  // after kRmDirective
+  EXPECT_EQ(refusal(decode(big, key, window, c), &got), DecodeError::kOversize);
+  EXPECT_EQ(refusal(decode(signed_raw(key, kWireVersion + 1, 6, 1, 8, {3, 0, 0, 0, 0, 0}), key, window, c), &got),
+            DecodeError::kBadVersion);
+  // Versions 1 (readings without their flags byte), 2 (states without their step) and 3 (states
+  // with the sender's mode where the facts are) are not read as this one.
+  static_assert(kWireVersion == 4);
+  EXPECT_EQ(refusal(decode(signed_raw(key, 1, 6, 1, 8, {3, 0, 0, 0, 0, 0}), key, window, c), &got), DecodeError::kBadVersion);
+  EXPECT_EQ(refusal(decode(signed_raw(key, 2, 6, 1, 8, {3, 0, 0, 0, 0, 0}), key, window, c), &got), DecodeError::kBadVersion);
+  EXPECT_EQ(refusal(decode(signed_raw(key, 3, 6, 1, 8, {3, 0, 0, 0, 0, 0}), key, window, c), &got), DecodeError::kBadVersion);
+  EXPECT_EQ(refusal(decode(signed_raw(key, kWireVersion, 6, 64, 8, {3, 0, 0, 0, 0, 0}), key, window, c), &got), DecodeError::kBadSender);
+  EXPECT_EQ(refusal(decode(d, key, window, c, /*expected_sender=*/2), &got), DecodeError::kBadSender);
+  EXPECT_EQ(refusal(decode(signed_raw(key, kWireVersion, 0, 1, 8, {}), key, window, c), &got), DecodeError::kBadType);
+  EXPECT_EQ(refusal(decode(signed_raw(key, kWireVersion, 8, 1, 9, {}), key, window, c), &got), DecodeError::kBadType);  // after kRmDirective
   EXPECT_EQ(c.accepted, 0u);
 }
 
@@ -209,15 +255,15 @@ TEST(Wire, MalformedAndImpossibleBodiesAreRefused) {
   Message got;
   std::uint64_t seq = 1;
   auto dec = [&](std::uint8_t type, const std::vector<std::uint8_t>& body) {
-    return decode(signed_raw(key, kWireVersion, type, 1, seq++, body), key, window, c, got);
+    return refusal(decode(signed_raw(key, kWireVersion, type, 1, seq++, body), key, window, c), &got);
   };
   // Ack: 6 bytes; 5 is short, 7 has a trailing byte.
-  EXPECT_EQ(dec(6, {1, 0, 0, 0, 2}), Rejection::kMalformed);
-  EXPECT_EQ(dec(6, {1, 0, 0, 0, 2, 0, 9}), Rejection::kMalformed);
-  EXPECT_EQ(dec(6, {1, 0, 0, 0, 2, 0}), Rejection::kNone);
+  EXPECT_EQ(dec(6, {1, 0, 0, 0, 2}), DecodeError::kMalformed);
+  EXPECT_EQ(dec(6, {1, 0, 0, 0, 2, 0, 9}), DecodeError::kMalformed);
+  EXPECT_EQ(dec(6, {1, 0, 0, 0, 2, 0}), kAccepted);
   // Readings: a count over capacity.
   std::vector<std::uint8_t> batch = {0xff, 0xff, 0, 0, static_cast<std::uint8_t>(kMaxBatchReadings + 1)};
-  EXPECT_EQ(dec(4, batch), Rejection::kMalformed);
+  EXPECT_EQ(dec(4, batch), DecodeError::kMalformed);
   // A reading with +20 dBm, one with NaN, one 1e308 m away.
   auto one_reading = [](float rssi, double x, std::uint8_t flags = 0) {
     std::vector<std::uint8_t> b = {0xff, 0xff, 0, 0, 1, 2, 0, 1, 0, 0, 0};
@@ -232,24 +278,24 @@ TEST(Wire, MalformedAndImpossibleBodiesAreRefused) {
     b.push_back(flags);  // the reading's flags
     return b;
   };
-  EXPECT_EQ(dec(4, one_reading(-50.0f, 2.0)), Rejection::kNone);
-  EXPECT_EQ(dec(4, one_reading(20.0f, 2.0)), Rejection::kImpossibleValue);
-  EXPECT_EQ(dec(4, one_reading(-1000.0f, 2.0)), Rejection::kImpossibleValue);
-  EXPECT_EQ(dec(4, one_reading(std::numeric_limits<float>::quiet_NaN(), 2.0)), Rejection::kImpossibleValue);
-  EXPECT_EQ(dec(4, one_reading(-50.0f, 1e308)), Rejection::kImpossibleValue);
-  EXPECT_EQ(dec(4, one_reading(-50.0f, std::numeric_limits<double>::infinity())), Rejection::kImpossibleValue);
+  EXPECT_EQ(dec(4, one_reading(-50.0f, 2.0)), kAccepted);
+  EXPECT_EQ(dec(4, one_reading(20.0f, 2.0)), DecodeError::kImpossibleValue);
+  EXPECT_EQ(dec(4, one_reading(-1000.0f, 2.0)), DecodeError::kImpossibleValue);
+  EXPECT_EQ(dec(4, one_reading(std::numeric_limits<float>::quiet_NaN(), 2.0)), DecodeError::kImpossibleValue);
+  EXPECT_EQ(dec(4, one_reading(-50.0f, 1e308)), DecodeError::kImpossibleValue);
+  EXPECT_EQ(dec(4, one_reading(-50.0f, std::numeric_limits<double>::infinity())), DecodeError::kImpossibleValue);
   // The reading's flags: bit 0 censored; any other bit is malformed, and so is a missing byte.
-  ASSERT_EQ(dec(4, one_reading(-93.0f, 2.0, kReadingCensored)), Rejection::kNone);
+  ASSERT_EQ(dec(4, one_reading(-93.0f, 2.0, kReadingCensored)), kAccepted);
   EXPECT_TRUE(std::get<ReadingsMsg>(got.body).readings[0].censored);
-  EXPECT_EQ(dec(4, one_reading(-93.0f, 2.0, 0x02)), Rejection::kMalformed);
-  EXPECT_EQ(dec(4, one_reading(-93.0f, 2.0, 0x80)), Rejection::kMalformed);
-  EXPECT_EQ(dec(4, one_reading(-93.0f, 2.0, 0xff)), Rejection::kMalformed);
+  EXPECT_EQ(dec(4, one_reading(-93.0f, 2.0, 0x02)), DecodeError::kMalformed);
+  EXPECT_EQ(dec(4, one_reading(-93.0f, 2.0, 0x80)), DecodeError::kMalformed);
+  EXPECT_EQ(dec(4, one_reading(-93.0f, 2.0, 0xff)), DecodeError::kMalformed);
   auto no_flags = one_reading(-50.0f, 2.0);
   no_flags.pop_back();
-  EXPECT_EQ(dec(4, no_flags), Rejection::kMalformed);
+  EXPECT_EQ(dec(4, no_flags), DecodeError::kMalformed);
   EXPECT_EQ(c.accepted, 3u);
-  EXPECT_EQ(c.rejected[static_cast<std::size_t>(Rejection::kMalformed)], 7u);
-  EXPECT_EQ(c.rejected[static_cast<std::size_t>(Rejection::kImpossibleValue)], 5u);
+  EXPECT_EQ(c.rejected[static_cast<std::size_t>(DecodeError::kMalformed)], 7u);
+  EXPECT_EQ(c.rejected[static_cast<std::size_t>(DecodeError::kImpossibleValue)], 5u);
 }
 
 TEST(Wire, EncodeRefusesWhatDoesNotFitOrIsNotFinite) {
@@ -257,13 +303,17 @@ TEST(Wire, EncodeRefusesWhatDoesNotFitOrIsNotFinite) {
   std::vector<std::uint8_t> out(kMaxDatagram);
   ReadingsMsg b = full_batch();
   b.count = kMaxBatchReadings + 1;
-  EXPECT_EQ(encode({1, 1, b}, key, out), 0u);
+  auto error_of = [](const Encoded& e) { return e.ok() ? std::nullopt : std::optional<EncodeError>(e.error()); };
+  EXPECT_EQ(error_of(encode({1, 1, b}, key, out)), EncodeError::kOutOfRange);
   StateMsg s;
   s.pose.x = std::nan("");
-  EXPECT_EQ(encode({1, 1, s}, key, out), 0u);
-  EXPECT_EQ(encode({64, 1, PollMsg{}}, key, out), 0u);  // sender beyond the team's range
+  EXPECT_EQ(error_of(encode({1, 1, s}, key, out)), EncodeError::kOutOfRange);
+  EXPECT_EQ(error_of(encode({64, 1, PollMsg{}}, key, out)), EncodeError::kBadSender);  // beyond the team's range
   std::vector<std::uint8_t> small(20);
-  EXPECT_EQ(encode({1, 1, full_batch()}, key, small), 0u);
+  EXPECT_EQ(error_of(encode({1, 1, full_batch()}, key, small)), EncodeError::kNoRoom);
+  std::vector<std::uint8_t> tiny(kMinDatagram - 1);
+  EXPECT_EQ(error_of(encode({1, 1, PollMsg{}}, key, tiny)), EncodeError::kNoRoom);
+  EXPECT_EQ(error_of(encode({1, 1, PollMsg{}}, key, out)), std::nullopt);
 }
 
 TEST(Wire, EncodeAndDecodeDoNotAllocate) {
@@ -277,9 +327,11 @@ TEST(Wire, EncodeAndDecodeDoNotAllocate) {
   for (std::uint64_t i = 1; i <= 100; ++i) {
     Message mi = m;
     mi.seq = i;
-    const std::size_t n = encode(mi, key, buf);
-    ASSERT_GT(n, 0u);
-    ASSERT_EQ(decode(std::span(buf).first(n), key, window, c, got), Rejection::kNone);
+    const Encoded n = encode(mi, key, buf);
+    ASSERT_TRUE(n.ok());
+    const Decoded d = decode(std::span(buf).first(n.value()), key, window, c);
+    ASSERT_TRUE(d.ok());
+    got = d.value();
   }
   EXPECT_EQ(wire.violations(), 0u);
 }

@@ -34,22 +34,22 @@ extern "C" int LLVMFuzzerTestOneInput(const std::uint8_t* data, std::size_t size
   }
   ReplayWindow window;
   WireCounters counters;
-  Message m;
-  const Rejection r = decode(d, key(), window, counters, m);
-  if (r == Rejection::kNone) {
+  const Decoded got = decode(d, key(), window, counters);
+  if (got.ok()) {
     std::array<std::uint8_t, kMaxDatagram> again{};
-    const std::size_t n = encode(m, key(), again);
+    const Encoded n = encode(got.value(), key(), again);
     // Decoding wraps the yaw into (-pi, pi], so the bytes may differ there; the message may not.
-    if (n == 0) std::abort();
+    if (!n.ok()) std::abort();
     ReplayWindow w2;
-    Message m2;
-    if (decode(std::span(again).first(n), key(), w2, counters, m2) != Rejection::kNone) std::abort();
+    const Decoded m2 = decode(std::span(again).first(n.value()), key(), w2, counters);
+    if (!m2.ok()) std::abort();
     std::array<std::uint8_t, kMaxDatagram> third{};
-    const std::size_t n3 = encode(m2, key(), third);
-    if (n3 != n || std::memcmp(third.data(), again.data(), n) != 0) std::abort();
+    const Encoded n3 = encode(m2.value(), key(), third);
+    if (!n3.ok() || n3.value() != n.value() || std::memcmp(third.data(), again.data(), n.value()) != 0) std::abort();
     // The same datagram again is a replay.
-    if (decode(d, key(), window, counters, m2) != Rejection::kReplayed) std::abort();
-  } else if (counters.rejected_total() != 1) {
+    const Decoded replay = decode(d, key(), window, counters);
+    if (replay.ok() || replay.error() != DecodeError::kReplayed) std::abort();
+  } else if (counters.rejected_total() != 1 || counters.rejected[static_cast<std::size_t>(got.error())] != 1) {
     std::abort();
   }
   return 0;

@@ -1,5 +1,5 @@
 // commap-team: the team's radio datagrams, made by the firmware's own encoder and signed with
-// the team key, come out as JSON lines (state: mode and pose; readings: the held count);
+// the team key, come out as JSON lines (state: its facts and pose; readings: the held count);
 // forged, replayed and malformed datagrams are refused and named.
 #include <gtest/gtest.h>
 
@@ -29,7 +29,9 @@ constexpr const char* kKeyHex = "00112233445566778899aabbccddeeff001122334455667
 
 std::vector<std::uint8_t> datagram(const wire::Message& m, const wire::TeamKey& key, int frame_sender) {
   std::array<std::uint8_t, wire::kMaxDatagram> body{};
-  const std::size_t n = wire::encode(m, key, body);
+  const wire::Encoded e = wire::encode(m, key, body);
+  EXPECT_TRUE(e.ok());
+  const std::size_t n = e.ok() ? e.value() : 0;
   std::vector<std::uint8_t> frame(commap::hal::kMaxRadioFrame);
   frame.resize(commap::hal::encode_radio_frame(frame_sender, {body.data(), n}, frame));
   return frame;
@@ -55,7 +57,7 @@ TEST(CommapTeam, StateAndReadingsMessagesBecomeJsonLinesAndBadOnesAreRefused) {
   state.seq = 1000;
   wire::StateMsg s;
   s.pose = {12.5, 7.25, 0.5};
-  s.mode = static_cast<std::uint8_t>(commap::firmware::Mode::kDriving);
+  s.facts = wire::StateFacts::kArrived | wire::StateFacts::kWaitsHere;
   state.body = s;
   wire::Message readings;
   readings.sender = 2;
@@ -87,13 +89,13 @@ TEST(CommapTeam, StateAndReadingsMessagesBecomeJsonLinesAndBadOnesAreRefused) {
   std::string out;
   while (std::fgets(line, sizeof line, p) != nullptr) out += line;
   EXPECT_EQ(WEXITSTATUS(::pclose(p)), 0) << out;
-  EXPECT_NE(out.find("\"type\": \"state\", \"robot\": 2, \"mode\": \"driving\", \"x\": 12.5, \"y\": 7.25, \"yaw\": 0.5}"),
+  EXPECT_NE(out.find("\"type\": \"state\", \"robot\": 2, \"facts\": [\"arrived\", \"waits here\"], \"x\": 12.5, \"y\": 7.25, \"yaw\": 0.5}"),
             std::string::npos) << out;
   EXPECT_NE(out.find("\"type\": \"readings\", \"robot\": 2, \"summary\": [[2, 40], [3, 17]], \"held\": 57"),
             std::string::npos) << out;
-  EXPECT_NE(out.find("\"reason\": \"" + std::string(wire::describe(wire::Rejection::kReplayed))), std::string::npos) << out;
-  EXPECT_NE(out.find("\"reason\": \"" + std::string(wire::describe(wire::Rejection::kForged))), std::string::npos) << out;
-  EXPECT_NE(out.find("\"robot\": 5, \"reason\": \"" + std::string(wire::describe(wire::Rejection::kBadSender))),
+  EXPECT_NE(out.find("\"reason\": \"" + std::string(wire::to_string(wire::DecodeError::kReplayed))), std::string::npos) << out;
+  EXPECT_NE(out.find("\"reason\": \"" + std::string(wire::to_string(wire::DecodeError::kForged))), std::string::npos) << out;
+  EXPECT_NE(out.find("\"robot\": 5, \"reason\": \"" + std::string(wire::to_string(wire::DecodeError::kBadSender))),
             std::string::npos) << out;
   EXPECT_NE(out.find("radio frame: "), std::string::npos) << out;
 }

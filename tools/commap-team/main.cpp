@@ -1,5 +1,5 @@
 // commap-team: what the team's robots say over the radio, as JSON lines: every state message
-// (mode and pose) and every readings summary (how many readings each robot holds), verified
+// (what it says it does, as the facts its teammates act on, and its pose) and every readings summary (how many readings each robot holds), verified
 // with the team key. Read-only: it listens beside the robots (the ROS team status node runs it).
 #include <arpa/inet.h>
 #include <netinet/in.h>
@@ -32,16 +32,18 @@ long long monotonic_ns() {
   return static_cast<long long>(ts.tv_sec) * 1000000000LL + ts.tv_nsec;
 }
 
-const char* mode_name(std::uint8_t m) {
-  if (m > static_cast<std::uint8_t>(commap::firmware::Mode::kSurvey)) return "unknown";
-  return commap::firmware::to_string(static_cast<commap::firmware::Mode>(m));
-}
-
 void print_message(const wire::Message& m, long long t) {
   if (const auto* s = std::get_if<wire::StateMsg>(&m.body)) {
-    std::printf("{\"t_ns\": %lld, \"type\": \"state\", \"robot\": %u, \"mode\": \"%s\", \"x\": %.17g, \"y\": %.17g, "
-                "\"yaw\": %.17g}\n",
-                t, m.sender, mode_name(s->mode), s->pose.x, s->pose.y, s->pose.yaw);
+    // The wire carries no mode (telemetry of the robot's own), only the facts it says.
+    std::printf("{\"t_ns\": %lld, \"type\": \"state\", \"robot\": %u, \"facts\": [", t, m.sender);
+    const char* sep = "";
+    for (int bit = 0; bit < 8; ++bit) {
+      const auto f = static_cast<std::uint8_t>(1u << bit);
+      if ((s->facts & f) == 0) continue;
+      std::printf("%s\"%s\"", sep, wire::fact_name(f));
+      sep = ", ";
+    }
+    std::printf("], \"x\": %.17g, \"y\": %.17g, \"yaw\": %.17g}\n", s->pose.x, s->pose.y, s->pose.yaw);
   } else if (const auto* r = std::get_if<wire::ReadingsMsg>(&m.body)) {
     // The summary says, per taker, the sequence below which the sender holds every reading of
     // that taker: their sum is how many readings it holds.
@@ -124,13 +126,12 @@ int main(int argc, char** argv) {
       std::printf("{\"t_ns\": %lld, \"type\": \"refused\", \"reason\": \"radio frame: %s\"}\n", t,
                   commap::hal::describe(frame.error));
     } else {
-      wire::Message m;
-      const wire::Rejection r = wire::decode(frame.payload, key.value(), window, counters, m, frame.sender_id);
-      if (r == wire::Rejection::kNone) {
-        print_message(m, t);
+      const wire::Decoded m = wire::decode(frame.payload, key.value(), window, counters, frame.sender_id);
+      if (m.ok()) {
+        print_message(m.value(), t);
       } else {
         std::printf("{\"t_ns\": %lld, \"type\": \"refused\", \"robot\": %d, \"reason\": \"%s\"}\n", t, frame.sender_id,
-                    wire::describe(r));
+                    wire::to_string(m.error()));
       }
     }
     if (std::fflush(stdout) != 0) break;  // the reader went away

@@ -759,9 +759,11 @@ class TeamStatus(unittest.TestCase):
             time.sleep(1.5)  # the node and its listener up
             # Robot 0 drives 5 m; robot 1 moves 1 m and holds 13 readings; the last line is the
             # one before it again: a replay, refused.
-            lines = ['state 0 10 4 1.0 1.0 0.0', 'state 0 11 4 4.0 5.0 0.5', 'readings 0 12 0 20',
-                     'state 1 10 8 30.0 12.0 -1.0', 'readings 1 11 0 20', 'readings 1 12 1 13',
-                     'state 1 13 8 31.0 12.0 -1.0', 'state 1 13 8 31.0 12.0 -1.0']
+            # The third number is the state's facts: robot 0 says none (driving), robot 1 33
+            # (arrived, waits here), then 128 (finished).
+            lines = ['state 0 10 0 1.0 1.0 0.0', 'state 0 11 0 4.0 5.0 0.5', 'readings 0 12 0 20',
+                     'state 1 10 33 30.0 12.0 -1.0', 'readings 1 11 0 20', 'readings 1 12 1 13',
+                     'state 1 13 128 31.0 12.0 -1.0', 'state 1 13 128 31.0 12.0 -1.0']
             send = subprocess.run([os.path.join(BUILD, 'ros', 'team_send'), self.KEY, str(port)],
                                   input='\n'.join(lines) + '\n', text=True, capture_output=True)
             self.assertEqual(send.returncode, 0, send.stderr)
@@ -774,10 +776,10 @@ class TeamStatus(unittest.TestCase):
                 return by if r0 and r1 and r0.get('x') == '4.000' and r1.get('x') == '31.000' and \
                     r1['readings_held'] == '13' else None
             by = wait_for(status, 10, 'the status of both robots (log: %s)' % node.log_path)
-            self.assertEqual(by['commap robot 0']['mode'], 'driving')
+            self.assertEqual(by['commap robot 0']['facts'], 'none')
             self.assertEqual(by['commap robot 0']['distance_m'], '5.00')
             self.assertEqual(by['commap robot 0']['readings_held'], '20')
-            self.assertEqual(by['commap robot 1']['mode'], 'finished')
+            self.assertEqual(by['commap robot 1']['facts'], 'finished')
             self.assertEqual(by['commap robot 1']['distance_m'], '1.00')
             wait_for(lambda: 'datagram refused' in log_of(node), 5, 'the replay to be refused with a log line')
             self.assertIsNone(node.poll())

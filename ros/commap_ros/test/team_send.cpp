@@ -1,7 +1,7 @@
 // Test helper for make ros-check: sends what robots broadcast (state and readings messages,
 // made by the firmware's own encoder and signed with the team key) to a UDP port, one per line
 // of stdin, so the team status node is tested on the real wire format.
-//   team_send KEY_HEX PORT    lines: "state ROBOT SEQ MODE X Y YAW" | "readings ROBOT SEQ TAKER HELD_BELOW"
+//   team_send KEY_HEX PORT    lines: "state ROBOT SEQ FACTS X Y YAW" | "readings ROBOT SEQ TAKER HELD_BELOW"
 #include <arpa/inet.h>
 #include <netinet/in.h>
 #include <sys/socket.h>
@@ -34,13 +34,13 @@ int main(int argc, char** argv) {
   char line[256];
   while (std::fgets(line, sizeof line, stdin) != nullptr) {
     wire::Message m;
-    unsigned robot = 0, mode = 0, taker = 0, held = 0;
+    unsigned robot = 0, facts = 0, taker = 0, held = 0;
     unsigned long long seq = 0;
     double x = 0, y = 0, yaw = 0;
-    if (std::sscanf(line, "state %u %llu %u %lf %lf %lf", &robot, &seq, &mode, &x, &y, &yaw) == 6) {
+    if (std::sscanf(line, "state %u %llu %u %lf %lf %lf", &robot, &seq, &facts, &x, &y, &yaw) == 6) {
       wire::StateMsg s;
       s.pose = {x, y, yaw};
-      s.mode = static_cast<std::uint8_t>(mode);
+      s.facts = static_cast<std::uint8_t>(facts);  // wire::StateFacts bits
       m.body = s;
     } else if (std::sscanf(line, "readings %u %llu %u %u", &robot, &seq, &taker, &held) == 4) {
       wire::ReadingsMsg r;
@@ -54,7 +54,8 @@ int main(int argc, char** argv) {
     m.sender = static_cast<std::uint16_t>(robot);
     m.seq = seq;
     std::uint8_t body[wire::kMaxDatagram], frame[commap::hal::kMaxRadioFrame];
-    const std::size_t n = wire::encode(m, key.value(), body);
+    const wire::Encoded e = wire::encode(m, key.value(), body);
+    const std::size_t n = e.ok() ? e.value() : 0;
     const std::size_t f = commap::hal::encode_radio_frame(static_cast<int>(robot), {body, n}, frame);
     if (n == 0 || f == 0 || ::sendto(fd, frame, f, 0, reinterpret_cast<const sockaddr*>(&to), sizeof to) < 0) {
       std::fprintf(stderr, "team_send: could not encode or send: %s", line);
