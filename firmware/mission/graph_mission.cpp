@@ -18,6 +18,14 @@ void GraphMission::fill_state(wire::StateMsg& s) const {
   if (state_ != State::kDriving) s.facts = wire::StateFacts::kArrived | wire::StateFacts::kWaitsHere;
 }
 
+// Every way into a step starts its wait afresh: an unreachable step kept the flags of the step
+// before (its poll done, its dwell over), so it was left at once, unmeasured.
+void GraphMission::arrive_at_step(hal::Nanos t) {
+  change(state_, State::kAtStep);
+  arrived_ = t;
+  polled_ = false;
+}
+
 void GraphMission::run(hal::Nanos t) {
   const bool ready = s_.jobs->take_ready(t);
   const auto& route = config().graph_route;
@@ -31,19 +39,15 @@ void GraphMission::run(hal::Nanos t) {
     case State::kDriving: {
       if (ready && s_.jobs->is_path_to(goal)) {
         if (s_.jobs->job().ok) s_.drive->start(s_.jobs->job().path);
-        else change(state_, State::kAtStep);  // unreachable: measure from here
+        else arrive_at_step(t);  // unreachable: measure from here
         break;
       }
       if (s_.jobs->idle() && !s_.drive->active()) {
         if (path_posted_ || distance(here(), goal) <= limits().arrive_radius_m) {
-          change(state_, State::kAtStep);
+          arrive_at_step(t);
         } else if (s_.jobs->post_path(here(), goal)) {
           path_posted_ = true;
         }
-      }
-      if (state_ == State::kAtStep) {
-        arrived_ = t;
-        polled_ = false;
       }
       break;
     }

@@ -31,6 +31,8 @@ class GraphMission final : public Mission {
   std::uint16_t step() const { return step_; }
 
  private:
+  void arrive_at_step(hal::Nanos t);  // there (or it cannot get there): wait, poll, dwell
+
   State state_ = State::kDriving;
   std::uint16_t step_ = 0;
   bool path_posted_ = false, polled_ = false;

@@ -90,6 +90,42 @@ TEST_F(GraphMissionTest, ATeammateThatNeverComesIsNotWaitedForPastTheLimit) {
   EXPECT_EQ(b.team.polls, 1);
 }
 
+// A step whose place cannot be reached is measured from where the robot stands, as any other:
+// it waits there for the team (up to the limit, counted from its arrival there), polls once and
+// dwells. The flags of the step before (its poll done, its arrival time) must not carry over:
+// they made it leave at once, unmeasured.
+TEST_F(GraphMissionTest, AnUnreachableStepIsMeasuredFromWhereItStands) {
+  b.pose = {5.0, 1.0, 0.0};  // at the first step's place
+  tick();
+  ASSERT_EQ(m->state(), State::kAtStep);
+  teammate_at(0, heard::kArrived);
+  tick();
+  ASSERT_EQ(b.team.polls, 1);
+  tick(3.5);  // the dwell
+  ASSERT_EQ(m->state(), State::kDriving);
+  ASSERT_EQ(m->step(), 1);
+  tick();  // asks for the path to the second step
+  ASSERT_EQ(b.jobs.job().kind, JobKind::kPath);
+  ASSERT_DOUBLE_EQ(b.jobs.job().to.y, 5.0);
+  tick(60.0);  // the path takes long: the first step's arrival is 64 s old
+  ASSERT_TRUE(b.finish_job([](Job& j) { j.ok = false; }));
+  tick();
+  ASSERT_EQ(m->state(), State::kAtStep);
+  EXPECT_EQ(m->step(), 1);
+  // The teammate is still at the first step: it waits, past where the old arrival would end it.
+  tick(60.0);
+  EXPECT_EQ(m->state(), State::kAtStep);
+  EXPECT_EQ(m->step(), 1);
+  EXPECT_EQ(b.team.polls, 1);
+  teammate_at(1, heard::kArrived);
+  tick();
+  EXPECT_EQ(b.team.polls, 2);  // the step is measured
+  EXPECT_EQ(m->step(), 1);
+  tick(3.5);
+  EXPECT_EQ(m->step(), 2);
+  EXPECT_EQ(b.counters.configurations, 2u);
+}
+
 TEST_F(GraphMissionTest, StaysWhenTheRouteIsDone) {
   b.config.graph_route.clear();
   tick();
