@@ -303,8 +303,9 @@ void Node::Impl::send_state() {
   mission->fill_state(s);  // the facts its teammates act on; an RM leader's centre, a graph robot's step
   // A robot that stands for good says that instead. One whose base is down or whose pose is lost
   // stands (task_follow): the team hears it stopped, not in the step its mission is in (the wire
-  // has no "lost"; firmware/README.md, "The mode says so").
-  if (halted || condition_of(board.base->state(), have_pose && !pose_fresh) != Condition::kNominal) {
+  // has no "lost"; firmware/README.md, "The mode says so"). A halted one sends nothing more
+  // (task_comms).
+  if (condition_of(board.base->state(), have_pose && !pose_fresh) != Condition::kNominal) {
     s.facts = wire::StateFacts::kStopped;
   } else if (finished) {
     s.facts = wire::StateFacts::kFinished;

@@ -197,7 +197,8 @@ void RmLeader::run(hal::Nanos t) {
     case State::kAtCentre: {  // (3) -> (4): wait for every follower at its safe place
       stand_still();
       bool all = true;
-      for (const int f : round_) all = all && s_.team->connected(f, t) && says(s_.team->peer(f), wire::StateFacts::kAtSafePlace);
+      for (const int f : round_)
+        all = all && s_.team->connected(f, t) && says(s_.team->peer(f), wire::StateFacts::kAtSafePlace);
       const bool late = t > deadline_ + seconds(limits().leader_silence_s);
       if (all || late) {
         if (!all) ++s_.counters->deadlines_missed;  // the late ones start when they get there

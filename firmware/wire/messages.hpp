@@ -75,8 +75,9 @@ struct StateFacts {
   // teammate) once it has heard nothing of it for the team's silence limit: a teammate that no
   // longer hears it places its censored readings there that long (node_comms.cpp).
   static constexpr std::uint8_t kWaitsHere = 1u << 5;
-  // Its base stands and will not drive on by itself: halted (killed), the base down or the pose
-  // lost (the wire says no more: the pose is its last known one). A teammate places it there.
+  // Its base stands and will not drive on by itself: the base down or the pose lost (the wire
+  // says no more: the pose is its last known one). A teammate places it there. (A halted robot
+  // sends nothing more.)
   static constexpr std::uint8_t kStopped = 1u << 6;
   // The mission time is over: it stands for the final merge. A teammate places it there.
   static constexpr std::uint8_t kFinished = 1u << 7;

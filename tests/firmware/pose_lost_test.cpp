@@ -192,5 +192,23 @@ TEST(PoseLost, ATeammateHearsALostRobotAsStopped) {
   EXPECT_EQ(heard_facts(team, 0, 1), wire::StateFacts::kStopped);
 }
 
+// The node's own facts replace the mission's when the robot stands for good: the mission time
+// over (finished; a lost one: stopped, above); teammates place a silent one there for up to 60 s.
+// A halted robot sends no state at all.
+TEST(NodeState, AFinishedRobotIsHeardFinishedAndAHaltedOneNotAtAll) {
+  TeamOptions o;
+  o.minutes = 0.5;
+  Team team(o);
+  team.run_seconds(10.0);
+  const int before = heard_facts(team, 0, 1);
+  ASSERT_GE(before, 0) << "no state heard";
+  EXPECT_EQ(before & (wire::StateFacts::kStopped | wire::StateFacts::kFinished), 0) << before;
+  team.run_seconds(25.0);
+  ASSERT_EQ(team.node(0).mode(), Mode::kFinished);
+  EXPECT_EQ(heard_facts(team, 1, 0), wire::StateFacts::kFinished);
+  team.node(1).halt();
+  EXPECT_EQ(heard_facts(team, 0, 1), -1);
+}
+
 }  // namespace
 }  // namespace commap::firmware
