@@ -149,6 +149,26 @@ TEST_F(CommapPlan, AnEmptyOutputNameIsBadUsage) {
   }
 }
 
+// Found by the careless-user review (round 4): -o onto the map's image (office.pgm) replaced the
+// raster with the plan's JSON, and -o onto the YAML of an environment given by name (--env office)
+// was not refused either: only the --env string itself was compared with -o.
+TEST_F(CommapPlan, RefusesAnOutputOntoTheMapsYamlOrImageHoweverTheMapIsNamed) {
+  const std::string pgm = "P2\n3 3\n255\n0 0 0\n0 255 0\n0 0 0\n";
+  const std::string yaml = "image: office.pgm\nresolution: 1.0\norigin: [0, 0, 0]\nnegate: 0\noccupied_thresh: 0.65\nfree_thresh: 0.196\n";
+  spit(dir("office.pgm"), pgm);
+  spit(dir("office.yaml"), yaml);
+  const std::string env_dir = "export COMMAP_ENV_DIR=" + dir("") + ";";
+  for (const std::string& args : {"--env " + dir("office.yaml") + " -o " + dir("office.pgm"),
+                                  "--env " + dir("office.yaml") + " --roadmap-out " + dir("./office.pgm"),
+                                  "--env office -o " + dir("office.yaml"), "--env office -o " + dir("office.pgm")}) {
+    const auto r = run_tool("commap-plan", args, env_dir);
+    EXPECT_EQ(r.status, 1) << args << ": " << r.out;
+    EXPECT_NE(r.out.find("refusing to overwrite it"), std::string::npos) << args << ": " << r.out;
+    EXPECT_EQ(slurp(dir("office.pgm")), pgm) << args;
+    EXPECT_EQ(slurp(dir("office.yaml")), yaml) << args;
+  }
+}
+
 // Issue 21, case 7: a map with one free cell said "the free space has no component 0".
 TEST_F(CommapPlan, AMapWithOneFreeCellSaysHowManyNodesItMakes) {
   spit(dir("one.pgm"), std::string("P2\n3 3\n255\n0 0 0\n0 255 0\n0 0 0\n"));

@@ -5,7 +5,9 @@
 
 #include <filesystem>
 
+#include "common/file_io.hpp"
 #include "planning/environments.hpp"
+#include "planning/map_loader.hpp"
 #include "tools/commap-plan/plan_tool.hpp"
 #include "tools/lib/cli.hpp"
 
@@ -96,7 +98,21 @@ int main(int argc, char** argv) {
     if (in) std::fprintf(stderr, "commap-plan: %s %s: is %s too; refusing to overwrite it\n", flag, out.c_str(), in->c_str());
     return in.has_value();
   };
-  if (clobbers("--out", s.out, {s.roadmap, s.env}) || clobbers("--roadmap-out", s.roadmap_out, {s.roadmap, s.env, s.out}))
+  // The map's files, however --env names it (office is planning/envs/office.yaml), and the image
+  // its YAML names: -o office.pgm overwrote the map's raster with the plan's JSON. A map that
+  // does not resolve or parse is reported when it is loaded.
+  std::string env_yaml, env_image;
+  if (s.roadmap.empty()) {
+    if (auto y = planning::resolve_environment(s.env); y.ok()) {
+      env_yaml = y.value();
+      if (auto text = read_file(env_yaml, planning::kMaxMapYamlBytes); text.ok()) {
+        const std::string t(text.value().begin(), text.value().end());
+        if (auto info = planning::parse_map_yaml(t, env_yaml); info.ok()) env_image = info.value().image_path;
+      }
+    }
+  }
+  if (clobbers("--out", s.out, {s.roadmap, env_yaml, env_image}) ||
+      clobbers("--roadmap-out", s.roadmap_out, {s.roadmap, env_yaml, env_image, s.out}))
     return tools::kExitBadInput;
   // Two outputs not yet written are one file when their paths are (same_file needs both to exist).
   std::error_code ec;
