@@ -8,6 +8,7 @@
 #include <chrono>
 #include <filesystem>
 #include <string>
+#include <utility>
 
 #include "tests/tools/run_tool.hpp"
 
@@ -208,6 +209,26 @@ TEST_F(BadInputWorld, AFailedStdoutWriteAndABadSignalFileAreBadInput) {
   r = world("info --env office --signal-file " + dir_("missing.toml"));
   EXPECT_EQ(r.status, 1) << r.out;
   EXPECT_NE(r.out.find("missing.toml: cannot open"), std::string::npos) << r.out;
+}
+
+// Found by the careless-user review (round 4): Ctrl-C or SIGTERM in the middle of a large
+// sample killed the program with its temporary file left beside -o (1.2 GB after a minute of
+// --pairs 100000000). Now the draw stops, both temporary files are removed, the old outputs
+// stay, and the exit status is 128 + the signal.
+TEST_F(BadInputWorld, ASignalDuringSampleLeavesTheOldFilesAndNoTemporaryOne) {
+  for (const auto& [sig, status] : {std::pair<std::string, int>{"INT", 130}, {"TERM", 143}}) {
+    spit(dir_("s.csv"), "old readings\n");
+    spit(dir_("c.csv"), "old censored\n");
+    const std::size_t before = dir_.entries();
+    const ToolRun r = world("sample --env office --pairs 100000000 --censored " + dir_("c.csv") + " -o " + dir_("s.csv"),
+                            "(sleep 2; kill -" + sig + " $$) >/dev/null 2>&1 &");
+    EXPECT_EQ(r.status, status) << sig << ": " << r.out;
+    EXPECT_NE(r.out.find("commap-world: interrupted (SIG" + sig + ") after "), std::string::npos) << r.out;
+    EXPECT_NE(r.out.find("nothing was written"), std::string::npos) << r.out;
+    EXPECT_EQ(slurp(dir_("s.csv")), "old readings\n") << sig;
+    EXPECT_EQ(slurp(dir_("c.csv")), "old censored\n") << sig;
+    EXPECT_EQ(dir_.entries(), before) << sig << ": a temporary file was left behind";
+  }
 }
 
 }  // namespace

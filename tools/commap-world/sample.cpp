@@ -3,6 +3,8 @@
 // true mean (truth_dbm), with --truth-pairs a held-out test set (every pair drawn, with its
 // truth_dbm and no reading) for commap-map score; with --walls the known map's wall count of
 // each pair, for models fitted outside commap.
+#include <signal.h>
+
 #include <cstdio>
 #include <filesystem>
 
@@ -14,6 +16,17 @@
 #include "tools/lib/cli.hpp"
 
 namespace commap::world {
+
+namespace {
+
+// Ctrl-C or SIGTERM while drawing: the loop stops at the next pair and the temporary files are
+// removed (a large --pairs streams gigabytes into them, which a killed process left behind).
+volatile sig_atomic_t g_stop_signal = 0;
+extern "C" void on_stop_signal(int sig) {
+  if (g_stop_signal == 0) g_stop_signal = sig;
+}
+
+}  // namespace
 
 int run_sample(const Common& c, int readings, int robots, SampleTruth truth, bool walls, const std::string& out,
                const std::string& censored_out) {
@@ -38,6 +51,11 @@ int run_sample(const Common& c, int readings, int robots, SampleTruth truth, boo
   const planning::OccupancyGrid& g = w->map.grid;
   const planning::FreeSpace fs(g);
   const auto sw = make_signal(*w);
+  struct sigaction stop {};
+  stop.sa_handler = on_stop_signal;
+  sigemptyset(&stop.sa_mask);
+  ::sigaction(SIGINT, &stop, nullptr);
+  ::sigaction(SIGTERM, &stop, nullptr);
   // Written under a temporary name and renamed only when complete: a failed run (too few pairs,
   // a full disk) leaves no file, or the old one, never a header-only or truncated CSV.
   AtomicFile f;
@@ -68,6 +86,11 @@ int run_sample(const Common& c, int readings, int robots, SampleTruth truth, boo
   long drawn = 0, silent = 0, written = 0;
   const long max_draws = 100L * readings + 1000;
   while (written < readings && drawn < max_draws) {
+    if (g_stop_signal != 0) {
+      std::fprintf(stderr, "commap-world: interrupted (%s) after %ld of %d readings; nothing was written\n",
+                   g_stop_signal == SIGINT ? "SIGINT" : "SIGTERM", written, readings);
+      return 128 + g_stop_signal;  // the files' destructors remove their temporary names
+    }
     const auto pr = sample_pair(fs, w->params.range_m, rng);
     if (!pr) break;
     ++drawn;
