@@ -3,6 +3,7 @@
 // failing mission that does not stop the others, report on real and on hand-written metrics
 // (its ANOVA and robustness cost checked against the numbers), and bad inputs.
 #include <gtest/gtest.h>
+#include <unistd.h>
 
 #include <algorithm>
 #include <cmath>
@@ -372,6 +373,31 @@ TEST(ExperimentRun, BadJobFilesAreRefused) {
   EXPECT_NE(r.out.find("no jobs"), std::string::npos) << r.out;
   r = exp("run " + d("j.txt") + " --jobs 0");
   EXPECT_EQ(r.status, 2) << r.out;
+}
+
+// Found by the careless-user review (round 4): SIGTERM to run ended it at once, silently, with
+// parallel and its missions running on as orphans (the next mission started after it had
+// gone); SIGINT sent to run itself (not to the terminal's process group) was ignored and every
+// mission ran. Now either is passed on to parallel, which stops its missions; run says so and
+// exits 128 + the signal.
+TEST(ExperimentRun, SigtermOrSigintToRunStopsParallelAndItsMissions) {
+  REQUIRE_BUILT();
+  if (!have_parallel()) GTEST_SKIP() << "GNU parallel is not installed (Debian package parallel): run is not tested";
+  for (const auto& [sig, status] : {std::pair<std::string, int>{"TERM", 143}, {"INT", 130}}) {
+    test::ScratchDir d("exp");
+    test::spit(d("jobs.txt"), "sh -c 'sleep 3; touch " + d("late") + "' --out " + d("runs/m1") + "\nsh -c 'touch " +
+                                  d("second") + "' --out " + d("runs/m2") + "\n");
+    const auto r = test::run_tool("commap-experiment", "run " + d("jobs.txt") + " --jobs 1",
+                                  "(sleep 1; kill -" + sig + " $$) >/dev/null 2>&1 &");
+    EXPECT_EQ(r.status, status) << sig << ": " << r.out;
+    EXPECT_NE(r.out.find("run: interrupted (SIG" + sig + "): parallel and its missions were stopped, 2 missions did not finish"),
+              std::string::npos)
+        << r.out;
+    ::sleep(3);  // past the end of the first mission, had it gone on
+    EXPECT_FALSE(fs::exists(d("late"))) << sig << ": the running mission was not stopped";
+    EXPECT_FALSE(fs::exists(d("second"))) << sig << ": parallel went on with the next mission";
+    EXPECT_FALSE(fs::exists(d(".pending-jobs.txt"))) << sig;
+  }
 }
 
 // A hand-made experiment folder: plan.tsv and metrics.csv files with chosen numbers.

@@ -28,6 +28,16 @@ namespace {
 
 constexpr std::size_t kMaxJobsFileBytes = 64u << 20;
 
+// SIGINT or SIGTERM sent to this process (kill, a supervisor, a terminal's Ctrl-C): passed on to
+// parallel as SIGINT, on which it stops its missions and ends (SIGTERM would only stop it
+// starting new ones); then this process says what finished and exits 128 + the signal.
+volatile sig_atomic_t g_stop_signal = 0;
+volatile pid_t g_parallel = 0;
+extern "C" void on_stop_signal(int sig) {
+  if (g_stop_signal == 0) g_stop_signal = sig;
+  if (g_parallel > 0) ::kill(g_parallel, SIGINT);
+}
+
 struct Line {
   std::size_t number = 0;  // in jobs.txt, from 1
   std::string command;
@@ -182,23 +192,37 @@ int run_run(const std::string& jobs_path, int jobs, const std::string& joblog_ar
   const std::string joblog_plus = "+" + joblog;  // + appends: earlier runs stay in the log
   std::vector<const char*> argv = {"parallel", "--will-cite", "--jobs", jobs_arg.c_str(), "--joblog", joblog_plus.c_str(),
                                    "--halt", "never", "-a", input_path.c_str(), nullptr};
-  // Ctrl-C reaches parallel (the same process group), which stops its jobs; this process
-  // waits for it and then says what finished.
-  struct sigaction ign {}, old_int {};
-  ign.sa_handler = SIG_IGN;
-  ::sigaction(SIGINT, &ign, &old_int);
+  // Ctrl-C reaches parallel (the same process group), which stops its jobs; a signal sent to
+  // this process alone is passed on to it (on_stop_signal). Before, SIGINT to this process was
+  // ignored (the missions ran on) and SIGTERM ended it with parallel and its missions running
+  // on as orphans. This process waits for parallel and then says what finished.
+  struct sigaction stop {}, old_int {}, old_term {};
+  stop.sa_handler = on_stop_signal;
+  sigemptyset(&stop.sa_mask);
+  ::sigaction(SIGINT, &stop, &old_int);
+  ::sigaction(SIGTERM, &stop, &old_term);
   const auto start = std::chrono::steady_clock::now();
   const pid_t pid = ::fork();
   if (pid < 0) {
+    ::sigaction(SIGINT, &old_int, nullptr);
+    ::sigaction(SIGTERM, &old_term, nullptr);
     std::fprintf(stderr, "%s: cannot start parallel: %s\n", me, errno_text(errno).c_str());
     return tools::kExitBadInput;
   }
   if (pid == 0) {
-    ::sigaction(SIGINT, &old_int, nullptr);
+    // The default actions, not an ignored SIGINT inherited from a shell's background job:
+    // parallel must stop on the SIGINT passed on to it.
+    struct sigaction dfl {};
+    dfl.sa_handler = SIG_DFL;
+    sigemptyset(&dfl.sa_mask);
+    ::sigaction(SIGINT, &dfl, nullptr);
+    ::sigaction(SIGTERM, &dfl, nullptr);
     ::execvp("parallel", const_cast<char* const*>(argv.data()));
     std::fprintf(stderr, "%s: cannot run parallel: %s\n", me, errno_text(errno).c_str());
     ::_exit(127);
   }
+  g_parallel = pid;
+  if (g_stop_signal != 0) ::kill(pid, SIGINT);  // a signal before parallel's pid was known
   int status = 0;
   std::size_t shown = 0;
   auto last_line = start;
@@ -229,7 +253,9 @@ int run_run(const std::string& jobs_path, int jobs, const std::string& joblog_ar
     std::printf("run: %zu/%zu done, %zu failed, %s elapsed, %s\n", done.size(), pending.size(), failed, hms(elapsed).c_str(), eta.c_str());
     std::fflush(stdout);
   }
+  g_parallel = 0;
   ::sigaction(SIGINT, &old_int, nullptr);
+  ::sigaction(SIGTERM, &old_term, nullptr);
   const double wall = std::chrono::duration<double>(std::chrono::steady_clock::now() - start).count();
   const std::vector<JoblogEntry> done = read_joblog(joblog, joblog_lines);
   std::size_t failed = 0;
@@ -254,6 +280,13 @@ int run_run(const std::string& jobs_path, int jobs, const std::string& joblog_ar
               done.empty() ? 0.0 : runtime / static_cast<double>(done.size()));
   std::error_code rm;
   fs::remove(input_path, rm);
+  if (g_stop_signal != 0) {
+    std::printf("run: interrupted (%s): parallel and its missions were stopped, %zu missions did not finish; run the "
+                "same command again to go on\n",
+                g_stop_signal == SIGINT ? "SIGINT" : "SIGTERM", failed + not_run);
+    std::fflush(stdout);
+    return 128 + g_stop_signal;
+  }
   if (WIFSIGNALED(status) || (WIFEXITED(status) && WEXITSTATUS(status) == 127 && done.empty())) {
     std::fprintf(stderr, "%s: parallel ended abnormally\n", me);
     return tools::kExitBadInput;
