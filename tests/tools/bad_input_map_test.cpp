@@ -243,4 +243,22 @@ TEST_F(BadInputMap, DevicesAsOutputAndAFailedStdoutAreWriteFailures) {
   EXPECT_EQ(r.status, 0) << r.out;
 }
 
+// Found by the careless-user review (round 4): render --values onto -o, both new files, wrote
+// the CSV and then the PNG over it (exit 0, the values lost); onto an existing -o, or onto the
+// map, the refusal named -o instead of --values.
+TEST_F(BadInputMap, RenderValuesOntoTheOutputOrAnInputIsRefusedNamingValues) {
+  fit("m.cmap");
+  const std::string render = "render " + dir_("m.cmap") + " --env office --source 5,5 ";
+  ToolRun r = map_tool(render + "-o " + dir_("new.png") + " --values " + dir_("./new.png"));
+  EXPECT_EQ(r.status, 2) << r.out;
+  EXPECT_NE(r.out.find("commap-map: --values " + dir_("./new.png") + ": is also -o; give two files"), std::string::npos) << r.out;
+  EXPECT_FALSE(std::filesystem::exists(dir_("new.png")));
+  const std::string map_bytes = slurp(dir_("m.cmap"));
+  r = map_tool(render + "-o " + dir_("o.png") + " --values " + dir_("m.cmap"));
+  EXPECT_EQ(r.status, 1) << r.out;
+  EXPECT_NE(r.out.find("commap-map: --values " + dir_("m.cmap") + ": is the input file"), std::string::npos) << r.out;
+  EXPECT_EQ(slurp(dir_("m.cmap")), map_bytes);
+  EXPECT_FALSE(std::filesystem::exists(dir_("o.png")));
+}
+
 }  // namespace

@@ -88,11 +88,11 @@ std::unique_ptr<estimation::CommMap> load_cmap(const std::string& path, estimati
   return map;
 }
 
-bool output_is_an_input(const std::string& out, std::initializer_list<std::string> inputs, const Env* env) {
+bool output_is_an_input(const std::string& out, std::initializer_list<std::string> inputs, const Env* env, const char* flag) {
   auto in = tools::overwritten_input(out, inputs);
   if (!in && env != nullptr) in = tools::overwritten_input(out, {env->yaml, env->map.info.image_path});
   if (!in) return false;
-  std::fprintf(stderr, "commap-map: -o %s: is the input file %s; refusing to overwrite it\n", out.c_str(), in->c_str());
+  std::fprintf(stderr, "commap-map: %s %s: is the input file %s; refusing to overwrite it\n", flag, out.c_str(), in->c_str());
   return true;
 }
 

@@ -30,7 +30,9 @@ struct Env {
 std::optional<Env> load_env(const std::string& name_or_path, int* exit_code);
 
 // Refuses (printing why, true) an -o that is one of `inputs`, or the YAML or image of `env`.
-bool output_is_an_input(const std::string& out, std::initializer_list<std::string> inputs, const Env* env);
+// `flag` names the output in the message (-o, --values).
+bool output_is_an_input(const std::string& out, std::initializer_list<std::string> inputs, const Env* env,
+                        const char* flag = "-o");
 
 // Warnings on stderr, the work goes on: `env` is not the environment the map was fitted on
 // (another file, or other bounds).

@@ -3,6 +3,8 @@
 // renderer.
 #include <algorithm>
 #include <cmath>
+#include <filesystem>
+#include <system_error>
 
 #include "tools/lib/render.hpp"
 #include "planning/wall_count.hpp"
@@ -25,7 +27,17 @@ int run_render(const std::string& cmap, const std::string& env_name, const std::
   auto env = load_env(env_name, &rc);
   if (!env) return rc;
   if (output_is_an_input(out, {cmap}, &*env)) return tools::kExitBadInput;
-  if (!values.empty() && output_is_an_input(values, {cmap, out}, &*env)) return tools::kExitBadInput;
+  // --values onto -o: both would be written, the PNG over the CSV. Two files not yet written
+  // are one when their paths are (overwritten_input needs both to exist).
+  std::error_code e1, e2;
+  const auto where = [](const std::string& p, std::error_code& e) {
+    return std::filesystem::weakly_canonical(std::filesystem::absolute(p, e), e).lexically_normal();
+  };
+  if (!values.empty() && (tools::overwritten_input(values, {out}) || where(values, e1) == where(out, e2))) {
+    std::fprintf(stderr, "commap-map: --values %s: is also -o; give two files\n", values.c_str());
+    return tools::kExitUsage;
+  }
+  if (!values.empty() && output_is_an_input(values, {cmap}, &*env, "--values")) return tools::kExitBadInput;
   warn_if_other_env(cmap, meta, *env);
   // Destroyed before the map, which keeps the pointer but never reads it once predictions end.
   const auto pieces = attach_wall_pieces(*env, *map);
