@@ -272,5 +272,26 @@ TEST(KobukiDump, ADeviceAsTheInputFileIsRefusedNamingDevice) {
   EXPECT_LT(std::chrono::steady_clock::now() - start, std::chrono::seconds(10));
 }
 
+// Found by the careless-user review (round 4): a FILE with --device was ignored (the device
+// read instead), --seconds and --request-versions without --device were ignored (the file
+// decoded, nothing stopped or sent), and a directory printed an empty stream's summary on
+// stdout before its read error.
+TEST(KobukiDump, OptionsThatNeedADeviceAndADirectoryAreRefused) {
+  if (::access(dump_binary().c_str(), X_OK) != 0) GTEST_SKIP() << "kobuki-dump is not built";
+  DumpRun r = run_dump("/dev/null --device /dev/nonexistent");
+  EXPECT_EQ(r.status, 2) << r.out;
+  EXPECT_NE(r.out.find("kobuki-dump: input excludes --device"), std::string::npos) << r.out;
+  r = run_dump("/dev/null --seconds 5");
+  EXPECT_EQ(r.status, 2) << r.out;
+  EXPECT_NE(r.out.find("kobuki-dump: --seconds requires --device"), std::string::npos) << r.out;
+  r = run_dump("/dev/null --request-versions");
+  EXPECT_EQ(r.status, 2) << r.out;
+  EXPECT_NE(r.out.find("kobuki-dump: --request-versions requires --device"), std::string::npos) << r.out;
+  r = run_dump("/tmp");
+  EXPECT_EQ(r.status, 1) << r.out;
+  EXPECT_NE(r.out.find("kobuki-dump: /tmp: read error: Is a directory"), std::string::npos) << r.out;
+  EXPECT_EQ(r.out.find("summary"), std::string::npos) << r.out;
+}
+
 }  // namespace
 }  // namespace commap::hal::kobuki

@@ -112,6 +112,13 @@ int dump_file(const std::string& path) {
     if (f != stdin) std::fclose(f);
     return kExitBadInput;
   }
+  // A directory opens but cannot be read (EISDIR): refused before a summary of an empty stream
+  // is printed on stdout as if it had been one.
+  if (S_ISDIR(st.st_mode)) {
+    std::fprintf(stderr, "kobuki-dump: %s: read error: Is a directory (give a stream file, - or --device)\n", path.c_str());
+    if (f != stdin) std::fclose(f);
+    return kExitBadInput;
+  }
   catch_stop_signals();
   Dumper d;
   std::uint8_t buf[4096];
@@ -187,13 +194,18 @@ int main(int argc, char** argv) {
   std::string device;
   double seconds = 0;
   bool request_versions = false;
-  app.add_option("input", input, "stream file to decode, or - for stdin")->capture_default_str();
-  app.add_option("--device", device, "read a live base instead (e.g. /dev/kobuki), until Ctrl-C or --seconds");
+  auto* input_opt = app.add_option("input", input, "stream file to decode, or - for stdin")->capture_default_str();
+  auto* device_opt = app.add_option("--device", device, "read a live base instead (e.g. /dev/kobuki), until Ctrl-C or --seconds");
+  // A FILE with --device, or --seconds or --request-versions without it, was silently ignored
+  // (kobuki-dump capture.bin --seconds 5 decoded the file and never stopped a device).
+  input_opt->excludes(device_opt);
   app.add_option("--seconds", seconds, "with --device: stop after this many seconds (0: until Ctrl-C)")
       ->check(commap::tools::finite_decimal())
-      ->check(CLI::Range(0.0, kMaxSeconds));
+      ->check(CLI::Range(0.0, kMaxSeconds))
+      ->needs(device_opt);
   app.add_flag("--request-versions", request_versions,
-               "with --device: send Request Extra (hardware, firmware, UDID) on each connect");
+               "with --device: send Request Extra (hardware, firmware, UDID) on each connect")
+      ->needs(device_opt);
   int exit_code = kExitOk;
   if (!commap::tools::parse_cli(app, argc, argv, &exit_code)) return exit_code;
   if (!device.empty()) return dump_device(device, seconds, request_versions);
