@@ -231,4 +231,15 @@ TEST_F(BadInputWorld, ASignalDuringSampleLeavesTheOldFilesAndNoTemporaryOne) {
   }
 }
 
+// Found by the careless-user review (round 4): render --tx-robot without --source drew the plain
+// map and exited 0, the option silently ignored.
+TEST_F(BadInputWorld, RenderTxRobotWithoutASourceIsBadUsage) {
+  ToolRun r = world("render --env office --tx-robot 2 -o " + dir_("m.png"));
+  EXPECT_EQ(r.status, 2) << r.out;
+  EXPECT_NE(r.out.find("commap-world: --tx-robot requires --source"), std::string::npos) << r.out;
+  EXPECT_FALSE(std::filesystem::exists(dir_("m.png")));
+  r = world("render --env office --tx-robot 2 --source 5,5 --scale 1 -o " + dir_("m.png"));
+  EXPECT_EQ(r.status, 0) << r.out;
+}
+
 }  // namespace

@@ -42,9 +42,11 @@ int main(int argc, char** argv) {
   int tx_robot = -1, scale = 0;
   auto* render = app.add_subcommand("render", "draw the map; with --source, the mean signal from it to every free cell");
   add_common(render);
-  render->add_option("--source", source, "x,y of the transmitter in metres (map frame)");
-  render->add_option("--tx-robot", tx_robot, "robot id whose transmit offset applies (default none)")
-      ->check(commap::tools::whole_in(-1, commap::hal::fake::kMaxSignalRobots - 1));
+  auto* source_opt = render->add_option("--source", source, "x,y of the transmitter in metres (map frame)");
+  // Without --source there is no signal to offset: --tx-robot was silently ignored.
+  render->add_option("--tx-robot", tx_robot, "with --source: robot id whose transmit offset applies (default none)")
+      ->check(commap::tools::whole_in(-1, commap::hal::fake::kMaxSignalRobots - 1))
+      ->needs(source_opt);
   render->add_option("--scale", scale, "pixels per cell (default: fit about 1000 pixels)")->check(commap::tools::whole_in(0, 16));
   render->add_option("-o,--out", out, "PNG file to write")->required()->check(commap::tools::file_name());
 
