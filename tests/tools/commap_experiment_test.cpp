@@ -409,6 +409,46 @@ void fake_mission(const test::ScratchDir& d, const std::string& name, const std:
   test::spit(d("runs/" + name + "/metrics.csv"), csv);
 }
 
+// Found by the careless-user review (round 4): report on a full disk wrote the figures and
+// report.md and then failed on a CSV, leaving a new report.md beside the old CSV files. Now the
+// files are staged and moved into place only when all were written: the old set stays whole.
+TEST(ExperimentReport, AFullDiskLeavesTheOldReportWhole) {
+  REQUIRE_BUILT();
+  test::ScratchDir d("exp");
+  std::string plan = "job\tname\tenv\trobots\tstrategy\tseed\tminutes\tvariant\tgrid\trows\n";
+  plan += "1\tpm1\toffice\t4\tpm\t1\t600\t\t1\t\n2\trand1\toffice\t4\trand\t1\t600\t\t1\t\n";
+  test::spit(d("plan.tsv"), plan);
+  // 1201 rows a mission: curves.csv (about 200 kB) is far larger than the figure and report.md.
+  const auto missions = [&](double rmse) {
+    for (const std::string name : {"pm1", "rand1"}) {
+      std::vector<std::pair<double, double>> rows;
+      for (int k = 0; k <= 1200; ++k) rows.push_back({30.0 * k, rmse + (name == "pm1" ? 0.0 : 1.0)});
+      fake_mission(d, name, rows);
+    }
+  };
+  missions(2.0);
+  ASSERT_EQ(exp("report " + d("") + " -o " + d("report")).status, 0);
+  std::vector<std::pair<std::string, std::string>> old;
+  for (const auto& e : fs::directory_iterator(d("report"))) old.push_back({e.path().filename().string(), test::slurp(e.path().string())});
+  ASSERT_EQ(old.size(), 6u);
+  ASSERT_GT(test::slurp(d("report/curves.csv")).size(), 100u * 1024);
+  missions(3.0);
+  const auto r = test::run_tool("commap-experiment", "report " + d("") + " -o " + d("report"), test::full_disk(100));
+  EXPECT_EQ(r.status, 1) << r.out;
+  EXPECT_NE(r.out.find("write failed"), std::string::npos) << r.out;
+  EXPECT_NE(r.out.find("nothing in " + d("report") + " was replaced"), std::string::npos) << r.out;
+  for (const auto& [name, text] : old) EXPECT_EQ(test::slurp(d("report/" + name)), text) << name << " was replaced";
+  std::size_t now = 0;
+  for ([[maybe_unused]] const auto& e : fs::directory_iterator(d("report"))) ++now;
+  EXPECT_EQ(now, old.size()) << "the staging folder was left behind";
+  // With room, the new report replaces the old.
+  ASSERT_EQ(exp("report " + d("") + " -o " + d("report")).status, 0);
+  for (const auto& [name, text] : old)
+    if (name == "final.csv") {
+      EXPECT_NE(test::slurp(d("report/final.csv")), text);
+    }
+}
+
 TEST(ExperimentReport, AnovaAndRobustnessCostAreThoseOfTheMetrics) {
   REQUIRE_BUILT();
   test::ScratchDir d("exp");

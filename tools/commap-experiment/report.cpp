@@ -330,6 +330,27 @@ int run_report(const std::string& dir_arg, const std::string& out_arg) {
     std::fprintf(stderr, "%s: %s: cannot create the folder%s\n", me, out_arg.c_str(), ec ? (": " + ec.message()).c_str() : "");
     return tools::kExitBadInput;
   }
+  // Every file is written into a staging folder first and moved into REPORT_DIR only when all
+  // were written: a full disk left a new report.md and figures beside the old CSV files (or
+  // none), a set that did not belong together. The staging folder goes in any case.
+  const fs::path stage = out / ".report-new";
+  fs::remove_all(stage, ec);
+  if (!fs::create_directory(stage, ec) || ec) {
+    std::fprintf(stderr, "%s: %s: cannot create a folder there%s\n", me, stage.c_str(), ec ? (": " + ec.message()).c_str() : "");
+    return tools::kExitBadInput;
+  }
+  struct StageGuard {
+    fs::path path;
+    ~StageGuard() {
+      std::error_code e;
+      fs::remove_all(path, e);
+    }
+  } stage_guard{stage};
+  std::vector<std::string> staged;
+  const auto write_failed = [&](const Status& st) {
+    std::fprintf(stderr, "%s: %s; nothing in %s was replaced\n", me, st.error().message.c_str(), out_arg.c_str());
+    return tools::kExitBadInput;
+  };
 
   // The grid's cells, in plan order.
   std::vector<Cell> cells;
@@ -517,10 +538,8 @@ int run_report(const std::string& dir_arg, const std::string& out_arg) {
     const tools::Image fig = side_by_side({plot_panel(rmse_curves, {title + ": RMSE", "MISSION TIME (MIN)", "RMSE (dB)", 640, 440}),
                                            plot_panel(std_curves, {title + ": MEAN PREDICTIVE STD", "MISSION TIME (MIN)", "STD (dB)", 640, 440})});
     const std::string file = "fig-" + env_file_tag(c.env) + "-r" + std::to_string(c.robots) + ".png";
-    if (Status st = tools::write_png(fig, (out / file).string()); !st) {
-      std::fprintf(stderr, "%s: %s\n", me, st.error().message.c_str());
-      return tools::kExitBadInput;
-    }
+    if (Status st = tools::write_png(fig, (stage / file).string()); !st) return write_failed(st);
+    staged.push_back(file);
     md += "![" + c.env + ", " + std::to_string(c.robots) + " robots](" + file + ")\n";
   }
 
@@ -558,8 +577,13 @@ int run_report(const std::string& dir_arg, const std::string& out_arg) {
 
   for (const auto& [file, text] : std::vector<std::pair<std::string, std::string>>{
            {"report.md", md}, {"final.csv", final_csv}, {"anova.csv", anova_csv}, {"robustness.csv", rob_csv}, {"curves.csv", curves_csv}}) {
-    if (Status st = write_text((out / file).string(), text); !st) {
-      std::fprintf(stderr, "%s: %s\n", me, st.error().message.c_str());
+    if (Status st = write_text((stage / file).string(), text); !st) return write_failed(st);
+    staged.push_back(file);
+  }
+  for (const std::string& file : staged) {
+    fs::rename(stage / file, out / file, ec);
+    if (ec) {
+      std::fprintf(stderr, "%s: %s: cannot move it into place: %s\n", me, (out / file).c_str(), ec.message().c_str());
       return tools::kExitBadInput;
     }
   }
