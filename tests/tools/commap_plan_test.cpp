@@ -169,6 +169,27 @@ TEST_F(CommapPlan, RefusesAnOutputOntoTheMapsYamlOrImageHoweverTheMapIsNamed) {
   }
 }
 
+// Found by the careless-user review (round 4): with both outputs on a full disk the roadmap was
+// replaced and then the plan's write failed (exit 1): a new roadmap beside the old plan. Now
+// both are written and flushed before either replaces its file.
+TEST_F(CommapPlan, AFullDiskReplacesNeitherOutput) {
+  spit(dir("p.roadmap"), kPath4);
+  spit(dir("out.roadmap"), "old roadmap\n");
+  spit(dir("p.json"), "old plan\n");
+  // 1 block (512 bytes): the path of four's roadmap fits, its plan does not.
+  const auto r = run_tool("commap-plan", "--roadmap " + dir("p.roadmap") + " --roadmap-out " + dir("out.roadmap") + " -o " + dir("p.json"),
+                          commap::test::full_disk(1));
+  EXPECT_EQ(r.status, 1) << r.out;
+  EXPECT_NE(r.out.find("commap-plan: --out: " + dir("p.json") + ": write failed"), std::string::npos) << r.out;
+  EXPECT_NE(r.out.find("(--roadmap-out was not written either)"), std::string::npos) << r.out;
+  EXPECT_EQ(slurp(dir("out.roadmap")), "old roadmap\n");
+  EXPECT_EQ(slurp(dir("p.json")), "old plan\n");
+  EXPECT_EQ(dir.entries(), 3u) << "a temporary file was left behind";
+  const auto ok = run_tool("commap-plan", "--roadmap " + dir("p.roadmap") + " --roadmap-out " + dir("out.roadmap") + " -o " + dir("p.json"));
+  EXPECT_EQ(ok.status, 0) << ok.out;
+  EXPECT_NE(slurp(dir("out.roadmap")), "old roadmap\n");
+}
+
 // Issue 21, case 7: a map with one free cell said "the free space has no component 0".
 TEST_F(CommapPlan, AMapWithOneFreeCellSaysHowManyNodesItMakes) {
   spit(dir("one.pgm"), std::string("P2\n3 3\n255\n0 0 0\n0 255 0\n0 0 0\n"));

@@ -2,8 +2,10 @@
 #include "tools/commap-plan/plan_tool.hpp"
 
 #include <algorithm>
+#include <cerrno>
 #include <cstdarg>
 #include <cstdio>
+#include <vector>
 
 #include "common/file_io.hpp"
 #include "planning/environments.hpp"
@@ -129,20 +131,45 @@ int run(const Settings& s) {
       std::printf("start %zu: %g,%g -> node %d at %.2f,%.2f (%.2f m away)\n", i, s.starts[i].x, s.starts[i].y, plan.steps[0][i], n.x,
                   n.y, distance(s.starts[i], n));
     }
+  // Both outputs are written (under temporary names) and flushed before either replaces its
+  // file: on a full disk the roadmap was replaced and then the plan failed, a new roadmap
+  // beside the old plan.
+  struct Output {
+    const char* flag;
+    const std::string& path;
+    std::string text;
+    AtomicFile file;
+  };
+  std::vector<Output*> outputs;
+  Output roadmap_file{"--roadmap-out", s.roadmap_out, {}, {}}, plan_file{"--out", s.out, {}, {}};
   if (!s.roadmap_out.empty()) {
     planning::RoadmapGraph with_links = p.g1;
     with_links.links = p.links;
-    if (const Status st = write_text(s.roadmap_out, planning::format_roadmap(with_links)); !st.ok()) {
-      std::fprintf(stderr, "commap-plan: --roadmap-out: %s\n", st.error().message.c_str());
-      return tools::kExitBadInput;
-    }
+    roadmap_file.text = planning::format_roadmap(with_links);
+    outputs.push_back(&roadmap_file);
   }
   if (!s.out.empty()) {
-    if (const Status st = write_text(s.out, plan_json(p, s)); !st.ok()) {
-      std::fprintf(stderr, "commap-plan: --out: %s\n", st.error().message.c_str());
+    plan_file.text = plan_json(p, s);
+    outputs.push_back(&plan_file);
+  }
+  const auto other_not_written = [&](const Output* o) {
+    return outputs.size() == 2 ? std::string(" (") + (o == outputs[0] ? outputs[1] : outputs[0])->flag + " was not written either)"
+                               : std::string();
+  };
+  for (Output* o : outputs) {
+    Status st = o->file.open(o->path);
+    if (st.ok() && (!o->file.write(o->text) || std::fflush(o->file.stream()) != 0 || std::ferror(o->file.stream()) != 0))
+      st = Error{o->path + ": write failed (" + errno_text(errno ? errno : EIO) + "); the file was left as it was"};
+    if (!st.ok()) {
+      std::fprintf(stderr, "commap-plan: %s: %s%s\n", o->flag, st.error().message.c_str(), other_not_written(o).c_str());
       return tools::kExitBadInput;
     }
   }
+  for (Output* o : outputs)
+    if (const Status st = o->file.commit(); !st.ok()) {
+      std::fprintf(stderr, "commap-plan: %s: %s\n", o->flag, st.error().message.c_str());
+      return tools::kExitBadInput;
+    }
   return tools::kExitOk;
 }
 
