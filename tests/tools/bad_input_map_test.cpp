@@ -261,4 +261,20 @@ TEST_F(BadInputMap, RenderValuesOntoTheOutputOrAnInputIsRefusedNamingValues) {
   EXPECT_FALSE(std::filesystem::exists(dir_("o.png")));
 }
 
+// Found by the careless-user review (round 4): render renamed the --values CSV into place before
+// writing the PNG, so an -o that could not be written (a full disk, a folder that does not
+// exist) left new values beside the old picture. Now neither replaces its file until both are
+// written.
+TEST_F(BadInputMap, RenderReplacesNeitherOutputWhenOneCannotBeWritten) {
+  fit("m.cmap");
+  spit(dir_("v.csv"), "old values\n");
+  const ToolRun r = map_tool("render " + dir_("m.cmap") + " --env office --source 5,5 -o " + dir_("no/such/dir/m.png") +
+                             " --values " + dir_("v.csv"));
+  EXPECT_EQ(r.status, 1) << r.out;
+  EXPECT_NE(r.out.find("no/such/dir/m.png: cannot create a file there"), std::string::npos) << r.out;
+  EXPECT_NE(r.out.find("(--values " + dir_("v.csv") + " was not written either)"), std::string::npos) << r.out;
+  EXPECT_EQ(slurp(dir_("v.csv")), "old values\n");
+  EXPECT_EQ(dir_.entries(), 3u) << "a temporary file was left behind";  // r.csv, m.cmap, v.csv
+}
+
 }  // namespace

@@ -2,10 +2,12 @@
 // every free cell (the seed paper's Figs. 5 and 7), stacked in one PNG, drawn with planning's
 // renderer.
 #include <algorithm>
+#include <cerrno>
 #include <cmath>
 #include <filesystem>
 #include <system_error>
 
+#include "common/file_io.hpp"
 #include "tools/lib/render.hpp"
 #include "planning/wall_count.hpp"
 #include "tools/commap-map/map_tool.hpp"
@@ -72,6 +74,7 @@ int run_render(const std::string& cmap, const std::string& env_name, const std::
     hi_mean = std::max(hi_mean, mean[i]);
     hi_std = std::max(hi_std, std::sqrt(var[i]));
   }
+  std::string values_csv;
   if (!values.empty()) {
     // The numbers behind the picture, for checks that compare other renderings of the map
     // (the ROS OccupancyGrid) cell by cell.
@@ -83,11 +86,7 @@ int run_render(const std::string& cmap, const std::string& env_name, const std::
                     static_cast<unsigned>(q[i].walls), mean[i], std::sqrt(var[i]));
       csv += line;
     }
-    const auto* bytes = reinterpret_cast<const std::uint8_t*>(csv.data());
-    if (auto s = write_file_atomic(values, {bytes, csv.size()}); !s.ok()) {
-      std::fprintf(stderr, "commap-map: --values %s\n", s.error().message.c_str());
-      return 1;
-    }
+    values_csv = std::move(csv);
   }
   tools::HeatStyle ms;
   ms.lo = -93.0;
@@ -115,8 +114,40 @@ int run_render(const std::string& cmap, const std::string& env_name, const std::
   tools::Image img(std::max(a.width(), b.width()), a.height() + b.height());
   for (int y = 0; y < a.height(); ++y) for (int x = 0; x < a.width(); ++x) img.set(x, y, a.at(x, y));
   for (int y = 0; y < b.height(); ++y) for (int x = 0; x < b.width(); ++x) img.set(x, a.height() + y, b.at(x, y));
-  if (auto s = tools::write_png(img, out); !s.ok()) {
-    std::fprintf(stderr, "commap-map: %s\n", s.error().message.c_str());
+  // Both files are encoded and written under temporary names before either replaces its
+  // target: the values CSV was renamed into place first, and a full disk then failed the PNG,
+  // new values beside the old picture.
+  auto png = tools::encode_png(img);
+  if (!png.ok()) {
+    std::fprintf(stderr, "commap-map: %s: %s\n", out.c_str(), png.error().message.c_str());
+    return 1;
+  }
+  AtomicFile vf, pf;
+  const auto written = [](AtomicFile& f, const std::string& path, std::span<const std::uint8_t> bytes) -> Status {
+    if (Status st = f.open(path); !st.ok()) return st;
+    if (!f.write(bytes) || std::fflush(f.stream()) != 0 || std::ferror(f.stream()) != 0)
+      return Error{path + ": write failed (" + errno_text(errno ? errno : EIO) + "); the file was left as it was"};
+    return Done{};
+  };
+  if (!values.empty()) {
+    const auto* bytes = reinterpret_cast<const std::uint8_t*>(values_csv.data());
+    if (Status st = written(vf, values, {bytes, values_csv.size()}); !st.ok()) {
+      std::fprintf(stderr, "commap-map: --values %s; -o %s was not written either\n", st.error().message.c_str(), out.c_str());
+      return 1;
+    }
+  }
+  if (Status st = written(pf, out, png.value()); !st.ok()) {
+    std::fprintf(stderr, "commap-map: cannot write: %s%s\n", st.error().message.c_str(),
+                 values.empty() ? "" : (" (--values " + values + " was not written either)").c_str());
+    return 1;
+  }
+  if (!values.empty())
+    if (Status st = vf.commit(); !st.ok()) {
+      std::fprintf(stderr, "commap-map: --values %s; -o %s was not written either\n", st.error().message.c_str(), out.c_str());
+      return 1;
+    }
+  if (Status st = pf.commit(); !st.ok()) {
+    std::fprintf(stderr, "commap-map: cannot write: %s\n", st.error().message.c_str());
     return 1;
   }
   std::printf("wrote %s (%d x %d pixels, %zu cells)\n", out.c_str(), img.width(), img.height(), q.size());
