@@ -29,13 +29,13 @@ namespace {
 constexpr std::size_t kMaxJobsFileBytes = 64u << 20;
 
 // SIGINT or SIGTERM sent to this process (kill, a supervisor, a terminal's Ctrl-C): passed on to
-// parallel as SIGINT, on which it stops its missions and ends (SIGTERM would only stop it
-// starting new ones); then this process says what finished and exits 128 + the signal.
+// parallel, on which it stops its missions and ends; then this process says what finished and
+// exits 128 + the signal.
 volatile sig_atomic_t g_stop_signal = 0;
 volatile pid_t g_parallel = 0;
 extern "C" void on_stop_signal(int sig) {
   if (g_stop_signal == 0) g_stop_signal = sig;
-  if (g_parallel > 0) ::kill(g_parallel, SIGINT);
+  if (g_parallel > 0) ::kill(g_parallel, sig);
 }
 
 struct Line {
@@ -196,10 +196,12 @@ int run_run(const std::string& jobs_path, int jobs, const std::string& joblog_ar
   // this process alone is passed on to it (on_stop_signal). Before, SIGINT to this process was
   // ignored (the missions ran on) and SIGTERM ended it with parallel and its missions running
   // on as orphans. This process waits for parallel and then says what finished.
+  // A SIGINT ignored at the start (a script's background job) stays ignored, as before.
   struct sigaction stop {}, old_int {}, old_term {};
   stop.sa_handler = on_stop_signal;
   sigemptyset(&stop.sa_mask);
-  ::sigaction(SIGINT, &stop, &old_int);
+  ::sigaction(SIGINT, nullptr, &old_int);
+  if (old_int.sa_handler != SIG_IGN) ::sigaction(SIGINT, &stop, nullptr);
   ::sigaction(SIGTERM, &stop, &old_term);
   const auto start = std::chrono::steady_clock::now();
   const pid_t pid = ::fork();
@@ -210,19 +212,14 @@ int run_run(const std::string& jobs_path, int jobs, const std::string& joblog_ar
     return tools::kExitBadInput;
   }
   if (pid == 0) {
-    // The default actions, not an ignored SIGINT inherited from a shell's background job:
-    // parallel must stop on the SIGINT passed on to it.
-    struct sigaction dfl {};
-    dfl.sa_handler = SIG_DFL;
-    sigemptyset(&dfl.sa_mask);
-    ::sigaction(SIGINT, &dfl, nullptr);
-    ::sigaction(SIGTERM, &dfl, nullptr);
+    ::sigaction(SIGINT, &old_int, nullptr);
+    ::sigaction(SIGTERM, &old_term, nullptr);
     ::execvp("parallel", const_cast<char* const*>(argv.data()));
     std::fprintf(stderr, "%s: cannot run parallel: %s\n", me, errno_text(errno).c_str());
     ::_exit(127);
   }
   g_parallel = pid;
-  if (g_stop_signal != 0) ::kill(pid, SIGINT);  // a signal before parallel's pid was known
+  if (g_stop_signal != 0) ::kill(pid, g_stop_signal);  // a signal before parallel's pid was known
   int status = 0;
   std::size_t shown = 0;
   auto last_line = start;
