@@ -54,7 +54,9 @@ int run_sample(const Common& c, int readings, int robots, SampleTruth truth, boo
   struct sigaction stop {};
   stop.sa_handler = on_stop_signal;
   sigemptyset(&stop.sa_mask);
-  ::sigaction(SIGINT, &stop, nullptr);
+  struct sigaction old_int {};
+  ::sigaction(SIGINT, nullptr, &old_int);
+  if (old_int.sa_handler != SIG_IGN) ::sigaction(SIGINT, &stop, nullptr);  // a background job's stays ignored
   ::sigaction(SIGTERM, &stop, nullptr);
   // Written under a temporary name and renamed only when complete: a failed run (too few pairs,
   // a full disk) leaves no file, or the old one, never a header-only or truncated CSV.
