@@ -277,4 +277,14 @@ TEST_F(BadInputMap, RenderReplacesNeitherOutputWhenOneCannotBeWritten) {
   EXPECT_EQ(dir_.entries(), 3u) << "a temporary file was left behind";  // r.csv, m.cmap, v.csv
 }
 
+// Found by the careless-user review (round 4): one bad row (a header without rssi_dbm, the
+// test pairs given to fit) was counted as "1 bad rows".
+TEST_F(BadInputMap, OneBadRowIsCountedInTheSingular) {
+  spit(dir_("t.csv"), "x_src,y_src,x_dst,y_dst,truth_dbm\n1,1,5,5,-50\n");
+  const ToolRun r = map_tool("fit --data " + dir_("t.csv") + " --env office -o " + dir_("m.cmap"));
+  EXPECT_EQ(r.status, 1) << r.out;
+  EXPECT_NE(r.out.find("line 1: header has no column rssi_dbm"), std::string::npos) << r.out;
+  EXPECT_NE(r.out.find("commap-map: " + dir_("t.csv") + ": 1 bad row; nothing was used"), std::string::npos) << r.out;
+}
+
 }  // namespace
