@@ -287,9 +287,12 @@ TEST(KobukiDump, OptionsThatNeedADeviceAndADirectoryAreRefused) {
   r = run_dump("/dev/null --request-versions");
   EXPECT_EQ(r.status, 2) << r.out;
   EXPECT_NE(r.out.find("kobuki-dump: --request-versions requires --device"), std::string::npos) << r.out;
-  r = run_dump("/tmp");
+  const std::string dir = ::testing::TempDir() + "kobuki-dump-dir2-" + std::to_string(::getpid());
+  ASSERT_EQ(::mkdir(dir.c_str(), 0755), 0);
+  r = run_dump(dir);
+  ::rmdir(dir.c_str());
   EXPECT_EQ(r.status, 1) << r.out;
-  EXPECT_NE(r.out.find("kobuki-dump: /tmp: read error: Is a directory"), std::string::npos) << r.out;
+  EXPECT_NE(r.out.find("kobuki-dump: " + dir + ": read error: Is a directory"), std::string::npos) << r.out;
   EXPECT_EQ(r.out.find("summary"), std::string::npos) << r.out;
 }
 
