@@ -243,4 +243,48 @@ TEST_F(BadInputMap, DevicesAsOutputAndAFailedStdoutAreWriteFailures) {
   EXPECT_EQ(r.status, 0) << r.out;
 }
 
+// Found by the careless-user review (round 4): render --values onto -o, both new files, wrote
+// the CSV and then the PNG over it (exit 0, the values lost); onto an existing -o, or onto the
+// map, the refusal named -o instead of --values.
+TEST_F(BadInputMap, RenderValuesOntoTheOutputOrAnInputIsRefusedNamingValues) {
+  fit("m.cmap");
+  const std::string render = "render " + dir_("m.cmap") + " --env office --source 5,5 ";
+  ToolRun r = map_tool(render + "-o " + dir_("new.png") + " --values " + dir_("./new.png"));
+  EXPECT_EQ(r.status, 2) << r.out;
+  EXPECT_NE(r.out.find("commap-map: --values " + dir_("./new.png") + ": is also -o; give two files"), std::string::npos) << r.out;
+  EXPECT_FALSE(std::filesystem::exists(dir_("new.png")));
+  const std::string map_bytes = slurp(dir_("m.cmap"));
+  r = map_tool(render + "-o " + dir_("o.png") + " --values " + dir_("m.cmap"));
+  EXPECT_EQ(r.status, 1) << r.out;
+  EXPECT_NE(r.out.find("commap-map: --values " + dir_("m.cmap") + ": is the input file"), std::string::npos) << r.out;
+  EXPECT_EQ(slurp(dir_("m.cmap")), map_bytes);
+  EXPECT_FALSE(std::filesystem::exists(dir_("o.png")));
+}
+
+// Found by the careless-user review (round 4): render renamed the --values CSV into place before
+// writing the PNG, so an -o that could not be written (a full disk, a folder that does not
+// exist) left new values beside the old picture. Now neither replaces its file until both are
+// written.
+TEST_F(BadInputMap, RenderReplacesNeitherOutputWhenOneCannotBeWritten) {
+  fit("m.cmap");
+  spit(dir_("v.csv"), "old values\n");
+  const ToolRun r = map_tool("render " + dir_("m.cmap") + " --env office --source 5,5 -o " + dir_("no/such/dir/m.png") +
+                             " --values " + dir_("v.csv"));
+  EXPECT_EQ(r.status, 1) << r.out;
+  EXPECT_NE(r.out.find("no/such/dir/m.png: cannot create a file there"), std::string::npos) << r.out;
+  EXPECT_NE(r.out.find("(--values " + dir_("v.csv") + " was not written either)"), std::string::npos) << r.out;
+  EXPECT_EQ(slurp(dir_("v.csv")), "old values\n");
+  EXPECT_EQ(dir_.entries(), 3u) << "a temporary file was left behind";  // r.csv, m.cmap, v.csv
+}
+
+// Found by the careless-user review (round 4): one bad row (a header without rssi_dbm, the
+// test pairs given to fit) was counted as "1 bad rows".
+TEST_F(BadInputMap, OneBadRowIsCountedInTheSingular) {
+  spit(dir_("t.csv"), "x_src,y_src,x_dst,y_dst,truth_dbm\n1,1,5,5,-50\n");
+  const ToolRun r = map_tool("fit --data " + dir_("t.csv") + " --env office -o " + dir_("m.cmap"));
+  EXPECT_EQ(r.status, 1) << r.out;
+  EXPECT_NE(r.out.find("line 1: header has no column rssi_dbm"), std::string::npos) << r.out;
+  EXPECT_NE(r.out.find("commap-map: " + dir_("t.csv") + ": 1 bad row; nothing was used"), std::string::npos) << r.out;
+}
+
 }  // namespace

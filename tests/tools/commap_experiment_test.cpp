@@ -3,6 +3,7 @@
 // failing mission that does not stop the others, report on real and on hand-written metrics
 // (its ANOVA and robustness cost checked against the numbers), and bad inputs.
 #include <gtest/gtest.h>
+#include <unistd.h>
 
 #include <algorithm>
 #include <cmath>
@@ -374,6 +375,31 @@ TEST(ExperimentRun, BadJobFilesAreRefused) {
   EXPECT_EQ(r.status, 2) << r.out;
 }
 
+// Found by the careless-user review (round 4): SIGTERM to run ended it at once, silently, with
+// parallel and its missions running on as orphans (the next mission started after it had
+// gone); SIGINT sent to run itself (not to the terminal's process group) was ignored and every
+// mission ran. Now either is passed on to parallel, which stops its missions; run says so and
+// exits 128 + the signal.
+TEST(ExperimentRun, SigtermOrSigintToRunStopsParallelAndItsMissions) {
+  REQUIRE_BUILT();
+  if (!have_parallel()) GTEST_SKIP() << "GNU parallel is not installed (Debian package parallel): run is not tested";
+  for (const auto& [sig, status] : {std::pair<std::string, int>{"TERM", 143}, {"INT", 130}}) {
+    test::ScratchDir d("exp");
+    test::spit(d("jobs.txt"), "sh -c 'sleep 3; touch " + d("late") + "' --out " + d("runs/m1") + "\nsh -c 'touch " +
+                                  d("second") + "' --out " + d("runs/m2") + "\n");
+    const auto r = test::run_tool("commap-experiment", "run " + d("jobs.txt") + " --jobs 1",
+                                  "(sleep 1; kill -" + sig + " $$) >/dev/null 2>&1 &");
+    EXPECT_EQ(r.status, status) << sig << ": " << r.out;
+    EXPECT_NE(r.out.find("run: interrupted (SIG" + sig + "): parallel and its missions were stopped, 2 missions did not finish"),
+              std::string::npos)
+        << r.out;
+    ::sleep(3);  // past the end of the first mission, had it gone on
+    EXPECT_FALSE(fs::exists(d("late"))) << sig << ": the running mission was not stopped";
+    EXPECT_FALSE(fs::exists(d("second"))) << sig << ": parallel went on with the next mission";
+    EXPECT_FALSE(fs::exists(d(".pending-jobs.txt"))) << sig;
+  }
+}
+
 // A hand-made experiment folder: plan.tsv and metrics.csv files with chosen numbers.
 void fake_mission(const test::ScratchDir& d, const std::string& name, const std::vector<std::pair<double, double>>& t_rmse) {
   fs::create_directories(d("runs/" + name));
@@ -381,6 +407,46 @@ void fake_mission(const test::ScratchDir& d, const std::string& name, const std:
   std::string csv = "t_s,rmse_db,mean_std_db,readings,distance_m,fit_s\n";
   for (const auto& [t, rmse] : t_rmse) csv += std::to_string(t) + "," + std::to_string(rmse) + ",0.5,100,10,0.01\n";
   test::spit(d("runs/" + name + "/metrics.csv"), csv);
+}
+
+// Found by the careless-user review (round 4): report on a full disk wrote the figures and
+// report.md and then failed on a CSV, leaving a new report.md beside the old CSV files. Now the
+// files are staged and moved into place only when all were written: the old set stays whole.
+TEST(ExperimentReport, AFullDiskLeavesTheOldReportWhole) {
+  REQUIRE_BUILT();
+  test::ScratchDir d("exp");
+  std::string plan = "job\tname\tenv\trobots\tstrategy\tseed\tminutes\tvariant\tgrid\trows\n";
+  plan += "1\tpm1\toffice\t4\tpm\t1\t600\t\t1\t\n2\trand1\toffice\t4\trand\t1\t600\t\t1\t\n";
+  test::spit(d("plan.tsv"), plan);
+  // 1201 rows a mission: curves.csv (about 200 kB) is far larger than the figure and report.md.
+  const auto missions = [&](double rmse) {
+    for (const std::string name : {"pm1", "rand1"}) {
+      std::vector<std::pair<double, double>> rows;
+      for (int k = 0; k <= 1200; ++k) rows.push_back({30.0 * k, rmse + (name == "pm1" ? 0.0 : 1.0)});
+      fake_mission(d, name, rows);
+    }
+  };
+  missions(2.0);
+  ASSERT_EQ(exp("report " + d("") + " -o " + d("report")).status, 0);
+  std::vector<std::pair<std::string, std::string>> old;
+  for (const auto& e : fs::directory_iterator(d("report"))) old.push_back({e.path().filename().string(), test::slurp(e.path().string())});
+  ASSERT_EQ(old.size(), 6u);
+  ASSERT_GT(test::slurp(d("report/curves.csv")).size(), 100u * 1024);
+  missions(3.0);
+  const auto r = test::run_tool("commap-experiment", "report " + d("") + " -o " + d("report"), test::full_disk(100));
+  EXPECT_EQ(r.status, 1) << r.out;
+  EXPECT_NE(r.out.find("write failed"), std::string::npos) << r.out;
+  EXPECT_NE(r.out.find("nothing in " + d("report") + " was replaced"), std::string::npos) << r.out;
+  for (const auto& [name, text] : old) EXPECT_EQ(test::slurp(d("report/" + name)), text) << name << " was replaced";
+  std::size_t now = 0;
+  for ([[maybe_unused]] const auto& e : fs::directory_iterator(d("report"))) ++now;
+  EXPECT_EQ(now, old.size()) << "the staging folder was left behind";
+  // With room, the new report replaces the old.
+  ASSERT_EQ(exp("report " + d("") + " -o " + d("report")).status, 0);
+  for (const auto& [name, text] : old)
+    if (name == "final.csv") {
+      EXPECT_NE(test::slurp(d("report/final.csv")), text);
+    }
 }
 
 TEST(ExperimentReport, AnovaAndRobustnessCostAreThoseOfTheMetrics) {

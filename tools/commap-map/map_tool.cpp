@@ -51,7 +51,7 @@ std::optional<tools::CsvParse> read_csv(const std::string& path, tools::CsvKind 
     for (const auto& e : p.errors) std::fprintf(stderr, "commap-map: %s: %s\n", path.c_str(), e.c_str());
     if (p.error_count > p.errors.size())
       std::fprintf(stderr, "commap-map: %s: ... and %zu more errors\n", path.c_str(), p.error_count - p.errors.size());
-    std::fprintf(stderr, "commap-map: %s: %zu bad rows; nothing was used\n", path.c_str(), p.bad_rows);
+    std::fprintf(stderr, "commap-map: %s: %zu bad row%s; nothing was used\n", path.c_str(), p.bad_rows, p.bad_rows == 1 ? "" : "s");
     return std::nullopt;
   }
   return p;
@@ -88,11 +88,11 @@ std::unique_ptr<estimation::CommMap> load_cmap(const std::string& path, estimati
   return map;
 }
 
-bool output_is_an_input(const std::string& out, std::initializer_list<std::string> inputs, const Env* env) {
+bool output_is_an_input(const std::string& out, std::initializer_list<std::string> inputs, const Env* env, const char* flag) {
   auto in = tools::overwritten_input(out, inputs);
   if (!in && env != nullptr) in = tools::overwritten_input(out, {env->yaml, env->map.info.image_path});
   if (!in) return false;
-  std::fprintf(stderr, "commap-map: -o %s: is the input file %s; refusing to overwrite it\n", out.c_str(), in->c_str());
+  std::fprintf(stderr, "commap-map: %s %s: is the input file %s; refusing to overwrite it\n", flag, out.c_str(), in->c_str());
   return true;
 }
 
