@@ -216,6 +216,13 @@ TEST(ExperimentPlan, BadGridsAreRefusedNamingTheProblem) {
       {"runs = 2\nenvs = [\"office\"]\nstrategies = [\"pm\"]\n", "missing key 'robots'"},
       {ok_tail, "missing key 'seeds'"},
       {"runs = 2\nminutes = 0\n" + ok_tail, "'minutes' must be in (0, 600]"},
+      {"runs = 2\nminutes = 1e308\n" + ok_tail, "must be in (0, 600] (commap-sim's range), got 1e+308"},
+      // Neither a name nor a .yaml: every mission would fail at run time.
+      {"runs = 2\nenvs = [\"office\", \"./office\"]\nrobots = [2]\nstrategies = [\"pm\"]\n",
+       "'envs': './office' is neither an environment name (office, cluttered, willow, grass) nor a map .yaml"},
+      {"runs = 2\n" + ok_tail + "[robustness]\nenv = \"office\"\nrobots = 2\nstrategy = \"pm\"\n[[robustness.rows]]\nname = \"x\"\n"
+       "env = \"clutered\"\n",
+       "'robustness.rows.env': 'clutered' is neither an environment name"},
       {"runs = 2\nenvs = [\"office\"]\nrobots = [9]\nstrategies = [\"pm\"]\n", "robot counts in [1, 8]"},
       {"runs = 2\nenvs = [\"office\"]\nrobots = [2]\nstrategies = [\"P M\"]\n", "bad value 'P M'"},
       {"runs = 2\nflags = [\"--seed\", \"3\"]\n" + ok_tail, "may not set --seed"},

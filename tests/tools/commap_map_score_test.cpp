@@ -185,6 +185,18 @@ TEST_F(Score, ScoresTheSeedsModelNearlyExactly) {
   EXPECT_LT(m.at("brier"), 0.05);
 }
 
+// predict refuses a file without pairs as score does: an empty file, /dev/null, a header only.
+TEST_F(Score, PredictOnAFileWithoutPairsIsRefusedAsScoreIs) {
+  const ScratchDir& d = *dir_;
+  spit(d("nothing.csv"), "");
+  spit(d("header.csv"), "x_src,y_src,x_dst,y_dst\n");
+  for (const std::string& f : {d("nothing.csv"), d("header.csv"), std::string("/dev/null")}) {
+    const ToolRun r = run_tool("commap-map", "predict " + d("m.cmap") + " --pairs " + f);
+    EXPECT_EQ(r.status, 1) << f << "\n" << r.out;
+    EXPECT_NE(r.out.find(f + ": no pairs"), std::string::npos) << r.out;
+  }
+}
+
 TEST_F(Score, BadInputIsNamed) {
   const ScratchDir& d = *dir_;
   // A readings file without a truth column.

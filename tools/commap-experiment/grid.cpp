@@ -4,10 +4,12 @@
 #include <algorithm>
 #include <cmath>
 #include <cctype>
+#include <cstdio>
 #include <string_view>
 
 #include "common/file_io.hpp"
 #include "common/toml.hpp"
+#include "planning/environments.hpp"
 
 namespace commap::experiment {
 
@@ -24,6 +26,24 @@ bool valid_strategy_name(const std::string& s) {
   return !s.empty() && s.size() <= 32 &&
          std::all_of(s.begin(), s.end(), [](char c) { return (c >= 'a' && c <= 'z') || (c >= '0' && c <= '9') || c == '_' || c == '-'; }) &&
          s[0] != '-';
+}
+
+// What commap-sim's --env takes: a name of planning/environments.hpp or a map .yaml. Anything
+// else would plan missions that all fail at run time.
+bool valid_env(const std::string& s) {
+  for (const char* name : {"office", "cluttered", "willow", "grass"})
+    if (s == name) return true;
+  return s.size() > 5 && s.compare(s.size() - 5, 5, ".yaml") == 0;
+}
+std::string env_refusal(const std::string& k, const std::string& x) {
+  return "'" + k + "': '" + x + "' is neither an environment name (" + planning::kEnvironmentNames + ") nor a map .yaml";
+}
+
+// A number as a person writes it: 1e+308, not 300 digits.
+std::string shown(double x) {
+  char b[32];
+  std::snprintf(b, sizeof b, "%g", x);
+  return b;
 }
 
 // Printable ASCII without line ends: a value that goes onto one line of jobs.txt.
@@ -77,7 +97,7 @@ class Reader {
     if (const auto* i = n.as_integer()) m = static_cast<double>(i->get());
     else if (const auto* f = n.as_floating_point()) m = f->get();
     else return Error{at(path_, n) + ": 'minutes' must be a number"};
-    if (!(m > 0.0 && m <= 600.0)) return Error{at(path_, n) + ": 'minutes' must be in (0, 600] (commap-sim's range), got " + std::to_string(m)};
+    if (!(m > 0.0 && m <= 600.0)) return Error{at(path_, n) + ": 'minutes' must be in (0, 600] (commap-sim's range), got " + shown(m)};
     g_.minutes = m;
     return Done{};
   }
@@ -118,6 +138,7 @@ class Reader {
       if (strategy ? !valid_strategy_name(x) : (x.empty() || !one_line(x)))
         return Error{at(path_, e) + ": '" + k + "': bad value '" + x + "'" +
                      (strategy ? " (a strategy name: lower-case letters, digits, _ and -)" : " (a non-empty line of printable text)")};
+      if (k == "envs" && !valid_env(x)) return Error{at(path_, e) + ": " + env_refusal(k, x)};
       if (std::find(out.begin(), out.end(), x) != out.end()) return Error{at(path_, e) + ": '" + k + "' lists '" + x + "' twice"};
       out.push_back(x);
     }
@@ -183,7 +204,10 @@ class Reader {
     for (auto&& [key, node] : *t) {
       const std::string k(key.str());
       Status s = Done{};
-      if (k == "env") s = string(node, "robustness.env", g_.base_env);
+      if (k == "env") {
+        s = string(node, "robustness.env", g_.base_env);
+        if (s && !valid_env(g_.base_env)) s = Error{at(path_, node) + ": " + env_refusal("robustness.env", g_.base_env)};
+      }
       else if (k == "robots") s = robot_count(node, "robustness.robots", g_.base_robots);
       else if (k == "strategy") {
         s = string(node, "robustness.strategy", g_.base_strategy);
@@ -207,7 +231,10 @@ class Reader {
         const std::string k(key.str());
         Status s = Done{};
         if (k == "name") s = string(node, "robustness.rows.name", r.name);
-        else if (k == "env") s = string(node, "robustness.rows.env", r.env);
+        else if (k == "env") {
+          s = string(node, "robustness.rows.env", r.env);
+          if (s && !valid_env(r.env)) s = Error{at(path_, node) + ": " + env_refusal("robustness.rows.env", r.env)};
+        }
         else if (k == "flags") s = flag_list(node, "robustness.rows.flags", r.flags);
         else s = Error{at(path_, node) + ": unknown key 'robustness.rows." + k + "' (known: name, env, flags)"};
         if (!s) return s;

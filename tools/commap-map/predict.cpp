@@ -15,6 +15,11 @@ int run_predict(const std::string& cmap, const std::string& pairs, const std::st
   const std::optional<Env>& env = fitted.env;
   auto csv = read_csv(pairs, CsvKind::kPairs);
   if (!csv) return 1;
+  // As score: an empty file (/dev/null, a header only) is a mistake, not a query of nothing.
+  if (csv->rows.empty()) {
+    std::fprintf(stderr, "commap-map: %s: no pairs\n", pairs.c_str());
+    return 1;
+  }
   if (env) {
     if (!check_bounds(pairs, csv->rows, env->bounds)) return 1;
     count_walls(*env, csv->rows);
