@@ -44,30 +44,30 @@ std::string outside(const char* what, double v, double lo, double hi) {
 }
 
 // The settings and parameters a map file stores, checked the same way on save and on load, so
-// save_map_file never writes a file load_map_file refuses. "" when all are in range.
-std::string validate_fields(const ModelConfig& c, const Hyperparameters& h, const MapMeta& meta) {
+// save_map_file never writes a file load_map_file refuses.
+Status validate_fields(const ModelConfig& c, const Hyperparameters& h, const MapMeta& meta) {
   auto in = [](double v, double lo, double hi) { return v >= lo && v <= hi; };  // false for NaN
-  if (!in(c.d0, 1e-3, 100.0)) return outside("d0 (m)", c.d0, 1e-3, 100.0);
-  if (c.wall_cap < 0 || c.wall_cap > 1000) return "wall cap " + std::to_string(c.wall_cap) + " is outside [0, 1000]";
-  if (!in(c.jitter, 0.0, 1.0)) return outside("jitter", c.jitter, 0.0, 1.0);
-  if (!in(c.lengthscale_min, kMinLengthscale, kMaxLengthscale)) return outside("lengthscale_min (m)", c.lengthscale_min, kMinLengthscale, kMaxLengthscale);
-  if (!in(c.lengthscale_max, c.lengthscale_min, kMaxLengthscale)) return outside("lengthscale_max (m)", c.lengthscale_max, c.lengthscale_min, kMaxLengthscale);
-  if (!in(c.noise_var_min, kMinVariance, kMaxVariance)) return outside("noise_var_min (dB^2)", c.noise_var_min, kMinVariance, kMaxVariance);
+  if (!in(c.d0, 1e-3, 100.0)) return Error{outside("d0 (m)", c.d0, 1e-3, 100.0)};
+  if (c.wall_cap < 0 || c.wall_cap > 1000) return Error{"wall cap " + std::to_string(c.wall_cap) + " is outside [0, 1000]"};
+  if (!in(c.jitter, 0.0, 1.0)) return Error{outside("jitter", c.jitter, 0.0, 1.0)};
+  if (!in(c.lengthscale_min, kMinLengthscale, kMaxLengthscale)) return Error{outside("lengthscale_min (m)", c.lengthscale_min, kMinLengthscale, kMaxLengthscale)};
+  if (!in(c.lengthscale_max, c.lengthscale_min, kMaxLengthscale)) return Error{outside("lengthscale_max (m)", c.lengthscale_max, c.lengthscale_min, kMaxLengthscale)};
+  if (!in(c.noise_var_min, kMinVariance, kMaxVariance)) return Error{outside("noise_var_min (dB^2)", c.noise_var_min, kMinVariance, kMaxVariance)};
   for (double l : h.lengthscale)
-    if (!in(l, kMinLengthscale, kMaxLengthscale)) return outside("lengthscale (m)", l, kMinLengthscale, kMaxLengthscale);
-  if (!in(h.signal_var, kMinVariance, kMaxVariance)) return outside("signal variance (dB^2)", h.signal_var, kMinVariance, kMaxVariance);
-  if (!in(h.noise_var, kMinVariance, kMaxVariance)) return outside("noise variance (dB^2)", h.noise_var, kMinVariance, kMaxVariance);
+    if (!in(l, kMinLengthscale, kMaxLengthscale)) return Error{outside("lengthscale (m)", l, kMinLengthscale, kMaxLengthscale)};
+  if (!in(h.signal_var, kMinVariance, kMaxVariance)) return Error{outside("signal variance (dB^2)", h.signal_var, kMinVariance, kMaxVariance)};
+  if (!in(h.noise_var, kMinVariance, kMaxVariance)) return Error{outside("noise variance (dB^2)", h.noise_var, kMinVariance, kMaxVariance)};
   for (int k = 0; k < 3; ++k)
-    if (!in(h.beta[k], -kMaxBeta[k], kMaxBeta[k])) return outside("mean parameter beta", h.beta[k], -kMaxBeta[k], kMaxBeta[k]);
-  if (!in(meta.fit_time_ms, 0.0, kMaxFitTimeMs)) return outside("fit time (ms)", meta.fit_time_ms, 0.0, kMaxFitTimeMs);
+    if (!in(h.beta[k], -kMaxBeta[k], kMaxBeta[k])) return Error{outside("mean parameter beta", h.beta[k], -kMaxBeta[k], kMaxBeta[k])};
+  if (!in(meta.fit_time_ms, 0.0, kMaxFitTimeMs)) return Error{outside("fit time (ms)", meta.fit_time_ms, 0.0, kMaxFitTimeMs)};
   for (double b : meta.bounds)
-    if (!coord_in_range(b)) return outside("bounds (m)", b, -kMaxCoordM, kMaxCoordM);
+    if (!coord_in_range(b)) return Error{outside("bounds (m)", b, -kMaxCoordM, kMaxCoordM)};
   if (meta.has_bounds && !(meta.bounds[0] < meta.bounds[2] && meta.bounds[1] < meta.bounds[3]))
-    return "bounds [" + num(meta.bounds[0]) + ", " + num(meta.bounds[2]) + "] x [" + num(meta.bounds[1]) + ", " +
-           num(meta.bounds[3]) + "] are empty";
+    return Error{"bounds [" + num(meta.bounds[0]) + ", " + num(meta.bounds[2]) + "] x [" + num(meta.bounds[1]) + ", " +
+                 num(meta.bounds[3]) + "] are empty"};
   for (char ch : meta.env)
-    if (static_cast<unsigned char>(ch) < 0x20 || ch == 0x7f) return "environment name holds a control character";
-  return "";
+    if (static_cast<unsigned char>(ch) < 0x20 || ch == 0x7f) return Error{"environment name holds a control character"};
+  return Done{};
 }
 
 class Writer {
@@ -193,15 +193,15 @@ std::vector<std::uint8_t> MapFileCodec::encode(const CommMap& map, const MapMeta
   return head.out;
 }
 
-std::string MapFileCodec::decode(std::span<const std::uint8_t> bytes, CommMap& map, MapMeta& meta) {
-  auto reset = [&](const std::string& why) {
+Status MapFileCodec::decode(std::span<const std::uint8_t> bytes, CommMap& map, MapMeta& meta) {
+  auto reset = [&](const std::string& why) -> Status {
     map.store_.clear();
     map.m_ = 0;
     map.ts_.n = 0;
     map.ks_.kdiag = 0.0;
     map.posterior_ready_ = false;
     map.posterior_readings_ = 0;
-    return why;
+    return Error{why};
   };
   if (bytes.size() < kMapFileHeaderSize) return reset("not a .cmap file: " + std::to_string(bytes.size()) + " bytes, shorter than the 32-byte header");
   if (std::memcmp(bytes.data(), kMagic, sizeof kMagic) != 0) return reset("not a .cmap file: bad magic at byte 0");
@@ -257,7 +257,7 @@ std::string MapFileCodec::decode(std::span<const std::uint8_t> bytes, CommMap& m
   if (has_bounds > 1) return reset("bounds flag " + std::to_string(has_bounds) + " is not 0 or 1");
   mt.has_bounds = has_bounds != 0;
   for (double& b : mt.bounds) if (!r.finite(b, "bounds")) return reset(r.error);
-  if (const std::string bad = validate_fields(c, h, mt); !bad.empty()) return reset(bad);
+  if (Status bad = validate_fields(c, h, mt); !bad) return reset(bad.error().message);
   std::uint32_t m = 0;
   if (!r.get(m, "inducing pair count")) return reset(r.error);
   if (m > kMaxInducing) return reset("inducing pair count " + std::to_string(m) + " exceeds 256");
@@ -370,31 +370,30 @@ std::string MapFileCodec::decode(std::span<const std::uint8_t> bytes, CommMap& m
   if (ready == 1 && !map.refresh()) return reset("the stored sums do not give a posterior (not positive definite)");
   meta = mt;
   meta.version = version;
-  return "";
+  return Done{};
 }
 
-std::string save_map_file(const std::string& path, const CommMap& map, const MapMeta& meta, bool with_readings) {
+Status save_map_file(const std::string& path, const CommMap& map, const MapMeta& meta, bool with_readings) {
   // A fit gone wrong (a beta of -inf) is refused here rather than written as a file no reader
   // accepts.
-  if (const std::string bad = validate_fields(map.config(), map.hyper(), meta); !bad.empty())
-    return path + ": not written: the map's " + bad;
+  if (Status bad = validate_fields(map.config(), map.hyper(), meta); !bad)
+    return Error{path + ": not written: the map's " + bad.error().message};
   const auto bytes = MapFileCodec::encode(map, meta, with_readings);
   AtomicFile f;
-  if (Status s = f.open(path); !s) return path + ": cannot open for writing (" + s.error().message + ")";
-  if (!f.write(bytes)) return path + ": write failed; the file was left as it was";
-  if (Status s = f.commit(); !s) return s.error().message;
-  return "";
+  if (Status s = f.open(path); !s) return Error{path + ": cannot open for writing (" + s.error().message + ")"};
+  if (!f.write(bytes)) return Error{path + ": write failed; the file was left as it was"};
+  return f.commit();
 }
 
-std::string load_map_file(const std::string& path, CommMap& map, MapMeta& meta) {
+Status load_map_file(const std::string& path, CommMap& map, MapMeta& meta) {
   auto bytes = read_file(path, kMaxMapFileBytes);
   if (!bytes) {
     // The map is left empty, as after a failed decode.
     (void)MapFileCodec::decode({}, map, meta);
-    return bytes.error().message;
+    return bytes.error();
   }
-  const std::string err = MapFileCodec::decode(bytes.value(), map, meta);
-  return err.empty() ? "" : path + ": " + err;
+  if (Status s = MapFileCodec::decode(bytes.value(), map, meta); !s) return Error{path + ": " + s.error().message};
+  return Done{};
 }
 
 }  // namespace commap::estimation

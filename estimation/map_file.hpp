@@ -9,6 +9,7 @@
 #include <string>
 #include <vector>
 
+#include "common/result.hpp"
 #include "estimation/comm_map.hpp"
 
 namespace commap::estimation {
@@ -31,13 +32,14 @@ inline constexpr std::size_t kMapFileHeaderSize = 32;
 class MapFileCodec {
  public:
   static std::vector<std::uint8_t> encode(const CommMap& map, const MapMeta& meta, bool with_readings);
-  // Replaces `map`'s whole state with the file's. Returns "" on success, else what is wrong
-  // (with the byte offset); `map` is then left empty.
-  static std::string decode(std::span<const std::uint8_t> bytes, CommMap& map, MapMeta& meta);
+  // Replaces `map`'s whole state with the file's, or an Error saying what is wrong (with the
+  // byte offset); `map` is then left empty. (A Status, not a Result: the map is the caller's,
+  // filled in place, as CommMap is large and sized once.)
+  static Status decode(std::span<const std::uint8_t> bytes, CommMap& map, MapMeta& meta);
 };
 
-// File wrappers. Return "" on success, else a message naming the path.
-std::string save_map_file(const std::string& path, const CommMap& map, const MapMeta& meta, bool with_readings);
-std::string load_map_file(const std::string& path, CommMap& map, MapMeta& meta);
+// File wrappers: an Error's message names the path.
+Status save_map_file(const std::string& path, const CommMap& map, const MapMeta& meta, bool with_readings);
+Status load_map_file(const std::string& path, CommMap& map, MapMeta& meta);
 
 }  // namespace commap::estimation

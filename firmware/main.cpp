@@ -167,12 +167,12 @@ class ReportSnapshot {
 // A leader's final map: its own GP (the map it planned with, wall pieces and all), refitted in
 // place on every reading the robot holds at the end (its own and its teammates', after the
 // final merge), not only the readings of its last plan.
-std::string write_final_map(const firmware::RobotConfig& config, firmware::Node& node, const std::string& path) {
+Status write_final_map(const firmware::RobotConfig& config, firmware::Node& node, const std::string& path) {
   const auto t0 = std::chrono::steady_clock::now();
   const estimation::CommMap* map = node.refit_final_map(kFinalFitEvaluations);
   const double fit_ms = std::chrono::duration<double, std::milli>(std::chrono::steady_clock::now() - t0).count();
   // save_map_file needs a fitted map (it must not be handed an unfitted one).
-  if (map == nullptr) return "the fit on " + std::to_string(node.readings().size()) + " readings failed";
+  if (map == nullptr) return Error{"the fit on " + std::to_string(node.readings().size()) + " readings failed"};
   estimation::MapMeta meta;
   meta.env = config.map;
   meta.fit_time_ms = fit_ms;
@@ -491,8 +491,8 @@ int main(int argc, char** argv) {
     std::fprintf(stderr, "commap: no readings, so no final map\n");
   } else if (node.map() != nullptr) {
     const std::string path = config.output + "/map-" + std::to_string(self) + ".cmap";
-    if (const std::string err = write_final_map(config, node, path); !err.empty()) {
-      return fail(1, "final map not written: " + err);
+    if (Status s = write_final_map(config, node, path); !s) {
+      return fail(1, "final map not written: " + s.error().message);
     }
     std::fprintf(stderr, "commap: final map in %s (%zu readings, %zu censored held)\n", path.c_str(),
                  node.readings().size(), node.censored().size());

@@ -17,6 +17,7 @@
 #include "estimation/map_file.hpp"
 #include "tests/estimation/dense_model.hpp"
 #include "tests/estimation/synthetic.hpp"
+#include "tests/support/error_text.hpp"
 
 namespace commap::estimation {
 namespace {
@@ -247,10 +248,10 @@ TEST(CensoredEp, TheMapFileKeepsTheCensoredReadingsAndRebuildsTheSites) {
   for (const auto& r : cens) map->add(r);
   ASSERT_TRUE(map->fit(EvaluationBudget(20)).fitted);
   const std::string path = ::testing::TempDir() + "censored.cmap";
-  ASSERT_EQ(save_map_file(path, *map, MapMeta{}, true), "");
+  ASSERT_EQ(commap::test::error_text(save_map_file(path, *map, MapMeta{}, true)), "");
   auto back = CommMap::create(cfg);
   MapMeta meta;
-  ASSERT_EQ(load_map_file(path, *back, meta), "");
+  ASSERT_EQ(commap::test::error_text(load_map_file(path, *back, meta)), "");
   ASSERT_EQ(back->store().censored_size(), cens.size());
   EXPECT_TRUE(back->store().censored()[5].censored);
   EXPECT_EQ(back->store().censored()[5].seq, cens[5].seq);

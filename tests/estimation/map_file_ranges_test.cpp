@@ -13,6 +13,7 @@
 #include "common/crc32.hpp"
 #include "estimation/map_file.hpp"
 #include "tests/estimation/synthetic.hpp"
+#include "tests/support/error_text.hpp"
 
 namespace commap::estimation {
 namespace {
@@ -46,7 +47,7 @@ TEST(MapFileRanges, ImpossibleFieldsBehindAGoodChecksumAreRefused) {
   const auto bytes = MapFileCodec::encode(*map, meta, true);
   auto back = CommMap::create(ModelConfig{});
   MapMeta m;
-  ASSERT_EQ(MapFileCodec::decode(bytes, *back, m), "");
+  ASSERT_EQ(commap::test::error_text(MapFileCodec::decode(bytes, *back, m)), "");
   const double nan = std::numeric_limits<double>::quiet_NaN();
   // Offsets in the payload: d0 8, jitter 16, lengthscale_min 24, lengthscale_max 32,
   // noise_var_min 40, lengthscales 48 56, signal var 64, noise var 72, beta 80 88 96, fit time
@@ -71,7 +72,7 @@ TEST(MapFileRanges, ImpossibleFieldsBehindAGoodChecksumAreRefused) {
       {157, 0.0, "bounds [0, 0] x [0, 30] are empty"},
   };
   for (const Case& c : cases) {
-    const std::string err = MapFileCodec::decode(with_double(bytes, c.at, c.v), *back, m);
+    const std::string err = commap::test::error_text(MapFileCodec::decode(with_double(bytes, c.at, c.v), *back, m));
     EXPECT_NE(err.find(c.want), std::string::npos) << c.want << "\n  got: " << err;
     EXPECT_FALSE(back->ready());
   }
@@ -79,11 +80,11 @@ TEST(MapFileRanges, ImpossibleFieldsBehindAGoodChecksumAreRefused) {
   // the censored readings' count, 0 here: x_src, y_src, x_dst, y_dst, rssi, then walls, robot,
   // seq).
   const std::size_t last = bytes.size() - kMapFileHeaderSize - 4 - 48;
-  EXPECT_NE(MapFileCodec::decode(with_double(bytes, last + 32, 20.0), *back, m).find("signal (dBm) 20 is outside [-120, 0]"),
+  EXPECT_NE(commap::test::error_text(MapFileCodec::decode(with_double(bytes, last + 32, 20.0), *back, m)).find("signal (dBm) 20 is outside [-120, 0]"),
             std::string::npos);
-  EXPECT_NE(MapFileCodec::decode(with_double(bytes, last, 1e300), *back, m).find("coordinate (m) 1e+300 is outside"),
+  EXPECT_NE(commap::test::error_text(MapFileCodec::decode(with_double(bytes, last, 1e300), *back, m)).find("coordinate (m) 1e+300 is outside"),
             std::string::npos);
-  ASSERT_EQ(MapFileCodec::decode(bytes, *back, m), "");  // and the good file still loads
+  ASSERT_EQ(commap::test::error_text(MapFileCodec::decode(bytes, *back, m)), "");  // and the good file still loads
   EXPECT_TRUE(back->ready());
 }
 
@@ -93,24 +94,24 @@ TEST(MapFileRanges, SaveRefusesAMapItsLoaderWouldRefuse) {
   meta.fit_time_ms = std::numeric_limits<double>::infinity();
   const std::string path = ::testing::TempDir() + "commap_map_file_ranges_test.cmap";
   std::remove(path.c_str());
-  const std::string err = save_map_file(path, *map, meta, true);
+  const std::string err = commap::test::error_text(save_map_file(path, *map, meta, true));
   EXPECT_NE(err.find(path + ": not written: the map's fit time (ms) inf is outside"), std::string::npos) << err;
   std::FILE* f = std::fopen(path.c_str(), "rb");
   EXPECT_EQ(f, nullptr) << "nothing may be written";
   if (f != nullptr) std::fclose(f);
   meta.fit_time_ms = 12.0;
-  ASSERT_EQ(save_map_file(path, *map, meta, true), "");
+  ASSERT_EQ(commap::test::error_text(save_map_file(path, *map, meta, true)), "");
   auto back = CommMap::create(ModelConfig{});
   MapMeta m;
-  EXPECT_EQ(load_map_file(path, *back, m), "");
+  EXPECT_EQ(commap::test::error_text(load_map_file(path, *back, m)), "");
   std::remove(path.c_str());
 }
 
 TEST(MapFileRanges, DirectoriesAndEndlessDevicesAreRefusedByName) {
   auto back = CommMap::create(ModelConfig{});
   MapMeta m;
-  EXPECT_EQ(load_map_file("/", *back, m), "/: is a directory, not a file");
-  EXPECT_NE(load_map_file("/dev/zero", *back, m).find("/dev/zero: larger than the limit of"), std::string::npos);
+  EXPECT_EQ(commap::test::error_text(load_map_file("/", *back, m)), "/: is a directory, not a file");
+  EXPECT_NE(commap::test::error_text(load_map_file("/dev/zero", *back, m)).find("/dev/zero: larger than the limit of"), std::string::npos);
   EXPECT_FALSE(back->ready());
 }
 

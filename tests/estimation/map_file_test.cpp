@@ -10,6 +10,7 @@
 #include "common/crc32.hpp"
 #include "estimation/map_file.hpp"
 #include "tests/estimation/synthetic.hpp"
+#include "tests/support/error_text.hpp"
 
 namespace commap::estimation {
 namespace {
@@ -38,7 +39,7 @@ TEST(MapFile, RoundTripKeepsPredictionsReadingsAndMetadata) {
     const auto bytes = MapFileCodec::encode(*map, meta, true);
     auto back = CommMap::create(ModelConfig{});
     MapMeta m2;
-    ASSERT_EQ(MapFileCodec::decode(bytes, *back, m2), "");
+    ASSERT_EQ(commap::test::error_text(MapFileCodec::decode(bytes, *back, m2)), "");
     EXPECT_EQ(m2.env, "office");
     EXPECT_DOUBLE_EQ(m2.fit_time_ms, 12.5);
     EXPECT_TRUE(m2.has_bounds);
@@ -76,7 +77,7 @@ TEST(MapFile, AMapThatNeverSawAReadingSavesAndLoads) {
   ASSERT_FALSE(bytes.empty());
   auto back = CommMap::create(ModelConfig{});
   MapMeta meta_back;
-  EXPECT_EQ(MapFileCodec::decode(bytes, *back, meta_back), "");
+  EXPECT_EQ(commap::test::error_text(MapFileCodec::decode(bytes, *back, meta_back)), "");
   EXPECT_EQ(back->store().size(), 0u);
   EXPECT_FALSE(back->ready());
 }
@@ -89,7 +90,7 @@ TEST(MapFile, WithoutReadingsStillPredicts) {
   EXPECT_LT(bytes.size(), MapFileCodec::encode(*map, MapMeta{}, true).size());
   auto back = CommMap::create(ModelConfig{});
   MapMeta m;
-  ASSERT_EQ(MapFileCodec::decode(bytes, *back, m), "");
+  ASSERT_EQ(commap::test::error_text(MapFileCodec::decode(bytes, *back, m)), "");
   EXPECT_EQ(back->store().size(), 0u);
   const LocationPair q{{3, 4}, {20, 9}, 1};
   EXPECT_DOUBLE_EQ(back->predict(q).mean_dbm, map->predict(q).mean_dbm);
@@ -100,7 +101,7 @@ TEST(MapFile, TruncatedCorruptedAndForeignFilesAreClearErrors) {
   const auto bytes = MapFileCodec::encode(*map, MapMeta{}, true);
   auto back = CommMap::create(ModelConfig{});
   MapMeta m;
-  auto decode = [&](std::vector<std::uint8_t> b) { return MapFileCodec::decode(b, *back, m); };
+  auto decode = [&](std::vector<std::uint8_t> b) { return commap::test::error_text(MapFileCodec::decode(b, *back, m)); };
   EXPECT_NE(decode({}).find("shorter than the 32-byte header"), std::string::npos);
   auto t = bytes;
   t.resize(bytes.size() - 100);
@@ -135,13 +136,13 @@ TEST(MapFile, Crc32MatchesTheStandardCheckValue) {
 TEST(MapFile, FileWrappersNameThePath) {
   auto map = fitted_map();
   const std::string path = ::testing::TempDir() + "commap_map_file_test.cmap";
-  ASSERT_EQ(save_map_file(path, *map, MapMeta{}, true), "");
+  ASSERT_EQ(commap::test::error_text(save_map_file(path, *map, MapMeta{}, true)), "");
   auto back = CommMap::create(ModelConfig{});
   MapMeta m;
-  EXPECT_EQ(load_map_file(path, *back, m), "");
+  EXPECT_EQ(commap::test::error_text(load_map_file(path, *back, m)), "");
   std::remove(path.c_str());
-  EXPECT_NE(load_map_file(path, *back, m).find(path + ": cannot open"), std::string::npos);
-  EXPECT_NE(save_map_file("/nonexistent-dir/x.cmap", *map, MapMeta{}, true).find("cannot open for writing"), std::string::npos);
+  EXPECT_NE(commap::test::error_text(load_map_file(path, *back, m)).find(path + ": cannot open"), std::string::npos);
+  EXPECT_NE(commap::test::error_text(save_map_file("/nonexistent-dir/x.cmap", *map, MapMeta{}, true)).find("cannot open for writing"), std::string::npos);
 }
 
 }  // namespace

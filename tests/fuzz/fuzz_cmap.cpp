@@ -27,7 +27,7 @@ extern "C" int LLVMFuzzerTestOneInput(const std::uint8_t* data, std::size_t size
     for (int i = 0; i < 4; ++i) bytes[24 + static_cast<std::size_t>(i)] = static_cast<std::uint8_t>(crc >> (8 * i));
   }
   MapMeta meta;
-  if (!MapFileCodec::decode(bytes, *map, meta).empty()) return 0;
+  if (!MapFileCodec::decode(bytes, *map, meta)) return 0;
   if (map->ready()) {
     const commap::estimation::LocationPair q{{1.0, 2.0}, {10.0, 5.0}, 2};
     (void)map->predict(q);
@@ -36,7 +36,7 @@ extern "C" int LLVMFuzzerTestOneInput(const std::uint8_t* data, std::size_t size
   }
   const auto enc = MapFileCodec::encode(*map, meta, true);
   MapMeta meta2;
-  if (!MapFileCodec::decode(enc, *again, meta2).empty()) std::abort();
+  if (!MapFileCodec::decode(enc, *again, meta2)) std::abort();
   if (MapFileCodec::encode(*again, meta2, true) != enc) std::abort();
   return 0;
 }

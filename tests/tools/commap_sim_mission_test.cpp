@@ -14,6 +14,7 @@
 #include "tests/tools/run_tool.hpp"
 
 #include "planning/environments.hpp"
+#include "tests/support/error_text.hpp"
 #include "tests/support/heap_tripwire.hpp"
 #include "tools/commap-sim/simulation.hpp"
 
@@ -219,7 +220,7 @@ TEST_F(SimRun, TheSameSeedGivesTheSameMetricsCsvByteForByte) {
   // map.cmap is the merged map of the last row, with its readings.
   commap::estimation::MapMeta meta;
   auto map = commap::estimation::CommMap::create(commap::estimation::ModelConfig{});
-  ASSERT_EQ(commap::estimation::load_map_file(dir("a/map.cmap"), *map, meta), "");
+  ASSERT_EQ(commap::test::error_text(commap::estimation::load_map_file(dir("a/map.cmap"), *map, meta)), "");
   const std::string last = ca.substr(ca.rfind('\n', ca.size() - 2) + 1);
   std::stringstream row(last);
   std::string field;

@@ -19,6 +19,7 @@
 
 #include "estimation/comm_map.hpp"
 #include "estimation/map_file.hpp"
+#include "tests/support/error_text.hpp"
 #include "tests/tools/robot_harness.hpp"
 #include "tests/tools/run_tool.hpp"
 
@@ -95,7 +96,7 @@ TEST(CommapTwoProcess, APmPairCompletesAShortMissionOverLoopback) {
   EXPECT_FALSE(std::filesystem::exists(dir("sitl/robot-1/map-1.cmap")));
   auto map = estimation::CommMap::create(estimation::ModelConfig{});
   estimation::MapMeta meta;
-  ASSERT_EQ(estimation::load_map_file(map_path, *map, meta), "");
+  ASSERT_EQ(test::error_text(estimation::load_map_file(map_path, *map, meta)), "");
   EXPECT_EQ(meta.env, "office");
   EXPECT_GT(meta.fit_time_ms, 0.0);
   std::set<int> takers;

@@ -165,8 +165,8 @@ int run_fit(const std::string& data, const std::string& mean_name, const std::st
     meta.has_bounds = true;
     for (int k = 0; k < 4; ++k) meta.bounds[k] = env->bounds[k];
   }
-  if (const std::string err = save_map_file(out, *map, meta, !no_readings); !err.empty()) {
-    std::fprintf(stderr, "commap-map: %s\n", err.c_str());
+  if (const Status s = save_map_file(out, *map, meta, !no_readings); !s) {
+    std::fprintf(stderr, "commap-map: %s\n", s.error().message.c_str());
     return 1;
   }
   const auto& h = map->hyper();

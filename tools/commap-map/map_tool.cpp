@@ -80,9 +80,8 @@ void count_walls(const Env& env, std::vector<tools::CsvRow>& rows) {
 
 std::unique_ptr<estimation::CommMap> load_cmap(const std::string& path, estimation::MapMeta& meta) {
   auto map = estimation::CommMap::create(estimation::ModelConfig{});
-  const std::string err = estimation::load_map_file(path, *map, meta);
-  if (!err.empty()) {
-    std::fprintf(stderr, "commap-map: %s\n", err.c_str());
+  if (const Status s = estimation::load_map_file(path, *map, meta); !s) {
+    std::fprintf(stderr, "commap-map: %s\n", s.error().message.c_str());
     return nullptr;
   }
   return map;

@@ -82,7 +82,7 @@ std::string load(const std::string& cmap, const std::string& env_name, Served& o
   using namespace estimation;
   out.cmap = cmap;
   out.fitted.map = CommMap::create(ModelConfig{});
-  if (std::string err = load_map_file(cmap, *out.fitted.map, out.fitted.meta); !err.empty()) return err;
+  if (Status s = load_map_file(cmap, *out.fitted.map, out.fitted.meta); !s) return s.error().message;
   if (!out.fitted.map->ready()) return cmap + ": the map holds no posterior (never fitted)";
   const std::string use_env = env_name.empty() ? out.fitted.meta.env : env_name;
   if (use_env.empty()) {

@@ -434,13 +434,12 @@ int run_simulation(const SimOptions& o) {
   // Each file is written whole or not at all (AtomicFile) into the staging folder, summary.json
   // last, then the set is published; a Ctrl-C is looked at between files.
   auto stopped = [] { return g_stop_signal != 0; };
-  auto text = [](const std::string& path, const std::string& t) {
-    const Status st = write_text(path, t);
-    return st ? std::string() : st.error().message;
-  };
+  // The outputs' writers' Status as this chain's message ("" when written).
+  auto message_of = [](const Status& st) { return st ? std::string() : st.error().message; };
+  auto text = [&](const std::string& path, const std::string& t) { return message_of(write_text(path, t)); };
   std::string err = text(stage + "metrics.csv", format_metrics_csv(sim->rows()));
   if (err.empty() && !stopped())
-    err = estimation::save_map_file(stage + "map.cmap", sim->team_map().map(), meta, true);
+    err = message_of(estimation::save_map_file(stage + "map.cmap", sim->team_map().map(), meta, true));
   if (err.empty() && !stopped())
     err = text(stage + "trajectories.csv",
                      format_trajectories_csv(sim->trajectories(), sim->headings(), static_cast<double>(kTrajectoryPeriod) / 1e9));

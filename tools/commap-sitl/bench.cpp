@@ -514,11 +514,11 @@ int run_bench(const SitlOptions& o) {
     if (shown == nullptr && std::filesystem::exists(map_path)) {
       leader_map = estimation::CommMap::create(estimation::ModelConfig{});
       estimation::MapMeta meta;
-      if (const std::string e = estimation::load_map_file(map_path, *leader_map, meta); e.empty()) {
+      if (const Status s = estimation::load_map_file(map_path, *leader_map, meta); s) {
         shown = leader_map.get();
         shown_leader = r.id;
       } else {
-        std::fprintf(stderr, "commap-sitl: %s\n", e.c_str());
+        std::fprintf(stderr, "commap-sitl: %s\n", s.error().message.c_str());
         result = tools::kExitBadInput;
       }
     }
