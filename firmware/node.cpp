@@ -81,7 +81,7 @@ Node::Impl::Impl(const MissionConfig& c, const Board& b, const World& w, const w
 
 Result<std::unique_ptr<Node>> Node::create(const MissionConfig& config, const Board& board, const World& world,
                                            const wire::TeamKey& key) {
-  if (auto e = check(config)) return *e;
+  if (Status s = check(config); !s) return s.error();
   if (board.clock == nullptr || board.base == nullptr || board.rssi == nullptr || board.radio == nullptr)
     return Error{"the board lacks a clock, base, RSSI source or radio"};
   if (world.grid == nullptr || world.free_space == nullptr || world.travel == nullptr)

@@ -59,8 +59,8 @@ std::string join(std::string_view prefix, std::string_view key) {
 }
 
 // Unknown keys are typos: refused, with the keys that table knows.
-std::optional<Error> check_keys(const Ctx& ctx, const toml::table& t, std::string_view prefix,
-                                std::initializer_list<std::string_view> known) {
+Status check_keys(const Ctx& ctx, const toml::table& t, std::string_view prefix,
+                  std::initializer_list<std::string_view> known) {
   for (const auto& [k, node] : t) {
     bool found = false;
     for (std::string_view name : known) found = found || k.str() == name;
@@ -69,7 +69,7 @@ std::optional<Error> check_keys(const Ctx& ctx, const toml::table& t, std::strin
     for (std::string_view name : known) list += (list.empty() ? "" : ", ") + std::string(name);
     return Error{where(ctx, &node, join(prefix, k.str())) + "unknown key (known here: " + list + ")"};
   }
-  return std::nullopt;
+  return Done{};
 }
 
 // A sub-table, or nullptr when absent; an error when it is there but no table.
@@ -82,59 +82,59 @@ Result<const toml::table*> table_at(const Ctx& ctx, const toml::table& t, std::s
 }
 
 // A finite number (integers are accepted) within [lo, hi] (lo excluded when lo_open).
-std::optional<Error> number(const Ctx& ctx, const toml::table& t, std::string_view prefix, std::string_view key,
-                            double lo, double hi, bool lo_open, double& out) {
+Status number(const Ctx& ctx, const toml::table& t, std::string_view prefix, std::string_view key,
+              double lo, double hi, bool lo_open, double& out) {
   const toml::node* n = t.get(key);
-  if (n == nullptr) return std::nullopt;
+  if (n == nullptr) return Done{};
   std::ostringstream need;
   need << "must be a number " << (lo_open ? "> " : ">= ") << lo << " and <= " << hi;
   if (!n->is_number()) return bad(ctx, *n, join(prefix, key), need.str());
   const double v = n->value<double>().value_or(NAN);
   if (!std::isfinite(v) || v > hi || v < lo || (lo_open && v == lo)) return bad(ctx, *n, join(prefix, key), need.str());
   out = v;
-  return std::nullopt;
+  return Done{};
 }
 
-std::optional<Error> integer(const Ctx& ctx, const toml::table& t, std::string_view prefix, std::string_view key,
-                             std::int64_t lo, std::int64_t hi, std::int64_t& out) {
+Status integer(const Ctx& ctx, const toml::table& t, std::string_view prefix, std::string_view key,
+               std::int64_t lo, std::int64_t hi, std::int64_t& out) {
   const toml::node* n = t.get(key);
-  if (n == nullptr) return std::nullopt;
+  if (n == nullptr) return Done{};
   const auto v = n->value_exact<std::int64_t>();
   if (!n->is_integer() || !v || *v < lo || *v > hi) {
     return bad(ctx, *n, join(prefix, key),
                "must be an integer from " + std::to_string(lo) + " to " + std::to_string(hi));
   }
   out = *v;
-  return std::nullopt;
+  return Done{};
 }
 
 template <typename T>
-std::optional<Error> integer_as(const Ctx& ctx, const toml::table& t, std::string_view prefix, std::string_view key,
-                                std::int64_t lo, std::int64_t hi, T& out) {
+Status integer_as(const Ctx& ctx, const toml::table& t, std::string_view prefix, std::string_view key,
+                  std::int64_t lo, std::int64_t hi, T& out) {
   std::int64_t v = static_cast<std::int64_t>(out);
-  if (auto e = integer(ctx, t, prefix, key, lo, hi, v)) return e;
+  if (Status s = integer(ctx, t, prefix, key, lo, hi, v); !s) return s;
   out = static_cast<T>(v);
-  return std::nullopt;
+  return Done{};
 }
 
-std::optional<Error> string(const Ctx& ctx, const toml::table& t, std::string_view prefix, std::string_view key,
-                            bool allow_empty, std::string& out) {
+Status string(const Ctx& ctx, const toml::table& t, std::string_view prefix, std::string_view key,
+              bool allow_empty, std::string& out) {
   const toml::node* n = t.get(key);
-  if (n == nullptr) return std::nullopt;
+  if (n == nullptr) return Done{};
   if (!n->is_string()) return bad(ctx, *n, join(prefix, key), "must be a string");
   std::string v = *n->value<std::string>();
   if (!allow_empty && v.empty()) return bad(ctx, *n, join(prefix, key), "must not be empty");
   out = std::move(v);
-  return std::nullopt;
+  return Done{};
 }
 
-std::optional<Error> boolean(const Ctx& ctx, const toml::table& t, std::string_view prefix, std::string_view key,
-                             bool& out) {
+Status boolean(const Ctx& ctx, const toml::table& t, std::string_view prefix, std::string_view key,
+               bool& out) {
   const toml::node* n = t.get(key);
-  if (n == nullptr) return std::nullopt;
+  if (n == nullptr) return Done{};
   if (!n->is_boolean()) return bad(ctx, *n, join(prefix, key), "must be true or false");
   out = *n->value<bool>();
-  return std::nullopt;
+  return Done{};
 }
 
 // Relative paths are relative to the config file's folder, not to wherever the binary started.
@@ -143,11 +143,11 @@ std::string resolve(const Ctx& ctx, const std::string& p) {
   return ctx.dir + "/" + p;
 }
 
-std::optional<Error> path(const Ctx& ctx, const toml::table& t, std::string_view prefix, std::string_view key,
-                          std::string& out) {
-  if (auto e = string(ctx, t, prefix, key, false, out)) return e;
+Status path(const Ctx& ctx, const toml::table& t, std::string_view prefix, std::string_view key,
+            std::string& out) {
+  if (Status s = string(ctx, t, prefix, key, false, out); !s) return s;
   if (t.get(key) != nullptr) out = resolve(ctx, out);
-  return std::nullopt;
+  return Done{};
 }
 
 bool is_ipv4(const std::string& s) {
@@ -155,14 +155,14 @@ bool is_ipv4(const std::string& s) {
   return inet_pton(AF_INET, s.c_str(), &a) == 1;
 }
 
-std::optional<Error> ipv4(const Ctx& ctx, const toml::table& t, std::string_view prefix, std::string_view key,
-                          bool allow_empty, std::string& out) {
-  if (auto e = string(ctx, t, prefix, key, allow_empty, out)) return e;
+Status ipv4(const Ctx& ctx, const toml::table& t, std::string_view prefix, std::string_view key,
+            bool allow_empty, std::string& out) {
+  if (Status s = string(ctx, t, prefix, key, allow_empty, out); !s) return s;
   const toml::node* n = t.get(key);
   if (n != nullptr && !(allow_empty && out.empty()) && !is_ipv4(out)) {
     return bad(ctx, *n, join(prefix, key), "not a numeric IPv4 address");
   }
-  return std::nullopt;
+  return Done{};
 }
 
 int hex_digit(char c) {
@@ -215,64 +215,65 @@ const char* role_name(Role r) {
   return "?";
 }
 
-std::optional<Error> parse_robot(const Ctx& ctx, const toml::table& doc, RobotConfig& c) {
+Status parse_robot(const Ctx& ctx, const toml::table& doc, RobotConfig& c) {
   auto rt = table_at(ctx, doc, "", "robot");
   if (!rt) return rt.error();
   if (rt.value() == nullptr) return missing(ctx, "robot", "a [robot] table with id, map and team_key");
   const toml::table& t = *rt.value();
-  if (auto e = check_keys(ctx, t, "robot", {"id", "serial", "wait_for_serial", "map", "team_key", "output"})) return e;
+  if (Status s = check_keys(ctx, t, "robot", {"id", "serial", "wait_for_serial", "map", "team_key", "output"}); !s) return s;
   if (t.get("id") == nullptr) return missing(ctx, "robot.id", "this robot's id, 0..63, one of team.members");
-  if (auto e = integer_as(ctx, t, "robot", "id", 0, 63, c.mission.self)) return e;
-  if (auto e = path(ctx, t, "robot", "serial", c.serial)) return e;
-  if (auto e = boolean(ctx, t, "robot", "wait_for_serial", c.wait_for_serial)) return e;
-  if (auto e = path(ctx, t, "robot", "team_key", c.team_key)) return e;
+  if (Status s = integer_as(ctx, t, "robot", "id", 0, 63, c.mission.self); !s) return s;
+  if (Status s = path(ctx, t, "robot", "serial", c.serial); !s) return s;
+  if (Status s = boolean(ctx, t, "robot", "wait_for_serial", c.wait_for_serial); !s) return s;
+  if (Status s = path(ctx, t, "robot", "team_key", c.team_key); !s) return s;
   if (c.team_key.empty()) return missing(ctx, "robot.team_key", "the team key file");
-  if (auto e = path(ctx, t, "robot", "output", c.output)) return e;
+  if (Status s = path(ctx, t, "robot", "output", c.output); !s) return s;
   const toml::node* map = t.get("map");
   if (map == nullptr) return missing(ctx, "robot.map", "a ROS map YAML file or one of " + std::string(planning::kEnvironmentNames));
-  if (auto e = string(ctx, t, "robot", "map", false, c.map)) return e;
+  if (Status s = string(ctx, t, "robot", "map", false, c.map); !s) return s;
   if (c.map.size() > 5 && c.map.ends_with(".yaml")) {
     c.map = resolve(ctx, c.map);
   } else if (!is_environment_name(c.map)) {
     return bad(ctx, *map, "robot.map",
                "must be a map YAML file (ending in .yaml) or one of " + std::string(planning::kEnvironmentNames));
   }
-  return std::nullopt;
+  return Done{};
 }
 
-std::optional<Error> parse_limits(const Ctx& ctx, const toml::table& t, MissionLimits& l) {
+Status parse_limits(const Ctx& ctx, const toml::table& t, MissionLimits& l) {
   constexpr std::string_view p = "mission.limits";
-  if (auto e = check_keys(ctx, t, p, {"minutes", "cruise_m_s", "max_turn_rad_s", "poll_period_s", "range_m",
-                                      "d_min_m", "candidates", "deadline_tolerance", "fit_budget_s",
-                                      "plan_budget_s", "leader_silence_s", "arrive_radius_m", "link_cutoff_dbm"})) {
-    return e;
+  if (Status s = check_keys(ctx, t, p, {"minutes", "cruise_m_s", "max_turn_rad_s", "poll_period_s", "range_m",
+                                        "d_min_m", "candidates", "deadline_tolerance", "fit_budget_s",
+                                        "plan_budget_s", "leader_silence_s", "arrive_radius_m", "link_cutoff_dbm"});
+      !s) {
+    return s;
   }
   // Physical ranges: a TurtleBot 2 drives at most 0.7 m/s and turns at most 180 deg/s. No range
   // is wider than the mission's own check() (firmware/mission/config.cpp): a config this parser
   // accepts is one Node::create takes.
-  if (auto e = number(ctx, t, p, "minutes", 0, 24 * 60, true, l.minutes)) return e;
-  if (auto e = number(ctx, t, p, "cruise_m_s", 0, 0.7, true, l.cruise_m_s)) return e;
-  if (auto e = number(ctx, t, p, "max_turn_rad_s", 0, std::numbers::pi, true, l.max_turn_rad_s)) return e;
-  if (auto e = number(ctx, t, p, "poll_period_s", 0, 600, false, l.poll_period_s)) return e;
-  if (auto e = number(ctx, t, p, "range_m", 0, 1000, true, l.range_m)) return e;
-  if (auto e = number(ctx, t, p, "d_min_m", 0, 1000, false, l.d_min_m)) return e;
-  if (auto e = integer_as(ctx, t, p, "candidates", 1, 10'000, l.candidates)) return e;
-  if (auto e = number(ctx, t, p, "deadline_tolerance", 0, 1, false, l.deadline_tolerance)) return e;
-  if (auto e = number(ctx, t, p, "fit_budget_s", 0, 60, true, l.fit_budget_s)) return e;
-  if (auto e = number(ctx, t, p, "plan_budget_s", 0, 60, true, l.plan_budget_s)) return e;
-  if (auto e = number(ctx, t, p, "leader_silence_s", 0, 3600, true, l.leader_silence_s)) return e;
-  if (auto e = number(ctx, t, p, "arrive_radius_m", 0, 10, true, l.arrive_radius_m)) return e;
+  if (Status s = number(ctx, t, p, "minutes", 0, 24 * 60, true, l.minutes); !s) return s;
+  if (Status s = number(ctx, t, p, "cruise_m_s", 0, 0.7, true, l.cruise_m_s); !s) return s;
+  if (Status s = number(ctx, t, p, "max_turn_rad_s", 0, std::numbers::pi, true, l.max_turn_rad_s); !s) return s;
+  if (Status s = number(ctx, t, p, "poll_period_s", 0, 600, false, l.poll_period_s); !s) return s;
+  if (Status s = number(ctx, t, p, "range_m", 0, 1000, true, l.range_m); !s) return s;
+  if (Status s = number(ctx, t, p, "d_min_m", 0, 1000, false, l.d_min_m); !s) return s;
+  if (Status s = integer_as(ctx, t, p, "candidates", 1, 10'000, l.candidates); !s) return s;
+  if (Status s = number(ctx, t, p, "deadline_tolerance", 0, 1, false, l.deadline_tolerance); !s) return s;
+  if (Status s = number(ctx, t, p, "fit_budget_s", 0, 60, true, l.fit_budget_s); !s) return s;
+  if (Status s = number(ctx, t, p, "plan_budget_s", 0, 60, true, l.plan_budget_s); !s) return s;
+  if (Status s = number(ctx, t, p, "leader_silence_s", 0, 3600, true, l.leader_silence_s); !s) return s;
+  if (Status s = number(ctx, t, p, "arrive_radius_m", 0, 10, true, l.arrive_radius_m); !s) return s;
   // The wire's range of signals (a censored reading carries the cutoff).
-  if (auto e = number(ctx, t, p, "link_cutoff_dbm", -120, 0, false, l.link_cutoff_dbm)) return e;
-  return std::nullopt;
+  if (Status s = number(ctx, t, p, "link_cutoff_dbm", -120, 0, false, l.link_cutoff_dbm); !s) return s;
+  return Done{};
 }
 
-std::optional<Error> parse_mission(const Ctx& ctx, const toml::table& doc, MissionConfig& m) {
+Status parse_mission(const Ctx& ctx, const toml::table& doc, MissionConfig& m) {
   auto mt = table_at(ctx, doc, "", "mission");
   if (!mt) return mt.error();
   if (mt.value() == nullptr) return missing(ctx, "mission", "a [mission] table with strategy and start");
   const toml::table& t = *mt.value();
-  if (auto e = check_keys(ctx, t, "mission", {"strategy", "seed", "start", "limits"})) return e;
+  if (Status s = check_keys(ctx, t, "mission", {"strategy", "seed", "start", "limits"}); !s) return s;
   if (const toml::node* s = t.get("strategy")) {
     const auto v = s->value<std::string>();
     if (!s->is_string() || !v || (*v != "pm" && *v != "rand" && *v != "rm"))
@@ -280,36 +281,36 @@ std::optional<Error> parse_mission(const Ctx& ctx, const toml::table& doc, Missi
     m.strategy = *v == "pm" ? Strategy::kPm : *v == "rm" ? Strategy::kRm : Strategy::kRand;
   }
   std::int64_t seed = static_cast<std::int64_t>(m.seed);
-  if (auto e = integer(ctx, t, "mission", "seed", 0, INT64_MAX, seed)) return e;
+  if (Status s = integer(ctx, t, "mission", "seed", 0, INT64_MAX, seed); !s) return s;
   m.seed = static_cast<std::uint64_t>(seed);
 
   auto st = table_at(ctx, t, "mission", "start");
   if (!st) return st.error();
   if (st.value() == nullptr) return missing(ctx, "mission.start", "the start pose in the map frame: {x, y, yaw}");
-  const toml::table& s = *st.value();
-  if (auto e = check_keys(ctx, s, "mission.start", {"x", "y", "yaw"})) return e;
+  const toml::table& start = *st.value();
+  if (Status s = check_keys(ctx, start, "mission.start", {"x", "y", "yaw"}); !s) return s;
   for (std::string_view k : {"x", "y"}) {
-    if (s.get(k) == nullptr) return missing(ctx, join("mission.start", k), "metres in the map frame");
+    if (start.get(k) == nullptr) return missing(ctx, join("mission.start", k), "metres in the map frame");
   }
   // The wire refuses coordinates beyond 100 km.
-  if (auto e = number(ctx, s, "mission.start", "x", -1e5, 1e5, false, m.start.x)) return e;
-  if (auto e = number(ctx, s, "mission.start", "y", -1e5, 1e5, false, m.start.y)) return e;
+  if (Status s = number(ctx, start, "mission.start", "x", -1e5, 1e5, false, m.start.x); !s) return s;
+  if (Status s = number(ctx, start, "mission.start", "y", -1e5, 1e5, false, m.start.y); !s) return s;
   double yaw = 0.0;
-  if (auto e = number(ctx, s, "mission.start", "yaw", -2 * std::numbers::pi, 2 * std::numbers::pi, false, yaw)) return e;
+  if (Status s = number(ctx, start, "mission.start", "yaw", -2 * std::numbers::pi, 2 * std::numbers::pi, false, yaw); !s) return s;
   m.start.yaw = wrap_angle(yaw);
 
   auto lt = table_at(ctx, t, "mission", "limits");
   if (!lt) return lt.error();
   if (lt.value() != nullptr) return parse_limits(ctx, *lt.value(), m.limits);
-  return std::nullopt;
+  return Done{};
 }
 
-std::optional<Error> parse_team(const Ctx& ctx, const toml::table& doc, MissionConfig& m) {
+Status parse_team(const Ctx& ctx, const toml::table& doc, MissionConfig& m) {
   auto tt = table_at(ctx, doc, "", "team");
   if (!tt) return tt.error();
   if (tt.value() == nullptr) return missing(ctx, "team", "[[team.members]] entries with id, mac, role");
   const toml::table& t = *tt.value();
-  if (auto e = check_keys(ctx, t, "team", {"members"})) return e;
+  if (Status s = check_keys(ctx, t, "team", {"members"}); !s) return s;
   const toml::node* mn = t.get("members");
   if (mn == nullptr) return missing(ctx, "team.members", "[[team.members]] entries with id, mac, role");
   const toml::array* arr = mn->as_array();
@@ -322,12 +323,12 @@ std::optional<Error> parse_team(const Ctx& ctx, const toml::table& doc, MissionC
     const toml::node& node = (*arr)[i];
     if (!node.is_table()) return bad(ctx, node, p, "must be a table with id, mac, role");
     const toml::table& mt = *node.as_table();
-    if (auto e = check_keys(ctx, mt, p, {"id", "mac", "role", "partner"})) return e;
+    if (Status s = check_keys(ctx, mt, p, {"id", "mac", "role", "partner"}); !s) return s;
     Member mem;
     for (std::string_view k : {"id", "mac", "role"}) {
       if (mt.get(k) == nullptr) return missing(ctx, join(p, k), "every member has id, mac and role");
     }
-    if (auto e = integer_as(ctx, mt, p, "id", 0, 63, mem.id)) return e;
+    if (Status s = integer_as(ctx, mt, p, "id", 0, 63, mem.id); !s) return s;
     const toml::node& macn = *mt.get("mac");
     const auto mac_text = macn.value<std::string>();
     const auto mac = macn.is_string() && mac_text ? parse_mac(*mac_text) : std::nullopt;
@@ -340,7 +341,7 @@ std::optional<Error> parse_team(const Ctx& ctx, const toml::table& doc, MissionC
       return bad(ctx, rn, join(p, "role"), "must be \"leader\", \"follower\" or \"solo\"");
     }
     mem.role = *role == "leader" ? Role::kLeader : *role == "follower" ? Role::kFollower : Role::kSolo;
-    if (auto e = integer_as(ctx, mt, p, "partner", 0, 63, mem.partner)) return e;
+    if (Status s = integer_as(ctx, mt, p, "partner", 0, 63, mem.partner); !s) return s;
     for (std::size_t j = 0; j < m.team.members.size(); ++j) {
       const Member& other = m.team.members[j];
       const std::string q = "team.members[" + std::to_string(j) + "]";
@@ -400,24 +401,24 @@ std::optional<Error> parse_team(const Ctx& ctx, const toml::table& doc, MissionC
   // RM's groups as a whole (at most 2 leaders, 1 to 5 followers each): the mission's own check,
   // so that a config this parser accepts is one Node::create takes.
   if (m.strategy == Strategy::kRm) {
-    if (auto e = check(m)) return Error{ctx.file + ": team.members: " + e->message};
+    if (Status s = check(m); !s) return Error{ctx.file + ": team.members: " + s.error().message};
   }
-  return std::nullopt;
+  return Done{};
 }
 
-std::optional<Error> parse_radio(const Ctx& ctx, const toml::table& doc, RadioConfig& r) {
+Status parse_radio(const Ctx& ctx, const toml::table& doc, RadioConfig& r) {
   auto rt = table_at(ctx, doc, "", "radio");
   if (!rt) return rt.error();
-  if (rt.value() == nullptr) return std::nullopt;
+  if (rt.value() == nullptr) return Done{};
   const toml::table& t = *rt.value();
-  if (auto e = check_keys(ctx, t, "radio", {"port", "bind", "destination", "destination_port", "multicast_interface", "device"})) return e;
-  if (auto e = integer_as(ctx, t, "radio", "port", 1, 65535, r.port)) return e;
+  if (Status s = check_keys(ctx, t, "radio", {"port", "bind", "destination", "destination_port", "multicast_interface", "device"}); !s) return s;
+  if (Status s = integer_as(ctx, t, "radio", "port", 1, 65535, r.port); !s) return s;
   r.destination_port = r.port;
-  if (auto e = integer_as(ctx, t, "radio", "destination_port", 1, 65535, r.destination_port)) return e;
-  if (auto e = ipv4(ctx, t, "radio", "bind", false, r.bind_address)) return e;
-  if (auto e = ipv4(ctx, t, "radio", "destination", false, r.destination)) return e;
-  if (auto e = ipv4(ctx, t, "radio", "multicast_interface", true, r.multicast_interface)) return e;
-  if (auto e = string(ctx, t, "radio", "device", true, r.device)) return e;
+  if (Status s = integer_as(ctx, t, "radio", "destination_port", 1, 65535, r.destination_port); !s) return s;
+  if (Status s = ipv4(ctx, t, "radio", "bind", false, r.bind_address); !s) return s;
+  if (Status s = ipv4(ctx, t, "radio", "destination", false, r.destination); !s) return s;
+  if (Status s = ipv4(ctx, t, "radio", "multicast_interface", true, r.multicast_interface); !s) return s;
+  if (Status s = string(ctx, t, "radio", "device", true, r.device); !s) return s;
   if (!r.device.empty() && !is_interface_name(r.device)) return bad(ctx, *t.get("device"), "radio.device", "not a network interface name");
   in_addr dest{};
   (void)inet_pton(AF_INET, r.destination.c_str(), &dest);
@@ -429,15 +430,15 @@ std::optional<Error> parse_radio(const Ctx& ctx, const toml::table& doc, RadioCo
     return bad(ctx, *t.get("multicast_interface"), "radio.multicast_interface",
                "only for a multicast destination (224.0.0.0/4), and radio.destination is " + r.destination);
   }
-  return std::nullopt;
+  return Done{};
 }
 
-std::optional<Error> parse_wifi(const Ctx& ctx, const toml::table& doc, RssiConfig& w) {
+Status parse_wifi(const Ctx& ctx, const toml::table& doc, RssiConfig& w) {
   auto wt = table_at(ctx, doc, "", "wifi");
   if (!wt) return wt.error();
-  if (wt.value() == nullptr) return std::nullopt;
+  if (wt.value() == nullptr) return Done{};
   const toml::table& t = *wt.value();
-  if (auto e = check_keys(ctx, t, "wifi", {"rssi", "interface"})) return e;
+  if (Status s = check_keys(ctx, t, "wifi", {"rssi", "interface"}); !s) return s;
   if (const toml::node* n = t.get("rssi")) {
     const auto v = n->value<std::string>();
     constexpr std::string_view feed = "feed:";
@@ -461,45 +462,45 @@ std::optional<Error> parse_wifi(const Ctx& ctx, const toml::table& doc, RssiConf
     }
   }
   if (const toml::node* n = t.get("interface")) {
-    if (auto e = string(ctx, t, "wifi", "interface", false, w.interface)) return e;
+    if (Status s = string(ctx, t, "wifi", "interface", false, w.interface); !s) return s;
     if (!is_interface_name(w.interface)) return bad(ctx, *n, "wifi.interface", "not a network interface name");
     if (w.kind != RssiKind::kNl80211) return bad(ctx, *n, "wifi.interface", "only with wifi.rssi = \"nl80211\"");
   }
-  return std::nullopt;
+  return Done{};
 }
 
-std::optional<Error> parse_pose(const Ctx& ctx, const toml::table& doc, std::optional<PoseSourceConfig>& pose) {
+Status parse_pose(const Ctx& ctx, const toml::table& doc, std::optional<PoseSourceConfig>& pose) {
   auto pt = table_at(ctx, doc, "", "pose");
   if (!pt) return pt.error();
-  if (pt.value() == nullptr) return std::nullopt;
+  if (pt.value() == nullptr) return Done{};
   const toml::table& t = *pt.value();
-  if (auto e = check_keys(ctx, t, "pose", {"bind", "port", "max_age_ms", "stamp_is_our_clock"})) return e;
+  if (Status s = check_keys(ctx, t, "pose", {"bind", "port", "max_age_ms", "stamp_is_our_clock"}); !s) return s;
   PoseSourceConfig p;
-  if (auto e = ipv4(ctx, t, "pose", "bind", false, p.bind_address)) return e;
-  if (auto e = integer_as(ctx, t, "pose", "port", 1, 65535, p.port)) return e;
-  if (auto e = integer(ctx, t, "pose", "max_age_ms", 1, 10'000, p.max_age_ms)) return e;
-  if (auto e = boolean(ctx, t, "pose", "stamp_is_our_clock", p.stamp_is_our_clock)) return e;
+  if (Status s = ipv4(ctx, t, "pose", "bind", false, p.bind_address); !s) return s;
+  if (Status s = integer_as(ctx, t, "pose", "port", 1, 65535, p.port); !s) return s;
+  if (Status s = integer(ctx, t, "pose", "max_age_ms", 1, 10'000, p.max_age_ms); !s) return s;
+  if (Status s = boolean(ctx, t, "pose", "stamp_is_our_clock", p.stamp_is_our_clock); !s) return s;
   pose = p;
-  return std::nullopt;
+  return Done{};
 }
 
-std::optional<Error> parse_realtime(const Ctx& ctx, const toml::table& doc, RealtimeConfig& r) {
+Status parse_realtime(const Ctx& ctx, const toml::table& doc, RealtimeConfig& r) {
   auto rt = table_at(ctx, doc, "", "realtime");
   if (!rt) return rt.error();
-  if (rt.value() == nullptr) return std::nullopt;
+  if (rt.value() == nullptr) return Done{};
   const toml::table& t = *rt.value();
-  if (auto e = check_keys(ctx, t, "realtime", {"lock_memory", "fifo_priority", "required"})) return e;
-  if (auto e = boolean(ctx, t, "realtime", "lock_memory", r.lock_memory)) return e;
+  if (Status s = check_keys(ctx, t, "realtime", {"lock_memory", "fifo_priority", "required"}); !s) return s;
+  if (Status s = boolean(ctx, t, "realtime", "lock_memory", r.lock_memory); !s) return s;
   // SCHED_FIFO's range on Linux (sched_get_priority_max is 99).
-  if (auto e = integer_as(ctx, t, "realtime", "fifo_priority", 0, 99, r.fifo_priority)) return e;
-  if (auto e = boolean(ctx, t, "realtime", "required", r.required)) return e;
-  return std::nullopt;
+  if (Status s = integer_as(ctx, t, "realtime", "fifo_priority", 0, 99, r.fifo_priority); !s) return s;
+  if (Status s = boolean(ctx, t, "realtime", "required", r.required); !s) return s;
+  return Done{};
 }
 
 // Every required key the document lacks, named at once when more than one is missing: an empty
 // config named only "mission" and, fixed, the next, one run at a time. One missing key keeps its
 // own message (what it is for).
-std::optional<Error> all_missing(const Ctx& ctx, const toml::table& doc) {
+Status all_missing(const Ctx& ctx, const toml::table& doc) {
   static constexpr std::pair<std::string_view, std::string_view> kRequired[] = {
       {"robot", "id"}, {"robot", "map"}, {"robot", "team_key"}, {"mission", "start"}, {"team", "members"}};
   std::string names;
@@ -509,7 +510,7 @@ std::optional<Error> all_missing(const Ctx& ctx, const toml::table& doc) {
     if (t != nullptr ? t->get(key) != nullptr : doc.get(table) != nullptr) continue;  // not a table: its own message
     names += (n++ > 0 ? ", " : "") + join(table, key);
   }
-  if (n < 2) return std::nullopt;
+  if (n < 2) return Done{};
   return Error{ctx.file + ": missing required keys: " + names + " (firmware/README.md, \"Robot config\")"};
 }
 
@@ -521,18 +522,18 @@ Result<RobotConfig> parse_robot_config(std::string_view text, const std::string&
   const toml::table& doc = parsed.value();
   const std::size_t slash = path.rfind('/');
   const Ctx ctx{path, slash == std::string::npos ? std::string() : slash == 0 ? std::string("/") : path.substr(0, slash)};
-  if (auto e = check_keys(ctx, doc, "", {"robot", "mission", "team", "radio", "wifi", "pose", "realtime"})) return *e;
-  if (auto e = all_missing(ctx, doc)) return *e;
+  if (Status s = check_keys(ctx, doc, "", {"robot", "mission", "team", "radio", "wifi", "pose", "realtime"}); !s) return s.error();
+  if (Status s = all_missing(ctx, doc); !s) return s.error();
   RobotConfig c;
   c.path = path;
   // The mission first: the team's roles are checked against its strategy.
-  if (auto e = parse_mission(ctx, doc, c.mission)) return *e;
-  if (auto e = parse_robot(ctx, doc, c)) return *e;
-  if (auto e = parse_team(ctx, doc, c.mission)) return *e;
-  if (auto e = parse_radio(ctx, doc, c.radio)) return *e;
-  if (auto e = parse_wifi(ctx, doc, c.rssi)) return *e;
-  if (auto e = parse_pose(ctx, doc, c.pose)) return *e;
-  if (auto e = parse_realtime(ctx, doc, c.realtime)) return *e;
+  if (Status s = parse_mission(ctx, doc, c.mission); !s) return s.error();
+  if (Status s = parse_robot(ctx, doc, c); !s) return s.error();
+  if (Status s = parse_team(ctx, doc, c.mission); !s) return s.error();
+  if (Status s = parse_radio(ctx, doc, c.radio); !s) return s.error();
+  if (Status s = parse_wifi(ctx, doc, c.rssi); !s) return s.error();
+  if (Status s = parse_pose(ctx, doc, c.pose); !s) return s.error();
+  if (Status s = parse_realtime(ctx, doc, c.realtime); !s) return s.error();
   return c;
 }
 

@@ -50,7 +50,7 @@ Error err(const std::string& what) { return Error{what}; }
 
 // RM: leaders (at most kMaxRmLeaders) with 1..kMaxRmFollowers followers each, every follower
 // naming a leader of the team.
-std::optional<Error> check_rm_team(const Team& team) {
+Status check_rm_team(const Team& team) {
   std::size_t leaders = 0;
   for (const Member& m : team.members) {
     const std::string who = "robot " + std::to_string(m.id);
@@ -70,12 +70,12 @@ std::optional<Error> check_rm_team(const Team& team) {
   }
   if (leaders > kMaxRmLeaders)
     return err("RM has at most " + std::to_string(kMaxRmLeaders) + " leaders, the team has " + std::to_string(leaders));
-  return std::nullopt;
+  return Done{};
 }
 
 }  // namespace
 
-std::optional<Error> check(const MissionConfig& c) {
+Status check(const MissionConfig& c) {
   if (c.team.members.empty()) return err("the team has no members");
   for (std::size_t i = 0; i < c.team.members.size(); ++i) {
     const Member& m = c.team.members[i];
@@ -101,7 +101,7 @@ std::optional<Error> check(const MissionConfig& c) {
     }
   }
   if (c.strategy == Strategy::kRm) {
-    if (auto e = check_rm_team(c.team)) return e;
+    if (Status s = check_rm_team(c.team); !s) return s;
   }
   if (c.team.find(c.self) == nullptr) return err("this robot's id " + std::to_string(c.self) + " is not in the team");
   const MissionLimits& l = c.limits;
@@ -127,7 +127,7 @@ std::optional<Error> check(const MissionConfig& c) {
   if (c.strategy == Strategy::kGraph && c.graph_route.empty()) return err("graph strategy: the robot has no route (no plan)");
   for (const Vec2 p : c.graph_route)
     if (!std::isfinite(p.x) || !std::isfinite(p.y)) return err("graph strategy: a place of the route is not finite");
-  return std::nullopt;
+  return Done{};
 }
 
 }  // namespace commap::firmware

@@ -5,7 +5,6 @@
 
 #include <cstddef>
 #include <cstdint>
-#include <optional>
 
 #include "common/capacities.hpp"
 #include "common/fixed_vector.hpp"
@@ -104,8 +103,8 @@ struct MissionConfig {
   GraphRoute graph_route;         // Strategy::kGraph only
 };
 
-// Checks a config against itself (ids, roles, partners, limits): nullopt when sound, else what
-// is wrong.
-std::optional<Error> check(const MissionConfig& config);
+// Checks a config against itself (ids, roles, partners, limits): an Error saying what is wrong
+// when it is not sound.
+Status check(const MissionConfig& config);
 
 }  // namespace commap::firmware

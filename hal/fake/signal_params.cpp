@@ -39,15 +39,15 @@ Error bad(const Ctx& ctx, const toml::node& node, std::string_view key, std::str
 }
 
 // A finite number (integers are accepted) within [lo, hi].
-std::optional<Error> number(const Ctx& ctx, const toml::node& node, std::string_view key, double lo,
-                            double hi, bool lo_open, double& out) {
+Status number(const Ctx& ctx, const toml::node& node, std::string_view key, double lo,
+              double hi, bool lo_open, double& out) {
   std::ostringstream need;
   need << "must be a number " << (lo_open ? "> " : ">= ") << lo << " and <= " << hi;
   if (!node.is_number()) return bad(ctx, node, key, need.str());
   const double v = node.value<double>().value_or(NAN);
   if (!std::isfinite(v) || v > hi || v < lo || (lo_open && v == lo)) return bad(ctx, node, key, need.str());
   out = v;
-  return std::nullopt;
+  return Done{};
 }
 
 Result<SignalParams> apply_table(const toml::table& t, const Ctx& ctx, SignalParams p) {
@@ -64,7 +64,7 @@ Result<SignalParams> apply_table(const toml::table& t, const Ctx& ctx, SignalPar
   const toml::node* seed = nullptr;
   for (const auto& [k, node] : t) {
     const std::string_view key = k.str();
-    std::optional<Error> e;
+    Status e = Done{};
     if (key == "preset") continue;
     if (key == "p_d0_dbm") e = number(ctx, node, key, -200, 50, false, p.p_d0_dbm);
     else if (key == "d0_m") e = number(ctx, node, key, 0, 1000, true, p.d0_m);
@@ -87,11 +87,11 @@ Result<SignalParams> apply_table(const toml::table& t, const Ctx& ctx, SignalPar
     else {
       e = Error{where(ctx, node, key) + "unknown key (known: " + kSignalKeys + ")"};
     }
-    if (e) return *e;
+    if (!e) return e.error();
   }
   if (sigma != nullptr) {
-    double s = 0;
-    if (auto e = number(ctx, *sigma, "tx_offset_sigma_db", 0, 30, false, s)) return *e;
+    double sigma_db = 0;
+    if (Status s = number(ctx, *sigma, "tx_offset_sigma_db", 0, 30, false, sigma_db); !s) return s.error();
     std::uint64_t sd = 1;
     if (seed != nullptr) {
       const auto v = seed->value_exact<std::int64_t>();
@@ -100,7 +100,7 @@ Result<SignalParams> apply_table(const toml::table& t, const Ctx& ctx, SignalPar
       }
       sd = static_cast<std::uint64_t>(*v);
     }
-    draw_tx_offsets(p, s, sd);
+    draw_tx_offsets(p, sigma_db, sd);
   } else if (seed != nullptr) {
     return Error{where(ctx, *seed, "tx_offset_seed") + "needs tx_offset_sigma_db"};
   }
@@ -112,7 +112,7 @@ Result<SignalParams> apply_table(const toml::table& t, const Ctx& ctx, SignalPar
     }
     for (std::size_t i = 0; i < arr->size(); ++i) {
       const std::string key = "tx_offsets_db[" + std::to_string(i) + "]";
-      if (auto e = number(ctx, (*arr)[i], key, -30, 30, false, p.tx_offset_db[i])) return *e;
+      if (Status s = number(ctx, (*arr)[i], key, -30, 30, false, p.tx_offset_db[i]); !s) return s.error();
     }
   }
   if (!(p.cutoff_dbm < p.max_dbm)) {

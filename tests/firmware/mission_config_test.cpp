@@ -29,13 +29,13 @@ TEST(MissionConfig, SeedTables) {
   EXPECT_EQ(seed_d_min_m(6), 15.0);
 }
 
-TEST(MissionConfig, AcceptsASoundPair) { EXPECT_FALSE(check(pm_pair()).has_value()); }
+TEST(MissionConfig, AcceptsASoundPair) { EXPECT_TRUE(check(pm_pair()).ok()); }
 
 TEST(MissionConfig, RefusesWhatCannotRun) {
   auto expect_error = [](MissionConfig c, const char* fragment) {
-    const auto e = check(c);
-    ASSERT_TRUE(e.has_value()) << fragment;
-    EXPECT_NE(e->message.find(fragment), std::string::npos) << e->message;
+    const Status e = check(c);
+    ASSERT_FALSE(e.ok()) << fragment;
+    EXPECT_NE(e.error().message.find(fragment), std::string::npos) << e.error().message;
   };
   MissionConfig c = pm_pair();
   c.self = 7;
@@ -97,16 +97,16 @@ TEST(MissionConfig, RmSeedTablesAndSoundGroups) {
   EXPECT_EQ(seed_rm_waypoints(6, 2), 2);                 // |R_f| with 6 (RM-3)
   EXPECT_EQ(seed_rm_waypoints(2, 5), 12);                // at most the assignment's 12
   EXPECT_STREQ(to_string(Strategy::kRm), "rm");
-  EXPECT_FALSE(check(rm_group(2)).has_value());
-  EXPECT_FALSE(check(rm_group(6)).has_value());     // RM-6: a leader and 5 followers
-  EXPECT_FALSE(check(rm_group(6, 3)).has_value());  // RM-3, two groups
+  EXPECT_TRUE(check(rm_group(2)).ok());
+  EXPECT_TRUE(check(rm_group(6)).ok());     // RM-6: a leader and 5 followers
+  EXPECT_TRUE(check(rm_group(6, 3)).ok());  // RM-3, two groups
 }
 
 TEST(MissionConfig, RefusesRmTeamsThatCannotRun) {
   auto expect_error = [](MissionConfig c, const char* fragment) {
-    const auto e = check(c);
-    ASSERT_TRUE(e.has_value()) << fragment;
-    EXPECT_NE(e->message.find(fragment), std::string::npos) << e->message;
+    const Status e = check(c);
+    ASSERT_FALSE(e.ok()) << fragment;
+    EXPECT_NE(e.error().message.find(fragment), std::string::npos) << e.error().message;
   };
   expect_error(rm_group(7), "1 to 5 followers");  // six followers
   MissionConfig c = rm_group(1);

@@ -22,15 +22,15 @@ MissionConfig graph_pair() {
 }
 
 TEST(MissionGraphConfig, AcceptsSoloRobotsWithARoute) {
-  EXPECT_FALSE(check(graph_pair()).has_value());
+  EXPECT_TRUE(check(graph_pair()).ok());
   EXPECT_STREQ(to_string(Strategy::kGraph), "graph");
 }
 
 TEST(MissionGraphConfig, RefusesPairsNoRouteAndBadPlaces) {
   auto expect_error = [](const MissionConfig& c, const char* fragment) {
-    const auto e = check(c);
-    ASSERT_TRUE(e.has_value()) << fragment;
-    EXPECT_NE(e->message.find(fragment), std::string::npos) << e->message;
+    const Status e = check(c);
+    ASSERT_FALSE(e.ok()) << fragment;
+    EXPECT_NE(e.error().message.find(fragment), std::string::npos) << e.error().message;
   };
   MissionConfig c = graph_pair();
   c.team.members[0].role = Role::kLeader;

@@ -263,7 +263,7 @@ partner = 1
   ASSERT_TRUE(r.ok()) << r.error().message;
   EXPECT_EQ(r.value().mission.strategy, Strategy::kRm);
   EXPECT_EQ(r.value().mission.team.members[2].partner, 1);
-  EXPECT_FALSE(check(r.value().mission).has_value());
+  EXPECT_TRUE(check(r.value().mission).ok());
   auto with_text = [&](const std::string& from, const std::string& to) {
     std::string t = text;
     t.replace(t.find(from), from.size(), to);
@@ -332,8 +332,8 @@ TEST(RobotConfig, TheParsersRangesAreWithinTheMissionsCheck) {
                            "arrive_radius_m = 10", "link_cutoff_dbm = -120", "link_cutoff_dbm = 0"}) {
     const auto r = parse_robot_config(lim + edge + "\n", "robot.toml");
     ASSERT_TRUE(r.ok()) << edge << ": " << r.error().message;
-    const auto e = check(r.value().mission);
-    EXPECT_FALSE(e.has_value()) << edge << ": " << (e ? e->message : "");
+    const Status e = check(r.value().mission);
+    EXPECT_TRUE(e.ok()) << edge << ": " << (e ? "" : e.error().message);
   }
 }
 

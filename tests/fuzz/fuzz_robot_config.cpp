@@ -20,7 +20,7 @@ extern "C" int LLVMFuzzerTestOneInput(const std::uint8_t* data, std::size_t size
     return 0;
   }
   const RobotConfig& c = r.value();
-  if (check(c.mission).has_value()) std::abort();
+  if (!check(c.mission)) std::abort();
   if (c.mission.team.find(c.mission.self) == nullptr) std::abort();
   if (!std::isfinite(c.mission.start.x) || !std::isfinite(c.mission.start.y) || !std::isfinite(c.mission.start.yaw))
     std::abort();

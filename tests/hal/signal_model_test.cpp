@@ -176,6 +176,7 @@ TEST(SignalParamsFile, BadFilesNameTheKey) {
   expect_error("[signal]\ntx_offsets_db = [1, \"a\"]\n", "signal.tx_offsets_db[1]");
   expect_error("[signal]\ntx_offsets_db = 3\n", "signal.tx_offsets_db: must be an array");
   expect_error("[signal]\ntx_offset_seed = 3\n", "needs tx_offset_sigma_db");
+  expect_error("[signal]\ntx_offset_sigma_db = 31\n", "signal.tx_offset_sigma_db: must be a number >= 0 and <= 30", "31");
   expect_error("[signal]\npath_loss = nan\n", "signal.path_loss");
   expect_error("[signal]\npath_loss = = 2\n", "bad.toml:2:", "not valid TOML");
   expect_error("path_loss = 2\n", "no [signal] table");

@@ -23,7 +23,7 @@ bool inside(const std::array<double, 4>& b, Vec2 v) { return v.x >= b[0] && v.x 
 // A flag byte is 0 or 1 and a threshold a signal level in dBm (commap-map score's range): any
 // other byte is a client that packs the frame wrong, which reading it as "true" or as a
 // threshold of 1e300 dBm would hide.
-std::optional<Error> bad_flag_or_threshold(const char* op, std::uint8_t flag, double threshold) {
+Status check_flag_and_threshold(const char* op, std::uint8_t flag, double threshold) {
   char msg[160];
   if (flag > 1) {
     std::snprintf(msg, sizeof msg, "%s: the with_noise byte is %u, must be 0 or 1", op, static_cast<unsigned>(flag));
@@ -38,7 +38,7 @@ std::optional<Error> bad_flag_or_threshold(const char* op, std::uint8_t flag, do
                   kMaxThresholdDbm);
     return Error{msg};
   }
-  return std::nullopt;
+  return Done{};
 }
 
 Result<Request> decode_predict(std::span<const std::uint8_t> p, const Scope& scope) {
@@ -51,7 +51,7 @@ Result<Request> decode_predict(std::span<const std::uint8_t> p, const Scope& sco
   if (p.size() != kPredictHead + std::uint64_t{kPairBytes} * n)
     return error_of("predict: request length does not match its pair count");
   char msg[240];
-  if (auto e = bad_flag_or_threshold("predict", p[0], threshold)) return *e;
+  if (Status s = check_flag_and_threshold("predict", p[0], threshold); !s) return s.error();
   PredictRequest req{with_noise, threshold, std::vector<estimation::LocationPair>(n)};
   // Finite, then inside, pair by pair: the first bad pair is the one named, whichever way it is bad.
   for (std::uint32_t i = 0; i < n; ++i) {
@@ -79,7 +79,7 @@ Result<Request> decode_grid(std::span<const std::uint8_t> p, const Scope& scope)
   const GridRequest req{{le::get_f64(p.data()), le::get_f64(p.data() + 8)}, p[16] != 0, le::get_f64(p.data() + 17)};
   if (!std::isfinite(req.source.x) || !std::isfinite(req.source.y) || !std::isfinite(req.threshold))
     return error_of("grid: the source or threshold is NaN or infinite");
-  if (auto e = bad_flag_or_threshold("grid", p[16], req.threshold)) return *e;
+  if (Status s = check_flag_and_threshold("grid", p[16], req.threshold); !s) return s.error();
   if (scope.bounds && !inside(*scope.bounds, req.source)) {
     const auto& b = *scope.bounds;
     char msg[240];
