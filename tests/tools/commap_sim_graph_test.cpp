@@ -62,9 +62,9 @@ TEST(SimGraph, AShortMissionGoesThroughConfigurationsTogether) {
   o.quiet = true;
   const auto w = world(o);
   ASSERT_TRUE(w);
-  std::string error;
-  auto sim = Simulation::create(o, *w, &error);
-  ASSERT_TRUE(sim) << error;
+  auto created = Simulation::create(o, *w);
+  ASSERT_TRUE(created) << created.error().message;
+  const std::unique_ptr<Simulation> sim = std::move(created.value());
   {
     commap::test::HeapTripwire trip;
     sim->run(nullptr);

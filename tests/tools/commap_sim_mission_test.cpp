@@ -44,9 +44,9 @@ TEST(SimMission, AWholeShortMissionNeverAllocatesAfterInitialisation) {
   o.kills = {{3, 1.0}};
   const auto w = world(o);
   ASSERT_TRUE(w);
-  std::string error;
-  auto sim = Simulation::create(o, *w, &error);
-  ASSERT_TRUE(sim) << error;
+  auto created = Simulation::create(o, *w);
+  ASSERT_TRUE(created) << created.error().message;
+  const std::unique_ptr<Simulation> sim = std::move(created.value());
   {
     commap::test::HeapTripwire trip;
     sim->run(nullptr);
@@ -55,6 +55,20 @@ TEST(SimMission, AWholeShortMissionNeverAllocatesAfterInitialisation) {
   }
   EXPECT_GE(sim->rows().size(), 4u);  // 30, 60, 90, 120 s and the final row
   EXPECT_GT(sim->team_map().readings(), 0u);
+}
+
+// A mission the firmware refuses (the CLI's range checks stand in front of this on the command
+// line) is create()'s Error, naming the robot, not a simulator built half-way.
+TEST(SimMission, CreateRefusesWhatTheFirmwareRefusesNamingTheRobot) {
+  SimOptions o;
+  o.robots = 2;
+  o.minutes = 0.0;
+  o.quiet = true;
+  const auto w = world(o, 100);
+  ASSERT_TRUE(w);
+  const auto created = Simulation::create(o, *w);
+  ASSERT_FALSE(created);
+  EXPECT_EQ(created.error().message, "robot 0: minutes must be in (0, 1440]");
 }
 
 TEST(SimMission, RobotsDriveOnlyInTheFreeSpace) {
@@ -68,9 +82,9 @@ TEST(SimMission, RobotsDriveOnlyInTheFreeSpace) {
   o.quiet = true;
   const auto w = world(o);
   ASSERT_TRUE(w);
-  std::string error;
-  auto sim = Simulation::create(o, *w, &error);
-  ASSERT_TRUE(sim) << error;
+  auto created = Simulation::create(o, *w);
+  ASSERT_TRUE(created) << created.error().message;
+  const std::unique_ptr<Simulation> sim = std::move(created.value());
   sim->run(nullptr);
   for (int i = 0; i < sim->robots(); ++i) {
     EXPECT_LT(sim->off_free_space_s(i), 1.0) << "robot " << i;
@@ -88,9 +102,9 @@ TEST(SimMission, SurvivorsFinishAndNoReadingThatReachedASurvivorIsLost) {
   o.kills = {{1, 1.5}};
   const auto w = world(o);
   ASSERT_TRUE(w);
-  std::string error;
-  auto sim = Simulation::create(o, *w, &error);
-  ASSERT_TRUE(sim) << error;
+  auto created = Simulation::create(o, *w);
+  ASSERT_TRUE(created) << created.error().message;
+  const std::unique_ptr<Simulation> sim = std::move(created.value());
   sim->run(nullptr);
   sim->finish();
   const auto& store = sim->team_map().map().store();
@@ -127,10 +141,10 @@ TEST(SimMission, TheSameOptionsGiveTheSameRowsAndAnotherSeedOthers) {
   o.loss = 0.2;
   auto rows = [](const SimOptions& opt) {
     const auto w = world(opt, 1000);
-    std::string error;
-    auto sim = Simulation::create(opt, *w, &error);
-    EXPECT_TRUE(sim) << error;
-    if (!sim) return std::string();
+    auto created = Simulation::create(opt, *w);
+    EXPECT_TRUE(created) << created.error().message;
+    if (!created) return std::string();
+    const std::unique_ptr<Simulation> sim = std::move(created.value());
     sim->run(nullptr);
     sim->finish();
     return format_metrics_csv(sim->rows());
@@ -149,9 +163,9 @@ TEST(SimMission, AShortRmMissionPlansRegionsAndMaps) {
   o.quiet = true;
   const auto w = world(o, 1000);
   ASSERT_TRUE(w);
-  std::string error;
-  auto sim = Simulation::create(o, *w, &error);
-  ASSERT_TRUE(sim) << error;
+  auto created = Simulation::create(o, *w);
+  ASSERT_TRUE(created) << created.error().message;
+  const std::unique_ptr<Simulation> sim = std::move(created.value());
   sim->run(nullptr);
   sim->finish();
   for (int i = 0; i < 4; ++i) {

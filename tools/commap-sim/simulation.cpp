@@ -104,13 +104,10 @@ firmware::wire::TeamKey team_key(std::uint64_t seed) {
 Simulation::Simulation(const SimOptions& o, const SimWorld& world) : options_(o), world_(world) {}
 Simulation::~Simulation() = default;
 
-std::unique_ptr<Simulation> Simulation::create(const SimOptions& o, const SimWorld& world, std::string* error) {
+Result<std::unique_ptr<Simulation>> Simulation::create(const SimOptions& o, const SimWorld& world) {
   std::unique_ptr<Simulation> s(new Simulation(o, world));
   auto travel = planning::TravelTable::build(world.free_space());
-  if (!travel.ok()) {
-    *error = "travel table: " + travel.error().message;
-    return nullptr;
-  }
+  if (!travel.ok()) return Error{"travel table: " + travel.error().message};
   s->travel_ = std::move(travel.value());
   FleetSettings fs;
   fs.starts = world.starts();
@@ -123,10 +120,7 @@ std::unique_ptr<Simulation> Simulation::create(const SimOptions& o, const SimWor
   std::optional<GraphRoutes> routes;
   if (o.strategy == firmware::Strategy::kGraph) {
     auto r = graph_routes(o, world);
-    if (!r.ok()) {
-      *error = r.error().message;
-      return nullptr;
-    }
+    if (!r.ok()) return r.error();
     routes = std::move(r.value());
     if (!o.quiet)
       std::fprintf(stderr, "graph plan: %zu nodes, %zu links, %zu configurations, %lld moves (%s)%s\n", routes->nodes,
@@ -140,10 +134,7 @@ std::unique_ptr<Simulation> Simulation::create(const SimOptions& o, const SimWor
     firmware::MissionConfig mc = mission_config(o, world, i);
     if (routes) mc.graph_route = routes->routes[static_cast<std::size_t>(i)];
     auto node = firmware::Node::create(mc, board, fw, key);
-    if (!node.ok()) {
-      *error = "robot " + std::to_string(i) + ": " + node.error().message;
-      return nullptr;
-    }
+    if (!node.ok()) return Error{"robot " + std::to_string(i) + ": " + node.error().message};
     s->nodes_.push_back(std::move(node.value()));
   }
   const auto n = static_cast<std::size_t>(o.robots);
@@ -369,12 +360,12 @@ int run_simulation(const SimOptions& o) {
     std::fprintf(stderr, "commap-sim: %s\n", e.c_str());
     return tools::kExitBadInput;
   }
-  std::string error;
-  auto sim = Simulation::create(o, *world, &error);
-  if (!sim) {
-    std::fprintf(stderr, "commap-sim: %s\n", error.c_str());
+  auto created = Simulation::create(o, *world);
+  if (!created) {
+    std::fprintf(stderr, "commap-sim: %s\n", created.error().message.c_str());
     return tools::kExitBadInput;
   }
+  const std::unique_ptr<Simulation> sim = std::move(created.value());
   // An earlier run's set stays until this run's whole set is written (publish_outputs).
   install_signal_handlers();
   if (!o.quiet) {

@@ -42,8 +42,9 @@ firmware::wire::TeamKey team_key(std::uint64_t seed);
 
 class Simulation {
  public:
-  // Builds the travel table, the fleet, the nodes and the team map. Null and *error on failure.
-  static std::unique_ptr<Simulation> create(const SimOptions& o, const SimWorld& world, std::string* error);
+  // Builds the travel table, the fleet, the nodes and the team map, or an Error naming what
+  // could not be built.
+  static Result<std::unique_ptr<Simulation>> create(const SimOptions& o, const SimWorld& world);
   ~Simulation();
   Simulation(const Simulation&) = delete;
   Simulation& operator=(const Simulation&) = delete;
