@@ -6,7 +6,6 @@
 #include <algorithm>
 #include <bit>
 #include <cmath>
-#include <cstdio>
 #include <limits>
 #include <vector>
 
@@ -270,25 +269,24 @@ MinMaxAssignment MinMaxAssigner::solve(std::span<const double> distance, std::si
   r.waypoints = waypoints;
   if (followers == 0) {
     r.status = AssignStatus::kNoFollowers;
-    std::snprintf(r.error.data(), r.error.size(), "followers: must be at least 1, got 0");
+    r.error.set("followers: must be at least 1, got 0");
     return r;
   }
   if (followers > kMaxFollowers) {
     r.status = AssignStatus::kTooManyFollowers;
-    std::snprintf(r.error.data(), r.error.size(), "followers: at most %zu, got %zu", kMaxFollowers, followers);
+    r.error.set("followers: at most %zu, got %zu", kMaxFollowers, followers);
     return r;
   }
   if (waypoints > kMaxWaypoints) {
     r.status = AssignStatus::kTooManyWaypoints;
-    std::snprintf(r.error.data(), r.error.size(), "waypoints: at most %zu, got %zu", kMaxWaypoints, waypoints);
+    r.error.set("waypoints: at most %zu, got %zu", kMaxWaypoints, waypoints);
     return r;
   }
   const std::size_t n = followers + waypoints;
   if (distance.size() != n * n) {
     r.status = AssignStatus::kBadMatrixSize;
-    std::snprintf(r.error.data(), r.error.size(),
-                  "distance: %zu entries, expected (followers + waypoints)^2 = (%zu + %zu)^2 = %zu", distance.size(),
-                  followers, waypoints, n * n);
+    r.error.set("distance: %zu entries, expected (followers + waypoints)^2 = (%zu + %zu)^2 = %zu", distance.size(),
+                followers, waypoints, n * n);
     return r;
   }
   // Every path's travel is a sum of distinct entries, so a finite total keeps every sum the
@@ -300,8 +298,7 @@ MinMaxAssignment MinMaxAssigner::solve(std::span<const double> distance, std::si
       total += v;
       if (!std::isfinite(v) || v < 0.0) {
         r.status = AssignStatus::kBadDistance;
-        std::snprintf(r.error.data(), r.error.size(), "distance[%zu][%zu]: must be finite and >= 0, got %g", i, j,
-                      v);
+        r.error.set("distance[%zu][%zu]: must be finite and >= 0, got %g", i, j, v);
         return r;
       }
     }
@@ -309,8 +306,7 @@ MinMaxAssignment MinMaxAssigner::solve(std::span<const double> distance, std::si
 
   if (!std::isfinite(total)) {
     r.status = AssignStatus::kBadDistance;
-    std::snprintf(r.error.data(), r.error.size(),
-                  "distance: the entries sum to more than the largest double (path sums would overflow)");
+    r.error.set("distance: the entries sum to more than the largest double (path sums would overflow)");
     return r;
   }
 

@@ -11,7 +11,7 @@
 // the followers minimising the max (3^n_w per follower but the first and last), which proves
 // the optimum.
 // Fixed memory: every table is allocated by the constructor; solve() never allocates, also not
-// on bad input (the error message is a fixed buffer in the result).
+// on bad input (the error message is a FixedError, common/fixed_error.hpp, in the result).
 #pragma once
 
 #include <array>
@@ -19,6 +19,8 @@
 #include <cstdint>
 #include <memory>
 #include <span>
+
+#include "common/fixed_error.hpp"
 
 namespace commap::planning {
 
@@ -53,7 +55,7 @@ struct MinMaxAssignment {
   AssignStatus status = AssignStatus::kOk;
   // When status != kOk: names the input and what is wrong, e.g. "distance[3][5]: must be finite
   // and >= 0, got nan". Empty otherwise.
-  std::array<char, 128> error{};
+  FixedError error;
 
   std::size_t followers = 0, waypoints = 0;
   // Follower f visits waypoints order[f][0 .. count[f]) in that order; waypoint indices are

@@ -4,7 +4,6 @@
 
 #include <algorithm>
 #include <cmath>
-#include <cstdio>
 #include <limits>
 
 #include "planning/wall_count.hpp"
@@ -21,7 +20,7 @@ bool finite(Vec2 p) { return std::isfinite(p.x) && std::isfinite(p.y); }
 
 void set_error(RmPlan& out, RmStatus status, const char* what) {
   out.status = status;
-  std::snprintf(out.error.data(), out.error.size(), "%s", what);
+  out.error.set("%s", what);
 }
 
 
@@ -307,7 +306,7 @@ RmPlan RmPlanner::plan(const RmPlanInput& in, SplitMix64& rng, UtilityFn utility
   if (!a.ok()) {
     out.status = RmStatus::kAssignFailed;
     // The assigner's message names its input (the matrix); ours says it came from line 7.
-    std::snprintf(out.error.data(), out.error.size(), "assignment: %.100s", a.error.data());
+    out.error.set("assignment: %.100s", a.error.c_str());
     return out;
   }
   out.assignment_optimal = a.proven_optimal;

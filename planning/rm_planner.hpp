@@ -35,6 +35,7 @@
 #include <span>
 #include <vector>
 
+#include "common/fixed_error.hpp"
 #include "common/fixed_vector.hpp"
 #include "common/rng.hpp"
 #include "common/vec2.hpp"
@@ -79,7 +80,9 @@ enum class RmStatus : std::uint8_t {
 
 struct RmPlan {
   RmStatus status = RmStatus::kBadInput;
-  std::array<char, 128> error{};  // names the input and what is wrong; empty when kOk
+  // Names the input and what is wrong; empty when kOk. Fixed, not an Error: plan() runs in the
+  // robot's planning job, which must not allocate (RmPlanner.PlanDoesNotAllocate).
+  FixedError error;
   bool found() const { return status == RmStatus::kOk; }
 
   Vec2 centre;                                  // p_c

@@ -94,7 +94,7 @@ double brute_force(const Problem& p) {
 // The result is a real assignment of p: every waypoint exactly once, the travels and the max
 // are those of the paths given.
 void expect_valid(const Problem& p, const MinMaxAssignment& r) {
-  ASSERT_TRUE(r.ok()) << r.error.data();
+  ASSERT_TRUE(r.ok()) << r.error.c_str();
   EXPECT_EQ(r.followers, p.k);
   EXPECT_EQ(r.waypoints, p.nw);
   std::vector<int> seen(p.nw, 0);
@@ -276,21 +276,21 @@ TEST(MinMaxAssignment, BadInputIsRefusedWithAMessage) {
   MinMaxAssignment r = a.solve(d, 0, 3);
   EXPECT_EQ(r.status, AssignStatus::kNoFollowers);
   EXPECT_FALSE(r.ok());
-  EXPECT_NE(std::string(r.error.data()).find("followers"), std::string::npos) << r.error.data();
+  EXPECT_NE(std::string(r.error.view()).find("followers"), std::string::npos) << r.error.c_str();
 
   std::vector<double> big(36, 1.0);
   r = a.solve(big, 6, 0);
   EXPECT_EQ(r.status, AssignStatus::kTooManyFollowers);
-  EXPECT_NE(std::string(r.error.data()).find("at most 5, got 6"), std::string::npos) << r.error.data();
+  EXPECT_NE(std::string(r.error.view()).find("at most 5, got 6"), std::string::npos) << r.error.c_str();
 
   std::vector<double> many(14 * 14, 1.0);
   r = a.solve(many, 1, 13);
   EXPECT_EQ(r.status, AssignStatus::kTooManyWaypoints);
-  EXPECT_NE(std::string(r.error.data()).find("at most 12, got 13"), std::string::npos) << r.error.data();
+  EXPECT_NE(std::string(r.error.view()).find("at most 12, got 13"), std::string::npos) << r.error.c_str();
 
   r = a.solve(d, 1, 3);  // 9 entries, 16 expected
   EXPECT_EQ(r.status, AssignStatus::kBadMatrixSize);
-  EXPECT_NE(std::string(r.error.data()).find("9 entries"), std::string::npos) << r.error.data();
+  EXPECT_NE(std::string(r.error.view()).find("9 entries"), std::string::npos) << r.error.c_str();
   r = a.solve({}, 1, 0);
   EXPECT_EQ(r.status, AssignStatus::kBadMatrixSize);
 
@@ -298,12 +298,12 @@ TEST(MinMaxAssignment, BadInputIsRefusedWithAMessage) {
   m[1 * 4 + 2] = std::numeric_limits<double>::quiet_NaN();
   r = a.solve(m, 1, 3);
   EXPECT_EQ(r.status, AssignStatus::kBadDistance);
-  EXPECT_NE(std::string(r.error.data()).find("distance[1][2]"), std::string::npos) << r.error.data();
-  EXPECT_NE(std::string(r.error.data()).find("nan"), std::string::npos) << r.error.data();
+  EXPECT_NE(std::string(r.error.view()).find("distance[1][2]"), std::string::npos) << r.error.c_str();
+  EXPECT_NE(std::string(r.error.view()).find("nan"), std::string::npos) << r.error.c_str();
   m[1 * 4 + 2] = -0.5;
   r = a.solve(m, 1, 3);
   EXPECT_EQ(r.status, AssignStatus::kBadDistance);
-  EXPECT_NE(std::string(r.error.data()).find("got -0.5"), std::string::npos) << r.error.data();
+  EXPECT_NE(std::string(r.error.view()).find("got -0.5"), std::string::npos) << r.error.c_str();
   m[1 * 4 + 2] = std::numeric_limits<double>::infinity();
   r = a.solve(m, 1, 3);
   EXPECT_EQ(r.status, AssignStatus::kBadDistance);
@@ -312,14 +312,14 @@ TEST(MinMaxAssignment, BadInputIsRefusedWithAMessage) {
   m[2 * 4 + 3] = 1e308;
   r = a.solve(m, 1, 3);
   EXPECT_EQ(r.status, AssignStatus::kBadDistance);
-  EXPECT_NE(std::string(r.error.data()).find("overflow"), std::string::npos) << r.error.data();
+  EXPECT_NE(std::string(r.error.view()).find("overflow"), std::string::npos) << r.error.c_str();
   m[2 * 4 + 3] = 1.0;
   r = a.solve(m, 1, 3);  // 1e308 alone is fine
-  EXPECT_TRUE(r.ok()) << r.error.data();
+  EXPECT_TRUE(r.ok()) << r.error.c_str();
   m[1 * 4 + 2] = 1.0;
   r = a.solve(m, 1, 3);
   EXPECT_TRUE(r.ok());
-  EXPECT_EQ(r.error[0], '\0');
+  EXPECT_TRUE(r.error.empty());
 }
 
 TEST(MinMaxAssignment, WorkLimitReturnsTheBestFoundUnproven) {

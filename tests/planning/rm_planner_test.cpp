@@ -88,7 +88,7 @@ TEST(RmPlanner, ChoosesTheRegionOfHighestMeanAmongThoseItScored) {
   const std::vector<Vec2> followers{{12.5, 18.5}};
   SplitMix64 rng(7);
   const RmPlan plan = w.rm->plan(input(followers), rng, toward_hot, &rec);
-  ASSERT_TRUE(plan.found()) << plan.error.data();
+  ASSERT_TRUE(plan.found()) << plan.error.c_str();
   // The region pairs come first: (centre, p) with p within R_c of the centre, free.
   const std::size_t region_pairs = static_cast<std::size_t>(plan.regions_scored) * RmPlanner::kRegionPoints -
                                    static_cast<std::size_t>(plan.failed_draws);
@@ -155,7 +155,7 @@ TEST(RmPlanner, WaypointsFollowTheGreedySpacedRule) {
   SplitMix64 rng(11);
   const double d_min = 15.0;
   const RmPlan plan = w.rm->plan(input(followers, 50.0, d_min, 6), rng, toward_hot, &rec);
-  ASSERT_TRUE(plan.found()) << plan.error.data();
+  ASSERT_TRUE(plan.found()) << plan.error.c_str();
   // The grid's pairs are the last grid_points ones, each (centre, p).
   const std::size_t g = static_cast<std::size_t>(plan.grid_points);
   ASSERT_GE(seen.size(), g);
@@ -213,7 +213,7 @@ TEST(RmPlanner, SafeDestinationsAndBackupsHaveAGuaranteedLinkToTheCentre) {
     for (double range : {20.0, 50.0}) {
       SplitMix64 rng(seed);
       const RmPlan plan = w.rm->plan(input(followers, range, 10.0, 6), rng, toward_hot, &rec);
-      ASSERT_TRUE(plan.found()) << plan.error.data();
+      ASSERT_TRUE(plan.found()) << plan.error.c_str();
       ASSERT_EQ(plan.follower_count, 3u);
       expect_partition(plan);
       for (std::size_t f = 0; f < 3; ++f) {
@@ -295,7 +295,7 @@ TEST(RmPlanner, RemainingWaypointsAreAssignedMinMaxOptimally) {
   for (std::uint64_t seed = 1; seed <= 5; ++seed) {
     SplitMix64 rng(seed);
     const RmPlan plan = w.rm->plan(input(followers, 50.0, 8.0, 7), rng, toward_hot, &rec);
-    ASSERT_TRUE(plan.found()) << plan.error.data();
+    ASSERT_TRUE(plan.found()) << plan.error.c_str();
     EXPECT_TRUE(plan.assignment_optimal);
     expect_partition(plan);
     std::vector<Vec2> starts, rest;
@@ -368,7 +368,7 @@ TEST(RmPlanner, BadInputIsNamed) {
     SplitMix64 rng(1);
     const RmPlan p = w.rm->plan(in, rng, u, &rec);
     EXPECT_FALSE(p.found());
-    return std::string(p.error.data());
+    return std::string(p.error.view());
   };
   EXPECT_EQ(error_of(input(one), nullptr), "utility: null");
   EXPECT_EQ(error_of(input({})).rfind("followers", 0), 0u);
@@ -406,8 +406,23 @@ TEST(RmPlanner, PlanDoesNotAllocate) {
   HeapTripwire wire(HeapTripwire::Mode::kFail);
   const RmPlan plan = w.rm->plan(in, rng, toward_hot, &rec);
   EXPECT_EQ(wire.violations(), 0u);
-  EXPECT_TRUE(plan.found()) << plan.error.data();
+  EXPECT_TRUE(plan.found()) << plan.error.c_str();
   EXPECT_EQ(plan.waypoints.size(), 12u);
+}
+
+// A refused plan says why without allocating either: its message is a FixedError.
+TEST(RmPlanner, ARefusedPlanNamesItsInputWithoutAllocating) {
+  World& w = office();
+  Recorder rec;
+  const std::vector<Vec2> followers{{12.5, 18.5}};
+  RmPlanInput in = input(followers);
+  in.regions = 0;
+  SplitMix64 rng(3);
+  HeapTripwire wire(HeapTripwire::Mode::kFail);
+  const RmPlan plan = w.rm->plan(in, rng, toward_hot, &rec);
+  EXPECT_EQ(wire.violations(), 0u);
+  EXPECT_EQ(plan.status, RmStatus::kBadInput);
+  EXPECT_EQ(plan.error.view(), "regions: must be 1..1000");
 }
 
 }  // namespace
