@@ -37,6 +37,8 @@ void add_rbf_term(const E& e, const W& w, double wg, double wl, const MatM4& zs,
 PairKernel::PairKernel(KernelKind kind, double lengthscale_src, double lengthscale_dst) : kind_(kind) {
   // (A NaN copied into both groups is one lengthscale too: garbage, but not this error.)
   const bool one = lengthscale_src == lengthscale_dst || (std::isnan(lengthscale_src) && std::isnan(lengthscale_dst));
+  // A broken invariant, not bad input (pair_kernel.hpp): CommMap shares the lengthscale for these
+  // kinds, a map file's included (CommMap::scale_inducing). Tested by PairKernelDeathTest.
   if (shared_lengthscale(kind) && !one) {
     std::fprintf(stderr, "PairKernel: kernel %s has one shared lengthscale, got %g and %g\n", to_string(kind),
                  lengthscale_src, lengthscale_dst);

@@ -86,6 +86,7 @@ Result<std::unique_ptr<Node>> Node::create(const MissionConfig& config, const Bo
     return Error{"the board lacks a clock, base, RSSI source or radio"};
   if (world.grid == nullptr || world.free_space == nullptr || world.travel == nullptr)
     return Error{"the world lacks its grid, free space or travel table"};
+  if (Status st = planning::DistanceField::check(*world.free_space); !st) return st.error();
   if (board.radio->self_id() != config.self)
     return Error{"the radio sends as robot " + std::to_string(board.radio->self_id()) + ", the config says " +
                  std::to_string(config.self)};

@@ -4,6 +4,7 @@
 
 #include <algorithm>
 #include <bit>
+#include <cstdio>
 #include <cstdlib>
 #include <string>
 
@@ -37,8 +38,12 @@ DistanceField::DistanceField(const FreeSpace& free_space, Connectivity connectiv
       costs_(connectivity == Connectivity::k16 ? kCosts16 : kCosts8),
       pw_(free_space.width() + 2 * kPad), ph_(free_space.height() + 2 * kPad),
       metres_per_cost_(free_space.resolution() / costs_.straight) {
-  // Broken invariant: the caller skipped check() (or create()) on a map from outside.
-  if (!check(free_space, connectivity)) std::abort();
+  // Broken invariant: the caller skipped check() (or create()) on a map from outside. A map is
+  // user input, but check() and create() are where it is refused; past them costs would wrap.
+  if (Status st = check(free_space, connectivity); !st) {
+    std::fprintf(stderr, "DistanceField: %s; the caller did not check() it\n", st.error().message.c_str());
+    std::abort();
+  }
   // The moves: 4 straight, 4 diagonal, then 8 knight's moves. Each lists the cells between its
   // two centres that the segment passes through (the cells a grid traversal visits), which must
   // be free too: none for a straight step, the two side cells for a diagonal (no corner

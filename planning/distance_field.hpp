@@ -45,7 +45,8 @@ class DistanceField {
                                                        Connectivity connectivity = Connectivity::k16);
 
   // Keeps a reference: `free_space` must outlive the field. Precondition: check() passes; a free
-  // space that fails it is a broken invariant of the caller and aborts (costs would wrap).
+  // space that fails it is a broken invariant of the caller and aborts with check()'s message
+  // (costs would wrap). Code that takes a map from outside calls check() or create() first.
   explicit DistanceField(const FreeSpace& free_space, Connectivity connectivity = Connectivity::k16);
 
   Connectivity connectivity() const { return connectivity_; }

@@ -3,10 +3,26 @@
 
 #include <algorithm>
 #include <cmath>
+#include <cstdarg>
 #include <cstdio>
 #include <cstdlib>
 
 namespace commap::firmware {
+namespace {
+
+// Says which invariant of the task table broke, then aborts (see the constructor's comment in
+// scheduler.hpp for why this is not a Status).
+[[noreturn, gnu::format(printf, 1, 2)]] void broken_invariant(const char* format, ...) {
+  std::fputs("Scheduler: ", stderr);
+  va_list args;
+  va_start(args, format);
+  std::vfprintf(stderr, format, args);
+  va_end(args);
+  std::fputs(" (a broken invariant of the compiled-in task table)\n", stderr);
+  std::abort();
+}
+
+}  // namespace
 
 Scheduler::Scheduler(std::span<const TaskSpec> tasks, const SchedulerConfig& config, hal::Clock& clock,
                      void* context)
@@ -16,12 +32,15 @@ Scheduler::Scheduler(std::span<const TaskSpec> tasks, const SchedulerConfig& con
       context_(context),
       period_(hal::kNanosPerSecond / std::max(1, config.loop_hz)) {
   // A table too long for the fixed arrays, or a rate the loop cannot keep, is a programming
-  // error in the constant table: refuse to start rather than run something else.
-  if (tasks.size() > kMaxTasks) std::abort();
+  // error in the constant table (scheduler.hpp): refuse to start rather than run something else.
+  if (config_.loop_hz < 1) broken_invariant("loop rate %d Hz is below 1 Hz", config_.loop_hz);
+  if (tasks.size() > kMaxTasks) broken_invariant("%zu tasks, more than kMaxTasks (%zu)", tasks.size(), kMaxTasks);
   for (std::size_t i = 0; i < tasks_.size(); ++i) {
-    const int rate = tasks_[i].rate_hz;
-    if (rate <= 0 || rate > config_.loop_hz || tasks_[i].run == nullptr) std::abort();
-    every_[i] = std::max(1, static_cast<int>(std::lround(static_cast<double>(config_.loop_hz) / rate)));
+    const TaskSpec& t = tasks_[i];
+    if (t.run == nullptr) broken_invariant("task %s has no function", t.name);
+    if (t.rate_hz <= 0 || t.rate_hz > config_.loop_hz)
+      broken_invariant("task %s: rate %d Hz is outside 1..%d (the loop's rate)", t.name, t.rate_hz, config_.loop_hz);
+    every_[i] = std::max(1, static_cast<int>(std::lround(static_cast<double>(config_.loop_hz) / t.rate_hz)));
   }
 }
 

@@ -33,6 +33,11 @@ class Scheduler {
 
   // `tasks` must outlive the scheduler (it is the constant table); rates must divide the loop
   // rate's period evenly enough (a task runs every round(loop_hz / rate_hz) ticks).
+  // Aborts, naming the fault on stderr, on more than kMaxTasks tasks, a task without a function,
+  // a rate outside 1..loop_hz or a loop rate below 1 Hz: a broken invariant, not bad input. The
+  // table is compiled in (firmware/node.cpp's kTasks) and the config is no file's (Node passes
+  // SchedulerConfig{}), so nothing a user gives can reach these; a Status would hand every
+  // caller an error no run can produce. Tested by SchedulerDeathTest.
   Scheduler(std::span<const TaskSpec> tasks, const SchedulerConfig& config, hal::Clock& clock, void* context);
 
   // One loop period: runs the due tasks in table order, then sleeps until the next period.

@@ -164,5 +164,25 @@ TEST(Scheduler, TicksDoNotAllocate) {
   EXPECT_EQ(ctx.fast, 1000);
 }
 
+// The task table is compiled in, so a table the scheduler cannot run is a programming error:
+// it aborts, naming the fault, rather than return an error no run can produce (scheduler.hpp).
+TEST(SchedulerDeathTest, ATableItCannotRunIsABrokenInvariant) {
+  GTEST_FLAG_SET(death_test_style, "threadsafe");
+  hal::VirtualClock clock(0, hal::VirtualClock::SleepPolicy::kAdvance);
+  Ctx ctx;
+  TaskSpec too_many[Scheduler::kMaxTasks + 1];
+  for (TaskSpec& t : too_many) t = kTable[0];
+  EXPECT_DEATH(Scheduler(too_many, SchedulerConfig{}, clock, &ctx), "25 tasks, more than kMaxTasks \\(24\\)");
+  const TaskSpec no_function[] = {{"idle", nullptr, 10, 100}};
+  EXPECT_DEATH(Scheduler(no_function, SchedulerConfig{}, clock, &ctx), "task idle has no function");
+  const TaskSpec too_fast[] = {{"read_hal", fast_task, 100, 500}};
+  EXPECT_DEATH(Scheduler(too_fast, SchedulerConfig{}, clock, &ctx), "task read_hal: rate 100 Hz is outside 1..50");
+  const TaskSpec never[] = {{"telemetry", rare_task, 0, 100}};
+  EXPECT_DEATH(Scheduler(never, SchedulerConfig{}, clock, &ctx), "task telemetry: rate 0 Hz is outside 1..50");
+  SchedulerConfig stopped;
+  stopped.loop_hz = 0;
+  EXPECT_DEATH(Scheduler({}, stopped, clock, &ctx), "loop rate 0 Hz is below 1 Hz");
+}
+
 }  // namespace
 }  // namespace commap::firmware

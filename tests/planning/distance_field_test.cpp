@@ -289,5 +289,14 @@ TEST(DistanceField, AFreeSpaceTooLargeForItsCostsIsAnErrorNamingItsSize) {
   EXPECT_TRUE(ok.value()->compute(Vec2{2.5, 2.5}));
 }
 
+// The constructor's precondition is check(): a caller that skipped it on a map from outside has
+// broken an invariant, and the field aborts with check()'s message rather than wrap its costs.
+TEST(DistanceFieldDeathTest, TheConstructorRefusesAFreeSpaceCheckWouldRefuse) {
+  GTEST_FLAG_SET(death_test_style, "threadsafe");
+  const OccupancyGrid grid(4000, 4000, 1.0, {0, 0}, Cell::kFree);
+  const FreeSpace fs(grid, 0.0);
+  EXPECT_DEATH(DistanceField field(fs), "DistanceField: the map's free space of [0-9]+ cells is more than the");
+}
+
 }  // namespace
 }  // namespace commap::planning
