@@ -1,16 +1,10 @@
 // The signal feed's codec and its RSSI source (see signal_feed.hpp).
 #include "hal/fake/signal_feed.hpp"
 
-#include <arpa/inet.h>
 #include <netinet/in.h>
-#include <sys/socket.h>
-#include <sys/uio.h>
-#include <unistd.h>
 
-#include <cerrno>
 #include <cmath>
 #include <cstring>
-#include <string>
 
 #include "common/capacities.hpp"
 #include "common/crc32.hpp"
@@ -76,26 +70,12 @@ FeedError decode_signal_feed(std::span<const std::uint8_t> b, SignalFeed& out) {
 }
 
 Result<std::unique_ptr<SignalFeedSource>> SignalFeedSource::open(std::uint16_t port, const Clock& clock, Nanos expiry) {
-  const int fd = ::socket(AF_INET, SOCK_DGRAM | SOCK_NONBLOCK | SOCK_CLOEXEC, 0);
-  if (fd < 0) return Error{std::string("signal feed: socket: ") + std::strerror(errno)};
-  std::unique_ptr<SignalFeedSource> s(new SignalFeedSource(fd, clock, expiry));
-  // Each datagram then comes with the kernel's count of those it dropped for a full queue.
-  const int one = 1;
-  if (::setsockopt(fd, SOL_SOCKET, SO_RXQ_OVFL, &one, sizeof one) != 0)
-    return Error{std::string("signal feed: SO_RXQ_OVFL: ") + std::strerror(errno)};
-  sockaddr_in local{};
-  local.sin_family = AF_INET;
-  local.sin_port = htons(port);
-  local.sin_addr.s_addr = htonl(INADDR_LOOPBACK);
-  if (::bind(fd, reinterpret_cast<const sockaddr*>(&local), sizeof local) != 0)
-    return Error{"signal feed: bind 127.0.0.1:" + std::to_string(port) + ": " + std::strerror(errno)};
-  socklen_t len = sizeof local;
-  if (::getsockname(fd, reinterpret_cast<sockaddr*>(&local), &len) == 0) s->port_ = ntohs(local.sin_port);
-  return s;
-}
-
-SignalFeedSource::~SignalFeedSource() {
-  if (fd_ >= 0) ::close(fd_);
+  auto socket = DatagramSocket::open("signal feed");
+  if (!socket) return socket.error();
+  in_addr loopback{};
+  loopback.s_addr = htonl(INADDR_LOOPBACK);
+  if (Status s = socket.value().bind(loopback, port); !s) return s.error();
+  return std::unique_ptr<SignalFeedSource>(new SignalFeedSource(std::move(socket.value()), clock, expiry));
 }
 
 RssiSourceDrops SignalFeedSource::drops() const {
@@ -110,51 +90,34 @@ RssiSourceDrops SignalFeedSource::drops() const {
 }
 
 void SignalFeedSource::drain() {
-  for (int i = 0; i < kMaxReadsPerPoll; ++i) {
-    iovec iov{buf_.data(), buf_.size()};
-    msghdr msg{};
-    msg.msg_iov = &iov;
-    msg.msg_iovlen = 1;
-    msg.msg_control = control_.data();
-    msg.msg_controllen = control_.size();
-    const ssize_t k = ::recvmsg(fd_, &msg, MSG_DONTWAIT | MSG_TRUNC);
-    if (k < 0) {
-      if (errno == EINTR) continue;
-      if (errno != EAGAIN && errno != EWOULDBLOCK) ++counters_.socket_errors;
-      return;
+  // A world that sends faster than the robot reads loses signal the robot never sees: counted
+  // as queue_full.
+  (void)socket_.receive(buf_, kMaxReadsPerPoll, {counters_.queue_full, counters_.oversize, counters_.socket_errors},
+                        [this](std::span<const std::uint8_t> datagram) {
+                          SignalFeed f;
+                          if (decode_signal_feed(datagram, f) != FeedError::kNone) {
+                            ++counters_.rejected;
+                          } else {
+                            ++counters_.accepted;
+                            take(f);
+                          }
+                          return false;  // every waiting datagram
+                        });
+}
+
+void SignalFeedSource::take(const SignalFeed& f) {
+  const Nanos now = clock_.now();
+  for (std::size_t e = 0; e < f.count; ++e) {
+    Peer* slot = nullptr;
+    for (Peer& p : peers_) {
+      if (p.used && p.mac == f.entries[e].mac) { slot = &p; break; }
+      if (slot == nullptr && !p.used) slot = &p;
     }
-    // The kernel's count of datagrams it dropped for a full receive queue (cumulative, 32 bits):
-    // a world that sends faster than the robot reads loses signal the robot never sees.
-    for (cmsghdr* c = CMSG_FIRSTHDR(&msg); c != nullptr; c = CMSG_NXTHDR(&msg, c)) {
-      if (c->cmsg_level == SOL_SOCKET && c->cmsg_type == SO_RXQ_OVFL && c->cmsg_len >= CMSG_LEN(sizeof(std::uint32_t))) {
-        std::uint32_t dropped = 0;
-        std::memcpy(&dropped, CMSG_DATA(c), sizeof dropped);
-        counters_.queue_full = dropped;
-      }
-    }
-    if (static_cast<std::size_t>(k) > kMaxFeedBytes) {
-      ++counters_.oversize;
+    if (slot == nullptr) {  // more peers than the table: a datagram names at most 16, a world more
+      ++counters_.table_full;
       continue;
     }
-    SignalFeed f;
-    if (decode_signal_feed({buf_.data(), static_cast<std::size_t>(k)}, f) != FeedError::kNone) {
-      ++counters_.rejected;
-      continue;
-    }
-    ++counters_.accepted;
-    const Nanos now = clock_.now();
-    for (std::size_t e = 0; e < f.count; ++e) {
-      Peer* slot = nullptr;
-      for (Peer& p : peers_) {
-        if (p.used && p.mac == f.entries[e].mac) { slot = &p; break; }
-        if (slot == nullptr && !p.used) slot = &p;
-      }
-      if (slot == nullptr) {  // more peers than the table: a datagram names at most 16, a world more
-        ++counters_.table_full;
-        continue;
-      }
-      *slot = {true, f.entries[e].mac, f.entries[e].signal_dbm, now};
-    }
+    *slot = {true, f.entries[e].mac, f.entries[e].signal_dbm, now};
   }
 }
 

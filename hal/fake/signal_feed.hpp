@@ -18,8 +18,10 @@
 #include <memory>
 #include <optional>
 #include <span>
+#include <utility>
 
 #include "common/result.hpp"
+#include "hal/linux/datagram_socket.hpp"
 #include "hal/rssi_source.hpp"
 
 namespace commap::hal::fake {
@@ -59,18 +61,18 @@ class SignalFeedSource final : public RssiSource {
   // Binds 127.0.0.1:port (0: any free port; bound_port() tells which).
   static Result<std::unique_ptr<SignalFeedSource>> open(std::uint16_t port, const Clock& clock,
                                                         Nanos expiry = 2 * kNanosPerSecond);
-  ~SignalFeedSource() override;
   SignalFeedSource(const SignalFeedSource&) = delete;
   SignalFeedSource& operator=(const SignalFeedSource&) = delete;
 
   std::optional<std::size_t> poll(std::span<RssiReading> out) override;
   std::optional<RssiReading> query(const MacAddress& mac) override;
-  std::uint16_t bound_port() const { return port_; }
+  std::uint16_t bound_port() const { return socket_.bound_port(); }
   const FeedCounters& counters() const { return counters_; }
   RssiSourceDrops drops() const override;
 
  private:
-  SignalFeedSource(int fd, const Clock& clock, Nanos expiry) : fd_(fd), clock_(clock), expiry_(expiry) {}
+  SignalFeedSource(DatagramSocket socket, const Clock& clock, Nanos expiry)
+      : socket_(std::move(socket)), clock_(clock), expiry_(expiry) {}
   void drain();
   struct Peer {
     bool used = false;
@@ -78,13 +80,12 @@ class SignalFeedSource final : public RssiSource {
     double signal_dbm = 0.0;
     Nanos at = 0;
   };
-  int fd_;
+  void take(const SignalFeed& feed);
+  DatagramSocket socket_;
   const Clock& clock_;
   Nanos expiry_;
-  std::uint16_t port_ = 0;
   std::array<Peer, kMaxFeedPeers> peers_{};
-  std::array<std::uint8_t, kMaxFeedBytes + 1> buf_{};
-  alignas(8) std::array<std::uint8_t, 64> control_{};  // recvmsg's ancillary data: the drop count
+  std::array<std::uint8_t, kMaxFeedBytes> buf_{};
   FeedCounters counters_;
 };
 

@@ -32,11 +32,9 @@ Result<std::unique_ptr<UdpRadio>> UdpRadio::open(const UdpRadioConfig& c, const 
   if (!parse_ipv4(c.destination, dest_addr)) {
     return Error{"radio: destination '" + c.destination + "' is not a numeric IPv4 address"};
   }
-  const int fd = ::socket(AF_INET, SOCK_DGRAM | SOCK_NONBLOCK | SOCK_CLOEXEC, 0);
-  if (fd < 0) {
-    return Error{sys_error("radio: socket")};
-  }
-  std::unique_ptr<UdpRadio> r(new UdpRadio(fd, c.self_id, clock));
+  auto socket = DatagramSocket::open("radio");
+  if (!socket) return socket.error();
+  const int fd = socket.value().fd();
   const int one = 1;
   // Every robot process on a machine (the simulator's tests, or a restart) shares the port.
   if (::setsockopt(fd, SOL_SOCKET, SO_REUSEADDR, &one, sizeof one) != 0) {
@@ -46,8 +44,6 @@ Result<std::unique_ptr<UdpRadio>> UdpRadio::open(const UdpRadioConfig& c, const 
     return Error{sys_error("radio: SO_BROADCAST")};
   }
   (void)::setsockopt(fd, SOL_SOCKET, SO_RCVBUF, &c.receive_buffer_bytes, sizeof c.receive_buffer_bytes);
-  // The kernel then tells, with each datagram, how many it dropped for a full receive queue.
-  (void)::setsockopt(fd, SOL_SOCKET, SO_RXQ_OVFL, &one, sizeof one);
   if (!c.device.empty() &&
       ::setsockopt(fd, SOL_SOCKET, SO_BINDTODEVICE, c.device.c_str(),
                    static_cast<socklen_t>(c.device.size())) != 0) {
@@ -72,24 +68,12 @@ Result<std::unique_ptr<UdpRadio>> UdpRadio::open(const UdpRadioConfig& c, const 
                         c.multicast_interface)};
     }
   }
-  sockaddr_in local{};
-  local.sin_family = AF_INET;
-  local.sin_addr = bind_addr;
-  local.sin_port = htons(c.port);
-  if (::bind(fd, reinterpret_cast<const sockaddr*>(&local), sizeof local) != 0) {
-    return Error{sys_error("radio: bind " + c.bind_address + ":" + std::to_string(c.port))};
-  }
-  socklen_t len = sizeof local;
-  if (::getsockname(fd, reinterpret_cast<sockaddr*>(&local), &len) == 0)
-    r->bound_port_ = ntohs(local.sin_port);
+  if (Status s = socket.value().bind(bind_addr, c.port); !s) return s.error();
+  std::unique_ptr<UdpRadio> r(new UdpRadio(std::move(socket.value()), c.self_id, clock));
   r->dest_.sin_family = AF_INET;
   r->dest_.sin_addr = dest_addr;
   r->dest_.sin_port = htons(c.destination_port);
   return r;
-}
-
-UdpRadio::~UdpRadio() {
-  if (fd_ >= 0) ::close(fd_);
 }
 
 bool UdpRadio::set_destination(const std::string& address, std::uint16_t port) {
@@ -107,7 +91,7 @@ SendResult UdpRadio::send(std::span<const std::uint8_t> payload) {
   }
   const std::size_t n = encode_radio_frame(self_id_, payload, tx_);
   for (;;) {
-    const ssize_t k = ::sendto(fd_, tx_.data(), n, MSG_DONTWAIT,
+    const ssize_t k = ::sendto(socket_.fd(), tx_.data(), n, MSG_DONTWAIT,
                                reinterpret_cast<const sockaddr*>(&dest_), sizeof dest_);
     if (k == static_cast<ssize_t>(n)) {
       ++counters_.sent;
@@ -124,49 +108,26 @@ SendResult UdpRadio::send(std::span<const std::uint8_t> payload) {
 }
 
 bool UdpRadio::receive(ReceivedDatagram& out) {
-  for (int i = 0; i < kMaxReadsPerReceive; ++i) {
-    iovec iov{rx_.data(), rx_.size()};
-    msghdr msg{};
-    msg.msg_iov = &iov;
-    msg.msg_iovlen = 1;
-    msg.msg_control = control_.data();
-    msg.msg_controllen = control_.size();
-    const ssize_t k = ::recvmsg(fd_, &msg, MSG_DONTWAIT | MSG_TRUNC);
-    if (k < 0) {
-      if (errno == EINTR) continue;
-      if (errno != EAGAIN && errno != EWOULDBLOCK) ++counters_.errors;
-      return false;
-    }
-    // The socket's drop count so far (cumulative, 32 bits): the receive queue was full.
-    for (cmsghdr* c = CMSG_FIRSTHDR(&msg); c != nullptr; c = CMSG_NXTHDR(&msg, c)) {
-      if (c->cmsg_level == SOL_SOCKET && c->cmsg_type == SO_RXQ_OVFL && c->cmsg_len >= CMSG_LEN(sizeof(std::uint32_t))) {
-        std::uint32_t dropped = 0;
-        std::memcpy(&dropped, CMSG_DATA(c), sizeof dropped);
-        counters_.queue_full = dropped;
-      }
-    }
-    if (static_cast<std::size_t>(k) > kMaxRadioFrame) {
-      ++counters_.truncated;
-      continue;
-    }
-    const DecodedFrame f = decode_radio_frame({rx_.data(), static_cast<std::size_t>(k)});
-    if (f.error != FrameError::kNone) {
-      ++counters_.malformed;
-      continue;
-    }
-    if (f.sender_id == self_id_) {
-      ++counters_.own;
-      continue;
-    }
-    out.sender_id = f.sender_id;
-    out.signal_dbm.reset();  // UDP does not know; the RSSI source does
-    out.stamp = clock_.now();
-    out.size = f.payload.size();
-    if (!f.payload.empty()) std::memcpy(out.data.data(), f.payload.data(), f.payload.size());
-    ++counters_.received;
-    return true;
-  }
-  return false;
+  // Datagrams that are not for us are dropped and counted; the first one that is ends the call.
+  return socket_.receive(rx_, kMaxReadsPerReceive, {counters_.queue_full, counters_.truncated, counters_.errors},
+                         [&](std::span<const std::uint8_t> datagram) {
+                           const DecodedFrame f = decode_radio_frame(datagram);
+                           if (f.error != FrameError::kNone) {
+                             ++counters_.malformed;
+                             return false;
+                           }
+                           if (f.sender_id == self_id_) {
+                             ++counters_.own;
+                             return false;
+                           }
+                           out.sender_id = f.sender_id;
+                           out.signal_dbm.reset();  // UDP does not know; the RSSI source does
+                           out.stamp = clock_.now();
+                           out.size = f.payload.size();
+                           if (!f.payload.empty()) std::memcpy(out.data.data(), f.payload.data(), f.payload.size());
+                           ++counters_.received;
+                           return true;
+                         });
 }
 
 }  // namespace commap::hal

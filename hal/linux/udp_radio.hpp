@@ -9,9 +9,11 @@
 #include <cstdint>
 #include <memory>
 #include <string>
+#include <utility>
 
 #include "common/result.hpp"
 #include "hal/clock.hpp"
+#include "hal/linux/datagram_socket.hpp"
 #include "hal/radio.hpp"
 #include "hal/radio_frame.hpp"
 
@@ -38,7 +40,6 @@ class UdpRadio final : public Radio {
  public:
   // Opens and configures the socket, or an Error naming the setting that failed.
   static Result<std::unique_ptr<UdpRadio>> open(const UdpRadioConfig& config, const Clock& clock);
-  ~UdpRadio() override;
   UdpRadio(const UdpRadio&) = delete;
   UdpRadio& operator=(const UdpRadio&) = delete;
 
@@ -48,7 +49,7 @@ class UdpRadio final : public Radio {
   const RadioCounters& counters() const override { return counters_; }
 
   // The port actually bound (useful with port 0).
-  std::uint16_t bound_port() const { return bound_port_; }
+  std::uint16_t bound_port() const { return socket_.bound_port(); }
   // Changes where send() goes (numeric IPv4); false on a bad address.
   bool set_destination(const std::string& address, std::uint16_t port);
 
@@ -57,18 +58,16 @@ class UdpRadio final : public Radio {
   static constexpr int kMaxReadsPerReceive = 64;
 
  private:
-  UdpRadio(int fd, int self_id, const Clock& clock) : fd_(fd), self_id_(self_id), clock_(clock) {}
+  UdpRadio(DatagramSocket socket, int self_id, const Clock& clock)
+      : socket_(std::move(socket)), self_id_(self_id), clock_(clock) {}
 
-  int fd_;
+  DatagramSocket socket_;
   int self_id_;
   const Clock& clock_;
   sockaddr_in dest_{};
-  std::uint16_t bound_port_ = 0;
   RadioCounters counters_;
   std::array<std::uint8_t, kMaxRadioFrame> tx_{};
-  std::array<std::uint8_t, kMaxRadioFrame + 1> rx_{};  // one spare byte to see oversize
-  // recvmsg's control buffer: the SO_RXQ_OVFL drop count (a u32) and room to spare.
-  alignas(8) std::array<std::uint8_t, 64> control_{};
+  std::array<std::uint8_t, kMaxRadioFrame> rx_{};
 };
 
 }  // namespace commap::hal

@@ -5,10 +5,12 @@
 #include <array>
 #include <memory>
 #include <string>
+#include <utility>
 
 #include "common/capacities.hpp"
 #include "common/result.hpp"
 #include "hal/clock.hpp"
+#include "hal/linux/datagram_socket.hpp"
 #include "hal/pose/external_pose_source.hpp"
 
 namespace commap::hal {
@@ -23,7 +25,6 @@ class UdpPoseSource final : public PoseSource {
  public:
   // Opens the socket, or an Error naming the setting that failed.
   static Result<std::unique_ptr<UdpPoseSource>> open(const UdpPoseConfig& config, const Clock& clock);
-  ~UdpPoseSource() override;
   UdpPoseSource(const UdpPoseSource&) = delete;
   UdpPoseSource& operator=(const UdpPoseSource&) = delete;
 
@@ -31,24 +32,22 @@ class UdpPoseSource final : public PoseSource {
   const ExternalPoseCounters& counters() const { return source_.counters(); }
   std::uint64_t oversize() const { return oversize_; }
   std::uint64_t socket_errors() const { return socket_errors_; }
-  std::uint16_t bound_port() const { return bound_port_; }
+  std::uint16_t bound_port() const { return socket_.bound_port(); }
   PoseSourceDrops drops() const override;
 
   static constexpr int kMaxReadsPerPoll = capacity::kPoseDatagramsPerPoll;
 
  private:
-  UdpPoseSource(int fd, const UdpPoseConfig& c, const Clock& clock)
-      : fd_(fd), clock_(clock), source_(c.pose) {}
+  UdpPoseSource(DatagramSocket socket, const UdpPoseConfig& c, const Clock& clock)
+      : socket_(std::move(socket)), clock_(clock), source_(c.pose) {}
 
-  int fd_;
+  DatagramSocket socket_;
   const Clock& clock_;
   ExternalPoseSource source_;
-  std::uint16_t bound_port_ = 0;
   std::uint64_t oversize_ = 0;
   std::uint64_t queue_full_ = 0;  // the kernel's count (SO_RXQ_OVFL)
-  alignas(8) std::array<std::uint8_t, 64> control_{};  // recvmsg's ancillary data
   std::uint64_t socket_errors_ = 0;
-  std::array<std::uint8_t, kPoseDatagramBytes + 1> buf_{};
+  std::array<std::uint8_t, kPoseDatagramBytes> buf_{};
 };
 
 }  // namespace commap::hal
