@@ -163,23 +163,23 @@ Result<GraphPlan> plan_graph(const MoveTable& d, const std::vector<Link>& links,
   return plan;
 }
 
-std::string check_graph_plan(const MoveTable& d, const std::vector<Link>& links, const GraphPlan& plan) {
+Status check_graph_plan(const MoveTable& d, const std::vector<Link>& links, const GraphPlan& plan) {
   const int k = plan.robots;
-  if (plan.steps.empty() || plan.moves.size() != plan.steps.size()) return "the plan has no steps or its moves do not match them";
+  if (plan.steps.empty() || plan.moves.size() != plan.steps.size()) return Error{"the plan has no steps or its moves do not match them"};
   std::vector<char> done(links.size(), 0);
   std::int64_t total = 0;
   for (std::size_t s = 0; s < plan.steps.size(); ++s) {
     const Configuration& c = plan.steps[s];
     for (int i = 0; i < k; ++i) {
       const int v = c[static_cast<std::size_t>(i)];
-      if (v < 0 || static_cast<std::size_t>(v) >= d.size()) return "step " + std::to_string(s) + ": a node out of range";
+      if (v < 0 || static_cast<std::size_t>(v) >= d.size()) return Error{"step " + std::to_string(s) + ": a node out of range"};
       for (int j = 0; j < i; ++j)
-        if (c[static_cast<std::size_t>(j)] == v) return "step " + std::to_string(s) + ": two robots on node " + std::to_string(v);
+        if (c[static_cast<std::size_t>(j)] == v) return Error{"step " + std::to_string(s) + ": two robots on node " + std::to_string(v)};
     }
     if (s > 0) {
       std::int32_t m = 0;
       for (int i = 0; i < k; ++i) m += d(plan.steps[s - 1][static_cast<std::size_t>(i)], c[static_cast<std::size_t>(i)]);
-      if (m != plan.moves[s]) return "step " + std::to_string(s) + ": " + std::to_string(plan.moves[s]) + " moves given, the robots' own take " + std::to_string(m);
+      if (m != plan.moves[s]) return Error{"step " + std::to_string(s) + ": " + std::to_string(plan.moves[s]) + " moves given, the robots' own take " + std::to_string(m)};
       total += m;
     }
     for (std::size_t li = 0; li < links.size(); ++li) {
@@ -191,10 +191,10 @@ std::string check_graph_plan(const MoveTable& d, const std::vector<Link>& links,
       if (a && b) done[li] = 1;
     }
   }
-  if (total != plan.total_moves) return "total moves " + std::to_string(plan.total_moves) + " is not the sum of the steps' " + std::to_string(total);
+  if (total != plan.total_moves) return Error{"total moves " + std::to_string(plan.total_moves) + " is not the sum of the steps' " + std::to_string(total)};
   for (std::size_t li = 0; li < links.size(); ++li)
-    if (!done[li] && plan.complete) return "link " + std::to_string(links[li].a) + " " + std::to_string(links[li].b) + " is never measured";
-  return "";
+    if (!done[li] && plan.complete) return Error{"link " + std::to_string(links[li].a) + " " + std::to_string(links[li].b) + " is never measured"};
+  return Done{};
 }
 
 }  // namespace commap::planning

@@ -57,8 +57,9 @@ Result<GraphPlan> plan_graph(const MoveTable& d, const std::vector<Link>& links,
 // benchmarks): node i is links[i]; costs are configuration_moves.
 OpenPathInstance g2_instance(const MoveTable& d, const std::vector<Link>& links, int start_a, int start_b);
 
-// "" when `plan` is consistent: each step a configuration of distinct nodes, its moves the fewest
-// for the robots' own moves (sum of d), and every link measured at some step; else what is wrong.
-std::string check_graph_plan(const MoveTable& d, const std::vector<Link>& links, const GraphPlan& plan);
+// Whether `plan` is consistent: each step a configuration of distinct nodes, its moves the fewest
+// for the robots' own moves (sum of d), and every link measured at some step; an Error says what
+// is wrong.
+Status check_graph_plan(const MoveTable& d, const std::vector<Link>& links, const GraphPlan& plan);
 
 }  // namespace commap::planning

@@ -243,18 +243,18 @@ std::size_t default_iterations(std::size_t n) { return std::min<std::size_t>(200
 
 }  // namespace
 
-std::string check_open_path_instance(const OpenPathInstance& p) {
-  if (p.n > kMaxOpenPathNodes) return "more than " + std::to_string(kMaxOpenPathNodes) + " nodes";
-  if (p.cost.size() != p.n * p.n || p.start.size() != p.n) return "the cost matrix or start row does not have n entries";
+Status check_open_path_instance(const OpenPathInstance& p) {
+  if (p.n > kMaxOpenPathNodes) return Error{"more than " + std::to_string(kMaxOpenPathNodes) + " nodes"};
+  if (p.cost.size() != p.n * p.n || p.start.size() != p.n) return Error{"the cost matrix or start row does not have n entries"};
   for (std::size_t i = 0; i < p.n; ++i) {
-    if (p.start[i] < 0 || p.start[i] > 1000000) return "start cost of node " + std::to_string(i) + " is outside 0..1e6";
+    if (p.start[i] < 0 || p.start[i] > 1000000) return Error{"start cost of node " + std::to_string(i) + " is outside 0..1e6"};
     for (std::size_t j = 0; j < p.n; ++j) {
       const std::int32_t v = p.at(i, j);
-      if (v < 0 || v > 1000000) return "cost " + std::to_string(i) + "-" + std::to_string(j) + " is outside 0..1e6";
-      if (v != p.at(j, i)) return "costs " + std::to_string(i) + "-" + std::to_string(j) + " are not symmetric";
+      if (v < 0 || v > 1000000) return Error{"cost " + std::to_string(i) + "-" + std::to_string(j) + " is outside 0..1e6"};
+      if (v != p.at(j, i)) return Error{"costs " + std::to_string(i) + "-" + std::to_string(j) + " are not symmetric"};
     }
   }
-  return "";
+  return Done{};
 }
 
 std::int64_t open_path_cost(const OpenPathInstance& p, const std::vector<int>& order) {
@@ -276,7 +276,7 @@ std::int64_t open_path_lower_bound(const OpenPathInstance& p, std::size_t iterat
 }
 
 Result<OpenPathResult> solve_open_path(const OpenPathInstance& p, const OpenPathOptions& o) {
-  if (const std::string e = check_open_path_instance(p); !e.empty()) return Error{"open path: " + e};
+  if (Status s = check_open_path_instance(p); !s) return Error{"open path: " + s.error().message};
   OpenPathResult r;
   Budget b;
   b.max_work = o.max_work;

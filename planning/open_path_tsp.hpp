@@ -51,8 +51,9 @@ struct OpenPathResult {
   }
 };
 
-// "" when the instance is sound (sizes agree, costs >= 0 and symmetric), else what is wrong.
-std::string check_open_path_instance(const OpenPathInstance& instance);
+// Whether the instance is sound (sizes agree, costs >= 0 and symmetric): an Error says what is
+// wrong.
+Status check_open_path_instance(const OpenPathInstance& instance);
 
 // Error only for an unsound instance or more than kMaxOpenPathNodes nodes.
 Result<OpenPathResult> solve_open_path(const OpenPathInstance& instance, const OpenPathOptions& options = {});

@@ -139,29 +139,29 @@ bool parse_real(std::string_view s, double* out) {
 
 }  // namespace
 
-std::string check_roadmap(const RoadmapGraph& g) {
+Status check_roadmap(const RoadmapGraph& g) {
   const long n = static_cast<long>(g.nodes.size());
-  if (n == 0) return "the roadmap has no nodes";
-  if (g.nodes.size() > kMaxRoadmapNodes) return "more than " + std::to_string(kMaxRoadmapNodes) + " nodes";
+  if (n == 0) return Error{"the roadmap has no nodes"};
+  if (g.nodes.size() > kMaxRoadmapNodes) return Error{"more than " + std::to_string(kMaxRoadmapNodes) + " nodes"};
   for (std::size_t i = 0; i < g.nodes.size(); ++i)
     if (!std::isfinite(g.nodes[i].x) || !std::isfinite(g.nodes[i].y) || std::abs(g.nodes[i].x) > 1e5 ||
         std::abs(g.nodes[i].y) > 1e5)
-      return "node " + std::to_string(i) + ": its place is not finite within +-1e5 m";
+      return Error{"node " + std::to_string(i) + ": its place is not finite within +-1e5 m"};
   for (const RoadmapEdge& e : g.edges) {
     if (e.a < 0 || e.b < 0 || e.a >= n || e.b >= n)
-      return "edge " + std::to_string(e.a) + " " + std::to_string(e.b) + ": no such node (0.." + std::to_string(n - 1) + ")";
-    if (e.a == e.b) return "edge " + std::to_string(e.a) + " " + std::to_string(e.b) + ": joins a node to itself";
+      return Error{"edge " + std::to_string(e.a) + " " + std::to_string(e.b) + ": no such node (0.." + std::to_string(n - 1) + ")"};
+    if (e.a == e.b) return Error{"edge " + std::to_string(e.a) + " " + std::to_string(e.b) + ": joins a node to itself"};
     if (e.cost < 1 || e.cost > kMaxEdgeCost)
-      return "edge " + std::to_string(e.a) + " " + std::to_string(e.b) + ": cost must be 1.." + std::to_string(kMaxEdgeCost);
-    if (!std::isfinite(e.length_m) || e.length_m < 0) return "edge " + std::to_string(e.a) + " " + std::to_string(e.b) + ": length must be finite and >= 0";
+      return Error{"edge " + std::to_string(e.a) + " " + std::to_string(e.b) + ": cost must be 1.." + std::to_string(kMaxEdgeCost)};
+    if (!std::isfinite(e.length_m) || e.length_m < 0) return Error{"edge " + std::to_string(e.a) + " " + std::to_string(e.b) + ": length must be finite and >= 0"};
   }
   for (const Link& l : g.links) {
     if (l.a < 0 || l.b < 0 || l.a >= n || l.b >= n)
-      return "link " + std::to_string(l.a) + " " + std::to_string(l.b) + ": no such node (0.." + std::to_string(n - 1) + ")";
-    if (l.a == l.b) return "link " + std::to_string(l.a) + " " + std::to_string(l.b) + ": a link needs two nodes";
+      return Error{"link " + std::to_string(l.a) + " " + std::to_string(l.b) + ": no such node (0.." + std::to_string(n - 1) + ")"};
+    if (l.a == l.b) return Error{"link " + std::to_string(l.a) + " " + std::to_string(l.b) + ": a link needs two nodes"};
   }
-  if (!MoveTable(g).connected()) return "the roadmap is not connected (the seed's G1 is)";
-  return "";
+  if (!MoveTable(g).connected()) return Error{"the roadmap is not connected (the seed's G1 is)"};
+  return Done{};
 }
 
 Result<RoadmapGraph> parse_roadmap(std::string_view text, const std::string& name) {
@@ -241,7 +241,7 @@ Result<RoadmapGraph> parse_roadmap(std::string_view text, const std::string& nam
       return fail(name + ": " + (seen == &seen_edges ? "edge " : "link ") + std::to_string(d->first) + " " +
                   std::to_string(d->second) + " is given twice");
   }
-  if (const std::string e = check_roadmap(g); !e.empty()) return fail(name + ": " + e);
+  if (Status s = check_roadmap(g); !s) return fail(name + ": " + s.error().message);
   return g;
 }
 

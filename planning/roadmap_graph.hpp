@@ -93,8 +93,8 @@ class MoveTable {
   std::vector<std::vector<std::pair<int, int>>> adj_;  // (neighbour, cost)
 };
 
-// "" when the graph is sound (ids in range, no self edge, costs 1..kMaxEdgeCost, finite places,
-// links between distinct nodes, connected), else what is wrong.
-std::string check_roadmap(const RoadmapGraph& graph);
+// Whether the graph is sound (ids in range, no self edge, costs 1..kMaxEdgeCost, finite places,
+// links between distinct nodes, connected): an Error says what is wrong.
+Status check_roadmap(const RoadmapGraph& graph);
 
 }  // namespace commap::planning

@@ -10,7 +10,7 @@ namespace commap::planning {
 int seed_cap(int robots) { return robots <= 2 ? 2 : 6; }
 
 Result<RoadmapPlan> plan_on_roadmap(RoadmapGraph g1, const RoadmapPlanRequest& req) {
-  if (const std::string e = check_roadmap(g1); !e.empty()) return Error{"roadmap: " + e};
+  if (Status s = check_roadmap(g1); !s) return Error{"roadmap: " + s.error().message};
   const int k = req.robots;
   if (k < 2 || k > kMaxGraphRobots) return Error{"roadmap plan: robots must be 2.." + std::to_string(kMaxGraphRobots)};
   if (static_cast<std::size_t>(k) > g1.nodes.size())

@@ -20,7 +20,7 @@ extern "C" int LLVMFuzzerTestOneInput(const std::uint8_t* data, std::size_t size
     return 0;
   }
   const RoadmapGraph& g = r.value();
-  if (!check_roadmap(g).empty()) std::abort();
+  if (!check_roadmap(g)) std::abort();
   const auto again = parse_roadmap(format_roadmap(g), "again");
   if (!again.ok() || again.value().nodes.size() != g.nodes.size() || again.value().edges.size() != g.edges.size() ||
       again.value().links != g.links)
@@ -33,6 +33,6 @@ extern "C" int LLVMFuzzerTestOneInput(const std::uint8_t* data, std::size_t size
   GraphPlanOptions o;
   o.method = GraphPlanMethod::kGreedy;
   const auto plan = plan_graph(d, g.links, {0, 1}, o);
-  if (!plan.ok() || !plan.value().complete || !check_graph_plan(d, g.links, plan.value()).empty()) std::abort();
+  if (!plan.ok() || !plan.value().complete || !check_graph_plan(d, g.links, plan.value())) std::abort();
   return 0;
 }

@@ -10,6 +10,7 @@
 
 #include "common/rng.hpp"
 #include "planning/graph_plan.hpp"
+#include "tests/support/error_text.hpp"
 
 namespace commap::planning {
 namespace {
@@ -55,8 +56,23 @@ TEST(GraphPlan, TwoRobotsOnAPathHandChecked) {
   EXPECT_TRUE(p.complete);
   EXPECT_EQ(p.method, "held-karp");
   EXPECT_EQ(p.steps.size(), 5u);  // the start and one configuration per link
-  EXPECT_EQ(check_graph_plan(d, links, p), "");
+  EXPECT_EQ(commap::test::error_text(check_graph_plan(d, links, p)), "");
   EXPECT_EQ(p.measured[0], (std::vector<int>{0}));
+}
+
+// check_graph_plan names what makes a plan inconsistent.
+TEST(GraphPlan, AnInconsistentPlanIsNamed) {
+  const MoveTable d(path_graph(4));
+  const std::vector<Link> links = {{0, 1}, {1, 2}, {2, 3}, {0, 3}};
+  auto r = plan_graph(d, links, {0, 1});
+  ASSERT_TRUE(r.ok()) << r.error().message;
+  GraphPlan p = r.value();
+  p.total_moves += 1;
+  EXPECT_EQ(commap::test::error_text(check_graph_plan(d, links, p)), "total moves 7 is not the sum of the steps' 6");
+  p = r.value();
+  p.steps[1][1] = p.steps[1][0];
+  EXPECT_EQ(commap::test::error_text(check_graph_plan(d, links, p)),
+            "step 1: two robots on node " + std::to_string(p.steps[1][0]));
 }
 
 TEST(GraphPlan, TwoRobotsMatchBruteForceOverLinkOrders) {
@@ -67,7 +83,7 @@ TEST(GraphPlan, TwoRobotsMatchBruteForceOverLinkOrders) {
     const std::vector<Link> links = random_links(n, 2 + rng.next() % 5, rng);
     auto r = plan_graph(d, links, {0, 1});
     ASSERT_TRUE(r.ok()) << r.error().message;
-    EXPECT_EQ(check_graph_plan(d, links, r.value()), "");
+    EXPECT_EQ(commap::test::error_text(check_graph_plan(d, links, r.value())), "");
     // Brute force: every order of the links, each taken the cheaper way round from where the
     // robots are.
     std::vector<int> o(links.size());
@@ -102,7 +118,7 @@ TEST(GraphPlan, GreedyStepsAreTheCheapestThatAddALink) {
     const GraphPlan& p = r.value();
     EXPECT_TRUE(p.complete);
     EXPECT_EQ(p.method, "greedy");
-    EXPECT_EQ(check_graph_plan(d, links, p), "");
+    EXPECT_EQ(commap::test::error_text(check_graph_plan(d, links, p)), "");
     std::vector<char> done(links.size(), 0);
     for (const int li : p.measured[0]) done[static_cast<std::size_t>(li)] = 1;
     for (std::size_t s = 1; s < p.steps.size(); ++s) {
@@ -137,7 +153,7 @@ TEST(GraphPlan, GreedyForLargerTeamsMeasuresEverything) {
     auto r = plan_graph(d, links, start, o);
     ASSERT_TRUE(r.ok()) << r.error().message;
     EXPECT_TRUE(r.value().complete);
-    EXPECT_EQ(check_graph_plan(d, links, r.value()), "") << "k " << k;
+    EXPECT_EQ(commap::test::error_text(check_graph_plan(d, links, r.value())), "") << "k " << k;
   }
 }
 

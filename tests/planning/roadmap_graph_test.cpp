@@ -12,6 +12,7 @@
 #include "common/rng.hpp"
 #include "planning/environments.hpp"
 #include "planning/roadmap_graph.hpp"
+#include "tests/support/error_text.hpp"
 
 namespace commap::planning {
 namespace {
@@ -49,7 +50,7 @@ TEST(RoadmapFromMap, OpenRoomIsAGridOfSquares) {
     EXPECT_LT(e.length_m, 1.6);
   }
   for (const Vec2 p : g.value().nodes) EXPECT_TRUE(fs.is_free(p));
-  EXPECT_EQ(check_roadmap(g.value()), "");
+  EXPECT_EQ(commap::test::error_text(check_roadmap(g.value())), "");
 }
 
 TEST(RoadmapFromMap, AWallThroughASquareMakesTwoNodes) {
@@ -94,7 +95,7 @@ TEST(RoadmapFromMap, OfficeIsConnectedAndInFreeSpace) {
   ASSERT_TRUE(r.ok()) << r.error().message;
   const RoadmapGraph& g = r.value();
   EXPECT_GT(g.nodes.size(), 100u);
-  EXPECT_EQ(check_roadmap(g), "");
+  EXPECT_EQ(commap::test::error_text(check_roadmap(g)), "");
   for (const Vec2 p : g.nodes) EXPECT_EQ(fs.component(p), 0);
   // Every edge joins places a robot drives between without a long detour: at most 3 squares.
   for (const RoadmapEdge& e : g.edges) EXPECT_LT(e.length_m, 3 * 4.0 * 1.5);
