@@ -62,32 +62,36 @@ Result<SignalParams> apply_table(const toml::table& t, const Ctx& ctx, SignalPar
   const toml::node* offsets = nullptr;
   const toml::node* sigma = nullptr;
   const toml::node* seed = nullptr;
-  for (const auto& [k, node] : t) {
-    const std::string_view key = k.str();
-    Status e = Done{};
-    if (key == "preset") continue;
-    if (key == "p_d0_dbm") e = number(ctx, node, key, -200, 50, false, p.p_d0_dbm);
-    else if (key == "d0_m") e = number(ctx, node, key, 0, 1000, true, p.d0_m);
-    else if (key == "path_loss") e = number(ctx, node, key, 0, 20, false, p.path_loss);
-    else if (key == "wall_factor_db") e = number(ctx, node, key, 0, 100, false, p.wall_factor_db);
-    else if (key == "cutoff_dbm") e = number(ctx, node, key, -200, 50, false, p.cutoff_dbm);
-    else if (key == "max_dbm") e = number(ctx, node, key, -200, 50, false, p.max_dbm);
-    else if (key == "range_m") e = number(ctx, node, key, 0, 100000, true, p.range_m);
-    else if (key == "noise_sigma_db") e = number(ctx, node, key, 0, 100, false, p.noise_sigma_db);
-    else if (key == "max_walls") {
-      const auto v = node.value_exact<std::int64_t>();
-      if (!node.is_integer() || !v || *v < 0 || *v > 1000) {
-        e = bad(ctx, node, key, "must be an integer from 0 to 1000");
-      } else {
+  for (const auto& entry : t) {
+    const std::string_view key = entry.first.str();
+    // A reference, not a structured binding: clang 14 lets no lambda capture those.
+    const toml::node& node = entry.second;
+    // Each key's Status is made once, not assigned into a Status declared earlier: that form
+    // makes gcc 12 under the sanitizers (make asan) warn of an uninitialized string, wrongly.
+    auto apply = [&]() -> Status {
+      if (key == "preset") return Done{};
+      if (key == "p_d0_dbm") return number(ctx, node, key, -200, 50, false, p.p_d0_dbm);
+      if (key == "d0_m") return number(ctx, node, key, 0, 1000, true, p.d0_m);
+      if (key == "path_loss") return number(ctx, node, key, 0, 20, false, p.path_loss);
+      if (key == "wall_factor_db") return number(ctx, node, key, 0, 100, false, p.wall_factor_db);
+      if (key == "cutoff_dbm") return number(ctx, node, key, -200, 50, false, p.cutoff_dbm);
+      if (key == "max_dbm") return number(ctx, node, key, -200, 50, false, p.max_dbm);
+      if (key == "range_m") return number(ctx, node, key, 0, 100000, true, p.range_m);
+      if (key == "noise_sigma_db") return number(ctx, node, key, 0, 100, false, p.noise_sigma_db);
+      if (key == "max_walls") {
+        const auto v = node.value_exact<std::int64_t>();
+        if (!node.is_integer() || !v || *v < 0 || *v > 1000) return bad(ctx, node, key, "must be an integer from 0 to 1000");
         p.max_walls = static_cast<int>(*v);
+        return Done{};
       }
-    } else if (key == "tx_offsets_db") offsets = &node;
-    else if (key == "tx_offset_sigma_db") sigma = &node;
-    else if (key == "tx_offset_seed") seed = &node;
-    else {
-      e = Error{where(ctx, node, key) + "unknown key (known: " + kSignalKeys + ")"};
-    }
-    if (!e) return e.error();
+      if (key == "tx_offsets_db") offsets = &node;
+      else if (key == "tx_offset_sigma_db") sigma = &node;
+      else if (key == "tx_offset_seed") seed = &node;
+      else return Error{where(ctx, node, key) + "unknown key (known: " + kSignalKeys + ")"};
+      return Done{};
+    };
+    const Status applied = apply();
+    if (!applied) return applied.error();
   }
   if (sigma != nullptr) {
     double sigma_db = 0;

@@ -51,7 +51,10 @@ Result<Request> decode_predict(std::span<const std::uint8_t> p, const Scope& sco
   if (p.size() != kPredictHead + std::uint64_t{kPairBytes} * n)
     return error_of("predict: request length does not match its pair count");
   char msg[240];
-  if (Status s = check_flag_and_threshold("predict", p[0], threshold); !s) return s.error();
+  // A variable, not an if-initialiser: with the latter gcc 12 under the sanitizers (make asan)
+  // warns that the returned Request "may be used uninitialized", wrongly.
+  const Status flags = check_flag_and_threshold("predict", p[0], threshold);
+  if (!flags) return flags.error();
   PredictRequest req{with_noise, threshold, std::vector<estimation::LocationPair>(n)};
   // Finite, then inside, pair by pair: the first bad pair is the one named, whichever way it is bad.
   for (std::uint32_t i = 0; i < n; ++i) {
@@ -79,7 +82,8 @@ Result<Request> decode_grid(std::span<const std::uint8_t> p, const Scope& scope)
   const GridRequest req{{le::get_f64(p.data()), le::get_f64(p.data() + 8)}, p[16] != 0, le::get_f64(p.data() + 17)};
   if (!std::isfinite(req.source.x) || !std::isfinite(req.source.y) || !std::isfinite(req.threshold))
     return error_of("grid: the source or threshold is NaN or infinite");
-  if (Status s = check_flag_and_threshold("grid", p[16], req.threshold); !s) return s.error();
+  const Status flags = check_flag_and_threshold("grid", p[16], req.threshold);
+  if (!flags) return flags.error();
   if (scope.bounds && !inside(*scope.bounds, req.source)) {
     const auto& b = *scope.bounds;
     char msg[240];
