@@ -163,12 +163,15 @@ TEST(SimCli, RmGroupsDefaultToTheSeedsAndAreChecked) {
 TEST(SimCli, OutMustBeAFolder) {
   commap::test::ScratchDir dir("sim-cli");
   commap::test::spit(dir("file"), "x");
-  const std::string e = prepare_out_dir(dir("file"));
-  EXPECT_NE(e.find("is not a folder"), std::string::npos) << e;
-  EXPECT_EQ(prepare_out_dir(dir("new/deeper")), "");
+  const Status e = prepare_out_dir(dir("file"));
+  ASSERT_FALSE(e);
+  EXPECT_NE(e.error().message.find("is not a folder"), std::string::npos) << e.error().message;
+  EXPECT_TRUE(prepare_out_dir(dir("new/deeper")));
   EXPECT_TRUE(std::filesystem::is_directory(dir("new/deeper")));
-  EXPECT_EQ(prepare_out_dir(dir("new/deeper")), "");  // an existing folder is fine
-  EXPECT_NE(prepare_out_dir(dir("file/sub")), "");
+  EXPECT_TRUE(prepare_out_dir(dir("new/deeper")));  // an existing folder is fine
+  const Status sub = prepare_out_dir(dir("file/sub"));
+  ASSERT_FALSE(sub);
+  EXPECT_NE(sub.error().message, "");
 }
 
 TEST(SimCli, CountsAreStrictDecimals) {

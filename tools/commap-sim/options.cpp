@@ -260,27 +260,27 @@ std::optional<int> parse_options(int argc, char** argv, SimOptions* out) {
   return std::nullopt;
 }
 
-std::string prepare_out_dir(const std::string& dir) {
+Status prepare_out_dir(const std::string& dir) {
   namespace fs = std::filesystem;
   std::error_code ec;
-  if (dir.empty()) return "--out: empty folder name";
+  if (dir.empty()) return Error{"--out: empty folder name"};
   const auto st = fs::status(dir, ec);
   if (fs::exists(st)) {
-    if (!fs::is_directory(st)) return "--out " + dir + ": exists and is not a folder";
+    if (!fs::is_directory(st)) return Error{"--out " + dir + ": exists and is not a folder"};
   } else {
     fs::create_directories(dir, ec);
-    if (ec) return "--out " + dir + ": cannot create the folder: " + ec.message();
+    if (ec) return Error{"--out " + dir + ": cannot create the folder: " + ec.message()};
   }
   // A file of one byte in it, removed at once: permissions, a read-only or a full file system.
   std::string probe = dir + "/.commap-sim-probe.XXXXXX";
   const int fd = ::mkstemp(probe.data());
-  if (fd < 0) return "--out " + dir + ": cannot write a file there: " + std::strerror(errno);
+  if (fd < 0) return Error{"--out " + dir + ": cannot write a file there: " + std::strerror(errno)};
   const bool wrote = ::write(fd, "x", 1) == 1;
   const int write_errno = errno;
   ::close(fd);
   ::unlink(probe.c_str());
-  if (!wrote) return "--out " + dir + ": cannot write a file there: " + std::strerror(write_errno);
-  return "";
+  if (!wrote) return Error{"--out " + dir + ": cannot write a file there: " + std::strerror(write_errno)};
+  return Done{};
 }
 
 std::string out_dir_overwrites_input(const std::string& dir, const std::vector<std::string>& inputs) {

@@ -9,6 +9,7 @@
 #include <string>
 #include <vector>
 
+#include "common/result.hpp"
 #include "estimation/types.hpp"
 #include "firmware/mission/config.hpp"
 
@@ -72,10 +73,10 @@ std::string check_options(const SimOptions& o);
 inline constexpr std::array<const char*, 6> kOutputNames = {"metrics.csv", "trajectories.csv", "map.cmap", "metrics.png", "map.png",
                                                             "summary.json"};
 
-// --out must be a folder or not exist yet, and writable: "" or what is wrong (exit 1: an
+// --out must be a folder or not exist yet, and writable; else what is wrong (exit 1: an
 // output that cannot be written). Creates the folder and tries a file in it, so that a
 // read-only or full folder fails before the mission runs, not after.
-std::string prepare_out_dir(const std::string& dir);
+Status prepare_out_dir(const std::string& dir);
 
 // "" or, when an output in `dir` would be one of `inputs` (the map's YAML or image, the
 // signal file; however spelt), what is wrong, naming both.

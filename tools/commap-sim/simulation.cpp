@@ -356,8 +356,8 @@ int run_simulation(const SimOptions& o) {
     return tools::kExitBadInput;
   }
   // After the world: a bad --env leaves no folder behind.
-  if (const std::string e = prepare_out_dir(o.out_dir); !e.empty()) {
-    std::fprintf(stderr, "commap-sim: %s\n", e.c_str());
+  if (const Status st = prepare_out_dir(o.out_dir); !st) {
+    std::fprintf(stderr, "commap-sim: %s\n", st.error().message.c_str());
     return tools::kExitBadInput;
   }
   auto created = Simulation::create(o, *world);

@@ -198,8 +198,8 @@ int run_bench(const SitlOptions& o) {
   int code = tools::kExitBadInput;
   auto world = sim::SimWorld::load(ws, &code);
   if (!world) return code;
-  if (const std::string e = sim::prepare_out_dir(o.out_dir); !e.empty()) {
-    std::fprintf(stderr, "commap-sitl: %s\n", e.c_str());
+  if (const Status st = sim::prepare_out_dir(o.out_dir); !st) {
+    std::fprintf(stderr, "commap-sitl: %s\n", st.error().message.c_str());
     return tools::kExitBadInput;
   }
   const std::string exe = commap_path(o);
