@@ -193,10 +193,12 @@ TEST(SimCli, AnOutputThatWouldOverwriteAnInputIsNamed) {
   commap::test::ScratchDir dir("sim-cli");
   commap::test::spit(dir("map.png"), "image");
   commap::test::spit(dir("other.png"), "image");
-  const std::string e = out_dir_overwrites_input(dir("."), {dir("m.yaml"), dir("map.png"), ""});
-  EXPECT_NE(e.find("map.png would overwrite the input " + dir("map.png")), std::string::npos) << e;
-  EXPECT_EQ(out_dir_overwrites_input(dir("."), {dir("other.png")}), "");
-  EXPECT_EQ(out_dir_overwrites_input(dir("nonexistent"), {dir("map.png")}), "");
+  const Status e = out_dir_overwrites_input(dir("."), {dir("m.yaml"), dir("map.png"), ""});
+  ASSERT_FALSE(e);
+  EXPECT_NE(e.error().message.find("map.png would overwrite the input " + dir("map.png")), std::string::npos)
+      << e.error().message;
+  EXPECT_TRUE(out_dir_overwrites_input(dir("."), {dir("other.png")}));
+  EXPECT_TRUE(out_dir_overwrites_input(dir("nonexistent"), {dir("map.png")}));
 }
 
 TEST(SimCli, RemoveOutputsTakesOnlyTheOutputs) {

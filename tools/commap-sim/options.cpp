@@ -283,14 +283,14 @@ Status prepare_out_dir(const std::string& dir) {
   return Done{};
 }
 
-std::string out_dir_overwrites_input(const std::string& dir, const std::vector<std::string>& inputs) {
+Status out_dir_overwrites_input(const std::string& dir, const std::vector<std::string>& inputs) {
   for (const char* name : kOutputNames) {
     const std::string out = dir + "/" + name;
     for (const std::string& in : inputs)
       if (!in.empty() && same_file(out, in))
-        return "--out " + dir + ": its " + name + " would overwrite the input " + in + "; choose another folder";
+        return Error{"--out " + dir + ": its " + name + " would overwrite the input " + in + "; choose another folder"};
   }
-  return "";
+  return Done{};
 }
 
 void remove_outputs(const std::string& dir) {

@@ -78,9 +78,9 @@ inline constexpr std::array<const char*, 6> kOutputNames = {"metrics.csv", "traj
 // read-only or full folder fails before the mission runs, not after.
 Status prepare_out_dir(const std::string& dir);
 
-// "" or, when an output in `dir` would be one of `inputs` (the map's YAML or image, the
-// signal file; however spelt), what is wrong, naming both.
-std::string out_dir_overwrites_input(const std::string& dir, const std::vector<std::string>& inputs);
+// An Error when an output in `dir` would be one of `inputs` (the map's YAML or image, the
+// signal file; however spelt), naming both.
+Status out_dir_overwrites_input(const std::string& dir, const std::vector<std::string>& inputs);
 
 // Removes kOutputNames from `dir` (those that exist).
 void remove_outputs(const std::string& dir);

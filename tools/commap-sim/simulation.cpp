@@ -349,10 +349,9 @@ int run_simulation(const SimOptions& o) {
   const auto world = SimWorld::load(ws, &rc);
   if (!world) return rc;
   // Before the folder is made or cleared: --out the map's own folder may hold its image.
-  if (const std::string e =
-          out_dir_overwrites_input(o.out_dir, {world->yaml(), world->map().info.image_path, o.signal_file});
-      !e.empty()) {
-    std::fprintf(stderr, "commap-sim: %s\n", e.c_str());
+  if (const Status st = out_dir_overwrites_input(o.out_dir, {world->yaml(), world->map().info.image_path, o.signal_file});
+      !st) {
+    std::fprintf(stderr, "commap-sim: %s\n", st.error().message.c_str());
     return tools::kExitBadInput;
   }
   // After the world: a bad --env leaves no folder behind.
