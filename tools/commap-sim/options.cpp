@@ -299,19 +299,20 @@ void remove_outputs(const std::string& dir) {
 
 std::string staging_dir(const std::string& dir) { return dir + "/.commap-sim-new"; }
 
-std::string publish_outputs(const std::string& dir) {
+Status publish_outputs(const std::string& dir) {
   const std::string stage = staging_dir(dir);
   ::unlink((dir + "/summary.json").c_str());
   for (const char* name : kOutputNames) {  // summary.json is the last name
     const std::string from = stage + "/" + name, to = dir + "/" + name;
     if (::rename(from.c_str(), to.c_str()) != 0) {
-      const std::string e = to + ": cannot move the new output into place: " + std::strerror(errno);
+      // The message first: discard_staged's unlinks would overwrite errno.
+      Error e{to + ": cannot move the new output into place: " + std::strerror(errno)};
       discard_staged(dir);
       return e;
     }
   }
   ::rmdir(stage.c_str());
-  return "";
+  return Done{};
 }
 
 void discard_staged(const std::string& dir) {

@@ -89,8 +89,8 @@ void remove_outputs(const std::string& dir);
 // failed run (or one with no readings, or a full disk) leaves an earlier set in `dir` as it was.
 std::string staging_dir(const std::string& dir);
 // Moves the staged set into `dir`: the old summary.json goes first and the new one comes last,
-// so `dir` never holds a mix that looks complete. "" or what failed.
-std::string publish_outputs(const std::string& dir);
+// so `dir` never holds a mix that looks complete. Else an Error naming what failed.
+Status publish_outputs(const std::string& dir);
 // Removes the staged files and the staging folder.
 void discard_staged(const std::string& dir);
 

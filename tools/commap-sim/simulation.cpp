@@ -442,7 +442,7 @@ int run_simulation(const SimOptions& o) {
   if (err.empty() && !stopped()) err = text(stage + "summary.json", format_summary_json(summary));
   // A signal during the renames no longer stops them: the set is then whole.
   const bool complete = err.empty() && !stopped();
-  if (complete) err = publish_outputs(o.out_dir);
+  if (complete) err = message_of(publish_outputs(o.out_dir));
   else discard_staged(o.out_dir);
   if (!complete && err.empty()) {
     std::fprintf(stderr, "commap-sim: interrupted while writing the outputs: nothing written to %s (what it held is left as it was)\n",
