@@ -123,7 +123,7 @@ TEST(SimOutputs, SummaryJsonHoldsSettingsFinalMetricsRobotsAndWallTime) {
 TEST(SimOutputs, PicturesArePngsAndAFailedWriteNamesTheFile) {
   commap::test::ScratchDir dir("sim-out");
   const auto rs = rows();
-  ASSERT_EQ(write_metrics_png(dir("metrics.png"), rs), "");
+  ASSERT_TRUE(write_metrics_png(dir("metrics.png"), rs));
   auto bytes = read_file(dir("metrics.png"), 1 << 24);
   ASSERT_TRUE(bytes.ok());
   auto img = planning::decode_png(bytes.value(), "metrics.png");
@@ -139,7 +139,7 @@ TEST(SimOutputs, PicturesArePngsAndAFailedWriteNamesTheFile) {
   mc.inducing = 8;
   auto map = estimation::CommMap::create(mc);
   const std::vector<std::vector<Vec2>> tr = {{{2, 2}, {10, 2}, {10, 10}}, {{3, 2}, {3, 8}}};
-  ASSERT_EQ(write_map_png(dir("map.png"), *w, *map, {2, 2}, tr), "");
+  ASSERT_TRUE(write_map_png(dir("map.png"), *w, *map, {2, 2}, tr));
   bytes = read_file(dir("map.png"), 1 << 26);
   ASSERT_TRUE(bytes.ok());
   img = planning::decode_png(bytes.value(), "map.png");
@@ -149,7 +149,9 @@ TEST(SimOutputs, PicturesArePngsAndAFailedWriteNamesTheFile) {
   const Status e = write_text(dir(""), "x");
   ASSERT_FALSE(e.ok());
   EXPECT_NE(e.error().message.find(dir("")), std::string::npos) << e.error().message;
-  EXPECT_NE(write_metrics_png(dir("no/such/folder/m.png"), rs), "");
+  const Status png = write_metrics_png(dir("no/such/folder/m.png"), rs);
+  ASSERT_FALSE(png);
+  EXPECT_NE(png.error().message, "");
   EXPECT_TRUE(write_text(dir("a.csv"), "hello\n").ok());
   EXPECT_EQ(commap::test::slurp(dir("a.csv")), "hello\n");
 }

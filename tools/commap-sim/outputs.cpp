@@ -226,17 +226,17 @@ void draw_trajectories(tools::Image& img, const planning::OccupancyGrid& g, int 
 
 int map_scale(const planning::OccupancyGrid& g) { return std::clamp(1000 / std::max(1, std::max(g.width(), g.height())), 1, 8); }
 
-std::string write_png_atomic(const tools::Image& img, const std::string& path) {
+Status write_png_atomic(const tools::Image& img, const std::string& path) {
   auto bytes = tools::encode_png(img);
-  if (!bytes.ok()) return path + ": " + bytes.error().message;
+  if (!bytes.ok()) return Error{path + ": " + bytes.error().message};
   const Status st = write_file_atomic(path, bytes.value());
-  if (!st) return write_error(path, st.error().message);
-  return "";
+  if (!st) return Error{write_error(path, st.error().message)};
+  return Done{};
 }
 
 }  // namespace
 
-std::string write_metrics_png(const std::string& path, std::span<const MetricsRow> rows) {
+Status write_metrics_png(const std::string& path, std::span<const MetricsRow> rows) {
   constexpr int W = 900, H = 520, L = 80, R = 30, T = 50, B = 70;
   tools::Image img(W, H);
   const tools::Rgb axis{60, 60, 60}, grid{225, 225, 225}, rmse{200, 30, 30}, sd{30, 90, 200};
@@ -289,11 +289,11 @@ std::string write_metrics_png(const std::string& path, std::span<const MetricsRo
   return write_png_atomic(img, path);
 }
 
-std::string write_map_png(const std::string& path, const SimWorld& world, const estimation::CommMap& map,
-                          Vec2 source, std::span<const std::vector<Vec2>> trajectories) {
+Status write_map_png(const std::string& path, const SimWorld& world, const estimation::CommMap& map,
+                     Vec2 source, std::span<const std::vector<Vec2>> trajectories) {
   const auto& g = world.grid();
   const int scale = map_scale(g);
-  if (tools::render_pixels(g, scale) > tools::kMaxRenderPixels) return path + ": the map is too large to draw";
+  if (tools::render_pixels(g, scale) > tools::kMaxRenderPixels) return Error{path + ": the map is too large to draw"};
   std::vector<estimation::LocationPair> q;
   std::vector<std::size_t> cell;
   for (int row = 0; row < g.height(); ++row)
@@ -330,11 +330,11 @@ std::string write_map_png(const std::string& path, const SimWorld& world, const 
   return write_png_atomic(img, path);
 }
 
-std::string write_trajectories_png(const std::string& path, const SimWorld& world,
-                                   std::span<const std::vector<Vec2>> trajectories) {
+Status write_trajectories_png(const std::string& path, const SimWorld& world,
+                              std::span<const std::vector<Vec2>> trajectories) {
   const auto& g = world.grid();
   const int scale = map_scale(g);
-  if (tools::render_pixels(g, scale) > tools::kMaxRenderPixels) return path + ": the map is too large to draw";
+  if (tools::render_pixels(g, scale) > tools::kMaxRenderPixels) return Error{path + ": the map is too large to draw"};
   tools::Image img = tools::render_map(g, scale);
   draw_trajectories(img, g, scale, {0, 0}, trajectories);
   return write_png_atomic(img, path);

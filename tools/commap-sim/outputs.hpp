@@ -68,17 +68,17 @@ std::string format_summary_json(const RunSummary& s);
 // A JSON string literal of s (quotes and escapes).
 std::string json_string(const std::string& s);
 
-// Each returns "" or what went wrong, naming the file. (Text files: common/file_io.hpp's
+// Each returns an Error naming the file when it cannot be written. (Text files: common/file_io.hpp's
 // write_text.)
-std::string write_metrics_png(const std::string& path, std::span<const MetricsRow> rows);
+Status write_metrics_png(const std::string& path, std::span<const MetricsRow> rows);
 // The merged map's predicted mean from `source` to every free cell, with each robot's
 // trajectory (true poses) in its own colour and its start marked.
-std::string write_map_png(const std::string& path, const SimWorld& world, const estimation::CommMap& map,
-                          Vec2 source, std::span<const std::vector<Vec2>> trajectories);
+Status write_map_png(const std::string& path, const SimWorld& world, const estimation::CommMap& map,
+                     Vec2 source, std::span<const std::vector<Vec2>> trajectories);
 
 // The map alone with each robot's trajectory (commap-sitl when no leader wrote a map: RAND).
-std::string write_trajectories_png(const std::string& path, const SimWorld& world,
-                                   std::span<const std::vector<Vec2>> trajectories);
+Status write_trajectories_png(const std::string& path, const SimWorld& world,
+                              std::span<const std::vector<Vec2>> trajectories);
 
 // The colour of robot i's trajectory.
 tools::Rgb robot_colour(int i);

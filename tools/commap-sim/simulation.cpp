@@ -433,10 +433,10 @@ int run_simulation(const SimOptions& o) {
   if (err.empty() && !stopped())
     err = text(stage + "trajectories.csv",
                      format_trajectories_csv(sim->trajectories(), sim->headings(), static_cast<double>(kTrajectoryPeriod) / 1e9));
-  if (err.empty() && !stopped()) err = write_metrics_png(stage + "metrics.png", sim->rows());
+  if (err.empty() && !stopped()) err = message_of(write_metrics_png(stage + "metrics.png", sim->rows()));
   if (err.empty() && !stopped()) {
     const Pose2& s0 = world->starts().front();
-    err = write_map_png(stage + "map.png", *world, sim->team_map().map(), {s0.x, s0.y}, sim->trajectories());
+    err = message_of(write_map_png(stage + "map.png", *world, sim->team_map().map(), {s0.x, s0.y}, sim->trajectories()));
   }
   summary.wall_s = wall_now_s() - wall0;
   if (err.empty() && !stopped()) err = text(stage + "summary.json", format_summary_json(summary));

@@ -556,13 +556,13 @@ int run_bench(const SitlOptions& o) {
   std::vector<std::vector<Vec2>> trajectories;
   for (const Robot& r : robots) trajectories.push_back(r.trajectory);
   const std::string png = o.out_dir + "/trajectories.png";
-  const std::string e = shown != nullptr
-                            ? sim::write_map_png(png, *world, *shown, {robots[static_cast<std::size_t>(shown_leader)].start.x,
-                                                                        robots[static_cast<std::size_t>(shown_leader)].start.y},
-                                                 trajectories)
-                            : sim::write_trajectories_png(png, *world, trajectories);
-  if (!e.empty()) {
-    std::fprintf(stderr, "commap-sitl: %s\n", e.c_str());
+  const Status st = shown != nullptr
+                        ? sim::write_map_png(png, *world, *shown, {robots[static_cast<std::size_t>(shown_leader)].start.x,
+                                                                    robots[static_cast<std::size_t>(shown_leader)].start.y},
+                                             trajectories)
+                        : sim::write_trajectories_png(png, *world, trajectories);
+  if (!st) {
+    std::fprintf(stderr, "commap-sitl: %s\n", st.error().message.c_str());
     result = tools::kExitBadInput;
   } else if (!o.quiet) {
     std::printf("commap-sitl: %s: the true trajectories%s\n", png.c_str(),
