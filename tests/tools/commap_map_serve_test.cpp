@@ -339,6 +339,22 @@ TEST_F(CommapMapServe, StartsOnlyWithALoadableMap) {
   EXPECT_EQ(run_tool("commap-map", "serve").status, 2);
 }
 
+TEST_F(CommapMapServe, AMapThatDoesNotLoadIsNamedAtStart) {
+  // serve's load() hands its message back instead of printing it; at start it is printed once.
+  spit(dir_("bad.cmap"), "CMAP not a map");
+  auto r = run_tool("commap-map", "serve " + dir_("bad.cmap") + " --env office < /dev/null");
+  EXPECT_EQ(r.status, 1);
+  EXPECT_NE(r.out.find("commap-map: " + dir_("bad.cmap") + ": not a .cmap file"), std::string::npos) << r.out;
+  r = run_tool("commap-map", "serve " + dir_("none.cmap") + " < /dev/null");
+  EXPECT_EQ(r.status, 1);
+  EXPECT_NE(r.out.find("commap-map: " + dir_("none.cmap") + ": cannot open"), std::string::npos) << r.out;
+  // An environment that does not load: its own message, then serve's, and exit 1 (not 2).
+  r = run_tool("commap-map", "serve " + cmap_ + " --env nosuch < /dev/null");
+  EXPECT_EQ(r.status, 1);
+  EXPECT_NE(r.out.find("commap-map: --env nosuch: cannot be loaded (the message above says why)"), std::string::npos)
+      << r.out;
+}
+
 TEST_F(CommapMapServe, ReadingsGivesBackTheStoredReadingsExactly) {
   const auto r = run_tool("commap-map", "readings " + cmap_);
   ASSERT_EQ(r.status, 0) << r.out;

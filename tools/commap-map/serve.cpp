@@ -76,25 +76,27 @@ struct Served {
   const Env* env() const { return fitted.env ? &*fitted.env : nullptr; }
 };
 
-// Loads `cmap` with the environment `env_name` (the map's own when empty) into `out`; "" or what
-// is wrong. The same steps as load_fitted_map, with the message returned instead of printed.
-std::string load(const std::string& cmap, const std::string& env_name, Served& out) {
+// Loads `cmap` with the environment `env_name` (the map's own when empty) into `out`, or an Error
+// saying what is wrong. The same steps as load_fitted_map, with the message returned instead of
+// printed: a refused reload goes back to the client, not to stderr.
+Status load(const std::string& cmap, const std::string& env_name, Served& out) {
   using namespace estimation;
   out.cmap = cmap;
   out.fitted.map = CommMap::create(ModelConfig{});
-  if (Status s = load_map_file(cmap, *out.fitted.map, out.fitted.meta); !s) return s.error().message;
-  if (!out.fitted.map->ready()) return cmap + ": the map holds no posterior (never fitted)";
+  if (Status s = load_map_file(cmap, *out.fitted.map, out.fitted.meta); !s) return s.error();
+  if (!out.fitted.map->ready()) return Error{cmap + ": the map holds no posterior (never fitted)"};
   const std::string use_env = env_name.empty() ? out.fitted.meta.env : env_name;
   if (use_env.empty()) {
-    if (out.fitted.map->config().mean == MeanKind::kMapAware) return cmap + " uses the map-aware mean: give --env to count walls";
-    return "";
+    if (out.fitted.map->config().mean == MeanKind::kMapAware)
+      return Error{cmap + " uses the map-aware mean: give --env to count walls"};
+    return Done{};
   }
   int rc = 0;
   out.fitted.env = load_env(use_env, &rc);
-  if (!out.fitted.env) return "--env " + use_env + ": cannot be loaded (the message above says why)";
+  if (!out.fitted.env) return Error{"--env " + use_env + ": cannot be loaded (the message above says why)"};
   warn_if_other_env(cmap, out.fitted.meta, *out.fitted.env);
   out.fitted.pieces = attach_wall_pieces(*out.fitted.env, *out.fitted.map);
-  return "";
+  return Done{};
 }
 
 // What requests to `s` may ask: positions within the environment's bounds, else the map's
@@ -281,8 +283,8 @@ int run_serve(const std::string& cmap, const std::string& env_name) {
   // Held by pointer and swapped whole: the wall pieces point into their own environment's grid,
   // so a map and its environment must never be moved apart.
   auto current = std::make_unique<Served>();
-  if (std::string err = load(cmap, env_name, *current); !err.empty()) {
-    std::fprintf(stderr, "commap-map: %s\n", err.c_str());
+  if (const Status st = load(cmap, env_name, *current); !st) {
+    std::fprintf(stderr, "commap-map: %s\n", st.error().message.c_str());
     return 1;
   }
   // A client that goes away must end this process with an error, not a signal.
@@ -322,12 +324,11 @@ int run_serve(const std::string& cmap, const std::string& env_name) {
       const std::string& named = std::get<proto::ReloadRequest>(req.value()).path;
       const std::string path = named.empty() ? current->cmap : named;
       auto next = std::make_unique<Served>();
-      const std::string err = load(path, env_name, *next);
-      if (err.empty()) {
+      if (const Status st = load(path, env_name, *next); st) {
         current = std::move(next);
         ok = serve_info(*current);
       } else {
-        ok = reply_text('E', "reload refused, the previous map is still served: " + err);
+        ok = reply_text('E', "reload refused, the previous map is still served: " + st.error().message);
       }
     }
     if (!ok) {
