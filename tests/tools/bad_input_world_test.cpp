@@ -221,7 +221,9 @@ TEST_F(BadInputWorld, ASignalDuringSampleLeavesTheOldFilesAndNoTemporaryOne) {
     spit(dir_("c.csv"), "old censored\n");
     const std::size_t before = dir_.entries();
     const ToolRun r = world("sample --env office --pairs 100000000 --censored " + dir_("c.csv") + " -o " + dir_("s.csv"),
-                            "(sleep 2; kill -" + sig + " $$) >/dev/null 2>&1 &");
+                            // A file-size bound, so that a signal that never arrives fails
+                            // the test in seconds instead of writing the 100 million pairs.
+                            "ulimit -f 409600; (sleep 2; kill -" + sig + " $$) >/dev/null 2>&1 &");
     EXPECT_EQ(r.status, status) << sig << ": " << r.out;
     EXPECT_NE(r.out.find("commap-world: interrupted (SIG" + sig + ") after "), std::string::npos) << r.out;
     EXPECT_NE(r.out.find("nothing was written"), std::string::npos) << r.out;
