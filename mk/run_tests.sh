@@ -7,7 +7,11 @@ for t in "$@"; do
   out=$("$t" --gtest_brief=1 2>&1); rc=$?
   printf '%s\n' "$out" | grep -v '^\[==========\]\|^\[----------\]' | tail -n 40
   p=$(printf '%s\n' "$out" | sed -n 's/^\[  PASSED  \] \([0-9]*\) test.*/\1/p' | tail -n1)
-  f=$(printf '%s\n' "$out" | sed -n 's/^\[  FAILED  \] \([0-9]*\) test.*/\1/p' | tail -n1)
+  # --gtest_brief prints a failed test once, where it fails ("[  FAILED  ] Suite.Name (12 ms)"),
+  # and no list at the end: name them here, or the tail above can hide which one failed.
+  names=$(printf '%s\n' "$out" | grep '^\[  FAILED  \] [^ ]* ([0-9]* ms)$')
+  [ -n "$names" ] && printf 'failed in %s:\n%s\n' "$t" "$names"
+  f=$(printf '%s\n' "$names" | grep -c 'FAILED'); [ "$f" = 0 ] && f=""
   s=$(printf '%s\n' "$out" | sed -n 's/^\[  SKIPPED \] \([0-9]*\) test.*/\1/p' | tail -n1)
   passed=$((passed + ${p:-0})); failed=$((failed + ${f:-0})); skipped=$((skipped + ${s:-0}))
   if [ $rc -ne 0 ]; then bad="$bad $t"; [ -z "$f" ] && failed=$((failed + 1)); fi

@@ -259,9 +259,9 @@ TEST(CommapRobot, WaitsForASerialDeviceAndLogsItsLossAndReturn) {
 // final report, the (empty) readings files, and no map for a leader without readings (nothing
 // to fit). Under a notify socket it says READY, pings the watchdog and says STOPPING.
 // commap as a user without real-time privileges (as root: a child that became nobody, its
-// limits brought down), logging into `log`; returns the exit status, or -1.
-int run_unprivileged(const std::string& config, const std::string& log, double timeout_s) {
-  const std::string exe = test::tool_path("commap").string();
+// limits brought down), logging into `log`; runs `exe` (a copy that nobody can reach, see
+// nobody_can_run) and returns its exit status, or -1.
+int run_unprivileged(const std::string& exe, const std::string& config, const std::string& log, double timeout_s) {
   const pid_t pid = ::fork();
   if (pid < 0) return -1;
   if (pid == 0) {
@@ -287,6 +287,26 @@ int run_unprivileged(const std::string& config, const std::string& log, double t
   return WIFEXITED(status) ? WEXITSTATUS(status) : -1;
 }
 
+// A copy of build/commap and of the office map beside it (bin/commap, planning/envs) in `dir`,
+// which the test opened to everyone, so that nobody can run it: a clone in a folder only root
+// can enter (/root, or make fresh-check's mktemp -d folder) hides build/commap from nobody,
+// whose exec then fails (found by make fresh-check: exit 122). Returns the copy's path.
+std::string nobody_can_run(const test::ScratchDir& dir) {
+  namespace fs = std::filesystem;
+  const fs::path build = test::tool_path("commap").parent_path();
+  fs::create_directories(dir("bin"));
+  fs::create_directories(dir("planning/envs"));
+  for (const char* d : {"bin", "planning", "planning/envs"}) ::chmod(dir(d).c_str(), 0755);
+  fs::copy_file(build / "commap", dir("bin/commap"), fs::copy_options::overwrite_existing);
+  ::chmod(dir("bin/commap").c_str(), 0755);
+  for (const char* f : {"office.yaml", "office.pgm"}) {
+    fs::copy_file(build / ".." / "planning" / "envs" / f, dir(std::string("planning/envs/") + f),
+                  fs::copy_options::overwrite_existing);
+    ::chmod(dir(std::string("planning/envs/") + f).c_str(), 0644);
+  }
+  return dir("bin/commap");
+}
+
 // Real-time settings the system refuses (no CAP_IPC_LOCK, CAP_SYS_NICE or limits for them):
 // logged with the reason, and the mission runs to its end, exit 0; with realtime.required the
 // robot refuses to start, exit 1, naming the key.
@@ -297,10 +317,11 @@ TEST(CommapRobot, RealtimeSettingsTheSystemRefusesAreLoggedOrRefused) {
   o.r.robot_extra = "wait_for_serial = true\n";  // no base: nobody could not open a pty of root's
   // The unprivileged robot reads its config and key, and writes its outputs, here.
   ::chmod(o.dir("").c_str(), 0777);
+  const std::string exe = nobody_can_run(o.dir);
   const std::string rt = "\n[realtime]\nlock_memory = true\nfifo_priority = 20\n";
   test::spit(o.r.config, test::config_text(o.r) + rt);
   const std::string log = o.dir("log.txt");
-  ASSERT_EQ(run_unprivileged(o.r.config, log, 60.0), 0) << test::slurp(log);
+  ASSERT_EQ(run_unprivileged(exe, o.r.config, log, 60.0), 0) << test::slurp(log);
   std::string text = test::slurp(log);
   // Under make asan the lock cannot be refused (tests/support/sanitizers.hpp).
   const std::string lock_refused = test::kMlockallIsIntercepted
@@ -317,7 +338,7 @@ TEST(CommapRobot, RealtimeSettingsTheSystemRefusesAreLoggedOrRefused) {
   EXPECT_NE(text.find("running without it (realtime.required = false)"), std::string::npos) << text;
   EXPECT_NE(text.find("stopped (mission over)"), std::string::npos) << text;
   test::spit(o.r.config, test::config_text(o.r) + rt + "required = true\n");
-  EXPECT_EQ(run_unprivileged(o.r.config, log, 60.0), 1) << test::slurp(log);
+  EXPECT_EQ(run_unprivileged(exe, o.r.config, log, 60.0), 1) << test::slurp(log);
   text = test::slurp(log);
   EXPECT_NE(text.find(lock_refused), std::string::npos) << text;
   EXPECT_NE(text.find("(realtime.required = true)"), std::string::npos) << text;
