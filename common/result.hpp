@@ -11,6 +11,11 @@ namespace commap {
 
 struct Error {
   std::string message;  // e.g. "maps/office.yaml: field 'resolution': must be > 0, got -1"
+  // Whose mistake it is, which a program's exit status tells (README.md, "Exit codes"): a file
+  // or value that is wrong (1, the default), or the command line's (2: an unknown environment
+  // name, a bad --signal key=value). Set where a function knows its input came from an argument;
+  // tools/lib/cli.hpp's exit_status reads it.
+  enum class Kind { kBadInput, kUsage } kind = Kind::kBadInput;
 };
 
 template <typename T>

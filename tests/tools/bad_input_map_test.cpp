@@ -206,6 +206,38 @@ TEST_F(BadInputMap, BadOptionsExitWithTwo) {
   EXPECT_EQ(map_tool("--help").status, 0);
 }
 
+TEST_F(BadInputMap, LoadEnvErrorsKeepTheirMessagesAndExitCodesInEverySubcommand) {
+  // Issue 21: load_env returns an Error whose kind is the exit code; fit, render, predict and
+  // score print it after the program's name, byte for byte as when it printed and set an int.
+  // commap-map takes no --signal. serve says, in addition, that the map cannot be served (exit 1).
+  fit("m.cmap");
+  spit(dir_("p.csv"), "x_src,y_src,x_dst,y_dst\n1,1,2,2\n");
+  const std::string missing = dir_("missing.yaml");
+  for (const std::string& sub : {"fit --data " + dir_("r.csv") + " -o " + dir_("o.cmap"),
+                                 "render " + dir_("m.cmap") + " --source 5,5 -o " + dir_("o.png"),
+                                 "predict " + dir_("m.cmap") + " --pairs " + dir_("p.csv"),
+                                 "score " + dir_("m.cmap") + " --data " + dir_("r.csv")}) {
+    ToolRun r = map_tool(sub + " --env atlantis");
+    EXPECT_EQ(r.status, 2) << sub << "\n" << r.out;
+    EXPECT_EQ(r.out,
+              "commap-map: --env atlantis: unknown environment 'atlantis': expected one of office, cluttered, willow, "
+              "grass, or a map file ending in .yaml\n")
+        << sub;
+    r = map_tool(sub + " --env " + missing);
+    EXPECT_EQ(r.status, 1) << sub << "\n" << r.out;
+    EXPECT_EQ(r.out, "commap-map: --env " + missing + ": map YAML: " + missing + ": cannot open: No such file or directory\n")
+        << sub;
+  }
+  const ToolRun r = map_tool("serve " + dir_("m.cmap") + " --env atlantis", "exec </dev/null;");
+  EXPECT_EQ(r.status, 1) << r.out;
+  EXPECT_EQ(r.out,
+            "commap-map: --env atlantis: unknown environment 'atlantis': expected one of office, cluttered, willow, grass, "
+            "or a map file ending in .yaml\n"
+            "commap-map: --env atlantis: cannot be loaded (the message above says why)\n");
+  EXPECT_FALSE(std::filesystem::exists(dir_("o.cmap")));
+  EXPECT_FALSE(std::filesystem::exists(dir_("o.png")));
+}
+
 TEST_F(BadInputMap, AnotherEnvironmentOrFarPairsGiveAWarningAndAResult) {
   fit("m.cmap");
   ToolRun r = map_tool("render " + dir_("m.cmap") + " --env cluttered --source 20,15 -o " + dir_("c.png"));

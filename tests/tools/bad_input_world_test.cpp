@@ -102,6 +102,29 @@ TEST_F(BadInputWorld, ExitCodesSeparateBadUsageFromBadFiles) {
   EXPECT_EQ(world("info --env " + dir_("missing.yaml")).status, 1);
 }
 
+TEST_F(BadInputWorld, LoadWorldErrorsKeepTheirMessagesAndExitCodesInEverySubcommand) {
+  // Issue 21: load_world returns an Error whose kind is the exit code; info, render and sample
+  // print it after the program's name, byte for byte as when it printed and set an int.
+  const std::string unknown =
+      "commap-world: --env: unknown environment 'atlantis': expected one of office, cluttered, willow, grass, or a map "
+      "file ending in .yaml\n";
+  const std::string missing = "commap-world: map YAML: " + dir_("missing.yaml") + ": cannot open: No such file or directory\n";
+  const std::string signal = "commap-world: --signal path_loss=-2: signal.path_loss: must be a number >= 0 and <= 20, got -2\n";
+  for (const std::string& sub : {std::string("info"), "render -o " + dir_("o.png"), "sample --pairs 10 -o " + dir_("o.csv")}) {
+    ToolRun r = world(sub + " --env atlantis");
+    EXPECT_EQ(r.status, 2) << sub << "\n" << r.out;
+    EXPECT_EQ(r.out, unknown) << sub;
+    r = world(sub + " --env " + dir_("missing.yaml"));
+    EXPECT_EQ(r.status, 1) << sub << "\n" << r.out;
+    EXPECT_EQ(r.out, missing) << sub;
+    r = world(sub + " --signal path_loss=-2");
+    EXPECT_EQ(r.status, 2) << sub << "\n" << r.out;
+    EXPECT_EQ(r.out, signal) << sub;
+  }
+  EXPECT_FALSE(std::filesystem::exists(dir_("o.png")));
+  EXPECT_FALSE(std::filesystem::exists(dir_("o.csv")));
+}
+
 TEST_F(BadInputWorld, AnOutputThatIsAnInputIsRefused) {
   const std::string yaml = tiny();
   const std::string text = slurp(yaml), pgm = slurp(dir_("tiny.pgm"));

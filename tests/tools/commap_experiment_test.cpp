@@ -215,8 +215,10 @@ TEST(ExperimentPlan, BadGridsAreRefusedNamingTheProblem) {
       {"runs = 2\nrobot = [2]\n" + ok_tail, "unknown key 'robot'"},
       {"runs = 2\nenvs = [\"office\"]\nstrategies = [\"pm\"]\n", "missing key 'robots'"},
       {ok_tail, "missing key 'seeds'"},
-      {"runs = 2\nminutes = 0\n" + ok_tail, "'minutes' must be in (0, 600]"},
-      {"runs = 2\nminutes = 1e308\n" + ok_tail, "must be in (0, 600] (commap-sim's range), got 1e+308"},
+      {"runs = 2\nminutes = 0\n" + ok_tail, "'minutes' must be in [0.001, 600]"},
+      {"runs = 2\nminutes = 1e308\n" + ok_tail, "must be in [0.001, 600] (commap-sim's range), got 1e+308"},
+      // Below commap-sim's shortest mission (issue 21): every mission would exit 2.
+      {"runs = 2\nminutes = 1e-300\n" + ok_tail, "'minutes' must be in [0.001, 600] (commap-sim's range), got 1e-300"},
       // Neither a name nor a .yaml: every mission would fail at run time.
       {"runs = 2\nenvs = [\"office\", \"./office\"]\nrobots = [2]\nstrategies = [\"pm\"]\n",
        "'envs': './office' is neither an environment name (office, cluttered, willow, grass) nor a map .yaml"},

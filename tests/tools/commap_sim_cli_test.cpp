@@ -6,6 +6,7 @@
 #include <sys/wait.h>
 
 #include <chrono>
+#include <cmath>
 #include <csignal>
 #include <cstdio>
 #include <cstdlib>
@@ -79,7 +80,7 @@ TEST(SimCli, BadValuesAreUsageErrors) {
       {"--robots", "0"},        {"--robots", "99"},        {"--robots", "3"},  // PM needs pairs
       {"--loss", "1.5"},        {"--loss", "nan"},         {"--loss", "-0.1"},  {"--loss", "inf"},
       {"--kill", "7@3"},        {"--kill", "1@31"},        {"--kill", "1"},     {"--kill", "x@1"},
-      {"--kill", "1@2", "--kill", "1@3"},                  {"--minutes", "-1"}, {"--minutes", "0"},
+      {"--kill", "1@2", "--kill", "1@3"},                  {"--minutes", "-1"}, {"--minutes", "0"}, {"--minutes", "1e-300"}, {"--minutes", "0.00099"},
       {"--minutes", "0x10"},    {"--minutes", "1e9"},      {"--seed", "-1"},    {"--strategy", "greedy"}, {"--mean", "zero"},
       {"--pose-noise", "-1"},   {"--unknown"},             {"--robots"}};
   for (const auto& args : bad) {
@@ -264,7 +265,7 @@ TEST_F(SimProgram, AMissionWithNoReadingsExitsOneInsteadOfAborting) {
   // The merged map was never fitted and saving it tripped an Eigen assertion (abort).
   commap::test::ScratchDir dir("sim-prog");
   for (const std::string args :
-       {"--loss 1 --robots 2 --minutes 0.5", "--robots 2 --minutes 1e-9"}) {
+       {"--loss 1 --robots 2 --minutes 0.5", "--robots 2 --minutes 0.001"}) {  // the shortest mission
     const auto r = commap::test::run_tool("commap-sim", args + " --quiet --out " + dir("out"));
     EXPECT_EQ(r.status, 1) << args << "\n" << r.out;
     EXPECT_NE(r.out.find("the team took no readings"), std::string::npos) << args << "\n" << r.out;
@@ -358,13 +359,56 @@ TEST_F(SimProgram, ValuesOutOfRangeAreQuotedAsGiven) {
   // finite decimal number".
   auto r = commap::test::run_tool("commap-sim", "--minutes 600.0001");
   EXPECT_EQ(r.status, 2) << r.out;
-  EXPECT_NE(r.out.find("commap-sim: --minutes: 600.0001 is outside (0, 600]"), std::string::npos) << r.out;
+  EXPECT_NE(r.out.find("commap-sim: --minutes: 600.0001 is outside [0.001, 600]"), std::string::npos) << r.out;
   r = commap::test::run_tool("commap-sim", "--loss 1e-400");
   EXPECT_EQ(r.status, 2) << r.out;
   EXPECT_NE(r.out.find("commap-sim: --loss: '1e-400' is too close to zero to represent"), std::string::npos) << r.out;
   r = commap::test::run_tool("commap-sim", "--loss 1e400");
   EXPECT_EQ(r.status, 2) << r.out;
   EXPECT_NE(r.out.find("'1e400' is too large to represent"), std::string::npos) << r.out;
+}
+
+TEST_F(SimProgram, AMissionShorterThanOneLoopPeriodIsRefusedUpFront) {
+  // Issue 21: --minutes 1e-300 was taken, ran the 10 s final merge and ended "took no readings"
+  // (exit 1). The least is one 20 ms loop period rounded up, 0.001 (AMissionWithNoReadings...
+  // runs it); below it the mission is refused before anything runs, as 0 is.
+  commap::test::ScratchDir dir("sim-prog");
+  for (const std::string m : {"1e-300", "0.000333", "0.00099"}) {  // 0.000333: just under one 20 ms period
+    const auto start = std::chrono::steady_clock::now();
+    const auto r = commap::test::run_tool("commap-sim", "--quiet --robots 2 --minutes " + m + " --out " + dir("out"));
+    EXPECT_EQ(r.status, 2) << m << "\n" << r.out;
+    EXPECT_EQ(r.out, "commap-sim: --minutes: " + m + " is outside [0.001, 600]\n") << m;
+    EXPECT_LT(std::chrono::steady_clock::now() - start, std::chrono::seconds(5)) << m;
+    EXPECT_FALSE(std::filesystem::exists(dir("out"))) << m;
+  }
+  SimOptions o;
+  o.minutes = kMinMinutes;
+  EXPECT_EQ(check_options(o), "");
+  o.minutes = std::nextafter(kMinMinutes, 0.0);
+  EXPECT_EQ(check_options(o), "--minutes: 0.0009999999999999998 is outside [0.001, 600]");
+}
+
+TEST_F(SimProgram, WorldErrorsKeepTheirMessagesAndExitCodes) {
+  // SimWorld::load returns the Error and its kind; commap-sim prints it after its name and
+  // exits with the kind's code, byte for byte as when load printed and set an int.
+  commap::test::ScratchDir dir("sim-prog");
+  const std::string out = " --quiet --out " + dir("out");
+  auto r = commap::test::run_tool("commap-sim", "--env atlantis" + out);
+  EXPECT_EQ(r.status, 2) << r.out;
+  EXPECT_EQ(r.out,
+            "commap-sim: --env: unknown environment 'atlantis': expected one of office, cluttered, willow, grass, or a "
+            "map file ending in .yaml\n");
+  r = commap::test::run_tool("commap-sim", "--env " + dir("missing.yaml") + out);
+  EXPECT_EQ(r.status, 1) << r.out;
+  EXPECT_EQ(r.out, "commap-sim: --env: map YAML: " + dir("missing.yaml") + ": cannot open: No such file or directory\n");
+  r = commap::test::run_tool("commap-sim", "--signal path_loss=-2" + out);
+  EXPECT_EQ(r.status, 2) << r.out;
+  EXPECT_EQ(r.out, "commap-sim: --signal path_loss=-2: signal.path_loss: must be a number >= 0 and <= 20, got -2\n");
+  r = commap::test::run_tool("commap-sim", "--signal-file " + dir("missing.toml") + out);
+  EXPECT_EQ(r.status, 1) << r.out;
+  EXPECT_EQ(r.out, "commap-sim: --signal-file: " + dir("missing.toml") +
+                       ": cannot open: No such file or directory (signal parameter file)\n");
+  EXPECT_FALSE(std::filesystem::exists(dir("out")));  // refused before --out is made
 }
 
 TEST_F(SimProgram, ARandTeamOfOneIsRefusedUpFront) {

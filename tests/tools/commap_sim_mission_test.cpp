@@ -29,10 +29,9 @@ std::unique_ptr<SimWorld> world(const SimOptions& o, int pairs = 2000) {
   ws.robots = o.robots;
   ws.seed = o.seed;
   ws.test_pairs = pairs;
-  int rc = 0;
-  auto w = SimWorld::load(ws, &rc);
-  EXPECT_TRUE(w) << rc;
-  return w;
+  auto w = SimWorld::load(ws);
+  EXPECT_TRUE(w) << w.error().message;
+  return w ? std::move(w.value()) : nullptr;
 }
 
 TEST(SimMission, AWholeShortMissionNeverAllocatesAfterInitialisation) {

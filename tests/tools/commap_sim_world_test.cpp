@@ -10,6 +10,7 @@
 
 #include "planning/environments.hpp"
 #include "planning/wall_count.hpp"
+#include "tests/tools/run_tool.hpp"
 #include "tools/commap-sim/sim_world.hpp"
 #include "tools/lib/cli.hpp"
 
@@ -117,18 +118,48 @@ TEST(SimWorld, SignalArgumentsArePresetNamesOrSettings) {
 }
 
 TEST(SimWorld, UnknownEnvironmentIsBadUsageAndAMissingYamlIsBadInput) {
+  // The Error's kind is the exit status commap-sim (and commap-sitl) give; its message follows
+  // "commap-sim: " as printed.
   WorldSettings s;
   s.env = "atlantis";
-  int code = 0;
-  EXPECT_FALSE(SimWorld::load(s, &code));
-  EXPECT_EQ(code, tools::kExitUsage);
+  auto w = SimWorld::load(s);
+  ASSERT_FALSE(w);
+  EXPECT_EQ(tools::exit_status(w.error()), tools::kExitUsage);
+  EXPECT_EQ(w.error().message, "--env: unknown environment 'atlantis': expected one of office, cluttered, willow, grass, "
+                               "or a map file ending in .yaml");
   s.env = "/nonexistent/map.yaml";
-  EXPECT_FALSE(SimWorld::load(s, &code));
-  EXPECT_EQ(code, tools::kExitBadInput);
+  w = SimWorld::load(s);
+  ASSERT_FALSE(w);
+  EXPECT_EQ(tools::exit_status(w.error()), tools::kExitBadInput);
+  EXPECT_EQ(w.error().message, "--env: map YAML: /nonexistent/map.yaml: cannot open: No such file or directory");
   s.env = "office";
   s.signal_settings = {"path_loss=-"};
-  EXPECT_FALSE(SimWorld::load(s, &code));
-  EXPECT_EQ(code, tools::kExitUsage);
+  w = SimWorld::load(s);
+  ASSERT_FALSE(w);
+  EXPECT_EQ(tools::exit_status(w.error()), tools::kExitUsage);
+  EXPECT_EQ(w.error().message.rfind("--signal path_loss=-: not valid TOML", 0), 0u) << w.error().message;
+  // A signal no robot can hear is a bad argument too; a map the team does not fit in is bad input.
+  s.signal_settings = {"cutoff_dbm=-38"};
+  w = SimWorld::load(s);
+  ASSERT_FALSE(w);
+  EXPECT_EQ(tools::exit_status(w.error()), tools::kExitUsage);
+  EXPECT_EQ(w.error().message.rfind("--signal: p_d0_dbm -38 dBm (the signal at d0_m = 1 m) is not above cutoff_dbm -38 dBm", 0), 0u)
+      << w.error().message;
+  // A 2 m x 2 m room, all free: no room for 8 robots 1 m apart.
+  commap::test::ScratchDir dir("sim-world");
+  std::string cells;
+  for (int i = 0; i < 400; ++i) cells += "254 ";
+  commap::test::spit(dir("room.pgm"), "P2 20 20 255\n" + cells + "\n");
+  commap::test::spit(dir("room.yaml"), "image: room.pgm\nresolution: 0.1\norigin: [0, 0, 0]\nnegate: 0\n"
+                                       "occupied_thresh: 0.65\nfree_thresh: 0.196\n");
+  s.env = dir("room.yaml");
+  s.signal_settings.clear();
+  s.robots = 8;
+  w = SimWorld::load(s);
+  ASSERT_FALSE(w);
+  EXPECT_EQ(tools::exit_status(w.error()), tools::kExitBadInput);
+  EXPECT_EQ(w.error().message.rfind("--env " + dir("room.yaml") + ": the largest free component has room for only ", 0), 0u)
+      << w.error().message;
 }
 
 TEST(SimWorld, StreamSeedsDifferPerStreamAndRobot) {

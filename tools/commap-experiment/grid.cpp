@@ -10,6 +10,7 @@
 #include "common/file_io.hpp"
 #include "common/toml.hpp"
 #include "planning/environments.hpp"
+#include "tools/commap-sim/options.hpp"
 
 namespace commap::experiment {
 
@@ -97,7 +98,10 @@ class Reader {
     if (const auto* i = n.as_integer()) m = static_cast<double>(i->get());
     else if (const auto* f = n.as_floating_point()) m = f->get();
     else return Error{at(path_, n) + ": 'minutes' must be a number"};
-    if (!(m > 0.0 && m <= 600.0)) return Error{at(path_, n) + ": 'minutes' must be in (0, 600] (commap-sim's range), got " + shown(m)};
+    // commap-sim's own bounds: a grid of missions it refuses would fail each mission with exit 2.
+    if (!(m >= sim::kMinMinutes && m <= sim::kMaxMinutes))
+      return Error{at(path_, n) + ": 'minutes' must be in [" + shown(sim::kMinMinutes) + ", " + shown(sim::kMaxMinutes) +
+                   "] (commap-sim's range), got " + shown(m)};
     g_.minutes = m;
     return Done{};
   }

@@ -31,8 +31,7 @@ int main(int argc, char** argv) {
   report->add_option("dir", rdir, "experiment folder (plan.tsv and runs/)")->required();
   report->add_option("-o,--out", rout, "folder to write the report into")->required()->check(commap::tools::file_name());
 
-  int code = commap::tools::kExitOk;
-  if (!commap::tools::parse_cli(app, argc, argv, &code)) return code;
+  if (const auto stop = commap::tools::parse_cli(app, argc, argv)) return *stop;
   using namespace commap::experiment;
   if (plan->parsed()) return commap::tools::finish_stdout("commap-experiment", run_plan(grid, jobs_out, dir, sim));
   if (run->parsed()) return commap::tools::finish_stdout("commap-experiment", run_run(jobs_in, parallel_jobs, joblog, quiet));

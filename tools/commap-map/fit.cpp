@@ -42,9 +42,12 @@ int run_fit(const std::string& data, const std::string& mean_name, const std::st
   cfg.inducing_steps = inducing_steps;
   std::optional<Env> env;
   if (!env_name.empty()) {
-    int rc = 0;
-    env = load_env(env_name, &rc);
-    if (!env) return rc;
+    auto loaded = load_env(env_name);
+    if (!loaded) {
+      std::fprintf(stderr, "commap-map: %s\n", loaded.error().message.c_str());
+      return tools::exit_status(loaded.error());
+    }
+    env = std::move(loaded).value();
   }
   if (!censored.empty()) {
     std::error_code e1, e2;

@@ -82,8 +82,7 @@ int main(int argc, char** argv) {
   auto* info = app.add_subcommand("info", "parameters, counts and fit time of a .cmap");
   info->add_option("map", imap, ".cmap file")->required();
 
-  int code = commap::tools::kExitOk;
-  if (!commap::tools::parse_cli(app, argc, argv, &code)) return code;  // bad options: 2, as tools/README.md says
+  if (const auto stop = commap::tools::parse_cli(app, argc, argv)) return *stop;  // bad options: 2, as tools/README.md says
   using namespace commap::map_tool;
   if (fit->parsed()) return commap::tools::finish_stdout("commap-map", run_fit(data, mean, kernel, env, inducing, inducing_steps, budget_ms, no_readings, out, censored));
   if (predict->parsed()) return commap::tools::finish_stdout("commap-map", run_predict(cmap, pairs, penv, with_noise, full_precision));

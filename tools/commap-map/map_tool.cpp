@@ -12,21 +12,15 @@
 
 namespace commap::map_tool {
 
-std::optional<Env> load_env(const std::string& name_or_path, int* exit_code) {
-  *exit_code = tools::kExitBadInput;
+Result<Env> load_env(const std::string& name_or_path) {
   auto yaml = planning::resolve_environment(name_or_path);
   if (!yaml.ok()) {
     // Not a name and not a .yaml: bad usage. A known name whose file is missing: bad input.
     const bool known = name_or_path == "office" || name_or_path == "cluttered" || name_or_path == "willow" || name_or_path == "grass";
-    if (!known) *exit_code = tools::kExitUsage;
-    std::fprintf(stderr, "commap-map: --env %s: %s\n", name_or_path.c_str(), yaml.error().message.c_str());
-    return std::nullopt;
+    return Error{"--env " + name_or_path + ": " + yaml.error().message, known ? Error::Kind::kBadInput : Error::Kind::kUsage};
   }
   auto m = planning::load_map(yaml.value());
-  if (!m.ok()) {
-    std::fprintf(stderr, "commap-map: --env %s: %s\n", name_or_path.c_str(), m.error().message.c_str());
-    return std::nullopt;
-  }
+  if (!m.ok()) return Error{"--env " + name_or_path + ": " + m.error().message};
   Env e;
   e.name = name_or_path;
   e.yaml = yaml.value();
@@ -167,9 +161,12 @@ int load_fitted_map(const std::string& cmap, const std::string& env_name, Fitted
   }
   const std::string use_env = env_name.empty() ? out.meta.env : env_name;
   if (!use_env.empty()) {
-    int rc = 0;
-    out.env = load_env(use_env, &rc);
-    if (!out.env) return rc;
+    auto env = load_env(use_env);
+    if (!env) {
+      std::fprintf(stderr, "commap-map: %s\n", env.error().message.c_str());
+      return tools::exit_status(env.error());
+    }
+    out.env = std::move(env).value();
     warn_if_other_env(cmap, out.meta, *out.env);
     out.pieces = attach_wall_pieces(*out.env, *out.map);
   } else if (out.map->config().mean == MeanKind::kMapAware) {

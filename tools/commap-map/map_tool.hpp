@@ -10,6 +10,7 @@
 #include <string>
 #include <vector>
 
+#include "common/result.hpp"
 #include "estimation/comm_map.hpp"
 #include "estimation/map_file.hpp"
 #include "tools/lib/readings_csv.hpp"
@@ -25,9 +26,9 @@ struct Env {
   double bounds[4] = {0, 0, 0, 0};  // xmin, ymin, xmax, ymax
 };
 
-// Loads an environment (name or .yaml); prints the error and returns nullopt on failure, with
-// the exit status in *exit_code (kExitUsage for an unknown name, kExitBadInput for a bad file).
-std::optional<Env> load_env(const std::string& name_or_path, int* exit_code);
+// Loads an environment (name or .yaml), or an Error naming it ("--env NAME: ...", printed after
+// "commap-map: "): Kind::kUsage for an unknown name, else for a bad or missing file.
+Result<Env> load_env(const std::string& name_or_path);
 
 // Refuses (printing why, true) an -o that is one of `inputs`, or the YAML or image of `env`.
 // `flag` names the output in the message (-o, --values).

@@ -25,10 +25,13 @@ int run_render(const std::string& cmap, const std::string& env_name, const std::
   if (!map->ready()) { std::fprintf(stderr, "commap-map: %s: the map holds no posterior (never fitted)\n", cmap.c_str()); return 1; }
   const auto src = tools::parse_point(source);
   if (!src) { std::fprintf(stderr, "commap-map: --source: expected x,y in metres (decimal), got '%s'\n", source.c_str()); return 2; }
-  int rc = 0;
-  auto env = load_env(env_name, &rc);
-  if (!env) return rc;
-  if (output_is_an_input(out, {cmap}, &*env)) return tools::kExitBadInput;
+  const auto loaded = load_env(env_name);
+  if (!loaded) {
+    std::fprintf(stderr, "commap-map: %s\n", loaded.error().message.c_str());
+    return tools::exit_status(loaded.error());
+  }
+  const Env* env = &loaded.value();
+  if (output_is_an_input(out, {cmap}, env)) return tools::kExitBadInput;
   // --values onto -o: both would be written, the PNG over the CSV. Two files not yet written
   // are one when their paths are (overwritten_input needs both to exist).
   std::error_code e1, e2;
@@ -39,7 +42,7 @@ int run_render(const std::string& cmap, const std::string& env_name, const std::
     std::fprintf(stderr, "commap-map: --values %s: is also -o; give two files\n", values.c_str());
     return tools::kExitUsage;
   }
-  if (!values.empty() && output_is_an_input(values, {cmap}, &*env, "--values")) return tools::kExitBadInput;
+  if (!values.empty() && output_is_an_input(values, {cmap}, env, "--values")) return tools::kExitBadInput;
   warn_if_other_env(cmap, meta, *env);
   // Destroyed before the map, which keeps the pointer but never reads it once predictions end.
   const auto pieces = attach_wall_pieces(*env, *map);

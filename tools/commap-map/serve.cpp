@@ -91,9 +91,13 @@ Status load(const std::string& cmap, const std::string& env_name, Served& out) {
       return Error{cmap + " uses the map-aware mean: give --env to count walls"};
     return Done{};
   }
-  int rc = 0;
-  out.fitted.env = load_env(use_env, &rc);
-  if (!out.fitted.env) return Error{"--env " + use_env + ": cannot be loaded (the message above says why)"};
+  auto env = load_env(use_env);
+  if (!env) {
+    // On stderr as before, while a refused reload tells the client only that it was refused.
+    std::fprintf(stderr, "commap-map: %s\n", env.error().message.c_str());
+    return Error{"--env " + use_env + ": cannot be loaded (the message above says why)"};
+  }
+  out.fitted.env = std::move(env).value();
   warn_if_other_env(cmap, out.fitted.meta, *out.fitted.env);
   out.fitted.pieces = attach_wall_pieces(*out.fitted.env, *out.fitted.map);
   return Done{};

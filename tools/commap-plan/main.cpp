@@ -50,8 +50,7 @@ int main(int argc, char** argv) {
   app.add_option("--roadmap-out", s.roadmap_out, "G1 and R as a roadmap file");
   app.footer("Exit status: 0; 1 for bad input or an output that cannot be written; 2 for bad usage. See tools/README.md, "
              "\"commap-plan\".");
-  int code = tools::kExitOk;
-  if (!tools::parse_cli(app, argc, argv, &code)) return code;
+  if (const auto stop = tools::parse_cli(app, argc, argv)) return *stop;
   s.robots = static_cast<int>(*tools::parse_u64(robots));
   s.cell_m = *tools::parse_decimal(cell);
   s.range_m = *tools::parse_decimal(range);

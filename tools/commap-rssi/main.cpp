@@ -204,8 +204,7 @@ int main(int argc, char** argv) {
   app.add_option("--period-ms", period_ms, "poll period in milliseconds")->check(commap::tools::whole_in(1, 3600000));
   app.add_option("--count", count, "number of polls (0: until interrupted)")->check(CLI::NonNegativeNumber);
   app.add_option("--peer", peer_args, "MAC=ROBOT_ID, adds \"robot_id\" to that peer's lines");
-  int exit_code = kExitOk;
-  if (!commap::tools::parse_cli(app, argc, argv, &exit_code)) return exit_code;
+  if (const auto stop = commap::tools::parse_cli(app, argc, argv)) return *stop;
 
   PeerTable peers;
   for (const std::string& p : peer_args) {

@@ -124,8 +124,9 @@ std::string check_options(const SimOptions& o) {
     std::snprintf(buf, sizeof buf, "--graph-range: %s m is outside (0, 1000]", shortest(o.graph_range_m).c_str());
     return buf;
   }
-  if (!(o.minutes > 0.0) || o.minutes > kMaxMinutes) {
-    std::snprintf(buf, sizeof buf, "--minutes: %s is outside (0, %g]", shortest(o.minutes).c_str(), kMaxMinutes);
+  if (!(o.minutes >= kMinMinutes) || o.minutes > kMaxMinutes) {
+    std::snprintf(buf, sizeof buf, "--minutes: %s is outside [%g, %g]", shortest(o.minutes).c_str(), kMinMinutes,
+                  kMaxMinutes);
     return buf;
   }
   if (!(o.loss >= 0.0 && o.loss <= 1.0)) {
@@ -185,7 +186,8 @@ std::optional<int> parse_options(int argc, char** argv, SimOptions* out) {
       ->check(count_in(0, static_cast<int>(firmware::kMaxTeam)))
       ->capture_default_str();
   // Numbers are taken as text and checked with the strict parsers (no nan, inf or hex).
-  app.add_option("--minutes", minutes, "mission length in minutes")
+  app.add_option("--minutes", minutes,
+                 "mission length in minutes, 0.001 (one 20 ms period of the robots' loop, rounded up) to 600")
       ->check(tools::finite_decimal())
       ->capture_default_str();
   app.add_option("--seed", o.seed, "random seed (unsigned decimal, below 2^64)")
@@ -227,8 +229,7 @@ std::optional<int> parse_options(int argc, char** argv, SimOptions* out) {
       "Exit status: 0; 1 for bad input or an output that cannot be written; 2 for bad usage; 130 (Ctrl-C) or 143 "
       "(SIGTERM): stopped, nothing written. --out holds a whole set of outputs (summary.json last) or none. "
       "See tools/README.md, \"commap-sim\".");
-  int code = tools::kExitOk;
-  if (!tools::parse_cli(app, argc, argv, &code)) return code;
+  if (const auto stop = tools::parse_cli(app, argc, argv)) return *stop;
   o.robots = static_cast<int>(*tools::parse_u64(robots));
   o.fit_evaluations = static_cast<int>(*tools::parse_u64(fit_evaluations));
   o.strategy = strategy == "rand"    ? firmware::Strategy::kRand

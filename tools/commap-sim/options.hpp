@@ -58,6 +58,11 @@ const char* role_name(firmware::Role r);
 
 // Longest mission the simulator sizes itself for (its buffers are sized from --minutes).
 inline constexpr double kMaxMinutes = 600.0;
+// Shortest mission, 0.001 minutes (60 ms): one period of the robots' 20 ms loop
+// (firmware/loop/scheduler.hpp, 50 Hz), rounded up to a number that prints as typed. Anything
+// shorter is no mission (1e-300 is a mistyped value): refused up front, as 0 is, instead of
+// running the 10 s final merge only to report that the team took no readings.
+inline constexpr double kMinMinutes = 0.001;
 
 // "ID@MIN" with ID a decimal robot id and MIN finite minutes; nullopt when malformed.
 std::optional<Kill> parse_kill(const std::string& text);

@@ -10,7 +10,6 @@
 #include "planning/distance_field.hpp"
 #include "planning/environments.hpp"
 #include "planning/wall_count.hpp"
-#include "tools/lib/cli.hpp"
 
 namespace commap::sim {
 
@@ -123,59 +122,43 @@ Result<std::unique_ptr<SimWorld>> SimWorld::create(planning::LoadedMap map, cons
   return w;
 }
 
-std::unique_ptr<SimWorld> SimWorld::load(const WorldSettings& s, int* exit_code) {
-  *exit_code = tools::kExitBadInput;
+Result<std::unique_ptr<SimWorld>> SimWorld::load(const WorldSettings& s) {
   auto yaml = planning::resolve_environment(s.env);
   if (!yaml.ok()) {
     // As commap-world: an unknown name is bad usage; a known one whose file is missing is a
     // missing input.
     const bool known = s.env == "willow" || s.env == "grass" || s.env == "office" || s.env == "cluttered";
-    if (!known) *exit_code = tools::kExitUsage;
-    std::fprintf(stderr, "commap-sim: --env: %s\n", yaml.error().message.c_str());
-    return nullptr;
+    return Error{"--env: " + yaml.error().message, known ? Error::Kind::kBadInput : Error::Kind::kUsage};
   }
   auto map = planning::load_map(yaml.value());
-  if (!map.ok()) {
-    std::fprintf(stderr, "commap-sim: --env: %s\n", map.error().message.c_str());
-    return nullptr;
-  }
+  if (!map.ok()) return Error{"--env: " + map.error().message};
   hal::fake::SignalParams p = hal::fake::paper_signal_params();
   if (!s.signal_file.empty()) {
     auto r = hal::fake::load_signal_params(s.signal_file, p);
-    if (!r.ok()) {
-      std::fprintf(stderr, "commap-sim: --signal-file: %s\n", r.error().message.c_str());
-      return nullptr;
-    }
+    if (!r.ok()) return Error{"--signal-file: " + r.error().message};
     p = r.value();
   }
   hal::fake::TrueSignalSettings signal{p, std::nullopt};
   const Status st = hal::fake::apply_signal_settings(s.signal_settings, signal);
-  if (!st.ok()) {
-    // The message names the setting already ("--signal key=value: ...").
-    std::fprintf(stderr, "commap-sim: %s\n", st.error().message.c_str());
-    *exit_code = tools::kExitUsage;
-    return nullptr;
-  }
+  // The message names the setting already ("--signal key=value: ..."); a bad value is a bad argument.
+  if (!st.ok()) return Error{st.error().message, Error::Kind::kUsage};
   // The strongest mean signal is at d0 from the loudest transmitter: at or below the cutoff no
   // robot ever hears another, and the mission ran to its end only to report no readings.
   const hal::fake::SignalParams& sp = signal.params;
   double loudest = sp.tx_offset_db[0];
   for (double t : sp.tx_offset_db) loudest = std::max(loudest, t);
   if (!(sp.p_d0_dbm + loudest > sp.cutoff_dbm)) {
-    std::fprintf(stderr,
-                 "commap-sim: --signal: p_d0_dbm %g dBm (the signal at d0_m = %g m%s) is not above cutoff_dbm %g dBm: no "
-                 "robot could ever hear another; raise p_d0_dbm or lower cutoff_dbm\n",
-                 sp.p_d0_dbm, sp.d0_m, loudest != 0.0 ? ", plus the largest tx offset" : "", sp.cutoff_dbm);
-    *exit_code = tools::kExitUsage;
-    return nullptr;
+    char buf[320];
+    std::snprintf(buf, sizeof buf,
+                  "--signal: p_d0_dbm %g dBm (the signal at d0_m = %g m%s) is not above cutoff_dbm %g dBm: no robot could "
+                  "ever hear another; raise p_d0_dbm or lower cutoff_dbm",
+                  sp.p_d0_dbm, sp.d0_m, loudest != 0.0 ? ", plus the largest tx offset" : "", sp.cutoff_dbm);
+    return Error{buf, Error::Kind::kUsage};
   }
   auto w = create(std::move(map.value()), signal, s);
-  if (!w) {
-    std::fprintf(stderr, "commap-sim: --env %s: %s\n", s.env.c_str(), w.error().message.c_str());
-    return nullptr;
-  }
+  if (!w) return Error{"--env " + s.env + ": " + w.error().message};
   w.value()->yaml_ = yaml.value();
-  return std::move(w.value());
+  return w;
 }
 
 }  // namespace commap::sim

@@ -38,10 +38,10 @@ struct TestPair {
 
 class SimWorld {
  public:
-  // Loads and checks everything; on bad input prints the reason (naming the input) and returns
-  // null with the exit code in *exit_code: 2 for a bad argument (unknown environment, bad
-  // --signal), 1 for a bad or missing file or a map the team does not fit in.
-  static std::unique_ptr<SimWorld> load(const WorldSettings& s, int* exit_code);
+  // Loads and checks everything, or an Error naming the input (its message follows the
+  // program's name: "commap-sim: --env: ..."): Kind::kUsage for a bad argument (an unknown
+  // environment, a bad --signal), else for a bad or missing file or a map the team does not fit in.
+  static Result<std::unique_ptr<SimWorld>> load(const WorldSettings& s);
   // Over a grid already in memory (tests), or an Error naming what does not fit.
   static Result<std::unique_ptr<SimWorld>> create(planning::LoadedMap map, const hal::fake::TrueSignalSettings& signal,
                                                   const WorldSettings& s);

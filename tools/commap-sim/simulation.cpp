@@ -345,9 +345,12 @@ int run_simulation(const SimOptions& o) {
   ws.signal_settings = o.signal_settings;
   ws.robots = o.robots;
   ws.seed = o.seed;
-  int rc = 0;
-  const auto world = SimWorld::load(ws, &rc);
-  if (!world) return rc;
+  const auto loaded = SimWorld::load(ws);
+  if (!loaded) {
+    std::fprintf(stderr, "commap-sim: %s\n", loaded.error().message.c_str());
+    return tools::exit_status(loaded.error());
+  }
+  const auto& world = loaded.value();
   // Before the folder is made or cleared: --out the map's own folder may hold its image.
   if (const Status st = out_dir_overwrites_input(o.out_dir, {world->yaml(), world->map().info.image_path, o.signal_file});
       !st) {

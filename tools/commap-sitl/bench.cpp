@@ -195,9 +195,13 @@ int run_bench(const SitlOptions& o) {
   ws.robots = n;
   ws.seed = team.seed;
   ws.test_pairs = 0;  // the bench scores nothing: the leaders' maps are the result
-  int code = tools::kExitBadInput;
-  auto world = sim::SimWorld::load(ws, &code);
-  if (!world) return code;
+  auto loaded = sim::SimWorld::load(ws);
+  if (!loaded) {
+    // With commap-sim's prefix, byte for byte as when SimWorld::load printed it itself.
+    std::fprintf(stderr, "commap-sim: %s\n", loaded.error().message.c_str());
+    return tools::exit_status(loaded.error());
+  }
+  auto world = std::move(loaded.value());
   if (const Status st = sim::prepare_out_dir(o.out_dir); !st) {
     std::fprintf(stderr, "commap-sitl: %s\n", st.error().message.c_str());
     return tools::kExitBadInput;

@@ -36,7 +36,8 @@ std::optional<int> parse_options(int argc, char** argv, SitlOptions* out) {
   app.add_option("--strategy", strategy, "pm, rm or rand")
       ->check(CLI::IsMember({"pm", "rand", "rm"}))
       ->capture_default_str();
-  app.add_option("--minutes", minutes, "mission length in minutes (real time), then 10 s of final merge")
+  app.add_option("--minutes", minutes,
+                 "mission length in minutes (real time; 0.001 to 600, as commap-sim), then 10 s of final merge")
       ->check(tools::finite_decimal())
       ->capture_default_str();
   app.add_option("--env", t.env, "environment name or map .yaml")->capture_default_str();
@@ -69,8 +70,7 @@ std::optional<int> parse_options(int argc, char** argv, SitlOptions* out) {
       "robot failed, a run timed out or an output could not be written; 2 bad usage; 130 or 143: stopped by SIGINT or "
       "SIGTERM (passed on to the robots, which write their outputs). See tools/README.md, "
       "\"commap-sitl\".");
-  int code = tools::kExitOk;
-  if (!tools::parse_cli(app, argc, argv, &code)) return code;
+  if (const auto stop = tools::parse_cli(app, argc, argv)) return *stop;
   const auto n = tools::parse_u64(robots);
   if (!n || *n < 1 || *n > firmware::kMaxTeam) {
     std::fprintf(stderr, "commap-sitl: --robots: %s is outside 1..%zu\n", robots.c_str(), firmware::kMaxTeam);

@@ -77,8 +77,7 @@ int main(int argc, char** argv) {
   app.add_option("--seconds", seconds, "stop after this long (0: until SIGINT or SIGTERM)")
       ->check(commap::tools::finite_decimal())
       ->check(CLI::Range(0.0, 1e7));
-  int code = kExitOk;
-  if (!commap::tools::parse_cli(app, argc, argv, &code)) return code;
+  if (const auto stop = commap::tools::parse_cli(app, argc, argv)) return *stop;
 
   auto key = wire::TeamKey::from_file(key_file);
   if (!key.ok()) {

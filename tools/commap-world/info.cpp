@@ -7,13 +7,17 @@
 #include "planning/geometry.hpp"
 #include "planning/wall_count.hpp"
 #include "tools/commap-world/world.hpp"
+#include "tools/lib/cli.hpp"
 
 namespace commap::world {
 
 int run_info(const Common& c, int pairs) {
-  int rc = 0;
-  auto w = load_world(c, &rc);
-  if (!w) return rc;
+  const auto loaded = load_world(c);
+  if (!loaded) {
+    std::fprintf(stderr, "commap-world: %s\n", loaded.error().message.c_str());
+    return tools::exit_status(loaded.error());
+  }
+  const World* w = &loaded.value();  // stays put: make_signal's model refers to its grid
   const planning::OccupancyGrid& g = w->map.grid;
   std::size_t n_free = 0, n_occ = 0, n_unknown = 0;
   for (planning::Cell cell : g.cells()) {

@@ -83,8 +83,7 @@ int main(int argc, char** argv) {
   generate->add_option("--env", gen_env, "office or cluttered")->required();
   generate->add_option("-o,--out", gen_out, "YAML file to write (the .pgm goes next to it)")->required()->check(commap::tools::file_name());
 
-  int code = commap::tools::kExitOk;
-  if (!commap::tools::parse_cli(app, argc, argv, &code)) return code;
+  if (const auto stop = commap::tools::parse_cli(app, argc, argv)) return *stop;
   if (info->parsed()) return commap::tools::finish_stdout("commap-world", commap::world::run_info(c, pairs));
   if (render->parsed()) return commap::tools::finish_stdout("commap-world", commap::world::run_render(c, source, tx_robot, scale, out));
   if (sample->parsed()) return commap::tools::finish_stdout("commap-world", commap::world::run_sample(c, readings, robots,

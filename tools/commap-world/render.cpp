@@ -15,9 +15,12 @@
 namespace commap::world {
 
 int run_render(const Common& c, const std::string& source, int tx_robot, int scale, const std::string& out) {
-  int rc = 0;
-  auto w = load_world(c, &rc);
-  if (!w) return rc;
+  const auto loaded = load_world(c);
+  if (!loaded) {
+    std::fprintf(stderr, "commap-world: %s\n", loaded.error().message.c_str());
+    return tools::exit_status(loaded.error());
+  }
+  const World* w = &loaded.value();  // stays put: make_signal's model refers to its grid
   if (output_is_an_input(*w, c, out)) return tools::kExitBadInput;
   const planning::OccupancyGrid& g = w->map.grid;
   if (scale <= 0) scale = std::clamp(1000 / std::max(1, std::max(g.width(), g.height())), 1, 8);

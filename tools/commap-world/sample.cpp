@@ -30,9 +30,12 @@ extern "C" void on_stop_signal(int sig) {
 
 int run_sample(const Common& c, int readings, int robots, SampleTruth truth, bool walls, const std::string& out,
                const std::string& censored_out) {
-  int rc = 0;
-  auto w = load_world(c, &rc);
-  if (!w) return rc;
+  const auto loaded = load_world(c);
+  if (!loaded) {
+    std::fprintf(stderr, "commap-world: %s\n", loaded.error().message.c_str());
+    return tools::exit_status(loaded.error());
+  }
+  const World* w = &loaded.value();  // stays put: make_signal's model refers to its grid
   if (output_is_an_input(*w, c, out)) return tools::kExitBadInput;
   if (!censored_out.empty()) {
     if (output_is_an_input(*w, c, censored_out)) return tools::kExitBadInput;

@@ -10,43 +10,30 @@
 
 namespace commap::world {
 
-std::optional<World> load_world(const Common& c, int* exit_code) {
+Result<World> load_world(const Common& c) {
   World w;
   w.name = c.env;
-  *exit_code = tools::kExitBadInput;
   auto yaml = planning::resolve_environment(c.env);
   if (!yaml.ok()) {
     // A name that is neither a known environment nor a .yaml is bad usage; a known one whose
     // file is missing (willow without ../shared/maps) is a missing input.
     const bool known = c.env == "willow" || c.env == "grass" || c.env == "office" || c.env == "cluttered";
-    if (!known) *exit_code = tools::kExitUsage;
-    std::fprintf(stderr, "commap-world: --env: %s\n", yaml.error().message.c_str());
-    return std::nullopt;
+    return Error{"--env: " + yaml.error().message, known ? Error::Kind::kBadInput : Error::Kind::kUsage};
   }
   w.yaml = yaml.value();
   auto map = planning::load_map(w.yaml);
-  if (!map.ok()) {
-    std::fprintf(stderr, "commap-world: %s\n", map.error().message.c_str());
-    return std::nullopt;
-  }
+  if (!map.ok()) return map.error();
   w.map = std::move(map.value());
   hal::fake::SignalParams p = hal::fake::paper_signal_params();
   if (!c.signal_file.empty()) {
     auto r = hal::fake::load_signal_params(c.signal_file, p);
-    if (!r.ok()) {
-      std::fprintf(stderr, "commap-world: %s\n", r.error().message.c_str());
-      return std::nullopt;
-    }
+    if (!r.ok()) return r.error();
     p = r.value();
   }
   // The realistic preset and its keys, and every seed's key, in order (hal/fake/signal_settings).
   hal::fake::TrueSignalSettings settings{p, std::nullopt};
   const Status st = hal::fake::apply_signal_settings(c.signal_settings, settings);
-  if (!st.ok()) {
-    std::fprintf(stderr, "commap-world: %s\n", st.error().message.c_str());
-    *exit_code = tools::kExitUsage;  // a bad --signal value is a bad argument
-    return std::nullopt;
-  }
+  if (!st.ok()) return Error{st.error().message, Error::Kind::kUsage};  // a bad --signal value is a bad argument
   w.params = settings.params;
   w.realistic = settings.realistic;
   return w;

@@ -8,6 +8,7 @@
 #include <string>
 #include <vector>
 
+#include "common/result.hpp"
 #include "common/rng.hpp"
 #include "common/vec2.hpp"
 #include "planning/free_space.hpp"
@@ -38,10 +39,10 @@ struct World {
 // holds a reference to w.map.grid (w must outlive it); the realistic one copies the grid.
 std::unique_ptr<hal::fake::TrueSignal> make_signal(const World& w);
 
-// Loads the environment and the signal parameters; prints the error and returns nullopt on bad
-// input, with the exit status in *exit_code: kExitUsage for a bad argument (an unknown
-// environment name, a bad --signal key=value), kExitBadInput for a bad or missing file.
-std::optional<World> load_world(const Common& c, int* exit_code);
+// Loads the environment and the signal parameters, or an Error naming the input (printed after
+// "commap-world: "): Kind::kUsage for a bad argument (an unknown environment name, a bad
+// --signal key=value), else for a bad or missing file.
+Result<World> load_world(const Common& c);
 
 // Refuses (printing why, true) an output that is one of the world's input files: the map YAML,
 // its image or the signal file.

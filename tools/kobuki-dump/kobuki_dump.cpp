@@ -206,8 +206,7 @@ int main(int argc, char** argv) {
   app.add_flag("--request-versions", request_versions,
                "with --device: send Request Extra (hardware, firmware, UDID) on each connect")
       ->needs(device_opt);
-  int exit_code = kExitOk;
-  if (!commap::tools::parse_cli(app, argc, argv, &exit_code)) return exit_code;
+  if (const auto stop = commap::tools::parse_cli(app, argc, argv)) return *stop;
   if (!device.empty()) return dump_device(device, seconds, request_versions);
   return dump_file(input);
 }

@@ -16,6 +16,7 @@
 #include <string>
 
 #include "common/file_io.hpp"
+#include "common/result.hpp"
 #include "common/vec2.hpp"
 
 namespace commap::tools {
@@ -25,22 +26,25 @@ inline constexpr int kExitOk = 0;
 inline constexpr int kExitBadInput = 1;  // a file or value is wrong, or an output could not be written
 inline constexpr int kExitUsage = 2;     // bad usage: unknown option, missing argument, value out of range
 
-// Parses argv; on --help or --version prints and returns 0 in *exit_code; on a usage error prints
-// CLI11's message after the program's name ("commap-map: --inducing: ...", as every other
-// message of the program starts) and returns kExitUsage. Returns true when the program should go on.
-inline bool parse_cli(CLI::App& app, int argc, char** argv, int* exit_code) {
+// The exit code an Error means: kExitUsage for a usage error (Error::Kind::kUsage), else
+// kExitBadInput.
+inline int exit_status(const Error& e) { return e.kind == Error::Kind::kUsage ? kExitUsage : kExitBadInput; }
+
+// Parses argv. nullopt: the program goes on. Else the exit code to stop with, everything already
+// printed: 0 after --help or --version; kExitUsage after a usage error, whose message is CLI11's
+// after the program's name ("commap-map: --inducing: ...", as every other message of the program
+// starts). Not a Result: --help is no error, yet the program stops.
+inline std::optional<int> parse_cli(CLI::App& app, int argc, char** argv) {
   try {
     app.parse(argc, argv);
-    return true;
+    return std::nullopt;
   } catch (const CLI::Success& e) {
-    *exit_code = app.exit(e);
-    return false;
+    return app.exit(e);
   } catch (const CLI::ParseError& e) {
     const char* slash = argc > 0 ? std::strrchr(argv[0], '/') : nullptr;
     const char* name = argc > 0 ? (slash != nullptr ? slash + 1 : argv[0]) : "commap";
     std::fprintf(stderr, "%s: %s\nRun with --help for more information.\n", name, e.what());
-    *exit_code = kExitUsage;
-    return false;
+    return kExitUsage;
   }
 }
 
