@@ -28,6 +28,15 @@ struct Parsed {
   SimOptions options;
 };
 
+// check_options's refusal, its message; it must be a usage error (commap-sim and commap-sitl
+// exit 2 with it). "(accepted)" when the options pass.
+std::string refusal(const SimOptions& o) {
+  const Status s = check_options(o);
+  if (s) return "(accepted)";
+  EXPECT_EQ(s.error().kind, Error::Kind::kUsage) << s.error().message;
+  return s.error().message;
+}
+
 Parsed parse(std::vector<std::string> args) {
   args.insert(args.begin(), "commap-sim");
   std::vector<char*> argv;
@@ -96,21 +105,38 @@ TEST(SimCli, BadValuesAreUsageErrors) {
 TEST(SimCli, ChecksBetweenFlagsNameTheFlag) {
   SimOptions o;
   o.kills = {{7, 3.0}};
-  EXPECT_NE(check_options(o).find("--kill 7@3: there is no robot 7 in a team of 4"), std::string::npos)
-      << check_options(o);
+  EXPECT_NE(refusal(o).find("--kill 7@3: there is no robot 7 in a team of 4"), std::string::npos)
+      << refusal(o);
   o.kills.clear();
   o.loss = std::nan("");
-  EXPECT_NE(check_options(o).find("--loss"), std::string::npos);
+  EXPECT_NE(refusal(o).find("--loss"), std::string::npos);
   o.loss = 0.0;
   o.robots = 3;
-  EXPECT_NE(check_options(o).find("even"), std::string::npos);
+  EXPECT_NE(refusal(o).find("even"), std::string::npos);
   o.strategy = firmware::Strategy::kRand;
-  EXPECT_EQ(check_options(o), "");
+  EXPECT_TRUE(check_options(o).ok()) << refusal(o);
   EXPECT_FALSE(parse_kill("@3"));
   EXPECT_FALSE(parse_kill("64@3"));
   EXPECT_FALSE(parse_kill("1@nan"));
   ASSERT_TRUE(parse_kill("3@0.5"));
   EXPECT_EQ(parse_kill("3@0.5")->robot, 3);
+}
+
+TEST(SimCli, TheChecksBetweenFlagsReturnAStatusOfKindUsage) {
+  // Issue 21: check_options returned a string, empty when the options passed, and each caller
+  // chose the exit code. It is a Status now, its Error of kind kUsage: exit 2 through
+  // tools::exit_status, in commap-sim and in commap-sitl, with the message as it was.
+  SimOptions o;
+  const Status ok = check_options(o);
+  EXPECT_TRUE(ok.ok());
+  o.robots = 3;
+  const Status odd = check_options(o);
+  ASSERT_FALSE(odd.ok());
+  EXPECT_EQ(odd.error().kind, Error::Kind::kUsage);
+  EXPECT_EQ(tools::exit_status(odd.error()), tools::kExitUsage);
+  EXPECT_EQ(odd.error().message, "--robots: PM pairs a leader with a follower, so it needs an even team; got 3");
+  EXPECT_EQ(parse({"--robots", "3"}).code, std::optional<int>(tools::kExitUsage));
+  EXPECT_EQ(parse({"--robots", "2"}).code, std::nullopt);
 }
 
 TEST(SimCli, RmGroupsDefaultToTheSeedsAndAreChecked) {
@@ -132,24 +158,24 @@ TEST(SimCli, RmGroupsDefaultToTheSeedsAndAreChecked) {
   o.strategy = firmware::Strategy::kRm;
   o.robots = 6;
   o.group = 2;  // three groups: more than the seed's two leaders
-  EXPECT_NE(check_options(o).find("at most 2"), std::string::npos) << check_options(o);
+  EXPECT_NE(refusal(o).find("at most 2"), std::string::npos) << refusal(o);
   o.robots = 5;
   o.group = 4;  // a last group of one robot: a leader without followers
-  EXPECT_NE(check_options(o).find("the last of 1"), std::string::npos) << check_options(o);
+  EXPECT_NE(refusal(o).find("the last of 1"), std::string::npos) << refusal(o);
   o.robots = 8;
   o.group = 7;
-  EXPECT_NE(check_options(o).find("--group: 7 is outside 2..6"), std::string::npos) << check_options(o);
+  EXPECT_NE(refusal(o).find("--group: 7 is outside 2..6"), std::string::npos) << refusal(o);
   o.robots = 1;
   o.group = 0;  // the default group: the message is about the team, not a --group not given
-  EXPECT_NE(check_options(o).find("--robots: RM groups a leader with followers, so it needs 2 or more; got 1"), std::string::npos)
-      << check_options(o);
+  EXPECT_NE(refusal(o).find("--robots: RM groups a leader with followers, so it needs 2 or more; got 1"), std::string::npos)
+      << refusal(o);
   o.robots = 4;
   o.group = 5;  // more than the team: refused, not run as RM-4
-  EXPECT_EQ(check_options(o), "--group: 5 is more than the team's 4 robots");
+  EXPECT_EQ(refusal(o), "--group: 5 is more than the team's 4 robots");
   o.strategy = firmware::Strategy::kPm;
   o.robots = 4;
   o.group = 2;
-  EXPECT_EQ(check_options(o), "--group: only with --strategy rm");
+  EXPECT_EQ(refusal(o), "--group: only with --strategy rm");
   for (const auto& args : std::vector<std::vector<std::string>>{{"--strategy", "rm", "--group", "x"},
                                                                  {"--strategy", "rm", "--robots", "6", "--group", "1"},
                                                                  {"--group", "2"},
@@ -383,9 +409,9 @@ TEST_F(SimProgram, AMissionShorterThanOneLoopPeriodIsRefusedUpFront) {
   }
   SimOptions o;
   o.minutes = kMinMinutes;
-  EXPECT_EQ(check_options(o), "");
+  EXPECT_TRUE(check_options(o).ok()) << refusal(o);
   o.minutes = std::nextafter(kMinMinutes, 0.0);
-  EXPECT_EQ(check_options(o), "--minutes: 0.0009999999999999998 is outside [0.001, 600]");
+  EXPECT_EQ(refusal(o), "--minutes: 0.0009999999999999998 is outside [0.001, 600]");
 }
 
 TEST_F(SimProgram, WorldErrorsKeepTheirMessagesAndExitCodes) {

@@ -17,6 +17,15 @@ namespace {
 using namespace commap;
 using namespace commap::sim;
 
+// check_options's refusal, its message; it must be a usage error (commap-sim and commap-sitl
+// exit 2 with it). "(accepted)" when the options pass.
+std::string refusal(const SimOptions& o) {
+  const Status s = check_options(o);
+  if (s) return "(accepted)";
+  EXPECT_EQ(s.error().kind, Error::Kind::kUsage) << s.error().message;
+  return s.error().message;
+}
+
 std::unique_ptr<SimWorld> world(const SimOptions& o) {
   WorldSettings ws;
   ws.env = o.env;
@@ -88,14 +97,14 @@ TEST(SimGraph, FlagsAreChecked) {
   SimOptions o;
   o.strategy = firmware::Strategy::kGraph;
   o.robots = 1;
-  EXPECT_NE(check_options(o).find("--robots"), std::string::npos);
+  EXPECT_NE(refusal(o).find("--robots"), std::string::npos);
   o.robots = 2;
-  EXPECT_EQ(check_options(o), "");
+  EXPECT_TRUE(check_options(o).ok()) << refusal(o);
   o.graph_cell_m = 0.1;
-  EXPECT_NE(check_options(o).find("--graph-cell"), std::string::npos);
+  EXPECT_NE(refusal(o).find("--graph-cell"), std::string::npos);
   o.graph_cell_m = 8;
   o.graph_range_m = 0;
-  EXPECT_NE(check_options(o).find("--graph-range"), std::string::npos);
+  EXPECT_NE(refusal(o).find("--graph-range"), std::string::npos);
 }
 
 TEST(SimGraph, TheProgramRunsAGraphMissionAndRefusesBadFlags) {

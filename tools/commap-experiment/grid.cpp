@@ -386,7 +386,8 @@ std::string variant_tag(const std::vector<std::string>& flags) {
 Result<Grid> builtin_grid(const std::string& name) {
   if (name == "seed") return seed_grid();
   if (name == "small") return small_grid();
-  return Error{"--grid '" + name + "': unknown grid (built-in grids: seed, small; or a FILE.toml)"};
+  // The name is --grid's, an argument: bad usage, as an unknown --strategy or --env.
+  return Error{"--grid '" + name + "': unknown grid (built-in grids: seed, small; or a FILE.toml)", Error::Kind::kUsage};
 }
 
 Result<Grid> grid_from_toml(const std::string& path) {
@@ -410,9 +411,7 @@ Result<Grid> grid_from_toml(const std::string& path) {
   std::size_t n = g.envs.size() * g.robots.size() * g.strategies.size() * g.seeds.size();
   n += g.rows.size() * g.seeds.size();
   if (n > kMaxJobs) return Error{path + ": " + std::to_string(n) + " missions, more than the limit of " + std::to_string(kMaxJobs)};
-  std::string clash;
-  expand(g, &clash);
-  if (!clash.empty()) return Error{path + ": " + clash};
+  if (const auto jobs = expand(g); !jobs) return Error{path + ": " + jobs.error().message};
   return g;
 }
 
@@ -421,8 +420,9 @@ Result<Grid> load_grid(const std::string& grid) {
   return builtin_grid(grid);
 }
 
-std::vector<Job> expand(const Grid& grid, std::string* clash) {
+Result<std::vector<Job>> expand(const Grid& grid) {
   std::vector<Job> jobs;
+  std::string clash;  // the first, said once all are added
   std::map<std::string, std::size_t> by_name;
   auto add = [&](const std::string& env, int robots, const std::string& strategy, std::uint64_t seed,
                  const std::vector<std::string>& variant, const std::string& row, bool in_grid) {
@@ -439,8 +439,8 @@ std::vector<Job> expand(const Grid& grid, std::string* clash) {
       Job& o = jobs[it->second];
       // Two different missions under one folder name (maps/office.yaml and other/office.yaml;
       // flags that differ only in punctuation): the second would be dropped without a word.
-      if ((o.env != env || o.variant != variant) && clash != nullptr && clash->empty())
-        *clash = "two different missions would share the folder runs/" + j.name + " (env '" + o.env + "' and '" + env +
+      if ((o.env != env || o.variant != variant) && clash.empty())
+        clash = "two different missions would share the folder runs/" + j.name + " (env '" + o.env + "' and '" + env +
                  "'" + (o.variant != variant ? ", with different flags" : "") + "); give the maps or flags names that differ";
       if (!row.empty() && std::find(o.rows.begin(), o.rows.end(), row) == o.rows.end()) o.rows.push_back(row);
       o.in_grid = o.in_grid || in_grid;
@@ -462,6 +462,7 @@ std::vector<Job> expand(const Grid& grid, std::string* clash) {
     for (const RobustnessRow& row : grid.rows)
       add(row.env.empty() ? grid.base_env : row.env, grid.base_robots, grid.base_strategy, seed, row.flags, row.name, false);
   }
+  if (!clash.empty()) return Error{clash};
   return jobs;
 }
 

@@ -52,7 +52,8 @@ struct Job {
 // The built-in grids: "seed" (Office and Cluttered x 2, 4, 6 robots x PM, RM, RAND x 5 runs x
 // 30 minutes with the seed's constant-mean GPs, and the robustness rows at 4 robots with PM in
 // the Office, one of them commap's map-aware mean) and "small" (2 robots
-// x PM, RAND x 2 seeds x 5 minutes in the Office). Anything else is an error naming the choices.
+// x PM, RAND x 2 seeds x 5 minutes in the Office). Anything else is an error naming the choices, of kind
+// kUsage (exit 2: the name is an argument).
 Result<Grid> builtin_grid(const std::string& name);
 // A grid from a TOML file (format in tools/README.md, "commap-experiment"); errors name the
 // file, the key and what is wrong.
@@ -62,8 +63,8 @@ Result<Grid> load_grid(const std::string& grid);
 
 // Every mission of the grid, each once (a robustness row that equals a grid cell, such as the
 // baseline or the map row, shares its missions). Different missions that would get one folder
-// name are not merged: the first is kept, and `clash` (when given) says which.
-std::vector<Job> expand(const Grid& grid, std::string* clash = nullptr);
+// name are not merged: an Error names the folder and the first two missions that clash.
+Result<std::vector<Job>> expand(const Grid& grid);
 
 // The option a word of a flag list names: "--mean" for "--mean" and "--mean=map", "" for a
 // value ("constant", "-1").

@@ -77,9 +77,15 @@ int run_plan(const std::string& grid_name, const std::string& jobs_path, const s
   if (!grid) {
     std::fprintf(stderr, "commap-experiment plan: %s\n", grid.error().message.c_str());
     // A name that is neither built in nor a .toml file is a bad value, as every other unknown
-    // name (--strategy, --env) is: usage. A grid file that is wrong is bad input.
-    const bool is_file = grid_name.size() > 5 && grid_name.compare(grid_name.size() - 5, 5, ".toml") == 0;
-    return is_file ? tools::kExitBadInput : tools::kExitUsage;
+    // name (--strategy, --env) is: usage (the Error's kind). A grid file that is wrong is bad input.
+    return tools::exit_status(grid.error());
+  }
+  // load_grid refused a grid whose missions clash, and the built-in grids have none; checked
+  // before anything is created all the same.
+  const auto expanded = expand(grid.value());
+  if (!expanded) {
+    std::fprintf(stderr, "commap-experiment plan: %s\n", expanded.error().message.c_str());
+    return tools::exit_status(expanded.error());
   }
   if (const auto in = tools::overwritten_input(jobs_path, {grid_name})) {
     std::fprintf(stderr, "commap-experiment plan: -o %s: is the grid file %s; refusing to overwrite it\n", jobs_path.c_str(), in->c_str());
@@ -119,7 +125,7 @@ int run_plan(const std::string& grid_name, const std::string& jobs_path, const s
   if (!fs::path(jobs_path).parent_path().empty()) fs::create_directories(fs::path(jobs_path).parent_path(), ec);
 
   const Grid& g = grid.value();
-  const std::vector<Job> jobs = expand(g);
+  const std::vector<Job>& jobs = expanded.value();
   std::string lines;
   std::string table = "job\tname\tenv\trobots\tstrategy\tseed\tminutes\tvariant\tgrid\trows\n";
   for (std::size_t i = 0; i < jobs.size(); ++i) {

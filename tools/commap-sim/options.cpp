@@ -67,26 +67,28 @@ std::string shortest(double v) {
 
 }  // namespace
 
-std::string check_options(const SimOptions& o) {
+Status check_options(const SimOptions& o) {
   char buf[256];
+  // Every refusal here is the command line's (exit 2).
+  const auto usage = [](const char* m) { return Error{m, Error::Kind::kUsage}; };
   if (o.robots < 1 || o.robots > static_cast<int>(firmware::kMaxTeam)) {
     std::snprintf(buf, sizeof buf, "--robots: %d is outside 1..%zu", o.robots, firmware::kMaxTeam);
-    return buf;
+    return usage(buf);
   }
   if (o.strategy == firmware::Strategy::kPm && o.robots % 2 != 0) {
     std::snprintf(buf, sizeof buf, "--robots: PM pairs a leader with a follower, so it needs an even team; got %d",
                   o.robots);
-    return buf;
+    return usage(buf);
   }
-  if (o.group != 0 && o.strategy != firmware::Strategy::kRm) return "--group: only with --strategy rm";
+  if (o.group != 0 && o.strategy != firmware::Strategy::kRm) return usage("--group: only with --strategy rm");
   if (o.strategy == firmware::Strategy::kRm && o.robots < 2) {
     std::snprintf(buf, sizeof buf, "--robots: RM groups a leader with followers, so it needs 2 or more; got %d", o.robots);
-    return buf;
+    return usage(buf);
   }
   if (o.strategy == firmware::Strategy::kRm && o.group > o.robots) {
     // Not quietly shrunk to the team: --group 5 with 4 robots would be an RM-4 mission named RM-5.
     std::snprintf(buf, sizeof buf, "--group: %d is more than the team's %d robots", o.group, o.robots);
-    return buf;
+    return usage(buf);
   }
   if (o.strategy == firmware::Strategy::kRm) {
     const int g = rm_group(o);
@@ -94,14 +96,14 @@ std::string check_options(const SimOptions& o) {
     if (g < 2 || g > static_cast<int>(firmware::kMaxRmFollowers) + 1) {
       std::snprintf(buf, sizeof buf, "--group: %d is outside 2..%zu (a leader and 1 to %zu followers)", g,
                     firmware::kMaxRmFollowers + 1, firmware::kMaxRmFollowers);
-      return buf;
+      return usage(buf);
     }
     if (groups > static_cast<int>(firmware::kMaxRmLeaders) || last < 2) {
       std::snprintf(buf, sizeof buf,
                     "--robots %d --group %d: RM needs 1 or 2 groups of at least 2 robots (the seed's at most 2 "
                     "leaders); that makes %d group(s), the last of %d",
                     o.robots, g, groups, last);
-      return buf;
+      return usage(buf);
     }
   }
   if (o.strategy == firmware::Strategy::kRand && o.robots < 2) {
@@ -109,53 +111,53 @@ std::string check_options(const SimOptions& o) {
     // mission ran to its end to say so.
     std::snprintf(buf, sizeof buf, "--robots: RAND measures the signal between teammates, so it needs 2 or more; got %d",
                   o.robots);
-    return buf;
+    return usage(buf);
   }
   if (o.strategy == firmware::Strategy::kGraph && o.robots < 2) {
     std::snprintf(buf, sizeof buf, "--robots: the graph strategy measures links between robots, so it needs 2 or more; got %d",
                   o.robots);
-    return buf;
+    return usage(buf);
   }
   if (!(o.graph_cell_m >= 0.5 && o.graph_cell_m <= 50.0)) {
     std::snprintf(buf, sizeof buf, "--graph-cell: %s m is outside 0.5..50", shortest(o.graph_cell_m).c_str());
-    return buf;
+    return usage(buf);
   }
   if (!(o.graph_range_m > 0.0 && o.graph_range_m <= 1000.0)) {
     std::snprintf(buf, sizeof buf, "--graph-range: %s m is outside (0, 1000]", shortest(o.graph_range_m).c_str());
-    return buf;
+    return usage(buf);
   }
   if (!(o.minutes >= kMinMinutes) || o.minutes > kMaxMinutes) {
     std::snprintf(buf, sizeof buf, "--minutes: %s is outside [%g, %g]", shortest(o.minutes).c_str(), kMinMinutes,
                   kMaxMinutes);
-    return buf;
+    return usage(buf);
   }
   if (!(o.loss >= 0.0 && o.loss <= 1.0)) {
     std::snprintf(buf, sizeof buf, "--loss: %s is not a fraction in [0, 1]", shortest(o.loss).c_str());
-    return buf;
+    return usage(buf);
   }
   if (!(o.pose_noise_m >= 0.0 && o.pose_noise_m <= 10.0)) {
     std::snprintf(buf, sizeof buf, "--pose-noise: %s m is outside [0, 10]", shortest(o.pose_noise_m).c_str());
-    return buf;
+    return usage(buf);
   }
   for (std::size_t i = 0; i < o.kills.size(); ++i) {
     const Kill& k = o.kills[i];
     if (k.robot < 0 || k.robot >= o.robots) {
       std::snprintf(buf, sizeof buf, "--kill %d@%g: there is no robot %d in a team of %d (ids 0..%d)", k.robot,
                     k.minute, k.robot, o.robots, o.robots - 1);
-      return buf;
+      return usage(buf);
     }
     if (!(k.minute >= 0.0) || k.minute > o.minutes) {
       std::snprintf(buf, sizeof buf, "--kill %d@%g: minute %g is outside the %g-minute mission", k.robot, k.minute,
                     k.minute, o.minutes);
-      return buf;
+      return usage(buf);
     }
     for (std::size_t j = 0; j < i; ++j)
       if (o.kills[j].robot == k.robot) {
         std::snprintf(buf, sizeof buf, "--kill: robot %d is killed twice", k.robot);
-        return buf;
+        return usage(buf);
       }
   }
-  return "";
+  return Done{};
 }
 
 std::optional<int> parse_options(int argc, char** argv, SimOptions* out) {
@@ -254,9 +256,9 @@ std::optional<int> parse_options(int argc, char** argv, SimOptions* out) {
                                 : estimation::MeanKind::kMapAware;
   o.kills.clear();
   for (const std::string& k : kills) o.kills.push_back(*parse_kill(k));
-  if (const std::string e = check_options(o); !e.empty()) {
-    std::fprintf(stderr, "commap-sim: %s\n", e.c_str());
-    return tools::kExitUsage;
+  if (const Status s = check_options(o); !s) {
+    std::fprintf(stderr, "commap-sim: %s\n", s.error().message.c_str());
+    return tools::exit_status(s.error());
   }
   return std::nullopt;
 }

@@ -71,8 +71,9 @@ std::optional<Kill> parse_kill(const std::string& text);
 // (0 after --help; 2 for bad usage, with the message printed on stderr).
 std::optional<int> parse_options(int argc, char** argv, SimOptions* out);
 
-// The checks between flags (parse_options runs them too): "" or what is wrong, naming the flag.
-std::string check_options(const SimOptions& o);
+// The checks between flags (parse_options runs them too): Done, or an Error of kind kUsage
+// naming the flag and what is wrong.
+Status check_options(const SimOptions& o);
 
 // The files a run writes into --out, summary.json last: its presence says the run finished.
 inline constexpr std::array<const char*, 6> kOutputNames = {"metrics.csv", "trajectories.csv", "map.cmap", "metrics.png", "map.png",

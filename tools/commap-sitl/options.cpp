@@ -88,9 +88,9 @@ std::optional<int> parse_options(int argc, char** argv, SitlOptions* out) {
     for (const std::string& k : *texts) into->push_back(*sim::parse_kill(k));
   for (const std::string& r : reports) o.reports_at.push_back(*tools::parse_decimal(r));
   // commap-sim's checks of the team and the mission length.
-  if (const std::string e = sim::check_options(t); !e.empty()) {
-    std::fprintf(stderr, "commap-sitl: %s\n", e.c_str());
-    return tools::kExitUsage;
+  if (const Status s = sim::check_options(t); !s) {
+    std::fprintf(stderr, "commap-sitl: %s\n", s.error().message.c_str());
+    return tools::exit_status(s.error());
   }
   if (!(o.watchdog_s == 0.0 || (o.watchdog_s >= 0.1 && o.watchdog_s <= 60.0))) {
     std::fprintf(stderr, "commap-sitl: --watchdog: %g s is neither 0 nor within 0.1..60\n", o.watchdog_s);
