@@ -201,19 +201,20 @@ TEST(CommapSitl, BadUsageIsRefusedBeforeAnythingRuns) {
 
 TEST(CommapSitl, ATinyMissionAndTheWorldsErrorsAreRefusedBeforeAnythingRuns) {
   // Issue 21: the bench shares commap-sim's --minutes bounds and SimWorld::load, whose Error
-  // (printed with commap-sim's prefix, as it always was) carries the exit code.
+  // carries the exit code; it is printed after commap-sitl's name, as every other message of
+  // the bench (it began "commap-sim:", the loader's program, not the one the user ran).
   if (!built()) GTEST_SKIP() << "build/commap or build/commap-sitl is not built";
   test::ScratchDir dir("sitl-world");
   const std::string out = " --quiet --out '" + dir("o") + "'";
   for (const auto& [args, status, expect] : std::vector<std::tuple<std::string, int, std::string>>{
            {"--minutes 1e-300", 2, "commap-sitl: --minutes: 1e-300 is outside [0.001, 600]\n"},
            {"--env atlantis", 2,
-            "commap-sim: --env: unknown environment 'atlantis': expected one of office, cluttered, willow, grass, or a map "
+            "commap-sitl: --env: unknown environment 'atlantis': expected one of office, cluttered, willow, grass, or a map "
             "file ending in .yaml\n"},
            {"--env " + dir("missing.yaml"), 1,
-            "commap-sim: --env: map YAML: " + dir("missing.yaml") + ": cannot open: No such file or directory\n"},
+            "commap-sitl: --env: map YAML: " + dir("missing.yaml") + ": cannot open: No such file or directory\n"},
            {"--signal path_loss=-2", 2,
-            "commap-sim: --signal path_loss=-2: signal.path_loss: must be a number >= 0 and <= 20, got -2\n"}}) {
+            "commap-sitl: --signal path_loss=-2: signal.path_loss: must be a number >= 0 and <= 20, got -2\n"}}) {
     const test::ToolRun r = test::run_tool("commap-sitl", args + out);
     EXPECT_EQ(r.status, status) << args << "\n" << r.out;
     EXPECT_EQ(r.out, expect) << args;

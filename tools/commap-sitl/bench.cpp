@@ -197,8 +197,9 @@ int run_bench(const SitlOptions& o) {
   ws.test_pairs = 0;  // the bench scores nothing: the leaders' maps are the result
   auto loaded = sim::SimWorld::load(ws);
   if (!loaded) {
-    // With commap-sim's prefix, byte for byte as when SimWorld::load printed it itself.
-    std::fprintf(stderr, "commap-sim: %s\n", loaded.error().message.c_str());
+    // After this program's name, as its other messages: the loader is commap-sim's, the
+    // program is not (issue 21: it printed "commap-sim: --env: ...").
+    std::fprintf(stderr, "commap-sitl: %s\n", loaded.error().message.c_str());
     return tools::exit_status(loaded.error());
   }
   auto world = std::move(loaded.value());
