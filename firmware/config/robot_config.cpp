@@ -251,7 +251,9 @@ Status parse_limits(const Ctx& ctx, const toml::table& t, MissionLimits& l) {
   // Physical ranges: a TurtleBot 2 drives at most 0.7 m/s and turns at most 180 deg/s. No range
   // is wider than the mission's own check() (firmware/mission/config.cpp): a config this parser
   // accepts is one Node::create takes.
-  if (Status s = number(ctx, t, p, "minutes", 0, 24 * 60, true, l.minutes); !s) return s;
+  // At least one period of the robot's loop, as commap-sim's --minutes (issue 21: 1e-300 was
+  // taken, a mission over before it began).
+  if (Status s = number(ctx, t, p, "minutes", kMinMissionMinutes, 24 * 60, false, l.minutes); !s) return s;
   if (Status s = number(ctx, t, p, "cruise_m_s", 0, 0.7, true, l.cruise_m_s); !s) return s;
   if (Status s = number(ctx, t, p, "max_turn_rad_s", 0, std::numbers::pi, true, l.max_turn_rad_s); !s) return s;
   if (Status s = number(ctx, t, p, "poll_period_s", 0, 600, false, l.poll_period_s); !s) return s;

@@ -40,7 +40,7 @@ the mission and writes the final report.
                               required (x and y); the start pose in the map frame (m, rad)
 
 [mission.limits]              all optional; the seed paper's values are the defaults
-  minutes = 30.0              mission length, then the final merge (0 < m <= 1440)
+  minutes = 30.0              mission length, then the final merge (0.001 <= m <= 1440)
   cruise_m_s = 0.45           driving speed (0 < v <= 0.7, the base's limit)
   max_turn_rad_s = 1.2        turn rate (0 < w <= pi)
   poll_period_s = 0.0         0: the seed's table for the team size and strategy (0..600)

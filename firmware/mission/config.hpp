@@ -61,8 +61,14 @@ double seed_d_min_m(std::size_t team_size);
 // RM's n_w: 3 |R_f|, 2 |R_f|, |R_f| waypoints for 2, 4, 6 robots (at most 12).
 int seed_rm_waypoints(std::size_t team_size, std::size_t followers);
 
+// The shortest mission a robot's config (mission.limits.minutes) and commap-sim's --minutes
+// accept: 0.001 minutes (60 ms), one period of the 20 ms loop (firmware/loop/scheduler.hpp)
+// rounded up to a number that prints as typed. Anything shorter (1e-300) is a mistyped value,
+// not a mission.
+inline constexpr double kMinMissionMinutes = 0.001;
+
 struct MissionLimits {
-  double minutes = 30.0;          // mission length; then the final merge
+  double minutes = 30.0;          // mission length; then the final merge (kMinMissionMinutes..1440 in a config)
   double cruise_m_s = 0.45;       // a TurtleBot 2's cruise speed (the seed authors' 0.45 m/s)
   double max_turn_rad_s = 1.2;
   double poll_period_s = 0.0;     // 0: the seed's table for this team size and strategy

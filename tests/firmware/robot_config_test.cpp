@@ -6,6 +6,7 @@
 #include <cstring>
 #include <unistd.h>
 
+#include <algorithm>
 #include <cmath>
 #include <cstdlib>
 #include <fstream>
@@ -337,13 +338,35 @@ TEST(RobotConfig, TheParsersRangesAreWithinTheMissionsCheck) {
   }
 }
 
+// Issue 21: a mission shorter than one period of the robot's 20 ms loop (1e-300 minutes, a
+// mistyped value) was taken; refused as commap-sim's --minutes refuses it, with the file, the
+// line, the key and the range. 0.001 itself, and 0.0010 as typed, are missions.
+TEST(RobotConfig, MinutesBelowOnePeriodOfTheLoopAreRefused) {
+  const std::string lim = std::string(kMinimal) + "[mission.limits]\n";
+  const std::size_t line = static_cast<std::size_t>(std::count(lim.begin(), lim.end(), '\n')) + 1;
+  for (const char* v : {"1e-300", "0", "-1"})
+    EXPECT_EQ(error_of(lim + "minutes = " + v + "\n"), "robot.toml:" + std::to_string(line) +
+                                                         ":11: mission.limits.minutes: must be a number >= 0.001 and <= 1440, got " + v)
+        << v;
+  // Shown as toml++ prints a double (0.00050000000000000001), as every float in these messages.
+  for (const char* v : {"0.0005", "0.00099", "0.000999999"})
+    EXPECT_CONFIG_ERROR(lim + "minutes = " + v + "\n", "mission.limits.minutes: must be a number >= 0.001 and <= 1440, got 0.000");
+  for (const char* v : {"0.001", "0.0010", "1440"}) {
+    const auto r = parse_robot_config(lim + "minutes = " + v + "\n", "robot.toml");
+    ASSERT_TRUE(r.ok()) << v << ": " << r.error().message;
+    EXPECT_EQ(r.value().mission.limits.minutes, std::stod(v));
+    EXPECT_TRUE(check(r.value().mission).ok()) << v;
+  }
+  EXPECT_EQ(kMinMissionMinutes, 0.001);
+}
+
 TEST(RobotConfig, NumbersOutOfPhysicalRange) {
   const std::string lim = std::string(kMinimal) + "[mission.limits]\n";
   EXPECT_CONFIG_ERROR(lim + "cruise_m_s = -0.2\n", "mission.limits.cruise_m_s: must be a number > 0 and <= 0.7, got -0.2");
   EXPECT_CONFIG_ERROR(lim + "cruise_m_s = 0.8\n", "mission.limits.cruise_m_s: must be a number > 0 and <= 0.7");
   EXPECT_CONFIG_ERROR(lim + "cruise_m_s = nan\n", "mission.limits.cruise_m_s: must be a number > 0 and <= 0.7, got nan");
-  EXPECT_CONFIG_ERROR(lim + "minutes = inf\n", "mission.limits.minutes: must be a number > 0");
-  EXPECT_CONFIG_ERROR(lim + "minutes = \"30\"\n", "mission.limits.minutes: must be a number > 0 and <= 1440, got \"30\"");
+  EXPECT_CONFIG_ERROR(lim + "minutes = inf\n", "mission.limits.minutes: must be a number >= 0.001");
+  EXPECT_CONFIG_ERROR(lim + "minutes = \"30\"\n", "mission.limits.minutes: must be a number >= 0.001 and <= 1440, got \"30\"");
   EXPECT_CONFIG_ERROR(lim + "max_turn_rad_s = 0\n", "mission.limits.max_turn_rad_s: must be a number > 0");
   EXPECT_CONFIG_ERROR(lim + "candidates = 0\n", "mission.limits.candidates: must be an integer from 1 to 10000, got 0");
   EXPECT_CONFIG_ERROR(lim + "candidates = 10001\n", "mission.limits.candidates: must be an integer from 1 to 10000");

@@ -62,7 +62,7 @@ inline constexpr double kMaxMinutes = 600.0;
 // (firmware/loop/scheduler.hpp, 50 Hz), rounded up to a number that prints as typed. Anything
 // shorter is no mission (1e-300 is a mistyped value): refused up front, as 0 is, instead of
 // running the 10 s final merge only to report that the team took no readings.
-inline constexpr double kMinMinutes = 0.001;
+inline constexpr double kMinMinutes = firmware::kMinMissionMinutes;  // the robot config's own bound
 
 // "ID@MIN" with ID a decimal robot id and MIN finite minutes; nullopt when malformed.
 std::optional<Kill> parse_kill(const std::string& text);
