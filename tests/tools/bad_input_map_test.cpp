@@ -209,7 +209,8 @@ TEST_F(BadInputMap, BadOptionsExitWithTwo) {
 TEST_F(BadInputMap, LoadEnvErrorsKeepTheirMessagesAndExitCodesInEverySubcommand) {
   // Issue 21: load_env returns an Error whose kind is the exit code; fit, render, predict and
   // score print it after the program's name, byte for byte as when it printed and set an int.
-  // commap-map takes no --signal. serve says, in addition, that the map cannot be served (exit 1).
+  // commap-map takes no --signal. serve says, in addition, that the map cannot be served, and
+  // exits as the others do (2; it exited 1 before issue 21's last items).
   fit("m.cmap");
   spit(dir_("p.csv"), "x_src,y_src,x_dst,y_dst\n1,1,2,2\n");
   const std::string missing = dir_("missing.yaml");
@@ -229,7 +230,7 @@ TEST_F(BadInputMap, LoadEnvErrorsKeepTheirMessagesAndExitCodesInEverySubcommand)
         << sub;
   }
   const ToolRun r = map_tool("serve " + dir_("m.cmap") + " --env atlantis", "exec </dev/null;");
-  EXPECT_EQ(r.status, 1) << r.out;
+  EXPECT_EQ(r.status, 2) << r.out;
   EXPECT_EQ(r.out,
             "commap-map: --env atlantis: unknown environment 'atlantis': expected one of office, cluttered, willow, grass, "
             "or a map file ending in .yaml\n"

@@ -348,11 +348,26 @@ TEST_F(CommapMapServe, AMapThatDoesNotLoadIsNamedAtStart) {
   r = run_tool("commap-map", "serve " + dir_("none.cmap") + " < /dev/null");
   EXPECT_EQ(r.status, 1);
   EXPECT_NE(r.out.find("commap-map: " + dir_("none.cmap") + ": cannot open"), std::string::npos) << r.out;
-  // An environment that does not load: its own message, then serve's, and exit 1 (not 2).
+  // An environment that does not load: its own message, then serve's.
   r = run_tool("commap-map", "serve " + cmap_ + " --env nosuch < /dev/null");
-  EXPECT_EQ(r.status, 1);
   EXPECT_NE(r.out.find("commap-map: --env nosuch: cannot be loaded (the message above says why)"), std::string::npos)
       << r.out;
+}
+
+TEST_F(CommapMapServe, AnUnknownEnvironmentNameAtStartIsBadUsage) {
+  // Issue 21: an --env that is no environment name and no .yaml is the command line's mistake,
+  // exit 2 as in fit, predict, render and score; serve exited 1. Its messages are unchanged. A
+  // map YAML that does not load is a file that is wrong: still 1.
+  auto r = run_tool("commap-map", "serve " + cmap_ + " --env nosuch < /dev/null");
+  EXPECT_EQ(r.status, 2) << r.out;
+  EXPECT_EQ(r.out,
+            "commap-map: --env nosuch: unknown environment 'nosuch': expected one of office, cluttered, willow, grass, "
+            "or a map file ending in .yaml\n"
+            "commap-map: --env nosuch: cannot be loaded (the message above says why)\n");
+  EXPECT_EQ(run_tool("commap-map", "predict " + cmap_ + " --env nosuch --pairs " + dir_("r.csv")).status, 2);
+  r = run_tool("commap-map", "serve " + cmap_ + " --env " + dir_("missing.yaml") + " < /dev/null");
+  EXPECT_EQ(r.status, 1) << r.out;
+  EXPECT_NE(r.out.find("commap-map: --env " + dir_("missing.yaml") + ": cannot be loaded"), std::string::npos) << r.out;
 }
 
 TEST_F(CommapMapServe, ReadingsGivesBackTheStoredReadingsExactly) {

@@ -16,6 +16,7 @@
 #include "common/le_bytes.hpp"
 #include "planning/wall_count.hpp"
 #include "tools/commap-map/map_tool.hpp"
+#include "tools/lib/cli.hpp"
 #include "tools/lib/link_score.hpp"
 #include "tools/lib/serve_protocol.hpp"
 
@@ -95,7 +96,10 @@ Status load(const std::string& cmap, const std::string& env_name, Served& out) {
   if (!env) {
     // On stderr as before, while a refused reload tells the client only that it was refused.
     std::fprintf(stderr, "commap-map: %s\n", env.error().message.c_str());
-    return Error{"--env " + use_env + ": cannot be loaded (the message above says why)"};
+    // Its kind passed on when the name was an argument (an unknown --env name: bad usage, exit 2,
+    // as every other tool); the environment the map itself records is the file's, bad input.
+    return Error{"--env " + use_env + ": cannot be loaded (the message above says why)",
+                 env_name.empty() ? Error::Kind::kBadInput : env.error().kind};
   }
   out.fitted.env = std::move(env).value();
   warn_if_other_env(cmap, out.fitted.meta, *out.fitted.env);
@@ -289,7 +293,7 @@ int run_serve(const std::string& cmap, const std::string& env_name) {
   auto current = std::make_unique<Served>();
   if (const Status st = load(cmap, env_name, *current); !st) {
     std::fprintf(stderr, "commap-map: %s\n", st.error().message.c_str());
-    return 1;
+    return tools::exit_status(st.error());
   }
   // A client that goes away must end this process with an error, not a signal.
   std::signal(SIGPIPE, SIG_IGN);
