@@ -184,6 +184,29 @@ TEST(CommapRssiTool, PeerIdsAreValidated) {
   EXPECT_EQ(run_tool("").status, 2);  // neither IFACE nor --replay
 }
 
+// Found by the careless-user review (round 5): --count took CLI11's NonNegativeNumber, so 0x10
+// was 16 polls, -1 was refused with a 309-digit upper bound and 1.5 with "Could not convert";
+// and --count or --period-ms with --replay were silently ignored (every record printed).
+TEST(CommapRssiTool, CountIsAWholeDecimalAndPollingFlagsNeedAnInterface) {
+  for (const char* bad : {"-1", "1.5", "1e3", "0x10", "99999999999999999999"}) {
+    const ToolRun r = run_tool(std::string("commapnone0 --count ") + bad);
+    EXPECT_EQ(r.status, 2) << bad << "\n" << r.err;
+    EXPECT_EQ(r.err.rfind(std::string("commap-rssi: --count: must be a whole decimal number from 0 to 1000000000, got '") +
+                              bad + "'",
+                          0),
+              0u)
+        << r.err;
+  }
+  const std::string replay = "--replay tests/hal/data/nl80211_one_station.nlcap ";
+  for (const char* flag : {"--count 3", "--period-ms 10"}) {
+    const ToolRun r = run_tool(replay + flag);
+    EXPECT_EQ(r.status, 2) << flag << "\n" << r.err;
+    EXPECT_EQ(r.out, "") << flag;
+    EXPECT_NE(r.err.find("only when polling an interface, not with --replay"), std::string::npos) << r.err;
+  }
+  EXPECT_EQ(run_tool(replay).status, 0);
+}
+
 // --capture onto an existing file with an interface that does not exist: exit 1, and the old
 // capture is untouched (it was cut to the 8-byte magic) with no temporary file left beside it.
 TEST(CommapRssiTool, FailedCaptureKeepsTheExistingFile) {

@@ -33,6 +33,8 @@ using commap::tools::kExitUsage;
 namespace nl = commap::hal::nl;
 
 constexpr unsigned kMaxRobotId = 65535;
+// --count: a billion polls is 31 years at the default period, and far below long's range.
+constexpr long long kMaxPolls = 1000000000;
 
 void print_station(const nl::StationInfo& s, const PeerTable& peers) {
   char line[256];
@@ -202,7 +204,10 @@ int main(int argc, char** argv) {
   app.add_option("--replay", replay_path, "parse a capture file instead of polling");
   app.add_option("--capture", capture_path, "also save the raw kernel replies to this file");
   app.add_option("--period-ms", period_ms, "poll period in milliseconds")->check(commap::tools::whole_in(1, 3600000));
-  app.add_option("--count", count, "number of polls (0: until interrupted)")->check(CLI::NonNegativeNumber);
+  // A whole decimal as every tool's counts: CLI11's NonNegativeNumber took 0x10 and answered -1
+  // with a 309-digit bound, and its conversion error said nothing of what a count is.
+  app.add_option("--count", count, "number of polls (0: until interrupted)")
+      ->check(commap::tools::whole_in(0, kMaxPolls));
   app.add_option("--peer", peer_args, "MAC=ROBOT_ID, adds \"robot_id\" to that peer's lines");
   int exit_code = kExitOk;
   if (!commap::tools::parse_cli(app, argc, argv, &exit_code)) return exit_code;
@@ -228,6 +233,14 @@ int main(int argc, char** argv) {
       std::fprintf(stderr, "commap-rssi: --replay takes no IFACE and no --capture\n");
       return kExitUsage;
     }
+    // A replay reads the whole capture at once: a --count or --period-ms given with it was
+    // silently ignored (the user asked for 3 polls and got every record).
+    for (const char* polling : {"--count", "--period-ms"})
+      if (app.count(polling) > 0) {
+        std::fprintf(stderr, "commap-rssi: %s: only when polling an interface, not with --replay (it prints every record)\n",
+                     polling);
+        return kExitUsage;
+      }
     return replay(replay_path, peers);
   }
   if (iface.empty()) {
