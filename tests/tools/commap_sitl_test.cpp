@@ -8,6 +8,7 @@
 
 #include <filesystem>
 #include <string>
+#include <tuple>
 #include <utility>
 #include <vector>
 
@@ -196,6 +197,28 @@ TEST(CommapSitl, BadUsageIsRefusedBeforeAnythingRuns) {
   const test::ToolRun no_binary = test::run_tool("commap-sitl", "--commap /nonexistent/commap" + out);
   EXPECT_EQ(no_binary.status, 1) << no_binary.out;
   EXPECT_NE(no_binary.out.find("/nonexistent/commap"), std::string::npos) << no_binary.out;
+}
+
+// Found by the careless-user review (round 5): the bench loads its world through commap-sim's
+// code, whose messages began "commap-sim: " (`commap-sitl --signal-file DIR` said "commap-sim:
+// --signal-file: DIR: is a directory"); and --fifo-priority 1.5 was CLI11's "Value 1.5 not in
+// range 0 to 99", which contradicts the value given.
+TEST(CommapSitl, WorldAndPriorityMessagesNameTheBench) {
+  if (!built()) GTEST_SKIP() << "build/commap or build/commap-sitl is not built";
+  test::ScratchDir dir("sitl-names");
+  std::filesystem::create_directories(dir("folder"));
+  const std::string out = " --out '" + dir("o") + "'";
+  for (const auto& [args, status, expect] : std::vector<std::tuple<std::string, int, std::string>>{
+           {"--env nowhere", 2, "commap-sitl: --env: unknown environment 'nowhere'"},
+           {"--signal-file '" + dir("folder") + "'", 1, "commap-sitl: --signal-file: " + dir("folder") + ": is a directory"},
+           {"--signal no_such_key=1", 2, "commap-sitl: --signal no_such_key=1: "},
+           {"--fifo-priority 1.5", 2, "commap-sitl: --fifo-priority: must be a whole decimal number from 0 to 99, got '1.5'"}}) {
+    const test::ToolRun r = test::run_tool("commap-sitl", args + out);
+    EXPECT_EQ(r.status, status) << args << "\n" << r.out;
+    EXPECT_EQ(r.out.rfind(expect, 0), 0u) << args << "\n" << r.out;
+    EXPECT_EQ(r.out.find("commap-sim:"), std::string::npos) << args << "\n" << r.out;
+  }
+  EXPECT_FALSE(std::filesystem::exists(dir("o"))) << "a refused run made its --out";
 }
 
 }  // namespace

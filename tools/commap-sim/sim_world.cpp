@@ -123,7 +123,7 @@ Result<std::unique_ptr<SimWorld>> SimWorld::create(planning::LoadedMap map, cons
   return w;
 }
 
-std::unique_ptr<SimWorld> SimWorld::load(const WorldSettings& s, int* exit_code) {
+std::unique_ptr<SimWorld> SimWorld::load(const WorldSettings& s, int* exit_code, const char* program) {
   *exit_code = tools::kExitBadInput;
   auto yaml = planning::resolve_environment(s.env);
   if (!yaml.ok()) {
@@ -131,19 +131,19 @@ std::unique_ptr<SimWorld> SimWorld::load(const WorldSettings& s, int* exit_code)
     // missing input.
     const bool known = s.env == "willow" || s.env == "grass" || s.env == "office" || s.env == "cluttered";
     if (!known) *exit_code = tools::kExitUsage;
-    std::fprintf(stderr, "commap-sim: --env: %s\n", yaml.error().message.c_str());
+    std::fprintf(stderr, "%s: --env: %s\n", program, yaml.error().message.c_str());
     return nullptr;
   }
   auto map = planning::load_map(yaml.value());
   if (!map.ok()) {
-    std::fprintf(stderr, "commap-sim: --env: %s\n", map.error().message.c_str());
+    std::fprintf(stderr, "%s: --env: %s\n", program, map.error().message.c_str());
     return nullptr;
   }
   hal::fake::SignalParams p = hal::fake::paper_signal_params();
   if (!s.signal_file.empty()) {
     auto r = hal::fake::load_signal_params(s.signal_file, p);
     if (!r.ok()) {
-      std::fprintf(stderr, "commap-sim: --signal-file: %s\n", r.error().message.c_str());
+      std::fprintf(stderr, "%s: --signal-file: %s\n", program, r.error().message.c_str());
       return nullptr;
     }
     p = r.value();
@@ -152,7 +152,7 @@ std::unique_ptr<SimWorld> SimWorld::load(const WorldSettings& s, int* exit_code)
   const Status st = hal::fake::apply_signal_settings(s.signal_settings, signal);
   if (!st.ok()) {
     // The message names the setting already ("--signal key=value: ...").
-    std::fprintf(stderr, "commap-sim: %s\n", st.error().message.c_str());
+    std::fprintf(stderr, "%s: %s\n", program, st.error().message.c_str());
     *exit_code = tools::kExitUsage;
     return nullptr;
   }
@@ -163,15 +163,15 @@ std::unique_ptr<SimWorld> SimWorld::load(const WorldSettings& s, int* exit_code)
   for (double t : sp.tx_offset_db) loudest = std::max(loudest, t);
   if (!(sp.p_d0_dbm + loudest > sp.cutoff_dbm)) {
     std::fprintf(stderr,
-                 "commap-sim: --signal: p_d0_dbm %g dBm (the signal at d0_m = %g m%s) is not above cutoff_dbm %g dBm: no "
+                 "%s: --signal: p_d0_dbm %g dBm (the signal at d0_m = %g m%s) is not above cutoff_dbm %g dBm: no "
                  "robot could ever hear another; raise p_d0_dbm or lower cutoff_dbm\n",
-                 sp.p_d0_dbm, sp.d0_m, loudest != 0.0 ? ", plus the largest tx offset" : "", sp.cutoff_dbm);
+                 program, sp.p_d0_dbm, sp.d0_m, loudest != 0.0 ? ", plus the largest tx offset" : "", sp.cutoff_dbm);
     *exit_code = tools::kExitUsage;
     return nullptr;
   }
   auto w = create(std::move(map.value()), signal, s);
   if (!w) {
-    std::fprintf(stderr, "commap-sim: --env %s: %s\n", s.env.c_str(), w.error().message.c_str());
+    std::fprintf(stderr, "%s: --env %s: %s\n", program, s.env.c_str(), w.error().message.c_str());
     return nullptr;
   }
   w.value()->yaml_ = yaml.value();

@@ -40,8 +40,9 @@ class SimWorld {
  public:
   // Loads and checks everything; on bad input prints the reason (naming the input) and returns
   // null with the exit code in *exit_code: 2 for a bad argument (unknown environment, bad
-  // --signal), 1 for a bad or missing file or a map the team does not fit in.
-  static std::unique_ptr<SimWorld> load(const WorldSettings& s, int* exit_code);
+  // --signal), 1 for a bad or missing file or a map the team does not fit in. `program` starts
+  // every message: commap-sitl loads its world here too, and its users saw "commap-sim: ...".
+  static std::unique_ptr<SimWorld> load(const WorldSettings& s, int* exit_code, const char* program = "commap-sim");
   // Over a grid already in memory (tests), or an Error naming what does not fit.
   static Result<std::unique_ptr<SimWorld>> create(planning::LoadedMap map, const hal::fake::TrueSignalSettings& signal,
                                                   const WorldSettings& s);

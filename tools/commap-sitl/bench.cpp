@@ -196,7 +196,7 @@ int run_bench(const SitlOptions& o) {
   ws.seed = team.seed;
   ws.test_pairs = 0;  // the bench scores nothing: the leaders' maps are the result
   int code = tools::kExitBadInput;
-  auto world = sim::SimWorld::load(ws, &code);
+  auto world = sim::SimWorld::load(ws, &code, "commap-sitl");
   if (!world) return code;
   if (const Status st = sim::prepare_out_dir(o.out_dir); !st) {
     std::fprintf(stderr, "commap-sitl: %s\n", st.error().message.c_str());

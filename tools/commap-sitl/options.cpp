@@ -62,7 +62,7 @@ std::optional<int> parse_options(int argc, char** argv, SitlOptions* out) {
   app.add_option("--fifo-priority", o.fifo_priority,
                  "1..99: each robot's loop thread at SCHED_FIFO (realtime.fifo_priority; needs root or CAP_SYS_NICE, "
                  "else each robot logs the refusal and runs without it); 0: the normal scheduler")
-      ->check(CLI::Range(0, 99))
+      ->check(tools::whole_in(0, 99))  // CLI11's Range said "Value 1.5 not in range 0 to 99"
       ->capture_default_str();
   app.footer(
       "Exit status: 0 every robot ran and ended as expected (a robot killed on purpose may end by its signal); 1 a "
