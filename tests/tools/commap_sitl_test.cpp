@@ -6,6 +6,7 @@
 // runs to the end and, solo, still writes its readings. Also: the bench's usage errors.
 #include <gtest/gtest.h>
 
+#include <algorithm>
 #include <filesystem>
 #include <string>
 #include <tuple>
@@ -219,6 +220,24 @@ TEST(CommapSitl, WorldAndPriorityMessagesNameTheBench) {
     EXPECT_EQ(r.out.find("commap-sim:"), std::string::npos) << args << "\n" << r.out;
   }
   EXPECT_FALSE(std::filesystem::exists(dir("o"))) << "a refused run made its --out";
+}
+
+// Found by the careless-user review (round 5): --report-at 0 sent SIGUSR1 as the robots started,
+// before they had installed its handler, and its default action ended every robot ("robot 0
+// ended with killed by USR1", exit 1). A due report now waits until every robot is ready; with
+// --watchdog 0 too, which used to give the robots no NOTIFY_SOCKET and so no READY to wait for.
+TEST(CommapSitl, AReportAtMinuteZeroWaitsForTheRobotsToStart) {
+  if (!built()) GTEST_SKIP() << "build/commap or build/commap-sitl is not built";
+  test::ScratchDir dir("sitl-report0");
+  const test::ToolRun r = test::run_tool(
+      "commap-sitl", "--robots 2 --strategy rand --minutes 0.1 --seed 3 --report-at 0 --watchdog 0 --out '" + dir("o") + "'");
+  EXPECT_EQ(r.status, 0) << r.out;
+  EXPECT_EQ(r.out.find("killed by USR1"), std::string::npos) << r.out;
+  const auto ready = r.out.find("robot 1 ready"), report = r.out.find("SIGUSR1 to every robot");
+  ASSERT_NE(report, std::string::npos) << r.out;
+  EXPECT_LT(std::max(r.out.find("robot 0 ready"), ready), report) << r.out;
+  for (const char* id : {"0", "1"})
+    EXPECT_TRUE(std::filesystem::exists(dir("o") + "/robot-" + id + "/report-" + id + ".txt")) << id;
 }
 
 }  // namespace

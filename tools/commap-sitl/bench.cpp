@@ -11,6 +11,7 @@
 #include <sys/wait.h>
 #include <unistd.h>
 
+#include <algorithm>
 #include <atomic>
 #include <chrono>
 #include <cstdarg>
@@ -282,15 +283,16 @@ int run_bench(const SitlOptions& o) {
   const std::string tag = "commap-sitl-" + std::to_string(::getpid()) + "-";
   for (Robot& r : robots) {
     std::vector<std::string> env;
-    if (o.watchdog_s > 0.0) {
-      r.notify_fd = open_notify_socket(tag + std::to_string(r.id));
-      if (r.notify_fd < 0) {
-        std::fprintf(stderr, "commap-sitl: robot %d: cannot open its notify socket\n", r.id);
-        return tools::kExitBadInput;
-      }
-      env.push_back("NOTIFY_SOCKET=@" + tag + std::to_string(r.id));
-      env.push_back("WATCHDOG_USEC=" + std::to_string(std::llround(o.watchdog_s * 1e6)));
+    // NOTIFY_SOCKET always, as systemd gives a Type=notify unit with or without WatchdogSec: the
+    // bench needs READY=1 to know a robot has its signal handlers (--report-at waits for it);
+    // WATCHDOG_USEC only with a watchdog, so --watchdog 0 gets no pings and no watchdog.
+    r.notify_fd = open_notify_socket(tag + std::to_string(r.id));
+    if (r.notify_fd < 0) {
+      std::fprintf(stderr, "commap-sitl: robot %d: cannot open its notify socket\n", r.id);
+      return tools::kExitBadInput;
     }
+    env.push_back("NOTIFY_SOCKET=@" + tag + std::to_string(r.id));
+    if (o.watchdog_s > 0.0) env.push_back("WATCHDOG_USEC=" + std::to_string(std::llround(o.watchdog_s * 1e6)));
     r.pid = spawn_logged({exe, "--config", r.config}, r.log, env);
     if (r.pid <= 0) {
       std::fprintf(stderr, "commap-sitl: cannot start %s\n", exe.c_str());
@@ -416,6 +418,10 @@ int run_bench(const SitlOptions& o) {
     }
     for (std::size_t k = 0; k < o.reports_at.size(); ++k) {
       if (report_done[k] || minute < o.reports_at[k]) continue;
+      // A robot installs its SIGUSR1 handler before READY=1; before that the signal's default
+      // action ends it, so --report-at 0 killed the whole team as it started. A due report
+      // waits until every running robot is ready (one that ends while starting is not waited for).
+      if (std::any_of(robots.begin(), robots.end(), [](const Robot& r) { return r.running && !r.ready; })) continue;
       report_done[k] = true;
       for (const Robot& r : robots)
         if (r.running) ::kill(r.pid, SIGUSR1);
@@ -436,7 +442,8 @@ int run_bench(const SitlOptions& o) {
         if (m.find("STOPPING=1") != std::string_view::npos) r.stopping = true;
       }
       const double since = now - std::max(r.last_ping_s, 0.0);
-      if (r.running && r.ready && !r.stopping && r.abort_at_s < 0 && r.last_ping_s >= 0 && since > o.watchdog_s) {
+      if (o.watchdog_s > 0.0 && r.running && r.ready && !r.stopping && r.abort_at_s < 0 && r.last_ping_s >= 0 &&
+          since > o.watchdog_s) {
         // As systemd on WatchdogSec: the watchdog signal (SIGABRT), then SIGCONT so a stopped
         // process gets it, and SIGKILL if it is not gone within TimeoutAbortSec.
         say("watchdog: robot %d silent for %.2f s (WatchdogSec=%gs): SIGABRT, as systemd does", r.id, since, o.watchdog_s);
