@@ -3,7 +3,9 @@
 
 #include <sodium.h>
 
+#include <algorithm>
 #include <cctype>
+#include <cstdio>
 
 #include "common/file_io.hpp"
 
@@ -17,23 +19,34 @@ TeamKey::TeamKey(std::span<const std::uint8_t, kKeyBytes> key) {
   for (std::size_t i = 0; i < kKeyBytes; ++i) key_[i] = key[i];
 }
 
+namespace {
+
+int hex_digit(char c) {
+  if (c >= '0' && c <= '9') return c - '0';
+  if (c >= 'a' && c <= 'f') return c - 'a' + 10;
+  if (c >= 'A' && c <= 'F') return c - 'A' + 10;
+  return -1;
+}
+
+}  // namespace
+
 Result<TeamKey> TeamKey::from_hex(std::string_view hex) {
   while (!hex.empty() && std::isspace(static_cast<unsigned char>(hex.front()))) hex.remove_prefix(1);
   while (!hex.empty() && std::isspace(static_cast<unsigned char>(hex.back()))) hex.remove_suffix(1);
+  // A character that is no digit is named before the count: a key saved with a byte order mark
+  // or in quotes was refused as "67 hexadecimal digits", which it does not have.
+  for (std::size_t i = 0; i < hex.size(); ++i)
+    if (hex_digit(hex[i]) < 0) {
+      char byte[16];
+      std::snprintf(byte, sizeof byte, " (byte 0x%02x)", static_cast<unsigned char>(hex[i]));
+      return Error{"team key: character " + std::to_string(i) + " is not a hexadecimal digit" +
+                   (std::isprint(static_cast<unsigned char>(hex[i])) ? std::string() : std::string(byte))};
+    }
   if (hex.size() != 2 * kKeyBytes)
     return Error{"team key: " + std::to_string(hex.size()) + " hexadecimal digits, expected 64"};
   std::array<std::uint8_t, kKeyBytes> k{};
-  auto digit = [](char c) -> int {
-    if (c >= '0' && c <= '9') return c - '0';
-    if (c >= 'a' && c <= 'f') return c - 'a' + 10;
-    if (c >= 'A' && c <= 'F') return c - 'A' + 10;
-    return -1;
-  };
-  for (std::size_t i = 0; i < kKeyBytes; ++i) {
-    const int hi = digit(hex[2 * i]), lo = digit(hex[2 * i + 1]);
-    if (hi < 0 || lo < 0) return Error{"team key: character " + std::to_string(2 * i + (hi < 0 ? 0 : 1)) + " is not a hexadecimal digit"};
-    k[i] = static_cast<std::uint8_t>(hi << 4 | lo);
-  }
+  for (std::size_t i = 0; i < kKeyBytes; ++i)
+    k[i] = static_cast<std::uint8_t>(hex_digit(hex[2 * i]) << 4 | hex_digit(hex[2 * i + 1]));
   return TeamKey(std::span<const std::uint8_t, kKeyBytes>(k));
 }
 
@@ -41,7 +54,13 @@ Result<TeamKey> TeamKey::from_file(const std::string& path) {
   auto bytes = read_file(path, 4096);
   if (!bytes.ok()) return bytes.error();
   const auto& b = bytes.value();
-  if (b.size() == kKeyBytes) return TeamKey(std::span<const std::uint8_t, kKeyBytes>(b.data(), kKeyBytes));
+  // 32 bytes are a raw key unless they are all hexadecimal digits and blanks: a hex key cut short
+  // (31 digits and a newline, a 16-byte key's 32 digits) was taken as a raw key, silently
+  // another key than the team's. A random raw key is all such bytes with odds of (28/256)^32.
+  const bool text = std::all_of(b.begin(), b.end(), [](std::uint8_t c) {
+    return hex_digit(static_cast<char>(c)) >= 0 || std::isspace(c);
+  });
+  if (b.size() == kKeyBytes && !text) return TeamKey(std::span<const std::uint8_t, kKeyBytes>(b.data(), kKeyBytes));
   auto key = from_hex(std::string_view(reinterpret_cast<const char*>(b.data()), b.size()));
   if (!key.ok()) return Error{path + ": " + key.error().message + " (a key file holds 64 hexadecimal digits or 32 raw bytes)"};
   return key;

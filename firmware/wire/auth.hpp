@@ -23,7 +23,8 @@ class TeamKey {
   // The 32 key bytes. Calls sodium_init() (idempotent): construct at initialisation.
   explicit TeamKey(std::span<const std::uint8_t, kKeyBytes> key);
   // A key file: exactly 64 hexadecimal digits (whitespace around them allowed), or exactly 32
-  // raw bytes. Refuses anything else with the file and what is wrong.
+  // raw bytes that are not all hexadecimal digits and whitespace (those are a hex key cut short).
+  // Refuses anything else with the file and what is wrong.
   static Result<TeamKey> from_file(const std::string& path);
   // Parses the hexadecimal form (for tests and configs).
   static Result<TeamKey> from_hex(std::string_view hex);

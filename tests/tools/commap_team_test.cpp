@@ -112,4 +112,28 @@ TEST(CommapTeam, BadKeyAndUsageAreRefused) {
   EXPECT_EQ(commap::test::run_tool("commap-team", "--team-key x --seconds nan").status, 2);
 }
 
+// Found by the careless-user review (round 5): a key file saved with a byte order mark was
+// refused as "67 hexadecimal digits, expected 64" (it has 64, and three bytes that are none);
+// and a hex key cut short to 32 bytes (31 digits and a newline) was taken as a raw key: another
+// key than the team's, so every teammate's message would have been refused as forged.
+TEST(CommapTeam, AKeyFileWithAByteOrderMarkOrCutShortSaysWhatIsWrong) {
+  if (access(tool_path("commap-team").c_str(), X_OK) != 0) GTEST_SKIP() << "commap-team not built";
+  ScratchDir dir("team-key-text");
+  spit(dir("bom.key"), "\xef\xbb\xbf" + std::string(kKeyHex) + "\n");
+  auto r = commap::test::run_tool("commap-team", "--team-key " + dir("bom.key") + " --seconds 0.1 --port 0");
+  EXPECT_EQ(r.status, 1) << r.out;
+  EXPECT_NE(r.out.find(dir("bom.key") + ": team key: character 0 is not a hexadecimal digit (byte 0xef)"), std::string::npos)
+      << r.out;
+  spit(dir("cut.key"), std::string(kKeyHex).substr(0, 31) + "\n");
+  r = commap::test::run_tool("commap-team", "--team-key " + dir("cut.key") + " --seconds 0.1 --port 0");
+  EXPECT_EQ(r.status, 1) << r.out;
+  EXPECT_NE(r.out.find(dir("cut.key") + ": team key: 31 hexadecimal digits, expected 64"), std::string::npos) << r.out;
+  // 32 raw bytes are still a key.
+  std::string raw;
+  for (int i = 0; i < 32; ++i) raw += static_cast<char>(i * 7 + 1);
+  spit(dir("raw.key"), raw);
+  r = commap::test::run_tool("commap-team", "--team-key " + dir("raw.key") + " --seconds 0.1 --port 0");
+  EXPECT_EQ(r.status, 0) << r.out;
+}
+
 }  // namespace
