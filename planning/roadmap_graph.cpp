@@ -8,6 +8,7 @@
 #include <cstdlib>
 #include <functional>
 #include <queue>
+#include <tuple>
 #include <utility>
 
 #include "common/file_io.hpp"
@@ -170,7 +171,8 @@ Result<RoadmapGraph> parse_roadmap(std::string_view text, const std::string& nam
   RoadmapGraph g;
   bool header = false;
   std::size_t pos = 0, line_no = 0;
-  std::vector<std::pair<int, int>> seen_edges, seen_links;
+  // Each edge and link with its line, so that one given twice is reported where it is.
+  std::vector<std::tuple<int, int, std::size_t>> seen_edges, seen_links;
   while (pos < text.size()) {
     std::size_t eol = text.find('\n', pos);
     if (eol == std::string_view::npos) eol = text.size();
@@ -215,7 +217,7 @@ Result<RoadmapGraph> parse_roadmap(std::string_view text, const std::string& nam
       if (a == b) return fail(at + what + ": joins node " + std::to_string(a) + " to itself");
       const std::pair<int, int> key{static_cast<int>(std::min(a, b)), static_cast<int>(std::max(a, b))};
       auto& seen = edge ? seen_edges : seen_links;
-      seen.push_back(key);
+      seen.emplace_back(key.first, key.second, line_no);
       if (edge) {
         if (g.edges.size() >= kMaxRoadmapEdges) return fail(at + "more than " + std::to_string(kMaxRoadmapEdges) + " edges");
         long cost = 1;
@@ -236,10 +238,14 @@ Result<RoadmapGraph> parse_roadmap(std::string_view text, const std::string& nam
   if (!header) return fail(name + ": empty: no 'roadmap 1' header");
   if (g.nodes.empty()) return fail(name + ": no nodes");
   for (auto* seen : {&seen_edges, &seen_links}) {
-    std::sort(seen->begin(), seen->end());
-    if (const auto d = std::adjacent_find(seen->begin(), seen->end()); d != seen->end())
-      return fail(name + ": " + (seen == &seen_edges ? "edge " : "link ") + std::to_string(d->first) + " " +
-                  std::to_string(d->second) + " is given twice");
+    std::sort(seen->begin(), seen->end());  // by the pair, then by line: the first of a pair comes first
+    const auto same_pair = [](const auto& x, const auto& y) {
+      return std::get<0>(x) == std::get<0>(y) && std::get<1>(x) == std::get<1>(y);
+    };
+    if (const auto d = std::adjacent_find(seen->begin(), seen->end(), same_pair); d != seen->end())
+      return fail(name + ":" + std::to_string(std::get<2>(*std::next(d))) + ": " + (seen == &seen_edges ? "edge " : "link ") +
+                  std::to_string(std::get<0>(*d)) + " " + std::to_string(std::get<1>(*d)) + " is given twice (first on line " +
+                  std::to_string(std::get<2>(*d)) + ")");
   }
   if (Status s = check_roadmap(g); !s) return fail(name + ": " + s.error().message);
   return g;

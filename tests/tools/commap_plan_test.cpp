@@ -98,6 +98,20 @@ TEST_F(CommapPlan, RefusesAnOutputThatIsAnInput) {
   }
 }
 
+// Found by the careless-user review (round 5): an edge or link given twice was reported as
+// "p.roadmap: edge 0 1 is given twice", the one roadmap error without a line (planning/README.md:
+// every error names the file and the line), in a file of hundreds of edges.
+TEST_F(CommapPlan, AnEdgeGivenTwiceNamesBothLines) {
+  spit(dir("twice.roadmap"), std::string(kPath4) + "# again, the other way round\nedge 2 1\n");
+  auto r = run_tool("commap-plan", "--roadmap " + dir("twice.roadmap"));
+  EXPECT_EQ(r.status, 1) << r.out;
+  EXPECT_NE(r.out.find(dir("twice.roadmap") + ":14: edge 1 2 is given twice (first on line 7)"), std::string::npos) << r.out;
+  spit(dir("links.roadmap"), std::string(kPath4) + "link 0 3\nlink 0 2\nlink 3 0\n");
+  r = run_tool("commap-plan", "--roadmap " + dir("links.roadmap"));
+  EXPECT_EQ(r.status, 1) << r.out;
+  EXPECT_NE(r.out.find(dir("links.roadmap") + ":13: link 0 3 is given twice (first on line 12)"), std::string::npos) << r.out;
+}
+
 TEST_F(CommapPlan, BadInputAndUsage) {
   spit(dir("bad.roadmap"), "roadmap 1\nnode 0 0 0\nedge 0 1\n");
   const auto bad = run_tool("commap-plan", "--roadmap " + dir("bad.roadmap"));
