@@ -7,6 +7,7 @@
 #include <random>
 #include <sstream>
 #include <string>
+#include <tuple>
 #include <utility>
 #include <vector>
 
@@ -49,6 +50,28 @@ TEST(CarelessCli, WholeNumberOptionsSaySoInsteadOfAnOutOfRangeValueThatIsInRange
   r = run_tool("commap-map", "fit --inducing 300 --data x.csv -o x.cmap");
   EXPECT_EQ(r.status, 2) << r.out;
   EXPECT_NE(r.out.find("from 1 to 256, got '300'"), std::string::npos) << r.out;
+}
+
+// Found by the careless-user review (round 5): the decimal options bounded by CLI11's Range
+// printed their bounds with six decimals ("commap-map: --threshold: Value 1e308 not in range
+// -200.000000 to 50.000000"), unlike every other range message of the tools.
+TEST(CarelessCli, DecimalRangesSayTheirBoundsAsGiven) {
+  const std::vector<std::tuple<std::string, std::string, std::string>> runs = {
+      {"commap-map", "score m.cmap --data t.csv --threshold 1e308",
+       "commap-map: --threshold: must be a decimal number from -200 to 50, got '1e308'"},
+      {"commap-team", "--team-key k --seconds -1", "commap-team: --seconds: must be a decimal number from 0 to 1e+07, got '-1'"},
+      {"kobuki-dump", "--device /dev/null --seconds 2e9",
+       "kobuki-dump: --seconds: must be a decimal number from 0 to 1e+09, got '2e9'"}};
+  for (const auto& [name, args, expect] : runs) {
+    if (!built(name)) continue;
+    const auto r = run_tool(name, args);
+    EXPECT_EQ(r.status, 2) << name << " " << args << "\n" << r.out;
+    EXPECT_EQ(r.out.rfind(expect, 0), 0u) << name << " " << args << "\n" << r.out;
+  }
+  // In range still runs on to the next check (here: the missing map).
+  if (built("commap-map")) {
+    EXPECT_EQ(run_tool("commap-map", "score m.cmap --data t.csv --threshold -0").status, 1);
+  }
 }
 
 TEST(CarelessCli, AnEmptyOutputNameIsRefusedNamingTheOption) {

@@ -74,7 +74,7 @@ int main(int argc, char** argv) {
   score->add_option("--env", senv, "environment for wall counts (default: the one the map was fitted on)");
   score->add_option("--threshold", threshold, "link threshold (dBm): a link is the signal at or above it both ways")
       ->check(commap::tools::finite_decimal())
-      ->check(CLI::Range(-200.0, 50.0))
+      ->check(commap::tools::decimal_in(-200.0, 50.0))
       ->capture_default_str();
   score->add_flag("--all-pairs", all_pairs, "RMSE, std, coverage and MLPD over all pairs, not only those with a link");
 

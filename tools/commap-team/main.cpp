@@ -76,7 +76,7 @@ int main(int argc, char** argv) {
   app.add_option("--bind", bind, "local IPv4 address (0.0.0.0 hears broadcasts)")->capture_default_str();
   app.add_option("--seconds", seconds, "stop after this long (0: until SIGINT or SIGTERM)")
       ->check(commap::tools::finite_decimal())
-      ->check(CLI::Range(0.0, 1e7));
+      ->check(commap::tools::decimal_in(0.0, 1e7));
   int code = kExitOk;
   if (!commap::tools::parse_cli(app, argc, argv, &code)) return code;
 

@@ -201,7 +201,7 @@ int main(int argc, char** argv) {
   input_opt->excludes(device_opt);
   app.add_option("--seconds", seconds, "with --device: stop after this many seconds (0: until Ctrl-C)")
       ->check(commap::tools::finite_decimal())
-      ->check(CLI::Range(0.0, kMaxSeconds))
+      ->check(commap::tools::decimal_in(0.0, kMaxSeconds))
       ->needs(device_opt);
   app.add_flag("--request-versions", request_versions,
                "with --device: send Request Extra (hardware, firmware, UDID) on each connect")

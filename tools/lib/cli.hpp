@@ -131,6 +131,22 @@ inline CLI::Validator finite_decimal() {
       "NUMBER");
 }
 
+// A decimal number in [lo, hi], after finite_decimal(): CLI11's Range on a double printed its
+// bounds with six decimals ("Value 1e308 not in range -200.000000 to 50.000000"), or, for
+// NonNegativeNumber, as a 309-digit number.
+inline CLI::Validator decimal_in(double lo, double hi) {
+  char bounds[64];
+  std::snprintf(bounds, sizeof bounds, "%g to %g", lo, hi);
+  const std::string range = bounds;
+  return CLI::Validator(
+      [lo, hi, range](std::string& v) -> std::string {
+        const auto d = parse_decimal(v);
+        if (d && *d >= lo && *d <= hi) return "";
+        return "must be a decimal number from " + range + ", got '" + v + "'";
+      },
+      "NUMBER in [" + range + "]");
+}
+
 // A CLI11 validator for a file to write: an empty name was taken as a file, and the write then
 // failed naming no option ("commap-map: : cannot replace").
 inline CLI::Validator file_name() {
