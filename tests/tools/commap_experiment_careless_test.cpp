@@ -129,6 +129,35 @@ TEST(ExperimentCareless, AMetricsFileCutMidRowIsRefused) {
   EXPECT_FALSE(fs::exists(d("report/report.md")));
 }
 
+// Found by the careless-user review (round 5): a metrics.csv saved again by a spreadsheet (a
+// UTF-8 byte order mark before t_s) was refused as "not commap-sim's metrics.csv".
+TEST(ExperimentCareless, AMetricsFileWithAByteOrderMarkIsRead) {
+  REQUIRE_BUILT();
+  test::ScratchDir d("exp");
+  test::spit(d("plan.tsv"), std::string(kPlanHeader) + "1\tm1\toffice\t2\tpm\t1\t5\t\t1\t\n");
+  mission(d, "m1", "30,9,3,0.5,10,1,0.01,5,0.1\n300,6,3,0.9,100,5,0.02,4,0.1\n");
+  test::spit(d("runs/m1/metrics.csv"), "\xef\xbb\xbf" + std::string(kMetricsHeader) +
+                                           "30,9,3,0.5,10,1,0.01,5,0.1\n300,6,3,0.9,100,5,0.02,4,0.1\n");
+  const auto r = exp("report " + d("") + " -o " + d("report"));
+  EXPECT_EQ(r.status, 0) << r.out;
+  EXPECT_TRUE(fs::exists(d("report/report.md"))) << r.out;
+  EXPECT_NE(test::slurp(d("report/final.csv")).find("office,2,pm,1,6.0000,"), std::string::npos) << test::slurp(d("report/final.csv"));
+}
+
+// Found by the careless-user review (round 5): report given the job file (or /dev/null)
+// instead of its folder said "DIR: no such folder" of a file that is there.
+TEST(ExperimentCareless, AReportOfAFileSaysItIsNotAFolder) {
+  REQUIRE_BUILT();
+  test::ScratchDir d("exp");
+  test::spit(d("jobs.txt"), "x\n");
+  auto r = exp("report " + d("jobs.txt") + " -o " + d("report"));
+  EXPECT_EQ(r.status, 1) << r.out;
+  EXPECT_NE(r.out.find(d("jobs.txt") + ": is not a folder (give the experiment's folder"), std::string::npos) << r.out;
+  r = exp("report " + d("none") + " -o " + d("report"));
+  EXPECT_EQ(r.status, 1) << r.out;
+  EXPECT_NE(r.out.find(d("none") + ": no such folder"), std::string::npos) << r.out;
+}
+
 TEST(ExperimentCareless, ALinkedRmseFewerRunsHaveSaysHowManyAndNoIntervalForOne) {
   // The mean over the runs that have it was shown with a CI of 0, as if every run had it.
   REQUIRE_BUILT();

@@ -133,6 +133,9 @@ Result<Series> read_metrics(const std::string& path) {
   std::stringstream in(text);
   std::string line;
   if (!std::getline(in, line)) return Error{path + ": empty"};
+  // A metrics.csv saved by a spreadsheet starts with a UTF-8 byte order mark, which made t_s
+  // unknown and the file "not commap-sim's metrics.csv"; the readings CSV reader skips it too.
+  if (line.rfind("\xef\xbb\xbf", 0) == 0) line.erase(0, 3);
   const auto head = split(line, ',');
   // A column named twice is ambiguous (which one holds the numbers?): refused, not guessed.
   for (std::size_t i = 0; i < head.size(); ++i)
@@ -287,7 +290,10 @@ int run_report(const std::string& dir_arg, const std::string& out_arg) {
   const fs::path dir(dir_arg);
   std::error_code ec;
   if (!fs::is_directory(dir, ec)) {
-    std::fprintf(stderr, "%s: %s: no such folder\n", me, dir_arg.c_str());
+    // The job file (or any file) given for DIR was "no such folder", which it is not.
+    const bool exists = fs::exists(dir, ec);
+    std::fprintf(stderr, "%s: %s: %s\n", me, dir_arg.c_str(),
+                 exists ? "is not a folder (give the experiment's folder, the one holding plan.tsv)" : "no such folder");
     return tools::kExitBadInput;
   }
   auto plan = read_plan((dir / kPlanFile).string());
