@@ -29,6 +29,10 @@ std::string where(const Ctx& ctx, const toml::node& node, std::string_view key) 
 }
 
 std::string shown(const toml::node& node) {
+  // An array or table is described, not printed: toml++ prints a long array one value a line,
+  // which made "tx_offsets_db: must be an array of at most 32 numbers" a message of 36 lines.
+  if (const toml::array* a = node.as_array()) return "an array of " + std::to_string(a->size()) + " values";
+  if (node.is_table()) return "a table";
   std::ostringstream out;
   node.visit([&](auto&& v) { out << v; });
   return out.str();

@@ -244,4 +244,17 @@ TEST_F(BadInputWorld, RenderTxRobotWithoutASourceIsBadUsage) {
   EXPECT_EQ(r.status, 0) << r.out;
 }
 
+// Found by the careless-user review (round 5): a tx_offsets_db of 34 values in a --signal-file
+// was refused with the array printed after "got", one value a line: a message of 36 lines.
+TEST_F(BadInputWorld, ATooLongArrayInASignalFileIsDescribedOnOneLine) {
+  std::string offsets;
+  for (int i = 0; i < 34; ++i) offsets += (i ? ", " : "") + std::to_string(i % 5);
+  spit(dir_("s.toml"), "[signal]\ntx_offsets_db = [" + offsets + "]\n");
+  const ToolRun r = world("info --env office --signal-file " + dir_("s.toml"));
+  EXPECT_EQ(r.status, 1) << r.out;
+  EXPECT_EQ(r.out, "commap-world: " + dir_("s.toml") +
+                       ":2:17: signal.tx_offsets_db: must be an array of at most 32 numbers (dB), got an array of 34 values\n")
+      << r.out;
+}
+
 }  // namespace
