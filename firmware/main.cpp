@@ -205,6 +205,9 @@ __attribute__((format(printf, 1, 2))) void loop_log(const char* fmt, ...) {
 // watchdog): the Kobuki keeps its last setpoint forever otherwise.
 int stop_base(const Args& args) {
   std::string device = args.serial;
+  // Both: the config's robot.serial was ignored without a word (and the config never read).
+  if (!device.empty() && !args.config.empty())
+    return fail(kExitUsage, "--stop-base takes --config FILE or --serial DEVICE, not both (commap --help)");
   if (device.empty()) {
     if (args.config.empty()) return fail(kExitUsage, "--stop-base needs --config FILE or --serial DEVICE (commap --help)");
     auto loaded = firmware::load_robot_config(args.config);
@@ -229,8 +232,16 @@ int main(int argc, char** argv) {
       std::fputs(firmware::robot_config_help(), stdout);
       return 0;
     }
-    if ((a == "--config" || a == "--team-key" || a == "--serial") && i + 1 < argc) {
-      (a == "--config" ? args.config : a == "--team-key" ? args.team_key : args.serial) = argv[++i];
+    // --opt=VALUE as every other program takes it (CLI11), and each option once: a second
+    // --config silently replaced the first, so the robot ran another config than the one read.
+    const std::size_t eq = a.rfind("--", 0) == 0 ? a.find('=') : std::string::npos;
+    const std::string name = eq == std::string::npos ? a : a.substr(0, eq);
+    if ((name == "--config" || name == "--team-key" || name == "--serial") && (eq != std::string::npos || i + 1 < argc)) {
+      std::string& value = name == "--config" ? args.config : name == "--team-key" ? args.team_key : args.serial;
+      const std::string given = eq != std::string::npos ? a.substr(eq + 1) : argv[++i];
+      if (given.empty()) return fail(kExitUsage, name + ": an empty file name (commap --help)");
+      if (!value.empty()) return fail(kExitUsage, name + " given twice ('" + value + "', '" + given + "'): give it once");
+      value = given;
     } else if (a == "--stop-base") {
       args.stop_base = true;
     } else {

@@ -434,5 +434,30 @@ TEST(CommapRobot, StopBaseZeroesABaseLeftDriving) {
   EXPECT_NE(absent.out.find(o.dir("nothing")), std::string::npos) << absent.out;
 }
 
+// Found by the careless-user review (round 5): `commap --config a.toml --config b.toml` ran b
+// without a word (the first silently replaced); `--config=FILE`, as every other program takes
+// options, was "unknown or incomplete argument"; and `--stop-base --config FILE --serial DEV`
+// ignored the config's device without saying so.
+TEST(CommapRobot, EachOptionOnceAndInEitherSpelling) {
+  if (!built()) GTEST_SKIP() << "build/commap is not built";
+  OneRobot o("options");
+  o.write();
+  // Past the arguments: the serial device (absent here) is what stops it, named.
+  test::ToolRun r = test::run_tool("commap", "--config='" + o.r.config + "'");
+  EXPECT_EQ(r.status, 1) << r.out;
+  EXPECT_NE(r.out.find("robot.serial: " + o.r.serial), std::string::npos) << r.out;
+  r = test::run_tool("commap", "--config '" + o.r.config + "' --config '" + o.dir("other.toml") + "'");
+  EXPECT_EQ(r.status, 2) << r.out;
+  EXPECT_NE(r.out.find("commap: --config given twice ('" + o.r.config + "', '" + o.dir("other.toml") + "'): give it once"),
+            std::string::npos)
+      << r.out;
+  r = test::run_tool("commap", "--config ''");
+  EXPECT_EQ(r.status, 2) << r.out;
+  EXPECT_NE(r.out.find("commap: --config: an empty file name"), std::string::npos) << r.out;
+  r = test::run_tool("commap", "--stop-base --config '" + o.r.config + "' --serial '" + o.dir("nothing") + "'");
+  EXPECT_EQ(r.status, 2) << r.out;
+  EXPECT_NE(r.out.find("--stop-base takes --config FILE or --serial DEVICE, not both"), std::string::npos) << r.out;
+}
+
 }  // namespace
 }  // namespace commap
