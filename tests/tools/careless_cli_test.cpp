@@ -74,6 +74,26 @@ TEST(CarelessCli, DecimalRangesSayTheirBoundsAsGiven) {
   }
 }
 
+// Found by the careless-user review (round 5): a misspelt subcommand (commap-map fitt,
+// commap-world help) was "A subcommand is required", as if none had been given.
+TEST(CarelessCli, AnUnknownSubcommandIsNamed) {
+  const std::vector<std::tuple<std::string, std::string, std::string>> runs = {
+      {"commap-map", "fitt --data r.csv -o m.cmap",
+       "commap-map: unknown subcommand 'fitt' (expected one of fit, predict, render, readings, serve, score, info)"},
+      {"commap-world", "help", "commap-world: unknown subcommand 'help' (expected one of info, render, sample, generate)"},
+      {"commap-experiment", "plans --grid small", "commap-experiment: unknown subcommand 'plans' (expected one of plan, run, report)"}};
+  for (const auto& [name, args, expect] : runs) {
+    if (!built(name)) continue;
+    const auto r = run_tool(name, args);
+    EXPECT_EQ(r.status, 2) << name << " " << args << "\n" << r.out;
+    EXPECT_EQ(r.out.rfind(expect, 0), 0u) << name << " " << args << "\n" << r.out;
+  }
+  if (built("commap-map")) {
+    EXPECT_EQ(run_tool("commap-map", "").status, 2);  // none at all: still CLI11's message
+    EXPECT_EQ(run_tool("commap-map", "info --help").status, 0);
+  }
+}
+
 TEST(CarelessCli, AnEmptyOutputNameIsRefusedNamingTheOption) {
   // Issue 21, case 9: "commap-map: : cannot replace" named no option.
   commap::test::ScratchDir dir("careless");

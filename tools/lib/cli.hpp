@@ -29,6 +29,25 @@ inline constexpr int kExitUsage = 2;     // bad usage: unknown option, missing a
 // CLI11's message after the program's name ("commap-map: --inducing: ...", as every other
 // message of the program starts) and returns kExitUsage. Returns true when the program should go on.
 inline bool parse_cli(CLI::App& app, int argc, char** argv, int* exit_code) {
+  const char* slash = argc > 0 ? std::strrchr(argv[0], '/') : nullptr;
+  const char* name = argc > 0 ? (slash != nullptr ? slash + 1 : argv[0]) : "commap";
+  // A misspelt subcommand (commap-map fitt, commap-world help) was CLI11's "A subcommand is
+  // required", as if none had been given: name it and the subcommands there are.
+  const auto subcommands = app.get_subcommands([](CLI::App*) { return true; });
+  if (!subcommands.empty() && argc > 1 && argv[1][0] != '-') {
+    std::string known;
+    bool found = false;
+    for (const CLI::App* sub : subcommands) {
+      found = found || sub->check_name(argv[1]);
+      known += (known.empty() ? "" : ", ") + sub->get_name();
+    }
+    if (!found) {
+      std::fprintf(stderr, "%s: unknown subcommand '%s' (expected one of %s)\nRun with --help for more information.\n", name,
+                   argv[1], known.c_str());
+      *exit_code = kExitUsage;
+      return false;
+    }
+  }
   try {
     app.parse(argc, argv);
     return true;
@@ -36,8 +55,6 @@ inline bool parse_cli(CLI::App& app, int argc, char** argv, int* exit_code) {
     *exit_code = app.exit(e);
     return false;
   } catch (const CLI::ParseError& e) {
-    const char* slash = argc > 0 ? std::strrchr(argv[0], '/') : nullptr;
-    const char* name = argc > 0 ? (slash != nullptr ? slash + 1 : argv[0]) : "commap";
     std::fprintf(stderr, "%s: %s\nRun with --help for more information.\n", name, e.what());
     *exit_code = kExitUsage;
     return false;
