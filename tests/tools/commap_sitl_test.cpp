@@ -220,6 +220,11 @@ TEST(CommapSitl, WorldAndPriorityMessagesNameTheBench) {
     EXPECT_EQ(r.out.find("commap-sim:"), std::string::npos) << args << "\n" << r.out;
   }
   EXPECT_FALSE(std::filesystem::exists(dir("o"))) << "a refused run made its --out";
+  // A folder as the robot binary was "cannot start DIR", no reason given.
+  const test::ToolRun folder = test::run_tool("commap-sitl", "--commap '" + dir("folder") + "'" + out);
+  EXPECT_EQ(folder.status, 1) << folder.out;
+  EXPECT_NE(folder.out.find("commap-sitl: " + dir("folder") + ": not an executable robot binary"), std::string::npos)
+      << folder.out;
 }
 
 // Found by the careless-user review (round 5): --report-at 0 sent SIGUSR1 as the robots started,

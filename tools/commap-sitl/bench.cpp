@@ -204,7 +204,9 @@ int run_bench(const SitlOptions& o) {
     return tools::kExitBadInput;
   }
   const std::string exe = commap_path(o);
-  if (::access(exe.c_str(), X_OK) != 0) {
+  std::error_code exe_ec;
+  // A folder passes access(X_OK), and its spawn then failed as "cannot start DIR", no reason given.
+  if (::access(exe.c_str(), X_OK) != 0 || !std::filesystem::is_regular_file(exe, exe_ec)) {
     std::fprintf(stderr, "commap-sitl: %s: not an executable robot binary (make build/commap, or --commap)\n", exe.c_str());
     return tools::kExitBadInput;
   }
