@@ -6,6 +6,7 @@
 // runs to the end and, solo, still writes its readings. Also: the bench's usage errors.
 #include <gtest/gtest.h>
 
+#include <algorithm>
 #include <filesystem>
 #include <string>
 #include <tuple>
@@ -220,6 +221,51 @@ TEST(CommapSitl, ATinyMissionAndTheWorldsErrorsAreRefusedBeforeAnythingRuns) {
     EXPECT_EQ(r.out, expect) << args;
   }
   EXPECT_FALSE(std::filesystem::exists(dir("o")));
+}
+
+// Found by the careless-user review (round 5): the bench loads its world through commap-sim's
+// code, whose messages began "commap-sim: " (`commap-sitl --signal-file DIR` said "commap-sim:
+// --signal-file: DIR: is a directory"); and --fifo-priority 1.5 was CLI11's "Value 1.5 not in
+// range 0 to 99", which contradicts the value given.
+TEST(CommapSitl, WorldAndPriorityMessagesNameTheBench) {
+  if (!built()) GTEST_SKIP() << "build/commap or build/commap-sitl is not built";
+  test::ScratchDir dir("sitl-names");
+  std::filesystem::create_directories(dir("folder"));
+  const std::string out = " --out '" + dir("o") + "'";
+  for (const auto& [args, status, expect] : std::vector<std::tuple<std::string, int, std::string>>{
+           {"--env nowhere", 2, "commap-sitl: --env: unknown environment 'nowhere'"},
+           {"--signal-file '" + dir("folder") + "'", 1, "commap-sitl: --signal-file: " + dir("folder") + ": is a directory"},
+           {"--signal no_such_key=1", 2, "commap-sitl: --signal no_such_key=1: "},
+           {"--fifo-priority 1.5", 2, "commap-sitl: --fifo-priority: must be a whole decimal number from 0 to 99, got '1.5'"}}) {
+    const test::ToolRun r = test::run_tool("commap-sitl", args + out);
+    EXPECT_EQ(r.status, status) << args << "\n" << r.out;
+    EXPECT_EQ(r.out.rfind(expect, 0), 0u) << args << "\n" << r.out;
+    EXPECT_EQ(r.out.find("commap-sim:"), std::string::npos) << args << "\n" << r.out;
+  }
+  EXPECT_FALSE(std::filesystem::exists(dir("o"))) << "a refused run made its --out";
+  // A folder as the robot binary was "cannot start DIR", no reason given.
+  const test::ToolRun folder = test::run_tool("commap-sitl", "--commap '" + dir("folder") + "'" + out);
+  EXPECT_EQ(folder.status, 1) << folder.out;
+  EXPECT_NE(folder.out.find("commap-sitl: " + dir("folder") + ": not an executable robot binary"), std::string::npos)
+      << folder.out;
+}
+
+// Found by the careless-user review (round 5): --report-at 0 sent SIGUSR1 as the robots started,
+// before they had installed its handler, and its default action ended every robot ("robot 0
+// ended with killed by USR1", exit 1). A due report now waits until every robot is ready; with
+// --watchdog 0 too, which used to give the robots no NOTIFY_SOCKET and so no READY to wait for.
+TEST(CommapSitl, AReportAtMinuteZeroWaitsForTheRobotsToStart) {
+  if (!built()) GTEST_SKIP() << "build/commap or build/commap-sitl is not built";
+  test::ScratchDir dir("sitl-report0");
+  const test::ToolRun r = test::run_tool(
+      "commap-sitl", "--robots 2 --strategy rand --minutes 0.1 --seed 3 --report-at 0 --watchdog 0 --out '" + dir("o") + "'");
+  EXPECT_EQ(r.status, 0) << r.out;
+  EXPECT_EQ(r.out.find("killed by USR1"), std::string::npos) << r.out;
+  const auto ready = r.out.find("robot 1 ready"), report = r.out.find("SIGUSR1 to every robot");
+  ASSERT_NE(report, std::string::npos) << r.out;
+  EXPECT_LT(std::max(r.out.find("robot 0 ready"), ready), report) << r.out;
+  for (const char* id : {"0", "1"})
+    EXPECT_TRUE(std::filesystem::exists(dir("o") + "/robot-" + id + "/report-" + id + ".txt")) << id;
 }
 
 }  // namespace

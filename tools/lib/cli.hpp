@@ -35,14 +35,30 @@ inline int exit_status(const Error& e) { return e.kind == Error::Kind::kUsage ? 
 // after the program's name ("commap-map: --inducing: ...", as every other message of the program
 // starts). Not a Result: --help is no error, yet the program stops.
 inline std::optional<int> parse_cli(CLI::App& app, int argc, char** argv) {
+  const char* slash = argc > 0 ? std::strrchr(argv[0], '/') : nullptr;
+  const char* name = argc > 0 ? (slash != nullptr ? slash + 1 : argv[0]) : "commap";
+  // A misspelt subcommand (commap-map fitt, commap-world help) was CLI11's "A subcommand is
+  // required", as if none had been given: name it and the subcommands there are.
+  const auto subcommands = app.get_subcommands([](CLI::App*) { return true; });
+  if (!subcommands.empty() && argc > 1 && argv[1][0] != '-') {
+    std::string known;
+    bool found = false;
+    for (const CLI::App* sub : subcommands) {
+      found = found || sub->check_name(argv[1]);
+      known += (known.empty() ? "" : ", ") + sub->get_name();
+    }
+    if (!found) {
+      std::fprintf(stderr, "%s: unknown subcommand '%s' (expected one of %s)\nRun with --help for more information.\n", name,
+                   argv[1], known.c_str());
+      return kExitUsage;
+    }
+  }
   try {
     app.parse(argc, argv);
     return std::nullopt;
   } catch (const CLI::Success& e) {
     return app.exit(e);
   } catch (const CLI::ParseError& e) {
-    const char* slash = argc > 0 ? std::strrchr(argv[0], '/') : nullptr;
-    const char* name = argc > 0 ? (slash != nullptr ? slash + 1 : argv[0]) : "commap";
     std::fprintf(stderr, "%s: %s\nRun with --help for more information.\n", name, e.what());
     return kExitUsage;
   }
@@ -133,6 +149,22 @@ inline CLI::Validator finite_decimal() {
         return parse_decimal(v) ? std::string() : decimal_problem(v);
       },
       "NUMBER");
+}
+
+// A decimal number in [lo, hi], after finite_decimal(): CLI11's Range on a double printed its
+// bounds with six decimals ("Value 1e308 not in range -200.000000 to 50.000000"), or, for
+// NonNegativeNumber, as a 309-digit number.
+inline CLI::Validator decimal_in(double lo, double hi) {
+  char bounds[64];
+  std::snprintf(bounds, sizeof bounds, "%g to %g", lo, hi);
+  const std::string range = bounds;
+  return CLI::Validator(
+      [lo, hi, range](std::string& v) -> std::string {
+        const auto d = parse_decimal(v);
+        if (d && *d >= lo && *d <= hi) return "";
+        return "must be a decimal number from " + range + ", got '" + v + "'";
+      },
+      "NUMBER in [" + range + "]");
 }
 
 // A CLI11 validator for a file to write: an empty name was taken as a file, and the write then
