@@ -1,5 +1,6 @@
 // The robot binary's config file (see robot_config.hpp): toml++ through common/toml.hpp.
 #include "firmware/config/robot_config.hpp"
+#include "common/hex_digit.hpp"
 
 #include <arpa/inet.h>
 
@@ -165,12 +166,6 @@ Status ipv4(const Ctx& ctx, const toml::table& t, std::string_view prefix, std::
   return Done{};
 }
 
-int hex_digit(char c) {
-  if (c >= '0' && c <= '9') return c - '0';
-  if (c >= 'a' && c <= 'f') return c - 'a' + 10;
-  if (c >= 'A' && c <= 'F') return c - 'A' + 10;
-  return -1;
-}
 
 // "aa:bb:cc:dd:ee:ff" (either case).
 std::optional<hal::MacAddress> parse_mac(std::string_view s) {

@@ -1,5 +1,6 @@
 // HMAC-SHA256 through libsodium, the key file, and the replay window (see auth.hpp).
 #include "firmware/wire/auth.hpp"
+#include "common/hex_digit.hpp"
 
 #include <sodium.h>
 
@@ -18,17 +19,6 @@ TeamKey::TeamKey(std::span<const std::uint8_t, kKeyBytes> key) {
   (void)rc;
   for (std::size_t i = 0; i < kKeyBytes; ++i) key_[i] = key[i];
 }
-
-namespace {
-
-int hex_digit(char c) {
-  if (c >= '0' && c <= '9') return c - '0';
-  if (c >= 'a' && c <= 'f') return c - 'a' + 10;
-  if (c >= 'A' && c <= 'F') return c - 'A' + 10;
-  return -1;
-}
-
-}  // namespace
 
 Result<TeamKey> TeamKey::from_hex(std::string_view hex) {
   while (!hex.empty() && std::isspace(static_cast<unsigned char>(hex.front()))) hex.remove_prefix(1);

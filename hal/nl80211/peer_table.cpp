@@ -1,24 +1,16 @@
 // MAC parsing/formatting and the MAC -> robot id table.
 #include "hal/nl80211/peer_table.hpp"
+#include "common/hex_digit.hpp"
 
 #include <cstdio>
 
 namespace commap::hal {
-namespace {
-int hex_value(char c) {
-  if (c >= '0' && c <= '9') return c - '0';
-  if (c >= 'a' && c <= 'f') return c - 'a' + 10;
-  if (c >= 'A' && c <= 'F') return c - 'A' + 10;
-  return -1;
-}
-}  // namespace
-
 std::optional<MacAddress> parse_mac(std::string_view text) {
   if (text.size() != 17) return std::nullopt;
   MacAddress mac{};
   for (std::size_t i = 0; i < 6; ++i) {
-    const int hi = hex_value(text[3 * i]);
-    const int lo = hex_value(text[3 * i + 1]);
+    const int hi = commap::hex_digit(text[3 * i]);
+    const int lo = commap::hex_digit(text[3 * i + 1]);
     if (hi < 0 || lo < 0) return std::nullopt;
     if (i < 5 && text[3 * i + 2] != ':') return std::nullopt;
     mac[i] = static_cast<std::uint8_t>(hi * 16 + lo);

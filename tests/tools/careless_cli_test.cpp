@@ -52,6 +52,17 @@ TEST(CarelessCli, WholeNumberOptionsSaySoInsteadOfAnOutOfRangeValueThatIsInRange
   EXPECT_NE(r.out.find("from 1 to 256, got '300'"), std::string::npos) << r.out;
 }
 
+// Each (program, arguments, start of the message): exit 2 and the output starting so; programs
+// not built are passed over.
+void expect_usage_errors(const std::vector<std::tuple<std::string, std::string, std::string>>& runs) {
+  for (const auto& [name, args, expect] : runs) {
+    if (!built(name)) continue;
+    const auto r = run_tool(name, args);
+    EXPECT_EQ(r.status, 2) << name << " " << args << "\n" << r.out;
+    EXPECT_EQ(r.out.rfind(expect, 0), 0u) << name << " " << args << "\n" << r.out;
+  }
+}
+
 // Found by the careless-user review (round 5): the decimal options bounded by CLI11's Range
 // printed their bounds with six decimals ("commap-map: --threshold: Value 1e308 not in range
 // -200.000000 to 50.000000"), unlike every other range message of the tools.
@@ -62,12 +73,7 @@ TEST(CarelessCli, DecimalRangesSayTheirBoundsAsGiven) {
       {"commap-team", "--team-key k --seconds -1", "commap-team: --seconds: must be a decimal number from 0 to 1e+07, got '-1'"},
       {"kobuki-dump", "--device /dev/null --seconds 2e9",
        "kobuki-dump: --seconds: must be a decimal number from 0 to 1e+09, got '2e9'"}};
-  for (const auto& [name, args, expect] : runs) {
-    if (!built(name)) continue;
-    const auto r = run_tool(name, args);
-    EXPECT_EQ(r.status, 2) << name << " " << args << "\n" << r.out;
-    EXPECT_EQ(r.out.rfind(expect, 0), 0u) << name << " " << args << "\n" << r.out;
-  }
+  expect_usage_errors(runs);
   // In range still runs on to the next check (here: the missing map).
   if (built("commap-map")) {
     EXPECT_EQ(run_tool("commap-map", "score m.cmap --data t.csv --threshold -0").status, 1);
@@ -82,12 +88,7 @@ TEST(CarelessCli, AnUnknownSubcommandIsNamed) {
        "commap-map: unknown subcommand 'fitt' (expected one of fit, predict, render, readings, serve, score, info)"},
       {"commap-world", "help", "commap-world: unknown subcommand 'help' (expected one of info, render, sample, generate)"},
       {"commap-experiment", "plans --grid small", "commap-experiment: unknown subcommand 'plans' (expected one of plan, run, report)"}};
-  for (const auto& [name, args, expect] : runs) {
-    if (!built(name)) continue;
-    const auto r = run_tool(name, args);
-    EXPECT_EQ(r.status, 2) << name << " " << args << "\n" << r.out;
-    EXPECT_EQ(r.out.rfind(expect, 0), 0u) << name << " " << args << "\n" << r.out;
-  }
+  expect_usage_errors(runs);
   if (built("commap-map")) {
     EXPECT_EQ(run_tool("commap-map", "").status, 2);  // none at all: still CLI11's message
     EXPECT_EQ(run_tool("commap-map", "info --help").status, 0);
