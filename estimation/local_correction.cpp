@@ -224,57 +224,112 @@ void LocalCorrection::build(std::span<const Reading> readings, const double* res
   // Leave-one-out over a subsample: for each grid point (lengthscale, ratio), the predictive
   // density of each held-out residual from its neighbours with unit signal variance; the signal
   // variance then has a closed form (the mean of e^2 / u) and the score is the log density at it.
+  // loo() adds each point's sums at nl lengthscales x nr ratios into e2u, logu (row-major).
   const std::size_t s_count = std::min<std::size_t>(n_, kSubsample);
-  double sum_e2u[kNumLengths][kNumRatios] = {}, sum_logu[kNumLengths][kNumRatios] = {};
-  bool failed[kNumLengths][kNumRatios] = {};
-  const double max_radius = kSearchLengthscales * kLengths[kNumLengths - 1];
-  for (std::size_t s = 0; s < s_count; ++s) {
-    const std::size_t i = (s * n_) / s_count;  // spread over the grid's order (over space)
-    std::uint32_t idx[K];
-    double d2[K];
-    const int all = neighbours(pts_[i], max_radius, i, idx, d2);
-    // Leave one place out: the held-out reading's repeats (within kDuplicateRadius) are not its
-    // neighbours, as a query has none. With them, the leave-one-out would fit the field to
-    // repeats at distance 0, which tell signal from noise only at the stored places.
-    int first = 0;
-    while (first < all && d2[first] <= kDuplicateRadius * kDuplicateRadius) ++first;
-    const std::uint32_t* nb = idx + first;
-    const int found = all - first;
-    for (int li = 0; li < kNumLengths; ++li) {
-      const double l = kLengths[li], inv2l2 = 0.5 / (l * l);
-      const double r2 = kSearchLengthscales * l * kSearchLengthscales * l;
-      int k = 0;
-      while (k < found && d2[first + k] <= r2) ++k;
-      double a[K * K] = {}, ks[K] = {};
-      fill(pts_[i], nb, k, inv2l2, a, ks);  // once per lengthscale, for every ratio
-      for (int ri = 0; ri < kNumRatios; ++ri) {
-        double mu, v;
-        if (!solve(a, ks, nb, k, kRatios[ri], mu, v)) { failed[li][ri] = true; continue; }
-        const double u = v + kRatios[ri], e = res_[i] - mu;
-        sum_e2u[li][ri] += e * e / u;
-        sum_logu[li][ri] += std::log(u);
+  const auto loo = [&](const double* lengths, int nl, const double* ratios, int nr, double* e2u, double* logu,
+                       bool* failed) {
+    const double max_radius = kSearchLengthscales * lengths[nl - 1];
+    for (std::size_t s = 0; s < s_count; ++s) {
+      const std::size_t i = (s * n_) / s_count;  // spread over the grid's order (over space)
+      std::uint32_t idx[K];
+      double d2[K];
+      const int all = neighbours(pts_[i], max_radius, i, idx, d2);
+      // Leave one place out: the held-out reading's repeats (within kDuplicateRadius) are not its
+      // neighbours, as a query has none. With them, the leave-one-out would fit the field to
+      // repeats at distance 0, which tell signal from noise only at the stored places.
+      int first = 0;
+      while (first < all && d2[first] <= kDuplicateRadius * kDuplicateRadius) ++first;
+      const std::uint32_t* nb = idx + first;
+      const int found = all - first;
+      for (int li = 0; li < nl; ++li) {
+        const double l = lengths[li], inv2l2 = 0.5 / (l * l);
+        const double r2 = kSearchLengthscales * l * kSearchLengthscales * l;
+        int k = 0;
+        while (k < found && d2[first + k] <= r2) ++k;
+        double a[K * K] = {}, ks[K] = {};
+        fill(pts_[i], nb, k, inv2l2, a, ks);  // once per lengthscale, for every ratio
+        for (int ri = 0; ri < nr; ++ri) {
+          double mu, v;
+          if (!solve(a, ks, nb, k, ratios[ri], mu, v)) { failed[li * nr + ri] = true; continue; }
+          const double u = v + ratios[ri], e = res_[i] - mu;
+          e2u[li * nr + ri] += e * e / u;
+          logu[li * nr + ri] += std::log(u);
+        }
       }
     }
-  }
+  };
   const double sn = static_cast<double>(s_count);
+  const auto score = [sn](double e2u, double logu) { return -0.5 * (sn * std::log(e2u / sn) + logu + sn); };
+  double sum_e2u[kNumLengths * kNumRatios] = {}, sum_logu[kNumLengths * kNumRatios] = {};
+  bool failed[kNumLengths * kNumRatios] = {};
+  loo(kLengths, kNumLengths, kRatios, kNumRatios, sum_e2u, sum_logu, failed);
   double best = -INFINITY;
   // From the most noise to the least: where no neighbour is near (short lengthscales, sparse
   // readings) every ratio scores the same, as the data cannot tell noise from signal there; a
   // grid point that calls more of the residual signal must then win by kTieMargin nats, or the
   // reading noise would count as signal variance and every interval would widen by it.
   constexpr double kTieMargin = 1.0;
+  int best_l = -1, best_r = -1;
   for (int ri = kNumRatios - 1; ri >= 0; --ri)
     for (int li = 0; li < kNumLengths; ++li) {
-      if (failed[li][ri] || !(sum_e2u[li][ri] > 0.0)) continue;
-      const double s2 = sum_e2u[li][ri] / sn;
-      const double score = -0.5 * (sn * std::log(s2) + sum_logu[li][ri] + sn);
-      if (score > best + (std::isfinite(best) ? kTieMargin : 0.0)) {
-        best = score;
+      const int g = li * kNumRatios + ri;
+      if (failed[g] || !(sum_e2u[g] > 0.0)) continue;
+      const double sc = score(sum_e2u[g], sum_logu[g]);
+      if (sc > best + (std::isfinite(best) ? kTieMargin : 0.0)) {
+        best = sc;
+        best_l = li;
+        best_r = ri;
         hyper_.lengthscale = kLengths[li];
-        hyper_.signal_var = s2;
-        hyper_.noise_var = s2 * kRatios[ri];
+        hyper_.signal_var = sum_e2u[g] / sn;
+        hyper_.noise_var = hyper_.signal_var * kRatios[ri];
       }
     }
+  // The grid's ratios are a factor of 4 apart, and the signal variance a query far from the
+  // readings gets is its prior: on the realistic office missions the choice flipped between 0.2
+  // and 0.8 from one set of readings to the next (signal variance 18-25 against 6 dB^2, mean std
+  // 4.6-5.0 against 3.2-3.5 dB; README.md, "Local correction"). The ratios halfway (in the log)
+  // to the chosen one's neighbours, at its lengthscale, are tried under the same rule: one more
+  // pass at one lengthscale, not a grid twice as fine.
+  if (best_l >= 0) {
+    double ratios[3];
+    int nr = 0, centre = 0;
+    if (best_r + 1 < kNumRatios) ratios[nr++] = std::sqrt(kRatios[best_r] * kRatios[best_r + 1]);
+    centre = nr;
+    ratios[nr++] = kRatios[best_r];
+    if (best_r > 0) ratios[nr++] = std::sqrt(kRatios[best_r] * kRatios[best_r - 1]);
+    double e2u[3] = {}, logu[3] = {};
+    bool bad[3] = {};
+    // The centre's sums are the grid's; only the two new ratios need the pass.
+    double e2u_new[2] = {}, logu_new[2] = {};
+    bool bad_new[2] = {};
+    double new_ratios[2];
+    int nn = 0;
+    for (int r = 0; r < nr; ++r)
+      if (r != centre) new_ratios[nn++] = ratios[r];
+    if (nn > 0) loo(&kLengths[best_l], 1, new_ratios, nn, e2u_new, logu_new, bad_new);
+    for (int r = 0, j = 0; r < nr; ++r) {
+      if (r == centre) {
+        e2u[r] = sum_e2u[best_l * kNumRatios + best_r];
+        logu[r] = sum_logu[best_l * kNumRatios + best_r];
+      } else {
+        e2u[r] = e2u_new[j];
+        logu[r] = logu_new[j];
+        bad[r] = bad_new[j];
+        ++j;
+      }
+    }
+    double fine_best = -INFINITY;
+    for (int r = 0; r < nr; ++r) {  // from the most noise to the least, as above
+      if (bad[r] || !(e2u[r] > 0.0)) continue;
+      const double sc = score(e2u[r], logu[r]);
+      if (sc > fine_best + (std::isfinite(fine_best) ? kTieMargin : 0.0)) {
+        fine_best = sc;
+        hyper_.signal_var = e2u[r] / sn;
+        hyper_.noise_var = hyper_.signal_var * ratios[r];
+      }
+    }
+    if (std::isfinite(fine_best)) best = fine_best;
+  }
   ready_ = std::isfinite(best);
   // What the leave-one-out calls noise is the reading noise plus every structure shorter than
   // the neighbours resolve (on sparse readings, most of the residual). Only the receiver's noise
