@@ -66,6 +66,66 @@ void forward(const double* l, int n, double* b) {
   }
 }
 
+// solve() under R noise ratios at once, for the leave-one-out: R Choleskys of a + rho_r I in
+// lockstep, the ratio innermost, so that the compiler keeps the R lanes in vector registers.
+// Each lane does solve()'s operations in solve()'s order (and the baseline target has no fused
+// multiply-add), so each result is solve()'s bit for bit. ok[r] is false where solve() fails.
+template <int R>
+void solve_ratios(const double* a_unit, const double* ks_unit, const double* res, int k, const double* rho,
+                  double* mean, double* var, bool* ok) {
+  for (int r = 0; r < R; ++r) { mean[r] = 0.0; var[r] = 1.0; ok[r] = true; }
+  if (k == 0) return;
+  double l[K * K][R], b1[K][R], b2[K][R];
+  for (int i = 0; i < k; ++i) {
+    for (int j = 0; j < i; ++j)
+      for (int r = 0; r < R; ++r) l[i * K + j][r] = a_unit[i * K + j];
+    for (int r = 0; r < R; ++r) {
+      l[i * K + i][r] = 1.0 + rho[r];
+      b1[i][r] = ks_unit[i];
+      b2[i][r] = res[i];
+    }
+  }
+  for (int j = 0; j < k; ++j) {
+    double d[R];
+    for (int r = 0; r < R; ++r) d[r] = l[j * K + j][r];
+    for (int p = 0; p < j; ++p)
+      for (int r = 0; r < R; ++r) d[r] -= l[j * K + p][r] * l[j * K + p][r];
+    for (int r = 0; r < R; ++r) {
+      if (!(d[r] > 0.0)) { ok[r] = false; d[r] = 1.0; }  // a failed lane goes on harmlessly
+      d[r] = std::sqrt(d[r]);
+      l[j * K + j][r] = d[r];
+    }
+    for (int i = j + 1; i < k; ++i) {
+      double s[R];
+      for (int r = 0; r < R; ++r) s[r] = l[i * K + j][r];
+      for (int p = 0; p < j; ++p)
+        for (int r = 0; r < R; ++r) s[r] -= l[i * K + p][r] * l[j * K + p][r];
+      for (int r = 0; r < R; ++r) l[i * K + j][r] = s[r] / d[r];
+    }
+  }
+  for (int i = 0; i < k; ++i) {  // forward() on both right-hand sides
+    double s1[R], s2[R];
+    for (int r = 0; r < R; ++r) { s1[r] = b1[i][r]; s2[r] = b2[i][r]; }
+    for (int p = 0; p < i; ++p)
+      for (int r = 0; r < R; ++r) {
+        s1[r] -= l[i * K + p][r] * b1[p][r];
+        s2[r] -= l[i * K + p][r] * b2[p][r];
+      }
+    for (int r = 0; r < R; ++r) {
+      b1[i][r] = s1[r] / l[i * K + i][r];
+      b2[i][r] = s2[r] / l[i * K + i][r];
+    }
+  }
+  double m[R] = {}, q[R] = {};
+  for (int i = 0; i < k; ++i)
+    for (int r = 0; r < R; ++r) { m[r] += b1[i][r] * b2[i][r]; q[r] += b1[i][r] * b1[i][r]; }
+  for (int r = 0; r < R; ++r) {
+    if (!ok[r]) { mean[r] = 0.0; var[r] = 1.0; continue; }
+    mean[r] = m[r];
+    var[r] = std::max(1.0 - q[r], 0.0);
+  }
+}
+
 }  // namespace
 
 double LocalCorrection::kern(const double a[4], const double b[4], double inv2l2) const {
@@ -246,12 +306,22 @@ void LocalCorrection::build(std::span<const Reading> readings, const double* res
         const double r2 = kSearchLengthscales * l * kSearchLengthscales * l;
         int k = 0;
         while (k < found && d2[first + k] <= r2) ++k;
-        double a[K * K] = {}, ks[K] = {};
+        double a[K * K] = {}, ks[K] = {}, r[K];
         fill(pts_[i], nb, k, inv2l2, a, ks);  // once per lengthscale, for every ratio
+        for (int j = 0; j < k; ++j) r[j] = res_[nb[j]];
+        // All the ratios in one lockstep solve (solve_ratios): the grid's six, or the
+        // refinement's one or two; lanes past nr repeat the last ratio and are dropped.
+        constexpr int R = kNumRatios;
+        double rho[R], mus[R], vs[R];
+        bool ok[R];
+        for (int ri = 0; ri < R; ++ri) rho[ri] = ratios[std::min(ri, nr - 1)];
+        if (nr <= 2)
+          solve_ratios<2>(a, ks, r, k, rho, mus, vs, ok);
+        else
+          solve_ratios<R>(a, ks, r, k, rho, mus, vs, ok);
         for (int ri = 0; ri < nr; ++ri) {
-          double mu, v;
-          if (!solve(a, ks, nb, k, ratios[ri], mu, v)) { failed[li * nr + ri] = true; continue; }
-          const double u = v + ratios[ri], e = res_[i] - mu;
+          if (!ok[ri]) { failed[li * nr + ri] = true; continue; }
+          const double u = vs[ri] + ratios[ri], e = res_[i] - mus[ri];
           e2u[li * nr + ri] += e * e / u;
           logu[li * nr + ri] += std::log(u);
         }

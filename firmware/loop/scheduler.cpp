@@ -46,7 +46,13 @@ Scheduler::Scheduler(std::span<const TaskSpec> tasks, const SchedulerConfig& con
 
 void Scheduler::run_due() {
   const hal::Nanos start = clock_.now();
+  // The timer is read once before the first task and once after each task that runs: a task's
+  // time runs from the previous reading, so it also carries the few bookkeeping instructions
+  // since then (tens of nanoseconds against budgets of hundreds of microseconds). Reading it
+  // twice per task doubled the cost: in the simulator the timer is the thread's CPU clock, a
+  // system call, and six robots' loops read it about ten million times in a 30-minute mission.
   const hal::Nanos timer_loop_start = timer_->now();
+  hal::Nanos mark = timer_loop_start;
   if (!started_) {
     started_ = true;
     next_tick_ = start;
@@ -70,15 +76,16 @@ void Scheduler::run_due() {
     if (now < due_[i]) continue;
     if (now - due_[i] >= period_) stats_[i].slip();
     const TaskSpec& t = tasks_[i];
-    const hal::Nanos timer_start = timer_->now();
     t.run(context_);
-    const hal::Nanos elapsed = timer_->now() - timer_start;
+    const hal::Nanos end = timer_->now();
+    const hal::Nanos elapsed = end - mark;
+    mark = end;
     stats_[i].record(elapsed, elapsed > t.budget_us * 1000);
     // Next due: one interval after this one was due, but never in the past (no catch-up bursts).
     const hal::Nanos interval = every_[i] * period_;
     due_[i] = std::max(due_[i] + interval, now + interval - period_ / 2);
   }
-  const hal::Nanos loop_time = timer_->now() - timer_loop_start;
+  const hal::Nanos loop_time = mark - timer_loop_start;
   loop_.record(loop_time, loop_time > period_);
   ++ticks_;
   next_tick_ = std::max(next_tick_ + period_, start);
