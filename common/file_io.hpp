@@ -76,7 +76,8 @@ inline bool same_file(const std::string& a, const std::string& b) {
 // error, an exception) the temporary file is removed and the target is untouched. "-" writes
 // to standard output directly, and so does an existing device or FIFO (/dev/null, /dev/full):
 // they are written in place, never replaced. A symbolic link is followed (its file is
-// replaced; the link stays).
+// replaced; the link stays), and so is one whose file does not exist yet: the file is created
+// where the link points, as the shell's > does, and the link stays.
 class AtomicFile {
  public:
   AtomicFile() = default;
@@ -89,6 +90,7 @@ class AtomicFile {
     path_ = path;
     target_ = path;
     in_place_ = false;
+    via_link_ = false;
     if (path == "-") {
       file_ = stdout;
       return Done{};
@@ -115,6 +117,29 @@ class AtomicFile {
         target_ = real;
         std::free(real);
       }
+    } else if (errno == ELOOP) {
+      return Error{path + ": too many levels of symbolic links"};
+    } else if (errno == ENOENT) {
+      // A dangling link (or a chain of them): renaming over it would replace the link by a
+      // file. The file it names is made instead; a link whose folder is missing fails below,
+      // in mkstemp, naming the link and the file.
+      std::string at = path;
+      for (int hops = 0; hops < 40; ++hops) {
+        struct stat lst {};
+        if (::lstat(at.c_str(), &lst) != 0 || !S_ISLNK(lst.st_mode)) break;
+        std::string to(static_cast<std::size_t>(lst.st_size > 0 ? lst.st_size : 4095) + 1, '\0');
+        const ssize_t n = ::readlink(at.c_str(), to.data(), to.size());
+        if (n <= 0 || static_cast<std::size_t>(n) >= to.size()) return Error{path + ": cannot read the symbolic link " + at};
+        to.resize(static_cast<std::size_t>(n));
+        const std::size_t slash = at.rfind('/');
+        at = (to.front() == '/' || slash == std::string::npos) ? to : at.substr(0, slash + 1) + to;
+      }
+      if (at != path) {
+        struct stat lst {};
+        if (::lstat(at.c_str(), &lst) == 0 && S_ISLNK(lst.st_mode)) return Error{path + ": too many levels of symbolic links"};
+        target_ = at;
+        via_link_ = true;
+      }
     }
     // Past a file-size limit (ulimit -f) the kernel sends SIGXFSZ, which kills the process and
     // leaves the temporary file behind; ignored, the write fails with EFBIG instead, which
@@ -126,6 +151,7 @@ class AtomicFile {
     if (fd < 0) {
       const int e = errno;
       tmp_.clear();
+      if (via_link_) return Error{path + ": cannot create " + target_ + ", the file the symbolic link names: " + errno_text(e)};
       return Error{path + ": cannot create a file there: " + errno_text(e)};
     }
     // mkstemp makes the file 0600; an output should get the usual umask-governed mode.
@@ -194,6 +220,7 @@ class AtomicFile {
   std::string path_, target_, tmp_;  // target_: path_ with a symbolic link resolved
   std::FILE* file_ = nullptr;
   bool in_place_ = false;  // a device or FIFO, written directly
+  bool via_link_ = false;  // target_ is the file a dangling symbolic link names
 };
 
 // The whole of `bytes` into `path`, atomically.

@@ -105,7 +105,10 @@ Status check(const MissionConfig& c) {
   }
   if (c.team.find(c.self) == nullptr) return err("this robot's id " + std::to_string(c.self) + " is not in the team");
   const MissionLimits& l = c.limits;
-  if (!positive(l.minutes) || l.minutes > 24 * 60) return err("minutes must be in (0, 1440]");
+  // The robot config's own bound (firmware/config/robot_config.cpp), so that a MissionConfig built
+  // in code (the simulator, a test) cannot run a mission shorter than one loop period either.
+  if (!std::isfinite(l.minutes) || l.minutes < kMinMissionMinutes || l.minutes > 24 * 60)
+    return err("minutes must be in [0.001, 1440]");
   if (!positive(l.cruise_m_s) || l.cruise_m_s > 0.7) return err("cruise speed must be in (0, 0.7] m/s (a Kobuki's top speed)");
   if (!positive(l.max_turn_rad_s) || l.max_turn_rad_s > 3.2) return err("turn rate must be in (0, 3.2] rad/s");
   if (!std::isfinite(l.poll_period_s) || l.poll_period_s < 0 || l.poll_period_s > 600) return err("poll period must be in [0, 600] s (0: the seed's)");

@@ -66,6 +66,8 @@ Result<SignalParams> apply_table(const toml::table& t, const Ctx& ctx, SignalPar
   const toml::node* offsets = nullptr;
   const toml::node* sigma = nullptr;
   const toml::node* seed = nullptr;
+  const toml::node* cutoff = nullptr;
+  const toml::node* max = nullptr;
   for (const auto& entry : t) {
     const std::string_view key = entry.first.str();
     // A reference, not a structured binding: clang 14 lets no lambda capture those.
@@ -76,10 +78,11 @@ Result<SignalParams> apply_table(const toml::table& t, const Ctx& ctx, SignalPar
       if (key == "preset") return Done{};
       if (key == "p_d0_dbm") return number(ctx, node, key, -200, 50, false, p.p_d0_dbm);
       if (key == "d0_m") return number(ctx, node, key, 0, 1000, true, p.d0_m);
-      if (key == "path_loss") return number(ctx, node, key, 0, 20, false, p.path_loss);
+      // An exponent of 0 is a signal that never fades with distance: no building has one.
+      if (key == "path_loss") return number(ctx, node, key, 0, 20, true, p.path_loss);
       if (key == "wall_factor_db") return number(ctx, node, key, 0, 100, false, p.wall_factor_db);
-      if (key == "cutoff_dbm") return number(ctx, node, key, -200, 50, false, p.cutoff_dbm);
-      if (key == "max_dbm") return number(ctx, node, key, -200, 50, false, p.max_dbm);
+      if (key == "cutoff_dbm") { cutoff = &node; return number(ctx, node, key, -200, 50, false, p.cutoff_dbm); }
+      if (key == "max_dbm") { max = &node; return number(ctx, node, key, -200, 50, false, p.max_dbm); }
       if (key == "range_m") return number(ctx, node, key, 0, 100000, true, p.range_m);
       if (key == "noise_sigma_db") return number(ctx, node, key, 0, 100, false, p.noise_sigma_db);
       if (key == "max_walls") {
@@ -124,8 +127,14 @@ Result<SignalParams> apply_table(const toml::table& t, const Ctx& ctx, SignalPar
     }
   }
   if (!(p.cutoff_dbm < p.max_dbm)) {
-    return Error{std::string(ctx.source) + ": signal.cutoff_dbm (" + std::to_string(p.cutoff_dbm) +
-                 ") must be below signal.max_dbm (" + std::to_string(p.max_dbm) + ")"};
+    // Named at the key this table gave (cutoff_dbm's line if both): the other may be a preset's.
+    std::ostringstream msg;
+    msg << "signal.cutoff_dbm (" << p.cutoff_dbm << ") must be below signal.max_dbm (" << p.max_dbm << ")";
+    const toml::node* at = cutoff != nullptr ? cutoff : max;
+    if (at == nullptr) return Error{std::string(ctx.source) + ": " + msg.str()};
+    const std::string w = where(ctx, *at, cutoff != nullptr ? "cutoff_dbm" : "max_dbm");
+    // where() ends in "signal.KEY: "; the message names both keys itself.
+    return Error{w.substr(0, w.rfind("signal.")) + msg.str()};
   }
   return p;
 }

@@ -159,6 +159,37 @@ TEST(AtomicFile, ASymlinkIsFollowedAndStays) {
   EXPECT_EQ(std::system(("test $(ls '" + d.path + "' | wc -l) -eq 2").c_str()), 0);
 }
 
+// A link whose file does not exist yet: the file is made where it points (the link stays, as
+// with the shell's >), through a chain of links too; a link into a missing folder names both.
+TEST(AtomicFile, ADanglingSymlinkMakesItsFileAndStays) {
+  TempDir d;
+  const auto bytes = std::span<const std::uint8_t>(reinterpret_cast<const std::uint8_t*>("new"), 3);
+  ASSERT_EQ(::mkdir((d.path + "/sub").c_str(), 0755), 0);
+  ASSERT_EQ(::symlink("sub/made", (d.path + "/link").c_str()), 0);
+  ASSERT_TRUE(write_file_atomic(d.path + "/link", bytes).ok());
+  struct stat st {};
+  ASSERT_EQ(::lstat((d.path + "/link").c_str(), &st), 0);
+  EXPECT_TRUE(S_ISLNK(st.st_mode)) << "the link was replaced by a file";
+  EXPECT_EQ(slurp(d.path + "/sub/made"), "new");
+  ASSERT_EQ(::symlink((d.path + "/link2").c_str(), (d.path + "/chain").c_str()), 0);
+  ASSERT_EQ(::symlink("sub/made2", (d.path + "/link2").c_str()), 0);
+  ASSERT_TRUE(write_file_atomic(d.path + "/chain", bytes).ok());
+  EXPECT_EQ(slurp(d.path + "/sub/made2"), "new");
+  ASSERT_EQ(::lstat((d.path + "/chain").c_str(), &st), 0);
+  EXPECT_TRUE(S_ISLNK(st.st_mode));
+  ASSERT_EQ(::symlink("no/such/x.csv", (d.path + "/broken").c_str()), 0);
+  const Status s = write_file_atomic(d.path + "/broken", bytes);
+  ASSERT_FALSE(s.ok());
+  EXPECT_NE(s.error().message.find(d.path + "/broken: cannot create " + d.path + "/no/such/x.csv, the file the symbolic link names"),
+            std::string::npos) << s.error().message;
+  ASSERT_EQ(::lstat((d.path + "/broken").c_str(), &st), 0);
+  EXPECT_TRUE(S_ISLNK(st.st_mode));
+  ASSERT_EQ(::symlink("loop", (d.path + "/loop").c_str()), 0);
+  const Status l = write_file_atomic(d.path + "/loop", bytes);
+  ASSERT_FALSE(l.ok());
+  EXPECT_NE(l.error().message.find("too many levels of symbolic links"), std::string::npos) << l.error().message;
+}
+
 // write_text, the one text writer of the tools: the same temporary-and-rename path.
 TEST(WriteText, ReplacesWholeAndAFailureNamesTheFileAndKeepsTheOld) {
   TempDir d;

@@ -172,6 +172,11 @@ TEST(SignalParamsFile, BadFilesNameTheKey) {
   expect_error("[signal]\nnoise_sigma_db = -1\n", "signal.noise_sigma_db", "-1");
   expect_error("[signal]\nmax_walls = 2.5\n", "signal.max_walls: must be an integer");
   expect_error("[signal]\ncutoff_dbm = -5\n", "signal.cutoff_dbm", "below signal.max_dbm");
+  // Named at its line, given either way round, with the values as given.
+  expect_error("[signal]\npath_loss = 2\nmax_dbm = -95\n", "bad.toml:3:", "signal.cutoff_dbm (-93) must be below signal.max_dbm (-95)");
+  expect_error("[signal]\ncutoff_dbm = -5\n", "bad.toml:2:", "(-5) must be below");
+  // A path-loss exponent of 0 is a signal that never fades.
+  expect_error("[signal]\npath_loss = 0\n", "bad.toml:2:", "signal.path_loss: must be a number > 0 and <= 20, got 0");
   expect_error("[signal]\npreset = \"30m\"\n", "signal.preset: must be one of");
   expect_error("[signal]\ntx_offsets_db = [1, \"a\"]\n", "signal.tx_offsets_db[1]");
   expect_error("[signal]\ntx_offsets_db = 3\n", "signal.tx_offsets_db: must be an array");

@@ -61,13 +61,17 @@ TEST(SimMission, AWholeShortMissionNeverAllocatesAfterInitialisation) {
 TEST(SimMission, CreateRefusesWhatTheFirmwareRefusesNamingTheRobot) {
   SimOptions o;
   o.robots = 2;
-  o.minutes = 0.0;
   o.quiet = true;
   const auto w = world(o, 100);
   ASSERT_TRUE(w);
-  const auto created = Simulation::create(o, *w);
-  ASSERT_FALSE(created);
-  EXPECT_EQ(created.error().message, "robot 0: minutes must be in (0, 1440]");
+  // 1e-300 is below one loop period: the robot config refuses it, and so does the firmware's
+  // own check of a config built in code.
+  for (const double minutes : {0.0, 1e-300, 0.000999, 1440.5}) {
+    o.minutes = minutes;
+    const auto created = Simulation::create(o, *w);
+    ASSERT_FALSE(created) << minutes;
+    EXPECT_EQ(created.error().message, "robot 0: minutes must be in [0.001, 1440]") << minutes;
+  }
 }
 
 TEST(SimMission, RobotsDriveOnlyInTheFreeSpace) {
