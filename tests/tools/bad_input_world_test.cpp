@@ -109,7 +109,7 @@ TEST_F(BadInputWorld, LoadWorldErrorsKeepTheirMessagesAndExitCodesInEverySubcomm
       "commap-world: --env: unknown environment 'atlantis': expected one of office, cluttered, willow, grass, or a map "
       "file ending in .yaml\n";
   const std::string missing = "commap-world: map YAML: " + dir_("missing.yaml") + ": cannot open: No such file or directory\n";
-  const std::string signal = "commap-world: --signal path_loss=-2: signal.path_loss: must be a number >= 0 and <= 20, got -2\n";
+  const std::string signal = "commap-world: --signal path_loss=-2: signal.path_loss: must be a number > 0 and <= 20, got -2\n";
   for (const std::string& sub : {std::string("info"), "render -o " + dir_("o.png"), "sample --pairs 10 -o " + dir_("o.csv")}) {
     ToolRun r = world(sub + " --env atlantis");
     EXPECT_EQ(r.status, 2) << sub << "\n" << r.out;

@@ -429,7 +429,7 @@ TEST_F(SimProgram, WorldErrorsKeepTheirMessagesAndExitCodes) {
   EXPECT_EQ(r.out, "commap-sim: --env: map YAML: " + dir("missing.yaml") + ": cannot open: No such file or directory\n");
   r = commap::test::run_tool("commap-sim", "--signal path_loss=-2" + out);
   EXPECT_EQ(r.status, 2) << r.out;
-  EXPECT_EQ(r.out, "commap-sim: --signal path_loss=-2: signal.path_loss: must be a number >= 0 and <= 20, got -2\n");
+  EXPECT_EQ(r.out, "commap-sim: --signal path_loss=-2: signal.path_loss: must be a number > 0 and <= 20, got -2\n");
   r = commap::test::run_tool("commap-sim", "--signal-file " + dir("missing.toml") + out);
   EXPECT_EQ(r.status, 1) << r.out;
   EXPECT_EQ(r.out, "commap-sim: --signal-file: " + dir("missing.toml") +

@@ -215,7 +215,7 @@ TEST(CommapSitl, ATinyMissionAndTheWorldsErrorsAreRefusedBeforeAnythingRuns) {
            {"--env " + dir("missing.yaml"), 1,
             "commap-sitl: --env: map YAML: " + dir("missing.yaml") + ": cannot open: No such file or directory\n"},
            {"--signal path_loss=-2", 2,
-            "commap-sitl: --signal path_loss=-2: signal.path_loss: must be a number >= 0 and <= 20, got -2\n"}}) {
+            "commap-sitl: --signal path_loss=-2: signal.path_loss: must be a number > 0 and <= 20, got -2\n"}}) {
     const test::ToolRun r = test::run_tool("commap-sitl", args + out);
     EXPECT_EQ(r.status, status) << args << "\n" << r.out;
     EXPECT_EQ(r.out, expect) << args;
