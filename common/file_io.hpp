@@ -15,6 +15,7 @@
 #include <cstdio>
 #include <cstdlib>
 #include <cstring>
+#include <filesystem>
 #include <span>
 #include <string>
 #include <string_view>
@@ -71,6 +72,50 @@ inline bool same_file(const std::string& a, const std::string& b) {
   return sa.st_dev == sb.st_dev && sa.st_ino == sb.st_ino;
 }
 
+// The end of a chain of symbolic links that names no file yet: where a write through `path`
+// creates its file (as the shell's > does). `path` itself when it is no link. Relative links
+// are taken from their own folder. An Error for a loop or a link that cannot be read.
+inline Result<std::string> dangling_link_target(const std::string& path) {
+  std::string at = path;
+  for (int hops = 0; hops < 40; ++hops) {
+    struct stat lst {};
+    if (::lstat(at.c_str(), &lst) != 0 || !S_ISLNK(lst.st_mode)) return at;
+    std::string to(static_cast<std::size_t>(lst.st_size > 0 ? lst.st_size : 4095) + 1, '\0');
+    const ssize_t n = ::readlink(at.c_str(), to.data(), to.size());
+    if (n <= 0 || static_cast<std::size_t>(n) >= to.size()) return Error{path + ": cannot read the symbolic link " + at};
+    to.resize(static_cast<std::size_t>(n));
+    const std::size_t slash = at.rfind('/');
+    at = (to.front() == '/' || slash == std::string::npos) ? to : at.substr(0, slash + 1) + to;
+  }
+  return Error{path + ": too many levels of symbolic links"};
+}
+
+// The file a write to `path` ends up in (AtomicFile's target): the file a link names, whether it
+// exists yet or not; `path` itself otherwise (and for a loop, which the write refuses).
+inline std::string written_path(const std::string& path) {
+  if (path.empty() || path == "-") return path;
+  if (char* real = ::realpath(path.c_str(), nullptr)) {
+    std::string r = real;
+    std::free(real);
+    return r;
+  }
+  auto t = dangling_link_target(path);
+  return t.ok() ? t.value() : path;
+}
+
+// True when writing a and b would write one file, however spelt: ./a.csv and a.csv, a link and
+// the file it names (also before that file exists), hard links. Neither "-" nor "".
+inline bool same_output(const std::string& a, const std::string& b) {
+  if (a.empty() || b.empty() || a == "-" || b == "-") return false;
+  if (a == b || same_file(a, b)) return true;
+  std::error_code ea, eb;
+  const auto where = [](const std::string& p, std::error_code& e) {
+    return std::filesystem::weakly_canonical(std::filesystem::absolute(written_path(p), e), e).lexically_normal();
+  };
+  const auto wa = where(a, ea), wb = where(b, eb);
+  return !ea && !eb && wa == wb;
+}
+
 // A file written under a temporary name in the target's folder and renamed over the target by
 // commit(): readers see the old file or the whole new one, never a part. Without commit() (an
 // error, an exception) the temporary file is removed and the target is untouched. "-" writes
@@ -123,21 +168,10 @@ class AtomicFile {
       // A dangling link (or a chain of them): renaming over it would replace the link by a
       // file. The file it names is made instead; a link whose folder is missing fails below,
       // in mkstemp, naming the link and the file.
-      std::string at = path;
-      for (int hops = 0; hops < 40; ++hops) {
-        struct stat lst {};
-        if (::lstat(at.c_str(), &lst) != 0 || !S_ISLNK(lst.st_mode)) break;
-        std::string to(static_cast<std::size_t>(lst.st_size > 0 ? lst.st_size : 4095) + 1, '\0');
-        const ssize_t n = ::readlink(at.c_str(), to.data(), to.size());
-        if (n <= 0 || static_cast<std::size_t>(n) >= to.size()) return Error{path + ": cannot read the symbolic link " + at};
-        to.resize(static_cast<std::size_t>(n));
-        const std::size_t slash = at.rfind('/');
-        at = (to.front() == '/' || slash == std::string::npos) ? to : at.substr(0, slash + 1) + to;
-      }
-      if (at != path) {
-        struct stat lst {};
-        if (::lstat(at.c_str(), &lst) == 0 && S_ISLNK(lst.st_mode)) return Error{path + ": too many levels of symbolic links"};
-        target_ = at;
+      auto at = dangling_link_target(path);
+      if (!at) return at.error();
+      if (at.value() != path) {
+        target_ = at.value();
         via_link_ = true;
       }
     }

@@ -190,6 +190,25 @@ TEST(AtomicFile, ADanglingSymlinkMakesItsFileAndStays) {
   EXPECT_NE(l.error().message.find("too many levels of symbolic links"), std::string::npos) << l.error().message;
 }
 
+// Two outputs that are one file however spelt, before either exists too (careless-user review,
+// round 6: -o a dangling link and --censored the file it names wrote one file, exit 0).
+TEST(SameOutput, ALinkAndItsFileAreOneOutputBeforeTheFileExists) {
+  TempDir d;
+  const std::string a = d.path + "/a.csv";
+  ASSERT_EQ(::symlink("a.csv", (d.path + "/to-a").c_str()), 0);
+  EXPECT_TRUE(same_output(d.path + "/to-a", a));
+  EXPECT_TRUE(same_output(a, d.path + "/./a.csv"));
+  EXPECT_FALSE(same_output(a, d.path + "/b.csv"));
+  EXPECT_FALSE(same_output("-", "-"));
+  EXPECT_FALSE(same_output("", a));
+  EXPECT_EQ(written_path(d.path + "/to-a"), a);
+  std::ofstream(a) << "x";
+  ASSERT_EQ(::link(a.c_str(), (d.path + "/hard").c_str()), 0);
+  EXPECT_TRUE(same_output(d.path + "/hard", d.path + "/to-a"));
+  ASSERT_EQ(::symlink("loop", (d.path + "/loop").c_str()), 0);
+  EXPECT_FALSE(same_output(d.path + "/loop", a));
+}
+
 // write_text, the one text writer of the tools: the same temporary-and-rename path.
 TEST(WriteText, ReplacesWholeAndAFailureNamesTheFileAndKeepsTheOld) {
   TempDir d;

@@ -286,6 +286,13 @@ TEST_F(BadInputMap, RenderValuesOntoTheOutputOrAnInputIsRefusedNamingValues) {
   EXPECT_EQ(r.status, 2) << r.out;
   EXPECT_NE(r.out.find("commap-map: --values " + dir_("./new.png") + ": is also -o; give two files"), std::string::npos) << r.out;
   EXPECT_FALSE(std::filesystem::exists(dir_("new.png")));
+  // Careless-user review, round 6: --values a link to -o's file, neither written yet. A write
+  // through a dangling link makes the file it names, so both would be one file.
+  ASSERT_EQ(::symlink("linked.png", dir_("values-link").c_str()), 0);
+  r = map_tool(render + "-o " + dir_("linked.png") + " --values " + dir_("values-link"));
+  EXPECT_EQ(r.status, 2) << r.out;
+  EXPECT_NE(r.out.find("commap-map: --values " + dir_("values-link") + ": is also -o; give two files"), std::string::npos) << r.out;
+  EXPECT_FALSE(std::filesystem::exists(dir_("linked.png")));
   const std::string map_bytes = slurp(dir_("m.cmap"));
   r = map_tool(render + "-o " + dir_("o.png") + " --values " + dir_("m.cmap"));
   EXPECT_EQ(r.status, 1) << r.out;

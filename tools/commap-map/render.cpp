@@ -32,13 +32,9 @@ int run_render(const std::string& cmap, const std::string& env_name, const std::
   }
   const Env* env = &loaded.value();
   if (output_is_an_input(out, {cmap}, env)) return tools::kExitBadInput;
-  // --values onto -o: both would be written, the PNG over the CSV. Two files not yet written
-  // are one when their paths are (overwritten_input needs both to exist).
-  std::error_code e1, e2;
-  const auto where = [](const std::string& p, std::error_code& e) {
-    return std::filesystem::weakly_canonical(std::filesystem::absolute(p, e), e).lexically_normal();
-  };
-  if (!values.empty() && (tools::overwritten_input(values, {out}) || where(values, e1) == where(out, e2))) {
+  // --values onto -o: both would be written, the PNG over the CSV, also when one is a link to
+  // the other's file before that file exists (same_output).
+  if (!values.empty() && same_output(values, out)) {
     std::fprintf(stderr, "commap-map: --values %s: is also -o; give two files\n", values.c_str());
     return tools::kExitUsage;
   }

@@ -113,10 +113,9 @@ int main(int argc, char** argv) {
   if (clobbers("--out", s.out, {s.roadmap, env_yaml, env_image}) ||
       clobbers("--roadmap-out", s.roadmap_out, {s.roadmap, env_yaml, env_image, s.out}))
     return tools::kExitBadInput;
-  // Two outputs not yet written are one file when their paths are (same_file needs both to exist).
-  std::error_code ec;
-  const auto where = [&ec](const std::string& p) { return p.empty() || p == "-" ? std::filesystem::path() : std::filesystem::weakly_canonical(p, ec); };
-  if (const auto o = where(s.out); !o.empty() && o == where(s.roadmap_out)) {
+  // Two outputs not yet written are one file when their paths are, or one is a link to the
+  // other's file (same_output).
+  if (same_output(s.out, s.roadmap_out)) {
     std::fprintf(stderr, "commap-plan: -o %s and --roadmap-out %s: are one file; give two\n", s.out.c_str(), s.roadmap_out.c_str());
     return tools::kExitBadInput;
   }

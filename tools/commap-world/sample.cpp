@@ -39,14 +39,8 @@ int run_sample(const Common& c, int readings, int robots, SampleTruth truth, boo
   if (output_is_an_input(*w, c, out)) return tools::kExitBadInput;
   if (!censored_out.empty()) {
     if (output_is_an_input(*w, c, censored_out)) return tools::kExitBadInput;
-    // However spelt: ./a.csv and a.csv, or a link to it (which exists only on a rerun).
-    std::error_code e1, e2, e3;
-    const auto norm = [](const std::string& p, std::error_code& e) {
-      return std::filesystem::weakly_canonical(std::filesystem::absolute(p, e), e).lexically_normal();
-    };
-    const bool same = censored_out == out || norm(censored_out, e1) == norm(out, e2) ||
-                      std::filesystem::equivalent(censored_out, out, e3);
-    if (same) {
+    // However spelt: ./a.csv and a.csv, or a link and its file, also before that file exists.
+    if (same_output(censored_out, out)) {
       std::fprintf(stderr, "commap-world: --censored %s is also -o: give two files\n", censored_out.c_str());
       return tools::kExitUsage;
     }
