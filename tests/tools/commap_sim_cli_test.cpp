@@ -399,7 +399,8 @@ TEST_F(SimProgram, AMissionShorterThanOneLoopPeriodIsRefusedUpFront) {
   // (exit 1). The least is one 20 ms loop period rounded up, 0.001 (AMissionWithNoReadings...
   // runs it); below it the mission is refused before anything runs, as 0 is.
   commap::test::ScratchDir dir("sim-prog");
-  for (const std::string m : {"1e-300", "0.000333", "0.00099"}) {  // 0.000333: just under one 20 ms period
+  // 0.000333: just under one 20 ms period; 0.0009 was printed 9e-04 (round 6 of the review).
+  for (const std::string m : {"1e-300", "0.000333", "0.00099", "0.0009"}) {
     const auto start = std::chrono::steady_clock::now();
     const auto r = commap::test::run_tool("commap-sim", "--quiet --robots 2 --minutes " + m + " --out " + dir("out"));
     EXPECT_EQ(r.status, 2) << m << "\n" << r.out;

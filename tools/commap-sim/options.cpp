@@ -6,6 +6,7 @@
 #include <charconv>
 #include <cerrno>
 #include <cmath>
+#include <cstdlib>
 #include <cstring>
 #include <cstdio>
 #include <filesystem>
@@ -59,9 +60,16 @@ CLI::Validator count_in(int lo, int hi) {
 
 // The shortest decimal that reads back as v: "%g" printed 600.0001 as 600, so "--minutes:
 // 600 is outside (0, 600]" contradicted the value given.
+// The shortest text that reads back as v, in %g's style: 0.0009 as typed, where the shortest
+// of all forms is 9e-04 (careless-user review, round 6).
 std::string shortest(double v) {
   char b[32];
-  const auto r = std::to_chars(b, b + sizeof b, v);
+  for (int precision = 1; precision <= 17; ++precision) {
+    const auto r = std::to_chars(b, b + sizeof b, v, std::chars_format::general, precision);
+    const std::string text(b, r.ptr);
+    if (std::strtod(text.c_str(), nullptr) == v) return text;
+  }
+  const auto r = std::to_chars(b, b + sizeof b, v);  // NaN, which reads back as no number
   return std::string(b, r.ptr);
 }
 
