@@ -40,36 +40,11 @@ inline void dist2(const double a[4], const double b[4], double& d_same, double& 
   d_swap = 2.0 * (dm + ds);
 }
 
-// In-place Cholesky of the n x n matrix a (row-major, leading dimension K); false if not
-// positive definite.
-bool cholesky(double* a, int n) {
-  for (int j = 0; j < n; ++j) {
-    double d = a[j * K + j];
-    for (int p = 0; p < j; ++p) d -= a[j * K + p] * a[j * K + p];
-    if (!(d > 0.0)) return false;
-    d = std::sqrt(d);
-    a[j * K + j] = d;
-    for (int i = j + 1; i < n; ++i) {
-      double s = a[i * K + j];
-      for (int p = 0; p < j; ++p) s -= a[i * K + p] * a[j * K + p];
-      a[i * K + j] = s / d;
-    }
-  }
-  return true;
-}
-// Solves L y = b in place.
-void forward(const double* l, int n, double* b) {
-  for (int i = 0; i < n; ++i) {
-    double s = b[i];
-    for (int p = 0; p < i; ++p) s -= l[i * K + p] * b[p];
-    b[i] = s / l[i * K + i];
-  }
-}
-
-// solve() under R noise ratios at once, for the leave-one-out: R Choleskys of a + rho_r I in
-// lockstep, the ratio innermost, so that the compiler keeps the R lanes in vector registers.
-// Each lane does solve()'s operations in solve()'s order (and the baseline target has no fused
-// multiply-add), so each result is solve()'s bit for bit. ok[r] is false where solve() fails.
+// Exact GP predictions from the unit-variance blocks (fill()) under R noise ratios rho at once:
+// the latent mean and variance with unit signal variance. R Choleskys of a + rho_r I run in
+// lockstep, the ratio innermost, so that the compiler keeps the R lanes in vector registers;
+// the leave-one-out solves its grid's six ratios in one call, a prediction its one (R = 1).
+// ok[r] is false where a + rho_r I is not positive definite (mean 0, variance 1 there).
 template <int R>
 void solve_ratios(const double* a_unit, const double* ks_unit, const double* res, int k, const double* rho,
                   double* mean, double* var, bool* ok) {
@@ -217,28 +192,6 @@ void LocalCorrection::fill(const double q[4], const std::uint32_t* idx, int k, d
   }
 }
 
-bool LocalCorrection::solve(const double* a_unit, const double* ks_unit, const std::uint32_t* idx, int k, double rho,
-                            double& mean, double& var) const {
-  mean = 0.0;
-  var = 1.0;
-  if (k == 0) return true;
-  double a[K * K] = {}, ks[K] = {}, r[K] = {};
-  for (int i = 0; i < k; ++i) {
-    for (int j = 0; j < i; ++j) a[i * K + j] = a_unit[i * K + j];
-    a[i * K + i] = 1.0 + rho;
-    ks[i] = ks_unit[i];
-    r[i] = res_[idx[i]];
-  }
-  if (!cholesky(a, k)) return false;
-  forward(a, k, ks);
-  forward(a, k, r);
-  double m = 0.0, s = 0.0;
-  for (int i = 0; i < k; ++i) { m += ks[i] * r[i]; s += ks[i] * ks[i]; }
-  mean = m;
-  var = std::max(1.0 - s, 0.0);
-  return true;
-}
-
 void LocalCorrection::build(std::span<const Reading> readings, const double* residual, bool symmetric) {
   ready_ = false;
   symmetric_ = symmetric;
@@ -361,35 +314,30 @@ void LocalCorrection::build(std::span<const Reading> readings, const double* res
   // to the chosen one's neighbours, at its lengthscale, are tried under the same rule: one more
   // pass at one lengthscale, not a grid twice as fine.
   if (best_l >= 0) {
-    double ratios[3];
-    int nr = 0, centre = 0;
-    if (best_r + 1 < kNumRatios) ratios[nr++] = std::sqrt(kRatios[best_r] * kRatios[best_r + 1]);
-    centre = nr;
-    ratios[nr++] = kRatios[best_r];
-    if (best_r > 0) ratios[nr++] = std::sqrt(kRatios[best_r] * kRatios[best_r - 1]);
-    double e2u[3] = {}, logu[3] = {};
+    // The candidates from the most noise to the least: halfway up, the grid's own (whose sums
+    // the grid pass has), halfway down; only the new ones need a pass.
+    double ratios[3], e2u[3] = {}, logu[3] = {}, fresh[2];
     bool bad[3] = {};
-    // The centre's sums are the grid's; only the two new ratios need the pass.
-    double e2u_new[2] = {}, logu_new[2] = {};
-    bool bad_new[2] = {};
-    double new_ratios[2];
-    int nn = 0;
-    for (int r = 0; r < nr; ++r)
-      if (r != centre) new_ratios[nn++] = ratios[r];
-    if (nn > 0) loo(&kLengths[best_l], 1, new_ratios, nn, e2u_new, logu_new, bad_new);
-    for (int r = 0, j = 0; r < nr; ++r) {
-      if (r == centre) {
-        e2u[r] = sum_e2u[best_l * kNumRatios + best_r];
-        logu[r] = sum_logu[best_l * kNumRatios + best_r];
-      } else {
-        e2u[r] = e2u_new[j];
-        logu[r] = logu_new[j];
-        bad[r] = bad_new[j];
-        ++j;
-      }
+    int nr = 0, nf = 0, fresh_at[2];
+    const auto halfway = [&](int other) {
+      fresh_at[nf] = nr;
+      fresh[nf++] = ratios[nr++] = std::sqrt(kRatios[best_r] * kRatios[other]);
+    };
+    if (best_r + 1 < kNumRatios) halfway(best_r + 1);
+    e2u[nr] = sum_e2u[best_l * kNumRatios + best_r];
+    logu[nr] = sum_logu[best_l * kNumRatios + best_r];
+    ratios[nr++] = kRatios[best_r];
+    if (best_r > 0) halfway(best_r - 1);
+    double fe[2] = {}, fl[2] = {};
+    bool fb[2] = {};
+    loo(&kLengths[best_l], 1, fresh, nf, fe, fl, fb);
+    for (int j = 0; j < nf; ++j) {
+      e2u[fresh_at[j]] = fe[j];
+      logu[fresh_at[j]] = fl[j];
+      bad[fresh_at[j]] = fb[j];
     }
     double fine_best = -INFINITY;
-    for (int r = 0; r < nr; ++r) {  // from the most noise to the least, as above
+    for (int r = 0; r < nr; ++r) {  // under the same tie rule as the grid
       if (bad[r] || !(e2u[r] > 0.0)) continue;
       const double sc = score(e2u[r], logu[r]);
       if (sc > fine_best + (std::isfinite(fine_best) ? kTieMargin : 0.0)) {
@@ -437,8 +385,12 @@ void LocalCorrection::predict(const LocationPair& qp, double& mean, double& var)
   const int k = neighbours(q, kSearchLengthscales * l, ReadingStore::kCapacity, idx, d2);
   double a[K * K] = {}, ks[K] = {};
   fill(q, idx, k, 0.5 / (l * l), a, ks);
+  double r[K];
+  for (int j = 0; j < k; ++j) r[j] = res_[idx[j]];
+  const double rho = hyper_.noise_var / hyper_.signal_var;
   double mu, v;
-  if (!solve(a, ks, idx, k, hyper_.noise_var / hyper_.signal_var, mu, v)) { mu = 0.0; v = 1.0; }
+  bool ok;
+  solve_ratios<1>(a, ks, r, k, &rho, &mu, &v, &ok);
   mean = mu;
   var = hyper_.signal_var * v + hyper_.unresolved_var;
 }

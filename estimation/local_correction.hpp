@@ -74,10 +74,6 @@ class LocalCorrection {
   // The unit-variance kernel among the k neighbours (lower triangle of a, leading dimension
   // kNeighbours) and between them and the query (ks).
   void fill(const double q[4], const std::uint32_t* idx, int k, double inv2l2, double* a, double* ks) const;
-  // Exact GP prediction from those blocks with unit signal variance and noise ratio rho (latent
-  // mean and variance). False if the solve fails.
-  bool solve(const double* a_unit, const double* ks_unit, const std::uint32_t* idx, int k, double rho, double& mean,
-             double& var) const;
   int cell_of(double mx, double my) const;
   // Half the mean squared residual difference of readings with a repeat within
   // kDuplicateRadius; sets hyper_.duplicates. O(n) bounded ring searches.

@@ -18,14 +18,19 @@ struct Ctx {
   bool with_position;  // false for command-line settings: their line numbers mean nothing
 };
 
-std::string where(const Ctx& ctx, const toml::node& node, std::string_view key) {
+// "SOURCE:LINE:COLUMN: " of a node (no position for command-line settings).
+std::string at(const Ctx& ctx, const toml::node& node) {
   std::ostringstream out;
   out << ctx.source;
   if (ctx.with_position && node.source().begin.line > 0) {
     out << ':' << node.source().begin.line << ':' << node.source().begin.column;
   }
-  out << ": signal." << key << ": ";
+  out << ": ";
   return out.str();
+}
+
+std::string where(const Ctx& ctx, const toml::node& node, std::string_view key) {
+  return at(ctx, node) + "signal." + std::string(key) + ": ";
 }
 
 std::string shown(const toml::node& node) {
@@ -130,11 +135,8 @@ Result<SignalParams> apply_table(const toml::table& t, const Ctx& ctx, SignalPar
     // Named at the key this table gave (cutoff_dbm's line if both): the other may be a preset's.
     std::ostringstream msg;
     msg << "signal.cutoff_dbm (" << p.cutoff_dbm << ") must be below signal.max_dbm (" << p.max_dbm << ")";
-    const toml::node* at = cutoff != nullptr ? cutoff : max;
-    if (at == nullptr) return Error{std::string(ctx.source) + ": " + msg.str()};
-    const std::string w = where(ctx, *at, cutoff != nullptr ? "cutoff_dbm" : "max_dbm");
-    // where() ends in "signal.KEY: "; the message names both keys itself.
-    return Error{w.substr(0, w.rfind("signal.")) + msg.str()};
+    const toml::node* given = cutoff != nullptr ? cutoff : max;
+    return Error{(given != nullptr ? at(ctx, *given) : std::string(ctx.source) + ": ") + msg.str()};
   }
   return p;
 }

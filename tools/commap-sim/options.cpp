@@ -58,10 +58,9 @@ CLI::Validator count_in(int lo, int hi) {
       "INT in [" + std::to_string(lo) + " - " + std::to_string(hi) + "]");
 }
 
-// The shortest decimal that reads back as v: "%g" printed 600.0001 as 600, so "--minutes:
-// 600 is outside (0, 600]" contradicted the value given.
-// The shortest text that reads back as v, in %g's style: 0.0009 as typed, where the shortest
-// of all forms is 9e-04 (careless-user review, round 6).
+// The shortest text that reads back as v, in %g's style: "%g" printed 600.0001 as 600 (so
+// "--minutes: 600 is outside (0, 600]" contradicted the value given), and the shortest form of
+// all printed 0.0009 as 9e-04.
 std::string shortest(double v) {
   char b[32];
   for (int precision = 1; precision <= 17; ++precision) {
