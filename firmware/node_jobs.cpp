@@ -54,7 +54,7 @@ bool plan_time_up(void* ctx) {
 
 bool Node::Impl::compute_path(Vec2 from, Vec2 to, planning::Path& out) {
   out.waypoints.clear();
-  if (!field->compute(to)) return false;
+  if (!field->start(to)) return false;  // settled as far as the paths below ask
   if (field->path_to_source(from, out) == planning::PathStatus::kOk) return true;
   // The robot may stand in the inflated margin of an obstacle (the estimate drifts, the
   // footprint grazes a wall): start from the nearest free place within a metre.

@@ -93,61 +93,77 @@ bool DistanceField::compute(Vec2 source) {
 }
 
 bool DistanceField::compute(CellIndex source) {
+  if (!begin(source)) return false;
+  settle(-1);
+  return true;
+}
+
+bool DistanceField::start(Vec2 source) {
+  if (!begin(free_space_.cell_of(source))) return false;
+  source_ = source;
+  return true;
+}
+
+bool DistanceField::begin(CellIndex source) {
   std::fill(cost_.begin(), cost_.end(), kUnreached);
   head_.fill(-1);
   valid_ = false;
   reached_ = 0;
   source_cell_ = -1;
+  used_ = 0;
+  free_list_ = -1;
+  queued_ = 0;
+  current_ = 0;
   if (!free_space_.is_free(source)) return false;
   valid_ = true;
   source_ = free_space_.centre_of(source);
   source_cell_ = static_cast<std::int32_t>(padded(source));
+  cost_[static_cast<std::size_t>(source_cell_)] = 0;
+  push(source_cell_, 0);
+  return true;
+}
 
+void DistanceField::push(std::int32_t cell, std::uint32_t d) {
+  Entry* pool = pool_.get();
+  std::int32_t e = free_list_;
+  if (e >= 0) free_list_ = pool[e].next;
+  else e = used_++;
+  std::int32_t& h = head_[d % kBuckets];
+  pool[e] = {cell, h};
+  h = e;
+  ++queued_;
+}
+
+void DistanceField::settle(std::int32_t stop) {
   const std::uint16_t* moves = moves_.data();
   const std::int32_t* off = offset_.data();
   const std::uint32_t* step = step_.data();
   std::uint32_t* cost = cost_.data();
-
   Entry* pool = pool_.get();
-  std::int32_t used = 0;        // entries handed out from the pool so far
-  std::int32_t free_list = -1;  // popped entries, reused first
-  std::size_t queued = 0;       // entries in the buckets, stale ones included
-  auto push = [&](std::int32_t cell, std::uint32_t d) {
-    std::int32_t e = free_list;
-    if (e >= 0) free_list = pool[e].next;
-    else e = used++;
-    std::int32_t& h = head_[d % kBuckets];
-    pool[e] = {cell, h};
-    h = e;
-    ++queued;
-  };
-  auto relax = [&](std::int32_t n, std::uint32_t d) {
-    if (d < cost[n]) {
-      cost[n] = d;
-      push(n, d);
-    }
-  };
-  cost[source_cell_] = 0;
-  push(source_cell_, 0);
-  std::uint32_t current = 0;
-  while (queued > 0) {
+  while (queued_ > 0) {
     // Every queued key lies in [current, current + the largest move cost], and the ring is longer
     // than that, so a bucket never mixes laps.
     std::int32_t e;
-    while ((e = head_[current % kBuckets]) < 0) ++current;
+    while ((e = head_[current_ % kBuckets]) < 0) ++current_;
     const std::int32_t b = pool[e].cell;
-    head_[current % kBuckets] = pool[e].next;
-    pool[e].next = free_list;
-    free_list = e;
-    --queued;
-    if (cost[b] != current) continue;  // stale: the cell was reached more cheaply since
+    head_[current_ % kBuckets] = pool[e].next;
+    pool[e].next = free_list_;
+    free_list_ = e;
+    --queued_;
+    if (cost[b] != current_) continue;  // stale: the cell was reached more cheaply since
     ++reached_;
     const unsigned m = moves[b];
     for (int k = 0; k < 16; ++k) {
-      if (m & (1u << k)) relax(b + off[k], current + step[k]);
+      if (!(m & (1u << k))) continue;
+      const std::int32_t n = b + off[k];
+      const std::uint32_t d = current_ + step[k];
+      if (d < cost[n]) {
+        cost[n] = d;
+        push(n, d);
+      }
     }
+    if (b == stop) return;
   }
-  return true;
 }
 
 PathStatus DistanceField::path_to_source(Vec2 from, Path& out) {
@@ -156,6 +172,10 @@ PathStatus DistanceField::path_to_source(Vec2 from, Path& out) {
   const CellIndex start = free_space_.cell_of(from);
   if (!free_space_.is_free(start)) return PathStatus::kStartNotFree;
   std::int32_t cell = static_cast<std::int32_t>(padded(start));
+  // A field from start() settles on demand; one from compute() has nothing left queued. Costs
+  // up to the bucket being popped are final (later pops are dearer, and so is all they relax),
+  // and a descent visits only cells cheaper than its start.
+  if (queued_ > 0 && cost_[static_cast<std::size_t>(cell)] > current_) settle(cell);
   if (cost_[static_cast<std::size_t>(cell)] == kUnreached) return PathStatus::kUnreachable;
 
   const std::int32_t w = pw_;

@@ -57,6 +57,12 @@ class DistanceField {
   // the end of paths; the cell form uses the cell's centre.
   bool compute(Vec2 source);
   bool compute(CellIndex source);
+  // The same field, settled only as far as paths ask: path_to_source(from) goes on with the
+  // search until from's cell is settled (every cell nearer the source is then exact, which is
+  // all a path descends through), so a path to a goal nearby costs the cells nearer than its
+  // start, not the whole map. The paths are the ones compute() gives. cost(), distance() and
+  // reached_cells() see only the cells settled so far: use compute() for the whole field.
+  bool start(Vec2 source);
   bool valid() const { return valid_; }
   Vec2 source() const { return source_; }
   std::size_t reached_cells() const { return reached_; }
@@ -115,6 +121,17 @@ class DistanceField {
   Vec2 source_{};
   std::int32_t source_cell_ = -1;
   std::size_t reached_ = 0;
+  // The search's state between start() and the paths that settle it further.
+  std::int32_t used_ = 0;        // entries handed out from the pool so far
+  std::int32_t free_list_ = -1;  // popped entries, reused first
+  std::size_t queued_ = 0;       // entries in the buckets, stale ones included
+  std::uint32_t current_ = 0;    // the bucket being popped: every cost below it is final
+
+  bool begin(CellIndex source);
+  void push(std::int32_t cell, std::uint32_t d);
+  // Settles cells in order of cost until `stop` (a padded index; -1 for none) is settled or the
+  // queue is empty.
+  void settle(std::int32_t stop);
 };
 
 }  // namespace commap::planning

@@ -229,6 +229,53 @@ TEST(DistanceField, EmptyAndAllWallGridsHaveNoField) {
   EXPECT_EQ(b.path_to_source({0.35, 0.25}, p), PathStatus::kNoField);
 }
 
+// start() settles only as far as each path asks; every path must be the one compute() gives
+// (the same waypoints, bit for bit), from any start, in any order, on random grids with
+// unreachable parts, and a path to a goal nearby must settle fewer cells than the whole field.
+TEST(DistanceField, ASettledOnDemandFieldGivesTheComputedFieldsPaths) {
+  std::mt19937 rng(11);
+  std::size_t lazy_cells = 0, full_cells = 0;
+  for (int trial = 0; trial < 40; ++trial) {
+    const int w = 20 + static_cast<int>(rng() % 80), h = 20 + static_cast<int>(rng() % 60);
+    OccupancyGrid g(w, h, 0.1, {0, 0}, Cell::kFree);
+    const unsigned density = 3 + rng() % 30;
+    for (int r = 0; r < h; ++r)
+      for (int c = 0; c < w; ++c)
+        if (rng() % 100 < density) g.set({c, r}, Cell::kOccupied);
+    FreeSpace fs(g, trial % 4 == 0 ? 0.18 : 0.0);
+    const Connectivity conn = trial % 2 == 0 ? Connectivity::k16 : Connectivity::k8;
+    DistanceField full(fs, conn), lazy(fs, conn);
+    std::mt19937_64 pick(static_cast<std::uint64_t>(trial));
+    const auto src = fs.sample(pick);
+    if (!src) continue;
+    ASSERT_TRUE(full.compute(*src));
+    ASSERT_TRUE(lazy.start(*src));
+    EXPECT_EQ(lazy.reached_cells(), 0u);
+    for (int k = 0; k < 12; ++k) {
+      // Starts anywhere in the grid: free or not, reachable or not, near the source or far.
+      const Vec2 from{(static_cast<double>(rng() % 1000) / 1000.0) * w * 0.1,
+                      (static_cast<double>(rng() % 1000) / 1000.0) * h * 0.1};
+      Path a, b;
+      const PathStatus sa = full.path_to_source(from, a), sb = lazy.path_to_source(from, b);
+      ASSERT_EQ(sa, sb) << "trial " << trial << " from " << from.x << "," << from.y;
+      ASSERT_EQ(a.waypoints.size(), b.waypoints.size());
+      for (std::size_t i = 0; i < a.waypoints.size(); ++i) {
+        ASSERT_EQ(a.waypoints[i].x, b.waypoints[i].x);
+        ASSERT_EQ(a.waypoints[i].y, b.waypoints[i].y);
+      }
+    }
+    // A goal one cell from the source settles a handful of cells, not the field.
+    DistanceField near(fs, conn);
+    ASSERT_TRUE(near.start(*src));
+    Path p;
+    (void)near.path_to_source({src->x + 0.1, src->y}, p);
+    lazy_cells += near.reached_cells();
+    full_cells += full.reached_cells();
+  }
+  EXPECT_GT(full_cells, 0u);
+  EXPECT_LT(lazy_cells * 20, full_cells) << lazy_cells << " of " << full_cells << " cells settled";
+}
+
 TEST(DistanceField, ComputeAndPathsNeverAllocate) {
   OccupancyGrid g(120, 80, 0.1, {0, 0}, Cell::kFree);
   for (int r = 0; r < 60; ++r) g.set({40, r}, Cell::kOccupied);
@@ -244,6 +291,8 @@ TEST(DistanceField, ComputeAndPathsNeverAllocate) {
       ASSERT_EQ(field.path_to_source(*fs.sample(rng, 0), path), PathStatus::kOk);
       ASSERT_EQ(field.path_from_source(*fs.sample(rng, 0), path), PathStatus::kOk);
     }
+    ASSERT_TRUE(field.start(*fs.sample(rng, 0)));  // settled by the paths
+    for (int k = 0; k < 20; ++k) ASSERT_EQ(field.path_to_source(*fs.sample(rng, 0), path), PathStatus::kOk);
   }
   EXPECT_EQ(wire.violations(), 0u);
 }

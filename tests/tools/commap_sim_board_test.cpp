@@ -106,6 +106,38 @@ TEST(SimBoard, LinksAreTheSignalBetweenTrueMapPosesAndSilentBeyondTheCutoff) {
   EXPECT_EQ(r[0].robot_id, 0);
 }
 
+// SimLinks keeps each ordered pair's mean signal while both robots stand still: the readings
+// must be what the world gives for the robots' positions now, drawn from the same noise stream,
+// before and after a robot moves (here: its board replaced by one at another place).
+TEST(SimBoard, LinksGiveTheWorldsReadingForTheRobotsPositionsNowAsTheyStandAndMove) {
+  Office o;
+  std::vector<std::unique_ptr<SimBoard>> boards;
+  boards.push_back(std::make_unique<SimBoard>(0, Pose2{3.0, 3.0, 0.0}, 0.0, 1));
+  boards.push_back(std::make_unique<SimBoard>(1, Pose2{6.0, 3.0, 0.0}, 0.0, 1));
+  boards.push_back(std::make_unique<SimBoard>(2, Pose2{20.0, 8.0, 0.0}, 0.0, 1));
+  SimLinks links(o.sw, boards, 9);
+  hal::fake::NormalSource noise(9);  // the stream SimLinks draws from, in its order
+  const auto expect = [&](int from, int to) {
+    const Pose2 a = boards[static_cast<std::size_t>(from)]->true_pose(), b = boards[static_cast<std::size_t>(to)]->true_pose();
+    const auto want = o.sw.reading({a.x, a.y}, {b.x, b.y}, from, noise);
+    const auto got = links.signal_dbm(from, to);
+    ASSERT_EQ(got.has_value(), want.has_value()) << from << " -> " << to;
+    if (got) {
+      EXPECT_EQ(*got, *want) << from << " -> " << to;
+    }
+  };
+  for (int round = 0; round < 3; ++round) {
+    for (int k = 0; k < 5; ++k) {
+      expect(0, 1);
+      expect(1, 0);
+      expect(0, 2);
+      expect(2, 1);
+    }
+    // Robot 1 moves (a new board at another place, as the fleet's would have driven there).
+    boards[1] = std::make_unique<SimBoard>(1, Pose2{6.0 + 4.0 * (round + 1), 3.5, 0.0}, 0.0, 1);
+  }
+}
+
 TEST(SimBoard, LossDropsEveryDatagramAtOne) {
   Office o;
   FleetSettings s;

@@ -125,6 +125,38 @@ TEST(SimMetrics, MergeRefitAndEvaluateNeverAllocate) {
   EXPECT_EQ(team.readings(), 900u);
 }
 
+// The test pairs' crossings are walked once and looked up after: every lookup must give what the
+// walk gives, for a test pair, its reverse, a pair that is not a test pair and a short buffer,
+// and a lookup must not allocate.
+TEST(SimMetrics, TestPairPiecesGiveTheWalksCrossingsWithoutAllocating) {
+  const auto w = office(500);
+  ASSERT_TRUE(w);
+  const planning::OccupancyGrid& grid = w->grid();
+  std::vector<estimation::LocationPair> pairs;
+  for (const auto& t : w->test_pairs()) pairs.push_back(t.pair);
+  const TestPairPieces cached(grid, pairs);
+  const firmware::GridWallPieces walk(grid);
+  EXPECT_EQ(cached.cached(), pairs.size());
+  std::size_t crossing = 0;
+  commap::test::HeapTripwire trip;
+  for (std::size_t i = 0; i < pairs.size(); ++i) {
+    const auto& p = pairs[i];
+    const estimation::LocationPair rev{p.dst, p.src, p.walls};
+    const estimation::LocationPair other{p.src, {p.dst.x + 0.37, p.dst.y - 0.21}, p.walls};
+    for (const auto& q : {p, rev, other})
+      for (const std::size_t cap : {std::size_t{8}, std::size_t{2}}) {
+        std::uint16_t a[8] = {}, b[8] = {};
+        const int na = cached.crossed(q, std::span<std::uint16_t>(a, cap));
+        const int nb = walk.crossed(q, std::span<std::uint16_t>(b, cap));
+        ASSERT_EQ(na, nb) << "pair " << i << " cap " << cap;
+        for (int k = 0; k < na; ++k) ASSERT_EQ(a[k], b[k]) << "pair " << i;
+        crossing += na > 0 ? 1 : 0;
+      }
+  }
+  EXPECT_EQ(trip.violations(), 0u);
+  EXPECT_GT(crossing, pairs.size());  // the office's pairs cross walls: the lists are not all empty
+}
+
 TEST(SimCostModel, JobCostIsTheSumOfItsParts) {
   const CostModel m;
   firmware::JobReport r;

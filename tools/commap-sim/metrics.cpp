@@ -22,7 +22,7 @@ TeamMap::TeamMap(const estimation::ModelConfig& config, std::span<const TestPair
 
 void TeamMap::use_wall_pieces(const planning::OccupancyGrid& grid) {
   if (map_->config().mean != estimation::MeanKind::kMapAware) return;
-  pieces_ = std::make_unique<firmware::GridWallPieces>(grid);
+  pieces_ = std::make_unique<TestPairPieces>(grid, pairs_);
   map_->set_wall_pieces(pieces_.get());
 }
 

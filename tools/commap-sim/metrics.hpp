@@ -13,9 +13,9 @@
 
 #include "estimation/comm_map.hpp"
 #include "planning/occupancy_grid.hpp"
-#include "firmware/readings/wall_piece_lookup.hpp"
 #include "tools/commap-sim/cost_model.hpp"
 #include "tools/commap-sim/sim_world.hpp"
+#include "tools/commap-sim/test_pair_pieces.hpp"
 
 namespace commap::sim {
 
@@ -76,7 +76,7 @@ class TeamMap {
 
  private:
   // Declared before the map, so destroyed after it (the map keeps a pointer).
-  std::unique_ptr<firmware::GridWallPieces> pieces_;
+  std::unique_ptr<TestPairPieces> pieces_;
   std::unique_ptr<estimation::CommMap> map_;
   std::span<const TestPair> tests_;
   std::vector<estimation::LocationPair> pairs_, reversed_;

@@ -45,7 +45,16 @@ std::optional<double> SimLinks::signal_dbm(int from, int to) const {
   if (from < 0 || to < 0 || from >= n || to >= n || from == to) return std::nullopt;
   const Pose2 a = boards_[static_cast<std::size_t>(from)]->true_pose();
   const Pose2 b = boards_[static_cast<std::size_t>(to)]->true_pose();
-  return world_.reading({a.x, a.y}, {b.x, b.y}, from, noise_);
+  const Vec2 tx{a.x, a.y}, rx{b.x, b.y};
+  double mean;
+  if (static_cast<std::size_t>(from) < capacity::kMaxTeam && static_cast<std::size_t>(to) < capacity::kMaxTeam) {
+    LastMean& last = last_[from][to];
+    if (!(last.tx == tx && last.rx == rx)) last = {tx, rx, world_.mean_dbm(tx, rx, from)};
+    mean = last.mean_dbm;
+  } else {
+    mean = world_.mean_dbm(tx, rx, from);
+  }
+  return hal::fake::noisy_reading(world_.params(), mean, noise_.next());
 }
 
 namespace {

@@ -5,11 +5,13 @@
 // stepping, the links and the pose source never allocate.
 #pragma once
 
+#include <cmath>
 #include <cstdint>
 #include <memory>
 #include <optional>
 #include <vector>
 
+#include "common/capacities.hpp"
 #include "common/pose.hpp"
 #include "hal/fake/fake_rssi.hpp"
 #include "hal/fake/kobuki_emulator.hpp"
@@ -72,6 +74,10 @@ class SimBoard {
 
 // The signal between the robots' true poses: a datagram from robot `from` reaches `to` with a
 // noisy reading of the world's signal (with `from`'s transmit offset) when above the cutoff.
+// The mean signal of each ordered pair is kept with the two positions it was computed at: every
+// datagram asks for it, and while both robots stand (polling, waiting for a partner) their
+// positions repeat exactly, so the walk through the walls and the shadowing's features are
+// skipped. The noise is drawn for every datagram as before, so results do not change.
 class SimLinks final : public hal::LinkModel {
  public:
   SimLinks(const hal::fake::TrueSignal& world, const std::vector<std::unique_ptr<SimBoard>>& boards,
@@ -83,6 +89,11 @@ class SimLinks final : public hal::LinkModel {
   const hal::fake::TrueSignal& world_;
   const std::vector<std::unique_ptr<SimBoard>>& boards_;
   mutable hal::fake::NormalSource noise_;  // one stream, drawn in the medium's (deterministic) order
+  struct LastMean {
+    Vec2 tx{NAN, NAN}, rx{NAN, NAN};  // NaN never compares equal: empty until the first datagram
+    double mean_dbm = 0.0;
+  };
+  mutable LastMean last_[capacity::kMaxTeam][capacity::kMaxTeam];
 };
 
 struct FleetSettings {

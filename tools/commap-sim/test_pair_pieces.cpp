@@ -1,0 +1,47 @@
+// The test pairs' wall pieces, walked once (test_pair_pieces.hpp).
+#include "tools/commap-sim/test_pair_pieces.hpp"
+
+#include <algorithm>
+#include <bit>
+#include <tuple>
+
+namespace commap::sim {
+
+std::size_t TestPairPieces::KeyHash::operator()(const Key& k) const {
+  // The bits of the four coordinates, mixed (splitmix64's finaliser after each).
+  std::uint64_t h = 0x9E3779B97F4A7C15ull;
+  for (const double v : {k.ax, k.ay, k.bx, k.by}) {
+    h ^= std::bit_cast<std::uint64_t>(v) + 0x9E3779B97F4A7C15ull + (h << 6) + (h >> 2);
+    h = (h ^ (h >> 30)) * 0xBF58476D1CE4E5B9ull;
+    h = (h ^ (h >> 27)) * 0x94D049BB133111EBull;
+    h ^= h >> 31;
+  }
+  return static_cast<std::size_t>(h);
+}
+
+TestPairPieces::Key TestPairPieces::key_of(const estimation::LocationPair& x) {
+  const bool keep = std::tie(x.src.x, x.src.y) <= std::tie(x.dst.x, x.dst.y);
+  const Vec2 a = keep ? x.src : x.dst, b = keep ? x.dst : x.src;
+  return {a.x, a.y, b.x, b.y};
+}
+
+TestPairPieces::TestPairPieces(const planning::OccupancyGrid& grid, std::span<const estimation::LocationPair> pairs)
+    : grid_pieces_(grid) {
+  table_.reserve(pairs.size());
+  for (const auto& p : pairs) {
+    Crossings c;
+    c.count = static_cast<std::uint8_t>(grid_pieces_.crossed(p, c.pieces));
+    table_.emplace(key_of(p), c);
+  }
+}
+
+int TestPairPieces::crossed(const estimation::LocationPair& x, std::span<std::uint16_t> out) const {
+  const auto it = table_.find(key_of(x));
+  if (it == table_.end()) return grid_pieces_.crossed(x, out);
+  // As the walk does: at most out.size() entries, the first along the segment.
+  const int n = std::min(static_cast<int>(it->second.count), static_cast<int>(out.size()));
+  std::copy_n(it->second.pieces.begin(), n, out.begin());
+  return n;
+}
+
+}  // namespace commap::sim
