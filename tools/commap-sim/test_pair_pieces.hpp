@@ -7,7 +7,7 @@
 #include <array>
 #include <cstdint>
 #include <span>
-#include <unordered_map>
+#include <vector>
 
 #include "estimation/wall_offsets.hpp"
 #include "firmware/readings/wall_piece_lookup.hpp"
@@ -21,7 +21,7 @@ class TestPairPieces final : public estimation::WallPieceLookup {
   // Labels `grid`'s pieces and walks every pair of `pairs` (it allocates; lookups do not).
   TestPairPieces(const planning::OccupancyGrid& grid, std::span<const estimation::LocationPair> pairs);
   int crossed(const estimation::LocationPair& x, std::span<std::uint16_t> out) const override;
-  std::size_t cached() const { return table_.size(); }
+  std::size_t cached() const { return cached_; }
 
  private:
   // A pair's ends in the order the walk takes them (the lexicographically smaller first), so a
@@ -30,17 +30,22 @@ class TestPairPieces final : public estimation::WallPieceLookup {
     double ax, ay, bx, by;
     bool operator==(const Key&) const = default;
   };
-  struct KeyHash {
-    std::size_t operator()(const Key& k) const;
-  };
-  struct Crossings {
+  // A slot of the table: open addressing, linear probing, at most half full (a lookup reads
+  // one or two slots, inline, instead of a chain of nodes).
+  struct Slot {
+    Key key{};
+    bool used = false;
     std::uint8_t count = 0;
     std::array<std::uint16_t, planning::WallPieces::kMaxCrossed> pieces{};
   };
   static Key key_of(const estimation::LocationPair& x);
+  static std::size_t hash(const Key& k);
+  // The slot holding k, or the empty slot where it would go.
+  std::size_t find(const Key& k) const;
 
   firmware::GridWallPieces grid_pieces_;
-  std::unordered_map<Key, Crossings, KeyHash> table_;
+  std::vector<Slot> table_;  // a power of two long
+  std::size_t cached_ = 0;
 };
 
 }  // namespace commap::sim
