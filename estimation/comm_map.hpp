@@ -275,7 +275,7 @@ class CommMap {
   void offsets_at(const LocationPair& x, double& mean, double& var) const {
     mean = 0.0;
     var = 0.0;
-    if (posterior_ready_ && pieces_ != nullptr && offsets_.ready()) offsets_.predict(x, *pieces_, config_.wall_cap, mean, var);
+    if (posterior_ready_ && pieces_ != nullptr && offsets_.has_variance()) offsets_.predict(x, *pieces_, config_.wall_cap, mean, var);
   }
   double residual_[ReadingStore::kCapacity] = {};  // build_local's work space
   // The sparse latent variance averaged over the readings: the local correction's prior already

@@ -133,7 +133,7 @@ void CommMap::pm_utility(std::span<const LocationPair> pairs, std::span<double> 
   // The wall offsets' variance, as predict() adds it (both directions cross the same pieces):
   // a pair through a piece no reading has crossed keeps that piece's prior tau^2, so it is
   // worth driving to (README.md, "Wall pieces").
-  if (posterior_ready_ && pieces_ != nullptr && offsets_.ready()) {
+  if (posterior_ready_ && pieces_ != nullptr && offsets_.has_variance()) {
     for (std::size_t i = 0; i < n; ++i) {
       double om, ov;
       offsets_at(pairs[i], om, ov);

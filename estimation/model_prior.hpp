@@ -73,6 +73,16 @@ inline BetaPrior beta_prior(MeanKind k) {
   return {{-40.0, 2.5, 4.0}, {10.0, 1.0, 3.0}};
 }
 
+// One wall piece's loss about the common wall loss (dB^2), before readings cross it: sd 2.4 dB
+// (partitions measured indoors range from about 1.5 dB for cloth to 13 dB for concrete, so a
+// wall's loss is known within a few dB from its type, and the map does not know the type). The
+// variance the map gives the offsets shrinks from this towards the cross-validated tau^2 as
+// readings cross more pieces: kWallPiecePriorWeight pieces' worth of evidence (README.md, "Wall
+// pieces"). Without it a map with no offsets (the first minutes: too few crossings for the
+// cross-validation to prefer any) gave a 5-wall pair no variance for its walls at all.
+inline constexpr double kWallPiecePriorVar = 6.0;
+inline constexpr double kWallPiecePriorWeight = 5.0;
+
 // The lengthscale(s)' log prior: one for a shared lengthscale, one per axis for ARD.
 inline double log_prior_lengthscales(KernelKind kind, const double lengthscale[2]) {
   double lp = kLengthscalePrior.log_density(lengthscale[0]);

@@ -3,6 +3,8 @@
 // cross-validation.
 #include "estimation/wall_offsets.hpp"
 
+#include "estimation/model_prior.hpp"
+
 #include <algorithm>
 #include <cmath>
 #include <cstring>
@@ -129,7 +131,7 @@ void WallOffsets::build(std::span<const Reading> readings, const double* residua
   n_ = std::min(readings.size(), ReadingStore::kCapacity);
   noise_var_ = noise_var > 0.0 ? noise_var : 1.0;
   const int cap = std::clamp(max_crossed, 0, kMaxCrossed);
-  if (keep && chosen_tau2_ == 0.0) return;  // the choice was no offsets: it stays so until the next kChoose
+  var_tau2_ = kWallPiecePriorVar;  // until the crossings are counted below
   // Only a kKeep build reuses crossings: a kChoose build (a full fit, a new lookup) walks every
   // segment, so a lookup replaced by another at the same address is never mistaken for it.
   const bool cache = keep && cached_lookup_ == &lookup && cached_cap_ == cap;
@@ -162,7 +164,17 @@ void WallOffsets::build(std::span<const Reading> readings, const double* residua
       for (int j = 0; j < k; ++j)
         if (cross_[i][j] == cross_[i][k]) diag_[cross_[i][k]] += 2.0;
     }
+  // The variance's tau^2 at the end of this build, whatever it returns with.
+  struct SetVarTau2 {
+    WallOffsets& w;
+    ~SetVarTau2() {
+      const double seen = static_cast<double>(w.pieces_crossed());
+      const double chosen = w.ready_ ? w.tau2_ : 0.0;
+      w.var_tau2_ = (kWallPiecePriorWeight * kWallPiecePriorVar + seen * chosen) / (kWallPiecePriorWeight + seen);
+    }
+  } set_var_tau2{*this};
   if (crossing == 0 || pieces_ == 0) return;
+  if (keep && chosen_tau2_ == 0.0) return;  // the choice was no offsets: it stays so until the next kChoose
   if (keep) {  // the previous choice, warm-started: the out-of-fold sums at it, then the fit on all
     // w_all_ holds the last fit on all readings at this tau^2 (a piece it did not cover may
     // hold an older build's value: only the start of the iteration, not its answer).
@@ -210,17 +222,17 @@ double WallOffsets::fitted(std::size_t i) const {
 }
 
 double WallOffsets::offset_var(int piece) const {
-  if (!ready_ || piece < 0 || piece >= kMaxPieces) return 0.0;
+  if (!(var_tau2_ > 0.0) || piece < 0 || piece >= kMaxPieces) return 0.0;
   const double d = piece < pieces_ ? diag_[piece] : 0.0;
   // The posterior precision of the offset alone: its prior's and its crossings'.
-  return 1.0 / (1.0 / tau2_ + d / noise_var_);
+  return 1.0 / (1.0 / var_tau2_ + d / noise_var_);
 }
 
 void WallOffsets::predict(const LocationPair& q, const WallPieceLookup& lookup, int max_crossed, double& mean,
                           double& var) const {
   mean = 0.0;
   var = 0.0;
-  if (!ready_) return;
+  if (!has_variance()) return;
   const int cap = std::clamp(max_crossed, 0, kMaxCrossed);
   if (cap == 0) return;
   std::uint16_t buf[kMaxCrossed];
@@ -236,7 +248,7 @@ void WallOffsets::predict(const LocationPair& q, const WallPieceLookup& lookup, 
       if (k < j) ++before;
     }
     if (before > 0) continue;  // counted at its first entry
-    mean += count * (p < pieces_ ? w_[p] : 0.0);
+    mean += ready_ && p < pieces_ ? count * w_[p] : 0.0;
     var += count * count * offset_var(p);
   }
 }

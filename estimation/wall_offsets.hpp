@@ -58,8 +58,16 @@ class WallOffsets {
   // pair, lookup and cap) instead of walking its segment again.
   void build(std::span<const Reading> readings, const double* residual, const WallPieceLookup& lookup,
              double noise_var, int max_crossed, Tau2 tau2 = Tau2::kChoose);
-  void clear() { ready_ = false; n_ = 0; }
+  void clear() { ready_ = false; n_ = 0; pieces_ = 0; var_tau2_ = 0.0; }
+  // The offsets' means (a tau^2 > 0 chosen): the mean of predict() is 0 otherwise.
   bool ready() const { return ready_; }
+  // predict() gives a variance: after any build (no offsets chosen included: the pieces still
+  // vary about the common loss, by var_tau2()).
+  bool has_variance() const { return var_tau2_ > 0.0; }
+  // The prior variance of an offset as predict()'s variance uses it: kWallPiecePriorVar shrunk
+  // towards the chosen tau^2 (0 for no offsets) by the pieces crossed,
+  // (w0 kWallPiecePriorVar + P tau^2) / (w0 + P), w0 = kWallPiecePriorWeight (model_prior.hpp).
+  double var_tau2() const { return var_tau2_; }
 
   // The summed offsets of stored reading i (its crossings as build saw them).
   double fitted(std::size_t i) const;
@@ -69,15 +77,16 @@ class WallOffsets {
   // have absorbed those readings' shadowing and noise, and the correction would find the
   // residual field, and its own variance, too small (README.md, "Wall pieces").
   double out_of_fold(std::size_t i) const { return i < n_ && ready_ ? oof_best_[i] : 0.0; }
-  // The summed offsets of the pieces q crosses and their variance (diagonal approximation of the
-  // offsets' posterior; a piece no reading crossed adds its prior tau^2). 0 and 0 when not ready.
+  // The summed offsets of the pieces q crosses (0 when not ready) and their variance (diagonal
+  // approximation of the offsets' posterior at var_tau2(); a piece no reading crossed adds
+  // var_tau2() itself). 0 and 0 before a build.
   void predict(const LocationPair& q, const WallPieceLookup& lookup, int max_crossed, double& mean,
                double& var) const;
 
   // ---- inspection ----
   double tau2() const { return tau2_; }
   double offset(int piece) const { return piece >= 0 && piece < kMaxPieces ? w_[piece] : 0.0; }
-  // The posterior variance of one offset (dB^2), diagonal approximation.
+  // The posterior variance of one offset (dB^2), diagonal approximation at var_tau2().
   double offset_var(int piece) const;
   // Crossings of a piece by the readings (the diagonal of X'X).
   double crossings(int piece) const { return piece >= 0 && piece < kMaxPieces ? diag_[piece] : 0.0; }
@@ -110,6 +119,7 @@ class WallOffsets {
   bool ready_ = false;
   std::size_t n_ = 0;
   double noise_var_ = 1.0, tau2_ = 0.0;
+  double var_tau2_ = 0.0;  // var_tau2(): set by every build
   int pieces_ = 0;      // highest piece label seen + 1
   int iterations_ = 0;  // of the final solve
   int total_iterations_ = 0;

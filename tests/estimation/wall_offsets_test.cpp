@@ -16,6 +16,7 @@
 #include <Eigen/Dense>
 
 #include "estimation/comm_map.hpp"
+#include "estimation/model_prior.hpp"
 #include "estimation/wall_offsets.hpp"
 #include "tests/support/heap_tripwire.hpp"
 
@@ -114,7 +115,10 @@ TEST(WallOffsets, ShrinksToZeroWithFewReadings) {
   EXPECT_LT(wo->offset(0), 6.0 - 0.1);
   EXPECT_LT(wo->offset(0) / 6.0, wo->offset(1) / 6.0 - 0.05);
   EXPECT_GT(wo->offset(1), 0.99 * 6.0);
-  EXPECT_NEAR(wo->offset_var(0), 1.0 / (1.0 / wo->tau2() + 2.0 / noise), 1e-12);
+  // The variance's tau^2: the prior's kWallPiecePriorVar shrunk towards the chosen one by the 3
+  // pieces crossed (model_prior.hpp).
+  EXPECT_DOUBLE_EQ(wo->var_tau2(), (kWallPiecePriorWeight * kWallPiecePriorVar + 3.0 * wo->tau2()) / (kWallPiecePriorWeight + 3.0));
+  EXPECT_NEAR(wo->offset_var(0), 1.0 / (1.0 / wo->var_tau2() + 2.0 / noise), 1e-12);
   // Out of fold, each of piece 0's two readings (200: +6.5, 201: +5.5, in different folds) sees
   // only the other one.
   EXPECT_NEAR(wo->out_of_fold(200), 5.5 / (1.0 + lambda), 1e-6);
@@ -123,7 +127,50 @@ TEST(WallOffsets, ShrinksToZeroWithFewReadings) {
   double m = 1.0, v = 0.0;
   wo->predict({{0, 0}, {1, 1}, static_cast<std::uint16_t>(lookup.rows.size() - 1)}, lookup, 8, m, v);
   EXPECT_EQ(m, 0.0);
-  EXPECT_DOUBLE_EQ(v, wo->tau2());
+  EXPECT_DOUBLE_EQ(v, wo->var_tau2());
+}
+
+// Too few crossings for the cross-validation to prefer offsets (the first minutes of a
+// mission): no offsets' means, but the pieces still vary about the common wall loss, so a
+// prediction through a piece keeps that variance, the prior's where no reading crossed it,
+// and a piece many readings crossed little of it. Before a build: nothing.
+TEST(WallOffsets, WithoutOffsetsAPieceKeepsItsPriorVariance) {
+  auto wo = std::make_unique<WallOffsets>();
+  EXPECT_FALSE(wo->has_variance());
+  TableLookup lookup;
+  std::vector<Reading> readings;
+  std::vector<double> residual;
+  // Pieces 0 and 1, 100 readings each, residuals of pure noise: no offsets beat none out of fold.
+  for (int i = 0; i < 200; ++i) {
+    lookup.rows.push_back({static_cast<std::uint16_t>(i % 2)});
+    Reading rd;
+    rd.pair = {{0, 0}, {1, 1}, static_cast<std::uint16_t>(readings.size())};
+    rd.seq = static_cast<std::uint32_t>(i);
+    readings.push_back(rd);
+    residual.push_back((i / 2) % 2 == 0 ? 0.3 : -0.3);
+  }
+  lookup.rows.push_back({7});     // a piece no reading crossed
+  lookup.rows.push_back({0, 7});  // one of each
+  const double noise = 4.0;
+  wo->build(readings, residual.data(), lookup, noise, 8);
+  ASSERT_FALSE(wo->ready());
+  ASSERT_TRUE(wo->has_variance());
+  EXPECT_DOUBLE_EQ(wo->var_tau2(), kWallPiecePriorWeight * kWallPiecePriorVar / (kWallPiecePriorWeight + 2.0));
+  double m = 1.0, v = 0.0;
+  wo->predict({{0, 0}, {1, 1}, 200}, lookup, 8, m, v);
+  EXPECT_EQ(m, 0.0);
+  EXPECT_DOUBLE_EQ(v, wo->var_tau2());
+  double m2 = 1.0, v2 = 0.0;
+  wo->predict({{0, 0}, {1, 1}, 201}, lookup, 8, m2, v2);
+  EXPECT_EQ(m2, 0.0);
+  EXPECT_NEAR(v2, wo->var_tau2() + 1.0 / (1.0 / wo->var_tau2() + 100.0 / noise), 1e-12);
+  EXPECT_LT(v2 - v, 0.05 * v);  // piece 0, crossed 100 times, adds little
+  // A kept rebuild keeps "no offsets" and the variance.
+  wo->build(readings, residual.data(), lookup, noise, 8, WallOffsets::Tau2::kKeep);
+  EXPECT_FALSE(wo->ready());
+  EXPECT_DOUBLE_EQ(wo->var_tau2(), kWallPiecePriorWeight * kWallPiecePriorVar / (kWallPiecePriorWeight + 2.0));
+  wo->clear();
+  EXPECT_FALSE(wo->has_variance());
 }
 
 TEST(WallOffsets, IntervalsCoverTheTrueOffsets) {
@@ -341,8 +388,8 @@ TEST(WallOffsetsMap, PmUtilityValuesAPairThroughAPieceNobodyMeasured) {
   map->set_wall_pieces(&lookup);
   ASSERT_TRUE(map->fit(EvaluationBudget(40)).fitted);
   ASSERT_TRUE(map->wall_offsets().ready());
-  const double t2 = map->wall_offsets().tau2();
-  ASSERT_GT(t2, 0.0);
+  ASSERT_GT(map->wall_offsets().tau2(), 0.0);
+  const double t2 = map->wall_offsets().var_tau2();  // the variance's tau^2
   double om = 0.0, ov = 0.0;
   const LocationPair measured{{8.0, 5.0}, {12.0, 5.0}, 1};    // through piece 1 (x = 10)
   const LocationPair unmeasured{{28.0, 5.0}, {32.0, 5.0}, 1};  // through piece 5 (x = 30)

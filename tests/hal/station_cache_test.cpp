@@ -124,8 +124,10 @@ TEST(StationCache, ARefresherAndAReaderNeverSeeATornTable) {
   int torn = 0, seen = 0;
   double last = 0.0;
   int changes = 0;
-  const Nanos until = clock.now() + 300 * kNanosPerMilli;
-  while (clock.now() < until) {
+  // At least 300 ms, and on until the reader has seen the refresher's tables change (a loaded
+  // machine may hold the refresher's thread back for a while), for at most 10 s.
+  const Nanos start = clock.now();
+  while (clock.now() < start + 300 * kNanosPerMilli || ((changes <= 10 || seen <= 1000) && clock.now() < start + 10 * kNanosPerSecond)) {
     std::array<RssiReading, 8> all{};
     const auto n = cache.poll(all);
     if (!n || *n != 3) { ++torn; continue; }
