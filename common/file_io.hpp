@@ -16,6 +16,7 @@
 #include <cstdlib>
 #include <cstring>
 #include <filesystem>
+#include <optional>
 #include <span>
 #include <string>
 #include <string_view>
@@ -103,6 +104,14 @@ inline std::string written_path(const std::string& path) {
   return t.ok() ? t.value() : path;
 }
 
+// Where files that go beside an output at `path` belong (a map's image, an experiment's
+// plan.tsv): beside written_path's file when `path` is a symbolic link, else beside `path` as
+// given (its spelling kept for messages).
+inline std::string sibling_anchor(const std::string& path) {
+  struct stat st {};
+  return ::lstat(path.c_str(), &st) == 0 && S_ISLNK(st.st_mode) ? written_path(path) : path;
+}
+
 // True when writing a and b would write one file, however spelt: ./a.csv and a.csv, a link and
 // the file it names (also before that file exists), hard links. Neither "-" nor "".
 inline bool same_output(const std::string& a, const std::string& b) {
@@ -114,6 +123,25 @@ inline bool same_output(const std::string& a, const std::string& b) {
   };
   const auto wa = where(a, ea), wb = where(b, eb);
   return !ea && !eb && wa == wb;
+}
+
+// The mode a new output gets: 0666 less the umask, as the shell's > gives.
+inline mode_t new_file_mode() {
+  const mode_t mask = ::umask(0);
+  ::umask(mask);
+  return 0666 & ~mask;
+}
+
+// Replacing a file that has other hard links by a rename gives `path` a new file and leaves the
+// others the old contents. Writing in place would keep them one file but is not atomic (a
+// failed write would leave every link truncated), so outputs keep the rename and say so, once:
+// the new file has one link. On standard error, after the program's name as every message.
+inline void warn_split_hard_link(const std::string& path, nlink_t links) {
+  if (links <= 1) return;
+  std::fprintf(stderr,
+               "%s: warning: %s had %ju other hard link(s); it is now a file of its own, and they keep the old "
+               "contents\n",
+               program_invocation_short_name, path.c_str(), static_cast<std::uintmax_t>(links - 1));
 }
 
 // A file written under a temporary name in the target's folder and renamed over the target by
@@ -136,6 +164,8 @@ class AtomicFile {
     target_ = path;
     in_place_ = false;
     via_link_ = false;
+    keep_mode_.reset();
+    links_ = 1;
     if (path == "-") {
       file_ = stdout;
       return Done{};
@@ -157,6 +187,10 @@ class AtomicFile {
         in_place_ = true;
         return Done{};
       }
+      // The replacement keeps the file's permission bits (a 0600 output stays 0600) and, of a
+      // file with other hard links, splits this name off (commit() warns; README.md, "Exit codes").
+      keep_mode_ = st.st_mode & 0777;
+      links_ = st.st_nlink;
       // A symbolic link is followed: the file it names is replaced, the link stays.
       if (char* real = ::realpath(path.c_str(), nullptr)) {
         target_ = real;
@@ -188,10 +222,9 @@ class AtomicFile {
       if (via_link_) return Error{path + ": cannot create " + target_ + ", the file the symbolic link names: " + errno_text(e)};
       return Error{path + ": cannot create a file there: " + errno_text(e)};
     }
-    // mkstemp makes the file 0600; an output should get the usual umask-governed mode.
-    const mode_t mask = ::umask(0);
-    ::umask(mask);
-    ::fchmod(fd, 0666 & ~mask);
+    // mkstemp makes the file 0600; a new output gets the usual umask-governed mode, a replaced
+    // one the mode it had.
+    ::fchmod(fd, keep_mode_ ? *keep_mode_ : new_file_mode());
     file_ = ::fdopen(fd, "wb");
     if (file_ == nullptr) {
       ::close(fd);
@@ -241,6 +274,7 @@ class AtomicFile {
       return Error{path_ + ": cannot replace: " + errno_text(re)};
     }
     tmp_.clear();
+    warn_split_hard_link(path_, links_);
     return Done{};
   }
 
@@ -255,6 +289,8 @@ class AtomicFile {
   std::FILE* file_ = nullptr;
   bool in_place_ = false;  // a device or FIFO, written directly
   bool via_link_ = false;  // target_ is the file a dangling symbolic link names
+  std::optional<mode_t> keep_mode_;  // the permission bits of the file replaced, if any
+  nlink_t links_ = 1;                // its hard links
 };
 
 // The whole of `bytes` into `path`, atomically.
@@ -269,6 +305,30 @@ inline Status write_file_atomic(const std::string& path, std::span<const std::ui
 // error names the file.
 inline Status write_text(const std::string& path, std::string_view text) {
   return write_file_atomic(path, std::span<const std::uint8_t>(reinterpret_cast<const std::uint8_t*>(text.data()), text.size()));
+}
+
+// Puts `staged`, a whole file written in a staging folder on the same file system, in place of
+// `path` as AtomicFile's commit() would: a rename that keeps the replaced file's permission
+// bits; through a symbolic link (also one whose file is not made yet), or onto a device, a
+// write through AtomicFile, which follows the link. `staged` is gone afterwards either way.
+inline Status move_into_place(const std::string& staged, const std::string& path) {
+  struct stat st {};
+  const bool exists = ::lstat(path.c_str(), &st) == 0;
+  if (!exists || S_ISREG(st.st_mode)) {
+    if (exists) ::chmod(staged.c_str(), st.st_mode & 0777);
+    if (::rename(staged.c_str(), path.c_str()) != 0) {
+      Error e{path + ": cannot move the new output into place: " + errno_text(errno)};
+      ::unlink(staged.c_str());
+      return e;
+    }
+    warn_split_hard_link(path, exists ? st.st_nlink : 1);
+    return Done{};
+  }
+  // A staged output is at most a map or a picture; 1 GiB bounds the copy all the same.
+  const auto bytes = read_file(staged, std::size_t{1} << 30);
+  ::unlink(staged.c_str());
+  if (!bytes) return bytes.error();
+  return write_file_atomic(path, bytes.value());
 }
 
 }  // namespace commap

@@ -87,6 +87,12 @@ Result<MapInfo> parse_map_yaml(std::string_view yaml_text, std::string_view yaml
     info.image = image.Scalar();
     std::filesystem::path p(info.image);
     info.image_path = p.is_absolute() ? p.string() : (std::filesystem::path(file).parent_path() / p).string();
+    // Beside the YAML as named, as map_server reads it; a YAML read through a symbolic link whose
+    // image is only beside the file the link names (where save_map writes it) is found there.
+    if (std::error_code ec; !p.is_absolute() && !std::filesystem::exists(info.image_path, ec)) {
+      const auto beside_target = std::filesystem::path(sibling_anchor(file)).parent_path() / p;
+      if (std::filesystem::exists(beside_target, ec)) info.image_path = beside_target.string();
+    }
 
     auto res = number_field(root, file, "resolution");
     if (!res) return res.error();
@@ -246,7 +252,13 @@ std::string map_yaml_text(const OccupancyGrid& grid, std::string_view image_name
 
 Status save_map(const OccupancyGrid& grid, const std::string& yaml_path) {
   const std::filesystem::path yp(yaml_path);
-  const std::filesystem::path image = yp.parent_path() / (yp.stem().string() + ".pgm");
+  // The image goes beside the file the YAML is written to: through a symbolic link, beside the
+  // file it names (written_path), which is where the YAML's relative image name points.
+  const std::filesystem::path written(sibling_anchor(yaml_path));
+  const std::filesystem::path image = written.parent_path() / (written.stem().string() + ".pgm");
+  // A link named .yaml to a file named .pgm: the YAML would be written over its own image.
+  if (same_output(image.string(), yaml_path))
+    return Error{yaml_path + ": is the file " + image.string() + ", where its image would go; write the YAML to a .yaml file"};
   // Each file through a temporary and a rename (common/file_io.hpp): a full disk leaves the old
   // files whole. The image goes first, so the YAML never names an image that is not there.
   const auto pgm = encode_pgm(grid);

@@ -9,6 +9,7 @@
 #include <sys/wait.h>
 
 #include <cstdlib>
+#include <filesystem>
 #include <fstream>
 #include <sstream>
 #include <string>
@@ -188,6 +189,84 @@ TEST(AtomicFile, ADanglingSymlinkMakesItsFileAndStays) {
   const Status l = write_file_atomic(d.path + "/loop", bytes);
   ASSERT_FALSE(l.ok());
   EXPECT_NE(l.error().message.find("too many levels of symbolic links"), std::string::npos) << l.error().message;
+}
+
+// Careless-user review, round 7: a replaced 0600 output became 0644 (mkstemp's file got the
+// umask's mode), and a file with a second hard link was split without a word.
+TEST(AtomicFile, AReplacedFileKeepsItsModeAndANewOneGetsTheUmasks) {
+  TempDir d;
+  const auto bytes = std::span<const std::uint8_t>(reinterpret_cast<const std::uint8_t*>("new"), 3);
+  struct stat st {};
+  for (const mode_t mode : {mode_t{0600}, mode_t{0755}, mode_t{0440}}) {
+    const std::string f = d.path + "/f" + std::to_string(mode);
+    std::ofstream(f) << "old";
+    ASSERT_EQ(::chmod(f.c_str(), mode), 0);
+    ASSERT_TRUE(write_file_atomic(f, bytes).ok());
+    ASSERT_EQ(::stat(f.c_str(), &st), 0);
+    EXPECT_EQ(st.st_mode & 0777, mode) << std::oct << mode;
+    EXPECT_EQ(slurp(f), "new");
+  }
+  // Through a symbolic link: the mode of the file it names.
+  ASSERT_EQ(::symlink("f384", (d.path + "/link").c_str()), 0);  // 384 = 0600
+  ASSERT_TRUE(write_file_atomic(d.path + "/link", bytes).ok());
+  ASSERT_EQ(::stat((d.path + "/f384").c_str(), &st), 0);
+  EXPECT_EQ(st.st_mode & 0777, 0600u);
+  const mode_t mask = ::umask(022);
+  ASSERT_TRUE(write_file_atomic(d.path + "/fresh", bytes).ok());
+  ::umask(mask);
+  ASSERT_EQ(::stat((d.path + "/fresh").c_str(), &st), 0);
+  EXPECT_EQ(st.st_mode & 0777, 0644u);
+}
+
+TEST(AtomicFile, AHardLinkedFileIsReplacedUnderItsNameWithAWarning) {
+  TempDir d;
+  std::ofstream(d.path + "/a") << "old";
+  ASSERT_EQ(::link((d.path + "/a").c_str(), (d.path + "/b").c_str()), 0);
+  testing::internal::CaptureStderr();
+  ASSERT_TRUE(write_text(d.path + "/a", "new").ok());
+  const std::string err = testing::internal::GetCapturedStderr();
+  // Atomic as every replacement (README.md, "Exit codes"): a has the new contents, b the old.
+  EXPECT_EQ(slurp(d.path + "/a"), "new");
+  EXPECT_EQ(slurp(d.path + "/b"), "old");
+  EXPECT_NE(err.find("warning: " + d.path + "/a had 1 other hard link(s); it is now a file of its own"), std::string::npos)
+      << err;
+  // Once: a's new file has one link.
+  testing::internal::CaptureStderr();
+  ASSERT_TRUE(write_text(d.path + "/a", "again").ok());
+  EXPECT_EQ(testing::internal::GetCapturedStderr(), "");
+}
+
+// A staged output put in place (commap-sim's --out set, commap-experiment report's folder): a
+// link there is written through, not replaced, and a replaced file keeps its mode.
+TEST(MoveIntoPlace, WritesThroughALinkAndKeepsTheMode) {
+  TempDir d;
+  ASSERT_EQ(::mkdir((d.path + "/stage").c_str(), 0755), 0);
+  ASSERT_EQ(::mkdir((d.path + "/elsewhere").c_str(), 0755), 0);
+  std::ofstream(d.path + "/elsewhere/m.csv") << "old";
+  ASSERT_EQ(::symlink("elsewhere/m.csv", (d.path + "/m.csv").c_str()), 0);
+  ASSERT_TRUE(write_text(d.path + "/stage/m.csv", "new").ok());
+  ASSERT_TRUE(move_into_place(d.path + "/stage/m.csv", d.path + "/m.csv").ok());
+  struct stat st {};
+  ASSERT_EQ(::lstat((d.path + "/m.csv").c_str(), &st), 0);
+  EXPECT_TRUE(S_ISLNK(st.st_mode)) << "the link was replaced by a file";
+  EXPECT_EQ(slurp(d.path + "/elsewhere/m.csv"), "new");
+  EXPECT_FALSE(std::filesystem::exists(d.path + "/stage/m.csv"));
+  std::ofstream(d.path + "/p.csv") << "old";
+  ASSERT_EQ(::chmod((d.path + "/p.csv").c_str(), 0600), 0);
+  ASSERT_TRUE(write_text(d.path + "/stage/p.csv", "new").ok());
+  ASSERT_TRUE(move_into_place(d.path + "/stage/p.csv", d.path + "/p.csv").ok());
+  ASSERT_EQ(::stat((d.path + "/p.csv").c_str(), &st), 0);
+  EXPECT_EQ(st.st_mode & 0777, 0600u);
+  EXPECT_EQ(slurp(d.path + "/p.csv"), "new");
+}
+
+// Files beside an output (a map's image, plan.tsv) go beside the file a link names.
+TEST(SiblingAnchor, IsTheLinksFileForALinkAndThePathAsGivenOtherwise) {
+  TempDir d;
+  ASSERT_EQ(::mkdir((d.path + "/real").c_str(), 0755), 0);
+  ASSERT_EQ(::symlink("real/o.yaml", (d.path + "/o.yaml").c_str()), 0);
+  EXPECT_EQ(sibling_anchor(d.path + "/o.yaml"), d.path + "/real/o.yaml");
+  EXPECT_EQ(sibling_anchor("rel/x.yaml"), "rel/x.yaml");
 }
 
 // Two outputs that are one file however spelt, before either exists too (careless-user review,

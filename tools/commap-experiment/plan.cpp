@@ -92,7 +92,8 @@ int run_plan(const std::string& grid_name, const std::string& jobs_path, const s
     return tools::kExitBadInput;
   }
   std::error_code ec;
-  fs::path dir_in = dir_arg.empty() ? fs::path(jobs_path).parent_path() : fs::path(dir_arg);
+  // Beside the job file, and through a symbolic link beside the file it names.
+  fs::path dir_in = dir_arg.empty() ? fs::path(sibling_anchor(jobs_path)).parent_path() : fs::path(dir_arg);
   if (dir_in.empty()) dir_in = ".";
   fs::path dir = fs::absolute(dir_in, ec).lexically_normal();
   if (!dir.has_filename()) dir = dir.parent_path();  // "/x/y/" -> "/x/y"
@@ -122,7 +123,7 @@ int run_plan(const std::string& grid_name, const std::string& jobs_path, const s
     std::fprintf(stderr, "commap-experiment plan: %s: cannot create the folder: %s\n", (dir / kRunsDir).c_str(), ec.message().c_str());
     return tools::kExitBadInput;
   }
-  if (!fs::path(jobs_path).parent_path().empty()) fs::create_directories(fs::path(jobs_path).parent_path(), ec);
+  if (const fs::path at = fs::path(sibling_anchor(jobs_path)).parent_path(); !at.empty()) fs::create_directories(at, ec);
 
   const Grid& g = grid.value();
   const std::vector<Job>& jobs = expanded.value();

@@ -587,9 +587,9 @@ int run_report(const std::string& dir_arg, const std::string& out_arg) {
     staged.push_back(file);
   }
   for (const std::string& file : staged) {
-    fs::rename(stage / file, out / file, ec);
-    if (ec) {
-      std::fprintf(stderr, "%s: %s: cannot move it into place: %s\n", me, (out / file).c_str(), ec.message().c_str());
+    // Through a symbolic link as every single output (the file it names is replaced).
+    if (Status st = move_into_place((stage / file).string(), (out / file).string()); !st) {
+      std::fprintf(stderr, "%s: %s\n", me, st.error().message.c_str());
       return tools::kExitBadInput;
     }
   }

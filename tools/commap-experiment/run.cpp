@@ -115,7 +115,11 @@ std::string tail_of(const std::string& path, std::size_t lines) {
 int run_run(const std::string& jobs_path, int jobs, const std::string& joblog_arg, bool quiet) {
   const char* me = "commap-experiment run";
   // parallel appends its log to --joblog: onto the job file or plan.tsv it would garble them.
-  const fs::path plan_tsv = (fs::path(jobs_path).parent_path().empty() ? fs::path(".") : fs::path(jobs_path).parent_path()) / kPlanFile;
+  // The files beside the job file (plan's plan.tsv, the joblog, the pending jobs) are beside the
+  // file a symbolic link names, as plan writes them.
+  fs::path base = fs::path(sibling_anchor(jobs_path)).parent_path();
+  if (base.empty()) base = ".";
+  const fs::path plan_tsv = base / kPlanFile;
   if (const auto in = joblog_arg.empty() ? std::nullopt : tools::overwritten_input(joblog_arg, {jobs_path, plan_tsv.string()})) {
     std::fprintf(stderr, "%s: --joblog %s: is %s; parallel would append its log to it\n", me, joblog_arg.c_str(), in->c_str());
     return tools::kExitBadInput;
@@ -165,8 +169,6 @@ int run_run(const std::string& jobs_path, int jobs, const std::string& joblog_ar
     std::fprintf(stderr, "%s: GNU parallel is not on PATH (Debian package parallel; make deps installs it)\n", me);
     return tools::kExitBadInput;
   }
-  fs::path base = fs::path(jobs_path).parent_path();
-  if (base.empty()) base = ".";
   const std::string joblog = joblog_arg.empty() ? (base / kJoblogFile).string() : joblog_arg;
   // Each mission's output goes to <its --out>.log: the joblog says which failed, the log why.
   std::string input;

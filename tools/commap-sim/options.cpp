@@ -1,6 +1,7 @@
 // commap-sim's command line (CLI11, the conventions of tools/lib/cli.hpp).
 #include "tools/commap-sim/options.hpp"
 
+#include <sys/stat.h>
 #include <unistd.h>
 
 #include <charconv>
@@ -278,7 +279,13 @@ Status prepare_out_dir(const std::string& dir) {
   if (fs::exists(st)) {
     if (!fs::is_directory(st)) return Error{"--out " + dir + ": exists and is not a folder"};
   } else {
-    fs::create_directories(dir, ec);
+    // A dangling symbolic link names the folder to make, as a single output's link names the
+    // file to make (common/file_io.hpp); mkdir on the link itself said "File exists".
+    const auto target = dangling_link_target(dir);
+    if (!target) return Error{"--out " + target.error().message};
+    fs::create_directories(target.value(), ec);
+    if (ec && target.value() != dir)
+      return Error{"--out " + dir + ": cannot create " + target.value() + ", the folder the symbolic link names: " + ec.message()};
     if (ec) return Error{"--out " + dir + ": cannot create the folder: " + ec.message()};
   }
   // A file of one byte in it, removed at once: permissions, a read-only or a full file system.
@@ -311,14 +318,15 @@ std::string staging_dir(const std::string& dir) { return dir + "/.commap-sim-new
 
 Status publish_outputs(const std::string& dir) {
   const std::string stage = staging_dir(dir);
-  ::unlink((dir + "/summary.json").c_str());
+  // The old summary.json goes first, so that no reader takes a half-published set for whole;
+  // through a link, the file it names (the link stays, and the new one is written through it).
+  const std::string summary = written_path(dir + "/summary.json");
+  if (struct stat st {}; ::lstat(summary.c_str(), &st) == 0 && S_ISREG(st.st_mode)) ::unlink(summary.c_str());
   for (const char* name : kOutputNames) {  // summary.json is the last name
-    const std::string from = stage + "/" + name, to = dir + "/" + name;
-    if (::rename(from.c_str(), to.c_str()) != 0) {
-      // The message first: discard_staged's unlinks would overwrite errno.
-      Error e{to + ": cannot move the new output into place: " + std::strerror(errno)};
+    // An output that is a symbolic link is written through, as every single output is.
+    if (Status s = move_into_place(stage + "/" + name, dir + "/" + name); !s) {
       discard_staged(dir);
-      return e;
+      return s;
     }
   }
   ::rmdir(stage.c_str());
