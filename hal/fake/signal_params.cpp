@@ -2,9 +2,13 @@
 // signal_params.hpp). Kept apart from the model so that nothing in a hot path includes the parser.
 #include "hal/fake/signal_params.hpp"
 
+#include <algorithm>
 #include <cmath>
+#include <cstdio>
 #include <cstdint>
+#include <span>
 #include <sstream>
+#include <utility>
 #include <vector>
 
 #include "common/file_io.hpp"
@@ -16,10 +20,19 @@ namespace {
 struct Ctx {
   std::string_view source;
   bool with_position;  // false for command-line settings: their line numbers mean nothing
+  // Command-line settings checked together, one a line: line N is named by the setting
+  // (settings[N - 1], "--signal KEY=VALUE"), not by a position.
+  std::span<const std::string> settings = {};
+  // false: each key's own range only, for one setting of several; the checks that tie keys
+  // (cutoff_dbm below max_dbm, tx_offset_seed with tx_offset_sigma_db) wait for all of them.
+  bool together = true;
+  bool audible = false;  // refuse parameters no robot could hear under (inaudible)
 };
 
 // "SOURCE:LINE:COLUMN: " of a node (no position for command-line settings).
 std::string at(const Ctx& ctx, const toml::node& node) {
+  const auto line = static_cast<std::size_t>(node.source().begin.line);
+  if (!ctx.settings.empty() && line > 0 && line <= ctx.settings.size()) return ctx.settings[line - 1] + ": ";
   std::ostringstream out;
   out << ctx.source;
   if (ctx.with_position && node.source().begin.line > 0) {
@@ -105,6 +118,17 @@ Result<SignalParams> apply_table(const toml::table& t, const Ctx& ctx, SignalPar
     const Status applied = apply();
     if (!applied) return applied.error();
   }
+  if (!ctx.together) {
+    // One setting of several: its own range now, how it fits the others once all are in.
+    if (seed != nullptr && !(seed->is_integer() && seed->value_exact<std::int64_t>().value_or(-1) >= 0))
+      return bad(ctx, *seed, "tx_offset_seed", "must be an integer >= 0");
+    double sigma_db = 0;
+    if (sigma != nullptr)
+      if (Status s = number(ctx, *sigma, "tx_offset_sigma_db", 0, 30, false, sigma_db); !s) return s.error();
+    sigma = nullptr;
+    seed = nullptr;
+    if (offsets == nullptr) return p;
+  }
   if (sigma != nullptr) {
     double sigma_db = 0;
     if (Status s = number(ctx, *sigma, "tx_offset_sigma_db", 0, 30, false, sigma_db); !s) return s.error();
@@ -131,12 +155,19 @@ Result<SignalParams> apply_table(const toml::table& t, const Ctx& ctx, SignalPar
       if (Status s = number(ctx, (*arr)[i], key, -30, 30, false, p.tx_offset_db[i]); !s) return s.error();
     }
   }
-  if (!(p.cutoff_dbm < p.max_dbm)) {
+  if (ctx.together && !(p.cutoff_dbm < p.max_dbm)) {
     // Named at the key this table gave (cutoff_dbm's line if both): the other may be a preset's.
     std::ostringstream msg;
     msg << "signal.cutoff_dbm (" << p.cutoff_dbm << ") must be below signal.max_dbm (" << p.max_dbm << ")";
     const toml::node* given = cutoff != nullptr ? cutoff : max;
     return Error{(given != nullptr ? at(ctx, *given) : std::string(ctx.source) + ": ") + msg.str()};
+  }
+  if (const std::string why = ctx.audible ? inaudible(p) : std::string(); !why.empty()) {
+    // Named at the line that set one of the values compared, cutoff_dbm's first.
+    const toml::node* given = cutoff;
+    for (const char* key : {"p_d0_dbm", "tx_offsets_db", "tx_offset_sigma_db"})
+      if (given == nullptr) given = t.get(key);
+    return Error{(given != nullptr ? at(ctx, *given) : std::string(ctx.source) + ": ") + why};
   }
   return p;
 }
@@ -156,20 +187,37 @@ Result<SignalParams> parse_document(std::string_view text, const Ctx& ctx, const
 
 }  // namespace
 
+std::string inaudible(const SignalParams& p) {
+  double loudest = p.tx_offset_db[0];
+  for (double t : p.tx_offset_db) loudest = std::max(loudest, t);
+  if (p.p_d0_dbm + loudest > p.cutoff_dbm) return "";
+  char buf[320];
+  std::snprintf(buf, sizeof buf,
+                "p_d0_dbm %g dBm (the signal at d0_m = %g m%s) is not above cutoff_dbm %g dBm: no robot could ever hear "
+                "another; raise p_d0_dbm or lower cutoff_dbm",
+                p.p_d0_dbm, p.d0_m, loudest != 0.0 ? ", plus the largest tx offset" : "", p.cutoff_dbm);
+  return buf;
+}
+
 Result<SignalParams> parse_signal_params(std::string_view toml_text, std::string_view source_name,
                                          const SignalParams& base) {
   return parse_document(toml_text, Ctx{source_name, true}, base, false);
 }
 
-Result<SignalParams> load_signal_params(const std::string& path, const SignalParams& base) {
+Result<SignalParams> load_signal_params(const std::string& path, const SignalParams& base, bool audible) {
   // A parameter file is a few hundred bytes; 1 MiB refuses a wrong file (or /dev/zero) at once.
   const auto bytes = read_file(path, std::size_t{1} << 20);
   if (!bytes) return Error{bytes.error().message + " (signal parameter file)"};
   const std::vector<std::uint8_t>& b = bytes.value();
-  return parse_signal_params(std::string_view(reinterpret_cast<const char*>(b.data()), b.size()), path, base);
+  Ctx ctx{path, true};
+  ctx.audible = audible;
+  return parse_document(std::string_view(reinterpret_cast<const char*>(b.data()), b.size()), ctx, base, false);
 }
 
-Result<SignalParams> apply_signal_setting(std::string_view setting, const SignalParams& base) {
+namespace {
+
+// One "key=value" setting as a TOML line ("key = value"), or an Error naming it.
+Result<std::pair<std::string, std::string>> setting_line(std::string_view setting) {
   const std::string name = "--signal " + std::string(setting);
   const std::size_t eq = setting.find('=');
   if (eq == std::string_view::npos || eq == 0) {
@@ -183,7 +231,44 @@ Result<SignalParams> apply_signal_setting(std::string_view setting, const Signal
   }
   if (value.find_first_of("\n\r") != std::string::npos) return Error{name + ": value has a line break"};
   if (key == "preset" && !value.empty() && value.front() != '"') value = "\"" + value + "\"";
-  return parse_document(key + " = " + value + "\n", Ctx{name, false}, base, true);
+  return std::pair{key, key + " = " + value + "\n"};
+}
+
+}  // namespace
+
+Result<SignalParams> apply_signal_setting(std::string_view setting, const SignalParams& base) {
+  const std::vector<std::string> one{std::string(setting)};
+  return apply_signal_settings_together(one, base);
+}
+
+Result<SignalParams> apply_signal_settings_together(std::span<const std::string> settings, const SignalParams& base) {
+  // Each setting alone first, for its syntax and its own range (named by the setting); a key
+  // given again replaces its earlier value.
+  std::vector<std::pair<std::string, std::string>> lines;  // (key, TOML line), a key once
+  std::vector<std::string> names;                          // "--signal GIVEN", one a line
+  for (const std::string& setting : settings) {
+    auto line = setting_line(setting);
+    if (!line) return line.error();
+    const std::string name = "--signal " + setting;
+    Ctx alone{name, false};
+    alone.together = false;
+    if (auto r = parse_document(line.value().second, alone, base, true); !r) return r.error();
+    for (std::size_t i = 0; i < lines.size(); ++i)
+      if (lines[i].first == line.value().first) {
+        lines.erase(lines.begin() + static_cast<std::ptrdiff_t>(i));
+        names.erase(names.begin() + static_cast<std::ptrdiff_t>(i));
+        break;
+      }
+    lines.push_back(std::move(line.value()));
+    names.push_back(name);
+  }
+  // Then all of them as one table, as a file's [signal] is: the checks that tie keys see every
+  // key given, in whatever order, and name the setting at fault.
+  std::string doc;
+  for (const auto& l : lines) doc += l.second;
+  Ctx all{"--signal", true};
+  all.settings = names;
+  return parse_document(doc, all, base, true);
 }
 
 }  // namespace commap::hal::fake

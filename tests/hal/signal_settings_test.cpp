@@ -1,10 +1,12 @@
 // Tests of the command-line signal settings (hal/fake/signal_settings.hpp): presets, the seed's
 // keys, the realistic preset's keys and the order they apply in, and the errors.
 #include <gtest/gtest.h>
+#include <unistd.h>
 
 #include <string>
 #include <vector>
 
+#include "hal/fake/signal_params.hpp"
 #include "hal/fake/signal_settings.hpp"
 #include "planning/occupancy_grid.hpp"
 
@@ -61,6 +63,90 @@ TEST(SignalSettings, ErrorsNameTheSettingAndWhatIsWrong) {
   }
   EXPECT_FALSE(apply({"noise_sigma_db=oops"}).ok());
   EXPECT_FALSE(apply({"=3"}).ok());
+}
+
+// Careless-user review, round 7: each --signal was checked alone, so tx_offset_seed (which
+// needs tx_offset_sigma_db) could not be given at all, and max_dbm then cutoff_dbm failed where
+// cutoff_dbm then max_dbm passed. The seed's keys are now one table, as a file's [signal].
+TEST(SignalSettings, TheSeedsKeysAreCheckedTogetherWhateverTheirOrder) {
+  const auto file = parse_signal_params("[signal]\ntx_offset_sigma_db = 2\ntx_offset_seed = 7\n", "f.toml", paper_signal_params());
+  ASSERT_TRUE(file.ok()) << file.error().message;
+  for (const auto& order : {std::vector<std::string>{"tx_offset_sigma_db=2", "tx_offset_seed=7"},
+                            std::vector<std::string>{"tx_offset_seed=7", "tx_offset_sigma_db=2"}}) {
+    const auto s = apply(order);
+    ASSERT_TRUE(s.ok()) << order[0] << ": " << s.error().message;
+    EXPECT_EQ(s.value().params.tx_offset_db, file.value().tx_offset_db) << order[0];
+  }
+  const auto seven = apply({"tx_offset_sigma_db=2", "tx_offset_seed=7"}), one = apply({"tx_offset_sigma_db=2"});
+  ASSERT_TRUE(one.ok());
+  EXPECT_NE(seven.value().params.tx_offset_db, one.value().params.tx_offset_db) << "the seed was not used";
+  // Both orders of a cutoff and a maximum below the defaults' (-93, -10) give one result.
+  const auto a = apply({"max_dbm=-100", "cutoff_dbm=-110"}), b = apply({"cutoff_dbm=-110", "max_dbm=-100"});
+  ASSERT_TRUE(a.ok()) << a.error().message;
+  ASSERT_TRUE(b.ok()) << b.error().message;
+  EXPECT_EQ(a.value().params.cutoff_dbm, -110.0);
+  EXPECT_EQ(a.value().params.max_dbm, -100.0);
+  EXPECT_EQ(b.value().params.cutoff_dbm, -110.0);
+  EXPECT_EQ(b.value().params.max_dbm, -100.0);
+  // And over the realistic preset's base, with its own keys between.
+  const auto r = apply({"realistic", "max_dbm=-100", "shadow_sd_db=6", "cutoff_dbm=-110"});
+  ASSERT_TRUE(r.ok()) << r.error().message;
+  EXPECT_EQ(r.value().realistic->base.max_dbm, -100.0);
+  // A key given again takes its last value, as before.
+  const auto again = apply({"path_loss=3", "path_loss=2.5"});
+  ASSERT_TRUE(again.ok());
+  EXPECT_EQ(again.value().params.path_loss, 2.5);
+}
+
+TEST(SignalSettings, ErrorsOfKeysCheckedTogetherNameTheSettingAtFault) {
+  // Each value's own range still names its setting, wherever it is in the list.
+  auto r = apply({"cutoff_dbm=-110", "path_loss=-1", "max_dbm=-100"});
+  ASSERT_FALSE(r.ok());
+  EXPECT_EQ(r.error().message.rfind("--signal path_loss=-1: signal.path_loss: must be a number > 0", 0), 0u) << r.error().message;
+  // An impossible pair names the setting that made it.
+  r = apply({"path_loss=3", "cutoff_dbm=-5"});
+  ASSERT_FALSE(r.ok());
+  EXPECT_EQ(r.error().message, "--signal cutoff_dbm=-5: signal.cutoff_dbm (-5) must be below signal.max_dbm (-10)");
+  r = apply({"path_loss=3", "tx_offset_seed=3"});
+  ASSERT_FALSE(r.ok());
+  EXPECT_EQ(r.error().message, "--signal tx_offset_seed=3: signal.tx_offset_seed: needs tx_offset_sigma_db");
+  r = apply({"tx_offset_seed=-3", "tx_offset_sigma_db=2"});
+  ASSERT_FALSE(r.ok());
+  EXPECT_NE(r.error().message.find("--signal tx_offset_seed=-3: signal.tx_offset_seed: must be an integer >= 0"), std::string::npos)
+      << r.error().message;
+  r = apply({"tx_offset_sigma_db=99"});
+  ASSERT_FALSE(r.ok());
+  EXPECT_NE(r.error().message.find("--signal tx_offset_sigma_db=99: signal.tx_offset_sigma_db: must be a number"), std::string::npos)
+      << r.error().message;
+}
+
+// Careless-user review, round 7: --signal path_loss was read as a preset's name ("signal.preset:
+// must be one of ...").
+TEST(SignalSettings, AKeyWithoutItsValueSaysToGiveOne) {
+  for (const std::string key : {"path_loss", "cutoff_dbm", "shadow_sd_db"}) {
+    const auto r = apply({key});
+    ASSERT_FALSE(r.ok()) << key;
+    EXPECT_EQ(r.error().message, "--signal " + key + ": " + key + " is a setting, give " + key +
+                                     "=VALUE (presets are names: paper (= 50m), 20m, realistic)");
+  }
+  EXPECT_TRUE(apply({"paper"}).ok());
+}
+
+// Careless-user review, round 7: a signal file no robot could hear under was blamed on --signal.
+TEST(SignalParams, AnInaudibleFileIsNamedAtItsLineWhenAsked) {
+  char path[] = "/tmp/commap-signal-XXXXXX";
+  const int fd = ::mkstemp(path);
+  ASSERT_GE(fd, 0);
+  const std::string text = "# a file\n[signal]\npath_loss = 2\ncutoff_dbm = -20\n";
+  ASSERT_EQ(::write(fd, text.data(), text.size()), static_cast<ssize_t>(text.size()));
+  ::close(fd);
+  EXPECT_TRUE(load_signal_params(path, paper_signal_params()).ok()) << "not asked: loads";
+  const auto r = load_signal_params(path, paper_signal_params(), true);
+  ::unlink(path);
+  ASSERT_FALSE(r.ok());
+  EXPECT_EQ(r.error().message.rfind(std::string(path) + ":4:", 0), 0u) << r.error().message;  // cutoff_dbm's line
+  EXPECT_NE(r.error().message.find(": p_d0_dbm -38 dBm (the signal at d0_m = 1 m) is not above cutoff_dbm -20 dBm"), std::string::npos)
+      << r.error().message;
 }
 
 TEST(SignalSettings, MakeTrueSignalGivesTheChosenModel) {

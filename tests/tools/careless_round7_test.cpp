@@ -1,6 +1,6 @@
 // The careless-user review of round 7, through the built programs: outputs through symbolic
-// links (files beside an output, a --out folder that is a dangling link, links inside --out)
-// and replaced outputs keeping their mode.
+// links (files beside an output, a --out folder that is a dangling link, links inside --out),
+// replaced outputs keeping their mode, and --signal settings and signal files.
 #include <gtest/gtest.h>
 
 #include <sys/stat.h>
@@ -136,6 +136,34 @@ TEST(CarelessRound7, ASingleOutputKeepsItsModeAndAHardLinkIsSplitWithAWarning) {
   ASSERT_EQ(r.status, 0) << r.out;
   EXPECT_NE(r.out.find("commap-world: warning: " + dir("r.csv") + " had 1 other hard link(s)"), std::string::npos) << r.out;
   EXPECT_NE(slurp(dir("r.csv")), slurp(dir("other.csv")));
+}
+
+// Findings 5, 9(a) and 9(e): --signal settings through the programs.
+TEST(CarelessRound7, SignalSettingsAndFilesAreCheckedAndBlamedRightly) {
+  if (!built("commap-sim") || !built("commap-world")) GTEST_SKIP() << "not built";
+  commap::test::ScratchDir dir("r7-signal");
+  // tx_offset_seed on the command line, in either order.
+  for (const std::string order : {"--signal tx_offset_sigma_db=2 --signal tx_offset_seed=3",
+                                  "--signal tx_offset_seed=3 --signal tx_offset_sigma_db=2"}) {
+    const auto r = run_tool("commap-world", "render " + order + " --source 10,10 -o " + dir("s.png"));
+    EXPECT_EQ(r.status, 0) << order << "\n" << r.out;
+  }
+  auto r = run_tool("commap-world", "render --signal max_dbm=-100 --signal cutoff_dbm=-110 --source 10,10 -o " + dir("s.png"));
+  EXPECT_EQ(r.status, 0) << r.out;
+  r = run_tool("commap-sim", "--signal path_loss --out " + dir("o"));
+  EXPECT_EQ(r.status, 2) << r.out;
+  EXPECT_EQ(r.out.rfind("commap-sim: --signal path_loss: path_loss is a setting, give path_loss=VALUE", 0), 0u) << r.out;
+  // A file no robot can hear under: the file's line, bad input (exit 1), not --signal's.
+  spit(dir("s.toml"), "[signal]\ncutoff_dbm = -20\n");
+  r = run_tool("commap-sim", "--signal-file " + dir("s.toml") + " --out " + dir("o"));
+  EXPECT_EQ(r.status, 1) << r.out;
+  EXPECT_EQ(r.out.rfind("commap-sim: --signal-file: " + dir("s.toml") + ":2:", 0), 0u) << r.out;
+  EXPECT_NE(r.out.find("is not above cutoff_dbm -20 dBm"), std::string::npos) << r.out;
+  EXPECT_EQ(r.out.find("--signal:"), std::string::npos) << r.out;
+  // A --signal that changes what is compared is the one named.
+  r = run_tool("commap-sim", "--signal-file " + dir("s.toml") + " --signal p_d0_dbm=-50 --out " + dir("o"));
+  EXPECT_EQ(r.status, 2) << r.out;
+  EXPECT_EQ(r.out.rfind("commap-sim: --signal: p_d0_dbm -50 dBm", 0), 0u) << r.out;
 }
 
 }  // namespace

@@ -30,6 +30,20 @@ std::array<double, 4> SimWorld::bounds() const {
 namespace {
 // Room to turn on the spot at the start: the footprint's radius and 0.3 m more to any obstacle.
 constexpr double kStartClearance = planning::FreeSpace::kTurtlebot2Radius + 0.3;
+
+// Whether --signal settings set a value the can-any-robot-hear check compares: a preset (a bare
+// name or preset=) sets them all.
+bool sets_audibility(const std::vector<std::string>& settings) {
+  for (const std::string& given : settings) {
+    const std::size_t eq = given.find('=');
+    if (eq == std::string::npos) return true;
+    std::string key = given.substr(0, eq);
+    while (!key.empty() && key.back() == ' ') key.pop_back();
+    for (const char* k : {"preset", "p_d0_dbm", "cutoff_dbm", "tx_offsets_db", "tx_offset_sigma_db", "tx_offset_seed"})
+      if (key == k) return true;
+  }
+  return false;
+}
 }  // namespace
 
 std::vector<Pose2> start_poses(const planning::FreeSpace& fs, int robots, double spacing_m, int* component) {
@@ -134,7 +148,9 @@ Result<std::unique_ptr<SimWorld>> SimWorld::load(const WorldSettings& s) {
   if (!map.ok()) return Error{"--env: " + map.error().message};
   hal::fake::SignalParams p = hal::fake::paper_signal_params();
   if (!s.signal_file.empty()) {
-    auto r = hal::fake::load_signal_params(s.signal_file, p);
+    // A file no robot could hear under is the file's mistake, named at its line, unless a
+    // --signal setting changes what is compared (then the check below names --signal).
+    auto r = hal::fake::load_signal_params(s.signal_file, p, !sets_audibility(s.signal_settings));
     if (!r.ok()) return Error{"--signal-file: " + r.error().message};
     p = r.value();
   }
@@ -144,17 +160,7 @@ Result<std::unique_ptr<SimWorld>> SimWorld::load(const WorldSettings& s) {
   if (!st.ok()) return Error{st.error().message, Error::Kind::kUsage};
   // The strongest mean signal is at d0 from the loudest transmitter: at or below the cutoff no
   // robot ever hears another, and the mission ran to its end only to report no readings.
-  const hal::fake::SignalParams& sp = signal.params;
-  double loudest = sp.tx_offset_db[0];
-  for (double t : sp.tx_offset_db) loudest = std::max(loudest, t);
-  if (!(sp.p_d0_dbm + loudest > sp.cutoff_dbm)) {
-    char buf[320];
-    std::snprintf(buf, sizeof buf,
-                  "--signal: p_d0_dbm %g dBm (the signal at d0_m = %g m%s) is not above cutoff_dbm %g dBm: no robot could "
-                  "ever hear another; raise p_d0_dbm or lower cutoff_dbm",
-                  sp.p_d0_dbm, sp.d0_m, loudest != 0.0 ? ", plus the largest tx offset" : "", sp.cutoff_dbm);
-    return Error{buf, Error::Kind::kUsage};
-  }
+  if (const std::string why = hal::fake::inaudible(signal.params); !why.empty()) return Error{"--signal: " + why, Error::Kind::kUsage};
   auto w = create(std::move(map.value()), signal, s);
   if (!w) return Error{"--env " + s.env + ": " + w.error().message};
   w.value()->yaml_ = yaml.value();
