@@ -1,6 +1,7 @@
 // The careless-user review of round 7, through the built programs: outputs through symbolic
 // links (files beside an output, a --out folder that is a dangling link, links inside --out),
-// replaced outputs keeping their mode, and --signal settings and signal files.
+// replaced outputs keeping their mode, and the messages and exit codes of careless arguments
+// (empty file names, an option given twice, --signal settings, --kill, a signal file).
 #include <gtest/gtest.h>
 
 #include <sys/stat.h>
@@ -8,6 +9,7 @@
 
 #include <filesystem>
 #include <string>
+#include <tuple>
 #include <vector>
 
 #include "tests/tools/run_tool.hpp"
@@ -136,6 +138,63 @@ TEST(CarelessRound7, ASingleOutputKeepsItsModeAndAHardLinkIsSplitWithAWarning) {
   ASSERT_EQ(r.status, 0) << r.out;
   EXPECT_NE(r.out.find("commap-world: warning: " + dir("r.csv") + " had 1 other hard link(s)"), std::string::npos) << r.out;
   EXPECT_NE(slurp(dir("r.csv")), slurp(dir("other.csv")));
+}
+
+// Findings 6, 7 and 9(d): an empty input name was ignored (--signal-file, --roadmap, --values)
+// or failed with exit 1 and no option named ("commap-map: : cannot open").
+TEST(CarelessRound7, AnEmptyFileNameIsBadUsageNamingTheOption) {
+  commap::test::ScratchDir dir("r7-empty");
+  const std::vector<std::tuple<std::string, std::string, std::string>> runs = {
+      {"commap-sim", "--signal-file '' --out " + dir("o"), "--signal-file"},
+      {"commap-sitl", "--signal-file '' --out " + dir("o"), "--signal-file"},
+      {"commap-sitl", "--commap '' --out " + dir("o"), "--commap"},
+      {"commap-world", "info --signal-file ''", "--signal-file"},
+      {"commap-plan", "--roadmap ''", "--roadmap"},
+      {"commap-map", "render m.cmap --env office --source 1,1 -o " + dir("m.png") + " --values ''", "--values"},
+      {"commap-map", "fit --data '' -o " + dir("m.cmap"), "--data"},
+      {"commap-map", "info ''", "map"},
+      {"commap-map", "predict m.cmap --pairs ''", "--pairs"},
+      {"commap-map", "score m.cmap --data ''", "--data"},
+      {"commap-experiment", "run ''", "jobs"},
+      {"commap-experiment", "report '' -o " + dir("rep"), "dir"},
+      {"commap-team", "--team-key ''", "--team-key"},
+      {"commap-rssi", "--replay ''", "--replay"},
+      {"kobuki-dump", "''", "input"}};
+  for (const auto& [name, args, option] : runs) {
+    if (!built(name)) continue;
+    const auto r = run_tool(name, args);
+    EXPECT_EQ(r.status, 2) << name << " " << args << "\n" << r.out;
+    EXPECT_EQ(r.out.rfind(name + ": " + option + ": an empty file name", 0), 0u) << name << " " << args << "\n" << r.out;
+  }
+}
+
+// Finding 9(b): CLI11's "--robots: At Most 1 required but received 2".
+TEST(CarelessRound7, AnOptionGivenTwiceSaysSo) {
+  const std::vector<std::tuple<std::string, std::string, std::string>> runs = {
+      {"commap-sim", "--robots 2 --robots 4", "commap-sim: option --robots given twice (give it once)"},
+      {"commap-map", "fit --data a.csv --data b.csv --data c.csv -o m.cmap", "commap-map: option --data given 3 times (give it once)"},
+      {"commap-plan", "-o a.json --out b.json", "commap-plan: option --out given twice (give it once)"}};
+  for (const auto& [name, args, expect] : runs) {
+    if (!built(name)) continue;
+    const auto r = run_tool(name, args);
+    EXPECT_EQ(r.status, 2) << name << " " << args << "\n" << r.out;
+    EXPECT_EQ(r.out.rfind(expect, 0), 0u) << name << " " << args << "\n" << r.out;
+    EXPECT_EQ(r.out.find("At Most"), std::string::npos) << r.out;
+  }
+}
+
+// Finding 9(c): killing one of two robots at the start blamed --minutes and --loss.
+TEST(CarelessRound7, AKillThatLeavesOneRobotIsNamed) {
+  if (!built("commap-sim")) GTEST_SKIP() << "not built";
+  commap::test::ScratchDir dir("r7-kill");
+  const auto r = run_tool("commap-sim", "--quiet --robots 2 --minutes 0.5 --kill 0@0 --out " + dir("o"));
+  EXPECT_EQ(r.status, 1) << r.out;
+  EXPECT_EQ(r.out.rfind("commap-sim: --kill 0@0 left 1 of the 2 robots running before the team's map merged a reading, and a "
+                        "reading is the signal between two robots",
+                        0),
+            0u)
+      << r.out;
+  EXPECT_EQ(r.out.find("--minutes"), std::string::npos) << r.out;
 }
 
 // Findings 5, 9(a) and 9(e): --signal settings through the programs.

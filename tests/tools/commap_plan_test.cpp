@@ -141,13 +141,14 @@ TEST_F(CommapPlan, BadInputAndUsage) {
 
 // Issue 21, case 5: starts far off the map were snapped to nodes in silence, exit 0.
 TEST_F(CommapPlan, StartsOffTheMapAreRefusedAndSnappedStartsAreShown) {
+  // A value out of its range: usage, exit 2 (README.md, "Exit codes"; it was 1).
   auto r = run_tool("commap-plan", "--start 1e9,1e9 --start -5e8,3 -o " + dir("p.json"));
-  EXPECT_EQ(r.status, 1) << r.out;
+  EXPECT_EQ(r.status, 2) << r.out;
   EXPECT_NE(r.out.find("--start 1e+09,1e+09 (robot 0): is outside the map office (x 0..80, y 0..30 m)"), std::string::npos) << r.out;
   EXPECT_FALSE(std::filesystem::exists(dir("p.json")));
   spit(dir("p.roadmap"), kPath4);
   r = run_tool("commap-plan", "--roadmap " + dir("p.roadmap") + " --range 5 --start 0,0 --start 9,0");
-  EXPECT_EQ(r.status, 1) << r.out;
+  EXPECT_EQ(r.status, 2) << r.out;
   EXPECT_NE(r.out.find("--start 9,0 (robot 1): is more than --range 5 m outside the roadmap's nodes"), std::string::npos) << r.out;
   r = run_tool("commap-plan", "--roadmap " + dir("p.roadmap") + " --range 5 --start 0,0 --start 3.2,0.1");
   EXPECT_EQ(r.status, 0) << r.out;

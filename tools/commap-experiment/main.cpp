@@ -15,20 +15,20 @@ int main(int argc, char** argv) {
   plan->add_option("--grid", grid, "seed (the seed's section IV and robustness rows), small (tests) or FILE.toml")->required();
   plan->add_option("-o,--out-jobs", jobs_out, "job file to write, e.g. exp/jobs.txt")->required()->check(commap::tools::file_name());
   plan->add_option("--dir", dir, "experiment folder for plan.tsv and runs/ (default: the job file's folder)");
-  plan->add_option("--sim", sim, "commap-sim to run (default: the one next to this program)");
+  plan->add_option("--sim", sim, "commap-sim to run (default: the one next to this program)")->check(commap::tools::file_name());
 
   std::string jobs_in, joblog;
   int parallel_jobs = 2;
   bool quiet = false;
   auto* run = app.add_subcommand("run", "run the job file through GNU parallel, skipping missions whose summary.json exists");
-  run->add_option("jobs", jobs_in, "job file from plan")->required();
+  run->add_option("jobs", jobs_in, "job file from plan")->required()->check(commap::tools::file_name());
   run->add_option("--jobs,-j", parallel_jobs, "missions at once")->check(commap::tools::whole_in(1, 1024))->capture_default_str();
   run->add_option("--joblog", joblog, "GNU parallel's joblog, appended (default: joblog.txt next to the job file)");
   run->add_flag("--quiet", quiet, "no progress lines");
 
   std::string rdir, rout;
   auto* report = app.add_subcommand("report", "tables, ANOVA and figures from an experiment folder's metrics.csv files");
-  report->add_option("dir", rdir, "experiment folder (plan.tsv and runs/)")->required();
+  report->add_option("dir", rdir, "experiment folder (plan.tsv and runs/)")->required()->check(commap::tools::file_name());
   report->add_option("-o,--out", rout, "folder to write the report into")->required()->check(commap::tools::file_name());
 
   if (const auto stop = commap::tools::parse_cli(app, argc, argv)) return *stop;

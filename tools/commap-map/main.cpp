@@ -13,7 +13,7 @@ int main(int argc, char** argv) {
   int inducing = 128, inducing_steps = commap::estimation::ModelConfig{}.inducing_steps, budget_ms = 5000;
   bool no_readings = false;
   auto* fit = app.add_subcommand("fit", "fit a map (.cmap) to readings");
-  fit->add_option("--data", data, "readings CSV")->required();
+  fit->add_option("--data", data, "readings CSV")->required()->check(commap::tools::file_name());
   fit->add_option("--mean", mean, "prior mean: constant, pathloss or map (default map; pathloss without --env)")
       ->check(CLI::IsMember({"constant", "pathloss", "map"}));
   fit->add_option("--kernel", kernel,
@@ -29,14 +29,13 @@ int main(int argc, char** argv) {
   std::string censored;
   fit->add_option("--censored", censored,
                   "censored readings CSV (the readings' columns; rssi_dbm = the cutoff a poll without a reply fell below)")
-      ->check(CLI::Validator([](std::string& v) { return v.empty() ? std::string("an empty file name") : std::string(); },
-                             "FILE"));
+      ->check(commap::tools::file_name());
 
   std::string cmap, pairs, penv;
   bool with_noise = false;
   auto* predict = app.add_subcommand("predict", "mean_dbm,std_db for each pair of a CSV, in order, on stdout");
-  predict->add_option("map", cmap, ".cmap file")->required();
-  predict->add_option("--pairs", pairs, "CSV whose first four columns are x_src,y_src,x_dst,y_dst")->required();
+  predict->add_option("map", cmap, ".cmap file")->required()->check(commap::tools::file_name());
+  predict->add_option("--pairs", pairs, "CSV whose first four columns are x_src,y_src,x_dst,y_dst")->required()->check(commap::tools::file_name());
   predict->add_option("--env", penv, "environment for wall counts (default: the one the map was fitted on)");
   predict->add_flag("--with-noise", with_noise, "std of a new reading (adds the noise) instead of the signal's");
   bool full_precision = false;
@@ -45,32 +44,33 @@ int main(int argc, char** argv) {
   std::string rmap, renv, source, rout;
   int scale = 0;
   auto* render = app.add_subcommand("render", "PNG heat maps of predicted mean and std from one source");
-  render->add_option("map", rmap, ".cmap file")->required();
+  render->add_option("map", rmap, ".cmap file")->required()->check(commap::tools::file_name());
   render->add_option("--env", renv, "environment to draw on")->required();
   render->add_option("--source", source, "x,y of the source in metres")->required();
   render->add_option("--scale", scale, "pixels per cell (default: about 1000 pixels wide)")->check(commap::tools::whole_in(0, 16));
   render->add_option("-o,--out", rout, "PNG file to write")->required()->check(commap::tools::file_name());
   std::string values;
-  render->add_option("--values", values, "also write the drawn values as CSV: col,row,x,y,walls,mean_dbm,std_db per free cell");
+  render->add_option("--values", values, "also write the drawn values as CSV: col,row,x,y,walls,mean_dbm,std_db per free cell")->check(commap::tools::file_name());
 
   std::string dmap;
   bool dcensored = false;
   auto* readings = app.add_subcommand("readings", "the readings a .cmap holds, as readings CSV with their ids, on stdout");
-  readings->add_option("map", dmap, ".cmap file")->required();
+  readings->add_option("map", dmap, ".cmap file")->required()->check(commap::tools::file_name());
   readings->add_flag("--censored", dcensored, "the censored readings instead (rssi_dbm: the cutoff they fell below)");
 
   std::string vmap, venv;
   auto* serve = app.add_subcommand("serve", "hold the map and answer framed binary queries on stdin/stdout (tools/README.md)");
-  serve->add_option("map", vmap, ".cmap file")->required();
+  serve->add_option("map", vmap, ".cmap file")->required()->check(commap::tools::file_name());
   serve->add_option("--env", venv, "environment for wall counts and the grid (default: the one the map was fitted on)");
 
   std::string smap, sdata, senv;
   double threshold = -93.0;
   bool all_pairs = false;
   auto* score = app.add_subcommand("score", "calibration against a CSV with a truth_dbm column: RMSE, std, coverage, MLPD, Brier");
-  score->add_option("map", smap, ".cmap file")->required();
+  score->add_option("map", smap, ".cmap file")->required()->check(commap::tools::file_name());
   score->add_option("--data", sdata, "CSV: x_src,y_src,x_dst,y_dst first, a truth_dbm column (commap-world sample --truth-pairs)")
-      ->required();
+      ->required()
+      ->check(commap::tools::file_name());
   score->add_option("--env", senv, "environment for wall counts (default: the one the map was fitted on)");
   score->add_option("--threshold", threshold, "link threshold (dBm): a link is the signal at or above it both ways")
       ->check(commap::tools::finite_decimal())
@@ -80,7 +80,7 @@ int main(int argc, char** argv) {
 
   std::string imap;
   auto* info = app.add_subcommand("info", "parameters, counts and fit time of a .cmap");
-  info->add_option("map", imap, ".cmap file")->required();
+  info->add_option("map", imap, ".cmap file")->required()->check(commap::tools::file_name());
 
   if (const auto stop = commap::tools::parse_cli(app, argc, argv)) return *stop;  // bad options: 2, as tools/README.md says
   using namespace commap::map_tool;

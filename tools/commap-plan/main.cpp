@@ -23,7 +23,8 @@ int main(int argc, char** argv) {
   std::vector<std::string> starts;
   app.add_option("--env", s.env, "environment name or map .yaml")->capture_default_str();
   app.add_option("--roadmap", s.roadmap, "a roadmap file instead of a map (planning/README.md, \"Roadmap files\")")
-      ->excludes("--env");
+      ->excludes("--env")
+      ->check(tools::file_name());
   auto whole = [](long lo, long hi) {
     return CLI::Validator(
         [lo, hi](std::string& v) -> std::string {

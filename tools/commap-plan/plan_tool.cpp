@@ -67,7 +67,7 @@ int run(const Settings& s) {
                        "commap-plan: --start %g,%g (robot %zu): is more than --range %g m outside the roadmap's nodes (x %g..%g, "
                        "y %g..%g m)\n",
                        p.x, p.y, i, s.range_m, lo.x, hi.x, lo.y, hi.y);
-          return tools::kExitBadInput;
+          return tools::kExitUsage;  // a value out of its range (README.md, "Exit codes")
         }
       }
   } else {
@@ -83,7 +83,7 @@ int run(const Settings& s) {
       if (!(p.x >= o.x && p.x <= o.x + grid.width_m() && p.y >= o.y && p.y <= o.y + grid.height_m())) {
         std::fprintf(stderr, "commap-plan: --start %g,%g (robot %zu): is outside the map %s (x %g..%g, y %g..%g m)\n", p.x, p.y,
                      i, s.env.c_str(), o.x, o.x + grid.width_m(), o.y, o.y + grid.height_m());
-        return tools::kExitBadInput;
+        return tools::kExitUsage;  // a value out of its range (README.md, "Exit codes")
       }
     }
     const planning::FreeSpace fs(grid);

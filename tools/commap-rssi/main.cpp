@@ -201,8 +201,8 @@ int main(int argc, char** argv) {
   long count = 0;
   std::vector<std::string> peer_args;
   app.add_option("IFACE", iface, "wireless interface to poll (e.g. wlan0)");
-  app.add_option("--replay", replay_path, "parse a capture file instead of polling");
-  app.add_option("--capture", capture_path, "also save the raw kernel replies to this file");
+  app.add_option("--replay", replay_path, "parse a capture file instead of polling")->check(commap::tools::file_name());
+  app.add_option("--capture", capture_path, "also save the raw kernel replies to this file")->check(commap::tools::file_name());
   app.add_option("--period-ms", period_ms, "poll period in milliseconds")->check(commap::tools::whole_in(1, 3600000));
   // A whole decimal as every tool's counts: CLI11's NonNegativeNumber took 0x10 and answered -1
   // with a 309-digit bound, and its conversion error said nothing of what a count is.

@@ -204,7 +204,7 @@ std::optional<int> parse_options(int argc, char** argv, SimOptions* out) {
       ->check(tools::u64_decimal())
       ->capture_default_str();
   app.add_option("--signal", o.signal_settings, "signal preset name or key=value (repeatable), e.g. 20m");
-  app.add_option("--signal-file", o.signal_file, "TOML file with a [signal] table");
+  app.add_option("--signal-file", o.signal_file, "TOML file with a [signal] table")->check(tools::file_name());
   app.add_option("--loss", loss, "fraction of datagrams lost, 0 to 1")
       ->check(tools::finite_decimal())
       ->capture_default_str();

@@ -404,6 +404,23 @@ int run_simulation(const SimOptions& o) {
                    last_kill_min, static_cast<double>(kSamplePeriod) / 60e9, what.c_str(), o.out_dir.c_str());
       return tools::kExitBadInput;
     }
+    // A reading is the signal between two robots: with one left running (--kill 0@0 of two)
+    // the mission's length and the losses were not the reason, though the message said so.
+    int killed = 0;
+    std::string kills;
+    for (int i = 0; i < sim->robots(); ++i) killed += sim->killed(i) ? 1 : 0;
+    for (const Kill& k : o.kills) {
+      char one[64];
+      std::snprintf(one, sizeof one, "%s--kill %d@%g", kills.empty() ? "" : " ", k.robot, k.minute);
+      kills += one;
+    }
+    if (killed > 0 && sim->robots() - killed < 2) {
+      std::fprintf(stderr,
+                   "commap-sim: %s left %d of the %d robots running before the team's map merged a reading, and a reading "
+                   "is the signal between two robots: no map, nothing written to %s (what it held is left as it was)\n",
+                   kills.c_str(), sim->robots() - killed, sim->robots(), o.out_dir.c_str());
+      return tools::kExitBadInput;
+    }
     std::fprintf(stderr,
                  "commap-sim: the team took no readings in its %g-minute mission (too short a --minutes, or a --loss that loses every datagram): no map, nothing written "
                  "to %s (what it held is left as it was)\n",

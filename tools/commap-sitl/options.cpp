@@ -43,9 +43,9 @@ std::optional<int> parse_options(int argc, char** argv, SitlOptions* out) {
   app.add_option("--env", t.env, "environment name or map .yaml")->capture_default_str();
   app.add_option("--seed", t.seed, "random seed (starts, missions, signal noise)")->check(tools::u64_decimal())->capture_default_str();
   app.add_option("--signal", t.signal_settings, "signal preset name or key=value (repeatable), as commap-sim");
-  app.add_option("--signal-file", t.signal_file, "TOML file with a [signal] table");
+  app.add_option("--signal-file", t.signal_file, "TOML file with a [signal] table")->check(tools::file_name());
   app.add_option("--out", o.out_dir, "folder of the outputs")->capture_default_str();
-  app.add_option("--commap", o.commap, "the robot binary (default: commap next to commap-sitl)");
+  app.add_option("--commap", o.commap, "the robot binary (default: commap next to commap-sitl)")->check(tools::file_name());
   app.add_option("--kill", kills, "kill -9 robot ID at minute MIN (repeatable)")->check(at_minute());
   app.add_option("--sigstop", stops, "SIGSTOP robot ID at minute MIN: a hung process, for the watchdog")->check(at_minute());
   app.add_option("--sigcont", conts, "SIGCONT robot ID at minute MIN (with --watchdog 0: the process lives on)")

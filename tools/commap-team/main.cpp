@@ -69,7 +69,7 @@ int main(int argc, char** argv) {
   std::string key_file, bind = "0.0.0.0";
   int port = 47700;
   double seconds = 0.0;
-  app.add_option("--team-key", key_file, "the team key file (64 hex digits or 32 bytes)")->required();
+  app.add_option("--team-key", key_file, "the team key file (64 hex digits or 32 bytes)")->required()->check(commap::tools::file_name());
   app.add_option("--port", port, "the radio's UDP port (radio.port; 0: any free port, printed first)")
       ->check(commap::tools::whole_in(0, 65535))
       ->capture_default_str();

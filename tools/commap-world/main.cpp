@@ -23,7 +23,7 @@ int main(int argc, char** argv) {
   auto add_common = [&c](CLI::App* sub) {
     sub->add_option("--env", c.env, "environment name or map .yaml")->capture_default_str();
     // Checked when read, so that a bad file is bad input (exit 1) named by the loader.
-    sub->add_option("--signal-file", c.signal_file, "TOML file with a [signal] table");
+    sub->add_option("--signal-file", c.signal_file, "TOML file with a [signal] table")->check(commap::tools::file_name());
     sub->add_option("--signal", c.signal_settings, "signal parameter key=value or a preset name (repeatable), e.g. preset=20m, realistic");
     // Checked as text first: CLI11 alone turns -1 or 99999999999999999999999 into 2^64 - 1.
     sub->add_option("--seed", c.seed, "random seed (unsigned decimal, below 2^64)")
@@ -75,8 +75,7 @@ int main(int argc, char** argv) {
                      "also write the pairs whose poll got no reply (the noisy signal below the cutoff) as censored readings "
                      "(rssi_dbm = the cutoff), for commap-map fit --censored")
       ->excludes("--truth-pairs")
-      ->check(CLI::Validator([](std::string& v) { return v.empty() ? std::string("an empty file name") : std::string(); },
-                             "FILE"));
+      ->check(commap::tools::file_name());
 
   std::string gen_env, gen_out;
   auto* generate = app.add_subcommand("generate", "write a generated environment (office, cluttered) as ROS map files");

@@ -194,8 +194,8 @@ int main(int argc, char** argv) {
   std::string device;
   double seconds = 0;
   bool request_versions = false;
-  auto* input_opt = app.add_option("input", input, "stream file to decode, or - for stdin")->capture_default_str();
-  auto* device_opt = app.add_option("--device", device, "read a live base instead (e.g. /dev/kobuki), until Ctrl-C or --seconds");
+  auto* input_opt = app.add_option("input", input, "stream file to decode, or - for stdin")->capture_default_str()->check(commap::tools::file_name());
+  auto* device_opt = app.add_option("--device", device, "read a live base instead (e.g. /dev/kobuki), until Ctrl-C or --seconds")->check(commap::tools::file_name());
   // A FILE with --device, or --seconds or --request-versions without it, was silently ignored
   // (kobuki-dump capture.bin --seconds 5 decoded the file and never stopped a device).
   input_opt->excludes(device_opt);

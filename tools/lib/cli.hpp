@@ -30,6 +30,17 @@ inline constexpr int kExitUsage = 2;     // bad usage: unknown option, missing a
 // kExitBadInput.
 inline int exit_status(const Error& e) { return e.kind == Error::Kind::kUsage ? kExitUsage : kExitBadInput; }
 
+// CLI11's message for a usage error, in the words of the others: an option of one value given
+// twice was "--robots: At Most 1 required but received 2", as if a count were wrong.
+inline std::string usage_message(const std::string& cli11) {
+  const std::string at_most = ": At Most 1 required but received ";
+  const std::size_t at = cli11.find(at_most);
+  if (at == std::string::npos) return cli11;
+  const std::string times = cli11.substr(at + at_most.size());
+  return "option " + cli11.substr(0, at) + " given " + (times == "2" ? std::string("twice") : times + " times") +
+         " (give it once)";
+}
+
 // Parses argv. nullopt: the program goes on. Else the exit code to stop with, everything already
 // printed: 0 after --help or --version; kExitUsage after a usage error, whose message is CLI11's
 // after the program's name ("commap-map: --inducing: ...", as every other message of the program
@@ -59,7 +70,7 @@ inline std::optional<int> parse_cli(CLI::App& app, int argc, char** argv) {
   } catch (const CLI::Success& e) {
     return app.exit(e);
   } catch (const CLI::ParseError& e) {
-    std::fprintf(stderr, "%s: %s\nRun with --help for more information.\n", name, e.what());
+    std::fprintf(stderr, "%s: %s\nRun with --help for more information.\n", name, usage_message(e.what()).c_str());
     return kExitUsage;
   }
 }
