@@ -125,6 +125,12 @@ inline bool same_output(const std::string& a, const std::string& b) {
   return !ea && !eb && wa == wb;
 }
 
+// True when two outputs of one run would be written to one place: one file (same_output), or
+// both standard output ("-"), where the two would be interleaved.
+inline bool one_destination(const std::string& a, const std::string& b) {
+  return (a == "-" && b == "-") || same_output(a, b);
+}
+
 // The mode a new output gets: 0666 less the umask, as the shell's > gives.
 inline mode_t new_file_mode() {
   const mode_t mask = ::umask(0);

@@ -170,13 +170,15 @@ int run_plan(const std::string& grid_name, const std::string& jobs_path, const s
   }
   std::size_t cells = 0, extra = 0;
   for (const Job& j : jobs) (j.in_grid ? cells : extra)++;
-  std::printf("plan: grid %s: %zu missions (%zu envs x %zu team sizes x %zu strategies x %zu seeds, %g min each", g.name.c_str(),
-              jobs.size(), g.envs.size(), g.robots.size(), g.strategies.size(), g.seeds.size(), g.minutes);
-  if (g.robustness) std::printf("; %zu more for %zu robustness rows", extra, g.rows.size());
-  std::printf(")\n  %s (one commap-sim command per line), %s, outputs in %s/\n", jobs_path.c_str(), (dir / kPlanFile).c_str(),
-              (dir / kRunsDir).c_str());
-  std::printf("  run: commap-experiment run %s   or: sbatch --array=1-%zu tools/slurm/commap-array.sbatch %s\n", jobs_path.c_str(),
-              jobs.size(), jobs_path.c_str());
+  // Not into the job file when that is standard output (plan -o - | run -).
+  std::FILE* report = tools::report_stream({jobs_path});
+  std::fprintf(report, "plan: grid %s: %zu missions (%zu envs x %zu team sizes x %zu strategies x %zu seeds, %g min each", g.name.c_str(),
+               jobs.size(), g.envs.size(), g.robots.size(), g.strategies.size(), g.seeds.size(), g.minutes);
+  if (g.robustness) std::fprintf(report, "; %zu more for %zu robustness rows", extra, g.rows.size());
+  std::fprintf(report, ")\n  %s (one commap-sim command per line), %s, outputs in %s/\n", jobs_path.c_str(), (dir / kPlanFile).c_str(),
+               (dir / kRunsDir).c_str());
+  std::fprintf(report, "  run: commap-experiment run %s   or: sbatch --array=1-%zu tools/slurm/commap-array.sbatch %s\n", jobs_path.c_str(),
+               jobs.size(), jobs_path.c_str());
   return tools::kExitOk;
 }
 

@@ -173,20 +173,21 @@ int run_fit(const std::string& data, const std::string& mean_name, const std::st
     return 1;
   }
   const auto& h = map->hyper();
-  std::printf("fitted %zu readings, %d inducing pairs, %s mean, %s kernel, in %.0f ms (%u evaluations, budget %d ms)\n",
+  std::FILE* report = tools::report_stream({out});  // not into a .cmap written to standard output
+  std::fprintf(report, "fitted %zu readings, %d inducing pairs, %s mean, %s kernel, in %.0f ms (%u evaluations, budget %d ms)\n",
               rep.readings, rep.inducing, to_string(cfg.mean), to_string(cfg.kernel), ms, rep.evaluations, budget_ms);
   if (map->store().censored_size() > 0)
-    std::printf("censored readings: %zu, in the posterior through EP sites (%u sweeps)\n", map->store().censored_size(),
+    std::fprintf(report, "censored readings: %zu, in the posterior through EP sites (%u sweeps)\n", map->store().censored_size(),
                 map->ep_sweeps());
-  std::printf("lengthscale %.2f/%.2f m, signal sd %.2f dB, noise sd %.2f dB, mean beta %.2f %.3f %.3f, bound %.1f\n",
+  std::fprintf(report, "lengthscale %.2f/%.2f m, signal sd %.2f dB, noise sd %.2f dB, mean beta %.2f %.3f %.3f, bound %.1f\n",
               h.lengthscale[0], h.lengthscale[1], std::sqrt(h.signal_var), std::sqrt(h.noise_var), h.beta[0], h.beta[1], h.beta[2],
               rep.bound);
   if (const WallOffsets& wo = map->wall_offsets(); wo.ready())
-    std::printf("wall pieces: %d crossed by the readings, offset prior sd %.2f dB (cross-validated), %d CG iterations\n", wo.pieces_crossed(),
+    std::fprintf(report, "wall pieces: %d crossed by the readings, offset prior sd %.2f dB (cross-validated), %d CG iterations\n", wo.pieces_crossed(),
                 std::sqrt(wo.tau2()), wo.iterations());
   else if (pieces)
-    std::printf("wall pieces: no offsets (none beat the common wall loss out of fold)\n");
-  std::printf("wrote %s\n", out.c_str());
+    std::fprintf(report, "wall pieces: no offsets (none beat the common wall loss out of fold)\n");
+  std::fprintf(report, "wrote %s\n", out.c_str());
   return 0;
 }
 

@@ -34,7 +34,7 @@ int run_render(const std::string& cmap, const std::string& env_name, const std::
   if (output_is_an_input(out, {cmap}, env)) return tools::kExitBadInput;
   // --values onto -o: both would be written, the PNG over the CSV, also when one is a link to
   // the other's file before that file exists (same_output).
-  if (!values.empty() && same_output(values, out)) {
+  if (!values.empty() && one_destination(values, out)) {
     std::fprintf(stderr, "commap-map: --values %s: is also -o; give two files\n", values.c_str());
     return tools::kExitUsage;
   }
@@ -149,7 +149,7 @@ int run_render(const std::string& cmap, const std::string& env_name, const std::
     std::fprintf(stderr, "commap-map: cannot write: %s\n", st.error().message.c_str());
     return 1;
   }
-  std::printf("wrote %s (%d x %d pixels, %zu cells)\n", out.c_str(), img.width(), img.height(), q.size());
+  std::fprintf(tools::report_stream({out, values}), "wrote %s (%d x %d pixels, %zu cells)\n", out.c_str(), img.width(), img.height(), q.size());
   return 0;
 }
 

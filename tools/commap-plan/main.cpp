@@ -116,7 +116,7 @@ int main(int argc, char** argv) {
     return tools::kExitBadInput;
   // Two outputs not yet written are one file when their paths are, or one is a link to the
   // other's file (same_output).
-  if (same_output(s.out, s.roadmap_out)) {
+  if (one_destination(s.out, s.roadmap_out)) {
     std::fprintf(stderr, "commap-plan: -o %s and --roadmap-out %s: are one file; give two\n", s.out.c_str(), s.roadmap_out.c_str());
     return tools::kExitBadInput;
   }

@@ -109,27 +109,29 @@ int run(const Settings& s) {
     return tools::kExitBadInput;
   }
   const planning::RoadmapPlan& p = r.value();
-  std::printf("G1: %zu nodes, %zu edges\nR: %zu links\n", p.g1.nodes.size(), p.g1.edges.size(), p.links.size());
+  // The summary goes to standard error when an output is standard output (it was the JSON's first lines).
+  std::FILE* report = tools::report_stream({s.out, s.roadmap_out});
+  std::fprintf(report, "G1: %zu nodes, %zu edges\nR: %zu links\n", p.g1.nodes.size(), p.g1.edges.size(), p.links.size());
   if (p.gk)
-    std::printf("G%d: %zu nodes, %llu edges (cap %d moves)\n", s.robots, p.gk->nodes.size(),
-                static_cast<unsigned long long>(p.gk->edges), p.gk->cap);
+    std::fprintf(report, "G%d: %zu nodes, %llu edges (cap %d moves)\n", s.robots, p.gk->nodes.size(),
+                 static_cast<unsigned long long>(p.gk->edges), p.gk->cap);
   else
-    std::printf("G%d: not counted (%s)\n", s.robots, p.gk_note.c_str());
+    std::fprintf(report, "G%d: not counted (%s)\n", s.robots, p.gk_note.c_str());
   const planning::GraphPlan& plan = p.plan;
-  std::printf("plan: %s, %zu configurations, %lld total moves", plan.method.c_str(), plan.steps.size(),
-              static_cast<long long>(plan.total_moves));
+  std::fprintf(report, "plan: %s, %zu configurations, %lld total moves", plan.method.c_str(), plan.steps.size(),
+               static_cast<long long>(plan.total_moves));
   if (plan.method != "greedy") {
-    std::printf(", lower bound %lld", static_cast<long long>(plan.lower_bound));
-    if (plan.optimal) std::printf(" (proven optimal)");
-    else std::printf(" (gap %.1f %%)", plan.gap_percent());
+    std::fprintf(report, ", lower bound %lld", static_cast<long long>(plan.lower_bound));
+    if (plan.optimal) std::fprintf(report, " (proven optimal)");
+    else std::fprintf(report, " (gap %.1f %%)", plan.gap_percent());
   }
-  std::printf("%s\n", plan.complete ? "" : "; INCOMPLETE: the budget ended before every link was measured");
+  std::fprintf(report, "%s\n", plan.complete ? "" : "; INCOMPLETE: the budget ended before every link was measured");
   // Where each start went: the nearest free node, said rather than done silently.
   if (!s.starts.empty() && !plan.steps.empty())
     for (std::size_t i = 0; i < s.starts.size() && i < plan.steps[0].size(); ++i) {
       const Vec2 n = p.g1.nodes[static_cast<std::size_t>(plan.steps[0][i])];
-      std::printf("start %zu: %g,%g -> node %d at %.2f,%.2f (%.2f m away)\n", i, s.starts[i].x, s.starts[i].y, plan.steps[0][i], n.x,
-                  n.y, distance(s.starts[i], n));
+      std::fprintf(report, "start %zu: %g,%g -> node %d at %.2f,%.2f (%.2f m away)\n", i, s.starts[i].x, s.starts[i].y, plan.steps[0][i], n.x,
+                   n.y, distance(s.starts[i], n));
     }
   // Both outputs are written (under temporary names) and flushed before either replaces its
   // file: on a full disk the roadmap was replaced and then the plan failed, a new roadmap

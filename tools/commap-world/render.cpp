@@ -97,7 +97,7 @@ int run_render(const Common& c, const std::string& source, int tx_robot, int sca
     std::fprintf(stderr, "commap-world: %s\n", s.error().message.c_str());
     return tools::kExitBadInput;
   }
-  std::printf("wrote %s (%d x %d pixels)\n", out.c_str(), img.width(), img.height());
+  std::fprintf(tools::report_stream({out}), "wrote %s (%d x %d pixels)\n", out.c_str(), img.width(), img.height());
   return 0;
 }
 

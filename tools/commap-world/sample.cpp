@@ -40,7 +40,7 @@ int run_sample(const Common& c, int readings, int robots, SampleTruth truth, boo
   if (!censored_out.empty()) {
     if (output_is_an_input(*w, c, censored_out)) return tools::kExitBadInput;
     // However spelt: ./a.csv and a.csv, or a link and its file, also before that file exists.
-    if (same_output(censored_out, out)) {
+    if (one_destination(censored_out, out)) {
       std::fprintf(stderr, "commap-world: --censored %s is also -o: give two files\n", censored_out.c_str());
       return tools::kExitUsage;
     }
@@ -143,17 +143,18 @@ int run_sample(const Common& c, int readings, int robots, SampleTruth truth, boo
                  censored_out.empty() ? "" : " (the --censored file was written)");
     return tools::kExitBadInput;
   }
+  std::FILE* report = tools::report_stream({out, censored_out});  // not into a CSV on standard output
   if (!censored_out.empty()) {
-    std::printf("wrote %s: %ld censored readings (polls below the %g dBm cutoff)\n", censored_out.c_str(), silent,
+    std::fprintf(report, "wrote %s: %ld censored readings (polls below the %g dBm cutoff)\n", censored_out.c_str(), silent,
                 w->params.cutoff_dbm);
   }
   const char* model = w->realistic ? "realistic signal" : "seed's signal model";
   if (truth == SampleTruth::kPairsOnly) {
-    std::printf("wrote %s: %ld test pairs with their true mean, drawn within %g m (%ld below the %g dBm cutoff), %s, seed %llu\n",
+    std::fprintf(report, "wrote %s: %ld test pairs with their true mean, drawn within %g m (%ld below the %g dBm cutoff), %s, seed %llu\n",
                 out.c_str(), written, w->params.range_m, silent, w->params.cutoff_dbm, model,
                 static_cast<unsigned long long>(c.seed));
   } else {
-    std::printf("wrote %s: %ld readings from %ld pairs drawn within %g m (%ld below the %g dBm cutoff), %s, seed %llu\n",
+    std::fprintf(report, "wrote %s: %ld readings from %ld pairs drawn within %g m (%ld below the %g dBm cutoff), %s, seed %llu\n",
                 out.c_str(), written, drawn, w->params.range_m, silent, w->params.cutoff_dbm, model,
                 static_cast<unsigned long long>(c.seed));
   }

@@ -14,6 +14,7 @@
 #include <initializer_list>
 #include <optional>
 #include <string>
+#include <string_view>
 
 #include "common/file_io.hpp"
 #include "common/result.hpp"
@@ -73,6 +74,15 @@ inline std::optional<int> parse_cli(CLI::App& app, int argc, char** argv) {
     std::fprintf(stderr, "%s: %s\nRun with --help for more information.\n", name, usage_message(e.what()).c_str());
     return kExitUsage;
   }
+}
+
+// Where a program's report lines go ("wrote FILE", a fit's or a plan's summary): standard
+// output, unless one of its outputs is standard output ("-"), whose bytes (a PNG, a CSV, a JSON
+// plan) they would end up in; standard error then.
+inline std::FILE* report_stream(std::initializer_list<std::string_view> outputs) {
+  for (const std::string_view o : outputs)
+    if (o == "-") return stderr;
+  return stdout;
 }
 
 // A program's exit code once standard output is flushed: a failed write there (a full disk, a

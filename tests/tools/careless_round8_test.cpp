@@ -1,0 +1,114 @@
+// The careless-user review of round 8, through the built programs: an output given as "-"
+// (standard output) gets the output's bytes only, and two outputs that are both "-" are
+// refused like two outputs that are one file.
+#include <gtest/gtest.h>
+
+#include <filesystem>
+#include <sstream>
+#include <string>
+#include <tuple>
+#include <vector>
+
+#include "tests/tools/run_tool.hpp"
+
+namespace {
+
+using commap::test::run_tool;
+using commap::test::slurp;
+using commap::test::spit;
+
+bool built(const std::string& name) { return std::filesystem::exists(commap::test::tool_path(name)); }
+
+// Standard output into `file`, standard error into the result (run_tool's prefix runs in the
+// shell that execs the program, after the 2>&1 that sends both to the pipe).
+std::string stdout_to(const std::string& file) { return "exec >" + file + ";"; }
+
+std::vector<std::string> lines_of(const std::string& text) {
+  std::vector<std::string> out;
+  std::istringstream in(text);
+  for (std::string l; std::getline(in, l);) out.push_back(l);
+  return out;
+}
+
+bool ends_with(const std::string& s, const std::string& tail) {
+  return s.size() >= tail.size() && s.compare(s.size() - tail.size(), tail.size(), tail) == 0;
+}
+
+// Finding 1: with -o - the programs' report lines ("wrote -: ...", a fit's or a plan's summary)
+// went to standard output after (or, commap-plan, before) the output itself: a CSV with a last
+// line of prose, a PNG or a .cmap with text after its end, a JSON plan behind four lines of
+// text, a job file whose last lines were no commands.
+TEST(CarelessRound8, AnOutputOnStandardOutputGetsOnlyItsBytes) {
+  commap::test::ScratchDir dir("r8-stdout");
+  const std::string png_end("IEND\xae\x42\x60\x82", 8);
+  if (built("commap-world")) {
+    auto r = run_tool("commap-world", "sample --pairs 20 -o -", stdout_to(dir("s.csv")));
+    ASSERT_EQ(r.status, 0) << r.out;
+    EXPECT_NE(r.out.find("wrote -: 20 readings"), std::string::npos) << r.out;  // on standard error
+    const auto rows = lines_of(slurp(dir("s.csv")));
+    ASSERT_EQ(rows.size(), 21u) << slurp(dir("s.csv"));
+    for (const std::string& row : rows) EXPECT_EQ(row.find("wrote"), std::string::npos) << row;
+    r = run_tool("commap-world", "render --source 10,10 -o -", stdout_to(dir("w.png")));
+    ASSERT_EQ(r.status, 0) << r.out;
+    EXPECT_NE(r.out.find("wrote - ("), std::string::npos) << r.out;
+    EXPECT_TRUE(ends_with(slurp(dir("w.png")), png_end));
+    // A file output keeps its report on standard output.
+    r = run_tool("commap-world", "sample --pairs 20 -o " + dir("f.csv"), stdout_to(dir("report.txt")));
+    ASSERT_EQ(r.status, 0) << r.out;
+    EXPECT_EQ(slurp(dir("report.txt")).rfind("wrote " + dir("f.csv") + ": 20 readings", 0), 0u) << slurp(dir("report.txt"));
+  }
+  if (built("commap-world") && built("commap-map")) {
+    ASSERT_EQ(run_tool("commap-world", "sample --pairs 200 -o " + dir("r.csv")).status, 0);
+    auto r = run_tool("commap-map", "fit --env office --data " + dir("r.csv") + " -o -", stdout_to(dir("m.cmap")));
+    ASSERT_EQ(r.status, 0) << r.out;
+    EXPECT_NE(r.out.find("wrote -"), std::string::npos) << r.out;
+    EXPECT_EQ(slurp(dir("m.cmap")).find("fitted 200 readings"), std::string::npos);
+    r = run_tool("commap-map", "info " + dir("m.cmap"));
+    EXPECT_EQ(r.status, 0) << r.out;  // the .cmap read back whole, nothing after it
+    r = run_tool("commap-map", "render " + dir("m.cmap") + " --env office --source 10,10 -o -", stdout_to(dir("m.png")));
+    ASSERT_EQ(r.status, 0) << r.out;
+    EXPECT_TRUE(ends_with(slurp(dir("m.png")), png_end));
+  }
+  if (built("commap-plan")) {
+    const auto r = run_tool("commap-plan", "-o -", stdout_to(dir("p.json")));
+    ASSERT_EQ(r.status, 0) << r.out;
+    EXPECT_NE(r.out.find("G1: "), std::string::npos) << r.out;
+    const std::string plan = slurp(dir("p.json"));
+    EXPECT_EQ(plan.rfind("{", 0), 0u) << plan.substr(0, 200);
+    EXPECT_EQ(plan.find("G1: "), std::string::npos);
+  }
+  if (built("commap-experiment") && built("commap-sim")) {
+    const auto r = run_tool("commap-experiment", "plan --grid small --dir " + dir("exp") + " -o -", stdout_to(dir("jobs.txt")));
+    ASSERT_EQ(r.status, 0) << r.out;
+    EXPECT_NE(r.out.find("plan: grid small: "), std::string::npos) << r.out;
+    const auto jobs = lines_of(slurp(dir("jobs.txt")));
+    ASSERT_FALSE(jobs.empty());
+    for (const std::string& job : jobs) EXPECT_NE(job.find("commap-sim --env "), std::string::npos) << job;
+  }
+}
+
+// Finding 2: two outputs both "-" were both written to standard output, one after or inside
+// the other (exit 0); they are refused as two outputs that are one file are, with the same
+// exit codes those programs give.
+TEST(CarelessRound8, TwoOutputsOnStandardOutputAreRefused) {
+  commap::test::ScratchDir dir("r8-two");
+  if (built("commap-world")) {
+    const auto r = run_tool("commap-world", "sample --pairs 20 -o - --censored -");
+    EXPECT_EQ(r.status, 2) << r.out;
+    EXPECT_EQ(r.out.rfind("commap-world: --censored - is also -o: give two files", 0), 0u) << r.out;
+  }
+  if (built("commap-world") && built("commap-map")) {
+    ASSERT_EQ(run_tool("commap-world", "sample --pairs 100 -o " + dir("r.csv")).status, 0);
+    ASSERT_EQ(run_tool("commap-map", "fit --data " + dir("r.csv") + " -o " + dir("m.cmap")).status, 0);
+    const auto r = run_tool("commap-map", "render " + dir("m.cmap") + " --env office --source 10,10 -o - --values -");
+    EXPECT_EQ(r.status, 2) << r.out.substr(0, 300);
+    EXPECT_EQ(r.out.rfind("commap-map: --values -: is also -o; give two files", 0), 0u) << r.out.substr(0, 300);
+  }
+  if (built("commap-plan")) {
+    const auto r = run_tool("commap-plan", "-o - --roadmap-out -");
+    EXPECT_EQ(r.status, 1) << r.out.substr(0, 300);
+    EXPECT_EQ(r.out.rfind("commap-plan: -o - and --roadmap-out -: are one file; give two", 0), 0u) << r.out.substr(0, 300);
+  }
+}
+
+}  // namespace
