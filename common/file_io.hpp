@@ -131,6 +131,18 @@ inline bool one_destination(const std::string& a, const std::string& b) {
   return (a == "-" && b == "-") || same_output(a, b);
 }
 
+// Flushes standard output. A failed write there, now or earlier (a full disk, /dev/full), is an
+// Error naming it, with the reason when the flush gives one; the error indicator is cleared, so
+// that a program that reports it does not report it a second time on its way out.
+inline Status flush_stdout() {
+  errno = 0;
+  const bool flushed = std::fflush(stdout) == 0;
+  const int e = errno;
+  if (flushed && !std::ferror(stdout)) return Done{};
+  std::clearerr(stdout);
+  return Error{"standard output: write failed" + (!flushed && e != 0 ? " (" + errno_text(e) + ")" : std::string())};
+}
+
 // The mode a new output gets: 0666 less the umask, as the shell's > gives.
 inline mode_t new_file_mode() {
   const mode_t mask = ::umask(0);
@@ -247,14 +259,24 @@ class AtomicFile {
   bool write(std::string_view text) {
     return file_ != nullptr && std::fwrite(text.data(), 1, text.size(), file_) == text.size();
   }
+  // What a write() that just failed means, with errno's reason: the file is left as it was; of
+  // standard output, whose error indicator is cleared (reported here, not again on the way out
+  // by finish_stdout), that it failed.
+  Error write_error() const {
+    const int e = errno ? errno : EIO;
+    if (file_ == stdout) {
+      std::clearerr(stdout);
+      return Error{"standard output: write failed (" + errno_text(e) + ")"};
+    }
+    return Error{path_ + ": write failed (" + errno_text(e) + "); the file was left as it was"};
+  }
   // Flushes, syncs and renames over the target. Any write error since open() (a full disk
   // included) makes this fail, and the target stays as it was.
   Status commit() {
     if (file_ == nullptr) return Error{path_ + ": not open"};
     if (file_ == stdout) {
       file_ = nullptr;
-      if (std::fflush(stdout) != 0 || std::ferror(stdout)) return Error{"standard output: write failed"};
-      return Done{};
+      return flush_stdout();
     }
     if (in_place_) {
       const bool ok = std::fflush(file_) == 0 && !std::ferror(file_);
@@ -303,7 +325,7 @@ class AtomicFile {
 inline Status write_file_atomic(const std::string& path, std::span<const std::uint8_t> bytes) {
   AtomicFile f;
   if (Status s = f.open(path); !s) return s;
-  if (!f.write(bytes)) return Error{path + ": write failed; the file was left as it was"};
+  if (!f.write(bytes)) return f.write_error();
   return f.commit();
 }
 

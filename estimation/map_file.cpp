@@ -381,7 +381,7 @@ Status save_map_file(const std::string& path, const CommMap& map, const MapMeta&
   const auto bytes = MapFileCodec::encode(map, meta, with_readings);
   AtomicFile f;
   if (Status s = f.open(path); !s) return Error{path + ": cannot open for writing (" + s.error().message + ")"};
-  if (!f.write(bytes)) return Error{path + ": write failed; the file was left as it was"};
+  if (!f.write(bytes)) return f.write_error();
   return f.commit();
 }
 

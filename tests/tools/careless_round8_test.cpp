@@ -1,6 +1,6 @@
 // The careless-user review of round 8, through the built programs: an output given as "-"
-// (standard output) gets the output's bytes only, and two outputs that are both "-" are
-// refused like two outputs that are one file.
+// (standard output) gets the output's bytes only, two outputs that are both "-" are refused
+// like two outputs that are one file, and a failed write is reported once, with its reason.
 #include <gtest/gtest.h>
 
 #include <filesystem>
@@ -108,6 +108,52 @@ TEST(CarelessRound8, TwoOutputsOnStandardOutputAreRefused) {
     const auto r = run_tool("commap-plan", "-o - --roadmap-out -");
     EXPECT_EQ(r.status, 1) << r.out.substr(0, 300);
     EXPECT_EQ(r.out.rfind("commap-plan: -o - and --roadmap-out -: are one file; give two", 0), 0u) << r.out.substr(0, 300);
+  }
+}
+
+std::size_t count_of(const std::string& text, const std::string& what) {
+  std::size_t n = 0;
+  for (std::size_t at = text.find(what); at != std::string::npos; at = text.find(what, at + 1)) ++n;
+  return n;
+}
+
+// Finding 3: a write that failed on a full disk was reported without its reason when it was a
+// whole file's (commap-sim's map.cmap, commap-map fit's .cmap: "write failed; the file was left
+// as it was") or standard output ("standard output: write failed"), and standard output's
+// failure twice, by the output and again on the way out, the second time as if stdout had
+// nothing to do with -o; commap-plan -o - said "-: write failed ...; the file was left as it
+// was", and commap-map fit -o - "-: write failed; the file was left as it was".
+TEST(CarelessRound8, AFailedWriteIsReportedOnceWithItsReason) {
+  commap::test::ScratchDir dir("r8-full");
+  const std::string full = commap::test::full_disk(0);
+  const std::string efbig = "write failed (File too large)";
+  const std::vector<std::tuple<std::string, std::string, std::string>> to_stdout = {
+      {"commap-world", "sample --pairs 50 -o -", "commap-world: -o standard output: " + efbig},
+      {"commap-world", "info", "commap-world: standard output: " + efbig},
+      {"commap-plan", "-o -", "commap-plan: --out: standard output: " + efbig},
+      {"commap-map", "fit --data " + dir("r.csv") + " -o -", "commap-map: standard output: " + efbig}};
+  if (built("commap-world")) {
+    ASSERT_EQ(run_tool("commap-world", "sample --pairs 100 -o " + dir("r.csv")).status, 0);
+  }
+  for (const auto& [name, args, expect] : to_stdout) {
+    if (!built(name)) continue;
+    const auto r = run_tool(name, args, full + stdout_to(dir("out")));
+    EXPECT_EQ(r.status, 1) << name << " " << args << "\n" << r.out;
+    EXPECT_NE(r.out.find(expect + "\n"), std::string::npos) << name << " " << args << "\n" << r.out;
+    EXPECT_EQ(count_of(r.out, "write failed"), 1u) << name << " " << args << "\n" << r.out;
+    EXPECT_EQ(r.out.find("the file was left as it was"), std::string::npos) << name << " " << args << "\n" << r.out;
+  }
+  if (built("commap-map")) {
+    const auto r = run_tool("commap-map", "fit --data " + dir("r.csv") + " -o " + dir("m.cmap"), full);
+    EXPECT_EQ(r.status, 1) << r.out;
+    EXPECT_NE(r.out.find("commap-map: " + dir("m.cmap") + ": " + efbig + "; the file was left as it was"), std::string::npos)
+        << r.out;
+  }
+  if (built("commap-sim")) {
+    // Room for the small files, not for the map (a disk full part way).
+    const auto r = run_tool("commap-sim", "--quiet --robots 2 --minutes 0.5 --out " + dir("sim"), commap::test::full_disk(16));
+    EXPECT_EQ(r.status, 1) << r.out;
+    EXPECT_NE(r.out.find(": " + efbig + "; the file was left as it was"), std::string::npos) << r.out;
   }
 }
 

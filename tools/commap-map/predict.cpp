@@ -1,6 +1,7 @@
 // commap-map predict: mean and standard deviation for each pair of a CSV, in input order.
 #include <cmath>
 
+#include "common/file_io.hpp"
 #include "tools/commap-map/map_tool.hpp"
 
 namespace commap::map_tool {
@@ -39,8 +40,8 @@ int run_predict(const std::string& cmap, const std::string& pairs, const std::st
     else std::printf("%.3f,%.3f\n", mean[i], std::sqrt(var[i] + noise));
   }
   // A closed pipe or a full disk behind stdout is a failed write, not a success.
-  if (std::fflush(stdout) != 0 || std::ferror(stdout)) {
-    std::fprintf(stderr, "commap-map: standard output: write failed\n");
+  if (const Status s = flush_stdout(); !s) {
+    std::fprintf(stderr, "commap-map: %s\n", s.error().message.c_str());
     return 1;
   }
   return 0;

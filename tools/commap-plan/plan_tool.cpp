@@ -160,7 +160,9 @@ int run(const Settings& s) {
   };
   for (Output* o : outputs) {
     Status st = o->file.open(o->path);
-    if (st.ok() && (!o->file.write(o->text) || std::fflush(o->file.stream()) != 0 || std::ferror(o->file.stream()) != 0))
+    if (st.ok() && !o->file.write(o->text)) st = o->file.write_error();
+    else if (st.ok() && o->path == "-") st = flush_stdout();  // standard output has no file to leave as it was
+    else if (st.ok() && (std::fflush(o->file.stream()) != 0 || std::ferror(o->file.stream()) != 0))
       st = Error{o->path + ": write failed (" + errno_text(errno ? errno : EIO) + "); the file was left as it was"};
     if (!st.ok()) {
       std::fprintf(stderr, "commap-plan: %s: %s%s\n", o->flag, st.error().message.c_str(), other_not_written(o).c_str());

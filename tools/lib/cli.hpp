@@ -88,8 +88,8 @@ inline std::FILE* report_stream(std::initializer_list<std::string_view> outputs)
 // A program's exit code once standard output is flushed: a failed write there (a full disk, a
 // closed pipe, /dev/full) is a failed write, exit 1, named, unless the program already failed.
 inline int finish_stdout(const char* program, int code) {
-  if (std::fflush(stdout) != 0 || std::ferror(stdout)) {
-    std::fprintf(stderr, "%s: standard output: write failed\n", program);
+  if (const Status s = flush_stdout(); !s) {
+    std::fprintf(stderr, "%s: %s\n", program, s.error().message.c_str());
     return code == kExitOk ? kExitBadInput : code;
   }
   return code;
