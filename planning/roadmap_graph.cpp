@@ -44,9 +44,12 @@ Result<RoadmapGraph> roadmap_from_map(const FreeSpace& fs, const RoadmapOptions&
     for (int col = 0; col < w; ++col) {
       const CellIndex seed{col, row};
       if (!in_target(seed) || label[fs.index(seed)] >= 0) continue;
-      if (g.nodes.size() >= kMaxRoadmapNodes)
-        return fail("roadmap: more than " + std::to_string(kMaxRoadmapNodes) + " nodes at a cell size of " +
-                    std::to_string(o.cell_m) + " m; use larger cells");
+      if (g.nodes.size() >= kMaxRoadmapNodes) {
+        char cell[32];  // as the option was given (0.5, not std::to_string's 0.500000)
+        std::snprintf(cell, sizeof cell, "%g", o.cell_m);
+        return fail("roadmap: more than " + std::to_string(kMaxRoadmapNodes) + " nodes at a cell size of " + cell +
+                    " m; use larger cells");
+      }
       const int id = static_cast<int>(g.nodes.size());
       const int sx = col / side, sy = row / side;
       queue.assign(1, seed);

@@ -157,4 +157,13 @@ TEST(CarelessRound8, AFailedWriteIsReportedOnceWithItsReason) {
   }
 }
 
+// Finding 4: a cell size too small for the map was printed with std::to_string ("a cell size
+// of 0.500000 m").
+TEST(CarelessRound8, ACellSizeTooSmallIsPrintedAsGiven) {
+  if (!built("commap-plan")) GTEST_SKIP() << "not built";
+  const auto r = run_tool("commap-plan", "--cell 0.5");
+  EXPECT_EQ(r.status, 1) << r.out;
+  EXPECT_NE(r.out.find("nodes at a cell size of 0.5 m; use larger cells"), std::string::npos) << r.out;
+}
+
 }  // namespace
