@@ -31,18 +31,10 @@ namespace {
 // Room to turn on the spot at the start: the footprint's radius and 0.3 m more to any obstacle.
 constexpr double kStartClearance = planning::FreeSpace::kTurtlebot2Radius + 0.3;
 
-// Whether --signal settings set a value the can-any-robot-hear check compares: a preset (a bare
-// name or preset=) sets them all.
-bool sets_audibility(const std::vector<std::string>& settings) {
-  for (const std::string& given : settings) {
-    const std::size_t eq = given.find('=');
-    if (eq == std::string::npos) return true;
-    std::string key = given.substr(0, eq);
-    while (!key.empty() && key.back() == ' ') key.pop_back();
-    for (const char* k : {"preset", "p_d0_dbm", "cutoff_dbm", "tx_offsets_db", "tx_offset_sigma_db", "tx_offset_seed"})
-      if (key == k) return true;
-  }
-  return false;
+// Whether the --signal settings left what the can-any-robot-hear check compares as the signal
+// file set it: then a signal no robot can hear under is the file's mistake.
+bool same_audibility(const hal::fake::SignalParams& a, const hal::fake::SignalParams& b) {
+  return a.p_d0_dbm == b.p_d0_dbm && a.cutoff_dbm == b.cutoff_dbm && a.tx_offset_db == b.tx_offset_db;
 }
 }  // namespace
 
@@ -148,9 +140,7 @@ Result<std::unique_ptr<SimWorld>> SimWorld::load(const WorldSettings& s) {
   if (!map.ok()) return Error{"--env: " + map.error().message};
   hal::fake::SignalParams p = hal::fake::paper_signal_params();
   if (!s.signal_file.empty()) {
-    // A file no robot could hear under is the file's mistake, named at its line, unless a
-    // --signal setting changes what is compared (then the check below names --signal).
-    auto r = hal::fake::load_signal_params(s.signal_file, p, !sets_audibility(s.signal_settings));
+    auto r = hal::fake::load_signal_params(s.signal_file, p);
     if (!r.ok()) return Error{"--signal-file: " + r.error().message};
     p = r.value();
   }
@@ -160,7 +150,14 @@ Result<std::unique_ptr<SimWorld>> SimWorld::load(const WorldSettings& s) {
   if (!st.ok()) return Error{st.error().message, Error::Kind::kUsage};
   // The strongest mean signal is at d0 from the loudest transmitter: at or below the cutoff no
   // robot ever hears another, and the mission ran to its end only to report no readings.
-  if (const std::string why = hal::fake::inaudible(signal.params); !why.empty()) return Error{"--signal: " + why, Error::Kind::kUsage};
+  if (const std::string why = hal::fake::inaudible(signal.params); !why.empty()) {
+    // The file's, unless a --signal setting changed what is compared: named at its line, bad input.
+    if (!s.signal_file.empty() && same_audibility(p, signal.params)) {
+      auto named = hal::fake::load_signal_params(s.signal_file, hal::fake::paper_signal_params(), true);
+      if (!named.ok()) return Error{"--signal-file: " + named.error().message};
+    }
+    return Error{"--signal: " + why, Error::Kind::kUsage};
+  }
   auto w = create(std::move(map.value()), signal, s);
   if (!w) return Error{"--env " + s.env + ": " + w.error().message};
   w.value()->yaml_ = yaml.value();

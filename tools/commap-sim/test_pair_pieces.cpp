@@ -5,17 +5,15 @@
 #include <bit>
 #include <tuple>
 
+#include "common/rng.hpp"
+
 namespace commap::sim {
 
 std::size_t TestPairPieces::hash(const Key& k) {
   // The bits of the four coordinates, mixed (splitmix64's finaliser after each).
   std::uint64_t h = 0x9E3779B97F4A7C15ull;
-  for (const double v : {k.ax, k.ay, k.bx, k.by}) {
-    h ^= std::bit_cast<std::uint64_t>(v) + 0x9E3779B97F4A7C15ull + (h << 6) + (h >> 2);
-    h = (h ^ (h >> 30)) * 0xBF58476D1CE4E5B9ull;
-    h = (h ^ (h >> 27)) * 0x94D049BB133111EBull;
-    h ^= h >> 31;
-  }
+  for (const double v : {k.ax, k.ay, k.bx, k.by})
+    h = splitmix64_mix(h ^ (std::bit_cast<std::uint64_t>(v) + 0x9E3779B97F4A7C15ull + (h << 6) + (h >> 2)));
   return static_cast<std::size_t>(h);
 }
 
