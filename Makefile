@@ -114,9 +114,7 @@ bench: $(BUILD)/.deps $(ALL_BENCHES)
 	@for b in $(ALL_BENCHES); do echo "== $$b"; taskset -c 0 $$b || exit 1; done
 
 # The tests again under AddressSanitizer and UndefinedBehaviorSanitizer, in a build of their own.
-# -O2, as the tested build: the sanitizers check the code that ships. (At -O1 one fit test,
-# ReciprocalKernel.FitStartedAtAHugeLengthscaleStaysSane, ends at a spuriously high bound: an
-# open numerical question about the rounding guards, noted in estimation/README.md.)
+# -O2, as the tested build: the sanitizers check the code that ships.
 asan:
 	$(MAKE) BUILD=build-asan OPT=-O2 \
 	  SAN="-fsanitize=address,undefined -fno-omit-frame-pointer -fno-sanitize-recover=undefined" test

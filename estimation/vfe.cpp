@@ -3,6 +3,7 @@
 
 #include <algorithm>
 #include <cmath>
+#include <limits>
 #include <numbers>
 
 #include "estimation/line_search.hpp"
@@ -24,6 +25,15 @@ constexpr double kLogGammaTolerance = 1e-6;
 // semi-definite). One below 1/2 is not rounding of a healthy Phi: it has lost its
 // semi-definiteness to a nearly singular K_uu (lengthscales far beyond the data's extent).
 constexpr double kMinPivot = 0.5;
+// Phi's eigenvalues are >= 0 in exact arithmetic; its most negative one measures how far
+// rounding has moved it, and a gamma that would make that move B = I + gamma Phi by more than
+// this is refused. Rounding of the sums is amplified by K_uu^-1, up to 1 / jitter = 1e6, when
+// the lengthscales are long against the pairs' spread: on 30000 readings at l = 47 m Phi's
+// smallest eigenvalue was -7.7e-5 against 2e4, gamma = 1.3e4 put one of B's eigenvalues at
+// zero, and the bound took the residuals for noise (sn2 0.09 dB^2, beta -4705: the fit failed
+// or was refused). No gamma searched (at most 1e6) is refused where Phi is negative by 1e-9 or less;
+// the simulator's missions came out byte-identical with the guard (estimation/README.md).
+constexpr double kPhiRoundingMove = 1e-3;
 // The residual sum of squares is >= 0; one below -1e-9 y'y is cancellation (the mean
 // parameters then run off to about 1e9, as the kernel absorbs the constant), and taking it
 // would make the bound look huge.
@@ -131,6 +141,46 @@ void Vfe::add(const Reading& r, const ModelConfig& cfg, const PairKernel& kernel
   ++ts.n;
 }
 
+void Vfe::tridiagonalize() {
+  tri_.compute(phi_);
+  const auto& packed = tri_.packedMatrix();
+  t_diag_ = packed.diagonal();
+  t_sub_.resize(m_);
+  t_sub_.setZero();
+  for (int i = 0; i + 1 < m_; ++i) t_sub_(i) = packed(i + 1, i);
+}
+
+// Sylvester's law of inertia: the number of T's eigenvalues below sigma is the number of
+// negative pivots of T - sigma I (LDL', O(M); a zero pivot is nudged, as in LAPACK's dstebz).
+int Vfe::eigenvalues_below(double sigma) const {
+  int count = 0;
+  double d = 1.0;
+  for (int i = 0; i < m_; ++i) {
+    const double off = i > 0 ? t_sub_(i - 1) : 0.0;
+    d = (t_diag_(i) - sigma) - (i > 0 ? off * off / d : 0.0);
+    if (d == 0.0) d = -std::numeric_limits<double>::min();
+    if (d < 0.0) ++count;
+  }
+  return count;
+}
+
+// T's smallest eigenvalue if it is negative (0 otherwise): bisection between Gershgorin's lower
+// bound and 0 on the count above, 64 steps of O(M).
+double Vfe::smallest_eigenvalue_below_zero() const {
+  if (m_ == 0 || eigenvalues_below(0.0) == 0) return 0.0;
+  double lo = 0.0;
+  for (int i = 0; i < m_; ++i) {
+    const double r = (i > 0 ? std::abs(t_sub_(i - 1)) : 0.0) + (i + 1 < m_ ? std::abs(t_sub_(i)) : 0.0);
+    lo = std::min(lo, t_diag_(i) - r);
+  }
+  double hi = 0.0;
+  for (int step = 0; step < 64 && hi - lo > 0.0; ++step) {
+    const double mid = 0.5 * (lo + hi);
+    if (eigenvalues_below(mid) > 0) hi = mid; else lo = mid;
+  }
+  return lo;
+}
+
 // Phi's Householder tridiagonalisation makes the bound an O(M) function of gamma (see
 // collapsed_bound), at about a sixth of an eigen-decomposition's cost.
 bool Vfe::factorize(const PairKernel& kernel, const MatM4& zs, double jitter, const KernelSums& ks, int features) {
@@ -144,14 +194,11 @@ bool Vfe::factorize(const PairKernel& kernel, const MatM4& zs, double jitter, co
   l_.matrixL().solveInPlace(phi_);
   phi_.transposeInPlace();
   l_.matrixL().solveInPlace(phi_);
-  trace_phi_ = phi_.trace();
   if (!phi_.allFinite()) return false;
-  tri_.compute(phi_);
+  tridiagonalize();
+  phi_rounding_ = -smallest_eigenvalue_below_zero();
+  trace_phi_ = phi_.trace();
   const auto& packed = tri_.packedMatrix();
-  t_diag_ = packed.diagonal();
-  t_sub_.resize(m_);
-  t_sub_.setZero();
-  for (int i = 0; i + 1 < m_; ++i) t_sub_(i) = packed(i + 1, i);
   qy_ = ks.kuf_y;
   l_.matrixL().solveInPlace(qy_);
   qh_ = ks.kuf_h;
@@ -221,6 +268,7 @@ double Vfe::collapsed_bound(double log_gamma, const TargetSums& ts, double kdiag
                             VecP& beta) const {
   const int p = p_;
   const double gamma = std::exp(log_gamma);
+  if (gamma * phi_rounding_ > kPhiRoundingMove) return -INFINITY;
   // One forward pass: B_T's LDL' pivots, L_T^-1 C and X.
   double logdet = 0.0;
   double x[1 + kMaxMeanFeatures][1 + kMaxMeanFeatures] = {};
@@ -253,7 +301,7 @@ double Vfe::collapsed_bound(double log_gamma, const TargetSums& ts, double kdiag
   }
   const double yy = ts.yty - x[0][0];
   const double n = static_cast<double>(ts.n);
-  const double trace_term = 0.5 * gamma * (kdiag - trace_phi_);
+  const double trace_term = 0.5 * gamma * nystrom_gap(kdiag);
   const double log_noise_min = std::log(noise_min), log_noise_max = std::log(kMaxModelVariance);
   const double log_signal_max = std::log(kMaxModelVariance);
   VecP b(p);
@@ -354,7 +402,9 @@ bool Vfe::posterior(const Hyperparameters& h, const KernelSums& ks, const Target
   // Only beta's posterior must exist; the bound may have lost its sign to rounding (it is -inf
   // then), as with the EP sites' pseudo-readings, whose bound nobody reads.
   if (a_llt.info() != Eigen::Success || !beta.allFinite()) return false;
-  bound = lik - ks.kdiag * s2 / (2.0 * sn2) + 0.5 * gamma * phi_.trace() + log_prior_variances(s2, sn2) + lp_len_;
+  double fit = lik;  // minus gamma / 2 nystrom_gap (written so a healthy gap keeps its bits)
+  if (ks.kdiag > trace_phi_) fit = fit - ks.kdiag * s2 / (2.0 * sn2) + 0.5 * gamma * phi_.trace();
+  bound = fit + log_prior_variances(s2, sn2) + lp_len_;
   mp.beta = beta;
   // alpha = sqrt(s2) L^-T L_B^-T c, c = sqrt(gamma / sn2) L_B^-1 L^-1 K_uf (y - H beta).
   VecM c = ks.kuf_y - ks.kuf_h * beta;

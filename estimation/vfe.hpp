@@ -68,6 +68,9 @@ class Vfe {
   // tr Phi = tr(L^-1 Psi2 L^-T) of the last factorize(): sum over the readings of the inducing
   // pairs' share of k0(x_i, x_i), the Nystrom approximation's (at most ks.kdiag).
   double trace_phi() const { return trace_phi_; }
+  // How far rounding has moved Phi (minus its most negative eigenvalue, 0 if none) at the last
+  // factorize(): collapsed_bound refuses a gamma at which that would move B by more than 1e-3.
+  double phi_rounding() const { return phi_rounding_; }
 
   // ---- the sums ----
   // All sums from the readings: blocks of kBlock readings, one kernel block and one symmetric
@@ -113,6 +116,12 @@ class Vfe {
 
  private:
   bool factor_b(double gamma);
+  void tridiagonalize();
+  int eigenvalues_below(double sigma) const;
+  double smallest_eigenvalue_below_zero() const;
+  // sum k0_ii - tr Phi, the Nystrom approximation's shortfall: >= 0 in exact arithmetic, so a
+  // rounding below it is taken as 0 (a negative one would reward an unbounded gamma).
+  double nystrom_gap(double kdiag) const { return kdiag > trace_phi_ ? kdiag - trace_phi_ : 0.0; }
   // log N(r0 | 0, K + H Bp H') from the K^-1 products H'K^-1 H, H'K^-1 y, y'K^-1 y and log|K|;
   // beta's posterior mean into beta and, if asked, chol(A) into a and the quadratic form
   // r0'K^-1 r0 - c'A^-1 c into quad. -inf if A cannot be factored or the quadratic form has
@@ -139,6 +148,7 @@ class Vfe {
   MatMM kuu_, kuu_swapped_; // K_uu (+ jitter I) and the reciprocal kernel's swapped half
   Eigen::LLT<MatMM> l_;     // L
   MatMM phi_;               // Phi = L^-1 Psi2 L^-T
+  double phi_rounding_ = 0.0;
   Eigen::Tridiagonalization<MatMM> tri_;
   VecM t_diag_, t_sub_;     // T's diagonal and subdiagonal (t_sub_(i) = T(i + 1, i))
   VecM qy_;                 // Q' L^-1 K_uf y

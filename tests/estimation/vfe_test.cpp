@@ -13,6 +13,7 @@
 #include "estimation/exact_gp.hpp"
 #include "estimation/mean_function.hpp"
 #include "estimation/model_prior.hpp"
+#include "estimation/vfe.hpp"
 #include "tests/estimation/dense_model.hpp"
 #include "tests/estimation/synthetic.hpp"
 
@@ -206,6 +207,66 @@ TEST(Vfe, LinkProbabilityFollowsTheGaussianTail) {
   const double sd = std::sqrt(p.latent_var + map->hyper().noise_var);
   EXPECT_NEAR(map->link_probability(q, p.mean_dbm - sd, true), 0.841344746, 1e-6);
   EXPECT_LT(map->link_probability(q, p.mean_dbm + 10.0 * sd), 1e-6);
+}
+
+// Phi = L^-1 Psi2 L^-T is semi-definite in exact arithmetic. At lengthscales long against the
+// pairs' spread K_uu sits at its jitter and rounding of the sums, amplified by K_uu^-1, makes it
+// indefinite; Vfe measures that (minus Phi's most negative eigenvalue) and refuses a gamma at
+// which it would move B = I + gamma Phi by more than 1e-3 (on 30000 readings such a gamma made
+// the bound take the residuals for noise). Healthy sums measure no rounding at all.
+TEST(Vfe, MeasuresPhisRoundingAndRefusesTheGammasItWouldMove) {
+  test::SyntheticWorld w;
+  const auto data = w.readings(20000, 19);
+  ModelConfig cfg;
+  cfg.mean = MeanKind::kPathLoss;
+  cfg.kernel = KernelKind::kIsotropic;
+  const int m = 96, p = mean_feature_count(cfg.mean);
+  MatZ z(kInputDim, m);
+  for (int j = 0; j < m; ++j) {
+    const LocationPair& q = data[static_cast<std::size_t>(j)].pair;
+    z.col(j) << q.src.x, q.src.y, q.dst.x, q.dst.y;
+  }
+  TargetSums ts;
+  for (const double len : {3.0, 80.0}) {
+    SCOPED_TRACE(len);
+    const PairKernel kernel(cfg.kernel, len, len);
+    MatM4 zs;
+    kernel.scale(z, zs);
+    auto vfe = std::make_unique<Vfe>();
+    vfe->set_beta_prior(beta_prior(cfg.mean));
+    auto ks = std::make_unique<KernelSums>();
+    vfe->rebuild(data, cfg, kernel, zs, *ks, ts);
+    ASSERT_TRUE(vfe->factorize(kernel, zs, cfg.jitter, *ks, p));
+    // Phi again, as factorize forms it, and its smallest eigenvalue by Eigen's solver.
+    auto kuu = std::make_unique<MatMM>(), scratch = std::make_unique<MatMM>(), phi = std::make_unique<MatMM>();
+    kernel.gram(zs, *kuu, *scratch);
+    kuu->diagonal().array() += cfg.jitter;
+    const Eigen::LLT<MatMM> l(*kuu);
+    *phi = ks->psi2.selfadjointView<Eigen::Lower>();
+    l.matrixL().solveInPlace(*phi);
+    phi->transposeInPlace();
+    l.matrixL().solveInPlace(*phi);
+    const double smallest = Eigen::SelfAdjointEigenSolver<Eigen::MatrixXd>(Eigen::MatrixXd(*phi)).eigenvalues()(0);
+    const double rounding = vfe->phi_rounding();
+    if (len == 3.0) {
+      EXPECT_GT(smallest, 0.0);
+      EXPECT_EQ(rounding, 0.0);
+      continue;
+    }
+    ASSERT_LT(smallest, -1e-9) << "the sums at 80 m should have rounding to measure";
+    EXPECT_NEAR(rounding, -smallest, 1e-6 * std::abs(smallest));
+    double sn2 = 0.0;
+    VecP beta;
+    const double ok_gamma = 0.5e-3 / rounding, refused_gamma = 2e-3 / rounding;
+    EXPECT_TRUE(std::isfinite(vfe->collapsed_bound(std::log(ok_gamma), ts, ks->kdiag, cfg.noise_var_min, sn2, beta)));
+    EXPECT_EQ(vfe->collapsed_bound(std::log(refused_gamma), ts, ks->kdiag, cfg.noise_var_min, sn2, beta), -INFINITY);
+    // The optimum stays where rounding cannot have moved it, with a noise of the data's scale
+    // (SyntheticWorld's noise sd is 1 dB; its smooth bump adds some at this lengthscale).
+    Hyperparameters h;
+    EXPECT_TRUE(std::isfinite(vfe->optimum(ts, ks->kdiag, cfg.noise_var_min, h)));
+    EXPECT_LE(h.signal_var / h.noise_var, 1.0001e-3 / rounding);
+    EXPECT_GT(h.noise_var, 0.5);
+  }
 }
 
 }  // namespace

@@ -152,6 +152,42 @@ TEST_F(CommapMapCli, DamagedMapFilesAreClearErrors) {
 // Censored readings end to end: commap-world sample --censored writes the polls that got no
 // reply, commap-map fit --censored takes them into the map (EP sites), and the map's link
 // probability scores better against the truth; the careless uses are refused.
+// 30000 readings of the seed's signal with the path-loss mean (the careless-user review, round
+// 8): the lengthscale search reached 47 m, where K_uu sits at its jitter and the sums' rounding
+// made Phi indefinite (smallest eigenvalue -7.7e-5); the bound took the residuals for noise
+// (noise sd 0.3 dB, beta -4705) and the fit failed ("1 numeric failures"), or with
+// --inducing-steps 0 was refused for its beta. vfe.cpp now refuses a gamma at which Phi's
+// rounding would move B. The fit must succeed with hyperparameters of the signal's scale.
+TEST_F(CommapMapCli, ThirtyThousandReadingsFitWithSaneHyperparameters) {
+  const std::string world = bin_.substr(0, bin_.rfind('/')) + "/commap-world";
+  if (access(world.c_str(), X_OK) != 0) GTEST_SKIP() << "commap-world not built next to this test";
+  const std::string data = temp("big.csv"), cmap = temp("big.cmap");
+  ASSERT_EQ(run(world + " sample --pairs 30000 -o " + data).status, 0);
+  for (const std::string steps : {"8", "0"}) {
+    const ToolRun fit = run(bin_ + " fit --data " + data + " --inducing-steps " + steps + " -o " + cmap);
+    ASSERT_EQ(fit.status, 0) << "--inducing-steps " << steps << ": " << fit.out;
+    double len = 0, ssd = 0, nsd = 0, b0 = 0, b1 = 0;
+    const auto at = fit.out.find("lengthscale ");
+    ASSERT_NE(at, std::string::npos) << fit.out;
+    ASSERT_EQ(std::sscanf(fit.out.c_str() + at, "lengthscale %lf/%*f m, signal sd %lf dB, noise sd %lf dB, mean beta %lf %lf",
+                          &len, &ssd, &nsd, &b0, &b1), 5) << fit.out;
+    // The seed's signal: -38 dBm at 1 m, exponent 2.3, shadowing of a few dB.
+    EXPECT_GT(nsd, 1.0) << fit.out;
+    EXPECT_LT(nsd, 6.0) << fit.out;
+    EXPECT_GT(b0, -60.0) << fit.out;
+    EXPECT_LT(b0, -20.0) << fit.out;
+    EXPECT_GT(b1, 1.5) << fit.out;
+    EXPECT_LT(b1, 4.5) << fit.out;
+    EXPECT_LT(len, 60.0) << fit.out;
+    const ToolRun info = run(bin_ + " info " + cmap);
+    ASSERT_EQ(info.status, 0) << info.out;
+    EXPECT_NE(info.out.find("readings        30000 stored in the file"), std::string::npos) << info.out;
+    EXPECT_NE(info.out.find(", 0 numeric failures)"), std::string::npos) << info.out;
+  }
+  std::remove(data.c_str());
+  std::remove(cmap.c_str());
+}
+
 TEST_F(CommapMapCli, CensoredReadingsFromSampleImproveTheFittedMapsLinkScore) {
   const std::string world = bin_.substr(0, bin_.rfind('/')) + "/commap-world";
   if (access(world.c_str(), X_OK) != 0) GTEST_SKIP() << "commap-world not built next to this test";
