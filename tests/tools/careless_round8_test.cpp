@@ -106,7 +106,7 @@ TEST(CarelessRound8, TwoOutputsOnStandardOutputAreRefused) {
   }
   if (built("commap-plan")) {
     const auto r = run_tool("commap-plan", "-o - --roadmap-out -");
-    EXPECT_EQ(r.status, 1) << r.out.substr(0, 300);
+    EXPECT_EQ(r.status, 2) << r.out.substr(0, 300);
     EXPECT_EQ(r.out.rfind("commap-plan: -o - and --roadmap-out -: are one file; give two", 0), 0u) << r.out.substr(0, 300);
   }
 }
@@ -164,6 +164,38 @@ TEST(CarelessRound8, ACellSizeTooSmallIsPrintedAsGiven) {
   const auto r = run_tool("commap-plan", "--cell 0.5");
   EXPECT_EQ(r.status, 1) << r.out;
   EXPECT_NE(r.out.find("nodes at a cell size of 0.5 m; use larger cells"), std::string::npos) << r.out;
+}
+
+// The minor findings, left open in round 8 and mended after: kobuki-dump's and commap-map
+// serve's failed standard output gave no reason; commap-rssi's unusable --capture did not name
+// the option; a fit of one reading said "fitted 1 readings". (commap-plan's two outputs that
+// are one file now exit 2: TwoOutputsOnStandardOutputAreRefused.)
+TEST(CarelessRound8, MinorFindingsAreMended) {
+  commap::test::ScratchDir dir("r8-minor");
+  const std::string full = commap::test::full_disk(0);
+  if (built("kobuki-dump")) {
+    commap::test::spit(dir("empty.bin"), "");
+    const auto r = run_tool("kobuki-dump", dir("empty.bin"), full + stdout_to(dir("out")));
+    EXPECT_EQ(r.status, 1) << r.out;
+    EXPECT_EQ(r.out, "kobuki-dump: standard output: write failed (File too large)\n");
+  }
+  if (built("commap-world") && built("commap-map")) {
+    ASSERT_EQ(run_tool("commap-world", "sample --pairs 1 -o " + dir("one.csv")).status, 0);
+    auto r = run_tool("commap-map", "fit --data " + dir("one.csv") + " -o " + dir("one.cmap"));
+    ASSERT_EQ(r.status, 0) << r.out;
+    EXPECT_NE(r.out.find("fitted 1 reading, 1 inducing pair, "), std::string::npos) << r.out;
+    // An info request ('I', no payload) whose reply cannot be written.
+    commap::test::spit(dir("info.req"), std::string("I\0\0\0\0", 5));
+    r = run_tool("commap-map", "serve " + dir("one.cmap"), full + "exec <" + dir("info.req") + ";" + stdout_to(dir("out")));
+    EXPECT_EQ(r.status, 1) << r.out;
+    EXPECT_NE(r.out.find("commap-map: serve: standard output: write failed (File too large)\n"), std::string::npos) << r.out;
+  }
+  if (built("commap-rssi")) {
+    const std::string folder = dir("x").substr(0, dir("x").rfind('/'));
+    const auto r = run_tool("commap-rssi", "lo --count 1 --capture " + folder);
+    EXPECT_EQ(r.status, 1) << r.out;
+    EXPECT_EQ(r.out.rfind("commap-rssi: --capture " + folder + ": is a directory", 0), 0u) << r.out;
+  }
 }
 
 }  // namespace

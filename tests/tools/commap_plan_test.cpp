@@ -90,7 +90,9 @@ TEST_F(CommapPlan, RefusesAnOutputThatIsAnInput) {
   for (const std::string& args : {"-o " + dir("p.roadmap"), "--roadmap-out " + dir("./p.roadmap"),
                                   "-o " + dir("x.json") + " --roadmap-out " + dir("x.json")}) {
     const auto r = run_tool("commap-plan", "--roadmap " + dir("p.roadmap") + " " + args);
-    EXPECT_EQ(r.status, 1) << args << ": " << r.out;
+    // Onto an input: exit 1 (a file is wrong); two outputs that are one file: exit 2 (usage), as
+    // commap-world's and commap-map's.
+    EXPECT_EQ(r.status, args.find("x.json") == std::string::npos ? 1 : 2) << args << ": " << r.out;
     EXPECT_NE(r.out.find(r.out.find("x.json") == std::string::npos ? "refusing to overwrite" : "are one file"), std::string::npos)
         << args << ": " << r.out;
     EXPECT_EQ(slurp(dir("p.roadmap")), kPath4) << args;

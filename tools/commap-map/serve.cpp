@@ -13,6 +13,7 @@
 #include <thread>
 #include <variant>
 
+#include "common/file_io.hpp"
 #include "common/le_bytes.hpp"
 #include "planning/wall_count.hpp"
 #include "tools/commap-map/map_tool.hpp"
@@ -39,11 +40,17 @@ bool read_all(int fd, std::uint8_t* p, std::size_t n, bool* eof) {
   return true;
 }
 
+// The errno of the last failed write_all (0: it wrote nothing and gave none), for the message.
+int g_write_errno = 0;
+
 bool write_all(int fd, const std::uint8_t* p, std::size_t n) {
   while (n > 0) {
     const ssize_t w = ::write(fd, p, n);
     if (w < 0 && errno == EINTR) continue;
-    if (w <= 0) return false;
+    if (w <= 0) {
+      g_write_errno = w < 0 ? errno : 0;
+      return false;
+    }
     p += w;
     n -= static_cast<std::size_t>(w);
   }
@@ -340,7 +347,8 @@ int run_serve(const std::string& cmap, const std::string& env_name) {
       }
     }
     if (!ok) {
-      std::fprintf(stderr, "commap-map: serve: standard output: write failed\n");
+      std::fprintf(stderr, "commap-map: serve: standard output: write failed%s\n",
+                   g_write_errno != 0 ? (" (" + errno_text(g_write_errno) + ")").c_str() : "");
       return 1;
     }
   }

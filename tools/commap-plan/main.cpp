@@ -118,7 +118,7 @@ int main(int argc, char** argv) {
   // other's file (same_output).
   if (one_destination(s.out, s.roadmap_out)) {
     std::fprintf(stderr, "commap-plan: -o %s and --roadmap-out %s: are one file; give two\n", s.out.c_str(), s.roadmap_out.c_str());
-    return tools::kExitBadInput;
+    return tools::kExitUsage;  // as commap-world's and commap-map's two outputs that are one file
   }
   return tools::finish_stdout("commap-plan", plan_tool::run(s));
 }

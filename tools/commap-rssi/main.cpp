@@ -140,7 +140,7 @@ int live(const std::string& iface, const PeerTable& peers, int period_ms, long c
   std::unique_ptr<nl::CaptureWriter> writer;
   if (!capture_path.empty()) {
     if (commap::Status s = cap.open(capture_path); !s) {
-      std::fprintf(stderr, "commap-rssi: %s\n", s.error().message.c_str());
+      std::fprintf(stderr, "commap-rssi: --capture %s\n", s.error().message.c_str());
       return kExitBadInput;
     }
     writer = std::make_unique<nl::CaptureWriter>(cap.stream());

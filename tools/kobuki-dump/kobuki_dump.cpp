@@ -12,6 +12,7 @@
 #include <ctime>
 #include <string>
 
+#include "common/file_io.hpp"
 #include "hal/kobuki/commands.hpp"
 #include "hal/kobuki/feedback.hpp"
 #include "tools/lib/feedback_json.hpp"
@@ -70,18 +71,19 @@ struct Dumper {
   void push(std::span<const std::uint8_t> bytes) {
     finder.push(bytes, [&](std::span<const std::uint8_t> p) { on_payload(p); });
   }
-  // False when standard output failed (a full disk, a closed pipe): the dump is incomplete.
-  bool finish() {
+  // An error when standard output failed (a full disk, a closed pipe): the dump is incomplete.
+  commap::Status finish() {
     finder.finish([&](std::span<const std::uint8_t> p) { on_payload(p); });
     const std::size_t n = format_summary_json(finder.counters(), counts, line);
     std::printf("%.*s\n", static_cast<int>(n), line);
-    return std::fflush(stdout) == 0 && std::ferror(stdout) == 0;
+    return commap::flush_stdout();
   }
 };
 
-bool report_output(bool ok) {
-  if (!ok) std::fprintf(stderr, "kobuki-dump: standard output: write failed\n");
-  return ok;
+// Says why standard output failed ("standard output: write failed (No space left on device)").
+bool report_output(const commap::Status& st) {
+  if (!st) std::fprintf(stderr, "kobuki-dump: %s\n", st.error().message.c_str());
+  return static_cast<bool>(st);
 }
 
 int dump_file(const std::string& path) {
