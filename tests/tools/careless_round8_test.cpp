@@ -168,7 +168,8 @@ TEST(CarelessRound8, ACellSizeTooSmallIsPrintedAsGiven) {
 
 // The minor findings, left open in round 8 and mended after: kobuki-dump's and commap-map
 // serve's failed standard output gave no reason; commap-rssi's unusable --capture did not name
-// the option; a fit of one reading said "fitted 1 readings". (commap-plan's two outputs that
+// the option; a fit of one reading said "fitted 1 readings" (and, round 9, "1 evaluations";
+// one row off the map, "1 rows outside the map"). (commap-plan's two outputs that
 // are one file now exit 2: TwoOutputsOnStandardOutputAreRefused.)
 TEST(CarelessRound8, MinorFindingsAreMended) {
   commap::test::ScratchDir dir("r8-minor");
@@ -184,6 +185,15 @@ TEST(CarelessRound8, MinorFindingsAreMended) {
     auto r = run_tool("commap-map", "fit --data " + dir("one.csv") + " -o " + dir("one.cmap"));
     ASSERT_EQ(r.status, 0) << r.out;
     EXPECT_NE(r.out.find("fitted 1 reading, 1 inducing pair, "), std::string::npos) << r.out;
+    // Round 9: "(1 evaluations", "1 rows outside the map".
+    const auto at = r.out.find(" ms (");
+    ASSERT_NE(at, std::string::npos) << r.out;
+    const unsigned evals = static_cast<unsigned>(std::stoul(r.out.substr(at + 5)));
+    EXPECT_NE(r.out.find(std::to_string(evals) + (evals == 1 ? " evaluation, " : " evaluations, ")), std::string::npos) << r.out;
+    commap::test::spit(dir("off.csv"), "x_src,y_src,x_dst,y_dst,rssi_dbm\n10,10,20,10,-60\n500,10,20,10,-60\n");
+    const auto off = run_tool("commap-map", "fit --data " + dir("off.csv") + " --env office -o " + dir("off.cmap"));
+    EXPECT_EQ(off.status, 1) << off.out;
+    EXPECT_NE(off.out.find(": 1 row outside the map; nothing was used"), std::string::npos) << off.out;
     // An info request ('I', no payload) whose reply cannot be written.
     commap::test::spit(dir("info.req"), std::string("I\0\0\0\0", 5));
     r = run_tool("commap-map", "serve " + dir("one.cmap"), full + "exec <" + dir("info.req") + ";" + stdout_to(dir("out")));

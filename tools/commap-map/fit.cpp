@@ -174,8 +174,9 @@ int run_fit(const std::string& data, const std::string& mean_name, const std::st
   }
   const auto& h = map->hyper();
   std::FILE* report = tools::report_stream({out});  // not into a .cmap written to standard output
-  std::fprintf(report, "fitted %zu reading%s, %d inducing pair%s, %s mean, %s kernel, in %.0f ms (%u evaluations, budget %d ms)\n",
-              rep.readings, rep.readings == 1 ? "" : "s", rep.inducing, rep.inducing == 1 ? "" : "s", to_string(cfg.mean), to_string(cfg.kernel), ms, rep.evaluations, budget_ms);
+  std::fprintf(report, "fitted %zu reading%s, %d inducing pair%s, %s mean, %s kernel, in %.0f ms (%u evaluation%s, budget %d ms)\n",
+              rep.readings, rep.readings == 1 ? "" : "s", rep.inducing, rep.inducing == 1 ? "" : "s", to_string(cfg.mean),
+              to_string(cfg.kernel), ms, rep.evaluations, rep.evaluations == 1 ? "" : "s", budget_ms);
   if (map->store().censored_size() > 0)
     std::fprintf(report, "censored readings: %zu, in the posterior through EP sites (%u sweeps)\n", map->store().censored_size(),
                 map->ep_sweeps());

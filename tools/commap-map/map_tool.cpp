@@ -63,7 +63,8 @@ bool check_bounds(const std::string& path, const std::vector<tools::CsvRow>& row
                    b[0], b[2], b[1], b[3]);
   }
   if (bad > 20) std::fprintf(stderr, "commap-map: %s: ... and %zu more rows outside the map\n", path.c_str(), bad - 20);
-  if (bad > 0) std::fprintf(stderr, "commap-map: %s: %zu rows outside the map; nothing was used\n", path.c_str(), bad);
+  if (bad > 0)
+    std::fprintf(stderr, "commap-map: %s: %zu row%s outside the map; nothing was used\n", path.c_str(), bad, bad == 1 ? "" : "s");
   return bad == 0;
 }
 
