@@ -169,7 +169,7 @@ TEST(CarelessRound8, ACellSizeTooSmallIsPrintedAsGiven) {
 // The minor findings, left open in round 8 and mended after: kobuki-dump's and commap-map
 // serve's failed standard output gave no reason; commap-rssi's unusable --capture did not name
 // the option; a fit of one reading said "fitted 1 readings" (and, round 9, "1 evaluations";
-// one row off the map, "1 rows outside the map"). (commap-plan's two outputs that
+// one row off the map, "1 rows outside the map"; fit --help without the readings' limits). (commap-plan's two outputs that
 // are one file now exit 2: TwoOutputsOnStandardOutputAreRefused.)
 TEST(CarelessRound8, MinorFindingsAreMended) {
   commap::test::ScratchDir dir("r8-minor");
@@ -194,6 +194,10 @@ TEST(CarelessRound8, MinorFindingsAreMended) {
     const auto off = run_tool("commap-map", "fit --data " + dir("off.csv") + " --env office -o " + dir("off.cmap"));
     EXPECT_EQ(off.status, 1) << off.out;
     EXPECT_NE(off.out.find(": 1 row outside the map; nothing was used"), std::string::npos) << off.out;
+    // Round 9: fit --help did not give the limits a readings file is checked against.
+    const auto help = run_tool("commap-map", "fit --help");
+    EXPECT_EQ(help.status, 0) << help.out;
+    EXPECT_NE(help.out.find("(|x|, |y| <= 100000), rssi_dbm from -120 to 0"), std::string::npos) << help.out;
     // An info request ('I', no payload) whose reply cannot be written.
     commap::test::spit(dir("info.req"), std::string("I\0\0\0\0", 5));
     r = run_tool("commap-map", "serve " + dir("one.cmap"), full + "exec <" + dir("info.req") + ";" + stdout_to(dir("out")));

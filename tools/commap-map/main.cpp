@@ -1,6 +1,9 @@
 // commap-map: fit a communication map from readings, predict with it, render it, describe it.
 #include <CLI/CLI.hpp>
 
+#include <cstdio>
+
+#include "common/physical_limits.hpp"
 #include "tools/commap-map/map_tool.hpp"
 #include "tools/lib/cli.hpp"
 
@@ -13,7 +16,12 @@ int main(int argc, char** argv) {
   int inducing = 128, inducing_steps = commap::estimation::ModelConfig{}.inducing_steps, budget_ms = 5000;
   bool no_readings = false;
   auto* fit = app.add_subcommand("fit", "fit a map (.cmap) to readings");
-  fit->add_option("--data", data, "readings CSV")->required()->check(commap::tools::file_name());
+  // The limits the reader checks (common/physical_limits.hpp), so a user learns them before a refusal.
+  char data_help[160];
+  std::snprintf(data_help, sizeof data_help,
+                "readings CSV: x_src,y_src,x_dst,y_dst in metres (|x|, |y| <= %g), rssi_dbm from %g to %g; optional robot,seq",
+                commap::kMaxCoordM, commap::kMinRssiDbm, commap::kMaxRssiDbm);
+  fit->add_option("--data", data, data_help)->required()->check(commap::tools::file_name());
   fit->add_option("--mean", mean, "prior mean: constant, pathloss or map (default map; pathloss without --env)")
       ->check(CLI::IsMember({"constant", "pathloss", "map"}));
   fit->add_option("--kernel", kernel,
