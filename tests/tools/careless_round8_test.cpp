@@ -168,9 +168,9 @@ TEST(CarelessRound8, ACellSizeTooSmallIsPrintedAsGiven) {
 
 // The minor findings, left open in round 8 and mended after: kobuki-dump's and commap-map
 // serve's failed standard output gave no reason; commap-rssi's unusable --capture did not name
-// the option; a fit of one reading said "fitted 1 readings" (and, round 9, "1 evaluations";
-// one row off the map, "1 rows outside the map"; fit --help without the readings' limits). (commap-plan's two outputs that
-// are one file now exit 2: TwoOutputsOnStandardOutputAreRefused.)
+// the option; a fit of one reading said "fitted 1 readings". Round 9's: "1 evaluations", "1 rows
+// outside the map", and fit --help without the readings' limits. (commap-plan's two outputs
+// that are one file now exit 2: TwoOutputsOnStandardOutputAreRefused.)
 TEST(CarelessRound8, MinorFindingsAreMended) {
   commap::test::ScratchDir dir("r8-minor");
   const std::string full = commap::test::full_disk(0);
