@@ -251,6 +251,9 @@ class CommMap {
   VecM alpha_p_;              // alpha in pivot order
   MatM4 zs_p_;                // zs_ in pivot order
   MeanPosterior mean_post_;   // beta's posterior (vfe.hpp), g's columns in pivot order
+  // Per inducing pair in pivot order, the rows the prediction tile dots with k0(x): alpha, then
+  // g's column (dots_p_[i * (1 + P) + r]), so one pass over the tile gives both.
+  double dots_p_[kMaxInducing * (1 + kMaxMeanFeatures)] = {};
   double beta_prior_var_[kMaxMeanFeatures] = {};  // the prior's variances, for predictions before a fit
   LocalCorrection local_;     // built with the posterior from the stored readings
   // ---- censored readings (README.md, "Censored readings") ----

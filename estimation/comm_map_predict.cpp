@@ -17,7 +17,6 @@ void CommMap::predict_tile(const LocationPair* pairs, int count, bool reversed_s
   constexpr int T = simd::kTile;
   alignas(64) double x[kInputDim][T];
   alignas(64) double k[kMaxInducing * T];
-  alignas(64) double k_scratch[kMaxInducing * T];
   double prior[T], prior_var[T];
   double feat[kMaxMeanFeatures][T];
   const int p = features();
@@ -48,28 +47,23 @@ void CommMap::predict_tile(const LocationPair* pairs, int count, bool reversed_s
     }
     return;
   }
-  kern.tile(zs_p_, {x[0], x[1], x[2], x[3]}, k, k_scratch);
-  double sq[T], dot[T];
-  simd::kernels().tri_sqnorm_dot(s_.data(), m_, alpha_p_.data(), k, m_, sq, dot);
-  // beta's share: |La^-1 h - g k|^2 (vfe.hpp), P <= 3 rows of M multiply-adds per pair.
+  kern.tile(zs_p_, {x[0], x[1], x[2], x[3]}, k);
+  // One pass over the tile: |R k|^2, alpha . k and beta's rows g_u . k (dots_p_).
+  double sq[T], dots[(1 + kMaxMeanFeatures) * T];
+  simd::kernels().tri_sqnorm_dot(s_.data(), m_, dots_p_, 1 + p, k, m_, sq, dots);
+  // beta's share: |La^-1 h - g k|^2 (vfe.hpp), P <= 3 dot products per pair.
   double vb[kMaxMeanFeatures][T];
   for (int u = 0; u < p; ++u) {
     for (int t = 0; t < T; ++t) {
       double a = 0.0;
       for (int w = 0; w <= u; ++w) a += mean_post_.a_inv_l(u, w) * feat[w][t];
-      vb[u][t] = a;
-    }
-    const double* g = mean_post_.g.data() + u;  // row u, column stride P
-    for (int j = 0; j < m_; ++j) {
-      const double gj = g[static_cast<std::ptrdiff_t>(j) * p];
-      const double* kj = k + static_cast<std::ptrdiff_t>(j) * T;
-      for (int t = 0; t < T; ++t) vb[u][t] -= gj * kj[t];
+      vb[u][t] = a - dots[(1 + u) * T + t];
     }
   }
   for (int t = 0; t < T; ++t) {
     double extra = 0.0;
     for (int u = 0; u < p; ++u) extra += vb[u][t] * vb[u][t];
-    mean[t] = prior[t] + dot[t];
+    mean[t] = prior[t] + dots[t];
     var[t] = std::max(prior_var[t] - sq[t], 0.0) + extra;
   }
 }

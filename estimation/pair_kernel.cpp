@@ -108,13 +108,11 @@ void PairKernel::gram(const MatM4& zs, MatMM& out, MatMM& scratch) const {
   out = 0.5 * (out + scratch);
 }
 
-void PairKernel::tile(const MatM4& zs, const Coords& x, double* out, double* scratch) const {
+void PairKernel::tile(const MatM4& zs, const Coords& x, double* out) const {
   const auto& kern = simd::kernels();
   const int m = static_cast<int>(zs.rows());
-  kern.kernel_tile(zs.data(), m, m, x.data(), out);
-  if (!reciprocal()) return;
-  kern.kernel_tile(zs.data(), m, m, swapped(x).data(), scratch);
-  for (int i = 0; i < m * simd::kTile; ++i) out[i] = 0.5 * (out[i] + scratch[i]);
+  if (reciprocal()) kern.kernel_tile_reciprocal(zs.data(), m, m, x.data(), out);
+  else kern.kernel_tile(zs.data(), m, m, x.data(), out);
 }
 
 // K_uu = K1 (K1_jl = rbf(z_j, z_l)), or for the reciprocal kernel (K1 + K2) / 2 with

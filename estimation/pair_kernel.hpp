@@ -72,8 +72,9 @@ class PairKernel {
   void cross(const MatM4& zs, const Coords& x, int nb, CrossBlock& out) const;
   // K_uu (M x M) without jitter; `scratch` holds the swapped half of the reciprocal kernel.
   void gram(const MatM4& zs, MatMM& out, MatMM& scratch) const;
-  // Prediction tile: out[j * simd::kTile + t] = k0(z_j, x_t); `scratch` as large as out.
-  void tile(const MatM4& zs, const Coords& x, double* out, double* scratch) const;
+  // Prediction tile: out[j * simd::kTile + t] = k0(z_j, x_t) (the reciprocal kernel's two halves
+  // in one pass).
+  void tile(const MatM4& zs, const Coords& x, double* out) const;
 
   // Gradients through K_uu and K_uf: with G = dF/dK (for K_uu the symmetric G, for K_uf the
   // M x nb G of the block `kb` at inputs x), add dF/dzs (M x 4, scaled coordinates) into `grad`

@@ -109,13 +109,31 @@ COMMAP_INLINE void kernel_tile_body(const double* z, int ldz, int m, const doubl
   }
 }
 
+// The reciprocal kernel's tile: the mean of the RBF at x and at its swap (x2, x3, x0, x1), both
+// exponentials in one pass over z (no second tile to store and average).
+COMMAP_INLINE void kernel_tile_reciprocal_body(const double* z, int ldz, int m, const double* const x[4], double* out) {
+  v4d xs[4][kTile / 4];
+  for (int c = 0; c < 4; ++c)
+    for (int q = 0; q < kTile / 4; ++q) xs[c][q] = load4(x[c] + 4 * q);
+  for (int j = 0; j < m; ++j) {
+    const v4d a0 = splat(z[j]), a1 = splat(z[j + ldz]), a2 = splat(z[j + 2 * ldz]), a3 = splat(z[j + 3 * ldz]);
+    for (int q = 0; q < kTile / 4; ++q) {
+      v4d d0 = a0 - xs[0][q], d1 = a1 - xs[1][q], d2 = a2 - xs[2][q], d3 = a3 - xs[3][q];
+      const v4d s = d0 * d0 + d1 * d1 + d2 * d2 + d3 * d3;
+      d0 = a0 - xs[2][q]; d1 = a1 - xs[3][q]; d2 = a2 - xs[0][q]; d3 = a3 - xs[1][q];
+      const v4d w = d0 * d0 + d1 * d1 + d2 * d2 + d3 * d3;
+      store4(out + j * kTile + 4 * q, splat(0.5) * (exp4(splat(-0.5) * s) + exp4(splat(-0.5) * w)));
+    }
+  }
+}
+
 // Two rows of s at a time, so each load of k feeds eight multiply-adds (the loop is otherwise
 // bound by loads, not arithmetic).
-COMMAP_INLINE void tri_sqnorm_dot_body(const double* s, int lds, const double* a, const double* k, int m,
+COMMAP_INLINE void tri_sqnorm_dot_body(const double* s, int lds, const double* a, int na, const double* k, int m,
                                        double* sq, double* dot) {
   static_assert(kTile == 16, "the accumulators below hold one tile of 16 pairs");
   v4d acc0{}, acc1{}, acc2{}, acc3{};
-  v4d dt0{}, dt1{}, dt2{}, dt3{};
+  v4d dt[kMaxDots][4] = {};
   int i = 0;
   for (; i + 1 < m; i += 2) {
     const double* s0 = s + static_cast<std::ptrdiff_t>(i) * lds;
@@ -133,21 +151,84 @@ COMMAP_INLINE void tri_sqnorm_dot_body(const double* s, int lds, const double* a
     }
     acc0 += c0 * c0 + e0 * e0; acc1 += c1 * c1 + e1 * e1;
     acc2 += c2 * c2 + e2 * e2; acc3 += c3 * c3 + e3 * e3;
-    const v4d a0 = splat(a[i]), a1 = splat(a[i + 1]);
     const double* ki1 = ki + kTile;
-    dt0 += a0 * load4(ki) + a1 * load4(ki1); dt1 += a0 * load4(ki + 4) + a1 * load4(ki1 + 4);
-    dt2 += a0 * load4(ki + 8) + a1 * load4(ki1 + 8); dt3 += a0 * load4(ki + 12) + a1 * load4(ki1 + 12);
+    const v4d ka[4] = {load4(ki), load4(ki + 4), load4(ki + 8), load4(ki + 12)};
+    const v4d kb[4] = {load4(ki1), load4(ki1 + 4), load4(ki1 + 8), load4(ki1 + 12)};
+    for (int r = 0; r < na; ++r) {
+      const v4d a0 = splat(a[i * na + r]), a1 = splat(a[(i + 1) * na + r]);
+      for (int q = 0; q < 4; ++q) dt[r][q] += a0 * ka[q] + a1 * kb[q];
+    }
   }
   if (i < m) {  // odd m: the last row has only its diagonal
     const double* ki = k + i * kTile;
     const v4d d = splat(s[static_cast<std::ptrdiff_t>(i) * lds + i]);
     const v4d c0 = d * load4(ki), c1 = d * load4(ki + 4), c2 = d * load4(ki + 8), c3 = d * load4(ki + 12);
     acc0 += c0 * c0; acc1 += c1 * c1; acc2 += c2 * c2; acc3 += c3 * c3;
-    const v4d ai = splat(a[i]);
-    dt0 += ai * load4(ki); dt1 += ai * load4(ki + 4); dt2 += ai * load4(ki + 8); dt3 += ai * load4(ki + 12);
+    for (int r = 0; r < na; ++r) {
+      const v4d ai = splat(a[i * na + r]);
+      for (int q = 0; q < 4; ++q) dt[r][q] += ai * load4(ki + 4 * q);
+    }
   }
   store4(sq, acc0); store4(sq + 4, acc1); store4(sq + 8, acc2); store4(sq + 12, acc3);
-  store4(dot, dt0); store4(dot + 4, dt1); store4(dot + 8, dt2); store4(dot + 12, dt3);
+  for (int r = 0; r < na; ++r)
+    for (int q = 0; q < 4; ++q) store4(dot + r * kTile + 4 * q, dt[r][q]);
+}
+
+// c[i + j ldc] (+)= alpha sum_k x[i + k ldx] y[k ysk + j ysj]: register tiles of 8 rows x 4
+// columns (8 accumulators, two loads of x and four broadcasts of y per step of k), rows outer so
+// a tile's rows of x stay in L1 while y streams. `lower`: only entries i >= j (n == m, a
+// symmetric rank-kd update when y is x transposed). Edges (m or n not a multiple of the tile)
+// in plain loops over the same order of k.
+COMMAP_INLINE void gemm_body(double* c, int ldc, const double* x, int ldx, const double* y, std::ptrdiff_t ysk,
+                             std::ptrdiff_t ysj, int m, int n, int kd, double alpha, bool accumulate, bool lower) {
+  auto put = [&](int i, int j, double v) {
+    double& o = c[i + static_cast<std::ptrdiff_t>(j) * ldc];
+    o = accumulate ? o + alpha * v : alpha * v;
+  };
+  for (int i0 = 0; i0 < m; i0 += 8) {
+    const int ni = m - i0 < 8 ? m - i0 : 8;
+    const int jend = lower ? (i0 + ni < n ? i0 + ni : n) : n;
+    for (int j0 = 0; j0 < jend; j0 += 4) {
+      const int nj = jend - j0 < 4 ? jend - j0 : 4;
+      if (ni == 8 && nj == 4) {
+        v4d a00{}, a01{}, a02{}, a03{}, a10{}, a11{}, a12{}, a13{};
+        const double* xk = x + i0;
+        const double* yk = y + j0 * ysj;
+        for (int k = 0; k < kd; ++k, xk += ldx, yk += ysk) {
+          const v4d x0 = load4(xk), x1 = load4(xk + 4);
+          const v4d y0 = splat(yk[0]), y1 = splat(yk[ysj]), y2 = splat(yk[2 * ysj]), y3 = splat(yk[3 * ysj]);
+          a00 += x0 * y0; a10 += x1 * y0;
+          a01 += x0 * y1; a11 += x1 * y1;
+          a02 += x0 * y2; a12 += x1 * y2;
+          a03 += x0 * y3; a13 += x1 * y3;
+        }
+        const v4d acc[2][4] = {{a00, a01, a02, a03}, {a10, a11, a12, a13}};
+        const bool whole = !lower || i0 >= j0 + 3;
+        for (int jj = 0; jj < 4; ++jj) {
+          for (int h = 0; h < 2; ++h) {
+            const int ib = i0 + 4 * h;
+            double* o = c + ib + static_cast<std::ptrdiff_t>(j0 + jj) * ldc;
+            if (whole) {
+              store4(o, accumulate ? load4(o) + splat(alpha) * acc[h][jj] : splat(alpha) * acc[h][jj]);
+            } else {
+              for (int r = 0; r < 4; ++r)
+                if (ib + r >= j0 + jj) put(ib + r, j0 + jj, acc[h][jj][r]);
+            }
+          }
+        }
+      } else {
+        for (int jj = 0; jj < nj; ++jj) {
+          for (int r = 0; r < ni; ++r) {
+            const int i = i0 + r, j = j0 + jj;
+            if (lower && i < j) continue;
+            double s = 0.0;
+            for (int k = 0; k < kd; ++k) s += x[i + static_cast<std::ptrdiff_t>(k) * ldx] * y[k * ysk + j * ysj];
+            put(i, j, s);
+          }
+        }
+      }
+    }
+  }
 }
 
 // ---- baseline ISA ----
@@ -158,8 +239,15 @@ void kcol_base(const double* z, int ldz, int m, const double* const x[4], int nb
 void ktile_base(const double* z, int ldz, int m, const double* const x[4], double* out) {
   kernel_tile_body(z, ldz, m, x, out);
 }
-void tri_base(const double* s, int lds, const double* a, const double* k, int m, double* sq, double* dot) {
-  tri_sqnorm_dot_body(s, lds, a, k, m, sq, dot);
+void ktile_rec_base(const double* z, int ldz, int m, const double* const x[4], double* out) {
+  kernel_tile_reciprocal_body(z, ldz, m, x, out);
+}
+void tri_base(const double* s, int lds, const double* a, int na, const double* k, int m, double* sq, double* dot) {
+  tri_sqnorm_dot_body(s, lds, a, na, k, m, sq, dot);
+}
+void gemm_base(double* c, int ldc, const double* x, int ldx, const double* y, std::ptrdiff_t ysk, std::ptrdiff_t ysj,
+               int m, int n, int kd, double alpha, bool accumulate, bool lower) {
+  gemm_body(c, ldc, x, ldx, y, ysk, ysj, m, n, kd, alpha, accumulate, lower);
 }
 
 // ---- AVX2 + FMA ----
@@ -171,12 +259,20 @@ COMMAP_AVX2 void kcol_avx2(const double* z, int ldz, int m, const double* const 
 COMMAP_AVX2 void ktile_avx2(const double* z, int ldz, int m, const double* const x[4], double* out) {
   kernel_tile_body(z, ldz, m, x, out);
 }
-COMMAP_AVX2 void tri_avx2(const double* s, int lds, const double* a, const double* k, int m, double* sq, double* dot) {
-  tri_sqnorm_dot_body(s, lds, a, k, m, sq, dot);
+COMMAP_AVX2 void ktile_rec_avx2(const double* z, int ldz, int m, const double* const x[4], double* out) {
+  kernel_tile_reciprocal_body(z, ldz, m, x, out);
+}
+COMMAP_AVX2 void tri_avx2(const double* s, int lds, const double* a, int na, const double* k, int m, double* sq,
+                          double* dot) {
+  tri_sqnorm_dot_body(s, lds, a, na, k, m, sq, dot);
+}
+COMMAP_AVX2 void gemm_avx2(double* c, int ldc, const double* x, int ldx, const double* y, std::ptrdiff_t ysk,
+                           std::ptrdiff_t ysj, int m, int n, int kd, double alpha, bool accumulate, bool lower) {
+  gemm_body(c, ldc, x, ldx, y, ysk, ysj, m, n, kd, alpha, accumulate, lower);
 }
 
-const Kernels kBaseline{kcol_base, ktile_base, tri_base, exp_base, "baseline"};
-const Kernels kAvx2{kcol_avx2, ktile_avx2, tri_avx2, exp_avx2, "avx2+fma"};
+const Kernels kBaseline{kcol_base, ktile_base, ktile_rec_base, tri_base, gemm_base, exp_base, "baseline"};
+const Kernels kAvx2{kcol_avx2, ktile_avx2, ktile_rec_avx2, tri_avx2, gemm_avx2, exp_avx2, "avx2+fma"};
 
 bool cpu_has_avx2_fma() {
   __builtin_cpu_init();

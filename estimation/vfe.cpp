@@ -8,9 +8,19 @@
 
 #include "estimation/line_search.hpp"
 #include "estimation/mean_function.hpp"
+#include "estimation/simd_kernels.hpp"
 
 namespace commap::estimation {
 namespace {
+
+// Psi2 += K K' over a block (lower triangle; the upper is never read): the fit's largest
+// product, M^2 kBlock / 2 multiply-adds a block, on the CPU's vector unit (simd_kernels.hpp).
+void add_gram_lower(MatMM& psi2, const MatMB& k) {
+  const auto ld = static_cast<int>(k.outerStride());
+  const int m = static_cast<int>(k.rows());
+  simd::kernels().gemm(psi2.data(), static_cast<int>(psi2.outerStride()), k.data(), ld, k.data(), ld, 1, m, m,
+                       static_cast<int>(k.cols()), 1.0, true, true);
+}
 
 // The search over log gamma, gamma = s2 / sn2: a grid from a signal 1 % of the noise's standard
 // deviation (1e-4) to a noise 0.1 % of the signal's (1e6), wider than any radio map's, with steps
@@ -82,7 +92,7 @@ void Vfe::rebuild(std::span<const Reading> data, const ModelConfig& cfg, const P
       ks.kdiag += kernel.diag(x);
     }
     kernel.cross(zs, xs, nb, kb_);
-    ks.psi2.selfadjointView<Eigen::Lower>().rankUpdate(kb_.k);
+    add_gram_lower(ks.psi2, kb_.k);
     ks.kuf_y.noalias() += kb_.k * y_;
     ks.kuf_h.noalias() += kb_.k * h_.transpose();
     ts.hth.noalias() += h_ * h_.transpose();
@@ -109,7 +119,7 @@ void Vfe::accumulate(std::span<const Reading> data, const double* w, const doubl
       y_(b) = y[start + static_cast<std::size_t>(b)];
     }
     d_kuf_.noalias() = kb_.k * sw.asDiagonal();
-    ks.psi2.selfadjointView<Eigen::Lower>().rankUpdate(d_kuf_);
+    add_gram_lower(ks.psi2, d_kuf_);
     ks.kuf_y.noalias() += kb_.k * wy;
     d_kuf_.noalias() = kb_.k * wv.asDiagonal();
     ks.kuf_h.noalias() += d_kuf_ * h_.transpose();

@@ -4,6 +4,7 @@
 #include <cmath>
 
 #include "estimation/mean_function.hpp"
+#include "estimation/simd_kernels.hpp"
 #include "estimation/vfe.hpp"
 
 namespace commap::estimation {
@@ -67,7 +68,11 @@ bool Vfe::gradient(const Hyperparameters& h, std::span<const Reading> data, cons
   grad.setZero(m_, kInputDim);
   dlog_len[0] = dlog_len[1] = 0.0;
   kernel.add_gram_gradient(d_kuu_, zs, grad, dlog_len, kgs_);
-  // The data term, block by block: the weights are the residuals r and U'h.
+  // The data term, block by block: the weights are the residuals r and U'h. dF/dPsi2 is
+  // symmetric; its upper triangle is made the lower's mirror so the block product S K_uf is a
+  // plain one (simd_kernels.hpp), M^2 kBlock multiply-adds a block.
+  d_psi2_.triangularView<Eigen::StrictlyUpper>() = d_psi2_.transpose();
+  const auto& vec = simd::kernels();
   const Coords xs = block_coords();
   for (std::size_t start = 0; start < data.size(); start += kBlock) {
     const int nb = static_cast<int>(std::min<std::size_t>(kBlock, data.size() - start));
@@ -76,7 +81,9 @@ bool Vfe::gradient(const Hyperparameters& h, std::span<const Reading> data, cons
     wts_.row(0) = (y_ - h_.transpose() * beta).transpose();
     wts_.bottomRows(p_).noalias() = u.transpose() * h_;
     kernel.cross(zs, xs, nb, kb_);
-    d_kuf_.noalias() = 2.0 * (d_psi2_.selfadjointView<Eigen::Lower>() * kb_.k);
+    d_kuf_.resize(m_, nb);
+    vec.gemm(d_kuf_.data(), static_cast<int>(d_kuf_.outerStride()), d_psi2_.data(), static_cast<int>(d_psi2_.outerStride()),
+             kb_.k.data(), 1, kb_.k.outerStride(), m_, nb, m_, 2.0, false, false);
     d_kuf_.noalias() += (gamma / sn2) * amat_ * wts_;
     kernel.add_cross_gradient(d_kuf_, kb_, xs, nb, zs, grad, dlog_len, kgs_);
     // The bound's -gamma/2 sum k0(x_i, x_i) term, which depends on the lengthscale with the
