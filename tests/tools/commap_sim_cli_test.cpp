@@ -477,9 +477,9 @@ TEST_F(SimProgram, OutInTheMapsFolderMustNotOverwriteItsImage) {
   EXPECT_EQ(commap::test::slurp(dir("map.png")), before);
 }
 
-// Runs the program, sends `sig` once it has printed its first progress line (the mission is
-// running), and gives its exit status and output.
-commap::test::ToolRun run_interrupted(int sig, const std::vector<std::string>& args) {
+// Runs the program, sends `sig` (`times` times in a row) once it has printed its first progress
+// line (the mission is running), and gives its exit status and output.
+commap::test::ToolRun run_interrupted(int sig, const std::vector<std::string>& args, int times = 1) {
   commap::test::ToolRun r;
   int fds[2];
   if (::pipe(fds) != 0) return r;
@@ -509,7 +509,7 @@ commap::test::ToolRun run_interrupted(int sig, const std::vector<std::string>& a
   while ((n = ::read(fds[0], buf, sizeof buf)) > 0) {
     r.out.append(buf, static_cast<std::size_t>(n));
     if (!sent && r.out.find("\nt ") != std::string::npos) {
-      ::kill(pid, sig);
+      for (int i = 0; i < times; ++i) ::kill(pid, sig);
       sent = true;
     }
   }
@@ -539,6 +539,19 @@ TEST_F(SimProgram, CtrlCStopsTheMissionAndLeavesTheEarlierSetAsItWas) {
   const auto r = run_interrupted(SIGINT, {"--robots", "2", "--minutes", "120", "--out", dir("out")});
   EXPECT_EQ(r.status, 130) << r.out;
   expect_empty_folder(dir("out"), "empty");
+}
+
+TEST_F(SimProgram, AnInterruptDeliveredTwiceStopsItAsOnceDoes) {
+  // `timeout -s INT` and GNU parallel signal the program and its process group: two SIGINTs
+  // at once. The second ended the program at once (killed by the signal, no message) and could
+  // leave the staging folder (careless-user review, round 10).
+  commap::test::ScratchDir dir("sim-prog");
+  write_earlier_set(dir);
+  const auto r = run_interrupted(SIGINT, {"--robots", "2", "--minutes", "120", "--out", dir("out")}, 2);
+  EXPECT_EQ(r.status, 130) << r.out;  // exited (killed would be -1)
+  EXPECT_NE(r.out.find("nothing written"), std::string::npos) << r.out;
+  expect_earlier_set(dir, "twice");
+  EXPECT_FALSE(std::filesystem::exists(dir("out/.commap-sim-new")));
 }
 
 TEST_F(SimProgram, AClosedStdoutStillWritesTheOutputsAndSaysSo) {

@@ -172,9 +172,12 @@ int run_plan(const std::string& grid_name, const std::string& jobs_path, const s
   for (const Job& j : jobs) (j.in_grid ? cells : extra)++;
   // Not into the job file when that is standard output (plan -o - | run -).
   std::FILE* report = tools::report_stream({jobs_path});
-  std::fprintf(report, "plan: grid %s: %zu missions (%zu envs x %zu team sizes x %zu strategies x %zu seeds, %g min each", g.name.c_str(),
-               jobs.size(), g.envs.size(), g.robots.size(), g.strategies.size(), g.seeds.size(), g.minutes);
-  if (g.robustness) std::fprintf(report, "; %zu more for %zu robustness rows", extra, g.rows.size());
+  auto pl = [](std::size_t n) { return tools::plural(static_cast<long long>(n)); };
+  std::fprintf(report, "plan: grid %s: %zu mission%s (%zu env%s x %zu team size%s x %zu strateg%s x %zu seed%s, %g min each",
+               g.name.c_str(), jobs.size(), pl(jobs.size()), g.envs.size(), pl(g.envs.size()), g.robots.size(),
+               pl(g.robots.size()), g.strategies.size(), g.strategies.size() == 1 ? "y" : "ies", g.seeds.size(),
+               pl(g.seeds.size()), g.minutes);
+  if (g.robustness) std::fprintf(report, "; %zu more for %zu robustness row%s", extra, g.rows.size(), pl(g.rows.size()));
   std::fprintf(report, ")\n  %s (one commap-sim command per line), %s, outputs in %s/\n", jobs_path.c_str(), (dir / kPlanFile).c_str(),
                (dir / kRunsDir).c_str());
   std::fprintf(report, "  run: commap-experiment run %s   or: sbatch --array=1-%zu tools/slurm/commap-array.sbatch %s\n", jobs_path.c_str(),

@@ -593,9 +593,11 @@ int run_report(const std::string& dir_arg, const std::string& out_arg) {
       return tools::kExitBadInput;
     }
   }
-  std::printf("report: %zu of %zu missions (%zu missing), %zu cells, %zu robustness rows -> %s/report.md (final.csv, anova.csv, "
-              "robustness.csv, curves.csv, %zu figures)\n",
-              runs.size(), plan.value().size(), missing.size(), cells.size(), row_names.size(), out_arg.c_str(), cells.size());
+  auto pl = [](std::size_t n) { return tools::plural(static_cast<long long>(n)); };
+  std::printf("report: %zu of %zu mission%s (%zu missing), %zu cell%s, %zu robustness row%s -> %s/report.md (final.csv, "
+              "anova.csv, robustness.csv, curves.csv, %zu figure%s)\n",
+              runs.size(), plan.value().size(), pl(plan.value().size()), missing.size(), cells.size(), pl(cells.size()),
+              row_names.size(), pl(row_names.size()), out_arg.c_str(), cells.size(), pl(cells.size()));
   return tools::kExitOk;
 }
 

@@ -117,7 +117,11 @@ int run_fit(const std::string& data, const std::string& mean_name, const std::st
       first_line[reading_key(r.robot, r.seq)] = row.line;
     }
   }
-  if (repeats > 0) { std::fprintf(stderr, "commap-map: %s: %zu repeated reading ids; nothing was used\n", data.c_str(), repeats); return 1; }
+  if (repeats > 0) {
+    std::fprintf(stderr, "commap-map: %s: %zu repeated reading id%s; nothing was used\n", data.c_str(), repeats,
+                 tools::plural(static_cast<long long>(repeats)));
+    return 1;
+  }
   // The censored readings: ids from their robot/seq columns, else robot 0 numbered after the
   // readings, so the two files' default ids never collide.
   if (ccsv) {

@@ -274,7 +274,7 @@ std::optional<int> parse_options(int argc, char** argv, SimOptions* out) {
 Status prepare_out_dir(const std::string& dir) {
   namespace fs = std::filesystem;
   std::error_code ec;
-  if (dir.empty()) return Error{"--out: empty folder name"};
+  if (dir.empty()) return Error{"--out: empty folder name", Error::Kind::kUsage};
   const auto st = fs::status(dir, ec);
   if (fs::exists(st)) {
     if (!fs::is_directory(st)) return Error{"--out " + dir + ": exists and is not a folder"};

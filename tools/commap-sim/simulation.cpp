@@ -25,10 +25,29 @@ namespace {
 
 // Set by SIGINT or SIGTERM: the mission stops at the next step and nothing is written.
 volatile std::sig_atomic_t g_stop_signal = 0;
+// When the first one came (CLOCK_MONOTONIC, whole milliseconds).
+volatile std::sig_atomic_t g_stop_ms = 0;
+// A second signal this soon after the first is the same interrupt delivered twice (`timeout`
+// and GNU parallel signal the program and its process group), not a user's second Ctrl-C.
+constexpr long kRepeatMs = 1000;
+
+long monotonic_ms() {
+  timespec t{};
+  ::clock_gettime(CLOCK_MONOTONIC, &t);  // async-signal-safe
+  return static_cast<long>(t.tv_sec % 1000000) * 1000 + t.tv_nsec / 1000000;
+}
 
 extern "C" void on_stop_signal(int sig) {
-  g_stop_signal = sig;
-  std::signal(sig, SIG_DFL);  // a second Ctrl-C ends the program at once
+  if (g_stop_signal == 0) {
+    g_stop_signal = sig;
+    g_stop_ms = static_cast<std::sig_atomic_t>(monotonic_ms());
+    return;
+  }
+  if (monotonic_ms() - g_stop_ms < kRepeatMs) return;
+  // A second Ctrl-C ends the program at once (the signal is blocked in its handler, so it is
+  // delivered, with the default action, on return).
+  std::signal(sig, SIG_DFL);
+  ::raise(sig);
 }
 
 // Catches SIGINT and SIGTERM unless they are ignored (a background job of a shell), and ignores
@@ -360,7 +379,7 @@ int run_simulation(const SimOptions& o) {
   // After the world: a bad --env leaves no folder behind.
   if (const Status st = prepare_out_dir(o.out_dir); !st) {
     std::fprintf(stderr, "commap-sim: %s\n", st.error().message.c_str());
-    return tools::kExitBadInput;
+    return tools::exit_status(st.error());
   }
   auto created = Simulation::create(o, *world);
   if (!created) {
@@ -371,8 +390,8 @@ int run_simulation(const SimOptions& o) {
   // An earlier run's set stays until this run's whole set is written (publish_outputs).
   install_signal_handlers();
   if (!o.quiet) {
-    std::printf("commap-sim: %d robots, %s, %s, %g minutes, seed %llu -> %s\n", o.robots,
-                strategy_name(o.strategy), o.env.c_str(), o.minutes, static_cast<unsigned long long>(o.seed),
+    std::printf("commap-sim: %d robot%s, %s, %s, %g minute%s, seed %llu -> %s\n", o.robots, tools::plural(o.robots),
+                strategy_name(o.strategy), o.env.c_str(), o.minutes, o.minutes == 1.0 ? "" : "s", static_cast<unsigned long long>(o.seed),
                 o.out_dir.c_str());
     std::fflush(stdout);
   }

@@ -150,12 +150,13 @@ int run_sample(const Common& c, int readings, int robots, SampleTruth truth, boo
   }
   const char* model = w->realistic ? "realistic signal" : "seed's signal model";
   if (truth == SampleTruth::kPairsOnly) {
-    std::fprintf(report, "wrote %s: %ld test pairs with their true mean, drawn within %g m (%ld below the %g dBm cutoff), %s, seed %llu\n",
-                out.c_str(), written, w->params.range_m, silent, w->params.cutoff_dbm, model,
+    std::fprintf(report, "wrote %s: %ld test pair%s with their true mean, drawn within %g m (%ld below the %g dBm cutoff), %s, seed %llu\n",
+                out.c_str(), written, tools::plural(written), w->params.range_m, silent, w->params.cutoff_dbm, model,
                 static_cast<unsigned long long>(c.seed));
   } else {
-    std::fprintf(report, "wrote %s: %ld readings from %ld pairs drawn within %g m (%ld below the %g dBm cutoff), %s, seed %llu\n",
-                out.c_str(), written, drawn, w->params.range_m, silent, w->params.cutoff_dbm, model,
+    std::fprintf(report, "wrote %s: %ld reading%s from %ld pair%s drawn within %g m (%ld below the %g dBm cutoff), %s, seed %llu\n",
+                out.c_str(), written, tools::plural(written), drawn, tools::plural(drawn), w->params.range_m, silent,
+                w->params.cutoff_dbm, model,
                 static_cast<unsigned long long>(c.seed));
   }
   return tools::kExitOk;

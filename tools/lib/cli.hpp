@@ -22,6 +22,9 @@
 
 namespace commap::tools {
 
+// "s" unless n is 1: "1 reading", "2 readings".
+inline const char* plural(long long n) { return n == 1 ? "" : "s"; }
+
 // Exit codes of every program (README.md, "Exit codes").
 inline constexpr int kExitOk = 0;
 inline constexpr int kExitBadInput = 1;  // a file or value is wrong, or an output could not be written
