@@ -207,6 +207,24 @@ TEST_F(CommapPlan, AFullDiskReplacesNeitherOutput) {
   EXPECT_NE(slurp(dir("out.roadmap")), "old roadmap\n");
 }
 
+// Careless-user review, round 10: an output in a folder that does not exist, or a directory,
+// was found unwritable only after the whole plan had been made (its work budget spent). Now it
+// is said first, nothing is planned, and neither output is written.
+TEST_F(CommapPlan, AnOutputThatCannotBeWrittenIsSaidBeforeThePlanning) {
+  spit(dir("p.roadmap"), kPath4);
+  std::filesystem::create_directories(dir("adir"));
+  for (const std::string& args : {"-o " + dir("nodir/p.json"), "-o " + dir("adir"),
+                                  "--roadmap-out " + dir("out.roadmap") + " -o " + dir("nodir/p.json")}) {
+    const auto r = run_tool("commap-plan", "--roadmap " + dir("p.roadmap") + " " + args);
+    EXPECT_EQ(r.status, 1) << args << ": " << r.out;
+    EXPECT_NE(r.out.find("nothing was planned"), std::string::npos) << args << ": " << r.out;
+    EXPECT_EQ(r.out.find("G1: "), std::string::npos) << args << ": planned anyway: " << r.out;  // the plan's report
+    EXPECT_FALSE(std::filesystem::exists(dir("out.roadmap"))) << args;
+    EXPECT_FALSE(std::filesystem::exists(dir("nodir"))) << args;
+  }
+  EXPECT_EQ(dir.entries(), 2u) << "a temporary file was left behind";
+}
+
 // Issue 21, case 7: a map with one free cell said "the free space has no component 0".
 TEST_F(CommapPlan, AMapWithOneFreeCellSaysHowManyNodesItMakes) {
   spit(dir("one.pgm"), std::string("P2\n3 3\n255\n0 0 0\n0 255 0\n0 0 0\n"));

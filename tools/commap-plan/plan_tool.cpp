@@ -103,6 +103,31 @@ int run(const Settings& s) {
   req.plan.tsp.exact_max_nodes = s.exact_max;
   req.plan.tsp.max_work = s.work;
   req.plan.max_greedy_work = s.work * 4;
+  // Both outputs are opened (under temporary names) before the plan is made, so an output
+  // that cannot be written (a missing folder, a directory) is said before the planning's whole
+  // work budget is spent; they are written and flushed after it, and only then does either
+  // replace its file: on a full disk the roadmap was replaced and then the plan failed, a new
+  // roadmap beside the old plan.
+  struct Output {
+    const char* flag;
+    const std::string& path;
+    std::string text;
+    AtomicFile file;
+  };
+  std::vector<Output*> outputs;
+  Output roadmap_file{"--roadmap-out", s.roadmap_out, {}, {}}, plan_file{"--out", s.out, {}, {}};
+  if (!s.roadmap_out.empty()) outputs.push_back(&roadmap_file);
+  if (!s.out.empty()) outputs.push_back(&plan_file);
+  const auto other_not_written = [&](const Output* o) {
+    return outputs.size() == 2 ? std::string(" (") + (o == outputs[0] ? outputs[1] : outputs[0])->flag + " was not written either)"
+                               : std::string();
+  };
+  for (Output* o : outputs)
+    if (const Status st = o->file.open(o->path); !st.ok()) {
+      std::fprintf(stderr, "commap-plan: %s: %s%s; nothing was planned\n", o->flag, st.error().message.c_str(),
+                   other_not_written(o).c_str());
+      return tools::kExitBadInput;
+    }
   auto r = planning::plan_on_roadmap(std::move(g1), req);
   if (!r.ok()) {
     std::fprintf(stderr, "commap-plan: %s\n", r.error().message.c_str());
@@ -133,34 +158,15 @@ int run(const Settings& s) {
       std::fprintf(report, "start %zu: %g,%g -> node %d at %.2f,%.2f (%.2f m away)\n", i, s.starts[i].x, s.starts[i].y, plan.steps[0][i], n.x,
                    n.y, distance(s.starts[i], n));
     }
-  // Both outputs are written (under temporary names) and flushed before either replaces its
-  // file: on a full disk the roadmap was replaced and then the plan failed, a new roadmap
-  // beside the old plan.
-  struct Output {
-    const char* flag;
-    const std::string& path;
-    std::string text;
-    AtomicFile file;
-  };
-  std::vector<Output*> outputs;
-  Output roadmap_file{"--roadmap-out", s.roadmap_out, {}, {}}, plan_file{"--out", s.out, {}, {}};
   if (!s.roadmap_out.empty()) {
     planning::RoadmapGraph with_links = p.g1;
     with_links.links = p.links;
     roadmap_file.text = planning::format_roadmap(with_links);
-    outputs.push_back(&roadmap_file);
   }
-  if (!s.out.empty()) {
-    plan_file.text = plan_json(p, s);
-    outputs.push_back(&plan_file);
-  }
-  const auto other_not_written = [&](const Output* o) {
-    return outputs.size() == 2 ? std::string(" (") + (o == outputs[0] ? outputs[1] : outputs[0])->flag + " was not written either)"
-                               : std::string();
-  };
+  if (!s.out.empty()) plan_file.text = plan_json(p, s);
   for (Output* o : outputs) {
-    Status st = o->file.open(o->path);
-    if (st.ok() && !o->file.write(o->text)) st = o->file.write_error();
+    Status st = Done{};
+    if (!o->file.write(o->text)) st = o->file.write_error();
     else if (st.ok() && o->path == "-") st = flush_stdout();  // standard output has no file to leave as it was
     else if (st.ok() && (std::fflush(o->file.stream()) != 0 || std::ferror(o->file.stream()) != 0))
       st = Error{o->path + ": write failed (" + errno_text(errno ? errno : EIO) + "); the file was left as it was"};
