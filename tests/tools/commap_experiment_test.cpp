@@ -156,19 +156,19 @@ TEST(ExperimentPlan, ARowsFlagInTheEqualsFormStillReplacesTheGridsAndAStrategysF
   // --mean=map over --mean constant (and --mean map over --mean=constant): commap-sim takes
   // --mean once and would fail every mission of the row given both.
   test::spit(d("g.toml"),
-             "minutes = 1\nseeds = [1]\nenvs = [\"office\"]\nrobots = [2]\nstrategies = [\"pm\", \"rm\"]\n"
+             "minutes = 1\nseeds = [1]\nenvs = [\"office\"]\nrobots = [4]\nstrategies = [\"pm\", \"rm\"]\n"
              "flags = [\"--mean\", \"constant\", \"--fit-evaluations=12\"]\n"
              "[strategy_flags]\nrm = [\"--group\", \"2\", \"--fit-evaluations\", \"7\"]\n"
-             "[robustness]\nenv = \"office\"\nrobots = 2\nstrategy = \"rm\"\n"
+             "[robustness]\nenv = \"office\"\nrobots = 4\nstrategy = \"rm\"\n"
              "[[robustness.rows]]\nname = \"map mean\"\nflags = [\"--mean=map\"]\n"
-             "[[robustness.rows]]\nname = \"more evaluations\"\nflags = [\"--fit-evaluations\", \"20\", \"--group\", \"1\"]\n");
+             "[[robustness.rows]]\nname = \"more evaluations\"\nflags = [\"--fit-evaluations\", \"20\", \"--group\", \"4\"]\n");
   const auto lines = planned_lines(d);
   ASSERT_EQ(lines.size(), 4u);  // pm, rm (the baseline), and the two rows
   EXPECT_NE(lines[0].find("--strategy pm --minutes 1 --seed 1 --mean constant --fit-evaluations=12 --out"), std::string::npos) << lines[0];
   EXPECT_NE(lines[1].find("--strategy rm --group 2 --fit-evaluations 7 --minutes 1 --seed 1 --mean constant --out"), std::string::npos)
       << lines[1];
   EXPECT_NE(lines[2].find("--group 2 --fit-evaluations 7 --minutes 1 --seed 1 --mean=map --out"), std::string::npos) << lines[2];
-  EXPECT_NE(lines[3].find("--strategy rm --minutes 1 --seed 1 --mean constant --fit-evaluations 20 --group 1 --out"), std::string::npos)
+  EXPECT_NE(lines[3].find("--strategy rm --minutes 1 --seed 1 --mean constant --fit-evaluations 20 --group 4 --out"), std::string::npos)
       << lines[3];
   for (const auto& l : lines) {
     EXPECT_EQ(count(l, "--mean"), 1u) << l;
@@ -197,6 +197,31 @@ TEST(ExperimentPlan, TomlGridTakesAnyStrategyNameFlagsAndRows) {
   EXPECT_EQ(count(jobs, "--seed 9 "), 4u);
   EXPECT_EQ(count(jobs, "--env office "), 2u);
   EXPECT_NE(r.out.find("grid mine"), std::string::npos) << r.out;
+}
+
+// Careless-user review, round 10: PM with 3 robots, or a flag commap-sim does not know, was
+// planned (exit 0) and every such mission of run then failed with exit 2, and run advised
+// running it again. Now commap-sim --check sees each distinct mission first.
+TEST(ExperimentPlan, AMissionThatCannotRunIsRefusedBeforeAnythingIsWritten) {
+  REQUIRE_BUILT();
+  test::ScratchDir d("exp");
+  const std::string head = "minutes = 0.5\nseeds = [1, 2]\nenvs = [\"office\"]\n";
+  for (const auto& [grid, names] : std::vector<std::pair<std::string, std::string>>{
+           {head + "robots = [3]\nstrategies = [\"pm\"]\n", "office-r3-pm-s1"},
+           {head + "robots = [2]\nstrategies = [\"rand\"]\nflags = [\"--bogus\"]\n", "office-r2-rand-s1"},
+           {head + "robots = [2]\nstrategies = [\"nosuch\"]\n", "office-r2-nosuch-s1"}}) {
+    test::spit(d("g.toml"), grid);
+    const auto r = exp("plan --grid " + d("g.toml") + " -o " + d("plan/jobs.txt"));
+    EXPECT_EQ(r.status, 2) << grid << r.out;  // commap-sim's own verdict: bad usage
+    EXPECT_NE(r.out.find("mission " + names + " cannot run (commap-sim --check: "), std::string::npos) << r.out;
+    EXPECT_NE(r.out.find("nothing was planned"), std::string::npos) << r.out;
+    EXPECT_FALSE(fs::exists(d("plan"))) << grid;
+  }
+  // What can run is planned as before, and --no-check plans what cannot.
+  test::spit(d("g.toml"), head + "robots = [2]\nstrategies = [\"pm\", \"rand\"]\n");
+  EXPECT_EQ(exp("plan --grid " + d("g.toml") + " -o " + d("ok/jobs.txt")).status, 0);
+  test::spit(d("g.toml"), head + "robots = [3]\nstrategies = [\"pm\"]\n");
+  EXPECT_EQ(exp("plan --grid " + d("g.toml") + " -o " + d("forced/jobs.txt") + " --no-check").status, 0);
 }
 
 TEST(ExperimentPlan, BadGridsAreRefusedNamingTheProblem) {
@@ -345,13 +370,15 @@ TEST(ExperimentRun, AFailingMissionIsReportedAndTheOthersGoOn) {
   test::ScratchDir d("exp");
   // "nosuch" stands for a strategy commap-sim does not have yet (as rm before it lands).
   test::spit(d("g.toml"), "minutes = 0.5\nseeds = [1]\nenvs = [\"office\"]\nrobots = [2]\nstrategies = [\"nosuch\", \"pm\"]\n");
-  ASSERT_EQ(exp("plan --grid " + d("g.toml") + " -o " + d("jobs.txt")).status, 0);
+  // plan refuses it unless told not to ask commap-sim (ExperimentPlan.AMissionThatCannotRunIsRefusedBeforeAnythingIsWritten).
+  ASSERT_EQ(exp("plan --grid " + d("g.toml") + " -o " + d("jobs.txt") + " --no-check").status, 0);
   auto r = exp("run " + d("jobs.txt") + " --jobs 1");
   EXPECT_EQ(r.status, 1) << r.out;
   EXPECT_NE(r.out.find("FAILED (exit 2)"), std::string::npos) << r.out;
   EXPECT_NE(r.out.find("--strategy nosuch"), std::string::npos) << r.out;
   EXPECT_NE(r.out.find("office-r2-nosuch-s1.log ends:"), std::string::npos) << r.out;
   EXPECT_NE(r.out.find("2 ran (1 ok, 1 failed)"), std::string::npos) << r.out;
+  EXPECT_NE(r.out.find("1 of them exited 2"), std::string::npos) << r.out;  // a retry would fail again
   EXPECT_TRUE(fs::exists(d("runs/office-r2-pm-s1/summary.json")));
   // The report covers what ran and names what is missing.
   r = exp("report " + d("") + " -o " + d("report"));

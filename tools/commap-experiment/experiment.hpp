@@ -15,8 +15,10 @@ inline constexpr const char* kPlanFile = "plan.tsv";
 inline constexpr const char* kRunsDir = "runs";
 inline constexpr const char* kJoblogFile = "joblog.txt";
 
-// Returns the exit code (tools/lib/cli.hpp).
-int run_plan(const std::string& grid, const std::string& jobs_path, const std::string& dir, const std::string& sim);
+// Returns the exit code (tools/lib/cli.hpp). `check`: every distinct mission (seeds aside) is
+// first run through `commap-sim --check`, and a plan with one that cannot run writes nothing.
+int run_plan(const std::string& grid, const std::string& jobs_path, const std::string& dir, const std::string& sim,
+             bool check = true);
 int run_run(const std::string& jobs_path, int jobs, const std::string& joblog, bool quiet);
 int run_report(const std::string& dir, const std::string& out_dir);
 

@@ -16,6 +16,9 @@ int main(int argc, char** argv) {
   plan->add_option("-o,--out-jobs", jobs_out, "job file to write, e.g. exp/jobs.txt")->required()->check(commap::tools::file_name());
   plan->add_option("--dir", dir, "experiment folder for plan.tsv and runs/ (default: the job file's folder)");
   plan->add_option("--sim", sim, "commap-sim to run (default: the one next to this program)")->check(commap::tools::file_name());
+  bool no_check = false;
+  plan->add_flag("--no-check", no_check,
+                 "do not ask commap-sim --check whether each mission can run (a grid for a commap-sim to come)");
 
   std::string jobs_in, joblog;
   int parallel_jobs = 2;
@@ -33,7 +36,7 @@ int main(int argc, char** argv) {
 
   if (const auto stop = commap::tools::parse_cli(app, argc, argv)) return *stop;
   using namespace commap::experiment;
-  if (plan->parsed()) return commap::tools::finish_stdout("commap-experiment", run_plan(grid, jobs_out, dir, sim));
+  if (plan->parsed()) return commap::tools::finish_stdout("commap-experiment", run_plan(grid, jobs_out, dir, sim, !no_check));
   if (run->parsed()) return commap::tools::finish_stdout("commap-experiment", run_run(jobs_in, parallel_jobs, joblog, quiet));
   if (report->parsed()) return commap::tools::finish_stdout("commap-experiment", run_report(rdir, rout));
   return commap::tools::kExitUsage;

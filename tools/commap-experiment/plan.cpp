@@ -1,6 +1,10 @@
 // commap-experiment plan: the grid's missions as commap-sim command lines (jobs.txt) and the
 // table that says what each line is (plan.tsv, read by report).
+#include <sys/wait.h>
+
+#include <cstdio>
 #include <filesystem>
+#include <set>
 #include <string>
 #include <system_error>
 
@@ -72,7 +76,8 @@ std::string join(const std::vector<std::string>& v, const std::string& sep) {
 
 }  // namespace
 
-int run_plan(const std::string& grid_name, const std::string& jobs_path, const std::string& dir_arg, const std::string& sim_arg) {
+int run_plan(const std::string& grid_name, const std::string& jobs_path, const std::string& dir_arg, const std::string& sim_arg,
+             bool check) {
   auto grid = load_grid(grid_name);
   if (!grid) {
     std::fprintf(stderr, "commap-experiment plan: %s\n", grid.error().message.c_str());
@@ -118,19 +123,10 @@ int run_plan(const std::string& grid_name, const std::string& jobs_path, const s
                  jobs_path.c_str(), plan_path.c_str());
     return tools::kExitBadInput;
   }
-  fs::create_directories(dir / kRunsDir, ec);
-  if (ec) {
-    std::fprintf(stderr, "commap-experiment plan: %s: cannot create the folder: %s\n", (dir / kRunsDir).c_str(), ec.message().c_str());
-    return tools::kExitBadInput;
-  }
-  if (const fs::path at = fs::path(sibling_anchor(jobs_path)).parent_path(); !at.empty()) fs::create_directories(at, ec);
-
   const Grid& g = grid.value();
   const std::vector<Job>& jobs = expanded.value();
-  std::string lines;
-  std::string table = "job\tname\tenv\trobots\tstrategy\tseed\tminutes\tvariant\tgrid\trows\n";
-  for (std::size_t i = 0; i < jobs.size(); ++i) {
-    const Job& j = jobs[i];
+  // A mission's command line but its --out and --quiet.
+  const auto mission_args = [&](const Job& j) {
     std::vector<std::string> args = {sim, "--env", j.env, "--robots", std::to_string(j.robots), "--strategy", j.strategy};
     const std::vector<std::string> strategy_flags = strategy_flags_of(g, j.strategy, j.variant);
     args.insert(args.end(), strategy_flags.begin(), strategy_flags.end());
@@ -138,6 +134,55 @@ int run_plan(const std::string& grid_name, const std::string& jobs_path, const s
     const std::vector<std::string> grid_flags = grid_flags_of(g, j.strategy, j.variant);
     args.insert(args.end(), grid_flags.begin(), grid_flags.end());
     args.insert(args.end(), j.variant.begin(), j.variant.end());
+    return args;
+  };
+  // Every distinct mission (seeds aside) checked by commap-sim itself before anything is
+  // written: a team size its strategy cannot take (PM with 3 robots) or a flag it does not
+  // know made every such mission of `run` fail, each with exit 2, after the plan said nothing.
+  std::set<std::string> checked;
+  for (const Job& j : jobs) {
+    if (!check) break;
+    std::vector<std::string> args = mission_args(j);
+    std::string key;
+    for (std::size_t a = 0; a < args.size(); ++a) {
+      if (args[a] == "--seed" && a + 1 < args.size()) { ++a; continue; }
+      key += (key.empty() ? "" : " ") + shell_quote(args[a]);
+    }
+    if (!checked.insert(key).second) continue;
+    std::string line;
+    for (const std::string& a : args) line += (line.empty() ? "" : " ") + shell_quote(a);
+    std::FILE* p = ::popen((line + " --check --quiet 2>&1").c_str(), "r");
+    if (p == nullptr) {
+      std::fprintf(stderr, "commap-experiment plan: cannot run %s: %s\n", sim.c_str(), errno_text(errno).c_str());
+      return tools::kExitBadInput;
+    }
+    std::string said;
+    char buf[512];
+    for (std::size_t got; (got = std::fread(buf, 1, sizeof buf, p)) > 0;)
+      if (said.size() < 4096) said.append(buf, got);
+    const int st = ::pclose(p);
+    if (st != 0) {
+      while (!said.empty() && said.back() == '\n') said.pop_back();
+      std::fprintf(stderr,
+                   "commap-experiment plan: mission %s cannot run (commap-sim --check: %s); nothing was planned "
+                   "(--no-check plans it all the same)\n",
+                   j.name.c_str(), said.empty() ? "failed" : said.c_str());
+      const int code = WIFEXITED(st) ? WEXITSTATUS(st) : tools::kExitBadInput;
+      return code == tools::kExitUsage ? tools::kExitUsage : tools::kExitBadInput;
+    }
+  }
+  fs::create_directories(dir / kRunsDir, ec);
+  if (ec) {
+    std::fprintf(stderr, "commap-experiment plan: %s: cannot create the folder: %s\n", (dir / kRunsDir).c_str(), ec.message().c_str());
+    return tools::kExitBadInput;
+  }
+  if (const fs::path at = fs::path(sibling_anchor(jobs_path)).parent_path(); !at.empty()) fs::create_directories(at, ec);
+
+  std::string lines;
+  std::string table = "job\tname\tenv\trobots\tstrategy\tseed\tminutes\tvariant\tgrid\trows\n";
+  for (std::size_t i = 0; i < jobs.size(); ++i) {
+    const Job& j = jobs[i];
+    std::vector<std::string> args = mission_args(j);
     args.insert(args.end(), {"--out", (dir / kRunsDir / j.name).string(), "--quiet"});
     std::string line;
     for (const std::string& a : args) line += (line.empty() ? "" : " ") + shell_quote(a);

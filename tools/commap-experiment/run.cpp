@@ -257,12 +257,13 @@ int run_run(const std::string& jobs_path, int jobs, const std::string& joblog_ar
   ::sigaction(SIGTERM, &old_term, nullptr);
   const double wall = std::chrono::duration<double>(std::chrono::steady_clock::now() - start).count();
   const std::vector<JoblogEntry> done = read_joblog(joblog, joblog_lines);
-  std::size_t failed = 0;
+  std::size_t failed = 0, usage = 0;
   double runtime = 0;
   for (const auto& e : done) {
     runtime += e.runtime_s;
     if (e.exitval == 0 && e.signal == 0) continue;
     ++failed;
+    if (e.exitval == tools::kExitUsage && e.signal == 0) ++usage;
     std::string log;
     const auto gt = e.command.rfind(" > ");
     if (gt != std::string::npos) {
@@ -291,7 +292,13 @@ int run_run(const std::string& jobs_path, int jobs, const std::string& joblog_ar
     return tools::kExitBadInput;
   }
   if (failed > 0 || not_run > 0) {
-    std::printf("run: %zu missions did not finish; run the same command again to retry only those\n", failed + not_run);
+    std::printf("run: %zu mission%s did not finish; run the same command again to retry only those\n", failed + not_run,
+                tools::plural(static_cast<long long>(failed + not_run)));
+    // Bad usage fails again on every retry: the grid (or the job file) has to change.
+    if (usage > 0)
+      std::printf("run: %zu of them exited 2 (commap-sim refused its command line: see its log above), which a retry "
+                  "repeats: fix the grid and plan it again\n",
+                  usage);
     return tools::kExitBadInput;
   }
   return tools::kExitOk;

@@ -235,6 +235,9 @@ std::optional<int> parse_options(int argc, char** argv, SimOptions* out) {
       ->capture_default_str();
   app.add_flag("--timing-report", o.timing_report, "print every node's timing report at the end");
   app.add_flag("--quiet", o.quiet, "no progress lines");
+  app.add_flag("--check", o.check_only,
+               "check the options, the map and the signal as a run would, then exit (0: it would run) without running "
+               "or writing anything");
   app.footer(
       "Exit status: 0; 1 for bad input or an output that cannot be written; 2 for bad usage; 130 (Ctrl-C) or 143 "
       "(SIGTERM): stopped, nothing written. --out holds a whole set of outputs (summary.json last) or none. "

@@ -35,6 +35,9 @@ struct SimOptions {
   std::string out_dir = "out/sim";
   bool timing_report = false;
   bool quiet = false;
+  // --check: the command line, the map and the signal checked as a run checks them, then exit
+  // 0 without running or writing anything (commap-experiment plan asks it of every mission).
+  bool check_only = false;
   int fit_evaluations = 12;                  // the merged map's refit budget (evaluations)
   int first_fit_evaluations = 40;            // its first, cold fit
   // The GPs' prior mean: the leaders' maps and the merged map. The map-aware mean has the

@@ -376,6 +376,13 @@ int run_simulation(const SimOptions& o) {
     std::fprintf(stderr, "commap-sim: %s\n", st.error().message.c_str());
     return tools::kExitBadInput;
   }
+  if (o.check_only) {
+    if (!o.quiet)
+      std::printf("commap-sim: %d robot%s, %s, %s, %g minute%s, seed %llu: checked, not run\n", o.robots,
+                  tools::plural(o.robots), strategy_name(o.strategy), o.env.c_str(), o.minutes, o.minutes == 1.0 ? "" : "s",
+                  static_cast<unsigned long long>(o.seed));
+    return tools::kExitOk;
+  }
   // After the world: a bad --env leaves no folder behind.
   if (const Status st = prepare_out_dir(o.out_dir); !st) {
     std::fprintf(stderr, "commap-sim: %s\n", st.error().message.c_str());
