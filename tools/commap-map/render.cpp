@@ -149,7 +149,8 @@ int run_render(const std::string& cmap, const std::string& env_name, const std::
     std::fprintf(stderr, "commap-map: cannot write: %s\n", st.error().message.c_str());
     return 1;
   }
-  std::fprintf(tools::report_stream({out, values}), "wrote %s (%d x %d pixels, %zu cells)\n", out.c_str(), img.width(), img.height(), q.size());
+  std::fprintf(tools::report_stream({out, values}), "wrote %s (%d x %d pixels, %zu cells)%s%s\n", out.c_str(), img.width(),
+               img.height(), q.size(), values.empty() ? "" : " and its values ", values.c_str());
   return 0;
 }
 
