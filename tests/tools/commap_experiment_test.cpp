@@ -90,7 +90,13 @@ TEST(ExperimentPlan, TheShippedGridsPlanTheirCells) {
                                              std::tuple{"pm-rand-realistic.toml", 40u, "--signal realistic"},
                                              std::tuple{"pm-rand-real-maps.toml", 40u, "--signal realistic"}}) {
     const auto grid = repo / "tools/commap-experiment/grids" / file;
-    const auto r = exp("plan --grid " + grid.string() + " -o " + d(std::string(file) + "/jobs.txt"));
+    // The real maps' grid names ../shared/maps/*.yaml, which a clone need not have beside it:
+    // commap-sim --check would then refuse its missions (as it should), so without the maps
+    // only the grid's cells are planned, unchecked (make experiment skips that grid then).
+    const bool real_maps = std::string(file) == "pm-rand-real-maps.toml";
+    const bool maps_here = fs::exists("../shared/maps/willow-full.yaml") && fs::exists("../shared/maps/grass.yaml");
+    const auto r = exp("plan --grid " + grid.string() + " -o " + d(std::string(file) + "/jobs.txt") +
+                       (real_maps && !maps_here ? " --no-check" : ""));
     ASSERT_EQ(r.status, 0) << r.out;
     const std::string jobs = test::slurp(d(std::string(file) + "/jobs.txt"));
     EXPECT_EQ(lines_of(jobs).size(), missions) << file;
