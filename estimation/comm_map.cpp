@@ -108,12 +108,10 @@ bool CommMap::build_posterior(WallOffsets::Tau2 offsets_prior, const Budget* bud
 void CommMap::adopt_posterior() {
   for (int u = 0; u < features(); ++u) hyper_.beta[u] = mean_post_.beta(u);
   zs_p_.resize(m_, kInputDim);
-  alpha_p_.resize(m_);
   const int nd = 1 + features();
   for (int i = 0; i < m_; ++i) {
     zs_p_.row(i) = zs_.row(perm_[i]);
-    alpha_p_(i) = alpha_(perm_[i]);
-    dots_p_[i * nd] = alpha_p_(i);
+    dots_p_[i * nd] = alpha_(perm_[i]);
     for (int u = 0; u < features(); ++u) dots_p_[i * nd + 1 + u] = mean_post_.g(u, i);
   }
 }

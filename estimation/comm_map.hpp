@@ -248,7 +248,6 @@ class CommMap {
   VecM alpha_;                // mean(x) = m(x) + k0(x)' alpha
   MatUpper s_;                // R: var(x) = s2 k0(x, x) - |R P k0(x)|^2 (vfe.hpp)
   int perm_[kMaxInducing] = {};  // P, the pivot order
-  VecM alpha_p_;              // alpha in pivot order
   MatM4 zs_p_;                // zs_ in pivot order
   MeanPosterior mean_post_;   // beta's posterior (vfe.hpp), g's columns in pivot order
   // Per inducing pair in pivot order, the rows the prediction tile dots with k0(x): alpha, then

@@ -95,6 +95,9 @@ COMMAP_INLINE void kernel_colmajor_body(const double* z, int ldz, int m, const d
   }
 }
 
+// Tile layout for predictions; with kReciprocal the mean of the RBF at x and at its swap (x2,
+// x3, x0, x1), both exponentials in one pass over z (no second tile to store and average).
+template <bool kReciprocal>
 COMMAP_INLINE void kernel_tile_body(const double* z, int ldz, int m, const double* const x[4], double* out) {
   v4d xs[4][kTile / 4];
   for (int c = 0; c < 4; ++c)
@@ -103,26 +106,14 @@ COMMAP_INLINE void kernel_tile_body(const double* z, int ldz, int m, const doubl
     const v4d a0 = splat(z[j]), a1 = splat(z[j + ldz]), a2 = splat(z[j + 2 * ldz]), a3 = splat(z[j + 3 * ldz]);
     for (int q = 0; q < kTile / 4; ++q) {
       v4d d0 = a0 - xs[0][q], d1 = a1 - xs[1][q], d2 = a2 - xs[2][q], d3 = a3 - xs[3][q];
-      v4d s = d0 * d0 + d1 * d1 + d2 * d2 + d3 * d3;
-      store4(out + j * kTile + 4 * q, exp4(splat(-0.5) * s));
-    }
-  }
-}
-
-// The reciprocal kernel's tile: the mean of the RBF at x and at its swap (x2, x3, x0, x1), both
-// exponentials in one pass over z (no second tile to store and average).
-COMMAP_INLINE void kernel_tile_reciprocal_body(const double* z, int ldz, int m, const double* const x[4], double* out) {
-  v4d xs[4][kTile / 4];
-  for (int c = 0; c < 4; ++c)
-    for (int q = 0; q < kTile / 4; ++q) xs[c][q] = load4(x[c] + 4 * q);
-  for (int j = 0; j < m; ++j) {
-    const v4d a0 = splat(z[j]), a1 = splat(z[j + ldz]), a2 = splat(z[j + 2 * ldz]), a3 = splat(z[j + 3 * ldz]);
-    for (int q = 0; q < kTile / 4; ++q) {
-      v4d d0 = a0 - xs[0][q], d1 = a1 - xs[1][q], d2 = a2 - xs[2][q], d3 = a3 - xs[3][q];
       const v4d s = d0 * d0 + d1 * d1 + d2 * d2 + d3 * d3;
-      d0 = a0 - xs[2][q]; d1 = a1 - xs[3][q]; d2 = a2 - xs[0][q]; d3 = a3 - xs[1][q];
-      const v4d w = d0 * d0 + d1 * d1 + d2 * d2 + d3 * d3;
-      store4(out + j * kTile + 4 * q, splat(0.5) * (exp4(splat(-0.5) * s) + exp4(splat(-0.5) * w)));
+      v4d k = exp4(splat(-0.5) * s);
+      if constexpr (kReciprocal) {
+        d0 = a0 - xs[2][q]; d1 = a1 - xs[3][q]; d2 = a2 - xs[0][q]; d3 = a3 - xs[1][q];
+        const v4d w = d0 * d0 + d1 * d1 + d2 * d2 + d3 * d3;
+        k = splat(0.5) * (k + exp4(splat(-0.5) * w));
+      }
+      store4(out + j * kTile + 4 * q, k);
     }
   }
 }
@@ -237,10 +228,10 @@ void kcol_base(const double* z, int ldz, int m, const double* const x[4], int nb
   kernel_colmajor_body(z, ldz, m, x, nb, out, ld);
 }
 void ktile_base(const double* z, int ldz, int m, const double* const x[4], double* out) {
-  kernel_tile_body(z, ldz, m, x, out);
+  kernel_tile_body<false>(z, ldz, m, x, out);
 }
 void ktile_rec_base(const double* z, int ldz, int m, const double* const x[4], double* out) {
-  kernel_tile_reciprocal_body(z, ldz, m, x, out);
+  kernel_tile_body<true>(z, ldz, m, x, out);
 }
 void tri_base(const double* s, int lds, const double* a, int na, const double* k, int m, double* sq, double* dot) {
   tri_sqnorm_dot_body(s, lds, a, na, k, m, sq, dot);
@@ -257,10 +248,10 @@ COMMAP_AVX2 void kcol_avx2(const double* z, int ldz, int m, const double* const 
   kernel_colmajor_body(z, ldz, m, x, nb, out, ld);
 }
 COMMAP_AVX2 void ktile_avx2(const double* z, int ldz, int m, const double* const x[4], double* out) {
-  kernel_tile_body(z, ldz, m, x, out);
+  kernel_tile_body<false>(z, ldz, m, x, out);
 }
 COMMAP_AVX2 void ktile_rec_avx2(const double* z, int ldz, int m, const double* const x[4], double* out) {
-  kernel_tile_reciprocal_body(z, ldz, m, x, out);
+  kernel_tile_body<true>(z, ldz, m, x, out);
 }
 COMMAP_AVX2 void tri_avx2(const double* s, int lds, const double* a, int na, const double* k, int m, double* sq,
                           double* dot) {
