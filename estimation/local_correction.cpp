@@ -12,6 +12,8 @@
 #include <algorithm>
 #include <cmath>
 
+#include "common/rng.hpp"
+
 namespace commap::estimation {
 namespace {
 
@@ -23,6 +25,10 @@ constexpr double kRatios[] = {0.05, 0.2, 0.8, 3.0, 12.0, 40.0};
 constexpr int kNumLengths = sizeof(kLengths) / sizeof(kLengths[0]);
 constexpr int kNumRatios = sizeof(kRatios) / sizeof(kRatios[0]);
 constexpr int K = LocalCorrection::kNeighbours;
+// The low bits of a held-out candidate hold its index in the readings (kCapacity < 2^32), the
+// high ones its id's hash.
+constexpr std::uint64_t kIndexBits = 0xffffffffu;
+static_assert(ReadingStore::kCapacity <= kIndexBits);
 
 void to_mh(const LocationPair& p, double out[4]) {
   out[0] = 0.5 * (p.src.x + p.dst.x);
@@ -195,6 +201,7 @@ void LocalCorrection::fill(const double q[4], const std::uint32_t* idx, int k, d
 void LocalCorrection::build(std::span<const Reading> readings, const double* residual, bool symmetric) {
   ready_ = false;
   symmetric_ = symmetric;
+  held_count_ = 0;
   n_ = std::min(readings.size(), ReadingStore::kCapacity);
   if (n_ < 2) return;
   // The grid: about 4 readings a cell, at most kMaxCells cells.
@@ -238,12 +245,37 @@ void LocalCorrection::build(std::span<const Reading> readings, const double* res
   // density of each held-out residual from its neighbours with unit signal variance; the signal
   // variance then has a closed form (the mean of e^2 / u) and the score is the log density at it.
   // loo() adds each point's sums at nl lengthscales x nr ratios into e2u, logu (row-major).
+  // The held-out readings: the kSubsample whose ids hash lowest, a function of the ids alone.
+  // A refit with a few more readings then holds out nearly the same ones, so its choice follows
+  // the data, not a new sample: held out by their place in the grid's order, the whole sample
+  // changed with every reading, and the merged map's mean std jumped between 3.7 and 5.9 dB
+  // from one 30 s refit to the next (README.md, "Local correction").
+  // A max-heap of the lowest hashes so far, in fixed memory.
   const std::size_t s_count = std::min<std::size_t>(n_, kSubsample);
+  std::size_t in_heap = 0;
+  for (std::size_t i = 0; i < n_; ++i) {
+    const std::uint64_t v = (splitmix64_mix(reading_key(readings[i].robot, readings[i].seq)) & ~kIndexBits) | i;
+    if (in_heap < s_count) {
+      held_[in_heap++] = v;
+      std::push_heap(held_, held_ + in_heap);
+    } else if (v < held_[0]) {
+      std::pop_heap(held_, held_ + in_heap);
+      held_[in_heap - 1] = v;
+      std::push_heap(held_, held_ + in_heap);
+    }
+  }
+  std::sort_heap(held_, held_ + s_count);  // summed in the ids' order, whatever the readings' order
+  for (std::size_t s = 0; s < s_count; ++s) {
+    const std::size_t i = static_cast<std::size_t>(held_[s] & kIndexBits);
+    held_keys_[s] = reading_key(readings[i].robot, readings[i].seq);
+    held_[s] = order_tmp_[i];  // the reading's slot in the grid's order
+  }
+  held_count_ = s_count;
   const auto loo = [&](const double* lengths, int nl, const double* ratios, int nr, double* e2u, double* logu,
                        bool* failed) {
     const double max_radius = kSearchLengthscales * lengths[nl - 1];
     for (std::size_t s = 0; s < s_count; ++s) {
-      const std::size_t i = (s * n_) / s_count;  // spread over the grid's order (over space)
+      const std::size_t i = static_cast<std::size_t>(held_[s]);
       std::uint32_t idx[K];
       double d2[K];
       const int all = neighbours(pts_[i], max_radius, i, idx, d2);

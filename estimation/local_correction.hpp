@@ -38,7 +38,8 @@ class LocalCorrection {
  public:
   // Neighbours per prediction (the exact solve is kNeighbours^2 kernel values and a Cholesky).
   static constexpr int kNeighbours = 24;
-  // Readings whose leave-one-out predictions choose the hyperparameters.
+  // Readings whose leave-one-out predictions choose the hyperparameters: those whose (robot,
+  // seq) ids hash lowest, so more readings leave most of them held out.
   static constexpr int kSubsample = 512;
   // Grid over the pairs' midpoints; at most this many cells.
   static constexpr int kMaxCells = 16384;
@@ -58,9 +59,11 @@ class LocalCorrection {
   // chooses the hyperparameters by leave-one-out on a subsample. `symmetric`: the field is
   // f(a, b) = f(b, a) (the reciprocal kernel's assumption). O(n + kSubsample * grid * k^3).
   void build(std::span<const Reading> readings, const double* residual, bool symmetric);
-  void clear() { ready_ = false; n_ = 0; }
+  void clear() { ready_ = false; n_ = 0; held_count_ = 0; }
   bool ready() const { return ready_; }
   const LocalHyper& hyper() const { return hyper_; }
+  // The ids (reading_key) of the readings the last build held out, ascending by their hash.
+  std::span<const std::uint64_t> held_out() const { return {held_keys_, held_count_}; }
   // The correction's mean and latent variance at q (0 and 0 when not ready): the resolved
   // field's posterior plus the unresolved variance.
   void predict(const LocationPair& q, double& mean, double& var) const;
@@ -88,6 +91,10 @@ class LocalCorrection {
   double res_[ReadingStore::kCapacity] = {};
   std::uint32_t cell_start_[kMaxCells + 1] = {};
   std::uint32_t order_tmp_[ReadingStore::kCapacity] = {};
+  // Build's work space: (id hash, index) of the lowest hashes, then the held-out readings' slots.
+  std::uint64_t held_[kSubsample] = {};
+  std::uint64_t held_keys_[kSubsample] = {};
+  std::size_t held_count_ = 0;
   double x0_ = 0.0, y0_ = 0.0, cell_ = 1.0;
   int nx_ = 1, ny_ = 1;
 };

@@ -7,7 +7,9 @@
 #include <gtest/gtest.h>
 
 #include <Eigen/Cholesky>
+#include <algorithm>
 #include <cmath>
+#include <iterator>
 #include <memory>
 #include <random>
 #include <vector>
@@ -233,6 +235,46 @@ TEST(LocalCorrection, RepeatedReadingsMeasureTheReadingNoise) {
   const Score s = score(*map, d);
   EXPECT_GE(s.cover95, 0.95 - 3 * 0.0089) << "rmse " << s.rmse;
   EXPECT_LE(s.cover95, 0.95 + 3 * 0.0089) << "rmse " << s.rmse;
+}
+
+// The held-out readings are a function of the readings' ids: 1 % more readings leave nearly all
+// of them held out (a strided sample over the grid's order shifted with every reading, and the
+// choice flipped with it), and the readings' order changes nothing.
+std::vector<double> residuals(std::span<const Reading> rs) {
+  std::vector<double> r;
+  for (const Reading& x : rs) r.push_back(x.rssi_dbm + 60.0);
+  return r;
+}
+
+TEST(LocalCorrection, HoldsOutNearlyTheSameReadingsWhenAFewMoreArrive) {
+  const std::span<const Reading> all(draw().readings);
+  const auto a = std::make_unique<LocalCorrection>(), b = std::make_unique<LocalCorrection>();
+  const std::span<const Reading> first = all.first(1188);
+  a->build(first, residuals(first).data(), true);
+  b->build(all, residuals(all).data(), true);
+  ASSERT_EQ(a->held_out().size(), static_cast<std::size_t>(LocalCorrection::kSubsample));
+  ASSERT_EQ(b->held_out().size(), static_cast<std::size_t>(LocalCorrection::kSubsample));
+  std::vector<std::uint64_t> x(a->held_out().begin(), a->held_out().end()), y(b->held_out().begin(), b->held_out().end());
+  std::sort(x.begin(), x.end());
+  std::sort(y.begin(), y.end());
+  std::vector<std::uint64_t> common;
+  std::set_intersection(x.begin(), x.end(), y.begin(), y.end(), std::back_inserter(common));
+  // 12 new readings, each among the lowest 512 hashes of 1200 with probability 0.43: about 5
+  // held out in place of 5 old ones.
+  EXPECT_GE(common.size(), 495u);
+}
+
+TEST(LocalCorrection, TheReadingsOrderDoesNotChangeTheChoice) {
+  std::vector<Reading> rev(draw().readings.rbegin(), draw().readings.rend());
+  const auto a = std::make_unique<LocalCorrection>(), b = std::make_unique<LocalCorrection>();
+  a->build(draw().readings, residuals(draw().readings).data(), true);
+  b->build(rev, residuals(rev).data(), true);
+  ASSERT_TRUE(a->ready());
+  ASSERT_TRUE(b->ready());
+  EXPECT_TRUE(std::equal(a->held_out().begin(), a->held_out().end(), b->held_out().begin(), b->held_out().end()));
+  EXPECT_EQ(a->hyper().lengthscale, b->hyper().lengthscale);
+  EXPECT_NEAR(a->hyper().signal_var, b->hyper().signal_var, 1e-9 * a->hyper().signal_var);
+  EXPECT_NEAR(a->hyper().noise_var, b->hyper().noise_var, 1e-9 * a->hyper().noise_var);
 }
 
 }  // namespace
