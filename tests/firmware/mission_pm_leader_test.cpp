@@ -80,6 +80,70 @@ TEST_F(PmLeaderTest, ProbesItsFollowerAndPlansOnlyOnceItAnswersNow) {
   EXPECT_EQ(b.team.probes, 2);
 }
 
+// The follower answers, but heard barely above the cutoff (-93 dBm): its ack would be lost as
+// often as not. The leader probes for 10 s for a stronger link and plans on one as soon as it
+// comes; if none comes, it plans on the one it has, counted.
+TEST_F(PmLeaderTest, PlansOnALinkItsAckWillCrossOrAfterTenSecondsOfWaiting) {
+  b.team.in_touch[1] = true;
+  b.team.reply_dbm = -91.0;  // 2 dB above the cutoff: weak
+  b.team.state(1, heard::kNothing, b.clock.now(), {1.0, 3.0});
+  tick();
+  EXPECT_EQ(m.state(), State::kConnect);
+  EXPECT_EQ(b.team.probes, 1);
+  for (int i = 0; i < 20; ++i) {
+    b.team.state(1, heard::kNothing, b.clock.now(), {1.0, 3.0});
+    tick(0.2);
+  }
+  EXPECT_EQ(m.state(), State::kConnect);  // 4 s: still waiting
+  b.team.reply_dbm = -88.0;                // 5 dB above: strong enough
+  tick();
+  EXPECT_EQ(m.state(), State::kPlanning);
+  EXPECT_EQ(b.counters.weak_link_plans, 0u);
+
+  // The next connect, on a weak link that stays weak: planned after 10 s, counted.
+  MissionBench b2;
+  PmLeader m2{b2.services(0)};
+  m2.enter(b2.clock.now());
+  b2.team.in_touch[1] = true;
+  b2.team.reply_dbm = -92.0;
+  double waited = 0.0;
+  while (m2.state() == State::kConnect && waited < 30.0) {
+    b2.team.state(1, heard::kNothing, b2.clock.now(), {1.0, 3.0});
+    b2.advance_s(0.1);
+    waited += 0.1;
+    m2.run(b2.clock.now());
+  }
+  EXPECT_EQ(m2.state(), State::kPlanning);
+  EXPECT_NEAR(waited, 10.1, 0.15);
+  EXPECT_EQ(b2.counters.weak_link_plans, 1u);
+}
+
+// After a directive, a link too weak to plan on whose follower then stops answering sends the
+// leader to the pair's meeting places after 10 s, not after the one-way rule's 30 s.
+TEST_F(PmLeaderTest, AWeakLinkThatStopsAnsweringSendsItToItsBackup) {
+  to_directive();
+  b.team.in_touch[1] = false;
+  tick(10.5);  // the follower silent: the directive given up
+  ASSERT_EQ(m.state(), State::kConnect);
+  b.team.in_touch[1] = true;
+  b.team.reply_dbm = -92.0;
+  b.team.state(1, heard::kNothing, b.clock.now(), {1.0, 3.0});
+  tick();
+  EXPECT_EQ(m.state(), State::kConnect);  // weak: waiting for a stronger link
+  b.team.answered_now = false;            // heard, but no longer answering
+  for (int i = 0; i < 98; ++i) {
+    b.team.state(1, heard::kNothing, b.clock.now(), {1.0, 3.0});
+    tick();
+  }
+  EXPECT_EQ(m.state(), State::kConnect);  // 9.9 s
+  for (int i = 0; i < 3; ++i) {
+    b.team.state(1, heard::kNothing, b.clock.now(), {1.0, 3.0});
+    tick();
+  }
+  EXPECT_EQ(m.state(), State::kBackup);
+  EXPECT_EQ(b.counters.weak_link_plans, 0u);
+}
+
 TEST_F(PmLeaderTest, APlanBecomesADirectiveAndTheAckSetsItOff) {
   to_directive();
   EXPECT_FALSE(m.discarding());
