@@ -228,12 +228,12 @@ void Node::write_report(std::FILE* out) const {
                " (placed still %" PRIu64 ", on path %" PRIu64 "), teammate's place unknown %" PRIu64 ", replies lost %" PRIu64 "\n"
                "          plans %" PRIu64 ", destinations %" PRIu64 ", configurations %" PRIu64 ", replans connected %" PRIu64 ", backups %" PRIu64 ", deadlines missed %" PRIu64
                ", directives %" PRIu64 " (acked %" PRIu64 ", resent %" PRIu64 ", given up %" PRIu64 ", acks late %" PRIu64 ", stale %" PRIu64
-               ", weak-link plans %" PRIu64 "), partner searches %" PRIu64 ", backup holds %" PRIu64 ", leader silences %" PRIu64 ", follower silences %" PRIu64 ", safety stops %" PRIu64 ", jobs %" PRIu64 ", send failures %" PRIu64 "\n",
+               "), partner searches %" PRIu64 ", backup holds %" PRIu64 ", leader silences %" PRIu64 ", follower silences %" PRIu64 ", safety stops %" PRIu64 ", jobs %" PRIu64 ", send failures %" PRIu64 "\n",
                c.polls_sent, c.replies_sent, c.readings_taken, c.readings_discarded, c.readings_relayed_in, c.readings_duplicate,
                c.readings_full, c.censored_taken, c.censored_relayed_in, c.censored_discarded, c.censored_still,
                c.censored_on_path, c.censored_unplaced,
                c.replies_lost, c.plans, c.destinations, c.configurations, c.replans_connected, c.backups_taken, c.deadlines_missed, c.directives_sent,
-               c.directives_acked, c.directives_resent, c.directives_given_up, c.acks_late, c.directives_stale, c.weak_link_plans, c.partner_searches, c.backup_holds, c.leader_silences, c.follower_silences,
+               c.directives_acked, c.directives_resent, c.directives_given_up, c.acks_late, c.directives_stale, c.partner_searches, c.backup_holds, c.leader_silences, c.follower_silences,
                c.safety_stops, c.jobs, c.send_failures);
   const TimeSplit& ts = s.time_split;
   std::fprintf(out,

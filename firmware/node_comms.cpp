@@ -20,8 +20,6 @@ constexpr hal::Nanos kConnectedWithin = 2500 * hal::kNanosPerMilli;  // state me
 constexpr std::uint32_t kProbePollId = 0;  // a probe's (Node::Impl::probe); the periodic polls count from 1
 constexpr hal::Nanos kReplyWithin = 2 * kSecond;        // a reply to an older poll is not a reading
 constexpr hal::Nanos kSignalFresh = 1 * kSecond;        // the RSSI must be of this reply
-// A directive's link is judged on the replies of the last few seconds (probes come at 1 Hz).
-constexpr hal::Nanos kReplySignalWithin = 5 * kSecond;
 // A silent teammate's position at the poll is its last state message, if that came at most this
 // long before the poll: states come at 1 Hz, so this allows two lost in a row, and at cruise
 // speed (0.45 m/s) the teammate moved at most 1.4 m since, below the map's lengthscales (metres).
@@ -142,20 +140,6 @@ bool Node::Impl::hears_us_now(int peer, hal::Nanos t) const {
   return p.last_heard_us >= 0 && t - p.last_heard_us <= kConnectedWithin;
 }
 
-std::optional<double> Node::Impl::reply_signal_dbm(int peer, hal::Nanos t) const {
-  if (peer < 0 || peer >= ReadingLog::kMaxTakers) return std::nullopt;
-  const Peer& p = peers[static_cast<std::size_t>(peer)];
-  double sum = 0.0;
-  int n = 0;
-  for (std::size_t i = 0; i < Peer::kReplySignals; ++i) {
-    if (p.reply_at[i] < 0 || t - p.reply_at[i] > kReplySignalWithin) continue;
-    sum += p.reply_dbm[i];
-    ++n;
-  }
-  if (n == 0) return std::nullopt;
-  return sum / n;
-}
-
 void Node::Impl::probe(int peer, hal::Nanos t) {
   if (peer < 0 || peer >= ReadingLog::kMaxTakers || t < next_probe) return;
   next_probe = t + kSecond;
@@ -236,20 +220,13 @@ void Node::Impl::on_message(const wire::Message& m, const hal::ReceivedDatagram&
 
 void Node::Impl::on_reply(const wire::Message& m, const wire::ReplyMsg& r, hal::Nanos t) {
   if (r.to != config.self) return;
-  Peer& p = peers[m.sender];
-  p.last_heard_us = t;  // a reply to one of our polls, late or not
-  const std::optional<hal::RssiReading> s = board.rssi->query(p.mac);
-  const bool signal = s && s->age <= kSignalFresh && std::isfinite(s->signal_dbm);
-  if (signal) {  // how well it is heard, for the directives (reply_signal_dbm)
-    p.reply_dbm[p.replies % Peer::kReplySignals] = s->signal_dbm;
-    p.reply_at[p.replies % Peer::kReplySignals] = t;
-    ++p.replies;
-  }
+  peers[m.sender].last_heard_us = t;  // a reply to one of our polls, late or not
   if (r.poll_id == kProbePollId) return;  // a probe's: it hears us, never a reading
   if (r.poll_id != pending_poll.id || t - pending_poll.sent > kReplyWithin) return;
   // It answered within the window: not silent, whatever becomes of the signal below.
   pending_poll.replied |= std::uint64_t{1} << m.sender;
-  if (!signal) return;
+  const std::optional<hal::RssiReading> s = board.rssi->query(peers[m.sender].mac);
+  if (!s || s->age > kSignalFresh || !std::isfinite(s->signal_dbm)) return;
   if (pending_poll.discard || discarding()) {
     ++counters.readings_discarded;
     return;

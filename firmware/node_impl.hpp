@@ -161,7 +161,6 @@ struct Node::Impl final : TeamLink {
   bool connected(int peer, hal::Nanos now) const override;
   bool two_way(int peer, hal::Nanos now) const override;
   bool hears_us_now(int peer, hal::Nanos now) const override;
-  std::optional<double> reply_signal_dbm(int peer, hal::Nanos now) const override;
   void probe(int peer, hal::Nanos now) override;
   const Peer& peer(int id) const override;
   void poll_now(hal::Nanos t) override { send_poll(t); }

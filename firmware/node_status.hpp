@@ -64,9 +64,6 @@ struct NodeCounters {
   std::uint64_t directives_given_up = 0;     // never acked within the give-up time: the leader replanned
   std::uint64_t acks_late = 0;               // an ack of a directive already given up
   std::uint64_t directives_stale = 0;        // follower: a new directive already past its deadline
-  // PM leader: plans posted while the follower was heard weaker than kDirectiveMargin_db above
-  // the cutoff, after kWeakLinkWait of waiting for a stronger link (pm_leader.cpp).
-  std::uint64_t weak_link_plans = 0;
   // A PM leader that stood for a while without hearing its follower went to find it (its
   // backup, then where it was last heard); see firmware/README.md, "When the pair loses touch".
   std::uint64_t partner_searches = 0;

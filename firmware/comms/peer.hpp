@@ -21,12 +21,6 @@ struct Peer {
   hal::Nanos last_state = -1;   // its last state message
   // Its last datagram that shows it hears us: a reply to our poll, an ack of our directive.
   hal::Nanos last_heard_us = -1;
-  // The signal of its last kReplySignals replies to our polls (probes too), as our radio heard
-  // them, and when: how well its acks will be heard (TeamLink::reply_signal_dbm).
-  static constexpr std::size_t kReplySignals = 4;
-  std::array<double, kReplySignals> reply_dbm{};
-  std::array<hal::Nanos, kReplySignals> reply_at{-1, -1, -1, -1};
-  std::uint32_t replies = 0;  // replies whose signal was recorded (the ring's next slot)
   wire::StateMsg state;         // the last one
   bool summary_known = false;
   std::array<std::uint32_t, ReadingLog::kMaxTakers> holds_below{};  // its summary (and what we sent since)

@@ -2,8 +2,6 @@
 // it last said, poll now. The node's comms implement it; a mission's tests fake it.
 #pragma once
 
-#include <optional>
-
 #include "firmware/comms/peer.hpp"
 #include "firmware/wire/messages.hpp"
 #include "hal/clock.hpp"
@@ -25,9 +23,6 @@ class TeamLink {
   // A poll to `peer` alone, never a reading (poll id 0): its reply shows it hears us. At most one
   // a second; its cost is a datagram each way.
   virtual void probe(int peer, hal::Nanos t) = 0;
-  // The mean signal (dBm) of its replies to us within the last 5 s, as our radio heard them, or
-  // none: how well an ack from it, sent from where it stands, will be heard.
-  virtual std::optional<double> reply_signal_dbm(int peer, hal::Nanos t) const = 0;
   // What this robot knows of teammate `id` (0..63; an id outside the team reads as never heard).
   virtual const Peer& peer(int id) const = 0;
   // A poll now, outside the periodic ones (the graph strategy measures a configuration so).

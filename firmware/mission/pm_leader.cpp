@@ -3,7 +3,6 @@
 
 #include <algorithm>
 #include <array>
-#include <optional>
 
 namespace commap::firmware {
 
@@ -15,17 +14,6 @@ constexpr hal::Nanos kDirectiveResend = 1 * kSecond;
 constexpr hal::Nanos kDirectiveGiveUp = 10 * kSecond;
 constexpr hal::Nanos kDirectiveGiveUpHeard = 30 * kSecond;
 constexpr hal::Nanos kRetryPlan = 2 * kSecond;
-// A plan waits for a link whose ack will get through: the follower's replies of the last 5 s
-// heard at least this far above the cutoff on average (two sds of the 2 dB reading noise, so
-// nearly every datagram of a standing pair passes), for at most kWeakLinkWait, then plans on
-// the link it has (counted in weak_link_plans), or, if the follower no longer answers by then,
-// goes to the pair's meeting places rather than wait out the one-way rule's 30 s. On the real
-// maps at 0 % loss, a directive sent
-// on a weaker link went unacked 15 times in 228, one on a stronger link 5 in 751; most were
-// never heard at all, the reply before them a lucky datagram on a link below the cutoff
-// (firmware/README.md, "Directives and acks").
-constexpr double kDirectiveMargin_db = 4.0;
-constexpr hal::Nanos kWeakLinkWait = 10 * kSecond;
 // A leader standing this long without hearing its follower (at its backup, or waiting to
 // reconnect) drives to find it (firmware/README.md, "When the pair loses touch"). The seed's
 // backups are "guaranteed" links by distance and line of sight; through walls that lose more
@@ -130,16 +118,6 @@ void PmLeader::on_ack(int from, const wire::AckMsg& a) {
   ++s_.counters->directives_acked;
 }
 
-bool PmLeader::link_carries_acks(hal::Nanos t) {
-  const std::optional<double> heard = s_.team->reply_signal_dbm(s_.partner, t);
-  if (heard && *heard >= limits().link_cutoff_dbm + kDirectiveMargin_db) {
-    weak_since_ = -1;
-    return true;
-  }
-  if (weak_since_ < since_) weak_since_ = t;  // (also -1) weak since this connect began, or now
-  return t - weak_since_ >= kWeakLinkWait;
-}
-
 void PmLeader::run(hal::Nanos t) {
   const bool ready = s_.jobs->take_ready(t);
   const Peer& f = partner();
@@ -149,23 +127,17 @@ void PmLeader::run(hal::Nanos t) {
       // Both ways now: it answered us within 2.5 s. Its last periodic reply (up to 2 polls ago)
       // is not enough: a directive planned on it went unheard in 6 of 9 give-ups measured
       // (firmware/README.md, "Directives and acks"). Heard, it is probed until it answers.
-      if (s_.team->hears_us_now(s_.partner, t) && f.last_state >= 0 && link_carries_acks(t)) {
-        if (t - since_ >= 0 && post_plan()) {
-          if (weak_since_ >= 0) ++s_.counters->weak_link_plans;
-          weak_since_ = -1;
-          change(state_, State::kPlanning);
-        }
-      } else if (s_.team->connected(s_.partner, t)) {  // probed: its replies say how well it is heard
+      if (s_.team->hears_us_now(s_.partner, t) && f.last_state >= 0) {
+        if (t - since_ >= 0 && post_plan()) change(state_, State::kPlanning);
+      } else if (s_.team->connected(s_.partner, t)) {
         s_.team->probe(s_.partner, t);
       }
       if (state_ == State::kConnect && directive_.plan_id != 0 &&
           (t - std::max(since_, f.last_heard) > seconds(limits().leader_silence_s) ||
-           t - std::max(since_, f.last_heard_us) > seconds(2.0 * limits().leader_silence_s) ||
-           (weak_since_ >= since_ && t - weak_since_ > kWeakLinkWait && !s_.team->hears_us_now(s_.partner, t)))) {
+           t - std::max(since_, f.last_heard_us) > seconds(2.0 * limits().leader_silence_s))) {
         // Out of touch (or heard one way only, for twice as long: a link near the cutoff passes
-        // a poll and its reply now and then; or too weak to plan on, and now not answering)
-        // since a directive went unacked, or since the pair arrived: to the pair's meeting
-        // places (6).
+        // a poll and its reply now and then) since a directive went unacked, or since the pair
+        // arrived: to the pair's meeting places (6).
         begin_backup(t);
       }
       break;

@@ -36,9 +36,6 @@ class PmLeader final : public Mission {
 
  private:
   bool post_plan();
-  // Whether the follower is heard well enough for its ack to come back (or the leader has
-  // waited kWeakLinkWait for that); the wait starts at the first call that finds it weak.
-  bool link_carries_acks(hal::Nanos t);
   void take_plan(hal::Nanos t);
   void begin_backup(hal::Nanos t);
   void run_backup(bool ready, hal::Nanos t);
@@ -52,7 +49,6 @@ class PmLeader final : public Mission {
   bool directive_acked_ = false;
   BackupLeg leg_;
   int searches_ = 0;              // since the backup began
-  hal::Nanos weak_since_ = -1;    // connect: since when its link has been too weak to plan on (-1: not)
 };
 
 }  // namespace commap::firmware

@@ -48,10 +48,6 @@ class FakeTeam final : public TeamLink {
     return in_touch[static_cast<std::size_t>(peer)] && hears_us && answered_now;
   }
   void probe(int, hal::Nanos) override { ++probes; }
-  std::optional<double> reply_signal_dbm(int peer, hal::Nanos) const override {
-    if (!hears_us_now(peer, 0)) return std::nullopt;
-    return reply_dbm;
-  }
 
   // Teammate `id` says `facts` (wire::StateFacts bits; `heard::` below) at `pos`, heard now.
   void state(int id, unsigned facts, hal::Nanos t, Vec2 pos = {}) {
@@ -78,7 +74,6 @@ class FakeTeam final : public TeamLink {
   std::array<bool, ReadingLog::kMaxTakers> in_touch{};
   bool hears_us = true;
   bool answered_now = true;  // it answered within 2.5 s (else only at its last periodic poll)
-  double reply_dbm = -60.0;  // the signal its replies were heard at (reply_signal_dbm)
   int polls = 0, probes = 0;
   std::vector<wire::Body> sent;
 };

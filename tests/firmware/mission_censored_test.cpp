@@ -223,9 +223,7 @@ TEST(CensoredReadings, ThePmLeadersMapGetsThem) {
   const std::uint64_t plans = team.node(0).counters().plans;
   team.set_out_of_range(1, false);
   // Reconnected, the leader plans again: the refit's map holds the censored readings, apart.
-  // (It first waits out the deadline at its target, then up to 10 s for a link its follower's
-  // ack will cross: here it reconnects at -91 dBm and plans about 172 s after the reconnection.)
-  for (int k = 0; k < 240 * 50 && team.node(0).counters().plans == plans; ++k) team.step();
+  for (int k = 0; k < 180 * 50 && team.node(0).counters().plans == plans; ++k) team.step();
   ASSERT_GT(team.node(0).counters().plans, plans);
   team.run_seconds(5.0);
   ASSERT_NE(team.node(0).map(), nullptr);

@@ -59,7 +59,6 @@ Json counters_json(const firmware::NodeCounters& c) {
               {"directives_given_up", c.directives_given_up},
               {"acks_late", c.acks_late},
               {"directives_stale", c.directives_stale},
-              {"weak_link_plans", c.weak_link_plans},
               {"probes_sent", c.probes_sent},
               {"acks_repeated", c.acks_repeated},
               {"partner_searches", c.partner_searches},
