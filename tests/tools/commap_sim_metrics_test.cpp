@@ -103,7 +103,10 @@ TEST(SimMetrics, TeamMapMergesByRobotAndSeqAndImprovesWithReadings) {
   const Evaluation more = team.evaluate();
   EXPECT_LT(few.rmse_db, prior.rmse_db);
   EXPECT_LT(more.rmse_db, few.rmse_db * 1.02);
-  EXPECT_LT(more.mean_std_db, few.mean_std_db);
+  // On this smooth signal the std is the local correction's floor, its noise estimate over 40
+  // (the leave-one-out's noisiest ratio): 0.87 dB^2 from 600 readings, 0.96 from 1500 (the
+  // truth 1.0). A better noise estimate may raise it by that much, as rounding may the RMSE.
+  EXPECT_LT(more.mean_std_db, few.mean_std_db * 1.02);
   EXPECT_LT(more.rmse_db, 4.0);  // the office signal (1 dB noise), learnt from 1500 readings
   EXPECT_EQ(team.fits(), 2u);
 }
