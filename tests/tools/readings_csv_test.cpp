@@ -49,6 +49,17 @@ TEST(ReadingsCsv, EveryBadRowIsReportedWithItsLine) {
   EXPECT_EQ(p.errors[4], "line 7: rssi_dbm (field 5) '1e999' is not finite");
 }
 
+// An empty file is an error, but it has no bad row to count (it was reported as "1 bad row").
+TEST(ReadingsCsv, AnEmptyFileIsAnErrorWithoutABadRow) {
+  for (const char* text : {"", "\n\n", "   \n"}) {
+    const auto p = parse_csv(text, CsvKind::kReadings);
+    EXPECT_FALSE(p.ok());
+    EXPECT_EQ(p.bad_rows, 0u);
+    ASSERT_EQ(p.errors.size(), 1u);
+    EXPECT_EQ(p.errors[0], "line 1: empty file: expected the header x_src,y_src,x_dst,y_dst,rssi_dbm");
+  }
+}
+
 TEST(ReadingsCsv, HeaderProblemsAreErrors) {
   EXPECT_EQ(parse_csv("", CsvKind::kReadings).errors.at(0), "line 1: empty file: expected the header x_src,y_src,x_dst,y_dst,rssi_dbm");
   EXPECT_EQ(parse_csv("1,2,3,4,5\n", CsvKind::kReadings).errors.at(0), "line 1: expected the header x_src,y_src,x_dst,y_dst,rssi_dbm, got a data row");

@@ -45,7 +45,10 @@ std::optional<tools::CsvParse> read_csv(const std::string& path, tools::CsvKind 
     for (const auto& e : p.errors) std::fprintf(stderr, "commap-map: %s: %s\n", path.c_str(), e.c_str());
     if (p.error_count > p.errors.size())
       std::fprintf(stderr, "commap-map: %s: ... and %zu more errors\n", path.c_str(), p.error_count - p.errors.size());
-    std::fprintf(stderr, "commap-map: %s: %zu bad row%s; nothing was used\n", path.c_str(), p.bad_rows, p.bad_rows == 1 ? "" : "s");
+    if (p.bad_rows == 0)  // an empty file: its one error says so
+      std::fprintf(stderr, "commap-map: %s: nothing was used\n", path.c_str());
+    else
+      std::fprintf(stderr, "commap-map: %s: %zu bad row%s; nothing was used\n", path.c_str(), p.bad_rows, p.bad_rows == 1 ? "" : "s");
     return std::nullopt;
   }
   return p;

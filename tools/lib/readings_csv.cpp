@@ -181,7 +181,11 @@ CsvParse parse_csv(std::string_view text, CsvKind kind, std::size_t max_messages
     row.line = line_no;
     out.rows.push_back(row);
   }
-  if (kind == CsvKind::kReadings && !header_done) error(1, "empty file: expected the header x_src,y_src,x_dst,y_dst,rssi_dbm");
+  if (kind == CsvKind::kReadings && !header_done) {
+    // An error, but no row of the file was bad: there is none (counted as 0 bad rows).
+    error(1, "empty file: expected the header x_src,y_src,x_dst,y_dst,rssi_dbm");
+    out.bad_rows = 0;
+  }
   return out;
 }
 

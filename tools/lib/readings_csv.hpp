@@ -47,7 +47,7 @@ struct CsvParse {
   std::vector<CsvRow> rows;
   std::vector<std::string> errors;  // the first max_messages, "line N: ..."
   std::size_t error_count = 0;      // all of them (a row can have several)
-  std::size_t bad_rows = 0;         // lines with at least one error (the header counts)
+  std::size_t bad_rows = 0;         // lines with at least one error (the header counts; an empty file has none)
   bool ok() const { return error_count == 0; }
 };
 
