@@ -59,10 +59,13 @@ constexpr std::array<std::string_view, 5> kNames{"x_src", "y_src", "x_dst", "y_d
 CsvParse parse_csv(std::string_view text, CsvKind kind, std::size_t max_messages) {
   CsvParse out;
   std::size_t last_bad_line = 0;
-  auto error = [&](std::size_t line, const std::string& what) {
+  auto message = [&](std::size_t line, const std::string& what) {
     ++out.error_count;
-    if (line != last_bad_line) { ++out.bad_rows; last_bad_line = line; }
     if (out.errors.size() < max_messages) out.errors.push_back("line " + std::to_string(line) + ": " + what);
+  };
+  auto error = [&](std::size_t line, const std::string& what) {  // an error of a row
+    if (line != last_bad_line) { ++out.bad_rows; last_bad_line = line; }
+    message(line, what);
   };
   // Column of each needed value; -1 = absent.
   int col[5] = {0, 1, 2, 3, -1};
@@ -181,11 +184,8 @@ CsvParse parse_csv(std::string_view text, CsvKind kind, std::size_t max_messages
     row.line = line_no;
     out.rows.push_back(row);
   }
-  if (kind == CsvKind::kReadings && !header_done) {
-    // An error, but no row of the file was bad: there is none (counted as 0 bad rows).
-    error(1, "empty file: expected the header x_src,y_src,x_dst,y_dst,rssi_dbm");
-    out.bad_rows = 0;
-  }
+  // An error of the file, not of a row: it has none.
+  if (kind == CsvKind::kReadings && !header_done) message(1, "empty file: expected the header x_src,y_src,x_dst,y_dst,rssi_dbm");
   return out;
 }
 
